@@ -1,0 +1,133 @@
+"""The ``antisway`` command: parses, calls the library, prints. No physics here."""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+import numpy as np
+
+from . import __version__
+from .plants import PointMassCrane, SlenderPayloadCrane
+
+
+class UsageError(Exception):
+    """A bad command line: reported as one line on stderr with exit code 2."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line, no usage dump
+        raise UsageError(f"{self.prog}: {message}")
+
+
+def _crane(args) -> PointMassCrane | SlenderPayloadCrane:
+    if getattr(args, "payload", None) is None:
+        return PointMassCrane(args.rope, g=args.g)
+    return SlenderPayloadCrane(args.rope, args.payload, g=args.g)
+
+
+def _add_crane_args(p, payload_help="payload (rigid rod) length lp in m; omit for a point mass"):
+    p.add_argument("--rope", type=float, required=True, help="rope length l in m")
+    p.add_argument("--payload", type=float, default=None, help=payload_help)
+    p.add_argument("--g", type=float, default=9.81, help="gravity in m/s^2 (default 9.81)")
+
+
+# --- modes --------------------------------------------------------------------------
+
+def modes_report(crane) -> dict:
+    """Frequencies, periods and mode shapes of one crane as plain values."""
+    om = crane.natural_frequencies()
+    V = crane.mode_shapes()
+    slender = isinstance(crane, SlenderPayloadCrane)
+    out = {
+        "model": "slender" if slender else "point-mass",
+        "rope_length_m": float(crane.rope_length),
+        "g_m_s2": crane.g,
+        "modes": [],
+    }
+    if slender:
+        out["payload_length_m"] = float(crane.payload_length)
+    for k in range(om.shape[-1]):
+        mode = {
+            "mode": k + 1,
+            "omega_rad_s": float(om[k]),
+            "frequency_hz": float(om[k] / (2 * np.pi)),
+            "period_s": float(2 * np.pi / om[k]),
+            "shape": {"theta1": float(V[0, k])},
+        }
+        if slender:
+            mode["shape"]["theta2"] = float(V[1, k])
+            mode["paper_name"] = "omega2" if k == 0 else "omega1"
+        out["modes"].append(mode)
+    return out
+
+
+def _print_modes(rep: dict) -> None:
+    if rep["model"] == "slender":
+        print(f"Slender payload crane: rope l = {rep['rope_length_m']:g} m, "
+              f"payload lp = {rep['payload_length_m']:g} m, g = {rep['g_m_s2']:g} m/s^2")
+        print(f"{'mode':>4}  {'omega (rad/s)':>13}  {'f (Hz)':>8}  {'period (s)':>10}  "
+              f"{'shape th1 : th2':>16}  paper")
+        for m in rep["modes"]:
+            print(f"{m['mode']:>4}  {m['omega_rad_s']:>13.5f}  {m['frequency_hz']:>8.5f}  "
+                  f"{m['period_s']:>10.5f}  {'1 : ' + format(m['shape']['theta2'], '+.5f'):>16}"
+                  f"  {m['paper_name']}")
+        print("mode 1 = lower frequency (rod swings with the rope); the paper calls it omega2.")
+    else:
+        print(f"Point-mass crane: rope l = {rep['rope_length_m']:g} m, g = {rep['g_m_s2']:g} m/s^2")
+        m = rep["modes"][0]
+        print(f"omega = {m['omega_rad_s']:.5f} rad/s, f = {m['frequency_hz']:.5f} Hz, "
+              f"period = {m['period_s']:.5f} s")
+
+
+def cmd_modes(args) -> int:
+    rep = modes_report(_crane(args))
+    if args.json:
+        print(json.dumps(rep, indent=2))
+    else:
+        _print_modes(rep)
+    return 0
+
+
+# --- entry point ----------------------------------------------------------------------
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="antisway", description="Feedforward anti-sway control for bridge cranes.")
+    parser.add_argument("--version", action="version", version=f"antisway {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    p = sub.add_parser("modes", help="natural frequencies and mode shapes of a crane")
+    _add_crane_args(p)
+    p.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    p.set_defaults(func=cmd_modes)
+
+    for register in _EXTRA_COMMANDS:
+        register(sub)
+    return parser
+
+
+#: Functions ``register(subparsers)`` adding further sub-commands (one line per command).
+_EXTRA_COMMANDS: list = []
+
+
+def main(argv=None) -> int:
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+        return args.func(args)
+    except (UsageError, ValueError) as err:
+        msg = str(err).splitlines()[0] if str(err) else type(err).__name__
+        if not msg.startswith("antisway"):
+            msg = f"antisway: error: {msg}"
+        print(msg, file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("antisway: interrupted", file=sys.stderr)
+        return 130
+    except BrokenPipeError:  # output piped into `head` and closed early
+        sys.stderr.close()
+        return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
