@@ -45,3 +45,45 @@ def test_bad_input_is_one_line_and_exit_2(capsys, argv):
     assert out == ""
     assert len(err.strip().splitlines()) == 1
     assert "Traceback" not in err
+
+
+def test_shaper_json_matches_library(capsys):
+    from antisway.shapers import multimode
+
+    rc, out, _ = run(capsys, "shaper", "zvd", "--omega", "1.5", "--omega", "5.5", "--zeta", "0.2",
+                     "--json")
+    assert rc == 0
+    rep = json.loads(out)
+    ref = multimode("zvd", [1.5, 5.5], 0.2)
+    np.testing.assert_allclose(rep["times_s"], ref.times)
+    np.testing.assert_allclose(rep["amplitudes"], ref.amplitudes)
+    assert max(rep["residual_at_design"]) < 1e-12
+
+
+def test_shaper_hz_option_converts(capsys):
+    from antisway.shapers import zv
+
+    rc, out, _ = run(capsys, "shaper", "zv", "--omega", "0.5", "--hz", "--json")
+    assert json.loads(out)["duration_s"] == pytest.approx(zv(np.pi).duration)
+
+
+def test_shaper_plot_is_written(tmp_path, capsys):
+    target = tmp_path / "sens.png"
+    rc, out, _ = run(capsys, "shaper", "ei", "--omega", "2", "--plot", str(target))
+    assert rc == 0 and target.stat().st_size > 1000
+    assert target.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert [p.name for p in tmp_path.iterdir()] == ["sens.png"]  # no temp file left
+
+
+@pytest.mark.parametrize("argv", [
+    ["shaper", "zvd", "--omega", "0"],
+    ["shaper", "zvd", "--omega", "1", "--zeta", "1.2"],
+    ["shaper", "ei", "--omega", "1", "--vtol", "2"],
+    ["shaper", "si", "--omega", "1"],
+    ["shaper", "si", "--omega", "1", "--omega", "1"],
+    ["shaper", "bogus", "--omega", "1"],
+    ["shaper", "zvd", "--omega", "1", "--plot", "/no/such/dir/x.png"],
+])
+def test_shaper_bad_input(capsys, argv):
+    rc, out, err = run(capsys, *argv)
+    assert rc == 2 and out == "" and len(err.strip().splitlines()) == 1

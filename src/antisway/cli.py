@@ -89,6 +89,64 @@ def cmd_modes(args) -> int:
     return 0
 
 
+# --- shaper -------------------------------------------------------------------------
+
+def design_from_args(family: str, omegas, zeta: float, vtol: float, prune: float):
+    """The shaper the ``shaper`` command describes (registry family, or ``si`` on a band)."""
+    from . import shapers
+
+    if family == "si":
+        if len(omegas) != 2:
+            raise UsageError("antisway shaper: si needs exactly two --omega values (band edges)")
+        return shapers.si(min(omegas), max(omegas), vtol, zeta)
+    shapers.get_family(family)
+    if len(omegas) == 1:
+        return shapers.design(family, omegas[0], zeta, vtol)
+    return shapers.multimode(family, omegas, zeta, vtol, prune_tol=prune or None)
+
+
+def cmd_shaper(args) -> int:
+    omegas = [2 * np.pi * w for w in args.omega] if args.hz else list(args.omega)
+    s = design_from_args(args.family, omegas, args.zeta, args.vtol, args.prune)
+    residuals = [float(s.residual_vibration(w, args.zeta)) for w in omegas]
+    if args.plot:
+        from .study.figures import save, sensitivity_figure
+
+        save(sensitivity_figure(s, omegas, args.zeta, args.vtol if args.family.startswith(
+            ("ei", "si")) else None), args.plot)
+    if args.json:
+        rep = s.to_dict()
+        rep["residual_at_design"] = residuals
+        print(json.dumps(rep, indent=2))
+        return 0
+    print(f"{s.name} shaper: {len(s)} impulses, duration {s.duration:.6f} s, zeta = {args.zeta:g}")
+    print(s.table())
+    for w, v in zip(omegas, residuals):
+        print(f"residual at {w:.5f} rad/s ({w / (2 * np.pi):.5f} Hz): {100 * v:.4g} %")
+    if args.plot:
+        print(f"sensitivity curve written to {args.plot}")
+    return 0
+
+
+def _register_shaper(sub):
+    from .shapers import FAMILIES
+
+    p = sub.add_parser("shaper", help="design an input shaper and print its impulses")
+    p.add_argument("family", choices=list(FAMILIES) + ["si"], metavar="FAMILY",
+                   help="one of: " + ", ".join(list(FAMILIES) + ["si"]))
+    p.add_argument("--omega", type=float, action="append", required=True,
+                   help="mode frequency (rad/s; Hz with --hz); repeat for a multi-mode shaper, "
+                        "or give the band edges for si")
+    p.add_argument("--hz", action="store_true", help="--omega values are in Hz")
+    p.add_argument("--zeta", type=float, default=0.0, help="design damping ratio (default 0)")
+    p.add_argument("--vtol", type=float, default=0.05, help="residual tolerance (default 0.05)")
+    p.add_argument("--prune", type=float, default=1e-3,
+                   help="multi-mode: drop impulses below this and renormalise (0 keeps all)")
+    p.add_argument("--plot", metavar="FILE.png", help="write the sensitivity curve")
+    p.add_argument("--json", action="store_true", help="print JSON")
+    p.set_defaults(func=cmd_shaper)
+
+
 # --- entry point ----------------------------------------------------------------------
 
 def build_parser() -> argparse.ArgumentParser:
@@ -107,7 +165,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 #: Functions ``register(subparsers)`` adding further sub-commands (one line per command).
-_EXTRA_COMMANDS: list = []
+_EXTRA_COMMANDS: list = [_register_shaper]
 
 
 def main(argv=None) -> int:

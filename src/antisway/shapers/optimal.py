@@ -1,0 +1,127 @@
+"""Shortest non-negative shapers meeting a residual bound over sets of frequencies.
+
+Specified insensitivity (SI, Singhose et al. 1996) and robust multi-mode design share
+one linear programme: for a trial duration T, put candidate impulses on a uniform grid
+over [0, T] and ask for non-negative amplitudes summing to 1 whose residual
+``V(omega_j) <= vtol`` at every sampled frequency. ``|P| <= v`` is enforced through
+its projections on ``n_dirs`` directions (an inscribed regular polygon, conservative by
+``cos(pi / n_dirs)``). The shortest feasible T is found by bisection; scipy's HiGHS
+solves each programme.
+"""
+from __future__ import annotations
+
+import numpy as np
+from scipy.optimize import linprog
+
+from .._validate import damping, fraction, positive
+from .shaper import Shaper
+
+
+def _feasible(T, omegas, vtol, zeta, n_grid, n_dirs):
+    t = np.linspace(0.0, T, n_grid + 1)
+    wd = omegas * np.sqrt(1 - zeta * zeta)
+    decay = np.exp(zeta * omegas[:, None] * (t[None, :] - T))  # (n_w, n_t)
+    phase = wd[:, None] * t[None, :]
+    phis = np.arange(n_dirs) * 2 * np.pi / n_dirs
+    rows = decay[None] * np.cos(phase[None] - phis[:, None, None])  # (dirs, n_w, n_t)
+    A_ub = rows.reshape(-1, t.size)
+    b_ub = np.full(A_ub.shape[0], vtol * np.cos(np.pi / n_dirs))
+    c = np.zeros(t.size)
+    c[-1] = -1.0  # prefer an impulse at T, so the shaper's duration is T
+    res = linprog(c, A_ub=A_ub, b_ub=b_ub, A_eq=np.ones((1, t.size)), b_eq=[1.0],
+                  bounds=(0, None), method="highs")
+    return (res.x, t) if res.status == 0 else None
+
+
+def min_duration_shaper(omegas, vtol: float = 0.05, zeta: float = 0.0, *, n_grid: int = 160,
+                        n_dirs: int = 16, margin: float = 0.005, rel_tol: float = 2e-3,
+                        name: str = "optimal") -> Shaper:
+    """Shortest non-negative shaper with residual <= ``vtol`` at every frequency in ``omegas``.
+
+    ``omegas`` (rad/s, any shape) should sample the bands densely; the bound is designed
+    with a ``margin`` (fraction of vtol) so it also holds between the samples. The time
+    grid has ``n_grid`` steps, so the duration is optimal to about ``1 / n_grid`` of it.
+    """
+    w = np.unique(positive("omegas", omegas).ravel())
+    vtol = fraction("vtol", vtol)
+    zeta = damping("zeta", zeta)
+    v_design = vtol * (1.0 - margin)
+    # a non-negative shaper needs at least half a period of the highest frequency
+    lo = 0.0
+    hi = np.pi / w.max()
+    best = _feasible(hi, w, v_design, zeta, n_grid, n_dirs)
+    while best is None:
+        lo, hi = hi, hi * 1.5
+        if hi > 400 * np.pi / w.min():
+            raise ValueError(f"no non-negative shaper reaches vtol = {vtol!r} over these "
+                             "frequencies within 200 periods of the lowest")
+        best = _feasible(hi, w, v_design, zeta, n_grid, n_dirs)
+    while hi - lo > rel_tol * hi:
+        mid = 0.5 * (lo + hi)
+        trial = _feasible(mid, w, v_design, zeta, n_grid, n_dirs)
+        if trial is None:
+            lo = mid
+        else:
+            hi, best = mid, trial
+    amps, t = best
+    keep = amps > 1e-9
+    a = amps[keep]
+    return Shaper.from_impulses(t[keep], a / a.sum(), (), name)
+
+
+def band(omega_lo, omega_hi, samples: int = 64) -> np.ndarray:
+    """Uniform samples of the band [omega_lo, omega_hi] (rad/s), validated."""
+    lo = positive("omega_lo", omega_lo, allow_array=False)
+    hi = positive("omega_hi", omega_hi, allow_array=False)
+    if not hi > lo:
+        raise ValueError(f"the band must not be empty: omega_hi must be > omega_lo "
+                         f"(got omega_lo = {lo!r}, omega_hi = {hi!r})")
+    return np.linspace(lo, hi, samples)
+
+
+def si(omega_lo, omega_hi, vtol: float = 0.05, zeta: float = 0.0, **kwargs) -> Shaper:
+    """Specified-insensitivity shaper: residual <= vtol over the whole band (rad/s)."""
+    w = band(omega_lo, omega_hi)
+    s = min_duration_shaper(w, vtol, zeta, name="si", **kwargs)
+    mid = float(np.sqrt(omega_lo * omega_hi))
+    return Shaper(s.times, s.amplitudes, ((mid, zeta),), "si")
+
+
+def box_frequency_bands(crane, spread: float = 0.1, samples: int = 21) -> np.ndarray:
+    """Range of each natural frequency over the box ``(1 +- spread)`` x every length.
+
+    Returns shape ``(n_modes, 2)``: [min, max] rad/s per mode, from a dense sampling of
+    the box (corners included).
+    """
+    spread = fraction("spread", spread)
+    f = np.linspace(1 - spread, 1 + spread, samples)
+    if getattr(crane, "n_modes", 1) == 2:
+        boxed = crane.scaled(f[:, None], f[None, :])
+    else:
+        boxed = crane.scaled(f)
+    om = boxed.natural_frequencies().reshape(-1, boxed.natural_frequencies().shape[-1])
+    return np.stack([om.min(axis=0), om.max(axis=0)], axis=-1)
+
+
+def robust_box(crane, spread: float = 0.1, vtol: float = 0.05, zeta: float = 0.0,
+               samples_per_band: int = 64, **kwargs) -> Shaper:
+    """Shortest non-negative shaper keeping every mode's residual <= vtol over a box.
+
+    The box is every ``(l, lp)`` within ``(1 +- spread)`` of the crane's nominal lengths.
+    The residual depends on the lengths only through the natural frequencies, so the box
+    maps to one frequency band per mode (:func:`box_frequency_bands`), and the design is
+    the multi-band :func:`min_duration_shaper` over their union.
+    """
+    bands = box_frequency_bands(crane, spread)
+    w = np.concatenate([np.linspace(lo, hi, samples_per_band) for lo, hi in bands])
+    s = min_duration_shaper(w, vtol, zeta, name="robust", **kwargs)
+    nominal = np.asarray(crane.natural_frequencies()).ravel()
+    return Shaper(s.times, s.amplitudes, tuple((float(x), zeta) for x in nominal), "robust")
+
+
+def worst_residual_over_box(shaper: Shaper, crane, spread: float = 0.1, zeta: float = 0.0,
+                            samples: int = 41) -> float:
+    """Largest residual of any mode of any crane in the box (dense sampling), fraction."""
+    bands = box_frequency_bands(crane, spread, samples=samples)
+    w = np.concatenate([np.linspace(lo, hi, 400) for lo, hi in bands])
+    return float(np.max(shaper.residual_vibration(w, zeta)))

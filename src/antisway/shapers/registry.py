@@ -1,0 +1,76 @@
+"""One table of every single-mode shaper family, looked up by name.
+
+Each entry is ``family(omega, zeta=0.0, vtol=0.05) -> Shaper`` (omega in rad/s). A new
+family is one function and one line here.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+from .._validate import positive
+from . import families, hump
+from .shaper import Shaper
+
+
+@dataclass(frozen=True)
+class Family:
+    name: str
+    design: Callable[..., Shaper]
+    summary: str
+    uses_vtol: bool = False
+
+
+def _closed(f):
+    return lambda omega, zeta=0.0, vtol=0.05: f(omega, zeta)
+
+
+def _hump(name):
+    return lambda omega, zeta=0.0, vtol=0.05: hump.design(name, omega, zeta, vtol)
+
+
+FAMILIES: dict[str, Family] = {f.name: f for f in [
+    Family("zv", _closed(families.zv), "zero vibration, 2 impulses, 0.5 period"),
+    Family("zvd", _closed(families.zvd), "zero vibration and derivative, 3 impulses, 1 period"),
+    Family("zvdd", _closed(families.zvdd), "ZVDD, 4 impulses, 1.5 periods"),
+    Family("zvddd", _closed(families.zvddd), "ZVDDD, 5 impulses, 2 periods"),
+    Family("mzv", _closed(families.mzv), "modified ZV, 3 impulses, 0.75 period"),
+    Family("ei", _hump("ei"), "extra-insensitive, 3 impulses, 1 period", True),
+    Family("ei2", _hump("ei2"), "two-hump EI, 4 impulses, 1.5 periods", True),
+    Family("ei3", _hump("ei3"), "three-hump EI, 5 impulses, 2 periods", True),
+    Family("um-zv", _hump("um-zv"), "unity-magnitude ZV (negative impulse), 1/3 period"),
+]}
+
+
+def get_family(name: str) -> Family:
+    """The registry entry for ``name`` (case-insensitive, '_' or '-')."""
+    key = str(name).lower().replace("_", "-")
+    if key not in FAMILIES:
+        raise ValueError(f"shaper family must be one of {', '.join(FAMILIES)} (got {name!r})")
+    return FAMILIES[key]
+
+
+def design(name: str, omega, zeta: float = 0.0, vtol: float = 0.05) -> Shaper:
+    """Design the single-mode shaper ``name`` for ``omega`` rad/s."""
+    return get_family(name).design(omega, zeta, vtol)
+
+
+def multimode(family, omegas, zeta: float = 0.0, vtol: float = 0.05,
+              prune_tol: float | None = 1e-3) -> Shaper:
+    """Convolution of one single-mode shaper per frequency, pruned and renormalised.
+
+    ``family`` is a registry name or a callable ``f(omega, zeta, vtol)``; ``omegas``
+    rad/s (e.g. ``crane.natural_frequencies()``). Impulses below ``prune_tol`` are dropped
+    and the rest renormalised (the paper's Dual-ZVD rule); ``None`` keeps them all.
+    The paper's Dual-ZVD is ``multimode("zvd", crane.natural_frequencies(), 0.2)``.
+    """
+    design_one = get_family(family).design if isinstance(family, str) else family
+    w = np.atleast_1d(positive("omegas", omegas)).ravel()
+    shaper = Shaper.unit()
+    for omega in w:
+        shaper = shaper * design_one(float(omega), zeta, vtol)
+    name = f"multi-{family}" if isinstance(family, str) else "multimode"
+    shaper = Shaper(shaper.times, shaper.amplitudes, shaper.modes, name)
+    return shaper.prune(prune_tol) if prune_tol else shaper

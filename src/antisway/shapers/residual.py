@@ -1,0 +1,30 @@
+"""Residual vibration of a damped second-order mode after an impulse sequence.
+
+For impulses ``A_i`` at ``t_i`` (last ``t_n``) and a mode of natural frequency ``omega``
+(rad/s) and damping ratio ``zeta``, the residual vibration relative to a single unit
+impulse is
+
+    V = exp(-zeta omega t_n) |sum_i A_i exp((zeta omega + i omega_d) t_i)|,
+    omega_d = omega sqrt(1 - zeta^2)
+
+(Singer and Seering 1990; Singhose 2009). V is a fraction: 1.0 means no reduction,
+0.05 is the usual 5 % tolerance.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+
+def phasor(times: np.ndarray, amplitudes: np.ndarray, omega, zeta: float = 0.0) -> np.ndarray:
+    """``sum_i A_i exp((zeta omega + i omega_d)(t_i - t_n))``, complex, shape of ``omega``."""
+    om = np.asarray(omega, dtype=float)[..., None]
+    s = om * (zeta + 1j * np.sqrt(1.0 - zeta * zeta))
+    # referencing times to the last impulse keeps the exponentials bounded
+    return np.sum(amplitudes * np.exp(s * (times - times[-1])), axis=-1)
+
+
+def residual_vibration(times, amplitudes, omega, zeta: float = 0.0) -> np.ndarray:
+    """Residual vibration fraction V (see module docstring), shape of ``omega``."""
+    times = np.asarray(times, dtype=float)
+    amplitudes = np.asarray(amplitudes, dtype=float)
+    return np.abs(phasor(times, amplitudes, omega, zeta))

@@ -1,0 +1,1 @@
+"""Studies, figures and reports built on the library (the only place matplotlib is used)."""
