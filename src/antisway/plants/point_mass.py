@@ -63,6 +63,25 @@ class PointMassCrane:
         dom = -(self.g * np.sin(th) + np.asarray(accel) * np.cos(th)) / l
         return np.stack(np.broadcast_arrays(om, dom), axis=-1)
 
+    def rhs_columns(self, y: np.ndarray, u) -> np.ndarray:
+        """Nonlinear derivative in state-first layout: ``y`` shape ``(2, N)``."""
+        out = np.empty_like(y)
+        out[0] = y[1]
+        out[1] = -(self.g * np.sin(y[0]) + u * np.cos(y[0])) / self.rope_length
+        return out
+
+    def column_rhs(self):
+        """``f(y, u)`` for integrators (state-first layout), see :meth:`rhs_columns`."""
+        return self.rhs_columns
+
+    def take(self, indices) -> "PointMassCrane":
+        """The cranes at ``indices`` of a flat (1-D) batch."""
+        return PointMassCrane(np.broadcast_to(self.rope_length, self.shape)[indices], self.g)
+
+    def flat(self, shape) -> "PointMassCrane":
+        """The crane broadcast to batch ``shape`` and flattened to 1-D."""
+        return PointMassCrane(np.broadcast_to(self.rope_length, shape).ravel(), self.g)
+
     def impulse_modal_coefficients(self) -> np.ndarray:
         """C with ``theta(t) = C[..., 0, 0] sin(omega t)`` for a unit impulse of u.
 

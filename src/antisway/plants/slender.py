@@ -141,12 +141,55 @@ class SlenderPayloadCrane:
         dd1, dd2 = self._accelerations(th1, th2, w1, w2, np.asarray(accel))
         return np.stack(np.broadcast_arrays(w1, w2, dd1, dd2), axis=-1)
 
+    def rhs_columns(self, y: np.ndarray, u) -> np.ndarray:
+        """Nonlinear derivative in state-first layout: ``y`` shape ``(4, N)`` for a flat batch
+        of N cranes (lengths of shape ``(N,)`` or scalar), ``u`` scalar or ``(N,)``."""
+        return self.column_rhs()(y, u)
+
+    def column_rhs(self):
+        """A fast ``f(y, u)`` for integrators: state-first ``y`` of shape ``(4, N)``.
+
+        Both equations are evaluated as rows of (2, N) arrays with the length factors
+        precomputed, so one call is about 25 numpy operations (the hot path of
+        :func:`antisway.simulate.simulate`).
+        """
+        l, lp = self._lengths()
+        g = self.g
+        coef_w = np.stack([-0.5 * lp, 1.5 * l])  # multiplies s12 * [w2^2, w1^2]
+        inv_len = np.stack([1.0 / l, 1.0 / lp])
+        coef_u = np.array([[1.0], [1.5]])
+        coef_g = np.array([[g], [1.5 * g]])
+        coef_m = np.array([[0.5], [1.5]])
+
+        def f(y, u):
+            sn = np.sin(y[:2])
+            cs = np.cos(y[:2])
+            c12 = cs[0] * cs[1] + sn[0] * sn[1]
+            s12 = sn[0] * cs[1] - cs[0] * sn[1]
+            w = y[2:]
+            force = (w[::-1] * w[::-1]) * coef_w
+            force *= s12
+            force -= cs * (coef_u * u)
+            force -= coef_g * sn
+            inv = 1.0 / (1.0 - 0.75 * c12 * c12)
+            out = np.empty_like(y)
+            out[:2] = w
+            acc = force - coef_m * (c12 * force[::-1])
+            acc *= inv_len
+            acc *= inv
+            out[2:] = acc
+            return out
+
+        return f
+
     def _accelerations(self, th1, th2, w1, w2, u):
+        return self._accelerations_sc(np.sin(th1), np.cos(th1), np.sin(th2), np.cos(th2),
+                                      w1, w2, u)
+
+    def _accelerations_sc(self, s1, c1, s2, c2, w1, w2, u):
         """Angular accelerations from the 2x2 mass matrix solved in closed form."""
         l, lp = self.rope_length, self.payload_length
         g = self.g
-        s1, c1 = np.sin(th1), np.cos(th1)
-        s2, c2 = np.sin(th2), np.cos(th2)
         c12 = c1 * c2 + s1 * s2
         s12 = s1 * c2 - c1 * s2
         # M [th1'', th2''] = f with M = [[l, lp/2 c12], [3l/2 c12, lp]]
@@ -156,6 +199,16 @@ class SlenderPayloadCrane:
         dd1 = (f1 - 0.5 * c12 * f2) * inv / l
         dd2 = (f2 - 1.5 * c12 * f1) * inv / lp
         return dd1, dd2
+
+    def take(self, indices) -> "SlenderPayloadCrane":
+        """The cranes at ``indices`` of a flat (1-D) batch."""
+        l, lp = self._lengths()
+        return SlenderPayloadCrane(l[indices], lp[indices], self.g)
+
+    def flat(self, shape) -> "SlenderPayloadCrane":
+        """The crane broadcast to batch ``shape`` and flattened to 1-D."""
+        return SlenderPayloadCrane(np.broadcast_to(self.rope_length, shape).ravel(),
+                                   np.broadcast_to(self.payload_length, shape).ravel(), self.g)
 
     def impulse_modal_coefficients(self) -> np.ndarray:
         """C with ``theta_i(t) = sum_k C[..., i, k] sin(omega_k t)`` for a unit impulse of u.

@@ -43,3 +43,28 @@ def sensitivity_figure(shaper, omegas_design, zeta: float = 0.0, vtol: float | N
     ax.grid(alpha=0.3)
     ax.legend()
     return fig
+
+
+def response_figure(response, title: str = "", index=None):
+    """theta3 (deg) and trolley velocity (m/s) against time for one run of a response.
+
+    ``index`` picks the run of a batched response (default: the first).
+    """
+    plt = _pyplot()
+    th = response.theta3
+    if th.ndim > 1:
+        idx = (0,) * (th.ndim - 1) if index is None else index
+        th = th[idx]
+    vel = response.velocity if response.velocity.ndim == 1 else response.velocity[0]
+    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(8, 5.5), sharex=True)
+    ax1.plot(response.time, np.degrees(th), lw=1.3)
+    end = float(np.max(response.command_end))
+    for ax in (ax1, ax2):
+        ax.axvline(end, color="0.5", ls=":", lw=1)
+        ax.grid(alpha=0.3)
+    ax1.set_ylabel("payload angle theta3 (deg)")
+    ax2.plot(response.time, vel, color="tab:orange", lw=1.3)
+    ax2.set_ylabel("trolley velocity (m/s)")
+    ax2.set_xlabel("time (s)")
+    ax1.set_title(title or f"{response.model} simulation")
+    return fig

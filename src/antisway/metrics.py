@@ -1,0 +1,73 @@
+"""Measures of a simulated run: residual and peak swing, suppression, settling, time cost.
+
+All take a :class:`~antisway.simulate.Response` and work over its batch (results have
+shape ``response.shape``). Angles in rad, times in s.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ._validate import non_negative, positive
+
+
+def _after_end_mask(response, window):
+    t = response.time
+    end = np.asarray(response.command_end)[..., None]
+    mask = (t >= end - 1e-12) & (t <= end + window + 1e-9)
+    return mask
+
+
+def residual_swing(response, window: float = 30.0, angle: str = "theta3") -> np.ndarray:
+    """Largest |angle| after the command ends, over ``window`` s (default 30 s).
+
+    The response must cover the window: its last sample must be at or after
+    ``command_end + window`` for every run.
+    """
+    window = positive("window", window, allow_array=False)
+    needed = float(np.max(response.command_end)) + window
+    if response.time[-1] < needed - 1e-9:
+        raise ValueError(f"window must fit in the simulated time: it needs t_end >= {needed:g} s "
+                         f"(the run ends at {response.time[-1]:g} s)")
+    theta = getattr(response, angle)
+    return np.max(np.where(_after_end_mask(response, window), np.abs(theta), 0.0), axis=-1)
+
+
+def peak_swing(response, angle: str = "theta3") -> np.ndarray:
+    """Largest |angle| over the whole run, rad."""
+    return np.max(np.abs(getattr(response, angle)), axis=-1)
+
+
+def suppression_rate(residual, baseline) -> np.ndarray:
+    """Residual swing reduction relative to ``baseline``, in %: ``100 (1 - r / b)``.
+
+    Negative when shaping made the swing larger (the paper's condition 6).
+    """
+    residual = np.asarray(residual, float)
+    baseline = np.asarray(baseline, float)
+    if np.any(baseline <= 0):
+        raise ValueError("baseline must be > 0 (the unshaped residual swing)")
+    return 100.0 * (1.0 - residual / baseline)
+
+
+def settling_time(response, threshold: float = np.radians(0.5), angle: str = "theta3") -> np.ndarray:
+    """Time after the command ends until |angle| stays below ``threshold`` (rad), s.
+
+    0 when it never exceeds the threshold after the end; ``inf`` when it still does at
+    the last sample (the run was too short to see it settle).
+    """
+    threshold = positive("threshold", threshold, allow_array=False)
+    theta = np.abs(getattr(response, angle))
+    t = response.time
+    end = np.asarray(response.command_end)
+    after = t >= end[..., None] - 1e-12
+    over = after & (theta >= threshold)
+    any_over = over.any(axis=-1)
+    last = t.size - 1 - np.argmax(over[..., ::-1], axis=-1)
+    settle = np.where(any_over, t[np.minimum(last + 1, t.size - 1)] - end, 0.0)
+    return np.where(any_over & (last == t.size - 1), np.inf, np.maximum(settle, 0.0))
+
+
+def shaping_time_cost(shaped_command, unshaped_command) -> float:
+    """How much longer the shaped command takes than the unshaped one, s."""
+    cost = shaped_command.end_time - unshaped_command.end_time
+    return float(non_negative("shaping time cost", round(cost, 12)))

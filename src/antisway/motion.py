@@ -1,0 +1,228 @@
+"""Trolley moves and shaped commands, kept exact as piecewise-linear accelerations.
+
+A command is a sequence of segments ``[t_i, t_{i+1})`` on which the trolley acceleration
+is ``a_i + j_i (t - t_i)`` (m/s^2; ``j_i`` the jerk, m/s^3); after the last breakpoint it is
+zero. Trapezoidal moves have ``j = 0`` (piecewise constant); S-curves ramp linearly.
+Convolving with a shaper keeps that form, so shaped commands stay exact: no sampling.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ._validate import non_negative, positive
+from .shapers import Shaper
+
+_MERGE = 1e-12  # s: breakpoints closer than this are one
+
+
+@dataclass(frozen=True, eq=False)
+class AccelCommand:
+    """Piecewise-linear trolley acceleration starting and ending at rest.
+
+    ``breakpoints`` shape ``(m+1,)`` s, ascending from 0; ``accel`` and ``jerk`` shape
+    ``(m,)``: the value at each segment's start (m/s^2) and its slope (m/s^3).
+    """
+
+    breakpoints: np.ndarray
+    accel: np.ndarray
+    jerk: np.ndarray
+    name: str = ""
+
+    def __post_init__(self):
+        bp = np.asarray(self.breakpoints, float)
+        a = np.asarray(self.accel, float)
+        j = np.asarray(self.jerk, float)
+        if bp.ndim != 1 or bp.size < 1 or a.shape != (bp.size - 1,) or j.shape != a.shape:
+            raise ValueError("breakpoints must have one more entry than accel and jerk")
+        if bp[0] != 0 or np.any(np.diff(bp) <= 0) or not np.all(np.isfinite(bp)):
+            raise ValueError("breakpoints must start at 0 s and ascend strictly")
+        for arr in (bp, a, j):
+            arr.setflags(write=False)
+        object.__setattr__(self, "breakpoints", bp)
+        object.__setattr__(self, "accel", a)
+        object.__setattr__(self, "jerk", j)
+
+    @classmethod
+    def zero(cls, duration: float = 0.0) -> "AccelCommand":
+        """No motion (for free swing from an initial state)."""
+        if duration <= 0:
+            return cls(np.zeros(1), np.zeros(0), np.zeros(0), "rest")
+        return cls(np.array([0.0, duration]), np.zeros(1), np.zeros(1), "rest")
+
+    @property
+    def end_time(self) -> float:
+        """When the command is over (acceleration zero from then on), s."""
+        return float(self.breakpoints[-1])
+
+    def segment_values(self, starts) -> tuple[np.ndarray, np.ndarray]:
+        """(acceleration, jerk) just after each time in ``starts`` (right limits)."""
+        starts = np.asarray(starts, float)
+        idx = np.searchsorted(self.breakpoints, starts + _MERGE, side="right") - 1
+        inside = (idx >= 0) & (idx < self.accel.size)
+        k = np.clip(idx, 0, max(self.accel.size - 1, 0))
+        if self.accel.size == 0:
+            return np.zeros_like(starts), np.zeros_like(starts)
+        tau = starts - self.breakpoints[k]
+        a = np.where(inside, self.accel[k] + self.jerk[k] * tau, 0.0)
+        j = np.where(inside, self.jerk[k], 0.0)
+        return a, j
+
+    def _knots(self):
+        """Velocity and position at every breakpoint (the move starts at rest at x = 0)."""
+        h = np.diff(self.breakpoints)
+        dv = self.accel * h + self.jerk * h * h / 2
+        v = np.concatenate([[0.0], np.cumsum(dv)])
+        dx = v[:-1] * h + self.accel * h * h / 2 + self.jerk * h**3 / 6
+        x = np.concatenate([[0.0], np.cumsum(dx)])
+        return v, x
+
+    def evaluate(self, t) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Acceleration (m/s^2), velocity (m/s) and position (m) at times ``t`` (s)."""
+        t = np.asarray(t, float)
+        v_k, x_k = self._knots()
+        if self.accel.size == 0:
+            z = np.zeros_like(t)
+            return z, z.copy(), z.copy()
+        idx = np.clip(np.searchsorted(self.breakpoints, t, side="right") - 1, 0, self.accel.size)
+        after = idx >= self.accel.size
+        k = np.minimum(idx, self.accel.size - 1)
+        tau = np.where(after, 0.0, t - self.breakpoints[k])
+        a0, j0 = self.accel[k], self.jerk[k]
+        acc = np.where(after | (t < 0), 0.0, a0 + j0 * tau)
+        vel = np.where(after, v_k[-1], v_k[k] + a0 * tau + j0 * tau**2 / 2)
+        pos = np.where(after, x_k[-1] + v_k[-1] * (t - self.end_time),
+                       x_k[k] + v_k[k] * tau + a0 * tau**2 / 2 + j0 * tau**3 / 6)
+        return acc, vel, pos
+
+    @property
+    def final_velocity(self) -> float:
+        return float(self._knots()[0][-1])
+
+    @property
+    def final_position(self) -> float:
+        return float(self._knots()[1][-1])
+
+    def sample(self, dt: float, t_end: float | None = None):
+        """(t, acceleration, velocity, position) on the grid ``k dt`` up to ``t_end``."""
+        dt = positive("dt", dt, allow_array=False)
+        t_end = self.end_time if t_end is None else t_end
+        t = dt * np.arange(int(np.floor(t_end / dt + 1e-9)) + 1)
+        return (t, *self.evaluate(t))
+
+
+@dataclass(frozen=True)
+class TrapezoidalMove:
+    """Trapezoidal velocity: ramp for ``accel_time``, cruise, ramp down; ``move_time`` total.
+
+    Travels ``distance`` m in ``move_time`` s with cruise speed
+    ``distance / (move_time - accel_time)`` (ramps inside the move).
+    """
+
+    distance: float
+    move_time: float
+    accel_time: float
+
+    def __post_init__(self):
+        positive("distance", self.distance, allow_array=False)
+        positive("move_time", self.move_time, allow_array=False)
+        positive("accel_time", self.accel_time, allow_array=False)
+        if self.accel_time > self.move_time / 2:
+            raise ValueError(f"accel_time must lie in (0, move_time/2 = {self.move_time / 2:g}] s "
+                             f"(got {self.accel_time!r})")
+
+    @classmethod
+    def from_limits(cls, distance: float, v_max: float, a_max: float) -> "TrapezoidalMove":
+        """The fastest move within speed ``v_max`` (m/s) and acceleration ``a_max`` (m/s^2)."""
+        d = positive("distance", distance, allow_array=False)
+        v = positive("v_max", v_max, allow_array=False)
+        a = positive("a_max", a_max, allow_array=False)
+        if d >= v * v / a:
+            return cls(d, d / v + v / a, v / a)
+        ta = np.sqrt(d / a)  # triangular: never reaches v_max
+        return cls(d, 2 * ta, ta)
+
+    @property
+    def cruise_speed(self) -> float:
+        return self.distance / (self.move_time - self.accel_time)
+
+    @property
+    def peak_accel(self) -> float:
+        return self.cruise_speed / self.accel_time
+
+    def command(self) -> AccelCommand:
+        T, ta, a = self.move_time, self.accel_time, self.peak_accel
+        if np.isclose(2 * ta, T, rtol=0, atol=_MERGE):
+            return AccelCommand(np.array([0, ta, T]), np.array([a, -a]), np.zeros(2), "trapezoid")
+        return AccelCommand(np.array([0, ta, T - ta, T]), np.array([a, 0.0, -a]), np.zeros(3),
+                            "trapezoid")
+
+
+@dataclass(frozen=True)
+class SCurveMove:
+    """Jerk-limited move: like :class:`TrapezoidalMove`, each ramp's acceleration rising
+    and falling linearly over ``jerk_time`` s (``0 < jerk_time <= accel_time / 2``)."""
+
+    distance: float
+    move_time: float
+    accel_time: float
+    jerk_time: float
+
+    def __post_init__(self):
+        TrapezoidalMove(self.distance, self.move_time, self.accel_time)
+        positive("jerk_time", self.jerk_time, allow_array=False)
+        if self.jerk_time > self.accel_time / 2:
+            raise ValueError(f"jerk_time must lie in (0, accel_time/2 = {self.accel_time / 2:g}] s "
+                             f"(got {self.jerk_time!r})")
+
+    @property
+    def cruise_speed(self) -> float:
+        return self.distance / (self.move_time - self.accel_time)
+
+    @property
+    def peak_accel(self) -> float:
+        return self.cruise_speed / (self.accel_time - self.jerk_time)
+
+    def command(self) -> AccelCommand:
+        T, ta, tj, a = self.move_time, self.accel_time, self.jerk_time, self.peak_accel
+        J = a / tj
+        ramp_t = [0, tj, ta - tj]
+        ramp_a = [0.0, a, a]
+        ramp_j = [J, 0.0, -J]
+        bp = ramp_t + [ta] + [T - ta, T - ta + tj, T - tj] + [T]
+        acc = ramp_a + [0.0] + [0.0, -a, -a]
+        jerk = ramp_j + [0.0] + [-J, 0.0, J]
+        bp, acc, jerk = np.array(bp, float), np.array(acc), np.array(jerk)
+        keep = np.diff(bp) > _MERGE  # drop empty hold / cruise phases
+        return AccelCommand(np.concatenate([[0.0], bp[1:][keep]]), acc[keep], jerk[keep], "s-curve")
+
+
+def _as_command(move) -> AccelCommand:
+    if isinstance(move, AccelCommand):
+        return move
+    if hasattr(move, "command"):
+        return move.command()
+    raise ValueError(f"move must be an AccelCommand or a move with .command() (got {type(move)!r})")
+
+
+def shape(move, shaper: Shaper) -> AccelCommand:
+    """The command convolved with ``shaper``'s impulses, exactly (piecewise linear).
+
+    Its ``end_time`` is the move's end plus the shaper's duration; where the trolley
+    stops is unchanged, since the amplitudes sum to 1.
+    """
+    ref = _as_command(move)
+    if not isinstance(shaper, Shaper):
+        raise ValueError(f"shaper must be a Shaper (got {type(shaper)!r})")
+    bp = np.unique((ref.breakpoints[:, None] + shaper.times[None, :]).ravel())
+    bp = bp[np.concatenate([[True], np.diff(bp) > _MERGE])]
+    starts = bp[:-1]
+    acc = np.zeros(starts.size)
+    jerk = np.zeros(starts.size)
+    for tau, amp in zip(shaper.times, shaper.amplitudes):
+        a, j = ref.segment_values(starts - tau)
+        acc += amp * np.where(starts - tau >= -_MERGE, a, 0.0)
+        jerk += amp * np.where(starts - tau >= -_MERGE, j, 0.0)
+    name = f"{ref.name}+{shaper.name}" if shaper.name else ref.name
+    return AccelCommand(bp, acc, jerk, name)
