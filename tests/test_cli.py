@@ -87,3 +87,40 @@ def test_shaper_plot_is_written(tmp_path, capsys):
 def test_shaper_bad_input(capsys, argv):
     rc, out, err = run(capsys, *argv)
     assert rc == 2 and out == "" and len(err.strip().splitlines()) == 1
+
+
+def test_simulate_json_matches_library(capsys):
+    from antisway.metrics import peak_swing, residual_swing
+    from antisway.motion import TrapezoidalMove, shape
+    from antisway.shapers import multimode
+    from antisway.simulate import simulate
+
+    rc, out, _ = run(capsys, "simulate", "--rope", "10", "--payload", "3", "--distance", "9",
+                     "--move-time", "6", "--shaper", "zvd", "--zeta", "0.2", "--json")
+    assert rc == 0
+    rep = json.loads(out)
+    crane = SlenderPayloadCrane(10, 3)
+    cmd = shape(TrapezoidalMove(9, 6, 1.2), multimode("zvd", crane.natural_frequencies(), 0.2))
+    r = simulate(crane, cmd, cmd.end_time + 30)
+    assert rep["residual_swing_deg"] == pytest.approx(np.degrees(residual_swing(r)), rel=1e-9)
+    assert rep["peak_swing_deg"] == pytest.approx(np.degrees(peak_swing(r)), rel=1e-9)
+    assert rep["move_time_s"] == pytest.approx(cmd.end_time)
+
+
+def test_simulate_table_and_plot(tmp_path, capsys):
+    rc, out, _ = run(capsys, "simulate", "--rope", "4", "--distance", "2", "--move-time", "3",
+                     "--linear", "--plot", str(tmp_path / "s.png"))
+    assert rc == 0 and "residual swing" in out and "linear model" in out
+    assert (tmp_path / "s.png").exists()
+
+
+@pytest.mark.parametrize("argv", [
+    ["simulate", "--rope", "3", "--distance", "-2", "--move-time", "3"],
+    ["simulate", "--rope", "3", "--distance", "2", "--move-time", "3", "--accel-time", "2"],
+    ["simulate", "--rope", "3", "--distance", "2", "--move-time", "0"],
+    ["simulate", "--rope", "3", "--distance", "2", "--move-time", "3", "--shaper", "zzz"],
+    ["simulate", "--rope", "3", "--distance", "2"],
+])
+def test_simulate_bad_input(capsys, argv):
+    rc, out, err = run(capsys, *argv)
+    assert rc == 2 and out == "" and len(err.strip().splitlines()) == 1

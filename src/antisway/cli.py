@@ -147,6 +147,84 @@ def _register_shaper(sub):
     p.set_defaults(func=cmd_shaper)
 
 
+# --- simulate -----------------------------------------------------------------------
+
+def simulate_report(crane, move, shaper_name=None, zeta=0.0, vtol=0.05, model="nonlinear",
+                    window=30.0, settle_deg=0.5):
+    """Shape ``move`` for every mode of ``crane``, simulate it and measure the swing."""
+    from . import metrics, shapers
+    from .motion import shape
+    from .simulate import simulate
+
+    if shaper_name in (None, "none"):
+        shaper = shapers.Shaper.unit()
+    else:
+        shaper = shapers.multimode(shaper_name, crane.natural_frequencies(), zeta, vtol)
+    cmd = shape(move, shaper)
+    r = simulate(crane, cmd, cmd.end_time + window, model=model)
+    rep = {
+        "model": model,
+        "shaper": shaper.name, "shaper_zeta": zeta, "impulses": len(shaper),
+        "distance_m": move.distance, "move_time_s": cmd.end_time,
+        "unshaped_move_time_s": move.move_time, "accel_time_s": move.accel_time,
+        "peak_swing_deg": float(np.degrees(metrics.peak_swing(r))),
+        "residual_swing_deg": float(np.degrees(metrics.residual_swing(r, window))),
+        "residual_window_s": window,
+        "settling_time_s": float(metrics.settling_time(r, np.radians(settle_deg))),
+        "settle_threshold_deg": settle_deg,
+    }
+    return rep, r
+
+
+def cmd_simulate(args) -> int:
+    from .motion import TrapezoidalMove
+
+    crane = _crane(args)
+    accel_time = args.accel_time if args.accel_time is not None else args.move_time / 5
+    move = TrapezoidalMove(args.distance, args.move_time, accel_time)
+    rep, r = simulate_report(crane, move, args.shaper, args.zeta, args.vtol,
+                             "linear" if args.linear else "nonlinear", args.window, args.settle_deg)
+    if args.plot:
+        r.plot(args.plot, title=f"{crane.describe()}; shaper {rep['shaper']}")
+    if args.json:
+        print(json.dumps(rep, indent=2))
+        return 0
+    print(f"{crane.describe()}; {args.distance:g} m in {args.move_time:g} s "
+          f"(ramps {accel_time:g} s); {rep['model']} model")
+    print(f"shaper: {rep['shaper']} ({rep['impulses']} impulses, design zeta {args.zeta:g})")
+    print(f"move time:       {rep['move_time_s']:.3f} s "
+          f"(+{rep['move_time_s'] - rep['unshaped_move_time_s']:.3f} s for shaping)")
+    print(f"peak swing:      {rep['peak_swing_deg']:.4f} deg")
+    print(f"residual swing:  {rep['residual_swing_deg']:.4f} deg "
+          f"(max |theta3| over {args.window:g} s after the command ends)")
+    print(f"settling time:   {rep['settling_time_s']:.2f} s (until |theta3| < {args.settle_deg:g} deg)")
+    if args.plot:
+        print(f"figure written to {args.plot}")
+    return 0
+
+
+def _register_simulate(sub):
+    from .shapers import FAMILIES
+
+    p = sub.add_parser("simulate", help="simulate a (shaped) trapezoidal move and measure the swing")
+    _add_crane_args(p)
+    p.add_argument("--distance", type=float, required=True, help="travel distance in m")
+    p.add_argument("--move-time", type=float, required=True, help="unshaped move time in s")
+    p.add_argument("--accel-time", type=float, default=None,
+                   help="ramp time in s (default move-time / 5)")
+    p.add_argument("--shaper", choices=["none"] + list(FAMILIES), default="none",
+                   help="shaper family, designed on every mode of the crane (default none)")
+    p.add_argument("--zeta", type=float, default=0.0, help="design damping ratio (default 0)")
+    p.add_argument("--vtol", type=float, default=0.05, help="EI-family tolerance (default 0.05)")
+    p.add_argument("--linear", action="store_true", help="use the (exact) linear model")
+    p.add_argument("--window", type=float, default=30.0, help="residual window in s (default 30)")
+    p.add_argument("--settle-deg", type=float, default=0.5,
+                   help="settling threshold in deg (default 0.5)")
+    p.add_argument("--plot", metavar="FILE.png", help="draw theta3 and trolley velocity")
+    p.add_argument("--json", action="store_true", help="print JSON")
+    p.set_defaults(func=cmd_simulate)
+
+
 # --- entry point ----------------------------------------------------------------------
 
 def build_parser() -> argparse.ArgumentParser:
@@ -165,7 +243,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 #: Functions ``register(subparsers)`` adding further sub-commands (one line per command).
-_EXTRA_COMMANDS: list = [_register_shaper]
+_EXTRA_COMMANDS: list = [_register_shaper, _register_simulate]
 
 
 def main(argv=None) -> int:

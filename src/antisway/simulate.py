@@ -116,7 +116,7 @@ def simulate(crane, command, t_end: float, dt: float = 0.01, model: str = "nonli
     ``crane``: a crane model, possibly batched (lengths arrays). ``command``: an
     :class:`~antisway.motion.AccelCommand`, a move with ``.command()``, or a list of them
     (a command batch, broadcast against the crane batch as a trailing axis). Outputs are
-    sampled every ``dt`` s. ``initial_state`` (batch + (n_states,)) defaults to rest.
+    sampled every ``dt`` s up to the first sample at or after ``t_end``. ``initial_state`` (batch + (n_states,)) defaults to rest.
     ``t_end`` must not come before the (last) command ends.
     """
     cmds = _commands(command)
@@ -140,8 +140,9 @@ def simulate(crane, command, t_end: float, dt: float = 0.01, model: str = "nonli
     if initial_state is not None:
         y0 = np.broadcast_to(np.asarray(initial_state, float), shape + (n,)).reshape(N, n).T.copy()
 
-    time = dt * np.arange(int(np.floor(t_end / dt + 1e-9)) + 1)
-    table = _segment_table(cmds, t_end)
+    # sample every dt up to the first sample at or after t_end
+    time = dt * np.arange(int(np.ceil(t_end / dt - 1e-9)) + 1)
+    table = _segment_table(cmds, float(time[-1]))
     if model == "linear":
         angles = _linear(flat, table, cmd_index, time, y0)
     else:

@@ -1,0 +1,149 @@
+"""Applicability boundary of the small-angle model (the paper's Sec. 2.3, Figs. 3-4).
+
+A configuration (l, lp) is *valid* when the peak of |theta1|, |theta2| and |theta3| in
+the analytic response to a unit impulse of trolley acceleration (a 1 m/s velocity step)
+over 0..30 s stays at or below a threshold (10 deg). The valid region is then fitted
+with the paper's form ``lp > c0 - c1 (1 - exp(-l/tau1)) - c2 (1 - exp(-l/tau2))``.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import least_squares
+
+from ._validate import positive
+from .plants import SlenderPayloadCrane
+
+#: The paper's fitted constants (c0, c1, tau1, c2, tau2) and valid count, for comparison.
+PAPER_CONSTANTS = {"c0": 6620.9, "c1": 6598.1, "tau1": 0.25223, "c2": 33.5, "tau2": 2.8609}
+PAPER_VALID_COUNT = 2657
+
+
+def grid_axis(lo: float, hi: float, step: float, name: str) -> np.ndarray:
+    """``lo, lo + step, ..., hi`` (inclusive), validated."""
+    lo = positive(f"{name} minimum", lo, allow_array=False)
+    hi = positive(f"{name} maximum", hi, allow_array=False)
+    step = positive(f"{name} step", step, allow_array=False)
+    if hi < lo:
+        raise ValueError(f"{name} maximum must be >= its minimum (got {lo!r} .. {hi!r})")
+    return lo + step * np.arange(int(np.floor((hi - lo) / step + 1e-9)) + 1)
+
+
+@dataclass(frozen=True, eq=False)
+class BoundarySweep:
+    """Result of :func:`sweep`: axes (m), peaks (rad, shape (n_l, n_lp)) and the valid mask."""
+
+    rope: np.ndarray
+    payload: np.ndarray
+    peak: np.ndarray
+    threshold: float
+    g: float
+
+    @property
+    def valid(self) -> np.ndarray:
+        return self.peak <= self.threshold
+
+    @property
+    def valid_count(self) -> int:
+        return int(self.valid.sum())
+
+    def valid_configurations(self) -> tuple[np.ndarray, np.ndarray]:
+        """(l, lp) of every valid configuration, 1-D arrays in grid order."""
+        L, LP = np.meshgrid(self.rope, self.payload, indexing="ij")
+        return L[self.valid], LP[self.valid]
+
+
+def sweep(rope, payload, threshold_deg: float = 10.0, duration: float = 30.0, dt: float = 0.01,
+          g: float = 9.81, chunk: int = 512) -> BoundarySweep:
+    """Peak impulse-response angle of every (l, lp) on the grid ``rope x payload`` (m)."""
+    rope = np.asarray(rope, float)
+    payload = np.asarray(payload, float)
+    threshold = np.radians(positive("threshold_deg", threshold_deg, allow_array=False))
+    t = np.arange(int(round(positive("duration", duration, allow_array=False)
+                            / positive("dt", dt, allow_array=False))) + 1) * dt
+    L, LP = np.meshgrid(rope, payload, indexing="ij")
+    flat_l, flat_lp = L.ravel(), LP.ravel()
+    peak = np.empty(flat_l.size)
+    for i in range(0, flat_l.size, chunk):
+        sl = slice(i, i + chunk)
+        r = SlenderPayloadCrane(flat_l[sl], flat_lp[sl], g).impulse_response(t)
+        peak[sl] = np.max(np.maximum(np.maximum(np.abs(r.theta1), np.abs(r.theta2)),
+                                     np.abs(r.theta3)), axis=-1)
+    return BoundarySweep(rope, payload, peak.reshape(L.shape), float(threshold), g)
+
+
+def boundary_curve(l, c0, c1, tau1, c2, tau2):
+    """The paper's boundary form: lp above this (m) is valid at rope length ``l`` (m)."""
+    l = np.asarray(l, float)
+    return c0 - c1 * (1 - np.exp(-l / tau1)) - c2 * (1 - np.exp(-l / tau2))
+
+
+def transition_points(result: BoundarySweep) -> tuple[np.ndarray, np.ndarray]:
+    """Per rope length with both valid and invalid payloads, the lp midway between the
+    largest invalid and the smallest valid payload length. (l, lp) arrays."""
+    ls, lps = [], []
+    step = np.diff(result.payload).mean() if result.payload.size > 1 else 0.0
+    for i, l in enumerate(result.rope):
+        v = result.valid[i]
+        if v.all() or not v.any():
+            continue
+        first_valid = result.payload[np.argmax(v)]
+        ls.append(l)
+        lps.append(first_valid - step / 2)
+    return np.array(ls), np.array(lps)
+
+
+@dataclass(frozen=True)
+class BoundaryFit:
+    c0: float
+    c1: float
+    tau1: float
+    c2: float
+    tau2: float
+    rmse: float  # m, of the fitted curve against the transition points
+    misclassified: int  # grid points on the wrong side of the curve
+
+    def constants(self) -> dict:
+        return {"c0": self.c0, "c1": self.c1, "tau1": self.tau1, "c2": self.c2, "tau2": self.tau2}
+
+    def __call__(self, l):
+        return boundary_curve(l, self.c0, self.c1, self.tau1, self.c2, self.tau2)
+
+
+def fit_boundary(result: BoundarySweep) -> BoundaryFit:
+    """Least-squares fit of the paper's form to the transition points (scipy).
+
+    Bounds: c0, c1, c2 >= 0 and 0.01 <= tau <= 100 m. Several starts are tried
+    (including the paper's constants) and the lowest RMSE is kept; the two exponentials
+    are ordered so that tau1 <= tau2.
+    """
+    ls, lps = transition_points(result)
+    if ls.size < 5:
+        raise ValueError(f"the sweep has only {ls.size} rope lengths with a transition; "
+                         "at least 5 are needed to fit 5 constants (widen the grid)")
+
+    def resid(p):
+        return boundary_curve(ls, *p) - lps
+
+    starts = [
+        [PAPER_CONSTANTS[k] for k in ("c0", "c1", "tau1", "c2", "tau2")],
+        [lps.max() * 2, lps.max() * 2, ls.min(), lps.max() / 2, ls.mean()],
+        [lps.max(), lps.max() - lps.min(), np.ptp(ls) / 5 + 0.1, 1.0, np.ptp(ls) + 1],
+    ]
+    lower = [0, 0, 0.01, 0, 0.01]
+    upper = [np.inf, np.inf, 100, np.inf, 100]
+    best = None
+    for x0 in starts:
+        x0 = np.clip(x0, np.array(lower) + 1e-9, np.minimum(upper, 1e6))
+        sol = least_squares(resid, x0, bounds=(lower, upper), x_scale="jac", max_nfev=20000)
+        if best is None or sol.cost < best.cost:
+            best = sol
+    c0, c1, t1, c2, t2 = best.x
+    if t1 > t2:
+        c1, t1, c2, t2 = c2, t2, c1, t1
+    L, LP = np.meshgrid(result.rope, result.payload, indexing="ij")
+    predicted = LP > boundary_curve(L, c0, c1, t1, c2, t2)
+    rmse = float(np.sqrt(np.mean(best.fun**2)))
+    return BoundaryFit(float(c0), float(c1), float(t1), float(c2), float(t2), rmse,
+                       int(np.sum(predicted != result.valid)))
