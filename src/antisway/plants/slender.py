@@ -248,9 +248,11 @@ class SlenderPayloadCrane:
     @staticmethod
     def payload_angle_with(l, lp, theta1, theta2) -> np.ndarray:
         """theta3 for explicit lengths (broadcast), rad."""
-        num = l * np.sin(theta1) + 0.5 * lp * np.sin(theta2)
-        den = l * np.cos(theta1) + 0.5 * lp * np.cos(theta2)
-        return np.arctan2(num, den)
+        # rotated into the rope's frame: theta1 + atan2(h sin d, l + h cos d), d = th2 - th1;
+        # the same angle as atan2(l sin th1 + h sin th2, l cos th1 + h cos th2)
+        d = np.asarray(theta2) - theta1
+        h = 0.5 * lp
+        return theta1 + np.arctan2(h * np.sin(d), l + h * np.cos(d))
 
     def payload_angle(self, theta1, theta2=None) -> np.ndarray:
         """Angle of the rod's centre of mass seen from the trolley, rad.

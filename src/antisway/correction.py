@@ -1,0 +1,263 @@
+"""Data-driven correction of the analytic model (the paper's Sec. 3, Figs. 6-7).
+
+For a crane released by a unit impulse of trolley acceleration, the analytic model is
+the modal sum ``theta_i(t) = sum_k C_ik sin(omega_k t)`` (see
+:meth:`SlenderPayloadCrane.impulse_modal_coefficients`). The corrected model scales each
+mode's frequency and shifts its phase, then maps the payload angle affinely:
+
+    theta_i(t)   = sum_k C_ik sin(a_k omega_k t + phi_k)
+    theta3raw(t) = payload_angle(theta_1(t), theta_2(t))
+    theta3corr(t) = b0 + b1 theta3raw(t) + b2 t
+
+and the seven parameters are fitted to a reference theta3 (by default the nonlinear
+simulation of the same impulse) by bounded least squares over 3000 samples at 0.01 s.
+
+Naming. Modes are numbered from the lowest here. The paper calls the *higher* mode 1,
+so its ``a1, phi1`` belong to our high mode and ``a2, phi2`` to our low mode; results are
+reported with the paper's names (``a1`` = high-mode factor).
+
+Fitting. A frequency factor is a badly multimodal parameter over a 30 s record (a 5 %
+error in a 5 rad/s mode is 7 rad of phase at the end), so the fit grows the window:
+5, 10, 20 then 30 s, each fit starting from the last. Every configuration is fitted at
+once by a vectorised Levenberg-Marquardt with the bounds enforced by projection
+(``engine="batched"``); ``engine="scipy"`` runs ``scipy.optimize.least_squares``
+(trust-region reflective, same residuals, Jacobian, bounds and windows) per
+configuration, as the reference implementation the batched engine is tested against.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import least_squares
+
+from .plants import SlenderPayloadCrane
+
+#: Parameter order inside this module: low-mode then high-mode factors and phases.
+PARAMS = ("a_low", "a_high", "phi_low", "phi_high", "b0", "b1", "b2")
+#: The paper's names for the same parameters.
+PAPER_NAMES = {"a_low": "a2", "a_high": "a1", "phi_low": "phi2", "phi_high": "phi1",
+               "b0": "b0", "b1": "b1", "b2": "b2"}
+IDENTITY = np.array([1.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0])
+#: Bounds: a in [0.5, 1.5], phi in [-pi, pi] rad, b0 in [-0.1, 0.1] rad, b1 in [0, 2],
+#: b2 in [-0.01, 0.01] rad/s. They contain the paper's published means.
+LOWER = np.array([0.5, 0.5, -np.pi, -np.pi, -0.1, 0.0, -0.01])
+UPPER = np.array([1.5, 1.5, np.pi, np.pi, 0.1, 2.0, 0.01])
+#: The paper's published means (its names), for comparison only.
+PAPER_MEANS = {"a1": 1.1309, "a2": 0.9581, "phi1": 2.0036, "phi2": 1.2691, "b0": 0.0,
+               "b1": 0.5081, "b2": 0.0, "rmse_improvement_pct": 51.6}
+WINDOWS = (5.0, 10.0, 20.0, 30.0)
+
+
+def sample_times(n: int = 3000, dt: float = 0.01) -> np.ndarray:
+    """The paper's fitting grid: ``k dt`` for k = 0..n-1 (0 to 29.99 s)."""
+    return dt * np.arange(n)
+
+
+def corrected_theta3(crane: SlenderPayloadCrane, params, t) -> np.ndarray:
+    """theta3corr for parameters ``params`` (shape ``batch + (7,)``, order PARAMS), rad."""
+    theta3, _ = _model(crane, np.asarray(params, float), np.asarray(t, float), jacobian=False)
+    return theta3
+
+
+def _phasors(rate, phase, t, block: int = 64):
+    """exp(i (rate t + phase)) for rates/phases (N, 2) on times t, shape (N, 2, T).
+
+    On a uniform grid the phasor is built from exact values at block starts times a
+    short table of in-block rotations (complex products, no drift), which costs far
+    less than a sine and a cosine per sample.
+    """
+    dt = t[1] - t[0] if t.size > 1 else 0.0
+    uniform = t.size > 2 * block and np.allclose(np.diff(t), dt, rtol=0, atol=1e-12)
+    if not uniform:
+        return np.exp(1j * (rate[..., None] * t + phase[..., None]))
+    n_blocks = -(-t.size // block)
+    starts = t[0] + dt * block * np.arange(n_blocks)
+    head = np.exp(1j * (rate[..., None] * starts + phase[..., None]))  # (N, 2, Q)
+    inner = np.exp(1j * rate[..., None] * (dt * np.arange(block)))  # (N, 2, B)
+    full = (head[..., :, None] * inner[..., None, :]).reshape(rate.shape + (n_blocks * block,))
+    return full[..., :t.size]
+
+
+def _model(crane, p, t, jacobian=True):
+    """theta3corr (N, T) and optionally its Jacobian (N, T, 7) for a flat batch."""
+    l, lp = crane._lengths()
+    l, h = l[:, None], 0.5 * lp[:, None]
+    om = crane.natural_frequencies()  # (N, 2)
+    C = crane.impulse_modal_coefficients()  # (N, 2 angles, 2 modes)
+    a, phi = p[:, 0:2], p[:, 2:4]
+    b0, b1, b2 = p[:, 4:5], p[:, 5:6], p[:, 6:7]
+    z = _phasors(a * om, phi, t)  # exp(i psi_k), (N, 2 modes, T)
+    s = z.imag
+    th1 = C[:, 0, 0, None] * s[:, 0] + C[:, 0, 1, None] * s[:, 1]
+    th2 = C[:, 1, 0, None] * s[:, 0] + C[:, 1, 1, None] * s[:, 1]
+    # theta3 = theta1 + atan2(h sin(d), l + h cos(d)), d = theta2 - theta1: the payload
+    # angle with three transcendental calls instead of five
+    d = th2 - th1
+    sd, cd = np.sin(d), np.cos(d)
+    raw = th1 + np.arctan2(h * sd, l + h * cd)
+    out = b0 + b1 * raw + b2 * t
+    if not jacobian:
+        return out, None
+    r2 = l * l + h * h + 2 * l * h * cd
+    g1 = l * (l + h * cd) / r2  # d theta3 / d theta1
+    g2 = h * (h + l * cd) / r2  # d theta3 / d theta2
+    c = z.real
+    J = np.empty(out.shape + (7,))
+    for k in range(2):
+        dphi = b1 * (g1 * C[:, 0, k, None] + g2 * C[:, 1, k, None]) * c[:, k]
+        J[..., 2 + k] = dphi
+        J[..., k] = dphi * om[:, k, None] * t
+    J[..., 4] = 1.0
+    J[..., 5] = raw
+    J[..., 6] = t
+    return out, J
+
+
+def nonlinear_impulse_reference(crane: SlenderPayloadCrane, t) -> np.ndarray:
+    """Reference theta3: the full nonlinear model released by the same unit impulse."""
+    from .motion import AccelCommand
+    from .simulate import simulate
+
+    dt = float(t[1] - t[0])
+    _, B = crane.linear_system()
+    r = simulate(crane, AccelCommand.zero(), float(t[-1]), dt=dt, initial_state=B)
+    return r.theta3[..., :t.size]
+
+
+def _lm_batched(crane, ref, t, p0, iterations=30, gain_tol=1e-8):
+    """Projected Levenberg-Marquardt, all configurations at once. Returns p (N, 7).
+
+    A configuration drops out of the active set once an accepted step improves its cost
+    by less than ``gain_tol`` (relative) or its damping passes 1e8 (no step helps).
+    """
+    p = p0.copy()
+    active = np.arange(p.shape[0])
+    lam = np.full(p.shape[0], 1e-3)
+    model, J = _model(crane, p, t)
+    r = model - ref
+    cost = np.einsum("nt,nt->n", r, r)
+    eye = np.eye(7)
+    for _ in range(iterations):
+        if active.size == 0:
+            break
+        Ja, ra = J, r
+        Jt = Ja.transpose(0, 2, 1)
+        A = Jt @ Ja  # batched BLAS
+        g = (Jt @ ra[..., None])[..., 0]
+        diag = np.einsum("nii->ni", A)
+        M = A + lam[active, None, None] * (diag[:, :, None] * eye + 1e-12 * eye)
+        step = -np.linalg.solve(M, g[..., None])[..., 0]
+        trial = np.clip(p[active] + step, LOWER, UPPER)
+        sub = crane.take(active)
+        m_new, J_new = _model(sub, trial, t)
+        r_new = m_new - ref[active]
+        cost_new = np.einsum("nt,nt->n", r_new, r_new)
+        better = cost_new < cost[active]
+        gain = np.where(better, (cost[active] - cost_new) / np.maximum(cost[active], 1e-300), 0.0)
+        p[active[better]] = trial[better]
+        cost[active[better]] = cost_new[better]
+        lam[active] = np.where(better, np.maximum(lam[active] / 3, 1e-12),
+                               np.minimum(lam[active] * 4, 1e12))
+        Ja[better] = J_new[better]
+        ra[better] = r_new[better]
+        J, r = Ja, ra
+        keep = ~((better & (gain < gain_tol)) | (lam[active] > 1e8))
+        active, J, r = active[keep], J[keep], r[keep]
+    return p
+
+
+def _scipy_fit(crane_one, ref, t, p0):
+    def fun(p):
+        return _model(crane_one, p[None], t)[0][0] - ref
+
+    def jac(p):
+        return _model(crane_one, p[None], t)[1][0]
+
+    p0 = np.clip(p0, LOWER + 1e-12, UPPER - 1e-12)
+    return least_squares(fun, p0, jac=jac, bounds=(LOWER, UPPER), method="trf",
+                         xtol=1e-12, ftol=1e-14, gtol=1e-14, max_nfev=400).x
+
+
+@dataclass(frozen=True, eq=False)
+class Calibration:
+    """Fitted parameters per configuration and the RMSE before and after (rad)."""
+
+    rope: np.ndarray  # (N,) m
+    payload: np.ndarray  # (N,) m
+    params: np.ndarray  # (N, 7) in PARAMS order
+    rmse_before: np.ndarray  # (N,) rad: identity parameters (the raw analytic model)
+    rmse_after: np.ndarray  # (N,) rad
+
+    @property
+    def improvement_pct(self) -> np.ndarray:
+        return 100.0 * (1.0 - self.rmse_after / self.rmse_before)
+
+    def mean(self, name: str) -> float:
+        """Mean of a parameter by either naming (ours or the paper's)."""
+        ours = {v: k for k, v in PAPER_NAMES.items()}.get(name, name)
+        return float(np.mean(self.params[:, PARAMS.index(ours)]))
+
+    def summary(self) -> dict:
+        """Means of every parameter (paper's names) and the mean RMSE improvement, %."""
+        out = {PAPER_NAMES[k]: float(np.mean(self.params[:, i])) for i, k in enumerate(PARAMS)}
+        out["rmse_improvement_pct"] = float(np.mean(self.improvement_pct))
+        out["configurations"] = int(self.rope.size)
+        out["rmse_before_mean_deg"] = float(np.degrees(np.mean(self.rmse_before)))
+        out["rmse_after_mean_deg"] = float(np.degrees(np.mean(self.rmse_after)))
+        return out
+
+    def frequency_factors(self) -> tuple[float, float]:
+        """Mean (low-mode, high-mode) frequency factors for Corrected-Dual-ZVD."""
+        return self.mean("a_low"), self.mean("a_high")
+
+
+def calibrate(rope, payload, reference=None, t=None, engine: str = "batched",
+              chunk: int = 16, windows=WINDOWS, progress=None) -> Calibration:
+    """Fit the seven correction parameters for every configuration (l, lp) (1-D arrays, m).
+
+    ``reference``: ``None`` for the nonlinear impulse response, a callable
+    ``reference(crane, t) -> theta3 (N, T)``, or an array ``(N, T)`` of recorded theta3.
+    ``progress``: optional callable ``progress(done, total)``.
+    """
+    rope = np.atleast_1d(np.asarray(rope, float))
+    payload = np.atleast_1d(np.asarray(payload, float))
+    if rope.shape != payload.shape or rope.ndim != 1:
+        raise ValueError("rope and payload must be 1-D arrays of equal length")
+    if engine not in ("batched", "scipy"):
+        raise ValueError(f"engine must be 'batched' or 'scipy' (got {engine!r})")
+    t = sample_times() if t is None else np.asarray(t, float)
+    N = rope.size
+    params = np.empty((N, 7))
+    before = np.empty(N)
+    after = np.empty(N)
+    everything = SlenderPayloadCrane(rope, payload)
+    if reference is None:
+        reference_all = nonlinear_impulse_reference(everything, t)
+    elif callable(reference):
+        reference_all = np.asarray(reference(everything, t), float)
+    else:
+        reference_all = np.asarray(reference, float)
+    if reference_all.shape != (N, t.size):
+        raise ValueError(f"reference must have shape ({N}, {t.size}) (configurations x samples); "
+                         f"got {reference_all.shape}")
+    for start in range(0, N, chunk):
+        sl = slice(start, min(N, start + chunk))
+        crane = SlenderPayloadCrane(rope[sl], payload[sl])
+        ref = reference_all[sl]
+        p = np.tile(IDENTITY, (rope[sl].size, 1))
+        model0 = _model(crane, p, t, jacobian=False)[0]
+        before[sl] = np.sqrt(np.mean((model0 - ref) ** 2, axis=-1))
+        for w in windows:
+            m = t <= w + 1e-9
+            if engine == "batched":
+                p = _lm_batched(crane, ref[:, m], t[m], p)
+            else:
+                p = np.array([_scipy_fit(crane.take([i]), ref[i, m], t[m], p[i])
+                              for i in range(p.shape[0])])
+        params[sl] = p
+        model = _model(crane, p, t, jacobian=False)[0]
+        after[sl] = np.sqrt(np.mean((model - ref) ** 2, axis=-1))
+        if progress is not None:
+            progress(sl.stop, N)
+    return Calibration(rope, payload, params, before, after)
