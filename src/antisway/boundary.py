@@ -114,7 +114,8 @@ class BoundaryFit:
 def fit_boundary(result: BoundarySweep) -> BoundaryFit:
     """Least-squares fit of the paper's form to the transition points (scipy).
 
-    Bounds: c0, c1, c2 >= 0 and 0.01 <= tau <= 100 m. Several starts are tried
+    Rope lengths whose payloads are all valid (all invalid) add one-sided residuals that
+    keep the curve below (above) the grid there. Bounds: c0, c1, c2 >= 0 and 0.01 <= tau <= 100 m. Several starts are tried
     (including the paper's constants) and the lowest RMSE is kept; the two exponentials
     are ordered so that tau1 <= tau2.
     """
@@ -122,9 +123,17 @@ def fit_boundary(result: BoundarySweep) -> BoundaryFit:
     if ls.size < 5:
         raise ValueError(f"the sweep has only {ls.size} rope lengths with a transition; "
                          "at least 5 are needed to fit 5 constants (widen the grid)")
+    step = float(np.diff(result.payload).mean()) if result.payload.size > 1 else 0.0
+    all_valid = result.rope[result.valid.all(axis=1)]
+    none_valid = result.rope[~result.valid.any(axis=1)]
+    below = result.payload.min() - step / 2  # the curve must pass under an all-valid column
+    above = result.payload.max() + step / 2  # and over an all-invalid one
 
     def resid(p):
-        return boundary_curve(ls, *p) - lps
+        return np.concatenate([
+            boundary_curve(ls, *p) - lps,
+            np.maximum(0.0, boundary_curve(all_valid, *p) - below),
+            np.maximum(0.0, above - boundary_curve(none_valid, *p))])
 
     starts = [
         [PAPER_CONSTANTS[k] for k in ("c0", "c1", "tau1", "c2", "tau2")],
@@ -144,6 +153,6 @@ def fit_boundary(result: BoundarySweep) -> BoundaryFit:
         c1, t1, c2, t2 = c2, t2, c1, t1
     L, LP = np.meshgrid(result.rope, result.payload, indexing="ij")
     predicted = LP > boundary_curve(L, c0, c1, t1, c2, t2)
-    rmse = float(np.sqrt(np.mean(best.fun**2)))
+    rmse = float(np.sqrt(np.mean(best.fun[:ls.size] ** 2)))
     return BoundaryFit(float(c0), float(c1), float(t1), float(c2), float(t2), rmse,
                        int(np.sum(predicted != result.valid)))

@@ -1,0 +1,190 @@
+"""The self-contained HTML report of ``antisway reproduce``."""
+from __future__ import annotations
+
+import base64
+import html
+from pathlib import Path
+
+import numpy as np
+
+from .. import __version__
+from ..boundary import PAPER_CONSTANTS, PAPER_VALID_COUNT, transition_points
+from ..correction import PAPER_MEANS
+from .config import PAPER_MEAN_SUPPRESSION, PAPER_TABLE3
+from .methods import METHODS, PAPER_METHODS
+
+CSS = """body{font-family:sans-serif;max-width:1100px;margin:2em auto;color:#222;line-height:1.4}
+table{border-collapse:collapse;margin:0.6em 0 1.4em;font-size:13px}
+td,th{border:1px solid #bbb;padding:3px 7px;text-align:right}th{background:#eee}
+td.l,th.l{text-align:left}img{max-width:100%;border:1px solid #ddd;margin:0.4em 0}
+.note{background:#f6f6f0;border-left:4px solid #cc9;padding:0.5em 1em}"""
+
+
+def _img(out: Path, name: str) -> str:
+    data = base64.b64encode((out / "figures" / name).read_bytes()).decode()
+    return f'<img alt="{name}" src="data:image/png;base64,{data}">'
+
+
+def _table(header, rows, left=1) -> str:
+    h = "".join(f'<th class="{"l" if i < left else ""}">{html.escape(str(c))}</th>'
+                for i, c in enumerate(header))
+    body = ""
+    for r in rows:
+        body += "<tr>" + "".join(f'<td class="{"l" if i < left else ""}">{c}</td>'
+                                 for i, c in enumerate(r)) + "</tr>\n"
+    return f"<table><tr>{h}</tr>\n{body}</table>"
+
+
+def _f(x, nd=4):
+    if x is None:
+        return "n/a"
+    if isinstance(x, float) and not np.isfinite(x):
+        return "inf"
+    return f"{x:.{nd}g}" if isinstance(x, float) else str(x)
+
+
+def _row(rows, cond, method, zeta):
+    return next(r for r in rows if r["condition"] == cond and r["method"] == method
+                and r["design_zeta"] == zeta)
+
+
+def _difference_sentence(method, ours, paper):
+    if paper is None:
+        return "The paper's table has no value here."
+    ratio = ours / paper if paper else np.inf
+    if method == "original":
+        return (f"Unshaped swing: ours is {ratio:.2f} x the paper's. It depends only on the ramp "
+                "time, which the paper does not state (ours: move time / 5).")
+    return (f"Ours is {ratio:.2g} x the paper's. Both shapers are designed for zeta = 0.2 but "
+            "the plant is undamped, so the residual is set by that mismatch and by the "
+            "unstated ramp time; the paper's Simulink reference also differs from its own model.")
+
+
+def write_report(out, cfg, boundary_result, fit, cal, cond_res, rob) -> None:
+    out = Path(out)
+    names = cfg.method_names()
+    paper_methods = [m for m in PAPER_METHODS if m in names]
+    s = cal.summary()
+    z_paper = 0.2 if 0.2 in cfg.design_zetas else cfg.design_zetas[0]
+    parts = [f"<!doctype html><html><head><meta charset='utf-8'><title>antisway study</title>"
+             f"<style>{CSS}</style></head><body>",
+             "<h1>Model-correction-based feedforward anti-sway control: reproduction</h1>",
+             f"<p>antisway {__version__}. Every number below was computed by this run; the "
+             "paper's published values are shown beside ours, never used as targets. Tables are "
+             "also in the CSV and JSON files beside this page.</p>"]
+
+    # choices
+    parts.append("<h2>Choices</h2>")
+    choice_rows = [[k, html.escape(str(v))] for k, v in cfg.describe().items() if k != "conditions"]
+    parts.append(_table(["setting", "value"], choice_rows, left=2))
+    parts.append("<div class='note'><ul>"
+                 "<li>Plant: the full nonlinear double pendulum (rope + rigid rod), derived by "
+                 "Lagrange; the paper's Eq. 5 carries terms that cancel in a correct derivation.</li>"
+                 f"<li>Trapezoid ramp time = {cfg.accel_fraction:g} x move time (ramps inside the "
+                 "move); the paper does not state it.</li>"
+                 "<li>Design damping: the paper's 0.2 and a realistic 0.0 (crane sway is lightly "
+                 "damped); the plant itself is undamped.</li>"
+                 "<li>Modes are numbered from the lowest. The paper's omega1 is the higher root, so "
+                 "its a1 and phi1 belong to the high mode; tables use the paper's names.</li>"
+                 "<li>Residual swing: max |theta3| over the 30 s after the shaped command ends.</li>"
+                 "<li>Methods: " + "; ".join(f"<b>{m.name}</b>: {html.escape(m.summary)}"
+                                            for m in map(METHODS.get, names)) + ".</li></ul></div>")
+
+    # boundary
+    ls = transition_points(boundary_result)[0]
+    parts.append("<h2>1. Applicability boundary</h2>")
+    parts.append(_table(["quantity", "ours", "paper"], [
+        ["valid configurations", boundary_result.valid_count, PAPER_VALID_COUNT]] + [
+        [k, _f(v, 6), _f(PAPER_CONSTANTS[k], 6)] for k, v in fit.constants().items()] + [
+        ["fit RMSE (m)", _f(fit.rmse), "n/a"], ["grid points on the wrong side", fit.misclassified,
+                                                "n/a"]]))
+    parts.append(f"<p>Only rope lengths {', '.join(f'{x:g}' for x in ls)} m have both valid and "
+                 "invalid payload lengths on this grid, so the five constants are poorly determined "
+                 "(the paper's c0 and c1, both near 6600 and nearly cancelling, show the same). "
+                 "Compare the curves, not the constants.</p>")
+    parts += [_img(out, "boundary_map.png"), _img(out, "boundary_fit.png")]
+
+    # calibration
+    parts.append("<h2>2. Data-driven correction</h2>")
+    params = ["a1", "a2", "phi1", "phi2", "b0", "b1", "b2"]
+    parts.append(_table(["parameter (mean)", "ours", "paper"],
+                        [[n, _f(s[n], 5), _f(PAPER_MEANS[n], 5)] for n in params] +
+                        [["RMSE improvement %", _f(s["rmse_improvement_pct"], 4),
+                          _f(PAPER_MEANS["rmse_improvement_pct"], 4)],
+                         ["configurations", s["configurations"], PAPER_VALID_COUNT]]))
+    parts.append("<p>Our reference is the nonlinear simulation of the same physics, so the "
+                 "analytic model differs from it only by the small-angle error: the fitted factors "
+                 "stay within a fraction of a percent of 1, b1 near 1 and the phases near 0, and "
+                 "the correction removes almost all of a residual that was small to begin with "
+                 f"(mean RMSE {s['rmse_before_mean_deg']:.3g} deg before, "
+                 f"{s['rmse_after_mean_deg']:.3g} deg after). The paper's b1 = 0.51 and phase shifts "
+                 "of 1-2 rad cannot come from linearisation error; its Simulink reference must "
+                 "differ from its analytic model in some other way the paper does not describe.</p>")
+    parts += [_img(out, "calibration_distribution.png"), _img(out, "calibration_example.png")]
+
+    # conditions
+    parts.append("<h2>3. Eight operating conditions</h2>")
+    for z in cfg.design_zetas:
+        av = cond_res.averages(z)
+        parts.append(f"<h3>Design zeta = {z:g}</h3>")
+        header = ["condition"] + names
+        body = []
+        for cond in cfg.conditions:
+            body.append([f"C{cond.number}"] + [
+                f"{_f(_row(cond_res.rows, cond.number, m, z)['residual_deg'], 3)}"
+                f" ({_row(cond_res.rows, cond.number, m, z)['suppression_pct']:.1f} %)"
+                for m in names])
+        body.append(["mean suppression, 7 kept"] + [f"{av[m]['kept']:.1f} %" for m in names])
+        body.append(["mean suppression, all 8"] + [f"{av[m]['all']:.1f} %" for m in names])
+        body.append(["mean move time (s)"] + [f"{av[m]['mean_move_time_s']:.2f}" for m in names])
+        parts.append("<p>Max residual theta3 in deg (suppression vs Original).</p>")
+        parts.append(_table(header, body))
+        best = max((m for m in names if m != "original"), key=lambda m: av[m]["kept"])
+        parts.append(f"<p>Best mean suppression over the seven kept conditions: <b>{best}</b> "
+                     f"({av[best]['kept']:.1f} %), costing {av[best]['mean_move_time_s']:.2f} s "
+                     "of mean move time.</p>")
+        parts += [_img(out, f"conditions_zeta{z:g}.png"), _img(out, f"ranking_zeta{z:g}.png")]
+
+    # robustness
+    parts.append("<h2>4. Robustness (Monte Carlo)</h2>")
+    parts.append(f"<p>{cfg.runs} runs per condition, independent uniform errors of "
+                 f"+-{100 * cfg.spread:g} % on l and lp applied to the plant, shapers designed from "
+                 f"nominal values, seed {cfg.seed}.</p>")
+    summary = rob.summary_rows()
+    for z in cfg.design_zetas:
+        parts.append(f"<h3>Design zeta = {z:g}: mean / p95 residual (deg)</h3>")
+        body = []
+        best = rob.best(z)
+        for cond in cfg.conditions:
+            cells = []
+            for m in names:
+                r = next(x for x in summary if x["condition"] == cond.number and x["method"] == m
+                         and x["design_zeta"] == z)
+                cells.append(f"{_f(r['mean_deg'], 3)} / {_f(r['p95_deg'], 3)}")
+            body.append([f"C{cond.number}"] + cells + [best[cond.number][0]])
+        parts.append(_table(["condition"] + names + ["best (mean)"], body))
+        parts += [_img(out, f"robustness_box_zeta{z:g}.png"),
+                  _img(out, f"robustness_best_zeta{z:g}.png")]
+
+    # comparison
+    parts.append("<h2>5. The paper's figures against ours</h2>")
+    parts.append(f"<p>Table 3 (max residual theta3, deg) at the paper's design zeta = {z_paper:g}, "
+                 "nonlinear plant.</p>")
+    body = []
+    for cond in cfg.conditions:
+        for m in paper_methods:
+            ours = _row(cond_res.rows, cond.number, m, z_paper)["residual_deg"]
+            paper = PAPER_TABLE3.get(cond.number, {}).get(m)
+            body.append([f"C{cond.number}", m, _f(ours, 4), _f(paper, 4),
+                         html.escape(_difference_sentence(m, ours, paper))])
+    parts.append(_table(["condition", "method", "ours", "paper", "why they differ"], body, left=2))
+    av = cond_res.averages(z_paper)
+    body = [[m, f"{av[m]['kept']:.1f}", f"{PAPER_MEAN_SUPPRESSION[m]:.1f}"]
+            for m in PAPER_MEAN_SUPPRESSION if m in names]
+    parts.append("<p>Mean suppression over the seven kept conditions (%). The ranking, not the "
+                 "values, is what transfers: with an undamped plant both double-pendulum designs "
+                 "beat the single-pendulum ZVD, and our correction changes the frequencies by "
+                 "well under 1 %, so Corrected-Dual-ZVD and Dual-ZVD nearly coincide.</p>")
+    parts.append(_table(["method", "ours", "paper"], body))
+    parts.append("</body></html>")
+    (out / "index.html").write_text("\n".join(parts))
