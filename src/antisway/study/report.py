@@ -73,6 +73,20 @@ def write_report(out, cfg, boundary_result, fit, cal, cond_res, rob) -> None:
              "paper's published values are shown beside ours, never used as targets. Tables are "
              "also in the CSV and JSON files beside this page.</p>"]
 
+    # summary
+    items = [f"{boundary_result.valid_count} valid configurations (paper {PAPER_VALID_COUNT}).",
+             f"Calibrated mean frequency factors a1 (high mode) = {s['a1']:.5f}, a2 (low mode) = "
+             f"{s['a2']:.5f} (paper 1.1309, 0.9581); mean RMSE improvement "
+             f"{s['rmse_improvement_pct']:.1f} % (paper 51.6 %)."]
+    for z in cfg.design_zetas:
+        av = cond_res.averages(z)
+        paper_part = ", ".join(f"{m} {av[m]['kept']:.1f} %" for m in paper_methods if m != "original")
+        top = max((m for m in names if m != "original"), key=lambda m: av[m]["kept"])
+        items.append(f"Design zeta {z:g}: mean suppression over the seven kept conditions "
+                     f"{paper_part}; best overall {top} ({av[top]['kept']:.1f} %).")
+    parts.append("<h2>Summary</h2><ul>" + "".join(f"<li>{html.escape(i)}</li>" for i in items)
+                 + "</ul>")
+
     # choices
     parts.append("<h2>Choices</h2>")
     choice_rows = [[k, html.escape(str(v))] for k, v in cfg.describe().items() if k != "conditions"]
