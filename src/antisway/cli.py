@@ -359,6 +359,63 @@ def _register_study(sub):
                   cmd_reproduce, "antisway-report", mc=True, motion=True)
 
 
+# --- from design to the controller ------------------------------------------------------
+
+def cmd_design(args) -> int:
+    from .config import load
+    from .design import design_summary
+    from .study.design_report import write_design_report
+    from .study.output import check_target, transactional_dir
+
+    cf = load(args.config)
+    if args.out:
+        check_target(args.out, args.force)  # before the work, not after
+    summary = design_summary(cf)
+    if args.out:
+        with transactional_dir(args.out, args.force) as tmp:
+            write_design_report(cf, summary, tmp)
+    if args.json:
+        print(json.dumps(summary, indent=2))
+        return 0
+    sh = summary["shaper"]
+    print(f"{cf.name or args.config}: {sh['name']} shaper, {len(sh['times_s'])} impulses, "
+          f"added delay {summary['added_delay_s']:.3f} s, {len(summary['digital']['delays'])} taps "
+          f"at {cf.sample_time:g} s")
+    print(f"predicted residual swing of the full-speed move: nominal "
+          f"{summary['nominal_residual_deg']:.4f} deg, worst case {summary['worst_residual_deg']:.4f} deg")
+    if args.out:
+        print(f"design report: {args.out}/design.md")
+    return 0
+
+
+def cmd_export(args) -> int:
+    from .config import load
+    from .export_c import export_c
+    from .study.output import transactional_dir
+
+    cf = load(args.config)
+    with transactional_dir(args.out, args.force) as tmp:
+        facts = export_c(cf, tmp)
+    print(f"wrote {', '.join(facts['files'])} to {args.out}/ ({facts['taps']} taps, "
+          f"{facts['table_points']}-point rope table, history {facts['history']} samples)")
+    return 0
+
+
+def _register_controller(sub):
+    p = sub.add_parser("design", help="design the shaper of a crane file and report on it")
+    p.add_argument("config", metavar="CONFIG.toml")
+    p.add_argument("--out", metavar="DIR", help="write the design report here")
+    p.add_argument("--force", action="store_true", help="replace a non-empty output directory")
+    p.add_argument("--json", action="store_true", help="print the design as JSON")
+    p.set_defaults(func=cmd_design)
+    p = sub.add_parser("export", help="generate controller code for a crane file")
+    p.add_argument("language", choices=["c"], help="target language (c: dependency-free C99)")
+    p.add_argument("config", metavar="CONFIG.toml")
+    p.add_argument("--out", metavar="DIR", required=True, help="output directory")
+    p.add_argument("--force", action="store_true", help="replace a non-empty output directory")
+    p.set_defaults(func=cmd_export)
+
+
 # --- entry point ----------------------------------------------------------------------
 
 def build_parser() -> argparse.ArgumentParser:
@@ -377,7 +434,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 #: Functions ``register(subparsers)`` adding further sub-commands (one line per command).
-_EXTRA_COMMANDS: list = [_register_shaper, _register_simulate, _register_study]
+_EXTRA_COMMANDS: list = [_register_shaper, _register_simulate, _register_study,
+                         _register_controller]
 
 
 def main(argv=None) -> int:

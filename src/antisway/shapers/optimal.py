@@ -87,23 +87,34 @@ def si(omega_lo, omega_hi, vtol: float = 0.05, zeta: float = 0.0, **kwargs) -> S
     return Shaper(s.times, s.amplitudes, ((mid, zeta),), "si")
 
 
-def box_frequency_bands(crane, spread: float = 0.1, samples: int = 21) -> np.ndarray:
+def _spreads(spread):
+    """(rope, payload) relative half-widths from one number or a pair."""
+    pair = np.broadcast_to(np.asarray(spread, float), (2,))
+    for name, v in zip(("rope spread", "payload spread"), pair):
+        if not (np.isfinite(v) and 0 <= v < 1):
+            raise ValueError(f"{name} must lie in [0, 1) (got {float(v)!r})")
+    return float(pair[0]), float(pair[1])
+
+
+def box_frequency_bands(crane, spread=0.1, samples: int = 21) -> np.ndarray:
     """Range of each natural frequency over the box ``(1 +- spread)`` x every length.
 
-    Returns shape ``(n_modes, 2)``: [min, max] rad/s per mode, from a dense sampling of
-    the box (corners included).
+    ``spread`` is one relative half-width or a (rope, payload) pair. Returns shape
+    ``(n_modes, 2)``: [min, max] rad/s per mode, from a dense sampling of the box
+    (corners included).
     """
-    spread = fraction("spread", spread)
-    f = np.linspace(1 - spread, 1 + spread, samples)
+    s_rope, s_payload = _spreads(spread)
+    f = np.linspace(1 - s_rope, 1 + s_rope, samples)
+    g = np.linspace(1 - s_payload, 1 + s_payload, samples)
     if getattr(crane, "n_modes", 1) == 2:
-        boxed = crane.scaled(f[:, None], f[None, :])
+        boxed = crane.scaled(f[:, None], g[None, :])
     else:
         boxed = crane.scaled(f)
     om = boxed.natural_frequencies().reshape(-1, boxed.natural_frequencies().shape[-1])
     return np.stack([om.min(axis=0), om.max(axis=0)], axis=-1)
 
 
-def robust_box(crane, spread: float = 0.1, vtol: float = 0.05, zeta: float = 0.0,
+def robust_box(crane, spread=0.1, vtol: float = 0.05, zeta: float = 0.0,
                samples_per_band: int = 64, **kwargs) -> Shaper:
     """Shortest non-negative shaper keeping every mode's residual <= vtol over a box.
 
@@ -113,13 +124,15 @@ def robust_box(crane, spread: float = 0.1, vtol: float = 0.05, zeta: float = 0.0
     the multi-band :func:`min_duration_shaper` over their union.
     """
     bands = box_frequency_bands(crane, spread)
+    if np.any(bands[:, 1] <= bands[:, 0]):  # no uncertainty: a band of one frequency
+        bands = bands * np.array([1 - 1e-6, 1 + 1e-6])
     w = np.concatenate([np.linspace(lo, hi, samples_per_band) for lo, hi in bands])
     s = min_duration_shaper(w, vtol, zeta, name="robust", **kwargs)
     nominal = np.asarray(crane.natural_frequencies()).ravel()
     return Shaper(s.times, s.amplitudes, tuple((float(x), zeta) for x in nominal), "robust")
 
 
-def worst_residual_over_box(shaper: Shaper, crane, spread: float = 0.1, zeta: float = 0.0,
+def worst_residual_over_box(shaper: Shaper, crane, spread=0.1, zeta: float = 0.0,
                             samples: int = 41) -> float:
     """Largest residual of any mode of any crane in the box (dense sampling), fraction."""
     bands = box_frequency_bands(crane, spread, samples=samples)

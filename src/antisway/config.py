@@ -1,0 +1,203 @@
+"""Crane installation files (TOML): one crane, its payload, drive limits and design choice.
+
+Example (see ``examples/``)::
+
+    [crane]
+    rope_length = { min = 4.0, max = 18.0 }   # m: one value, or the hoisting range
+    [payload]
+    type = "slender"                         # or "point-mass"
+    length = 3.0                             # m, slender payloads only
+    [drive]
+    v_max = 1.2                              # m/s
+    a_max = 0.4                              # m/s^2
+    travel = 12.0                            # m, the move used for predictions
+    [design]
+    shaper = "zvd"                           # registry name, or "robust"
+    zeta = 0.0
+    vtol = 0.05
+    uncertainty = { rope = 0.1, payload = 0.1 }
+    [controller]
+    sample_time = 0.01                       # s
+    table_points = 8                         # shapers tabulated over the hoisting range
+
+Every problem is reported as one :class:`ConfigError` (a ``ValueError``) naming the key,
+the value and what is allowed.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+try:  # Python 3.11+
+    import tomllib
+except ModuleNotFoundError:  # pragma: no cover - Python 3.10
+    import tomli as tomllib
+
+
+class ConfigError(ValueError):
+    """A crane file that cannot be used; the message names the key and what is allowed."""
+
+
+def _number(key, value, lo=None, hi=None, lo_open=True, hi_open=False):
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ConfigError(f"{key} must be a number (got {type(value).__name__} {value!r})")
+    v = float(value)
+    bad = not math.isfinite(v) or (lo is not None and (v <= lo if lo_open else v < lo)) or \
+        (hi is not None and (v >= hi if hi_open else v > hi))
+    if bad:
+        left = "(" if lo_open else "["
+        right = ")" if hi_open else "]"
+        rng = f"{left}{lo if lo is not None else '-inf'}, {hi if hi is not None else 'inf'}{right}"
+        raise ConfigError(f"{key} must lie in {rng} (got {value!r})")
+    return v
+
+
+def _table(key, value):
+    if not isinstance(value, dict):
+        raise ConfigError(f"{key} must be a table (got {type(value).__name__} {value!r})")
+    return value
+
+
+def _no_unknown(section, table, allowed):
+    for k in table:
+        if k not in allowed:
+            raise ConfigError(f"unknown key {section}.{k} (allowed: {', '.join(allowed)})")
+
+
+@dataclass(frozen=True)
+class CraneFile:
+    """A validated crane installation (SI units)."""
+
+    rope_min: float
+    rope_max: float
+    payload: str  # "slender" or "point-mass"
+    payload_length: float | None
+    g: float
+    v_max: float
+    a_max: float
+    travel: float
+    shaper: str
+    zeta: float
+    vtol: float
+    rope_uncertainty: float
+    payload_uncertainty: float
+    prune: float
+    sample_time: float
+    table_points: int
+    name: str = ""
+
+    @property
+    def hoisting(self) -> bool:
+        return self.rope_max > self.rope_min
+
+    @property
+    def rope_nominal(self) -> float:
+        """Mid hoisting range (or the single rope length), m."""
+        return 0.5 * (self.rope_min + self.rope_max)
+
+    def crane(self, rope_length=None):
+        """The crane model at ``rope_length`` (default nominal); arrays make a batch."""
+        from .plants import PointMassCrane, SlenderPayloadCrane
+
+        l = self.rope_nominal if rope_length is None else rope_length
+        if self.payload == "point-mass":
+            return PointMassCrane(l, self.g)
+        return SlenderPayloadCrane(l, self.payload_length, self.g)
+
+
+SECTIONS = {
+    "crane": ("rope_length", "g", "name"),
+    "payload": ("type", "length"),
+    "drive": ("v_max", "a_max", "travel"),
+    "design": ("shaper", "zeta", "vtol", "uncertainty", "prune"),
+    "controller": ("sample_time", "table_points"),
+}
+
+
+def parse(text: str) -> CraneFile:
+    """Parse and validate the text of a crane file."""
+    from .shapers import FAMILIES
+
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as err:
+        raise ConfigError(f"not valid TOML: {err}") from None
+    _no_unknown("file", data, SECTIONS)
+    for sec, keys in SECTIONS.items():
+        _no_unknown(sec, _table(sec, data.get(sec, {})), keys)
+    crane = data.get("crane", {})
+    if "rope_length" not in crane:
+        raise ConfigError("crane.rope_length is required (a number in m, or {min, max})")
+    rope = crane["rope_length"]
+    if isinstance(rope, dict):
+        _no_unknown("crane.rope_length", rope, ("min", "max"))
+        if "min" not in rope or "max" not in rope:
+            raise ConfigError("crane.rope_length as a table needs both min and max (m)")
+        lo = _number("crane.rope_length.min", rope["min"], 0)
+        hi = _number("crane.rope_length.max", rope["max"], 0)
+        if hi < lo:
+            raise ConfigError(f"crane.rope_length.max must be >= min (got min {lo!r}, max {hi!r})")
+    else:
+        lo = hi = _number("crane.rope_length", rope, 0)
+    g = _number("crane.g", crane.get("g", 9.81), 0)
+    name = crane.get("name", "")
+    if not isinstance(name, str):
+        raise ConfigError(f"crane.name must be a string (got {name!r})")
+
+    payload = data.get("payload", {})
+    kind = payload.get("type", "point-mass")
+    if kind not in ("point-mass", "slender"):
+        raise ConfigError(f"payload.type must be 'point-mass' or 'slender' (got {kind!r})")
+    if kind == "slender":
+        if "length" not in payload:
+            raise ConfigError("payload.length is required for a slender payload (m)")
+        plen = _number("payload.length", payload["length"], 0)
+    else:
+        if "length" in payload:
+            raise ConfigError("payload.length applies only to payload.type = 'slender'")
+        plen = None
+
+    drive = data.get("drive", {})
+    for key in ("v_max", "a_max"):
+        if key not in drive:
+            raise ConfigError(f"drive.{key} is required ({'m/s' if key == 'v_max' else 'm/s^2'})")
+    v_max = _number("drive.v_max", drive["v_max"], 0)
+    a_max = _number("drive.a_max", drive["a_max"], 0)
+    travel = _number("drive.travel", drive.get("travel", 2 * v_max * v_max / a_max), 0)
+
+    design = data.get("design", {})
+    shaper = design.get("shaper", "zvd")
+    allowed = list(FAMILIES) + ["robust"]
+    if shaper not in allowed:
+        raise ConfigError(f"design.shaper must be one of {', '.join(allowed)} (got {shaper!r})")
+    zeta = _number("design.zeta", design.get("zeta", 0.0), 0, 1, lo_open=False, hi_open=True)
+    vtol = _number("design.vtol", design.get("vtol", 0.05), 0, 1, hi_open=True)
+    unc = _table("design.uncertainty", design.get("uncertainty", {}))
+    _no_unknown("design.uncertainty", unc, ("rope", "payload"))
+    ru = _number("design.uncertainty.rope", unc.get("rope", 0.1), 0, 0.5, lo_open=False)
+    pu = _number("design.uncertainty.payload", unc.get("payload", 0.1), 0, 0.5, lo_open=False)
+    prune = _number("design.prune", design.get("prune", 1e-3), 0, 0.1, lo_open=False)
+
+    ctl = data.get("controller", {})
+    if "sample_time" not in ctl:
+        raise ConfigError("controller.sample_time is required (s)")
+    dt = _number("controller.sample_time", ctl["sample_time"], 0, 1.0)
+    pts = ctl.get("table_points", 8)
+    if isinstance(pts, bool) or not isinstance(pts, int) or not 2 <= pts <= 64:
+        raise ConfigError(f"controller.table_points must be an integer in [2, 64] (got {pts!r})")
+    return CraneFile(lo, hi, kind, plen, g, v_max, a_max, travel, shaper, zeta, vtol, ru, pu,
+                     prune, dt, pts, name)
+
+
+def load(path) -> CraneFile:
+    """Read and validate a crane file; unreadable files raise :class:`ConfigError` too."""
+    try:
+        with open(path, "rb") as fh:
+            raw = fh.read()
+    except OSError as err:
+        raise ConfigError(f"cannot read crane file {str(path)!r}: {err.strerror}") from None
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError:
+        raise ConfigError(f"crane file {str(path)!r} is not UTF-8 text") from None
+    return parse(text)

@@ -1,0 +1,101 @@
+"""Shaper design for a configured crane, and the predictions of its design report."""
+from __future__ import annotations
+
+import numpy as np
+
+from . import metrics
+from .config import CraneFile
+from .motion import TrapezoidalMove, shape
+from .shapers import DigitalFilter, Shaper, ShaperTable, design, multimode, robust_box
+from .simulate import simulate
+
+
+def design_shaper(cf: CraneFile, rope_length: float | None = None) -> Shaper:
+    """The configured shaper for the crane at ``rope_length`` (default nominal), on every mode."""
+    crane = cf.crane(rope_length)
+    if cf.shaper == "robust":
+        return robust_box(crane, (cf.rope_uncertainty, cf.payload_uncertainty), cf.vtol, cf.zeta)
+    return multimode(cf.shaper, crane.natural_frequencies(), cf.zeta, cf.vtol,
+                     prune_tol=cf.prune or None)
+
+
+def shaper_table(cf: CraneFile) -> ShaperTable:
+    """The configured family tabulated over the hoisting range (unpruned, for interpolation).
+
+    A crane without a hoisting range gets a one-point table holding the designed shaper.
+    """
+    if not cf.hoisting:
+        s = design_shaper(cf)
+        return ShaperTable(np.array([cf.rope_nominal]), s.times[None, :].copy(),
+                           s.amplitudes[None, :].copy())
+    if cf.shaper == "robust":
+        raise ValueError("design.shaper = 'robust' has no fixed impulse structure to tabulate "
+                         "over the hoisting range; use a closed-form family (zv, zvd, ei, ...)")
+
+    def factors(rope):
+        om = np.atleast_1d(cf.crane(rope).natural_frequencies())
+        return [design(cf.shaper, float(w), cf.zeta, cf.vtol) for w in om]
+
+    return ShaperTable.build(factors, cf.rope_min, cf.rope_max,
+                             cf.table_points if cf.hoisting else 1)
+
+
+def full_speed_move(cf: CraneFile) -> TrapezoidalMove:
+    """The fastest move of the configured travel within the drive limits."""
+    return TrapezoidalMove.from_limits(cf.travel, cf.v_max, cf.a_max)
+
+
+def _cases(cf: CraneFile):
+    """(label, rope, payload factor pairs) for the nominal and the corners of the box."""
+    ru, pu = cf.rope_uncertainty, cf.payload_uncertainty
+    corners = [(1.0, 1.0)] + [(1 + a * ru, 1 + b * pu) for a in (-1, 1) for b in (-1, 1)]
+    if cf.payload == "point-mass":
+        corners = [(1.0, 1.0), (1 - ru, 1.0), (1 + ru, 1.0)]
+    ropes = [cf.rope_min, cf.rope_nominal, cf.rope_max] if cf.hoisting else [cf.rope_nominal]
+    return ropes, corners
+
+
+def predictions(cf: CraneFile, window: float = 30.0) -> list:
+    """Residual swing of the full-speed move, simulated nonlinear, for the nominal crane and
+    every corner of the uncertainty box (at each end and the middle of a hoisting range).
+    The shaper is always the one designed for the nominal lengths at that rope length."""
+    move = full_speed_move(cf)
+    ropes, corners = _cases(cf)
+    rows = []
+    for rope in ropes:
+        s = design_shaper(cf, rope)
+        cmd = shape(move, s)
+        unshaped = move.command()
+        for fr, fp in corners:
+            crane = cf.crane(rope * fr) if cf.payload == "point-mass" else \
+                type(cf.crane(rope))(rope * fr, cf.payload_length * fp, cf.g)
+            r = simulate(crane, [unshaped, cmd], cmd.end_time + window)
+            res = np.degrees(metrics.residual_swing(r, window))
+            rows.append({"rope_design_m": rope, "rope_m": rope * fr,
+                         "payload_m": None if cf.payload == "point-mass" else cf.payload_length * fp,
+                         "case": "nominal" if (fr, fp) == (1.0, 1.0) else "box corner",
+                         "unshaped_residual_deg": float(res[0]), "shaped_residual_deg": float(res[1]),
+                         "peak_deg": float(np.degrees(metrics.peak_swing(r)[1]))})
+    return rows
+
+
+def design_summary(cf: CraneFile) -> dict:
+    """Everything the design report states, as plain values."""
+    s = design_shaper(cf)
+    digital = DigitalFilter.from_shaper(s, cf.sample_time)
+    move = full_speed_move(cf)
+    preds = predictions(cf)
+    nominal = [p for p in preds if p["case"] == "nominal" and p["rope_design_m"] == cf.rope_nominal]
+    return {
+        "name": cf.name, "rope_nominal_m": cf.rope_nominal, "hoisting_range_m": [cf.rope_min, cf.rope_max],
+        "payload": cf.payload, "payload_length_m": cf.payload_length,
+        "natural_frequencies_rad_s": np.atleast_1d(cf.crane().natural_frequencies()).tolist(),
+        "shaper": s.to_dict(), "added_delay_s": s.duration,
+        "digital": {"sample_time_s": cf.sample_time, "delays": digital.delays.tolist(),
+                    "gains": digital.gains.tolist()},
+        "move": {"distance_m": move.distance, "move_time_s": move.move_time,
+                 "accel_time_s": move.accel_time, "cruise_speed_m_s": move.cruise_speed},
+        "predictions": preds,
+        "nominal_residual_deg": nominal[0]["shaped_residual_deg"],
+        "worst_residual_deg": max(p["shaped_residual_deg"] for p in preds),
+    }

@@ -1,0 +1,74 @@
+"""The generated C code, compiled with the system compiler, against StreamingShaper."""
+import shutil
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from antisway.config import load
+from antisway.design import design_shaper, shaper_table
+from antisway.export_c import export_c
+from antisway.shapers import DigitalFilter, StreamingShaper
+
+EXAMPLES = Path(__file__).parent.parent / "examples"
+CC = shutil.which("cc") or shutil.which("gcc") or shutil.which("clang")
+
+DRIVER = r"""
+#include <stdio.h>
+#include <stdlib.h>
+#include "antisway_shaper.h"
+int main(int argc, char **argv) {
+    long n, switch_at, k;
+    double rope;
+    FILE *in, *out;
+    antisway_shaper s;
+    antisway_filter f;
+    if (argc != 6) return 2;
+    n = atol(argv[1]);
+    switch_at = atol(argv[2]);
+    rope = atof(argv[3]);
+    in = fopen(argv[4], "rb");
+    out = fopen(argv[5], "wb");
+    if (!in || !out) return 3;
+    antisway_init(&s, &antisway_nominal_filter);
+    for (k = 0; k < n; k++) {
+        double x, y;
+        if (k == switch_at) {
+            if (antisway_filter_for_rope(rope, &f) != 0) return 4;
+            if (antisway_set_filter(&s, &f) != 0) return 5;
+        }
+        if (fread(&x, sizeof x, 1, in) != 1) return 6;
+        y = antisway_push(&s, x);
+        fwrite(&y, sizeof y, 1, out);
+    }
+    fclose(in); fclose(out);
+    return 0;
+}
+"""
+
+
+@pytest.mark.skipif(CC is None, reason="no C compiler (cc, gcc or clang) on PATH")
+@pytest.mark.parametrize("example, rope", [("gantry-hoisting.toml", 13.7),
+                                           ("overhead-point-mass.toml", 6.0)])
+def test_c_shaper_matches_streaming_shaper(tmp_path, example, rope):
+    cf = load(EXAMPLES / example)
+    export_c(cf, tmp_path)
+    (tmp_path / "driver.c").write_text(DRIVER)
+    exe = tmp_path / "driver"
+    subprocess.run([CC, "-std=c99", "-O2", "-Wall", "-Wextra", "-pedantic", "-Werror",
+                    "-ffp-contract=off", "-o", str(exe), str(tmp_path / "driver.c"),
+                    str(tmp_path / "antisway_shaper.c"), "-lm"], check=True, cwd=tmp_path)
+    n, switch_at = 100_000, 50_000
+    x = np.random.default_rng(5).uniform(-1, 1, n)
+    x.tofile(tmp_path / "in.bin")
+    subprocess.run([str(exe), str(n), str(switch_at), repr(rope), str(tmp_path / "in.bin"),
+                    str(tmp_path / "out.bin")], check=True)
+    y_c = np.fromfile(tmp_path / "out.bin")
+    ref = StreamingShaper(DigitalFilter.from_shaper(design_shaper(cf), cf.sample_time),
+                          cf.sample_time)
+    y = np.concatenate([ref.push_many(x[:switch_at]), []])
+    ref.set_shaper(shaper_table(cf).filter(rope, cf.sample_time))
+    y = np.concatenate([y, ref.push_many(x[switch_at:])])
+    assert y_c.shape == y.shape
+    assert np.max(np.abs(y_c - y)) < 1e-12
