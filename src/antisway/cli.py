@@ -401,6 +401,50 @@ def cmd_export(args) -> int:
     return 0
 
 
+def cmd_identify(args) -> int:
+    from .identify import LogError, correction_factors, identify, read_log
+
+    cols = tuple(c.strip() for c in args.columns.split(",")) if args.columns else None
+    if cols is not None and len(cols) != 2:
+        raise UsageError("antisway identify: --columns takes two names: time,angle")
+    try:
+        text = open(args.log, encoding="utf-8").read()
+    except (OSError, UnicodeDecodeError) as err:
+        raise LogError(f"cannot read log {args.log!r}: {err}") from None
+    t, th, gaps = read_log(text, cols)
+    ident = identify(t, th, args.modes)
+    crane = None
+    if args.config:
+        from .config import load
+
+        cf = load(args.config)
+        if cf.hoisting and args.rope is None:
+            raise UsageError("antisway identify: the crane file has a hoisting range; give the rope "
+                             "length of the log with --rope")
+        crane = cf.crane(args.rope)
+    elif args.rope is not None:
+        crane = _crane(args)
+    rep = {"samples": ident.samples, "nan_dropped": gaps, "span_s": float(t[-1] - t[0]),
+           "omegas_rad_s": ident.omegas.tolist(), "zetas": ident.zetas.tolist(),
+           "amplitudes_rad": ident.amplitudes.tolist(), "fit_rmse_rad": ident.rmse}
+    if crane is not None:
+        rep["model_omegas_rad_s"] = np.atleast_1d(crane.natural_frequencies()).tolist()
+        rep["correction"] = correction_factors(ident, crane)
+    if args.json:
+        print(json.dumps(rep, indent=2))
+        return 0
+    print(f"{ident.samples} samples over {rep['span_s']:.2f} s ({gaps} NaN samples dropped); "
+          f"fit RMSE {np.degrees(ident.rmse):.4f} deg")
+    for k, (w, z) in enumerate(zip(ident.omegas, ident.zetas), 1):
+        print(f"mode {k}: omega {w:.5f} rad/s ({w / (2 * np.pi):.5f} Hz), zeta {z:.4f}")
+    if crane is not None:
+        print("model: " + ", ".join(f"{w:.5f}" for w in rep["model_omegas_rad_s"]) + " rad/s")
+        print("[correction]  # measured / model frequency, for the crane file")
+        for key, v in rep["correction"].items():
+            print(f"{key} = {v:.5f}  # {'higher' if key == 'a1' else 'lowest'} mode")
+    return 0
+
+
 def _register_controller(sub):
     p = sub.add_parser("design", help="design the shaper of a crane file and report on it")
     p.add_argument("config", metavar="CONFIG.toml")
@@ -414,6 +458,17 @@ def _register_controller(sub):
     p.add_argument("--out", metavar="DIR", required=True, help="output directory")
     p.add_argument("--force", action="store_true", help="replace a non-empty output directory")
     p.set_defaults(func=cmd_export)
+    p = sub.add_parser("identify", help="frequencies and damping of the swing from an angle log")
+    p.add_argument("log", metavar="LOG.csv", help="CSV with a header: time (s) and angle (rad, or "
+                                                  "a column name ending in _deg)")
+    p.add_argument("--columns", help="time and angle column names, e.g. t,theta (default: first two)")
+    p.add_argument("--modes", type=int, default=2, help="number of modes to fit (default 2)")
+    p.add_argument("--config", metavar="CONFIG.toml", help="crane file for the correction factors")
+    p.add_argument("--rope", type=float, help="rope length in m (instead of, or with, --config)")
+    p.add_argument("--payload", type=float, help="payload length in m (with --rope)")
+    p.add_argument("--g", type=float, default=9.81, help=argparse.SUPPRESS)
+    p.add_argument("--json", action="store_true", help="print JSON")
+    p.set_defaults(func=cmd_identify)
 
 
 # --- entry point ----------------------------------------------------------------------

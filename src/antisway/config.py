@@ -19,6 +19,9 @@ Example (see ``examples/``)::
     [controller]
     sample_time = 0.01                       # s
     table_points = 8                         # shapers tabulated over the hoisting range
+    [correction]                             # optional, e.g. from `antisway identify`
+    a1 = 1.0                                 # measured / model frequency, higher mode
+    a2 = 1.0                                 # the same for the lowest (or only) mode
 
 Every problem is reported as one :class:`ConfigError` (a ``ValueError``) naming the key,
 the value and what is allowed.
@@ -85,6 +88,12 @@ class CraneFile:
     sample_time: float
     table_points: int
     name: str = ""
+    a1: float = 1.0  # frequency factor of the higher mode (the paper's a1)
+    a2: float = 1.0  # frequency factor of the lowest mode (the paper's a2)
+
+    def frequency_factors(self):
+        """Factors per mode, ascending (point mass: the one mode takes a2)."""
+        return (self.a2,) if self.payload == "point-mass" else (self.a2, self.a1)
 
     @property
     def hoisting(self) -> bool:
@@ -111,6 +120,7 @@ SECTIONS = {
     "drive": ("v_max", "a_max", "travel"),
     "design": ("shaper", "zeta", "vtol", "uncertainty", "prune"),
     "controller": ("sample_time", "table_points"),
+    "correction": ("a1", "a2"),
 }
 
 
@@ -185,8 +195,17 @@ def parse(text: str) -> CraneFile:
     pts = ctl.get("table_points", 8)
     if isinstance(pts, bool) or not isinstance(pts, int) or not 2 <= pts <= 64:
         raise ConfigError(f"controller.table_points must be an integer in [2, 64] (got {pts!r})")
+    corr = data.get("correction", {})
+    a1 = _number("correction.a1", corr.get("a1", 1.0), 0.5, 2.0, lo_open=False)
+    a2 = _number("correction.a2", corr.get("a2", 1.0), 0.5, 2.0, lo_open=False)
+    if kind == "point-mass" and "a1" in corr:
+        raise ConfigError("correction.a1 applies only to a slender payload (a point mass has one "
+                          "mode: use correction.a2)")
+    if shaper == "robust" and corr:
+        raise ConfigError("correction applies to the shaper families, not design.shaper = 'robust' "
+                          "(its uncertainty box already covers the frequency error)")
     return CraneFile(lo, hi, kind, plen, g, v_max, a_max, travel, shaper, zeta, vtol, ru, pu,
-                     prune, dt, pts, name)
+                     prune, dt, pts, name, a1, a2)
 
 
 def load(path) -> CraneFile:

@@ -15,8 +15,8 @@ def design_shaper(cf: CraneFile, rope_length: float | None = None) -> Shaper:
     crane = cf.crane(rope_length)
     if cf.shaper == "robust":
         return robust_box(crane, (cf.rope_uncertainty, cf.payload_uncertainty), cf.vtol, cf.zeta)
-    return multimode(cf.shaper, crane.natural_frequencies(), cf.zeta, cf.vtol,
-                     prune_tol=cf.prune or None)
+    omegas = np.atleast_1d(crane.natural_frequencies()) * np.array(cf.frequency_factors())
+    return multimode(cf.shaper, omegas, cf.zeta, cf.vtol, prune_tol=cf.prune or None)
 
 
 def shaper_table(cf: CraneFile) -> ShaperTable:
@@ -33,7 +33,7 @@ def shaper_table(cf: CraneFile) -> ShaperTable:
                          "over the hoisting range; use a closed-form family (zv, zvd, ei, ...)")
 
     def factors(rope):
-        om = np.atleast_1d(cf.crane(rope).natural_frequencies())
+        om = np.atleast_1d(cf.crane(rope).natural_frequencies()) * np.array(cf.frequency_factors())
         return [design(cf.shaper, float(w), cf.zeta, cf.vtol) for w in om]
 
     return ShaperTable.build(factors, cf.rope_min, cf.rope_max,
