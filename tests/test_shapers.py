@@ -288,3 +288,18 @@ def test_apply_preserves_a_step_and_batches():
 def test_invalid_input_raises_naming_it(call, match):
     with pytest.raises(ValueError, match=match):
         call()
+
+
+def test_product_shapers_discretize_factor_by_factor_non_negative_and_exact():
+    om = SlenderPayloadCrane(11.0, 3.0).natural_frequencies()
+    s = multimode("zvd", om, 0.0, prune_tol=None)
+    assert len(s.factors) == 2
+    d = discretize(s, 0.01)
+    assert np.all(d.amplitudes > 0)
+    assert np.max(d.residual_vibration(om)) < 1e-10
+    # a pruned product is no longer a product: the general split, exact but with signs
+    heavy = multimode("zvd", om, 0.2, prune_tol=0.02)
+    assert len(heavy) < 9 and heavy.factors == ()
+    dh = discretize(heavy, 0.01)
+    np.testing.assert_allclose(dh.residual_vibration(om, 0.2), heavy.residual_vibration(om, 0.2),
+                               atol=1e-10)

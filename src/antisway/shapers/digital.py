@@ -43,8 +43,20 @@ def discretize(shaper: Shaper, dt: float, modes=None) -> Shaper:
 
     ``modes`` defaults to the ``(omega, zeta)`` pairs the shaper was designed for; with
     none, impulses are split linearly between their two neighbouring samples.
+
+    Several modes: no split of an impulse onto nearby samples with non-negative weights
+    can match two phasors exactly (it would need zero spread in time), so a general
+    multi-mode shaper gets some small negative gains. A shaper that is exactly a product
+    of single-mode shapers (``multimode(..., prune_tol=None)``) is instead discretised
+    factor by factor and convolved on the grid: non-negative and still exact at every mode.
     """
     dt = positive("dt", dt, allow_array=False)
+    if modes is None and len(shaper.factors) > 1:
+        product = Shaper.unit()
+        for f in shaper.factors:
+            product = product * discretize(f, dt)
+        return Shaper(product.times, product.amplitudes, shaper.modes,
+                      f"{shaper.name}@{dt:g}s" if shaper.name else "")
     modes = tuple(shaper.modes if modes is None else modes)
     idx_all, amp_all = [], []
     for t, A in zip(shaper.times, shaper.amplitudes):

@@ -72,5 +72,5 @@ def multimode(family, omegas, zeta: float = 0.0, vtol: float = 0.05,
     for omega in w:
         shaper = shaper * design_one(float(omega), zeta, vtol)
     name = f"multi-{family}" if isinstance(family, str) else "multimode"
-    shaper = Shaper(shaper.times, shaper.amplitudes, shaper.modes, name)
+    shaper = Shaper(shaper.times, shaper.amplitudes, shaper.modes, name, shaper.factors)
     return shaper.prune(prune_tol) if prune_tol else shaper

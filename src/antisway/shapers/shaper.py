@@ -19,12 +19,15 @@ class Shaper:
 
     ``modes`` records the ``(omega rad/s, zeta)`` pairs the shaper was designed for
     (used by :func:`antisway.shapers.discretize`); ``name`` is for display only.
+    ``factors`` holds the single-mode shapers whose convolution this shaper exactly is
+    (empty when it is not such a product, e.g. after pruning).
     """
 
     times: np.ndarray
     amplitudes: np.ndarray
     modes: tuple = field(default=())
     name: str = ""
+    factors: tuple = field(default=(), repr=False)
 
     def __post_init__(self):
         t = np.atleast_1d(np.asarray(self.times, dtype=float))
@@ -52,7 +55,7 @@ class Shaper:
         return cls(np.zeros(1), np.ones(1), (), "none")
 
     @classmethod
-    def from_impulses(cls, times, amplitudes, modes=(), name="") -> "Shaper":
+    def from_impulses(cls, times, amplitudes, modes=(), name="", factors=()) -> "Shaper":
         """Sort, merge coincident impulses and shift so the first is at 0."""
         t = np.asarray(times, dtype=float).ravel()
         a = np.asarray(amplitudes, dtype=float).ravel()
@@ -66,7 +69,17 @@ class Shaper:
             else:
                 keep_t.append(ti)
                 keep_a.append(ai)
-        return cls(np.array(keep_t), np.array(keep_a), modes, name)
+        return cls(np.array(keep_t), np.array(keep_a), modes, name, factors)
+
+    def _factor_list(self):
+        """Single-mode factors of this shaper, or None if it is not such a product."""
+        if self.factors:
+            return self.factors
+        if len(self.modes) == 1:
+            return (self,)
+        if not self.modes and len(self) == 1:
+            return ()  # the identity
+        return None
 
     # --- algebra ---------------------------------------------------------------------
     def __mul__(self, other: "Shaper") -> "Shaper":
@@ -76,7 +89,9 @@ class Shaper:
         t = (self.times[:, None] + other.times[None, :]).ravel()
         a = (self.amplitudes[:, None] * other.amplitudes[None, :]).ravel()
         name = "*".join(n for n in (self.name, other.name) if n)
-        return Shaper.from_impulses(t, a, self.modes + other.modes, name)
+        fa, fb = self._factor_list(), other._factor_list()
+        factors = fa + fb if fa is not None and fb is not None and len(fa + fb) > 1 else ()
+        return Shaper.from_impulses(t, a, self.modes + other.modes, name, factors)
 
     def prune(self, tol: float = 1e-3) -> "Shaper":
         """Drop impulses with ``|amplitude| < tol`` and renormalise to sum 1.
@@ -89,7 +104,8 @@ class Shaper:
             raise ValueError(f"tol = {tol!r} would drop every impulse (largest "
                              f"|amplitude| is {np.abs(self.amplitudes).max()!r})")
         a = self.amplitudes[keep]
-        return Shaper.from_impulses(self.times[keep], a / a.sum(), self.modes, self.name)
+        factors = self.factors if keep.all() else ()  # no longer an exact product
+        return Shaper.from_impulses(self.times[keep], a / a.sum(), self.modes, self.name, factors)
 
     # --- properties -------------------------------------------------------------------
     @property
