@@ -301,7 +301,11 @@ def test_product_shapers_discretize_factor_by_factor_non_negative_and_exact():
     heavy = multimode("zvd", om, 0.2, prune_tol=0.02)
     assert len(heavy) < 9 and heavy.factors == ()
     dh = discretize(heavy, 0.01)
-    # each impulse keeps its phasor; the renormalisation to sum 1 scales by 1 + O((w dt)^2)
-    np.testing.assert_allclose(dh.residual_vibration(om, 0.2), heavy.residual_vibration(om, 0.2),
-                               rtol=1e-3)
+    # each impulse keeps its phasor at every design mode (seen from a common time, t = 0);
+    # the renormalisation to sum 1 scales them by 1 + O((w dt)^2)
+    def phasor_at_zero(sh, w):
+        return np.sum(sh.amplitudes * np.exp(w * (0.2 + 1j * np.sqrt(1 - 0.04)) * sh.times))
+
+    for w in om:
+        assert abs(phasor_at_zero(dh, w)) == pytest.approx(abs(phasor_at_zero(heavy, w)), rel=1e-3)
     assert np.any(dh.amplitudes < 0)
