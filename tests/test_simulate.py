@@ -56,10 +56,9 @@ def test_linear_path_equals_matrix_exponential():
     # exact discretisation of the piecewise-constant input, stepped segment by segment
     M = np.zeros((5, 5))
     M[:4, :4], M[:4, 4] = A, B
-    x = np.zeros(4)
     bp = list(cmd.breakpoints) + [15.0]
     for t_check in (2.0, 5.55, 9.0, 14.95):
-        x, t = np.zeros(4), 0.0
+        x = np.zeros(4)
         for a, b in zip(bp[:-1], bp[1:]):
             if a >= t_check:
                 break

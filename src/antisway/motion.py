@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._validate import non_negative, positive
+from ._validate import positive
 from .shapers import Shaper
 
 _MERGE = 1e-12  # s: breakpoints closer than this are one

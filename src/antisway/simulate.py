@@ -22,7 +22,7 @@ import numpy as np
 from scipy.integrate._ivp import dop853_coefficients as _dop
 
 from ._validate import positive
-from .motion import AccelCommand, _as_command
+from .motion import _as_command
 from .plants import SlenderPayloadCrane
 
 _A = _dop.A[:_dop.N_STAGES, :_dop.N_STAGES]

@@ -16,7 +16,7 @@ from ..motion import TrapezoidalMove, shape
 from ..plants import SlenderPayloadCrane
 from ..simulate import simulate
 from .config import PAPER_EXCLUDED, StudyConfig
-from .methods import METHODS, design_all
+from .methods import design_all
 
 
 def condition_move(cond, cfg: StudyConfig) -> TrapezoidalMove:

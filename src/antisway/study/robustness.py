@@ -17,7 +17,7 @@ from ..plants import SlenderPayloadCrane
 from ..simulate import simulate
 from .conditions import condition_move
 from .config import StudyConfig
-from .methods import METHODS, design_all
+from .methods import design_all
 
 
 @dataclass(frozen=True, eq=False)

@@ -1,0 +1,139 @@
+"""The paper's study: boundary, calibrate, robustness, reproduce."""
+from __future__ import annotations
+
+import json
+
+
+
+# --- the paper's study ---------------------------------------------------------------
+
+def _study_config(args):
+    from ..study.config import StudyConfig
+
+    kw = {}
+    for name in ("rope_min", "rope_max", "payload_min", "payload_max", "threshold_deg",
+                 "accel_fraction", "runs", "spread", "seed"):
+        value = getattr(args, name, None)
+        if value is not None:
+            kw[name] = value
+    if getattr(args, "step", None) is not None:
+        kw["grid_step"] = args.step
+    if getattr(args, "linear_plant", False):
+        kw["plant"] = "linear"
+    return StudyConfig(**kw)
+
+
+def _factors_from(path):
+    try:
+        data = json.loads(open(path).read())
+        return float(data["a2"]), float(data["a1"])  # (low, high) in the paper's names
+    except (OSError, ValueError, KeyError, TypeError) as err:
+        raise ValueError(f"--calibration {path!r} is not a readable calibration.json "
+                         f"({type(err).__name__}: {err})") from None
+
+
+def _run_stage(args, work):
+    from ..study.output import transactional_dir
+
+    cfg = _study_config(args)
+    with transactional_dir(args.out, args.force) as tmp:
+        headline = work(cfg, tmp)
+    print(headline)
+    print(f"written to {args.out}/")
+    return 0
+
+
+def cmd_boundary(args) -> int:
+    from ..study.pipeline import stage_boundary
+
+    def work(cfg, tmp):
+        result, fit = stage_boundary(cfg, tmp, args.quiet)
+        c = ", ".join(f"{k} = {v:.5g}" for k, v in fit.constants().items())
+        return (f"valid configurations: {result.valid_count} of {result.valid.size} "
+                f"(paper: 2657)\nfitted boundary: {c}")
+    return _run_stage(args, work)
+
+
+def cmd_calibrate(args) -> int:
+    from ..study.pipeline import stage_calibration
+
+    def work(cfg, tmp):
+        s = stage_calibration(cfg, tmp, quiet=args.quiet).summary()
+        means = ", ".join(f"{k} = {s[k]:.5g}" for k in ("a1", "a2", "phi1", "phi2", "b0", "b1", "b2"))
+        return (f"{s['configurations']} configurations; means: {means}\n"
+                f"mean RMSE improvement: {s['rmse_improvement_pct']:.2f} % (paper: 51.6 %)")
+    return _run_stage(args, work)
+
+
+def cmd_robustness(args) -> int:
+    from ..study.pipeline import stage_calibration, stage_robustness
+
+    factors = _factors_from(args.calibration) if args.calibration else None
+
+    def work(cfg, tmp):
+        f = factors
+        if f is None:
+            f = stage_calibration(cfg, tmp, quiet=args.quiet).frequency_factors()
+        rob = stage_robustness(cfg, tmp, f, quiet=args.quiet)
+        lines = [f"{cfg.runs} runs per condition, +-{100 * cfg.spread:g} % on l and lp, seed {cfg.seed}"]
+        for z in cfg.design_zetas:
+            best = rob.best(z)
+            lines.append(f"best method per condition (design zeta {z:g}): " + ", ".join(
+                f"C{k} {v[0]}" for k, v in best.items()))
+        return "\n".join(lines)
+    return _run_stage(args, work)
+
+
+def cmd_reproduce(args) -> int:
+    from ..study.pipeline import reproduce
+
+    def work(cfg, tmp):
+        h = reproduce(cfg, tmp, args.quiet)
+        lines = [f"valid configurations: {h['valid_count']} (paper 2657)",
+                 f"calibrated mean factors: a1 (high mode) = {h['calibration']['a1']:.5f}, "
+                 f"a2 (low mode) = {h['calibration']['a2']:.5f} (paper 1.1309, 0.9581)"]
+        for z, av in h["averages"].items():
+            lines.append(f"mean suppression over 7 kept conditions, design zeta {z:g}: " + ", ".join(
+                f"{m} {av[m]['kept']:.1f} %" for m in ("zvd", "dual-zvd", "corrected-dual-zvd")))
+        lines.append(f"report: {args.out}/index.html")
+        return "\n".join(lines)
+    return _run_stage(args, work)
+
+
+def _study_parser(sub, name, help_, func, default_out, grid=True, mc=False, motion=False):
+    p = sub.add_parser(name, help=help_)
+    p.add_argument("--out", default=default_out, metavar="DIR",
+                   help=f"output directory (default {default_out})")
+    p.add_argument("--force", action="store_true", help="replace a non-empty output directory")
+    p.add_argument("--quiet", action="store_true", help="no progress bars")
+    if grid:
+        p.add_argument("--rope-min", type=float, help="grid: smallest rope length, m (default 1)")
+        p.add_argument("--rope-max", type=float, help="grid: largest rope length, m (default 35)")
+        p.add_argument("--payload-min", type=float, help="grid: smallest payload, m (default 0.5)")
+        p.add_argument("--payload-max", type=float, help="grid: largest payload, m (default 20)")
+        p.add_argument("--step", type=float, help="grid step, m (default 0.5)")
+        p.add_argument("--threshold-deg", type=float, help="validity threshold, deg (default 10)")
+    if motion:
+        p.add_argument("--accel-fraction", type=float,
+                       help="trapezoid ramp time as a fraction of the move time (default 0.2)")
+        p.add_argument("--linear-plant", action="store_true",
+                       help="simulate the linear model instead of the nonlinear one")
+    if mc:
+        p.add_argument("--runs", type=int, help="Monte Carlo runs per condition (default 50)")
+        p.add_argument("--spread", type=float, help="uniform error on l and lp (default 0.1)")
+        p.add_argument("--seed", type=int, help="random seed (default 2026)")
+    p.set_defaults(func=func)
+    return p
+
+
+def register(sub):
+    _study_parser(sub, "boundary", "applicability boundary of the small-angle model",
+                  cmd_boundary, "antisway-boundary")
+    _study_parser(sub, "calibrate", "fit the data-driven correction on every valid configuration",
+                  cmd_calibrate, "antisway-calibration")
+    p = _study_parser(sub, "robustness", "Monte Carlo robustness of every method",
+                      cmd_robustness, "antisway-robustness", mc=True, motion=True)
+    p.add_argument("--calibration", metavar="FILE",
+                   help="calibration.json from a calibrate run (default: calibrate first)")
+    _study_parser(sub, "reproduce", "run the paper's whole study and write the report",
+                  cmd_reproduce, "antisway-report", mc=True, motion=True)
