@@ -124,3 +124,18 @@ def test_simulate_table_and_plot(tmp_path, capsys):
 def test_simulate_bad_input(capsys, argv):
     rc, out, err = run(capsys, *argv)
     assert rc == 2 and out == "" and len(err.strip().splitlines()) == 1
+
+
+def test_shaper_robust_compares_with_dual_designs(capsys):
+    from antisway.shapers import worst_residual_over_box
+
+    rc, out, _ = run(capsys, "shaper", "robust", "--rope", "3", "--payload", "3", "--json")
+    assert rc == 0
+    rep = json.loads(out)
+    rows = {r["design"]: r for r in rep["comparison"]}
+    assert rows["robust"]["duration_s"] < rows["multi-zvd"]["duration_s"]
+    assert rows["robust"]["worst_residual_over_box"] <= 0.05
+    from antisway.shapers import Shaper
+
+    s = Shaper(np.array(rep["times_s"]), np.array(rep["amplitudes"]))
+    assert worst_residual_over_box(s, SlenderPayloadCrane(3, 3), 0.1) <= 0.05

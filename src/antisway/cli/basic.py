@@ -1,6 +1,7 @@
 """Sub-commands on one crane: modes, shaper, simulate."""
 from __future__ import annotations
 
+import argparse
 import json
 
 import numpy as np
@@ -82,7 +83,51 @@ def design_from_args(family: str, omegas, zeta: float, vtol: float, prune: float
     return shapers.multimode(family, omegas, zeta, vtol, prune_tol=prune or None)
 
 
+def robust_comparison(crane, spread, vtol, zeta):
+    """The robust box design beside Dual-ZVD and Dual-EI: durations and worst residuals."""
+    from .. import shapers
+
+    rows = []
+    designs = [("robust", shapers.robust_box(crane, spread, vtol, zeta))]
+    for fam in ("zvd", "ei"):
+        designs.append((f"multi-{fam}", shapers.multimode(fam, crane.natural_frequencies(), zeta, vtol)))
+    for name, s in designs:
+        rows.append({"design": name, "duration_s": s.duration, "impulses": len(s),
+                     "worst_residual_over_box": shapers.worst_residual_over_box(s, crane, spread,
+                                                                                zeta)})
+    return designs[0][1], rows
+
+
+def cmd_robust(args) -> int:
+    if args.rope is None:
+        raise UsageError("antisway shaper: robust needs --rope (and --payload for a slender payload)")
+    from ..shapers import box_frequency_bands
+
+    crane = crane_from_args(args)
+    s, rows = robust_comparison(crane, args.spread, args.vtol, args.zeta)
+    bands = box_frequency_bands(crane, args.spread)
+    if args.json:
+        rep = s.to_dict()
+        rep["comparison"] = rows
+        rep["bands_rad_s"] = bands.tolist()
+        print(json.dumps(rep, indent=2))
+        return 0
+    print(f"robust shaper for {crane.describe()}, every length within +-{100 * args.spread:g} %: "
+          f"{len(s)} impulses, duration {s.duration:.6f} s")
+    print(s.table())
+    print("mode bands over the box: " + ", ".join(f"{lo:.4f}..{hi:.4f} rad/s" for lo, hi in bands))
+    print(f"{'design':<12} {'duration (s)':>12} {'impulses':>9} {'worst residual over the box':>28}")
+    for r in rows:
+        print(f"{r['design']:<12} {r['duration_s']:>12.4f} {r['impulses']:>9d} "
+              f"{100 * r['worst_residual_over_box']:>27.2f}%")
+    return 0
+
+
 def cmd_shaper(args) -> int:
+    if args.family == "robust":
+        return cmd_robust(args)
+    if not args.omega:
+        raise UsageError("antisway shaper: --omega is required (rad/s, or Hz with --hz)")
     omegas = [2 * np.pi * w for w in args.omega] if args.hz else list(args.omega)
     s = design_from_args(args.family, omegas, args.zeta, args.vtol, args.prune)
     residuals = [float(s.residual_vibration(w, args.zeta)) for w in omegas]
@@ -109,11 +154,16 @@ def _register_shaper(sub):
     from ..shapers import FAMILIES
 
     p = sub.add_parser("shaper", help="design an input shaper and print its impulses")
-    p.add_argument("family", choices=list(FAMILIES) + ["si"], metavar="FAMILY",
-                   help="one of: " + ", ".join(list(FAMILIES) + ["si"]))
-    p.add_argument("--omega", type=float, action="append", required=True,
+    p.add_argument("family", choices=list(FAMILIES) + ["si", "robust"], metavar="FAMILY",
+                   help="one of: " + ", ".join(list(FAMILIES) + ["si", "robust"]))
+    p.add_argument("--omega", type=float, action="append",
                    help="mode frequency (rad/s; Hz with --hz); repeat for a multi-mode shaper, "
                         "or give the band edges for si")
+    p.add_argument("--rope", type=float, help="robust: rope length in m")
+    p.add_argument("--payload", type=float, help="robust: payload length in m (slender)")
+    p.add_argument("--g", type=float, default=9.81, help=argparse.SUPPRESS)
+    p.add_argument("--spread", type=float, default=0.1,
+                   help="robust: relative uncertainty of every length (default 0.1)")
     p.add_argument("--hz", action="store_true", help="--omega values are in Hz")
     p.add_argument("--zeta", type=float, default=0.0, help="design damping ratio (default 0)")
     p.add_argument("--vtol", type=float, default=0.05, help="residual tolerance (default 0.05)")
