@@ -6,6 +6,9 @@ matplotlib.use("Agg")
 
 from hypothesis import settings
 
-settings.register_profile("ci", max_examples=60, deadline=None)
+# "ci" (the default) draws the same examples every run, so a submission's result does not
+# depend on luck; "explore" draws new ones and more of them, for looking for trouble.
+settings.register_profile("ci", max_examples=60, deadline=None, derandomize=True)
+settings.register_profile("explore", max_examples=300, deadline=None)
 settings.register_profile("dev", max_examples=30, deadline=None)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
