@@ -1,4 +1,5 @@
 """Crane files: examples parse, every error names its key, fuzzed input only raises ConfigError."""
+import contextlib
 from pathlib import Path
 
 import pytest
@@ -70,10 +71,8 @@ def test_unreadable_files(tmp_path):
 @settings(max_examples=300, deadline=None)
 @given(st.text(max_size=300))
 def test_fuzzed_text_raises_only_config_errors(text):
-    try:
+    with contextlib.suppress(ConfigError):  # anything else fails the test
         parse(text)
-    except ConfigError:
-        pass
 
 
 values = st.one_of(st.integers(-5, 50), st.floats(allow_nan=True, allow_infinity=True),
@@ -92,10 +91,8 @@ def test_fuzzed_values_raise_only_config_errors(key, value):
     section = {"rope_length": "[crane]", "g": "[crane]", "length": "[payload]", "v_max": "[drive]",
                "a_max": "[drive]", "travel": "[drive]", "sample_time": "[controller]"}[key]
     text = "\n".join(lines).replace(section, f"{section}\n{key} = {lit}")
-    try:
+    with contextlib.suppress(ConfigError):  # anything else fails the test
         parse(text)
-    except ConfigError:
-        pass
 
 
 def test_cli_reports_config_errors_in_one_line(tmp_path, capsys):

@@ -1,4 +1,5 @@
 """Identification from synthetic logs with 20 dB noise, uneven sampling and gaps."""
+import contextlib
 import json
 
 import numpy as np
@@ -87,10 +88,8 @@ def test_too_short_a_log_is_rejected():
 @settings(max_examples=300, deadline=None)
 @given(st.text(alphabet="0123456789.,-+eEnaNi\n tx_", max_size=200))
 def test_fuzzed_csv_raises_only_log_errors(text):
-    try:
+    with contextlib.suppress(LogError):  # anything else fails the test
         read_log(text)
-    except LogError:
-        pass
 
 
 def test_cli_identify(tmp_path, capsys):

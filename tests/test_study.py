@@ -80,7 +80,7 @@ def test_output_is_refused_when_not_empty_and_kept_when_interrupted(tmp_path):
     (out / "keep.txt").write_text("precious")
     with pytest.raises(ValueError, match="not empty"):
         with transactional_dir(out):
-            pass
+            raise AssertionError("a non-empty target must be refused before the block runs")
     with pytest.raises(KeyboardInterrupt):
         with transactional_dir(out, force=True) as d:
             (d / "half.csv").write_text("partial")

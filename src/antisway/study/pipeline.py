@@ -16,7 +16,6 @@ from ..plants import SlenderPayloadCrane
 from . import figures
 from .conditions import run_conditions
 from .config import StudyConfig
-from .methods import PAPER_METHODS
 from .output import write_csv, write_json
 from .progress import Progress
 from .robustness import run_robustness
@@ -157,4 +156,4 @@ def reproduce(cfg: StudyConfig, out, quiet=False) -> dict:
 
 
 __all__ = ["stage_boundary", "stage_calibration", "stage_conditions", "stage_robustness",
-           "reproduce", "PAPER_METHODS"]
+           "reproduce"]
