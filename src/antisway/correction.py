@@ -18,7 +18,7 @@ reported with the paper's names (``a1`` = high-mode factor).
 
 Fitting. A frequency factor is a badly multimodal parameter over a 30 s record (a 5 %
 error in a 5 rad/s mode is 7 rad of phase at the end), so the fit grows the window:
-5, 10, 20 then 30 s, each fit starting from the last. Every configuration is fitted at
+5, 15 then 30 s, each fit starting from the last. Every configuration is fitted at
 once by a vectorised Levenberg-Marquardt with the bounds enforced by projection
 (``engine="batched"``); ``engine="scipy"`` runs ``scipy.optimize.least_squares``
 (trust-region reflective, same residuals, Jacobian, bounds and windows) per
@@ -46,7 +46,7 @@ UPPER = np.array([1.5, 1.5, np.pi, np.pi, 0.1, 2.0, 0.01])
 #: The paper's published means (its names), for comparison only.
 PAPER_MEANS = {"a1": 1.1309, "a2": 0.9581, "phi1": 2.0036, "phi2": 1.2691, "b0": 0.0,
                "b1": 0.5081, "b2": 0.0, "rmse_improvement_pct": 51.6}
-WINDOWS = (5.0, 10.0, 20.0, 30.0)
+WINDOWS = (5.0, 15.0, 30.0)
 
 
 def sample_times(n: int = 3000, dt: float = 0.01) -> np.ndarray:
