@@ -1,6 +1,8 @@
 """Shaper design for a configured crane, and the predictions of its design report."""
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 
 from . import metrics
@@ -11,7 +13,17 @@ from .simulate import simulate
 
 
 def design_shaper(cf: CraneFile, rope_length: float | None = None) -> Shaper:
-    """The configured shaper for the crane at ``rope_length`` (default nominal), on every mode."""
+    """The configured shaper for the crane at ``rope_length`` (default nominal), on every mode.
+
+    Cached per (file, rope length): the design report asks for the same design several
+    times, and a robust design is a linear programme each time. ``CraneFile`` is frozen
+    and a ``Shaper`` immutable, so sharing the result is safe.
+    """
+    return _design(cf, float(cf.rope_nominal if rope_length is None else rope_length))
+
+
+@lru_cache(maxsize=64)
+def _design(cf: CraneFile, rope_length: float) -> Shaper:
     crane = cf.crane(rope_length)
     if cf.shaper == "robust":
         return robust_box(crane, (cf.rope_uncertainty, cf.payload_uncertainty), cf.vtol, cf.zeta)
