@@ -1,0 +1,14 @@
+"""The core imports no plotting or data-frame library (DESIGN.md: figures live in study/)."""
+import subprocess
+import sys
+
+CORE = ["antisway", "antisway.simulate", "antisway.shapers", "antisway.correction",
+        "antisway.boundary", "antisway.metrics", "antisway.motion", "antisway.design",
+        "antisway.identify", "antisway.config", "antisway.export_c", "antisway.cli"]
+
+
+def test_core_does_not_import_matplotlib_or_pandas():
+    code = ("import sys\n" + "".join(f"import {m}\n" for m in CORE) +
+            "print('matplotlib' in sys.modules, 'pandas' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.split() == ["False", "False"]
