@@ -154,7 +154,8 @@ def test_jacobian_of_rhs_at_rest_equals_linear_model(l, lp):
         J[:, j] = crane.rhs(1j * e, 0.0).imag / h
     Bn = crane.rhs(np.zeros(4, dtype=complex), 1j * h).imag / h
     np.testing.assert_allclose(J, A, rtol=1e-10, atol=1e-12 * np.abs(A).max())
-    np.testing.assert_allclose(Bn, B, rtol=1e-10, atol=1e-14)
+    # M0 is ill-conditioned (~(l/lp)^2) for long ropes and short rods: zeros come out as rounding
+    np.testing.assert_allclose(Bn, B, rtol=1e-10, atol=1e-10 * np.abs(B).max())
 
 
 def test_point_mass_rhs_and_jacobian():

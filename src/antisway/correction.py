@@ -81,8 +81,6 @@ def _phasors(rate, phase, t, block: int = 64):
 
 def _model(crane, p, t, jacobian=True):
     """theta3corr (N, T) and optionally its Jacobian (N, T, 7) for a flat batch."""
-    l, lp = crane._lengths()
-    l, h = l[:, None], 0.5 * lp[:, None]
     om = crane.natural_frequencies()  # (N, 2)
     C = crane.impulse_modal_coefficients()  # (N, 2 angles, 2 modes)
     a, phi = p[:, 0:2], p[:, 2:4]
@@ -91,17 +89,11 @@ def _model(crane, p, t, jacobian=True):
     s = z.imag
     th1 = C[:, 0, 0, None] * s[:, 0] + C[:, 0, 1, None] * s[:, 1]
     th2 = C[:, 1, 0, None] * s[:, 0] + C[:, 1, 1, None] * s[:, 1]
-    # theta3 = theta1 + atan2(h sin(d), l + h cos(d)), d = theta2 - theta1: the payload
-    # angle with three transcendental calls instead of five
-    d = th2 - th1
-    sd, cd = np.sin(d), np.cos(d)
-    raw = th1 + np.arctan2(h * sd, l + h * cd)
-    out = b0 + b1 * raw + b2 * t
     if not jacobian:
-        return out, None
-    r2 = l * l + h * h + 2 * l * h * cd
-    g1 = l * (l + h * cd) / r2  # d theta3 / d theta1
-    g2 = h * (h + l * cd) / r2  # d theta3 / d theta2
+        raw = crane.payload_angle(th1, th2)
+        return b0 + b1 * raw + b2 * t, None
+    raw, (g1, g2) = crane.payload_angle(th1, th2, gradient=True)
+    out = b0 + b1 * raw + b2 * t
     c = z.real
     J = np.empty(out.shape + (7,))
     for k in range(2):

@@ -79,8 +79,7 @@ def predictions(cf: CraneFile, window: float = 30.0) -> list:
         cmd = shape(move, s)
         unshaped = move.command()
         for fr, fp in corners:
-            crane = cf.crane(rope * fr) if cf.payload == "point-mass" else \
-                type(cf.crane(rope))(rope * fr, cf.payload_length * fp, cf.g)
+            crane = cf.crane(rope).scaled(fr, fp)
             r = simulate(crane, [unshaped, cmd], cmd.end_time + window)
             res = np.degrees(metrics.residual_swing(r, window))
             rows.append({"rope_design_m": rope, "rope_m": rope * fr,

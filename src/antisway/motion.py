@@ -226,3 +226,77 @@ def shape(move, shaper: Shaper) -> AccelCommand:
         jerk += amp * np.where(starts - tau >= -_MERGE, j, 0.0)
     name = f"{ref.name}+{shaper.name}" if shaper.name else ref.name
     return AccelCommand(bp, acc, jerk, name)
+
+
+@dataclass(frozen=True)
+class HoistMove:
+    """Rope paid out or hauled in with a trapezoidal rope speed.
+
+    The rope goes from ``start_length`` to ``end_length`` (m) in ``move_time`` s, ramping
+    its speed up and down over ``accel_time`` s each, starting at ``start`` s. Any object
+    with ``length(t)``, ``speed(t)`` and ``accel(t)`` (vectorised, SI units) can stand in
+    for it in :func:`antisway.simulate.simulate`; an optional ``breakpoints`` attribute
+    lists the times where its acceleration jumps.
+    """
+
+    start_length: float
+    end_length: float
+    move_time: float
+    accel_time: float
+    start: float = 0.0
+
+    def __post_init__(self):
+        positive("start_length", self.start_length, allow_array=False)
+        positive("end_length", self.end_length, allow_array=False)
+        if self.start_length != self.end_length:
+            TrapezoidalMove(abs(self.end_length - self.start_length), self.move_time,
+                            self.accel_time)
+        if not (np.isfinite(self.start) and self.start >= 0):
+            raise ValueError(f"start must be a finite time >= 0 s (got {self.start!r})")
+
+    @classmethod
+    def from_limits(cls, start_length: float, end_length: float, speed: float, accel: float,
+                    start: float = 0.0) -> "HoistMove":
+        """The fastest hoist within rope ``speed`` (m/s) and ``accel`` (m/s^2)."""
+        d = abs(float(end_length) - float(start_length))
+        if d == 0:
+            return cls(start_length, end_length, 1.0, 0.5, start)
+        m = TrapezoidalMove.from_limits(d, speed, accel)
+        return cls(start_length, end_length, m.move_time, m.accel_time, start)
+
+    @property
+    def end_time(self) -> float:
+        return float(self.start + self.move_time)
+
+    def rope_command(self) -> AccelCommand:
+        """The rope's acceleration (m/s^2) as a piecewise-linear command from t = 0."""
+        delta = self.end_length - self.start_length
+        if delta == 0:
+            return AccelCommand.zero(self.end_time)
+        base = TrapezoidalMove(abs(delta), self.move_time, self.accel_time).command()
+        sign = np.sign(delta)
+        if self.start > 0:
+            return AccelCommand(np.concatenate([[0.0], self.start + base.breakpoints]),
+                                np.concatenate([[0.0], sign * base.accel]),
+                                np.concatenate([[0.0], sign * base.jerk]), "hoist")
+        return AccelCommand(base.breakpoints, sign * base.accel, sign * base.jerk, "hoist")
+
+    @property
+    def breakpoints(self) -> np.ndarray:
+        return self.rope_command().breakpoints
+
+    def length(self, t) -> np.ndarray:
+        """Rope length at times ``t`` (s), m."""
+        return self.start_length + self.rope_command().evaluate(t)[2]
+
+    def speed(self, t) -> np.ndarray:
+        """Rope speed (m/s, positive paying out)."""
+        return self.rope_command().evaluate(t)[1]
+
+    def accel(self, t) -> np.ndarray:
+        """Rope acceleration, m/s^2."""
+        return self.rope_command().evaluate(t)[0]
+
+    @property
+    def min_length(self) -> float:
+        return float(min(self.start_length, self.end_length))

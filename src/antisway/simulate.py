@@ -1,46 +1,59 @@
-"""Batched swing simulation: exact linear, and fast high-order nonlinear.
+"""Batched swing simulation: exact linear, and fast high-order nonlinear, for any chain.
 
 ``simulate(crane, command, t_end)`` runs every crane of a batch (and/or every command
-of a list) at once, vectorised over the batch.
+of a list) at once.
 
 * ``model="linear"``: the linear model solved in closed form by modal superposition;
   on each piecewise-linear input segment each mode is a forced oscillator with an exact
-  solution, so there is no integration error at all.
-* ``model="nonlinear"``: the full equations, integrated with a fixed-step explicit
-  Runge-Kutta method of order 8 (the Dormand-Prince 8(5,3) tableau, used without its
-  error estimator) whose steps land exactly on every breakpoint of every command, so the
-  discontinuities in acceleration never fall inside a step. The step is
-  ``max_phase_step / omega_max`` (omega_max the batch's highest linear natural frequency),
-  and outputs between steps come from quintic Hermite interpolation of the angles using
-  the angles, rates and angular accelerations at both ends of the step.
+  solution, so there is no integration error at all. Constant rope, no wind, no damping.
+* ``model="nonlinear"``: the full equations of the pendulum chain (hoisting, wind and
+  joint damping included), integrated by a compiled kernel (:mod:`antisway.plants._kernel`)
+  with a fixed-step explicit Runge-Kutta method of order 8 (the Dormand-Prince 8(5,3)
+  tableau of :class:`scipy.integrate.DOP853`, used without its error estimator) whose
+  steps land exactly on every breakpoint of every input (trolley command, hoist profile,
+  gust series), so no discontinuity falls inside a step. The step is
+  ``max_phase_step / omega_max``, omega_max the highest linear natural frequency of a
+  group of similar cranes at the shortest rope of the run; outputs between steps come
+  from quintic Hermite interpolation of the angles using the angles, rates and angular
+  accelerations at both ends of the step.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.integrate._ivp import dop853_coefficients as _dop
+from scipy.integrate import DOP853
 
 from ._validate import positive
 from .motion import _as_command
-from .plants import SlenderPayloadCrane
 
-_A = _dop.A[:_dop.N_STAGES, :_dop.N_STAGES]
-_B = _dop.B
-_C = _dop.C[:_dop.N_STAGES]
+_N_ST = DOP853.n_stages
+_A = np.ascontiguousarray(DOP853.A[:_N_ST, :_N_ST], dtype=float)
+_B = np.ascontiguousarray(DOP853.B, dtype=float)
+#: Stage nodes plus the step's end, where the output derivative is taken.
+_C_END = np.append(DOP853.C[:_N_ST], 1.0)
 
 #: Default phase advance of the fastest mode per step (rad): keeps theta3 within ~3e-9 rad
 #: of a tight adaptive reference even at 60 deg swing (see tests/test_simulate.py).
 DEFAULT_PHASE_STEP = 0.25
+#: Shortest rope a simulation accepts anywhere along a hoist profile, m.
+DEFAULT_MIN_ROPE = 0.5
+#: Breakpoints of different inputs closer than this are one, s.
+MERGE_TIME = 1e-12
 
 
 @dataclass(frozen=True, eq=False)
 class Response:
     """A simulated run. Angles in rad, shape ``batch + (n_time,)``; time in s, ``(n_time,)``.
 
-    ``accel``, ``velocity`` and ``position`` are the trolley's (m/s^2, m/s, m), shape
-    ``(n_commands, n_time)`` for a list of commands, ``(n_time,)`` for one.
-    ``command_end`` is when each run's command ends (s, shape ``batch``).
+    ``theta1`` is the rope angle, ``theta2`` the lowest link's, ``theta3`` the angle of
+    the lowest body's centre of mass seen from the trolley; ``angles`` holds every link
+    angle, ``batch + (n_links, n_time)``. ``accel``, ``velocity`` and ``position`` are the
+    trolley's (m/s^2, m/s, m), shape ``(n_commands, n_time)`` for a list of commands,
+    ``(n_time,)`` for one. ``command_end`` is when each run's command ends (s, shape
+    ``batch``). ``rope_length`` is the rope length over time (m, ``(n_time,)``) when the
+    run hoists, else None. ``inputs`` names what drove the run: ``"trolley"``, and
+    ``"hoist"``, ``"wind"``, ``"damping"`` where applied.
     """
 
     time: np.ndarray
@@ -53,6 +66,9 @@ class Response:
     command_end: np.ndarray
     model: str
     crane: object = field(repr=False, default=None)
+    angles: np.ndarray | None = field(repr=False, default=None)
+    rope_length: np.ndarray | None = field(repr=False, default=None)
+    inputs: tuple = ("trolley",)
 
     @property
     def shape(self) -> tuple[int, ...]:
@@ -78,7 +94,7 @@ class Response:
 
     def plot(self, path=None, title: str = ""):
         """theta3 (deg) and the trolley velocity against time; saved to ``path`` if given."""
-        from .study.figures import response_figure, save
+        from .plotting import response_figure, save
 
         fig = response_figure(self, title)
         if path is not None:
@@ -94,11 +110,12 @@ def _commands(command):
     return [_as_command(command)]
 
 
-def _segment_table(cmds, t_end):
-    """Union of every command's breakpoints up to t_end; per-command (accel, jerk) on each."""
-    bp = np.unique(np.concatenate([c.breakpoints for c in cmds] + [[0.0, t_end]]))
-    bp = bp[bp <= t_end]
-    bp = bp[np.concatenate([[True], np.diff(bp) > 1e-12])]
+def _segment_table(cmds, t_end, extra=()):
+    """Union of every input's breakpoints up to t_end; per-command (accel, jerk) on each."""
+    bp = np.unique(np.concatenate([c.breakpoints for c in cmds] + [np.asarray(e, float) for e in extra]
+                                  + [[0.0, t_end]]))
+    bp = bp[(bp >= 0) & (bp <= t_end)]
+    bp = bp[np.concatenate([[True], np.diff(bp) > MERGE_TIME])]
     if bp[-1] < t_end:
         bp = np.append(bp, t_end)
     starts = bp[:-1]
@@ -109,16 +126,57 @@ def _segment_table(cmds, t_end):
     return bp, a, j
 
 
+def _check_hoist(hoist):
+    if hoist is None:
+        return None
+    for name in ("length", "speed", "accel"):
+        if not callable(getattr(hoist, name, None)):
+            raise ValueError(f"hoist must have length(t), speed(t) and accel(t) "
+                             f"(got {type(hoist).__name__} without {name})")
+    return hoist
+
+
 def simulate(crane, command, t_end: float, dt: float = 0.01, model: str = "nonlinear",
-             initial_state=None, max_phase_step: float = DEFAULT_PHASE_STEP) -> Response:
+             initial_state=None, max_phase_step: float = DEFAULT_PHASE_STEP, *, hoist=None,
+             wind=None, min_rope_length: float = DEFAULT_MIN_ROPE) -> Response:
     """Simulate the swing of ``crane`` under trolley ``command`` from 0 to ``t_end`` s.
 
-    ``crane``: a crane model, possibly batched (lengths arrays). ``command``: an
-    :class:`~antisway.motion.AccelCommand`, a move with ``.command()``, or a list of them
-    (a command batch, broadcast against the crane batch as a trailing axis). Outputs are
-    sampled every ``dt`` s up to the first sample at or after ``t_end``. ``initial_state`` (batch + (n_states,)) defaults to rest.
-    ``t_end`` must not come before the (last) command ends.
+    Parameters
+    ----------
+    crane : PendulumChain
+        Any plant, possibly batched (shape ``batch``).
+    command : AccelCommand, move, or list of them
+        The trolley's acceleration; a list is a command batch, broadcast against the
+        crane batch as a trailing axis.
+    t_end : float
+        End of the run, s; not before the (last) command ends.
+    dt : float
+        Output sample time, s: samples every ``dt`` up to the first at or after ``t_end``.
+    model : {"nonlinear", "linear"}
+    initial_state : array_like, optional
+        ``batch + (2 n_links,)`` (rad, rad/s); default rest.
+    max_phase_step : float
+        Phase advance of the fastest mode per integration step, rad.
+    hoist : HoistMove or object with length(t), speed(t), accel(t), optional
+        The rope length over time (m); it replaces the crane's rope length for the whole
+        batch. Nonlinear model only.
+    wind : Wind, optional
+        Horizontal force on the lowest body. Nonlinear model only.
+    min_rope_length : float
+        Shortest rope accepted anywhere along the hoist profile, m.
+
+    Returns
+    -------
+    Response
+
+    Raises
+    ------
+    ValueError
+        For bad arguments, a rope shorter than ``min_rope_length``, or a run that leaves
+        the model (the state stops being finite).
     """
+    from .wind import Wind
+
     cmds = _commands(command)
     dt = positive("dt", dt, allow_array=False)
     t_end = positive("t_end", t_end, allow_array=False)
@@ -128,6 +186,20 @@ def simulate(crane, command, t_end: float, dt: float = 0.01, model: str = "nonli
     if model not in ("linear", "nonlinear"):
         raise ValueError(f"model must be 'linear' or 'nonlinear' (got {model!r})")
     positive("max_phase_step", max_phase_step, allow_array=False)
+    min_rope_length = positive("min_rope_length", min_rope_length, allow_array=False)
+    hoist = _check_hoist(hoist)
+    if wind is not None and not isinstance(wind, Wind):
+        raise ValueError(f"wind must be an antisway.Wind (got {type(wind).__name__})")
+    inputs = ("trolley",) + (("hoist",) if hoist is not None else ()) \
+        + (("wind",) if wind is not None else ()) + (("damping",) if crane.is_damped else ())
+    if model == "linear" and len(inputs) > 1:
+        raise ValueError(f"model='linear' needs a fixed rope, still air and no damping "
+                         f"(this run has {', '.join(inputs[1:])}); use model='nonlinear'")
+    if wind is not None and wind.center is not None:
+        low = np.asarray(crane.links[-1].length)
+        if np.any(wind.center > low * (1 + 1e-12)):
+            raise ValueError(f"wind center must lie on the lowest link, in [0, {float(np.min(low)):g}] m "
+                             f"(got {wind.center!r})")
 
     n_cmd = len(cmds)
     shape = np.broadcast_shapes(crane.shape, (n_cmd,)) if n_cmd > 1 else crane.shape
@@ -136,39 +208,44 @@ def simulate(crane, command, t_end: float, dt: float = 0.01, model: str = "nonli
     cmd_index = (np.broadcast_to(np.arange(n_cmd), shape).ravel() if n_cmd > 1
                  else np.zeros(N, dtype=int))
     n = crane.n_states
-    y0 = np.zeros((n, N))
+    y0 = np.zeros((N, n))
     if initial_state is not None:
-        y0 = np.broadcast_to(np.asarray(initial_state, float), shape + (n,)).reshape(N, n).T.copy()
+        y0 = np.broadcast_to(np.asarray(initial_state, float), shape + (n,)).reshape(N, n).copy()
+        if not np.all(np.isfinite(y0)):
+            raise ValueError("initial_state must be finite")
 
     # sample every dt up to the first sample at or after t_end
     time = dt * np.arange(int(np.ceil(t_end / dt - 1e-9)) + 1)
-    table = _segment_table(cmds, float(time[-1]))
+    extra = [getattr(hoist, "breakpoints", ()) if hoist is not None else (),
+             wind.breakpoints if wind is not None else ()]
+    table = _segment_table(cmds, float(time[-1]), extra)
+    rope_t = None
     if model == "linear":
-        angles = _linear(flat, table, cmd_index, time, y0)
+        link_angles = _linear(flat, table, cmd_index, time, y0.T)
     else:
-        angles = _nonlinear(flat, table, cmd_index, time, y0, max_phase_step)
-    th1 = angles[0].reshape(shape + (time.size,))
-    th2 = angles[-1].reshape(shape + (time.size,))
-    th3 = _payload_angle_chunked(flat, angles).reshape(shape + (time.size,)) \
-        if isinstance(flat, SlenderPayloadCrane) else th1
+        link_angles = _nonlinear(flat, table, cmd_index, time, y0, max_phase_step, hoist, wind,
+                                 min_rope_length)
+        if hoist is not None:
+            rope_t = np.asarray(hoist.length(time), float)
+    if not np.all(np.isfinite(link_angles)):
+        bad = int(np.argmax(~np.isfinite(link_angles).all(axis=(0, 1))))
+        raise ValueError(f"the simulation left the model near t = {time[bad]:.3g} s (the swing "
+                         "grew without bound): the move is too violent for this rope")
+    na = n // 2
+    theta3 = np.empty((N, time.size))
+    for i in range(0, N, 256):  # a block of cranes at a time stays in cache
+        sl = slice(i, min(N, i + 256))
+        theta3[sl] = flat.take(sl).payload_angle(*(link_angles[sl, j] for j in range(na)),
+                                                 rope_length=rope_t)
     sig = np.array([c.evaluate(time) for c in cmds])  # (n_cmd, 3, nt)
     if n_cmd == 1:
-        sig = sig[0]
-        acc, vel, pos = sig
+        acc, vel, pos = sig[0]
     else:
         acc, vel, pos = sig[:, 0], sig[:, 1], sig[:, 2]
     ends = np.array([c.end_time for c in cmds])[cmd_index].reshape(shape)
-    return Response(time, th1, th2, th3, acc, vel, pos, ends, model, crane)
-
-
-def _payload_angle_chunked(flat, angles, rows: int = 64):
-    """theta3 for (2, N, nt) angles, a block of cranes at a time to stay in cache."""
-    l, lp = flat._lengths()
-    out = np.empty(angles.shape[1:])
-    for i in range(0, out.shape[0], rows):
-        sl = slice(i, i + rows)
-        out[sl] = flat.payload_angle_with(l[sl, None], lp[sl, None], angles[0, sl], angles[1, sl])
-    return out
+    full = link_angles.reshape(shape + (na, time.size))
+    return Response(time, full[..., 0, :], full[..., -1, :], theta3.reshape(shape + (time.size,)),
+                    acc, vel, pos, ends, model, crane, full, rope_t, inputs)
 
 
 # --- exact linear path -------------------------------------------------------------------
@@ -193,7 +270,7 @@ def _linear(flat, table, cmd_index, time, y0):
         q, qd = _modal_advance(q, qd, h, a_tab[cmd_index, s][:, None], j_tab[cmd_index, s][:, None],
                                beta, om, om2)
     seg_of = np.clip(np.searchsorted(bp, time, side="right") - 1, 0, S - 1)
-    theta = np.empty((n_ang, q.shape[0], time.size))
+    theta = np.empty((q.shape[0], n_ang, time.size))
     for s in np.unique(seg_of):
         idx = np.flatnonzero(seg_of == s)
         sl = slice(idx[0], idx[-1] + 1)
@@ -212,7 +289,7 @@ def _linear(flat, table, cmd_index, time, y0):
             for i in range(n_ang):
                 block[i] += (V[:, i, m] * e[:, m])[:, None] * cos_w
                 block[i] += (V[:, i, m] * ed[:, m] / om[:, m])[:, None] * sin_w
-        theta[:, :, sl] = block
+        theta[:, :, sl] = np.moveaxis(block, 0, 1)
     return theta
 
 
@@ -229,23 +306,9 @@ def _modal_advance(q, qd, tau, a, j, beta, om, om2):
 
 # --- nonlinear path ------------------------------------------------------------------------
 
-def _hermite5(s):
-    """Quintic Hermite basis at fractions ``s`` of a step, shape (6, len(s))."""
-    s2 = s * s
-    s3 = s2 * s
-    s4 = s3 * s
-    s5 = s4 * s
-    return np.array([1 - 10 * s3 + 15 * s4 - 6 * s5,
-                     s - 6 * s3 + 8 * s4 - 3 * s5,
-                     0.5 * (s2 - 3 * s3 + 3 * s4 - s5),
-                     10 * s3 - 15 * s4 + 6 * s5,
-                     -4 * s3 + 7 * s4 - 3 * s5,
-                     0.5 * (s3 - 2 * s4 + s5)])
-
-
-#: Cost model of one right-hand-side evaluation on this kind of machine: a fixed part
-#: (numpy call overhead) plus a part per crane (float64 sin/cos dominate), in us.
-_EVAL_FIXED_US, _EVAL_PER_CRANE_US = 20.0, 0.04
+#: Cost model of the compiled integrator: a fixed part per group of cranes (table set-up
+#: and the call, in crane-steps) against one unit per crane and step.
+_GROUP_COST_CRANE_STEPS = 2000.0
 
 
 def _frequency_groups(w_max: np.ndarray, candidates: int = 16) -> list[np.ndarray]:
@@ -264,9 +327,10 @@ def _frequency_groups(w_max: np.ndarray, candidates: int = 16) -> list[np.ndarra
     best = np.full(cuts.size, np.inf)
     prev = np.zeros(cuts.size, dtype=int)
     best[0] = 0.0
+    scale = 1.0 / w[-1]
     for j in range(1, cuts.size):
         for i in range(j):
-            c = best[i] + w[cuts[j] - 1] * (_EVAL_FIXED_US + _EVAL_PER_CRANE_US * (cuts[j] - cuts[i]))
+            c = best[i] + _GROUP_COST_CRANE_STEPS + w[cuts[j] - 1] * scale * (cuts[j] - cuts[i])
             if c < best[j]:
                 best[j], prev[j] = c, i
     groups, j = [], cuts.size - 1
@@ -276,61 +340,71 @@ def _frequency_groups(w_max: np.ndarray, candidates: int = 16) -> list[np.ndarra
     return groups[::-1]
 
 
-def _nonlinear(flat, table, cmd_index, time, y0, phase_step):
-    na = flat.n_states // 2
-    out = np.empty((na, y0.shape[1], time.size))
-    w_max = flat.natural_frequencies().max(axis=-1)
-    for idx in _frequency_groups(w_max):
-        sub = flat.take(idx)
-        out[:, idx, :] = _integrate(sub.column_rhs(), table, cmd_index[idx], time, y0[:, idx],
-                                    phase_step / float(w_max[idx].max()), na)
-    return out
+def _step_grid(bp, h_max):
+    """Steps of at most ``h_max`` landing on every breakpoint: (segment, t0, h, fresh)."""
+    seg_len = np.diff(bp)
+    per_seg = np.maximum(1, np.ceil(seg_len / h_max - 1e-9).astype(int))
+    seg = np.repeat(np.arange(seg_len.size), per_seg)
+    first = np.repeat(np.cumsum(per_seg) - per_seg, per_seg)
+    k = np.arange(seg.size) - first
+    h = seg_len[seg] / per_seg[seg]
+    return seg, bp[seg] + k * h, h, k == 0
 
 
-def _integrate(rhs, table, cmd_index, time, y0, h_max, na):
-    """Fixed-step RK8 over every segment of ``table``; angles at ``time``, (na, N, nt)."""
+def _hoist_tables(hoist, bp, seg, t0, h):
+    """Rope length, speed and acceleration at every stage, (S, n_st + 1, 3)."""
+    tau = (t0 - bp[seg])[:, None] + _C_END[None, :] * h[:, None]
+    if hasattr(hoist, "rope_command") and hasattr(hoist, "start_length"):
+        rc = hoist.rope_command()  # exact piecewise polynomial on every segment
+        a, j = rc.segment_values(bp[:-1])
+        _, v, x = rc.evaluate(bp[:-1])
+        a, j, v, x = a[seg, None], j[seg, None], v[seg, None], x[seg, None]
+        length = hoist.start_length + x + v * tau + a * tau**2 / 2 + j * tau**3 / 6
+        speed = v + a * tau + j * tau**2 / 2
+        accel = a + j * tau
+    else:
+        t = bp[seg][:, None] + tau
+        length, speed, accel = (np.broadcast_to(np.asarray(f(t), float), t.shape)
+                                for f in (hoist.length, hoist.speed, hoist.accel))
+    return np.ascontiguousarray(np.stack([length, speed, accel], axis=-1))
+
+
+def _shortest_rope(hoist, bp, min_rope):
+    """The shortest rope over the run (m), checked against ``min_rope``."""
+    seg, t0, h, _ = _step_grid(bp, max(float(bp[-1]) / 4000.0, 1e-3))
+    tab = _hoist_tables(hoist, bp, seg, t0, h)
+    if not np.all(np.isfinite(tab)):
+        raise ValueError("hoist length, speed and accel must be finite over the whole run")
+    shortest = float(tab[..., 0].min())
+    if shortest < min_rope:
+        t_bad = float((t0[:, None] + _C_END * h[:, None]).ravel()[np.argmin(tab[..., 0].ravel())])
+        raise ValueError(f"rope length must stay >= min_rope_length = {min_rope:g} m along the "
+                         f"hoist profile (it reaches {shortest:g} m at t = {t_bad:.3g} s)")
+    return shortest
+
+
+def _nonlinear(flat, table, cmd_index, time, y0, phase_step, hoist, wind, min_rope):
+    from .plants._kernel import integrate_chain
+
     bp, a_tab, j_tab = table
-    n, N = y0.shape
-    out = np.empty((na, N, time.size))
-    same_cmd = a_tab.shape[0] == 1
-    n_st = _dop.N_STAGES
-    K = np.empty((n_st, n, N))
-    K2 = K.reshape(n_st, n * N)  # stages as rows: one BLAS product per stage combination
-    y = y0.copy()
-    i_out = 0
-    nt = time.size
-    for s in range(bp.size - 1):
-        t_seg, t_next = bp[s], bp[s + 1]
-        a_c, j_c = a_tab[:, s], j_tab[:, s]
-        if same_cmd:
-            a_s, j_s = float(a_c[0]), float(j_c[0])
-        else:
-            a_s, j_s = a_c[cmd_index], j_c[cmd_index]
-        steps = max(1, int(np.ceil((t_next - t_seg) / h_max - 1e-9)))
-        h = (t_next - t_seg) / steps
-        hA = h * _A
-        hB = h * _B
-        f = rhs(y, a_s)
-        last_segment = s == bp.size - 2
-        for k in range(steps):
-            t0 = t_seg + k * h
-            tau0 = t0 - t_seg
-            K[0] = f
-            yf = y.reshape(-1)
-            for i in range(1, n_st):
-                ys = (yf + hA[i, :i] @ K2[:i]).reshape(n, N)
-                K[i] = rhs(ys, a_s + j_s * (tau0 + _C[i] * h))
-            y_new = (yf + hB @ K2).reshape(n, N)
-            f_new = rhs(y_new, a_s + j_s * (tau0 + h))
-            t1 = t_seg + (k + 1) * h if k < steps - 1 else t_next
-            stop = nt if (last_segment and k == steps - 1) else \
-                int(np.searchsorted(time, t1 - 1e-12, side="left"))
-            if stop > i_out:
-                H = _hermite5((time[i_out:stop] - t0) / h)
-                out[:, :, i_out:stop] = (
-                    y[:na, :, None] * H[0] + h * y[na:, :, None] * H[1]
-                    + h * h * f[na:, :, None] * H[2] + y_new[:na, :, None] * H[3]
-                    + h * y_new[na:, :, None] * H[4] + h * h * f_new[na:, :, None] * H[5])
-                i_out = stop
-            y, f = y_new, f_new
+    n = flat.n_links
+    out = np.empty((y0.shape[0], n, time.size))
+    probe = flat
+    if hoist is not None:  # step for the fastest mode at the shortest rope of the run
+        probe = flat.scaled(_shortest_rope(hoist, bp, min_rope) / np.asarray(flat.rope_length))
+    w_max = probe.natural_frequencies().max(axis=-1)
+    params_all = flat.kernel_parameters(None if wind is None else wind.center)
+    for idx in _frequency_groups(w_max):
+        seg, t0, h, fresh = _step_grid(bp, phase_step / float(w_max[idx].max()))
+        tau = (t0 - bp[seg])[:, None] + _C_END[None, :] * h[:, None]
+        u_tab = np.ascontiguousarray(a_tab[:, seg, None] + j_tab[:, seg, None] * tau[None])
+        t_stage = t0[:, None] + _C_END[None, :] * h[:, None]
+        wind_tab = np.zeros(t_stage.shape) if wind is None else np.ascontiguousarray(wind.at(t_stage))
+        hoist_tab = np.zeros((1, 1, 3)) if hoist is None else _hoist_tables(hoist, bp, seg, t0, h)
+        step = np.clip(np.searchsorted(t0, time, side="right") - 1, 0, t0.size - 1)
+        frac = (time - t0[step]) / h[step]
+        out[idx] = integrate_chain(n, np.ascontiguousarray(params_all[idx]),
+                                   np.ascontiguousarray(y0[idx]), h, fresh, u_tab,
+                                   np.ascontiguousarray(cmd_index[idx]), hoist_tab,
+                                   hoist is not None, wind_tab, step, frac, _A, _B)
     return out

@@ -132,7 +132,7 @@ def cmd_shaper(args) -> int:
     s = design_from_args(args.family, omegas, args.zeta, args.vtol, args.prune)
     residuals = [float(s.residual_vibration(w, args.zeta)) for w in omegas]
     if args.plot:
-        from ..study.figures import save, sensitivity_figure
+        from ..plotting import save, sensitivity_figure
 
         save(sensitivity_figure(s, omegas, args.zeta, args.vtol if args.family.startswith(
             ("ei", "si")) else None), args.plot)

@@ -1,15 +1,15 @@
 """Crane models: what swings under the trolley.
 
-``PLANTS`` maps the registry names used by the CLI and the studies to the classes.
+Every model is a :class:`PendulumChain` (``chain.py``); ``PointMassCrane`` and
+``SlenderPayloadCrane`` are the paper's two special cases with their closed forms.
+``PLANTS`` maps the registry names used by crane files and the CLI to their builders.
 """
 from .base import STANDARD_GRAVITY, Crane, SwingAngles
+from .chain import Link, PendulumChain, mass_properties
 from .point_mass import PointMassCrane
+from .registry import PLANTS, PlantType, build_plant
 from .slender import SlenderPayloadCrane
 
-PLANTS = {
-    "point-mass": PointMassCrane,
-    "slender": SlenderPayloadCrane,
-}
-
-__all__ = ["Crane", "SwingAngles", "PointMassCrane", "SlenderPayloadCrane", "PLANTS",
+__all__ = ["Crane", "SwingAngles", "Link", "PendulumChain", "PointMassCrane",
+           "SlenderPayloadCrane", "PLANTS", "PlantType", "build_plant", "mass_properties",
            "STANDARD_GRAVITY"]

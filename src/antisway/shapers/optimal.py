@@ -106,11 +106,12 @@ def box_frequency_bands(crane, spread=0.1, samples: int = 21) -> np.ndarray:
     s_rope, s_payload = _spreads(spread)
     f = np.linspace(1 - s_rope, 1 + s_rope, samples)
     g = np.linspace(1 - s_payload, 1 + s_payload, samples)
-    if getattr(crane, "n_modes", 1) == 2:
+    if crane.n_links > 1:
         boxed = crane.scaled(f[:, None], g[None, :])
-    else:
+    else:  # a single link has no payload length to vary
         boxed = crane.scaled(f)
-    om = boxed.natural_frequencies().reshape(-1, boxed.natural_frequencies().shape[-1])
+    om = boxed.natural_frequencies()
+    om = om.reshape(-1, om.shape[-1])
     return np.stack([om.min(axis=0), om.max(axis=0)], axis=-1)
 
 

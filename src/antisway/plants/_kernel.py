@@ -1,0 +1,211 @@
+"""Compiled (numba) equations of motion of a planar pendulum chain, and its RK8 integrator.
+
+The chain's equations are written once here, for any number of links, and used both by
+:meth:`antisway.plants.PendulumChain.rhs` and by the simulator's integrator.
+
+Parameter row of one crane (``params[c]``, length ``5 n + 2``)::
+
+    [L_0 .. L_{n-1}, m_0 .. m_{n-1}, c_0 .. c_{n-1}, J_0 .. J_{n-1}, d_0 .. d_{n-1}, g, w]
+
+link lengths L (m; ``L_0`` the rope's nominal length), masses m (kg), centre-of-mass
+distances c from each link's top joint (m), inertias J about the centres (kg m^2), joint
+dampings d (N m s/rad), gravity g and the wind's arm w down the lowest link (m). The
+rope's centre of mass and, for a one-link chain, the wind's arm stay at the same fraction
+of the rope when it is paid out.
+
+Equations (virtual work with the trolley x(t) and rope length l(t) prescribed; see
+:mod:`antisway.plants.chain` for the derivation)::
+
+    sum_k M_jk th_k'' = -s_j (u cos th_j + g sin th_j) + sum_k mu_jk sin(th_k - th_j) th_k'^2
+                        - 2 (l'/l) mu_j0 cos(th_0 - th_j) th_0' - (l''/l) mu_j0 sin(th_0 - th_j)
+                        + Q_damping_j + F b_j cos th_j
+"""
+from __future__ import annotations
+
+import numpy as np
+from numba import njit, prange
+
+
+@njit(cache=True)
+def chain_accel(n, P, th, om, l, ld, ldd, u, F, arm, M, f, out):
+    """Angular accelerations ``out`` (n,) of one chain; ``arm``, ``M`` (n, n) and ``f``
+    (n,) are work arrays."""
+    g = P[5 * n]
+    L0 = P[0]
+    for i in range(n):
+        for j in range(n):
+            if j < i:
+                arm[i, j] = l if j == 0 else P[j]
+            elif j == i:
+                arm[i, j] = P[2 * n] * l / L0 if i == 0 else P[2 * n + i]
+            else:
+                arm[i, j] = 0.0
+    for j in range(n):
+        sj = np.sin(th[j])
+        cj = np.cos(th[j])
+        s_lin = 0.0
+        for i in range(j, n):
+            s_lin += P[n + i] * arm[i, j]
+        acc = -s_lin * (u * cj + g * sj)
+        for k in range(n):
+            mu = 0.0
+            for i in range(max(j, k), n):
+                mu += P[n + i] * arm[i, j] * arm[i, k]
+            sk = np.sin(th[k])
+            ck = np.cos(th[k])
+            c_jk = cj * ck + sj * sk
+            M[j, k] = mu * c_jk
+            acc += mu * (sk * cj - ck * sj) * om[k] * om[k]
+            if k == 0:
+                # rope pay-out: Coriolis-type and l'' terms (sin(th_0 - th_j), cos(...))
+                acc -= 2.0 * (ld / l) * mu * c_jk * om[0]
+                acc -= (ldd / l) * mu * (sk * cj - ck * sj)
+        M[j, j] += P[3 * n + j]
+        # Rayleigh damping at the joints: R = 1/2 sum d_i (th_i' - th_{i-1}')^2
+        rel = om[j] - (om[j - 1] if j > 0 else 0.0)
+        acc -= P[4 * n + j] * rel
+        if j + 1 < n:
+            acc += P[4 * n + j + 1] * (om[j + 1] - om[j])
+        # wind: horizontal force F at arm w down the lowest link
+        if j < n - 1:
+            b = l if j == 0 else P[j]
+        else:
+            b = P[5 * n + 1] * l / L0 if j == 0 else P[5 * n + 1]
+        acc += F * b * cj
+        f[j] = acc
+    # Cholesky solve of the symmetric positive definite M
+    for j in range(n):
+        s = M[j, j]
+        for k in range(j):
+            s -= M[j, k] * M[j, k]
+        M[j, j] = np.sqrt(s)
+        for i in range(j + 1, n):
+            s = M[i, j]
+            for k in range(j):
+                s -= M[i, k] * M[j, k]
+            M[i, j] = s / M[j, j]
+    for i in range(n):
+        s = f[i]
+        for k in range(i):
+            s -= M[i, k] * out[k]
+        out[i] = s / M[i, i]
+    for i in range(n - 1, -1, -1):
+        s = out[i]
+        for k in range(i + 1, n):
+            s -= M[k, i] * out[k]
+        out[i] = s / M[i, i]
+
+
+@njit(cache=True, parallel=True)
+def chain_rhs_batch(n, params, state, inputs):
+    """d(state)/dt for a flat batch: ``params`` (N, 5n+2), ``state`` (N, 2n), ``inputs``
+    (N, 5) holding ``[u, l, l', l'', F]`` per crane, state and inputs of one dtype (float64,
+    or complex128 for complex-step differentiation). Returns (N, 2n)."""
+    N = state.shape[0]
+    dt = inputs.dtype  # float, or complex for complex-step derivatives
+    out = np.empty((N, 2 * n), dtype=dt)
+    for c in prange(N):
+        arm = np.empty((n, n), dtype=dt)
+        M = np.empty((n, n), dtype=dt)
+        f = np.empty(n, dtype=dt)
+        acc = np.empty(n, dtype=dt)
+        chain_accel(n, params[c], state[c, :n], state[c, n:], inputs[c, 1], inputs[c, 2],
+                    inputs[c, 3], inputs[c, 0], inputs[c, 4], arm, M, f, acc)
+        out[c, :n] = state[c, n:]
+        out[c, n:] = acc
+    return out
+
+
+@njit(cache=True, parallel=True)
+def integrate_chain(n, params, y0, step_h, fresh, u_tab, cmd_index, hoist_tab, has_hoist,
+                    wind_tab, out_step, out_s, A, B):
+    """Fixed-step explicit Runge-Kutta over a prepared step grid, every crane on its own.
+
+    ``step_h`` (S,) step lengths; ``fresh`` (S,) whether a step starts a new input segment
+    (its first stage is then evaluated anew rather than taken from the last step's end);
+    inputs at every stage and at each step's end: ``u_tab`` (n_cmd, S, n_st + 1),
+    ``hoist_tab`` (S, n_st + 1, 3) of ``[l, l', l'']`` (unused unless ``has_hoist``),
+    ``wind_tab`` (S, n_st + 1). Outputs: the angles at the fractions ``out_s`` of the steps
+    ``out_step`` by quintic Hermite interpolation, shape (N, n, n_out).
+    """
+    N = params.shape[0]
+    S = step_h.size
+    n_st = B.size
+    nt = out_step.size
+    m = 2 * n
+    out = np.empty((N, n, nt))
+    for c in prange(N):
+        P = params[c]
+        arm = np.empty((n, n))
+        M = np.empty((n, n))
+        f = np.empty(n)
+        K = np.empty((n_st, m))
+        y = y0[c].copy()
+        ys = np.empty(m)
+        y_new = np.empty(m)
+        f_new = np.empty(m)
+        acc = np.empty(n)
+        ci = cmd_index[c]
+        L0 = P[0]
+        k_out = 0
+        for s in range(S):
+            h = step_h[s]
+            for i in range(n_st + 1):
+                if i == 0 and not fresh[s]:
+                    K[0, :] = f_new
+                    continue
+                if i == 0:
+                    src = y
+                elif i < n_st:
+                    for q in range(m):
+                        ys[q] = y[q]
+                    for r in range(i):
+                        a_ir = A[i, r] * h
+                        if a_ir != 0.0:
+                            for q in range(m):
+                                ys[q] += a_ir * K[r, q]
+                    src = ys
+                else:
+                    for q in range(m):
+                        y_new[q] = y[q]
+                    for r in range(n_st):
+                        b_r = B[r] * h
+                        for q in range(m):
+                            y_new[q] += b_r * K[r, q]
+                    src = y_new
+                if has_hoist:
+                    l = hoist_tab[s, i, 0]
+                    ld = hoist_tab[s, i, 1]
+                    ldd = hoist_tab[s, i, 2]
+                else:
+                    l = L0
+                    ld = 0.0
+                    ldd = 0.0
+                chain_accel(n, P, src[:n], src[n:], l, ld, ldd, u_tab[ci, s, i], wind_tab[s, i],
+                            arm, M, f, acc)
+                if i < n_st:
+                    K[i, :n] = src[n:]
+                    K[i, n:] = acc
+                else:
+                    f_new[:n] = y_new[n:]
+                    f_new[n:] = acc
+            while k_out < nt and out_step[k_out] == s:
+                x = out_s[k_out]
+                x2 = x * x
+                x3 = x2 * x
+                x4 = x3 * x
+                x5 = x4 * x
+                h0 = 1 - 10 * x3 + 15 * x4 - 6 * x5
+                h1 = x - 6 * x3 + 8 * x4 - 3 * x5
+                h2 = 0.5 * (x2 - 3 * x3 + 3 * x4 - x5)
+                h3 = 10 * x3 - 15 * x4 + 6 * x5
+                h4 = -4 * x3 + 7 * x4 - 3 * x5
+                h5 = 0.5 * (x3 - 2 * x4 + x5)
+                for q in range(n):
+                    out[c, q, k_out] = (y[q] * h0 + h * y[n + q] * h1 + h * h * K[0, n + q] * h2
+                                        + y_new[q] * h3 + h * y_new[n + q] * h4
+                                        + h * h * f_new[n + q] * h5)
+                k_out += 1
+            for q in range(m):
+                y[q] = y_new[q]
+    return out

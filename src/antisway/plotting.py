@@ -1,0 +1,74 @@
+"""Figures the library objects draw (``Response.plot``, shaper sensitivity curves).
+
+matplotlib with the non-interactive Agg backend, imported only when a figure is made, so
+the core never pays for it.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def save(fig, path) -> None:
+    """Save ``fig`` to ``path`` atomically (the format follows the suffix) and close it."""
+    from ._io import atomic_path
+
+    plt = _pyplot()
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=120, bbox_inches="tight", format=str(path).rsplit(".", 1)[-1])
+    plt.close(fig)
+
+
+def sensitivity_figure(shaper, omegas_design, zeta: float = 0.0, vtol: float | None = None,
+                       span: tuple[float, float] = (0.0, 2.0)):
+    """Residual vibration (%) against frequency, with the design frequencies marked."""
+    plt = _pyplot()
+    w_design = np.atleast_1d(omegas_design)
+    w = np.linspace(max(1e-3, span[0] * w_design.min()), span[1] * w_design.max(), 2000)
+    fig, ax = plt.subplots(figsize=(7, 4))
+    ax.plot(w, 100 * shaper.sensitivity(w, zeta), lw=1.6, label=shaper.name or "shaper")
+    for wd in w_design:
+        ax.axvline(wd, color="0.5", ls=":", lw=1)
+    if vtol is not None:
+        ax.axhline(100 * vtol, color="tab:red", ls="--", lw=1, label=f"vtol = {100 * vtol:g} %")
+    ax.set_xlabel("mode frequency (rad/s)")
+    ax.set_ylabel("residual vibration (%)")
+    ax.set_title(f"Sensitivity of {shaper.name or 'shaper'} (zeta = {zeta:g}, "
+                 f"duration {shaper.duration:.3f} s)")
+    ax.set_ylim(bottom=0)
+    ax.grid(alpha=0.3)
+    ax.legend()
+    return fig
+
+
+def response_figure(response, title: str = "", index=None):
+    """theta3 (deg) and trolley velocity (m/s) against time for one run of a response.
+
+    ``index`` picks the run of a batched response (default: the first).
+    """
+    plt = _pyplot()
+    th = response.theta3
+    if th.ndim > 1:
+        idx = (0,) * (th.ndim - 1) if index is None else index
+        th = th[idx]
+    vel = response.velocity if response.velocity.ndim == 1 else response.velocity[0]
+    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(8, 5.5), sharex=True)
+    ax1.plot(response.time, np.degrees(th), lw=1.3)
+    end = float(np.max(response.command_end))
+    for ax in (ax1, ax2):
+        ax.axvline(end, color="0.5", ls=":", lw=1)
+        ax.grid(alpha=0.3)
+    ax1.set_ylabel("payload angle theta3 (deg)")
+    ax2.plot(response.time, vel, color="tab:orange", lw=1.3)
+    ax2.set_ylabel("trolley velocity (m/s)")
+    ax2.set_xlabel("time (s)")
+    ax1.set_title(title or f"{response.model} simulation")
+    return fig
