@@ -1,11 +1,14 @@
-"""antisway: feedforward anti-sway control for bridge cranes.
+"""antisway: feedforward anti-sway control for cranes.
 
-Payload models (point mass, rigid slender rod), input shapers, shaped moves, batched
-simulation and the paper's study. SI units and radians throughout.
+Crane models (pendulum chains: rope, hook block, rigging, payloads of any mass profile),
+input shapers, shaped moves, batched simulation with hoisting and wind, and the paper's
+study. SI units and radians throughout.
 """
-from .plants import PLANTS, Crane, PointMassCrane, SlenderPayloadCrane, SwingAngles
+from .plants import (PLANTS, Crane, Link, PendulumChain, PointMassCrane, SlenderPayloadCrane,
+                     SwingAngles, build_plant)
+from .wind import Wind
 
-__version__ = "0.1.0"
+__version__ = "0.2.0"
 
-__all__ = ["Crane", "SwingAngles", "PointMassCrane", "SlenderPayloadCrane", "PLANTS",
-           "__version__"]
+__all__ = ["Crane", "SwingAngles", "Link", "PendulumChain", "PointMassCrane",
+           "SlenderPayloadCrane", "PLANTS", "build_plant", "Wind", "__version__"]

@@ -96,7 +96,7 @@ def chain_accel(n, P, th, om, l, ld, ldd, u, F, arm, M, f, out):
         out[i] = s / M[i, i]
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True)
 def chain_rhs_batch(n, params, state, inputs):
     """d(state)/dt for a flat batch: ``params`` (N, 5n+2), ``state`` (N, 2n), ``inputs``
     (N, 5) holding ``[u, l, l', l'', F]`` per crane, state and inputs of one dtype (float64,
@@ -104,7 +104,7 @@ def chain_rhs_batch(n, params, state, inputs):
     N = state.shape[0]
     dt = inputs.dtype  # float, or complex for complex-step derivatives
     out = np.empty((N, 2 * n), dtype=dt)
-    for c in prange(N):
+    for c in range(N):
         arm = np.empty((n, n), dtype=dt)
         M = np.empty((n, n), dtype=dt)
         f = np.empty(n, dtype=dt)

@@ -312,6 +312,13 @@ class PendulumChain:
         out[:, 5 * n + 1] = np.reshape(arm, N)
         return out
 
+    def _own_kernel_parameters(self):
+        kp = self.__dict__.get("_kp")
+        if kp is None:  # immutable chain: compute once
+            kp = self.kernel_parameters()
+            object.__setattr__(self, "_kp", kp)
+        return kp
+
     # --- linear model -----------------------------------------------------------------
 
     def _arms(self):
@@ -462,8 +469,11 @@ class PendulumChain:
         N = int(np.prod(shape, dtype=int))
         inputs = np.stack([np.broadcast_to(np.asarray(v, dtype), shape).reshape(N)
                            for v in (accel, l_now, ld, ldd, wind)], axis=-1)
-        params = self.flat(shape).kernel_parameters(
-            None if wind_center is None else np.broadcast_to(wind_center, shape).ravel())
+        if wind_center is None and shape == self.shape:
+            params = self._own_kernel_parameters()
+        else:
+            params = self.flat(shape).kernel_parameters(
+                None if wind_center is None else np.broadcast_to(wind_center, shape).ravel())
         y = np.ascontiguousarray(np.broadcast_to(state, shape + (2 * n,)).reshape(N, 2 * n))
         return chain_rhs_batch(n, params, y, np.ascontiguousarray(inputs)).reshape(shape + (2 * n,))
 
