@@ -306,9 +306,9 @@ def _modal_advance(q, qd, tau, a, j, beta, om, om2):
 
 # --- nonlinear path ------------------------------------------------------------------------
 
-#: Cost model of the compiled integrator: a fixed part per group of cranes (table set-up
-#: and the call, in crane-steps) against one unit per crane and step.
-_GROUP_COST_CRANE_STEPS = 2000.0
+#: Cost model of the compiled integrator: a crane costs its group's highest frequency
+#: (steps per second of run), a group a fixed set-up cost worth this many crane-rad/s.
+_GROUP_COST = 10.0
 
 
 def _frequency_groups(w_max: np.ndarray, candidates: int = 16) -> list[np.ndarray]:
@@ -327,10 +327,9 @@ def _frequency_groups(w_max: np.ndarray, candidates: int = 16) -> list[np.ndarra
     best = np.full(cuts.size, np.inf)
     prev = np.zeros(cuts.size, dtype=int)
     best[0] = 0.0
-    scale = 1.0 / w[-1]
     for j in range(1, cuts.size):
         for i in range(j):
-            c = best[i] + _GROUP_COST_CRANE_STEPS + w[cuts[j] - 1] * scale * (cuts[j] - cuts[i])
+            c = best[i] + _GROUP_COST + w[cuts[j] - 1] * (cuts[j] - cuts[i])
             if c < best[j]:
                 best[j], prev[j] = c, i
     groups, j = [], cuts.size - 1
@@ -384,7 +383,7 @@ def _shortest_rope(hoist, bp, min_rope):
 
 
 def _nonlinear(flat, table, cmd_index, time, y0, phase_step, hoist, wind, min_rope):
-    from .plants._kernel import integrate_chain
+    from .plants._kernel import kernels
 
     bp, a_tab, j_tab = table
     n = flat.n_links
@@ -403,7 +402,7 @@ def _nonlinear(flat, table, cmd_index, time, y0, phase_step, hoist, wind, min_ro
         hoist_tab = np.zeros((1, 1, 3)) if hoist is None else _hoist_tables(hoist, bp, seg, t0, h)
         step = np.clip(np.searchsorted(t0, time, side="right") - 1, 0, t0.size - 1)
         frac = (time - t0[step]) / h[step]
-        out[idx] = integrate_chain(n, np.ascontiguousarray(params_all[idx]),
+        out[idx] = kernels(n).integrate_chain(np.ascontiguousarray(params_all[idx]),
                                    np.ascontiguousarray(y0[idx]), h, fresh, u_tab,
                                    np.ascontiguousarray(cmd_index[idx]), hoist_tab,
                                    hoist is not None, wind_tab, step, frac, _A, _B)
