@@ -13,6 +13,7 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from ._validate import positive
+from .constants import STANDARD_GRAVITY
 from .plants import SlenderPayloadCrane
 
 #: The paper's fitted constants (c0, c1, tau1, c2, tau2) and valid count, for comparison.
@@ -55,7 +56,7 @@ class BoundarySweep:
 
 
 def sweep(rope, payload, threshold_deg: float = 10.0, duration: float = 30.0, dt: float = 0.01,
-          g: float = 9.81, chunk: int = 512) -> BoundarySweep:
+          g: float = STANDARD_GRAVITY, chunk: int = 512) -> BoundarySweep:
     """Peak impulse-response angle of every (l, lp) on the grid ``rope x payload`` (m)."""
     rope = np.asarray(rope, float)
     payload = np.asarray(payload, float)

@@ -5,12 +5,19 @@ Example (see ``examples/``)::
     [crane]
     rope_length = { min = 4.0, max = 18.0 }   # m: one value, or the hoisting range
     [payload]
-    type = "slender"                         # or "point-mass"
-    length = 3.0                             # m, slender payloads only
+    type = "slender"                         # point-mass | slender | hook-and-load | profile
+    length = 3.0                             # m (slender, profile)
+    mass = 1.0                               # kg (point-mass, slender, hook-and-load)
+    # rigging = 2.0                          # m, hook to load (hook-and-load)
+    # density = [900.0, 600.0, 300.0]        # kg/m, evenly spaced top to bottom (profile)
+    [hook]
+    mass = 0.0                               # kg, hook block at the rope's end
     [drive]
     v_max = 1.2                              # m/s
     a_max = 0.4                              # m/s^2
     travel = 12.0                            # m, the move used for predictions
+    hoist_speed = 0.5                        # m/s, optional
+    hoist_accel = 0.25                       # m/s^2, optional
     [design]
     shaper = "zvd"                           # registry name, or "robust"
     zeta = 0.0
@@ -35,6 +42,15 @@ try:  # Python 3.11+
     import tomllib
 except ModuleNotFoundError:  # pragma: no cover - Python 3.10
     import tomli as tomllib
+
+
+from .constants import STANDARD_GRAVITY
+
+
+#: Largest length (m) and mass (kg) a crane file may give: beyond them the physics of a
+#: crane no longer applies and products of them overflow.
+MAX_LENGTH = 1e4
+MAX_MASS = 1e7
 
 
 class ConfigError(ValueError):
@@ -73,8 +89,8 @@ class CraneFile:
 
     rope_min: float
     rope_max: float
-    payload: str  # "slender" or "point-mass"
-    payload_length: float | None
+    payload: str  # a key of antisway.plants.PLANTS
+    payload_fields: tuple  # ((field, value), ...) for the rig's builder
     g: float
     v_max: float
     a_max: float
@@ -90,6 +106,14 @@ class CraneFile:
     name: str = ""
     a1: float = 1.0  # frequency factor of the higher mode (the paper's a1)
     a2: float = 1.0  # frequency factor of the lowest mode (the paper's a2)
+    hoist_speed: float | None = None  # m/s
+    hoist_accel: float | None = None  # m/s^2
+
+    @property
+    def payload_length(self) -> float | None:
+        """The payload's (or the rigging's) length in m; None for a point mass."""
+        f = dict(self.payload_fields)
+        return f.get("length", f.get("rigging"))
 
     def frequency_factors(self):
         """Factors per mode, ascending (point mass: the one mode takes a2)."""
@@ -106,18 +130,18 @@ class CraneFile:
 
     def crane(self, rope_length=None):
         """The crane model at ``rope_length`` (default nominal); arrays make a batch."""
-        from .plants import PointMassCrane, SlenderPayloadCrane
+        from .plants import build_plant
 
         l = self.rope_nominal if rope_length is None else rope_length
-        if self.payload == "point-mass":
-            return PointMassCrane(l, self.g)
-        return SlenderPayloadCrane(l, self.payload_length, self.g)
+        fields = {k: (list(v) if isinstance(v, tuple) else v) for k, v in self.payload_fields}
+        return build_plant(self.payload, l, g=self.g, **fields)
 
 
 SECTIONS = {
     "crane": ("rope_length", "g", "name"),
-    "payload": ("type", "length"),
-    "drive": ("v_max", "a_max", "travel"),
+    "payload": ("type", "length", "mass", "rigging", "density"),
+    "hook": ("mass",),
+    "drive": ("v_max", "a_max", "travel", "hoist_speed", "hoist_accel"),
     "design": ("shaper", "zeta", "vtol", "uncertainty", "prune"),
     "controller": ("sample_time", "table_points"),
     "correction": ("a1", "a2"),
@@ -143,29 +167,19 @@ def parse(text: str) -> CraneFile:
         _no_unknown("crane.rope_length", rope, ("min", "max"))
         if "min" not in rope or "max" not in rope:
             raise ConfigError("crane.rope_length as a table needs both min and max (m)")
-        lo = _number("crane.rope_length.min", rope["min"], 0)
-        hi = _number("crane.rope_length.max", rope["max"], 0)
+        lo = _number("crane.rope_length.min", rope["min"], 0, MAX_LENGTH)
+        hi = _number("crane.rope_length.max", rope["max"], 0, MAX_LENGTH)
         if hi < lo:
             raise ConfigError(f"crane.rope_length.max must be >= min (got min {lo!r}, max {hi!r})")
     else:
-        lo = hi = _number("crane.rope_length", rope, 0)
-    g = _number("crane.g", crane.get("g", 9.81), 0)
+        lo = hi = _number("crane.rope_length", rope, 0, MAX_LENGTH)
+    g = _number("crane.g", crane.get("g", STANDARD_GRAVITY), 0)
     name = crane.get("name", "")
     if not isinstance(name, str):
         raise ConfigError(f"crane.name must be a string (got {name!r})")
 
     payload = data.get("payload", {})
-    kind = payload.get("type", "point-mass")
-    if kind not in ("point-mass", "slender"):
-        raise ConfigError(f"payload.type must be 'point-mass' or 'slender' (got {kind!r})")
-    if kind == "slender":
-        if "length" not in payload:
-            raise ConfigError("payload.length is required for a slender payload (m)")
-        plen = _number("payload.length", payload["length"], 0)
-    else:
-        if "length" in payload:
-            raise ConfigError("payload.length applies only to payload.type = 'slender'")
-        plen = None
+    kind, fields = _payload(payload, _table("hook", data.get("hook", {})))
 
     drive = data.get("drive", {})
     for key in ("v_max", "a_max"):
@@ -174,6 +188,8 @@ def parse(text: str) -> CraneFile:
     v_max = _number("drive.v_max", drive["v_max"], 0)
     a_max = _number("drive.a_max", drive["a_max"], 0)
     travel = _number("drive.travel", drive.get("travel", 2 * v_max * v_max / a_max), 0)
+    hoist_speed = _number("drive.hoist_speed", drive["hoist_speed"], 0) if "hoist_speed" in drive else None
+    hoist_accel = _number("drive.hoist_accel", drive["hoist_accel"], 0) if "hoist_accel" in drive else None
 
     design = data.get("design", {})
     shaper = design.get("shaper", "zvd")
@@ -204,8 +220,50 @@ def parse(text: str) -> CraneFile:
     if shaper == "robust" and corr:
         raise ConfigError("correction applies to the shaper families, not design.shaper = 'robust' "
                           "(its uncertainty box already covers the frequency error)")
-    return CraneFile(lo, hi, kind, plen, g, v_max, a_max, travel, shaper, zeta, vtol, ru, pu,
-                     prune, dt, pts, name, a1, a2)
+    cf = CraneFile(lo, hi, kind, fields, g, v_max, a_max, travel, shaper, zeta, vtol, ru, pu,
+                   prune, dt, pts, name, a1, a2, hoist_speed, hoist_accel)
+    try:  # the rig must build at both ends of the rope range (masses, lengths, density)
+        cf.crane(lo)
+        cf.crane(hi)
+    except ValueError as err:
+        raise ConfigError(f"payload: {err}") from None
+    return cf
+
+
+def _payload(payload, hook):
+    """(type, fields) of the ``[payload]`` and ``[hook]`` sections, validated per type."""
+    from .plants import PLANTS
+    from .plants.registry import REQUIRED
+
+    kind = payload.get("type", "point-mass")
+    if kind not in PLANTS:
+        raise ConfigError(f"payload.type must be one of {', '.join(repr(k) for k in PLANTS)} "
+                          f"(got {kind!r})")
+    spec = PLANTS[kind].fields
+    given = {k: v for k, v in payload.items() if k != "type"}
+    if "mass" in hook:
+        given["hook_mass"] = hook["mass"]
+    fields = []
+    for key, value in given.items():
+        where = "hook.mass" if key == "hook_mass" else f"payload.{key}"
+        if key not in spec:
+            raise ConfigError(f"{where} does not apply to payload.type = {kind!r} "
+                              f"(it takes: {', '.join(spec) or 'no fields'})")
+        if key == "density":
+            if not (isinstance(value, list) and len(value) >= 3):
+                raise ConfigError(f"payload.density must be a list of at least 3 numbers in kg/m, "
+                                  f"evenly spaced from the payload's top to its bottom (got {value!r})")
+            value = tuple(_number(f"payload.density[{i}]", v, 0, MAX_MASS, lo_open=False)
+                          for i, v in enumerate(value))
+        else:
+            value = _number(where, value, 0, MAX_MASS if key.endswith("mass") else MAX_LENGTH,
+                            lo_open=key != "hook_mass")
+        fields.append((key, value))
+    for key, (unit, default) in spec.items():
+        if default is REQUIRED and key not in given:
+            where = "hook.mass" if key == "hook_mass" else f"payload.{key}"
+            raise ConfigError(f"{where} is required for payload.type = {kind!r} ({unit})")
+    return kind, tuple(fields)
 
 
 def load(path) -> CraneFile:

@@ -8,12 +8,13 @@ from __future__ import annotations
 import numpy as np
 
 from ._validate import non_negative, positive
+from .constants import TIME_MERGE
 
 
 def _after_end_mask(response, window):
     t = response.time
     end = np.asarray(response.command_end)[..., None]
-    mask = (t >= end - 1e-12) & (t <= end + window + 1e-9)
+    mask = (t >= end - TIME_MERGE) & (t <= end + window + 1e-9)
     return mask
 
 
@@ -59,7 +60,7 @@ def settling_time(response, threshold: float = np.radians(0.5), angle: str = "th
     theta = np.abs(getattr(response, angle))
     t = response.time
     end = np.asarray(response.command_end)
-    after = t >= end[..., None] - 1e-12
+    after = t >= end[..., None] - TIME_MERGE
     over = after & (theta >= threshold)
     any_over = over.any(axis=-1)
     last = t.size - 1 - np.argmax(over[..., ::-1], axis=-1)

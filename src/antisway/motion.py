@@ -12,9 +12,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from ._validate import positive
+from .constants import TIME_MERGE as _MERGE
 from .shapers import Shaper
 
-_MERGE = 1e-12  # s: breakpoints closer than this are one
 
 
 @dataclass(frozen=True, eq=False)

@@ -25,6 +25,7 @@ import numpy as np
 from scipy.integrate import DOP853
 
 from ._validate import positive
+from .constants import TIME_MERGE as MERGE_TIME
 from .motion import _as_command
 
 _N_ST = DOP853.n_stages
@@ -38,8 +39,6 @@ _C_END = np.append(DOP853.C[:_N_ST], 1.0)
 DEFAULT_PHASE_STEP = 0.25
 #: Shortest rope a simulation accepts anywhere along a hoist profile, m.
 DEFAULT_MIN_ROPE = 0.5
-#: Breakpoints of different inputs closer than this are one, s.
-MERGE_TIME = 1e-12
 
 
 @dataclass(frozen=True, eq=False)
@@ -50,8 +49,8 @@ class Response:
     the lowest body's centre of mass seen from the trolley; ``angles`` holds every link
     angle, ``batch + (n_links, n_time)``. ``accel``, ``velocity`` and ``position`` are the
     trolley's (m/s^2, m/s, m), shape ``(n_commands, n_time)`` for a list of commands,
-    ``(n_time,)`` for one. ``command_end`` is when each run's command ends (s, shape
-    ``batch``). ``rope_length`` is the rope length over time (m, ``(n_time,)``) when the
+    ``(n_time,)`` for one. ``command_end`` is when each run's motion ends: its trolley
+    command and, when hoisting, the hoist (s, shape ``batch``). ``rope_length`` is the rope length over time (m, ``(n_time,)``) when the
     run hoists, else None. ``inputs`` names what drove the run: ``"trolley"``, and
     ``"hoist"``, ``"wind"``, ``"damping"`` where applied.
     """
@@ -243,6 +242,11 @@ def simulate(crane, command, t_end: float, dt: float = 0.01, model: str = "nonli
     else:
         acc, vel, pos = sig[:, 0], sig[:, 1], sig[:, 2]
     ends = np.array([c.end_time for c in cmds])[cmd_index].reshape(shape)
+    if hoist is not None:  # the run's motion ends when the hoist has stopped too
+        hoist_end = getattr(hoist, "end_time", None)
+        if hoist_end is None:
+            hoist_end = float(np.max(getattr(hoist, "breakpoints", [0.0]), initial=0.0))
+        ends = np.maximum(ends, min(float(hoist_end), float(time[-1])))
     full = link_angles.reshape(shape + (na, time.size))
     return Response(time, full[..., 0, :], full[..., -1, :], theta3.reshape(shape + (time.size,)),
                     acc, vel, pos, ends, model, crane, full, rope_t, inputs)

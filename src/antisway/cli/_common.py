@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import argparse
 
-from ..plants import PointMassCrane, SlenderPayloadCrane
+from ..constants import STANDARD_GRAVITY
 
 
 class UsageError(Exception):
@@ -15,13 +15,80 @@ class Parser(argparse.ArgumentParser):
         raise UsageError(f"{self.prog}: {message}")
 
 
-def crane_from_args(args) -> PointMassCrane | SlenderPayloadCrane:
-    if getattr(args, "payload", None) is None:
-        return PointMassCrane(args.rope, g=args.g)
-    return SlenderPayloadCrane(args.rope, args.payload, g=args.g)
+def _taper(text):
+    try:
+        top, bottom = (float(v) for v in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--taper takes TOP,BOTTOM linear densities in kg/m "
+                                         f"(got {text!r})") from None
+    return top, bottom
 
 
-def add_crane_args(p, payload_help="payload (rigid rod) length lp in m; omit for a point mass"):
-    p.add_argument("--rope", type=float, required=True, help="rope length l in m")
+def crane_from_args(args):
+    """The rig the crane flags describe, built through the plant registry.
+
+    ``--config`` takes the rig from a crane file (its nominal rope unless ``--rope``);
+    otherwise ``--rigging`` makes a hook-and-load pair, ``--taper`` a tapered payload of
+    ``--payload`` m, ``--payload`` a slender rod, and no payload a point mass.
+    """
+    from ..plants import build_plant
+
+    if getattr(args, "config", None):
+        from ..config import load
+
+        cf = load(args.config)
+        return cf.crane(args.rope)
+    if args.rope is None:
+        raise UsageError("antisway: --rope is required (rope length in m), or --config FILE")
+    rigging, payload, taper, hook_mass, payload_mass = (
+        getattr(args, k, None) for k in ("rigging", "payload", "taper", "hook_mass", "payload_mass"))
+    fields = {}
+    if rigging is not None:
+        if payload is not None or taper is not None:
+            raise UsageError("antisway: --rigging (hook and load) excludes --payload and --taper")
+        if hook_mass is None:
+            raise UsageError("antisway: --rigging needs --hook-mass (kg)")
+        kind = "hook-and-load"
+        fields = {"rigging": rigging, "hook_mass": hook_mass}
+        if payload_mass is not None:
+            fields["mass"] = payload_mass
+    elif taper is not None:
+        if payload is None:
+            raise UsageError("antisway: --taper needs --payload (the payload's length in m)")
+        if payload_mass is not None:
+            raise UsageError("antisway: --taper sets the payload's mass; drop --payload-mass")
+        kind = "profile"
+        fields = {"length": payload, "density": list(taper)}
+        if hook_mass is not None:
+            fields["hook_mass"] = hook_mass
+    else:
+        kind = "point-mass" if payload is None else "slender"
+        if payload is not None:
+            fields["length"] = payload
+        if payload_mass is not None:
+            fields["mass"] = payload_mass
+        if hook_mass is not None:
+            if kind == "point-mass":
+                raise UsageError("antisway: --hook-mass needs a payload below the hook "
+                                 "(--payload, --rigging or --taper)")
+            fields["hook_mass"] = hook_mass
+    if kind == "profile":  # a linear taper: Simpson's rule on top, middle, bottom is exact
+        top, bottom = fields["density"]
+        fields["density"] = [top, 0.5 * (top + bottom), bottom]
+    return build_plant(kind, args.rope, g=args.g, **fields)
+
+
+def add_crane_args(p, payload_help="payload length lp in m (a rigid rod; omit for a point mass)",
+                   rope_required=True):
+    p.add_argument("--rope", type=float, default=None, help="rope length l in m" +
+                   ("" if rope_required else " (robust)"))
     p.add_argument("--payload", type=float, default=None, help=payload_help)
-    p.add_argument("--g", type=float, default=9.81, help="gravity in m/s^2 (default 9.81)")
+    p.add_argument("--payload-mass", type=float, default=None, help="payload (load) mass in kg")
+    p.add_argument("--hook-mass", type=float, default=None, help="hook block mass in kg")
+    p.add_argument("--rigging", type=float, default=None,
+                   help="rigging length in m from hook to a compact load (hook and load)")
+    p.add_argument("--taper", type=_taper, default=None, metavar="TOP,BOTTOM",
+                   help="linear density of the payload in kg/m at its top and bottom")
+    p.add_argument("--config", metavar="CRANE.toml", default=None,
+                   help="take the rig from a crane file (its nominal rope unless --rope)")
+    p.add_argument("--g", type=float, default=STANDARD_GRAVITY, help="gravity in m/s^2 (default 9.81)")

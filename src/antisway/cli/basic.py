@@ -6,56 +6,56 @@ import json
 
 import numpy as np
 
-from ..plants import SlenderPayloadCrane
+from ..constants import STANDARD_GRAVITY
 from ._common import UsageError, add_crane_args, crane_from_args
 
 
 # --- modes --------------------------------------------------------------------------
 
 def modes_report(crane) -> dict:
-    """Frequencies, periods and mode shapes of one crane as plain values."""
+    """Frequencies, periods, mode shapes and modal damping of one crane as plain values."""
     om = crane.natural_frequencies()
     V = crane.mode_shapes()
-    slender = isinstance(crane, SlenderPayloadCrane)
+    zeta = crane.damping_ratios()
+    n = crane.n_links
     out = {
-        "model": "slender" if slender else "point-mass",
+        "model": crane.describe(),
         "rope_length_m": float(crane.rope_length),
         "g_m_s2": crane.g,
+        "links": [{"length_m": float(k.length), "mass_kg": float(k.mass), "com_m": float(k.com),
+                   "inertia_kg_m2": float(k.inertia), "damping_N_m_s": float(k.damping)}
+                  for k in crane.links],
         "modes": [],
     }
-    if slender:
-        out["payload_length_m"] = float(crane.payload_length)
     for k in range(om.shape[-1]):
         mode = {
             "mode": k + 1,
             "omega_rad_s": float(om[k]),
             "frequency_hz": float(om[k] / (2 * np.pi)),
             "period_s": float(2 * np.pi / om[k]),
-            "shape": {"theta1": float(V[0, k])},
+            "damping_ratio": float(zeta[k]),
+            "shape": {f"theta{j + 1}": float(V[j, k]) for j in range(n)},
         }
-        if slender:
-            mode["shape"]["theta2"] = float(V[1, k])
+        if n == 2:
             mode["paper_name"] = "omega2" if k == 0 else "omega1"
         out["modes"].append(mode)
     return out
 
 
 def _print_modes(rep: dict) -> None:
-    if rep["model"] == "slender":
-        print(f"Slender payload crane: rope l = {rep['rope_length_m']:g} m, "
-              f"payload lp = {rep['payload_length_m']:g} m, g = {rep['g_m_s2']:g} m/s^2")
-        print(f"{'mode':>4}  {'omega (rad/s)':>13}  {'f (Hz)':>8}  {'period (s)':>10}  "
-              f"{'shape th1 : th2':>16}  paper")
-        for m in rep["modes"]:
-            print(f"{m['mode']:>4}  {m['omega_rad_s']:>13.5f}  {m['frequency_hz']:>8.5f}  "
-                  f"{m['period_s']:>10.5f}  {'1 : ' + format(m['shape']['theta2'], '+.5f'):>16}"
-                  f"  {m['paper_name']}")
-        print("mode 1 = lower frequency (rod swings with the rope); the paper calls it omega2.")
-    else:
-        print(f"Point-mass crane: rope l = {rep['rope_length_m']:g} m, g = {rep['g_m_s2']:g} m/s^2")
-        m = rep["modes"][0]
-        print(f"omega = {m['omega_rad_s']:.5f} rad/s, f = {m['frequency_hz']:.5f} Hz, "
-              f"period = {m['period_s']:.5f} s")
+    desc = rep["model"]
+    print(f"{desc[0].upper() + desc[1:]}, g = {rep['g_m_s2']:g} m/s^2")
+    n = len(rep["links"])
+    shape_hdr = "shape " + " : ".join(f"th{j + 1}" for j in range(n))
+    print(f"{'mode':>4}  {'omega (rad/s)':>13}  {'f (Hz)':>8}  {'period (s)':>10}  {'zeta':>7}  "
+          f"{shape_hdr}" + ("  paper" if n == 2 else ""))
+    for m in rep["modes"]:
+        shape = " : ".join(format(v, "+.5f") for v in m["shape"].values())
+        print(f"{m['mode']:>4}  {m['omega_rad_s']:>13.5f}  {m['frequency_hz']:>8.5f}  "
+              f"{m['period_s']:>10.5f}  {m['damping_ratio']:>7.4f}  {shape}"
+              + (f"  {m['paper_name']}" if n == 2 else ""))
+    if n == 2:
+        print("mode 1 = lower frequency; the paper calls it omega2 (its omega1 is our mode 2).")
 
 
 def cmd_modes(args) -> int:
@@ -161,7 +161,7 @@ def _register_shaper(sub):
                         "or give the band edges for si")
     p.add_argument("--rope", type=float, help="robust: rope length in m")
     p.add_argument("--payload", type=float, help="robust: payload length in m (slender)")
-    p.add_argument("--g", type=float, default=9.81, help=argparse.SUPPRESS)
+    p.add_argument("--g", type=float, default=STANDARD_GRAVITY, help=argparse.SUPPRESS)
     p.add_argument("--spread", type=float, default=0.1,
                    help="robust: relative uncertainty of every length (default 0.1)")
     p.add_argument("--hz", action="store_true", help="--omega values are in Hz")
@@ -177,8 +177,9 @@ def _register_shaper(sub):
 # --- simulate -----------------------------------------------------------------------
 
 def simulate_report(crane, move, shaper_name=None, zeta=0.0, vtol=0.05, model="nonlinear",
-                    window=30.0, settle_deg=0.5):
-    """Shape ``move`` for every mode of ``crane``, simulate it and measure the swing."""
+                    window=30.0, settle_deg=0.5, hoist=None, wind=None):
+    """Shape ``move`` for every mode of ``crane`` (at its rope length), simulate it with the
+    optional ``hoist`` and ``wind``, and measure the swing after all motion has stopped."""
     from .. import metrics, shapers
     from ..motion import shape
     from ..simulate import simulate
@@ -188,9 +189,10 @@ def simulate_report(crane, move, shaper_name=None, zeta=0.0, vtol=0.05, model="n
     else:
         shaper = shapers.multimode(shaper_name, crane.natural_frequencies(), zeta, vtol)
     cmd = shape(move, shaper)
-    r = simulate(crane, cmd, cmd.end_time + window, model=model)
+    end = max(cmd.end_time, hoist.end_time if hoist is not None else 0.0)
+    r = simulate(crane, cmd, end + window, model=model, hoist=hoist, wind=wind)
     rep = {
-        "model": model,
+        "model": model, "inputs": list(r.inputs),
         "shaper": shaper.name, "shaper_zeta": zeta, "impulses": len(shaper),
         "distance_m": move.distance, "move_time_s": cmd.end_time,
         "unshaped_move_time_s": move.move_time, "accel_time_s": move.accel_time,
@@ -200,17 +202,31 @@ def simulate_report(crane, move, shaper_name=None, zeta=0.0, vtol=0.05, model="n
         "settling_time_s": float(metrics.settling_time(r, np.radians(settle_deg))),
         "settle_threshold_deg": settle_deg,
     }
+    if hoist is not None:
+        rep["hoist"] = {"start_length_m": hoist.start_length, "end_length_m": hoist.end_length,
+                        "start_s": hoist.start, "move_time_s": hoist.move_time}
+    if wind is not None:
+        rep["wind_force_N"] = wind.force
     return rep, r
 
 
 def cmd_simulate(args) -> int:
-    from ..motion import TrapezoidalMove
+    from ..motion import HoistMove, TrapezoidalMove
+    from ..wind import Wind
 
     crane = crane_from_args(args)
     accel_time = args.accel_time if args.accel_time is not None else args.move_time / 5
     move = TrapezoidalMove(args.distance, args.move_time, accel_time)
+    hoist = None
+    if (args.hoist_to is None) != (args.hoist_time is None):
+        raise UsageError("antisway simulate: --hoist-to and --hoist-time go together")
+    if args.hoist_to is not None:
+        hoist = HoistMove(float(np.mean(crane.rope_length)), args.hoist_to, args.hoist_time,
+                          args.hoist_time / 5, args.hoist_start)
+    wind = Wind(args.wind) if args.wind is not None else None
     rep, r = simulate_report(crane, move, args.shaper, args.zeta, args.vtol,
-                             "linear" if args.linear else "nonlinear", args.window, args.settle_deg)
+                             "linear" if args.linear else "nonlinear", args.window, args.settle_deg,
+                             hoist, wind)
     if args.plot:
         r.plot(args.plot, title=f"{crane.describe()}; shaper {rep['shaper']}")
     if args.json:
@@ -218,12 +234,17 @@ def cmd_simulate(args) -> int:
         return 0
     print(f"{crane.describe()}; {args.distance:g} m in {args.move_time:g} s "
           f"(ramps {accel_time:g} s); {rep['model']} model")
+    if hoist is not None:
+        print(f"hoist: rope {hoist.start_length:g} -> {hoist.end_length:g} m in "
+              f"{hoist.move_time:g} s from t = {hoist.start:g} s (shaper designed at the start)")
+    if wind is not None:
+        print(f"wind: {wind.force:g} N on the load")
     print(f"shaper: {rep['shaper']} ({rep['impulses']} impulses, design zeta {args.zeta:g})")
     print(f"move time:       {rep['move_time_s']:.3f} s "
           f"(+{rep['move_time_s'] - rep['unshaped_move_time_s']:.3f} s for shaping)")
     print(f"peak swing:      {rep['peak_swing_deg']:.4f} deg")
     print(f"residual swing:  {rep['residual_swing_deg']:.4f} deg "
-          f"(max |theta3| over {args.window:g} s after the command ends)")
+          f"(max |theta3| over {args.window:g} s after all motion ends)")
     print(f"settling time:   {rep['settling_time_s']:.2f} s (until |theta3| < {args.settle_deg:g} deg)")
     if args.plot:
         print(f"figure written to {args.plot}")
@@ -244,6 +265,14 @@ def _register_simulate(sub):
     p.add_argument("--zeta", type=float, default=0.0, help="design damping ratio (default 0)")
     p.add_argument("--vtol", type=float, default=0.05, help="EI-family tolerance (default 0.05)")
     p.add_argument("--linear", action="store_true", help="use the (exact) linear model")
+    p.add_argument("--hoist-to", type=float, default=None, metavar="L",
+                   help="pay out or haul in the rope to L m during the run")
+    p.add_argument("--hoist-time", type=float, default=None, metavar="T",
+                   help="hoist duration in s (speed ramps over T/5)")
+    p.add_argument("--hoist-start", type=float, default=0.0, metavar="S",
+                   help="hoist start time in s (default 0)")
+    p.add_argument("--wind", type=float, default=None, metavar="F",
+                   help="steady horizontal wind force on the load in N")
     p.add_argument("--window", type=float, default=30.0, help="residual window in s (default 30)")
     p.add_argument("--settle-deg", type=float, default=0.5,
                    help="settling threshold in deg (default 0.5)")

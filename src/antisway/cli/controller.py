@@ -6,6 +6,7 @@ import json
 
 import numpy as np
 
+from ..constants import STANDARD_GRAVITY
 from ._common import UsageError, crane_from_args
 
 
@@ -116,6 +117,6 @@ def register(sub):
     p.add_argument("--config", metavar="CONFIG.toml", help="crane file for the correction factors")
     p.add_argument("--rope", type=float, help="rope length in m (instead of, or with, --config)")
     p.add_argument("--payload", type=float, help="payload length in m (with --rope)")
-    p.add_argument("--g", type=float, default=9.81, help=argparse.SUPPRESS)
+    p.add_argument("--g", type=float, default=STANDARD_GRAVITY, help=argparse.SUPPRESS)
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=cmd_identify)

@@ -6,8 +6,7 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
-#: Standard gravity used as the default everywhere, m/s^2.
-STANDARD_GRAVITY = 9.81
+from ..constants import STANDARD_GRAVITY  # noqa: F401  (re-exported)
 
 
 @dataclass(frozen=True, eq=False)

@@ -192,8 +192,9 @@ class PendulumChain:
         """
         lp = _array("payload_length", payload_length)
         m = _array("payload_mass", payload_mass)
-        return PendulumChain([Link(rope, hook_mass),
-                              Link(lp, m, 0.5 * lp, m * lp * lp / 12.0)], g)
+        with np.errstate(over="ignore"):  # an overflowing inertia is refused by Link
+            inertia = m * lp * lp / 12.0
+        return PendulumChain([Link(rope, hook_mass), Link(lp, m, 0.5 * lp, inertia)], g)
 
     @classmethod
     def hook_and_load(cls, rope, hook_mass, rigging, load_mass,

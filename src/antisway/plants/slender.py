@@ -55,7 +55,9 @@ class SlenderPayloadCrane(PendulumChain):
                 "must broadcast together") from None
         lp = np.asarray(lp)
         m = np.asarray(positive("payload_mass", payload_mass))
-        super().__init__([Link(l, 0.0), Link(lp, m, 0.5 * lp, m * lp * lp / 12.0)], g)
+        with np.errstate(over="ignore"):  # an overflowing inertia is refused by Link
+            inertia = m * lp * lp / 12.0
+        super().__init__([Link(l, 0.0), Link(lp, m, 0.5 * lp, inertia)], g)
 
     @property
     def payload_length(self):

@@ -7,10 +7,10 @@ import numpy as np
 from scipy.optimize import brentq
 
 from .._validate import damping, fraction, positive
+from ..constants import TIME_MERGE as TIME_MERGE_TOL
 from .residual import residual_vibration
 
 #: Impulses closer in time than this (s) are merged into one.
-TIME_MERGE_TOL = 1e-12
 
 
 @dataclass(frozen=True, eq=False)
