@@ -74,19 +74,21 @@ def predictions(cf: CraneFile, window: float = 30.0) -> list:
     move = full_speed_move(cf)
     ropes, corners = _cases(cf)
     rows = []
-    for rope in ropes:
-        s = design_shaper(cf, rope)
-        cmd = shape(move, s)
-        unshaped = move.command()
-        for fr, fp in corners:
-            crane = cf.crane(rope).scaled(fr, fp)
-            r = simulate(crane, [unshaped, cmd], cmd.end_time + window)
-            res = np.degrees(metrics.residual_swing(r, window))
-            rows.append({"rope_design_m": rope, "rope_m": rope * fr,
-                         "payload_m": None if cf.payload == "point-mass" else cf.payload_length * fp,
-                         "case": "nominal" if (fr, fp) == (1.0, 1.0) else "box corner",
-                         "unshaped_residual_deg": float(res[0]), "shaped_residual_deg": float(res[1]),
-                         "peak_deg": float(np.degrees(metrics.peak_swing(r)[1]))})
+    fr = np.array([c[0] for c in corners])[:, None]
+    fp = np.array([c[1] for c in corners])[:, None]
+    unshaped = move.command()
+    for rope in ropes:  # one batched run per rope: every corner, unshaped and shaped
+        cmd = shape(move, design_shaper(cf, rope))
+        r = simulate(cf.crane(rope).scaled(fr, fp), [unshaped, cmd], cmd.end_time + window)
+        res = np.degrees(metrics.residual_swing(r, window))
+        peak = np.degrees(metrics.peak_swing(r))
+        for k, (f_rope, f_payload) in enumerate(corners):
+            rows.append({"rope_design_m": rope, "rope_m": rope * f_rope,
+                         "payload_m": None if cf.payload == "point-mass"
+                         else cf.payload_length * f_payload,
+                         "case": "nominal" if (f_rope, f_payload) == (1.0, 1.0) else "box corner",
+                         "unshaped_residual_deg": float(res[k, 0]),
+                         "shaped_residual_deg": float(res[k, 1]), "peak_deg": float(peak[k, 1])})
     return rows
 
 

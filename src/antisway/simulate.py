@@ -9,7 +9,7 @@ of a list) at once.
 * ``model="nonlinear"``: the full equations of the pendulum chain (hoisting, wind and
   joint damping included), integrated by a compiled kernel (:mod:`antisway.plants._kernel`)
   with a fixed-step explicit Runge-Kutta method of order 8 (the Dormand-Prince 8(5,3)
-  tableau of :class:`scipy.integrate.DOP853`, used without its error estimator) whose
+  tableau, as in :class:`scipy.integrate.DOP853`, used without its error estimator) whose
   steps land exactly on every breakpoint of every input (trolley command, hoist profile,
   gust series), so no discontinuity falls inside a step. The step is
   ``max_phase_step / omega_max``, omega_max the highest linear natural frequency of a
@@ -22,13 +22,13 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.integrate import DOP853
 
+from . import _dop853 as DOP853
 from ._validate import positive
 from .constants import TIME_MERGE as MERGE_TIME
 from .motion import _as_command
 
-_N_ST = DOP853.n_stages
+_N_ST = DOP853.N_STAGES
 _A = np.ascontiguousarray(DOP853.A[:_N_ST, :_N_ST], dtype=float)
 _B = np.ascontiguousarray(DOP853.B, dtype=float)
 #: Stage nodes plus the step's end, where the output derivative is taken.
@@ -387,7 +387,7 @@ def _shortest_rope(hoist, bp, min_rope):
 
 
 def _nonlinear(flat, table, cmd_index, time, y0, phase_step, hoist, wind, min_rope):
-    from .plants._kernel import kernels
+    from .plants._kernel import integrate_chain, links_tag
 
     bp, a_tab, j_tab = table
     n = flat.n_links
@@ -406,7 +406,7 @@ def _nonlinear(flat, table, cmd_index, time, y0, phase_step, hoist, wind, min_ro
         hoist_tab = np.zeros((1, 1, 3)) if hoist is None else _hoist_tables(hoist, bp, seg, t0, h)
         step = np.clip(np.searchsorted(t0, time, side="right") - 1, 0, t0.size - 1)
         frac = (time - t0[step]) / h[step]
-        out[idx] = kernels(n).integrate_chain(np.ascontiguousarray(params_all[idx]),
+        out[idx] = integrate_chain(links_tag(n), np.ascontiguousarray(params_all[idx]),
                                    np.ascontiguousarray(y0[idx]), h, fresh, u_tab,
                                    np.ascontiguousarray(cmd_index[idx]), hoist_tab,
                                    hoist is not None, wind_tab, step, frac, _A, _B)

@@ -13,8 +13,9 @@ dampings d (N m s/rad), gravity g and the wind's arm w down the lowest link (m).
 rope's centre of mass and, for a one-link chain, the wind's arm stay at the same fraction
 of the rope when it is paid out.
 
-The kernels are compiled per number of links ``n`` (a constant inside them, so their
-loops unroll; numba caches each on disk): :func:`kernels` returns them.
+The kernels take the number of links as ``links``, a tuple of ``n`` zeros: its length is a
+compile-time constant, so each chain size gets its own compiled kernel whose loops unroll
+(about 4x faster than a run-time ``n``), and numba caches each on disk.
 
 Equations (virtual work with the trolley x(t) and rope length l(t) prescribed; see
 :mod:`antisway.plants.chain` for the derivation)::
@@ -25,217 +26,213 @@ Equations (virtual work with the trolley x(t) and rope length l(t) prescribed; s
 """
 from __future__ import annotations
 
-from functools import lru_cache
-from types import SimpleNamespace
-
 import numpy as np
 from numba import njit, prange
 
 
-@lru_cache(maxsize=None)
-def kernels(n: int) -> SimpleNamespace:
-    """The compiled ``chain_accel``, ``chain_rhs_batch`` and ``integrate_chain`` for chains
-    of ``n`` links."""
-    n = int(n)
-
-    @njit(cache=True, inline="always")
-    def chain_accel(P, th, om, l, ld, ldd, u, F, work, out):
-        """Angular accelerations ``out`` (n,) of one chain; ``work`` is scratch of shape
-        (4 n + 2, n) (arms, mu, the mass matrix, then the forces, sines and cosines)."""
-        g = P[5 * n]
-        inv_l = 1.0 / l
-        rope_scale = l / P[0]  # centre of mass and wind arm on the rope stay at a fraction of it
-        arm = work[:n]
-        mu = work[n:2 * n]
-        M = work[2 * n:3 * n]
-        f = work[3 * n]
-        sn = work[3 * n + 1]
-        cs = work[3 * n + 2]
+@njit(cache=True, inline="always")
+def chain_accel(links, P, th, om, l, ld, ldd, u, F, work, out):
+    """Angular accelerations ``out`` (n,) of one chain; ``work`` is scratch of shape
+    (4 n + 2, n) (arms, mu, the mass matrix, then the forces, sines and cosines)."""
+    n = len(links)
+    g = P[5 * n]
+    inv_l = 1.0 / l
+    rope_scale = l / P[0]  # centre of mass and wind arm on the rope stay at a fraction of it
+    arm = work[:n]
+    mu = work[n:2 * n]
+    M = work[2 * n:3 * n]
+    f = work[3 * n]
+    sn = work[3 * n + 1]
+    cs = work[3 * n + 2]
+    for j in range(n):
+        sn[j] = np.sin(th[j])
+        cs[j] = np.cos(th[j])
+    for i in range(n):
         for j in range(n):
-            sn[j] = np.sin(th[j])
-            cs[j] = np.cos(th[j])
-        for i in range(n):
-            for j in range(n):
-                if j < i:
-                    arm[i, j] = l if j == 0 else P[j]
-                elif j == i:
-                    arm[i, j] = P[2 * n] * rope_scale if i == 0 else P[2 * n + i]
-                else:
-                    arm[i, j] = 0.0
-        for j in range(n):
-            for k in range(j, n):
-                acc = 0.0
-                for i in range(k, n):
-                    acc += P[n + i] * arm[i, j] * arm[i, k]
-                mu[j, k] = acc
-                mu[k, j] = acc
-                c_jk = cs[j] * cs[k] + sn[j] * sn[k]
-                M[j, k] = acc * c_jk
-                M[k, j] = acc * c_jk
-        hoist_v = 2.0 * ld * inv_l * om[0]
-        hoist_a = ldd * inv_l
-        for j in range(n):
-            sj = sn[j]
-            cj = cs[j]
-            s_lin = 0.0
-            for i in range(j, n):
-                s_lin += P[n + i] * arm[i, j]
-            acc = -s_lin * (u * cj + g * sj)
-            for k in range(n):
-                acc += mu[j, k] * (sn[k] * cj - cs[k] * sj) * om[k] * om[k]
-            # rope pay-out: Coriolis-type and l'' terms
-            acc -= mu[j, 0] * (hoist_v * (cs[0] * cj + sn[0] * sj) + hoist_a * (sn[0] * cj - cs[0] * sj))
-            M[j, j] += P[3 * n + j]
-            # Rayleigh damping at the joints: R = 1/2 sum d_i (th_i' - th_{i-1}')^2
-            rel = om[j] - (om[j - 1] if j > 0 else 0.0)
-            acc -= P[4 * n + j] * rel
-            if j + 1 < n:
-                acc += P[4 * n + j + 1] * (om[j + 1] - om[j])
-            # wind: horizontal force F at arm w down the lowest link
-            if j < n - 1:
-                b = l if j == 0 else P[j]
+            if j < i:
+                arm[i, j] = l if j == 0 else P[j]
+            elif j == i:
+                arm[i, j] = P[2 * n] * rope_scale if i == 0 else P[2 * n + i]
             else:
-                b = P[5 * n + 1] * rope_scale if j == 0 else P[5 * n + 1]
-            acc += F * b * cj
-            f[j] = acc
-        # LDL^T solve of the symmetric positive definite M (no square roots); the unit lower
-        # factor overwrites M below the diagonal, 1/D its diagonal
-        for j in range(n):
-            d = M[j, j]
+                arm[i, j] = 0.0
+    for j in range(n):
+        for k in range(j, n):
+            acc = 0.0
+            for i in range(k, n):
+                acc += P[n + i] * arm[i, j] * arm[i, k]
+            mu[j, k] = acc
+            mu[k, j] = acc
+            c_jk = cs[j] * cs[k] + sn[j] * sn[k]
+            M[j, k] = acc * c_jk
+            M[k, j] = acc * c_jk
+    hoist_v = 2.0 * ld * inv_l * om[0]
+    hoist_a = ldd * inv_l
+    for j in range(n):
+        sj = sn[j]
+        cj = cs[j]
+        s_lin = 0.0
+        for i in range(j, n):
+            s_lin += P[n + i] * arm[i, j]
+        acc = -s_lin * (u * cj + g * sj)
+        for k in range(n):
+            acc += mu[j, k] * (sn[k] * cj - cs[k] * sj) * om[k] * om[k]
+        # rope pay-out: Coriolis-type and l'' terms
+        acc -= mu[j, 0] * (hoist_v * (cs[0] * cj + sn[0] * sj) + hoist_a * (sn[0] * cj - cs[0] * sj))
+        M[j, j] += P[3 * n + j]
+        # Rayleigh damping at the joints: R = 1/2 sum d_i (th_i' - th_{i-1}')^2
+        rel = om[j] - (om[j - 1] if j > 0 else 0.0)
+        acc -= P[4 * n + j] * rel
+        if j + 1 < n:
+            acc += P[4 * n + j + 1] * (om[j + 1] - om[j])
+        # wind: horizontal force F at arm w down the lowest link
+        if j < n - 1:
+            b = l if j == 0 else P[j]
+        else:
+            b = P[5 * n + 1] * rope_scale if j == 0 else P[5 * n + 1]
+        acc += F * b * cj
+        f[j] = acc
+    # LDL^T solve of the symmetric positive definite M (no square roots); the unit lower
+    # factor overwrites M below the diagonal, 1/D its diagonal
+    for j in range(n):
+        d = M[j, j]
+        for k in range(j):
+            d -= M[j, k] * M[j, k] * M[k, k]
+        inv_d = 1.0 / d
+        for i in range(j + 1, n):
+            s = M[i, j]
             for k in range(j):
-                d -= M[j, k] * M[j, k] * M[k, k]
-            inv_d = 1.0 / d
-            for i in range(j + 1, n):
-                s = M[i, j]
-                for k in range(j):
-                    s -= M[i, k] * M[j, k] * M[k, k]
-                M[i, j] = s * inv_d
-            M[j, j] = d
-        for i in range(n):
-            s = f[i]
-            for k in range(i):
-                s -= M[i, k] * out[k]
-            out[i] = s
-        for i in range(n - 1, -1, -1):
-            s = out[i] / M[i, i]
-            for k in range(i + 1, n):
-                s -= M[k, i] * out[k]
-            out[i] = s
+                s -= M[i, k] * M[j, k] * M[k, k]
+            M[i, j] = s * inv_d
+        M[j, j] = d
+    for i in range(n):
+        s = f[i]
+        for k in range(i):
+            s -= M[i, k] * out[k]
+        out[i] = s
+    for i in range(n - 1, -1, -1):
+        s = out[i] / M[i, i]
+        for k in range(i + 1, n):
+            s -= M[k, i] * out[k]
+        out[i] = s
 
 
-    @njit(cache=True)
-    def chain_rhs_batch(params, state, inputs):
-        """d(state)/dt for a flat batch: ``params`` (N, 5n+2), ``state`` (N, 2n), ``inputs``
-        (N, 5) holding ``[u, l, l', l'', F]`` per crane, state and inputs of one dtype (float64,
-        or complex128 for complex-step differentiation). Returns (N, 2n)."""
-        N = state.shape[0]
-        dt = inputs.dtype  # float, or complex for complex-step derivatives
-        out = np.empty((N, 2 * n), dtype=dt)
-        work = np.empty((4 * n + 2, n), dtype=dt)
-        acc = np.empty(n, dtype=dt)
-        for c in range(N):
-            chain_accel(params[c], state[c, :n], state[c, n:], inputs[c, 1], inputs[c, 2],
-                        inputs[c, 3], inputs[c, 0], inputs[c, 4], work, acc)
-            out[c, :n] = state[c, n:]
-            out[c, n:] = acc
-        return out
+@njit(cache=True)
+def chain_rhs_batch(links, params, state, inputs):
+    """d(state)/dt for a flat batch: ``params`` (N, 5n+2), ``state`` (N, 2n), ``inputs``
+    (N, 5) holding ``[u, l, l', l'', F]`` per crane, state and inputs of one dtype (float64,
+    or complex128 for complex-step differentiation). Returns (N, 2n)."""
+    n = len(links)
+    N = state.shape[0]
+    dt = inputs.dtype  # float, or complex for complex-step derivatives
+    out = np.empty((N, 2 * n), dtype=dt)
+    work = np.empty((4 * n + 2, n), dtype=dt)
+    acc = np.empty(n, dtype=dt)
+    for c in range(N):
+        chain_accel(links, params[c], state[c, :n], state[c, n:], inputs[c, 1], inputs[c, 2],
+                    inputs[c, 3], inputs[c, 0], inputs[c, 4], work, acc)
+        out[c, :n] = state[c, n:]
+        out[c, n:] = acc
+    return out
 
 
-    @njit(cache=True, parallel=True)
-    def integrate_chain(params, y0, step_h, fresh, u_tab, cmd_index, hoist_tab, has_hoist,
-                        wind_tab, out_step, out_s, A, B):
-        """Fixed-step explicit Runge-Kutta over a prepared step grid, every crane on its own.
+@njit(cache=True, parallel=True)
+def integrate_chain(links, params, y0, step_h, fresh, u_tab, cmd_index, hoist_tab, has_hoist,
+                    wind_tab, out_step, out_s, A, B):
+    """Fixed-step explicit Runge-Kutta over a prepared step grid, every crane on its own.
 
-        ``step_h`` (S,) step lengths; ``fresh`` (S,) whether a step starts a new input segment
-        (its first stage is then evaluated anew rather than taken from the last step's end);
-        inputs at every stage and at each step's end: ``u_tab`` (n_cmd, S, n_st + 1),
-        ``hoist_tab`` (S, n_st + 1, 3) of ``[l, l', l'']`` (unused unless ``has_hoist``),
-        ``wind_tab`` (S, n_st + 1). Outputs: the angles at the fractions ``out_s`` of the steps
-        ``out_step`` by quintic Hermite interpolation, shape (N, n, n_out).
-        """
-        N = params.shape[0]
-        S = step_h.size
-        n_st = B.size
-        nt = out_step.size
-        m = 2 * n
-        out = np.empty((N, n, nt))
-        for c in prange(N):
-            P = params[c]
-            work = np.empty((4 * n + 2, n))
-            K = np.empty((n_st, m))
-            y = np.empty(m)
+    ``step_h`` (S,) step lengths; ``fresh`` (S,) whether a step starts a new input segment
+    (its first stage is then evaluated anew rather than taken from the last step's end);
+    inputs at every stage and at each step's end: ``u_tab`` (n_cmd, S, n_st + 1),
+    ``hoist_tab`` (S, n_st + 1, 3) of ``[l, l', l'']`` (unused unless ``has_hoist``),
+    ``wind_tab`` (S, n_st + 1). Outputs: the angles at the fractions ``out_s`` of the steps
+    ``out_step`` by quintic Hermite interpolation, shape (N, n, n_out).
+    """
+    n = len(links)
+    N = params.shape[0]
+    S = step_h.size
+    n_st = B.size
+    nt = out_step.size
+    m = 2 * n
+    out = np.empty((N, n, nt))
+    for c in prange(N):
+        P = params[c]
+        work = np.empty((4 * n + 2, n))
+        K = np.empty((n_st, m))
+        y = np.empty(m)
+        for q in range(m):
+            y[q] = y0[c, q]
+        ys = np.empty(m)
+        th = np.empty(n)
+        om = np.empty(n)
+        y_new = np.empty(m)
+        f_new = np.empty(m)
+        acc = np.empty(n)
+        ci = cmd_index[c]
+        L0 = P[0]
+        k_out = 0
+        for s in range(S):
+            h = step_h[s]
+            for i in range(n_st + 1):
+                if i == 0 and not fresh[s]:
+                    for q in range(m):
+                        K[0, q] = f_new[q]
+                    continue
+                # the state at this stage: y, y + h sum_r A_ir K_r, or the step's end
+                if i == n_st:
+                    for q in range(m):
+                        acc_q = y[q]
+                        for r in range(n_st):
+                            acc_q += B[r] * h * K[r, q]
+                        y_new[q] = acc_q
+                        ys[q] = acc_q
+                else:
+                    for q in range(m):
+                        acc_q = y[q]
+                        for r in range(i):
+                            acc_q += A[i, r] * h * K[r, q]
+                        ys[q] = acc_q
+                for q in range(n):
+                    th[q] = ys[q]
+                    om[q] = ys[n + q]
+                if has_hoist:
+                    l = hoist_tab[s, i, 0]
+                    ld = hoist_tab[s, i, 1]
+                    ldd = hoist_tab[s, i, 2]
+                else:
+                    l = L0
+                    ld = 0.0
+                    ldd = 0.0
+                chain_accel(links, P, th, om, l, ld, ldd, u_tab[ci, s, i], wind_tab[s, i], work, acc)
+                if i < n_st:
+                    for q in range(n):
+                        K[i, q] = om[q]
+                        K[i, n + q] = acc[q]
+                else:
+                    for q in range(n):
+                        f_new[q] = om[q]
+                        f_new[n + q] = acc[q]
+            while k_out < nt and out_step[k_out] == s:
+                x = out_s[k_out]
+                x2 = x * x
+                x3 = x2 * x
+                x4 = x3 * x
+                x5 = x4 * x
+                h0 = 1 - 10 * x3 + 15 * x4 - 6 * x5
+                h1 = x - 6 * x3 + 8 * x4 - 3 * x5
+                h2 = 0.5 * (x2 - 3 * x3 + 3 * x4 - x5)
+                h3 = 10 * x3 - 15 * x4 + 6 * x5
+                h4 = -4 * x3 + 7 * x4 - 3 * x5
+                h5 = 0.5 * (x3 - 2 * x4 + x5)
+                for q in range(n):
+                    out[c, q, k_out] = (y[q] * h0 + h * y[n + q] * h1 + h * h * K[0, n + q] * h2
+                                        + y_new[q] * h3 + h * y_new[n + q] * h4
+                                        + h * h * f_new[n + q] * h5)
+                k_out += 1
             for q in range(m):
-                y[q] = y0[c, q]
-            ys = np.empty(m)
-            th = np.empty(n)
-            om = np.empty(n)
-            y_new = np.empty(m)
-            f_new = np.empty(m)
-            acc = np.empty(n)
-            ci = cmd_index[c]
-            L0 = P[0]
-            k_out = 0
-            for s in range(S):
-                h = step_h[s]
-                for i in range(n_st + 1):
-                    if i == 0 and not fresh[s]:
-                        for q in range(m):
-                            K[0, q] = f_new[q]
-                        continue
-                    # the state at this stage: y, y + h sum_r A_ir K_r, or the step's end
-                    if i == n_st:
-                        for q in range(m):
-                            acc_q = y[q]
-                            for r in range(n_st):
-                                acc_q += B[r] * h * K[r, q]
-                            y_new[q] = acc_q
-                            ys[q] = acc_q
-                    else:
-                        for q in range(m):
-                            acc_q = y[q]
-                            for r in range(i):
-                                acc_q += A[i, r] * h * K[r, q]
-                            ys[q] = acc_q
-                    for q in range(n):
-                        th[q] = ys[q]
-                        om[q] = ys[n + q]
-                    if has_hoist:
-                        l = hoist_tab[s, i, 0]
-                        ld = hoist_tab[s, i, 1]
-                        ldd = hoist_tab[s, i, 2]
-                    else:
-                        l = L0
-                        ld = 0.0
-                        ldd = 0.0
-                    chain_accel(P, th, om, l, ld, ldd, u_tab[ci, s, i], wind_tab[s, i], work, acc)
-                    if i < n_st:
-                        for q in range(n):
-                            K[i, q] = om[q]
-                            K[i, n + q] = acc[q]
-                    else:
-                        for q in range(n):
-                            f_new[q] = om[q]
-                            f_new[n + q] = acc[q]
-                while k_out < nt and out_step[k_out] == s:
-                    x = out_s[k_out]
-                    x2 = x * x
-                    x3 = x2 * x
-                    x4 = x3 * x
-                    x5 = x4 * x
-                    h0 = 1 - 10 * x3 + 15 * x4 - 6 * x5
-                    h1 = x - 6 * x3 + 8 * x4 - 3 * x5
-                    h2 = 0.5 * (x2 - 3 * x3 + 3 * x4 - x5)
-                    h3 = 10 * x3 - 15 * x4 + 6 * x5
-                    h4 = -4 * x3 + 7 * x4 - 3 * x5
-                    h5 = 0.5 * (x3 - 2 * x4 + x5)
-                    for q in range(n):
-                        out[c, q, k_out] = (y[q] * h0 + h * y[n + q] * h1 + h * h * K[0, n + q] * h2
-                                            + y_new[q] * h3 + h * y_new[n + q] * h4
-                                            + h * h * f_new[n + q] * h5)
-                    k_out += 1
-                for q in range(m):
-                    y[q] = y_new[q]
-        return out
+                y[q] = y_new[q]
+    return out
 
-    return SimpleNamespace(chain_accel=chain_accel, chain_rhs_batch=chain_rhs_batch,
-                           integrate_chain=integrate_chain)
+
+def links_tag(n: int) -> tuple:
+    """The ``links`` argument of the kernels for an ``n``-link chain."""
+    return (0,) * int(n)

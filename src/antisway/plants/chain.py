@@ -454,7 +454,7 @@ class PendulumChain:
         -------
         ndarray, shape ``broadcast + (2n,)``
         """
-        from ._kernel import kernels
+        from ._kernel import chain_rhs_batch, links_tag
 
         state = np.asarray(state)
         dtype = complex if (np.iscomplexobj(state) or np.iscomplexobj(accel)
@@ -476,7 +476,7 @@ class PendulumChain:
             params = self.flat(shape).kernel_parameters(
                 None if wind_center is None else np.broadcast_to(wind_center, shape).ravel())
         y = np.ascontiguousarray(np.broadcast_to(state, shape + (2 * n,)).reshape(N, 2 * n))
-        return kernels(n).chain_rhs_batch(params, y, np.ascontiguousarray(inputs)).reshape(shape + (2 * n,))
+        return chain_rhs_batch(links_tag(n), params, y, np.ascontiguousarray(inputs)).reshape(shape + (2 * n,))
 
     def payload_angle(self, *link_angles, rope_length=None, gradient: bool = False):
         """Angle of the lowest link's centre of mass seen from the trolley, rad.

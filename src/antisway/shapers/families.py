@@ -6,8 +6,9 @@ EI, EI2, EI3 and UM-ZV have no exact closed form; they are solved numerically in
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
-from scipy.special import comb
 
 from .._validate import damping, fraction, positive
 from .shaper import Shaper
@@ -35,7 +36,7 @@ def zv_family(omega, zeta: float = 0.0, derivatives: int = 0, name: str = "") ->
     n = derivatives + 1
     K = _k(zeta)
     i = np.arange(n + 1)
-    a = comb(n, i) * K**i
+    a = np.array([math.comb(n, k) for k in i], dtype=float) * K**i
     return Shaper(i * _damped_period(omega, zeta) / 2, a / a.sum(), ((omega, zeta),),
                   name or "zv" + "d" * derivatives)
 

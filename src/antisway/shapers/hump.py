@@ -20,7 +20,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import least_squares
 
 from .._validate import damping, fraction, positive
 from . import families
@@ -139,6 +138,8 @@ def design(name: str, omega, zeta: float = 0.0, vtol: float = 0.05, zeta_step: f
     tau = base.times * omega
     amps_fixed = None if spec.free_amplitudes else base.amplitudes.copy()
     x = np.concatenate(([*base.amplitudes] if spec.free_amplitudes else [], tau[1:], humps, zeros))
+    from scipy.optimize import least_squares  # lazily: scipy.optimize is slow to import
+
     args = (spec, amps_fixed, n)
     z, step = 0.0, zeta_step
     with np.errstate(over="ignore", invalid="ignore"):

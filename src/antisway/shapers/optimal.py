@@ -11,7 +11,6 @@ solves each programme.
 from __future__ import annotations
 
 import numpy as np
-from scipy.optimize import linprog
 
 from .._validate import damping, fraction, positive
 from .shaper import Shaper
@@ -28,6 +27,7 @@ def _feasible(T, omegas, vtol, zeta, n_grid, n_dirs):
     b_ub = np.full(A_ub.shape[0], vtol * np.cos(np.pi / n_dirs))
     c = np.zeros(t.size)
     c[-1] = -1.0  # prefer an impulse at T, so the shaper's duration is T
+    from scipy.optimize import linprog  # lazily: scipy.optimize is slow to import
     res = linprog(c, A_ub=A_ub, b_ub=b_ub, A_eq=np.ones((1, t.size)), b_eq=[1.0],
                   bounds=(0, None), method="highs")
     return (res.x, t) if res.status == 0 else None

@@ -4,7 +4,6 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.optimize import brentq
 
 from .._validate import damping, fraction, positive
 from ..constants import TIME_MERGE as TIME_MERGE_TOL
@@ -151,6 +150,7 @@ class Shaper:
                     edges.append(1e-6)
                     break
                 if excess(nxt) > 0:
+                    from scipy.optimize import brentq  # lazily: scipy.optimize is slow to import
                     edges.append(brentq(excess, min(r, nxt), max(r, nxt), xtol=1e-12))
                     break
                 r = nxt
