@@ -55,3 +55,23 @@ def test_cli_design_writes_the_report(tmp_path, capsys):
         assert (out / name).stat().st_size > 0
     assert main(["design", str(EXAMPLES / "gantry-hoisting.toml"), "--out", str(out)]) == 2
     assert "not empty" in capsys.readouterr().err
+
+
+def test_one_rule_puts_impulses_onto_samples():
+    # the rope table at any of its points is the filter designed directly at that length
+    from antisway.design import rope_filter
+
+    cf = load(EXAMPLES / "gantry-hoisting.toml")
+    table = shaper_table(cf)
+    assert cf.rope_nominal in table.ropes
+    for rope in table.ropes:
+        a, b = table.filter(rope, cf.sample_time), rope_filter(cf, rope)
+        np.testing.assert_array_equal(a.delays, b.delays)
+        np.testing.assert_allclose(a.gains, b.gains, rtol=0, atol=1e-15)
+    # and the digital filter still cancels both modes at the nominal length to a fraction
+    # of a per cent (the linear split's error is O((omega dt)^2))
+    f = rope_filter(cf)
+    t = f.delays * f.dt
+    om = cf.crane().natural_frequencies()
+    residual = np.abs(np.sum(f.gains[:, None] * np.exp(1j * om[None, :] * t[:, None]), axis=0))
+    assert np.all(residual < 0.005)

@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 
 from antisway.config import load
-from antisway.design import design_shaper, shaper_table
+from antisway.design import rope_filter, shaper_table
 from antisway.export_c import export_c
-from antisway.shapers import DigitalFilter, StreamingShaper
+from antisway.shapers import StreamingShaper
 
 EXAMPLES = Path(__file__).parent.parent / "examples"
 CC = shutil.which("cc") or shutil.which("gcc") or shutil.which("clang")
@@ -65,10 +65,44 @@ def test_c_shaper_matches_streaming_shaper(tmp_path, example, rope):
     subprocess.run([str(exe), str(n), str(switch_at), repr(rope), str(tmp_path / "in.bin"),
                     str(tmp_path / "out.bin")], check=True)
     y_c = np.fromfile(tmp_path / "out.bin")
-    ref = StreamingShaper(DigitalFilter.from_shaper(design_shaper(cf), cf.sample_time),
+    ref = StreamingShaper(rope_filter(cf),
                           cf.sample_time)
     y = np.concatenate([ref.push_many(x[:switch_at]), []])
     ref.set_shaper(shaper_table(cf).filter(rope, cf.sample_time))
     y = np.concatenate([y, ref.push_many(x[switch_at:])])
     assert y_c.shape == y.shape
     assert np.max(np.abs(y_c - y)) < 1e-12
+
+
+NOMINAL_VS_TABLE = r"""
+#include <stdio.h>
+#include "antisway_shaper.h"
+int main(int argc, char **argv) {
+    antisway_filter f;
+    int k;
+    double rope;
+    if (argc != 2 || sscanf(argv[1], "%lf", &rope) != 1) return 2;
+    if (antisway_filter_for_rope(rope, &f) != 0) return 3;
+    if (f.n != antisway_nominal_filter.n) { printf("taps %d vs %d\n", f.n, antisway_nominal_filter.n); return 1; }
+    for (k = 0; k < f.n; k++)
+        if (f.delay[k] != antisway_nominal_filter.delay[k] || f.gain[k] != antisway_nominal_filter.gain[k]) {
+            printf("tap %d: %d %.17g vs %d %.17g\n", k, f.delay[k], f.gain[k],
+                   antisway_nominal_filter.delay[k], antisway_nominal_filter.gain[k]);
+            return 1;
+        }
+    return 0;
+}
+"""
+
+
+@pytest.mark.skipif(CC is None, reason="no C compiler (cc, gcc or clang) on PATH")
+def test_c_rope_table_at_the_nominal_rope_is_the_nominal_filter(tmp_path):
+    cf = load(EXAMPLES / "gantry-hoisting.toml")
+    export_c(cf, tmp_path)
+    (tmp_path / "check.c").write_text(NOMINAL_VS_TABLE)
+    exe = tmp_path / "check"
+    subprocess.run([CC, "-std=c99", "-O2", "-Wall", "-Wextra", "-pedantic", "-Werror",
+                    "-ffp-contract=off", "-o", str(exe), str(tmp_path / "check.c"),
+                    str(tmp_path / "antisway_shaper.c"), "-lm"], check=True, cwd=tmp_path)
+    out = subprocess.run([str(exe), repr(cf.rope_nominal)], capture_output=True, text=True)
+    assert out.returncode == 0, out.stdout

@@ -31,8 +31,15 @@ def _design(cf: CraneFile, rope_length: float) -> Shaper:
     return multimode(cf.shaper, omegas, cf.zeta, cf.vtol, prune_tol=cf.prune or None)
 
 
+def _mode_factors(cf: CraneFile, rope: float) -> list:
+    """One single-mode shaper of the configured family per mode at ``rope`` m (unpruned)."""
+    om = np.atleast_1d(cf.crane(rope).natural_frequencies()) * np.array(cf.frequency_factors())
+    return [design(cf.shaper, float(w), cf.zeta, cf.vtol) for w in om]
+
+
 def shaper_table(cf: CraneFile) -> ShaperTable:
-    """The configured family tabulated over the hoisting range (unpruned, for interpolation).
+    """The configured family tabulated over the hoisting range (unpruned, for interpolation):
+    ``table_points`` evenly spaced rope lengths and the nominal one.
 
     A crane without a hoisting range gets a one-point table holding the designed shaper.
     """
@@ -43,13 +50,25 @@ def shaper_table(cf: CraneFile) -> ShaperTable:
     if cf.shaper == "robust":
         raise ValueError("design.shaper = 'robust' has no fixed impulse structure to tabulate "
                          "over the hoisting range; use a closed-form family (zv, zvd, ei, ...)")
+    # the nominal rope is a table point, so the table there is the nominal filter exactly
+    return ShaperTable.build(lambda rope: _mode_factors(cf, rope), cf.rope_min, cf.rope_max,
+                             cf.table_points, include=[cf.rope_nominal])
 
-    def factors(rope):
-        om = np.atleast_1d(cf.crane(rope).natural_frequencies()) * np.array(cf.frequency_factors())
-        return [design(cf.shaper, float(w), cf.zeta, cf.vtol) for w in om]
 
-    return ShaperTable.build(factors, cf.rope_min, cf.rope_max,
-                             cf.table_points if cf.hoisting else 1)
+def rope_filter(cf: CraneFile, rope_length: float | None = None) -> DigitalFilter:
+    """The drive's digital filter at ``rope_length`` (default nominal), m.
+
+    One rule puts impulses onto samples everywhere a drive gets a filter: each impulse of
+    the (unpruned, for a hoisting range) design is split linearly between its two
+    neighbouring samples, the arithmetic the generated C code applies to its rope table.
+    So ``antisway_nominal_filter`` and ``antisway_filter_for_rope`` at a table point are
+    the same filter as this one at that rope length.
+    """
+    rope = float(cf.rope_nominal if rope_length is None else rope_length)
+    if not cf.hoisting:
+        return shaper_table(cf).filter(rope, cf.sample_time)
+    one = ShaperTable.build(lambda r: _mode_factors(cf, r), rope, rope, 1)
+    return one.filter(rope, cf.sample_time)
 
 
 def full_speed_move(cf: CraneFile) -> TrapezoidalMove:
@@ -95,7 +114,7 @@ def predictions(cf: CraneFile, window: float = 30.0) -> list:
 def design_summary(cf: CraneFile) -> dict:
     """Everything the design report states, as plain values."""
     s = design_shaper(cf)
-    digital = DigitalFilter.from_shaper(s, cf.sample_time)
+    digital = rope_filter(cf)
     move = full_speed_move(cf)
     preds = predictions(cf)
     nominal = [p for p in preds if p["case"] == "nominal" and p["rope_design_m"] == cf.rope_nominal]

@@ -13,8 +13,7 @@ import numpy as np
 
 from . import __version__
 from .config import CraneFile
-from .design import design_shaper, shaper_table
-from .shapers import DigitalFilter
+from .design import rope_filter, shaper_table
 
 
 def _arr(values, fmt="{:.17g}") -> str:
@@ -180,7 +179,7 @@ int antisway_filter_for_rope(double rope, antisway_filter *out)
 def export_c(cf: CraneFile, out_dir, generations: int = 16) -> dict:
     """Write ``antisway_shaper.h`` and ``antisway_shaper.c`` into ``out_dir``; return facts."""
     out = Path(out_dir)
-    nominal = DigitalFilter.from_shaper(design_shaper(cf), cf.sample_time)
+    nominal = rope_filter(cf)
     table = shaper_table(cf)
     dt = cf.sample_time
     # the longest delay any filter can need: the nominal one, or the table's longest impulse

@@ -166,9 +166,12 @@ class ShaperTable:
     amplitudes: np.ndarray
 
     @classmethod
-    def build(cls, make_factors, rope_min: float, rope_max: float, points: int) -> "ShaperTable":
-        """``make_factors(rope) -> [Shaper, ...]``: one single-mode shaper per mode."""
-        ropes = np.linspace(rope_min, rope_max, points)
+    def build(cls, make_factors, rope_min: float, rope_max: float, points: int,
+              include=()) -> "ShaperTable":
+        """``make_factors(rope) -> [Shaper, ...]``: one single-mode shaper per mode, at
+        ``points`` evenly spaced rope lengths plus those in ``include`` (m)."""
+        ropes = np.unique(np.append(np.linspace(rope_min, rope_max, points),
+                                    np.asarray(include, float)))
         T, A = [], []
         for l in ropes:
             factors = make_factors(float(l))
