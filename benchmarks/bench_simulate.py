@@ -4,7 +4,8 @@ The batch: the valid configurations of the paper's grid (l 1..35 m, lp 0.5..20 m
 0.5 m), topped up with the invalid ones closest to the threshold to make 2657 (the
 paper's valid count), each released with a unit impulse of trolley acceleration and
 simulated for 30 s at dt = 0.01 s. The loop: scipy's DOP853 (rtol 1e-10, atol 1e-12)
-per configuration, timed on a seeded sample and scaled to the whole batch.
+per configuration on a lean numpy right-hand side (``_baseline.py``), timed on a seeded
+sample and scaled to the whole batch.
 
     python benchmarks/bench_simulate.py [--sample 60]
 """
@@ -16,6 +17,7 @@ import time
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from _baseline import two_link_rhs
 from antisway import SlenderPayloadCrane
 from antisway.boundary import grid_axis, sweep
 from antisway.motion import AccelCommand
@@ -62,8 +64,10 @@ def main():
     t0 = time.perf_counter()
     for i in pick:
         one = SlenderPayloadCrane(l[i], lp[i])
-        sol = solve_ivp(lambda t, x: one.rhs(x, 0.0), (0, T_END), B[i], method="DOP853",
-                        rtol=1e-10, atol=1e-12, t_eval=t_eval)
+        f = two_link_rhs((l[i], 0.0, l[i]), (lp[i], 1.0, lp[i] / 2, lp[i] ** 2 / 12), one.g,
+                         lambda t: 0.0, lambda t, li=l[i]: (li, 0.0, 0.0))
+        sol = solve_ivp(f, (0, T_END), B[i], method="DOP853", rtol=1e-10, atol=1e-12,
+                        t_eval=t_eval)
         th3 = one.payload_angle(sol.y[0], sol.y[1])
         worst = max(worst, float(np.max(np.abs(th3 - r.theta3[i]))))
     t_loop_sample = time.perf_counter() - t0
