@@ -181,3 +181,9 @@ def test_linear_and_nonlinear_simulations_agree_for_a_gentle_move(plant):
     assert peak > 1e-4
     np.testing.assert_allclose(non.theta3, lin.theta3, atol=0.02 * peak)
     assert lin.angles.shape == (plant.n_links, lin.time.size)
+
+
+def test_every_plant_satisfies_the_crane_protocol(plant):
+    from antisway import Crane
+
+    assert isinstance(plant, Crane)

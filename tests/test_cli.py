@@ -139,3 +139,46 @@ def test_shaper_robust_compares_with_dual_designs(capsys):
 
     s = Shaper(np.array(rep["times_s"]), np.array(rep["amplitudes"]))
     assert worst_residual_over_box(s, SlenderPayloadCrane(3, 3), 0.1) <= 0.05
+
+
+def test_modes_of_a_hook_and_load_rig(capsys):
+    from antisway import PendulumChain
+
+    rc, out, _ = run(capsys, "modes", "--rope", "9", "--rigging", "2", "--hook-mass", "0.5",
+                     "--payload-mass", "3", "--json")
+    assert rc == 0
+    rep = json.loads(out)
+    om = PendulumChain.hook_and_load(9.0, 0.5, 2.0, 3.0).natural_frequencies()
+    assert [m["omega_rad_s"] for m in rep["modes"]] == pytest.approx(om, rel=1e-12)
+    assert [k["mass_kg"] for k in rep["links"]] == [0.5, 3.0]
+
+
+def test_simulate_with_hoist_and_wind_matches_the_library(capsys):
+    from antisway import Wind, metrics
+    from antisway.motion import HoistMove, TrapezoidalMove
+    from antisway.simulate import simulate
+
+    rc, out, _ = run(capsys, "simulate", "--rope", "12", "--payload", "3", "--distance", "6",
+                     "--move-time", "8", "--hoist-to", "6", "--hoist-time", "10", "--wind", "0.5",
+                     "--json")
+    assert rc == 0
+    rep = json.loads(out)
+    assert rep["inputs"] == ["trolley", "hoist", "wind"]
+    r = simulate(SlenderPayloadCrane(12.0, 3.0), TrapezoidalMove(6.0, 8.0, 1.6), 40.0,
+                 hoist=HoistMove(12.0, 6.0, 10.0, 2.0), wind=Wind(0.5))
+    assert rep["residual_swing_deg"] == pytest.approx(
+        float(np.degrees(metrics.residual_swing(r, 30.0))), rel=1e-9)
+
+
+@pytest.mark.parametrize("argv", [
+    ["simulate", "--rope", "12", "--distance", "6", "--move-time", "8", "--hoist-to", "6"],
+    ["simulate", "--rope", "3", "--distance", "6", "--move-time", "8", "--hoist-to", "0.2",
+     "--hoist-time", "4"],
+    ["modes", "--rope", "9", "--rigging", "2"],
+    ["modes", "--rope", "9", "--taper", "3"],
+    ["modes", "--rope", "9", "--hook-mass", "3"],
+    ["modes", "--rope", "9", "--payload", "3", "--taper", "1,-2"],
+])
+def test_bad_rig_and_hoist_arguments_are_one_line(capsys, argv):
+    rc, out, err = run(capsys, *argv)
+    assert rc == 2 and out == "" and len(err.strip().splitlines()) == 1

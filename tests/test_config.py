@@ -101,3 +101,59 @@ def test_cli_reports_config_errors_in_one_line(tmp_path, capsys):
     assert main(["design", str(p)]) == 2
     err = capsys.readouterr().err
     assert "drive.v_max" in err and len(err.strip().splitlines()) == 1
+
+
+RIG = """
+[crane]
+rope_length = 12.0
+[payload]
+{payload}
+[hook]
+mass = 300.0
+[drive]
+v_max = 1.0
+a_max = 0.5
+hoist_speed = 0.4
+hoist_accel = 0.2
+[controller]
+sample_time = 0.01
+"""
+
+
+def test_hook_and_load_file_builds_the_two_point_mass_pendulum():
+    import numpy as np
+
+    cf = parse(RIG.format(payload='type = "hook-and-load"\nrigging = 2.5\nmass = 1200.0'))
+    assert (cf.hoist_speed, cf.hoist_accel) == (0.4, 0.2)
+    # closed form of two point masses m1 (hook, at l1) and m2 (l2 below it)
+    l1, m1, l2, m2, g = 12.0, 300.0, 2.5, 1200.0, 9.81
+    M = m1 + m2
+    root = np.sqrt((l1 + l2) ** 2 - 4 * m1 * l1 * l2 / M)
+    want = np.sqrt(g * M / (2 * m1 * l1 * l2) * np.array([l1 + l2 - root, l1 + l2 + root]))
+    np.testing.assert_allclose(cf.crane().natural_frequencies(), want, rtol=1e-12)
+
+
+def test_profile_file_integrates_its_density():
+    cf = parse(RIG.format(payload='type = "profile"\nlength = 20.0\ndensity = [900.0, 600.0, 300.0]'))
+    pile = cf.crane().links[1]
+    assert float(pile.mass) == pytest.approx(12000.0, rel=1e-12)  # (900 + 300) / 2 * 20
+    assert float(pile.com) == pytest.approx(25.0 / 3.0, rel=1e-12)
+
+
+@pytest.mark.parametrize("payload, key", [
+    ('type = "hook-and-load"\nmass = 5.0', "payload.rigging"),
+    ('type = "profile"\nlength = 4.0\ndensity = [1.0, 2.0]', "payload.density"),
+    ('type = "profile"\nlength = 4.0\ndensity = [1.0, -2.0, 1.0]', "payload.density"),
+    ('type = "point-mass"\nlength = 4.0', "payload.length"),
+    ('type = "slender"\nlength = 3.0\nrigging = 1.0', "payload.rigging"),
+    ('type = "slender"\nlength = 3.0\nmass = 0.0', "payload.mass"),
+    ('type = "crate"', "payload.type"),
+])
+def test_rig_errors_name_the_key(payload, key):
+    with pytest.raises(ConfigError, match=key.replace(".", r"\.")):
+        parse(RIG.format(payload=payload))
+
+
+def test_hook_mass_on_a_point_mass_is_refused():
+    with pytest.raises(ConfigError, match=r"hook\.mass"):
+        parse(RIG.format(payload='type = "point-mass"'))
