@@ -500,18 +500,20 @@ class PendulumChain:
                 self.shape + (1,) * max(extra, 0))
         X = 0.0
         Y = a[0]
+        rot = []  # sin and cos of each link's angle relative to the rope
         for j in range(1, n):
             d = th[j] - th[0]
-            X = X + a[j] * np.sin(d)
-            Y = Y + a[j] * np.cos(d)
+            sd, cd = np.sin(d), np.cos(d)
+            rot.append((sd, cd))
+            X = X + a[j] * sd
+            Y = Y + a[j] * cd
         theta3 = th[0] + np.arctan2(X, Y)
         if not gradient:
             return theta3
-        R2 = X * X + Y * Y
-        grads = [a[0] * Y / R2]
-        for j in range(1, n):
-            d = th[j] - th[0]
-            grads.append(a[j] * (np.cos(d) * Y + np.sin(d) * X) / R2)
+        inv_R2 = 1.0 / (X * X + Y * Y)
+        grads = [a[0] * Y * inv_R2]
+        for j, (sd, cd) in enumerate(rot, start=1):
+            grads.append(a[j] * (cd * Y + sd * X) * inv_R2)
         return theta3, grads
 
     def angles_of(self, link_angles, rope_length=None) -> SwingAngles:
