@@ -48,17 +48,23 @@ int main(int argc, char **argv) {
 """
 
 
+def _build(cf, tmp_path, name, source):
+    """Export ``cf``'s shaper and compile it with ``source`` (warnings are errors)."""
+    export_c(cf, tmp_path)
+    (tmp_path / f"{name}.c").write_text(source)
+    exe = tmp_path / name
+    subprocess.run([CC, "-std=c99", "-O2", "-Wall", "-Wextra", "-pedantic", "-Werror",
+                    "-ffp-contract=off", "-o", str(exe), str(tmp_path / f"{name}.c"),
+                    str(tmp_path / "antisway_shaper.c"), "-lm"], check=True, cwd=tmp_path)
+    return exe
+
+
 @pytest.mark.skipif(CC is None, reason="no C compiler (cc, gcc or clang) on PATH")
 @pytest.mark.parametrize("example, rope", [("gantry-hoisting.toml", 13.7),
                                            ("overhead-point-mass.toml", 6.0)])
 def test_c_shaper_matches_streaming_shaper(tmp_path, example, rope):
     cf = load(EXAMPLES / example)
-    export_c(cf, tmp_path)
-    (tmp_path / "driver.c").write_text(DRIVER)
-    exe = tmp_path / "driver"
-    subprocess.run([CC, "-std=c99", "-O2", "-Wall", "-Wextra", "-pedantic", "-Werror",
-                    "-ffp-contract=off", "-o", str(exe), str(tmp_path / "driver.c"),
-                    str(tmp_path / "antisway_shaper.c"), "-lm"], check=True, cwd=tmp_path)
+    exe = _build(cf, tmp_path, "driver", DRIVER)
     n, switch_at = 100_000, 50_000
     x = np.random.default_rng(5).uniform(-1, 1, n)
     x.tofile(tmp_path / "in.bin")
@@ -98,11 +104,6 @@ int main(int argc, char **argv) {
 @pytest.mark.skipif(CC is None, reason="no C compiler (cc, gcc or clang) on PATH")
 def test_c_rope_table_at_the_nominal_rope_is_the_nominal_filter(tmp_path):
     cf = load(EXAMPLES / "gantry-hoisting.toml")
-    export_c(cf, tmp_path)
-    (tmp_path / "check.c").write_text(NOMINAL_VS_TABLE)
-    exe = tmp_path / "check"
-    subprocess.run([CC, "-std=c99", "-O2", "-Wall", "-Wextra", "-pedantic", "-Werror",
-                    "-ffp-contract=off", "-o", str(exe), str(tmp_path / "check.c"),
-                    str(tmp_path / "antisway_shaper.c"), "-lm"], check=True, cwd=tmp_path)
+    exe = _build(cf, tmp_path, "check", NOMINAL_VS_TABLE)
     out = subprocess.run([str(exe), repr(cf.rope_nominal)], capture_output=True, text=True)
     assert out.returncode == 0, out.stdout
