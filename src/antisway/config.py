@@ -26,6 +26,10 @@ Example (see ``examples/``)::
     [controller]
     sample_time = 0.01                       # s
     table_points = 8                         # shapers tabulated over the hoisting range
+    [plan]                                   # optional: the fastest sway-free move
+    tolerance_deg = 0.1                      # residual allowed after the move, deg
+    block_time = 0.1                         # s, acceleration held constant per block
+    # jerk_max = 2.0                         # m/s^3, optional
     [correction]                             # optional, e.g. from `antisway identify`
     a1 = 1.0                                 # measured / model frequency, higher mode
     a2 = 1.0                                 # the same for the lowest (or only) mode
@@ -108,6 +112,17 @@ class CraneFile:
     a2: float = 1.0  # frequency factor of the lowest mode (the paper's a2)
     hoist_speed: float | None = None  # m/s
     hoist_accel: float | None = None  # m/s^2
+    plan: tuple | None = None  # ((key, value), ...) of the [plan] section, if given
+
+    def plan_options(self) -> dict:
+        """Keyword arguments of :func:`antisway.plan.plan_move` from ``[plan]`` (defaults
+        where the section is silent): tolerance (rad), block_time, jerk_max, max_duration."""
+        import math
+
+        given = dict(self.plan or ())
+        return {"tolerance": math.radians(given.get("tolerance_deg", 0.1)),
+                "block_time": given.get("block_time", 0.1), "jerk_max": given.get("jerk_max"),
+                "max_duration": given.get("max_duration")}
 
     @property
     def payload_length(self) -> float | None:
@@ -145,6 +160,7 @@ SECTIONS = {
     "design": ("shaper", "zeta", "vtol", "uncertainty", "prune"),
     "controller": ("sample_time", "table_points"),
     "correction": ("a1", "a2"),
+    "plan": ("tolerance_deg", "block_time", "jerk_max", "max_duration"),
 }
 
 
@@ -220,8 +236,21 @@ def parse(text: str) -> CraneFile:
     if shaper == "robust" and corr:
         raise ConfigError("correction applies to the shaper families, not design.shaper = 'robust' "
                           "(its uncertainty box already covers the frequency error)")
+    plan = None
+    if "plan" in data:
+        sec = data["plan"]
+        plan = []
+        limits = {"tolerance_deg": (0, 10), "block_time": (0, 10), "jerk_max": (0, None),
+                  "max_duration": (0, None)}
+        for key in sec:
+            lo_p, hi_p = limits[key]
+            plan.append((key, _number(f"plan.{key}", sec[key], lo_p, hi_p, hi_open=True)))
+        plan = tuple(plan)
+        if dict(plan).get("block_time", 0.1) < dt:
+            raise ConfigError(f"plan.block_time must be >= controller.sample_time = {dt:g} s "
+                              f"(got {dict(plan)['block_time']!r})")
     cf = CraneFile(lo, hi, kind, fields, g, v_max, a_max, travel, shaper, zeta, vtol, ru, pu,
-                   prune, dt, pts, name, a1, a2, hoist_speed, hoist_accel)
+                   prune, dt, pts, name, a1, a2, hoist_speed, hoist_accel, plan)
     try:  # the rig must build at both ends of the rope range (masses, lengths, density)
         cf.crane(lo)
         cf.crane(hi)

@@ -72,3 +72,25 @@ def response_figure(response, title: str = "", index=None):
     ax2.set_xlabel("time (s)")
     ax1.set_title(title or f"{response.model} simulation")
     return fig
+
+
+def tradeoff_figure(rows, tolerance_deg: float, rigid_time: float):
+    """Move time against the uncertainty box a move stays within tolerance over."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(8, 4.5))
+    methods = list(dict.fromkeys(r["method"] for r in rows))
+    for m in methods:
+        pts = [(100 * r["width"], r["move_time_s"]) for r in rows if r["method"] == m and r["within"]]
+        if not pts:
+            ax.plot([], [], "x", label=f"{m}: never within")
+            continue
+        x, y = zip(*pts)
+        ax.plot(x, y, "o-" if m == "planner" else "s--", lw=1.5, label=m)
+    ax.axhline(rigid_time, color="0.4", ls=":", lw=1, label=f"rigid-body minimum {rigid_time:.2f} s")
+    ax.set_xlabel("box half-width, rope and payload (%)")
+    ax.set_ylabel("move time (s)")
+    ax.set_title(f"Fastest move with residual under {tolerance_deg:g} deg over the box "
+                 "(shapers: at the drive limits)")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    return fig

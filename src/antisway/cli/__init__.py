@@ -8,10 +8,10 @@ from __future__ import annotations
 import sys
 
 from .. import __version__
-from . import basic, controller, study
+from . import basic, controller, plan, study
 from ._common import Parser, UsageError
 
-GROUPS = (basic, study, controller)
+GROUPS = (basic, study, controller, plan)
 
 
 def build_parser() -> Parser:

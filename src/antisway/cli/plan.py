@@ -1,0 +1,82 @@
+"""The planner on the command line: ``antisway plan CONFIG.toml``."""
+from __future__ import annotations
+
+import json
+
+import numpy as np
+
+
+def cmd_plan(args) -> int:
+    from ..config import load
+    from ..plan import matched_vtol, plan_move, shaped_moves
+
+    cf = load(args.config)
+    crane = cf.crane(args.rope)
+    distance = cf.travel if args.distance is None else args.distance
+    spread = (cf.rope_uncertainty, cf.payload_uncertainty)
+    opts = cf.plan_options()
+    p = plan_move(crane, distance, cf.v_max, cf.a_max, sample_time=cf.sample_time, spread=spread,
+                  **opts)
+    vtol = matched_vtol(crane, distance, cf.v_max, cf.a_max, opts["tolerance"])
+    rows = [] if args.no_compare else shaped_moves(crane, distance, cf.v_max, cf.a_max, spread,
+                                                   vtol)
+    if args.out:
+        _write(args, cf, crane, distance, spread, opts, p, rows, vtol)
+    if args.json:
+        rep = p.to_dict()
+        rep["shaped_moves"] = rows
+        print(json.dumps(rep))
+        return 0
+    print(f"{cf.name or args.config}: {distance:g} m at {cf.v_max:g} m/s, {cf.a_max:g} m/s^2; box "
+          f"rope +-{100 * spread[0]:g} %, payload +-{100 * spread[1]:g} %")
+    print(f"planned move: {p.duration:.3f} s ({100 * (p.duration / p.rigid_body_time - 1):+.1f} % "
+          f"over the rigid-body minimum {p.rigid_body_time:.3f} s; one block of "
+          f"{p.block_time:g} s less is infeasible: {'yes' if p.shorter_infeasible else 'no'})")
+    print(f"worst nonlinear residual at the nominal lengths, corners and edge midpoints: "
+          f"{np.degrees(p.worst_residual):.4f} deg (tolerance {np.degrees(p.tolerance):g} deg)")
+    if rows:
+        print(f"shaped moves (EI and robust designed for vtol = {100 * vtol:.2f} % of the unshaped "
+              f"residual, the same {np.degrees(p.tolerance):g} deg):")
+        print(f"{'shaper':<8} {'':<10} {'move time (s)':>13} {'worst residual (deg)':>21}")
+        for r in rows:
+            print(f"{r['shaper']:<8} {r['how']:<10} {r['move_time_s']:>13.3f} "
+                  f"{r['worst_residual_deg']:>21.4f}")
+    if args.out:
+        print(f"written to {args.out}/")
+    return 0
+
+
+def _write(args, cf, crane, distance, spread, opts, p, rows, vtol):
+    from ..plan import tradeoff
+    from ..plotting import save, tradeoff_figure
+    from ..study.output import check_target, transactional_dir, write_csv, write_json
+
+    check_target(args.out, args.force)
+    trade = tradeoff(crane, distance, cf.v_max, cf.a_max, sample_time=cf.sample_time,
+                     vtol=vtol, design_spread=max(spread), **opts)
+    with transactional_dir(args.out, args.force) as tmp:
+        write_csv(tmp / "plan.csv", [{"time_s": t, "accel_m_s2": a, "velocity_m_s": v,
+                                      "position_m": x}
+                                     for t, a, v, x in zip(p.time, p.accel, p.velocity, p.position)])
+        summary = {k: v for k, v in p.to_dict().items()
+                   if k not in ("time_s", "accel", "velocity", "position")}
+        write_json(tmp / "plan.json", {**summary, "shaped_moves": rows, "tradeoff": trade})
+        if rows:
+            write_csv(tmp / "shaped_moves.csv", rows)
+        write_csv(tmp / "tradeoff.csv", trade)
+        save(tradeoff_figure(trade, float(np.degrees(p.tolerance)), p.rigid_body_time),
+             tmp / "tradeoff.png")
+
+
+def register(sub):
+    p = sub.add_parser("plan", help="the fastest sway-free move of a crane file within its limits")
+    p.add_argument("config", metavar="CONFIG.toml")
+    p.add_argument("--rope", type=float, default=None, help="rope length in m (default nominal)")
+    p.add_argument("--distance", type=float, default=None, help="travel in m (default drive.travel)")
+    p.add_argument("--out", metavar="DIR", help="write the plan (CSV, JSON), the shaped moves and "
+                                                "the trade-off figure here")
+    p.add_argument("--force", action="store_true", help="replace a non-empty output directory")
+    p.add_argument("--json", action="store_true",
+                   help="print the plan as JSON: arrays time_s, accel, velocity, position")
+    p.add_argument("--no-compare", action="store_true", help="skip the table of shaped moves")
+    p.set_defaults(func=cmd_plan)

@@ -1,0 +1,376 @@
+"""The fastest trolley move that ends sway-free over an uncertainty box, within drive limits.
+
+Method. The trolley acceleration is held constant over blocks of ``b`` controller samples
+(``h = b dt`` s), ``a_k`` on block k, so what the drive receives at its sample time is
+exactly the plan. For a fixed number of blocks N (duration ``T = N h``) every requirement
+is linear in ``a``:
+
+* rest to rest at the target: ``sum_k a_k h = 0`` and ``sum_k a_k h (T - t_k - h/2) = D``;
+* ``|a_k| <= a_max``; the velocity is piecewise linear, so ``|v| <= v_max`` everywhere
+  is ``|h sum_{k<j} a_k| <= v_max`` at the block edges; a jerk limit bounds the steps
+  ``|a_k - a_{k-1}| <= j_max h`` (the drive ramps each step over one block);
+* residual swing: after the move, mode m of a crane of the box is a free oscillation of
+  complex amplitude ``F_m = sum_k a_k h sinc(w_m h / 2) exp(-i w_m (t_k + h/2))`` times
+  ``|c_m beta_m| / w_m`` rad in theta3 (``beta`` the modal input gain, ``c`` theta3's
+  modal weight). ``|F_m| <= r_m`` is kept by projections on ``n_dirs`` directions (an
+  inscribed polygon, conservative by ``cos(pi / n_dirs)``) and ``sum_m r_m <= tol`` at
+  every box point: the linear residual bound of that crane.
+
+scipy's HiGHS decides each linear programme; a bisection on N finds the shortest, and
+the plan is then simulated on the nonlinear chain at the nominal lengths and every
+corner and edge midpoint of the box. Should the nonlinear residual exceed the tolerance
+there, the linear design tolerance is tightened and the plan made again.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ._validate import positive
+from .motion import AccelCommand, TrapezoidalMove
+
+#: The box is checked on the nonlinear chain at these (rope, payload) factors x spread.
+CHECK_POINTS = tuple((a, b) for a in (-1.0, 0.0, 1.0) for b in (-1.0, 0.0, 1.0))
+
+
+@dataclass(frozen=True, eq=False)
+class PlannedMove:
+    """A planned rest-to-rest trolley move.
+
+    ``time`` (s), ``accel`` (m/s^2), ``velocity`` (m/s), ``position`` (m): the trajectory at
+    the controller's sample time, shape ``(n_samples,)``, from 0 to ``duration``.
+    ``command`` is the same move as an exact :class:`AccelCommand`. ``residuals`` (rad) is
+    the nonlinear residual swing at each of ``check_factors`` ((rope, payload) factors).
+    ``shorter_infeasible`` records that the linear programme one block shorter was
+    infeasible (the duration is minimal to one block, ``block_time`` s).
+    """
+
+    time: np.ndarray
+    accel: np.ndarray
+    velocity: np.ndarray
+    position: np.ndarray
+    duration: float
+    block_time: float
+    command: AccelCommand
+    rigid_body_time: float
+    residuals: np.ndarray
+    check_factors: np.ndarray
+    tolerance: float
+    design_tolerance: float
+    shorter_infeasible: bool
+
+    @property
+    def worst_residual(self) -> float:
+        return float(np.max(self.residuals))
+
+    def to_dict(self) -> dict:
+        return {"duration_s": self.duration, "rigid_body_time_s": self.rigid_body_time,
+                "over_rigid_body_pct": 100 * (self.duration / self.rigid_body_time - 1),
+                "block_time_s": self.block_time, "tolerance_deg": float(np.degrees(self.tolerance)),
+                "worst_residual_deg": float(np.degrees(self.worst_residual)),
+                "design_tolerance_deg": float(np.degrees(self.design_tolerance)),
+                "shorter_by_one_block_infeasible": self.shorter_infeasible,
+                "time_s": self.time.tolist(), "accel": self.accel.tolist(),
+                "velocity": self.velocity.tolist(), "position": self.position.tolist()}
+
+
+def rigid_body_time(distance: float, v_max: float, a_max: float) -> float:
+    """The minimum time of the move without sway constraints (bang-coast-bang), s."""
+    return TrapezoidalMove.from_limits(distance, v_max, a_max).move_time
+
+
+def _box(crane, spread, points):
+    """The cranes of the box (flat) as ``(rope, payload)`` factor pairs and the chain batch."""
+    s_rope, s_pay = spread
+    f = np.linspace(-1.0, 1.0, points)
+    pairs = [(1 + a * s_rope, 1 + b * s_pay) for a in f for b in (f if crane.n_links > 1 else [0.0])]
+    pairs = np.array(sorted(set(pairs)))
+    return pairs, crane.scaled(pairs[:, 0], pairs[:, 1])
+
+
+def _modal_gains(box):
+    """Frequencies (P, M) and theta3 amplitude per unit input integral |c beta| / w (P, M)."""
+    om = box.natural_frequencies()
+    V = box.mode_shapes()
+    beta = np.linalg.solve(V, box.input_vector()[..., None])[..., 0]
+    zeros = [np.zeros(box.shape)] * box.n_links
+    _, grad = box.payload_angle(*zeros, gradient=True)
+    g = np.stack(grad, axis=-1)  # (P, n)
+    c = np.einsum("pn,pnm->pm", g, V)
+    return om, np.abs(c * beta) / om
+
+
+def _solve_lp(N, h, distance, v_max, a_max, jerk_max, om, kappa, tol, n_dirs):
+    """Block accelerations (N,) of a feasible plan, or None."""
+    from scipy.optimize import linprog
+    from scipy.sparse import coo_matrix, csr_matrix, hstack, vstack
+
+    P, M = om.shape
+    T = N * h
+    t = h * np.arange(N)
+    n_r = P * M
+    # residual phasors of each block for each (box point, mode)
+    w = om.reshape(-1)[:, None]
+    weight = h * np.sinc(w * h / 2 / np.pi) * np.exp(-1j * w * (t[None, :] + h / 2))  # (PM, N)
+    phis = np.arange(n_dirs) * 2 * np.pi / n_dirs
+    rows = (np.exp(-1j * phis)[:, None, None] * weight[None]).real  # (dirs, PM, N)
+    rows = rows * kappa.reshape(-1)[None, :, None]
+    A_res = hstack([csr_matrix(rows.reshape(-1, N)),
+                    csr_matrix(np.tile(-np.cos(np.pi / n_dirs) * np.eye(n_r), (n_dirs, 1)))])
+    sum_rows = np.zeros((P, n_r))
+    for p in range(P):
+        sum_rows[p, p * M:(p + 1) * M] = 1.0
+    A_sum = hstack([csr_matrix((P, N)), csr_matrix(sum_rows)])
+    cum = np.tril(np.ones((N - 1, N)), 0) * h  # velocity at the inner block edges
+    A_vel = hstack([csr_matrix(np.vstack([cum, -cum])), csr_matrix((2 * (N - 1), n_r))])
+    blocks = [A_res, A_sum, A_vel]
+    b_ub = [np.zeros(A_res.shape[0]), np.full(P, tol), np.full(2 * (N - 1), v_max)]
+    if jerk_max is not None:
+        D = coo_matrix((np.concatenate([np.ones(N), -np.ones(N)]),
+                        (np.concatenate([np.arange(N), np.arange(1, N + 1)]),
+                         np.concatenate([np.arange(N), np.arange(N)]))), shape=(N + 1, N)).tocsr()
+        blocks.append(hstack([vstack([D, -D]), csr_matrix((2 * (N + 1), n_r))]))
+        b_ub.append(np.full(2 * (N + 1), jerk_max * h))
+    A_eq = np.zeros((2, N + n_r))
+    A_eq[0, :N] = h
+    A_eq[1, :N] = h * (T - t - h / 2)
+    c = np.concatenate([np.zeros(N), np.full(n_r, 1.0 / max(tol, 1e-300))])  # prefer margin
+    res = linprog(c, A_ub=vstack(blocks).tocsr(), b_ub=np.concatenate(b_ub), A_eq=A_eq,
+                  b_eq=[0.0, distance],
+                  bounds=[(-a_max, a_max)] * N + [(0, None)] * n_r, method="highs")
+    return res.x[:N] if res.status == 0 else None
+
+
+def _shortest(distance, v_max, a_max, jerk_max, om, kappa, tol, h, n_max, n_dirs):
+    """(N, accelerations, shorter_infeasible) of the fewest blocks that are feasible."""
+    n_lo = max(2, int(np.floor(rigid_body_time(distance, v_max, a_max) / h)) - 1)
+    n_hi = n_lo + 1
+    best = _solve_lp(n_hi, h, distance, v_max, a_max, jerk_max, om, kappa, tol, n_dirs)
+    while best is None:
+        n_lo, n_hi = n_hi, min(n_max, int(np.ceil(n_hi * 1.25)) + 1)
+        best = _solve_lp(n_hi, h, distance, v_max, a_max, jerk_max, om, kappa, tol, n_dirs)
+        if best is None and n_hi >= n_max:
+            raise ValueError(f"no move reaches the residual tolerance within max_duration = "
+                             f"{n_max * h:g} s: widen the tolerance, narrow the box or allow "
+                             "a longer move")
+    while n_hi - n_lo > 1:
+        mid = (n_lo + n_hi) // 2
+        trial = _solve_lp(mid, h, distance, v_max, a_max, jerk_max, om, kappa, tol, n_dirs)
+        if trial is None:
+            n_lo = mid
+        else:
+            n_hi, best = mid, trial
+    shorter = _solve_lp(n_hi - 1, h, distance, v_max, a_max, jerk_max, om, kappa, tol, n_dirs)
+    return n_hi, best, shorter is None
+
+
+def box_residuals(crane, command, spread, window: float = 30.0) -> tuple[np.ndarray, np.ndarray]:
+    """Nonlinear residual swing (rad) of ``command`` at the nominal lengths and every corner
+    and edge midpoint of the box: ``(factors (9, 2), residuals (9,))`` (fewer for one link)."""
+    from . import metrics
+    from .simulate import simulate
+
+    pts = [(1 + a * spread[0], 1 + b * spread[1]) for a, b in CHECK_POINTS
+           if crane.n_links > 1 or b == 0.0]
+    f = np.array(pts)
+    r = simulate(crane.scaled(f[:, 0], f[:, 1]), command, command.end_time + window)
+    return f, metrics.residual_swing(r, window)
+
+
+def plan_move(crane, distance: float, v_max: float, a_max: float, *, tolerance: float,
+              sample_time: float, spread=(0.0, 0.0), jerk_max: float | None = None,
+              block_time: float = 0.1, max_duration: float | None = None, box_points: int = 4,
+              n_dirs: int = 12, window: float = 30.0) -> PlannedMove:
+    """The shortest rest-to-rest move of ``distance`` m whose residual swing stays under
+    ``tolerance`` (rad, on the nonlinear chain) over the uncertainty box.
+
+    Parameters
+    ----------
+    crane : PendulumChain
+        One crane (batch shape ``()``), nominal lengths.
+    distance, v_max, a_max : float
+        Travel (m), speed (m/s) and acceleration (m/s^2) limits.
+    tolerance : float
+        Residual swing allowed after the move, rad.
+    sample_time : float
+        Controller sample time, s; blocks are whole numbers of samples.
+    spread : float or (float, float)
+        Relative half-widths of the rope and payload lengths, in [0, 0.5).
+    jerk_max : float, optional
+        Bound on acceleration steps per block, m/s^3.
+    block_time : float
+        Length of the blocks of constant acceleration (rounded to samples), s; the
+        duration is minimal to one block.
+    max_duration : float, optional
+        Longest move considered, s (default 5 times the rigid-body minimum).
+    box_points : int
+        Grid points per box axis in the linear programme.
+
+    Raises
+    ------
+    ValueError
+        Bad limits, an empty or too wide box, a tolerance the block grid cannot meet, or
+        no feasible move within ``max_duration``.
+    """
+    distance = positive("distance", distance, allow_array=False)
+    v_max = positive("v_max", v_max, allow_array=False)
+    a_max = positive("a_max", a_max, allow_array=False)
+    tolerance = positive("tolerance", tolerance, allow_array=False)
+    if tolerance >= np.radians(10):
+        raise ValueError(f"tolerance must lie in (0, 10 deg) (got {np.degrees(tolerance)!r} deg)")
+    dt = positive("sample_time", sample_time, allow_array=False)
+    if jerk_max is not None:
+        jerk_max = positive("jerk_max", jerk_max, allow_array=False)
+    pair = np.broadcast_to(np.asarray(spread, float), (2,))
+    for name, v in zip(("rope spread", "payload spread"), pair):
+        if not (np.isfinite(v) and 0 <= v < 0.5):
+            raise ValueError(f"{name} must lie in [0, 0.5) (got {float(v)!r})")
+    spread = (float(pair[0]), float(pair[1]))
+    if crane.shape != ():
+        raise ValueError(f"crane must be one crane, not a batch (got shape {crane.shape})")
+    if not (isinstance(box_points, int) and box_points >= 2):
+        raise ValueError(f"box_points must be an integer >= 2 (got {box_points!r})")
+    b = max(1, int(round(positive("block_time", block_time, allow_array=False) / dt)))
+    h = b * dt
+    t_rigid = rigid_body_time(distance, v_max, a_max)
+    max_duration = 5 * t_rigid if max_duration is None else \
+        positive("max_duration", max_duration, allow_array=False)
+    if max_duration < t_rigid:
+        raise ValueError(f"max_duration must be >= the rigid-body minimum {t_rigid:.4g} s for "
+                         f"{distance:g} m within the limits (got {max_duration!r})")
+    _, box = _box(crane, spread, box_points)
+    om, kappa = _modal_gains(box)
+    design_tol = 0.9 * tolerance
+    for _ in range(4):
+        N, accel, shorter = _shortest(distance, v_max, a_max, jerk_max, om, kappa, design_tol, h,
+                                      int(np.floor(max_duration / h)), n_dirs)
+        accel = np.clip(accel, -a_max, a_max)
+        cmd = _command(accel, h, distance)
+        factors, res = box_residuals(crane, cmd, spread, window)
+        if np.max(res) <= tolerance:
+            break
+        design_tol *= 0.9 * tolerance / float(np.max(res))
+    else:
+        raise ValueError(f"the plan's nonlinear residual {np.degrees(np.max(res)):.3g} deg stays "
+                         f"above the tolerance {np.degrees(tolerance):.3g} deg: the swing is too "
+                         "large for the linear model; lower the limits")
+    time = dt * np.arange(N * b + 1)
+    _, v_s, x_s = cmd.evaluate(time)
+    a_s = np.append(np.repeat(cmd.accel, b), 0.0)  # sample k holds its block's value
+    return PlannedMove(time, a_s, v_s, x_s, float(N * h), float(h), cmd, t_rigid, res, factors,
+                       tolerance, design_tol, shorter)
+
+
+def _command(accel, h, distance):
+    """The block accelerations as an exact command, with the last rounding of the position
+    taken up by scaling (the programme's equality holds to its tolerance, ~1e-9)."""
+    N = accel.size
+    bp = h * np.arange(N + 1)
+    cmd = AccelCommand(bp, accel, np.zeros(N), "planned")
+    v_end = cmd.final_velocity
+    if abs(v_end) > 0:  # remove the programme's rounding of the final velocity
+        accel = accel - v_end / (N * h)
+        cmd = AccelCommand(bp, accel, np.zeros(N), "planned")
+    scale = distance / cmd.final_position
+    return AccelCommand(bp, accel * scale, np.zeros(N), "planned")
+
+
+def shaped_at_limits(move_distance: float, shaper, v_max: float, a_max: float) -> AccelCommand:
+    """A shaped trapezoid whose *shaped* command uses the full ``a_max`` and ``v_max``.
+
+    A shaper with positive impulses spreads the acceleration, so the unshaped move can
+    accelerate harder: its acceleration is raised (bisection) until the shaped command's
+    peak equals ``a_max``; the cruise speed stays ``v_max`` (impulses sum to 1).
+    """
+    from .motion import shape
+
+    def peak(a):
+        cmd = shape(TrapezoidalMove.from_limits(move_distance, v_max, a), shaper)
+        return float(np.max(np.abs(cmd.accel))), cmd
+
+    lo, hi = a_max, a_max
+    p, best = peak(a_max)
+    while True:
+        p_hi, c_hi = peak(hi * 2)
+        if p_hi > a_max * (1 + 1e-12) or hi > 1e3 * a_max:
+            break
+        hi *= 2
+        best = c_hi
+    hi *= 2
+    for _ in range(50):
+        mid = 0.5 * (lo + hi)
+        p, c = peak(mid)
+        if p <= a_max * (1 + 1e-12):
+            lo, best = mid, c
+        else:
+            hi = mid
+    return best
+
+
+def matched_vtol(crane, distance: float, v_max: float, a_max: float, tolerance: float,
+                 window: float = 30.0) -> float:
+    """The relative residual (vtol) that makes ``tolerance`` (rad) of the unshaped fastest
+    move's residual swing, with a 10 % margin, in [1e-3, 0.5]: so EI and robust shapers
+    are designed for the same absolute tolerance as the planner."""
+    from .simulate import simulate
+
+    move = TrapezoidalMove.from_limits(distance, v_max, a_max).command()
+    from . import metrics
+
+    base = float(metrics.residual_swing(simulate(crane, move, move.end_time + window), window))
+    return float(np.clip(0.9 * tolerance / max(base, 1e-300), 1e-3, 0.5))
+
+
+def shaped_moves(crane, distance: float, v_max: float, a_max: float, spread, vtol: float = 0.05,
+                 families=("zv", "zvd", "ei"), window: float = 30.0) -> list[dict]:
+    """Move time and worst nonlinear residual over the box of shaped trapezoids: each family
+    on every nominal mode and the robust box design, plain (the shaper's length added to
+    the fastest trapezoid) and at the drive limits (:func:`shaped_at_limits`). ``vtol`` is
+    the EI and robust designs' relative residual (see :func:`matched_vtol`)."""
+    from .motion import shape
+    from .shapers import multimode, robust_box
+
+    designs = [(f, multimode(f, crane.natural_frequencies(), 0.0, vtol)) for f in families]
+    designs.append(("robust", robust_box(crane, spread, vtol)))
+    plain = TrapezoidalMove.from_limits(distance, v_max, a_max)
+    rows = []
+    for name, s in designs:
+        for how, cmd in (("plain", shape(plain, s)),
+                         ("at limits", shaped_at_limits(distance, s, v_max, a_max))):
+            _, res = box_residuals(crane, cmd, spread, window)
+            _, v, _ = cmd.evaluate(np.linspace(0, cmd.end_time, 2001))
+            rows.append({"shaper": name, "how": how, "move_time_s": cmd.end_time,
+                         "worst_residual_deg": float(np.degrees(np.max(res))),
+                         "peak_accel_m_s2": float(np.max(np.abs(cmd.accel))),
+                         "peak_speed_m_s": float(np.max(np.abs(v)))})
+    return rows
+
+
+def tradeoff(crane, distance: float, v_max: float, a_max: float, *, tolerance: float,
+             sample_time: float, widths=(0.0, 0.05, 0.1, 0.15, 0.2, 0.25), vtol: float = 0.05,
+             families=("zv", "zvd", "ei"), design_spread: float = 0.1, **plan_kwargs) -> list[dict]:
+    """Move time against the half-width of the box (rope and payload alike) over which the
+    residual stays under ``tolerance``: the planner made for each width, and each shaper
+    family at the drive limits (the robust design made for ``design_spread``; EI and robust
+    for the relative residual ``vtol``), marked ``within`` where its worst residual over
+    that box meets the tolerance."""
+    from .shapers import multimode, robust_box
+
+    rows = []
+    for w in widths:
+        p = plan_move(crane, distance, v_max, a_max, tolerance=tolerance, sample_time=sample_time,
+                      spread=(w, w), **plan_kwargs)
+        rows.append({"method": "planner", "width": w, "move_time_s": p.duration,
+                     "worst_residual_deg": float(np.degrees(p.worst_residual)), "within": True})
+    designs = [(f, multimode(f, crane.natural_frequencies(), 0.0, vtol)) for f in families]
+    designs.append((f"robust +-{100 * design_spread:g} %",
+                    robust_box(crane, (design_spread, design_spread), vtol)))
+    for name, s in designs:
+        cmd = shaped_at_limits(distance, s, v_max, a_max)
+        for w in widths:
+            _, res = box_residuals(crane, cmd, (w, w))
+            worst = float(np.max(res))
+            rows.append({"method": name, "width": w, "move_time_s": cmd.end_time,
+                         "worst_residual_deg": float(np.degrees(worst)), "within": worst <= tolerance})
+    return rows

@@ -1,0 +1,158 @@
+"""The planner: planned moves checked on the nonlinear chain, the limits, the target and
+minimality; shaped moves at the drive limits; bad input; the C table of set-points."""
+import json
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from antisway import PointMassCrane, SlenderPayloadCrane, metrics
+from antisway.cli import main
+from antisway.config import parse
+from antisway.motion import AccelCommand, TrapezoidalMove, shape
+from antisway.plan import plan_move, rigid_body_time, shaped_at_limits
+from antisway.shapers import zvd
+from antisway.simulate import simulate
+
+TOL = np.radians(0.1)
+
+
+@pytest.fixture(scope="module")
+def gantry_plan():
+    crane = SlenderPayloadCrane(11.0, 3.0)
+    return crane, plan_move(crane, 12.0, 1.0, 0.4, tolerance=TOL, sample_time=0.01,
+                            spread=(0.1, 0.1))
+
+
+def _from_samples(p):
+    """The move rebuilt from the sampled accelerations alone (held over each sample)."""
+    return AccelCommand(p.time, p.accel[:-1], np.zeros(p.accel.size - 1))
+
+
+def test_planned_move_is_sway_free_on_the_nonlinear_chain_over_the_box(gantry_plan):
+    crane, p = gantry_plan
+    cmd = _from_samples(p)
+    factors = [(1 + a * 0.1, 1 + b * 0.1) for a in (-1, 0, 1) for b in (-1, 0, 1)]
+    f = np.array(factors)
+    r = simulate(crane.scaled(f[:, 0], f[:, 1]), cmd, cmd.end_time + 30.0)
+    res = metrics.residual_swing(r, 30.0)
+    assert np.all(res < TOL)
+    # and the unplanned fastest move is far from it
+    fast = simulate(crane, TrapezoidalMove.from_limits(12.0, 1.0, 0.4), 45.0)
+    assert metrics.residual_swing(fast, 30.0) > 10 * TOL
+
+
+def test_planned_move_keeps_the_limits_and_ends_at_the_target(gantry_plan):
+    _, p = gantry_plan
+    cmd = _from_samples(p)
+    t = np.linspace(0, cmd.end_time, 20001)
+    a, v, x = cmd.evaluate(t)
+    assert np.max(np.abs(a)) <= 0.4 + 1e-9
+    assert np.max(np.abs(v)) <= 1.0 + 1e-9
+    assert abs(cmd.final_position - 12.0) < 1e-9 and abs(cmd.final_velocity) < 1e-9
+    assert np.all(v >= -1e-9)  # a one-way move never reverses
+
+
+def test_planned_move_is_near_the_rigid_body_limit_and_minimal(gantry_plan):
+    _, p = gantry_plan
+    assert rigid_body_time(12.0, 1.0, 0.4) == pytest.approx(14.5)
+    assert p.rigid_body_time < p.duration <= 1.25 * p.rigid_body_time
+    assert p.shorter_infeasible
+
+
+def test_point_mass_plan_with_a_jerk_limit():
+    crane = PointMassCrane(6.0)
+    p = plan_move(crane, 5.0, 0.8, 0.5, tolerance=np.radians(0.05), sample_time=0.004,
+                  spread=0.15, jerk_max=1.0)
+    assert p.worst_residual < np.radians(0.05)
+    steps = np.abs(np.diff(np.concatenate([[0.0], p.command.accel, [0.0]])))
+    assert np.max(steps) <= 1.0 * p.block_time + 1e-9
+
+
+def test_shaped_at_limits_uses_the_full_acceleration_and_saves_time():
+    s = zvd(0.9)
+    plain = shape(TrapezoidalMove.from_limits(12.0, 1.0, 0.4), s)
+    fast = shaped_at_limits(12.0, s, 1.0, 0.4)
+    assert np.max(np.abs(plain.accel)) < 0.4 - 1e-3
+    assert np.max(np.abs(fast.accel)) == pytest.approx(0.4, rel=1e-9)
+    _, v, _ = fast.evaluate(np.linspace(0, fast.end_time, 5001))
+    assert np.max(v) <= 1.0 + 1e-9 and fast.final_position == pytest.approx(12.0, abs=1e-9)
+    assert fast.end_time < plain.end_time
+
+
+@pytest.mark.parametrize("kwargs, word", [
+    (dict(max_duration=16.0, tolerance=np.radians(1e-5)), "max_duration"),
+    (dict(max_duration=10.0), "max_duration"),
+    (dict(spread=(-0.1, 0.1)), "spread"),
+    (dict(spread=(0.7, 0.1)), "spread"),
+    (dict(tolerance=0.0), "tolerance"),
+    (dict(tolerance=np.radians(20)), "tolerance"),
+])
+def test_bad_plans_are_clear_errors(kwargs, word):
+    args = dict(tolerance=TOL, sample_time=0.01, spread=(0.1, 0.1))
+    args.update(kwargs)
+    with pytest.raises(ValueError, match=word):
+        plan_move(SlenderPayloadCrane(11.0, 3.0), 12.0, 1.0, 0.4, **args)
+
+
+EXAMPLE = Path(__file__).parent.parent / "examples" / "gantry-hoisting.toml"
+
+
+def test_plan_cli_json_arrays_match_the_library(capsys, gantry_plan):
+    _, p = gantry_plan
+    rc = main(["plan", str(EXAMPLE), "--rope", "11", "--json", "--no-compare"])
+    out, _ = capsys.readouterr()
+    assert rc == 0
+    rep = json.loads(out)
+    for key in ("time_s", "accel", "velocity", "position"):
+        assert len(rep[key]) == p.time.size
+    np.testing.assert_allclose(rep["velocity"], p.velocity, atol=1e-12)
+    assert rep["duration_s"] == pytest.approx(p.duration)
+
+
+@pytest.mark.parametrize("argv", [
+    ["plan", str(EXAMPLE), "--rope", "-3"],
+    ["plan", str(EXAMPLE), "--distance", "0"],
+    ["plan", "/nonexistent.toml"],
+])
+def test_plan_cli_bad_input_is_one_line(capsys, argv):
+    rc = main(argv)
+    out, err = capsys.readouterr()
+    assert rc == 2 and len(err.strip().splitlines()) == 1
+
+
+def test_plan_section_errors_name_the_key():
+    base = EXAMPLE.read_text()
+    with pytest.raises(ValueError, match=r"plan\.tolerance_deg"):
+        parse(base + "\n[plan]\ntolerance_deg = -1\n")
+    with pytest.raises(ValueError, match=r"plan\.block_time"):
+        parse(base + "\n[plan]\nblock_time = 0.001\n")
+    with pytest.raises(ValueError, match=r"plan\.speed"):
+        parse(base + "\n[plan]\nspeed = 1\n")
+
+
+def test_exported_c_plan_table_is_the_planned_velocity(tmp_path):
+    import shutil
+
+    from antisway.config import load
+    from antisway.export_c import export_c
+
+    cc = shutil.which("cc") or shutil.which("gcc")
+    if cc is None:
+        pytest.skip("no C compiler")
+    text = EXAMPLE.read_text().replace("rope_length = { min = 4.0, max = 18.0 }", "rope_length = 11.0")
+    cfg = tmp_path / "c.toml"
+    cfg.write_text(text + "\n[plan]\ntolerance_deg = 0.1\n")
+    cf = load(cfg)
+    facts = export_c(cf, tmp_path)
+    (tmp_path / "dump.c").write_text(
+        '#include <stdio.h>\n#include "antisway_plan.h"\nint main(void) { int k;\n'
+        'for (k = 0; k < ANTISWAY_PLAN_SAMPLES; k++) printf("%.17g\\n", antisway_plan_velocity[k]);\n'
+        "return 0; }\n")
+    subprocess.run([cc, "-std=c99", "-Wall", "-Wextra", "-pedantic", "-Werror", "-o",
+                    str(tmp_path / "dump"), str(tmp_path / "dump.c"), str(tmp_path / "antisway_plan.c")],
+                   check=True, cwd=tmp_path)
+    out = subprocess.run([str(tmp_path / "dump")], capture_output=True, text=True, check=True).stdout
+    got = np.array([float(v) for v in out.split()])
+    np.testing.assert_array_equal(got, facts["plan"].velocity)
