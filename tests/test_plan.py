@@ -123,7 +123,7 @@ def test_plan_cli_bad_input_is_one_line(capsys, argv):
 
 
 def test_plan_section_errors_name_the_key():
-    base = EXAMPLE.read_text()
+    base = EXAMPLE.read_text().split("[plan]")[0]
     with pytest.raises(ValueError, match=r"plan\.tolerance_deg"):
         parse(base + "\n[plan]\ntolerance_deg = -1\n")
     with pytest.raises(ValueError, match=r"plan\.block_time"):
@@ -143,7 +143,7 @@ def test_exported_c_plan_table_is_the_planned_velocity(tmp_path):
         pytest.skip("no C compiler")
     text = EXAMPLE.read_text().replace("rope_length = { min = 4.0, max = 18.0 }", "rope_length = 11.0")
     cfg = tmp_path / "c.toml"
-    cfg.write_text(text + "\n[plan]\ntolerance_deg = 0.1\n")
+    cfg.write_text(text)
     cf = load(cfg)
     facts = export_c(cf, tmp_path)
     (tmp_path / "dump.c").write_text(
@@ -156,3 +156,25 @@ def test_exported_c_plan_table_is_the_planned_velocity(tmp_path):
     out = subprocess.run([str(tmp_path / "dump")], capture_output=True, text=True, check=True).stdout
     got = np.array([float(v) for v in out.split()])
     np.testing.assert_array_equal(got, facts["plan"].velocity)
+
+
+def test_plan_while_hoisting_is_sway_free_and_a_fixed_rope_plan_is_not():
+    from antisway.motion import HoistMove
+    from antisway.plan import box_residuals
+
+    crane = SlenderPayloadCrane(18.0, 3.0)
+    hoist = HoistMove.from_limits(18.0, 4.0, 1.0, 0.5)
+    p = plan_move(crane, 12.0, 1.0, 0.4, tolerance=TOL, sample_time=0.01, spread=(0.0, 0.1),
+                  hoist=hoist)
+    cmd = _from_samples(p)
+    f = np.array([[1.0, 0.9], [1.0, 1.0], [1.0, 1.1]])
+    r = simulate(crane.scaled(f[:, 0], f[:, 1]), cmd, max(cmd.end_time, hoist.end_time) + 30.0,
+                 hoist=hoist)
+    assert np.all(metrics.residual_swing(r, 30.0) < TOL)
+    assert p.shorter_infeasible and p.duration <= 1.25 * p.rigid_body_time
+    fixed = plan_move(crane, 12.0, 1.0, 0.4, tolerance=TOL, sample_time=0.01, spread=(0.0, 0.1))
+    _, res = box_residuals(crane, fixed.command, (0.0, 0.1), hoist=hoist)
+    assert np.max(res) > 10 * TOL
+    with pytest.raises(ValueError, match="rope spread"):
+        plan_move(crane, 12.0, 1.0, 0.4, tolerance=TOL, sample_time=0.01, spread=(0.1, 0.1),
+                  hoist=hoist)

@@ -101,21 +101,96 @@ def _modal_gains(box):
     return om, np.abs(c * beta) / om
 
 
-def _solve_lp(N, h, distance, v_max, a_max, jerk_max, om, kappa, tol, n_dirs):
+def _lti_map(box, h):
+    """Residual map of a fixed rope: ``N -> (W (P M, N) complex, kappa (P M,))`` with the
+    mode amplitudes ``|W a|`` (closed form per block) and theta3 rad per unit of them."""
+    om, kappa = _modal_gains(box)
+    w = om.reshape(-1)[:, None]
+
+    def residual_map(N):
+        t = h * np.arange(N)
+        return h * np.sinc(w * h / 2 / np.pi) * np.exp(-1j * w * (t[None, :] + h / 2)), \
+            kappa.reshape(-1)
+
+    return residual_map, om.shape
+
+
+def _ltv_map(box, hoist, h, n_max, substeps: int = 10):
+    """Residual map while hoisting, from the linear time-varying model.
+
+    The linearisation about rest, ``x' = A(t) x + B(t) u``, comes from the chain's own
+    ``rhs`` by complex-step differentiation along the rope profile. The adjoint
+    ``lambda' = -A^T lambda`` is integrated back (RK4, ``h / substeps`` steps) from the end
+    ``T_f`` (after the hoist and the longest move) for each modal functional of the final
+    rope (q_m and q_m'/omega_m, so ``|F_m|`` is the mode's amplitude, constant once the
+    rope stops); a block's weight is ``int lambda^T B`` over it.
+    """
+    n = box.n_links
+    T_f = max(n_max * h, float(hoist.end_time) + h)
+    K = int(np.ceil(T_f / h)) * substeps
+    step = T_f / K
+    t = step * np.arange(2 * K + 1) / 2  # grid and half points
+    rope = tuple(np.asarray(f(t), float)[:, None] for f in (hoist.length, hoist.speed, hoist.accel))
+    eye = 1e-30j * np.eye(2 * n)
+    states = np.broadcast_to(eye[:, None, None, :], (2 * n, t.size) + box.shape + (2 * n,))
+    A = (box.rhs(states, 0.0, rope=rope).imag / 1e-30)  # (2n cols, T, P, 2n rows)
+    A = np.moveaxis(A, 0, -1)  # (T, P, rows, cols)
+    B = box.rhs(np.zeros(box.shape + (2 * n,), complex), 1e-30j, rope=rope).imag / 1e-30  # (T, P, 2n)
+    end = box.scaled(rope[0][-1, 0] / np.asarray(box.rope_length), 1.0)
+    om = end.natural_frequencies()
+    V = end.mode_shapes()
+    Vi = np.linalg.inv(V)  # (P, n, n)
+    P, M = om.shape
+    lam = np.zeros((P, 2 * M, 2 * n))  # functionals: q_m, then q_m'/omega_m
+    lam[:, :M, :n] = Vi
+    lam[:, M:, n:] = Vi / om[..., None]
+    At = np.swapaxes(A, -1, -2)
+
+    def f(i, x):
+        return -np.einsum("pij,pfj->pfi", At[i], x)
+
+    g = np.empty((2 * K + 1, P, 2 * M))  # lambda^T B along the grid
+    g[-1] = np.einsum("pfi,pi->pf", lam, B[-1])
+    for k in range(K, 0, -1):  # RK4 backward from grid point k to k-1
+        i = 2 * k
+        k1 = f(i, lam)
+        k2 = f(i - 1, lam - 0.5 * step * k1)
+        k3 = f(i - 1, lam - 0.5 * step * k2)
+        k4 = f(i - 2, lam - step * k3)
+        mid = lam - 0.5 * step * (k1 + k2) / 2  # value at the half point, for Simpson
+        lam = lam - step / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        g[i - 1] = np.einsum("pfi,pi->pf", mid, B[i - 1])
+        g[i - 2] = np.einsum("pfi,pi->pf", lam, B[i - 2])
+    # Simpson over each step, summed over the substeps of each block
+    per_step = step / 6 * (g[0:-1:2] + 4 * g[1::2] + g[2::2])  # (K, P, 2M)
+    n_blocks = K // substeps
+    blocks = per_step.reshape(n_blocks, substeps, P, 2 * M).sum(axis=1)  # (Nb, P, 2M)
+    W = (blocks[..., :M] + 1j * blocks[..., M:]).transpose(1, 2, 0).reshape(P * M, n_blocks)
+    zeros = [np.zeros(end.shape)] * n
+    _, grad = end.payload_angle(*zeros, gradient=True)
+    kappa = np.abs(np.einsum("pn,pnm->pm", np.stack(grad, axis=-1), V)).reshape(-1)
+
+    def residual_map(N):
+        if N > n_blocks:
+            raise ValueError(f"the hoisting map covers {n_blocks} blocks (asked for {N})")
+        return W[:, :N], kappa
+
+    return residual_map, (P, M)
+
+
+def _solve_lp(N, h, distance, v_max, a_max, jerk_max, residual_map, PM_shape, tol, n_dirs):
     """Block accelerations (N,) of a feasible plan, or None."""
     from scipy.optimize import linprog
     from scipy.sparse import coo_matrix, csr_matrix, hstack, vstack
 
-    P, M = om.shape
+    P, M = PM_shape
     T = N * h
     t = h * np.arange(N)
     n_r = P * M
-    # residual phasors of each block for each (box point, mode)
-    w = om.reshape(-1)[:, None]
-    weight = h * np.sinc(w * h / 2 / np.pi) * np.exp(-1j * w * (t[None, :] + h / 2))  # (PM, N)
+    weight, kappa = residual_map(N)  # residual phasors of each block, (P M, N)
     phis = np.arange(n_dirs) * 2 * np.pi / n_dirs
     rows = (np.exp(-1j * phis)[:, None, None] * weight[None]).real  # (dirs, PM, N)
-    rows = rows * kappa.reshape(-1)[None, :, None]
+    rows = rows * kappa[None, :, None]
     A_res = hstack([csr_matrix(rows.reshape(-1, N)),
                     csr_matrix(np.tile(-np.cos(np.pi / n_dirs) * np.eye(n_r), (n_dirs, 1)))])
     sum_rows = np.zeros((P, n_r))
@@ -142,46 +217,49 @@ def _solve_lp(N, h, distance, v_max, a_max, jerk_max, om, kappa, tol, n_dirs):
     return res.x[:N] if res.status == 0 else None
 
 
-def _shortest(distance, v_max, a_max, jerk_max, om, kappa, tol, h, n_max, n_dirs):
+def _shortest(distance, v_max, a_max, jerk_max, rmap, pm, tol, h, n_max, n_dirs):
     """(N, accelerations, shorter_infeasible) of the fewest blocks that are feasible."""
     n_lo = max(2, int(np.floor(rigid_body_time(distance, v_max, a_max) / h)) - 1)
     n_hi = n_lo + 1
-    best = _solve_lp(n_hi, h, distance, v_max, a_max, jerk_max, om, kappa, tol, n_dirs)
+    best = _solve_lp(n_hi, h, distance, v_max, a_max, jerk_max, rmap, pm, tol, n_dirs)
     while best is None:
         n_lo, n_hi = n_hi, min(n_max, int(np.ceil(n_hi * 1.25)) + 1)
-        best = _solve_lp(n_hi, h, distance, v_max, a_max, jerk_max, om, kappa, tol, n_dirs)
+        best = _solve_lp(n_hi, h, distance, v_max, a_max, jerk_max, rmap, pm, tol, n_dirs)
         if best is None and n_hi >= n_max:
             raise ValueError(f"no move reaches the residual tolerance within max_duration = "
                              f"{n_max * h:g} s: widen the tolerance, narrow the box or allow "
                              "a longer move")
     while n_hi - n_lo > 1:
         mid = (n_lo + n_hi) // 2
-        trial = _solve_lp(mid, h, distance, v_max, a_max, jerk_max, om, kappa, tol, n_dirs)
+        trial = _solve_lp(mid, h, distance, v_max, a_max, jerk_max, rmap, pm, tol, n_dirs)
         if trial is None:
             n_lo = mid
         else:
             n_hi, best = mid, trial
-    shorter = _solve_lp(n_hi - 1, h, distance, v_max, a_max, jerk_max, om, kappa, tol, n_dirs)
+    shorter = _solve_lp(n_hi - 1, h, distance, v_max, a_max, jerk_max, rmap, pm, tol, n_dirs)
     return n_hi, best, shorter is None
 
 
-def box_residuals(crane, command, spread, window: float = 30.0) -> tuple[np.ndarray, np.ndarray]:
-    """Nonlinear residual swing (rad) of ``command`` at the nominal lengths and every corner
-    and edge midpoint of the box: ``(factors (9, 2), residuals (9,))`` (fewer for one link)."""
+def box_residuals(crane, command, spread, window: float = 30.0,
+                  hoist=None) -> tuple[np.ndarray, np.ndarray]:
+    """Nonlinear residual swing (rad) of ``command`` (and ``hoist``) at the nominal lengths
+    and every corner and edge midpoint of the box, measured after all motion stops:
+    ``(factors (9, 2), residuals (9,))`` (fewer for one link, or for a fixed rope spread)."""
     from . import metrics
     from .simulate import simulate
 
-    pts = [(1 + a * spread[0], 1 + b * spread[1]) for a, b in CHECK_POINTS
-           if crane.n_links > 1 or b == 0.0]
+    pts = sorted({(1 + a * spread[0], 1 + b * spread[1]) for a, b in CHECK_POINTS
+                  if crane.n_links > 1 or b == 0.0})
     f = np.array(pts)
-    r = simulate(crane.scaled(f[:, 0], f[:, 1]), command, command.end_time + window)
+    end = max(command.end_time, hoist.end_time if hoist is not None else 0.0)
+    r = simulate(crane.scaled(f[:, 0], f[:, 1]), command, end + window, hoist=hoist)
     return f, metrics.residual_swing(r, window)
 
 
 def plan_move(crane, distance: float, v_max: float, a_max: float, *, tolerance: float,
               sample_time: float, spread=(0.0, 0.0), jerk_max: float | None = None,
               block_time: float = 0.1, max_duration: float | None = None, box_points: int = 4,
-              n_dirs: int = 12, window: float = 30.0) -> PlannedMove:
+              n_dirs: int = 12, window: float = 30.0, hoist=None) -> PlannedMove:
     """The shortest rest-to-rest move of ``distance`` m whose residual swing stays under
     ``tolerance`` (rad, on the nonlinear chain) over the uncertainty box.
 
@@ -206,6 +284,11 @@ def plan_move(crane, distance: float, v_max: float, a_max: float, *, tolerance: 
         Longest move considered, s (default 5 times the rigid-body minimum).
     box_points : int
         Grid points per box axis in the linear programme.
+    hoist : HoistMove, optional
+        A hoist during the move (the rope follows it, so only the payload spread applies;
+        a rope spread must be 0). The residual map then comes from the linear time-varying
+        model (:func:`_ltv_map`); the residual is measured once the trolley and the hoist
+        have both stopped.
 
     Raises
     ------
@@ -229,6 +312,9 @@ def plan_move(crane, distance: float, v_max: float, a_max: float, *, tolerance: 
     spread = (float(pair[0]), float(pair[1]))
     if crane.shape != ():
         raise ValueError(f"crane must be one crane, not a batch (got shape {crane.shape})")
+    if hoist is not None and spread[0] != 0:
+        raise ValueError(f"rope spread must be 0 with a hoist: the rope length follows the hoist "
+                         f"(got {spread[0]!r})")
     if not (isinstance(box_points, int) and box_points >= 2):
         raise ValueError(f"box_points must be an integer >= 2 (got {box_points!r})")
     b = max(1, int(round(positive("block_time", block_time, allow_array=False) / dt)))
@@ -240,14 +326,18 @@ def plan_move(crane, distance: float, v_max: float, a_max: float, *, tolerance: 
         raise ValueError(f"max_duration must be >= the rigid-body minimum {t_rigid:.4g} s for "
                          f"{distance:g} m within the limits (got {max_duration!r})")
     _, box = _box(crane, spread, box_points)
-    om, kappa = _modal_gains(box)
+    n_max = int(np.floor(max_duration / h))
+    if hoist is None:
+        rmap, pm = _lti_map(box, h)
+    else:
+        rmap, pm = _ltv_map(box, hoist, h, n_max)
     design_tol = 0.9 * tolerance
     for _ in range(4):
-        N, accel, shorter = _shortest(distance, v_max, a_max, jerk_max, om, kappa, design_tol, h,
-                                      int(np.floor(max_duration / h)), n_dirs)
+        N, accel, shorter = _shortest(distance, v_max, a_max, jerk_max, rmap, pm, design_tol, h,
+                                      n_max, n_dirs)
         accel = np.clip(accel, -a_max, a_max)
         cmd = _command(accel, h, distance)
-        factors, res = box_residuals(crane, cmd, spread, window)
+        factors, res = box_residuals(crane, cmd, spread, window, hoist)
         if np.max(res) <= tolerance:
             break
         design_tol *= 0.9 * tolerance / float(np.max(res))

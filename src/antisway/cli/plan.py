@@ -5,6 +5,20 @@ import json
 
 import numpy as np
 
+from ._common import UsageError
+
+
+def _hoist(args, cf, crane):
+    from ..motion import HoistMove
+
+    if args.hoist_to is None:
+        return None
+    if cf.hoist_speed is None or cf.hoist_accel is None:
+        raise UsageError("antisway plan: --hoist-to needs drive.hoist_speed and drive.hoist_accel "
+                         "in the crane file")
+    return HoistMove.from_limits(float(crane.rope_length), args.hoist_to, cf.hoist_speed,
+                                 cf.hoist_accel)
+
 
 def cmd_plan(args) -> int:
     from ..config import load
@@ -13,13 +27,15 @@ def cmd_plan(args) -> int:
     cf = load(args.config)
     crane = cf.crane(args.rope)
     distance = cf.travel if args.distance is None else args.distance
-    spread = (cf.rope_uncertainty, cf.payload_uncertainty)
+    hoist = _hoist(args, cf, crane)
+    # while hoisting the rope length follows the hoist: only the payload spread applies
+    spread = (0.0 if hoist else cf.rope_uncertainty, cf.payload_uncertainty)
     opts = cf.plan_options()
     p = plan_move(crane, distance, cf.v_max, cf.a_max, sample_time=cf.sample_time, spread=spread,
-                  **opts)
-    vtol = matched_vtol(crane, distance, cf.v_max, cf.a_max, opts["tolerance"])
-    rows = [] if args.no_compare else shaped_moves(crane, distance, cf.v_max, cf.a_max, spread,
-                                                   vtol)
+                  hoist=hoist, **opts)
+    compare = not (args.no_compare or hoist)  # shaped moves are compared on a fixed rope
+    vtol = matched_vtol(crane, distance, cf.v_max, cf.a_max, opts["tolerance"]) if compare else None
+    rows = shaped_moves(crane, distance, cf.v_max, cf.a_max, spread, vtol) if compare else []
     if args.out:
         _write(args, cf, crane, distance, spread, opts, p, rows, vtol)
     if args.json:
@@ -29,6 +45,9 @@ def cmd_plan(args) -> int:
         return 0
     print(f"{cf.name or args.config}: {distance:g} m at {cf.v_max:g} m/s, {cf.a_max:g} m/s^2; box "
           f"rope +-{100 * spread[0]:g} %, payload +-{100 * spread[1]:g} %")
+    if hoist is not None:
+        print(f"hoist: rope {hoist.start_length:g} -> {hoist.end_length:g} m in "
+              f"{hoist.move_time:.3f} s during the move")
     print(f"planned move: {p.duration:.3f} s ({100 * (p.duration / p.rigid_body_time - 1):+.1f} % "
           f"over the rigid-body minimum {p.rigid_body_time:.3f} s; one block of "
           f"{p.block_time:g} s less is infeasible: {'yes' if p.shorter_infeasible else 'no'})")
@@ -52,8 +71,9 @@ def _write(args, cf, crane, distance, spread, opts, p, rows, vtol):
     from ..study.output import check_target, transactional_dir, write_csv, write_json
 
     check_target(args.out, args.force)
-    trade = tradeoff(crane, distance, cf.v_max, cf.a_max, sample_time=cf.sample_time,
-                     vtol=vtol, design_spread=max(spread), **opts)
+    trade = [] if vtol is None else tradeoff(
+        crane, distance, cf.v_max, cf.a_max, sample_time=cf.sample_time, vtol=vtol,
+        design_spread=max(spread), **opts)
     with transactional_dir(args.out, args.force) as tmp:
         write_csv(tmp / "plan.csv", [{"time_s": t, "accel_m_s2": a, "velocity_m_s": v,
                                       "position_m": x}
@@ -63,9 +83,10 @@ def _write(args, cf, crane, distance, spread, opts, p, rows, vtol):
         write_json(tmp / "plan.json", {**summary, "shaped_moves": rows, "tradeoff": trade})
         if rows:
             write_csv(tmp / "shaped_moves.csv", rows)
-        write_csv(tmp / "tradeoff.csv", trade)
-        save(tradeoff_figure(trade, float(np.degrees(p.tolerance)), p.rigid_body_time),
-             tmp / "tradeoff.png")
+        if trade:
+            write_csv(tmp / "tradeoff.csv", trade)
+            save(tradeoff_figure(trade, float(np.degrees(p.tolerance)), p.rigid_body_time),
+                 tmp / "tradeoff.png")
 
 
 def register(sub):
@@ -73,6 +94,8 @@ def register(sub):
     p.add_argument("config", metavar="CONFIG.toml")
     p.add_argument("--rope", type=float, default=None, help="rope length in m (default nominal)")
     p.add_argument("--distance", type=float, default=None, help="travel in m (default drive.travel)")
+    p.add_argument("--hoist-to", type=float, default=None, metavar="L",
+                   help="hoist to L m during the move, at drive.hoist_speed and hoist_accel")
     p.add_argument("--out", metavar="DIR", help="write the plan (CSV, JSON), the shaped moves and "
                                                 "the trade-off figure here")
     p.add_argument("--force", action="store_true", help="replace a non-empty output directory")
