@@ -10,21 +10,12 @@ the move plus 30 s). The target is planning under 2 s on 2 cores.
 """
 from __future__ import annotations
 
-import time
 
 import numpy as np
 
+from _timing import best_of
 from antisway import SlenderPayloadCrane
 from antisway.plan import box_residuals, plan_move
-
-
-def best_of(fn, repeat=3):
-    times, out = [], None
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        out = fn()
-        times.append(time.perf_counter() - t0)
-    return min(times), out
 
 
 def main():

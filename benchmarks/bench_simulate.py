@@ -18,6 +18,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from _baseline import two_link_rhs
+from _timing import best_of
 from antisway import SlenderPayloadCrane
 from antisway.boundary import grid_axis, sweep
 from antisway.motion import AccelCommand
@@ -32,15 +33,6 @@ def batch_configurations():
     L, LP = np.meshgrid(result.rope, result.payload, indexing="ij")
     order = np.argsort(result.peak.ravel(), kind="stable")[:N_CONFIGS]
     return L.ravel()[order], LP.ravel()[order], result.valid_count
-
-
-def best_of(fn, repeat=3):
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        out = fn()
-        times.append(time.perf_counter() - t0)
-    return min(times), out
 
 
 def main():

@@ -220,7 +220,7 @@ def _solve_lp(N, h, distance, v_max, a_max, jerk_max, residual_map, PM_shape, to
 def _shortest(distance, v_max, a_max, jerk_max, rmap, pm, tol, h, n_max, n_dirs):
     """(N, accelerations, shorter_infeasible) of the fewest blocks that are feasible."""
     n_lo = max(2, int(np.floor(rigid_body_time(distance, v_max, a_max) / h)) - 1)
-    n_hi = n_lo + 1
+    n_hi = min(n_lo + 1, n_max)
     best = _solve_lp(n_hi, h, distance, v_max, a_max, jerk_max, rmap, pm, tol, n_dirs)
     while best is None:
         n_lo, n_hi = n_hi, min(n_max, int(np.ceil(n_hi * 1.25)) + 1)
