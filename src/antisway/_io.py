@@ -34,3 +34,21 @@ def write_text(path, text: str) -> None:
     """Write ``text`` to ``path`` atomically."""
     with atomic_path(path) as tmp:
         tmp.write_text(text)
+
+
+#: Largest input the product reads, by kind, bytes.
+MAX_CRANE_FILE = 1 << 20
+MAX_LOG_FILE = 64 << 20
+
+
+def read_limited(path, limit: int, what: str) -> bytes:
+    """The bytes of ``path``, refusing (``ValueError``) a file larger than ``limit`` bytes
+    (an endless one such as ``/dev/zero`` included) without reading more than that."""
+    try:
+        with open(path, "rb") as fh:
+            raw = fh.read(limit + 1)
+    except OSError as err:
+        raise ValueError(f"cannot read {what} {str(path)!r}: {err.strerror or err}") from None
+    if len(raw) > limit:
+        raise ValueError(f"{what} {str(path)!r} is larger than {limit / 2**20:g} MiB: refused")
+    return raw

@@ -297,11 +297,12 @@ def _payload(payload, hook):
 
 def load(path) -> CraneFile:
     """Read and validate a crane file; unreadable files raise :class:`ConfigError` too."""
+    from ._io import MAX_CRANE_FILE, read_limited
+
     try:
-        with open(path, "rb") as fh:
-            raw = fh.read()
-    except OSError as err:
-        raise ConfigError(f"cannot read crane file {str(path)!r}: {err.strerror}") from None
+        raw = read_limited(path, MAX_CRANE_FILE, "crane file")
+    except ValueError as err:
+        raise ConfigError(str(err)) from None
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError:

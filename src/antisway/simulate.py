@@ -226,10 +226,7 @@ def simulate(crane, command, t_end: float, dt: float = 0.01, model: str = "nonli
                                  min_rope_length)
         if hoist is not None:
             rope_t = np.asarray(hoist.length(time), float)
-    if not np.all(np.isfinite(link_angles)):
-        bad = int(np.argmax(~np.isfinite(link_angles).all(axis=(0, 1))))
-        raise ValueError(f"the simulation left the model near t = {time[bad]:.3g} s (the swing "
-                         "grew without bound): the move is too violent for this rope")
+    _check_hanging(link_angles, time)
     na = n // 2
     theta3 = np.empty((N, time.size))
     for i in range(0, N, 256):  # a block of cranes at a time stays in cache
@@ -250,6 +247,23 @@ def simulate(crane, command, t_end: float, dt: float = 0.01, model: str = "nonli
     full = link_angles.reshape(shape + (na, time.size))
     return Response(time, full[..., 0, :], full[..., -1, :], theta3.reshape(shape + (time.size,)),
                     acc, vel, pos, ends, model, crane, full, rope_t, inputs)
+
+
+def _check_hanging(link_angles, time):
+    """Refuse a run that left the model: a state that stopped being finite, or a link past
+    horizontal (the load no longer hangs); the error says when it first happened."""
+    with np.errstate(invalid="ignore"):
+        bad = ~np.isfinite(link_angles) | (np.abs(link_angles) >= 0.5 * np.pi)
+    if not bad.any():
+        return
+    k = int(np.argmax(bad.any(axis=(0, 1))))
+    at = link_angles[..., k]
+    if not np.all(np.isfinite(at)):
+        raise ValueError(f"the simulation left the model near t = {time[k]:.3g} s (the swing grew "
+                         "without bound): the move is too violent for this rope")
+    j = int(np.argmax((np.abs(at) >= 0.5 * np.pi).any(axis=0)))
+    raise ValueError(f"link {j + 1} swung past horizontal near t = {time[k]:.3g} s, so the load "
+                     "no longer hangs from the rope: the move is too violent for this rope")
 
 
 # --- exact linear path -------------------------------------------------------------------

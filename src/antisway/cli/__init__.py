@@ -34,6 +34,10 @@ def main(argv=None) -> int:
             msg = f"antisway: error: {msg}"
         print(msg, file=sys.stderr)
         return 2
+    except OSError as err:  # an output that cannot be created or written
+        where = f" {err.filename!r}" if getattr(err, "filename", None) else ""
+        print(f"antisway: error: cannot write{where}: {err.strerror or err}", file=sys.stderr)
+        return 2
     except KeyboardInterrupt:
         print("antisway: interrupted", file=sys.stderr)
         return 130

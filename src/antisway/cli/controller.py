@@ -53,15 +53,18 @@ def cmd_export(args) -> int:
 
 
 def cmd_identify(args) -> int:
-    from ..identify import LogError, correction_factors, identify, read_log
+    from .._io import MAX_LOG_FILE, read_limited
 
     cols = tuple(c.strip() for c in args.columns.split(",")) if args.columns else None
     if cols is not None and len(cols) != 2:
         raise UsageError("antisway identify: --columns takes two names: time,angle")
+    raw = read_limited(args.log, MAX_LOG_FILE, "log")  # before the (slow) imports
     try:
-        text = open(args.log, encoding="utf-8").read()
-    except (OSError, UnicodeDecodeError) as err:
-        raise LogError(f"cannot read log {args.log!r}: {err}") from None
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError:
+        raise ValueError(f"log {args.log!r} is not UTF-8 text") from None
+    from ..identify import correction_factors, identify, read_log
+
     t, th, gaps = read_log(text, cols)
     ident = identify(t, th, args.modes)
     crane = None

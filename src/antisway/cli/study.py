@@ -25,7 +25,9 @@ def _study_config(args):
 
 def _factors_from(path):
     try:
-        data = json.loads(open(path).read())
+        from .._io import MAX_LOG_FILE, read_limited
+
+        data = json.loads(read_limited(path, MAX_LOG_FILE, "calibration file").decode("utf-8"))
         return float(data["a2"]), float(data["a1"])  # (low, high) in the paper's names
     except (OSError, ValueError, KeyError, TypeError) as err:
         raise ValueError(f"--calibration {path!r} is not a readable calibration.json "

@@ -1,0 +1,65 @@
+"""Inputs that leave the model or the machine's limits: one clear line, nothing half-done."""
+import os
+
+import numpy as np
+import pytest
+
+from antisway import SlenderPayloadCrane
+from antisway.cli import main
+from antisway.config import ConfigError, load
+from antisway.motion import TrapezoidalMove
+from antisway.simulate import simulate
+
+
+def run(capsys, *argv):
+    rc = main(list(argv))
+    out, err = capsys.readouterr()
+    return rc, out, err
+
+
+def test_too_violent_move_is_refused_with_when():
+    with pytest.raises(ValueError, match=r"past horizontal near t = |left the model near t = "):
+        simulate(SlenderPayloadCrane(3.0, 3.0), TrapezoidalMove(200.0, 3.0, 0.6), 20.0)
+
+
+@pytest.mark.parametrize("argv", [
+    ["simulate", "--rope", "3", "--payload", "3", "--distance", "200", "--move-time", "3"],
+    ["simulate", "--rope", "3", "--distance", "1e9", "--move-time", "1"],
+])
+def test_too_violent_move_on_the_command_line(capsys, argv):
+    rc, out, err = run(capsys, *argv)
+    assert rc == 2 and "nan" not in out.lower() and len(err.strip().splitlines()) == 1
+    assert "too violent" in err
+
+
+@pytest.mark.skipif(not os.path.exists("/dev/zero"), reason="no /dev/zero")
+def test_endless_log_is_refused(capsys):
+    rc, out, err = run(capsys, "identify", "/dev/zero")
+    assert rc == 2 and out == "" and "larger than" in err and len(err.strip().splitlines()) == 1
+
+
+def test_huge_crane_file_is_refused(tmp_path):
+    big = tmp_path / "big.toml"
+    big.write_text("# " + "x" * (2 << 20) + "\n")
+    with pytest.raises(ConfigError, match="larger than"):
+        load(big)
+    with pytest.raises(ConfigError, match="cannot read"):
+        load(tmp_path)
+
+
+def test_output_under_a_file_is_one_line_and_leaves_nothing(capsys, tmp_path):
+    blocker = tmp_path / "file.txt"
+    blocker.write_text("keep me")
+    example = os.path.join(os.path.dirname(__file__), "..", "examples", "gantry-hoisting.toml")
+    rc, out, err = run(capsys, "design", example, "--out", str(blocker / "report"))
+    assert rc == 2 and len(err.strip().splitlines()) == 1
+    assert blocker.read_text() == "keep me" and sorted(os.listdir(tmp_path)) == ["file.txt"]
+
+
+def test_swing_just_below_horizontal_is_still_simulated():
+    # 80 degrees of free swing is a large but hanging load: no refusal
+    from antisway import PointMassCrane
+
+    r = simulate(PointMassCrane(5.0), TrapezoidalMove(0.1, 2.0, 0.5), 10.0,
+                 initial_state=[np.radians(80), 0.0])
+    assert np.max(np.abs(r.theta1)) > np.radians(79)
