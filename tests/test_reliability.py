@@ -63,3 +63,27 @@ def test_swing_just_below_horizontal_is_still_simulated():
     r = simulate(PointMassCrane(5.0), TrapezoidalMove(0.1, 2.0, 0.5), 10.0,
                  initial_state=[np.radians(80), 0.0])
     assert np.max(np.abs(r.theta1)) > np.radians(79)
+
+
+@pytest.mark.parametrize("argv, word", [
+    (["shaper", "si", "--omega", "1e-9", "--omega", "1e9"], "omega_lo"),
+    (["shaper", "si", "--omega", "1", "--omega", "30"], "at most"),
+    (["shaper", "zvd", "--omega", "1e-300"], "omega"),
+    (["modes", "--rope", "1e308", "--payload", "1e308"], "--rope"),
+    (["modes", "--rope", "3", "--payload", "1e-300"], "--payload"),
+    (["modes", "--rope", "3", "--rigging", "2", "--hook-mass", "-1"], "--hook-mass"),
+])
+def test_out_of_range_numbers_are_refused_at_once(capsys, argv, word):
+    rc, out, err = run(capsys, *argv)
+    assert rc == 2 and out == "" and word in err and len(err.strip().splitlines()) == 1
+
+
+def test_a_design_that_misses_its_band_is_refused_with_its_worst_residual():
+    from antisway.shapers import zv
+    from antisway.shapers.optimal import _meets_spec
+
+    # ZV leaves |cos(pi/2 r)| at r times its frequency: 70.7 % at 1.5 (and at 0.5)
+    s = zv(2.0)
+    with pytest.raises(ValueError, match=r"70\.7 %"):
+        _meets_spec(s, [(1.0, 3.0)], 0.05, 0.0)
+    assert _meets_spec(s, [(1.99, 2.01)], 0.05, 0.0) is s

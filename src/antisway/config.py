@@ -48,13 +48,10 @@ except ModuleNotFoundError:  # pragma: no cover - Python 3.10
     import tomli as tomllib
 
 
-from .constants import STANDARD_GRAVITY
+from .constants import LENGTH_RANGE, MAX_MASS, STANDARD_GRAVITY
 
 
-#: Largest length (m) and mass (kg) a crane file may give: beyond them the physics of a
-#: crane no longer applies and products of them overflow.
-MAX_LENGTH = 1e4
-MAX_MASS = 1e7
+MAX_LENGTH = LENGTH_RANGE[1]
 
 
 class ConfigError(ValueError):

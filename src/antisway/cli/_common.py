@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import argparse
 
-from ..constants import STANDARD_GRAVITY
+from ..constants import LENGTH_RANGE, MAX_MASS, STANDARD_GRAVITY
 
 
 class UsageError(Exception):
@@ -24,6 +24,11 @@ def _taper(text):
     return top, bottom
 
 
+def _in_range(flag, value, lo, hi):
+    if not (lo <= value <= hi):  # also false for NaN
+        raise UsageError(f"antisway: {flag} must lie in [{lo:g}, {hi:g}] (got {value!r})")
+
+
 def crane_from_args(args):
     """The rig the crane flags describe, built through the plant registry.
 
@@ -42,6 +47,13 @@ def crane_from_args(args):
         raise UsageError("antisway: --rope is required (rope length in m), or --config FILE")
     rigging, payload, taper, hook_mass, payload_mass = (
         getattr(args, k, None) for k in ("rigging", "payload", "taper", "hook_mass", "payload_mass"))
+    _in_range("--rope", args.rope, *LENGTH_RANGE)
+    for flag, v in (("--payload", payload), ("--rigging", rigging)):
+        if v is not None:
+            _in_range(flag, v, *LENGTH_RANGE)
+    for flag, v in (("--hook-mass", hook_mass), ("--payload-mass", payload_mass)):
+        if v is not None:
+            _in_range(flag, v, 0.0, MAX_MASS)
     fields = {}
     if rigging is not None:
         if payload is not None or taper is not None:

@@ -15,7 +15,18 @@ from .shaper import Shaper
 
 
 def _check(omega, zeta):
-    return positive("omega", omega, allow_array=False), damping("zeta", zeta)
+    return check_omega("omega", omega), damping("zeta", zeta)
+
+
+def check_omega(name, omega) -> float:
+    """A design frequency in rad/s within :data:`antisway.constants.OMEGA_RANGE`."""
+    from ..constants import OMEGA_RANGE
+
+    w = positive(name, omega, allow_array=False)
+    if not OMEGA_RANGE[0] <= w <= OMEGA_RANGE[1]:
+        raise ValueError(f"{name} must lie in [{OMEGA_RANGE[0]:g}, {OMEGA_RANGE[1]:g}] rad/s "
+                         f"(got {w!r})")
+    return w
 
 
 def _damped_period(omega, zeta):

@@ -69,13 +69,32 @@ def min_duration_shaper(omegas, vtol: float = 0.05, zeta: float = 0.0, *, n_grid
     return Shaper.from_impulses(t[keep], a / a.sum(), (), name)
 
 
+def _meets_spec(shaper: Shaper, bands, vtol: float, zeta: float) -> Shaper:
+    """The design, after checking its residual densely over every band (it is designed on
+    samples); a design that misses vtol between them is refused with its worst residual."""
+    dense = np.concatenate([np.linspace(lo, hi, 400) for lo, hi in bands])
+    worst = float(np.max(shaper.residual_vibration(dense, zeta)))
+    if worst > vtol * (1 + 1e-6):
+        raise ValueError(f"the shortest shaper found leaves a residual of {100 * worst:.3g} % "
+                         f"inside the band, above vtol = {100 * vtol:g} %: narrow the band or "
+                         "widen vtol")
+    return shaper
+
+
 def band(omega_lo, omega_hi, samples: int = 64) -> np.ndarray:
-    """Uniform samples of the band [omega_lo, omega_hi] (rad/s), validated."""
-    lo = positive("omega_lo", omega_lo, allow_array=False)
-    hi = positive("omega_hi", omega_hi, allow_array=False)
+    """Uniform samples of the band [omega_lo, omega_hi] (rad/s), validated: both within
+    ``OMEGA_RANGE`` and ``omega_hi / omega_lo`` at most ``MAX_BAND_RATIO``."""
+    from ..constants import MAX_BAND_RATIO
+    from .families import check_omega
+
+    lo = check_omega("omega_lo", omega_lo)
+    hi = check_omega("omega_hi", omega_hi)
     if not hi > lo:
         raise ValueError(f"the band must not be empty: omega_hi must be > omega_lo "
                          f"(got omega_lo = {lo!r}, omega_hi = {hi!r})")
+    if hi / lo > MAX_BAND_RATIO:
+        raise ValueError(f"the band omega_hi / omega_lo must be at most {MAX_BAND_RATIO:g} "
+                         f"(got {hi / lo:.3g}): no short shaper covers a wider one")
     return np.linspace(lo, hi, samples)
 
 
@@ -84,7 +103,8 @@ def si(omega_lo, omega_hi, vtol: float = 0.05, zeta: float = 0.0, **kwargs) -> S
     w = band(omega_lo, omega_hi)
     s = min_duration_shaper(w, vtol, zeta, name="si", **kwargs)
     mid = float(np.sqrt(omega_lo * omega_hi))
-    return Shaper(s.times, s.amplitudes, ((mid, zeta),), "si")
+    return _meets_spec(Shaper(s.times, s.amplitudes, ((mid, zeta),), "si"),
+                       [(w[0], w[-1])], vtol, zeta)
 
 
 def _spreads(spread):
@@ -130,7 +150,8 @@ def robust_box(crane, spread=0.1, vtol: float = 0.05, zeta: float = 0.0,
     w = np.concatenate([np.linspace(lo, hi, samples_per_band) for lo, hi in bands])
     s = min_duration_shaper(w, vtol, zeta, name="robust", **kwargs)
     nominal = np.asarray(crane.natural_frequencies()).ravel()
-    return Shaper(s.times, s.amplitudes, tuple((float(x), zeta) for x in nominal), "robust")
+    return _meets_spec(Shaper(s.times, s.amplitudes, tuple((float(x), zeta) for x in nominal),
+                              "robust"), bands, vtol, zeta)
 
 
 def worst_residual_over_box(shaper: Shaper, crane, spread=0.1, zeta: float = 0.0,
