@@ -43,6 +43,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._validate import positive
 from .base import STANDARD_GRAVITY, SwingAngles, as_time
 
 _FIELDS = ("length", "mass", "com", "inertia", "damping")
@@ -134,8 +135,6 @@ class PendulumChain:
         links = list(links)
         if not links or not all(isinstance(k, Link) for k in links):
             raise ValueError("links must be a non-empty sequence of Link")
-        from .._validate import positive
-
         g = positive("g", g, allow_array=False)
         try:
             shape = np.broadcast_shapes(*[np.shape(getattr(k, f)) for k in links for f in _FIELDS])
@@ -454,7 +453,7 @@ class PendulumChain:
         -------
         ndarray, shape ``broadcast + (2n,)``
         """
-        from ._kernel import chain_rhs_batch, links_tag
+        from ._kernel import chain_rhs_batch, links_tag  # numba loads only when needed
 
         state = np.asarray(state)
         dtype = complex if (np.iscomplexobj(state) or np.iscomplexobj(accel)
