@@ -93,7 +93,7 @@ def ei_undamped(omega, vtol: float = 0.05) -> Shaper:
     ``[(1+V)/4, (1-V)/2, (1+V)/4]`` at ``0, T/2, T``: residual V at the design frequency,
     zero at one frequency either side.
     """
-    omega = positive("omega", omega, allow_array=False)
+    omega = check_omega("omega", omega)
     v = fraction("vtol", vtol)
     T = 2 * np.pi / omega
     return Shaper(np.array([0, T / 2, T]), np.array([(1 + v) / 4, (1 - v) / 2, (1 + v) / 4]),
@@ -106,7 +106,7 @@ def ei2_undamped(omega, vtol: float = 0.05) -> Shaper:
     ``X = (V^2 (sqrt(1 - V^2) + 1))^(1/3)``, ``A1 = A4 = (3X^2 + 2X + 3V^2) / (16 X)``,
     ``A2 = A3 = 1/2 - A1``. Both humps reach V; zero residual at the design frequency.
     """
-    omega = positive("omega", omega, allow_array=False)
+    omega = check_omega("omega", omega)
     v = fraction("vtol", vtol)
     X = (v * v * (np.sqrt(1 - v * v) + 1)) ** (1 / 3)
     a1 = (3 * X * X + 2 * X + 3 * v * v) / (16 * X)
@@ -121,7 +121,7 @@ def ei3_undamped(omega, vtol: float = 0.05) -> Shaper:
     ``A1 = A5 = (1 + 3V + 2 sqrt(2V(V+1))) / 16``, ``A2 = A4 = (1 - V)/4``,
     ``A3 = 1 - 2(A1 + A2)``. All three humps reach V, the middle one at the design frequency.
     """
-    omega = positive("omega", omega, allow_array=False)
+    omega = check_omega("omega", omega)
     v = fraction("vtol", vtol)
     a1 = (1 + 3 * v + 2 * np.sqrt(2 * v * (v + 1))) / 16
     a2 = (1 - v) / 4
@@ -132,7 +132,7 @@ def ei3_undamped(omega, vtol: float = 0.05) -> Shaper:
 
 def um_zv_undamped(omega) -> Shaper:
     """Unity-magnitude ZV, undamped: ``[1, -1, 1]`` at ``0, T/6, T/3`` (a third of a period)."""
-    omega = positive("omega", omega, allow_array=False)
+    omega = check_omega("omega", omega)
     T = 2 * np.pi / omega
     return Shaper(np.array([0, T / 6, T / 3]), np.array([1.0, -1.0, 1.0]), ((omega, 0.0),),
                   "um-zv")

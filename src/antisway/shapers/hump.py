@@ -21,8 +21,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._validate import damping, fraction, positive
+from .._validate import damping, in_range
 from . import families
+from .families import check_omega
 from .residual import residual_vibration
 from .shaper import Shaper
 
@@ -124,12 +125,13 @@ def design(name: str, omega, zeta: float = 0.0, vtol: float = 0.05, zeta_step: f
     the solver cannot meet the conditions to 1e-10.
     """
     spec = SPECS[name]
-    omega = positive("omega", omega, allow_array=False)
+    omega = check_omega("omega", omega)
     zeta = damping("zeta", zeta)
     if zeta > spec.max_zeta:
         raise ValueError(f"zeta must lie in [0, {spec.max_zeta:g}] for {name} (got {zeta!r}): "
                          "at higher damping two of its impulses merge")
-    vtol = fraction("vtol", vtol) if spec.name != "um-zv" else 0.0
+    # the hump families are solved for tolerances in [1e-4, 0.5]; below, their humps vanish
+    vtol = in_range("vtol", vtol, 1e-4, 0.5, hi_open=False) if spec.name != "um-zv" else 0.0
     base = _undamped(name, omega, vtol)
     if zeta == 0.0:
         return base
