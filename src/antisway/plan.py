@@ -219,25 +219,30 @@ def _solve_lp(N, h, distance, v_max, a_max, jerk_max, residual_map, PM_shape, to
 
 def _shortest(distance, v_max, a_max, jerk_max, rmap, pm, tol, h, n_max, n_dirs):
     """(N, accelerations, shorter_infeasible) of the fewest blocks that are feasible."""
+    def solve(N):
+        return _solve_lp(N, h, distance, v_max, a_max, jerk_max, rmap, pm, tol, n_dirs)
+
     n_lo = max(2, int(np.floor(rigid_body_time(distance, v_max, a_max) / h)) - 1)
+    lo_tested = False  # n_lo starts as a bound, not as a solved programme
     n_hi = min(n_lo + 1, n_max)
-    best = _solve_lp(n_hi, h, distance, v_max, a_max, jerk_max, rmap, pm, tol, n_dirs)
+    best = solve(n_hi)
     while best is None:
-        n_lo, n_hi = n_hi, min(n_max, int(np.ceil(n_hi * 1.25)) + 1)
-        best = _solve_lp(n_hi, h, distance, v_max, a_max, jerk_max, rmap, pm, tol, n_dirs)
+        n_lo, n_hi, lo_tested = n_hi, min(n_max, int(np.ceil(n_hi * 1.25)) + 1), True
+        best = solve(n_hi)
         if best is None and n_hi >= n_max:
             raise ValueError(f"no move reaches the residual tolerance within max_duration = "
                              f"{n_max * h:g} s: widen the tolerance, narrow the box or allow "
                              "a longer move")
     while n_hi - n_lo > 1:
         mid = (n_lo + n_hi) // 2
-        trial = _solve_lp(mid, h, distance, v_max, a_max, jerk_max, rmap, pm, tol, n_dirs)
+        trial = solve(mid)
         if trial is None:
-            n_lo = mid
+            n_lo, lo_tested = mid, True
         else:
             n_hi, best = mid, trial
-    shorter = _solve_lp(n_hi - 1, h, distance, v_max, a_max, jerk_max, rmap, pm, tol, n_dirs)
-    return n_hi, best, shorter is None
+    # one block shorter is infeasible: already solved, or solved now
+    shorter_infeasible = (lo_tested and n_lo == n_hi - 1) or solve(n_hi - 1) is None
+    return n_hi, best, shorter_infeasible
 
 
 def box_residuals(crane, command, spread, window: float = 30.0,
@@ -403,11 +408,10 @@ def matched_vtol(crane, distance: float, v_max: float, a_max: float, tolerance: 
     """The relative residual (vtol) that makes ``tolerance`` (rad) of the unshaped fastest
     move's residual swing, with a 10 % margin, in [1e-3, 0.5]: so EI and robust shapers
     are designed for the same absolute tolerance as the planner."""
+    from . import metrics
     from .simulate import simulate
 
     move = TrapezoidalMove.from_limits(distance, v_max, a_max).command()
-    from . import metrics
-
     base = float(metrics.residual_swing(simulate(crane, move, move.end_time + window), window))
     return float(np.clip(0.9 * tolerance / max(base, 1e-300), 1e-3, 0.5))
 
