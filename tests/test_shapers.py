@@ -5,7 +5,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from antisway import SlenderPayloadCrane
-from antisway.shapers import (FAMILIES, Shaper, design, discretize, ei, ei2, ei3, multimode, mzv,
+from antisway.shapers import (FAMILIES, Shaper, design, discretize, shape_sampled, ei, ei2, ei3, multimode, mzv,
                               robust_box, si, um_zv, worst_residual_over_box, zv, zvd, zvdd,
                               zvddd)
 
@@ -258,13 +258,13 @@ def test_apply_equals_direct_convolution_for_grid_aligned_impulses():
     x = np.random.default_rng(3).normal(size=300)
     h = np.zeros(51)
     h[[0, 25, 50]] = [0.25, 0.5, 0.25]
-    np.testing.assert_allclose(s.apply(x, dt), np.convolve(x, h), atol=1e-14)
+    np.testing.assert_allclose(shape_sampled(s, x, dt), np.convolve(x, h), atol=1e-14)
 
 
 def test_apply_preserves_a_step_and_batches():
     s = zvd(2.3, 0.05)
     x = np.ones((2, 500))
-    y = s.apply(x, 0.01)
+    y = shape_sampled(s, x, 0.01)
     assert y.shape[0] == 2
     np.testing.assert_allclose(y[:, 300:500], 1.0, atol=1e-12)
 

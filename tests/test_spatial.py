@@ -73,7 +73,7 @@ def _lagrangian(n):
 
 @pytest.mark.parametrize("n", [1, 2])
 def test_equations_are_the_lagrangian_ones(n):
-    from antisway.plants._spatial_kernel import spatial_accel
+    from antisway.plants.spatial_kernel import spatial_accel
 
     chain = (SpatialChain.point_mass(6.0, 2.0) if n == 1 else
              SpatialChain.from_planar(PendulumChain([
@@ -81,7 +81,7 @@ def test_equations_are_the_lagrangian_ones(n):
                  __import__("antisway").Link(3.0, 900.0, 1.4, 700.0, 35.0)])))
     ref = _lagrangian(n)
     rng = np.random.default_rng(n)
-    L, m, c, J, d = chain._params()
+    L, m, c, J, d = chain.link_arrays()
     P = np.concatenate([L, m, c, J, d, [chain.g]])
     for _ in range(5):
         state = np.concatenate([rng.normal(0, 0.4, 2 * n), rng.normal(0, 0.6, 2 * n)])

@@ -4,7 +4,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from antisway.shapers import (DigitalFilter, ShaperTable, StreamingShaper, ei, multimode, zv, zvd)
+from antisway.shapers import (DigitalFilter, ShaperTable, StreamingShaper, ei, multimode, shape_sampled, zv, zvd)
 
 
 @settings(max_examples=25, deadline=None)
@@ -13,7 +13,7 @@ from antisway.shapers import (DigitalFilter, ShaperTable, StreamingShaper, ei, m
 def test_streaming_equals_offline_apply(omega, zeta, dt, n):
     s = multimode("zvd", [omega, 2.7 * omega], zeta)
     x = np.random.default_rng(n).normal(size=n)
-    offline = s.apply(x, dt)[:n]
+    offline = shape_sampled(s, x, dt)[:n]
     one = StreamingShaper(s, dt)
     np.testing.assert_allclose([one.push(v) for v in x], offline, atol=1e-12, rtol=0)
     many = StreamingShaper(s, dt)

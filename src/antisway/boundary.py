@@ -12,10 +12,10 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import least_squares
 
-from ._validate import positive
+from ._validate import count, finite_vector, positive
 from .constants import STANDARD_GRAVITY
+from .executors import chunks, run_all
 from .plants import SlenderPayloadCrane
-
 
 
 def grid_axis(lo: float, hi: float, step: float, name: str) -> np.ndarray:
@@ -118,8 +118,6 @@ def sweep(rope, payload, threshold_deg: float = 10.0, duration: float = 30.0, dt
     ValueError
         Empty, non-finite or non-positive lengths, or a bad threshold, duration or step.
     """
-    from ._validate import count, finite_vector
-    from .executors import chunks, run_all
 
     rope = positive("rope", finite_vector("rope", rope))
     payload = positive("payload", finite_vector("payload", payload))
@@ -280,7 +278,6 @@ def fit_boundary(result: BoundarySweep, starts=(), executor=None) -> BoundaryFit
     ]
     lower = [0, 0, 0.01, 0, 0.01]
     upper = [np.inf, np.inf, 100, np.inf, 100]
-    from .executors import run_all
 
     data = (ls, lps, all_valid, none_valid, below, above)
     tasks = [(np.clip(x0, np.array(lower) + 1e-9, np.minimum(upper, 1e6)), lower, upper, data)

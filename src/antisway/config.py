@@ -49,7 +49,10 @@ except ModuleNotFoundError:  # pragma: no cover - Python 3.10
 
 
 from .constants import LENGTH_RANGE, MAX_MASS, STANDARD_GRAVITY
-
+from .files import MAX_CRANE_FILE, read_limited
+from .plants import PLANTS, build_plant
+from .plants.registry import REQUIRED
+from .shapers import FAMILIES
 
 MAX_LENGTH = LENGTH_RANGE[1]
 
@@ -58,7 +61,29 @@ class ConfigError(ValueError):
     """A crane file that cannot be used; the message names the key and what is allowed."""
 
 
-def _number(key, value, lo=None, hi=None, lo_open=True, hi_open=False):
+def number(key, value, lo=None, hi=None, lo_open=True, hi_open=False):
+    """A crane-file number checked against its range.
+
+    Parameters
+    ----------
+    key : str
+        The key's dotted name, for the message.
+    value : object
+        What the file holds there.
+    lo, hi : float, optional
+        Range ends (None: unbounded).
+    lo_open, hi_open : bool
+        Whether each end is excluded.
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    ConfigError
+        Not a number, not finite, or out of range (the message names key, value, range).
+    """
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise ConfigError(f"{key} must be a number (got {type(value).__name__} {value!r})")
     v = float(value)
@@ -187,7 +212,6 @@ class CraneFile:
 
     def crane(self, rope_length=None):
         """The crane model at ``rope_length`` (default nominal); arrays make a batch."""
-        from .plants import build_plant
 
         l = self.rope_nominal if rope_length is None else rope_length
         fields = {k: (list(v) if isinstance(v, tuple) else v) for k, v in self.payload_fields}
@@ -229,7 +253,6 @@ def parse(text: str) -> CraneFile:
         A ``ValueError`` naming the key and what is allowed: invalid TOML, an unknown key, a
         wrong type or an out-of-range value.
     """
-    from .shapers import FAMILIES
 
     try:
         data = tomllib.loads(text)
@@ -246,13 +269,13 @@ def parse(text: str) -> CraneFile:
         _no_unknown("crane.rope_length", rope, ("min", "max"))
         if "min" not in rope or "max" not in rope:
             raise ConfigError("crane.rope_length as a table needs both min and max (m)")
-        lo = _number("crane.rope_length.min", rope["min"], 0, MAX_LENGTH)
-        hi = _number("crane.rope_length.max", rope["max"], 0, MAX_LENGTH)
+        lo = number("crane.rope_length.min", rope["min"], 0, MAX_LENGTH)
+        hi = number("crane.rope_length.max", rope["max"], 0, MAX_LENGTH)
         if hi < lo:
             raise ConfigError(f"crane.rope_length.max must be >= min (got min {lo!r}, max {hi!r})")
     else:
-        lo = hi = _number("crane.rope_length", rope, 0, MAX_LENGTH)
-    g = _number("crane.g", crane.get("g", STANDARD_GRAVITY), 0)
+        lo = hi = number("crane.rope_length", rope, 0, MAX_LENGTH)
+    g = number("crane.g", crane.get("g", STANDARD_GRAVITY), 0)
     name = crane.get("name", "")
     if not isinstance(name, str):
         raise ConfigError(f"crane.name must be a string (got {name!r})")
@@ -264,20 +287,20 @@ def parse(text: str) -> CraneFile:
     for key in ("v_max", "a_max"):
         if key not in drive:
             raise ConfigError(f"drive.{key} is required ({'m/s' if key == 'v_max' else 'm/s^2'})")
-    v_max = _number("drive.v_max", drive["v_max"], 0)
-    a_max = _number("drive.a_max", drive["a_max"], 0)
+    v_max = number("drive.v_max", drive["v_max"], 0)
+    a_max = number("drive.a_max", drive["a_max"], 0)
     if "travel" in drive and "travel_x" in drive:
         raise ConfigError("drive.travel and drive.travel_x are the same move: give one of them")
     travel_key = "travel_x" if "travel_x" in drive else "travel"
-    travel = _number(f"drive.{travel_key}", drive.get(travel_key, 2 * v_max * v_max / a_max), 0)
-    travel_y = _number("drive.travel_y", drive["travel_y"], 0) if "travel_y" in drive else None
+    travel = number(f"drive.{travel_key}", drive.get(travel_key, 2 * v_max * v_max / a_max), 0)
+    travel_y = number("drive.travel_y", drive["travel_y"], 0) if "travel_y" in drive else None
     for key in ("v_max_y", "a_max_y"):
         if key in drive and travel_y is None:
             raise ConfigError(f"drive.{key} needs drive.travel_y (the move's second axis)")
-    v_max_y = _number("drive.v_max_y", drive.get("v_max_y", v_max), 0) if travel_y else None
-    a_max_y = _number("drive.a_max_y", drive.get("a_max_y", a_max), 0) if travel_y else None
-    hoist_speed = _number("drive.hoist_speed", drive["hoist_speed"], 0) if "hoist_speed" in drive else None
-    hoist_accel = _number("drive.hoist_accel", drive["hoist_accel"], 0) if "hoist_accel" in drive else None
+    v_max_y = number("drive.v_max_y", drive.get("v_max_y", v_max), 0) if travel_y else None
+    a_max_y = number("drive.a_max_y", drive.get("a_max_y", a_max), 0) if travel_y else None
+    hoist_speed = number("drive.hoist_speed", drive["hoist_speed"], 0) if "hoist_speed" in drive else None
+    hoist_accel = number("drive.hoist_accel", drive["hoist_accel"], 0) if "hoist_accel" in drive else None
     during = drive.get("hoist_during_move", False)
     if not isinstance(during, bool):
         raise ConfigError(f"drive.hoist_during_move must be true or false (got {during!r})")
@@ -285,7 +308,7 @@ def parse(text: str) -> CraneFile:
     if during:
         if hoist_speed is None or hoist_accel is None:
             raise ConfigError("drive.hoist_during_move needs drive.hoist_speed and drive.hoist_accel")
-        hoist_move = tuple(_number(f"drive.{k}", drive.get(k, default), 0, MAX_LENGTH)
+        hoist_move = tuple(number(f"drive.{k}", drive.get(k, default), 0, MAX_LENGTH)
                            for k, default in (("hoist_start_length", hi), ("hoist_end_length", lo)))
         for k, v in zip(("hoist_start_length", "hoist_end_length"), hoist_move):
             if not lo - 1e-12 <= v <= hi + 1e-12:
@@ -303,24 +326,24 @@ def parse(text: str) -> CraneFile:
     allowed = list(FAMILIES) + ["robust"]
     if shaper not in allowed:
         raise ConfigError(f"design.shaper must be one of {', '.join(allowed)} (got {shaper!r})")
-    zeta = _number("design.zeta", design.get("zeta", 0.0), 0, 1, lo_open=False, hi_open=True)
-    vtol = _number("design.vtol", design.get("vtol", 0.05), 0, 1, hi_open=True)
+    zeta = number("design.zeta", design.get("zeta", 0.0), 0, 1, lo_open=False, hi_open=True)
+    vtol = number("design.vtol", design.get("vtol", 0.05), 0, 1, hi_open=True)
     unc = _table("design.uncertainty", design.get("uncertainty", {}))
     _no_unknown("design.uncertainty", unc, ("rope", "payload"))
-    ru = _number("design.uncertainty.rope", unc.get("rope", 0.1), 0, 0.5, lo_open=False)
-    pu = _number("design.uncertainty.payload", unc.get("payload", 0.1), 0, 0.5, lo_open=False)
-    prune = _number("design.prune", design.get("prune", 1e-3), 0, 0.1, lo_open=False)
+    ru = number("design.uncertainty.rope", unc.get("rope", 0.1), 0, 0.5, lo_open=False)
+    pu = number("design.uncertainty.payload", unc.get("payload", 0.1), 0, 0.5, lo_open=False)
+    prune = number("design.prune", design.get("prune", 1e-3), 0, 0.1, lo_open=False)
 
     ctl = data.get("controller", {})
     if "sample_time" not in ctl:
         raise ConfigError("controller.sample_time is required (s)")
-    dt = _number("controller.sample_time", ctl["sample_time"], 0, 1.0)
+    dt = number("controller.sample_time", ctl["sample_time"], 0, 1.0)
     pts = ctl.get("table_points", 8)
     if isinstance(pts, bool) or not isinstance(pts, int) or not 2 <= pts <= 64:
         raise ConfigError(f"controller.table_points must be an integer in [2, 64] (got {pts!r})")
     corr = data.get("correction", {})
-    a1 = _number("correction.a1", corr.get("a1", 1.0), 0.5, 2.0, lo_open=False)
-    a2 = _number("correction.a2", corr.get("a2", 1.0), 0.5, 2.0, lo_open=False)
+    a1 = number("correction.a1", corr.get("a1", 1.0), 0.5, 2.0, lo_open=False)
+    a2 = number("correction.a2", corr.get("a2", 1.0), 0.5, 2.0, lo_open=False)
     if kind == "point-mass" and "a1" in corr:
         raise ConfigError("correction.a1 applies only to a slender payload (a point mass has one "
                           "mode: use correction.a2)")
@@ -335,7 +358,7 @@ def parse(text: str) -> CraneFile:
                   "max_duration": (0, None)}
         for key in sec:
             lo_p, hi_p = limits[key]
-            plan.append((key, _number(f"plan.{key}", sec[key], lo_p, hi_p, hi_open=True)))
+            plan.append((key, number(f"plan.{key}", sec[key], lo_p, hi_p, hi_open=True)))
         plan = tuple(plan)
         if dict(plan).get("block_time", 0.1) < dt:
             raise ConfigError(f"plan.block_time must be >= controller.sample_time = {dt:g} s "
@@ -353,8 +376,6 @@ def parse(text: str) -> CraneFile:
 
 def _payload(payload, hook):
     """(type, fields) of the ``[payload]`` and ``[hook]`` sections, validated per type."""
-    from .plants import PLANTS
-    from .plants.registry import REQUIRED
 
     kind = payload.get("type", "point-mass")
     if kind not in PLANTS:
@@ -374,10 +395,10 @@ def _payload(payload, hook):
             if not (isinstance(value, list) and len(value) >= 3):
                 raise ConfigError(f"payload.density must be a list of at least 3 numbers in kg/m, "
                                   f"evenly spaced from the payload's top to its bottom (got {value!r})")
-            value = tuple(_number(f"payload.density[{i}]", v, 0, MAX_MASS, lo_open=False)
+            value = tuple(number(f"payload.density[{i}]", v, 0, MAX_MASS, lo_open=False)
                           for i, v in enumerate(value))
         else:
-            value = _number(where, value, 0, MAX_MASS if key.endswith("mass") else MAX_LENGTH,
+            value = number(where, value, 0, MAX_MASS if key.endswith("mass") else MAX_LENGTH,
                             lo_open=key != "hook_mass")
         fields.append((key, value))
     for key, (unit, default) in spec.items():
@@ -403,7 +424,6 @@ def load(path) -> CraneFile:
     ConfigError
         Unreadable, too large, or invalid (see :func:`parse`).
     """
-    from .files import MAX_CRANE_FILE, read_limited
 
     try:
         raw = read_limited(path, MAX_CRANE_FILE, "crane file")

@@ -31,7 +31,11 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import least_squares
 
+from ._validate import count, positive
+from .executors import chunks, run_all
+from .motion import AccelCommand
 from .plants import SlenderPayloadCrane
+from .simulate import simulate
 
 #: Parameter order inside this module: low-mode then high-mode factors and phases.
 PARAMS = ("a_low", "a_high", "phi_low", "phi_high", "b0", "b1", "b2")
@@ -61,7 +65,6 @@ def sample_times(n: int = 3000, dt: float = 0.01) -> np.ndarray:
     ndarray, shape (n,)
         s.
     """
-    from ._validate import count, positive
 
     return positive("dt", dt, allow_array=False) * np.arange(count("n", n, 2, 10**7))
 
@@ -151,8 +154,6 @@ def nonlinear_impulse_reference(crane: SlenderPayloadCrane, t) -> np.ndarray:
     ndarray, shape batch + (n_time,)
         theta3, rad.
     """
-    from .motion import AccelCommand
-    from .simulate import simulate
 
     dt = float(t[1] - t[0])
     _, B = crane.linear_system()
@@ -316,7 +317,6 @@ def calibrate(rope, payload, reference=None, t=None, engine: str = "batched",
         raise ValueError("rope and payload must be 1-D arrays of equal length")
     if engine not in ("batched", "scipy"):
         raise ValueError(f"engine must be 'batched' or 'scipy' (got {engine!r})")
-    from ._validate import count
 
     chunk = count("chunk", chunk, 1, 10**6)
     t = sample_times() if t is None else np.asarray(t, float)
@@ -334,7 +334,6 @@ def calibrate(rope, payload, reference=None, t=None, engine: str = "batched",
     if reference_all.shape != (N, t.size):
         raise ValueError(f"reference must have shape ({N}, {t.size}) (configurations x samples); "
                          f"got {reference_all.shape}")
-    from .executors import chunks, run_all
 
     parts = chunks(N, chunk)
     tasks = [(rope[c.start:c.stop], payload[c.start:c.stop], reference_all[c.start:c.stop], t,

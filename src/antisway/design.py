@@ -7,7 +7,9 @@ import numpy as np
 
 from . import metrics
 from .config import CraneFile
-from .motion import TrapezoidalMove, shape
+from .motion import HoistMove, TrapezoidalMove, shape
+from .plants.spatial import SpatialChain
+from .rope_following import FollowingModes, follow_rope
 from .shapers import DigitalFilter, Shaper, ShaperTable, design, multimode, robust_box
 from .simulate import simulate
 
@@ -209,7 +211,6 @@ def diagonal_move(cf: CraneFile, window: float = 30.0) -> dict:
         Travels (m), move time (s), and the residual swing per axis and in total, unshaped
         and shaped (deg).
     """
-    from .plants.spatial import SpatialChain
 
     crane = SpatialChain.from_planar(cf.crane())
     mx = full_speed_move(cf)
@@ -247,8 +248,6 @@ def hoisting_during_move(cf: CraneFile, window: float = 30.0) -> list:
         Per method: residual (deg), peak drive command (m/s), move time (s) and final
         position error (m).
     """
-    from .motion import HoistMove
-    from .rope_following import follow_rope
 
     l0, l1 = cf.hoist_during_move
     hoist = HoistMove.from_limits(l0, l1, cf.hoist_speed, cf.hoist_accel)
@@ -288,7 +287,6 @@ def following_modes(cf: CraneFile):
     -------
     FollowingModes
     """
-    from .rope_following import FollowingModes
 
     family = "zvd" if cf.shaper == "robust" else cf.shaper
     modes = FollowingModes.from_crane(cf.crane(), cf.rope_min, cf.rope_max, family, cf.zeta,

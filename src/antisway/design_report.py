@@ -5,10 +5,10 @@ from pathlib import Path
 
 import numpy as np
 
-from .design import design_shaper
-from .shapers import box_frequency_bands
 from . import plotting as figures
+from .design import design_shaper
 from .files import write_csv, write_json
+from .shapers import box_frequency_bands
 
 
 def sensitivity_over_uncertainty_figure(cf, shaper):
@@ -23,7 +23,7 @@ def sensitivity_over_uncertainty_figure(cf, shaper):
     -------
     matplotlib.figure.Figure
     """
-    plt = figures._pyplot()
+    plt = figures.pyplot()
     crane = cf.crane()
     bands = box_frequency_bands(crane, (cf.rope_uncertainty, cf.payload_uncertainty))
     w_nom = np.atleast_1d(crane.natural_frequencies())

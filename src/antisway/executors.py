@@ -24,6 +24,8 @@ from typing import Callable, Iterable, Iterator, Sequence
 
 import numpy as np
 
+from ._validate import count
+
 #: The executor kinds, for the command line.
 KINDS = ("local", "processes", "dask")
 
@@ -141,7 +143,6 @@ class ProcessExecutor(Executor):
         import multiprocessing
         from concurrent.futures import ProcessPoolExecutor
 
-        from ._validate import count
 
         self.workers = count("workers", workers if workers is not None else _cores(), 1, 1024)
         self._pool = ProcessPoolExecutor(self.workers,
@@ -188,7 +189,6 @@ class DaskExecutor(Executor):
             from dask.distributed import Client, LocalCluster
         except ImportError:
             raise ValueError("the dask executor needs Dask: pip install 'antisway[dask]'") from None
-        from ._validate import count
 
         self._cluster = None
         if scheduler is not None:

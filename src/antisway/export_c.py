@@ -13,7 +13,9 @@ import numpy as np
 
 from . import __version__
 from .config import CraneFile
-from .design import rope_filter, shaper_table
+from .design import following_modes, rope_filter, shaper_table
+from .plan import plan_move
+from .shapers.following import ADIABATIC_EXPONENT, FollowingStream
 
 
 def _arr(values, fmt="{:.17g}") -> str:
@@ -326,8 +328,6 @@ def export_c(cf: CraneFile, out_dir, generations: int = 16) -> dict:
     history = longest + 1
     max_taps = max(nominal.delays.size, 2 * table.times.shape[1])
     name = cf.name or "a crane"
-    from .design import following_modes
-    from .rope_following import _EXPONENT, FollowingStream
 
     follow = following_modes(cf)
     n_modes, per_mode = follow.phases.shape
@@ -351,7 +351,7 @@ def export_c(cf: CraneFile, out_dir, generations: int = 16) -> dict:
         follow_omega="{\n" + ",\n".join(_arr(row) for row in follow.omegas) + "\n}",
         follow_phase="{\n" + ",\n".join(_arr(row) for row in follow.phases) + "\n}",
         follow_amp="{\n" + ",\n".join(_arr(row) for row in follow.amplitudes) + "\n}",
-        weighting=int(follow.weighting), exponent=_EXPONENT)
+        weighting=int(follow.weighting), exponent=ADIABATIC_EXPONENT)
     (out / "antisway_shaper.c").write_text(src)
     facts = {"files": ["antisway_shaper.h", "antisway_shaper.c"], "taps": int(nominal.delays.size),
              "history": history, "table_points": int(table.ropes.size), "nominal": nominal,
@@ -383,7 +383,6 @@ extern const double antisway_plan_velocity[ANTISWAY_PLAN_SAMPLES];
 
 def _export_plan(cf: CraneFile, out: Path, name: str):
     """Write the planned move's velocity set-points as a C table; return the plan."""
-    from .plan import plan_move
 
     p = plan_move(cf.crane(), cf.travel, cf.v_max, cf.a_max, sample_time=cf.sample_time,
                   spread=(cf.rope_uncertainty, cf.payload_uncertainty), **cf.plan_options())

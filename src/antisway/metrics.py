@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._validate import non_negative, positive
+from ._validate import finite, non_negative, positive
 from .constants import TIME_MERGE
 
 
@@ -88,7 +88,6 @@ def suppression_rate(residual, baseline) -> np.ndarray:
     ValueError
         Non-finite or empty inputs, a negative residual or a baseline not > 0.
     """
-    from ._validate import finite
 
     residual = np.asarray(finite("residual", residual), float)
     baseline = np.asarray(finite("baseline", baseline), float)

@@ -11,10 +11,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._validate import positive
+from ._validate import non_negative, positive
 from .constants import TIME_MERGE as _MERGE
 from .shapers import Shaper
-
 
 
 @dataclass(frozen=True, eq=False)
@@ -242,7 +241,23 @@ class SCurveMove:
         return AccelCommand(np.concatenate([[0.0], bp[1:][keep]]), acc[keep], jerk[keep], "s-curve")
 
 
-def _as_command(move) -> AccelCommand:
+def as_command(move) -> AccelCommand:
+    """The trolley command of a move.
+
+    Parameters
+    ----------
+    move : AccelCommand or object with ``command()``
+        A command, or a move (trapezoid, S-curve, planned move) that makes one.
+
+    Returns
+    -------
+    AccelCommand
+
+    Raises
+    ------
+    ValueError
+        Neither a command nor a move.
+    """
     if isinstance(move, AccelCommand):
         return move
     if hasattr(move, "command"):
@@ -264,7 +279,7 @@ def shape(move, shaper: Shaper) -> AccelCommand:
         Ends at the move's end plus the shaper's duration; the trolley stops where the move
         does, since the amplitudes sum to 1.
     """
-    ref = _as_command(move)
+    ref = as_command(move)
     if not isinstance(shaper, Shaper):
         raise ValueError(f"shaper must be a Shaper (got {type(shaper)!r})")
     bp = np.unique((ref.breakpoints[:, None] + shaper.times[None, :]).ravel())
@@ -317,7 +332,6 @@ class HoistMove:
         if self.start_length != self.end_length:
             TrapezoidalMove(abs(self.end_length - self.start_length), self.move_time,
                             self.accel_time)
-        from ._validate import non_negative
 
         object.__setattr__(self, "start", non_negative("start", self.start))
 

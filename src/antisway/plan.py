@@ -27,8 +27,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import metrics
 from ._validate import positive
-from .motion import AccelCommand, TrapezoidalMove
+from .motion import AccelCommand, TrapezoidalMove, shape
+from .shapers import multimode, robust_box
+from .simulate import simulate
 
 #: The box is checked on the nonlinear chain at these (rope, payload) factors x spread.
 CHECK_POINTS = tuple((a, b) for a in (-1.0, 0.0, 1.0) for b in (-1.0, 0.0, 1.0))
@@ -303,8 +306,6 @@ def box_residuals(crane, command, spread, window: float = 30.0,
     residuals : ndarray, shape (n,)
         rad.
     """
-    from . import metrics
-    from .simulate import simulate
 
     pts = sorted({(1 + a * spread[0], 1 + b * spread[1]) for a, b in CHECK_POINTS
                   if crane.n_links > 1 or b == 0.0})
@@ -454,7 +455,6 @@ def shaped_at_limits(move_distance: float, shaper, v_max: float, a_max: float) -
     -------
     AccelCommand
     """
-    from .motion import shape
 
     def peak(a):
         cmd = shape(TrapezoidalMove.from_limits(move_distance, v_max, a), shaper)
@@ -499,8 +499,6 @@ def matched_vtol(crane, distance: float, v_max: float, a_max: float, tolerance: 
         ``tolerance`` over the unshaped fastest move's residual, with a 10 % margin, clipped
         to [1e-3, 0.5]: so EI and robust shapers are designed for the planner's tolerance.
     """
-    from . import metrics
-    from .simulate import simulate
 
     move = TrapezoidalMove.from_limits(distance, v_max, a_max).command()
     base = float(metrics.residual_swing(simulate(crane, move, move.end_time + window), window))
@@ -536,8 +534,6 @@ def shaped_moves(crane, distance: float, v_max: float, a_max: float, spread, vto
         Per shaper and ``how`` ("plain" or "at limits"): ``move_time_s``,
         ``worst_residual_deg``, ``peak_accel_m_s2`` and ``peak_speed_m_s``.
     """
-    from .motion import shape
-    from .shapers import multimode, robust_box
 
     w = np.atleast_1d(crane.natural_frequencies())
     designs = [(f, multimode(f, w[:1] if f.endswith("-smoother") else w, 0.0, vtol))
@@ -588,7 +584,6 @@ def tradeoff(crane, distance: float, v_max: float, a_max: float, *, tolerance: f
         Per width and method: move time, worst residual, and ``within`` where it meets the
         tolerance.
     """
-    from .shapers import multimode, robust_box
 
     rows = []
     for w in widths:

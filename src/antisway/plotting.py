@@ -7,8 +7,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from .files import atomic_path
 
-def _pyplot():
+
+def pyplot():
+    """matplotlib.pyplot on the non-interactive Agg backend (imported on first use)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -19,9 +22,8 @@ def _pyplot():
 
 def save(fig, path) -> None:
     """Save ``fig`` to ``path`` atomically (the format follows the suffix) and close it."""
-    from .files import atomic_path
 
-    plt = _pyplot()
+    plt = pyplot()
     with atomic_path(path) as tmp:
         fig.savefig(tmp, dpi=120, bbox_inches="tight", format=str(path).rsplit(".", 1)[-1])
     plt.close(fig)
@@ -30,7 +32,7 @@ def save(fig, path) -> None:
 def sensitivity_figure(shaper, omegas_design, zeta: float = 0.0, vtol: float | None = None,
                        span: tuple[float, float] = (0.0, 2.0)):
     """Residual vibration (%) against frequency, with the design frequencies marked."""
-    plt = _pyplot()
+    plt = pyplot()
     w_design = np.atleast_1d(omegas_design)
     w = np.linspace(max(1e-3, span[0] * w_design.min()), span[1] * w_design.max(), 2000)
     fig, ax = plt.subplots(figsize=(7, 4))
@@ -54,7 +56,7 @@ def response_figure(response, title: str = "", index=None):
 
     ``index`` picks the run of a batched response (default: the first).
     """
-    plt = _pyplot()
+    plt = pyplot()
     th = response.theta3
     if th.ndim > 1:
         idx = (0,) * (th.ndim - 1) if index is None else index
@@ -88,7 +90,7 @@ def two_axis_figure(response, title: str = ""):
     -------
     matplotlib.figure.Figure
     """
-    plt = _pyplot()
+    plt = pyplot()
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(12, 4.8))
     ax1.plot(response.time, np.degrees(response.theta3_x), lw=1.2, label="theta3_x")
     ax1.plot(response.time, np.degrees(response.theta3_y), lw=1.2, label="theta3_y")
@@ -113,7 +115,7 @@ def two_axis_figure(response, title: str = ""):
 
 def tradeoff_figure(rows, tolerance_deg: float, rigid_time: float):
     """Move time against the uncertainty box a move stays within tolerance over."""
-    plt = _pyplot()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(8, 4.5))
     methods = list(dict.fromkeys(r["method"] for r in rows))
     for m in methods:

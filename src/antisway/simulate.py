@@ -7,7 +7,7 @@ of a list) at once.
   on each piecewise-linear input segment each mode is a forced oscillator with an exact
   solution, so there is no integration error at all. Constant rope, no wind, no damping.
 * ``model="nonlinear"``: the full equations of the pendulum chain (hoisting, wind and
-  joint damping included), integrated by a compiled kernel (:mod:`antisway.plants._kernel`)
+  joint damping included), integrated by a compiled kernel (:mod:`antisway.plants.kernel`)
   with a fixed-step explicit Runge-Kutta method of order 8 (the Dormand-Prince 8(5,3)
   tableau, as in :class:`scipy.integrate.DOP853`, used without its error estimator) whose
   steps land exactly on every breakpoint of every input (trolley command, hoist profile,
@@ -19,149 +19,29 @@ of a list) at once.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-
 import numpy as np
 
-from . import _dop853 as DOP853
 from ._validate import positive
-from .constants import TIME_MERGE as MERGE_TIME
-from .motion import _as_command
-
-_N_ST = DOP853.N_STAGES
-_A = np.ascontiguousarray(DOP853.A[:_N_ST, :_N_ST], dtype=float)
-_B = np.ascontiguousarray(DOP853.B, dtype=float)
-#: Stage nodes plus the step's end, where the output derivative is taken.
-_C_END = np.append(DOP853.C[:_N_ST], 1.0)
+from .response import Response
+from .spatial_sim import simulate_spatial
+from .stepping import (
+    RK_A,
+    RK_B,
+    RK_C_END,
+    as_commands,
+    check_hoist,
+    hoist_tables,
+    segment_table,
+    shortest_rope,
+    step_grid,
+)
+from .wind import Wind
 
 #: Default phase advance of the fastest mode per step (rad): keeps theta3 within ~3e-9 rad
 #: of a tight adaptive reference even at 60 deg swing (see tests/test_simulate.py).
 DEFAULT_PHASE_STEP = 0.25
 #: Shortest rope a simulation accepts anywhere along a hoist profile, m.
 DEFAULT_MIN_ROPE = 0.5
-
-
-@dataclass(frozen=True, eq=False)
-class Response:
-    """A simulated run.
-
-    Parameters
-    ----------
-    time : ndarray, shape (n_time,)
-        s.
-    theta1, theta2, theta3 : ndarray, shape batch + (n_time,)
-        Rope angle, the lowest link's angle, and the angle of the lowest body's centre of
-        mass seen from the trolley, rad.
-    accel, velocity, position : ndarray
-        The trolley's, m/s^2, m/s, m: shape (n_commands, n_time) for a list of commands,
-        (n_time,) for one.
-    command_end : ndarray, shape batch
-        When each run's motion ends (its trolley command and, when hoisting, the hoist), s.
-    model : str
-        ``"nonlinear"`` or ``"linear"``.
-    crane : Crane
-        The simulated plant.
-    angles : ndarray, shape batch + (n_links, n_time)
-        Every link angle, rad.
-    rope_length : ndarray, shape (n_time,), or None
-        The rope length over time, m, when the run hoists.
-    inputs : tuple of str
-        What drove the run: ``"trolley"``, and ``"hoist"``, ``"wind"``, ``"damping"``.
-    theta3_x, theta3_y : ndarray, shape batch + (n_time,), or None
-        Travel in two axes: the payload's centre-of-mass angle projected on the x-z and
-        y-z planes, rad (``theta1`` ... ``theta3`` are then the total angles from vertical).
-    velocity_y, position_y : ndarray, shape (n_time,), or None
-        The trolley's motion along y, m/s and m.
-    payload_xy : ndarray, shape batch + (n_time, 2), or None
-        The payload's centre of mass seen from above (trolley position included), m.
-    state : ndarray, shape (n_time, n_states), or None
-        Travel in two axes: the whole state (angles and rates) at every sample.
-    """
-
-    time: np.ndarray
-    theta1: np.ndarray
-    theta2: np.ndarray
-    theta3: np.ndarray
-    accel: np.ndarray
-    velocity: np.ndarray
-    position: np.ndarray
-    command_end: np.ndarray
-    model: str
-    crane: object = field(repr=False, default=None)
-    angles: np.ndarray | None = field(repr=False, default=None)
-    rope_length: np.ndarray | None = field(repr=False, default=None)
-    inputs: tuple = ("trolley",)
-    theta3_x: np.ndarray | None = field(repr=False, default=None)
-    theta3_y: np.ndarray | None = field(repr=False, default=None)
-    velocity_y: np.ndarray | None = field(repr=False, default=None)
-    position_y: np.ndarray | None = field(repr=False, default=None)
-    payload_xy: np.ndarray | None = field(repr=False, default=None)
-    state: np.ndarray | None = field(repr=False, default=None)
-
-    @property
-    def shape(self) -> tuple[int, ...]:
-        return self.theta3.shape[:-1]
-
-    def to_pandas(self):
-        """A long-format DataFrame: one row per run and time (needs pandas installed)."""
-        try:
-            import pandas as pd
-        except ImportError as err:  # pragma: no cover - depends on the environment
-            raise ImportError("Response.to_pandas needs pandas: pip install pandas") from err
-        idx = np.indices(self.shape).reshape(len(self.shape), -1).T if self.shape else [()]
-        frames = []
-        for run, i in enumerate(idx):
-            i = tuple(i)
-            cmd = i[-1] if self.accel.ndim > 1 and i else None
-            pick = (lambda a: a[cmd]) if cmd is not None else (lambda a: a)
-            frames.append(pd.DataFrame({
-                "run": run, "time": self.time, "theta1": self.theta1[i], "theta2": self.theta2[i],
-                "theta3": self.theta3[i], "accel": pick(self.accel),
-                "velocity": pick(self.velocity), "position": pick(self.position)}))
-        return pd.concat(frames, ignore_index=True)
-
-    def plot(self, path=None, title: str = ""):
-        """theta3 (deg) and the trolley velocity against time; saved to ``path`` if given."""
-        from .plotting import response_figure, save
-
-        fig = response_figure(self, title)
-        if path is not None:
-            save(fig, path)
-        return fig
-
-
-def _commands(command):
-    if isinstance(command, (list, tuple)):
-        if not command:
-            raise ValueError("command must not be an empty list")
-        return [_as_command(c) for c in command]
-    return [_as_command(command)]
-
-
-def _segment_table(cmds, t_end, extra=()):
-    """Union of every input's breakpoints up to t_end; per-command (accel, jerk) on each."""
-    bp = np.unique(np.concatenate([c.breakpoints for c in cmds] + [np.asarray(e, float) for e in extra]
-                                  + [[0.0, t_end]]))
-    bp = bp[(bp >= 0) & (bp <= t_end)]
-    bp = bp[np.concatenate([[True], np.diff(bp) > MERGE_TIME])]
-    if bp[-1] < t_end:
-        bp = np.append(bp, t_end)
-    starts = bp[:-1]
-    a = np.empty((len(cmds), starts.size))
-    j = np.empty_like(a)
-    for k, c in enumerate(cmds):
-        a[k], j[k] = c.segment_values(starts)
-    return bp, a, j
-
-
-def _check_hoist(hoist):
-    if hoist is None:
-        return None
-    for name in ("length", "speed", "accel"):
-        if not callable(getattr(hoist, name, None)):
-            raise ValueError(f"hoist must have length(t), speed(t) and accel(t) "
-                             f"(got {type(hoist).__name__} without {name})")
-    return hoist
 
 
 def simulate(crane, command, t_end: float, dt: float = 0.01, model: str = "nonlinear",
@@ -208,14 +88,10 @@ def simulate(crane, command, t_end: float, dt: float = 0.01, model: str = "nonli
         For bad arguments, a rope shorter than ``min_rope_length``, or a run that leaves
         the model (the state stops being finite).
     """
-    from .wind import Wind
-
     if command_y is not None or getattr(crane, "spatial", False):
-        from .spatial_sim import simulate_spatial
-
         return simulate_spatial(crane, command, command_y, t_end, dt, model, initial_state,
                                 max_phase_step, hoist, wind, min_rope_length)
-    cmds = _commands(command)
+    cmds = as_commands(command)
     dt = positive("dt", dt, allow_array=False)
     t_end = positive("t_end", t_end, allow_array=False)
     last_end = max(c.end_time for c in cmds)
@@ -225,7 +101,7 @@ def simulate(crane, command, t_end: float, dt: float = 0.01, model: str = "nonli
         raise ValueError(f"model must be 'linear' or 'nonlinear' (got {model!r})")
     positive("max_phase_step", max_phase_step, allow_array=False)
     min_rope_length = positive("min_rope_length", min_rope_length, allow_array=False)
-    hoist = _check_hoist(hoist)
+    hoist = check_hoist(hoist)
     if wind is not None and not isinstance(wind, Wind):
         raise ValueError(f"wind must be an antisway.Wind (got {type(wind).__name__})")
     inputs = ("trolley",) + (("hoist",) if hoist is not None else ()) \
@@ -256,7 +132,7 @@ def simulate(crane, command, t_end: float, dt: float = 0.01, model: str = "nonli
     time = dt * np.arange(int(np.ceil(t_end / dt - 1e-9)) + 1)
     extra = [getattr(hoist, "breakpoints", ()) if hoist is not None else (),
              wind.breakpoints if wind is not None else ()]
-    table = _segment_table(cmds, float(time[-1]), extra)
+    table = segment_table(cmds, float(time[-1]), extra)
     rope_t = None
     if model == "linear":
         link_angles = _linear(flat, table, cmd_index, time, y0.T)
@@ -396,71 +272,31 @@ def _frequency_groups(w_max: np.ndarray, candidates: int = 16) -> list[np.ndarra
     return groups[::-1]
 
 
-def _step_grid(bp, h_max):
-    """Steps of at most ``h_max`` landing on every breakpoint: (segment, t0, h, fresh)."""
-    seg_len = np.diff(bp)
-    per_seg = np.maximum(1, np.ceil(seg_len / h_max - 1e-9).astype(int))
-    seg = np.repeat(np.arange(seg_len.size), per_seg)
-    first = np.repeat(np.cumsum(per_seg) - per_seg, per_seg)
-    k = np.arange(seg.size) - first
-    h = seg_len[seg] / per_seg[seg]
-    return seg, bp[seg] + k * h, h, k == 0
-
-
-def _hoist_tables(hoist, bp, seg, t0, h):
-    """Rope length, speed and acceleration at every stage, (S, n_st + 1, 3)."""
-    tau = (t0 - bp[seg])[:, None] + _C_END[None, :] * h[:, None]
-    if hasattr(hoist, "rope_command") and hasattr(hoist, "start_length"):
-        rc = hoist.rope_command()  # exact piecewise polynomial on every segment
-        a, j = rc.segment_values(bp[:-1])
-        _, v, x = rc.evaluate(bp[:-1])
-        a, j, v, x = a[seg, None], j[seg, None], v[seg, None], x[seg, None]
-        length = hoist.start_length + x + v * tau + a * tau**2 / 2 + j * tau**3 / 6
-        speed = v + a * tau + j * tau**2 / 2
-        accel = a + j * tau
-    else:
-        t = bp[seg][:, None] + tau
-        length, speed, accel = (np.broadcast_to(np.asarray(f(t), float), t.shape)
-                                for f in (hoist.length, hoist.speed, hoist.accel))
-    return np.ascontiguousarray(np.stack([length, speed, accel], axis=-1))
-
-
-def _shortest_rope(hoist, bp, min_rope):
-    """The shortest rope over the run (m), checked against ``min_rope``."""
-    seg, t0, h, _ = _step_grid(bp, max(float(bp[-1]) / 4000.0, 1e-3))
-    tab = _hoist_tables(hoist, bp, seg, t0, h)
-    if not np.all(np.isfinite(tab)):
-        raise ValueError("hoist length, speed and accel must be finite over the whole run")
-    shortest = float(tab[..., 0].min())
-    if shortest < min_rope:
-        t_bad = float((t0[:, None] + _C_END * h[:, None]).ravel()[np.argmin(tab[..., 0].ravel())])
-        raise ValueError(f"rope length must stay >= min_rope_length = {min_rope:g} m along the "
-                         f"hoist profile (it reaches {shortest:g} m at t = {t_bad:.3g} s)")
-    return shortest
-
-
 def _nonlinear(flat, table, cmd_index, time, y0, phase_step, hoist, wind, min_rope):
-    from .plants._kernel import integrate_chain, links_tag
+    from .plants.kernel import (  # numba: compiled only when first used
+        integrate_chain,
+        links_tag,
+    )
 
     bp, a_tab, j_tab = table
     n = flat.n_links
     out = np.empty((y0.shape[0], n, time.size))
     probe = flat
     if hoist is not None:  # step for the fastest mode at the shortest rope of the run
-        probe = flat.scaled(_shortest_rope(hoist, bp, min_rope) / np.asarray(flat.rope_length))
+        probe = flat.scaled(shortest_rope(hoist, bp, min_rope) / np.asarray(flat.rope_length))
     w_max = probe.natural_frequencies().max(axis=-1)
     params_all = flat.kernel_parameters(None if wind is None else wind.center)
     for idx in _frequency_groups(w_max):
-        seg, t0, h, fresh = _step_grid(bp, phase_step / float(w_max[idx].max()))
-        tau = (t0 - bp[seg])[:, None] + _C_END[None, :] * h[:, None]
+        seg, t0, h, fresh = step_grid(bp, phase_step / float(w_max[idx].max()))
+        tau = (t0 - bp[seg])[:, None] + RK_C_END[None, :] * h[:, None]
         u_tab = np.ascontiguousarray(a_tab[:, seg, None] + j_tab[:, seg, None] * tau[None])
-        t_stage = t0[:, None] + _C_END[None, :] * h[:, None]
+        t_stage = t0[:, None] + RK_C_END[None, :] * h[:, None]
         wind_tab = np.zeros(t_stage.shape) if wind is None else np.ascontiguousarray(wind.at(t_stage))
-        hoist_tab = np.zeros((1, 1, 3)) if hoist is None else _hoist_tables(hoist, bp, seg, t0, h)
+        hoist_tab = np.zeros((1, 1, 3)) if hoist is None else hoist_tables(hoist, bp, seg, t0, h)
         step = np.clip(np.searchsorted(t0, time, side="right") - 1, 0, t0.size - 1)
         frac = (time - t0[step]) / h[step]
         out[idx] = integrate_chain(links_tag(n), np.ascontiguousarray(params_all[idx]),
                                    np.ascontiguousarray(y0[idx]), h, fresh, u_tab,
                                    np.ascontiguousarray(cmd_index[idx]), hoist_tab,
-                                   hoist is not None, wind_tab, step, frac, _A, _B)
+                                   hoist is not None, wind_tab, step, frac, RK_A, RK_B)
     return out

@@ -10,6 +10,22 @@ from __future__ import annotations
 import numpy as np
 
 from ._validate import positive
+from .motion import AccelCommand
+from .plants.spatial import SpatialChain, basis
+from .response import Response
+from .stepping import (
+    RK_A,
+    RK_B,
+    RK_C_END,
+    as_command,
+    check_hoist,
+    hoist_tables,
+    segment_table,
+    shortest_rope,
+    step_grid,
+)
+
+__all__ = ["simulate_spatial"]
 
 
 def simulate_spatial(crane, command_x, command_y, t_end, dt=0.01, model="nonlinear",
@@ -46,12 +62,6 @@ def simulate_spatial(crane, command_x, command_y, t_end, dt=0.01, model="nonline
     ValueError
         Bad arguments, or a run that leaves the model.
     """
-    from .motion import AccelCommand
-    from .plants.spatial import SpatialChain
-    from .plants.spatial import _basis
-    from .simulate import (_A, _B, _C_END, Response, _as_command, _check_hoist, _hoist_tables,
-                           _segment_table, _shortest_rope, _step_grid)
-
     if model != "nonlinear":
         raise ValueError("travel in two axes is simulated on the nonlinear model only "
                          f"(got model={model!r})")
@@ -59,37 +69,37 @@ def simulate_spatial(crane, command_x, command_y, t_end, dt=0.01, model="nonline
     if spatial.shape not in ((),):
         raise ValueError(f"travel in two axes simulates one crane at a time (got a batch of "
                          f"shape {spatial.shape})")
-    cx = _as_command(command_x)
-    cy = _as_command(command_y) if command_y is not None else AccelCommand.zero()
+    cx = as_command(command_x)
+    cy = as_command(command_y) if command_y is not None else AccelCommand.zero()
     dt = positive("dt", dt, allow_array=False)
     t_end = positive("t_end", t_end, allow_array=False)
     last = max(cx.end_time, cy.end_time)
     if t_end < last:
         raise ValueError(f"t_end must be >= the commands' end time {last:g} s (got {t_end!r})")
     positive("max_phase_step", phase_step, allow_array=False)
-    hoist = _check_hoist(hoist)
+    hoist = check_hoist(hoist)
     n = spatial.n_links
     time = dt * np.arange(int(np.ceil(t_end / dt - 1e-9)) + 1)
     extra = [time, getattr(hoist, "breakpoints", ()) if hoist is not None else (),
              wind.breakpoints if wind is not None else ()]
-    bp, a_tab, j_tab = _segment_table([cx, cy], float(time[-1]), extra)
+    bp, a_tab, j_tab = segment_table([cx, cy], float(time[-1]), extra)
     probe = spatial.planar
     if hoist is not None:
-        probe = probe.scaled(_shortest_rope(hoist, bp, min_rope) / probe.rope_length)
+        probe = probe.scaled(shortest_rope(hoist, bp, min_rope) / probe.rope_length)
     w_max = float(np.max(probe.natural_frequencies()))
-    seg, t0, h, _ = _step_grid(bp, phase_step / w_max)
-    tau = (t0 - bp[seg])[:, None] + _C_END[None, :] * h[:, None]
+    seg, t0, h, _ = step_grid(bp, phase_step / w_max)
+    tau = (t0 - bp[seg])[:, None] + RK_C_END[None, :] * h[:, None]
     ax = a_tab[0, seg, None] + j_tab[0, seg, None] * tau
     ay = a_tab[1, seg, None] + j_tab[1, seg, None] * tau
-    rope = _hoist_tables(hoist, bp, seg, t0, h) if hoist is not None else None
-    force = (np.asarray(wind.at(t0[:, None] + _C_END[None, :] * h[:, None]), float)
+    rope = hoist_tables(hoist, bp, seg, t0, h) if hoist is not None else None
+    force = (np.asarray(wind.at(t0[:, None] + RK_C_END[None, :] * h[:, None]), float)
              if wind is not None else None)
     y = np.zeros(4 * n) if initial_state is None else np.array(initial_state, float).reshape(4 * n)
     if not np.all(np.isfinite(y)):
         raise ValueError("initial_state must be finite")
-    from .plants._spatial_kernel import integrate_spatial
+    from .plants.spatial_kernel import integrate_spatial  # numba, loaded only when run
 
-    L, m, c, J, d = spatial._params()
+    L, m, c, J, d = spatial.link_arrays()
     P = np.concatenate([L, m, c, J, d, [spatial.g]])
     if rope is None:
         rope = np.zeros(ax.shape + (3,))
@@ -101,7 +111,7 @@ def simulate_spatial(crane, command_x, command_y, t_end, dt=0.01, model="nonline
                                   <= 1e-9 * np.maximum(1.0, t0 + h))
     states = integrate_spatial(P, n, y, np.ascontiguousarray(h), np.ascontiguousarray(ax),
                                np.ascontiguousarray(ay), np.ascontiguousarray(rope),
-                               np.ascontiguousarray(force), _A, _B, keep)
+                               np.ascontiguousarray(force), RK_A, RK_B, keep)
     out = np.empty((time.size, 4 * n))
     out[0] = y
     out[k_out[keep]] = states
@@ -117,7 +127,7 @@ def simulate_spatial(crane, command_x, command_y, t_end, dt=0.01, model="nonline
                          "no longer hangs from the rope: the move is too violent for this rope")
     bodies = spatial.body_positions(out, rope_t)
     low = bodies[:, -1, :]  # the lowest body's centre, from the suspension point
-    e, _, _ = _basis(q)
+    e, _, _ = basis(q)
     total = lambda v: np.arctan2(np.hypot(v[..., 0], v[..., 1]), -v[..., 2])  # noqa: E731
     sx, sy = cx.evaluate(time), cy.evaluate(time)
     xy = np.stack([sx[2] + low[:, 0], sy[2] + low[:, 1]], axis=-1)

@@ -42,6 +42,16 @@ from pathlib import Path
 
 import numpy as np
 
+from . import metrics
+from .config import MAX_LENGTH, ConfigError, number, parse, tomllib
+from .constants import MAX_MASS
+from .executors import LocalExecutor, chunks, sample_rng
+from .files import MAX_CRANE_FILE, atomic_path, read_limited, write_json
+from .motion import TrapezoidalMove, shape
+from .plants import build_plant
+from .shapers import FAMILIES, Shaper, multimode
+from .simulate import simulate
+
 #: The axes, in the order of the product (the last varies fastest).
 AXES = ("rope", "payload", "hook_mass", "travel", "speed", "shaper", "spread")
 UNITS = {"rope": "m", "payload": "m", "hook_mass": "kg", "travel": "m", "speed": "m/s",
@@ -113,14 +123,13 @@ class SweepSpec:
 
 
 def _values(key, raw, lo, hi, unit):
-    from .config import ConfigError, _number
 
     if isinstance(raw, dict):
         extra = set(raw) - {"min", "max", "count"}
         if extra or not {"min", "max", "count"} <= set(raw):
             raise ConfigError(f"sweep.{key} as a table needs exactly min, max and count")
-        a = _number(f"sweep.{key}.min", raw["min"], lo, hi, lo_open=False)
-        b = _number(f"sweep.{key}.max", raw["max"], lo, hi, lo_open=False)
+        a = number(f"sweep.{key}.min", raw["min"], lo, hi, lo_open=False)
+        b = number(f"sweep.{key}.max", raw["max"], lo, hi, lo_open=False)
         n = raw["count"]
         if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= 10_000:
             raise ConfigError(f"sweep.{key}.count must be an integer in [1, 10000] (got {n!r})")
@@ -130,7 +139,7 @@ def _values(key, raw, lo, hi, unit):
     items = raw if isinstance(raw, list) else [raw]
     if not items:
         raise ConfigError(f"sweep.{key} must not be empty")
-    return tuple(_number(f"sweep.{key}", v, lo, hi, lo_open=False) for v in items)
+    return tuple(number(f"sweep.{key}", v, lo, hi, lo_open=False) for v in items)
 
 
 def parse_spec(text: str) -> SweepSpec:
@@ -150,9 +159,6 @@ def parse_spec(text: str) -> SweepSpec:
     ConfigError
         The crane file is invalid, the section is missing, or a value is out of range.
     """
-    from .config import MAX_LENGTH, ConfigError, _number, parse, tomllib
-    from .constants import MAX_MASS
-    from .shapers import FAMILIES
 
     cf = parse(text)
     data = tomllib.loads(text)
@@ -195,7 +201,7 @@ def parse_spec(text: str) -> SweepSpec:
                            ("chunk", chunk, 1, 100_000)):
         if isinstance(v, bool) or not isinstance(v, int) or not lo <= v <= hi:
             raise ConfigError(f"sweep.{key} must be an integer in [{lo}, {hi}] (got {v!r})")
-    window = _number("sweep.window", sec.get("window", 30.0), 0, 600)
+    window = number("sweep.window", sec.get("window", 30.0), 0, 600)
     spec = SweepSpec(cf, tuple((k, axes[k]) for k in AXES), samples, seed, chunk, window)
     if spec.n_points > MAX_POINTS:
         raise ConfigError(f"the sweep has {spec.n_points} points; at most {MAX_POINTS} are accepted")
@@ -218,8 +224,6 @@ def load_spec(path) -> SweepSpec:
     ConfigError
         Unreadable, too large or invalid.
     """
-    from .config import ConfigError
-    from .files import MAX_CRANE_FILE, read_limited
 
     try:
         raw = read_limited(path, MAX_CRANE_FILE, "crane file")
@@ -246,12 +250,6 @@ def evaluate_point(spec: SweepSpec, index: int) -> dict:
         One row of ``COLUMNS``. A point the model cannot carry (the move is too violent
         for the rope) has no scores and says why in ``error``.
     """
-    from . import metrics
-    from .executors import sample_rng
-    from .motion import TrapezoidalMove, shape
-    from .plants import build_plant
-    from .shapers import Shaper, multimode
-    from .simulate import simulate
 
     p = spec.point(index)
     cf = spec.crane
@@ -326,7 +324,6 @@ def _write_table(columns: dict, path: Path) -> None:
     import pyarrow as pa
     import pyarrow.parquet as pq
 
-    from .files import atomic_path
 
     table = pa.table(columns, schema=_schema())
     with atomic_path(path) as tmp:
@@ -385,8 +382,6 @@ def run_sweep(spec: SweepSpec, out, executor=None, resume: bool = False, force: 
         ``out`` is in the way (a file, or a non-empty directory without ``force`` or
         ``resume``), or ``resume`` is asked for a different sweep.
     """
-    from .executors import LocalExecutor, chunks
-    from .files import write_json
 
     try:
         import pyarrow  # noqa: F401
@@ -440,7 +435,6 @@ def _combine(spec: SweepSpec, out: Path, parts: Path) -> dict:
     import pyarrow as pa
     import pyarrow.parquet as pq
 
-    from .files import atomic_path
 
     tables = [pq.read_table(parts / _part_name(k), schema=_schema()) for k in range(spec.n_chunks)]
     table = pa.concat_tables(tables)

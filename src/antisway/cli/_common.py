@@ -3,7 +3,10 @@ from __future__ import annotations
 
 import argparse
 
+from ..config import load
 from ..constants import LENGTH_RANGE, MAX_MASS, STANDARD_GRAVITY
+from ..executors import make_executor
+from ..plants import build_plant
 
 
 class UsageError(Exception):
@@ -24,7 +27,8 @@ def _taper(text):
     return top, bottom
 
 
-def _in_range(flag, value, lo, hi):
+def check_flag_range(flag, value, lo, hi):
+    """Refuse ``value`` of command-line ``flag`` outside [lo, hi] (NaN included)."""
     if not (lo <= value <= hi):  # also false for NaN
         raise UsageError(f"antisway: {flag} must lie in [{lo:g}, {hi:g}] (got {value!r})")
 
@@ -36,10 +40,8 @@ def crane_from_args(args):
     otherwise ``--rigging`` makes a hook-and-load pair, ``--taper`` a tapered payload of
     ``--payload`` m, ``--payload`` a slender rod, and no payload a point mass.
     """
-    from ..plants import build_plant
 
     if getattr(args, "config", None):
-        from ..config import load
 
         cf = load(args.config)
         return cf.crane(args.rope)
@@ -47,13 +49,13 @@ def crane_from_args(args):
         raise UsageError("antisway: --rope is required (rope length in m), or --config FILE")
     rigging, payload, taper, hook_mass, payload_mass = (
         getattr(args, k, None) for k in ("rigging", "payload", "taper", "hook_mass", "payload_mass"))
-    _in_range("--rope", args.rope, *LENGTH_RANGE)
+    check_flag_range("--rope", args.rope, *LENGTH_RANGE)
     for flag, v in (("--payload", payload), ("--rigging", rigging)):
         if v is not None:
-            _in_range(flag, v, *LENGTH_RANGE)
+            check_flag_range(flag, v, *LENGTH_RANGE)
     for flag, v in (("--hook-mass", hook_mass), ("--payload-mass", payload_mass)):
         if v is not None:
-            _in_range(flag, v, 0.0, MAX_MASS)
+            check_flag_range(flag, v, 0.0, MAX_MASS)
     fields = {}
     if rigging is not None:
         if payload is not None or taper is not None:
@@ -121,7 +123,6 @@ def add_executor_flags(p) -> None:
 
 def executor_from(args):
     """The executor the flags ask for (a context manager)."""
-    from ..executors import make_executor
 
     kind = args.executor or ("dask" if args.scheduler or args.dask_local else "local")
     if args.dask_local is not None and args.scheduler:

@@ -6,9 +6,14 @@ import json
 
 import numpy as np
 
+from .. import metrics, shapers
 from ..constants import LENGTH_RANGE, STANDARD_GRAVITY
-from ._common import UsageError, _in_range, add_crane_args, crane_from_args
-
+from ..motion import HoistMove, TrapezoidalMove, shape
+from ..plotting import save, sensitivity_figure, two_axis_figure
+from ..shapers import FAMILIES, box_frequency_bands
+from ..simulate import simulate
+from ..wind import Wind
+from ._common import UsageError, check_flag_range, add_crane_args, crane_from_args
 
 # --- modes --------------------------------------------------------------------------
 
@@ -71,7 +76,6 @@ def cmd_modes(args) -> int:
 
 def design_from_args(family: str, omegas, zeta: float, vtol: float, prune: float):
     """The shaper the ``shaper`` command describes (registry family, or ``si`` on a band)."""
-    from .. import shapers
 
     if family == "si":
         if len(omegas) != 2:
@@ -85,7 +89,6 @@ def design_from_args(family: str, omegas, zeta: float, vtol: float, prune: float
 
 def robust_comparison(crane, spread, vtol, zeta):
     """The robust box design beside Dual-ZVD and Dual-EI: durations and worst residuals."""
-    from .. import shapers
 
     rows = []
     designs = [("robust", shapers.robust_box(crane, spread, vtol, zeta))]
@@ -101,7 +104,6 @@ def robust_comparison(crane, spread, vtol, zeta):
 def cmd_robust(args) -> int:
     if args.rope is None:
         raise UsageError("antisway shaper: robust needs --rope (and --payload for a slender payload)")
-    from ..shapers import box_frequency_bands
 
     crane = crane_from_args(args)
     s, rows = robust_comparison(crane, args.spread, args.vtol, args.zeta)
@@ -132,7 +134,6 @@ def cmd_shaper(args) -> int:
     s = design_from_args(args.family, omegas, args.zeta, args.vtol, args.prune)
     residuals = [float(s.residual_vibration(w, args.zeta)) for w in omegas]
     if args.plot:
-        from ..plotting import save, sensitivity_figure
 
         save(sensitivity_figure(s, omegas, args.zeta, args.vtol if args.family.startswith(
             ("ei", "si")) else None), args.plot)
@@ -151,7 +152,6 @@ def cmd_shaper(args) -> int:
 
 
 def _register_shaper(sub):
-    from ..shapers import FAMILIES
 
     p = sub.add_parser("shaper", help="design an input shaper and print its impulses")
     p.add_argument("family", choices=list(FAMILIES) + ["si", "robust"], metavar="FAMILY",
@@ -180,9 +180,6 @@ def simulate_report(crane, move, shaper_name=None, zeta=0.0, vtol=0.05, model="n
                     window=30.0, settle_deg=0.5, hoist=None, wind=None, move_y=None):
     """Shape ``move`` for every mode of ``crane`` (at its rope length), simulate it with the
     optional ``hoist`` and ``wind``, and measure the swing after all motion has stopped."""
-    from .. import metrics, shapers
-    from ..motion import shape
-    from ..simulate import simulate
 
     if shaper_name in (None, "none"):
         shaper = shapers.Shaper.unit()
@@ -218,8 +215,6 @@ def simulate_report(crane, move, shaper_name=None, zeta=0.0, vtol=0.05, model="n
 
 
 def cmd_simulate(args) -> int:
-    from ..motion import HoistMove, TrapezoidalMove
-    from ..wind import Wind
 
     crane = crane_from_args(args)
     accel_time = args.accel_time if args.accel_time is not None else args.move_time / 5
@@ -233,7 +228,7 @@ def cmd_simulate(args) -> int:
     wind = Wind(args.wind) if args.wind is not None else None
     move_y = None
     if args.distance_y is not None:
-        _in_range("--distance-y", args.distance_y, *LENGTH_RANGE)
+        check_flag_range("--distance-y", args.distance_y, *LENGTH_RANGE)
         if args.linear:
             raise UsageError("antisway simulate: --distance-y runs the nonlinear spatial model "
                              "(drop --linear)")
@@ -244,7 +239,6 @@ def cmd_simulate(args) -> int:
     if args.plot:
         title = f"{crane.describe()}; shaper {rep['shaper']}"
         if move_y is not None:
-            from ..plotting import save, two_axis_figure
 
             save(two_axis_figure(r, title), args.plot)
         else:
@@ -275,7 +269,6 @@ def cmd_simulate(args) -> int:
 
 
 def _register_simulate(sub):
-    from ..shapers import FAMILIES
 
     p = sub.add_parser("simulate", help="simulate a (shaped) trapezoidal move and measure the swing")
     add_crane_args(p)

@@ -6,17 +6,18 @@ import json
 
 import numpy as np
 
+from ..config import load
 from ..constants import STANDARD_GRAVITY
+from ..design import design_summary
+from ..design_report import write_design_report
+from ..export_c import export_c
+from ..files import MAX_LOG_FILE, check_target, read_limited, transactional_dir
+from ..identify import correction_factors, identify, read_log
 from ._common import UsageError, crane_from_args
-
 
 # --- from design to the controller ------------------------------------------------------
 
 def cmd_design(args) -> int:
-    from ..config import load
-    from ..design import design_summary
-    from ..design_report import write_design_report
-    from ..files import check_target, transactional_dir
 
     cf = load(args.config)
     if args.out:
@@ -48,9 +49,6 @@ def cmd_design(args) -> int:
 
 
 def cmd_export(args) -> int:
-    from ..config import load
-    from ..export_c import export_c
-    from ..files import transactional_dir
 
     cf = load(args.config)
     with transactional_dir(args.out, args.force) as tmp:
@@ -61,7 +59,6 @@ def cmd_export(args) -> int:
 
 
 def cmd_identify(args) -> int:
-    from ..files import MAX_LOG_FILE, read_limited
 
     cols = tuple(c.strip() for c in args.columns.split(",")) if args.columns else None
     if cols is not None and len(cols) != 2:
@@ -71,13 +68,11 @@ def cmd_identify(args) -> int:
         text = raw.decode("utf-8")
     except UnicodeDecodeError:
         raise ValueError(f"log {args.log!r} is not UTF-8 text") from None
-    from ..identify import correction_factors, identify, read_log
 
     t, th, gaps = read_log(text, cols)
     ident = identify(t, th, args.modes)
     crane = None
     if args.config:
-        from ..config import load
 
         cf = load(args.config)
         if cf.hoisting and args.rope is None:

@@ -5,11 +5,15 @@ import json
 
 import numpy as np
 
+from ..config import load
+from ..files import check_target, transactional_dir, write_csv, write_json
+from ..motion import HoistMove
+from ..plan import matched_vtol, plan_move, shaped_moves, tradeoff
+from ..plotting import save, tradeoff_figure
 from ._common import UsageError
 
 
 def _hoist(args, cf, crane):
-    from ..motion import HoistMove
 
     if args.hoist_to is None:
         return None
@@ -21,8 +25,6 @@ def _hoist(args, cf, crane):
 
 
 def cmd_plan(args) -> int:
-    from ..config import load
-    from ..plan import matched_vtol, plan_move, shaped_moves
 
     cf = load(args.config)
     crane = cf.crane(args.rope)
@@ -66,9 +68,6 @@ def cmd_plan(args) -> int:
 
 
 def _write(args, cf, crane, distance, spread, opts, p, rows, vtol):
-    from ..plan import tradeoff
-    from ..plotting import save, tradeoff_figure
-    from ..files import check_target, transactional_dir, write_csv, write_json
 
     check_target(args.out, args.force)
     trade = [] if vtol is None else tradeoff(

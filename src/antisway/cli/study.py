@@ -3,12 +3,20 @@ from __future__ import annotations
 
 import json
 
+from ..files import MAX_LOG_FILE, check_target, read_limited, transactional_dir
 from ..study import paper
-from ._common import add_executor_flags, executor_from
+from ..study.config import StudyConfig
+from ..study.extended import run_extended
+from ..study.pipeline import (
+    reproduce,
+    stage_boundary,
+    stage_calibration,
+    stage_robustness,
+)
+from ._common import Parser, add_executor_flags, executor_from
 
 
 def _study_config(args):
-    from ..study.config import StudyConfig
 
     kw = {}
     for name in ("rope_min", "rope_max", "payload_min", "payload_max", "threshold_deg",
@@ -25,7 +33,6 @@ def _study_config(args):
 
 def _factors_from(path):
     try:
-        from ..files import MAX_LOG_FILE, read_limited
 
         data = json.loads(read_limited(path, MAX_LOG_FILE, "calibration file").decode("utf-8"))
         return float(data["a2"]), float(data["a1"])  # (low, high) in the paper's names
@@ -35,7 +42,6 @@ def _factors_from(path):
 
 
 def _run_stage(args, work):
-    from ..files import check_target, transactional_dir
 
     cfg = _study_config(args)
     check_target(args.out, args.force)  # before any worker starts
@@ -47,7 +53,6 @@ def _run_stage(args, work):
 
 
 def cmd_boundary(args) -> int:
-    from ..study.pipeline import stage_boundary
 
     def work(cfg, tmp, ex):
         result, fit = stage_boundary(cfg, tmp, args.quiet, ex)
@@ -58,7 +63,6 @@ def cmd_boundary(args) -> int:
 
 
 def cmd_calibrate(args) -> int:
-    from ..study.pipeline import stage_calibration
 
     def work(cfg, tmp, ex):
         s = stage_calibration(cfg, tmp, quiet=args.quiet, executor=ex).summary()
@@ -70,7 +74,6 @@ def cmd_calibrate(args) -> int:
 
 
 def cmd_robustness(args) -> int:
-    from ..study.pipeline import stage_calibration, stage_robustness
 
     factors = _factors_from(args.calibration) if args.calibration else None
 
@@ -89,7 +92,6 @@ def cmd_robustness(args) -> int:
 
 
 def cmd_reproduce(args) -> int:
-    from ..study.pipeline import reproduce
 
     def work(cfg, tmp, ex):
         h = reproduce(cfg, tmp, args.quiet, ex)
@@ -107,8 +109,6 @@ def cmd_reproduce(args) -> int:
 
 
 def cmd_extended(args) -> int:
-    from ..files import check_target, transactional_dir
-    from ..study.extended import run_extended
 
     check_target(args.out, args.force)
     with transactional_dir(args.out, args.force) as tmp:
@@ -159,7 +159,6 @@ def register(sub):
                    help="calibration.json from a calibrate run (default: calibrate first)")
     _study_parser(sub, "reproduce", "run the paper's whole study and write the report",
                   cmd_reproduce, "antisway-report", mc=True, motion=True)
-    from ._common import Parser
 
     p = sub.add_parser("study", help="studies beyond the paper")
     studies = p.add_subparsers(dest="study", required=True, parser_class=Parser)

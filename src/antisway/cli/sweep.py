@@ -4,12 +4,12 @@ from __future__ import annotations
 import json
 import sys
 
+from ..progress import progress_bar
+from ..sweep import load_spec, run_sweep
 from ._common import add_executor_flags, executor_from
 
 
 def cmd_sweep(args) -> int:
-    from ..progress import progress_bar
-    from ..sweep import load_spec, run_sweep
 
     spec = load_spec(args.config)
     with executor_from(args) as ex, progress_bar("sweep", spec.n_chunks, args.quiet) as bar:

@@ -313,7 +313,7 @@ class PendulumChain:
 
     def kernel_parameters(self, wind_center=None) -> np.ndarray:
         """Rows ``(N, 5 n + 2)`` of a flat batch for the compiled kernel (layout in
-        :mod:`antisway.plants._kernel`); ``wind_center`` (m down the lowest link) defaults
+        :mod:`antisway.plants.kernel`); ``wind_center`` (m down the lowest link) defaults
         to the lowest link's centre of mass."""
         c = self._columns()
         N = int(np.prod(self.shape, dtype=int))
@@ -468,7 +468,6 @@ class PendulumChain:
         -------
         ndarray, shape ``broadcast + (2n,)``
         """
-        from ._kernel import chain_rhs_batch, links_tag  # numba loads only when needed
 
         state = np.asarray(state)
         dtype = complex if (np.iscomplexobj(state) or np.iscomplexobj(accel)
@@ -490,6 +489,10 @@ class PendulumChain:
             params = self.flat(shape).kernel_parameters(
                 None if wind_center is None else np.broadcast_to(wind_center, shape).ravel())
         y = np.ascontiguousarray(np.broadcast_to(state, shape + (2 * n,)).reshape(N, 2 * n))
+        from .kernel import (  # numba: compiled only when first used
+            chain_rhs_batch,
+            links_tag,
+        )
         return chain_rhs_batch(links_tag(n), params, y, np.ascontiguousarray(inputs)).reshape(shape + (2 * n,))
 
     def payload_angle(self, *link_angles, rope_length=None, gradient: bool = False):

@@ -36,10 +36,23 @@ from .base import STANDARD_GRAVITY
 from .chain import PendulumChain
 
 
-def _basis(q):
-    """e, E = de/dq (3 x 2), and the second derivatives (e_aa, e_ab, e_bb) per link.
+def basis(q):
+    """Each link's unit vector and its derivatives in the two swing angles.
 
-    ``q`` shape (..., n, 2); results shape (..., n, 3) or (..., n, 3, 2)."""
+    Parameters
+    ----------
+    q : ndarray, shape (..., n, 2)
+        Swing angles of every link, rad.
+
+    Returns
+    -------
+    e : ndarray, shape (..., n, 3)
+        Unit vector along each link, downward at rest.
+    E : ndarray, shape (..., n, 3, 2)
+        de/dq.
+    second : tuple of ndarray, each shape (..., n, 3)
+        The second derivatives (e_aa, e_ab, e_bb).
+    """
     a, b = q[..., 0], q[..., 1]
     sa, ca, sb, cb = np.sin(a), np.cos(a), np.sin(b), np.cos(b)
     z = np.zeros_like(a)
@@ -147,13 +160,14 @@ class SpatialChain:
         """Undamped natural frequencies, rad/s: the planar chain's (each twice, x and y)."""
         return self.planar.natural_frequencies()
 
-    def _params(self):
+    def link_arrays(self):
+        """(length, mass, com, inertia, damping) of every link, each of shape (n_links,)."""
         p = self.planar
         return p._length, p._mass, p._com, p._inertia, p._damping
 
     def _arms(self, scale):
         """A_ij (batch + (n, n)) with the rope's arms scaled by ``scale`` = l(t)/L_0."""
-        L, m, c, J, d = self._params()
+        L, m, c, J, d = self.link_arrays()
         n = self.n_links
         i, j = np.meshgrid(np.arange(n), np.arange(n), indexing="ij")
         A = np.where(j < i, L[..., None, :], 0.0) + np.where(j == i, c[..., None, :], 0.0)
@@ -179,7 +193,7 @@ class SpatialChain:
         -------
         ndarray, shape batch + (4 n,)
         """
-        L, m, c, J, d = self._params()
+        L, m, c, J, d = self.link_arrays()
         n = self.n_links
         state = np.asarray(state, float)
         q = state[..., :2 * n].reshape(state.shape[:-1] + (n, 2))
@@ -197,7 +211,7 @@ class SpatialChain:
         s = np.einsum("...i,...ij->...j", m, A)
         nu = np.einsum("...i,...ij,...i->...j", m, A, Ad0)
         rho = np.einsum("...i,...ij,...i->...j", m, A, Add0)
-        e, E, (eaa, eab, ebb) = _basis(q)
+        e, E, (eaa, eab, ebb) = basis(q)
         ad, bd = qd[..., 0:1], qd[..., 1:2]
         h = eaa * ad * ad + 2.0 * eab * ad * bd + ebb * bd * bd  # (..., n, 3)
         edot = np.einsum("...nkc,...nc->...nk", E, qd)
@@ -252,7 +266,7 @@ class SpatialChain:
         q = state[..., :2 * n].reshape(state.shape[:-1] + (n, 2))
         lam = 1.0 if rope_length is None else np.asarray(rope_length, float) / self.planar._length[..., 0]
         A = self._arms(np.broadcast_to(lam, np.broadcast_shapes(np.shape(lam), self.shape)))
-        e, _, _ = _basis(q)
+        e, _, _ = basis(q)
         return np.einsum("...ij,...jx->...ix", A, e)
 
     def energy(self, state, velocity=(0.0, 0.0)):
@@ -305,7 +319,7 @@ class SpatialChain:
         lam, lamd = (1.0, 0.0) if rope is None else (rope[0] / L[..., 0], rope[1] / L[..., 0])
         A = self._arms(np.broadcast_to(lam, np.broadcast_shapes(np.shape(lam), self.shape)))
         A0 = self._arms(np.ones_like(L[..., 0]))[..., :, 0]
-        e, E, _ = _basis(q)
+        e, E, _ = basis(q)
         edot = np.einsum("...nkc,...nc->...nk", E, qd)
         r = np.einsum("...ij,...jx->...ix", A, e)
         v = np.einsum("...ij,...jx->...ix", A, edot) \

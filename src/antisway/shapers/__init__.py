@@ -2,10 +2,17 @@
 
 ``FAMILIES`` is the registry the CLI and the studies look families up in by name.
 """
-from .digital import discretization_report, discretize
+from .digital import discretization_report, discretize, shape_sampled
 from .families import mzv, zv, zvd, zvdd, zvddd
-from .optimal import (band, box_frequency_bands, min_duration_shaper, robust_box, si,
-                      worst_residual_over_box)
+from .following import FollowingModes, FollowingStream
+from .optimal import (
+    band,
+    box_frequency_bands,
+    min_duration_shaper,
+    robust_box,
+    si,
+    worst_residual_over_box,
+)
 from .registry import FAMILIES, Family, design, get_family, multimode
 from .residual import residual_vibration
 from .shaper import Shaper
@@ -36,6 +43,6 @@ def um_zv(omega, zeta: float = 0.0) -> Shaper:
 __all__ = ["Shaper", "FAMILIES", "Family", "get_family", "design", "multimode",
            "zv", "zvd", "zvdd", "zvddd", "mzv", "ei", "ei2", "ei3", "um_zv", "si",
            "min_duration_shaper", "band", "robust_box", "box_frequency_bands",
-           "worst_residual_over_box", "discretize", "discretization_report",
+           "worst_residual_over_box", "discretize", "discretization_report", "shape_sampled",
            "residual_vibration", "StreamingShaper", "DigitalFilter", "ShaperTable",
-           "uniform_smoother", "triangle_smoother"]
+           "uniform_smoother", "triangle_smoother", "FollowingModes", "FollowingStream"]

@@ -114,3 +114,34 @@ def discretization_report(shaper: Shaper, dt: float, omegas, zeta: float = 0.0) 
     disc = digital.residual_vibration(omegas, zeta)
     return {"digital": digital, "omegas": np.asarray(omegas), "continuous": cont,
             "discrete": disc, "max_difference": float(np.max(np.abs(disc - cont)))}
+
+
+def shape_sampled(shaper: Shaper, signal, dt: float) -> np.ndarray:
+    """Shape a command sampled every ``dt`` s (last axis).
+
+    Impulses between samples are split over neighbouring samples by :func:`discretize`,
+    so the design modes see the same impulse; the result is ``y[n] = sum_k h[k] x[n - k]``.
+
+    Parameters
+    ----------
+    shaper : Shaper
+    signal : array_like, shape batch + (n,)
+        The command, one sample every ``dt``.
+    dt : float
+        Sample time, s.
+
+    Returns
+    -------
+    ndarray, shape batch + (n + n_taps - 1,)
+        The longer shaped signal.
+    """
+    x = np.asarray(signal, dtype=float)
+    if x.ndim == 0 or x.shape[-1] == 0:
+        raise ValueError("signal must have at least one sample on its last axis")
+    digital = discretize(shaper, dt)
+    taps = np.rint(digital.times / dt).astype(int)
+    y = np.zeros(x.shape[:-1] + (x.shape[-1] + taps[-1],))
+    n = x.shape[-1]
+    for k, a in zip(taps, digital.amplitudes):
+        y[..., k:k + n] += a * x
+    return y

@@ -11,6 +11,7 @@ import math
 import numpy as np
 
 from .._validate import damping, fraction, positive
+from ..constants import OMEGA_RANGE
 from .shaper import Shaper
 
 
@@ -37,7 +38,6 @@ def check_omega(name, omega) -> float:
     ValueError
         Not a finite number in the range.
     """
-    from ..constants import OMEGA_RANGE
 
     w = positive(name, omega, allow_array=False)
     if not OMEGA_RANGE[0] <= w <= OMEGA_RANGE[1]:

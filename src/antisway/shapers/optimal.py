@@ -12,7 +12,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._validate import damping, fraction, positive
+from .._validate import count, damping, fraction, positive
+from ..constants import MAX_BAND_RATIO
+from .families import check_omega
 from .shaper import Shaper
 
 
@@ -129,8 +131,6 @@ def band(omega_lo, omega_hi, samples: int = 64) -> np.ndarray:
     ValueError
         An edge or the count out of range, or an empty or too wide band.
     """
-    from ..constants import MAX_BAND_RATIO
-    from .families import check_omega
 
     lo = check_omega("omega_lo", omega_lo)
     hi = check_omega("omega_hi", omega_hi)
@@ -140,7 +140,6 @@ def band(omega_lo, omega_hi, samples: int = 64) -> np.ndarray:
     if hi / lo > MAX_BAND_RATIO:
         raise ValueError(f"the band omega_hi / omega_lo must be at most {MAX_BAND_RATIO:g} "
                          f"(got {hi / lo:.3g}): no short shaper covers a wider one")
-    from .._validate import count
 
     return np.linspace(lo, hi, count("samples", samples, 2, 100_000))
 
@@ -213,7 +212,6 @@ def box_frequency_bands(crane, spread=0.1, samples: int = 21) -> np.ndarray:
     ValueError
         ``spread`` or ``samples`` out of range.
     """
-    from .._validate import count
 
     s_rope, s_payload = _spreads(spread)
     samples = count("samples", samples, 2, 1000)

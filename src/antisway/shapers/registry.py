@@ -10,7 +10,7 @@ from typing import Callable
 
 import numpy as np
 
-from .._validate import positive
+from .._validate import in_range, positive
 from . import families, hump, smoothers
 from .shaper import Shaper
 
@@ -152,6 +152,5 @@ def multimode(family, omegas, zeta: float = 0.0, vtol: float = 0.05,
     shaper = Shaper(shaper.times, shaper.amplitudes, shaper.modes, name, shaper.factors)
     if prune_tol is None or (np.ndim(prune_tol) == 0 and prune_tol == 0):
         return shaper
-    from .._validate import in_range
 
     return shaper.prune(in_range("prune_tol", prune_tol, 0.0, 1.0, lo_open=True))

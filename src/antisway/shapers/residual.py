@@ -14,6 +14,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._validate import damping, finite_vector, positive
+
 
 def phasor(times: np.ndarray, amplitudes: np.ndarray, omega, zeta: float = 0.0) -> np.ndarray:
     """``sum_i A_i exp((zeta omega + i omega_d)(t_i - t_n))``.
@@ -60,7 +62,6 @@ def residual_vibration(times, amplitudes, omega, zeta: float = 0.0) -> np.ndarra
         A non-finite or empty input, lengths that differ, ``omega`` not > 0 or ``zeta``
         outside [0, 1).
     """
-    from .._validate import damping, finite_vector, positive
 
     times = finite_vector("times", times)
     amplitudes = finite_vector("amplitudes", amplitudes)

@@ -166,34 +166,15 @@ class Shaper:
                     edges.append(1e-6)
                     break
                 if excess(nxt) > 0:
-                    from scipy.optimize import brentq  # lazily: scipy.optimize is slow to import
+                    from scipy.optimize import (
+                        brentq,  # lazily: scipy.optimize is slow to import
+                    )
                     edges.append(brentq(excess, min(r, nxt), max(r, nxt), xtol=1e-12))
                     break
                 r = nxt
                 if abs(r - 1.0) > 50:
                     raise ValueError("the residual stays below vtol over the whole scanned band")
         return float(edges[1] - edges[0])
-
-    # --- application -------------------------------------------------------------------
-    def apply(self, signal, dt: float) -> np.ndarray:
-        """Shape a command sampled every ``dt`` s (last axis); returns the longer shaped signal.
-
-        Impulses between samples are split over neighbouring samples by
-        :func:`antisway.shapers.discretize` so the design modes see the same impulse;
-        the result is ``y[n] = sum_k h[k] x[n - k]`` with length ``len(x) + len(h) - 1``.
-        """
-        from .digital import discretize
-
-        x = np.asarray(signal, dtype=float)
-        if x.ndim == 0 or x.shape[-1] == 0:
-            raise ValueError("signal must have at least one sample on its last axis")
-        digital = discretize(self, dt)
-        taps = np.rint(digital.times / dt).astype(int)
-        y = np.zeros(x.shape[:-1] + (x.shape[-1] + taps[-1],))
-        n = x.shape[-1]
-        for k, a in zip(taps, digital.amplitudes):
-            y[..., k:k + n] += a * x
-        return y
 
     def table(self) -> str:
         """A readable impulse table."""

@@ -27,7 +27,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._validate import damping
+from .._validate import count, damping
+from .families import check_omega
 from .shaper import Shaper
 
 #: Taps per damped period.
@@ -56,8 +57,6 @@ def uniform_smoother(omega, zeta: float = 0.0, taps: int = TAPS) -> Shaper:
     ValueError
         ``omega``, ``zeta`` or ``taps`` out of range.
     """
-    from .._validate import count
-    from .families import check_omega
 
     omega = check_omega("omega", omega)
     zeta = damping("zeta", zeta)

@@ -30,7 +30,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._validate import positive
+from .._validate import finite_vector, positive
+from .digital import discretize
+from .following import FollowingStream
 from .shaper import Shaper
 
 
@@ -59,7 +61,6 @@ class DigitalFilter:
     dt: float
 
     def __post_init__(self):
-        from .._validate import finite_vector
 
         delays = finite_vector("delays", self.delays)
         if np.any(delays < 0) or np.any(delays != np.rint(delays)) or np.any(np.diff(delays) < 0):
@@ -74,7 +75,6 @@ class DigitalFilter:
 
     @classmethod
     def from_shaper(cls, shaper: Shaper, dt: float) -> "DigitalFilter":
-        from .digital import discretize
 
         d = discretize(shaper, dt)
         return cls(np.rint(d.times / dt).astype(int), d.amplitudes.copy(), float(dt))
@@ -97,7 +97,7 @@ class StreamingShaper:
         How many shapers may overlap after changes (:meth:`set_shaper`).
     follow : FollowingModes, optional
         The crane's modes over its hoisting range
-        (:class:`antisway.rope_following.FollowingModes`): then ``push(value,
+        (:class:`antisway.shapers.FollowingModes`): then ``push(value,
         rope_length)`` shapes by following the rope instead of the fixed filter.
 
     Raises
@@ -117,8 +117,6 @@ class StreamingShaper:
         self._start(self._filter(shaper))
         self._follow = None
         if follow is not None:
-            from ..rope_following import FollowingStream
-
             self._follow = FollowingStream(follow, self.dt)
 
     def _filter(self, shaper) -> DigitalFilter:
@@ -255,7 +253,6 @@ class ShaperTable:
     amplitudes: np.ndarray
 
     def __post_init__(self):
-        from .._validate import finite_vector
 
         ropes = finite_vector("ropes", self.ropes)
         if np.any(ropes <= 0) or np.any(np.diff(ropes) <= 0):

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import metrics
+from ..executors import run_all
 from ..motion import TrapezoidalMove, shape
 from ..plants import SlenderPayloadCrane
 from ..simulate import simulate
@@ -68,7 +69,6 @@ def design_conditions(cfg: StudyConfig, factors, cache: dict, executor=None) -> 
     dict
         ``cache``.
     """
-    from ..executors import run_all
 
     keys = list(dict.fromkeys((c.rope, c.payload) for c in cfg.conditions))
     missing = [k for k in keys if k not in cache]
@@ -174,7 +174,6 @@ def run_conditions(cfg: StudyConfig, factors, progress=None, executor=None) -> C
     -------
     ConditionsResult
     """
-    from ..executors import run_all
 
     cache = design_conditions(cfg, factors, {}, executor)
     tasks = [(cfg, cond, tuple(factors), cache[(cond.rope, cond.payload)])

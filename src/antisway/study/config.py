@@ -5,6 +5,8 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
+from .._validate import fraction, positive
+from .methods import METHODS
 from .paper import CONDITIONS, DESIGN_ZETA, Condition  # noqa: F401  (re-exported)
 
 
@@ -34,7 +36,6 @@ class StudyConfig:
     methods: tuple | None = None  # None: every method of the registry
 
     def method_names(self) -> list:
-        from .methods import METHODS
 
         names = list(METHODS) if self.methods is None else list(self.methods)
         for n in names:
@@ -45,7 +46,6 @@ class StudyConfig:
         return names
 
     def __post_init__(self):
-        from .._validate import fraction, positive
 
         positive("grid step", self.grid_step, allow_array=False)
         positive("threshold_deg", self.threshold_deg, allow_array=False)

@@ -30,6 +30,18 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import metrics
+from ..config import load
+from ..files import write_csv, write_json
+from ..motion import TrapezoidalMove, shape
+from ..plants import PendulumChain
+from ..plants.spatial import SpatialChain
+from ..progress import progress_bar
+from ..shapers import Shaper, multimode
+from ..simulate import simulate
+from ..wind import Wind
+from .hoisting import delayed, hoisting_comparison
+
 #: The monopile rig (see the module docstring): rope m, pile length m, density top and
 #: bottom kg/m, hook block kg.
 MONOPILE = {"rope_m": 30.0, "length_m": 70.0, "density_top_kg_m": 14_000.0,
@@ -73,7 +85,6 @@ class WindRow:
 
 
 def _monopile():
-    from ..plants import PendulumChain
 
     p = MONOPILE
     top, bottom = p["density_top_kg_m"], p["density_bottom_kg_m"]
@@ -94,11 +105,6 @@ def model_error(window: float = 60.0) -> list:
     -------
     list of ModelRow
     """
-    from .. import metrics
-    from ..motion import TrapezoidalMove, shape
-    from ..plants import PendulumChain
-    from ..shapers import Shaper, multimode
-    from ..simulate import simulate
 
     truth = _monopile()
     p = MONOPILE
@@ -145,12 +151,6 @@ def diagonal_moves(window: float = 30.0) -> list:
         largest difference in payload angle between the spatial chain and two independent
         planar chains (one per axis).
     """
-    from ..motion import TrapezoidalMove, shape
-    from ..plants import PendulumChain
-    from ..plants.spatial import SpatialChain
-    from .hoisting import _delayed
-    from ..shapers import multimode
-    from ..simulate import simulate
 
     rig = PendulumChain.slender(11.0, 3.0)
     spatial = SpatialChain.from_planar(rig)
@@ -178,7 +178,7 @@ def diagonal_moves(window: float = 30.0) -> list:
         my = TrapezoidalMove.from_limits(6.0, 1.0, a).command()
         # the y move starts when the x move brakes: an L with a rounded corner
         start = mx.end_time - 1.0 / a
-        my = _delayed(my, start)
+        my = delayed(my, start)
         run("L-shaped 6 m then 6 m, unshaped", mx, my, a)
     return rows
 
@@ -195,12 +195,6 @@ def wind_gust(window: float = 30.0) -> list:
     -------
     list of WindRow
     """
-    from .. import metrics
-    from ..motion import TrapezoidalMove, shape
-    from ..plants import PendulumChain
-    from ..shapers import multimode
-    from ..simulate import simulate
-    from ..wind import Wind
 
     rig = PendulumChain.slender(11.0, 3.0, 2000.0, 300.0)
     cmd = shape(TrapezoidalMove.from_limits(12.0, 1.0, 0.4),
@@ -250,10 +244,6 @@ def run_extended(out, quiet: bool = False) -> dict:
     dict
         The headline numbers.
     """
-    from ..config import load
-    from ..files import write_csv, write_json
-    from ..progress import progress_bar
-    from .hoisting import hoisting_comparison
 
     out = Path(out)
     examples = Path(__file__).resolve().parents[3] / "examples" / "gantry-hoisting.toml"
@@ -269,7 +259,6 @@ def run_extended(out, quiet: bool = False) -> dict:
             rig, lims = cf.crane(), (cf.rope_min, cf.rope_max, cf.travel, cf.v_max, cf.a_max,
                                      cf.hoist_speed, cf.hoist_accel)
         else:  # an installed package without the examples: the same gantry, typed here
-            from ..plants import PendulumChain
 
             rig, lims = PendulumChain.slender(11.0, 3.0), (4.0, 18.0, 12.0, 1.0, 0.4, 0.5, 0.25)
         hoisting = hoisting_comparison(rig, *lims)

@@ -3,15 +3,15 @@ from __future__ import annotations
 
 import numpy as np
 
-
-from ..plotting import _pyplot, response_figure, save, sensitivity_figure  # noqa: F401
-
+from ..boundary import boundary_curve
+from ..correction import PAPER_NAMES, PARAMS
+from ..plotting import pyplot, response_figure, save, sensitivity_figure  # noqa: F401
 
 # --- study figures -----------------------------------------------------------------------
 
 def boundary_map_figure(result, fit=None):
     """Peak impulse-response angle over the (l, lp) grid, with the valid region marked."""
-    plt = _pyplot()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(7.5, 5))
     peak = np.degrees(result.peak.T)
     mesh = ax.pcolormesh(result.rope, result.payload, np.minimum(peak, 40), shading="nearest",
@@ -34,9 +34,8 @@ def boundary_map_figure(result, fit=None):
 
 def boundary_fit_figure(result, fit, transitions, paper):
     """Transition points, our fitted curve and the paper's curve."""
-    from ..boundary import boundary_curve
 
-    plt = _pyplot()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(7, 4.5))
     L, LP = np.meshgrid(result.rope, result.payload, indexing="ij")
     ax.scatter(L[~result.valid], LP[~result.valid], s=4, c="tab:red", alpha=0.4, label="invalid")
@@ -56,9 +55,8 @@ def boundary_fit_figure(result, fit, transitions, paper):
 
 def calibration_distribution_figure(cal):
     """Histograms of the fitted parameters (the paper's names) and the RMSE improvement."""
-    from ..correction import PAPER_NAMES, PARAMS
 
-    plt = _pyplot()
+    plt = pyplot()
     fig, axes = plt.subplots(2, 4, figsize=(12, 5.5))
     for ax, i in zip(axes.flat, range(7)):
         ax.hist(cal.params[:, i], bins=40, color="tab:blue", alpha=0.8)
@@ -72,7 +70,7 @@ def calibration_distribution_figure(cal):
 
 
 def calibration_example_figure(t, reference, raw, corrected, rope, payload):
-    plt = _pyplot()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(8, 4))
     ax.plot(t, np.degrees(reference), "b-", lw=1.6, label="reference (nonlinear simulation)")
     ax.plot(t, np.degrees(raw), "r--", lw=1.2, label="analytic model")
@@ -93,7 +91,7 @@ STUDY_COLORS = {"original": "0.4", "zvd": "tab:orange", "dual-zvd": "tab:blue",
 
 def conditions_figure(result, conditions, zeta, methods):
     """theta3 against time per condition for the given methods at one design damping."""
-    plt = _pyplot()
+    plt = pyplot()
     fig, axes = plt.subplots(4, 2, figsize=(12, 12), sharex=False)
     for ax, cond in zip(axes.flat, conditions):
         time, theta3, runs = result.responses[cond.number]
@@ -115,7 +113,7 @@ def conditions_figure(result, conditions, zeta, methods):
 
 def ranking_figure(rows, conditions, zeta, methods):
     """Residual swing per method and condition (log scale) at one design damping."""
-    plt = _pyplot()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(12, 4.8))
     width = 0.8 / len(methods)
     for j, name in enumerate(methods):
@@ -133,7 +131,7 @@ def ranking_figure(rows, conditions, zeta, methods):
 
 
 def robustness_box_figure(rob, zeta, methods):
-    plt = _pyplot()
+    plt = pyplot()
     fig, axes = plt.subplots(4, 2, figsize=(12, 13))
     for c, (ax, cond) in enumerate(zip(axes.flat, rob.conditions)):
         cols = [rob.runs.index((n, zeta)) for n in methods]
@@ -150,7 +148,7 @@ def robustness_box_figure(rob, zeta, methods):
 
 
 def robustness_best_figure(rob, zeta):
-    plt = _pyplot()
+    plt = pyplot()
     best = rob.best(zeta)
     fig, ax = plt.subplots(figsize=(9, 4))
     nums = list(best)

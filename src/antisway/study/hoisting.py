@@ -12,6 +12,19 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .. import metrics
+from ..motion import AccelCommand, HoistMove, TrapezoidalMove, shape
+from ..rope_following import follow_rope
+from ..shapers import (
+    Shaper,
+    ShaperTable,
+    StreamingShaper,
+    design,
+    multimode,
+    triangle_smoother,
+)
+from ..simulate import simulate
+
 #: (label, when the hoist starts relative to the travel): before, during, after.
 TIMINGS = (("before", -5.0), ("during", 5.0), ("after", None))
 
@@ -47,7 +60,6 @@ class HoistingRow:
 
 
 def _fixed(family, crane, rope, zeta, vtol):
-    from ..shapers import multimode
 
     c = crane.scaled(rope / float(np.asarray(crane.rope_length)))
     return multimode(family, np.atleast_1d(c.natural_frequencies()), zeta, vtol, prune_tol=None)
@@ -80,11 +92,6 @@ def hoisting_comparison(crane, rope_min, rope_max, distance, v_max, a_max, hoist
     -------
     list of HoistingRow
     """
-    from .. import metrics
-    from ..motion import HoistMove, TrapezoidalMove, shape
-    from ..rope_following import follow_rope
-    from ..shapers import Shaper, triangle_smoother
-    from ..simulate import simulate
 
     move = TrapezoidalMove.from_limits(distance, v_max, a_max)
     rows = []
@@ -108,7 +115,7 @@ def hoisting_comparison(crane, rope_min, rope_max, distance, v_max, a_max, hoist
             commands = {}
             for name, s in methods.items():
                 shaped = shape(move, s)
-                commands[name] = (_delayed(shaped, travel_start), shaped.end_time + travel_start)
+                commands[name] = (delayed(shaped, travel_start), shaped.end_time + travel_start)
             commands["table hand-over"] = _table_handover(crane, rope_min, rope_max, family,
                                                           zeta, vtol, move, hoist, travel_start)
             for mode in ("planned", "measured"):
@@ -131,8 +138,6 @@ def _table_handover(crane, rope_min, rope_max, family, zeta, vtol, move, hoist, 
                     dt=0.01, points=8, every=0.5):
     """Today's hoisting shaper: a table of shapers over rope length, handed over by
     ``StreamingShaper.set_shaper`` whenever the rope has moved ``every`` m."""
-    from ..motion import AccelCommand
-    from ..shapers import ShaperTable, StreamingShaper, design
 
     l0 = float(np.asarray(crane.rope_length))
 
@@ -163,10 +168,20 @@ def _table_handover(crane, rope_min, rope_max, family, zeta, vtol, move, hoist, 
     return AccelCommand(t[:end + 1].copy(), a, np.zeros_like(a), "table"), float(t[end])
 
 
-def _delayed(command, start):
-    """An AccelCommand started ``start`` s later (at rest before)."""
-    from ..motion import AccelCommand
+def delayed(command, start):
+    """A command started later.
 
+    Parameters
+    ----------
+    command : AccelCommand
+    start : float
+        Delay, s (<= 0: the command itself).
+
+    Returns
+    -------
+    AccelCommand
+        At rest until ``start``, then ``command``.
+    """
     if start <= 0:
         return command
     return AccelCommand(np.concatenate([[0.0], command.breakpoints + start]),

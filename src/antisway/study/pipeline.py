@@ -11,15 +11,21 @@ from pathlib import Path
 import numpy as np
 
 from .. import boundary as bnd
-from ..correction import PARAMS, PAPER_NAMES, calibrate, corrected_theta3, \
-    nonlinear_impulse_reference, sample_times
-from ..plants import SlenderPayloadCrane
-from . import figures
+from ..correction import (
+    PAPER_NAMES,
+    PARAMS,
+    calibrate,
+    corrected_theta3,
+    nonlinear_impulse_reference,
+    sample_times,
+)
 from ..files import write_csv, write_json
+from ..plants import SlenderPayloadCrane
 from ..progress import progress_bar
-from . import paper
+from . import figures, paper
 from .conditions import run_conditions
 from .config import StudyConfig
+from .report import write_report
 from .robustness import run_robustness
 
 
@@ -176,7 +182,6 @@ def reproduce(cfg: StudyConfig, out, quiet=False, executor=None) -> dict:
     dict
         The headline numbers: valid count, calibration summary, mean suppressions.
     """
-    from .report import write_report
 
     out = Path(out)
     result, fit = stage_boundary(cfg, out, quiet, executor)

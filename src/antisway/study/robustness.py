@@ -12,8 +12,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import metrics
+from ..executors import run_all
 from ..plants import SlenderPayloadCrane
-from .conditions import simulate_condition
+from .conditions import design_conditions, simulate_condition
 from .config import StudyConfig
 
 
@@ -119,8 +120,6 @@ def run_robustness(cfg: StudyConfig, factors, shapers_cache=None, progress=None,
     process, from one generator seeded by ``cfg.seed``: the same draws whatever the
     executor or worker count, and the same as every earlier version of the study.
     """
-    from ..executors import run_all
-    from .conditions import design_conditions
 
     rng = np.random.default_rng(cfg.seed)
     draws = rng.uniform(1 - cfg.spread, 1 + cfg.spread, size=(len(cfg.conditions), cfg.runs, 2))

@@ -1,0 +1,210 @@
+"""The rope-following shaper's tables and its sample-by-sample stream.
+
+:class:`FollowingModes` holds each mode's frequency over rope length and its single-mode
+shaper as phases; :class:`FollowingStream` applies them one sample at a time, reading the
+measured rope length (see :mod:`antisway.rope_following` for the method, and the offline
+shaping of a planned move).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._validate import count, positive
+from .registry import design
+
+__all__ = ["ADIABATIC_EXPONENT", "FollowingModes", "FollowingStream"]
+
+#: Amplitude weight of an impulse reading the input at rope length l: l ** ADIABATIC_EXPONENT.
+ADIABATIC_EXPONENT = 0.25
+
+
+@dataclass(frozen=True, eq=False)
+class FollowingModes:
+    """What a streaming shaper needs to follow the rope: each mode's frequency over rope
+    length, and each mode's single-mode shaper as phases.
+
+    Parameters
+    ----------
+    ropes : ndarray, shape (points,)
+        Rope lengths of the frequency table, m, ascending.
+    omegas : ndarray, shape (points, modes)
+        Natural frequencies at those lengths, rad/s.
+    phases : ndarray, shape (modes, impulses)
+        Each mode's impulses as phase after the input, rad, ascending from 0.
+    amplitudes : ndarray, shape (modes, impulses)
+        Their amplitudes (each row sums to 1).
+    weighting : bool
+        Weight impulses for the swing's change of amplitude with rope length.
+    """
+
+    ropes: np.ndarray
+    omegas: np.ndarray
+    phases: np.ndarray
+    amplitudes: np.ndarray
+    weighting: bool = True
+
+    @classmethod
+    def from_crane(cls, crane, rope_min: float, rope_max: float, family: str = "zvd",
+                   zeta: float = 0.0, vtol: float = 0.05, points: int = 33,
+                   weighting: bool = True) -> "FollowingModes":
+        """Tabulate a crane's modes over its hoisting range.
+
+        Parameters
+        ----------
+        crane : PendulumChain
+            One crane; its rope length is scaled over the range.
+        rope_min, rope_max : float
+            m, ``0 < rope_min <= rope_max``.
+        family : str
+            The single-mode shaper family, designed at ``rope_min`` (its phases are the
+            same at every length for an undamped design).
+        zeta, vtol : float
+        points : int
+            Table points, in [2, 1000].
+        weighting : bool
+
+        Returns
+        -------
+        FollowingModes
+        """
+        lo = positive("rope_min", rope_min, allow_array=False)
+        hi = positive("rope_max", rope_max, allow_array=False)
+        if hi < lo:
+            raise ValueError(f"rope_max must be >= rope_min (got {lo!r} .. {hi!r})")
+        ropes = np.linspace(lo, hi, count("points", points, 2, 1000)) if hi > lo else np.array([lo, lo * (1 + 1e-9)])
+        l0 = float(np.asarray(crane.rope_length))
+        omegas = np.atleast_2d(np.asarray(crane.scaled(ropes / l0).natural_frequencies()))
+        if omegas.shape[0] != ropes.size:
+            omegas = omegas.T
+        shapers = [design(family, float(w), zeta, vtol) for w in omegas[0]]
+        n = max(len(s) for s in shapers)
+        phases = np.zeros((len(shapers), n))
+        amps = np.zeros((len(shapers), n))
+        for k, s in enumerate(shapers):
+            phases[k, :len(s)] = s.modes[0][0] * s.times
+            phases[k, len(s):] = phases[k, len(s) - 1]
+            amps[k, :len(s)] = s.amplitudes
+        return cls(ropes, omegas, phases, amps, weighting)
+
+    @property
+    def n_modes(self) -> int:
+        return self.omegas.shape[1]
+
+    def omega_at(self, rope: float) -> list:
+        """Each mode's frequency at ``rope`` m (linear in the table, clamped), rad/s."""
+        r = min(max(rope, float(self.ropes[0])), float(self.ropes[-1]))
+        k = 0
+        while k < self.ropes.size - 2 and float(self.ropes[k + 1]) <= r:
+            k += 1
+        w = (r - float(self.ropes[k])) / (float(self.ropes[k + 1]) - float(self.ropes[k]))
+        return [(1 - w) * float(self.omegas[k, m]) + w * float(self.omegas[k + 1, m])
+                for m in range(self.n_modes)]
+
+    def longest_delay(self, dt: float) -> int:
+        """Samples of history the cascade can reach back, at the longest rope."""
+        slowest = self.omegas.min(axis=0)
+        return int(np.ceil(float(np.sum(self.phases[:, -1] / slowest)) / dt)) + 2
+
+
+class FollowingStream:
+    """The rope-following shaper, one sample at a time (used by ``StreamingShaper.push``).
+
+    The arithmetic is written with plain floats in a fixed order, the same as the
+    generated C ``antisway_push_rope``, so the two agree to rounding.
+
+    Parameters
+    ----------
+    modes : FollowingModes
+    dt : float
+        Sample time, s.
+    """
+
+    def __init__(self, modes: FollowingModes, dt: float):
+        self.modes = modes
+        self.dt = positive("dt", dt, allow_array=False)
+        self.size = modes.longest_delay(self.dt) + 4
+        self.x = [0.0] * self.size
+        self.rope = [0.0] * self.size
+        self.phase = [[0.0] * self.size for _ in range(modes.n_modes)]
+        self.omega_prev = [0.0] * modes.n_modes
+        self.n = 0
+
+    def _value(self, buf, pos):
+        """``buf`` at fractional sample index ``pos`` (linear); 0 before the stream started."""
+        if pos < 0.0:
+            return 0.0
+        i = int(pos)
+        f = pos - i
+        if i >= self.n - 1:
+            return buf[(self.n - 1) % self.size]
+        return buf[i % self.size] * (1.0 - f) + buf[(i + 1) % self.size] * f
+
+    def _index_of(self, k, target):
+        """Fractional index where mode k's phase equals ``target`` (-1 before the start)."""
+        ph = self.phase[k]
+        lo = max(0, self.n - self.size)
+        hi = self.n - 1
+        if target < ph[lo % self.size]:
+            return -1.0
+        while hi - lo > 1:
+            mid = (lo + hi) // 2
+            if ph[mid % self.size] <= target:
+                lo = mid
+            else:
+                hi = mid
+        a, b = ph[lo % self.size], ph[hi % self.size]
+        if b <= a:
+            return float(lo)
+        f = (target - a) / (b - a)
+        return lo + (f if f < 1.0 else 1.0)
+
+    def push(self, value: float, rope: float) -> float:
+        """One input sample (the set-point) and the rope length now (m); one output."""
+        m = self.modes
+        n, S, dt = self.n, self.size, self.dt
+        om = m.omega_at(rope)
+        for k in range(m.n_modes):
+            prev = self.phase[k][(n - 1) % S] if n > 0 else 0.0
+            step = 0.5 * (self.omega_prev[k] + om[k]) * dt if n > 0 else 0.0
+            self.phase[k][n % S] = prev + step
+            self.omega_prev[k] = om[k]
+        speed = (rope - self.rope[(n - 1) % S]) / dt if n > 0 else 0.0
+        self.x[n % S] = value
+        self.rope[n % S] = rope
+        self.n = n + 1
+        terms = [(float(n), 1.0)]
+        for k in range(m.n_modes):
+            now = self.phase[k][n % S]
+            centre_shift = 0.0
+            for i in range(m.phases.shape[1]):
+                centre_shift += float(m.amplitudes[k, i]) * float(m.phases[k, i])
+            new = []
+            for pos, w in terms:
+                th = self._value(self.phase[k], pos) if pos >= 0.0 else -1.0
+                reads, amps, total = [], [], 0.0
+                for i in range(m.phases.shape[1]):
+                    a = float(m.amplitudes[k, i])
+                    if a == 0.0:
+                        continue
+                    target = th - float(m.phases[k, i])
+                    tau = self._index_of(k, target) if pos >= 0.0 else -1.0
+                    if m.weighting:
+                        centre = target + centre_shift
+                        if centre <= now:  # before the stream started: the rope then
+                            at = self._index_of(k, centre)
+                            l_c = self._value(self.rope, at if at > 0.0 else 0.0)
+                        else:
+                            l_c = rope + speed * (centre - now) / om[k]
+                        a = a * (l_c if l_c > 1e-9 else 1e-9) ** ADIABATIC_EXPONENT
+                    reads.append(tau)
+                    amps.append(a)
+                    total += a
+                for tau, a in zip(reads, amps):
+                    new.append((tau, w * a / total))
+            terms = new
+        y = 0.0
+        for pos, w in terms:
+            y += w * self._value(self.x, pos)
+        return y
