@@ -24,17 +24,8 @@ import numpy as np
 from ._validate import positive
 from .response import Response
 from .spatial_sim import simulate_spatial
-from .stepping import (
-    RK_A,
-    RK_B,
-    RK_C_END,
-    as_commands,
-    check_hoist,
-    hoist_tables,
-    segment_table,
-    shortest_rope,
-    step_grid,
-)
+from .stepping import (RK_A, RK_B, RK_C_END, as_commands, check_hoist, hoist_tables, segment_table,
+                       shortest_rope, step_grid)
 from .wind import Wind
 
 #: Default phase advance of the fastest mode per step (rad): keeps theta3 within ~3e-9 rad

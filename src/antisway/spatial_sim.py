@@ -13,17 +13,8 @@ from ._validate import positive
 from .motion import AccelCommand
 from .plants.spatial import SpatialChain, basis
 from .response import Response
-from .stepping import (
-    RK_A,
-    RK_B,
-    RK_C_END,
-    as_command,
-    check_hoist,
-    hoist_tables,
-    segment_table,
-    shortest_rope,
-    step_grid,
-)
+from .stepping import (RK_A, RK_B, RK_C_END, as_command, check_hoist, hoist_tables, segment_table,
+                       shortest_rope, step_grid)
 
 __all__ = ["simulate_spatial"]
 

@@ -123,7 +123,6 @@ class SweepSpec:
 
 
 def _values(key, raw, lo, hi, unit):
-
     if isinstance(raw, dict):
         extra = set(raw) - {"min", "max", "count"}
         if extra or not {"min", "max", "count"} <= set(raw):

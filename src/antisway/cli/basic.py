@@ -152,7 +152,6 @@ def cmd_shaper(args) -> int:
 
 
 def _register_shaper(sub):
-
     p = sub.add_parser("shaper", help="design an input shaper and print its impulses")
     p.add_argument("family", choices=list(FAMILIES) + ["si", "robust"], metavar="FAMILY",
                    help="one of: " + ", ".join(list(FAMILIES) + ["si", "robust"]))
@@ -215,7 +214,6 @@ def simulate_report(crane, move, shaper_name=None, zeta=0.0, vtol=0.05, model="n
 
 
 def cmd_simulate(args) -> int:
-
     crane = crane_from_args(args)
     accel_time = args.accel_time if args.accel_time is not None else args.move_time / 5
     move = TrapezoidalMove(args.distance, args.move_time, accel_time)
@@ -269,7 +267,6 @@ def cmd_simulate(args) -> int:
 
 
 def _register_simulate(sub):
-
     p = sub.add_parser("simulate", help="simulate a (shaped) trapezoidal move and measure the swing")
     add_crane_args(p)
     p.add_argument("--distance", type=float, required=True, help="travel distance in m")

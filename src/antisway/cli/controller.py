@@ -18,7 +18,6 @@ from ._common import UsageError, crane_from_args
 # --- from design to the controller ------------------------------------------------------
 
 def cmd_design(args) -> int:
-
     cf = load(args.config)
     if args.out:
         check_target(args.out, args.force)  # before the work, not after
@@ -49,7 +48,6 @@ def cmd_design(args) -> int:
 
 
 def cmd_export(args) -> int:
-
     cf = load(args.config)
     with transactional_dir(args.out, args.force) as tmp:
         facts = export_c(cf, tmp)
@@ -59,7 +57,6 @@ def cmd_export(args) -> int:
 
 
 def cmd_identify(args) -> int:
-
     cols = tuple(c.strip() for c in args.columns.split(",")) if args.columns else None
     if cols is not None and len(cols) != 2:
         raise UsageError("antisway identify: --columns takes two names: time,angle")

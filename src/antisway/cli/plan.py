@@ -14,7 +14,6 @@ from ._common import UsageError
 
 
 def _hoist(args, cf, crane):
-
     if args.hoist_to is None:
         return None
     if cf.hoist_speed is None or cf.hoist_accel is None:
@@ -25,7 +24,6 @@ def _hoist(args, cf, crane):
 
 
 def cmd_plan(args) -> int:
-
     cf = load(args.config)
     crane = cf.crane(args.rope)
     distance = cf.travel if args.distance is None else args.distance
@@ -68,7 +66,6 @@ def cmd_plan(args) -> int:
 
 
 def _write(args, cf, crane, distance, spread, opts, p, rows, vtol):
-
     check_target(args.out, args.force)
     trade = [] if vtol is None else tradeoff(
         crane, distance, cf.v_max, cf.a_max, sample_time=cf.sample_time, vtol=vtol,

@@ -7,17 +7,11 @@ from ..files import MAX_LOG_FILE, check_target, read_limited, transactional_dir
 from ..study import paper
 from ..study.config import StudyConfig
 from ..study.extended import run_extended
-from ..study.pipeline import (
-    reproduce,
-    stage_boundary,
-    stage_calibration,
-    stage_robustness,
-)
+from ..study.pipeline import (reproduce, stage_boundary, stage_calibration, stage_robustness)
 from ._common import Parser, add_executor_flags, executor_from
 
 
 def _study_config(args):
-
     kw = {}
     for name in ("rope_min", "rope_max", "payload_min", "payload_max", "threshold_deg",
                  "accel_fraction", "runs", "spread", "seed"):
@@ -42,7 +36,6 @@ def _factors_from(path):
 
 
 def _run_stage(args, work):
-
     cfg = _study_config(args)
     check_target(args.out, args.force)  # before any worker starts
     with executor_from(args) as ex, transactional_dir(args.out, args.force) as tmp:
@@ -53,7 +46,6 @@ def _run_stage(args, work):
 
 
 def cmd_boundary(args) -> int:
-
     def work(cfg, tmp, ex):
         result, fit = stage_boundary(cfg, tmp, args.quiet, ex)
         c = ", ".join(f"{k} = {v:.5g}" for k, v in fit.constants().items())
@@ -63,7 +55,6 @@ def cmd_boundary(args) -> int:
 
 
 def cmd_calibrate(args) -> int:
-
     def work(cfg, tmp, ex):
         s = stage_calibration(cfg, tmp, quiet=args.quiet, executor=ex).summary()
         means = ", ".join(f"{k} = {s[k]:.5g}" for k in ("a1", "a2", "phi1", "phi2", "b0", "b1", "b2"))
@@ -74,7 +65,6 @@ def cmd_calibrate(args) -> int:
 
 
 def cmd_robustness(args) -> int:
-
     factors = _factors_from(args.calibration) if args.calibration else None
 
     def work(cfg, tmp, ex):
@@ -92,7 +82,6 @@ def cmd_robustness(args) -> int:
 
 
 def cmd_reproduce(args) -> int:
-
     def work(cfg, tmp, ex):
         h = reproduce(cfg, tmp, args.quiet, ex)
         pm = paper.CALIBRATION_MEANS
@@ -109,7 +98,6 @@ def cmd_reproduce(args) -> int:
 
 
 def cmd_extended(args) -> int:
-
     check_target(args.out, args.force)
     with transactional_dir(args.out, args.force) as tmp:
         h = run_extended(tmp, args.quiet)

@@ -10,7 +10,6 @@ from ._common import add_executor_flags, executor_from
 
 
 def cmd_sweep(args) -> int:
-
     spec = load_spec(args.config)
     with executor_from(args) as ex, progress_bar("sweep", spec.n_chunks, args.quiet) as bar:
         try:

@@ -5,14 +5,8 @@
 from .digital import discretization_report, discretize, shape_sampled
 from .families import mzv, zv, zvd, zvdd, zvddd
 from .following import FollowingModes, FollowingStream
-from .optimal import (
-    band,
-    box_frequency_bands,
-    min_duration_shaper,
-    robust_box,
-    si,
-    worst_residual_over_box,
-)
+from .optimal import (band, box_frequency_bands, min_duration_shaper, robust_box, si,
+                      worst_residual_over_box)
 from .registry import FAMILIES, Family, design, get_family, multimode
 from .residual import residual_vibration
 from .shaper import Shaper

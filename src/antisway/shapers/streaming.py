@@ -61,7 +61,6 @@ class DigitalFilter:
     dt: float
 
     def __post_init__(self):
-
         delays = finite_vector("delays", self.delays)
         if np.any(delays < 0) or np.any(delays != np.rint(delays)) or np.any(np.diff(delays) < 0):
             raise ValueError("delays must be ascending non-negative integers (samples)")
@@ -75,7 +74,6 @@ class DigitalFilter:
 
     @classmethod
     def from_shaper(cls, shaper: Shaper, dt: float) -> "DigitalFilter":
-
         d = discretize(shaper, dt)
         return cls(np.rint(d.times / dt).astype(int), d.amplitudes.copy(), float(dt))
 
@@ -253,7 +251,6 @@ class ShaperTable:
     amplitudes: np.ndarray
 
     def __post_init__(self):
-
         ropes = finite_vector("ropes", self.ropes)
         if np.any(ropes <= 0) or np.any(np.diff(ropes) <= 0):
             raise ValueError("ropes must be rope lengths > 0 m in strictly ascending order")

@@ -36,7 +36,6 @@ class StudyConfig:
     methods: tuple | None = None  # None: every method of the registry
 
     def method_names(self) -> list:
-
         names = list(METHODS) if self.methods is None else list(self.methods)
         for n in names:
             if n not in METHODS:
@@ -46,7 +45,6 @@ class StudyConfig:
         return names
 
     def __post_init__(self):
-
         positive("grid step", self.grid_step, allow_array=False)
         positive("threshold_deg", self.threshold_deg, allow_array=False)
         a = fraction("accel_fraction", self.accel_fraction)

@@ -85,7 +85,6 @@ class WindRow:
 
 
 def _monopile():
-
     p = MONOPILE
     top, bottom = p["density_top_kg_m"], p["density_bottom_kg_m"]
     L = p["length_m"]

@@ -15,14 +15,7 @@ import numpy as np
 from .. import metrics
 from ..motion import AccelCommand, HoistMove, TrapezoidalMove, shape
 from ..rope_following import follow_rope
-from ..shapers import (
-    Shaper,
-    ShaperTable,
-    StreamingShaper,
-    design,
-    multimode,
-    triangle_smoother,
-)
+from ..shapers import (Shaper, ShaperTable, StreamingShaper, design, multimode, triangle_smoother)
 from ..simulate import simulate
 
 #: (label, when the hoist starts relative to the travel): before, during, after.
@@ -60,7 +53,6 @@ class HoistingRow:
 
 
 def _fixed(family, crane, rope, zeta, vtol):
-
     c = crane.scaled(rope / float(np.asarray(crane.rope_length)))
     return multimode(family, np.atleast_1d(c.natural_frequencies()), zeta, vtol, prune_tol=None)
 

@@ -11,14 +11,8 @@ from pathlib import Path
 import numpy as np
 
 from .. import boundary as bnd
-from ..correction import (
-    PAPER_NAMES,
-    PARAMS,
-    calibrate,
-    corrected_theta3,
-    nonlinear_impulse_reference,
-    sample_times,
-)
+from ..correction import (PAPER_NAMES, PARAMS, calibrate, corrected_theta3,
+                          nonlinear_impulse_reference, sample_times)
 from ..files import write_csv, write_json
 from ..plants import SlenderPayloadCrane
 from ..progress import progress_bar
