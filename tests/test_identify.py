@@ -47,7 +47,8 @@ def test_single_mode_point_mass():
     keep = ~np.isnan(th)
     r = identify(t[keep], th[keep], 1)
     assert r.omegas[0] == pytest.approx(w, rel=0.005) and r.zetas[0] == pytest.approx(0.02, abs=0.005)
-    assert correction_factors(r, crane) == {"a2": pytest.approx(1.02, rel=0.005)}
+    f = correction_factors(r, crane)
+    assert f["a2"] == pytest.approx(1.02, rel=0.005) and f["factors"] == [f["a2"]]
 
 
 def _csv(t, th, header="t,theta"):

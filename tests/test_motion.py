@@ -8,6 +8,8 @@ from scipy.integrate import cumulative_trapezoid
 from antisway.motion import AccelCommand, SCurveMove, TrapezoidalMove, shape
 from antisway.shapers import FAMILIES, design, multimode
 
+SINGLE_MODE = [name for name, f in FAMILIES.items() if not f.needs_box]
+
 
 def test_trapezoid_profile_values():
     m = TrapezoidalMove(9.0, 3.0, 0.6)
@@ -41,7 +43,7 @@ def test_s_curve_is_jerk_limited_and_arrives():
 @given(st.floats(0.01, 0.99), st.integers(0, 7))
 def test_shaped_command_is_the_convolution(frac, fam):
     move = TrapezoidalMove(4.0, 5.0, 1.2)
-    s = design(list(FAMILIES)[fam], 1.7, 0.1)
+    s = design(SINGLE_MODE[fam], 1.7, 0.1)
     shaped = shape(move, s)
     ref = move.command()
     t = frac * shaped.end_time + np.linspace(0, 0.01, 5)
@@ -49,7 +51,7 @@ def test_shaped_command_is_the_convolution(frac, fam):
     np.testing.assert_allclose(shaped.evaluate(t)[0], direct, atol=1e-12)
 
 
-@pytest.mark.parametrize("name", list(FAMILIES))
+@pytest.mark.parametrize("name", SINGLE_MODE)
 def test_shaping_never_changes_where_the_trolley_stops(name):
     for move in (TrapezoidalMove(9.0, 3.0, 0.6), SCurveMove(2.0, 6.0, 1.5, 0.5)):
         shaped = shape(move, design(name, 2.2, 0.05))

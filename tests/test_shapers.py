@@ -5,7 +5,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from antisway import SlenderPayloadCrane
-from antisway.shapers import (FAMILIES, Shaper, design, discretize, shape_sampled, ei, ei2, ei3, multimode, mzv,
+from antisway.shapers import (FAMILIES, Shaper, design, design_for_crane, discretize, shape_sampled, ei, ei2, ei3, multimode, mzv,
                               robust_box, si, um_zv, worst_residual_over_box, zv, zvd, zvdd,
                               zvddd)
 
@@ -187,12 +187,43 @@ def test_dual_zvd_cancels_both_modes():
 
 def test_registry_covers_every_family_and_rejects_unknown():
     assert set(FAMILIES) == {"zv", "zvd", "zvdd", "zvddd", "mzv", "ei", "ei2", "ei3", "um-zv",
-                             "uniform-smoother", "triangle-smoother"}
-    for name in FAMILIES:
+                             "uniform-smoother", "triangle-smoother", "si", "robust"}
+    crane = SlenderPayloadCrane(8.0, 3.0)
+    for name, fam in FAMILIES.items():
+        if fam.needs_box:  # no single-mode form: designed over a crane's box only
+            with pytest.raises(ValueError, match="uncertainty box"):
+                design(name, 2.0)
+            s = design_for_crane(name, crane, 0.0, 0.05, 0.1)
+            assert s.amplitudes.sum() == pytest.approx(1.0, abs=1e-9)
+            # under vtol (plus the LP's margin) at every mode over the box
+            assert worst_residual_over_box(s, crane, 0.1) <= 0.05 * 1.05
+            continue
         s = design(name, 2.0, 0.05, 0.05)
         assert s.amplitudes.sum() == pytest.approx(1.0, abs=1e-12)
     with pytest.raises(ValueError, match="shaper family must be one of"):
         design("nope", 1.0)
+
+
+def test_family_traits_decide_the_modes_a_crane_is_shaped_on():
+    crane = SlenderPayloadCrane(8.0, 3.0)
+    w = crane.natural_frequencies()
+    for name, fam in FAMILIES.items():
+        if fam.needs_box:
+            continue
+        s = design_for_crane(name, crane, 0.0, 0.05, prune_tol=None)
+        want = w[:1] if fam.modes == "lowest" else w
+        # the product of one single-mode design per shaped mode, nothing else
+        ref = Shaper.unit()
+        for omega in want:
+            ref = ref * design(name, float(omega), 0.0, 0.05)
+        np.testing.assert_allclose(s.times, ref.times, atol=1e-12)
+        np.testing.assert_allclose(s.amplitudes, ref.amplitudes, atol=1e-12)
+    assert FAMILIES["triangle-smoother"].modes == "lowest" and FAMILIES["zvd"].modes == "all"
+    # correction factors scale the design frequencies, one per mode
+    s = design_for_crane("zvd", crane, factors=[1.1, 0.9], prune_tol=None)
+    np.testing.assert_allclose(sorted(w for w, _ in s.modes), sorted(w * [1.1, 0.9]), rtol=1e-12)
+    with pytest.raises(ValueError, match="factors"):
+        design_for_crane("zvd", crane, factors=[1.0])
 
 
 # --- optimal designs ----------------------------------------------------------------------

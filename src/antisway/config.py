@@ -5,11 +5,14 @@ Example (see ``examples/``)::
     [crane]
     rope_length = { min = 4.0, max = 18.0 }   # m: one value, or the hoisting range
     [payload]
-    type = "slender"                         # point-mass | slender | hook-and-load | profile
-    length = 3.0                             # m (slender, profile)
-    mass = 1.0                               # kg (point-mass, slender, hook-and-load)
-    # rigging = 2.0                          # m, hook to load (hook-and-load)
+    type = "slender"                         # any key of antisway.PLANTS
+    length = 3.0                             # m (slender, profile, rigged-rod)
+    mass = 1.0                               # kg (every rig with a load)
+    # rigging = 2.0                          # m, hook to load (hook-and-load, rigged-rod)
     # density = [900.0, 600.0, 300.0]        # kg/m, evenly spaced top to bottom (profile)
+    # [[payload.link]]                       # type = "chain": one table per link below the
+    # length = 2.0                           #   hook, top to bottom; also mass (kg), centre
+    #                                        #   (m), inertia (kg m^2), damping (N m s/rad)
     [hook]
     mass = 0.0                               # kg, hook block at the rope's end
     [drive]
@@ -19,7 +22,7 @@ Example (see ``examples/``)::
     hoist_speed = 0.5                        # m/s, optional
     hoist_accel = 0.25                       # m/s^2, optional
     [design]
-    shaper = "zvd"                           # registry name, or "robust"
+    shaper = "zvd"                           # any family of antisway.shapers.FAMILIES
     zeta = 0.0
     vtol = 0.05
     uncertainty = { rope = 0.1, payload = 0.1 }
@@ -31,8 +34,8 @@ Example (see ``examples/``)::
     block_time = 0.1                         # s, acceleration held constant per block
     # jerk_max = 2.0                         # m/s^3, optional
     [correction]                             # optional, e.g. from `antisway identify`
-    a1 = 1.0                                 # measured / model frequency, higher mode
-    a2 = 1.0                                 # the same for the lowest (or only) mode
+    factors = [1.0, 1.0]                     # measured / model frequency per mode, lowest
+                                             # first; or a1 (higher), a2 (lowest) for two
 
 Every problem is reported as one :class:`ConfigError` (a ``ValueError``) naming the key,
 the value and what is allowed.
@@ -51,7 +54,7 @@ except ModuleNotFoundError:  # pragma: no cover - Python 3.10
 from .constants import LENGTH_RANGE, MAX_MASS, STANDARD_GRAVITY
 from .files import MAX_CRANE_FILE, read_limited
 from .plants import PLANTS, build_plant
-from .plants.registry import REQUIRED
+from .plants.registry import LINK_KEYS, REQUIRED
 from .shapers import FAMILIES
 
 MAX_LENGTH = LENGTH_RANGE[1]
@@ -128,7 +131,7 @@ class CraneFile:
     travel : float
         The move used for predictions, m.
     shaper : str
-        A shaper family, or ``"robust"``.
+        A shaper family (``antisway.shapers.FAMILIES``).
     zeta, vtol : float
         Design damping ratio and residual tolerance.
     rope_uncertainty, payload_uncertainty : float
@@ -140,8 +143,8 @@ class CraneFile:
     table_points : int
         Rope lengths tabulated over the hoisting range.
     name : str
-    a1, a2 : float
-        Frequency correction factors of the higher and the lowest mode.
+    factors : tuple of float, optional
+        Measured over model frequency per mode, lowest first (``[correction]``).
     hoist_speed, hoist_accel : float, optional
         Hoist limits, m/s, m/s^2.
     plan : tuple, optional
@@ -171,8 +174,7 @@ class CraneFile:
     sample_time: float
     table_points: int
     name: str = ""
-    a1: float = 1.0  # frequency factor of the higher mode (the paper's a1)
-    a2: float = 1.0  # frequency factor of the lowest mode (the paper's a2)
+    factors: tuple | None = None  # measured / model frequency per mode, lowest first
     hoist_speed: float | None = None  # m/s
     hoist_accel: float | None = None  # m/s^2
     plan: tuple | None = None  # ((key, value), ...) of the [plan] section, if given
@@ -184,22 +186,28 @@ class CraneFile:
     def plan_options(self) -> dict:
         """Keyword arguments of :func:`antisway.plan.plan_move` from ``[plan]`` (defaults
         where the section is silent): tolerance (rad), block_time, jerk_max, max_duration."""
-        import math
-
         given = dict(self.plan or ())
         return {"tolerance": math.radians(given.get("tolerance_deg", 0.1)),
                 "block_time": given.get("block_time", 0.1), "jerk_max": given.get("jerk_max"),
                 "max_duration": given.get("max_duration")}
 
     @property
-    def payload_length(self) -> float | None:
-        """The payload's (or the rigging's) length in m; None for a point mass."""
-        f = dict(self.payload_fields)
-        return f.get("length", f.get("rigging"))
+    def plant_type(self):
+        """The rig's registry entry (:class:`antisway.plants.PlantType`)."""
+        return PLANTS[self.payload]
 
-    def frequency_factors(self):
-        """Factors per mode, ascending (point mass: the one mode takes a2)."""
-        return (self.a2,) if self.payload == "point-mass" else (self.a2, self.a1)
+    @property
+    def payload_length(self) -> float | None:
+        """The length a sweep's payload axis varies (the rig's ``sweep_length``), m; None
+        for a rig without one."""
+        key = self.plant_type.sweep_length
+        return None if key is None else dict(self.payload_fields).get(key)
+
+    def frequency_factors(self) -> tuple:
+        """Measured over model frequency per mode, lowest first (1.0 where none is given)."""
+        if self.factors is not None:
+            return self.factors
+        return (1.0,) * self.crane().n_modes
 
     @property
     def hoisting(self) -> bool:
@@ -212,22 +220,24 @@ class CraneFile:
 
     def crane(self, rope_length=None):
         """The crane model at ``rope_length`` (default nominal); arrays make a batch."""
-
         l = self.rope_nominal if rope_length is None else rope_length
-        fields = {k: (list(v) if isinstance(v, tuple) else v) for k, v in self.payload_fields}
-        return build_plant(self.payload, l, g=self.g, **fields)
+        return build_plant(self.payload, l, g=self.g, **self.rig_fields())
+
+    def rig_fields(self) -> dict:
+        """The rig's fields as its builder takes them (lists, and dicts for link tables)."""
+        return _thawed(self.payload, self.payload_fields)
 
 
 SECTIONS = {
     "crane": ("rope_length", "g", "name"),
-    "payload": ("type", "length", "mass", "rigging", "density"),
+    "payload": (),  # "type" and every rig's payload fields: see payload_keys()
     "hook": ("mass",),
     "drive": ("v_max", "a_max", "travel", "hoist_speed", "hoist_accel", "travel_x", "travel_y",
               "v_max_y", "a_max_y", "hoist_during_move", "hoist_start_length",
               "hoist_end_length"),
     "design": ("shaper", "zeta", "vtol", "uncertainty", "prune"),
     "controller": ("sample_time", "table_points"),
-    "correction": ("a1", "a2"),
+    "correction": ("factors", "a1", "a2"),
     "plan": ("tolerance_deg", "block_time", "jerk_max", "max_duration"),
     # read by antisway.sweep (antisway sweep); checked here only for unknown keys
     "sweep": ("rope", "payload", "hook_mass", "travel", "speed", "shaper", "spread",
@@ -260,7 +270,7 @@ def parse(text: str) -> CraneFile:
         raise ConfigError(f"not valid TOML: {err}") from None
     _no_unknown("file", data, SECTIONS)
     for sec, keys in SECTIONS.items():
-        _no_unknown(sec, _table(sec, data.get(sec, {})), keys)
+        _no_unknown(sec, _table(sec, data.get(sec, {})), payload_keys() if sec == "payload" else keys)
     crane = data.get("crane", {})
     if "rope_length" not in crane:
         raise ConfigError("crane.rope_length is required (a number in m, or {min, max})")
@@ -323,7 +333,7 @@ def parse(text: str) -> CraneFile:
 
     design = data.get("design", {})
     shaper = design.get("shaper", "zvd")
-    allowed = list(FAMILIES) + ["robust"]
+    allowed = list(FAMILIES)
     if shaper not in allowed:
         raise ConfigError(f"design.shaper must be one of {', '.join(allowed)} (got {shaper!r})")
     zeta = number("design.zeta", design.get("zeta", 0.0), 0, 1, lo_open=False, hi_open=True)
@@ -341,15 +351,13 @@ def parse(text: str) -> CraneFile:
     pts = ctl.get("table_points", 8)
     if isinstance(pts, bool) or not isinstance(pts, int) or not 2 <= pts <= 64:
         raise ConfigError(f"controller.table_points must be an integer in [2, 64] (got {pts!r})")
-    corr = data.get("correction", {})
-    a1 = number("correction.a1", corr.get("a1", 1.0), 0.5, 2.0, lo_open=False)
-    a2 = number("correction.a2", corr.get("a2", 1.0), 0.5, 2.0, lo_open=False)
-    if kind == "point-mass" and "a1" in corr:
-        raise ConfigError("correction.a1 applies only to a slender payload (a point mass has one "
-                          "mode: use correction.a2)")
-    if shaper == "robust" and corr:
-        raise ConfigError("correction applies to the shaper families, not design.shaper = 'robust' "
-                          "(its uncertainty box already covers the frequency error)")
+    try:  # the rig must build at both ends of the rope range (masses, lengths, density)
+        n_modes = build_plant(kind, lo, g=g, **_thawed(kind, fields)).n_modes
+        build_plant(kind, hi, g=g, **_thawed(kind, fields))
+    except ValueError as err:
+        raise ConfigError(f"payload: {err}") from None
+    factors = _correction(_table("correction", data.get("correction", {})), n_modes,
+                          FAMILIES[shaper])
     plan = None
     if "plan" in data:
         sec = data["plan"]
@@ -363,20 +371,63 @@ def parse(text: str) -> CraneFile:
         if dict(plan).get("block_time", 0.1) < dt:
             raise ConfigError(f"plan.block_time must be >= controller.sample_time = {dt:g} s "
                               f"(got {dict(plan)['block_time']!r})")
-    cf = CraneFile(lo, hi, kind, fields, g, v_max, a_max, travel, shaper, zeta, vtol, ru, pu,
-                   prune, dt, pts, name, a1, a2, hoist_speed, hoist_accel, plan, travel_y,
-                   v_max_y, a_max_y, hoist_move)
-    try:  # the rig must build at both ends of the rope range (masses, lengths, density)
-        cf.crane(lo)
-        cf.crane(hi)
-    except ValueError as err:
-        raise ConfigError(f"payload: {err}") from None
-    return cf
+    return CraneFile(lo, hi, kind, fields, g, v_max, a_max, travel, shaper, zeta, vtol, ru, pu,
+                     prune, dt, pts, name, factors, hoist_speed, hoist_accel, plan, travel_y,
+                     v_max_y, a_max_y, hoist_move)
+
+
+def payload_keys() -> tuple:
+    """Every key a ``[payload]`` section may hold.
+
+    Returns
+    -------
+    tuple of str
+        ``type`` and each registered rig's payload fields.
+    """
+    keys = ["type"]
+    for spec in PLANTS.values():
+        keys += [k for k, f in spec.fields.items() if f.section == "payload" and k not in keys]
+    return tuple(keys)
+
+
+def _thawed(kind, fields):
+    """A rig's fields as its builder takes them (lists, and dicts for link tables)."""
+    kinds = {k: f.kind for k, f in PLANTS[kind].fields.items()}
+    return {k: ([dict(p) for p in v] if kinds[k] == "links" else
+                list(v) if isinstance(v, tuple) else v) for k, v in fields}
+
+
+def _correction(corr, n_modes, family):
+    """Frequency factors per mode from ``[correction]`` (None when the section is empty)."""
+    if not corr:
+        return None
+    if family.needs_box:
+        raise ConfigError(f"correction applies to the shaper families designed on the modes, not "
+                          f"design.shaper = {family.name!r} (its uncertainty box already covers "
+                          "the frequency error)")
+    if "factors" in corr:
+        if "a1" in corr or "a2" in corr:
+            raise ConfigError("give correction.factors or correction.a1/a2, not both")
+        raw = corr["factors"]
+        if not isinstance(raw, list) or len(raw) != n_modes:
+            raise ConfigError(f"correction.factors must be a list of {n_modes} numbers, one per "
+                              f"mode of this rig, lowest first (got {raw!r})")
+        return tuple(number(f"correction.factors[{k}]", v, 0.5, 2.0, lo_open=False)
+                     for k, v in enumerate(raw))
+    if n_modes == 1 and "a1" in corr:
+        raise ConfigError("correction.a1 applies only to a rig with two modes (this one has one "
+                          "mode: use correction.a2)")
+    if n_modes > 2:
+        raise ConfigError(f"correction.a1 and a2 name the two modes of a two-link rig; this rig "
+                          f"has {n_modes} modes: use correction.factors = [...] (lowest first)")
+    a2 = number("correction.a2", corr.get("a2", 1.0), 0.5, 2.0, lo_open=False)
+    if n_modes == 1:
+        return (a2,)
+    return (a2, number("correction.a1", corr.get("a1", 1.0), 0.5, 2.0, lo_open=False))
 
 
 def _payload(payload, hook):
     """(type, fields) of the ``[payload]`` and ``[hook]`` sections, validated per type."""
-
     kind = payload.get("type", "point-mass")
     if kind not in PLANTS:
         raise ConfigError(f"payload.type must be one of {', '.join(repr(k) for k in PLANTS)} "
@@ -391,21 +442,46 @@ def _payload(payload, hook):
         if key not in spec:
             raise ConfigError(f"{where} does not apply to payload.type = {kind!r} "
                               f"(it takes: {', '.join(spec) or 'no fields'})")
-        if key == "density":
-            if not (isinstance(value, list) and len(value) >= 3):
-                raise ConfigError(f"payload.density must be a list of at least 3 numbers in kg/m, "
-                                  f"evenly spaced from the payload's top to its bottom (got {value!r})")
-            value = tuple(number(f"payload.density[{i}]", v, 0, MAX_MASS, lo_open=False)
-                          for i, v in enumerate(value))
-        else:
-            value = number(where, value, 0, MAX_MASS if key.endswith("mass") else MAX_LENGTH,
-                            lo_open=key != "hook_mass")
-        fields.append((key, value))
-    for key, (unit, default) in spec.items():
-        if default is REQUIRED and key not in given:
+        fields.append((key, _field_value(where, spec[key], value)))
+    for key, f in spec.items():
+        if f.default is REQUIRED and key not in given:
             where = "hook.mass" if key == "hook_mass" else f"payload.{key}"
-            raise ConfigError(f"{where} is required for payload.type = {kind!r} ({unit})")
+            raise ConfigError(f"{where} is required for payload.type = {kind!r} ({f.unit})")
     return kind, tuple(fields)
+
+
+#: Ranges of the numbers of one ``[[payload.link]]`` table: (low, high, low end open).
+_LINK_RANGES = {"length": (0.0, MAX_LENGTH, True), "mass": (0.0, MAX_MASS, False),
+                "centre": (0.0, MAX_LENGTH, False),
+                "inertia": (0.0, MAX_MASS * MAX_LENGTH ** 2, False), "damping": (0.0, 1e12, False)}
+#: Most links a chain may list.
+MAX_LINKS = 16
+
+
+def _field_value(where, f, value):
+    """One rig field from the file, checked by its kind; hashable (tuples for lists)."""
+    if f.kind == "samples":
+        if not (isinstance(value, list) and len(value) >= 3):
+            raise ConfigError(f"{where} must be a list of at least 3 numbers in {f.unit}, "
+                              f"evenly spaced from the payload's top to its bottom (got {value!r})")
+        return tuple(number(f"{where}[{i}]", v, 0, MAX_MASS, lo_open=False)
+                     for i, v in enumerate(value))
+    if f.kind == "links":
+        if not (isinstance(value, list) and value and all(isinstance(x, dict) for x in value)):
+            raise ConfigError(f"{where} must be one or more [[{where}]] tables ({f.unit})")
+        if len(value) > MAX_LINKS:
+            raise ConfigError(f"{where} takes at most {MAX_LINKS} links (got {len(value)})")
+        links = []
+        for k, table in enumerate(value):
+            _no_unknown(f"{where}[{k}]", table, tuple(LINK_KEYS))
+            if "length" not in table:
+                raise ConfigError(f"{where}[{k}].length is required (m)")
+            links.append(tuple((key, number(f"{where}[{k}].{key}", table[key], lo, hi, lo_open=op))
+                               for key, (lo, hi, op) in _LINK_RANGES.items() if key in table))
+        return tuple(links)
+    _, hi, lo_open = f.limits()
+    return number(where, value, 0.0, hi if f.kind != "length" else MAX_LENGTH,
+                  lo_open=f.kind != "hook")
 
 
 def load(path) -> CraneFile:

@@ -10,7 +10,8 @@ from .config import CraneFile
 from .motion import HoistMove, TrapezoidalMove, shape
 from .plants.spatial import SpatialChain
 from .rope_following import FollowingModes, follow_rope
-from .shapers import DigitalFilter, Shaper, ShaperTable, design, multimode, robust_box
+from .shapers import (DigitalFilter, Shaper, ShaperTable, design, design_for_crane, get_family,
+                      single_mode_family)
 from .simulate import simulate
 
 
@@ -35,17 +36,19 @@ def design_shaper(cf: CraneFile, rope_length: float | None = None) -> Shaper:
 
 @lru_cache(maxsize=64)
 def _design(cf: CraneFile, rope_length: float) -> Shaper:
-    crane = cf.crane(rope_length)
-    if cf.shaper == "robust":
-        return robust_box(crane, (cf.rope_uncertainty, cf.payload_uncertainty), cf.vtol, cf.zeta)
-    omegas = np.atleast_1d(crane.natural_frequencies()) * np.array(cf.frequency_factors())
-    return multimode(cf.shaper, omegas, cf.zeta, cf.vtol, prune_tol=cf.prune or None)
+    return design_for_crane(cf.shaper, cf.crane(rope_length), cf.zeta, cf.vtol,
+                            (cf.rope_uncertainty, cf.payload_uncertainty),
+                            cf.frequency_factors(), prune_tol=cf.prune or None)
 
 
 def _mode_factors(cf: CraneFile, rope: float) -> list:
-    """One single-mode shaper of the configured family per mode at ``rope`` m (unpruned)."""
+    """One single-mode shaper of the configured family per shaped mode at ``rope`` m
+    (unpruned): every mode, or the lowest only, as the family's traits say."""
+    fam = get_family(cf.shaper)
     om = np.atleast_1d(cf.crane(rope).natural_frequencies()) * np.array(cf.frequency_factors())
-    return [design(cf.shaper, float(w), cf.zeta, cf.vtol) for w in om]
+    if fam.modes == "lowest":
+        om = om[:1]
+    return [design(fam, float(w), cf.zeta, cf.vtol) for w in om]
 
 
 def shaper_table(cf: CraneFile) -> ShaperTable:
@@ -65,9 +68,10 @@ def shaper_table(cf: CraneFile) -> ShaperTable:
         s = design_shaper(cf)
         return ShaperTable(np.array([cf.rope_nominal]), s.times[None, :].copy(),
                            s.amplitudes[None, :].copy())
-    if cf.shaper == "robust":
-        raise ValueError("design.shaper = 'robust' has no fixed impulse structure to tabulate "
-                         "over the hoisting range; use a closed-form family (zv, zvd, ei, ...)")
+    if get_family(cf.shaper).needs_box:
+        raise ValueError(f"design.shaper = {cf.shaper!r} has no fixed impulse structure to "
+                         "tabulate over the hoisting range; use a family with a single-mode "
+                         "form (zv, zvd, ei, ...)")
     # the nominal rope is a table point, so the table there is the nominal filter exactly
     return ShaperTable.build(lambda rope: _mode_factors(cf, rope), cf.rope_min, cf.rope_max,
                              cf.table_points, include=[cf.rope_nominal])
@@ -115,7 +119,7 @@ def _cases(cf: CraneFile):
     """(label, rope, payload factor pairs) for the nominal and the corners of the box."""
     ru, pu = cf.rope_uncertainty, cf.payload_uncertainty
     corners = [(1.0, 1.0)] + [(1 + a * ru, 1 + b * pu) for a in (-1, 1) for b in (-1, 1)]
-    if cf.payload == "point-mass":
+    if cf.crane().n_links == 1:  # nothing below the rope to stretch
         corners = [(1.0, 1.0), (1 - ru, 1.0), (1 + ru, 1.0)]
     ropes = [cf.rope_min, cf.rope_nominal, cf.rope_max] if cf.hoisting else [cf.rope_nominal]
     return ropes, corners
@@ -151,7 +155,7 @@ def predictions(cf: CraneFile, window: float = 30.0) -> list:
         peak = np.degrees(metrics.peak_swing(r))
         for k, (f_rope, f_payload) in enumerate(corners):
             rows.append({"rope_design_m": rope, "rope_m": rope * f_rope,
-                         "payload_m": None if cf.payload == "point-mass"
+                         "payload_m": None if cf.payload_length is None
                          else cf.payload_length * f_payload,
                          "case": "nominal" if (f_rope, f_payload) == (1.0, 1.0) else "box corner",
                          "unshaped_residual_deg": float(res[k, 0]),
@@ -258,7 +262,7 @@ def hoisting_during_move(cf: CraneFile, window: float = 30.0) -> list:
     for name, rope in ((f"fixed at {l0:g} m", l0), (f"fixed at {l1:g} m", l1)):
         c = shape(move, design_shaper(cf, rope))
         commands[name] = (c, c.end_time)
-    family = "zvd" if cf.shaper == "robust" else cf.shaper
+    family = single_mode_family(cf.shaper).name
     f = follow_rope(crane, cf.travel, cf.v_max, cf.a_max, hoist, family=family, zeta=cf.zeta,
                     vtol=cf.vtol)
     commands["following the rope"] = (f.command(), f.end_time)
@@ -276,8 +280,8 @@ def hoisting_during_move(cf: CraneFile, window: float = 30.0) -> list:
 def following_modes(cf: CraneFile):
     """The crane's modes over its hoisting range, for shaping that follows the rope.
 
-    The configured family on every mode (ZVD where the file designs a robust shaper, which
-    has no single-mode form), frequencies scaled by the file's correction factors.
+    The configured family on every mode (``shapers.FALLBACK_FAMILY`` where the configured
+    family has no single-mode form), frequencies scaled by the file's correction factors.
 
     Parameters
     ----------
@@ -288,8 +292,10 @@ def following_modes(cf: CraneFile):
     FollowingModes
     """
 
-    family = "zvd" if cf.shaper == "robust" else cf.shaper
+    family = single_mode_family(cf.shaper).name
     modes = FollowingModes.from_crane(cf.crane(), cf.rope_min, cf.rope_max, family, cf.zeta,
                                       cf.vtol)
     scaled = modes.omegas * np.array(cf.frequency_factors())[None, :]
-    return FollowingModes(modes.ropes, scaled, modes.phases, modes.amplitudes, modes.weighting)
+    keep = 1 if single_mode_family(cf.shaper).modes == "lowest" else scaled.shape[1]
+    return FollowingModes(modes.ropes, scaled[:, :keep], modes.phases[:keep],
+                          modes.amplitudes[:keep], modes.weighting)

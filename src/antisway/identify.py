@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import csv
 import io
+import itertools
 from dataclasses import dataclass
 
 import numpy as np
@@ -213,7 +214,11 @@ def identify(t, theta, modes: int = 2, omega_range: tuple[float, float] | None =
 
 
 def correction_factors(identified: Identified, crane) -> dict:
-    """Identified over model frequency per mode, in the paper's names.
+    """Identified over model frequency per mode, for a crane file's ``[correction]``.
+
+    Each identified frequency is matched to one model mode, in order, so that the sum of
+    ``|log(identified / model)|`` is least (a log rarely shows the high modes of a long
+    chain). Modes the log does not show keep the factor 1.
 
     Parameters
     ----------
@@ -224,13 +229,27 @@ def correction_factors(identified: Identified, crane) -> dict:
     Returns
     -------
     dict
-        ``a1`` (higher mode) and ``a2`` (lowest mode), or ``a2`` only for one mode.
+        ``factors`` (one per model mode, lowest first), ``matched_modes`` (the model mode,
+        from 0, of each identified frequency), and for a rig of one or two modes with every
+        mode identified also the paper's ``a1`` (higher mode) and ``a2`` (lowest mode).
+
+    Raises
+    ------
+    LogError
+        More frequencies identified than the model has modes.
     """
     model = np.atleast_1d(crane.natural_frequencies())
-    if model.size != identified.omegas.size:
-        raise LogError(f"the crane model has {model.size} modes but {identified.omegas.size} were "
-                       "identified (use --modes to match)")
-    ratio = identified.omegas / model
-    if model.size == 1:
-        return {"a2": float(ratio[0])}
-    return {"a1": float(ratio[1]), "a2": float(ratio[0])}
+    seen = identified.omegas
+    if seen.size > model.size:
+        raise LogError(f"the crane model has {model.size} modes but {seen.size} were identified "
+                       "(use --modes to match)")
+    best = min(itertools.combinations(range(model.size), seen.size),
+               key=lambda idx: float(np.sum(np.abs(np.log(seen / model[list(idx)])))))
+    factors = np.ones(model.size)
+    factors[list(best)] = seen / model[list(best)]
+    out = {"factors": factors.tolist(), "matched_modes": list(best)}
+    if model.size == seen.size == 1:
+        out["a2"] = float(factors[0])
+    elif model.size == seen.size == 2:
+        out.update(a1=float(factors[1]), a2=float(factors[0]))
+    return out

@@ -30,7 +30,7 @@ import numpy as np
 from . import metrics
 from ._validate import positive
 from .motion import AccelCommand, TrapezoidalMove, shape
-from .shapers import multimode, robust_box
+from .shapers import FAMILIES, design_for_crane, get_family
 from .simulate import simulate
 
 #: The box is checked on the nonlinear chain at these (rope, payload) factors x spread.
@@ -505,13 +505,20 @@ def matched_vtol(crane, distance: float, v_max: float, a_max: float, tolerance: 
     return float(np.clip(0.9 * tolerance / max(base, 1e-300), 1e-3, 0.5))
 
 
+def _comparison(families):
+    """The families compared with the planner: those named, or the registry's default."""
+    if families is None:
+        return [f for f in FAMILIES.values() if f.in_comparison]
+    return [get_family(f) for f in families]
+
+
 def shaped_moves(crane, distance: float, v_max: float, a_max: float, spread, vtol: float = 0.05,
-                 families=("zv", "zvd", "ei", "triangle-smoother"), window: float = 30.0) -> list[dict]:
+                 families=None, window: float = 30.0) -> list[dict]:
     """Move time and worst nonlinear residual over the box of shaped trapezoids.
 
-    Each family on every nominal mode, and the robust box design: plain (the shaper's
-    length added to the fastest trapezoid) and at the drive limits
-    (:func:`shaped_at_limits`).
+    Each family designed for the nominal crane as its traits say (on every mode, the lowest
+    only, or over the box): plain (the shaper's length added to the fastest trapezoid) and
+    at the drive limits (:func:`shaped_at_limits`).
 
     Parameters
     ----------
@@ -522,9 +529,8 @@ def shaped_moves(crane, distance: float, v_max: float, a_max: float, spread, vto
         Box half-widths.
     vtol : float
         Relative residual of the EI and robust designs (see :func:`matched_vtol`).
-    families : sequence of str
-        Shaper families, each designed on every nominal mode; a smoother (a family named
-        ``*-smoother``) on the lowest mode only, since it suppresses every frequency above.
+    families : sequence of str, optional
+        Shaper families; default those of the registry marked ``in_comparison``.
     window : float
         Residual window, s.
 
@@ -535,10 +541,8 @@ def shaped_moves(crane, distance: float, v_max: float, a_max: float, spread, vto
         ``worst_residual_deg``, ``peak_accel_m_s2`` and ``peak_speed_m_s``.
     """
 
-    w = np.atleast_1d(crane.natural_frequencies())
-    designs = [(f, multimode(f, w[:1] if f.endswith("-smoother") else w, 0.0, vtol))
-               for f in families]
-    designs.append(("robust", robust_box(crane, spread, vtol)))
+    designs = [(f.name, design_for_crane(f, crane, 0.0, vtol, spread))
+               for f in _comparison(families)]
     plain = TrapezoidalMove.from_limits(distance, v_max, a_max)
     rows = []
     for name, s in designs:
@@ -555,7 +559,7 @@ def shaped_moves(crane, distance: float, v_max: float, a_max: float, spread, vto
 
 def tradeoff(crane, distance: float, v_max: float, a_max: float, *, tolerance: float,
              sample_time: float, widths=(0.0, 0.05, 0.1, 0.15, 0.2, 0.25), vtol: float = 0.05,
-             families=("zv", "zvd", "ei", "triangle-smoother"), design_spread: float = 0.1,
+             families=None, design_spread: float = 0.1,
              **plan_kwargs) -> list[dict]:
     """Move time against the width of the box over which the residual stays under tolerance.
 
@@ -572,9 +576,10 @@ def tradeoff(crane, distance: float, v_max: float, a_max: float, *, tolerance: f
         Half-widths of the box (rope and payload alike).
     vtol : float
         Relative residual of the EI and robust designs.
-    families : sequence of str
+    families : sequence of str, optional
+        Shaper families; default those of the registry marked ``in_comparison``.
     design_spread : float
-        The box the robust design is made for.
+        The box the box families (robust, si) are designed for.
     **plan_kwargs
         Passed to :func:`plan_move`.
 
@@ -591,11 +596,9 @@ def tradeoff(crane, distance: float, v_max: float, a_max: float, *, tolerance: f
                       spread=(w, w), **plan_kwargs)
         rows.append({"method": "planner", "width": w, "move_time_s": p.duration,
                      "worst_residual_deg": float(np.degrees(p.worst_residual)), "within": True})
-    w = np.atleast_1d(crane.natural_frequencies())
-    designs = [(f, multimode(f, w[:1] if f.endswith("-smoother") else w, 0.0, vtol))
-               for f in families]
-    designs.append((f"robust +-{100 * design_spread:g} %",
-                    robust_box(crane, (design_spread, design_spread), vtol)))
+    box = (design_spread, design_spread)
+    designs = [(f"{f.name} +-{100 * design_spread:g} %" if f.needs_box else f.name,
+                design_for_crane(f, crane, 0.0, vtol, box)) for f in _comparison(families)]
     for name, s in designs:
         cmd = shaped_at_limits(distance, s, v_max, a_max)
         for w in widths:

@@ -49,7 +49,8 @@ from .executors import LocalExecutor, chunks, sample_rng
 from .files import MAX_CRANE_FILE, atomic_path, read_limited, write_json
 from .motion import TrapezoidalMove, shape
 from .plants import build_plant
-from .shapers import FAMILIES, Shaper, multimode
+from .plants import REQUIRED
+from .shapers import FAMILIES, Shaper, design_for_crane
 from .simulate import simulate
 
 #: The axes, in the order of the product (the last varies fastest).
@@ -141,6 +142,11 @@ def _values(key, raw, lo, hi, unit):
     return tuple(number(f"sweep.{key}", v, lo, hi, lo_open=False) for v in items)
 
 
+def _default(f):
+    """A field's default as a sweep's base value (0 where there is none)."""
+    return 0.0 if f is None or f.default is REQUIRED else f.default
+
+
 def parse_spec(text: str) -> SweepSpec:
     """The sweep of a crane file's text.
 
@@ -165,20 +171,18 @@ def parse_spec(text: str) -> SweepSpec:
         raise ConfigError("the crane file has no [sweep] section (see antisway.sweep)")
     sec = data["sweep"]
     fields = dict(cf.payload_fields)
-    payload_key = {"slender": "length", "profile": "length", "hook-and-load": "rigging"}.get(cf.payload)
+    payload_key = cf.plant_type.sweep_length
     if "payload" in sec and payload_key is None:
-        raise ConfigError(f"sweep.payload does not apply to payload type {cf.payload!r}")
-    if "hook_mass" in sec and "hook_mass" not in fields and cf.payload == "point-mass":
-        raise ConfigError("sweep.hook_mass does not apply to payload type 'point-mass'")
-    if cf.payload == "profile" and "payload" in sec:
-        raise ConfigError("sweep.payload does not apply to a profile payload (its density "
-                          "samples fix the shape): sweep a slender payload instead")
+        raise ConfigError(f"sweep.payload does not apply to payload type {cf.payload!r} (it has "
+                          "no single length to vary)")
+    if "hook_mass" in sec and "hook_mass" not in cf.plant_type.fields:
+        raise ConfigError(f"sweep.hook_mass does not apply to payload type {cf.payload!r}")
     axes = {
         "rope": _values("rope", sec.get("rope", cf.rope_nominal), 0, MAX_LENGTH, "m"),
         "payload": _values("payload", sec.get("payload", fields.get(payload_key, 0.0)),
                            0, MAX_LENGTH, "m") if payload_key else (0.0,),
-        "hook_mass": _values("hook_mass", sec.get("hook_mass", fields.get("hook_mass", 0.0)),
-                             0, MAX_MASS, "kg"),
+        "hook_mass": _values("hook_mass", sec.get("hook_mass", fields.get(
+            "hook_mass", _default(cf.plant_type.fields.get("hook_mass")))), 0, MAX_MASS, "kg"),
         "travel": _values("travel", sec.get("travel", cf.travel), 0, 1e4, "m"),
         "speed": _values("speed", sec.get("speed", cf.v_max), 0, 100, "m/s"),
         "spread": _values("spread", sec.get("spread", 0.0), 0, 0.5, ""),
@@ -186,7 +190,7 @@ def parse_spec(text: str) -> SweepSpec:
     for key in ("rope", "payload", "travel", "speed"):
         if key in axes and any(v <= 0 for v in axes[key]) and (key != "payload" or payload_key):
             raise ConfigError(f"sweep.{key} values must be > 0")
-    shapers = sec.get("shaper", cf.shaper if cf.shaper != "robust" else "zvd")
+    shapers = sec.get("shaper", cf.shaper)
     shapers = shapers if isinstance(shapers, list) else [shapers]
     allowed = ["none"] + list(FAMILIES)
     for s in shapers:
@@ -252,12 +256,11 @@ def evaluate_point(spec: SweepSpec, index: int) -> dict:
 
     p = spec.point(index)
     cf = spec.crane
-    fields = dict(cf.payload_fields)
-    fields = {k: (list(v) if isinstance(v, tuple) else v) for k, v in fields.items()}
-    key = {"slender": "length", "hook-and-load": "rigging"}.get(cf.payload)
+    fields = cf.rig_fields()
+    key = cf.plant_type.sweep_length
     if key is not None:
         fields[key] = p["payload"]
-    if "hook_mass" in fields or cf.payload in ("slender", "profile", "hook-and-load"):
+    if "hook_mass" in cf.plant_type.fields:
         fields["hook_mass"] = p["hook_mass"]
     row = {"index": int(index), "rope_m": p["rope"], "payload_m": p["payload"],
            "hook_mass_kg": p["hook_mass"], "travel_m": p["travel"], "speed_m_s": p["speed"],
@@ -269,8 +272,9 @@ def evaluate_point(spec: SweepSpec, index: int) -> dict:
         if p["shaper"] == "none":
             shaper = Shaper.unit()
         else:
-            shaper = multimode(p["shaper"], np.atleast_1d(crane.natural_frequencies()), cf.zeta,
-                               cf.vtol, prune_tol=cf.prune or None)
+            shaper = design_for_crane(p["shaper"], crane, cf.zeta, cf.vtol,
+                                      (cf.rope_uncertainty, cf.payload_uncertainty),
+                                      prune_tol=cf.prune or None)
         cmd = shape(TrapezoidalMove.from_limits(p["travel"], p["speed"], cf.a_max), shaper)
         plants = crane
         if p["spread"] > 0:

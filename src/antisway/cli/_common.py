@@ -4,9 +4,9 @@ from __future__ import annotations
 import argparse
 
 from ..config import load
-from ..constants import LENGTH_RANGE, MAX_MASS, STANDARD_GRAVITY
+from ..constants import LENGTH_RANGE, STANDARD_GRAVITY
 from ..executors import make_executor
-from ..plants import build_plant
+from ..plants import PLANTS, REQUIRED, build_plant
 
 
 class UsageError(Exception):
@@ -18,13 +18,12 @@ class Parser(argparse.ArgumentParser):
         raise UsageError(f"{self.prog}: {message}")
 
 
-def _taper(text):
+def _numbers(text):
+    """A comma-separated list of numbers (for a flag that sets density samples)."""
     try:
-        top, bottom = (float(v) for v in text.split(","))
+        return [float(v) for v in text.split(",")]
     except ValueError:
-        raise argparse.ArgumentTypeError(f"--taper takes TOP,BOTTOM linear densities in kg/m "
-                                         f"(got {text!r})") from None
-    return top, bottom
+        raise argparse.ArgumentTypeError(f"takes comma-separated numbers (got {text!r})") from None
 
 
 def check_flag_range(flag, value, lo, hi):
@@ -33,76 +32,84 @@ def check_flag_range(flag, value, lo, hi):
         raise UsageError(f"antisway: {flag} must lie in [{lo:g}, {hi:g}] (got {value!r})")
 
 
+def _rig_flags() -> dict:
+    """Every rig flag of the registry -> [(rig, field name, Field), ...]."""
+    out = {}
+    for spec in PLANTS.values():
+        for name, f in spec.fields.items():
+            if f.flag:
+                out.setdefault(f.flag, []).append((spec, name, f))
+    return out
+
+
+def _dest(flag):
+    return flag.lstrip("-").replace("-", "_")
+
+
+def _select_rig(given: set):
+    """The registry rig that the rig flags ``given`` describe (see ``PlantType.selected_by``)."""
+    selectable = [s for s in PLANTS.values() if s.selected_by is not None]
+    fits = [s for s in selectable if s.selected_by <= given and given <= set(s.flags)]
+    if fits:
+        best = max(len(s.selected_by) for s in fits)
+        top = [s for s in fits if len(s.selected_by) == best]
+        if len(top) == 1:
+            return top[0]
+        raise UsageError(f"antisway: the flags {' '.join(sorted(given))} describe several rigs "
+                         f"({', '.join(s.name for s in top)}); use --config with a crane file")
+    chosen = [s for s in selectable if s.selected_by <= given]
+    spec = max(chosen, key=lambda s: len(s.selected_by))
+    extra = sorted(given - set(spec.flags))
+    takers = [f"{s.name} ({' '.join(sorted(s.selected_by))})" for s in selectable
+              if set(extra) <= set(s.flags) and s.selected_by]
+    hint = f"; rigs that take it: {', '.join(takers)}" if takers else ""
+    raise UsageError(f"antisway: {' '.join(extra)} does not apply to the {spec.name} rig "
+                     f"({spec.doc}){hint}")
+
+
 def crane_from_args(args):
     """The rig the crane flags describe, built through the plant registry.
 
     ``--config`` takes the rig from a crane file (its nominal rope unless ``--rope``);
-    otherwise ``--rigging`` makes a hook-and-load pair, ``--taper`` a tapered payload of
-    ``--payload`` m, ``--payload`` a slender rod, and no payload a point mass.
+    otherwise the rig flags given pick the registry rig (``PlantType.selected_by``): no
+    payload flag, a point mass; ``--payload`` a slender rod; ``--rigging`` a hook and load;
+    and so on, as the registry says.
     """
-
     if getattr(args, "config", None):
-
         cf = load(args.config)
         return cf.crane(args.rope)
     if args.rope is None:
         raise UsageError("antisway: --rope is required (rope length in m), or --config FILE")
-    rigging, payload, taper, hook_mass, payload_mass = (
-        getattr(args, k, None) for k in ("rigging", "payload", "taper", "hook_mass", "payload_mass"))
     check_flag_range("--rope", args.rope, *LENGTH_RANGE)
-    for flag, v in (("--payload", payload), ("--rigging", rigging)):
-        if v is not None:
-            check_flag_range(flag, v, *LENGTH_RANGE)
-    for flag, v in (("--hook-mass", hook_mass), ("--payload-mass", payload_mass)):
-        if v is not None:
-            check_flag_range(flag, v, 0.0, MAX_MASS)
+    values = {flag: getattr(args, _dest(flag), None) for flag in _rig_flags()}
+    given = {flag for flag, v in values.items() if v is not None}
+    spec = _select_rig(given)
     fields = {}
-    if rigging is not None:
-        if payload is not None or taper is not None:
-            raise UsageError("antisway: --rigging (hook and load) excludes --payload and --taper")
-        if hook_mass is None:
-            raise UsageError("antisway: --rigging needs --hook-mass (kg)")
-        kind = "hook-and-load"
-        fields = {"rigging": rigging, "hook_mass": hook_mass}
-        if payload_mass is not None:
-            fields["mass"] = payload_mass
-    elif taper is not None:
-        if payload is None:
-            raise UsageError("antisway: --taper needs --payload (the payload's length in m)")
-        if payload_mass is not None:
-            raise UsageError("antisway: --taper sets the payload's mass; drop --payload-mass")
-        kind = "profile"
-        fields = {"length": payload, "density": list(taper)}
-        if hook_mass is not None:
-            fields["hook_mass"] = hook_mass
-    else:
-        kind = "point-mass" if payload is None else "slender"
-        if payload is not None:
-            fields["length"] = payload
-        if payload_mass is not None:
-            fields["mass"] = payload_mass
-        if hook_mass is not None:
-            if kind == "point-mass":
-                raise UsageError("antisway: --hook-mass needs a payload below the hook "
-                                 "(--payload, --rigging or --taper)")
-            fields["hook_mass"] = hook_mass
-    if kind == "profile":  # a linear taper: Simpson's rule on top, middle, bottom is exact
-        top, bottom = fields["density"]
-        fields["density"] = [top, 0.5 * (top + bottom), bottom]
-    return build_plant(kind, args.rope, g=args.g, **fields)
+    for name, f in spec.fields.items():
+        v = values.get(f.flag) if f.flag else None
+        if v is None:
+            if f.default is REQUIRED:
+                raise UsageError(f"antisway: the {spec.name} rig needs {f.flag} ({f.unit})")
+            continue
+        if f.from_flag is not None:
+            v = f.from_flag(v)
+        else:
+            lo, hi, _ = f.limits()
+            check_flag_range(f.flag, v, lo if f.kind == "length" else 0.0, hi)
+        fields[name] = v
+    return build_plant(spec.name, args.rope, g=args.g, **fields)
 
 
-def add_crane_args(p, payload_help="payload length lp in m (a rigid rod; omit for a point mass)",
-                   rope_required=True):
+def add_crane_args(p, rope_required=True):
+    """The rope, the registry's rig flags, ``--config`` and ``--g``."""
     p.add_argument("--rope", type=float, default=None, help="rope length l in m" +
                    ("" if rope_required else " (robust)"))
-    p.add_argument("--payload", type=float, default=None, help=payload_help)
-    p.add_argument("--payload-mass", type=float, default=None, help="payload (load) mass in kg")
-    p.add_argument("--hook-mass", type=float, default=None, help="hook block mass in kg")
-    p.add_argument("--rigging", type=float, default=None,
-                   help="rigging length in m from hook to a compact load (hook and load)")
-    p.add_argument("--taper", type=_taper, default=None, metavar="TOP,BOTTOM",
-                   help="linear density of the payload in kg/m at its top and bottom")
+    for flag, users in _rig_flags().items():
+        f = users[0][2]
+        rigs = ", ".join(sorted({spec.name for spec, _, _ in users}))
+        p.add_argument(flag, type=_numbers if f.kind == "samples" else float, default=None,
+                       metavar="TOP,BOTTOM" if f.kind == "samples" else None,
+                       help=f"{users[0][1].replace('_', ' ')} in {f.unit} ({rigs})")
     p.add_argument("--config", metavar="CRANE.toml", default=None,
                    help="take the rig from a crane file (its nominal rope unless --rope)")
     p.add_argument("--g", type=float, default=STANDARD_GRAVITY, help="gravity in m/s^2 (default 9.81)")

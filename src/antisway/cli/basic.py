@@ -1,13 +1,12 @@
 """Sub-commands on one crane: modes, shaper, simulate."""
 from __future__ import annotations
 
-import argparse
 import json
 
 import numpy as np
 
 from .. import metrics, shapers
-from ..constants import LENGTH_RANGE, STANDARD_GRAVITY
+from ..constants import LENGTH_RANGE
 from ..motion import HoistMove, TrapezoidalMove, shape
 from ..plotting import save, sensitivity_figure, two_axis_figure
 from ..shapers import FAMILIES, box_frequency_bands
@@ -75,38 +74,38 @@ def cmd_modes(args) -> int:
 # --- shaper -------------------------------------------------------------------------
 
 def design_from_args(family: str, omegas, zeta: float, vtol: float, prune: float):
-    """The shaper the ``shaper`` command describes (registry family, or ``si`` on a band)."""
-
-    if family == "si":
-        if len(omegas) != 2:
-            raise UsageError("antisway shaper: si needs exactly two --omega values (band edges)")
-        return shapers.si(min(omegas), max(omegas), vtol, zeta)
-    shapers.get_family(family)
+    """The shaper the ``shaper`` command describes from frequencies: a family on one or
+    several modes, or a band family (two ``--omega`` values, the band's edges)."""
+    fam = shapers.get_family(family)
+    if fam.needs_box:
+        if fam.design_band is None or len(omegas) != 2:
+            how = "exactly two --omega values (band edges), or " if fam.design_band else ""
+            raise UsageError(f"antisway shaper: {fam.name} needs {how}--rope (and the rig flags) "
+                             "for a crane's uncertainty box")
+        return fam.design_band(min(omegas), max(omegas), vtol, zeta)
     if len(omegas) == 1:
-        return shapers.design(family, omegas[0], zeta, vtol)
-    return shapers.multimode(family, omegas, zeta, vtol, prune_tol=prune or None)
+        return shapers.design(fam, omegas[0], zeta, vtol)
+    return shapers.multimode(fam, omegas, zeta, vtol, prune_tol=prune or None)
 
 
-def robust_comparison(crane, spread, vtol, zeta):
-    """The robust box design beside Dual-ZVD and Dual-EI: durations and worst residuals."""
-
-    rows = []
-    designs = [("robust", shapers.robust_box(crane, spread, vtol, zeta))]
-    for fam in ("zvd", "ei"):
-        designs.append((f"multi-{fam}", shapers.multimode(fam, crane.natural_frequencies(), zeta, vtol)))
-    for name, s in designs:
-        rows.append({"design": name, "duration_s": s.duration, "impulses": len(s),
-                     "worst_residual_over_box": shapers.worst_residual_over_box(s, crane, spread,
-                                                                                zeta)})
+def box_comparison(family, crane, spread, vtol, zeta):
+    """A box family's design beside the other families of the comparison: durations and
+    worst residuals over the box."""
+    fam = shapers.get_family(family)
+    designs = [(fam.name, shapers.design_for_crane(fam, crane, zeta, vtol, spread))]
+    for other in shapers.FAMILIES.values():
+        if other.in_comparison and not other.needs_box:
+            designs.append((f"multi-{other.name}",
+                            shapers.design_for_crane(other, crane, zeta, vtol, spread)))
+    rows = [{"design": name, "duration_s": s.duration, "impulses": len(s),
+             "worst_residual_over_box": shapers.worst_residual_over_box(s, crane, spread, zeta)}
+            for name, s in designs]
     return designs[0][1], rows
 
 
-def cmd_robust(args) -> int:
-    if args.rope is None:
-        raise UsageError("antisway shaper: robust needs --rope (and --payload for a slender payload)")
-
+def cmd_box(args) -> int:
     crane = crane_from_args(args)
-    s, rows = robust_comparison(crane, args.spread, args.vtol, args.zeta)
+    s, rows = box_comparison(args.family, crane, args.spread, args.vtol, args.zeta)
     bands = box_frequency_bands(crane, args.spread)
     if args.json:
         rep = s.to_dict()
@@ -114,29 +113,34 @@ def cmd_robust(args) -> int:
         rep["bands_rad_s"] = bands.tolist()
         print(json.dumps(rep, indent=2))
         return 0
-    print(f"robust shaper for {crane.describe()}, every length within +-{100 * args.spread:g} %: "
-          f"{len(s)} impulses, duration {s.duration:.6f} s")
+    print(f"{args.family} shaper for {crane.describe()}, every length within "
+          f"+-{100 * args.spread:g} %: {len(s)} impulses, duration {s.duration:.6f} s")
     print(s.table())
     print("mode bands over the box: " + ", ".join(f"{lo:.4f}..{hi:.4f} rad/s" for lo, hi in bands))
-    print(f"{'design':<12} {'duration (s)':>12} {'impulses':>9} {'worst residual over the box':>28}")
+    print(f"{'design':<20} {'duration (s)':>12} {'impulses':>9} {'worst residual over the box':>28}")
     for r in rows:
-        print(f"{r['design']:<12} {r['duration_s']:>12.4f} {r['impulses']:>9d} "
+        print(f"{r['design']:<20} {r['duration_s']:>12.4f} {r['impulses']:>9d} "
               f"{100 * r['worst_residual_over_box']:>27.2f}%")
     return 0
 
 
 def cmd_shaper(args) -> int:
-    if args.family == "robust":
-        return cmd_robust(args)
+    fam = shapers.get_family(args.family)
+    if args.rope is not None or getattr(args, "config", None):
+        if not fam.needs_box:
+            raise UsageError(f"antisway shaper: {fam.name} is designed from --omega; --rope is "
+                             "for the families designed over a crane's box "
+                             f"({', '.join(f.name for f in FAMILIES.values() if f.needs_box)})")
+        return cmd_box(args)
     if not args.omega:
-        raise UsageError("antisway shaper: --omega is required (rad/s, or Hz with --hz)")
+        raise UsageError("antisway shaper: --omega is required (rad/s, or Hz with --hz)"
+                         + (", or --rope for a crane's box" if fam.needs_box else ""))
     omegas = [2 * np.pi * w for w in args.omega] if args.hz else list(args.omega)
     s = design_from_args(args.family, omegas, args.zeta, args.vtol, args.prune)
     residuals = [float(s.residual_vibration(w, args.zeta)) for w in omegas]
     if args.plot:
-
-        save(sensitivity_figure(s, omegas, args.zeta, args.vtol if args.family.startswith(
-            ("ei", "si")) else None), args.plot)
+        save(sensitivity_figure(s, omegas, args.zeta, args.vtol if fam.uses_vtol else None),
+             args.plot)
     if args.json:
         rep = s.to_dict()
         rep["residual_at_design"] = residuals
@@ -153,16 +157,15 @@ def cmd_shaper(args) -> int:
 
 def _register_shaper(sub):
     p = sub.add_parser("shaper", help="design an input shaper and print its impulses")
-    p.add_argument("family", choices=list(FAMILIES) + ["si", "robust"], metavar="FAMILY",
-                   help="one of: " + ", ".join(list(FAMILIES) + ["si", "robust"]))
+    p.add_argument("family", choices=list(FAMILIES), metavar="FAMILY",
+                   help="one of: " + ", ".join(FAMILIES))
     p.add_argument("--omega", type=float, action="append",
                    help="mode frequency (rad/s; Hz with --hz); repeat for a multi-mode shaper, "
-                        "or give the band edges for si")
-    p.add_argument("--rope", type=float, help="robust: rope length in m")
-    p.add_argument("--payload", type=float, help="robust: payload length in m (slender)")
-    p.add_argument("--g", type=float, default=STANDARD_GRAVITY, help=argparse.SUPPRESS)
+                        "or give the band edges of a band family (si)")
+    add_crane_args(p, rope_required=False)
     p.add_argument("--spread", type=float, default=0.1,
-                   help="robust: relative uncertainty of every length (default 0.1)")
+                   help="box families (with --rope): relative uncertainty of every length "
+                        "(default 0.1)")
     p.add_argument("--hz", action="store_true", help="--omega values are in Hz")
     p.add_argument("--zeta", type=float, default=0.0, help="design damping ratio (default 0)")
     p.add_argument("--vtol", type=float, default=0.05, help="residual tolerance (default 0.05)")
@@ -183,7 +186,7 @@ def simulate_report(crane, move, shaper_name=None, zeta=0.0, vtol=0.05, model="n
     if shaper_name in (None, "none"):
         shaper = shapers.Shaper.unit()
     else:
-        shaper = shapers.multimode(shaper_name, crane.natural_frequencies(), zeta, vtol)
+        shaper = shapers.design_for_crane(shaper_name, crane, zeta, vtol)
     cmd = shape(move, shaper)
     cmd_y = shape(move_y, shaper) if move_y is not None else None  # each axis on its own
     end = max(cmd.end_time, cmd_y.end_time if cmd_y is not None else 0.0,
@@ -277,7 +280,8 @@ def _register_simulate(sub):
     p.add_argument("--accel-time", type=float, default=None,
                    help="ramp time in s (default move-time / 5)")
     p.add_argument("--shaper", choices=["none"] + list(FAMILIES), default="none",
-                   help="shaper family, designed on every mode of the crane (default none)")
+                   help="shaper family, designed on the crane's modes (default none; a box "
+                        "family over +-10 %% of every length)")
     p.add_argument("--zeta", type=float, default=0.0, help="design damping ratio (default 0)")
     p.add_argument("--vtol", type=float, default=0.05, help="EI-family tolerance (default 0.05)")
     p.add_argument("--linear", action="store_true", help="use the (exact) linear model")

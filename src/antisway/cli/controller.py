@@ -93,9 +93,11 @@ def cmd_identify(args) -> int:
         print(f"mode {k}: omega {w:.5f} rad/s ({w / (2 * np.pi):.5f} Hz), zeta {z:.4f}")
     if crane is not None:
         print("model: " + ", ".join(f"{w:.5f}" for w in rep["model_omegas_rad_s"]) + " rad/s")
-        print("[correction]  # measured / model frequency, for the crane file")
-        for key, v in rep["correction"].items():
-            print(f"{key} = {v:.5f}  # {'higher' if key == 'a1' else 'lowest'} mode")
+        c = rep["correction"]
+        print("[correction]  # measured / model frequency per mode, lowest first, for the crane file")
+        print("factors = [" + ", ".join(f"{v:.5f}" for v in c["factors"]) + "]"
+              + ("" if len(c["matched_modes"]) == len(c["factors"]) else
+                 f"  # the log shows modes {', '.join(str(k + 1) for k in c['matched_modes'])}"))
     return 0
 
 

@@ -7,10 +7,12 @@ Every model is a :class:`PendulumChain` (``chain.py``); ``PointMassCrane`` and
 from .base import STANDARD_GRAVITY, Crane, SwingAngles
 from .chain import Link, PendulumChain, mass_properties
 from .point_mass import PointMassCrane
-from .registry import PLANTS, PlantType, build_plant
+from .registry import PLANTS, REQUIRED, Field, PlantType, build_plant
+from .rigged import rigged_rod
 from .slender import SlenderPayloadCrane
 from .spatial import SpatialChain
 
 __all__ = ["Crane", "SwingAngles", "Link", "PendulumChain", "PointMassCrane",
-           "SlenderPayloadCrane", "PLANTS", "PlantType", "build_plant", "mass_properties",
+           "SlenderPayloadCrane", "PLANTS", "PlantType", "Field", "REQUIRED", "build_plant",
+           "mass_properties", "rigged_rod",
            "STANDARD_GRAVITY", "SpatialChain"]

@@ -7,7 +7,8 @@ from .families import mzv, zv, zvd, zvdd, zvddd
 from .following import FollowingModes, FollowingStream
 from .optimal import (band, box_frequency_bands, min_duration_shaper, robust_box, si,
                       worst_residual_over_box)
-from .registry import FAMILIES, Family, design, get_family, multimode
+from .registry import (FALLBACK_FAMILY, FAMILIES, Family, design, design_for_crane, get_family,
+                       multimode, single_mode_family)
 from .residual import residual_vibration
 from .shaper import Shaper
 from .smoothers import triangle_smoother, uniform_smoother
@@ -35,6 +36,7 @@ def um_zv(omega, zeta: float = 0.0) -> Shaper:
 
 
 __all__ = ["Shaper", "FAMILIES", "Family", "get_family", "design", "multimode",
+           "design_for_crane", "single_mode_family", "FALLBACK_FAMILY",
            "zv", "zvd", "zvdd", "zvddd", "mzv", "ei", "ei2", "ei3", "um_zv", "si",
            "min_duration_shaper", "band", "robust_box", "box_frequency_bands",
            "worst_residual_over_box", "discretize", "discretization_report", "shape_sampled",
