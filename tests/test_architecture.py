@@ -1,5 +1,6 @@
-"""The layout rules of DESIGN.md, and every registered plant run through the whole interface."""
-import ast
+"""The layout rules of the README (checked by tests/architecture.py, which proves it can fail on
+planted copies), and every registered plant run through the whole interface."""
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -10,100 +11,123 @@ from antisway import PLANTS, build_plant
 from antisway.motion import TrapezoidalMove
 from antisway.simulate import simulate
 
+import architecture
+
 SRC = Path(__file__).resolve().parents[1] / "src" / "antisway"
+README = SRC.parents[1] / "README.md"
 
 
-# --- imports ---------------------------------------------------------------------------------
+# --- the layout rules (tests/architecture.py), on the package and on planted copies ----------
 
-def _module_name(path: Path) -> str:
-    rel = path.relative_to(SRC.parent).with_suffix("")
-    parts = list(rel.parts)
-    if parts[-1] == "__init__":
-        parts = parts[:-1]
-    return ".".join(parts)
+LAYERS = architecture.layers_from_readme(README.read_text())
 
 
-def _imports(path: Path):
-    """(module imported, at module level?) for every import statement of a file."""
-    tree = ast.parse(path.read_text())
-    me = _module_name(path)
-    package = me if path.name == "__init__.py" else me.rsplit(".", 1)[0]
-    top_level = {id(n) for n in tree.body}
-    for node in ast.walk(tree):
-        if isinstance(node, ast.Import):
-            for a in node.names:
-                yield a.name, id(node) in top_level
-        elif isinstance(node, ast.ImportFrom):
-            if node.level:
-                base = package.split(".")
-                base = base[:len(base) - node.level + 1]
-                mod = ".".join(base + ([node.module] if node.module else []))
-            else:
-                mod = node.module
-            # "from . import x" names a submodule, not the package's own contents
-            plain = False
-            for a in node.names:
-                sub = f"{mod}.{a.name}"
-                if (SRC.parent / sub.replace(".", "/")).with_suffix(".py").exists() or \
-                        (SRC.parent / sub.replace(".", "/") / "__init__.py").exists():
-                    yield sub, id(node) in top_level
-                else:
-                    plain = True
-            if plain:
-                yield mod, id(node) in top_level
+def test_the_readme_declares_the_layers_of_every_module():
+    assert LAYERS["plants"] < LAYERS["shapers"] < LAYERS["motion"] < LAYERS["simulate"] < \
+        LAYERS["plan"] < LAYERS["study"] < LAYERS["cli"]
+    names = {p.stem if p.is_file() else p.name for p in SRC.iterdir()
+             if (p.suffix == ".py" and p.stem != "__init__") or (p / "__init__.py").exists()}
+    assert set(LAYERS) == names  # no module left out, and no name of a module that is not there
 
 
-def _graph():
-    files = sorted(SRC.rglob("*.py"))
-    return {_module_name(f): list(_imports(f)) for f in files}
+def test_the_package_keeps_every_layout_rule():
+    found = list(architecture.imports(SRC))
+    assert len(found) > 300 and sum(i.in_function for i in found) >= 10  # the walk sees them
+    assert architecture.violations(SRC, LAYERS) == []
 
 
-def test_no_import_cycles_at_module_level():
-    graph = {m: {d for d, top in deps if top and d.startswith("antisway") and d != m}
-             for m, deps in _graph().items()}
-    state = {}
-
-    def visit(m, stack):
-        state[m] = "open"
-        for d in graph.get(m, ()):
-            if d not in graph:
-                continue
-            if state.get(d) == "open":
-                raise AssertionError("import cycle: " + " -> ".join(stack + [m, d]))
-            if d not in state:
-                visit(d, stack + [m])
-        state[m] = "done"
-
-    for m in graph:
-        if m not in state:
-            visit(m, [])
+def test_no_published_number_is_typed_outside_the_paper_module():
+    long, named = architecture.published(SRC / "study" / "paper.py")
+    assert {2657, 1.1309, 51.6, 62.1822} <= long  # the scan itself works
+    assert (10.0, {"boundary", "threshold"}) in named
+    assert architecture.retyped_numbers(SRC) == []
 
 
 def test_core_never_imports_study_or_cli():
-    for m, deps in _graph().items():
-        if m.startswith(("antisway.study", "antisway.cli")) or m == "antisway.__main__":
+    for imp in architecture.imports(SRC):
+        if imp.module.startswith(("antisway.study", "antisway.cli")) or imp.module == "antisway.__main__":
             continue
-        bad = [d for d, _ in deps if d.startswith(("antisway.study", "antisway.cli"))]
-        assert not bad, f"{m} imports {bad}"
+        assert not imp.target.startswith(("antisway.study", "antisway.cli")), imp
 
 
-def test_no_private_module_of_another_package():
-    for m, deps in _graph().items():
-        for d, _ in deps:
-            if d.startswith("antisway") or d == "__future__":
-                continue
-            assert not any(p.startswith("_") for p in d.split(".")), f"{m} imports {d}"
-
-
-def test_no_caller_dispatches_on_a_concrete_plant():
-    for path in SRC.rglob("*.py"):
-        if "plants" in path.parts:
-            continue
+def _planted(tmp_path, edits, new_files=()):
+    """A copy of the package with ``edits`` ((file, old text or None to append, new text))."""
+    root = tmp_path / "antisway"
+    shutil.copytree(SRC, root, ignore=shutil.ignore_patterns("__pycache__"))
+    for rel, text in new_files:
+        (root / rel).write_text(text)
+    for rel, old, new in edits:
+        path = root / rel
         text = path.read_text()
-        for needle in ("isinstance(crane, SlenderPayloadCrane", "isinstance(flat, Slender",
-                       "._lengths(", "getattr(crane, \"n_modes\"", "type(crane)(",
-                       "type(cf.crane("):
-            assert needle not in text, f"{path.name} has {needle}"
+        if old is None:
+            text += "\n" + new + "\n"
+        else:
+            assert old in text, (rel, old)
+            text = text.replace(old, new, 1)
+        path.write_text(text)
+    return root
+
+
+FN = "\n\ndef _planted_helper():\n    {}\n    return None\n"
+
+PLANTS_OF_EACH_KIND = {
+    "cycle through an in-function import": (
+        [("config.py", None, FN.format("from .motion import TrapezoidalMove  # scipy")),
+         ("motion.py", "from .shapers import Shaper", "from .shapers import Shaper\nfrom . import config")],
+        "import cycle: antisway.config -> antisway.motion"),
+    "plants -> simulate": (
+        [("plants/chain.py", "from .base import", "from ..simulate import simulate\nfrom .base import")],
+        "upward import: antisway.plants.chain (layer 2) imports antisway.simulate"),
+    "plants -> shapers": (
+        [("plants/chain.py", None, FN.format("from ..shapers import zvd  # scipy"))],
+        "upward import: antisway.plants.chain (layer 2) imports antisway.shapers"),
+    "a private module from outside its package": (
+        [("simulate.py", "from .wind import Wind", "from .wind import Wind\nfrom .plants._secret import X")],
+        "private module: antisway.simulate imports antisway.plants._secret"),
+    "a private name across modules": (
+        [("sweep.py", "from .plants import REQUIRED", "from .plants import REQUIRED\nfrom .config import _thawed")],
+        "private name: antisway.sweep takes _thawed from antisway.config"),
+    "a private name through a module": (
+        [("design.py", None, FN.format("return metrics._after_end_mask"))],
+        "private name: antisway.design uses metrics._after_end_mask"),
+    "a concrete plant named outside plants/": (
+        [("design.py", None, "from .plants import PointMassCrane" + FN.format(
+            "isinstance(None, PointMassCrane)"))],
+        "concrete plant: antisway.design names PointMassCrane"),
+    "an own module imported inside a function": (
+        [("design.py", None, FN.format("from .metrics import peak_swing"))],
+        "in-function import: antisway.design imports antisway.metrics"),
+    "a heavy import without its comment": (
+        [("design.py", None, FN.format("import pyarrow"))],
+        "in-function import without a comment naming pyarrow: antisway.design"),
+    "a module without a layer": ([], "no layer: antisway.newthing"),
+}
+
+
+@pytest.mark.parametrize("kind", sorted(PLANTS_OF_EACH_KIND))
+def test_the_checker_catches_each_kind_of_violation(tmp_path, kind):
+    edits, expected = PLANTS_OF_EACH_KIND[kind]
+    extra = [("plants/_secret.py", "X = 1\n"), ("newthing.py", '"""A new module."""\n')]
+    clean = architecture.violations(_planted(tmp_path / "clean", [], extra[:1]), LAYERS)
+    assert [v for v in clean if "newthing" not in v] == []
+    root = _planted(tmp_path / "planted", edits, extra if kind.endswith("layer") else extra[:1])
+    found = architecture.violations(root, LAYERS)
+    assert any(v.startswith(expected) for v in found), found
+
+
+@pytest.mark.parametrize("edit, expected", [
+    (("boundary.py", None, "THRESHOLD_DEG = 10.0"), "retypes the paper's 10.0 as THRESHOLD_DEG"),
+    (("boundary.py", "def sweep(rope, payload, threshold_deg: float,",
+      "def sweep(rope, payload, threshold_deg: float = 10,"), "as threshold_deg"),
+    (("metrics.py", None, 'NOTE = "(paper 51.6 %)"'), "quotes the paper's 51.6"),
+    (("metrics.py", None, "FACTOR = 1.1309"), "retypes the paper's 1.1309"),
+    (("study/config.py", "design_zetas: tuple = (DESIGN_ZETA, 0.0)",
+      "design_zetas: tuple = (0.2, 0.0)"), "retypes the paper's 0.2 as design_zetas"),
+])
+def test_the_number_scan_catches_a_published_number_typed_again(tmp_path, edit, expected):
+    root = _planted(tmp_path, [edit])
+    found = architecture.retyped_numbers(root)
+    assert any(expected in v for v in found), found
 
 
 def test_tableau_equals_scipys_dop853():
@@ -189,29 +213,18 @@ def test_every_plant_satisfies_the_crane_protocol(plant):
     assert isinstance(plant, Crane)
 
 
-def _numbers(path):
-    """Numeric literals of a module (not text), with three or more significant digits."""
-    out = set()
-    for node in ast.walk(ast.parse(path.read_text())):
-        if isinstance(node, ast.Constant) and type(node.value) in (int, float):
-            digits = repr(abs(node.value)).replace(".", "").strip("0")
-            if len(digits) >= 3:
-                out.add(node.value)
-    return out
+def test_every_public_module_declares_its_public_names():
+    import importlib
+    import inspect
 
-
-def _strings(path):
-    return [node.value for node in ast.walk(ast.parse(path.read_text()))
-            if isinstance(node, ast.Constant) and isinstance(node.value, str)]
-
-
-def test_published_numbers_are_typed_only_in_the_paper_module():
-    published = _numbers(SRC / "study" / "paper.py")
-    assert {2657, 1.1309, 51.6, 62.1822} <= published  # the scan itself works
-    for path in SRC.rglob("*.py"):
-        if path.name == "paper.py":
+    for path in sorted(SRC.rglob("*.py")):
+        if path.name.startswith("_") and path.name != "__init__.py":
             continue
-        typed = published & _numbers(path)
-        in_text = [repr(v) for v in published if any(repr(v) in t for t in _strings(path))]
-        assert not typed and not in_text, \
-            f"{path.relative_to(SRC)} retypes the paper's {sorted(typed) or in_text}"
+        name = architecture.module_name(SRC, path)
+        mod = importlib.import_module(name)
+        assert hasattr(mod, "__all__"), f"{name} has no __all__"
+        missing = [n for n in mod.__all__ if not hasattr(mod, n)]
+        assert not missing, f"{name}.__all__ names what it lacks: {missing}"
+        own = [n for n, obj in vars(mod).items() if not n.startswith("_") and
+               (inspect.isfunction(obj) or inspect.isclass(obj)) and obj.__module__ == name]
+        assert set(own) <= set(mod.__all__), f"{name}.__all__ leaves out {set(own) - set(mod.__all__)}"

@@ -120,7 +120,7 @@ API = [
     ("grid_axis", boundary.grid_axis, dict(lo=1.0, hi=5.0, step=0.5, name="rope"),
      {"lo": ("scalar", "rope minimum"), "hi": ("scalar", "rope maximum"),
       "step": ("scalar", "rope step")}),
-    ("boundary.sweep", boundary.sweep, dict(rope=np.array([2.0, 3.0]), payload=np.array([1.0])),
+    ("boundary.sweep", boundary.sweep, dict(rope=np.array([2.0, 3.0]), payload=np.array([1.0]), threshold_deg=10.0),
      {"rope": "vector", "payload": "vector", "threshold_deg": "scalar", "duration": "scalar",
       "dt": "scalar"}),
     ("calibrate", correction.calibrate, dict(rope=np.array([6.0]), payload=np.array([3.0])),

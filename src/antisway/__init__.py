@@ -4,8 +4,16 @@ Crane models (pendulum chains: rope, hook block, rigging, payloads of any mass p
 input shapers, shaped moves, batched simulation with hoisting and wind, and the paper's
 study. SI units and radians throughout.
 """
-from .plants import (PLANTS, Crane, Link, PendulumChain, PointMassCrane, SlenderPayloadCrane,
-                     SwingAngles, build_plant)
+from .plants import (
+                     PLANTS,
+                     Crane,
+                     Link,
+                     PendulumChain,
+                     PointMassCrane,
+                     SlenderPayloadCrane,
+                     SwingAngles,
+                     build_plant,
+)
 from .wind import Wind
 
 __version__ = "0.2.0"

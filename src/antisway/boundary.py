@@ -2,7 +2,7 @@
 
 A configuration (l, lp) is *valid* when the peak of ``|theta1|``, ``|theta2|`` and ``|theta3|`` in
 the analytic response to a unit impulse of trolley acceleration (a 1 m/s velocity step)
-over 0..30 s stays at or below a threshold (10 deg). The valid region is then fitted
+over 0..30 s stays at or below a threshold (the paper's is 10 deg). The valid region is then fitted
 with the paper's form ``lp > c0 - c1 (1 - exp(-l/tau1)) - c2 (1 - exp(-l/tau2))``.
 """
 from __future__ import annotations
@@ -15,7 +15,10 @@ from scipy.optimize import least_squares
 from ._validate import count, finite_vector, positive
 from .constants import STANDARD_GRAVITY
 from .executors import chunks, run_all
-from .plants import SlenderPayloadCrane
+from .plants import build_plant
+
+__all__ = ["grid_axis", "BoundarySweep", "sweep", "boundary_curve", "transition_points",
+           "BoundaryFit", "fit_boundary"]
 
 
 def grid_axis(lo: float, hi: float, step: float, name: str) -> np.ndarray:
@@ -86,7 +89,7 @@ class BoundarySweep:
         return L[self.valid], LP[self.valid]
 
 
-def sweep(rope, payload, threshold_deg: float = 10.0, duration: float = 30.0, dt: float = 0.01,
+def sweep(rope, payload, threshold_deg: float, duration: float = 30.0, dt: float = 0.01,
           g: float = STANDARD_GRAVITY, chunk: int = 512, executor=None) -> BoundarySweep:
     """Peak impulse-response angle of every (l, lp) on a grid, and which are valid.
 
@@ -136,7 +139,7 @@ def sweep(rope, payload, threshold_deg: float = 10.0, duration: float = 30.0, dt
 def _peak_angles(task) -> np.ndarray:
     """Peak of |theta1|, |theta2|, |theta3| of one chunk of configurations, rad."""
     rope, payload, g, t = task
-    r = SlenderPayloadCrane(rope, payload, g).impulse_response(t)
+    r = build_plant("slender", rope, g=g, length=payload).impulse_response(t)
     return np.max(np.maximum(np.maximum(np.abs(r.theta1), np.abs(r.theta2)), np.abs(r.theta3)),
                   axis=-1)
 

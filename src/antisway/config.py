@@ -57,6 +57,9 @@ from .plants import PLANTS, build_plant
 from .plants.registry import LINK_KEYS, REQUIRED
 from .shapers import FAMILIES
 
+__all__ = ["MAX_LENGTH", "ConfigError", "number", "CraneFile", "SECTIONS", "parse", "payload_keys",
+           "MAX_LINKS", "load"]
+
 MAX_LENGTH = LENGTH_RANGE[1]
 
 

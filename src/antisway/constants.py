@@ -1,5 +1,8 @@
 """Numbers the whole product shares, defined once."""
 
+__all__ = ["STANDARD_GRAVITY", "TIME_MERGE", "OMEGA_RANGE", "MAX_BAND_RATIO", "LENGTH_RANGE",
+           "MAX_MASS"]
+
 #: Standard gravity, the default everywhere, m/s^2.
 STANDARD_GRAVITY = 9.81
 #: Times closer than this are one instant (breakpoints, impulse times), s.

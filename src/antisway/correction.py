@@ -34,8 +34,11 @@ from scipy.optimize import least_squares
 from ._validate import count, positive
 from .executors import chunks, run_all
 from .motion import AccelCommand
-from .plants import SlenderPayloadCrane
+from .plants import Crane, build_plant
 from .simulate import simulate
+
+__all__ = ["PARAMS", "PAPER_NAMES", "IDENTITY", "LOWER", "UPPER", "WINDOWS", "sample_times",
+           "corrected_theta3", "nonlinear_impulse_reference", "Calibration", "calibrate"]
 
 #: Parameter order inside this module: low-mode then high-mode factors and phases.
 PARAMS = ("a_low", "a_high", "phi_low", "phi_high", "b0", "b1", "b2")
@@ -69,7 +72,7 @@ def sample_times(n: int = 3000, dt: float = 0.01) -> np.ndarray:
     return positive("dt", dt, allow_array=False) * np.arange(count("n", n, 2, 10**7))
 
 
-def corrected_theta3(crane: SlenderPayloadCrane, params, t) -> np.ndarray:
+def corrected_theta3(crane: Crane, params, t) -> np.ndarray:
     """The corrected analytic payload angle theta3corr for given correction parameters.
 
     Parameters
@@ -140,7 +143,7 @@ def _model(crane, p, t, jacobian=True, modal=None):
     return out, J
 
 
-def nonlinear_impulse_reference(crane: SlenderPayloadCrane, t) -> np.ndarray:
+def nonlinear_impulse_reference(crane: Crane, t) -> np.ndarray:
     """The reference payload angle: the nonlinear model released by the same unit impulse.
 
     Parameters
@@ -262,7 +265,7 @@ class Calibration:
 def _fit_chunk(task):
     """Fit one chunk of configurations: (params, RMSE before, RMSE after)."""
     rope, payload, ref, t, windows, engine = task
-    crane = SlenderPayloadCrane(rope, payload)
+    crane = build_plant("slender", rope, length=payload)
     p = np.tile(IDENTITY, (rope.size, 1))
     model0 = _model(crane, p, t, jacobian=False)[0]
     before = np.sqrt(np.mean((model0 - ref) ** 2, axis=-1))
@@ -324,7 +327,7 @@ def calibrate(rope, payload, reference=None, t=None, engine: str = "batched",
     params = np.empty((N, 7))
     before = np.empty(N)
     after = np.empty(N)
-    everything = SlenderPayloadCrane(rope, payload)
+    everything = build_plant("slender", rope, length=payload)
     if reference is None:
         reference_all = nonlinear_impulse_reference(everything, t)
     elif callable(reference):

@@ -8,11 +8,21 @@ import numpy as np
 from . import metrics
 from .config import CraneFile
 from .motion import HoistMove, TrapezoidalMove, shape
-from .plants.spatial import SpatialChain
+from .plants import as_spatial
 from .rope_following import FollowingModes, follow_rope
-from .shapers import (DigitalFilter, Shaper, ShaperTable, design, design_for_crane, get_family,
-                      single_mode_family)
+from .shapers import (
+    DigitalFilter,
+    Shaper,
+    ShaperTable,
+    design,
+    design_for_crane,
+    get_family,
+    single_mode_family,
+)
 from .simulate import simulate
+
+__all__ = ["design_shaper", "shaper_table", "rope_filter", "full_speed_move", "predictions",
+           "design_summary", "diagonal_move", "hoisting_during_move", "following_modes"]
 
 
 def design_shaper(cf: CraneFile, rope_length: float | None = None) -> Shaper:
@@ -216,7 +226,7 @@ def diagonal_move(cf: CraneFile, window: float = 30.0) -> dict:
         and shaped (deg).
     """
 
-    crane = SpatialChain.from_planar(cf.crane())
+    crane = as_spatial(cf.crane())
     mx = full_speed_move(cf)
     my = TrapezoidalMove.from_limits(cf.travel_y, cf.v_max_y, cf.a_max_y)
     s = design_shaper(cf)

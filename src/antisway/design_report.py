@@ -10,6 +10,8 @@ from .design import design_shaper
 from .files import write_csv, write_json
 from .shapers import box_frequency_bands
 
+__all__ = ["sensitivity_over_uncertainty_figure", "write_design_report"]
+
 
 def sensitivity_over_uncertainty_figure(cf, shaper):
     """The shaper's sensitivity curve with each mode's frequency range over the uncertainty box.

@@ -19,12 +19,18 @@ when a Dask executor is made.
 from __future__ import annotations
 
 import abc
+import multiprocessing
 import os
+import sys
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from typing import Callable, Iterable, Iterator, Sequence
 
 import numpy as np
 
 from ._validate import count
+
+__all__ = ["KINDS", "sample_rng", "Executor", "LocalExecutor", "ProcessExecutor", "DaskExecutor",
+           "make_executor", "chunks", "run_all"]
 
 #: The executor kinds, for the command line.
 KINDS = ("local", "processes", "dask")
@@ -140,8 +146,6 @@ class ProcessExecutor(Executor):
     kind = "processes"
 
     def __init__(self, workers: int | None = None):
-        import multiprocessing
-        from concurrent.futures import ProcessPoolExecutor
 
 
         self.workers = count("workers", workers if workers is not None else _cores(), 1, 1024)
@@ -150,7 +154,6 @@ class ProcessExecutor(Executor):
                                          initializer=_single_threaded)
 
     def imap_unordered(self, fn, tasks):
-        from concurrent.futures import as_completed
 
         futures = {self._pool.submit(fn, task): i for i, task in enumerate(tasks)}
         try:
@@ -186,7 +189,10 @@ class DaskExecutor(Executor):
 
     def __init__(self, scheduler: str | None = None, workers: int | None = None):
         try:
-            from dask.distributed import Client, LocalCluster
+            from dask.distributed import (  # dask: optional extra, loaded only for this executor
+                Client,
+                LocalCluster,
+            )
         except ImportError:
             raise ValueError("the dask executor needs Dask: pip install 'antisway[dask]'") from None
 
@@ -207,7 +213,7 @@ class DaskExecutor(Executor):
             self.workers = n
 
     def imap_unordered(self, fn, tasks):
-        from dask.distributed import as_completed
+        from dask.distributed import as_completed  # dask: optional extra
 
         futures = self._client.map(fn, list(tasks), pure=False)
         index = {f.key: i for i, f in enumerate(futures)}
@@ -281,7 +287,6 @@ def _cores() -> int:
 
 def _single_threaded():
     # one process per core: the kernel's parallel loops would only oversubscribe them
-    import sys
 
     os.environ["NUMBA_NUM_THREADS"] = "1"
     if "numba" in sys.modules:

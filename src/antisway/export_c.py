@@ -17,6 +17,8 @@ from .design import following_modes, rope_filter, shaper_table
 from .plan import plan_move
 from .shapers.following import ADIABATIC_EXPONENT, FollowingStream
 
+__all__ = ["HEADER", "SOURCE", "export_c", "PLAN_HEADER"]
+
 
 def _arr(values, fmt="{:.17g}") -> str:
     vals = [fmt.format(v) for v in values]

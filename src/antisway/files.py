@@ -16,6 +16,9 @@ import tempfile
 from contextlib import contextmanager
 from pathlib import Path
 
+__all__ = ["MAX_CRANE_FILE", "MAX_LOG_FILE", "current_umask", "read_limited", "atomic_path",
+           "write_text", "check_target", "transactional_dir", "write_csv", "write_json"]
+
 #: Largest input the product reads, by kind, bytes.
 MAX_CRANE_FILE = 1 << 20
 MAX_LOG_FILE = 64 << 20

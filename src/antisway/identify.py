@@ -19,8 +19,8 @@ import itertools
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import least_squares
-from scipy.signal import find_peaks, lombscargle
+
+__all__ = ["LogError", "read_log", "Identified", "identify", "correction_factors"]
 
 
 class LogError(ValueError):
@@ -165,6 +165,9 @@ def identify(t, theta, modes: int = 2, omega_range: tuple[float, float] | None =
         raise LogError(f"modes must be an integer in [1, 4] (got {modes!r})")
     if t.size < 10 * modes + 10:
         raise LogError(f"the log has {t.size} usable samples; at least {10 * modes + 10} are needed")
+    from scipy.optimize import least_squares  # scipy.optimize: slow to import
+    from scipy.signal import find_peaks, lombscargle  # scipy.signal: slow to import (0.4 s)
+
     t0 = t[0]
     tt = t - t0
     span = tt[-1]

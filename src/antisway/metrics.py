@@ -10,6 +10,8 @@ import numpy as np
 from ._validate import finite, non_negative, positive
 from .constants import TIME_MERGE
 
+__all__ = ["residual_swing", "peak_swing", "suppression_rate", "settling_time", "shaping_time_cost"]
+
 
 def _after_end_mask(response, window):
     t = response.time

@@ -15,6 +15,8 @@ from ._validate import non_negative, positive
 from .constants import TIME_MERGE as _MERGE
 from .shapers import Shaper
 
+__all__ = ["AccelCommand", "TrapezoidalMove", "SCurveMove", "as_command", "shape", "HoistMove"]
+
 
 @dataclass(frozen=True, eq=False)
 class AccelCommand:

@@ -33,6 +33,9 @@ from .motion import AccelCommand, TrapezoidalMove, shape
 from .shapers import FAMILIES, design_for_crane, get_family
 from .simulate import simulate
 
+__all__ = ["CHECK_POINTS", "PlannedMove", "rigid_body_time", "box_residuals", "plan_move",
+           "shaped_at_limits", "matched_vtol", "shaped_moves", "tradeoff"]
+
 #: The box is checked on the nonlinear chain at these (rope, payload) factors x spread.
 CHECK_POINTS = tuple((a, b) for a in (-1.0, 0.0, 1.0) for b in (-1.0, 0.0, 1.0))
 
@@ -217,8 +220,13 @@ def _ltv_map(box, hoist, h, n_max, substeps: int = 10):
 
 def _solve_lp(N, h, distance, v_max, a_max, jerk_max, residual_map, PM_shape, tol, n_dirs):
     """Block accelerations (N,) of a feasible plan, or None."""
-    from scipy.optimize import linprog
-    from scipy.sparse import coo_matrix, csr_matrix, hstack, vstack
+    from scipy.optimize import linprog  # scipy.optimize: slow to import
+    from scipy.sparse import (  # scipy.sparse: loaded with the planner
+        coo_matrix,
+        csr_matrix,
+        hstack,
+        vstack,
+    )
 
     P, M = PM_shape
     T = N * h

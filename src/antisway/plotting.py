@@ -9,13 +9,16 @@ import numpy as np
 
 from .files import atomic_path
 
+__all__ = ["pyplot", "save", "sensitivity_figure", "response_figure", "two_axis_figure",
+           "tradeoff_figure"]
+
 
 def pyplot():
     """matplotlib.pyplot on the non-interactive Agg backend (imported on first use)."""
-    import matplotlib
+    import matplotlib  # matplotlib: loaded when a figure is made
 
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    import matplotlib.pyplot as plt  # matplotlib: loaded when a figure is made
 
     return plt
 

@@ -8,6 +8,10 @@ from __future__ import annotations
 import sys
 from contextlib import contextmanager
 
+from tqdm import tqdm
+
+__all__ = ["LOG_INTERVAL", "progress_bar"]
+
 #: Seconds between lines when the output is not a terminal (a log file, CI).
 LOG_INTERVAL = 10.0
 
@@ -49,7 +53,6 @@ def progress_bar(label: str, total: int, quiet: bool = False, stream=None):
     callable
         ``progress(done, total=None)``: ``done`` items of ``total`` are finished.
     """
-    from tqdm import tqdm
 
     stream = sys.stderr if stream is None else stream
     tty = getattr(stream, "isatty", lambda: False)()

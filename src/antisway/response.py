@@ -74,7 +74,7 @@ class Response:
     def to_pandas(self):
         """A long-format DataFrame: one row per run and time (needs pandas installed)."""
         try:
-            import pandas as pd
+            import pandas as pd  # pandas: optional, only for to_pandas
         except ImportError as err:  # pragma: no cover - depends on the environment
             raise ImportError("Response.to_pandas needs pandas: pip install pandas") from err
         idx = np.indices(self.shape).reshape(len(self.shape), -1).T if self.shape else [()]

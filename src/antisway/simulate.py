@@ -24,9 +24,20 @@ import numpy as np
 from ._validate import positive
 from .response import Response
 from .spatial_sim import simulate_spatial
-from .stepping import (RK_A, RK_B, RK_C_END, as_commands, check_hoist, hoist_tables, segment_table,
-                       shortest_rope, step_grid)
+from .stepping import (
+    RK_A,
+    RK_B,
+    RK_C_END,
+    as_commands,
+    check_hoist,
+    hoist_tables,
+    segment_table,
+    shortest_rope,
+    step_grid,
+)
 from .wind import Wind
+
+__all__ = ["DEFAULT_PHASE_STEP", "DEFAULT_MIN_ROPE", "simulate", "Response"]
 
 #: Default phase advance of the fastest mode per step (rad): keeps theta3 within ~3e-9 rad
 #: of a tight adaptive reference even at 60 deg swing (see tests/test_simulate.py).

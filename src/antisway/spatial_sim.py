@@ -11,10 +11,19 @@ import numpy as np
 
 from ._validate import positive
 from .motion import AccelCommand
-from .plants.spatial import SpatialChain, basis
+from .plants.spatial import as_spatial, basis
 from .response import Response
-from .stepping import (RK_A, RK_B, RK_C_END, as_command, check_hoist, hoist_tables, segment_table,
-                       shortest_rope, step_grid)
+from .stepping import (
+    RK_A,
+    RK_B,
+    RK_C_END,
+    as_command,
+    check_hoist,
+    hoist_tables,
+    segment_table,
+    shortest_rope,
+    step_grid,
+)
 
 __all__ = ["simulate_spatial"]
 
@@ -26,7 +35,7 @@ def simulate_spatial(crane, command_x, command_y, t_end, dt=0.01, model="nonline
 
     Parameters
     ----------
-    crane : SpatialChain or PendulumChain
+    crane : Crane
         A planar chain is put on spherical joints.
     command_x, command_y : AccelCommand or move
         The trolley's motion along x and y (``command_y`` None: at rest in y).
@@ -56,7 +65,7 @@ def simulate_spatial(crane, command_x, command_y, t_end, dt=0.01, model="nonline
     if model != "nonlinear":
         raise ValueError("travel in two axes is simulated on the nonlinear model only "
                          f"(got model={model!r})")
-    spatial = crane if getattr(crane, "spatial", False) else SpatialChain.from_planar(crane)
+    spatial = as_spatial(crane)
     if spatial.shape not in ((),):
         raise ValueError(f"travel in two axes simulates one crane at a time (got a batch of "
                          f"shape {spatial.shape})")

@@ -48,10 +48,12 @@ from .constants import MAX_MASS
 from .executors import LocalExecutor, chunks, sample_rng
 from .files import MAX_CRANE_FILE, atomic_path, read_limited, write_json
 from .motion import TrapezoidalMove, shape
-from .plants import build_plant
-from .plants import REQUIRED
+from .plants import REQUIRED, build_plant
 from .shapers import FAMILIES, Shaper, design_for_crane
 from .simulate import simulate
+
+__all__ = ["AXES", "UNITS", "MAX_POINTS", "COLUMNS", "SweepSpec", "parse_spec", "load_spec",
+           "evaluate_point", "evaluate_chunk", "run_sweep"]
 
 #: The axes, in the order of the product (the last varies fastest).
 AXES = ("rope", "payload", "hook_mass", "travel", "speed", "shaper", "spread")
@@ -312,7 +314,7 @@ def evaluate_chunk(task) -> dict:
 
 
 def _schema():
-    import pyarrow as pa
+    import pyarrow as pa  # pyarrow: optional extra
 
     types = {"index": pa.int64(), "shaper": pa.string(), "error": pa.string(),
              "samples": pa.int32()}
@@ -324,8 +326,8 @@ def _part_name(k: int) -> str:
 
 
 def _write_table(columns: dict, path: Path) -> None:
-    import pyarrow as pa
-    import pyarrow.parquet as pq
+    import pyarrow as pa  # pyarrow: optional extra
+    import pyarrow.parquet as pq  # pyarrow: optional extra
 
 
     table = pa.table(columns, schema=_schema())
@@ -335,7 +337,7 @@ def _write_table(columns: dict, path: Path) -> None:
 
 def _finished_parts(parts: Path, spec: SweepSpec) -> set[int]:
     """Chunks whose part file is complete (readable, with every row)."""
-    import pyarrow.parquet as pq
+    import pyarrow.parquet as pq  # pyarrow: optional extra
 
     done = set()
     for k in range(spec.n_chunks):
@@ -387,7 +389,7 @@ def run_sweep(spec: SweepSpec, out, executor=None, resume: bool = False, force: 
     """
 
     try:
-        import pyarrow  # noqa: F401
+        import pyarrow  # noqa: F401  (pyarrow: optional extra, checked before any work)
     except ImportError:
         raise ValueError("a sweep writes Parquet files: pip install 'antisway[sweep]'") from None
     out = Path(out)
@@ -435,8 +437,8 @@ def run_sweep(spec: SweepSpec, out, executor=None, resume: bool = False, force: 
 
 
 def _combine(spec: SweepSpec, out: Path, parts: Path) -> dict:
-    import pyarrow as pa
-    import pyarrow.parquet as pq
+    import pyarrow as pa  # pyarrow: optional extra
+    import pyarrow.parquet as pq  # pyarrow: optional extra
 
 
     tables = [pq.read_table(parts / _part_name(k), schema=_schema()) for k in range(spec.n_chunks)]

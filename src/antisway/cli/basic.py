@@ -12,7 +12,10 @@ from ..plotting import save, sensitivity_figure, two_axis_figure
 from ..shapers import FAMILIES, box_frequency_bands
 from ..simulate import simulate
 from ..wind import Wind
-from ._common import UsageError, check_flag_range, add_crane_args, crane_from_args
+from ._common import UsageError, add_crane_args, check_flag_range, crane_from_args
+
+__all__ = ["modes_report", "cmd_modes", "design_from_args", "box_comparison", "cmd_box",
+           "cmd_shaper", "simulate_report", "cmd_simulate", "register"]
 
 # --- modes --------------------------------------------------------------------------
 

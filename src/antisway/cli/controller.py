@@ -15,6 +15,8 @@ from ..files import MAX_LOG_FILE, check_target, read_limited, transactional_dir
 from ..identify import correction_factors, identify, read_log
 from ._common import UsageError, crane_from_args
 
+__all__ = ["cmd_design", "cmd_export", "cmd_identify", "register"]
+
 # --- from design to the controller ------------------------------------------------------
 
 def cmd_design(args) -> int:

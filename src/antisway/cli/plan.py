@@ -12,6 +12,8 @@ from ..plan import matched_vtol, plan_move, shaped_moves, tradeoff
 from ..plotting import save, tradeoff_figure
 from ._common import UsageError
 
+__all__ = ["cmd_plan", "register"]
+
 
 def _hoist(args, cf, crane):
     if args.hoist_to is None:

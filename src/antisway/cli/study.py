@@ -7,8 +7,16 @@ from ..files import MAX_LOG_FILE, check_target, read_limited, transactional_dir
 from ..study import paper
 from ..study.config import StudyConfig
 from ..study.extended import run_extended
-from ..study.pipeline import (reproduce, stage_boundary, stage_calibration, stage_robustness)
+from ..study.pipeline import (
+    reproduce,
+    stage_boundary,
+    stage_calibration,
+    stage_robustness,
+)
 from ._common import Parser, add_executor_flags, executor_from
+
+__all__ = ["cmd_boundary", "cmd_calibrate", "cmd_robustness", "cmd_reproduce", "cmd_extended",
+           "register"]
 
 
 def _study_config(args):
@@ -122,7 +130,7 @@ def _study_parser(sub, name, help_, func, default_out, grid=True, mc=False, moti
         p.add_argument("--payload-min", type=float, help="grid: smallest payload, m (default 0.5)")
         p.add_argument("--payload-max", type=float, help="grid: largest payload, m (default 20)")
         p.add_argument("--step", type=float, help="grid step, m (default 0.5)")
-        p.add_argument("--threshold-deg", type=float, help="validity threshold, deg (default 10)")
+        p.add_argument("--threshold-deg", type=float, help="validity threshold, deg (default: the paper's)")
     if motion:
         p.add_argument("--accel-fraction", type=float,
                        help="trapezoid ramp time as a fraction of the move time (default 0.2)")

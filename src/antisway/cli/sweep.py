@@ -8,6 +8,8 @@ from ..progress import progress_bar
 from ..sweep import load_spec, run_sweep
 from ._common import add_executor_flags, executor_from
 
+__all__ = ["cmd_sweep", "register"]
+
 
 def cmd_sweep(args) -> int:
     spec = load_spec(args.config)

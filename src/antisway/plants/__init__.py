@@ -10,9 +10,9 @@ from .point_mass import PointMassCrane
 from .registry import PLANTS, REQUIRED, Field, PlantType, build_plant
 from .rigged import rigged_rod
 from .slender import SlenderPayloadCrane
-from .spatial import SpatialChain
+from .spatial import SpatialChain, as_spatial
 
 __all__ = ["Crane", "SwingAngles", "Link", "PendulumChain", "PointMassCrane",
            "SlenderPayloadCrane", "PLANTS", "PlantType", "Field", "REQUIRED", "build_plant",
            "mass_properties", "rigged_rod",
-           "STANDARD_GRAVITY", "SpatialChain"]
+           "STANDARD_GRAVITY", "SpatialChain", "as_spatial"]

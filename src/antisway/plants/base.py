@@ -8,6 +8,8 @@ import numpy as np
 
 from ..constants import STANDARD_GRAVITY  # noqa: F401  (re-exported)
 
+__all__ = ["SwingAngles", "Crane", "as_time"]
+
 
 @dataclass(frozen=True, eq=False)
 class SwingAngles:

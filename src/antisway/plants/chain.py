@@ -46,6 +46,8 @@ import numpy as np
 from .._validate import count, finite, positive
 from .base import STANDARD_GRAVITY, SwingAngles, as_time
 
+__all__ = ["Link", "PendulumChain", "mass_properties"]
+
 _FIELDS = ("length", "mass", "com", "inertia", "damping")
 
 
@@ -609,7 +611,7 @@ def mass_properties(payload_length, density, nodes: int = 64):
         rho = np.asarray(density(s), float)
         wts = 0.5 * lp[..., None] * w
     else:
-        from scipy.integrate import simpson
+        from scipy.integrate import simpson  # scipy.integrate: slow to import
 
         rho = _array("density", density)
         if rho.ndim != 1 or rho.size < 3:

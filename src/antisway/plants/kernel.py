@@ -29,6 +29,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
+__all__ = ["chain_accel", "chain_rhs_batch", "integrate_chain", "links_tag"]
+
 
 @njit(cache=True, inline="always")
 def chain_accel(links, P, th, om, l, ld, ldd, u, F, work, out):

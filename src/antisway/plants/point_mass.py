@@ -7,6 +7,8 @@ from .._validate import positive
 from .base import STANDARD_GRAVITY
 from .chain import Link, PendulumChain
 
+__all__ = ["PointMassCrane"]
+
 
 class PointMassCrane(PendulumChain):
     """A point-mass payload on a rope under a trolley.

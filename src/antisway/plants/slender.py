@@ -29,6 +29,8 @@ from .._validate import positive
 from .base import STANDARD_GRAVITY
 from .chain import Link, PendulumChain
 
+__all__ = ["SlenderPayloadCrane"]
+
 
 class SlenderPayloadCrane(PendulumChain):
     """A rigid uniform rod hanging from a rope under a trolley (the paper's model).

@@ -35,6 +35,8 @@ import numpy as np
 from .base import STANDARD_GRAVITY
 from .chain import PendulumChain
 
+__all__ = ["basis", "SpatialChain", "as_spatial"]
+
 
 def basis(q):
     """Each link's unit vector and its derivatives in the two swing angles.
@@ -328,3 +330,18 @@ class SpatialChain:
 
     def describe(self) -> str:
         return "spatial " + self.planar.describe()
+
+
+def as_spatial(crane) -> SpatialChain:
+    """A crane on spherical joints, for travel in two axes.
+
+    Parameters
+    ----------
+    crane : Crane
+        A planar chain (put on spherical joints) or a spatial one (returned as it is).
+
+    Returns
+    -------
+    SpatialChain
+    """
+    return crane if getattr(crane, "spatial", False) else SpatialChain.from_planar(crane)

@@ -9,6 +9,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+__all__ = ["spatial_accel", "integrate_spatial"]
+
 
 @njit(cache=True)
 def spatial_accel(P, n, y, ax, ay, l, ld, ldd, F):

@@ -5,10 +5,24 @@
 from .digital import discretization_report, discretize, shape_sampled
 from .families import mzv, zv, zvd, zvdd, zvddd
 from .following import FollowingModes, FollowingStream
-from .optimal import (band, box_frequency_bands, min_duration_shaper, robust_box, si,
-                      worst_residual_over_box)
-from .registry import (FALLBACK_FAMILY, FAMILIES, Family, design, design_for_crane, get_family,
-                       multimode, single_mode_family)
+from .optimal import (
+    band,
+    box_frequency_bands,
+    min_duration_shaper,
+    robust_box,
+    si,
+    worst_residual_over_box,
+)
+from .registry import (
+    FALLBACK_FAMILY,
+    FAMILIES,
+    Family,
+    design,
+    design_for_crane,
+    get_family,
+    multimode,
+    single_mode_family,
+)
 from .residual import residual_vibration
 from .shaper import Shaper
 from .smoothers import triangle_smoother, uniform_smoother

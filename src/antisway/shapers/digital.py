@@ -16,6 +16,8 @@ import numpy as np
 from .._validate import positive
 from .shaper import Shaper
 
+__all__ = ["discretize", "discretization_report", "shape_sampled"]
+
 
 def _split(t, A, dt, modes):
     k = int(np.floor(t / dt + 1e-9))

@@ -14,6 +14,9 @@ from .._validate import damping, fraction, positive
 from ..constants import OMEGA_RANGE
 from .shaper import Shaper
 
+__all__ = ["check_omega", "zv_family", "zv", "zvd", "zvdd", "zvddd", "mzv", "ei_undamped",
+           "ei2_undamped", "ei3_undamped", "um_zv_undamped"]
+
 
 def _check(omega, zeta):
     return check_omega("omega", omega), damping("zeta", zeta)

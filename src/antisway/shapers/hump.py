@@ -27,6 +27,8 @@ from .families import check_omega
 from .residual import residual_vibration
 from .shaper import Shaper
 
+__all__ = ["HumpSpec", "SPECS", "design"]
+
 
 @dataclass(frozen=True)
 class HumpSpec:

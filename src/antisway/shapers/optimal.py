@@ -17,6 +17,9 @@ from ..constants import MAX_BAND_RATIO
 from .families import check_omega
 from .shaper import Shaper
 
+__all__ = ["min_duration_shaper", "band", "si", "box_frequency_bands", "robust_box",
+           "worst_residual_over_box"]
+
 
 def _feasible(T, omegas, vtol, zeta, n_grid, n_dirs):
     t = np.linspace(0.0, T, n_grid + 1)

@@ -15,6 +15,9 @@ from . import families, hump, smoothers
 from .optimal import box_frequency_bands, robust_box, si
 from .shaper import Shaper
 
+__all__ = ["Family", "FALLBACK_FAMILY", "FAMILIES", "get_family", "design", "multimode",
+           "design_for_crane", "single_mode_family"]
+
 
 @dataclass(frozen=True)
 class Family:

@@ -16,6 +16,8 @@ import numpy as np
 
 from .._validate import damping, finite_vector, positive
 
+__all__ = ["phasor", "residual_vibration"]
+
 
 def phasor(times: np.ndarray, amplitudes: np.ndarray, omega, zeta: float = 0.0) -> np.ndarray:
     """``sum_i A_i exp((zeta omega + i omega_d)(t_i - t_n))``.

@@ -9,6 +9,8 @@ from .._validate import damping, fraction, positive
 from ..constants import TIME_MERGE as TIME_MERGE_TOL
 from .residual import residual_vibration
 
+__all__ = ["Shaper"]
+
 #: Impulses closer in time than this (s) are merged into one.
 
 
@@ -166,9 +168,7 @@ class Shaper:
                     edges.append(1e-6)
                     break
                 if excess(nxt) > 0:
-                    from scipy.optimize import (
-                        brentq,  # lazily: scipy.optimize is slow to import
-                    )
+                    from scipy.optimize import brentq  # scipy.optimize: slow to import
                     edges.append(brentq(excess, min(r, nxt), max(r, nxt), xtol=1e-12))
                     break
                 r = nxt

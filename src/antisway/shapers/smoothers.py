@@ -31,6 +31,8 @@ from .._validate import count, damping
 from .families import check_omega
 from .shaper import Shaper
 
+__all__ = ["TAPS", "uniform_smoother", "triangle_smoother"]
+
 #: Taps per damped period.
 TAPS = 12
 

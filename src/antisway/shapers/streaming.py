@@ -35,6 +35,8 @@ from .digital import discretize
 from .following import FollowingStream
 from .shaper import Shaper
 
+__all__ = ["DigitalFilter", "StreamingShaper", "ShaperTable"]
+
 
 @dataclass(frozen=True, eq=False)
 class DigitalFilter:

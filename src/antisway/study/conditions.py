@@ -14,11 +14,14 @@ import numpy as np
 from .. import metrics
 from ..executors import run_all
 from ..motion import TrapezoidalMove, shape
-from ..plants import SlenderPayloadCrane
+from ..plants import build_plant
 from ..simulate import simulate
 from .config import StudyConfig
 from .methods import design_all
 from .paper import EXCLUDED_CONDITIONS
+
+__all__ = ["ConditionRow", "condition_move", "design_conditions", "simulate_condition",
+           "ConditionsResult", "run_conditions"]
 
 
 @dataclass(frozen=True)
@@ -47,7 +50,7 @@ def condition_move(cond, cfg: StudyConfig) -> TrapezoidalMove:
 
 def _design_task(task) -> dict:
     cfg, rope, payload, factors = task
-    return design_all(SlenderPayloadCrane(rope, payload), cfg.design_zetas, cfg.vtol, factors,
+    return design_all(build_plant("slender", rope, length=payload), cfg.design_zetas, cfg.vtol, factors,
                       cfg, cfg.method_names())
 
 
@@ -107,7 +110,7 @@ def simulate_condition(cfg: StudyConfig, cond, factors, cache: dict, plants=None
     move = condition_move(cond, cfg)
     commands = [shape(move, cache[key][run]) for run in runs]
     t_end = max(c.end_time for c in commands) + cfg.residual_window
-    plants = SlenderPayloadCrane(cond.rope, cond.payload) if plants is None else plants
+    plants = build_plant("slender", cond.rope, length=cond.payload) if plants is None else plants
     return runs, commands, simulate(plants, commands, t_end, dt=cfg.dt, model=cfg.plant)
 
 

@@ -7,7 +7,9 @@ import numpy as np
 
 from .._validate import fraction, positive
 from .methods import METHODS
-from .paper import CONDITIONS, DESIGN_ZETA, Condition  # noqa: F401  (re-exported)
+from .paper import BOUNDARY_THRESHOLD_DEG, CONDITIONS, DESIGN_ZETA, Condition  # noqa: F401
+
+__all__ = ["StudyConfig"]
 
 
 @dataclass(frozen=True)
@@ -19,7 +21,7 @@ class StudyConfig:
     payload_min: float = 0.5
     payload_max: float = 20.0
     grid_step: float = 0.5
-    threshold_deg: float = 10.0
+    threshold_deg: float = BOUNDARY_THRESHOLD_DEG
     accel_fraction: float = 0.2  # trapezoid ramp time / move time (the paper does not say)
     design_zetas: tuple = (DESIGN_ZETA, 0.0)  # the paper's setting, and a realistic one
     vtol: float = 0.05

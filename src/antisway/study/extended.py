@@ -34,13 +34,15 @@ from .. import metrics
 from ..config import load
 from ..files import write_csv, write_json
 from ..motion import TrapezoidalMove, shape
-from ..plants import PendulumChain
-from ..plants.spatial import SpatialChain
+from ..plants import as_spatial, build_plant
 from ..progress import progress_bar
 from ..shapers import Shaper, multimode
 from ..simulate import simulate
 from ..wind import Wind
 from .hoisting import delayed, hoisting_comparison
+
+__all__ = ["MONOPILE", "PILE_MOVE", "ModelRow", "DiagonalRow", "WindRow", "model_error",
+           "diagonal_moves", "wind_gust", "run_extended"]
 
 #: The monopile rig (see the module docstring): rope m, pile length m, density top and
 #: bottom kg/m, hook block kg.
@@ -88,8 +90,8 @@ def _monopile():
     p = MONOPILE
     top, bottom = p["density_top_kg_m"], p["density_bottom_kg_m"]
     L = p["length_m"]
-    return PendulumChain.profile(p["rope_m"], L, lambda s: top + (bottom - top) * s / L,
-                                 hook_mass=p["hook_mass_kg"])
+    return build_plant("profile", p["rope_m"], length=L,
+                       density=lambda s: top + (bottom - top) * s / L, hook_mass=p["hook_mass_kg"])
 
 
 def model_error(window: float = 60.0) -> list:
@@ -109,10 +111,11 @@ def model_error(window: float = 60.0) -> list:
     p = MONOPILE
     mass = float(truth.links[-1].mass) + p["hook_mass_kg"]
     models = {
-        "point mass at the rope's end": PendulumChain.point_mass(p["rope_m"], mass),
-        "point mass at the pile's centre": PendulumChain.point_mass(
-            p["rope_m"] + float(truth.links[-1].com), mass),
-        "uniform rod (the paper's model)": PendulumChain.slender(p["rope_m"], p["length_m"], mass),
+        "point mass at the rope's end": build_plant("point-mass", p["rope_m"], mass=mass),
+        "point mass at the pile's centre": build_plant(
+            "point-mass", p["rope_m"] + float(truth.links[-1].com), mass=mass),
+        "uniform rod (the paper's model)": build_plant("slender", p["rope_m"], length=p["length_m"],
+                                                      mass=mass),
         "hook block + tapered pile (true)": truth,
     }
     move = TrapezoidalMove.from_limits(*PILE_MOVE)
@@ -151,8 +154,8 @@ def diagonal_moves(window: float = 30.0) -> list:
         planar chains (one per axis).
     """
 
-    rig = PendulumChain.slender(11.0, 3.0)
-    spatial = SpatialChain.from_planar(rig)
+    rig = build_plant("slender", 11.0, length=3.0)
+    spatial = as_spatial(rig)
     s = multimode("zvd", rig.natural_frequencies(), 0.0)
     rows = []
 
@@ -195,7 +198,7 @@ def wind_gust(window: float = 30.0) -> list:
     list of WindRow
     """
 
-    rig = PendulumChain.slender(11.0, 3.0, 2000.0, 300.0)
+    rig = build_plant("slender", 11.0, length=3.0, mass=2000.0, hook_mass=300.0)
     cmd = shape(TrapezoidalMove.from_limits(12.0, 1.0, 0.4),
                 multimode("zvd", rig.natural_frequencies(), 0.0))
     end = cmd.end_time
@@ -259,7 +262,7 @@ def run_extended(out, quiet: bool = False) -> dict:
                                      cf.hoist_speed, cf.hoist_accel)
         else:  # an installed package without the examples: the same gantry, typed here
 
-            rig, lims = PendulumChain.slender(11.0, 3.0), (4.0, 18.0, 12.0, 1.0, 0.4, 0.5, 0.25)
+            rig, lims = build_plant("slender", 11.0, length=3.0), (4.0, 18.0, 12.0, 1.0, 0.4, 0.5, 0.25)
         hoisting = hoisting_comparison(rig, *lims)
         times["hoisting"] = time.perf_counter() - t
         bar(2)

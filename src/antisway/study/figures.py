@@ -7,6 +7,10 @@ from ..boundary import boundary_curve
 from ..correction import PAPER_NAMES, PARAMS
 from ..plotting import pyplot, response_figure, save, sensitivity_figure  # noqa: F401
 
+__all__ = ["boundary_map_figure", "boundary_fit_figure", "calibration_distribution_figure",
+           "calibration_example_figure", "STUDY_COLORS", "conditions_figure", "ranking_figure",
+           "robustness_box_figure", "robustness_best_figure"]
+
 # --- study figures -----------------------------------------------------------------------
 
 def boundary_map_figure(result, fit=None):

@@ -15,8 +15,17 @@ import numpy as np
 from .. import metrics
 from ..motion import AccelCommand, HoistMove, TrapezoidalMove, shape
 from ..rope_following import follow_rope
-from ..shapers import (Shaper, ShaperTable, StreamingShaper, design, multimode, triangle_smoother)
+from ..shapers import (
+    Shaper,
+    ShaperTable,
+    StreamingShaper,
+    design,
+    multimode,
+    triangle_smoother,
+)
 from ..simulate import simulate
+
+__all__ = ["TIMINGS", "HoistingRow", "hoisting_comparison", "delayed"]
 
 #: (label, when the hoist starts relative to the travel): before, during, after.
 TIMINGS = (("before", -5.0), ("during", 5.0), ("after", None))

@@ -13,6 +13,8 @@ import numpy as np
 from ..shapers import Shaper, design, multimode, robust_box
 from . import paper
 
+__all__ = ["Method", "METHODS", "PAPER_METHODS", "design_all"]
+
 
 @dataclass(frozen=True)
 class Method:

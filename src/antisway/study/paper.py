@@ -9,6 +9,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+__all__ = ["Condition", "CONDITIONS", "EXCLUDED_CONDITIONS", "KEPT_CONDITIONS",
+           "BOUNDARY_THRESHOLD_DEG", "VALID_COUNT", "BOUNDARY_CONSTANTS", "CALIBRATION_MEANS",
+           "TABLE3", "MEAN_SUPPRESSION", "DESIGN_ZETA", "frequency_factors", "FIG7_CONFIGURATION"]
+
 
 @dataclass(frozen=True)
 class Condition:
@@ -50,6 +54,8 @@ EXCLUDED_CONDITIONS = (6,)
 #: Number of kept conditions in the paper's averages.
 KEPT_CONDITIONS = len(CONDITIONS) - len(EXCLUDED_CONDITIONS)
 
+#: Sec. 2.3: a configuration is valid while its peak swing angle stays within this, deg.
+BOUNDARY_THRESHOLD_DEG = 10.0
 #: Sec. 2.3: valid configurations on the 0.5 m grid, and the fitted boundary constants.
 VALID_COUNT = 2657
 BOUNDARY_CONSTANTS = {"c0": 6620.9, "c1": 6598.1, "tau1": 0.25223, "c2": 33.5, "tau2": 2.8609}

@@ -11,10 +11,16 @@ from pathlib import Path
 import numpy as np
 
 from .. import boundary as bnd
-from ..correction import (PAPER_NAMES, PARAMS, calibrate, corrected_theta3,
-                          nonlinear_impulse_reference, sample_times)
+from ..correction import (
+    PAPER_NAMES,
+    PARAMS,
+    calibrate,
+    corrected_theta3,
+    nonlinear_impulse_reference,
+    sample_times,
+)
 from ..files import write_csv, write_json
-from ..plants import SlenderPayloadCrane
+from ..plants import build_plant
 from ..progress import progress_bar
 from . import figures, paper
 from .conditions import run_conditions
@@ -109,7 +115,7 @@ def stage_calibration(cfg: StudyConfig, out, result=None, quiet=False, executor=
     fd = _figdir(out)
     figures.save(figures.calibration_distribution_figure(cal), fd / "calibration_distribution.png")
     example = paper.FIG7_CONFIGURATION
-    ex = SlenderPayloadCrane(np.array([example[0]]), np.array([example[1]]))
+    ex = build_plant("slender", np.array([example[0]]), length=np.array([example[1]]))
     t = sample_times()
     i = int(np.argmin(np.abs(l - example[0]) + np.abs(lp - example[1])))
     ref = nonlinear_impulse_reference(ex, t)[0]
@@ -188,5 +194,5 @@ def reproduce(cfg: StudyConfig, out, quiet=False, executor=None) -> dict:
             "averages": {z: res.averages(z) for z in cfg.design_zetas}}
 
 
-__all__ = ["stage_boundary", "stage_calibration", "stage_conditions", "stage_robustness",
+__all__ = ["BoundaryPoint", "CalibrationRow", "stage_boundary", "stage_calibration", "stage_conditions", "stage_robustness",
            "reproduce"]

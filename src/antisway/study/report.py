@@ -12,6 +12,8 @@ from ..boundary import transition_points
 from . import paper
 from .methods import METHODS, PAPER_METHODS
 
+__all__ = ["CSS", "KEPT", "write_report"]
+
 CSS = """body{font-family:sans-serif;max-width:1100px;margin:2em auto;color:#222;line-height:1.4}
 table{border-collapse:collapse;margin:0.6em 0 1.4em;font-size:13px}
 td,th{border:1px solid #bbb;padding:3px 7px;text-align:right}th{background:#eee}

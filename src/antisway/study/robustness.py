@@ -13,9 +13,11 @@ import numpy as np
 
 from .. import metrics
 from ..executors import run_all
-from ..plants import SlenderPayloadCrane
+from ..plants import build_plant
 from .conditions import design_conditions, simulate_condition
 from .config import StudyConfig
+
+__all__ = ["RobustnessSummaryRow", "RobustnessRun", "RobustnessResult", "run_robustness"]
 
 
 @dataclass(frozen=True)
@@ -88,7 +90,7 @@ class RobustnessResult:
 
 def _robustness_task(task):
     cfg, cond, factors, shapers, draws = task
-    plants = SlenderPayloadCrane(cond.rope * draws[:, 0:1], cond.payload * draws[:, 1:2])
+    plants = build_plant("slender", cond.rope * draws[:, 0:1], length=cond.payload * draws[:, 1:2])
     runs, _, r = simulate_condition(cfg, cond, factors, {(cond.rope, cond.payload): shapers},
                                     plants)  # (runs, methods)
     return runs, np.degrees(metrics.residual_swing(r, cfg.residual_window))
