@@ -51,7 +51,9 @@ DOCUMENTED = ["antisway.plants.chain", "antisway.plants.point_mass", "antisway.p
               "antisway.design_report", "antisway.export_c", "antisway.identify",
               "antisway.files", "antisway.progress", "antisway.boundary", "antisway.correction",
               "antisway.executors", "antisway.sweep", "antisway.rope_following",
-              "antisway.study.hoisting", "antisway.plants.spatial", "antisway.spatial_sim"]
+              "antisway.study.hoisting", "antisway.plants.spatial", "antisway.spatial_sim",
+              "antisway.stepping", "antisway.response", "antisway.shapers.following",
+              "antisway.plants.rigged"]
 
 
 def _public(module_name):

@@ -60,7 +60,7 @@ def _build(cf, tmp_path, name, source):
 
 
 @pytest.mark.skipif(CC is None, reason="no C compiler (cc, gcc or clang) on PATH")
-@pytest.mark.parametrize("example, rope", [("gantry-hoisting.toml", 13.7),
+@pytest.mark.parametrize("example, rope", [("gantry-hoisting.toml", 13.7), ("rigged-pile.toml", 9.3),
                                            ("overhead-point-mass.toml", 6.0)])
 def test_c_shaper_matches_streaming_shaper(tmp_path, example, rope):
     cf = load(EXAMPLES / example)
@@ -138,7 +138,8 @@ int main(int argc, char **argv) {
 
 
 @pytest.mark.skipif(CC is None, reason="no C compiler (cc, gcc or clang) on PATH")
-@pytest.mark.parametrize("example", ["gantry-hoisting.toml", "overhead-point-mass.toml"])
+@pytest.mark.parametrize("example", ["gantry-hoisting.toml", "overhead-point-mass.toml",
+                                     "rigged-pile.toml"])
 def test_c_rope_following_matches_the_python_stream(tmp_path, example):
     from antisway.design import following_modes
     from antisway.motion import HoistMove, TrapezoidalMove

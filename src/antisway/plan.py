@@ -314,7 +314,7 @@ def box_residuals(crane, command, spread, window: float = 30.0,
     residuals : ndarray, shape (n,)
         rad.
     """
-
+    spread = np.broadcast_to(np.asarray(spread, float), (2,))
     pts = sorted({(1 + a * spread[0], 1 + b * spread[1]) for a, b in CHECK_POINTS
                   if crane.n_links > 1 or b == 0.0})
     f = np.array(pts)
