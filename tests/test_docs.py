@@ -53,7 +53,7 @@ DOCUMENTED = ["antisway.plants.chain", "antisway.plants.point_mass", "antisway.p
               "antisway.executors", "antisway.sweep", "antisway.rope_following",
               "antisway.study.hoisting", "antisway.plants.spatial", "antisway.spatial_sim",
               "antisway.stepping", "antisway.response", "antisway.shapers.following",
-              "antisway.plants.rigged"]
+              "antisway.plants.rigged", "antisway.logs", "antisway.periodogram"]
 
 
 def _public(module_name):

@@ -9,7 +9,8 @@ from hypothesis import strategies as st
 
 from antisway import PointMassCrane, SlenderPayloadCrane
 from antisway.cli import main
-from antisway.identify import LogError, correction_factors, identify, read_log
+from antisway.identify import LogError, correction_factors, identify
+from antisway.logs import read_log
 
 
 def synthetic_log(seed, omegas, zetas, amps=(0.05, 0.01), span=60.0, n=3000, snr_db=20.0):
@@ -58,9 +59,10 @@ def _csv(t, th, header="t,theta"):
 
 def test_reader_drops_gaps_and_converts_degrees():
     t, th = synthetic_log(4, [1.0, 4.0], [0.01, 0.02])
-    tt, aa, gaps = read_log(_csv(t, np.degrees(th), "time,angle_deg"), ("time", "angle_deg"))
-    assert gaps == int(np.isnan(th).sum()) and tt.size == t.size - gaps
-    np.testing.assert_allclose(aa, th[~np.isnan(th)], rtol=1e-12)
+    log = read_log(_csv(t, np.degrees(th), "time,angle_deg"), ("time", "angle_deg"))
+    gaps = log.dropped
+    assert gaps == int(np.isnan(th).sum()) and log.t.size == t.size - gaps
+    np.testing.assert_allclose(log.theta, th[~np.isnan(th)], rtol=1e-12)
 
 
 @pytest.mark.parametrize("text, match", [

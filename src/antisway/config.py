@@ -158,6 +158,9 @@ class CraneFile:
     hoist_during_move : (float, float), optional
         The rope's start and end lengths while the reference move travels (``[drive]
         hoist_during_move = true``), m.
+    log : tuple, optional
+        The ``[log]`` section (how ``antisway identify`` reads this crane's logs) as (key,
+        value) pairs.
     """
 
     rope_min: float
@@ -185,6 +188,7 @@ class CraneFile:
     v_max_y: float | None = None  # m/s
     a_max_y: float | None = None  # m/s^2
     hoist_during_move: tuple | None = None  # (start length m, end length m)
+    log: tuple | None = None  # ((key, value), ...) of the [log] section, if given
 
     def plan_options(self) -> dict:
         """Keyword arguments of :func:`antisway.plan.plan_move` from ``[plan]`` (defaults
@@ -242,6 +246,7 @@ SECTIONS = {
     "controller": ("sample_time", "table_points"),
     "correction": ("factors", "a1", "a2"),
     "plan": ("tolerance_deg", "block_time", "jerk_max", "max_duration"),
+    "log": ("time", "angle", "trolley", "time_unit", "band_hz", "max_modes"),
     # read by antisway.sweep (antisway sweep); checked here only for unknown keys
     "sweep": ("rope", "payload", "hook_mass", "travel", "speed", "shaper", "spread",
               "samples", "seed", "chunk", "window"),
@@ -376,7 +381,40 @@ def parse(text: str) -> CraneFile:
                               f"(got {dict(plan)['block_time']!r})")
     return CraneFile(lo, hi, kind, fields, g, v_max, a_max, travel, shaper, zeta, vtol, ru, pu,
                      prune, dt, pts, name, factors, hoist_speed, hoist_accel, plan, travel_y,
-                     v_max_y, a_max_y, hoist_move)
+                     v_max_y, a_max_y, hoist_move, _log_section(data.get("log")))
+
+
+def _log_section(sec):
+    """The ``[log]`` section, checked: column names, time unit, band (Hz), most modes."""
+    if sec is None:
+        return None
+    out = []
+    for key in ("time", "angle", "trolley"):
+        if key in sec:
+            if not isinstance(sec[key], str) or not sec[key]:
+                raise ConfigError(f"log.{key} must be a column name (got {sec[key]!r})")
+            out.append((key, sec[key]))
+    if ("time" in sec) != ("angle" in sec):
+        raise ConfigError("log.time and log.angle name the columns together: give both")
+    if "time_unit" in sec:
+        if sec["time_unit"] not in ("s", "ms", "us"):
+            raise ConfigError(f"log.time_unit must be 's', 'ms' or 'us' (got {sec['time_unit']!r})")
+        out.append(("time_unit", sec["time_unit"]))
+    if "band_hz" in sec:
+        b = sec["band_hz"]
+        if not (isinstance(b, list) and len(b) == 2):
+            raise ConfigError(f"log.band_hz must be [LO, HI] in Hz (got {b!r})")
+        lo_b = number("log.band_hz[0]", b[0], 0, 1e3, lo_open=False)
+        hi_b = number("log.band_hz[1]", b[1], 0, 1e3)
+        if hi_b <= lo_b:
+            raise ConfigError(f"log.band_hz must have LO < HI (got {b!r})")
+        out.append(("band_hz", (lo_b, hi_b)))
+    if "max_modes" in sec:
+        m = sec["max_modes"]
+        if isinstance(m, bool) or not isinstance(m, int) or not 1 <= m <= 4:
+            raise ConfigError(f"log.max_modes must be an integer in [1, 4] (got {m!r})")
+        out.append(("max_modes", m))
+    return tuple(out)
 
 
 def payload_keys() -> tuple:

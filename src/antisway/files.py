@@ -21,7 +21,7 @@ __all__ = ["MAX_CRANE_FILE", "MAX_LOG_FILE", "current_umask", "read_limited", "a
 
 #: Largest input the product reads, by kind, bytes.
 MAX_CRANE_FILE = 1 << 20
-MAX_LOG_FILE = 64 << 20
+MAX_LOG_FILE = 1 << 30  # a 10 kHz log of a shift with a few columns
 
 
 def current_umask() -> int:

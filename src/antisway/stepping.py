@@ -27,6 +27,21 @@ RK_C_END = np.append(DOP853.C[:N_STAGES], 1.0)
 
 
 def as_commands(command):
+    """The trolley commands of one move or a list of them.
+
+    Parameters
+    ----------
+    command : AccelCommand, move, or list of them
+
+    Returns
+    -------
+    list of AccelCommand
+
+    Raises
+    ------
+    ValueError
+        An empty list, or something that is not a command.
+    """
     if isinstance(command, (list, tuple)):
         if not command:
             raise ValueError("command must not be an empty list")
@@ -35,7 +50,23 @@ def as_commands(command):
 
 
 def segment_table(cmds, t_end, extra=()):
-    """Union of every input's breakpoints up to t_end; per-command (accel, jerk) on each."""
+    """Union of every input's breakpoints up to t_end; per-command (accel, jerk) on each.
+
+    Parameters
+    ----------
+    cmds : list of AccelCommand
+    t_end : float
+        End of the run, s.
+    extra : sequence of array_like
+        Further breakpoints (output samples, hoist and gust breakpoints), s.
+
+    Returns
+    -------
+    bp : ndarray, shape (m + 1,)
+        Breakpoints from 0 to ``t_end``, s.
+    accel, jerk : ndarray, shape (n_commands, m)
+        Each command's acceleration and jerk at the start of each segment.
+    """
     bp = np.unique(np.concatenate([c.breakpoints for c in cmds] + [np.asarray(e, float) for e in extra]
                                   + [[0.0, t_end]]))
     bp = bp[(bp >= 0) & (bp <= t_end)]
@@ -51,6 +82,22 @@ def segment_table(cmds, t_end, extra=()):
 
 
 def check_hoist(hoist):
+    """A hoist profile, checked for ``length(t)``, ``speed(t)`` and ``accel(t)``.
+
+    Parameters
+    ----------
+    hoist : HoistMove or object, or None
+
+    Returns
+    -------
+    object or None
+        ``hoist`` itself.
+
+    Raises
+    ------
+    ValueError
+        One of the three functions is missing.
+    """
     if hoist is None:
         return None
     for name in ("length", "speed", "accel"):
@@ -61,7 +108,24 @@ def check_hoist(hoist):
 
 
 def step_grid(bp, h_max):
-    """Steps of at most ``h_max`` landing on every breakpoint: (segment, t0, h, fresh)."""
+    """Steps of at most ``h_max`` landing on every breakpoint.
+
+    Parameters
+    ----------
+    bp : ndarray, shape (m + 1,)
+        Breakpoints, s.
+    h_max : float
+        Longest step, s.
+
+    Returns
+    -------
+    segment : ndarray of int, shape (S,)
+        The segment of each step.
+    t0, h : ndarray, shape (S,)
+        Start and length of each step, s.
+    fresh : ndarray of bool, shape (S,)
+        Whether the step starts a segment.
+    """
     seg_len = np.diff(bp)
     per_seg = np.maximum(1, np.ceil(seg_len / h_max - 1e-9).astype(int))
     seg = np.repeat(np.arange(seg_len.size), per_seg)
@@ -72,7 +136,21 @@ def step_grid(bp, h_max):
 
 
 def hoist_tables(hoist, bp, seg, t0, h):
-    """Rope length, speed and acceleration at every stage, (S, n_st + 1, 3)."""
+    """Rope length, speed and acceleration at every stage of every step.
+
+    Parameters
+    ----------
+    hoist : HoistMove or object with length, speed and accel
+    bp : ndarray
+        Breakpoints, s.
+    seg, t0, h : ndarray, shape (S,)
+        The steps (:func:`step_grid`).
+
+    Returns
+    -------
+    ndarray, shape (S, N_STAGES + 1, 3)
+        m, m/s, m/s^2.
+    """
     tau = (t0 - bp[seg])[:, None] + RK_C_END[None, :] * h[:, None]
     if hasattr(hoist, "rope_command") and hasattr(hoist, "start_length"):
         rc = hoist.rope_command()  # exact piecewise polynomial on every segment
@@ -90,7 +168,26 @@ def hoist_tables(hoist, bp, seg, t0, h):
 
 
 def shortest_rope(hoist, bp, min_rope):
-    """The shortest rope over the run (m), checked against ``min_rope``."""
+    """The shortest rope over the run, checked against ``min_rope``.
+
+    Parameters
+    ----------
+    hoist : HoistMove or object with length, speed and accel
+    bp : ndarray
+        Breakpoints, s.
+    min_rope : float
+        Shortest rope accepted, m.
+
+    Returns
+    -------
+    float
+        m.
+
+    Raises
+    ------
+    ValueError
+        The profile is not finite, or the rope gets shorter than ``min_rope``.
+    """
     seg, t0, h, _ = step_grid(bp, max(float(bp[-1]) / 4000.0, 1e-3))
     tab = hoist_tables(hoist, bp, seg, t0, h)
     if not np.all(np.isfinite(tab)):

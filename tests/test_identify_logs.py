@@ -1,0 +1,177 @@
+"""Identification on logs as a rig writes them: held updates, a move before the free swing,
+drift, dropouts, many columns, ms time, semicolons; refusals with reasons; bounded memory.
+
+The logs come from the nonlinear chain (tests/swing_logs.py); the truth is the chain's
+linear natural frequencies.
+"""
+import subprocess
+import sys
+import textwrap
+
+import numpy as np
+import pytest
+
+from antisway.cli import main
+from antisway.config import ConfigError, parse
+from antisway.identify import LogError, identify_log
+from antisway.logs import Log, read_log
+from swing_logs import make_log, to_csv
+
+
+def _log(t, theta, trolley=None, kind=None):
+    return Log(np.asarray(t, float), np.asarray(theta, float), trolley, kind, 0, {})
+
+
+def test_confidence_intervals_hold_the_truth_about_95_percent_of_the_time():
+    inside = total = 0
+    for seed in range(40):
+        kind = "one" if seed % 2 == 0 else "two"
+        c = make_log(seed, kind)
+        fit = identify_log(read_log(to_csv(c, trolley=seed % 4 < 2)))
+        m = fit.modes
+        if kind == "one":
+            assert m.omegas.size == 1, (seed, m.omegas)  # no invented second mode
+        if m.omegas.size != c["omegas"].size:
+            continue  # a second mode too weak to be supported is left out, not guessed
+        for w, (lo, hi) in zip(c["omegas"], m.omega_ci):
+            total += 1
+            inside += lo <= w <= hi
+    assert total >= 40
+    assert 0.88 <= inside / total <= 1.0, (inside, total)
+
+
+def test_held_updates_are_found_and_the_band_ends_at_their_nyquist_frequency():
+    c = make_log(3, "two")
+    fit = identify_log(read_log(to_csv(c)))
+    assert fit.update_rate_hz == pytest.approx(29.0, rel=0.03)
+    assert fit.repeated == pytest.approx(1 - 29 / 140, abs=0.03)
+    assert fit.band_hz[1] == pytest.approx(14.5, rel=0.03)
+
+
+def test_the_fit_starts_where_the_trolley_stopped_or_where_forcing_ends():
+    c = make_log(6, "one")
+    with_trolley = identify_log(read_log(to_csv(c, trolley=True)))
+    assert with_trolley.window[0] == pytest.approx(c["move_end"], abs=0.05)
+    assert "trolley" in with_trolley.window_reason
+    without = identify_log(read_log(to_csv(c, trolley=False)))
+    assert without.forced_until is not None and without.window[0] >= c["move_end"] - 0.05
+    assert "forced" in without.window_reason
+    for fit in (with_trolley, without):
+        np.testing.assert_allclose(fit.modes.omegas, c["omegas"], rtol=1e-3)
+
+
+def test_a_log_driven_to_its_end_has_no_free_swing():
+    t = np.arange(0, 30, 0.01)
+    x = 0.5 * t  # still moving at the end
+    with pytest.raises(LogError, match="no free swing"):
+        identify_log(_log(t, 0.01 * np.sin(t), x, "position"))
+
+
+def test_a_short_slice_of_a_slow_swing_is_refused_not_answered():
+    t = np.arange(0, 0.5, 0.001)
+    with pytest.raises(LogError, match="too few cycles"):
+        identify_log(_log(t, 0.05 * np.cos(2 * np.pi * 0.85 * t)))
+
+
+def test_one_mode_in_single_mode_data_and_two_when_there_are_two():
+    rng = np.random.default_rng(4)
+    t = np.sort(rng.uniform(0, 60, 4000))
+    one = 0.05 * np.exp(-0.003 * t) * np.cos(2 * np.pi * 0.85 * t) + rng.normal(0, 1e-3, t.size)
+    fit = identify_log(_log(t, one))
+    assert fit.modes.omegas.size == 1 and set(fit.bic) >= {1, 2}
+    assert fit.modes.omegas[0] / (2 * np.pi) == pytest.approx(0.85, rel=1e-4)
+    two = one + 0.01 * np.cos(2 * np.pi * 0.31 * t + 1.0)
+    fit = identify_log(_log(t, two))
+    np.testing.assert_allclose(fit.modes.omegas / (2 * np.pi), [0.31, 0.85], rtol=1e-3)
+
+
+def test_saturated_and_aliased_logs_are_refused():
+    t = np.arange(0, 60, 0.01)
+    with pytest.raises(LogError, match="saturated"):
+        identify_log(_log(t, np.clip(0.05 * np.cos(2 * np.pi * 0.5 * t), -0.03, 0.03)))
+    t = np.arange(0, 60, 1 / 29)
+    noise = np.random.default_rng(1).normal(0, 1e-4, t.size)
+    with pytest.raises(LogError, match="aliased"):
+        identify_log(_log(t, 0.05 * np.cos(2 * np.pi * 13.5 * t) + noise))
+
+
+@pytest.mark.parametrize("time_ms, sep", [(False, ","), (True, ","), (True, ";"), (False, "\t")])
+def test_columns_by_name_time_unit_and_separator_are_found(time_ms, sep):
+    c = make_log(8, "one")
+    log = read_log(to_csv(c, time_ms=time_ms, sep=sep))
+    assert log.columns["angle"] == "sway_angle_rad" and log.columns["trolley"] == "trolley_x_m"
+    assert log.columns["time_unit"] == ("ms" if time_ms else "s") and log.columns["separator"] == sep
+    keep = ~np.isnan(c["angle"])
+    np.testing.assert_allclose(log.t, c["t_log"][keep], rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(log.theta, c["angle"][keep], rtol=1e-12)
+
+
+def test_a_log_without_a_named_angle_asks_for_columns():
+    with pytest.raises(LogError, match="--columns"):
+        read_log("time,brake,signal\n0,1,2\n1,1,3\n")
+
+
+def test_the_cli_reports_the_window_intervals_and_takes_the_file_log_section(tmp_path, capsys):
+    c = make_log(10, "one")
+    p = tmp_path / "log.csv"
+    p.write_text(to_csv(c, time_ms=True, sep=";").replace("sway_angle_rad", "rope_deg_probe")
+                 .replace("trolley_x_m", "carriage"))
+    crane = tmp_path / "crane.toml"
+    crane.write_text(textwrap.dedent("""
+        [crane]
+        rope_length = 8.0
+        [drive]
+        v_max = 1.0
+        a_max = 0.4
+        [controller]
+        sample_time = 0.01
+        [log]
+        time = "time_ms"
+        angle = "rope_deg_probe"
+        trolley = "carriage"
+        """))
+    assert main(["identify", str(p), "--config", str(crane), "--json"]) == 0
+    rep = __import__("json").loads(capsys.readouterr().out)
+    assert rep["columns"]["trolley"] == "carriage" and rep["columns"]["time_unit"] == "ms"
+    assert rep["window_s"][0] == pytest.approx(c["move_end"], abs=0.05)
+    (lo, hi), = rep["omega_ci_rad_s"]
+    assert lo < rep["omegas_rad_s"][0] < hi and len(rep["zeta_ci"]) == 1
+    assert len(rep["correction"]["factors"]) == 1
+    p.write_text("t,theta\n" + "".join(f"{k * 0.001},{0.05 * np.cos(5.3 * k * 0.001)}\n"
+                                       for k in range(500)))
+    assert main(["identify", str(p)]) == 2
+    err = capsys.readouterr().err
+    assert "too few cycles" in err and len(err.strip().splitlines()) == 1
+
+
+def test_the_log_section_is_checked():
+    base = "[crane]\nrope_length = 8.0\n[drive]\nv_max = 1.0\na_max = 0.4\n[controller]\nsample_time = 0.01\n"
+    with pytest.raises(ConfigError, match="log.time_unit"):
+        parse(base + "[log]\ntime_unit = 'min'\n")
+    with pytest.raises(ConfigError, match="log.time and log.angle"):
+        parse(base + "[log]\ntime = 't'\n")
+    with pytest.raises(ConfigError, match=r"log\.band_hz"):
+        parse(base + "[log]\nband_hz = [2.0, 1.0]\n")
+
+
+def test_a_long_fast_log_is_identified_in_bounded_memory():
+    """Ten minutes at 10 kHz (6 million samples) under a 4 GiB address-space limit."""
+    script = textwrap.dedent("""
+        import resource, sys
+        resource.setrlimit(resource.RLIMIT_AS, (4 << 30, 4 << 30))
+        import numpy as np
+        from antisway.identify import identify_log
+        from antisway.logs import Log
+        t = np.arange(6_000_000) * 1e-4
+        rng = np.random.default_rng(0)
+        th = 0.02 * np.exp(-0.001 * t) * np.cos(2 * np.pi * 0.2 * t) + rng.normal(0, 1e-3, t.size)
+        th[rng.random(t.size) < 0.01] = np.nan
+        keep = ~np.isnan(th)
+        fit = identify_log(Log(t[keep], th[keep], None, None, 0, {}))
+        lo, hi = fit.modes.omega_ci[0] / (2 * np.pi)
+        print(fit.modes.omegas.size, fit.modes.omegas[0] / (2 * np.pi), lo, hi, fit.decimated_to_hz)
+        """)
+    out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr[-2000:]
+    n, f, lo, hi, dec = (float(v) for v in out.stdout.split())
+    assert n == 1 and f == pytest.approx(0.2, rel=1e-4) and lo < 0.2 < hi and dec < 1000
