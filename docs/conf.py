@@ -6,7 +6,11 @@ author = "the antisway authors"
 release = _version("antisway")
 version = release
 
-extensions = ["sphinx.ext.autodoc", "sphinx.ext.mathjax", "numpydoc"]
+extensions = ["sphinx.ext.autodoc", "sphinx.ext.mathjax", "numpydoc",
+              "matplotlib.sphinxext.plot_directive"]
+plot_html_show_source_link = False
+plot_html_show_formats = False
+plot_formats = [("png", 100)]
 autodoc_default_options = {"members": True, "undoc-members": False, "show-inheritance": False}
 autodoc_member_order = "bysource"
 autodoc_typehints = "none"  # types are in the numpydoc Parameters sections

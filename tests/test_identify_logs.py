@@ -13,7 +13,7 @@ import pytest
 
 from antisway.cli import main
 from antisway.config import ConfigError, parse
-from antisway.identify import LogError, identify_log
+from antisway.identify import SWING_HZ_MAX, LogError, identify_log
 from antisway.logs import Log, read_log
 from swing_logs import make_log, to_csv
 
@@ -40,12 +40,13 @@ def test_confidence_intervals_hold_the_truth_about_95_percent_of_the_time():
     assert 0.88 <= inside / total <= 1.0, (inside, total)
 
 
-def test_held_updates_are_found_and_the_band_ends_at_their_nyquist_frequency():
-    c = make_log(3, "two")
+@pytest.mark.parametrize("sensor_hz", [29.0, 12.0])
+def test_held_updates_are_found_and_the_band_ends_at_their_nyquist_frequency(sensor_hz):
+    c = make_log(3, "two", sensor_hz=sensor_hz)
     fit = identify_log(read_log(to_csv(c)))
-    assert fit.update_rate_hz == pytest.approx(29.0, rel=0.03)
-    assert fit.repeated == pytest.approx(1 - 29 / 140, abs=0.03)
-    assert fit.band_hz[1] == pytest.approx(14.5, rel=0.03)
+    assert fit.update_rate_hz == pytest.approx(sensor_hz, rel=0.03)
+    assert fit.repeated == pytest.approx(1 - sensor_hz / 140, abs=0.03)
+    assert fit.band_hz[1] == pytest.approx(min(sensor_hz / 2, SWING_HZ_MAX), rel=0.03)
 
 
 def test_the_fit_starts_where_the_trolley_stopped_or_where_forcing_ends():
@@ -89,10 +90,10 @@ def test_saturated_and_aliased_logs_are_refused():
     t = np.arange(0, 60, 0.01)
     with pytest.raises(LogError, match="saturated"):
         identify_log(_log(t, np.clip(0.05 * np.cos(2 * np.pi * 0.5 * t), -0.03, 0.03)))
-    t = np.arange(0, 60, 1 / 29)
+    t = np.arange(0, 60, 1 / 10)  # a 10 Hz sensor: a swing at 4.6 Hz may be a faster one folded
     noise = np.random.default_rng(1).normal(0, 1e-4, t.size)
     with pytest.raises(LogError, match="aliased"):
-        identify_log(_log(t, 0.05 * np.cos(2 * np.pi * 13.5 * t) + noise))
+        identify_log(_log(t, 0.05 * np.cos(2 * np.pi * 4.6 * t) + noise))
 
 
 @pytest.mark.parametrize("time_ms, sep", [(False, ","), (True, ","), (True, ";"), (False, "\t")])
@@ -174,4 +175,6 @@ def test_a_long_fast_log_is_identified_in_bounded_memory():
     out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=300)
     assert out.returncode == 0, out.stderr[-2000:]
     n, f, lo, hi, dec = (float(v) for v in out.stdout.split())
-    assert n == 1 and f == pytest.approx(0.2, rel=1e-4) and lo < 0.2 < hi and dec < 1000
+    # the model's frequency is the undamped one: sqrt(omega_d^2 + sigma^2)
+    f_true = np.hypot(2 * np.pi * 0.2, 0.001) / (2 * np.pi)
+    assert n == 1 and f == pytest.approx(f_true, rel=1e-6) and lo < f_true < hi and dec < 1000

@@ -32,7 +32,7 @@ mode at a time on what the modes found so far leave unexplained.
 from __future__ import annotations
 
 import itertools
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -40,10 +40,12 @@ from .logs import Log, LogError
 from .periodogram import decimate, hold_runs, periodogram, uniform
 
 __all__ = ["LogError", "Identified", "LogFit", "identify", "identify_log", "correction_factors",
-           "SWING_HZ_MAX", "MIN_CYCLES", "MAX_FIT_SAMPLES", "Z95"]
+           "SWING_HZ_MAX", "ZETA_SWING_MAX", "MIN_CYCLES", "MAX_FIT_SAMPLES", "Z95"]
 
-#: No crane swing mode lies above this, Hz (a 1 cm pendulum swings at 5 Hz).
-SWING_HZ_MAX = 20.0
+#: No crane swing mode lies above this, Hz (a 2.5 mm pendulum swings at 10 Hz).
+SWING_HZ_MAX = 10.0
+#: A mode damped more than this is a transient (a filter's or a drive's), not a swing.
+ZETA_SWING_MAX = 0.5
 #: Fewest periods of the lowest mode a fitted window must hold.
 MIN_CYCLES = 2.0
 #: Longest series fitted directly; a longer one is fitted on its decimated form.
@@ -78,6 +80,10 @@ class Identified:
         Bayesian information criterion of the fit (effective samples).
     n_eff : float
         Samples of the residual that count as independent.
+    coefficients : ndarray, shape (2 + 2 modes,), or None
+        Offset (rad), drift (rad/s), then each mode's cosine and sine amplitudes (rad).
+    t0 : float
+        The time the fit's clock starts from, s.
     """
 
     omegas: np.ndarray
@@ -90,6 +96,24 @@ class Identified:
     zeta_ci: np.ndarray | None = None
     bic: float = float("nan")
     n_eff: float = float("nan")
+    coefficients: np.ndarray | None = None
+    t0: float = 0.0
+
+    def curve(self, t) -> np.ndarray:
+        """The fitted swing at times ``t`` (s, the log's clock), rad.
+
+        Parameters
+        ----------
+        t : array_like, shape (n,)
+
+        Returns
+        -------
+        ndarray, shape (n,)
+        """
+        if self.coefficients is None:
+            raise ValueError("this fit carries no coefficients to evaluate")
+        tt = np.asarray(t, float) - self.t0
+        return _basis(tt, self.omegas, self.zetas) @ self.coefficients
 
 
 @dataclass(frozen=True, eq=False)
@@ -191,8 +215,10 @@ def _result(tt, theta, p, sol, n_modes) -> Identified:
     z_ci = np.stack([z / spread[n_modes:], np.minimum(z * spread[n_modes:], 1.0)], axis=-1)
     bic = n_eff * np.log(max(rss, 1e-300) / n) + k * np.log(max(n_eff, 2.0))
     order = np.argsort(w)
+    m = n_modes
+    coef_sorted = np.concatenate([coef[:2], coef[2:2 + m][order], coef[2 + m:][order]])
     return Identified(w[order], z[order], amp[order], float(coef[0]), float(np.sqrt(rss / n)), n,
-                      w_ci[order], z_ci[order], float(bic), float(n_eff))
+                      w_ci[order], z_ci[order], float(bic), float(n_eff), coef_sorted)
 
 
 def identify(t, theta, modes: int = 2, omega_range: tuple[float, float] | None = None) -> Identified:
@@ -236,7 +262,8 @@ def identify(t, theta, modes: int = 2, omega_range: tuple[float, float] | None =
         u = decimate(u, hi / (2 * np.pi))
         keep = u.valid
         tt, theta = u.t[keep], u.x[keep]
-    return _fit_modes(tt, theta, u, modes, lo, hi)
+    found = _fit_modes(tt, theta, u, modes, lo, hi)
+    return replace(found, t0=float(t[0]))
 
 
 def _fit_modes(tt, theta, u, modes, lo, hi) -> Identified:
@@ -438,6 +465,8 @@ def _supported(new: Identified, old: Identified, span: float, band_width: float)
     criterion, every pair of modes resolved, and every amplitude above what noise reaches
     at 5 % false-alarm probability anywhere in the band (``span * band_width`` independent
     frequencies searched)."""
+    if np.any(new.zetas > ZETA_SWING_MAX):
+        return False
     n_eff = min(new.n_eff, old.n_eff)  # one count of independent samples for both orders
     gain = n_eff * 2.0 * np.log(max(new.rmse, 1e-300) / max(old.rmse, 1e-300))
     extra = 4 * (new.omegas.size - old.omegas.size) * np.log(max(n_eff, 2.0))

@@ -19,13 +19,16 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["GAP_SAMPLES", "OVERSAMPLE", "PAD", "Uniform", "hold_runs", "uniform", "decimate",
+__all__ = ["GAP_SAMPLES", "OVERSAMPLE", "PAD", "EDGE_SAMPLES", "Uniform", "hold_runs", "uniform", "decimate",
            "periodogram"]
 
 #: A gap longer than this many median spacings is not interpolated across.
 GAP_SAMPLES = 4.0
 #: Samples per period of the highest frequency kept after decimation.
 OVERSAMPLE = 8.0
+#: Output samples at each end of a decimated series spoilt by the filter's start, per stage
+#: (the FIR filter of order 20 q spans 10 output samples either side).
+EDGE_SAMPLES = 12
 #: Zero padding of the FFT (frequency grid PAD times finer than 1 / span).
 PAD = 8
 
@@ -125,12 +128,18 @@ def decimate(u: Uniform, f_max: float) -> Uniform:
 
     q = int(np.floor(1.0 / (u.dt * OVERSAMPLE * f_max)))
     x, valid, dt = u.x, u.valid, u.dt
+    stages = 0
     while q >= 2 and x.size > 64:
         stage = min(q, 10)
         x = fir_decimate(x, stage, ftype="fir", zero_phase=True)
-        valid = valid[::stage][: x.size]
+        valid = valid[::stage][: x.size].copy()
         dt *= stage
         q //= stage
+        stages += 1
+    if stages:  # the filter rings where the signal starts and ends: those samples are not data
+        edge = EDGE_SAMPLES * stages
+        valid[:edge] = False
+        valid[-edge:] = False
     return Uniform(u.t0, dt, np.ascontiguousarray(x), valid)
 
 

@@ -8,9 +8,10 @@ from __future__ import annotations
 import numpy as np
 
 from .files import atomic_path
+from .periodogram import periodogram, uniform
 
 __all__ = ["pyplot", "save", "sensitivity_figure", "response_figure", "two_axis_figure",
-           "tradeoff_figure"]
+           "tradeoff_figure", "identify_figure"]
 
 
 def pyplot():
@@ -135,4 +136,56 @@ def tradeoff_figure(rows, tolerance_deg: float, rigid_time: float):
                  "(shapers: at the drive limits)")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
+    return fig
+
+
+def identify_figure(log, fit, title: str = ""):
+    """A log, the window fitted, the fitted swing, and the periodogram of the window.
+
+    Parameters
+    ----------
+    log : antisway.logs.Log
+    fit : antisway.identify.LogFit
+    title : str
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Three panels: angle (deg) against time with the window shaded and the fit drawn
+        over it; the residual in the window; the window's power against frequency (Hz)
+        with the identified modes and their 95 % intervals marked.
+    """
+    plt = pyplot()
+    fig, (top, mid, bottom) = plt.subplots(3, 1, figsize=(8, 8.5))
+    t0, t1 = fit.window
+    inside = (log.t >= t0) & (log.t <= t1)
+    top.plot(log.t, np.degrees(log.theta), lw=0.6, color="0.55", label="log")
+    top.axvspan(t0, t1, color="tab:blue", alpha=0.08, label="fitted window")
+    tt = log.t[inside]
+    fitted = fit.modes.curve(tt)
+    top.plot(tt, np.degrees(fitted), lw=1.0, color="tab:blue", label="fit")
+    if fit.forced_until is not None:
+        top.axvline(fit.forced_until, color="tab:red", ls="--", lw=1, label="forced until")
+    top.set_xlabel("time (s)")
+    top.set_ylabel("angle (deg)")
+    top.set_title(title or f"{fit.modes.omegas.size} mode(s) by evidence; {fit.window_reason}")
+    top.legend(loc="upper right", fontsize=8)
+    mid.plot(tt, np.degrees(log.theta[inside] - fitted), lw=0.5, color="0.3")
+    mid.set_xlabel("time (s)")
+    mid.set_ylabel("residual (deg)")
+    u = uniform(tt, log.theta[inside])
+    freq, power = periodogram(u, 0.0, fit.band_hz[1])
+    bottom.semilogy(freq, power / power.max(), lw=0.8, color="0.3")
+    for w, (lo, hi) in zip(fit.modes.omegas, fit.modes.omega_ci):
+        bottom.axvline(w / (2 * np.pi), color="tab:blue", lw=1)
+        bottom.axvspan(lo / (2 * np.pi), hi / (2 * np.pi), color="tab:blue", alpha=0.25)
+    bottom.axvspan(0.0, fit.band_hz[0], color="tab:red", alpha=0.06, label="below the band")
+    f_top = float(np.max(fit.modes.omegas)) / (2 * np.pi)
+    bottom.set_xlim(0.0, min(fit.band_hz[1], max(3.0 * f_top, 4.0 * fit.band_hz[0])))
+    bottom.set_xlabel("frequency (Hz)")
+    bottom.set_ylabel("relative power")
+    bottom.legend(loc="upper right", fontsize=8)
+    for ax in (top, mid, bottom):
+        ax.grid(alpha=0.3)
+    fig.tight_layout()
     return fig

@@ -14,6 +14,7 @@ from ..export_c import export_c
 from ..files import MAX_LOG_FILE, check_target, read_limited, transactional_dir
 from ..identify import correction_factors, identify_log
 from ..logs import read_log
+from ..plotting import identify_figure, save
 from ._common import UsageError, crane_from_args
 
 __all__ = ["cmd_design", "cmd_export", "cmd_identify", "register"]
@@ -117,6 +118,8 @@ def cmd_identify(args) -> int:
     if crane is not None:
         rep["model_omegas_rad_s"] = np.atleast_1d(crane.natural_frequencies()).tolist()
         rep["correction"] = correction_factors(ident, crane)
+    if args.plot:
+        save(identify_figure(log, fit), args.plot)
     if args.json:
         print(json.dumps(rep, indent=2))
         return 0
@@ -172,6 +175,8 @@ def register(sub):
     p.add_argument("--modes", default=None, metavar="N|auto",
                    help="number of modes to fit (default auto: chosen by evidence)")
     p.add_argument("--max-modes", type=int, default=None, help="most modes tried by auto (default 3)")
+    p.add_argument("--plot", metavar="FILE.png",
+                   help="draw the log, the fitted window and fit, and the periodogram")
     p.add_argument("--config", metavar="CONFIG.toml", help="crane file for the correction factors")
     p.add_argument("--rope", type=float, help="rope length in m (instead of, or with, --config)")
     p.add_argument("--payload", type=float, help="payload length in m (with --rope)")
