@@ -6,17 +6,27 @@ author = "the antisway authors"
 release = _version("antisway")
 version = release
 
-extensions = ["sphinx.ext.autodoc", "sphinx.ext.mathjax", "numpydoc",
-              "matplotlib.sphinxext.plot_directive"]
-plot_html_show_source_link = False
-plot_html_show_formats = False
-plot_formats = [("png", 100)]
+extensions = ["sphinx.ext.autodoc", "sphinx.ext.mathjax", "numpydoc", "sphinx_gallery.gen_gallery"]
+# examples/plot_*.py run in the build and become the gallery (their figures and output);
+# a failing example fails the build
+sphinx_gallery_conf = {
+    "examples_dirs": "../examples",
+    "gallery_dirs": "gallery",
+    "filename_pattern": r"/plot_",
+    "ignore_pattern": r"hoisting_comparison\.py",  # the full table; plot_03 draws it
+    "within_subsection_order": "FileNameSortKey",
+    "abort_on_example_error": True,
+    "download_all_examples": False,
+    "show_memory": False,
+    "remove_config_comments": True,
+    "reset_modules": ("matplotlib",),
+}
 autodoc_default_options = {"members": True, "undoc-members": False, "show-inheritance": False}
 autodoc_member_order = "bysource"
 autodoc_typehints = "none"  # types are in the numpydoc Parameters sections
 numpydoc_show_class_members = False
 numpydoc_xref_param_type = False
-exclude_patterns = ["_build"]
+exclude_patterns = ["_build", "gallery/*.ipynb", "gallery/*.py"]
 html_theme = "alabaster"
 html_static_path = []
 nitpicky = False

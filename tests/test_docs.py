@@ -1,5 +1,7 @@
 """The documentation builds with warnings as errors, and the guide's examples run."""
+import os
 import re
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -10,15 +12,52 @@ DOCS = Path(__file__).resolve().parents[1] / "docs"
 GUIDE = sorted((DOCS / "guide").glob("*.rst"))
 
 
-def test_the_docs_build_without_a_warning(tmp_path):
+EXAMPLES = sorted((DOCS.parent / "examples").glob("plot_*.py"))
+
+
+@pytest.fixture(scope="module")
+def html(tmp_path_factory):
+    """The documentation built once, the gallery's examples run afresh (reduced sizes)."""
     pytest.importorskip("sphinx")
     pytest.importorskip("numpydoc")
+    pytest.importorskip("sphinx_gallery")
+    shutil.rmtree(DOCS / "gallery", ignore_errors=True)  # no cached example output
+    out = tmp_path_factory.mktemp("docs") / "html"
+    env = {**os.environ, "ANTISWAY_DOCS_QUICK": "1", "MPLBACKEND": "Agg"}
     run = subprocess.run([sys.executable, "-m", "sphinx", "-E", "-W", "--keep-going", "-q",
-                          "-b", "html", str(DOCS), str(tmp_path / "html")],
-                         capture_output=True, text=True, timeout=600)
+                          "-b", "html", str(DOCS), str(out)],
+                         capture_output=True, text=True, timeout=900, env=env)
+    return run, out
+
+
+def test_the_docs_build_without_a_warning(html):
+    run, out = html
     assert run.returncode == 0, run.stderr[-3000:]
-    page = (tmp_path / "html" / "api" / "models.html").read_text()
+    page = (out / "api" / "models.html").read_text()
     assert "PendulumChain" in page and "Parameters" in page  # docstrings reached the page
+
+
+@pytest.mark.parametrize("example", EXAMPLES, ids=lambda p: p.stem)
+def test_every_gallery_example_ran_and_shows_its_figures(html, example):
+    run, out = html
+    assert run.returncode == 0, run.stderr[-3000:]
+    page = (out / "gallery" / f"{example.stem}.html").read_text()
+    figures = re.findall(rf'src="[^"]*sphx_glr_{example.stem}_\d+\.png"', page)
+    assert len(figures) >= 1, f"{example.stem}: no figure on its page"
+    for src in figures:
+        name = re.search(r"sphx_glr_[\w]+\.png", src).group(0)
+        assert (out / "_images" / name).stat().st_size > 5000  # a drawn figure, not a blank
+    assert "Traceback" not in page
+
+
+def test_the_guide_pages_show_figures(html):
+    run, out = html
+    assert run.returncode == 0, run.stderr[-3000:]
+    for name in ("design", "identify", "plan", "sweep", "export"):
+        page = (out / "guide" / f"{name}.html").read_text()
+        assert re.search(r'<img[^>]+src="[^"]*sphx_glr_plot_\d+_\w+_001\.png"', page), name
+    index = (out / "gallery" / "index.html").read_text()
+    assert len(re.findall(r"sphx_glr_plot_\d+_\w+_thumb\.png", index)) >= len(EXAMPLES)
 
 
 def _examples(page: Path):

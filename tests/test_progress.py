@@ -25,6 +25,16 @@ def test_a_log_gets_whole_lines_and_the_final_count():
     assert lines[-1].startswith("work: 40/40 (100 %)")
 
 
+def test_the_total_stays_fixed_when_the_work_reports_in_chunks():
+    log = io.StringIO()
+    with progress_bar("calibrate", 2625, False, log) as bar:
+        for k in range(1, 166):
+            bar(k, 165)  # chunks of the 2625 configurations
+    lines = log.getvalue().splitlines()
+    assert all("/2625 " in line for line in lines), lines
+    assert lines[-1].startswith("calibrate: 2625/2625 (100 %)")
+
+
 def test_a_terminal_gets_a_bar_redrawn_in_place():
     term = _Terminal()
     _run(term)

@@ -150,7 +150,19 @@ def test_plot_and_pandas(tmp_path):
     pd = pytest.importorskip("pandas")
     df = r.to_pandas()
     assert isinstance(df, pd.DataFrame) and len(df) == r.time.size
+    np.testing.assert_array_equal(df.index, r.time)
+    assert df.index.name == "time_s"
     np.testing.assert_allclose(df["theta3"], r.theta3)
+    np.testing.assert_allclose(df["angle_1"], r.angles[1])
+    np.testing.assert_allclose(df["position"], r.position)
+    # a batch: one block of columns per run; one run picked out is that run's frame
+    batch = simulate(crane.scaled(np.array([0.9, 1.1])), condition_move(2.0, 3.0), 10.0)
+    wide = batch.to_pandas()
+    assert wide.columns.names == ["run", "quantity"]
+    np.testing.assert_allclose(wide[(1, "theta3")], batch.theta3[1])
+    np.testing.assert_allclose(batch.to_pandas(run=1)["theta1"], batch.theta1[1])
+    with pytest.raises(ValueError, match="run must index"):
+        batch.to_pandas(run=(1, 0))
 
 
 @pytest.mark.parametrize("kwargs, match", [

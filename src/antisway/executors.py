@@ -33,7 +33,7 @@ __all__ = ["KINDS", "sample_rng", "Executor", "LocalExecutor", "ProcessExecutor"
            "make_executor", "chunks", "run_all"]
 
 #: The executor kinds, for the command line.
-KINDS = ("local", "processes", "dask")
+KINDS = ("auto", "local", "processes", "dask")
 
 
 def sample_rng(seed: int, index: int) -> np.random.Generator:
@@ -235,7 +235,9 @@ def make_executor(kind: str = "local", workers: int | None = None,
 
     Parameters
     ----------
-    kind : {"local", "processes", "dask"}
+    kind : {"auto", "local", "processes", "dask"}
+        ``auto``: a process pool when this process may use more than one core, else this
+        process.
     workers : int, optional
         Worker processes for ``processes`` and a local Dask cluster.
     scheduler : str, optional
@@ -252,6 +254,8 @@ def make_executor(kind: str = "local", workers: int | None = None,
     """
     if scheduler is not None:
         kind = "dask"
+    if kind == "auto":  # the cores this process may use: a pool when there is more than one
+        kind = "processes" if (workers or _cores()) > 1 else "local"
     if kind == "local":
         return LocalExecutor()
     if kind == "processes":

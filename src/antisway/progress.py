@@ -40,7 +40,8 @@ def progress_bar(label: str, total: int, quiet: bool = False, stream=None):
     label : str
         Shown before the bar ("calibrate").
     total : int
-        Number of work items; a callback may change it.
+        Number of work items; it stays fixed for the stage (a callback that counts in
+        other units, chunks of the items, is shown as its share).
     quiet : bool
         No output at all.
     stream : file-like, optional
@@ -51,7 +52,8 @@ def progress_bar(label: str, total: int, quiet: bool = False, stream=None):
     Yields
     ------
     callable
-        ``progress(done, total=None)``: ``done`` items of ``total`` are finished.
+        ``progress(done, of=None)``: ``done`` items are finished, or ``done`` of ``of``
+        units of the same work.
     """
 
     stream = sys.stderr if stream is None else stream
@@ -65,10 +67,12 @@ def progress_bar(label: str, total: int, quiet: bool = False, stream=None):
                           "{desc}: {n_fmt}/{total_fmt} ({percentage:.0f} %) {elapsed}",
                **options)
 
-    def update(done: int, new_total: int | None = None) -> None:
-        if new_total is not None and new_total != bar.total:
-            bar.total = max(1, int(new_total))
-        bar.update(max(0, int(done) - bar.n))
+    def update(done: int, of: int | None = None) -> None:
+        # the stage's total stays fixed: work counted in other units (chunks of it) is
+        # shown as its share of the stage's items
+        if of is not None and int(of) != bar.total:
+            done = round(int(done) * bar.total / max(1, int(of)))
+        bar.update(max(0, min(int(done), bar.total) - bar.n))
 
     try:
         yield update

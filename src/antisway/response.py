@@ -71,23 +71,64 @@ class Response:
     def shape(self) -> tuple[int, ...]:
         return self.theta3.shape[:-1]
 
-    def to_pandas(self):
-        """A long-format DataFrame: one row per run and time (needs pandas installed)."""
+    def to_pandas(self, run=None):
+        """The run as a DataFrame: time (s) as the index, one column per quantity.
+
+        Columns: ``theta1``, ``theta2``, ``theta3`` and every link's angle ``angle_k``
+        (rad); the inputs ``accel`` (m/s^2), ``velocity`` (m/s), ``position`` (m), and where
+        the run has them ``rope_length`` (m), ``theta3_x``, ``theta3_y`` (rad),
+        ``velocity_y`` (m/s), ``position_y`` (m), ``payload_x``, ``payload_y`` (m).
+
+        Parameters
+        ----------
+        run : int or tuple of int, optional
+            One run of a batched response (its batch index). Default: the only run, or for
+            a batch every run, the columns a MultiIndex (run, quantity).
+
+        Returns
+        -------
+        pandas.DataFrame
+            ``(n_time, n_columns)``; needs pandas installed.
+        """
         try:
             import pandas as pd  # pandas: optional, only for to_pandas
         except ImportError as err:  # pragma: no cover - depends on the environment
             raise ImportError("Response.to_pandas needs pandas: pip install pandas") from err
-        idx = np.indices(self.shape).reshape(len(self.shape), -1).T if self.shape else [()]
-        frames = []
-        for run, i in enumerate(idx):
-            i = tuple(i)
-            cmd = i[-1] if self.accel.ndim > 1 and i else None
-            pick = (lambda a: a[cmd]) if cmd is not None else (lambda a: a)
-            frames.append(pd.DataFrame({
-                "run": run, "time": self.time, "theta1": self.theta1[i], "theta2": self.theta2[i],
-                "theta3": self.theta3[i], "accel": pick(self.accel),
-                "velocity": pick(self.velocity), "position": pick(self.position)}))
-        return pd.concat(frames, ignore_index=True)
+        index = pd.Index(self.time, name="time_s")
+        if run is not None or not self.shape:
+            key = () if run is None else (run if isinstance(run, tuple) else (run,))
+            if len(key) != len(self.shape) or not all(
+                    isinstance(k, (int, np.integer)) and 0 <= k < n for k, n in zip(key, self.shape)):
+                raise ValueError(f"run must index the batch of shape {self.shape} (got {run!r})")
+            return pd.DataFrame(self._columns(key), index=index)
+        runs = [tuple(i) for i in np.ndindex(*self.shape)]
+        frames = {(r if len(r) > 1 else r[0]): pd.DataFrame(self._columns(r), index=index)
+                  for r in runs}
+        return pd.concat(frames, axis=1, names=["run", "quantity"])
+
+    def _columns(self, i) -> dict:
+        """Every per-time quantity of run ``i`` (a batch index), as plain arrays."""
+        cmd = i[-1] if self.accel.ndim > 1 and i else None
+        pick = (lambda a: a[cmd]) if cmd is not None else (lambda a: a)
+        cols = {"theta1": self.theta1[i], "theta2": self.theta2[i], "theta3": self.theta3[i]}
+        if self.angles is not None and self.angles.ndim == len(self.shape) + 2:
+            for k in range(self.angles.shape[-2]):
+                cols[f"angle_{k}"] = self.angles[i][k]
+        cols.update(accel=pick(self.accel), velocity=pick(self.velocity),
+                    position=pick(self.position))
+        if self.rope_length is not None:
+            cols["rope_length"] = self.rope_length
+        for name in ("theta3_x", "theta3_y"):
+            value = getattr(self, name)
+            if value is not None:
+                cols[name] = value[i]
+        for name in ("velocity_y", "position_y"):
+            value = getattr(self, name)
+            if value is not None:
+                cols[name] = value
+        if self.payload_xy is not None:
+            cols["payload_x"], cols["payload_y"] = self.payload_xy[i][..., 0], self.payload_xy[i][..., 1]
+        return cols
 
     def plot(self, path=None, title: str = ""):
         """theta3 (deg) and the trolley velocity against time; saved to ``path`` if given."""

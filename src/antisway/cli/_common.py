@@ -118,8 +118,9 @@ def add_crane_args(p, rope_required=True):
 def add_executor_flags(p) -> None:
     """``--executor``, ``--workers``, ``--scheduler``, ``--dask-local`` (see antisway.executors)."""
     g = p.add_argument_group("where the work runs")
-    g.add_argument("--executor", choices=["local", "processes", "dask"], default=None,
-                   help="local (this process, default), processes (all cores), or dask")
+    g.add_argument("--executor", choices=["auto", "local", "processes", "dask"], default=None,
+                   help="local (this process), processes (a pool; the default when this "
+                        "machine has more than one core), or dask")
     g.add_argument("--workers", type=int, default=None, metavar="N",
                    help="worker processes for --executor processes (default: all cores)")
     g.add_argument("--scheduler", metavar="tcp://HOST:PORT",
@@ -131,11 +132,13 @@ def add_executor_flags(p) -> None:
 def executor_from(args):
     """The executor the flags ask for (a context manager)."""
 
-    kind = args.executor or ("dask" if args.scheduler or args.dask_local else "local")
+    kind = args.executor or ("dask" if args.scheduler or args.dask_local else "auto")
     if args.dask_local is not None and args.scheduler:
         raise UsageError("antisway: give --scheduler or --dask-local, not both")
     if kind != "dask" and (args.scheduler or args.dask_local is not None):
         raise UsageError(f"antisway: --scheduler and --dask-local need --executor dask (got {kind})")
+    if kind == "auto" and args.workers is not None:
+        kind = "processes"
     if kind != "processes" and args.workers is not None:
         raise UsageError("antisway: --workers is for --executor processes "
                          "(use --dask-local N for a local Dask cluster)")
