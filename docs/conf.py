@@ -28,5 +28,8 @@ numpydoc_show_class_members = False
 numpydoc_xref_param_type = False
 exclude_patterns = ["_build", "gallery/*.ipynb", "gallery/*.py"]
 html_theme = "alabaster"
+# wide enough for the gallery's code and output lines (100 characters)
+html_theme_options = {"page_width": "1240px", "body_max_width": "none", "sidebar_width": "230px"}
+copyright = "the antisway authors"
 html_static_path = []
 nitpicky = False

@@ -18,8 +18,8 @@ from antisway.plotting import tradeoff_figure
 crane = build_plant("slender", 11.0, length=3.0)
 tol = np.radians(0.1)
 p = plan_move(crane, 12.0, 1.0, 0.4, tolerance=tol, sample_time=0.01, spread=(0.1, 0.1))
-print(f"planned move: {p.duration:.2f} s against the rigid-body {p.rigid_body_time:.2f} s, worst "
-      f"residual over the +-10 % box {np.degrees(p.worst_residual):.4f} deg")
+print(f"planned move: {p.duration:.2f} s (rigid body {p.rigid_body_time:.2f} s), worst residual "
+      f"over +-10 %: {np.degrees(p.worst_residual):.4f} deg")
 quick = bool(os.environ.get("ANTISWAY_DOCS_QUICK"))
 widths = (0.0, 0.1, 0.2) if quick else (0.0, 0.05, 0.1, 0.15, 0.2, 0.25)
 rows = tradeoff(crane, 12.0, 1.0, 0.4, tolerance=tol, sample_time=0.01, widths=widths)

@@ -9,7 +9,7 @@ updates, the free swing after the trolley stopped, the number of modes the log s
 and a 95 % interval for every frequency and damping ratio. The figure shows the log, the
 fitted window with the fit, the residual and the window's periodogram.
 
-Run it with ``python examples/identify_from_a_log.py [FIGURE.png]``.
+Run it with ``python examples/plot_07_identify_a_log.py [FIGURE.png]``.
 """
 import sys
 

@@ -215,4 +215,6 @@ def test_the_cli_runs_a_sweep_and_refuses_a_file_without_one(tmp_path, capsys):
     assert main(["sweep", str(plain), "--out", str(tmp_path / "p")]) == 2
     assert "no [sweep] section" in capsys.readouterr().err
     assert not (tmp_path / "p").exists()
-    assert main(["sweep", str(cfg), "--workers", "2", "--out", str(tmp_path / "q")]) == 2
+    # --workers alone asks for a pool of that many; with --executor local it is refused
+    assert main(["sweep", str(cfg), "--executor", "local", "--workers", "2", "--out",
+                 str(tmp_path / "q")]) == 2

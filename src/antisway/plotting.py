@@ -120,7 +120,7 @@ def two_axis_figure(response, title: str = ""):
 def tradeoff_figure(rows, tolerance_deg: float, rigid_time: float):
     """Move time against the uncertainty box a move stays within tolerance over."""
     plt = pyplot()
-    fig, ax = plt.subplots(figsize=(8, 4.5))
+    fig, ax = plt.subplots(figsize=(9.5, 4.5))
     methods = list(dict.fromkeys(r["method"] for r in rows))
     for m in methods:
         pts = [(100 * r["width"], r["move_time_s"]) for r in rows if r["method"] == m and r["within"]]
@@ -135,7 +135,8 @@ def tradeoff_figure(rows, tolerance_deg: float, rigid_time: float):
     ax.set_title(f"Fastest move with residual under {tolerance_deg:g} deg over the box "
                  "(shapers: at the drive limits)")
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))  # beside, not over
+    fig.tight_layout()
     return fig
 
 
@@ -165,7 +166,9 @@ def identify_figure(log, fit, title: str = ""):
     fitted = fit.modes.curve(tt)
     top.plot(tt, np.degrees(fitted), lw=1.0, color="tab:blue", label="fit")
     if fit.forced_until is not None:
-        top.axvline(fit.forced_until, color="tab:red", ls="--", lw=1, label="forced until")
+        stopped = "trolley" in fit.window_reason
+        top.axvline(fit.forced_until, color="tab:red", ls="--", lw=1,
+                    label="the drive stopped" if stopped else "forced until")
     top.set_xlabel("time (s)")
     top.set_ylabel("angle (deg)")
     top.set_title(title or f"{fit.modes.omegas.size} mode(s) by evidence; {fit.window_reason}")
