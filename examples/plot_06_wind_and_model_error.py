@@ -43,3 +43,10 @@ for ax in (a, b):
 fig.tight_layout()
 print(f"residual in still air {np.degrees(metrics.residual_swing(still, 30.0)):.5f} deg, "
       f"after the gust {np.degrees(np.abs(windy.theta3[windy.time > cmd.end_time + 10]).max()):.2f} deg")
+
+# %%
+# Every response draws itself (``Response.plot``: the load angle and the trolley speed) and
+# hands its samples to pandas, time as the index and one column per quantity.
+fig2 = windy.plot(title="the shaped move, then a 2 kN gust")
+df = windy.to_pandas()
+print(df[["theta3", "velocity", "position"]].iloc[::1000].round(4).to_string())

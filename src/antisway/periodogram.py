@@ -19,8 +19,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["GAP_SAMPLES", "OVERSAMPLE", "PAD", "EDGE_SAMPLES", "Uniform", "hold_runs", "uniform", "decimate",
-           "periodogram"]
+__all__ = ["GAP_SAMPLES", "OVERSAMPLE", "PAD", "EDGE_SAMPLES", "Uniform", "hold_runs", "uniform",
+           "decimate", "periodogram"]
 
 #: A gap longer than this many median spacings is not interpolated across.
 GAP_SAMPLES = 4.0
