@@ -52,6 +52,8 @@ MIN_CYCLES = 2.0
 MAX_FIT_SAMPLES = 200_000
 #: Two-sided 95 % quantile of the normal distribution.
 Z95 = 1.959963984540054
+#: Misfit, as a share of the free swing's size, beyond which a stretch of the log is forced.
+FORCED_SHARE = 0.05
 #: A fraction of repeated samples above which the log is taken as held updates.
 HELD_FRACTION = 0.3
 
@@ -316,12 +318,16 @@ def _forced_part(tt, theta, fit: Identified, t_fit0):
     coef, *_ = np.linalg.lstsq(A[mine], theta[mine], rcond=None)
     resid = theta - A @ coef
     base = float(np.sqrt(np.mean(resid[mine] ** 2)))
+    swing = float(np.std(theta[mine]))
+    # forcing (a move) misfits by the order of the swing itself; a model extrapolated back
+    # over a long clean log drifts by far less than FORCED_SHARE of it
+    allowed = 3.0 * base + FORCED_SHARE * swing
     period = 2 * np.pi / float(w.min())
     edges = np.arange(tt[0], t_fit0 + 1e-9, period)
     worst_end = None
     for a, b in zip(edges[:-1], edges[1:]):
         sel = (tt >= a) & (tt < b)
-        if sel.sum() >= 4 and np.sqrt(np.mean(resid[sel] ** 2)) > 3.0 * base + 1e-12:
+        if sel.sum() >= 4 and np.sqrt(np.mean(resid[sel] ** 2)) > allowed:
             worst_end = b
     return worst_end
 

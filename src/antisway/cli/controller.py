@@ -85,7 +85,7 @@ def _log_options(args, cf):
         except ValueError:
             raise UsageError(f"antisway identify: --modes takes a number or auto (got {args.modes!r})") from None
     return (cols, args.trolley or given.get("trolley"), args.time_unit or given.get("time_unit"),
-            band, modes, args.max_modes or given.get("max_modes", 3))
+            band, modes, args.max_modes if args.max_modes is not None else given.get("max_modes", 3))
 
 
 def cmd_identify(args) -> int:
