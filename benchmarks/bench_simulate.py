@@ -21,6 +21,7 @@ from _baseline import two_link_rhs
 from _timing import best_of
 from antisway import SlenderPayloadCrane
 from antisway.boundary import grid_axis, sweep
+from antisway.study.paper import BOUNDARY_THRESHOLD_DEG
 from antisway.motion import AccelCommand
 from antisway.simulate import simulate
 
@@ -29,7 +30,7 @@ T_END, DT = 30.0, 0.01
 
 
 def batch_configurations():
-    result = sweep(grid_axis(1, 35, 0.5, "l"), grid_axis(0.5, 20, 0.5, "lp"))
+    result = sweep(grid_axis(1, 35, 0.5, "l"), grid_axis(0.5, 20, 0.5, "lp"), BOUNDARY_THRESHOLD_DEG)
     L, LP = np.meshgrid(result.rope, result.payload, indexing="ij")
     order = np.argsort(result.peak.ravel(), kind="stable")[:N_CONFIGS]
     return L.ravel()[order], LP.ravel()[order], result.valid_count

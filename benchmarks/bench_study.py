@@ -25,6 +25,7 @@ from scipy.integrate import solve_ivp
 
 from antisway import SlenderPayloadCrane
 from antisway.boundary import grid_axis, sweep
+from antisway.study.paper import BOUNDARY_THRESHOLD_DEG
 from antisway.correction import calibrate, sample_times
 
 
@@ -43,7 +44,7 @@ def main():
     parser.add_argument("--skip-reproduce", action="store_true")
     args = parser.parse_args()
 
-    result = sweep(grid_axis(1, 35, 0.5, "l"), grid_axis(0.5, 20, 0.5, "lp"))
+    result = sweep(grid_axis(1, 35, 0.5, "l"), grid_axis(0.5, 20, 0.5, "lp"), BOUNDARY_THRESHOLD_DEG)
     l, lp = result.valid_configurations()
     t = sample_times()
     t0 = time.perf_counter()

@@ -11,6 +11,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 import scipy.linalg
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from antisway import metrics
 from antisway.cli import main
@@ -248,3 +250,24 @@ def test_a_plant_added_at_run_time_is_in_files_flags_and_sweeps(monkeypatch, cap
     assert evaluate_point(sweep, i)["error"] is None
     with pytest.raises(ConfigError, match=r"payload\.length does not apply"):
         parse(text.replace("span = 1.5", "span = 1.5\nlength = 2.0"))
+
+
+_LINK = st.fixed_dictionaries({"length": st.floats(-1.0, 30.0)}, optional={
+    "mass": st.floats(-10.0, 5e3), "centre": st.floats(-1.0, 30.0),
+    "inertia": st.floats(-1.0, 1e4), "damping": st.floats(-1.0, 100.0)})
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(_LINK, min_size=1, max_size=4), st.floats(0.0, 2000.0))
+def test_fuzzed_link_tables_give_a_valid_chain_or_a_clear_error(links, hook):
+    body = "".join("[[payload.link]]\n" + "".join(f"{k} = {v!r}\n" for k, v in link.items())
+                   for link in links)
+    text = (f"[crane]\nrope_length = 10.0\n[payload]\ntype = \"chain\"\n{body}[hook]\n"
+            f"mass = {hook!r}\n[drive]\nv_max = 1.0\na_max = 0.4\n[controller]\nsample_time = 0.01\n")
+    try:
+        cf = parse(text)
+    except ConfigError as err:
+        assert str(err).startswith(("payload", "hook")), str(err)
+        return
+    w = cf.crane().natural_frequencies()
+    assert w.shape == (len(links) + 1,) and np.all(np.isfinite(w)) and np.all(w > 0)

@@ -5,7 +5,7 @@ import pytest
 import sympy as sp
 from scipy.integrate import solve_ivp
 
-from antisway import Link, PendulumChain, PointMassCrane, SlenderPayloadCrane, Wind
+from antisway import Link, PendulumChain, PointMassCrane, SlenderPayloadCrane, Wind, build_plant
 from antisway.motion import AccelCommand, HoistMove, TrapezoidalMove
 from antisway.simulate import simulate
 
@@ -317,3 +317,18 @@ def test_chain_without_a_load_is_refused():
         PendulumChain([])
     with pytest.raises(ValueError, match="density"):
         PendulumChain.profile(5.0, 3.0, [1.0, -1.0, 1.0])
+
+
+def test_a_joint_with_nothing_to_swing_is_refused_but_a_tiny_rod_is_not():
+    # a point mass on two massless links: the middle joint's angle moves nothing (the mass
+    # matrix m v v^T has rank one), so the chain has no defined second mode
+    with pytest.raises(ValueError, match="nothing to swing"):
+        PendulumChain([Link(1.0, 0.0), Link(1.0, 1.0)])
+    with pytest.raises(ValueError, match="nothing to swing"):
+        build_plant("rigged-rod", 8.0, hook_mass=0.0, rigging=2.0, length=6.0, mass=1e3)
+    # a rod of 0.1 um and a rope of 0.1 um are extreme but well defined: both kept
+    assert np.all(np.isfinite(SlenderPayloadCrane(3.0, 1e-7).natural_frequencies()))
+    assert np.all(np.isfinite(SlenderPayloadCrane(1e-7, 40.0).natural_frequencies()))
+    # and a hook block makes the point-mass pair a double pendulum again
+    w = PendulumChain([Link(1.0, 1e-3), Link(1.0, 1.0)]).natural_frequencies()
+    assert w.shape == (2,) and np.all(np.isfinite(w))

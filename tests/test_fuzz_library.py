@@ -12,6 +12,8 @@ import pytest
 
 from antisway import Link, PendulumChain, PointMassCrane, SlenderPayloadCrane, Wind, build_plant
 from antisway import boundary, correction, identify, metrics, motion, plan, shapers
+from antisway.logs import Log
+from antisway.plants import rigged_rod
 from antisway.simulate import simulate
 
 NAN, INF = float("nan"), float("inf")
@@ -126,6 +128,14 @@ API = [
     ("calibrate", correction.calibrate, dict(rope=np.array([6.0]), payload=np.array([3.0])),
      {"rope": "vector", "payload": "vector", "chunk": "int"}),
     ("sample_times", correction.sample_times, dict(n=100, dt=0.01), {"n": "int", "dt": "scalar"}),
+    ("rigged_rod", rigged_rod, dict(rope=8.0, hook_mass=500.0, rigging=2.0, length=6.0, mass=3e3),
+     {"rope": "batch", "hook_mass": "batch", "rigging": "batch", "length": "batch",
+      "mass": "batch"}),
+    ("design_for_crane", shapers.design_for_crane,
+     dict(family="zvd", crane=SlenderPayloadCrane(6.0, 3.0), factors=np.array([1.0, 1.0])),
+     {"zeta": "scalar", "vtol": ("scalar", "vtol"), "factors": "vector"}),
+    ("identify_log", lambda t, theta, **kw: identify.identify_log(Log(t, theta, None, None, 0, {}), **kw),
+     dict(t=_T, theta=0.1 * np.cos(1.3 * _T)), {"band": ("vector", "band")}),
 ]
 def _kind_and_name(spec, param):
     """A parameter's kind, and the words its error must contain (its name by default)."""

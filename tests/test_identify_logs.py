@@ -4,12 +4,15 @@ drift, dropouts, many columns, ms time, semicolons; refusals with reasons; bound
 The logs come from the nonlinear chain (tests/swing_logs.py); the truth is the chain's
 linear natural frequencies.
 """
+import contextlib
 import subprocess
 import sys
 import textwrap
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from antisway.cli import main
 from antisway.config import ConfigError, parse
@@ -178,3 +181,12 @@ def test_a_long_fast_log_is_identified_in_bounded_memory():
     # the model's frequency is the undamped one: sqrt(omega_d^2 + sigma^2)
     f_true = np.hypot(2 * np.pi * 0.2, 0.001) / (2 * np.pi)
     assert n == 1 and f == pytest.approx(f_true, rel=1e-6) and lo < f_true < hi and dec < 1000
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.text(alphabet="0123456789.,;|\t-+eEnaNi\n tx_msdeg", max_size=300))
+def test_fuzzed_logs_raise_only_log_errors(text):
+    with contextlib.suppress(LogError):  # anything else fails the test
+        read_log(text)
+    with contextlib.suppress(LogError):
+        read_log(text.encode() + b"\xff\xfe")  # not UTF-8: a LogError too, never a crash

@@ -362,9 +362,10 @@ def identify_log(log: Log, modes: int | None = None, max_modes: int = 3,
     if not (isinstance(max_modes, (int, np.integer)) and 1 <= max_modes <= 4):
         raise LogError(f"max_modes must be an integer in [1, 4] (got {max_modes!r})")
     if band is not None:
-        b_lo, b_hi = (float(v) for v in band)
-        if not (np.isfinite(b_lo) and np.isfinite(b_hi) and 0 <= b_lo < b_hi):
+        pair = np.asarray(band, dtype=float).ravel()
+        if pair.size != 2 or not (np.all(np.isfinite(pair)) and 0 <= pair[0] < pair[1]):
             raise LogError(f"band must be LO,HI in Hz with 0 <= LO < HI (got {band!r})")
+        band = (float(pair[0]), float(pair[1]))
     t, theta = log.t, log.theta
     if t.size < 20:
         raise LogError(f"too short: the log has {t.size} usable samples; at least 20 are needed")

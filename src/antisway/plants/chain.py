@@ -150,6 +150,7 @@ class PendulumChain:
         cols = {f: np.stack([np.broadcast_to(getattr(k, f), shape) for k in links], axis=-1)
                 for f in _FIELDS}
         self._init(cols, g)
+        self._check_every_joint_carries_inertia()
 
     def _init(self, cols, g):
         low_m, low_c = cols["mass"][..., -1], cols["com"][..., -1]
@@ -165,6 +166,27 @@ class PendulumChain:
 
     def __setattr__(self, name, value):
         raise AttributeError(f"{type(self).__name__} is immutable")
+
+    def _check_every_joint_carries_inertia(self):
+        """Refuse a chain with a joint that has nothing to swing (two massless links meeting
+        at a joint with no mass there, say): its mass matrix is singular. The test is on
+        the structure, not on the matrix's eigenvalues, so a legitimately tiny rod is not
+        taken for a missing one: the arms of the bodies with mass, and the angles of the
+        links with inertia, must span every joint angle."""
+        n = self.n_links
+        # the pattern of the arms (which are zero), with generic values in place of the
+        # lengths: its rank is the structural rank, free of the lengths' scales
+        generic = 1.0 + np.random.default_rng(0).random((n, n))
+        pattern = np.where(self._arms() > 0, generic, 0.0)
+        rows = np.concatenate([np.where((self._mass > 0)[..., None], pattern, 0.0),
+                               np.where((self._inertia > 0)[..., None], np.eye(n), 0.0)], axis=-2)
+        s = np.linalg.svd(rows, compute_uv=False)
+        if np.all(s[..., -1] > 1e-9 * s[..., 0]):
+            return
+        raise ValueError("the chain has a joint with nothing to swing (its mass matrix is "
+                         "singular): a massless link meets a point mass with nothing at the "
+                         "joint between; give the upper link a mass (a hook block) or the "
+                         "lower one inertia")
 
     @classmethod
     def _from_columns(cls, cols, g):

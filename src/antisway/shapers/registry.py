@@ -10,7 +10,7 @@ from typing import Callable
 
 import numpy as np
 
-from .._validate import in_range, positive
+from .._validate import damping, fraction, in_range, positive
 from . import families, hump, smoothers
 from .optimal import box_frequency_bands, robust_box, si
 from .shaper import Shaper
@@ -256,6 +256,7 @@ def design_for_crane(family, crane, zeta: float = 0.0, vtol: float = 0.05, sprea
         An unknown family, a parameter out of range, or ``factors`` of the wrong length.
     """
     fam = get_family(family)
+    zeta, vtol = damping("zeta", zeta), fraction("vtol", vtol)  # checked for every family
     if fam.needs_box:
         return fam.design_box(crane, spread, vtol, zeta)
     omegas = np.atleast_1d(np.asarray(crane.natural_frequencies(), float))
