@@ -178,3 +178,19 @@ def test_plan_while_hoisting_is_sway_free_and_a_fixed_rope_plan_is_not():
     with pytest.raises(ValueError, match="rope spread"):
         plan_move(crane, 12.0, 1.0, 0.4, tolerance=TOL, sample_time=0.01, spread=(0.1, 0.1),
                   hoist=hoist)
+
+
+def test_a_move_too_long_to_plan_in_blocks_is_refused_with_the_block_time_that_would_do():
+    from antisway.plan import MAX_PLAN_BLOCKS
+
+    crane = SlenderPayloadCrane(11.0, 3.0)
+    for distance in (1000.0, 1e6):  # 10 025 and 10 000 025 blocks of 0.1 s at 1 m/s
+        with pytest.raises(ValueError, match=rf"limited to {MAX_PLAN_BLOCKS} blocks.*block_time >="):
+            plan_move(crane, distance, 1.0, 0.4, tolerance=np.radians(0.1), sample_time=0.01)
+
+
+def test_a_tiny_move_is_two_blocks_that_end_at_the_target():
+    p = plan_move(SlenderPayloadCrane(11.0, 3.0), 1e-9, 1.0, 0.4, tolerance=np.radians(0.1),
+                  sample_time=0.01)
+    assert p.duration == pytest.approx(0.2) and p.position[-1] == pytest.approx(1e-9, rel=1e-9)
+    assert abs(p.velocity[-1]) < 1e-15

@@ -33,8 +33,8 @@ from .motion import AccelCommand, TrapezoidalMove, shape
 from .shapers import FAMILIES, design_for_crane, get_family
 from .simulate import simulate
 
-__all__ = ["CHECK_POINTS", "PlannedMove", "rigid_body_time", "box_residuals", "plan_move",
-           "shaped_at_limits", "matched_vtol", "shaped_moves", "tradeoff"]
+__all__ = ["MAX_PLAN_BLOCKS", "CHECK_POINTS", "PlannedMove", "rigid_body_time", "box_residuals",
+           "plan_move", "shaped_at_limits", "matched_vtol", "shaped_moves", "tradeoff"]
 
 #: The box is checked on the nonlinear chain at these (rope, payload) factors x spread.
 CHECK_POINTS = tuple((a, b) for a in (-1.0, 0.0, 1.0) for b in (-1.0, 0.0, 1.0))
@@ -323,6 +323,11 @@ def box_residuals(crane, command, spread, window: float = 30.0,
     return f, metrics.residual_swing(r, window)
 
 
+#: Most blocks a plan may have: the linear programme (and its time) grows with them, and
+#: 1500 blocks already take minutes on two cores.
+MAX_PLAN_BLOCKS = 1500
+
+
 def plan_move(crane, distance: float, v_max: float, a_max: float, *, tolerance: float,
               sample_time: float, spread=(0.0, 0.0), jerk_max: float | None = None,
               block_time: float = 0.1, max_duration: float | None = None, box_points: int = 4,
@@ -398,13 +403,19 @@ def plan_move(crane, distance: float, v_max: float, a_max: float, *, tolerance: 
     b = max(1, int(round(positive("block_time", block_time, allow_array=False) / dt)))
     h = b * dt
     t_rigid = rigid_body_time(distance, v_max, a_max)
-    max_duration = 5 * t_rigid if max_duration is None else \
+    max_duration = max(5 * t_rigid, 2 * h) if max_duration is None else \
         positive("max_duration", max_duration, allow_array=False)
     if max_duration < t_rigid:
         raise ValueError(f"max_duration must be >= the rigid-body minimum {t_rigid:.4g} s for "
                          f"{distance:g} m within the limits (got {max_duration!r})")
+    n_rigid = int(np.ceil(t_rigid / h - 1e-9))
+    if n_rigid > MAX_PLAN_BLOCKS:
+        raise ValueError(f"distance {distance:g} m: the rigid-body move alone takes {n_rigid} "
+                         f"blocks of {h:g} s, and a plan is limited to {MAX_PLAN_BLOCKS} blocks "
+                         f"(the linear programme grows with them); give block_time >= "
+                         f"{t_rigid / MAX_PLAN_BLOCKS:.2g} s, or plan a shorter move")
     _, box = _box(crane, spread, box_points)
-    n_max = int(np.floor(max_duration / h))
+    n_max = max(int(np.floor(max_duration / h)), 2)
     if hoist is None:
         rmap, pm = _lti_map(box, h)
     else:
