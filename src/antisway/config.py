@@ -520,9 +520,8 @@ def _field_value(where, f, value):
             links.append(tuple((key, number(f"{where}[{k}].{key}", table[key], lo, hi, lo_open=op))
                                for key, (lo, hi, op) in _LINK_RANGES.items() if key in table))
         return tuple(links)
-    _, hi, lo_open = f.limits()
-    return number(where, value, 0.0, hi if f.kind != "length" else MAX_LENGTH,
-                  lo_open=f.kind != "hook")
+    lo, hi, lo_open = f.limits()
+    return number(where, value, lo, hi, lo_open=lo_open)
 
 
 def load(path) -> CraneFile:

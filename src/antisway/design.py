@@ -56,8 +56,7 @@ def _mode_factors(cf: CraneFile, rope: float) -> list:
     (unpruned): every mode, or the lowest only, as the family's traits say."""
     fam = get_family(cf.shaper)
     om = np.atleast_1d(cf.crane(rope).natural_frequencies()) * np.array(cf.frequency_factors())
-    if fam.modes == "lowest":
-        om = om[:1]
+    om = om[:fam.shaped_count(om.size)]
     return [design(fam, float(w), cf.zeta, cf.vtol) for w in om]
 
 
@@ -302,10 +301,10 @@ def following_modes(cf: CraneFile):
     FollowingModes
     """
 
-    family = single_mode_family(cf.shaper).name
-    modes = FollowingModes.from_crane(cf.crane(), cf.rope_min, cf.rope_max, family, cf.zeta,
+    family = single_mode_family(cf.shaper)
+    modes = FollowingModes.from_crane(cf.crane(), cf.rope_min, cf.rope_max, family.name, cf.zeta,
                                       cf.vtol)
     scaled = modes.omegas * np.array(cf.frequency_factors())[None, :]
-    keep = 1 if single_mode_family(cf.shaper).modes == "lowest" else scaled.shape[1]
+    keep = family.shaped_count(scaled.shape[1])
     return FollowingModes(modes.ropes, scaled[:, :keep], modes.phases[:keep],
                           modes.amplitudes[:keep], modes.weighting)

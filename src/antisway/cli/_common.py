@@ -94,8 +94,9 @@ def crane_from_args(args):
         if f.from_flag is not None:
             v = f.from_flag(v)
         else:
-            lo, hi, _ = f.limits()
-            check_flag_range(f.flag, v, lo if f.kind == "length" else 0.0, hi)
+            # the command line's lengths start at LENGTH_RANGE's low end, masses at 0
+            check_flag_range(f.flag, v, LENGTH_RANGE[0] if f.kind == "length" else 0.0,
+                             f.limits()[1])
         fields[name] = v
     return build_plant(spec.name, args.rope, g=args.g, **fields)
 

@@ -176,7 +176,7 @@ class PendulumChain:
         n = self.n_links
         # the pattern of the arms (which are zero), with generic values in place of the
         # lengths: its rank is the structural rank, free of the lengths' scales
-        generic = 1.0 + np.random.default_rng(0).random((n, n))
+        generic = np.sqrt(np.arange(2.0, n * n + 2.0)).reshape(n, n)  # no special structure
         pattern = np.where(self._arms() > 0, generic, 0.0)
         rows = np.concatenate([np.where((self._mass > 0)[..., None], pattern, 0.0),
                                np.where((self._inertia > 0)[..., None], np.eye(n), 0.0)], axis=-2)

@@ -58,10 +58,9 @@ class Field:
         return "hook" if self.kind == "hook" else "payload"
 
     def limits(self) -> tuple[float, float, bool]:
-        """(low, high, low end open) of a number of this kind."""
-        if self.kind == "length":
-            return LENGTH_RANGE[0], LENGTH_RANGE[1], False
-        return 0.0, MAX_MASS, self.kind == "mass"
+        """(low, high, low end open) of a number of this kind: lengths and load masses
+        above 0, a hook block's mass from 0."""
+        return 0.0, (LENGTH_RANGE[1] if self.kind == "length" else MAX_MASS), self.kind != "hook"
 
 
 @dataclass(frozen=True)

@@ -60,6 +60,19 @@ class Family:
         if self.design is None and self.design_box is None:
             raise ValueError(f"family {self.name!r} needs design or design_box")
 
+    def shaped_count(self, n_modes: int) -> int:
+        """How many of a crane's modes, lowest first, the family is designed on.
+
+        Parameters
+        ----------
+        n_modes : int
+
+        Returns
+        -------
+        int
+        """
+        return 1 if self.modes == "lowest" else n_modes
+
     @property
     def needs_box(self) -> bool:
         """True when the family has no single-mode form: it is designed over a box."""
@@ -265,9 +278,7 @@ def design_for_crane(family, crane, zeta: float = 0.0, vtol: float = 0.05, sprea
         if f.shape != omegas.shape:
             raise ValueError(f"factors must hold one value per mode ({omegas.size}), got {f.size}")
         omegas = omegas * f
-    if fam.modes == "lowest":
-        omegas = omegas[:1]
-    return multimode(fam, omegas, zeta, vtol, prune_tol=prune_tol)
+    return multimode(fam, omegas[:fam.shaped_count(omegas.size)], zeta, vtol, prune_tol=prune_tol)
 
 
 def single_mode_family(family) -> Family:
