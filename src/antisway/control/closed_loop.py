@@ -1,0 +1,258 @@
+"""Closed-loop simulation: the controller at its sample time, the nonlinear chain between.
+
+Each sample ``k`` (time ``k dt``): the sensors read the plant (encoders every sample, a
+sway frame every ``period``, reaching the controller ``latency`` later, possibly lost),
+the controller turns the readings into a velocity set-point, the drive ramps to it and
+its speed loop lags (:class:`~antisway.control.drive.Drive`, integrated exactly), and the
+compiled kernel (:mod:`.loop_kernel`) carries every lane's chain to the next sample under
+that trolley acceleration, the hoist profile and the wind. The controller is vectorised
+over the batch, the kernel parallel over it.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .._validate import positive
+from ..stepping import RK_A, RK_B, RK_C_END, N_STAGES, check_hoist, hoist_tables, shortest_rope, step_grid
+from ..wind import Wind
+from .controller import SwayController
+from .drive import Drive
+from .linear_model import point_arms
+from .sensors import Sensors, quantise
+
+__all__ = ["ClosedLoopResponse", "simulate_closed_loop"]
+
+#: Phase advance of the fastest mode per integration step, rad (as the open-loop path).
+PHASE_STEP = 0.25
+
+
+@dataclass(frozen=True, eq=False)
+class ClosedLoopResponse:
+    """A closed-loop run of N lanes sampled at the controller's sample times.
+
+    Parameters
+    ----------
+    time : ndarray, shape (K,)
+        s.
+    theta3 : ndarray, shape (N, K)
+        Angle of the lowest body's centre of mass seen from the trolley, rad.
+    angles : ndarray, shape (N, n_links, K)
+        Every link angle, rad.
+    trolley, trolley_velocity, trolley_accel : ndarray, shape (N, K)
+        m, m/s, m/s^2.
+    rope_length : ndarray, shape (N, K)
+        The true rope length, m.
+    load_offset : ndarray, shape (N, K)
+        Horizontal position of the load (the lowest body's centre of mass) relative to the
+        trolley, m.
+    measurements : dict of ndarray (N, K)
+        ``trolley`` and ``rope`` (encoders, m), ``sway`` (the frame that reached the
+        controller at that sample; NaN where none did) and ``sway_true`` (what a perfect
+        sway sensor would read at that sample).
+    estimates : dict of ndarray (N, K)
+        The observer's ``load_offset`` deviation (m) and ``force`` (N); empty for the
+        feedforward alone.
+    commands : ndarray, shape (N, K)
+        The velocity set-point sent at each sample, m/s.
+    status : ndarray of int, shape (N, K)
+        The controller's status bits (:data:`antisway.control.STATUS`).
+    target : float
+        The target of the move, m.
+    drive : Drive
+    """
+
+    time: np.ndarray
+    theta3: np.ndarray
+    angles: np.ndarray
+    trolley: np.ndarray
+    trolley_velocity: np.ndarray
+    trolley_accel: np.ndarray
+    rope_length: np.ndarray
+    load_offset: np.ndarray
+    measurements: dict
+    estimates: dict
+    commands: np.ndarray
+    status: np.ndarray
+    target: float
+    drive: Drive = field(repr=False, default=None)
+
+    @property
+    def load_position(self) -> np.ndarray:
+        """The load's horizontal position, m, (N, K)."""
+        return self.trolley + self.load_offset
+
+
+def simulate_closed_loop(crane, controller: SwayController, t_end: float, *, target=None,
+                         hoist=None, wind=None, sensors: Sensors | None = None,
+                         drive: Drive | None = None, rope_error=1.0, seed: int = 0,
+                         outages=(), initial_state=None) -> ClosedLoopResponse:
+    """Run ``controller`` on ``crane`` (a batch of lanes) from 0 to ``t_end`` s.
+
+    Parameters
+    ----------
+    crane : Crane
+        The true plants, any batch shape (flattened into N lanes).
+    controller : SwayController
+    t_end : float
+        s; the run ends at the first sample at or after it.
+    target : float, optional
+        The move's target for the record (default the controller reference's), m.
+    hoist : HoistMove or object with length(t), speed(t), accel(t), optional
+        What the hoist encoder reads over time, m; each lane's rope is ``rope_error``
+        times it.
+    wind : Wind, optional
+        Force on the load, N (the same for every lane).
+    sensors : Sensors, optional
+        The sensors fitted (default those the controller was designed for).
+    drive : Drive, optional
+        The true drive (default the controller's).
+    rope_error : float or array_like
+        True rope length over what the hoist encoder reads (batch-broadcast): the model
+        error of the rope.
+    seed : int
+        Of the sensors' noise and dropouts.
+    outages : sequence of (start, end)
+        Times (s) when no sway frame gets through.
+    initial_state : array_like, optional
+        batch + (2 n_links,), rad and rad/s; default rest.
+
+    Returns
+    -------
+    ClosedLoopResponse
+    """
+    from .loop_kernel import advance_sample  # numba: compiled only when first used
+    from ..plants.kernel import links_tag  # numba
+
+    if not isinstance(controller, SwayController):
+        raise ValueError(f"controller must be an antisway.control.SwayController "
+                         f"(got {type(controller).__name__})")
+    design = controller.design
+    dt = design.dt
+    t_end = positive("t_end", t_end, allow_array=False)
+    sensors = design.sensors if sensors is None else sensors
+    if not isinstance(sensors, Sensors):
+        raise ValueError(f"sensors must be an antisway.control.Sensors (got {type(sensors).__name__})")
+    drive = design.drive if drive is None else drive
+    if not isinstance(drive, Drive):
+        raise ValueError(f"drive must be an antisway.control.Drive (got {type(drive).__name__})")
+    if wind is not None and not isinstance(wind, Wind):
+        raise ValueError(f"wind must be an antisway.Wind (got {type(wind).__name__})")
+    hoist = check_hoist(hoist)
+    if crane.n_links != design.n_links:
+        raise ValueError(f"crane has {crane.n_links} links but the controller was designed for "
+                         f"{design.n_links}")
+    shape = crane.shape
+    N = int(np.prod(shape, dtype=int))
+    flat = crane.flat(shape)
+    n = flat.n_links
+    rope_error = np.broadcast_to(positive("rope_error", rope_error), shape).reshape(N).astype(float)
+    outages = [(float(a), float(b)) for a, b in outages]
+    K = int(np.ceil(t_end / dt - 1e-9)) + 1
+    time = dt * np.arange(K)
+    y = np.zeros((N, 2 * n))
+    if initial_state is not None:
+        y = np.broadcast_to(np.asarray(initial_state, float), shape + (2 * n,)).reshape(N, 2 * n).copy()
+        if not np.all(np.isfinite(y)):
+            raise ValueError("initial_state must be finite")
+
+    # the shared step grid: every sample, hoist and gust breakpoint
+    extra = [getattr(hoist, "breakpoints", ()) if hoist is not None else (),
+             wind.breakpoints if wind is not None else ()]
+    bp = np.unique(np.concatenate([time] + [np.asarray(e, float) for e in extra]))
+    bp = bp[(bp >= 0) & (bp <= time[-1])]
+    bp = bp[np.concatenate([[True], np.diff(bp) > 1e-9])]
+    probe = flat
+    if hoist is not None:
+        shortest = shortest_rope(hoist, bp, 0.5)
+        probe = flat.scaled(shortest * rope_error / np.asarray(flat.rope_length))
+    h_max = PHASE_STEP / float(probe.natural_frequencies().max())
+    if drive.lag > 0:
+        h_max = min(h_max, max(drive.lag, dt / 64))
+    seg, t0, h, _ = step_grid(bp, h_max)
+    hoist_tab = np.zeros((t0.size, N_STAGES + 1, 3)) if hoist is None else hoist_tables(hoist, bp, seg, t0, h)
+    t_stage = t0[:, None] + RK_C_END[None, :] * h[:, None]
+    wind_tab = np.zeros(t_stage.shape) if wind is None else np.ascontiguousarray(wind.at(t_stage))
+    first = np.searchsorted(t0, time - 1e-12)
+    params = np.ascontiguousarray(flat.kernel_parameters(None if wind is None else wind.center))
+    C = np.ascontiguousarray(RK_C_END[:N_STAGES])
+
+    rope_read = (np.asarray(hoist.length(time), float)[None, :] if hoist is not None
+                 else (np.asarray(flat.rope_length, float) / rope_error)[:, None] * np.ones(K))
+    rng = np.random.default_rng(seed)
+    sway = sensors.sway
+    arms = point_arms(flat, sway.point_seen) if sway is not None else None
+    frame_every = sway.frame_samples(dt) if sway is not None else 0
+    delay = sway.delay_samples(dt) if sway is not None else 0
+    load_arms = point_arms(flat, "centre")
+    L0 = np.asarray(flat.rope_length, float).reshape(N)
+
+    rec = {k: np.empty((N, K)) for k in ("x", "v", "a", "cmd", "m_x", "m_l", "m_s", "s_true",
+                                         "e_load", "e_force")}
+    status = np.zeros((N, K), int)
+    angles = np.empty((N, n, K))
+    x = np.zeros(N)
+    v = np.zeros(N)
+    a = np.zeros(N)
+    r = np.zeros(N)
+    controller.start(N, rope_read[:, 0])
+    pending = {}
+    with np.errstate(invalid="ignore", over="ignore"):
+        for k in range(K):
+            angles[:, :, k] = y[:, :n]
+            rec["x"][:, k], rec["v"][:, k], rec["a"][:, k] = x, v, a
+            m_x = quantise(x + sensors.trolley_noise * rng.standard_normal(N), sensors.trolley_quantum)
+            m_l = quantise(rope_read[:, k], sensors.rope_quantum) * np.ones(N)
+            if sway is not None:
+                scale = rope_read[:, k] * rope_error / L0  # the rope's arm follows the rope
+                true = (np.sum(arms * np.sin(y[:, :n]), axis=1) + (scale - 1.0) * arms[:, 0]
+                        * np.sin(y[:, 0]) if sway.kind == "offset" else y[:, 0])
+                rec["s_true"][:, k] = true
+            else:
+                rec["s_true"][:, k] = np.nan
+            if sway is not None and k % frame_every == 0:
+                val = quantise(true + sway.noise * rng.standard_normal(N), sway.quantum)
+                lost = rng.random(N) < sway.dropout
+                if any(s <= time[k] < e for s, e in outages):
+                    lost[:] = True
+                pending[k + delay] = (k, np.where(lost, np.nan, val))
+            frame = pending.pop(k, None)
+            rec["m_x"][:, k], rec["m_l"][:, k] = m_x, m_l
+            rec["m_s"][:, k] = frame[1] if frame is not None else np.nan
+            r_new, st = controller.step(m_x, m_l, frame)
+            status[:, k] = st
+            est = getattr(controller, "estimate", None)
+            if est is not None and controller.mode != "feedforward":
+                m = design.n_states
+                rec["e_load"][:, k] = np.sum(design.at(controller.rope)["load_arms"] * est[:, :n], axis=1)
+                rec["e_force"][:, k] = est[:, m]
+            else:
+                rec["e_load"][:, k] = rec["e_force"][:, k] = np.nan
+            r_new = drive.ramp(r, r_new, dt)  # the drive's own ramp generator
+            rec["cmd"][:, k] = r_new
+            if k == K - 1:
+                break
+            x, v, a, alpha, beta = drive.advance(x, v, a, r, r_new, dt)
+            r = r_new
+            i0, i1 = first[k], first[k + 1]
+            advance_sample(links_tag(n), params, y, np.ascontiguousarray(t0[i0:i1] - time[k]),
+                           np.ascontiguousarray(h[i0:i1]), np.ascontiguousarray(alpha),
+                           np.ascontiguousarray(beta), drive.lag, rope_error,
+                           np.ascontiguousarray(hoist_tab[i0:i1, :N_STAGES]), hoist is not None,
+                           np.ascontiguousarray(wind_tab[i0:i1, :N_STAGES]), RK_A, RK_B, C)
+            if not np.all(np.isfinite(y)) or np.any(np.abs(y[:, :n]) >= 0.5 * np.pi):
+                raise ValueError(f"the closed loop left the model near t = {time[k + 1]:.3g} s "
+                                 "(a link swung past horizontal): the controller is unstable "
+                                 "on this plant")
+    theta3 = flat.payload_angle(*(angles[:, j] for j in range(n)),
+                                rope_length=(rope_read * rope_error[:, None]) if hoist is not None else None)
+    rope_true = rope_read * rope_error[:, None]
+    sines = np.sin(angles)
+    load_offset = np.einsum("nj,njk->nk", load_arms, sines) \
+        + (rope_true / L0[:, None] - 1.0) * load_arms[:, :1] * sines[:, 0]
+    target = controller.reference.target if target is None else float(target)
+    meas = {"trolley": rec["m_x"], "rope": rec["m_l"], "sway": rec["m_s"], "sway_true": rec["s_true"]}
+    est = {} if controller.mode == "feedforward" else {"load_offset": rec["e_load"], "force": rec["e_force"]}
+    return ClosedLoopResponse(time, theta3, angles, rec["x"], rec["v"], rec["a"], rope_true,
+                              load_offset, meas, est, rec["cmd"], status, target, drive)

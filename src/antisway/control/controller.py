@@ -1,0 +1,208 @@
+"""The sampled controller: a Kalman filter with delayed frames, LQR, and the feedforward.
+
+Every quantity the feedback sees is a deviation from the *reference*: what the trolley
+encoder and the sway sensor read, sample by sample, when the feedforward's set-points
+drive the nominal plant in still air (or, for feedback alone, the plant at rest on the
+target). On the nominal plant in still air the deviations are zero, so the feedback
+adds nothing to the feedforward; model error, wind and sensor noise make them non-zero
+and the loop acts on them.
+
+The observer is a Kalman filter on the deviation model (:mod:`.design`), its covariance
+propagated sample by sample so that measurement patterns (a 10 Hz sensor in a 100 Hz
+loop, dropouts) are handled exactly. A sway frame that arrives ``d`` samples after its
+capture is fused at its capture time: the filter goes back to its prediction for that
+sample, updates with the frame and the encoder reading of then, and runs forward again
+over the stored inputs and encoder readings (exact for a linear model, and at most ``d``
+extra steps per frame). Without a frame for longer than one period plus the latency the
+filter runs on its model and the encoders alone, and the status says so.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .design import ControlDesign
+
+__all__ = ["MODES", "STATUS", "Reference", "SwayController"]
+
+#: What the controller does: the feedforward alone, the feedback alone, or both.
+MODES = ("feedforward", "feedback", "both")
+#: Status bits returned every sample.
+STATUS = {"ok": 0, "sway_lost": 1, "trolley_invalid": 2, "rope_invalid": 4, "sway_invalid": 8}
+
+
+@dataclass(frozen=True, eq=False)
+class Reference:
+    """What the controller expects at each sample ``k`` (time ``k dt``).
+
+    Parameters
+    ----------
+    setpoint : ndarray, shape (K,)
+        The feedforward's velocity set-point commanded at sample k (reached by the drive's
+        ramp at sample k + 1), m/s; 0 after the move.
+    trolley : ndarray, shape (K,)
+        The trolley encoder's reading, m.
+    sway : ndarray, shape (K,)
+        The sway sensor's reading (m, or rad for an angle sensor).
+    target : float
+        Where the move ends, m.
+    """
+
+    setpoint: np.ndarray
+    trolley: np.ndarray
+    sway: np.ndarray
+    target: float
+
+    @classmethod
+    def at_rest(cls, target: float, n_samples: int) -> "Reference":
+        """Feedback alone: the plant at rest on ``target`` from the start."""
+        z = np.zeros(n_samples)
+        return cls(z, np.full(n_samples, float(target)), z.copy(), float(target))
+
+    def _at(self, arr, k):
+        return arr[k] if k < arr.size else arr[-1]
+
+
+class SwayController:
+    """The controller of a batch of ``N`` lanes (cranes), stepped once per sample.
+
+    Parameters
+    ----------
+    design : ControlDesign
+    reference : Reference
+    mode : {"feedforward", "feedback", "both"}
+        ``feedback`` needs a reference made by :meth:`Reference.at_rest`.
+    """
+
+    def __init__(self, design: ControlDesign, reference: Reference, mode: str = "both"):
+        if mode not in MODES:
+            raise ValueError(f"mode must be one of {', '.join(MODES)} (got {mode!r})")
+        self.design = design
+        self.reference = reference
+        self.mode = mode
+        sway = design.sensors.sway
+        self.frame_samples = sway.frame_samples(design.dt) if sway is not None else 0
+        self.delay = sway.delay_samples(design.dt) if sway is not None else 0
+
+    # --- state ------------------------------------------------------------------------
+
+    def start(self, n_lanes: int, rope) -> None:
+        """Reset to rest at the start of the reference, for ``n_lanes`` lanes on rope ``rope`` m."""
+        d = self.design
+        ma = d.n_states + 1
+        self.N = int(n_lanes)
+        self.z = np.zeros((self.N, ma))
+        # the start is known: at rest, no force (a small spread keeps the filter alert)
+        self.P = np.broadcast_to(np.eye(ma) * 1e-10, (self.N, ma, ma)).copy()
+        self.P[:, -1, -1] = 1.0
+        self.r = np.zeros(self.N)
+        self.rope = np.broadcast_to(np.asarray(rope, float), (self.N,)).copy()
+        self.sway_age = np.zeros(self.N, int)
+        H = self.delay + 1
+        self._hist = [None] * H
+        self.k = 0
+
+    # --- one sample -------------------------------------------------------------------
+
+    def step(self, trolley, rope, frame=None):
+        """Measurements of sample k in, set-points out.
+
+        Parameters
+        ----------
+        trolley : ndarray, shape (N,)
+            Trolley encoder, m (NaN: no reading).
+        rope : ndarray, shape (N,)
+            Hoist encoder, m (NaN or <= 0: no reading; the last good one is held).
+        frame : (int, ndarray), optional
+            A sway frame arriving now: the sample it was captured at and its values (N,)
+            (NaN where it dropped out).
+
+        Returns
+        -------
+        setpoint : ndarray, shape (N,)
+            The drive's velocity set-point, m/s, within its limits.
+        status : ndarray of int, shape (N,)
+            Bits of :data:`STATUS`.
+        """
+        d = self.design
+        k = self.k
+        ref = self.reference
+        status = np.zeros(self.N, int)
+        trolley = np.asarray(trolley, float)
+        rope = np.asarray(rope, float)
+        rope_ok = np.isfinite(rope) & (rope > 0)
+        status |= np.where(rope_ok, 0, STATUS["rope_invalid"])
+        self.rope = np.where(rope_ok, rope, self.rope)
+        x_ok = np.isfinite(trolley)
+        status |= np.where(x_ok, 0, STATUS["trolley_invalid"])
+        alpha_ref = (ref._at(ref.setpoint, k) - (ref._at(ref.setpoint, k - 1) if k else 0.0)) / d.dt
+        if self.mode == "feedforward":
+            r_new = d.drive.ramp(self.r, np.full(self.N, ref._at(ref.setpoint, k)), d.dt)
+            self.r = r_new
+            self.k += 1
+            return r_new, status
+        tab = d.at(self.rope)
+        H = len(self._hist)
+        dy = np.where(x_ok, trolley - ref._at(ref.trolley, k), np.nan)
+        self._hist[k % H] = {"z": self.z, "P": self.P, "dy": dy, "tab": tab, "du": None}
+        self.sway_age += 1
+        if frame is not None and 0 <= k - frame[0] < H and self._hist[frame[0] % H] is not None:
+            j, values = frame
+            values = np.asarray(values, float)
+            valid = np.isfinite(values)
+            status |= np.where(valid | (values != values), 0, STATUS["sway_invalid"])
+            h = self._hist[j % H]
+            z, P = self._update_trolley(h["z"], h["P"], h["dy"])
+            row = np.zeros((self.N, d.n_states + 1))
+            row[:, :d.n_links] = h["tab"]["sway_arms"]
+            ds = np.where(valid, values - ref._at(ref.sway, j), 0.0)
+            z, P = _update(z, P, row, ds, d.sensors.sway.variance, valid)
+            self.sway_age = np.where(valid, k - j, self.sway_age)
+            for i in range(j + 1, k + 1):
+                prev = self._hist[(i - 1) % H]
+                z, P = _predict(z, P, prev["tab"], prev["du"])
+                self._hist[i % H]["z"], self._hist[i % H]["P"] = z, P
+                z, P = self._update_trolley(z, P, self._hist[i % H]["dy"])
+        else:
+            z, P = self._update_trolley(self.z, self.P, dy)
+        if d.sensors.sway is not None:
+            lost = self.sway_age > self.frame_samples + self.delay + 1
+            status |= np.where(lost, STATUS["sway_lost"], 0)
+        m = d.n_states
+        err = z[:, :m] - tab["equilibrium"] * z[:, m:]
+        alpha = alpha_ref - np.einsum("ni,ni->n", tab["K"], err)
+        r_new = d.drive.ramp(self.r, self.r + alpha * d.dt, d.dt)
+        du = (r_new - self.r) / d.dt - alpha_ref
+        self._hist[k % H]["du"] = du
+        self.z, self.P = _predict(z, P, tab, du)
+        self.estimate = z
+        self.r = r_new
+        self.k += 1
+        return r_new, status
+
+    def _update_trolley(self, z, P, dy):
+        d = self.design
+        row = np.zeros(d.n_states + 1)
+        row[d.x_index] = 1.0
+        valid = np.isfinite(dy)
+        return _update(z, P, np.broadcast_to(row, z.shape), np.where(valid, dy, 0.0),
+                       d.sensors.trolley_variance, valid)
+
+
+def _predict(z, P, tab, du):
+    Phi = tab["Phi"]
+    z = np.einsum("nij,nj->ni", Phi, z) + tab["Gamma"] * du[:, None]
+    P = np.einsum("nij,njk,nlk->nil", Phi, P, Phi) + tab["Qd"]
+    return z, 0.5 * (P + np.swapaxes(P, 1, 2))
+
+
+def _update(z, P, row, y, var, valid):
+    """A scalar Kalman update ``y = row . z + noise(var)`` in the lanes where ``valid``."""
+    Ph = np.einsum("nij,nj->ni", P, row)
+    S = np.einsum("ni,ni->n", row, Ph) + var
+    gain = np.where(valid[:, None], Ph / S[:, None], 0.0)
+    innov = y - np.einsum("ni,ni->n", row, z)
+    z = z + gain * innov[:, None]
+    P = P - gain[:, :, None] * Ph[:, None, :]
+    return z, P

@@ -1,0 +1,111 @@
+"""The trolley drive as a model: a set-point ramp at the acceleration limit, then a lag.
+
+Each controller sample the drive takes a velocity set-point. Its ramp generator moves the
+set-point there over the sample at a constant rate, held to ``|rate| <= a_max`` and the
+set-point to ``|r| <= v_max`` (a request beyond either is cut to it); its speed loop then
+follows the ramped set-point ``r(t)`` with a first-order lag ``tau``::
+
+    tau v'' + v' = r'          (v the trolley speed, a = v' its acceleration)
+
+With ``tau = 0`` the trolley follows the ramp exactly (a = r', piecewise constant per
+sample: the exact-acceleration model of the open-loop simulations). With ``tau > 0`` the
+acceleration relaxes toward the ramp rate, ``a(s) = alpha + (a_0 - alpha) exp(-s/tau)``
+over a sample, a convex combination of two values within ``[-a_max, a_max]``; so both
+limits hold exactly for any set-point sequence, without a clip inside the speed loop.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._validate import positive
+
+__all__ = ["MAX_LAG", "Drive"]
+
+#: Longest speed-loop lag accepted, s.
+MAX_LAG = 5.0
+
+
+@dataclass(frozen=True)
+class Drive:
+    """A trolley drive: limits and the lag of its speed loop.
+
+    Parameters
+    ----------
+    v_max : float
+        Speed limit, m/s, > 0.
+    a_max : float
+        Acceleration limit (the set-point ramp), m/s^2, > 0.
+    lag : float
+        First-order lag of the speed loop, s, in [0, MAX_LAG].
+    """
+
+    v_max: float
+    a_max: float
+    lag: float = 0.0
+
+    def __post_init__(self):
+        object.__setattr__(self, "v_max", positive("v_max", self.v_max, allow_array=False))
+        object.__setattr__(self, "a_max", positive("a_max", self.a_max, allow_array=False))
+        lag = float(self.lag) if np.ndim(self.lag) == 0 else np.nan
+        if not (np.isfinite(lag) and 0.0 <= lag <= MAX_LAG):
+            raise ValueError(f"lag must lie in [0, {MAX_LAG:g}] s (got {self.lag!r})")
+        object.__setattr__(self, "lag", lag)
+
+    def ramp(self, previous, requested, dt: float):
+        """The set-point the ramp generator reaches at the end of a sample.
+
+        Parameters
+        ----------
+        previous : array_like
+            Set-point at the sample's start, m/s (within ``v_max``).
+        requested : array_like
+            Requested set-point, m/s; NaN is taken as a request to hold ``previous``.
+        dt : float
+            Sample time, s.
+
+        Returns
+        -------
+        ndarray
+            ``previous`` moved toward ``requested`` by at most ``a_max dt``, within
+            ``[-v_max, v_max]``, m/s.
+        """
+        prev = np.asarray(previous, float)
+        req = np.where(np.isfinite(requested), requested, prev)
+        step = self.a_max * dt
+        return np.clip(np.clip(req, prev - step, prev + step), -self.v_max, self.v_max)
+
+    def advance(self, x, v, a, r0, r1, dt: float):
+        """The trolley's state at the end of a sample, exactly.
+
+        Parameters
+        ----------
+        x, v, a : array_like
+            Position (m), speed (m/s) and acceleration (m/s^2) at the sample's start.
+        r0, r1 : array_like
+            Set-point at its start and end (after :meth:`ramp`), m/s.
+        dt : float
+            Sample time, s.
+
+        Returns
+        -------
+        x, v, a : ndarray
+            At the sample's end.
+        alpha, beta : ndarray
+            The acceleration over the sample is ``alpha + beta exp(-s / lag)`` (``beta =
+            0`` without lag), s from the sample's start.
+        """
+        alpha = (np.asarray(r1, float) - r0) / dt
+        if self.lag == 0.0:
+            x = np.asarray(x, float)
+            return (x + v * dt + 0.5 * alpha * dt * dt, v + alpha * dt, alpha, alpha,
+                    np.zeros_like(alpha))
+        tau = self.lag
+        beta = np.asarray(a, float) - alpha
+        decay = np.exp(-dt / tau)
+        one_minus = -np.expm1(-dt / tau)
+        a1 = alpha + beta * decay
+        v1 = v + alpha * dt + beta * tau * one_minus
+        x1 = x + v * dt + 0.5 * alpha * dt * dt + beta * tau * (dt - tau * one_minus)
+        return x1, v1, a1, alpha, beta
