@@ -15,7 +15,8 @@ from pathlib import Path
 #: package's own modules that load numba.
 HEAVY = {"matplotlib", "dask", "distributed", "pyarrow", "pandas", "scipy", "numba", "sympy",
          "osqp", "control"}
-HEAVY_OWN = {"antisway.plants.kernel": "numba", "antisway.plants.spatial_kernel": "numba"}
+HEAVY_OWN = {"antisway.plants.kernel": "numba", "antisway.plants.spatial_kernel": "numba",
+             "antisway.control.loop_kernel": "numba"}
 
 
 @dataclass(frozen=True)

@@ -9,7 +9,7 @@ import pytest
 
 from antisway import PointMassCrane, SlenderPayloadCrane, metrics
 from antisway.cli import main
-from antisway.config import parse
+from antisway.config import load, parse
 from antisway.motion import AccelCommand, TrapezoidalMove, shape
 from antisway.plan import plan_move, rigid_body_time, shaped_at_limits
 from antisway.shapers import zvd
@@ -99,8 +99,10 @@ def test_bad_plans_are_clear_errors(kwargs, word):
 EXAMPLE = Path(__file__).parent.parent / "examples" / "gantry-hoisting.toml"
 
 
-def test_plan_cli_json_arrays_match_the_library(capsys, gantry_plan):
-    _, p = gantry_plan
+def test_plan_cli_json_arrays_match_the_library(capsys):
+    cf = load(EXAMPLE)  # the example's rig: a 2 t rod under a 300 kg hook
+    p = plan_move(cf.crane(11.0), cf.travel, cf.v_max, cf.a_max, sample_time=cf.sample_time,
+                  spread=(cf.rope_uncertainty, cf.payload_uncertainty), **cf.plan_options())
     rc = main(["plan", str(EXAMPLE), "--rope", "11", "--json", "--no-compare"])
     out, _ = capsys.readouterr()
     assert rc == 0

@@ -161,6 +161,12 @@ class CraneFile:
     log : tuple, optional
         The ``[log]`` section (how ``antisway identify`` reads this crane's logs) as (key,
         value) pairs.
+    drive_lag : float
+        The speed loop's first-order lag (``[drive] lag``), s.
+    sensor : tuple, optional
+        The ``[sensor]`` section (what the controller measures) as (key, value) pairs.
+    control : tuple, optional
+        The ``[control]`` section (the feedback's weights and mode) as (key, value) pairs.
     """
 
     rope_min: float
@@ -189,6 +195,9 @@ class CraneFile:
     a_max_y: float | None = None  # m/s^2
     hoist_during_move: tuple | None = None  # (start length m, end length m)
     log: tuple | None = None  # ((key, value), ...) of the [log] section, if given
+    drive_lag: float = 0.0  # s
+    sensor: tuple | None = None  # ((key, value), ...) of the [sensor] section, if given
+    control: tuple | None = None  # ((key, value), ...) of the [control] section, if given
 
     def plan_options(self) -> dict:
         """Keyword arguments of :func:`antisway.plan.plan_move` from ``[plan]`` (defaults
@@ -241,12 +250,16 @@ SECTIONS = {
     "hook": ("mass",),
     "drive": ("v_max", "a_max", "travel", "hoist_speed", "hoist_accel", "travel_x", "travel_y",
               "v_max_y", "a_max_y", "hoist_during_move", "hoist_start_length",
-              "hoist_end_length"),
+              "hoist_end_length", "lag"),
     "design": ("shaper", "zeta", "vtol", "uncertainty", "prune"),
     "controller": ("sample_time", "table_points"),
     "correction": ("factors", "a1", "a2"),
     "plan": ("tolerance_deg", "block_time", "jerk_max", "max_duration"),
     "log": ("time", "angle", "trolley", "time_unit", "band_hz", "max_modes"),
+    "sensor": ("kind", "point", "noise", "quantum", "period", "latency", "dropout",
+               "trolley_noise", "trolley_quantum", "rope_quantum"),
+    "control": ("mode", "feedforward", "load_m", "load_speed_m_s", "link_rate", "force_rate_n",
+                "model_accel", "drive_accel", "table_points"),
     # read by antisway.sweep (antisway sweep); checked here only for unknown keys
     "sweep": ("rope", "payload", "hook_mass", "travel", "speed", "shaper", "spread",
               "samples", "seed", "chunk", "window"),
@@ -379,9 +392,52 @@ def parse(text: str) -> CraneFile:
         if dict(plan).get("block_time", 0.1) < dt:
             raise ConfigError(f"plan.block_time must be >= controller.sample_time = {dt:g} s "
                               f"(got {dict(plan)['block_time']!r})")
+    lag = number("drive.lag", drive.get("lag", 0.0), 0, 5.0, lo_open=False)
+    sensor = _choices_and_numbers("sensor", data.get("sensor"), _SENSOR_RANGES, _SENSOR_CHOICES)
+    control = _choices_and_numbers("control", data.get("control"), _CONTROL_RANGES, _CONTROL_CHOICES)
+    if sensor is not None and "period" in dict(sensor):
+        frames = dict(sensor)["period"] / dt
+        if abs(frames - round(frames)) > 1e-6 * max(frames, 1.0) or round(frames) < 1:
+            raise ConfigError(f"sensor.period must be a whole number of controller.sample_time = "
+                              f"{dt:g} s (got {dict(sensor)['period']!r})")
     return CraneFile(lo, hi, kind, fields, g, v_max, a_max, travel, shaper, zeta, vtol, ru, pu,
                      prune, dt, pts, name, factors, hoist_speed, hoist_accel, plan, travel_y,
-                     v_max_y, a_max_y, hoist_move, _log_section(data.get("log")))
+                     v_max_y, a_max_y, hoist_move, _log_section(data.get("log")), lag, sensor,
+                     control)
+
+
+#: The numbers of ``[sensor]``: (low, high, low end open); units in the README.
+_SENSOR_RANGES = {"noise": (0.0, 1.0, False), "quantum": (0.0, 0.1, False),
+                  "period": (0.0, 10.0, True), "latency": (0.0, 2.0, False),
+                  "dropout": (0.0, 0.999, False), "trolley_noise": (0.0, 0.1, False),
+                  "trolley_quantum": (0.0, 0.1, False), "rope_quantum": (0.0, 0.1, False)}
+_SENSOR_CHOICES = {"kind": ("offset", "angle", "none"), "point": ("hook", "top", "centre")}
+#: The numbers of ``[control]``.
+_CONTROL_RANGES = {"load_m": (0.0, 100.0, True), "load_speed_m_s": (0.0, 100.0, True),
+                   "link_rate": (0.0, 100.0, True), "force_rate_n": (0.0, 1e9, True),
+                   "model_accel": (0.0, 100.0, True), "drive_accel": (0.0, 100.0, True),
+                   "table_points": (2, 64, False)}
+_CONTROL_CHOICES = {"mode": ("both", "feedback", "feedforward"),
+                    "feedforward": ("plan", "shaper")}
+
+
+def _choices_and_numbers(section, sec, ranges, choices):
+    """A section of strings from fixed choices and numbers in ranges, as (key, value) pairs."""
+    if sec is None:
+        return None
+    out = []
+    for key, value in sec.items():
+        if key in choices:
+            if value not in choices[key]:
+                raise ConfigError(f"{section}.{key} must be one of "
+                                  f"{', '.join(repr(c) for c in choices[key])} (got {value!r})")
+            out.append((key, value))
+        else:
+            lo, hi, lo_open = ranges[key]
+            if key == "table_points" and (isinstance(value, bool) or not isinstance(value, int)):
+                raise ConfigError(f"{section}.{key} must be an integer in [{lo}, {hi}] (got {value!r})")
+            out.append((key, number(f"{section}.{key}", value, lo, hi, lo_open=lo_open)))
+    return tuple(out)
 
 
 def _log_section(sec):

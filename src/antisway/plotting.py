@@ -11,7 +11,7 @@ from .files import atomic_path
 from .periodogram import periodogram, uniform
 
 __all__ = ["pyplot", "save", "sensitivity_figure", "response_figure", "two_axis_figure",
-           "tradeoff_figure", "identify_figure"]
+           "tradeoff_figure", "identify_figure", "closed_loop_figure"]
 
 
 def pyplot():
@@ -190,5 +190,32 @@ def identify_figure(log, fit, title: str = ""):
     bottom.legend(loc="upper right", fontsize=8)
     for ax in (top, mid, bottom):
         ax.grid(alpha=0.3)
+    fig.tight_layout()
+    return fig
+
+
+def closed_loop_figure(time, load_error, theta3_deg, commands, velocity, labels, tolerance: float,
+                       title: str = ""):
+    """Load error (m), swing (deg) and set-point against trolley speed (m/s) of closed-loop
+    runs, one line per run; arrays (n_runs, n_time)."""
+    plt = pyplot()
+    fig, ax = plt.subplots(3, 1, figsize=(8, 7.5), sharex=True)
+    for i, label in enumerate(labels):
+        ax[0].plot(time, load_error[i], lw=1, label=label)
+        ax[1].plot(time, theta3_deg[i], lw=1)
+        ax[2].plot(time, velocity[i], lw=1)
+    ax[2].plot(time, commands[0], "k:", lw=1, label="set-point")
+    for s in (-tolerance, tolerance):
+        ax[0].axhline(s, color="grey", lw=0.8, ls="--")
+    ax[0].set_ylim(-max(4 * tolerance, float(np.nanmax(np.abs(load_error[:, -time.size // 3:])) * 1.2)),
+                   max(4 * tolerance, float(np.nanmax(np.abs(load_error[:, -time.size // 3:])) * 1.2)))
+    ax[0].set_ylabel("load - target (m)")
+    ax[1].set_ylabel("theta3 (deg)")
+    ax[2].set_ylabel("trolley speed (m/s)")
+    ax[2].set_xlabel("time (s)")
+    ax[0].legend(fontsize=7, loc="upper right")
+    ax[2].legend(fontsize=7, loc="upper right")
+    if title:
+        ax[0].set_title(title)
     fig.tight_layout()
     return fig

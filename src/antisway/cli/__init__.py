@@ -8,10 +8,10 @@ from __future__ import annotations
 import sys
 
 from .. import __version__
-from . import basic, controller, plan, study, sweep
+from . import basic, closed_loop, controller, plan, study, sweep
 from ._common import Parser, UsageError
 
-GROUPS = (basic, study, controller, plan, sweep)
+GROUPS = (basic, study, controller, closed_loop, plan, sweep)
 
 
 def build_parser() -> Parser:

@@ -24,10 +24,12 @@ import numpy as np
 
 from .design import ControlDesign
 
-__all__ = ["MODES", "STATUS", "Reference", "SwayController"]
+__all__ = ["MODES", "ENGAGE", "STATUS", "Reference", "SwayController"]
 
 #: What the controller does: the feedforward alone, the feedback alone, or both.
 MODES = ("feedforward", "feedback", "both")
+#: When the feedback starts to act on top of a feedforward.
+ENGAGE = ("after_move", "always")
 #: Status bits returned every sample.
 STATUS = {"ok": 0, "sway_lost": 1, "trolley_invalid": 2, "rope_invalid": 4, "sway_invalid": 8}
 
@@ -73,11 +75,22 @@ class SwayController:
     reference : Reference
     mode : {"feedforward", "feedback", "both"}
         ``feedback`` needs a reference made by :meth:`Reference.at_rest`.
+    engage : {"after_move", "always"}
+        When the feedback acts in ``both``: from the sample the feedforward's move ends
+        (the observer runs from the start), or from the start. During a move, a model
+        error's deviation from the reference is one the feedforward (a plan robust over the
+        box) removes by the move's end; feedback acting on it then fights it.
     """
 
-    def __init__(self, design: ControlDesign, reference: Reference, mode: str = "both"):
+    def __init__(self, design: ControlDesign, reference: Reference, mode: str = "both",
+                 engage: str = "after_move"):
         if mode not in MODES:
             raise ValueError(f"mode must be one of {', '.join(MODES)} (got {mode!r})")
+        if engage not in ENGAGE:
+            raise ValueError(f"engage must be one of {', '.join(ENGAGE)} (got {engage!r})")
+        moving = np.flatnonzero(np.abs(np.asarray(reference.setpoint)) > 1e-9)
+        self.engage_sample = 0 if (engage == "always" or mode == "feedback" or not moving.size) \
+            else int(moving[-1]) + 1
         self.design = design
         self.reference = reference
         self.mode = mode
@@ -171,7 +184,9 @@ class SwayController:
             status |= np.where(lost, STATUS["sway_lost"], 0)
         m = d.n_states
         err = z[:, :m] - tab["equilibrium"] * z[:, m:]
-        alpha = alpha_ref - np.einsum("ni,ni->n", tab["K"], err)
+        alpha = alpha_ref
+        if k >= self.engage_sample:
+            alpha = alpha_ref - np.einsum("ni,ni->n", tab["K"], err)
         r_new = d.drive.ramp(self.r, self.r + alpha * d.dt, d.dt)
         du = (r_new - self.r) / d.dt - alpha_ref
         self._hist[k % H]["du"] = du

@@ -42,6 +42,9 @@ class Weights:
         How fast the observer lets the wind force change: random-walk intensity, N/sqrt(s).
     model_accel : float
         Model error the observer allows on each link's angular acceleration, rad/s^2/sqrt(s).
+    drive_accel : float
+        How far the observer lets the trolley's speed stray from the drive model (slip,
+        load on the drive), m/s^2/sqrt(s).
     """
 
     load_m: float = 0.2
@@ -51,9 +54,11 @@ class Weights:
     effort_m_s2: float | None = None
     force_rate_n: float = 300.0
     model_accel: float = 0.01
+    drive_accel: float = 0.01
 
     def __post_init__(self):
-        for name in ("load_m", "load_speed_m_s", "link_rate", "force_rate_n", "model_accel"):
+        for name in ("load_m", "load_speed_m_s", "link_rate", "force_rate_n", "model_accel",
+                     "drive_accel"):
             object.__setattr__(self, name, positive(name, getattr(self, name), allow_array=False))
         for name in ("speed_m_s", "effort_m_s2"):
             if getattr(self, name) is not None:
@@ -226,5 +231,6 @@ def design_feedback(crane_at, rope_range, drive: Drive, sensors: Sensors, dt: fl
     Qd[:, m, m] = weights.force_rate_n ** 2 * dt
     idx = np.arange(n, 2 * n)
     Qd[:, idx, idx] = weights.model_accel ** 2 * dt
+    Qd[:, 2 * n + 1, 2 * n + 1] = weights.drive_accel ** 2 * dt
     return ControlDesign(ropes, Phi, Gamma, K, eq, sway_arms, load, Qd, drive, sensors, dt, n,
                          model.lagged, radius)

@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..motion import as_command
 from .closed_loop import simulate_closed_loop
 from .controller import MODES, Reference, SwayController
 from .design import Weights, design_feedback
@@ -29,12 +30,13 @@ def feedforward_setpoints(command, dt: float, n_samples: int) -> np.ndarray:
         sample k), m/s.
     """
     t = dt * np.arange(1, n_samples + 1)
-    return np.asarray(command.evaluate(t)[1], float)
+    return np.asarray(as_command(command).evaluate(t)[1], float)
 
 
 def build_controller(crane_at, rope_range, nominal, drive, sensors: Sensors, dt: float, command,
                      t_end: float, *, mode: str = "both", weights: Weights = Weights(),
-                     table_points: int = 8, hoist=None, design=None) -> SwayController:
+                     table_points: int = 8, hoist=None, design=None,
+                     engage: str = "after_move") -> SwayController:
     """A controller with its feedforward and reference, ready for :func:`simulate_closed_loop`.
 
     Parameters
@@ -59,6 +61,8 @@ def build_controller(crane_at, rope_range, nominal, drive, sensors: Sensors, dt:
     hoist : HoistMove, optional
     design : ControlDesign, optional
         Reuse a design (the same drive, sensors and sample time).
+    engage : {"after_move", "always"}
+        When the feedback acts on top of the feedforward (:class:`SwayController`).
 
     Returns
     -------
@@ -68,6 +72,7 @@ def build_controller(crane_at, rope_range, nominal, drive, sensors: Sensors, dt:
         raise ValueError(f"mode must be one of {', '.join(MODES)} (got {mode!r})")
     if design is None:
         design = design_feedback(crane_at, rope_range, drive, sensors, dt, weights, table_points)
+    command = as_command(command)
     K = int(np.ceil(t_end / dt - 1e-9)) + 1
     target = float(command.final_position)
     sp = feedforward_setpoints(command, dt, K)
@@ -79,4 +84,4 @@ def build_controller(crane_at, rope_range, nominal, drive, sensors: Sensors, dt:
     run = simulate_closed_loop(nominal, ff, t_end, hoist=hoist, sensors=sensors.noiseless())
     sway = run.measurements["sway_true"][0]
     ref = Reference(sp, run.trolley[0], np.nan_to_num(sway), target)
-    return SwayController(design, ref, "both")
+    return SwayController(design, ref, "both", engage)

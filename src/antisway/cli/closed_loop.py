@@ -1,0 +1,116 @@
+"""Sway feedback on the command line: ``antisway control CONFIG.toml``."""
+from __future__ import annotations
+
+import json
+
+import numpy as np
+
+from ..config import load
+from ..control.from_file import run, scenario
+from ..control.scores import SETTLE_TOLERANCE
+from ..files import check_target, transactional_dir, write_csv, write_json
+from ..plotting import closed_loop_figure, save
+from ._common import UsageError
+
+__all__ = ["cmd_control", "register"]
+
+#: Reported figures of merit, in order.
+FIELDS = ("settling_time_s", "cycle_time_s", "load_error_m", "trolley_error_m", "peak_speed_m_s",
+          "peak_accel_m_s2", "residual_deg", "arrival_s")
+
+
+def _gust(text):
+    if text is None:
+        return None
+    try:
+        parts = [float(v) for v in text.split(",")]
+    except ValueError:
+        parts = []
+    if len(parts) != 4:
+        raise UsageError(f"antisway control: --gust takes F,START,RISE,FALL (N, s, s, s) "
+                         f"(got {text!r})")
+    return tuple(parts)
+
+
+def _finite(v):
+    return None if not np.isfinite(v) else float(v)
+
+
+def cmd_control(args) -> int:
+    cf = load(args.config)
+    if args.out:
+        check_target(args.out, args.force)
+    sc = scenario(cf, target=args.target, rope=args.rope, hoist_to=args.hoist_to,
+                  gust=_gust(args.gust), sensor=args.sensor, mode=args.mode, box=args.box,
+                  t_end=args.t_end, engage=args.engage)
+    r, s = run(sc, seed=args.seed)
+    lanes = [{"rope_factor": float(f), "payload_factor": float(p), **{k: _finite(s[k][i]) for k in FIELDS}}
+             for i, (f, p) in enumerate(zip(sc.rope_error, np.asarray(sc.plants.links[-1].length)
+                                            / float(np.asarray(cf.crane(args.rope).links[-1].length))))]
+    worst = {k: (None if any(l[k] is None for l in lanes) else max(l[k] for l in lanes)) for k in FIELDS}
+    limits_ok = bool(np.all(np.abs(r.trolley_velocity) <= cf.v_max * (1 + 1e-12))
+                     and np.all(np.abs(r.trolley_accel) <= cf.a_max * (1 + 1e-12)))
+    report = {**worst, "target_m": r.target, "mode": sc.controller.mode,
+              "feedforward_end_s": sc.feedforward_end, "limits_held": limits_ok,
+              "sensor": "none" if sc.controller.design.sensors.sway is None
+              else sc.controller.design.sensors.sway.kind, "lanes": lanes}
+    if args.out:
+        with transactional_dir(args.out, args.force) as tmp:
+            rows = [{"time_s": float(t), "trolley_m": float(r.trolley[0, k]),
+                     "trolley_speed_m_s": float(r.trolley_velocity[0, k]),
+                     "trolley_accel_m_s2": float(r.trolley_accel[0, k]), "rope_m": float(r.rope_length[0, k]),
+                     "load_offset_m": float(r.load_offset[0, k]), "load_m": float(r.load_position[0, k]),
+                     "theta3_deg": float(np.degrees(r.theta3[0, k])), "command_m_s": float(r.commands[0, k]),
+                     "sway_measured": float(r.measurements["sway"][0, k]),
+                     "force_estimate_n": float(r.estimates["force"][0, k]) if r.estimates else float("nan"),
+                     "status": int(r.status[0, k])} for k, t in enumerate(r.time)]
+            write_csv(tmp / "trajectory.csv", rows)
+            write_json(tmp / "control.json", report)
+    if args.plot:
+        labels = [f"rope x{l['rope_factor']:.2f}, payload x{l['payload_factor']:.2f}" for l in lanes]
+        save(closed_loop_figure(r.time, r.load_position - r.target, np.degrees(r.theta3), r.commands,
+                                r.trolley_velocity, labels, SETTLE_TOLERANCE,
+                                f"{cf.name or args.config}: {sc.controller.mode}"), args.plot)
+    if args.json:
+        print(json.dumps(report))
+        return 0
+
+    def fmt(v, unit):
+        return "not settled" if v is None else f"{v:.3f} {unit}"
+    print(f"{cf.name or args.config}: {report['mode']} to {r.target:g} m, sensor {report['sensor']}, "
+          f"{len(lanes)} plant(s){' (box corners)' if args.box else ''}")
+    print(f"worst over the plants: settling to +-{1000 * SETTLE_TOLERANCE:g} mm "
+          f"{fmt(worst['settling_time_s'], 's')} after arrival/disturbance, cycle time "
+          f"{fmt(worst['cycle_time_s'], 's')}, load error {fmt(worst['load_error_m'], 'm')}, trolley "
+          f"error {fmt(worst['trolley_error_m'], 'm')}, residual {fmt(worst['residual_deg'], 'deg')}")
+    print(f"peaks: speed {worst['peak_speed_m_s']:.4f} m/s (limit {cf.v_max:g}), accel "
+          f"{worst['peak_accel_m_s2']:.4f} m/s^2 (limit {cf.a_max:g}); limits held: "
+          f"{'yes' if limits_ok else 'NO'}")
+    if args.out:
+        print(f"trajectory: {args.out}/trajectory.csv")
+    return 0
+
+
+def register(sub):
+    p = sub.add_parser("control", help="closed-loop sway control of a crane file, simulated")
+    p.add_argument("config", metavar="CONFIG.toml")
+    p.add_argument("--target", type=float, default=None, help="travel in m (default drive.travel)")
+    p.add_argument("--rope", type=float, default=None, help="rope length at the start, m (default nominal)")
+    p.add_argument("--hoist-to", type=float, default=None, metavar="L",
+                   help="hoist to L m during the move, at drive.hoist_speed and hoist_accel")
+    p.add_argument("--gust", default=None, metavar="F,START,RISE,FALL",
+                   help="a gust on the load: peak N, start s, rise s, fall s")
+    p.add_argument("--sensor", choices=("offset", "angle", "none"), default=None,
+                   help="the sway sensor's kind (default the file's [sensor]; none: encoders only)")
+    p.add_argument("--mode", choices=("both", "feedback", "feedforward"), default=None,
+                   help="feedforward and feedback (default [control] mode), either alone")
+    p.add_argument("--engage", choices=("after_move", "always"), default="after_move",
+                   help="when feedback acts on top of the feedforward (default after its move)")
+    p.add_argument("--box", action="store_true", help="also the corners of the uncertainty box")
+    p.add_argument("--t-end", type=float, default=None, help="length of the run, s")
+    p.add_argument("--seed", type=int, default=0, help="of the sensors' noise and dropouts")
+    p.add_argument("--out", metavar="DIR", help="write trajectory.csv and control.json here")
+    p.add_argument("--force", action="store_true", help="replace a non-empty output directory")
+    p.add_argument("--plot", metavar="F.png", help="draw the load error, swing and speeds")
+    p.add_argument("--json", action="store_true", help="print the figures of merit as JSON")
+    p.set_defaults(func=cmd_control)

@@ -1,0 +1,156 @@
+"""A closed-loop scenario from a crane file: drive, sensors, feedforward and controller."""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..motion import HoistMove, TrapezoidalMove, shape
+from ..plan import plan_move
+from ..shapers import design_for_crane
+from ..wind import Wind
+from .closed_loop import simulate_closed_loop
+from .design import Weights, design_feedback
+from .drive import Drive
+from .scenario import build_controller
+from .scores import scores
+from .sensors import Sensors, SwaySensor
+
+__all__ = ["Scenario", "drive_of", "sensors_of", "weights_of", "gust_wind", "scenario", "run"]
+
+#: Box corners checked by ``--box``: (rope, payload) factors times the file's spread.
+BOX_CORNERS = ((0.0, 0.0), (-1.0, -1.0), (-1.0, 1.0), (1.0, -1.0), (1.0, 1.0))
+
+
+def drive_of(cf) -> Drive:
+    """The crane file's trolley drive."""
+    return Drive(cf.v_max, cf.a_max, cf.drive_lag)
+
+
+def sensors_of(cf, kind: str | None = None) -> Sensors:
+    """The crane file's ``[sensor]`` section; ``kind`` overrides its sway sensor's kind
+    (``"none"``: encoders only)."""
+    sec = dict(cf.sensor or ())
+    kind = sec.get("kind", "offset" if cf.sensor else "none") if kind is None else kind
+    enc = {k: sec[k] for k in ("trolley_noise", "trolley_quantum", "rope_quantum") if k in sec}
+    if kind == "none":
+        return Sensors(None, **enc)
+    sway = {k: sec[k] for k in ("point", "noise", "quantum", "period", "latency", "dropout") if k in sec}
+    return Sensors(SwaySensor(kind, **sway), **enc)
+
+
+def weights_of(cf) -> Weights:
+    """The regulator's and observer's weights of ``[control]``."""
+    sec = dict(cf.control or ())
+    return Weights(**{k: sec[k] for k in ("load_m", "load_speed_m_s", "link_rate", "force_rate_n",
+                                          "model_accel", "drive_accel") if k in sec})
+
+
+def gust_wind(force: float, start: float, rise: float, fall: float) -> Wind:
+    """A gust rising linearly to ``force`` N over ``rise`` s from ``start`` s, gone ``fall`` s later."""
+    for name, v in (("rise", rise), ("fall", fall)):
+        if not (math.isfinite(v) and v > 0):
+            raise ValueError(f"gust {name} must be > 0 s (got {v!r})")
+    if not (math.isfinite(start) and start >= 0):
+        raise ValueError(f"gust start must be >= 0 s (got {start!r})")
+    if not (math.isfinite(force) and abs(force) <= 1e7):
+        raise ValueError(f"gust force must lie in [-1e7, 1e7] N (got {force!r})")
+    return Wind(0.0, gust=([start, start + rise, start + rise + fall], [0.0, force, 0.0]))
+
+
+@dataclass(frozen=True, eq=False)
+class Scenario:
+    """What :func:`run` simulates: the controller, the plants and their conditions."""
+
+    controller: object
+    plants: object
+    rope_error: np.ndarray
+    corners: tuple
+    hoist: object
+    wind: Wind | None
+    t_end: float
+    feedforward_end: float
+    disturbed_until: float
+
+
+def scenario(cf, *, target=None, rope=None, hoist_to=None, gust=None, sensor=None, mode=None,
+             box=False, t_end=None, engage="after_move") -> Scenario:
+    """The closed-loop scenario of a crane file.
+
+    Parameters
+    ----------
+    cf : CraneFile
+    target : float, optional
+        Travel, m (default ``[drive] travel``).
+    rope : float, optional
+        Rope length at the start, m (default the nominal).
+    hoist_to : float, optional
+        Rope length to hoist to during the move at the hoist's limits, m.
+    gust : (force, start, rise, fall), optional
+        N, s, s, s.
+    sensor : str, optional
+        Sway sensor kind override (``"none"``: encoders only).
+    mode : str, optional
+        ``"both"``, ``"feedback"`` or ``"feedforward"`` (default ``[control] mode``).
+    box : bool
+        Also run the uncertainty box's corners (``[design] uncertainty``).
+    t_end : float, optional
+        Length of the run, s (default: 15 s after the move, the hoist and the gust).
+    engage : {"after_move", "always"}
+
+    Returns
+    -------
+    Scenario
+    """
+    ctl = dict(cf.control or ())
+    mode = ctl.get("mode", "both") if mode is None else mode
+    rope = cf.rope_nominal if rope is None else float(rope)
+    if not cf.rope_min - 1e-9 <= rope <= cf.rope_max + 1e-9:
+        raise ValueError(f"rope must lie in the crane's rope range [{cf.rope_min:g}, "
+                         f"{cf.rope_max:g}] m (got {rope!r})")
+    distance = cf.travel if target is None else float(target)
+    if not (math.isfinite(distance) and 0 < distance <= 1e4):
+        raise ValueError(f"target must lie in (0, 10000] m (got {target!r})")
+    nominal = cf.crane(rope)
+    hoist = None
+    if hoist_to is not None:
+        if cf.hoist_speed is None or cf.hoist_accel is None:
+            raise ValueError("--hoist-to needs drive.hoist_speed and drive.hoist_accel in the crane file")
+        if not cf.rope_min - 1e-9 <= hoist_to <= cf.rope_max + 1e-9:
+            raise ValueError(f"hoist_to must lie in the crane's rope range [{cf.rope_min:g}, "
+                             f"{cf.rope_max:g}] m (got {hoist_to!r})")
+        hoist = HoistMove.from_limits(rope, hoist_to, cf.hoist_speed, cf.hoist_accel)
+    spread = (0.0 if hoist else cf.rope_uncertainty, cf.payload_uncertainty)
+    if ctl.get("feedforward", "plan") == "plan":
+        opts = cf.plan_options()
+        command = plan_move(nominal, distance, cf.v_max, cf.a_max, sample_time=cf.sample_time,
+                            spread=spread, hoist=hoist, **opts).command
+    else:
+        shaper = design_for_crane(cf.shaper, nominal, cf.zeta, cf.vtol, spread,
+                                  cf.frequency_factors(), cf.prune)
+        command = shape(TrapezoidalMove.from_limits(distance, cf.v_max, cf.a_max), shaper)
+    wind = None if gust is None else gust_wind(*gust)
+    ends = [command.end_time, hoist.end_time if hoist else 0.0,
+            float(wind.breakpoints[-1]) if wind else 0.0]
+    t_end = max(ends) + 15.0 if t_end is None else float(t_end)
+    drive = drive_of(cf)
+    sensors = sensors_of(cf, sensor)
+    design = design_feedback(cf.crane, (cf.rope_min, cf.rope_max), drive, sensors, cf.sample_time,
+                             weights_of(cf), int(ctl.get("table_points", 8)))
+    controller = build_controller(cf.crane, (cf.rope_min, cf.rope_max), nominal, drive, sensors,
+                                  cf.sample_time, command, t_end, mode=mode, hoist=hoist,
+                                  design=design, engage=engage)
+    corners = BOX_CORNERS if box else BOX_CORNERS[:1]
+    rf = np.array([1.0 + a * spread[0] for a, _ in corners])
+    pf = np.array([1.0 + b * spread[1] for _, b in corners])
+    plants = nominal.scaled(rf, pf)
+    disturbed = max(command.end_time, float(wind.breakpoints[-1]) if wind else 0.0)
+    return Scenario(controller, plants, rf, corners, hoist, wind, t_end, command.end_time, disturbed)
+
+
+def run(sc: Scenario, seed: int = 0):
+    """Simulate a scenario: (ClosedLoopResponse, scores dict of per-lane arrays)."""
+    r = simulate_closed_loop(sc.plants, sc.controller, sc.t_end, hoist=sc.hoist, wind=sc.wind,
+                             rope_error=sc.rope_error, seed=seed)
+    return r, scores(r, disturbed_until=sc.disturbed_until)
