@@ -8,7 +8,6 @@ rtol 1e-10); it is run on a few cranes and its time per crane scaled to the batc
 import math
 import sys
 import time
-from pathlib import Path
 
 import numpy as np
 from scipy.integrate import solve_ivp
@@ -68,7 +67,7 @@ def main():
     ours = time.perf_counter() - t0
     t0 = time.perf_counter()
     for i in range(N_BASELINE):
-        ivp_loop(batch.take(slice(i, i + 1)).flat(()), make(), drive, 11.0)
+        ivp_loop(nominal.scaled(factors[i], factors[::-1][i]), make(), drive, 11.0)
     per_crane = (time.perf_counter() - t0) / N_BASELINE
     base = per_crane * N_BATCH
     print(f"closed loop, {N_BATCH} cranes x {T_END:g} s at {1000 * DT:g} ms: antisway {ours:.2f} s; "

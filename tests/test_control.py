@@ -17,8 +17,18 @@ from scipy.linalg import solve_discrete_are
 
 from antisway.cli import main
 from antisway.config import ConfigError, parse
-from antisway.control import (STATUS, Drive, Reference, Sensors, SwaySensor, SwayController,
-                              Weights, design_feedback, sampled_model, simulate_closed_loop)
+from antisway.control import (
+    STATUS,
+    Drive,
+    Reference,
+    Sensors,
+    SwayController,
+    SwaySensor,
+    Weights,
+    design_feedback,
+    sampled_model,
+    simulate_closed_loop,
+)
 from antisway.control.scenario import build_controller, feedforward_setpoints
 from antisway.control.scores import settle_time
 from antisway.motion import AccelCommand, HoistMove, TrapezoidalMove, shape
@@ -185,7 +195,6 @@ def _ivp_loop(crane, controller, t_end, hoist, wind, drive):
     controller.start(1, [hoist.length(0.0)])
     out = np.empty((n, K))
     pending = {}
-    arms_hook = float(crane.links[0].length)
     r = 0.0
     every = controller.design.sensors.sway.frame_samples(DT)
     delay = controller.design.sensors.sway.delay_samples(DT)

@@ -15,7 +15,16 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .._validate import positive
-from ..stepping import RK_A, RK_B, RK_C_END, N_STAGES, check_hoist, hoist_tables, shortest_rope, step_grid
+from ..stepping import (
+    N_STAGES,
+    RK_A,
+    RK_B,
+    RK_C_END,
+    check_hoist,
+    hoist_tables,
+    shortest_rope,
+    step_grid,
+)
 from ..wind import Wind
 from .controller import SwayController
 from .drive import Drive
@@ -122,8 +131,8 @@ def simulate_closed_loop(crane, controller: SwayController, t_end: float, *, tar
     -------
     ClosedLoopResponse
     """
-    from .loop_kernel import advance_sample  # numba: compiled only when first used
     from ..plants.kernel import links_tag  # numba
+    from .loop_kernel import advance_sample  # numba: compiled only when first used
 
     if not isinstance(controller, SwayController):
         raise ValueError(f"controller must be an antisway.control.SwayController "
