@@ -234,7 +234,7 @@ def simulate_closed_loop(crane, controller: SwayController, t_end: float, *, tar
             est = getattr(controller, "estimate", None)
             if est is not None and controller.mode != "feedforward":
                 m = design.n_states
-                rec["e_load"][:, k] = np.sum(design.at(controller.rope)["load_arms"] * est[:, :n], axis=1)
+                rec["e_load"][:, k] = np.sum(controller.tab["load_arms"] * est[:, :n], axis=1)
                 rec["e_force"][:, k] = est[:, m]
             else:
                 rec["e_load"][:, k] = rec["e_force"][:, k] = np.nan

@@ -112,6 +112,7 @@ class SwayController:
         self.r = np.zeros(self.N)
         self.rope = np.broadcast_to(np.asarray(rope, float), (self.N,)).copy()
         self.sway_age = np.zeros(self.N, int)
+        self._tab = self._tab_rope = None
         H = self.delay + 1
         self._hist = [None] * H
         self.k = 0
@@ -155,7 +156,9 @@ class SwayController:
             self.r = r_new
             self.k += 1
             return r_new, status
-        tab = d.at(self.rope)
+        if self._tab is None or not np.array_equal(self.rope, self._tab_rope):
+            self._tab, self._tab_rope = d.at(self.rope), self.rope.copy()
+        tab = self.tab = self._tab
         H = len(self._hist)
         dy = np.where(x_ok, trolley - ref._at(ref.trolley, k), np.nan)
         self._hist[k % H] = {"z": self.z, "P": self.P, "dy": dy, "tab": tab, "du": None}
@@ -207,14 +210,14 @@ class SwayController:
 
 def _predict(z, P, tab, du):
     Phi = tab["Phi"]
-    z = np.einsum("nij,nj->ni", Phi, z) + tab["Gamma"] * du[:, None]
-    P = np.einsum("nij,njk,nlk->nil", Phi, P, Phi) + tab["Qd"]
+    z = np.matmul(Phi, z[:, :, None])[:, :, 0] + tab["Gamma"] * du[:, None]
+    P = np.matmul(np.matmul(Phi, P), np.swapaxes(Phi, 1, 2)) + tab["Qd"]
     return z, 0.5 * (P + np.swapaxes(P, 1, 2))
 
 
 def _update(z, P, row, y, var, valid):
     """A scalar Kalman update ``y = row . z + noise(var)`` in the lanes where ``valid``."""
-    Ph = np.einsum("nij,nj->ni", P, row)
+    Ph = np.matmul(P, row[:, :, None])[:, :, 0]
     S = np.einsum("ni,ni->n", row, Ph) + var
     gain = np.where(valid[:, None], Ph / S[:, None], 0.0)
     innov = y - np.einsum("ni,ni->n", row, z)
