@@ -375,3 +375,35 @@ def test_cli_control_bad_input_is_one_line(tmp_path, capsys, args, message):
     assert main(["control", str(f)] + args) == 2
     err = capsys.readouterr().err
     assert message in err and len(err.strip().splitlines()) == 1
+
+
+# --- MPC ---------------------------------------------------------------------------------
+
+def test_mpc_without_active_limits_is_the_lqr():
+    """With one-sample blocks and the Riccati terminal cost, the unconstrained programme's
+    first move is the LQR's, whatever the horizon (dynamic programming)."""
+    from antisway.control.mpc import MpcController
+
+    d = design_feedback(rig, (11.0, 11.0), Drive(1.0, 0.4, 0.2), PERFECT, DT)
+    c = MpcController(d, Reference.at_rest(0.0, 100), "feedback", block=1, blocks=30, replan=1)
+    c.start(3, np.full(3, 11.0))
+    rng = np.random.default_rng(4)
+    err = rng.normal(0, 1e-4, (3, d.n_states))  # small: no limit is active
+    u = c._feedback(0, err, d.at(np.full(3, 11.0)))
+    lqr = -err @ d.K[0]
+    assert np.allclose(u, lqr, rtol=1e-4, atol=1e-6 * np.abs(lqr).max())
+    assert not np.any(c.last_status)
+
+
+def test_mpc_holds_the_limits_on_a_large_gust():
+    d = design_feedback(rig, (11.0, 11.0), Drive(1.0, 0.4, 0.2), Sensors(SwaySensor()), DT,
+                        Weights(load_m=0.02, load_speed_m_s=0.05))
+    zero = AccelCommand([0.0, 1.0], [0.0], [0.0])
+    c = build_controller(rig, (11.0, 11.0), NOMINAL, d.drive, d.sensors, DT, zero, 20.0,
+                         mode="feedback", controller="mpc", design=d)
+    gust = Wind(0.0, gust=([1.0, 3.0, 6.0], [0.0, 3000.0, 0.0]))
+    r = simulate_closed_loop(NOMINAL, c, 20.0, wind=gust)
+    assert np.abs(r.trolley_accel).max() <= 0.4 * (1 + 1e-12)
+    assert np.abs(r.trolley_velocity).max() <= 1.0 * (1 + 1e-12)
+    assert np.abs(r.trolley_accel).max() > 0.39  # the limit was reached
+    assert not np.any(r.status & STATUS["mpc_fallback"])

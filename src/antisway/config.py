@@ -258,7 +258,7 @@ SECTIONS = {
     "log": ("time", "angle", "trolley", "time_unit", "band_hz", "max_modes"),
     "sensor": ("kind", "point", "noise", "quantum", "period", "latency", "dropout",
                "trolley_noise", "trolley_quantum", "rope_quantum"),
-    "control": ("mode", "feedforward", "load_m", "load_speed_m_s", "link_rate", "force_rate_n",
+    "control": ("mode", "feedforward", "controller", "load_m", "load_speed_m_s", "link_rate", "force_rate_n",
                 "model_accel", "drive_accel", "table_points"),
     # read by antisway.sweep (antisway sweep); checked here only for unknown keys
     "sweep": ("rope", "payload", "hook_mass", "travel", "speed", "shaper", "spread",
@@ -418,7 +418,7 @@ _CONTROL_RANGES = {"load_m": (0.0, 100.0, True), "load_speed_m_s": (0.0, 100.0, 
                    "model_accel": (0.0, 100.0, True), "drive_accel": (0.0, 100.0, True),
                    "table_points": (2, 64, False)}
 _CONTROL_CHOICES = {"mode": ("both", "feedback", "feedforward"),
-                    "feedforward": ("plan", "shaper")}
+                    "feedforward": ("plan", "shaper"), "controller": ("lqr", "mpc")}
 
 
 def _choices_and_numbers(section, sec, ranges, choices):

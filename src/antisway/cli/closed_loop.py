@@ -42,7 +42,7 @@ def cmd_control(args) -> int:
         check_target(args.out, args.force)
     sc = scenario(cf, target=args.target, rope=args.rope, hoist_to=args.hoist_to,
                   gust=_gust(args.gust), sensor=args.sensor, mode=args.mode, box=args.box,
-                  t_end=args.t_end, engage=args.engage)
+                  t_end=args.t_end, engage=args.engage, controller=args.controller)
     r, s = run(sc, seed=args.seed)
     lanes = [{"rope_factor": float(f), "payload_factor": float(p), **{k: _finite(s[k][i]) for k in FIELDS}}
              for i, (f, p) in enumerate(zip(sc.rope_error, np.asarray(sc.plants.links[-1].length)
@@ -51,6 +51,7 @@ def cmd_control(args) -> int:
     limits_ok = bool(np.all(np.abs(r.trolley_velocity) <= cf.v_max * (1 + 1e-12))
                      and np.all(np.abs(r.trolley_accel) <= cf.a_max * (1 + 1e-12)))
     report = {**worst, "target_m": r.target, "mode": sc.controller.mode,
+              "controller": "mpc" if hasattr(sc.controller, "blocks") else "lqr",
               "feedforward_end_s": sc.feedforward_end, "limits_held": limits_ok,
               "sensor": "none" if sc.controller.design.sensors.sway is None
               else sc.controller.design.sensors.sway.kind, "lanes": lanes}
@@ -104,6 +105,8 @@ def register(sub):
                    help="the sway sensor's kind (default the file's [sensor]; none: encoders only)")
     p.add_argument("--mode", choices=("both", "feedback", "feedforward"), default=None,
                    help="feedforward and feedback (default [control] mode), either alone")
+    p.add_argument("--controller", choices=("lqr", "mpc"), default=None,
+                   help="the feedback law (default [control] controller, else lqr)")
     p.add_argument("--engage", choices=("after_move", "always"), default="after_move",
                    help="when feedback acts on top of the feedforward (default after its move)")
     p.add_argument("--box", action="store_true", help="also the corners of the uncertainty box")

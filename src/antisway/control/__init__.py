@@ -11,9 +11,10 @@ from .controller import MODES, STATUS, Reference, SwayController
 from .design import ControlDesign, Weights, design_feedback
 from .drive import MAX_LAG, Drive
 from .linear_model import POINTS, SampledModel, point_arms, sampled_model
+from .mpc import MpcController
 from .sensors import IDEAL, SWAY_KINDS, Sensors, SwaySensor
 
 __all__ = ["ClosedLoopResponse", "simulate_closed_loop", "MODES", "STATUS", "Reference",
-           "SwayController", "ControlDesign", "Weights", "design_feedback", "MAX_LAG", "Drive",
+           "SwayController", "MpcController", "ControlDesign", "Weights", "design_feedback", "MAX_LAG", "Drive",
            "POINTS", "SampledModel", "point_arms", "sampled_model", "IDEAL", "SWAY_KINDS",
            "Sensors", "SwaySensor"]

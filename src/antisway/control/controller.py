@@ -31,7 +31,8 @@ MODES = ("feedforward", "feedback", "both")
 #: When the feedback starts to act on top of a feedforward.
 ENGAGE = ("after_move", "always")
 #: Status bits returned every sample.
-STATUS = {"ok": 0, "sway_lost": 1, "trolley_invalid": 2, "rope_invalid": 4, "sway_invalid": 8}
+STATUS = {"ok": 0, "sway_lost": 1, "trolley_invalid": 2, "rope_invalid": 4, "sway_invalid": 8,
+          "mpc_fallback": 16}
 
 
 @dataclass(frozen=True, eq=False)
@@ -189,7 +190,8 @@ class SwayController:
         err = z[:, :m] - tab["equilibrium"] * z[:, m:]
         alpha = alpha_ref
         if k >= self.engage_sample:
-            alpha = alpha_ref - np.einsum("ni,ni->n", tab["K"], err)
+            alpha = alpha_ref + self._feedback(k, err, tab)
+            status |= self.last_status
         r_new = d.drive.ramp(self.r, self.r + alpha * d.dt, d.dt)
         du = (r_new - self.r) / d.dt - alpha_ref
         self._hist[k % H]["du"] = du
@@ -198,6 +200,11 @@ class SwayController:
         self.r = r_new
         self.k += 1
         return r_new, status
+
+    def _feedback(self, k, err, tab):
+        """The deviation of the set-point ramp rate from the feedforward's (N,), m/s^2: LQR."""
+        self.last_status = 0
+        return -np.einsum("ni,ni->n", tab["K"], err)
 
     def _update_trolley(self, z, P, dy):
         d = self.design

@@ -91,6 +91,8 @@ class ControlDesign:
     lagged : bool
     closed_loop_radius : ndarray, shape (P,)
         Largest closed-loop eigenvalue modulus of the regulated model (< 1: stable).
+    Q : ndarray, shape (P, m, m)
+        The regulator's state weight per sample; ``R`` (float) its input weight.
     """
 
     ropes: np.ndarray
@@ -107,6 +109,8 @@ class ControlDesign:
     n_links: int
     lagged: bool
     closed_loop_radius: np.ndarray
+    Q: np.ndarray = None
+    R: float = 1.0
 
     @property
     def n_states(self) -> int:
@@ -192,6 +196,7 @@ def design_feedback(crane_at, rope_range, drive: Drive, sensors: Sensors, dt: fl
     v_scale = weights.speed_m_s or drive.v_max
     u_scale = weights.effort_m_s2 or drive.a_max
     K = np.empty((P, m))
+    Qs = np.empty((P, m, m))
     radius = np.empty(P)
     for p in range(P):
         c_pos = model.row(load[p])
@@ -205,6 +210,7 @@ def design_feedback(crane_at, rope_range, drive: Drive, sensors: Sensors, dt: fl
              + 1e-6 * np.eye(m))
         idx = np.arange(n, 2 * n)
         Q[idx, idx] += 1.0 / weights.link_rate ** 2  # a little on every state keeps the Riccati well posed
+        Qs[p] = Q
         Kp, _, _ = ct.dlqr(model.Phi[p], model.Gamma[p][:, None], Q,
                            np.array([[1.0 / u_scale ** 2]]))
         K[p] = np.asarray(Kp)[0]
@@ -233,4 +239,4 @@ def design_feedback(crane_at, rope_range, drive: Drive, sensors: Sensors, dt: fl
     Qd[:, idx, idx] = weights.model_accel ** 2 * dt
     Qd[:, 2 * n + 1, 2 * n + 1] = weights.drive_accel ** 2 * dt
     return ControlDesign(ropes, Phi, Gamma, K, eq, sway_arms, load, Qd, drive, sensors, dt, n,
-                         model.lagged, radius)
+                         model.lagged, radius, Qs, 1.0 / u_scale ** 2)

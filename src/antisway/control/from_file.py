@@ -2,7 +2,7 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -75,7 +75,8 @@ class Scenario:
 
 
 def scenario(cf, *, target=None, rope=None, hoist_to=None, gust=None, sensor=None, mode=None,
-             box=False, t_end=None, engage="after_move") -> Scenario:
+             box=False, t_end=None, engage="after_move", controller=None, lag=None,
+             latency=None, noise=None) -> Scenario:
     """The closed-loop scenario of a crane file.
 
     Parameters
@@ -98,6 +99,10 @@ def scenario(cf, *, target=None, rope=None, hoist_to=None, gust=None, sensor=Non
     t_end : float, optional
         Length of the run, s (default: 15 s after the move, the hoist and the gust).
     engage : {"after_move", "always"}
+    controller : {"lqr", "mpc"}, optional
+        The feedback law (default ``[control] controller``, else the LQR).
+    lag, latency, noise : float, optional
+        Override the drive's lag (s), the sway sensor's latency (s) and noise.
 
     Returns
     -------
@@ -134,13 +139,18 @@ def scenario(cf, *, target=None, rope=None, hoist_to=None, gust=None, sensor=Non
     ends = [command.end_time, hoist.end_time if hoist else 0.0,
             float(wind.breakpoints[-1]) if wind else 0.0]
     t_end = max(ends) + 15.0 if t_end is None else float(t_end)
-    drive = drive_of(cf)
+    drive = drive_of(cf) if lag is None else Drive(cf.v_max, cf.a_max, lag)
     sensors = sensors_of(cf, sensor)
+    if sensors.sway is not None and (latency is not None or noise is not None):
+        sensors = replace(sensors, sway=replace(
+            sensors.sway, latency=sensors.sway.latency if latency is None else latency,
+            noise=sensors.sway.noise if noise is None else noise))
     design = design_feedback(cf.crane, (cf.rope_min, cf.rope_max), drive, sensors, cf.sample_time,
                              weights_of(cf), int(ctl.get("table_points", 8)))
     controller = build_controller(cf.crane, (cf.rope_min, cf.rope_max), nominal, drive, sensors,
                                   cf.sample_time, command, t_end, mode=mode, hoist=hoist,
-                                  design=design, engage=engage)
+                                  design=design, engage=engage,
+                                  controller=controller or ctl.get("controller", "lqr"))
     corners = BOX_CORNERS if box else BOX_CORNERS[:1]
     rf = np.array([1.0 + a * spread[0] for a, _ in corners])
     pf = np.array([1.0 + b * spread[1] for _, b in corners])

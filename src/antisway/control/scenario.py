@@ -7,9 +7,13 @@ from ..motion import as_command
 from .closed_loop import simulate_closed_loop
 from .controller import MODES, Reference, SwayController
 from .design import Weights, design_feedback
+from .mpc import MpcController
 from .sensors import Sensors
 
-__all__ = ["feedforward_setpoints", "build_controller"]
+__all__ = ["CONTROLLERS", "feedforward_setpoints", "build_controller"]
+
+#: The feedback laws.
+CONTROLLERS = ("lqr", "mpc")
 
 
 def feedforward_setpoints(command, dt: float, n_samples: int) -> np.ndarray:
@@ -36,7 +40,8 @@ def feedforward_setpoints(command, dt: float, n_samples: int) -> np.ndarray:
 def build_controller(crane_at, rope_range, nominal, drive, sensors: Sensors, dt: float, command,
                      t_end: float, *, mode: str = "both", weights: Weights = Weights(),
                      table_points: int = 8, hoist=None, design=None,
-                     engage: str = "after_move") -> SwayController:
+                     engage: str = "after_move", controller: str = "lqr",
+                     mpc_options: dict | None = None) -> SwayController:
     """A controller with its feedforward and reference, ready for :func:`simulate_closed_loop`.
 
     Parameters
@@ -63,6 +68,10 @@ def build_controller(crane_at, rope_range, nominal, drive, sensors: Sensors, dt:
         Reuse a design (the same drive, sensors and sample time).
     engage : {"after_move", "always"}
         When the feedback acts on top of the feedforward (:class:`SwayController`).
+    controller : {"lqr", "mpc"}
+        The feedback: the scheduled LQR, or the constrained MPC (:class:`MpcController`).
+    mpc_options : dict, optional
+        ``block``, ``blocks``, ``replan`` of the MPC.
 
     Returns
     -------
@@ -70,6 +79,10 @@ def build_controller(crane_at, rope_range, nominal, drive, sensors: Sensors, dt:
     """
     if mode not in MODES:
         raise ValueError(f"mode must be one of {', '.join(MODES)} (got {mode!r})")
+    if controller not in CONTROLLERS:
+        raise ValueError(f"controller must be one of {', '.join(CONTROLLERS)} (got {controller!r})")
+    make = SwayController if controller == "lqr" else \
+        (lambda *a: MpcController(*a, **(mpc_options or {})))
     if design is None:
         design = design_feedback(crane_at, rope_range, drive, sensors, dt, weights, table_points)
     command = as_command(command)
@@ -77,11 +90,11 @@ def build_controller(crane_at, rope_range, nominal, drive, sensors: Sensors, dt:
     target = float(command.final_position)
     sp = feedforward_setpoints(command, dt, K)
     if mode == "feedback":
-        return SwayController(design, Reference.at_rest(target, K), "feedback")
+        return make(design, Reference.at_rest(target, K), "feedback")
     ff = SwayController(design, Reference(sp, np.zeros(K), np.zeros(K), target), "feedforward")
     if mode == "feedforward":
         return ff
     run = simulate_closed_loop(nominal, ff, t_end, hoist=hoist, sensors=sensors.noiseless())
     sway = run.measurements["sway_true"][0]
     ref = Reference(sp, run.trolley[0], np.nan_to_num(sway), target)
-    return SwayController(design, ref, "both", engage)
+    return make(design, ref, "both", engage)

@@ -1,0 +1,144 @@
+"""A constrained model-predictive controller on the same observer (OSQP).
+
+Each re-plan solves, for every lane, the quadratic programme of the regulated error
+``e = z - z_eq(F)`` over a horizon of ``blocks`` blocks of ``block`` samples, the ramp
+rate's deviation ``u_j`` held over each block (move blocking keeps a horizon longer than
+the swing's period small)::
+
+    minimise   sum_j e_j' (b Q) e_j + (b R) u_j^2 + e_N' P_N e_N
+    subject to e_{j+1} = Phi_b e_j + Gamma_b u_j
+               |alpha_ref_j + u_j| <= a_max                   (the ramp rate)
+               |r + b dt sum_{i<=j} (alpha_ref_i + u_i)| <= v_max   (the set-point)
+
+with ``P_N`` the Riccati solution of the blocked model (so the tail costs what the LQR
+would). The model, weights and observer are those of the LQR (:mod:`.design`); the
+limits are met exactly by construction, and the drive's ramp holds them again. Should a
+programme fail (infeasible, not converged) the lane falls back to the LQR, clipped, with
+the status bit ``mpc_fallback``.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .controller import STATUS, Reference, SwayController
+from .design import ControlDesign
+
+__all__ = ["MpcController"]
+
+
+class MpcController(SwayController):
+    """:class:`SwayController` whose feedback is a constrained MPC (see the module docstring).
+
+    Parameters
+    ----------
+    design, reference, mode, engage
+        As :class:`SwayController`.
+    block : int
+        Samples per block of the horizon, >= 1.
+    blocks : int
+        Blocks in the horizon, in [2, 200].
+    replan : int
+        Samples between two programmes (the plan's input is held in between), >= 1.
+    """
+
+    def __init__(self, design: ControlDesign, reference: Reference, mode: str = "both",
+                 engage: str = "after_move", block: int = 20, blocks: int = 40, replan: int = 5):
+        super().__init__(design, reference, mode, engage)
+        for name, v, lo, hi in (("block", block, 1, 1000), ("blocks", blocks, 2, 200),
+                                ("replan", replan, 1, 1000)):
+            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or not lo <= v <= hi:
+                raise ValueError(f"{name} must be an integer in [{lo}, {hi}] (got {v!r})")
+        self.block, self.blocks, self.replan = int(block), int(blocks), int(replan)
+        self._condensed = {}
+
+    def start(self, n_lanes: int, rope) -> None:
+        super().start(n_lanes, rope)
+        self._solvers = [dict() for _ in range(self.N)]
+        self._plan = np.zeros(self.N)
+        self._plan_status = np.zeros(self.N, int)
+
+    def _matrices(self, p):
+        """Condensed prediction and cost of table point ``p`` (cached)."""
+        if p in self._condensed:
+            return self._condensed[p]
+        from scipy.linalg import solve_discrete_are  # scipy: its Riccati solver
+
+        d = self.design
+        m, b, N = d.n_states, self.block, self.blocks
+        Phi = d.Phi[p, :m, :m]
+        Gam = d.Gamma[p, :m]
+        Phib = np.linalg.matrix_power(Phi, b)
+        Gamb = sum(np.linalg.matrix_power(Phi, i) @ Gam for i in range(b))
+        Q = d.Q[p] * b
+        R = d.R * b
+        PN = solve_discrete_are(Phib, Gamb[:, None], Q, np.array([[R]]))
+        Sx = np.empty((N, m, m))
+        Su = np.zeros((N, m, N))
+        A = np.eye(m)
+        for j in range(N):
+            A = Phib @ A
+            Sx[j] = A
+            for i in range(j + 1):
+                Su[j, :, i] = np.linalg.matrix_power(Phib, j - i) @ Gamb
+        W = np.broadcast_to(Q, (N, m, m)).copy()
+        W[-1] = PN
+        H = np.einsum("jai,jab,jbk->ik", Su, W, Su) + R * np.eye(N)
+        G = np.einsum("jai,jab,jbc->ic", Su, W, Sx)
+        out = (0.5 * (H + H.T), G)
+        self._condensed[p] = out
+        return out
+
+    def _solver(self, lane, p):
+        s = self._solvers[lane].get(p)
+        if s is None:
+            import osqp  # osqp: only when an MPC runs (the mpc extra)
+            import scipy.sparse as sparse  # scipy: OSQP takes sparse matrices
+
+            H, _ = self._matrices(p)
+            N = self.blocks
+            Acon = np.vstack([np.eye(N), np.tril(np.ones((N, N))) * self.block * self.design.dt])
+            s = osqp.OSQP()
+            s.setup(P=sparse.triu(sparse.csc_matrix(H), format="csc"), q=np.zeros(N),
+                    A=sparse.csc_matrix(Acon), l=-np.ones(2 * N), u=np.ones(2 * N),
+                    verbose=False, warm_starting=True, polishing=False, eps_abs=1e-7, eps_rel=1e-7,
+                    max_iter=4000)
+            self._solvers[lane][p] = s
+            self._solved = (osqp.SolverStatus.OSQP_SOLVED, osqp.SolverStatus.OSQP_SOLVED_INACCURATE)
+        return s
+
+    def _feedback(self, k, err, tab):
+        d = self.design
+        self.last_status = self._plan_status
+        if (k - self.engage_sample) % self.replan != 0:
+            return self._plan
+        ref = self.reference
+        N, b, dt = self.blocks, self.block, d.dt
+        samples = np.arange(k, k + N * b)
+        sp = np.asarray([ref._at(ref.setpoint, i) for i in samples])
+        prev = np.concatenate([[ref._at(ref.setpoint, k - 1) if k else 0.0], sp[:-1]])
+        a_ref = ((sp - prev) / dt).reshape(N, b).mean(axis=1)
+        lo_a, hi_a = -d.drive.a_max - a_ref, d.drive.a_max - a_ref
+        drift = np.cumsum(a_ref) * b * dt
+        p_idx = np.clip(np.round(np.interp(self.rope, d.ropes, np.arange(d.ropes.size))).astype(int),
+                        0, d.ropes.size - 1)
+        lqr = -np.einsum("ni,ni->n", tab["K"], err)
+        u0 = np.empty(self.N)
+        status = np.zeros(self.N, int)
+        for lane in range(self.N):
+            p = int(p_idx[lane])
+            _, G = self._matrices(p)
+            s = self._solver(lane, p)
+            r = self.r[lane]
+            lo = np.concatenate([lo_a, -d.drive.v_max - r - drift])
+            hi = np.concatenate([hi_a, d.drive.v_max - r - drift])
+            lo = np.minimum(lo, hi)  # a set-point already beyond a limit: stay feasible
+            s.update(q=G @ err[lane], l=lo, u=hi)
+            res = s.solve(raise_error=False)
+            if res.info.status_val in self._solved and np.all(np.isfinite(res.x)):
+                u0[lane] = res.x[0]
+            else:
+                u0[lane] = np.clip(lqr[lane], lo_a[0], hi_a[0])
+                status[lane] = STATUS["mpc_fallback"]
+        self._plan, self._plan_status = u0, status
+        self.last_status = status
+        return u0
