@@ -12,8 +12,8 @@ from __future__ import annotations
 import time
 
 import numpy as np
-
 from _baseline import solve_loop
+
 from antisway import PendulumChain
 from antisway.motion import HoistMove, TrapezoidalMove
 from antisway.simulate import simulate

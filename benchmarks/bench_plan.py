@@ -10,10 +10,9 @@ the move plus 30 s). The target is planning under 2 s on 2 cores.
 """
 from __future__ import annotations
 
-
 import numpy as np
-
 from _timing import best_of
+
 from antisway import SlenderPayloadCrane
 from antisway.plan import box_residuals, plan_move
 

@@ -15,15 +15,15 @@ import argparse
 import time
 
 import numpy as np
-from scipy.integrate import solve_ivp
-
 from _baseline import two_link_rhs
 from _timing import best_of
+from scipy.integrate import solve_ivp
+
 from antisway import SlenderPayloadCrane
 from antisway.boundary import grid_axis, sweep
-from antisway.study.paper import BOUNDARY_THRESHOLD_DEG
 from antisway.motion import AccelCommand
 from antisway.simulate import simulate
+from antisway.study.paper import BOUNDARY_THRESHOLD_DEG
 
 N_CONFIGS = 2657
 T_END, DT = 30.0, 0.01

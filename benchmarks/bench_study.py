@@ -25,8 +25,8 @@ from scipy.integrate import solve_ivp
 
 from antisway import SlenderPayloadCrane
 from antisway.boundary import grid_axis, sweep
-from antisway.study.paper import BOUNDARY_THRESHOLD_DEG
 from antisway.correction import calibrate, sample_times
+from antisway.study.paper import BOUNDARY_THRESHOLD_DEG
 
 
 def loop_one(l, lp, t):

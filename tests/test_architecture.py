@@ -3,6 +3,7 @@ planted copies), and every registered plant run through the whole interface."""
 import shutil
 from pathlib import Path
 
+import architecture
 import numpy as np
 import pytest
 import scipy.linalg
@@ -10,8 +11,6 @@ import scipy.linalg
 from antisway import PLANTS, build_plant
 from antisway.motion import TrapezoidalMove
 from antisway.simulate import simulate
-
-import architecture
 
 SRC = Path(__file__).resolve().parents[1] / "src" / "antisway"
 README = SRC.parents[1] / "README.md"

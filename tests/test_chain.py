@@ -5,7 +5,14 @@ import pytest
 import sympy as sp
 from scipy.integrate import solve_ivp
 
-from antisway import Link, PendulumChain, PointMassCrane, SlenderPayloadCrane, Wind, build_plant
+from antisway import (
+    Link,
+    PendulumChain,
+    PointMassCrane,
+    SlenderPayloadCrane,
+    Wind,
+    build_plant,
+)
 from antisway.motion import AccelCommand, HoistMove, TrapezoidalMove
 from antisway.simulate import simulate
 

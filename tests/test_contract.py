@@ -5,11 +5,10 @@ import json
 import shutil
 from pathlib import Path
 
+import contract
 import pytest
 
 from antisway.cli import main
-
-import contract
 
 GOLDEN = Path(__file__).parent / "golden"
 

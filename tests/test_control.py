@@ -407,3 +407,22 @@ def test_mpc_holds_the_limits_on_a_large_gust():
     assert np.abs(r.trolley_velocity).max() <= 1.0 * (1 + 1e-12)
     assert np.abs(r.trolley_accel).max() > 0.39  # the limit was reached
     assert not np.any(r.status & STATUS["mpc_fallback"])
+
+
+def test_control_study_quick(tmp_path):
+    from antisway.study.closed_loop import run_control_study
+
+    h = run_control_study(tmp_path, quiet=True, quick=True)
+    for name in ("index.html", "control.csv", "control.json", "settling_vs_latency.png",
+                 "gust_response.png"):
+        assert (tmp_path / name).stat().st_size > 0
+    rows = json.loads((tmp_path / "control.json").read_text())["rows"]
+    pick = {(r["part"], r["case"], r["method"]): r for r in rows}
+    ff = pick[("gust", "2000 N after", "feedforward")]
+    fb = pick[("gust", "2000 N after", "both")]
+    assert ff["worst_settling_time_s"] is None  # feedforward cannot remove a gust's swing
+    assert fb["residual_deg"] < 0.5 * ff["residual_deg"]
+    # a longer drive lag costs the feedforward cycle time
+    assert pick[("lag", "0.5 s", "feedforward")]["cycle_time_s"] > \
+        pick[("move", "still air", "feedforward")]["cycle_time_s"]
+    assert h["cycle_time_s"] == pick[("move", "still air", "both")]["cycle_time_s"]

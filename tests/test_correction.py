@@ -3,8 +3,15 @@ import numpy as np
 import pytest
 
 from antisway import SlenderPayloadCrane
-from antisway.correction import (IDENTITY, PARAMS, _model, calibrate, corrected_theta3,
-                                 nonlinear_impulse_reference, sample_times)
+from antisway.correction import (
+    IDENTITY,
+    PARAMS,
+    _model,
+    calibrate,
+    corrected_theta3,
+    nonlinear_impulse_reference,
+    sample_times,
+)
 
 L = np.array([3.0, 10.0, 31.5, 6.0])
 LP = np.array([3.0, 3.0, 19.0, 1.0])

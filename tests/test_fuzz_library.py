@@ -10,8 +10,21 @@ import warnings
 import numpy as np
 import pytest
 
-from antisway import Link, PendulumChain, PointMassCrane, SlenderPayloadCrane, Wind, build_plant
-from antisway import boundary, correction, identify, metrics, motion, plan, shapers
+from antisway import (
+    Link,
+    PendulumChain,
+    PointMassCrane,
+    SlenderPayloadCrane,
+    Wind,
+    boundary,
+    build_plant,
+    correction,
+    identify,
+    metrics,
+    motion,
+    plan,
+    shapers,
+)
 from antisway.logs import Log
 from antisway.plants import rigged_rod
 from antisway.simulate import simulate

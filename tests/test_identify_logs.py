@@ -13,12 +13,12 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from swing_logs import make_log, to_csv
 
 from antisway.cli import main
 from antisway.config import ConfigError, parse
 from antisway.identify import SWING_HZ_MAX, LogError, identify_log
 from antisway.logs import Log, read_log
-from swing_logs import make_log, to_csv
 
 
 def _log(t, theta, trolley=None, kind=None):

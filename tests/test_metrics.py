@@ -3,7 +3,13 @@ import numpy as np
 import pytest
 
 from antisway import SlenderPayloadCrane
-from antisway.metrics import peak_swing, residual_swing, settling_time, shaping_time_cost, suppression_rate
+from antisway.metrics import (
+    peak_swing,
+    residual_swing,
+    settling_time,
+    shaping_time_cost,
+    suppression_rate,
+)
 from antisway.motion import TrapezoidalMove, shape
 from antisway.shapers import zvd
 from antisway.simulate import Response, simulate

@@ -5,9 +5,27 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from antisway import SlenderPayloadCrane
-from antisway.shapers import (FAMILIES, Shaper, design, design_for_crane, discretize, shape_sampled, ei, ei2, ei3, multimode, mzv,
-                              robust_box, si, um_zv, worst_residual_over_box, zv, zvd, zvdd,
-                              zvddd)
+from antisway.shapers import (
+    FAMILIES,
+    Shaper,
+    design,
+    design_for_crane,
+    discretize,
+    ei,
+    ei2,
+    ei3,
+    multimode,
+    mzv,
+    robust_box,
+    shape_sampled,
+    si,
+    um_zv,
+    worst_residual_over_box,
+    zv,
+    zvd,
+    zvdd,
+    zvddd,
+)
 
 omegas = st.floats(0.1, 50.0)
 zetas = st.floats(0.0, 0.4999)

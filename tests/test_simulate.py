@@ -4,13 +4,12 @@ import pytest
 import scipy.linalg
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from reference import reference_theta3
 
 from antisway import PointMassCrane, SlenderPayloadCrane
 from antisway.motion import AccelCommand, TrapezoidalMove, shape
 from antisway.shapers import multimode, zvd
 from antisway.simulate import simulate
-
-from reference import reference_theta3
 
 # the paper's Table 2: (l, lp, D, T); ramp time T/5 (the paper does not state it)
 CONDITIONS = [(3, 3, 2, 3), (3, 3, 2, 6), (3, 3, 9, 3), (3, 3, 9, 6),

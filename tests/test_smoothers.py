@@ -4,7 +4,13 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from antisway.shapers import FAMILIES, design, multimode, triangle_smoother, uniform_smoother
+from antisway.shapers import (
+    FAMILIES,
+    design,
+    multimode,
+    triangle_smoother,
+    uniform_smoother,
+)
 
 
 def _residual(times, amps, w, zeta=0.0):

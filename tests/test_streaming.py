@@ -4,7 +4,16 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from antisway.shapers import (DigitalFilter, ShaperTable, StreamingShaper, ei, multimode, shape_sampled, zv, zvd)
+from antisway.shapers import (
+    DigitalFilter,
+    ShaperTable,
+    StreamingShaper,
+    ei,
+    multimode,
+    shape_sampled,
+    zv,
+    zvd,
+)
 
 
 @settings(max_examples=25, deadline=None)

@@ -6,7 +6,13 @@ import numpy as np
 import pytest
 
 from antisway import metrics
-from antisway.executors import LocalExecutor, ProcessExecutor, chunks, make_executor, sample_rng
+from antisway.executors import (
+    LocalExecutor,
+    ProcessExecutor,
+    chunks,
+    make_executor,
+    sample_rng,
+)
 from antisway.motion import TrapezoidalMove, shape
 from antisway.plants import PendulumChain
 from antisway.shapers import multimode

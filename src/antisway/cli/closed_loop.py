@@ -81,7 +81,7 @@ def cmd_control(args) -> int:
     print(f"{cf.name or args.config}: {report['mode']} to {r.target:g} m, sensor {report['sensor']}, "
           f"{len(lanes)} plant(s){' (box corners)' if args.box else ''}")
     print(f"worst over the plants: settling to +-{1000 * SETTLE_TOLERANCE:g} mm "
-          f"{fmt(worst['settling_time_s'], 's')} after arrival/disturbance, cycle time "
+          f"{fmt(worst['settling_time_s'], 's')} after the move or the gust, cycle time "
           f"{fmt(worst['cycle_time_s'], 's')}, load error {fmt(worst['load_error_m'], 'm')}, trolley "
           f"error {fmt(worst['trolley_error_m'], 'm')}, residual {fmt(worst['residual_deg'], 'deg')}")
     print(f"peaks: speed {worst['peak_speed_m_s']:.4f} m/s (limit {cf.v_max:g}), accel "

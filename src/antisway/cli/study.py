@@ -5,6 +5,7 @@ import json
 
 from ..files import MAX_LOG_FILE, check_target, read_limited, transactional_dir
 from ..study import paper
+from ..study.closed_loop import run_control_study
 from ..study.config import StudyConfig
 from ..study.extended import run_extended
 from ..study.pipeline import (
@@ -15,7 +16,7 @@ from ..study.pipeline import (
 )
 from ._common import Parser, add_executor_flags, executor_from
 
-__all__ = ["cmd_boundary", "cmd_calibrate", "cmd_robustness", "cmd_reproduce", "cmd_extended",
+__all__ = ["cmd_boundary", "cmd_calibrate", "cmd_robustness", "cmd_reproduce", "cmd_extended", "cmd_control_study",
            "register"]
 
 
@@ -117,6 +118,18 @@ def cmd_extended(args) -> int:
     return 0
 
 
+def cmd_control_study(args) -> int:
+    check_target(args.out, args.force)
+    with transactional_dir(args.out, args.force) as tmp:
+        h = run_control_study(tmp, args.quiet, args.quick)
+    print(f"control study in {sum(h['seconds'].values()):.0f} s: full-speed move, worst cycle time "
+          f"to +-50 mm {h['cycle_time_s']:.2f} s with feedback; 2 kN gust after the move, worst "
+          f"settling " + ("not within the run" if h["gust_settling_s"] is None
+                          else f"{h['gust_settling_s']:.2f} s") + " after its end")
+    print(f"report: {args.out}/index.html")
+    return 0
+
+
 def _study_parser(sub, name, help_, func, default_out, grid=True, mc=False, motion=False):
     p = sub.add_parser(name, help=help_)
     p.add_argument("--out", default=default_out, metavar="DIR",
@@ -164,3 +177,10 @@ def register(sub):
     e.add_argument("--force", action="store_true", help="replace a non-empty output directory")
     e.add_argument("--quiet", action="store_true", help="no progress bar")
     e.set_defaults(func=cmd_extended)
+    c = studies.add_parser("control", help="feedforward, feedback and both on the example gantry")
+    c.add_argument("--out", default="antisway-control", metavar="DIR",
+                   help="output directory (default antisway-control)")
+    c.add_argument("--force", action="store_true", help="replace a non-empty output directory")
+    c.add_argument("--quiet", action="store_true", help="no progress bar")
+    c.add_argument("--quick", action="store_true", help="fewer cases (a smoke run)")
+    c.set_defaults(func=cmd_control_study)

@@ -17,7 +17,7 @@ from .scenario import build_controller
 from .scores import scores
 from .sensors import Sensors, SwaySensor
 
-__all__ = ["Scenario", "drive_of", "sensors_of", "weights_of", "gust_wind", "scenario", "run"]
+__all__ = ["Scenario", "feedforward_of", "drive_of", "sensors_of", "weights_of", "gust_wind", "scenario", "run"]
 
 #: Box corners checked by ``--box``: (rope, payload) factors times the file's spread.
 BOX_CORNERS = ((0.0, 0.0), (-1.0, -1.0), (-1.0, 1.0), (1.0, -1.0), (1.0, 1.0))
@@ -74,9 +74,26 @@ class Scenario:
     disturbed_until: float
 
 
+def feedforward_of(cf, nominal, distance: float, hoist=None):
+    """The feedforward of ``[control] feedforward``: the planned move over the file's box
+    (``plan``, the default) or the file's shaper on a trapezoid at the limits (``shaper``).
+
+    Returns
+    -------
+    AccelCommand
+    """
+    spread = (0.0 if hoist else cf.rope_uncertainty, cf.payload_uncertainty)
+    if dict(cf.control or ()).get("feedforward", "plan") == "plan":
+        return plan_move(nominal, distance, cf.v_max, cf.a_max, sample_time=cf.sample_time,
+                         spread=spread, hoist=hoist, **cf.plan_options()).command
+    shaper = design_for_crane(cf.shaper, nominal, cf.zeta, cf.vtol, spread,
+                              cf.frequency_factors(), cf.prune)
+    return shape(TrapezoidalMove.from_limits(distance, cf.v_max, cf.a_max), shaper)
+
+
 def scenario(cf, *, target=None, rope=None, hoist_to=None, gust=None, sensor=None, mode=None,
              box=False, t_end=None, engage="after_move", controller=None, lag=None,
-             latency=None, noise=None) -> Scenario:
+             latency=None, noise=None, command=None, hoist=None) -> Scenario:
     """The closed-loop scenario of a crane file.
 
     Parameters
@@ -103,6 +120,10 @@ def scenario(cf, *, target=None, rope=None, hoist_to=None, gust=None, sensor=Non
         The feedback law (default ``[control] controller``, else the LQR).
     lag, latency, noise : float, optional
         Override the drive's lag (s), the sway sensor's latency (s) and noise.
+    command : AccelCommand, optional
+        The feedforward, made already (by :func:`feedforward_of`).
+    hoist : HoistMove, optional
+        A rope profile of its own (instead of ``hoist_to`` at the hoist's limits).
 
     Returns
     -------
@@ -118,7 +139,8 @@ def scenario(cf, *, target=None, rope=None, hoist_to=None, gust=None, sensor=Non
     if not (math.isfinite(distance) and 0 < distance <= 1e4):
         raise ValueError(f"target must lie in (0, 10000] m (got {target!r})")
     nominal = cf.crane(rope)
-    hoist = None
+    if hoist is not None and hoist_to is not None:
+        raise ValueError("give hoist or hoist_to, not both")
     if hoist_to is not None:
         if cf.hoist_speed is None or cf.hoist_accel is None:
             raise ValueError("--hoist-to needs drive.hoist_speed and drive.hoist_accel in the crane file")
@@ -127,14 +149,8 @@ def scenario(cf, *, target=None, rope=None, hoist_to=None, gust=None, sensor=Non
                              f"{cf.rope_max:g}] m (got {hoist_to!r})")
         hoist = HoistMove.from_limits(rope, hoist_to, cf.hoist_speed, cf.hoist_accel)
     spread = (0.0 if hoist else cf.rope_uncertainty, cf.payload_uncertainty)
-    if ctl.get("feedforward", "plan") == "plan":
-        opts = cf.plan_options()
-        command = plan_move(nominal, distance, cf.v_max, cf.a_max, sample_time=cf.sample_time,
-                            spread=spread, hoist=hoist, **opts).command
-    else:
-        shaper = design_for_crane(cf.shaper, nominal, cf.zeta, cf.vtol, spread,
-                                  cf.frequency_factors(), cf.prune)
-        command = shape(TrapezoidalMove.from_limits(distance, cf.v_max, cf.a_max), shaper)
+    if command is None:
+        command = feedforward_of(cf, nominal, distance, hoist)
     wind = None if gust is None else gust_wind(*gust)
     ends = [command.end_time, hoist.end_time if hoist else 0.0,
             float(wind.breakpoints[-1]) if wind else 0.0]

@@ -1,0 +1,237 @@
+"""The closed-loop study: feedforward, feedback and both on the example gantry.
+
+``antisway study control`` runs, over the nominal crane and the corners of its
+uncertainty box (rope and payload +-10 %), with the file's sensor (a hook camera, 1 cm, 10
+Hz, 50 ms) and drive (0.2 s lag):
+
+1. **The full-speed move** (12 m at 1 m/s, 0.4 m/s^2) in still air: cycle time to +-50 mm
+   at the load, feedforward (the planned move over the box) alone, feedback alone (the
+   LQR moving the trolley to the target), both, and both with the MPC.
+2. **Gusts** of 500 N and 2 kN (2 s rise, 3 s fall) during and after the move: settling
+   to +-50 mm after the gust's end, and the swing left.
+3. **Sensor latency** 0-200 ms and **noise** 0-3 cm, with the 2 kN gust after the move.
+4. **Drive lag** 0-0.5 s: what it costs the feedforward and the loop.
+5. **Hoisting** 18 -> 4 m during the move.
+
+It writes ``index.html`` with every table and two figures (settling time against latency;
+the gust response beside feedforward alone), each table as CSV and all as JSON.
+"""
+from __future__ import annotations
+
+import html
+import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..config import load, parse
+from ..control.from_file import feedforward_of, run, scenario
+from ..control.scores import SETTLE_TOLERANCE
+from ..files import write_csv, write_json
+from ..motion import HoistMove
+from ..plotting import pyplot, save
+from ..progress import progress_bar
+
+__all__ = ["GANTRY", "StudyRow", "run_control_study"]
+
+#: The example gantry's file, typed here for an installed package without the examples.
+GANTRY = """[crane]
+name = "gantry 2, rudder stock"
+rope_length = { min = 4.0, max = 18.0 }
+[payload]
+type = "slender"
+length = 3.0
+mass = 2000.0
+[hook]
+mass = 300.0
+[drive]
+v_max = 1.0
+a_max = 0.4
+travel = 12.0
+hoist_speed = 0.5
+hoist_accel = 0.25
+lag = 0.2
+[design]
+shaper = "zvd"
+uncertainty = { rope = 0.1, payload = 0.1 }
+[controller]
+sample_time = 0.01
+[plan]
+tolerance_deg = 0.1
+block_time = 0.1
+[sensor]
+kind = "offset"
+point = "hook"
+noise = 0.01
+period = 0.1
+latency = 0.05
+[control]
+mode = "both"
+feedforward = "plan"
+"""
+
+
+@dataclass(frozen=True)
+class StudyRow:
+    """One case over the box: the worst and the nominal figures of merit."""
+
+    part: str
+    case: str
+    method: str
+    cycle_time_s: float | None
+    settling_time_s: float | None
+    worst_settling_time_s: float | None
+    residual_deg: float
+    load_error_m: float
+    peak_accel_m_s2: float
+
+
+def _worst(values):
+    v = np.asarray(values, float)
+    return None if np.any(np.isnan(v)) else float(v.max())
+
+
+def _case(cf, part, case, method, command, **kw):
+    mode, controller = {"feedforward": ("feedforward", None), "feedback": ("feedback", None),
+                        "both": ("both", "lqr"), "both (MPC)": ("both", "mpc")}[method]
+    sc = scenario(cf, mode=mode, controller=controller, box=True, command=command, **kw)
+    r, s = run(sc)
+    row = StudyRow(part, case, method, _worst(s["cycle_time_s"]),
+                   None if np.isnan(s["settling_time_s"][0]) else float(s["settling_time_s"][0]),
+                   _worst(s["settling_time_s"]), float(np.max(s["residual_deg"])),
+                   float(np.max(s["load_error_m"])), float(np.max(s["peak_accel_m_s2"])))
+    return row, r
+
+
+def run_control_study(out, quiet: bool = False, quick: bool = False) -> dict:
+    """Run the study and write its report into ``out``.
+
+    Parameters
+    ----------
+    out : Path
+        An empty directory.
+    quiet : bool
+        No progress bar.
+    quick : bool
+        Fewer cases (two latencies, one noise and lag level, no MPC): for tests.
+
+    Returns
+    -------
+    dict
+        The headline numbers and the time each part took.
+    """
+    out = Path(out)
+    example = Path(__file__).resolve().parents[3] / "examples" / "gantry-hoisting.toml"
+    cf = load(example) if example.is_file() else parse(GANTRY)
+    nominal = cf.crane()
+    plan = feedforward_of(cf, nominal, cf.travel)
+    end = plan.end_time
+    methods = ("feedforward", "feedback", "both") + (() if quick else ("both (MPC)",))
+    latencies = (0.0, 0.2) if quick else (0.0, 0.05, 0.1, 0.15, 0.2)
+    noises = (0.03,) if quick else (0.0, 0.01, 0.03)
+    lags = (0.5,) if quick else (0.0, 0.2, 0.5)
+    gust_after = (2000.0, end + 1.0, 2.0, 3.0)
+    cases = ([("move", "still air", m, {}) for m in methods]
+             + [("gust", f"{f:g} N {when}", m, {"gust": (f, t0, 2.0, 3.0)})
+                for f in (500.0, 2000.0) for when, t0 in (("during", 0.4 * end), ("after", end + 1.0))
+                for m in methods if not (quick and f == 500.0)]
+             + [("latency", f"{1000 * lat:g} ms", m, {"gust": gust_after, "latency": lat})
+                for lat in latencies for m in ("both",) + (() if quick else ("both (MPC)",))]
+             + [("noise", f"{100 * nz:g} cm", "both", {"gust": gust_after, "noise": nz}) for nz in noises]
+             + [("lag", f"{lag:g} s", m, {"lag": lag}) for lag in lags for m in ("feedforward", "both")])
+    rows, runs, times = [], {}, {}
+    with progress_bar("control study", len(cases) + 2, quiet) as bar:
+        for part, case, method, kw in cases:
+            t = time.perf_counter()
+            row, r = _case(cf, part, case, method, plan, **kw)
+            times[part] = times.get(part, 0.0) + time.perf_counter() - t
+            rows.append(row)
+            runs[(part, case, method)] = r
+            bar(1)
+        t = time.perf_counter()
+        hoist = HoistMove(cf.rope_max, cf.rope_min, move_time=end, accel_time=end / 5)
+        hoist_plan = feedforward_of(cf, cf.crane(cf.rope_max), cf.travel, hoist)
+        for method in ("feedforward", "both"):
+            row, _ = _case(cf, "hoisting", f"{cf.rope_max:g} -> {cf.rope_min:g} m in {end:.1f} s",
+                           method, hoist_plan, rope=cf.rope_max, hoist=hoist)
+            rows.append(row)
+        times["hoisting"] = time.perf_counter() - t
+        bar(2)
+    write_csv(out / "control.csv", rows)
+    write_json(out / "control.json", {"rows": [asdict(r) for r in rows], "seconds": times,
+                                      "plan_s": end})
+    _latency_figure(out, rows)
+    _gust_figure(out, runs, methods)
+    (out / "index.html").write_text(_page(cf, rows, times, end))
+    both = [r for r in rows if r.part == "move" and r.method == "both"][0]
+    gust = [r for r in rows if r.case == "2000 N after" and r.method == "both"][0]
+    return {"seconds": times, "cycle_time_s": both.cycle_time_s,
+            "gust_settling_s": gust.worst_settling_time_s}
+
+
+def _latency_figure(out, rows):
+    plt = pyplot()
+    fig, ax = plt.subplots(figsize=(6, 3.5))
+    for method in ("both", "both (MPC)"):
+        pts = [(float(r.case.split()[0]), r.worst_settling_time_s) for r in rows
+               if r.part == "latency" and r.method == method]
+        if pts:
+            x, y = zip(*pts)
+            ax.plot(x, [np.nan if v is None else v for v in y], "o-", label=f"{method}, worst of the box")
+    ax.set_xlabel("sway sensor latency (ms)")
+    ax.set_ylabel("settling after the 2 kN gust (s)")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    save(fig, out / "settling_vs_latency.png")
+
+
+def _gust_figure(out, runs, methods):
+    plt = pyplot()
+    fig, ax = plt.subplots(figsize=(7, 3.5))
+    for method in methods:
+        r = runs.get(("gust", "2000 N after", method))
+        if r is not None:
+            ax.plot(r.time, r.load_position[0] - r.target, lw=1, label=method)
+    for s in (-SETTLE_TOLERANCE, SETTLE_TOLERANCE):
+        ax.axhline(s, color="grey", ls="--", lw=0.8)
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("load - target (m)")
+    ax.set_ylim(-2.0, 2.0)
+    ax.legend(fontsize=8)
+    ax.set_title("2 kN gust after the move, nominal crane")
+    fig.tight_layout()
+    save(fig, out / "gust_response.png")
+
+
+def _fmt(v):
+    return "not settled" if v is None else (f"{v:.2f}" if isinstance(v, float) else html.escape(str(v)))
+
+
+def _page(cf, rows, times, end) -> str:
+    cols = ["part", "case", "method", "cycle_time_s", "settling_time_s", "worst_settling_time_s",
+            "residual_deg", "load_error_m", "peak_accel_m_s2"]
+    table = ["<table><tr>" + "".join(f"<th>{c}</th>" for c in cols) + "</tr>"]
+    for r in rows:
+        d = asdict(r)
+        table.append("<tr>" + "".join(f"<td>{_fmt(d[c])}</td>" for c in cols) + "</tr>")
+    table.append("</table>")
+    return "\n".join([
+        "<!doctype html><html><head><meta charset='utf-8'><title>antisway control study</title>",
+        "<style>body{font-family:sans-serif;max-width:1100px;margin:2em auto;line-height:1.4}"
+        "table{border-collapse:collapse;font-size:13px}td,th{border:1px solid #bbb;padding:3px 7px}"
+        "th{background:#eee}</style></head><body>",
+        "<h1>Sway feedback on the example gantry</h1>",
+        f"<p>{html.escape(cf.name)}: rope {cf.rope_nominal:g} m (4-18 m when hoisting), a "
+        f"{cf.travel:g} m move at {cf.v_max:g} m/s and {cf.a_max:g} m/s^2, drive lag "
+        f"{cf.drive_lag:g} s; the feedforward is the planned move over the box ({end:.2f} s). "
+        f"Each case runs the nominal crane and the four corners of the +-10 % box; times are "
+        f"to +-{1000 * SETTLE_TOLERANCE:g} mm at the load (cycle: from the start; settling: "
+        "after the later of the move's end and the gust's end; worst: over the box). The "
+        "feedback engages when the feedforward's move ends. Every number was computed by this "
+        f"run ({sum(times.values()):.0f} s).</p>",
+        "\n".join(table),
+        "<h2>Settling against latency</h2><img src='settling_vs_latency.png'>",
+        "<h2>The gust, closed loop and feedforward alone</h2><img src='gust_response.png'>",
+        "</body></html>"])
