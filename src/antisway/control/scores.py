@@ -57,7 +57,7 @@ def scores(run, *, disturbed_until: float = 0.0, window: float = 5.0) -> dict:
         ``disturbed_until``), ``arrival_s`` (when the trolley last moved more than 1 mm
         from where it ends), ``load_error_m`` and ``trolley_error_m`` (largest over the
         last window), ``peak_speed_m_s``, ``peak_accel_m_s2``, ``residual_deg`` (largest
-        |theta3| over the last window).
+        ``|theta3|`` over the last window).
     """
     t = run.time
     tail = t >= t[-1] - window - 1e-12
