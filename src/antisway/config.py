@@ -258,7 +258,7 @@ SECTIONS = {
     "log": ("time", "angle", "trolley", "time_unit", "band_hz", "max_modes"),
     "sensor": ("kind", "point", "noise", "quantum", "period", "latency", "dropout",
                "trolley_noise", "trolley_quantum", "rope_quantum"),
-    "control": ("mode", "feedforward", "controller", "load_m", "load_speed_m_s", "link_rate", "force_rate_n",
+    "control": ("mode", "feedforward", "controller", "plan_tolerance_deg", "load_m", "load_speed_m_s", "link_rate", "force_rate_n",
                 "model_accel", "drive_accel", "table_points"),
     # read by antisway.sweep (antisway sweep); checked here only for unknown keys
     "sweep": ("rope", "payload", "hook_mass", "travel", "speed", "shaper", "spread",
@@ -413,7 +413,7 @@ _SENSOR_RANGES = {"noise": (0.0, 1.0, False), "quantum": (0.0, 0.1, False),
                   "trolley_quantum": (0.0, 0.1, False), "rope_quantum": (0.0, 0.1, False)}
 _SENSOR_CHOICES = {"kind": ("offset", "angle", "none"), "point": ("hook", "top", "centre")}
 #: The numbers of ``[control]``.
-_CONTROL_RANGES = {"load_m": (0.0, 100.0, True), "load_speed_m_s": (0.0, 100.0, True),
+_CONTROL_RANGES = {"plan_tolerance_deg": (0.0, 10.0, True), "load_m": (0.0, 100.0, True), "load_speed_m_s": (0.0, 100.0, True),
                    "link_rate": (0.0, 100.0, True), "force_rate_n": (0.0, 1e9, True),
                    "model_accel": (0.0, 100.0, True), "drive_accel": (0.0, 100.0, True),
                    "table_points": (2, 64, False)}

@@ -76,16 +76,21 @@ class Scenario:
 
 def feedforward_of(cf, nominal, distance: float, hoist=None):
     """The feedforward of ``[control] feedforward``: the planned move over the file's box
-    (``plan``, the default) or the file's shaper on a trapezoid at the limits (``shaper``).
+    (``plan``, the default; its residual tolerance ``[control] plan_tolerance_deg``, else
+    ``[plan] tolerance_deg``) or the file's shaper on a trapezoid at the limits (``shaper``).
 
     Returns
     -------
     AccelCommand
     """
     spread = (0.0 if hoist else cf.rope_uncertainty, cf.payload_uncertainty)
-    if dict(cf.control or ()).get("feedforward", "plan") == "plan":
+    ctl = dict(cf.control or ())
+    if ctl.get("feedforward", "plan") == "plan":
+        opts = cf.plan_options()
+        if "plan_tolerance_deg" in ctl:
+            opts["tolerance"] = math.radians(ctl["plan_tolerance_deg"])
         return plan_move(nominal, distance, cf.v_max, cf.a_max, sample_time=cf.sample_time,
-                         spread=spread, hoist=hoist, **cf.plan_options()).command
+                         spread=spread, hoist=hoist, **opts).command
     shaper = design_for_crane(cf.shaper, nominal, cf.zeta, cf.vtol, spread,
                               cf.frequency_factors(), cf.prune)
     return shape(TrapezoidalMove.from_limits(distance, cf.v_max, cf.a_max), shaper)
