@@ -10,7 +10,7 @@ import pytest
 from antisway import PointMassCrane, SlenderPayloadCrane, metrics
 from antisway.cli import main
 from antisway.config import load, parse
-from antisway.motion import AccelCommand, TrapezoidalMove, shape
+from antisway.motion import AccelCommand, HoistMove, TrapezoidalMove, shape
 from antisway.plan import plan_move, rigid_body_time, shaped_at_limits
 from antisway.shapers import zvd
 from antisway.simulate import simulate
@@ -186,9 +186,40 @@ def test_a_move_too_long_to_plan_in_blocks_is_refused_with_the_block_time_that_w
     from antisway.plan import MAX_PLAN_BLOCKS
 
     crane = SlenderPayloadCrane(11.0, 3.0)
-    for distance in (1000.0, 1e6):  # 10 025 and 10 000 025 blocks of 0.1 s at 1 m/s
-        with pytest.raises(ValueError, match=rf"limited to {MAX_PLAN_BLOCKS} blocks.*block_time >="):
-            plan_move(crane, distance, 1.0, 0.4, tolerance=np.radians(0.1), sample_time=0.01)
+    hoist = HoistMove(11.0, 10.0, move_time=5.0, accel_time=1.0)  # no cruise while hoisting
+    with pytest.raises(ValueError, match=rf"limited to {MAX_PLAN_BLOCKS} blocks.*block_time >="):
+        plan_move(crane, 1000.0, 1.0, 0.4, tolerance=np.radians(0.1), sample_time=0.01,
+                  hoist=hoist)
+
+
+@pytest.mark.parametrize("distance", [200.0, 1000.0])
+def test_a_long_move_ramps_cruises_and_ends_sway_free(distance):
+    """Ramp, cruise, mirrored ramp: the residual checked here on the nonlinear chain at
+    every box corner; the overhead over the rigid-body time is the same at any distance."""
+    cf = load(EXAMPLE)
+    crane = cf.crane(11.0)
+    p = plan_move(crane, distance, cf.v_max, cf.a_max, tolerance=TOL, sample_time=0.01,
+                  spread=(0.1, 0.1))
+    assert p.command.name == "planned, cruising"
+    corners = crane.scaled(np.array([0.9, 0.9, 1.1, 1.1, 1.0]), np.array([0.9, 1.1, 0.9, 1.1, 1.0]))
+    r = simulate(corners, p.command, p.duration + 30.0)
+    assert np.max(metrics.residual_swing(r, 30.0)) <= TOL
+    assert p.position[-1] == pytest.approx(distance, rel=1e-12)
+    assert abs(p.velocity[-1]) < 1e-9
+    assert np.max(np.abs(p.velocity)) <= cf.v_max * (1 + 1e-12)
+    assert np.max(np.abs(p.accel)) <= cf.a_max * (1 + 1e-12)
+    overhead = p.duration - p.rigid_body_time
+    assert 0 < overhead < 4.0  # a few seconds of ramps whatever the distance
+    if distance == 1000.0:
+        short = plan_move(crane, 200.0, cf.v_max, cf.a_max, tolerance=TOL, sample_time=0.01,
+                          spread=(0.1, 0.1))
+        assert overhead == pytest.approx(short.duration - short.rigid_body_time, abs=0.011)
+
+
+def test_a_move_with_more_samples_than_memory_allows_is_refused():
+    with pytest.raises(ValueError, match=r"more than 5000000 samples"):
+        plan_move(SlenderPayloadCrane(11.0, 3.0), 1e6, 1.0, 0.4, tolerance=np.radians(0.1),
+                  sample_time=0.01)
 
 
 def test_a_tiny_move_is_two_blocks_that_end_at_the_target():

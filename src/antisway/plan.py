@@ -33,7 +33,7 @@ from .motion import AccelCommand, TrapezoidalMove, shape
 from .shapers import FAMILIES, design_for_crane, get_family
 from .simulate import simulate
 
-__all__ = ["MAX_PLAN_BLOCKS", "CHECK_POINTS", "PlannedMove", "rigid_body_time", "box_residuals",
+__all__ = ["MAX_PLAN_BLOCKS", "CRUISE_BLOCKS", "MAX_PLAN_SAMPLES", "CHECK_POINTS", "PlannedMove", "rigid_body_time", "box_residuals",
            "plan_move", "shaped_at_limits", "matched_vtol", "shaped_moves", "tradeoff"]
 
 #: The box is checked on the nonlinear chain at these (rope, payload) factors x spread.
@@ -326,6 +326,109 @@ def box_residuals(crane, command, spread, window: float = 30.0,
 #: Most blocks a plan may have: the linear programme (and its time) grows with them, and
 #: 1500 blocks already take minutes on two cores.
 MAX_PLAN_BLOCKS = 1500
+#: A fixed-rope move whose rigid-body time exceeds this many blocks is planned as a ramp,
+#: a cruise and the mirrored ramp (:func:`_cruise_plan`), whose programmes do not grow
+#: with the distance.
+CRUISE_BLOCKS = 200
+#: Most samples a plan's trajectory may hold (memory: four float arrays of this length).
+MAX_PLAN_SAMPLES = 5_000_000
+
+
+def _solve_ramp(N, h, v_max, a_max, jerk_max, residual_map, PM_shape, tol, n_dirs):
+    """The ramp from rest to ``v_max`` in N blocks that covers the most ground while its
+    own residual phasors stay within ``tol`` over the box: (accelerations (N,), distance m)
+    or None."""
+    from scipy.optimize import linprog  # scipy.optimize: slow to import
+
+    P, M = PM_shape
+    T = N * h
+    t = h * np.arange(N)
+    n_r = P * M
+    weight, kappa = residual_map(N)
+    phis = np.arange(n_dirs) * 2 * np.pi / n_dirs
+    rows = (np.exp(-1j * phis)[:, None, None] * weight[None]).real * kappa[None, :, None]
+    A_res = np.hstack([rows.reshape(-1, N), np.tile(-np.cos(np.pi / n_dirs) * np.eye(n_r), (n_dirs, 1))])
+    sum_rows = np.zeros((P, N + n_r))
+    for p in range(P):
+        sum_rows[p, N + p * M:N + (p + 1) * M] = 1.0
+    cum = np.tril(np.ones((N - 1, N)), 0) * h  # speed at the inner block edges: 0 .. v_max
+    A_vel = np.hstack([np.vstack([cum, -cum]), np.zeros((2 * (N - 1), n_r))])
+    blocks = [A_res, sum_rows, A_vel]
+    b_ub = [np.zeros(A_res.shape[0]), np.full(P, tol), np.concatenate([np.full(N - 1, v_max),
+                                                                       np.zeros(N - 1)])]
+    if jerk_max is not None:
+        D = np.zeros((N, N + n_r))  # steps between blocks, and from rest into the first
+        D[np.arange(N), np.arange(N)] = 1.0
+        D[np.arange(1, N), np.arange(N - 1)] = -1.0
+        blocks.append(np.vstack([D, -D]))
+        b_ub.append(np.full(2 * N, jerk_max * h))
+    A_eq = np.zeros((1, N + n_r))
+    A_eq[0, :N] = h
+    reach = h * (T - t - h / 2)  # the ramp's distance per unit of each block's acceleration
+    c = np.concatenate([-reach / max(v_max * T, 1e-300), np.full(n_r, 1e-6 / max(tol, 1e-300))])
+    res = linprog(c, A_ub=np.vstack(blocks), b_ub=np.concatenate(b_ub), A_eq=A_eq,
+                  b_eq=[v_max], bounds=[(-a_max, a_max)] * N + [(0, None)] * n_r, method="highs")
+    if res.status != 0:
+        return None
+    a = res.x[:N]
+    return a, float(reach @ a)
+
+
+def _cruise_plan(distance, v_max, a_max, jerk_max, rmap, pm, tol, h, dt, n_dirs, n_max):
+    """A long move as a ramp to ``v_max``, a cruise and the ramp mirrored in time.
+
+    The mirrored ramp's residual phasors have the moduli of the first ramp's (linear,
+    undamped), so whatever the cruise's length the residual is at most twice one ramp's:
+    each ramp is held to ``tol / 2``. The ramp's block count is chosen for the shortest
+    whole move (ramp time against the ground it covers), so the programmes, and the
+    planning time, do not depend on the distance. The cruise is rounded up to whole samples
+    and the accelerations scaled (down) to keep the distance exact.
+
+    Returns
+    -------
+    (AccelCommand, bool) or None
+        The move, and whether one block shorter ramps were infeasible; None when the move
+        is too short to cruise.
+    """
+    n0 = max(2, int(np.ceil(v_max / a_max / h - 1e-9)))
+    om = None
+    results = {}
+
+    def total(N):
+        if N not in results:
+            got = _solve_ramp(N, h, v_max, a_max, jerk_max, rmap, pm, tol / 2, n_dirs)
+            results[N] = None if got is None else (got, 2 * N * h + (distance - 2 * got[1]) / v_max)
+        return results[N]
+
+    N = n0
+    while total(N) is None:  # the first block count that can reach v_max within tolerance
+        N = N + max(1, N // 8)
+        if N > n_max:
+            return None
+    first = N
+    # the ramp's best length lies within about a period of the slowest mode past the first
+    del om
+    span = max(8, first)
+    coarse = range(first, min(n_max, first + span) + 1, max(1, span // 12))
+    best = min((N for N in coarse if total(N) is not None), key=lambda N: total(N)[1])
+    for N in range(max(first, best - span // 12), min(n_max, best + span // 12) + 1):
+        if total(N) is not None and total(N)[1] < total(best)[1]:
+            best = N
+    (a, reach), _ = total(best)
+    cruise = (distance - 2 * reach) / v_max
+    if cruise < 0:
+        return None
+    steps = int(np.ceil(cruise / dt - 1e-9))
+    cruise_t = steps * dt
+    scale = distance / (2 * reach + v_max * cruise_t)
+    N = a.size
+    bp = np.concatenate([h * np.arange(N + 1), N * h + cruise_t + h * np.arange(N + 1)])
+    accel = np.concatenate([a, [0.0], -a[::-1]]) * scale
+    if cruise_t == 0:
+        bp = np.delete(bp, N + 1)
+        accel = np.delete(accel, N)
+    cmd = AccelCommand(bp, accel, np.zeros(accel.size), "planned, cruising")
+    return cmd, first == best and first > n0
 
 
 def plan_move(crane, distance: float, v_max: float, a_max: float, *, tolerance: float,
@@ -409,7 +512,12 @@ def plan_move(crane, distance: float, v_max: float, a_max: float, *, tolerance: 
         raise ValueError(f"max_duration must be >= the rigid-body minimum {t_rigid:.4g} s for "
                          f"{distance:g} m within the limits (got {max_duration!r})")
     n_rigid = int(np.ceil(t_rigid / h - 1e-9))
-    if n_rigid > MAX_PLAN_BLOCKS:
+    cruising = hoist is None and n_rigid > CRUISE_BLOCKS
+    if cruising and t_rigid / dt > MAX_PLAN_SAMPLES:
+        raise ValueError(f"distance {distance:g} m: the move takes {t_rigid:.4g} s at least, more "
+                         f"than {MAX_PLAN_SAMPLES} samples of {dt:g} s in the trajectory; plan "
+                         "it in parts")
+    if n_rigid > MAX_PLAN_BLOCKS and not cruising:
         raise ValueError(f"distance {distance:g} m: the rigid-body move alone takes {n_rigid} "
                          f"blocks of {h:g} s, and a plan is limited to {MAX_PLAN_BLOCKS} blocks "
                          f"(the linear programme grows with them); give block_time >= "
@@ -422,10 +530,17 @@ def plan_move(crane, distance: float, v_max: float, a_max: float, *, tolerance: 
         rmap, pm = _ltv_map(box, hoist, h, n_max)
     design_tol = 0.9 * tolerance
     for _ in range(4):
-        N, accel, shorter = _shortest(distance, v_max, a_max, jerk_max, rmap, pm, design_tol, h,
-                                      n_max, n_dirs)
-        accel = np.clip(accel, -a_max, a_max)
-        cmd = _command(accel, h, distance)
+        planned = None
+        if cruising:
+            planned = _cruise_plan(distance, v_max, a_max, jerk_max, rmap, pm, design_tol, h, dt,
+                                   n_dirs, min(n_max, MAX_PLAN_BLOCKS))
+        if planned is not None:
+            cmd, shorter = planned
+        else:
+            N, accel, shorter = _shortest(distance, v_max, a_max, jerk_max, rmap, pm, design_tol,
+                                          h, n_max, n_dirs)
+            accel = np.clip(accel, -a_max, a_max)
+            cmd = _command(accel, h, distance)
         factors, res = box_residuals(crane, cmd, spread, window, hoist)
         if np.max(res) <= tolerance:
             break
@@ -434,10 +549,11 @@ def plan_move(crane, distance: float, v_max: float, a_max: float, *, tolerance: 
         raise ValueError(f"the plan's nonlinear residual {np.degrees(np.max(res)):.3g} deg stays "
                          f"above the tolerance {np.degrees(tolerance):.3g} deg: the swing is too "
                          "large for the linear model; lower the limits")
-    time = dt * np.arange(N * b + 1)
-    _, v_s, x_s = cmd.evaluate(time)
-    a_s = np.append(np.repeat(cmd.accel, b), 0.0)  # sample k holds its block's value
-    return PlannedMove(time, a_s, v_s, x_s, float(N * h), float(h), cmd, t_rigid, res, factors,
+    duration = float(cmd.end_time)
+    time = dt * np.arange(int(round(duration / dt)) + 1)
+    a_s, v_s, x_s = cmd.evaluate(time)
+    a_s = np.append(cmd.segment_values(time[:-1])[0], 0.0)  # sample k holds its block's value
+    return PlannedMove(time, a_s, v_s, x_s, duration, float(h), cmd, t_rigid, res, factors,
                        tolerance, design_tol, shorter)
 
 

@@ -34,6 +34,9 @@ def main(argv=None) -> int:
             msg = f"antisway: error: {msg}"
         print(msg, file=sys.stderr)
         return 2
+    except BrokenPipeError:  # output piped into `head` and closed early
+        sys.stderr.close()
+        return 0
     except OSError as err:  # an output that cannot be created or written
         where = f" {err.filename!r}" if getattr(err, "filename", None) else ""
         print(f"antisway: error: cannot write{where}: {err.strerror or err}", file=sys.stderr)
@@ -41,9 +44,6 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         print("antisway: interrupted", file=sys.stderr)
         return 130
-    except BrokenPipeError:  # output piped into `head` and closed early
-        sys.stderr.close()
-        return 0
 
 
 __all__ = ["main", "build_parser", "UsageError"]
