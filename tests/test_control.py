@@ -426,3 +426,19 @@ def test_control_study_quick(tmp_path):
     assert pick[("lag", "0.5 s", "feedforward")]["cycle_time_s"] > \
         pick[("move", "still air", "feedforward")]["cycle_time_s"]
     assert h["cycle_time_s"] == pick[("move", "still air", "both")]["cycle_time_s"]
+
+
+def test_through_drive_without_lag_is_the_exact_simulation():
+    from antisway import metrics
+    from antisway.control.from_file import through_drive
+    from antisway.simulate import simulate
+
+    cf = parse(BASE.replace("v_max = 1.0", "v_max = 1.0\nlag = 0.3"))
+    crane = cf.crane()
+    cmd = _move()
+    got = through_drive(cf, crane, cmd, (0.1, 0.1))
+    corners = crane.scaled(np.array([1.0, 0.9, 0.9, 1.1, 1.1]), np.array([1.0, 0.9, 1.1, 0.9, 1.1]))
+    r = simulate(corners, cmd, cmd.end_time + 30.0)
+    exact = np.degrees(np.max(metrics.residual_swing(r, 30.0)))
+    assert got["exact_residual_deg"] == pytest.approx(exact, rel=1e-3)
+    assert got["lag_s"] == 0.3 and got["arrival_delay_s"] > 0.0  # the lag makes it late

@@ -6,6 +6,7 @@ import json
 import numpy as np
 
 from ..config import load
+from ..control.from_file import through_drive
 from ..files import check_target, transactional_dir, write_csv, write_json
 from ..motion import HoistMove
 from ..plan import matched_vtol, plan_move, shaped_moves, tradeoff
@@ -38,11 +39,13 @@ def cmd_plan(args) -> int:
     compare = not (args.no_compare or hoist)  # shaped moves are compared on a fixed rope
     vtol = matched_vtol(crane, distance, cf.v_max, cf.a_max, opts["tolerance"]) if compare else None
     rows = shaped_moves(crane, distance, cf.v_max, cf.a_max, spread, vtol) if compare else []
+    lag = through_drive(cf, crane, p.command, spread) if cf.drive_lag > 0 and hoist is None else None
     if args.out:
         _write(args, cf, crane, distance, spread, opts, p, rows, vtol)
     if args.json:
         rep = p.to_dict()
         rep["shaped_moves"] = rows
+        rep["through_drive"] = lag
         print(json.dumps(rep))
         return 0
     print(f"{cf.name or args.config}: {distance:g} m at {cf.v_max:g} m/s, {cf.a_max:g} m/s^2; box "
@@ -55,6 +58,11 @@ def cmd_plan(args) -> int:
           f"{p.block_time:g} s less is infeasible: {'yes' if p.shorter_infeasible else 'no'})")
     print(f"worst nonlinear residual at the nominal lengths, corners and edge midpoints: "
           f"{np.degrees(p.worst_residual):.4f} deg (tolerance {np.degrees(p.tolerance):g} deg)")
+    if lag is not None:
+        print(f"through the drive (set-points every {cf.sample_time:g} s, speed-loop lag "
+              f"{lag['lag_s']:g} s): worst residual {lag['residual_deg']:.4f} deg over the box "
+              f"corners ({lag['exact_residual_deg']:.4f} deg with the exact acceleration), the "
+              f"trolley at the target {lag['arrival_delay_s']:.2f} s after the plan's end")
     if rows:
         print(f"shaped moves (EI and robust designed for vtol = {100 * vtol:.2f} % of the unshaped "
               f"residual, the same {np.degrees(p.tolerance):g} deg):")

@@ -17,7 +17,7 @@ from .scenario import build_controller
 from .scores import scores
 from .sensors import Sensors, SwaySensor
 
-__all__ = ["Scenario", "feedforward_of", "drive_of", "sensors_of", "weights_of", "gust_wind", "scenario", "run"]
+__all__ = ["Scenario", "through_drive", "feedforward_of", "drive_of", "sensors_of", "weights_of", "gust_wind", "scenario", "run"]
 
 #: Box corners checked by ``--box``: (rope, payload) factors times the file's spread.
 BOX_CORNERS = ((0.0, 0.0), (-1.0, -1.0), (-1.0, 1.0), (1.0, -1.0), (1.0, 1.0))
@@ -94,6 +94,49 @@ def feedforward_of(cf, nominal, distance: float, hoist=None):
     shaper = design_for_crane(cf.shaper, nominal, cf.zeta, cf.vtol, spread,
                               cf.frequency_factors(), cf.prune)
     return shape(TrapezoidalMove.from_limits(distance, cf.v_max, cf.a_max), shaper)
+
+
+def through_drive(cf, crane, command, spread=(0.0, 0.0), window: float = 30.0) -> dict:
+    """What the drive's lag costs a feedforward: the move sent as set-points through the
+    drive of ``cf`` (its ramp and lag), against the exact acceleration, on the nominal
+    crane and the corners of the box.
+
+    Parameters
+    ----------
+    cf : CraneFile
+    crane : Crane
+        The nominal crane (batch ``()``).
+    command : AccelCommand
+    spread : (float, float)
+        Rope and payload half-widths of the box.
+    window : float
+        Residual window after the move, s.
+
+    Returns
+    -------
+    dict
+        ``lag_s``; ``residual_deg`` and ``exact_residual_deg`` (worst over the box, through
+        the drive and with the exact acceleration); ``arrival_delay_s`` (when the trolley
+        comes within 1 mm of the target for good, after the command's end).
+    """
+    corners = BOX_CORNERS if any(spread) else BOX_CORNERS[:1]
+    rf = np.array([1.0 + a * spread[0] for a, _ in corners])
+    pf = np.array([1.0 + b * spread[1] for _, b in corners])
+    plants = crane.scaled(rf, pf)
+    drive = drive_of(cf)
+    t_end = command.end_time + window
+    out = {"lag_s": drive.lag}
+    for key, d in (("residual_deg", drive), ("exact_residual_deg", Drive(cf.v_max, cf.a_max, 0.0))):
+        ff = build_controller(cf.crane, (cf.rope_min, cf.rope_max), crane, d, Sensors(), cf.sample_time,
+                              command, t_end, mode="feedforward")
+        r = simulate_closed_loop(plants, ff, t_end, drive=d, rope_error=rf)
+        tail = r.time >= command.end_time + 5.0 * max(d.lag, cf.sample_time)
+        out[key] = float(np.degrees(np.abs(r.theta3[:, tail]).max()))
+        if d is drive:
+            off = np.abs(r.trolley[0] - command.final_position) > 1e-3
+            last = r.time[np.flatnonzero(off)[-1] + 1] if off.any() else 0.0
+            out["arrival_delay_s"] = float(last - command.end_time)
+    return out
 
 
 def scenario(cf, *, target=None, rope=None, hoist_to=None, gust=None, sensor=None, mode=None,
