@@ -6,7 +6,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from reference import reference_theta3
 
-from antisway import PointMassCrane, SlenderPayloadCrane
+from antisway import PointMassCrane, SlenderPayloadCrane, metrics
 from antisway.motion import AccelCommand, TrapezoidalMove, shape
 from antisway.shapers import multimode, zvd
 from antisway.simulate import simulate
@@ -173,3 +173,49 @@ def test_plot_and_pandas(tmp_path):
 def test_bad_simulation_input(kwargs, match):
     with pytest.raises(ValueError, match=match):
         simulate(SlenderPayloadCrane(3.0, 3.0), condition_move(2.0, 3.0), **kwargs)
+
+
+def _lane_runs():
+    from antisway.motion import TrapezoidalMove, shape
+    from antisway.plants import build_plant
+    from antisway.shapers import multimode
+
+    runs = []
+    for l, family in ((4.0, "zv"), (9.0, "zvd"), (17.0, "ei")):
+        c = build_plant("slender", l, length=3.0, mass=2000.0, hook_mass=300.0)
+        cmd = shape(TrapezoidalMove.from_limits(6.0, 1.0, 0.4),
+                    multimode(family, c.natural_frequencies(), vtol=0.05))
+        runs.append((c, cmd, cmd.end_time + 20.0))
+        runs.append((c.scaled(np.array([0.9, 1.05, 1.1]), np.array([1.1, 0.9, 1.0])), cmd,
+                     cmd.end_time + 20.0))
+    return runs
+
+
+def test_a_batched_lane_is_the_crane_simulated_alone_bit_for_bit():
+    from antisway.simulate import simulate_lanes
+
+    runs = _lane_runs()
+    batched = simulate_lanes(runs)
+    for k in (1, 4, 5):  # and in a batch of a different make-up
+        again = simulate_lanes([runs[k], runs[0]])[0]
+        assert np.array_equal(again.angles, batched[k].angles)
+    for (crane, cmd, t_end), r in zip(runs, batched):
+        alone = simulate(crane, cmd, t_end)
+        assert np.array_equal(alone.angles, r.angles) and np.array_equal(alone.theta3, r.theta3)
+    bad = simulate_lanes([(runs[0][0], runs[0][1], 1.0)])[0]
+    assert isinstance(bad, ValueError) and "t_end" in str(bad)
+
+
+def test_scores_in_the_kernel_are_the_metrics_of_the_simulation():
+    from antisway.simulate import simulate_scores
+
+    runs = _lane_runs()
+    scored = simulate_scores(runs, 20.0)
+    for (crane, cmd, t_end), (peak, residual) in zip(runs, scored):
+        r = simulate(crane, cmd, t_end)
+        np.testing.assert_allclose(peak, metrics.peak_swing(r), rtol=1e-13, atol=0)
+        np.testing.assert_allclose(residual, metrics.residual_swing(r, 20.0), rtol=1e-13, atol=0)
+    alone = simulate_scores([runs[3]], 20.0)[0]
+    assert np.array_equal(alone[0], scored[3][0]) and np.array_equal(alone[1], scored[3][1])
+    short = simulate_scores([runs[0]], 40.0)[0]
+    assert isinstance(short, ValueError) and "window" in str(short)

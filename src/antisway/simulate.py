@@ -22,6 +22,7 @@ from __future__ import annotations
 import numpy as np
 
 from ._validate import positive
+from .constants import TIME_MERGE as MERGE_TIME
 from .response import Response
 from .spatial_sim import simulate_spatial
 from .stepping import (
@@ -37,7 +38,8 @@ from .stepping import (
 )
 from .wind import Wind
 
-__all__ = ["DEFAULT_PHASE_STEP", "DEFAULT_MIN_ROPE", "simulate", "Response"]
+__all__ = ["DEFAULT_PHASE_STEP", "DEFAULT_MIN_ROPE", "simulate", "simulate_lanes", "simulate_scores",
+           "Response"]
 
 #: Default phase advance of the fastest mode per step (rad): keeps theta3 within ~3e-9 rad
 #: of a tight adaptive reference even at 60 deg swing (see tests/test_simulate.py).
@@ -143,8 +145,19 @@ def simulate(crane, command, t_end: float, dt: float = 0.01, model: str = "nonli
                                  min_rope_length)
         if hoist is not None:
             rope_t = np.asarray(hoist.length(time), float)
+    return _response(crane, flat, shape, cmds, cmd_index, time, link_angles, hoist, model,
+                     inputs, rope_t)
+
+
+def _response(crane, flat, shape, cmds, cmd_index, time, link_angles, hoist, model, inputs,
+              rope_t):
+    """The Response of simulated link angles (N, n, n_time): theta3, the commands' signals,
+    the motion's end; a run that left the model is refused."""
     _check_hanging(link_angles, time)
+    n = flat.n_states
+    N = link_angles.shape[0]
     na = n // 2
+    n_cmd = len(cmds)
     theta3 = np.empty((N, time.size))
     for i in range(0, N, 256):  # a block of cranes at a time stays in cache
         sl = slice(i, min(N, i + 256))
@@ -164,6 +177,113 @@ def simulate(crane, command, t_end: float, dt: float = 0.01, model: str = "nonli
     full = link_angles.reshape(shape + (na, time.size))
     return Response(time, full[..., 0, :], full[..., -1, :], theta3.reshape(shape + (time.size,)),
                     acc, vel, pos, ends, model, crane, full, rope_t, inputs)
+
+
+def _lane_grids(runs, dt, max_phase_step):
+    """Each run's step grids (shared by its cranes of similar frequency, as :func:`simulate`
+    groups them) and lanes: (prepared runs or their errors, grids (h, fresh, u_tab, step,
+    frac), lanes (kernel parameters, grid), number of links)."""
+    prepared, grids, lanes = [], [], []  # grids: (h, fresh, u_tab, step, frac); lanes: (params, grid)
+    n_links = None
+    for crane, command, t_end in runs:
+        try:
+            cmds = as_commands(command)
+            if len(cmds) != 1:
+                raise ValueError("simulate_lanes takes one command per run")
+            t_end = positive("t_end", t_end, allow_array=False)
+            if t_end < cmds[0].end_time:
+                raise ValueError(f"t_end must be >= the command's end time {cmds[0].end_time:g} s "
+                                 f"(got {t_end!r})")
+            if n_links is None:
+                n_links = crane.n_links
+            elif crane.n_links != n_links:
+                raise ValueError("every run of simulate_lanes must have the same number of links")
+        except ValueError as err:
+            prepared.append(err)
+            continue
+        shape = crane.shape
+        flat = crane.flat(shape)
+        N = int(np.prod(shape, dtype=int))
+        time = dt * np.arange(int(np.ceil(t_end / dt - 1e-9)) + 1)
+        bp, a_tab, j_tab = segment_table(cmds, float(time[-1]), [(), ()])
+        w_max = flat.natural_frequencies().max(axis=-1)
+        params = flat.kernel_parameters(None)
+        order = np.empty(N, dtype=int)
+        for idx in _frequency_groups(w_max):
+            seg, t0, h, fresh = step_grid(bp, max_phase_step / float(w_max[idx].max()))
+            tau = (t0 - bp[seg])[:, None] + RK_C_END[None, :] * h[:, None]
+            u_tab = a_tab[0, seg, None] + j_tab[0, seg, None] * tau
+            step = np.clip(np.searchsorted(t0, time, side="right") - 1, 0, t0.size - 1)
+            frac = (time - t0[step]) / h[step]
+            grids.append((h, fresh, u_tab, step, frac))
+            for c in idx:
+                order[c] = len(lanes)
+                lanes.append((params[c], len(grids) - 1))
+        prepared.append((crane, flat, shape, cmds, time, N, order))
+    return prepared, grids, lanes, n_links
+
+
+def simulate_lanes(runs, dt: float = 0.01, max_phase_step: float = DEFAULT_PHASE_STEP) -> list:
+    """Many independent runs in one compiled call, each on a step grid of its own.
+
+    Every run is a fixed rope in still air from rest, nonlinear: what :func:`simulate` does
+    with ``simulate(crane, command, t_end, dt)``, bit for bit, whatever the other runs are
+    (each lane of the kernel does the arithmetic it would do alone), but without a kernel
+    call and its Python around it per run.
+
+    Parameters
+    ----------
+    runs : sequence of (crane, command, t_end)
+        A crane (any batch; one command) and how long to run it, s. Every crane must have
+        the same number of links.
+    dt : float
+        Output sample time, s.
+    max_phase_step : float
+        As :func:`simulate`.
+
+    Returns
+    -------
+    list of Response or ValueError
+        One per run, or the error that run gives alone (a command that ends after
+        ``t_end``, a swing that leaves the model).
+    """
+    from .plants.kernel import (  # numba: compiled only when first used
+        integrate_lanes,
+        links_tag,
+    )
+
+    dt = positive("dt", dt, allow_array=False)
+    positive("max_phase_step", max_phase_step, allow_array=False)
+    prepared, grids, lanes, n_links = _lane_grids(runs, dt, max_phase_step)
+    out = None
+    if lanes:
+        step_off = np.cumsum([0] + [g[0].size for g in grids])
+        out_off = np.cumsum([0] + [g[3].size for g in grids])
+        grid_of = np.array([lane[1] for lane in lanes])
+        lane_off = np.cumsum(np.concatenate([[0], [grids[g][3].size for g in grid_of]]))
+        out = integrate_lanes(
+            links_tag(n_links), np.ascontiguousarray(np.array([lane[0] for lane in lanes])),
+            grid_of, np.concatenate([g[0] for g in grids]), np.concatenate([g[1] for g in grids]),
+            np.ascontiguousarray(np.concatenate([g[2] for g in grids])), step_off,
+            np.concatenate([g[3] for g in grids]), np.concatenate([g[4] for g in grids]),
+            out_off, lane_off, RK_A, RK_B)
+    results = []
+    for item in prepared:
+        if isinstance(item, ValueError):
+            results.append(item)
+            continue
+        crane, flat, shape, cmds, time, N, order = item
+        angles = np.empty((N, n_links, time.size))
+        for c in range(N):
+            k = order[c]
+            angles[c] = out[:, lane_off[k]:lane_off[k + 1]]
+        inputs = ("trolley",) + (("damping",) if crane.is_damped else ())
+        try:
+            results.append(_response(crane, flat, shape, cmds, np.zeros(N, dtype=int), time,
+                                     angles, None, "nonlinear", inputs, None))
+        except ValueError as err:
+            results.append(err)
+    return results
 
 
 def _check_hanging(link_angles, time):
@@ -302,3 +422,89 @@ def _nonlinear(flat, table, cmd_index, time, y0, phase_step, hoist, wind, min_ro
                                    np.ascontiguousarray(cmd_index[idx]), hoist_tab,
                                    hoist is not None, wind_tab, step, frac, RK_A, RK_B)
     return out
+
+
+def simulate_scores(runs, window: float, dt: float = 0.01,
+                    max_phase_step: float = DEFAULT_PHASE_STEP) -> list:
+    """Peak and residual swing of many runs in one compiled call, without their time series.
+
+    What ``metrics.peak_swing`` and ``metrics.residual_swing(r, window)`` give on
+    ``simulate(crane, command, t_end, dt)`` (theta3, to rounding: the kernel evaluates the
+    angle itself), with each run on its own step grid so that a run's numbers do not depend
+    on the others (bit for bit).
+
+    Parameters
+    ----------
+    runs : sequence of (crane, command, t_end)
+        As :func:`simulate_lanes`; ``t_end`` at least the command's end plus ``window``.
+    window : float
+        Residual window after the command ends, s.
+    dt, max_phase_step : float
+        As :func:`simulate`.
+
+    Returns
+    -------
+    list of (peak, residual) or ValueError
+        Arrays of each run's batch shape, rad; or the error the run gives (a window past
+        ``t_end``, a swing that leaves the model).
+    """
+    from .plants.kernel import (  # numba: compiled only when first used
+        links_tag,
+        score_lanes,
+    )
+
+    window = positive("window", window, allow_array=False)
+    dt = positive("dt", dt, allow_array=False)
+    prepared, grids, lanes, n_links = _lane_grids(runs, dt, max_phase_step)
+    if not lanes:
+        return prepared
+    arms = np.empty((len(lanes), n_links))
+    after = np.empty((len(lanes), 2), dtype=np.int64)
+    for k, item in enumerate(prepared):
+        if isinstance(item, ValueError):
+            continue
+        crane, flat, shape, cmds, time, N, order = item
+        end = cmds[0].end_time
+        if time[-1] < end + window - 1e-9:
+            prepared[k] = ValueError(f"window must fit in the simulated time: it needs t_end >= "
+                                     f"{end + window:g} s (the run ends at {time[-1]:g} s)")
+            continue
+        mask = np.flatnonzero((time >= end - MERGE_TIME) & (time <= end + window + 1e-9))
+        rows = _centre_arms(flat)
+        for c in range(N):
+            arms[order[c]] = rows[c]
+            after[order[c]] = (mask[0], mask[-1])
+    step_off = np.cumsum([0] + [g[0].size for g in grids])
+    out_off = np.cumsum([0] + [g[3].size for g in grids])
+    peak, resid, bad = score_lanes(
+        links_tag(n_links), np.ascontiguousarray(np.array([lane[0] for lane in lanes])),
+        np.array([lane[1] for lane in lanes]), np.concatenate([g[0] for g in grids]),
+        np.concatenate([g[1] for g in grids]), np.ascontiguousarray(np.concatenate([g[2] for g in grids])),
+        step_off, np.concatenate([g[3] for g in grids]), np.concatenate([g[4] for g in grids]),
+        out_off, arms, after, RK_A, RK_B)
+    results = []
+    for item in prepared:
+        if isinstance(item, ValueError):
+            results.append(item)
+            continue
+        crane, flat, shape, cmds, time, N, order = item
+        b = bad[order]
+        if np.any(b >= 0):
+            t_bad = float(time[int(np.min(b[b >= 0]))])
+            results.append(ValueError(f"a link swung past horizontal near t = {t_bad:.3g} s, so "
+                                      "the load no longer hangs from the rope: the move is too "
+                                      "violent for this rope"))
+            continue
+        results.append((peak[order].reshape(shape), resid[order].reshape(shape)))
+    return results
+
+
+def _centre_arms(flat):
+    """Arms (N, n) of each link angle in the lowest body's centre of mass, m."""
+    links = flat.links
+    n = len(links)
+    rows = np.empty(flat.shape + (n,))
+    for j in range(n - 1):
+        rows[..., j] = links[j].length
+    rows[..., n - 1] = links[-1].com
+    return rows

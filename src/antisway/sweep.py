@@ -42,7 +42,6 @@ from pathlib import Path
 
 import numpy as np
 
-from . import metrics
 from .config import MAX_LENGTH, ConfigError, number, parse, tomllib
 from .constants import MAX_MASS
 from .executors import LocalExecutor, chunks, sample_rng
@@ -50,7 +49,7 @@ from .files import MAX_CRANE_FILE, atomic_path, read_limited, write_json
 from .motion import TrapezoidalMove, shape
 from .plants import REQUIRED, build_plant
 from .shapers import FAMILIES, Shaper, design_for_crane
-from .simulate import simulate
+from .simulate import simulate_scores
 
 __all__ = ["AXES", "UNITS", "MAX_POINTS", "COLUMNS", "SweepSpec", "parse_spec", "load_spec",
            "evaluate_point", "evaluate_chunk", "run_sweep"]
@@ -240,7 +239,7 @@ def load_spec(path) -> SweepSpec:
     return parse_spec(text)
 
 
-def evaluate_point(spec: SweepSpec, index: int) -> dict:
+def evaluate_point(spec: SweepSpec, index: int, cache: dict | None = None) -> dict:
     """Design, simulate and score one point of the sweep.
 
     Parameters
@@ -248,6 +247,9 @@ def evaluate_point(spec: SweepSpec, index: int) -> dict:
     spec : SweepSpec
     index : int
         The point, in [0, spec.n_points).
+    cache : dict, optional
+        Cranes and shapers already made for other points (of a chunk): the same values
+        make the same objects, so a point's result does not depend on what else is in it.
 
     Returns
     -------
@@ -255,7 +257,15 @@ def evaluate_point(spec: SweepSpec, index: int) -> dict:
         One row of ``COLUMNS``. A point the model cannot carry (the move is too violent
         for the rope) has no scores and says why in ``error``.
     """
+    row, job = _prepare(spec, index, {} if cache is None else cache)
+    if job is None:
+        return row
+    return _score(row, job[1], simulate_scores([job], spec.window)[0])
 
+
+def _prepare(spec, index, cache):
+    """The row of a point with its axis values, and its run ``(plants, command, t_end)``
+    (None when the design already failed: the row says why)."""
     p = spec.point(index)
     cf = spec.crane
     fields = cf.rig_fields()
@@ -270,13 +280,17 @@ def evaluate_point(spec: SweepSpec, index: int) -> dict:
            "residual_mean_deg": None, "residual_max_deg": None, "peak_deg": None,
            "move_time_s": None, "peak_command_m_s": None, "error": None}
     try:
-        crane = build_plant(cf.payload, p["rope"], g=cf.g, **fields)
-        if p["shaper"] == "none":
+        rig = (p["rope"], p["payload"], p["hook_mass"])
+        crane = cache.get(rig)
+        if crane is None:
+            crane = cache[rig] = build_plant(cf.payload, p["rope"], g=cf.g, **fields)
+        shaper = cache.get(rig + (p["shaper"],))
+        if shaper is None and p["shaper"] == "none":
             shaper = Shaper.unit()
-        else:
-            shaper = design_for_crane(p["shaper"], crane, cf.zeta, cf.vtol,
-                                      (cf.rope_uncertainty, cf.payload_uncertainty),
-                                      prune_tol=cf.prune or None)
+        elif shaper is None:
+            shaper = cache[rig + (p["shaper"],)] = design_for_crane(
+                p["shaper"], crane, cf.zeta, cf.vtol, (cf.rope_uncertainty, cf.payload_uncertainty),
+                prune_tol=cf.prune or None)
         cmd = shape(TrapezoidalMove.from_limits(p["travel"], p["speed"], cf.a_max), shaper)
         plants = crane
         if p["spread"] > 0:
@@ -285,19 +299,32 @@ def evaluate_point(spec: SweepSpec, index: int) -> dict:
             plants = (crane.scaled(f[:, 0], f[:, 1]) if crane.n_links > 1
                       else crane.scaled(f[:, 0]))
             row["samples"] = spec.samples
-        r = simulate(plants, cmd, cmd.end_time + spec.window)
-        residual = np.degrees(np.atleast_1d(metrics.residual_swing(r, spec.window)))
-        _, v, _ = cmd.evaluate(np.linspace(0.0, cmd.end_time, 4001))
-        row.update(residual_mean_deg=float(residual.mean()), residual_max_deg=float(residual.max()),
-                   peak_deg=float(np.degrees(np.max(metrics.peak_swing(r)))),
-                   move_time_s=float(cmd.end_time), peak_command_m_s=float(np.max(np.abs(v))))
     except ValueError as err:
         row["error"] = str(err).splitlines()[0]
+        return row, None
+    return row, (plants, cmd, cmd.end_time + spec.window)
+
+
+def _score(row, cmd, scored):
+    """The row scored from its run's (peak, residual) swing (or the error the run gave)."""
+    if isinstance(scored, ValueError):
+        row["error"] = str(scored).splitlines()[0]
+        return row
+    peak, residual = (np.degrees(np.atleast_1d(v)) for v in scored)
+    _, v, _ = cmd.evaluate(cmd.breakpoints)  # the speed is piecewise linear: peaks at knots
+    row.update(residual_mean_deg=float(residual.mean()), residual_max_deg=float(residual.max()),
+               peak_deg=float(np.max(peak)), move_time_s=float(cmd.end_time),
+               peak_command_m_s=float(np.max(np.abs(v))))
     return row
 
 
 def evaluate_chunk(task) -> dict:
     """Every point of one chunk: ``task = (spec, range of indices)``.
+
+    The points are designed one by one (cranes and shapers shared within the chunk) and
+    simulated together, each on its own step grid,
+    scored in the kernel (:func:`antisway.simulate.simulate_scores`), so every point's result
+    is the one it has alone, whatever the chunk.
 
     Parameters
     ----------
@@ -309,7 +336,12 @@ def evaluate_chunk(task) -> dict:
         Column name -> list, in ``COLUMNS`` order.
     """
     spec, indices = task
-    rows = [evaluate_point(spec, i) for i in indices]
+    cache = {}
+    prepared = [_prepare(spec, i, cache) for i in indices]
+    jobs = [job for _, job in prepared if job is not None]
+    results = iter(simulate_scores(jobs, spec.window))
+    rows = [row if job is None else _score(row, job[1], next(results))
+            for row, job in prepared]
     return {c: [r[c] for r in rows] for c in COLUMNS}
 
 
