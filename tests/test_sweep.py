@@ -224,3 +224,16 @@ def test_the_cli_runs_a_sweep_and_refuses_a_file_without_one(tmp_path, capsys):
     # --workers alone asks for a pool of that many; with --executor local it is refused
     assert main(["sweep", str(cfg), "--executor", "local", "--workers", "2", "--out",
                  str(tmp_path / "q")]) == 2
+
+
+def test_submit_runs_a_job_where_the_chunks_run_and_hands_back_its_error():
+    import math
+
+    from antisway.executors import make_executor
+
+    with make_executor("local") as ex:
+        assert ex.submit(math.hypot, 3.0, 4.0).result() == 5.0
+        with pytest.raises(ValueError, match="math domain"):
+            ex.submit(math.sqrt, -1.0).result()
+    with make_executor("processes", 1) as ex:
+        assert ex.submit(math.hypot, 5.0, 12.0).result() == 13.0

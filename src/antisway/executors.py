@@ -22,7 +22,7 @@ import abc
 import multiprocessing
 import os
 import sys
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import Future, ProcessPoolExecutor, as_completed
 from typing import Callable, Iterable, Iterator, Sequence
 
 import numpy as np
@@ -106,6 +106,21 @@ class Executor(abc.ABC):
                 progress(done, len(tasks))
         return results
 
+    def submit(self, fn, *args):
+        """Run ``fn(*args)`` where the chunks run, without waiting.
+
+        Returns
+        -------
+        Future
+            ``result()`` waits for it (and raises what it raised). This process: run now.
+        """
+        future = Future()
+        try:
+            future.set_result(fn(*args))
+        except Exception as err:  # handed to result(), as a pool's future would
+            future.set_exception(err)
+        return future
+
     def close(self) -> None:
         """Release the workers."""
 
@@ -152,6 +167,9 @@ class ProcessExecutor(Executor):
         self._pool = ProcessPoolExecutor(self.workers,
                                          mp_context=multiprocessing.get_context("spawn"),
                                          initializer=_single_threaded)
+
+    def submit(self, fn, *args):
+        return self._pool.submit(fn, *args)
 
     def imap_unordered(self, fn, tasks):
 

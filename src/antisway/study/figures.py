@@ -9,7 +9,7 @@ from ..plotting import pyplot, response_figure, save, sensitivity_figure  # noqa
 
 __all__ = ["boundary_map_figure", "boundary_fit_figure", "calibration_distribution_figure",
            "calibration_example_figure", "STUDY_COLORS", "conditions_figure", "ranking_figure",
-           "robustness_box_figure", "robustness_best_figure"]
+           "robustness_box_figure", "robustness_best_figure", "FIGURES", "draw"]
 
 # --- study figures -----------------------------------------------------------------------
 
@@ -165,3 +165,22 @@ def robustness_best_figure(rob, zeta):
     ax.set_title(f"Best method per condition (design zeta = {zeta:g})")
     ax.grid(alpha=0.3, axis="y")
     return fig
+
+
+#: Every study figure by name, for :func:`draw`.
+FIGURES = {f.__name__: f for f in (boundary_map_figure, boundary_fit_figure,
+                                   calibration_distribution_figure, calibration_example_figure,
+                                   conditions_figure, ranking_figure, robustness_box_figure,
+                                   robustness_best_figure)}
+
+
+def draw(name: str, path: str, *args) -> str:
+    """Make the figure ``FIGURES[name](*args)`` and save it to ``path``; a worker's job.
+
+    Returns
+    -------
+    str
+        ``path``.
+    """
+    save(FIGURES[name](*args), path)
+    return path

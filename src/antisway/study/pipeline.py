@@ -63,14 +63,57 @@ def _sweep(cfg: StudyConfig, executor=None):
     return bnd.sweep(rope, payload, cfg.threshold_deg, executor=executor)
 
 
+class Drawing:
+    """Where the study's figures are drawn: in this process as each stage ends, or, on a
+    pool of processes on this machine, as jobs beside the next stage's chunks (so no stage
+    waits for matplotlib). :meth:`wait` before anything reads them.
+
+    Parameters
+    ----------
+    executor : Executor, optional
+        Figures go to it when it is a process pool (``kind == "processes"``); a Dask
+        cluster's workers may not see this machine's files.
+    """
+
+    def __init__(self, executor=None):
+        self.executor = executor if getattr(executor, "kind", None) == "processes" else None
+        self.pending = []
+
+    def __call__(self, name: str, path, *args) -> None:
+        """Draw ``figures.FIGURES[name](*args)`` into ``path``."""
+        if self.executor is None:
+            figures.draw(name, str(path), *args)
+        else:
+            self.pending.append(self.executor.submit(figures.draw, name, str(path), *args))
+
+    def wait(self) -> None:
+        """Until every figure is written (and raise what a drawing raised)."""
+        pending, self.pending = self.pending, []
+        for job in pending:
+            job.result()
+
+    def abandon(self) -> None:
+        """Cancel the figures not started and let the running ones end (a failed run: its
+        directory is about to go)."""
+        pending, self.pending = self.pending, []
+        for job in pending:
+            job.cancel()
+        for job in pending:
+            try:
+                job.result()
+            except BaseException:  # noqa: BLE001 - the run's own error is the one to report
+                pass
+
+
 def _figdir(out: Path) -> Path:
     d = Path(out) / "figures"
     d.mkdir(exist_ok=True)
     return d
 
 
-def stage_boundary(cfg: StudyConfig, out, quiet=False, executor=None):
+def stage_boundary(cfg: StudyConfig, out, quiet=False, executor=None, draw=None):
     out = Path(out)
+    draw = draw or Drawing()
     with progress_bar("boundary", 3, quiet) as bar:
         result = _sweep(cfg, executor)
         bar(1)
@@ -88,14 +131,15 @@ def stage_boundary(cfg: StudyConfig, out, quiet=False, executor=None):
             "transition_rope_lengths_m": bnd.transition_points(result)[0].tolist(),
             "paper": {"valid_count": paper.VALID_COUNT, "constants": paper.BOUNDARY_CONSTANTS}})
         fd = _figdir(out)
-        figures.save(figures.boundary_map_figure(result, fit), fd / "boundary_map.png")
-        figures.save(figures.boundary_fit_figure(result, fit, bnd.transition_points(result),
-                                                 paper.BOUNDARY_CONSTANTS), fd / "boundary_fit.png")
+        draw("boundary_map_figure", fd / "boundary_map.png", result, fit)
+        draw("boundary_fit_figure", fd / "boundary_fit.png", result, fit,
+             bnd.transition_points(result), paper.BOUNDARY_CONSTANTS)
     return result, fit
 
 
-def stage_calibration(cfg: StudyConfig, out, result=None, quiet=False, executor=None):
+def stage_calibration(cfg: StudyConfig, out, result=None, quiet=False, executor=None, draw=None):
     out = Path(out)
+    draw = draw or Drawing()
     if result is None:
         result = _sweep(cfg, executor)
     l, lp = result.valid_configurations()
@@ -113,7 +157,7 @@ def stage_calibration(cfg: StudyConfig, out, result=None, quiet=False, executor=
     summary["naming"] = "a1, phi1 scale the higher mode (the paper's omega1); a2, phi2 the lower"
     write_json(out / "calibration.json", summary)
     fd = _figdir(out)
-    figures.save(figures.calibration_distribution_figure(cal), fd / "calibration_distribution.png")
+    draw("calibration_distribution_figure", fd / "calibration_distribution.png", cal)
     example = paper.FIG7_CONFIGURATION
     ex = build_plant("slender", np.array([example[0]]), length=np.array([example[1]]))
     t = sample_times()
@@ -121,13 +165,13 @@ def stage_calibration(cfg: StudyConfig, out, result=None, quiet=False, executor=
     ref = nonlinear_impulse_reference(ex, t)[0]
     raw = corrected_theta3(ex, np.array([[1, 1, 0, 0, 0, 1, 0.0]]), t)[0]
     corr = corrected_theta3(ex, cal.params[i:i + 1], t)[0]
-    figures.save(figures.calibration_example_figure(t, ref, raw, corr, *example),
-                 fd / "calibration_example.png")
+    draw("calibration_example_figure", fd / "calibration_example.png", t, ref, raw, corr, *example)
     return cal
 
 
-def stage_conditions(cfg: StudyConfig, out, factors, quiet=False, executor=None):
+def stage_conditions(cfg: StudyConfig, out, factors, quiet=False, executor=None, draw=None):
     out = Path(out)
+    draw = draw or Drawing()
     with progress_bar("conditions", len(cfg.conditions), quiet) as bar:
         res = run_conditions(cfg, factors, progress=bar, executor=executor)
     write_csv(out / "conditions.csv", res.rows)
@@ -138,16 +182,16 @@ def stage_conditions(cfg: StudyConfig, out, factors, quiet=False, executor=None)
     shown = [m for m in ("original", "zvd", "dual-zvd", "corrected-dual-zvd", "zvdd")
              if m in cfg.method_names()]
     for z in cfg.design_zetas:
-        figures.save(figures.conditions_figure(res, cfg.conditions, z, shown),
-                     fd / f"conditions_zeta{z:g}.png")
-        figures.save(figures.ranking_figure(res.rows, cfg.conditions, z, cfg.method_names()),
-                     fd / f"ranking_zeta{z:g}.png")
+        draw("conditions_figure", fd / f"conditions_zeta{z:g}.png", res, cfg.conditions, z, shown)
+        draw("ranking_figure", fd / f"ranking_zeta{z:g}.png", res.rows, cfg.conditions, z,
+             cfg.method_names())
     return res
 
 
 def stage_robustness(cfg: StudyConfig, out, factors, shapers_cache=None, quiet=False,
-                     executor=None):
+                     executor=None, draw=None):
     out = Path(out)
+    draw = draw or Drawing()
     with progress_bar("robustness", len(cfg.conditions), quiet) as bar:
         rob = run_robustness(cfg, factors, shapers_cache, progress=bar, executor=executor)
     write_csv(out / "robustness.csv", [r.csv_row() for r in rob.run_rows()])
@@ -158,9 +202,9 @@ def stage_robustness(cfg: StudyConfig, out, factors, shapers_cache=None, quiet=F
                  for z in cfg.design_zetas}})
     fd = _figdir(out)
     for z in cfg.design_zetas:
-        figures.save(figures.robustness_box_figure(rob, z, cfg.method_names()),
-                     fd / f"robustness_box_zeta{z:g}.png")
-        figures.save(figures.robustness_best_figure(rob, z), fd / f"robustness_best_zeta{z:g}.png")
+        draw("robustness_box_figure", fd / f"robustness_box_zeta{z:g}.png", rob, z,
+             cfg.method_names())
+        draw("robustness_best_figure", fd / f"robustness_best_zeta{z:g}.png", rob, z)
     return rob
 
 
@@ -184,15 +228,21 @@ def reproduce(cfg: StudyConfig, out, quiet=False, executor=None) -> dict:
     """
 
     out = Path(out)
-    result, fit = stage_boundary(cfg, out, quiet, executor)
-    cal = stage_calibration(cfg, out, result, quiet, executor)
-    factors = cal.frequency_factors()
-    res = stage_conditions(cfg, out, factors, quiet, executor)
-    rob = stage_robustness(cfg, out, factors, res.shapers, quiet, executor)
+    draw = Drawing(executor)  # figures beside the next stage's work
+    try:
+        result, fit = stage_boundary(cfg, out, quiet, executor, draw)
+        cal = stage_calibration(cfg, out, result, quiet, executor, draw)
+        factors = cal.frequency_factors()
+        res = stage_conditions(cfg, out, factors, quiet, executor, draw)
+        rob = stage_robustness(cfg, out, factors, res.shapers, quiet, executor, draw)
+        draw.wait()  # the report embeds them
+    except BaseException:
+        draw.abandon()
+        raise
     write_report(out, cfg, result, fit, cal, res, rob)
     return {"valid_count": result.valid_count, "calibration": cal.summary(),
             "averages": {z: res.averages(z) for z in cfg.design_zetas}}
 
 
-__all__ = ["BoundaryPoint", "CalibrationRow", "stage_boundary", "stage_calibration", "stage_conditions", "stage_robustness",
+__all__ = ["Drawing", "BoundaryPoint", "CalibrationRow", "stage_boundary", "stage_calibration", "stage_conditions", "stage_robustness",
            "reproduce"]
