@@ -247,26 +247,12 @@ def simulate_lanes(runs, dt: float = 0.01, max_phase_step: float = DEFAULT_PHASE
         One per run, or the error that run gives alone (a command that ends after
         ``t_end``, a swing that leaves the model).
     """
-    from .plants.kernel import (  # numba: compiled only when first used
-        integrate_lanes,
-        links_tag,
-    )
-
     dt = positive("dt", dt, allow_array=False)
     positive("max_phase_step", max_phase_step, allow_array=False)
     prepared, grids, lanes, n_links = _lane_grids(runs, dt, max_phase_step)
-    out = None
+    out, lane_off = None, None
     if lanes:
-        step_off = np.cumsum([0] + [g[0].size for g in grids])
-        out_off = np.cumsum([0] + [g[3].size for g in grids])
-        grid_of = np.array([lane[1] for lane in lanes])
-        lane_off = np.cumsum(np.concatenate([[0], [grids[g][3].size for g in grid_of]]))
-        out = integrate_lanes(
-            links_tag(n_links), np.ascontiguousarray(np.array([lane[0] for lane in lanes])),
-            grid_of, np.concatenate([g[0] for g in grids]), np.concatenate([g[1] for g in grids]),
-            np.ascontiguousarray(np.concatenate([g[2] for g in grids])), step_off,
-            np.concatenate([g[3] for g in grids]), np.concatenate([g[4] for g in grids]),
-            out_off, lane_off, RK_A, RK_B)
+        out, _, _, _, lane_off = _run_lanes(prepared, grids, lanes, n_links, True, None)
     results = []
     for item in prepared:
         if isinstance(item, ValueError):
@@ -448,40 +434,12 @@ def simulate_scores(runs, window: float, dt: float = 0.01,
         Arrays of each run's batch shape, rad; or the error the run gives (a window past
         ``t_end``, a swing that leaves the model).
     """
-    from .plants.kernel import (  # numba: compiled only when first used
-        links_tag,
-        score_lanes,
-    )
-
     window = positive("window", window, allow_array=False)
     dt = positive("dt", dt, allow_array=False)
     prepared, grids, lanes, n_links = _lane_grids(runs, dt, max_phase_step)
     if not lanes:
         return prepared
-    arms = np.empty((len(lanes), n_links))
-    after = np.empty((len(lanes), 2), dtype=np.int64)
-    for k, item in enumerate(prepared):
-        if isinstance(item, ValueError):
-            continue
-        crane, flat, shape, cmds, time, N, order = item
-        end = cmds[0].end_time
-        if time[-1] < end + window - 1e-9:
-            prepared[k] = ValueError(f"window must fit in the simulated time: it needs t_end >= "
-                                     f"{end + window:g} s (the run ends at {time[-1]:g} s)")
-            continue
-        mask = np.flatnonzero((time >= end - MERGE_TIME) & (time <= end + window + 1e-9))
-        rows = _centre_arms(flat)
-        for c in range(N):
-            arms[order[c]] = rows[c]
-            after[order[c]] = (mask[0], mask[-1])
-    step_off = np.cumsum([0] + [g[0].size for g in grids])
-    out_off = np.cumsum([0] + [g[3].size for g in grids])
-    peak, resid, bad = score_lanes(
-        links_tag(n_links), np.ascontiguousarray(np.array([lane[0] for lane in lanes])),
-        np.array([lane[1] for lane in lanes]), np.concatenate([g[0] for g in grids]),
-        np.concatenate([g[1] for g in grids]), np.ascontiguousarray(np.concatenate([g[2] for g in grids])),
-        step_off, np.concatenate([g[3] for g in grids]), np.concatenate([g[4] for g in grids]),
-        out_off, arms, after, RK_A, RK_B)
+    _, peak, resid, bad, _ = _run_lanes(prepared, grids, lanes, n_links, False, window)
     results = []
     for item in prepared:
         if isinstance(item, ValueError):
@@ -497,6 +455,47 @@ def simulate_scores(runs, window: float, dt: float = 0.01,
             continue
         results.append((peak[order].reshape(shape), resid[order].reshape(shape)))
     return results
+
+
+def _run_lanes(prepared, grids, lanes, n_links, keep, window):
+    """The lanes through the compiled kernel: (angles or an empty array, peak, residual,
+    first bad sample, each lane's first output column). With a residual ``window``, a run
+    whose output does not cover it is replaced by its error in ``prepared``."""
+    from .plants.kernel import (  # numba: compiled only when first used
+        integrate_lanes,
+        links_tag,
+    )
+
+    arms = np.zeros((len(lanes), n_links))
+    after = np.zeros((len(lanes), 2), dtype=np.int64)
+    after[:, 1] = -1
+    for k, item in enumerate(prepared):
+        if isinstance(item, ValueError):
+            continue
+        crane, flat, shape, cmds, time, N, order = item
+        rows = _centre_arms(flat)
+        if window is not None:
+            end = cmds[0].end_time
+            if time[-1] < end + window - 1e-9:
+                prepared[k] = ValueError(f"window must fit in the simulated time: it needs t_end "
+                                         f">= {end + window:g} s (the run ends at {time[-1]:g} s)")
+                continue
+            mask = np.flatnonzero((time >= end - MERGE_TIME) & (time <= end + window + 1e-9))
+        for c in range(N):
+            arms[order[c]] = rows[c]
+            if window is not None:
+                after[order[c]] = (mask[0], mask[-1])
+    step_off = np.cumsum([0] + [g[0].size for g in grids])
+    out_off = np.cumsum([0] + [g[3].size for g in grids])
+    grid_of = np.array([lane[1] for lane in lanes])
+    lane_off = np.cumsum(np.concatenate([[0], [grids[g][3].size for g in grid_of]]))
+    out, peak, resid, bad = integrate_lanes(
+        links_tag(n_links), np.ascontiguousarray(np.array([lane[0] for lane in lanes])), grid_of,
+        np.concatenate([g[0] for g in grids]), np.concatenate([g[1] for g in grids]),
+        np.ascontiguousarray(np.concatenate([g[2] for g in grids])), step_off,
+        np.concatenate([g[3] for g in grids]), np.concatenate([g[4] for g in grids]), out_off,
+        lane_off, keep, arms, after, RK_A, RK_B)
+    return out, peak, resid, bad, lane_off
 
 
 def _centre_arms(flat):

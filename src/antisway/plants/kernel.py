@@ -29,8 +29,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-__all__ = ["chain_accel", "chain_rhs_batch", "integrate_chain", "integrate_lanes", "score_lanes",
-           "links_tag"]
+__all__ = ["chain_accel", "chain_rhs_batch", "integrate_chain", "integrate_lanes", "links_tag"]
 
 
 @njit(cache=True, inline="always")
@@ -243,103 +242,30 @@ def links_tag(n: int) -> tuple:
 
 @njit(cache=True, parallel=True)
 def integrate_lanes(links, params, grid_of, step_h, fresh, u_tab, step_off, out_step, out_s,
-                    out_off, lane_off, A, B):
+                    out_off, lane_off, keep, arms, after, A, B):
     """:func:`integrate_chain` with every lane on a step grid of its own (fixed rope, still
-    air, from rest). Lane c runs grid ``g = grid_of[c]``: steps ``step_h[step_off[g]:step_off[g
-    + 1]]`` with inputs ``u_tab`` (rows of the same range, (total steps, n_st + 1)), outputs
-    at the local steps ``out_step`` and fractions ``out_s`` of ``out_off[g]:out_off[g + 1]``,
-    written from column ``lane_off[c]``. Each lane does exactly the arithmetic it would do
-    alone. Returns (n, total lane outputs)."""
+    air, from rest), each doing exactly the arithmetic it would do alone.
+
+    Lane c runs grid ``g = grid_of[c]``: steps ``step_h[step_off[g]:step_off[g + 1]]`` with
+    inputs ``u_tab`` (rows of the same range, (total steps, n_st + 1)), output samples at
+    the local steps ``out_step`` and fractions ``out_s`` of ``out_off[g]:out_off[g + 1]``.
+    With ``keep`` the link angles at the samples are written from column ``lane_off[c]``
+    of the first result, (n, lane_off[N]); without, that result is empty. Either way, at
+    every sample the angle theta3 of the lowest body's centre of mass seen from the trolley
+    (``arms[c]``, m: each link angle's arm in its position) is scored: its largest
+    magnitude over the run and over the samples ``after[c, 0] .. after[c, 1]`` (local
+    indices: the residual window), and the first sample where a link is past horizontal
+    or the state is not finite (-1: none).
+
+    Returns
+    -------
+    out (n, lane_off[N] or 0), peak (N,), residual (N,), first_bad (N,) int
+    """
     n = len(links)
     N = params.shape[0]
     n_st = B.size
     m = 2 * n
-    out = np.empty((n, lane_off[N]))
-    for c in prange(N):
-        P = params[c]
-        grid = grid_of[c]
-        work = np.empty((4 * n + 2, n))
-        K = np.empty((n_st, m))
-        y = np.zeros(m)
-        ys = np.empty(m)
-        th = np.empty(n)
-        om = np.empty(n)
-        y_new = np.empty(m)
-        f_new = np.empty(m)
-        acc = np.empty(n)
-        L0 = P[0]
-        k_out = out_off[grid]
-        k_end = out_off[grid + 1]
-        col = lane_off[c] - k_out
-        s0 = step_off[grid]
-        for s in range(step_off[grid + 1] - s0):
-            g = s0 + s
-            h = step_h[g]
-            for i in range(n_st + 1):
-                if i == 0 and not fresh[g]:
-                    for q in range(m):
-                        K[0, q] = f_new[q]
-                    continue
-                if i == n_st:
-                    for q in range(m):
-                        acc_q = y[q]
-                        for r in range(n_st):
-                            acc_q += B[r] * h * K[r, q]
-                        y_new[q] = acc_q
-                        ys[q] = acc_q
-                else:
-                    for q in range(m):
-                        acc_q = y[q]
-                        for r in range(i):
-                            acc_q += A[i, r] * h * K[r, q]
-                        ys[q] = acc_q
-                for q in range(n):
-                    th[q] = ys[q]
-                    om[q] = ys[n + q]
-                chain_accel(links, P, th, om, L0, 0.0, 0.0, u_tab[g, i], 0.0, work, acc)
-                if i < n_st:
-                    for q in range(n):
-                        K[i, q] = om[q]
-                        K[i, n + q] = acc[q]
-                else:
-                    for q in range(n):
-                        f_new[q] = om[q]
-                        f_new[n + q] = acc[q]
-            while k_out < k_end and out_step[k_out] == s:
-                x = out_s[k_out]
-                x2 = x * x
-                x3 = x2 * x
-                x4 = x3 * x
-                x5 = x4 * x
-                h0 = 1 - 10 * x3 + 15 * x4 - 6 * x5
-                h1 = x - 6 * x3 + 8 * x4 - 3 * x5
-                h2 = 0.5 * (x2 - 3 * x3 + 3 * x4 - x5)
-                h3 = 10 * x3 - 15 * x4 + 6 * x5
-                h4 = -4 * x3 + 7 * x4 - 3 * x5
-                h5 = 0.5 * (x3 - 2 * x4 + x5)
-                for q in range(n):
-                    out[q, col + k_out] = (y[q] * h0 + h * y[n + q] * h1 + h * h * K[0, n + q] * h2
-                                           + y_new[q] * h3 + h * y_new[n + q] * h4
-                                           + h * h * f_new[n + q] * h5)
-                k_out += 1
-            for q in range(m):
-                y[q] = y_new[q]
-    return out
-
-
-@njit(cache=True, parallel=True)
-def score_lanes(links, params, grid_of, step_h, fresh, u_tab, step_off, out_step, out_s,
-                out_off, arms, after, A, B):
-    """:func:`integrate_lanes` keeping only what a sweep scores: at every output sample the
-    angle theta3 of the lowest body's centre of mass seen from the trolley (``arms[c]``, m,
-    the arms of each link angle in its position), its largest magnitude over the run and
-    over the output samples ``after[c, 0] .. after[c, 1]`` (local indices: the residual
-    window), and the first sample where a link is past horizontal or the state is not
-    finite (-1: none). Returns (peak (N,), residual (N,), first_bad (N,) int)."""
-    n = len(links)
-    N = params.shape[0]
-    n_st = B.size
-    m = 2 * n
+    out = np.empty((n, lane_off[N] if keep else 0))
     peak = np.zeros(N)
     resid = np.zeros(N)
     first_bad = np.full(N, -1)
@@ -417,6 +343,9 @@ def score_lanes(links, params, grid_of, step_h, fresh, u_tab, step_off, out_step
                     if not (abs(v) < 0.5 * np.pi):  # past horizontal, or not finite
                         ok = False
                 local = k_out - k_first
+                if keep:
+                    for q in range(n):
+                        out[q, lane_off[c] + local] = th_out[q]
                 if not ok and bad < 0:
                     bad = local
                 X = 0.0
@@ -436,4 +365,4 @@ def score_lanes(links, params, grid_of, step_h, fresh, u_tab, step_off, out_step
         peak[c] = pk
         resid[c] = rs
         first_bad[c] = bad
-    return peak, resid, first_bad
+    return out, peak, resid, first_bad
