@@ -442,3 +442,25 @@ def test_through_drive_without_lag_is_the_exact_simulation():
     exact = np.degrees(np.max(metrics.residual_swing(r, 30.0)))
     assert got["exact_residual_deg"] == pytest.approx(exact, rel=1e-3)
     assert got["lag_s"] == 0.3 and got["arrival_delay_s"] > 0.0  # the lag makes it late
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--t-end", "nan"], "t_end must lie in"),
+    (["--t-end", "1e308"], "t_end must lie in"),
+    (["--t-end", "2"], "t_end must be >= the move's end"),
+    (["--target", "nan"], "target must lie in"),
+    (["--target", "inf"], "target must lie in"),
+    (["--rope", "nan"], "rope must be a finite length"),
+    (["--gust", "nan,1,1,1"], "gust force must lie in"),
+    (["--gust", "1000,inf,1,1"], "gust start must be >= 0"),
+    (["--hoist-to", "nan"], "hoist_to must lie in"),
+    (["--seed", "-1"], "seed"),
+])
+def test_cli_control_refuses_bad_numbers_in_one_line(tmp_path, capsys, args, message):
+    f = tmp_path / "c.toml"
+    f.write_text(BASE.replace("travel = 6.0", "travel = 6.0\nhoist_speed = 0.5\nhoist_accel = 0.25")
+                 .replace("rope_length = 11.0", "rope_length = { min = 8.0, max = 14.0 }")
+                 + "[control]\nfeedforward = 'shaper'\n")
+    assert main(["control", str(f)] + args) == 2
+    err = capsys.readouterr().err
+    assert message in err and len(err.strip().splitlines()) == 1 and "Traceback" not in err

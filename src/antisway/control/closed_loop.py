@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .._validate import positive
+from .._validate import count, positive
 from ..stepping import (
     N_STAGES,
     RK_A,
@@ -31,10 +31,12 @@ from .drive import Drive
 from .linear_model import point_arms
 from .sensors import Sensors, quantise
 
-__all__ = ["ClosedLoopResponse", "simulate_closed_loop"]
+__all__ = ["MAX_RUN_TIME", "ClosedLoopResponse", "simulate_closed_loop"]
 
 #: Phase advance of the fastest mode per integration step, rad (as the open-loop path).
 PHASE_STEP = 0.25
+#: Longest closed-loop run, s (its record holds a dozen arrays of lanes x samples).
+MAX_RUN_TIME = 3600.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -140,6 +142,9 @@ def simulate_closed_loop(crane, controller: SwayController, t_end: float, *, tar
     design = controller.design
     dt = design.dt
     t_end = positive("t_end", t_end, allow_array=False)
+    if t_end > MAX_RUN_TIME:
+        raise ValueError(f"t_end must lie in (0, {MAX_RUN_TIME:g}] s (got {t_end!r})")
+    seed = count("seed", seed, 0, 2**63 - 1)
     sensors = design.sensors if sensors is None else sensors
     if not isinstance(sensors, Sensors):
         raise ValueError(f"sensors must be an antisway.control.Sensors (got {type(sensors).__name__})")

@@ -10,7 +10,7 @@ from ..motion import HoistMove, TrapezoidalMove, shape
 from ..plan import plan_move
 from ..shapers import design_for_crane
 from ..wind import Wind
-from .closed_loop import simulate_closed_loop
+from .closed_loop import MAX_RUN_TIME, simulate_closed_loop
 from .design import Weights, design_feedback
 from .drive import Drive
 from .scenario import build_controller
@@ -179,7 +179,11 @@ def scenario(cf, *, target=None, rope=None, hoist_to=None, gust=None, sensor=Non
     """
     ctl = dict(cf.control or ())
     mode = ctl.get("mode", "both") if mode is None else mode
+    if t_end is not None and not (math.isfinite(t_end) and 0 < t_end <= MAX_RUN_TIME):
+        raise ValueError(f"t_end must lie in (0, {MAX_RUN_TIME:g}] s (got {t_end!r})")
     rope = cf.rope_nominal if rope is None else float(rope)
+    if not math.isfinite(rope):
+        raise ValueError(f"rope must be a finite length in m (got {rope!r})")
     if not cf.rope_min - 1e-9 <= rope <= cf.rope_max + 1e-9:
         raise ValueError(f"rope must lie in the crane's rope range [{cf.rope_min:g}, "
                          f"{cf.rope_max:g}] m (got {rope!r})")
@@ -203,6 +207,11 @@ def scenario(cf, *, target=None, rope=None, hoist_to=None, gust=None, sensor=Non
     ends = [command.end_time, hoist.end_time if hoist else 0.0,
             float(wind.breakpoints[-1]) if wind else 0.0]
     t_end = max(ends) + 15.0 if t_end is None else float(t_end)
+    if t_end > MAX_RUN_TIME:
+        raise ValueError(f"the run would last {t_end:.0f} s, more than {MAX_RUN_TIME:g} s: give a "
+                         "nearer target or a shorter --t-end")
+    if t_end < command.end_time:
+        raise ValueError(f"t_end must be >= the move's end {command.end_time:.3f} s (got {t_end!r})")
     drive = drive_of(cf) if lag is None else Drive(cf.v_max, cf.a_max, lag)
     sensors = sensors_of(cf, sensor)
     if sensors.sway is not None and (latency is not None or noise is not None):
