@@ -66,7 +66,7 @@ def scores(run, *, disturbed_until: float = 0.0, window: float = 5.0) -> dict:
     moving = np.abs(run.trolley - run.trolley[:, -1:]) > 1e-3
     arrival = np.where(moving.any(axis=1), t[np.minimum(
         t.size - np.argmax(moving[:, ::-1], axis=1), t.size - 1)], 0.0)
-    settle = settle_time(t, load_err, since=disturbed_until) - disturbed_until
+    settle = np.maximum(settle_time(t, load_err, since=disturbed_until) - disturbed_until, 0.0)
     return {"cycle_time_s": settle_time(t, load_err),
             "settling_time_s": settle,
             "arrival_s": arrival,
