@@ -183,6 +183,7 @@ def _lane_grids(runs, dt, max_phase_step):
     """Each run's step grids (shared by its cranes of similar frequency, as :func:`simulate`
     groups them) and lanes: (prepared runs or their errors, grids (h, fresh, u_tab, step,
     frac), lanes (kernel parameters, grid), number of links)."""
+    positive("max_phase_step", max_phase_step, allow_array=False)
     prepared, grids, lanes = [], [], []  # grids: (h, fresh, u_tab, step, frac); lanes: (params, grid)
     n_links = None
     for crane, command, t_end in runs:
@@ -205,17 +206,14 @@ def _lane_grids(runs, dt, max_phase_step):
         flat = crane.flat(shape)
         N = int(np.prod(shape, dtype=int))
         time = dt * np.arange(int(np.ceil(t_end / dt - 1e-9)) + 1)
-        bp, a_tab, j_tab = segment_table(cmds, float(time[-1]), [(), ()])
+        table = segment_table(cmds, float(time[-1]), [(), ()])
         w_max = flat.natural_frequencies().max(axis=-1)
         params = flat.kernel_parameters(None)
         order = np.empty(N, dtype=int)
         for idx in _frequency_groups(w_max):
-            seg, t0, h, fresh = step_grid(bp, max_phase_step / float(w_max[idx].max()))
-            tau = (t0 - bp[seg])[:, None] + RK_C_END[None, :] * h[:, None]
-            u_tab = a_tab[0, seg, None] + j_tab[0, seg, None] * tau
-            step = np.clip(np.searchsorted(t0, time, side="right") - 1, 0, t0.size - 1)
-            frac = (time - t0[step]) / h[step]
-            grids.append((h, fresh, u_tab, step, frac))
+            _, _, h, fresh, u_tab, step, frac = _group_steps(
+                table, max_phase_step / float(w_max[idx].max()), time)
+            grids.append((h, fresh, u_tab[0], step, frac))
             for c in idx:
                 order[c] = len(lanes)
                 lanes.append((params[c], len(grids) - 1))
@@ -248,7 +246,6 @@ def simulate_lanes(runs, dt: float = 0.01, max_phase_step: float = DEFAULT_PHASE
         ``t_end``, a swing that leaves the model).
     """
     dt = positive("dt", dt, allow_array=False)
-    positive("max_phase_step", max_phase_step, allow_array=False)
     prepared, grids, lanes, n_links = _lane_grids(runs, dt, max_phase_step)
     out, lane_off = None, None
     if lanes:
@@ -380,6 +377,19 @@ def _frequency_groups(w_max: np.ndarray, candidates: int = 16) -> list[np.ndarra
     return groups[::-1]
 
 
+def _group_steps(table, h_max, time):
+    """A group's steps on the segment table ``(bp, accel, jerk)``: (segment, start, length,
+    fresh) of each step (:func:`step_grid`), every command's acceleration at each stage
+    ``(n_cmd, S, N_STAGES + 1)``, and the step and fraction of every output time."""
+    bp, a_tab, j_tab = table
+    seg, t0, h, fresh = step_grid(bp, h_max)
+    tau = (t0 - bp[seg])[:, None] + RK_C_END[None, :] * h[:, None]
+    u_tab = np.ascontiguousarray(a_tab[:, seg, None] + j_tab[:, seg, None] * tau[None])
+    step = np.clip(np.searchsorted(t0, time, side="right") - 1, 0, t0.size - 1)
+    frac = (time - t0[step]) / h[step]
+    return seg, t0, h, fresh, u_tab, step, frac
+
+
 def _nonlinear(flat, table, cmd_index, time, y0, phase_step, hoist, wind, min_rope):
     from .plants.kernel import (  # numba: compiled only when first used
         integrate_chain,
@@ -395,14 +405,11 @@ def _nonlinear(flat, table, cmd_index, time, y0, phase_step, hoist, wind, min_ro
     w_max = probe.natural_frequencies().max(axis=-1)
     params_all = flat.kernel_parameters(None if wind is None else wind.center)
     for idx in _frequency_groups(w_max):
-        seg, t0, h, fresh = step_grid(bp, phase_step / float(w_max[idx].max()))
-        tau = (t0 - bp[seg])[:, None] + RK_C_END[None, :] * h[:, None]
-        u_tab = np.ascontiguousarray(a_tab[:, seg, None] + j_tab[:, seg, None] * tau[None])
+        seg, t0, h, fresh, u_tab, step, frac = _group_steps(table, phase_step / float(w_max[idx].max()),
+                                                            time)
         t_stage = t0[:, None] + RK_C_END[None, :] * h[:, None]
         wind_tab = np.zeros(t_stage.shape) if wind is None else np.ascontiguousarray(wind.at(t_stage))
         hoist_tab = np.zeros((1, 1, 3)) if hoist is None else hoist_tables(hoist, bp, seg, t0, h)
-        step = np.clip(np.searchsorted(t0, time, side="right") - 1, 0, t0.size - 1)
-        frac = (time - t0[step]) / h[step]
         out[idx] = integrate_chain(links_tag(n), np.ascontiguousarray(params_all[idx]),
                                    np.ascontiguousarray(y0[idx]), h, fresh, u_tab,
                                    np.ascontiguousarray(cmd_index[idx]), hoist_tab,

@@ -63,8 +63,11 @@ class Reference:
         z = np.zeros(n_samples)
         return cls(z, np.full(n_samples, float(target)), z.copy(), float(target))
 
-    def _at(self, arr, k):
-        return arr[k] if k < arr.size else arr[-1]
+    @staticmethod
+    def at(values, k):
+        """``values`` (one of the reference's arrays) at sample(s) ``k``, held at its last
+        value past the end."""
+        return values[np.minimum(k, values.size - 1)]
 
 
 class SwayController:
@@ -151,9 +154,9 @@ class SwayController:
         self.rope = np.where(rope_ok, rope, self.rope)
         x_ok = np.isfinite(trolley)
         status |= np.where(x_ok, 0, STATUS["trolley_invalid"])
-        alpha_ref = (ref._at(ref.setpoint, k) - (ref._at(ref.setpoint, k - 1) if k else 0.0)) / d.dt
+        alpha_ref = (ref.at(ref.setpoint, k) - (ref.at(ref.setpoint, k - 1) if k else 0.0)) / d.dt
         if self.mode == "feedforward":
-            r_new = d.drive.ramp(self.r, np.full(self.N, ref._at(ref.setpoint, k)), d.dt)
+            r_new = d.drive.ramp(self.r, np.full(self.N, ref.at(ref.setpoint, k)), d.dt)
             self.r = r_new
             self.k += 1
             return r_new, status
@@ -161,7 +164,7 @@ class SwayController:
             self._tab, self._tab_rope = d.at(self.rope), self.rope.copy()
         tab = self.tab = self._tab
         H = len(self._hist)
-        dy = np.where(x_ok, trolley - ref._at(ref.trolley, k), np.nan)
+        dy = np.where(x_ok, trolley - ref.at(ref.trolley, k), np.nan)
         self._hist[k % H] = {"z": self.z, "P": self.P, "dy": dy, "tab": tab, "du": None}
         self.sway_age += 1
         if frame is not None and 0 <= k - frame[0] < H and self._hist[frame[0] % H] is not None:
@@ -173,7 +176,7 @@ class SwayController:
             z, P = self._update_trolley(h["z"], h["P"], h["dy"])
             row = np.zeros((self.N, d.n_states + 1))
             row[:, :d.n_links] = h["tab"]["sway_arms"]
-            ds = np.where(valid, values - ref._at(ref.sway, j), 0.0)
+            ds = np.where(valid, values - ref.at(ref.sway, j), 0.0)
             z, P = _update(z, P, row, ds, d.sensors.sway.variance, valid)
             self.sway_age = np.where(valid, k - j, self.sway_age)
             for i in range(j + 1, k + 1):

@@ -127,7 +127,9 @@ def through_drive(cf, crane, command, spread=(0.0, 0.0), window: float = 30.0) -
     t_end = command.end_time + window
     out = {"lag_s": drive.lag}
     for key, d in (("residual_deg", drive), ("exact_residual_deg", Drive(cf.v_max, cf.a_max, 0.0))):
-        ff = build_controller(cf.crane, (cf.rope_min, cf.rope_max), crane, d, Sensors(), cf.sample_time,
+        # the feedforward alone: its design's one rope length is never used for feedback
+        rope = float(crane.rope_length)
+        ff = build_controller(cf.crane, (rope, rope), crane, d, Sensors(), cf.sample_time,
                               command, t_end, mode="feedforward")
         r = simulate_closed_loop(plants, ff, t_end, drive=d, rope_error=rf)
         tail = r.time >= command.end_time + 5.0 * max(d.lag, cf.sample_time)

@@ -114,8 +114,8 @@ class MpcController(SwayController):
         ref = self.reference
         N, b, dt = self.blocks, self.block, d.dt
         samples = np.arange(k, k + N * b)
-        sp = np.asarray([ref._at(ref.setpoint, i) for i in samples])
-        prev = np.concatenate([[ref._at(ref.setpoint, k - 1) if k else 0.0], sp[:-1]])
+        sp = ref.at(ref.setpoint, samples)
+        prev = np.concatenate([[ref.at(ref.setpoint, k - 1) if k else 0.0], sp[:-1]])
         a_ref = ((sp - prev) / dt).reshape(N, b).mean(axis=1)
         lo_a, hi_a = -d.drive.a_max - a_ref, d.drive.a_max - a_ref
         drift = np.cumsum(a_ref) * b * dt

@@ -5,6 +5,7 @@ transactional output directory (see :mod:`.output`).
 """
 from __future__ import annotations
 
+from concurrent.futures import wait as wait_for
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -93,16 +94,12 @@ class Drawing:
             job.result()
 
     def abandon(self) -> None:
-        """Cancel the figures not started and let the running ones end (a failed run: its
-        directory is about to go)."""
+        """Cancel the figures not started and wait for the running ones (a failed run: its
+        directory is about to go; its own error is the one to report)."""
         pending, self.pending = self.pending, []
         for job in pending:
             job.cancel()
-        for job in pending:
-            try:
-                job.result()
-            except BaseException:  # noqa: BLE001 - the run's own error is the one to report
-                pass
+        wait_for(pending)
 
 
 def _figdir(out: Path) -> Path:
