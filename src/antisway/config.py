@@ -259,7 +259,7 @@ SECTIONS = {
     "sensor": ("kind", "point", "noise", "quantum", "period", "latency", "dropout",
                "trolley_noise", "trolley_quantum", "rope_quantum"),
     "control": ("mode", "feedforward", "controller", "plan_tolerance_deg", "load_m", "load_speed_m_s", "link_rate", "force_rate_n",
-                "model_accel", "drive_accel", "table_points"),
+                "model_accel", "drive_accel", "table_points", "runway_min", "runway_max", "rope_source"),
     # read by antisway.sweep (antisway sweep); checked here only for unknown keys
     "sweep": ("rope", "payload", "hook_mass", "travel", "speed", "shaper", "spread",
               "samples", "seed", "chunk", "window"),
@@ -416,9 +416,11 @@ _SENSOR_CHOICES = {"kind": ("offset", "angle", "none"), "point": ("hook", "top",
 _CONTROL_RANGES = {"plan_tolerance_deg": (0.0, 10.0, True), "load_m": (0.0, 100.0, True), "load_speed_m_s": (0.0, 100.0, True),
                    "link_rate": (0.0, 100.0, True), "force_rate_n": (0.0, 1e9, True),
                    "model_accel": (0.0, 100.0, True), "drive_accel": (0.0, 100.0, True),
-                   "table_points": (2, 64, False)}
+                   "table_points": (2, 64, False), "runway_min": (-1e5, 1e5, False),
+                   "runway_max": (-1e5, 1e5, False)}
 _CONTROL_CHOICES = {"mode": ("both", "feedback", "feedforward"),
-                    "feedforward": ("plan", "shaper"), "controller": ("lqr", "mpc")}
+                    "feedforward": ("plan", "shaper"), "controller": ("lqr", "mpc"),
+                    "rope_source": ("planned", "measured")}
 
 
 def _choices_and_numbers(section, sec, ranges, choices):

@@ -8,9 +8,11 @@ import numpy as np
 
 from ..config import load
 from ..constants import STANDARD_GRAVITY
+from ..control.from_file import runtime_design_of
 from ..design import design_summary
 from ..design_report import write_design_report
 from ..export_c import export_c
+from ..export_control import export_control
 from ..files import MAX_LOG_FILE, check_target, read_limited, transactional_dir
 from ..identify import correction_factors, identify_log
 from ..logs import read_log
@@ -53,10 +55,18 @@ def cmd_design(args) -> int:
 
 def cmd_export(args) -> int:
     cf = load(args.config)
+    rd = runtime_design_of(cf) if cf.control is not None else None
     with transactional_dir(args.out, args.force) as tmp:
         facts = export_c(cf, tmp)
+        if rd is not None:
+            facts["files"] += export_control(rd, tmp, cf.name or "a crane")
     print(f"wrote {', '.join(facts['files'])} to {args.out}/ ({facts['taps']} taps, "
           f"{facts['table_points']}-point rope table, history {facts['history']} samples)")
+    if rd is not None:
+        print(f"runtime controller: {rd.design.ropes.size}-point feedback table over "
+              f"{rd.rope_range[0]:g}-{rd.rope_range[1]:g} m, runway {rd.runway[0]:g}-{rd.runway[1]:g} m, "
+              f"{'sway sensor' if rd.design.sensors.sway is not None else 'encoders only'}; "
+              f"profile limits / {rd.speed_factor:.3f} while hoisting")
     return 0
 
 

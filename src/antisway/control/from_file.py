@@ -6,6 +6,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from ..design import following_modes
 from ..motion import HoistMove, TrapezoidalMove, shape
 from ..plan import plan_move
 from ..shapers import design_for_crane
@@ -13,11 +14,12 @@ from ..wind import Wind
 from .closed_loop import MAX_RUN_TIME, simulate_closed_loop
 from .design import Weights, design_feedback
 from .drive import Drive
+from .runtime import RuntimeDesign, hoist_margins
 from .scenario import build_controller
 from .scores import scores
 from .sensors import Sensors, SwaySensor
 
-__all__ = ["Scenario", "through_drive", "feedforward_of", "drive_of", "sensors_of", "weights_of", "gust_wind", "scenario", "run"]
+__all__ = ["runtime_design_of", "Scenario", "through_drive", "feedforward_of", "drive_of", "sensors_of", "weights_of", "gust_wind", "scenario", "run"]
 
 #: Box corners checked by ``--box``: (rope, payload) factors times the file's spread.
 BOX_CORNERS = ((0.0, 0.0), (-1.0, -1.0), (-1.0, 1.0), (1.0, -1.0), (1.0, 1.0))
@@ -239,3 +241,40 @@ def run(sc: Scenario, seed: int = 0):
     r = simulate_closed_loop(sc.plants, sc.controller, sc.t_end, hoist=sc.hoist, wind=sc.wind,
                              rope_error=sc.rope_error, seed=seed)
     return r, scores(r, disturbed_until=sc.disturbed_until)
+
+
+def runtime_design_of(cf, sensor: str | None = None, rope_source: str | None = None,
+                      design=None) -> RuntimeDesign:
+    """The runtime controller's design for a crane file: the feedback tables of
+    ``[control]``, the rope-following shaper of ``[design]``, the runway of ``[control]``
+    (default ``[0, travel]``) and the hoist limits of ``[drive]``.
+
+    Parameters
+    ----------
+    cf : CraneFile
+    sensor : str, optional
+        Sway sensor kind override (``"none"``: encoders only).
+    rope_source : {"planned", "measured"}, optional
+        Default ``[control] rope_source``, else ``"planned"``.
+    design : ControlDesign, optional
+        Reuse the feedback tables (the same sensors).
+    """
+    ctl = dict(cf.control or ())
+    sensors = sensors_of(cf, sensor)
+    if design is None:
+        design = design_feedback(cf.crane, (cf.rope_min, cf.rope_max), drive_of(cf), sensors,
+                                 cf.sample_time, weights_of(cf), int(ctl.get("table_points", 8)))
+    modes = following_modes(cf)
+    runway = (float(ctl.get("runway_min", min(0.0, cf.travel))),
+              float(ctl.get("runway_max", max(0.0, cf.travel))))
+    if not runway[0] < runway[1]:
+        raise ValueError(f"control.runway_min must be < control.runway_max (got {runway})")
+    hv = cf.hoist_speed or 0.0
+    ha = cf.hoist_accel or 0.0
+    if hv <= 0 or ha <= 0:
+        hv = ha = 0.0
+    fv, fa = hoist_margins(modes, hv, (cf.rope_min, cf.rope_max))
+    sway = sensors.sway
+    sway_max = 0.5 * cf.rope_max if sway is None or sway.kind == "offset" else 0.6
+    return RuntimeDesign(design, modes, runway, (cf.rope_min, cf.rope_max), hv, ha, fv, fa,
+                         rope_source or ctl.get("rope_source", "planned"), sway_max=sway_max)

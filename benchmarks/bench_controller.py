@@ -1,0 +1,123 @@
+"""The C runtime controller over a long simulated shift: per-sample time against the sample.
+
+A shift of random targets in the runway (0-30 m) with random hoisting (4-18 m) and
+random gusts (up to 1 kN) runs in closed loop on the nonlinear chain of the example
+gantry, the controller being the generated C (hook camera, drive lag 0.2 s). Its
+inputs, sample by sample, are then replayed through a C harness compiled with the same
+flags, which times every call of ``antisway_ctl_step`` (CLOCK_MONOTONIC) and reports
+the median, p99.9 and max against the 10 ms sample. The shift's own record is printed
+too: arrivals, the load after each stop, and the time against the rigid-body move and
+the planned move of each distance.
+
+    python benchmarks/bench_controller.py [cycles]      (default 200)
+"""
+import ctypes
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from antisway.c_controller import C_FLAGS, _In, build_c_controller, compiler
+from antisway.config import parse
+from antisway.control.from_file import runtime_design_of
+from antisway.control.shift import run_shift
+from antisway.plan import plan_move
+
+CYCLES = int(sys.argv[1]) if len(sys.argv) > 1 else 200
+ROOT = Path(__file__).resolve().parents[1]
+
+HARNESS = r"""
+#include <stdio.h>
+#include <stdlib.h>
+#include <time.h>
+#include "antisway_control.h"
+int main(int argc, char **argv)
+{
+    FILE *f = fopen(argv[1], "rb"), *g;
+    long n, i;
+    antisway_ctl_in *in;
+    double *ns;
+    static antisway_ctl c;
+    antisway_ctl_out out;
+    (void)argc;
+    fseek(f, 0, SEEK_END); n = ftell(f) / (long)sizeof(antisway_ctl_in); fseek(f, 0, SEEK_SET);
+    in = malloc((size_t)n * sizeof *in); ns = malloc((size_t)n * sizeof *ns);
+    if (fread(in, sizeof *in, (size_t)n, f) != (size_t)n) return 1;
+    fclose(f);
+    antisway_ctl_init(&c, atof(argv[3]), atof(argv[4]));
+    for (i = 0; i < n; i++) {
+        struct timespec a, b;
+        clock_gettime(CLOCK_MONOTONIC, &a);
+        antisway_ctl_step(&c, &in[i], &out);
+        clock_gettime(CLOCK_MONOTONIC, &b);
+        ns[i] = (double)(b.tv_sec - a.tv_sec) * 1e9 + (double)(b.tv_nsec - a.tv_nsec);
+    }
+    g = fopen(argv[2], "wb");
+    fwrite(ns, sizeof *ns, (size_t)n, g);
+    fclose(g);
+    return 0;
+}
+"""
+
+
+def main():
+    if compiler() is None:
+        print("no C compiler on PATH")
+        return 1
+    cf = parse((ROOT / "examples" / "gantry-hoisting.toml").read_text())
+    rd = runtime_design_of(cf)
+    dt = rd.dt
+    start = (0.0, 11.0)
+    with tempfile.TemporaryDirectory() as tmp:
+        make = build_c_controller(cf, rd, tmp)
+        inputs = []
+        res = run_shift(cf.crane, make, rd, CYCLES, seed=7, start=start, gust_n=1000.0,
+                        inputs=inputs)
+        arr = (_In * len(inputs))()
+        for i, inp in enumerate(inputs):
+            for name, _ in _In._fields_:
+                setattr(arr[i], name, getattr(inp, name))
+        (Path(tmp) / "inputs.bin").write_bytes(bytes(arr))
+        (Path(tmp) / "harness.c").write_text(HARNESS)
+        exe = Path(tmp) / "harness"
+        # _POSIX_C_SOURCE for clock_gettime under -std=c99; the controller's own flags
+        subprocess.run([compiler(), *C_FLAGS, "-D_POSIX_C_SOURCE=199309L", "-o", str(exe),
+                        str(Path(tmp) / "harness.c"), str(Path(tmp) / "antisway_control.c"),
+                        str(Path(tmp) / "antisway_shaper.c"), "-lm"], check=True)
+        subprocess.run([str(exe), str(Path(tmp) / "inputs.bin"), str(Path(tmp) / "ns.bin"),
+                        repr(start[0]), repr(start[1])], check=True)
+        ns = np.frombuffer((Path(tmp) / "ns.bin").read_bytes(), dtype=np.float64)
+    assert ctypes.sizeof(_In) * len(inputs) == len(bytes(arr))
+    us = ns / 1e3
+    limit_us = dt * 1e6
+    print(f"shift: {CYCLES} targets, {res.samples} samples ({res.samples * dt / 3600:.2f} h of crane time)")
+    print(f"per-sample time of antisway_ctl_step: median {np.median(us):.2f} us, "
+          f"p99.9 {np.percentile(us, 99.9):.2f} us, max {us.max():.2f} us; "
+          f"max / sample time = {us.max() / limit_us:.4f} (target <= 0.10)")
+    ok = np.abs(res.arrival_error) <= 1e-3
+    print(f"arrivals within 1 mm: {int(ok.sum())} / {CYCLES} (worst {np.nanmax(np.abs(res.arrival_error)) * 1e3:.3f} mm)")
+    settled = np.isfinite(res.settle_time)
+    print(f"load within +-50 mm after the stop: {int(settled.sum())} / {CYCLES}; "
+          f"largest load offset after arrival {res.load_error.max():.3f} m (median {np.median(res.load_error):.3f})")
+    print(f"peak set-point {res.peak_speed:.4f} m/s (v_max {rd.design.drive.v_max:g}), peak step "
+          f"{res.peak_step / dt:.4f} m/s^2 (a_max {rd.design.drive.a_max:g})")
+    # the planned move of each distance, interpolated from plans at a few distances (nominal rope)
+    dists = np.array([2.0, 5.0, 10.0, 15.0, 20.0, 25.0, 30.0])
+    opts = cf.plan_options()
+    durations = np.array([plan_move(cf.crane(), float(d), cf.v_max, cf.a_max, sample_time=dt,
+                                    spread=(cf.rope_uncertainty, cf.payload_uncertainty),
+                                    **opts).duration for d in dists])
+    prev = np.concatenate([[start[0]], res.targets[:-1]])
+    planned = np.interp(np.abs(res.targets - prev), np.concatenate([[0.0], dists]),
+                        np.concatenate([[0.0], durations]))
+    total = float(np.nansum(res.arrival_time))
+    print(f"total time to arrival {total:.0f} s; rigid-body moves {res.rigid_time.sum():.0f} s "
+          f"(ratio {total / res.rigid_time.sum():.3f}); planned moves (0.1 deg over the box, "
+          f"nominal rope) {planned.sum():.0f} s (ratio {total / planned.sum():.3f})")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,105 @@
+"""The generated C runtime controller, compiled and called from Python (ctypes).
+
+:func:`build_c_controller` writes the shaper and controller sources of a crane file,
+compiles antisway's own C with ``-std=c99 -Wall -Wextra -Werror -pedantic`` (and no
+fused multiply-adds, so that it rounds as Python does) into a shared library, and returns a factory of :class:`CController`, whose ``step`` takes the
+same :class:`~antisway.control.runtime.Inputs` as the Python controller.
+"""
+from __future__ import annotations
+
+import ctypes
+import shutil
+import subprocess
+from pathlib import Path
+
+from .control.runtime import Inputs, RuntimeDesign
+from .export_c import export_c
+from .export_control import export_control
+
+__all__ = ["C_FLAGS", "CController", "build_c_controller", "compiler"]
+
+#: Flags antisway's own generated C must compile under.
+C_FLAGS = ("-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-O2", "-ffp-contract=off")
+
+_SIZE = """#include "antisway_control.h"
+unsigned long antisway_ctl_sizeof(void) { return (unsigned long)sizeof(antisway_ctl); }
+"""
+
+
+class _In(ctypes.Structure):
+    _fields_ = [("trolley", ctypes.c_double), ("rope", ctypes.c_double),
+                ("sway", ctypes.c_double), ("sway_age", ctypes.c_int), ("mode", ctypes.c_int),
+                ("target", ctypes.c_double), ("speed", ctypes.c_double),
+                ("hoist_mode", ctypes.c_int), ("hoist_target", ctypes.c_double),
+                ("hoist_speed", ctypes.c_double), ("stop", ctypes.c_int),
+                ("v_max", ctypes.c_double), ("a_max", ctypes.c_double)]
+
+
+class _Out(ctypes.Structure):
+    _fields_ = [("trolley_setpoint", ctypes.c_double), ("hoist_setpoint", ctypes.c_double),
+                ("status", ctypes.c_long)]
+
+
+def compiler() -> str | None:
+    """The C compiler on PATH (cc or gcc), or None."""
+    return shutil.which("cc") or shutil.which("gcc")
+
+
+class CController:
+    """One crane's C controller: ``step(Inputs) -> (trolley m/s, hoist m/s, status)``."""
+
+    def __init__(self, lib, trolley: float, rope: float):
+        self._lib = lib
+        self._buf = ctypes.create_string_buffer(int(lib.antisway_ctl_sizeof()))
+        if lib.antisway_ctl_init(self._buf, ctypes.c_double(trolley), ctypes.c_double(rope)) != 0:
+            raise ValueError(f"the first readings must be finite (trolley {trolley!r} m, rope {rope!r} m)")
+        self._in, self._out = _In(), _Out()
+
+    def step(self, inp: Inputs):
+        i = self._in
+        for name, _ in _In._fields_:
+            setattr(i, name, getattr(inp, name))
+        self._lib.antisway_ctl_step(self._buf, ctypes.byref(i), ctypes.byref(self._out))
+        return self._out.trolley_setpoint, self._out.hoist_setpoint, int(self._out.status)
+
+
+def build_c_controller(cf, rd: RuntimeDesign, work_dir):
+    """Generate, compile and load the C controller of ``cf`` with design ``rd``.
+
+    Parameters
+    ----------
+    cf : CraneFile
+    rd : RuntimeDesign
+    work_dir : str or Path
+        An existing directory for the sources and the library.
+
+    Returns
+    -------
+    callable
+        ``make(trolley, rope) -> CController``.
+
+    Raises
+    ------
+    RuntimeError
+        No C compiler, or the code does not compile (the compiler's message).
+    """
+    cc = compiler()
+    if cc is None:
+        raise RuntimeError("no C compiler (cc or gcc) on PATH")
+    out = Path(work_dir)
+    export_c(cf, out)
+    export_control(rd, out, cf.name or "a crane")
+    (out / "sizeof.c").write_text(_SIZE)
+    lib = out / "libantisway_control.so"
+    cmd = [cc, *C_FLAGS, "-fPIC", "-shared", "-o", str(lib), str(out / "antisway_shaper.c"),
+           str(out / "antisway_control.c"), str(out / "sizeof.c"), "-lm"]
+    res = subprocess.run(cmd, capture_output=True, text=True)
+    if res.returncode != 0:
+        raise RuntimeError(f"the generated C does not compile:\n{res.stderr}")
+    handle = ctypes.CDLL(str(lib))
+    handle.antisway_ctl_sizeof.restype = ctypes.c_ulong
+    handle.antisway_ctl_init.restype = ctypes.c_int
+    handle.antisway_ctl_init.argtypes = [ctypes.c_void_p, ctypes.c_double, ctypes.c_double]
+    handle.antisway_ctl_step.restype = None
+    handle.antisway_ctl_step.argtypes = [ctypes.c_void_p, ctypes.POINTER(_In), ctypes.POINTER(_Out)]
+    return lambda trolley, rope: CController(handle, trolley, rope)

@@ -1,0 +1,703 @@
+"""The controller that runs on the drive: any target, exact arrival, faults with status codes.
+
+One crane, stepped once per sample. Each sample it takes the encoder readings, the sway
+sensor's frame when one arrives, and the operator's commands (a target or a joystick
+speed for the trolley, a target or a speed for the hoist, a stop request, the limits in
+force), and returns the trolley's and the hoist's velocity set-points and a status word.
+The same arithmetic is generated as C99 by :mod:`antisway.export_control`.
+
+How it moves. A rigid-body profile (:class:`~antisway.control.profile.Profile`, planned
+again whenever the target or the limits change, from its state then) gives a position
+``S`` per sample. The rope-following shaper (:class:`~antisway.shapers.following.
+FollowingStream`) shapes that *position*, its impulses spaced in phase along the rope the
+controller plans (or measures): ``X = sum_i w_i S(tau_i)``, the weights summing to 1. The
+set-point sent is the forward difference ``r_k = (X_{k+1} - X_k) / dt``. The drive's
+ramp makes the trolley travel ``(r_{k-1} + r_k) dt / 2`` over sample k, and a lag keeps
+the integral of speed, so the sum telescopes: the trolley ends exactly at ``X_end =
+S_end``, the target, whatever the rope did on the way. Shaping speed would lose travel
+while the rope moves (the delays change under the input); shaping position cannot.
+
+What that costs. While the rope shortens, ``tau_i`` runs faster than time and the
+shaped speed exceeds the profile's; the profile's limits are scaled down by factors
+worked out over the hoisting range (:func:`runtime_design`) whenever the hoist moves
+during a move, so that the set-point stays within the drive's limits. A final stage
+holds ``|r| <= v_max`` and ``|r_k - r_{k-1}| <= a_max dt`` in every case; if it ever
+acts (status ``limited``) the position is closed afterwards by the feedback.
+
+Feedback. A Kalman filter (the design's tables over rope length, a wind force state,
+delayed frames fused at their capture time, exactly as in :class:`~antisway.control.
+controller.SwayController`) runs every sample. When the move is over (the profile at
+rest and the shaper drained) the scheduled LQR acts toward rest at the target: with a
+sway sensor it damps what the feedforward left and rejects a gust; without one it acts
+on the model's prediction alone.
+
+Faults, each a status bit (:data:`RUNTIME_STATUS`):
+
+* trolley encoder NaN, off the runway or frozen (unchanged while the commands moved it
+  ``frozen_travel``): the observer runs on the drive model; after ``position_timeout``
+  the controller stops, shaped, and resumes when the encoder is good again;
+* rope encoder NaN, out of range, frozen, or jumping more than ``rope_jump`` from the
+  hoist's prediction: the prediction is used instead (a jump that persists
+  ``rope_resync`` s is taken as the new length);
+* sway frame NaN, out of range, frozen or too late: ignored; no frame for a period plus
+  the latency: ``sway_lost``, the observer runs on the model; a new frame recovers;
+* target or hoist target off the runway or rope range, or not finite: rejected, the
+  previous one kept;
+* ``stop = 1``: the profile brakes at the limits, shaped (sway-free, one shaper length
+  longer); ``stop = 2``: the set-point ramps to zero at ``a_max`` now. Neither reverses
+  the move; the hoist ramps to rest too;
+* new limits: taken if within the design's (the profile re-planned), else rejected; a
+  speed above a lowered ``v_max`` ramps down at ``a_max``.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..shapers.following import FollowingModes, FollowingStream
+from .design import ControlDesign, interpolation
+from .profile import Profile, follow_speed
+
+__all__ = ["RUNTIME_STATUS", "TARGET", "OPERATOR", "RuntimeDesign", "Inputs", "RuntimeController",
+           "hoist_margins"]
+
+#: Status bits of the runtime controller (those shared with the sway feedback keep their values).
+RUNTIME_STATUS = {"ok": 0, "sway_lost": 1, "trolley_invalid": 2, "rope_invalid": 4,
+                  "sway_invalid": 8, "rope_jump": 32, "trolley_frozen": 64,
+                  "target_rejected": 128, "hoist_rejected": 256, "stopping": 512,
+                  "limits_changed": 1024, "limits_rejected": 2048, "limited": 4096,
+                  "arrived": 8192, "fault_stop": 16384, "engaged": 32768,
+                  "acting": 65536}
+#: Trolley modes.
+TARGET, OPERATOR = 0, 1
+
+
+@dataclass(frozen=True, eq=False)
+class RuntimeDesign:
+    """Everything the runtime controller is built from (and the C code holds as constants).
+
+    Parameters
+    ----------
+    design : ControlDesign
+        Observer and regulator tables, drive, sensors, sample time.
+    modes : FollowingModes
+        The shaper's modes over rope length.
+    runway : (float, float)
+        Where the trolley may go, m.
+    rope_range : (float, float)
+        Where the hoist may go, m.
+    hoist_v, hoist_a : float
+        Hoist limits, m/s, m/s^2 (0: the hoist is not commanded).
+    speed_factor, accel_factor : float
+        Division of the profile's speed and acceleration limits while the hoist moves (>= 1).
+    rope_source : {"planned", "measured"}
+        The rope the shaper follows: the hoist profile it commands, or the encoder.
+    frozen_travel : float
+        Commanded travel with an unchanged encoder reading that marks it frozen, m.
+    position_timeout : float
+        How long the trolley may go unmeasured before a stop, s.
+    rope_jump : float
+        Largest accepted difference of a rope reading from the prediction, m.
+    rope_resync : float
+        How long a jumped rope reading must persist to be taken, s.
+    sway_max : float
+        Largest plausible sway reading (m, or rad for an angle sensor).
+    frozen_frames : int
+        Identical sway frames in a row that mark the sensor frozen (0: not checked).
+    arrive_tol : float
+        Trolley error under which it is ``arrived``, m.
+    feedback : {"sensor", "always", "never"}
+        When the regulator acts after a move: only with a sway sensor fitted (without one
+        the feedforward's exact arrival is left alone), always (on the model's prediction
+        when there is no sensor), or never.
+    act_above, act_below : float
+        The regulator starts when the swing the sway sensor sees at rest (amplitude, from
+        the variance of the frames over one period less the sensor's noise) exceeds
+        ``act_above`` and hands back below ``act_below``; the feedforward then makes up,
+        shaped, whatever the regulator left of the position (so the trolley ends exactly on
+        target and does not hunt on sensor noise at standstill), m.
+    """
+
+    design: ControlDesign
+    modes: FollowingModes
+    runway: tuple
+    rope_range: tuple
+    hoist_v: float
+    hoist_a: float
+    speed_factor: float = 1.0
+    accel_factor: float = 1.0
+    rope_source: str = "planned"
+    frozen_travel: float = 0.02
+    position_timeout: float = 0.5
+    rope_jump: float = 0.05
+    rope_resync: float = 0.5
+    sway_max: float = 3.0
+    frozen_frames: int = 20
+    arrive_tol: float = 1e-3
+    feedback: str = "sensor"
+    act_above: float = 0.05
+    act_below: float = 0.02
+
+    @property
+    def dt(self) -> float:
+        return self.design.dt
+
+    @property
+    def window_frames(self) -> int:
+        """Sway frames held to judge the swing: one period at the longest rope."""
+        sway = self.design.sensors.sway
+        if sway is None:
+            return 1
+        slowest = float(np.min(self.modes.omegas[:, 0]))
+        return int(math.ceil(2.0 * math.pi / slowest / (sway.frame_samples(self.dt) * self.dt))) + 1
+
+    @property
+    def settle_samples(self) -> int:
+        """Samples after the profile stops until the shaper has drained (at the longest rope)."""
+        return self.modes.longest_delay(self.design.dt) + 2
+
+
+def hoist_margins(modes: FollowingModes, hoist_v: float, rope_range) -> tuple:
+    """Factors by which the profile's limits are divided while the hoist moves.
+
+    The shaped position reads the profile at delayed times ``tau_i(t)``; while the rope
+    shortens at ``v_h`` they run faster than time, ``tau_i' = omega(now) / omega(then)``
+    for each mode's impulse (a rope ``v_h`` times the impulse's delay longer then). The
+    shaped speed is at most the profile's times the amplitude-weighted mean of those
+    rates, multiplied over the modes; the speed factor is its largest value over the
+    hoisting range. The acceleration of a shaped move has slack of its own (the impulses
+    split each ramp), so the same factor is used for it; the final stage and the re-aim
+    of :class:`RuntimeController` cover what is left.
+
+    Returns
+    -------
+    speed_factor, accel_factor : float
+    """
+    lo, hi = rope_range
+    if hoist_v <= 0.0 or hi <= lo:
+        return 1.0, 1.0
+    worst = 1.0
+    for rope in np.linspace(lo, hi, 64):
+        now = modes.omega_at(float(rope))
+        factor = 1.0
+        for k in range(modes.n_modes):
+            mean = 0.0
+            for phase, amp in zip(modes.phases[k], modes.amplitudes[k]):
+                then = min(hi, float(rope) + hoist_v * float(phase) / now[k])
+                mean += float(amp) * now[k] / modes.omega_at(then)[k]
+            factor *= mean
+        worst = max(worst, factor)
+    return worst, worst
+
+
+@dataclass
+class Inputs:
+    """One sample's inputs (NaN where a reading is missing).
+
+    Parameters
+    ----------
+    trolley, rope : float
+        Encoders, m.
+    sway : float
+        A sway frame arriving now (m, or rad), NaN: it dropped out.
+    sway_age : int
+        Samples since that frame's capture; -1: no frame this sample.
+    mode : int
+        :data:`TARGET` or :data:`OPERATOR`.
+    target : float
+        Trolley target, m (target mode).
+    speed : float
+        Joystick speed request, m/s (operator mode).
+    hoist_mode : int
+        0: go to ``hoist_target``; 1: follow ``hoist_speed``.
+    hoist_target, hoist_speed : float
+        m, m/s.
+    stop : int
+        0 run; 1 stop shaped; 2 stop now.
+    v_max, a_max : float
+        Trolley limits in force, m/s, m/s^2.
+    """
+
+    trolley: float
+    rope: float
+    sway: float = math.nan
+    sway_age: int = -1
+    mode: int = TARGET
+    target: float = math.nan
+    speed: float = 0.0
+    hoist_mode: int = 0
+    hoist_target: float = math.nan
+    hoist_speed: float = 0.0
+    stop: int = 0
+    v_max: float = math.nan
+    a_max: float = math.nan
+
+
+@dataclass
+class _Hoist:
+    H: float = 0.0        # hoist reference, m
+    h: float = 0.0        # its speed, m/s
+    profile: Profile | None = None
+    target: float = 0.0
+    setpoint: float = 0.0  # set-point sent, m/s
+    time: float = 0.0
+
+
+@dataclass
+class _History:
+    z: list = field(default_factory=list)
+    P: list = field(default_factory=list)
+    y: list = field(default_factory=list)
+    rope: list = field(default_factory=list)
+    alpha: list = field(default_factory=list)
+
+
+class RuntimeController:
+    """The runtime controller of one crane.
+
+    Parameters
+    ----------
+    rd : RuntimeDesign
+    trolley, rope : float
+        The first encoder readings, m (the crane at rest there).
+    """
+
+    def __init__(self, rd: RuntimeDesign, trolley: float, rope: float):
+        d = rd.design
+        self.rd, self.d, self.dt = rd, d, d.dt
+        if not (math.isfinite(trolley) and math.isfinite(rope) and rope > 0.0):
+            raise ValueError(f"the first readings must be finite (trolley {trolley!r} m, rope {rope!r} m)")
+        self.v_max, self.a_max = d.drive.v_max, d.drive.a_max
+        self.m, self.ma = d.n_states, d.n_states + 1
+        sway = d.sensors.sway
+        self.delay = sway.delay_samples(self.dt) if sway is not None else 0
+        self.frame_samples = sway.frame_samples(self.dt) if sway is not None else 0
+        self.check_frozen_sway = (sway is not None and rd.frozen_frames > 0
+                                  and sway.noise > sway.quantum)
+        self.act = rd.feedback == "always" or (rd.feedback == "sensor" and sway is not None)
+        self.k = 0
+        # the trolley's reference
+        self.origin = trolley
+        self.S, self.u, self.X = trolley, 0.0, trolley
+        self.profile = None
+        self.target = trolley
+        self.mode = TARGET
+        self.rest_samples = rd.settle_samples + 1  # at rest from the start
+        self.last_S = trolley
+        self.was_hoisting = False
+        self.stream = FollowingStream(rd.modes, self.dt)
+        self.stream.push(0.0, rope)
+        self.r = 0.0
+        self.D = trolley       # where the drive comes to rest on the commands so far, m
+        self.aim = 0.0         # the profile aims at target + aim (travel the last stage cut)
+        self.was_acting = False
+        self.stop_dir = 0.0
+        self.stop_kind = 0
+        self.hoist = _Hoist(H=rope, target=rope)
+        # measurements
+        self.rope_est = rope
+        self.rope_last = rope
+        self.jump_time = 0.0
+        self.x_last, self.x_still = trolley, 0.0
+        self.x_bad_time = 0.0
+        self.x_good_time = 0.0
+        self.fault = False
+        self.l_still = 0.0
+        self.sway_age = 0
+        self.sway_last, self.sway_same = math.nan, 0
+        self.win = [0.0] * rd.window_frames
+        self.win_i = self.win_n = 0
+        # observer
+        z = np.zeros(self.ma)
+        z[d.x_index] = trolley
+        P = np.eye(self.ma) * 1e-10
+        P[-1, -1] = 1.0
+        self.z, self.P = z, P
+        H = self.delay + 1
+        self.hist = _History([None] * H, [None] * H, [math.nan] * H, [rope] * H, [0.0] * H)
+
+    # --- tables ----------------------------------------------------------------------
+
+    def _tab(self, rope):
+        d = self.d
+        i, w = interpolation(d.ropes, np.array([rope]))
+        i, w = int(i[0]), float(w[0])
+        out = {}
+        for name in ("Phi", "Gamma", "K", "equilibrium", "sway_arms", "load_arms", "Qd"):
+            tab = getattr(d, name)
+            out[name] = tab[0] if tab.shape[0] == 1 else tab[i] * (1.0 - w) + tab[i + 1] * w
+        return out
+
+    # --- one sample ------------------------------------------------------------------
+
+    def step(self, inp: Inputs):
+        """One sample: readings and commands in; ``(trolley set-point m/s, hoist set-point
+        m/s, status bits)`` out."""
+        rd, d, dt, S = self.rd, self.d, self.dt, RUNTIME_STATUS
+        status = 0
+        t_now = self.k * dt
+        replan = False
+        # limits
+        if not (math.isnan(inp.v_max) and math.isnan(inp.a_max)):
+            v = self.v_max if math.isnan(inp.v_max) else inp.v_max
+            a = self.a_max if math.isnan(inp.a_max) else inp.a_max
+            if (math.isfinite(v) and math.isfinite(a) and 0.0 < v <= d.drive.v_max
+                    and 0.0 < a <= d.drive.a_max):
+                if v != self.v_max or a != self.a_max:
+                    self.v_max, self.a_max = v, a
+                    status |= S["limits_changed"]
+                    replan = True
+            else:
+                status |= S["limits_rejected"]
+        # rope encoder
+        lo, hi = rd.rope_range
+        pred = self.rope_est + self.hoist.setpoint * dt
+        l_ok = math.isfinite(inp.rope) and lo - 0.5 <= inp.rope <= hi + 0.5
+        if l_ok and inp.rope == self.rope_last:
+            self.l_still += abs(self.hoist.setpoint) * dt
+        else:
+            self.l_still = 0.0
+        if l_ok:
+            self.rope_last = inp.rope
+        if self.l_still > rd.frozen_travel:
+            l_ok = False
+        if not l_ok:
+            status |= S["rope_invalid"]
+            self.rope_est = pred
+            self.jump_time = 0.0
+        elif abs(inp.rope - pred) > rd.rope_jump:
+            self.jump_time += dt
+            status |= S["rope_jump"]
+            self.rope_est = inp.rope if self.jump_time >= rd.rope_resync else pred
+        else:
+            self.jump_time = 0.0
+            self.rope_est = inp.rope
+        rope = self.rope_est
+        # trolley encoder
+        r_lo, r_hi = rd.runway
+        x_ok = math.isfinite(inp.trolley) and r_lo - 0.5 <= inp.trolley <= r_hi + 0.5
+        if x_ok and inp.trolley == self.x_last:
+            self.x_still += abs(self.r) * dt
+        else:
+            self.x_still = 0.0
+        if x_ok:
+            self.x_last = inp.trolley
+        if not x_ok:
+            status |= S["trolley_invalid"]
+        elif self.x_still > rd.frozen_travel:
+            x_ok = False
+            status |= S["trolley_frozen"]
+        if x_ok:
+            self.x_bad_time = 0.0
+            self.x_good_time += dt
+        else:
+            self.x_bad_time += dt
+            self.x_good_time = 0.0
+        if self.x_bad_time > rd.position_timeout:
+            self.fault = True
+        elif self.fault and self.x_good_time > rd.position_timeout:
+            self.fault = False
+            replan = True
+        if self.fault:
+            status |= S["fault_stop"]
+        y_x = inp.trolley if x_ok else math.nan
+        # commands
+        if inp.mode != self.mode and inp.mode in (TARGET, OPERATOR):
+            self.mode = inp.mode
+            replan = True
+        if self.mode == TARGET:
+            if math.isfinite(inp.target) and r_lo <= inp.target <= r_hi:
+                if inp.target != self.target:
+                    self.target = inp.target
+                    replan = True
+            else:
+                status |= S["target_rejected"]
+            request = 0.0
+        else:
+            request = inp.speed if math.isfinite(inp.speed) else 0.0
+            if not math.isfinite(inp.speed):
+                status |= S["target_rejected"]
+        stop = inp.stop if inp.stop in (1, 2) else 0
+        if self.fault and stop == 0:
+            stop = 1
+        onset = bool(stop) and not self.stop_kind
+        if onset:
+            self.stop_dir = 1.0 if self.r > 0.0 else (-1.0 if self.r < 0.0 else 0.0)
+        if self.stop_kind and not stop:
+            replan = True
+            if self.stop_kind == 2:
+                self._resync()
+        self.stop_kind = stop
+        if stop:
+            status |= S["stopping"]
+        # the hoist's reference
+        hs = self._hoist_step(inp, stop, rope, t_now)
+        status |= hs
+        hoisting = (self.hoist.h != 0.0 or self.hoist.setpoint != 0.0
+                    or (self.hoist.profile is not None and self.hoist.profile.t_end > t_now))
+        if hoisting and not self.was_hoisting:
+            replan = True  # the limits the profile keeps to change
+        self.was_hoisting = hoisting
+        fv = rd.speed_factor if hoisting else 1.0
+        fa = rd.accel_factor if hoisting else 1.0
+        # the trolley's rigid profile, one sample on
+        t_next = t_now + dt
+        if stop == 1:
+            if onset or self.profile is None:
+                self.profile = Profile(t_now, self.S, self.u, self._stop_point(fa),
+                                       self.v_max, self.a_max / fa)
+            self.S, self.u = self.profile.at(t_next)
+        elif stop == 2:
+            self.profile = None
+        elif self.mode == TARGET:
+            aim = self.X - (self.D + 0.5 * self.r * dt)
+            if not self.was_acting and abs(aim - self.aim) > 1e-9:
+                self.aim = aim
+                replan = True
+            if replan or self.profile is None:
+                self.profile = Profile(t_now, self.S, self.u, self.target + self.aim,
+                                       self.v_max / fv, self.a_max / fa)
+            self.S, self.u = self.profile.at(t_next)
+        else:
+            self.profile = None
+            v_lim = self.v_max / fv
+            req = v_lim if request > v_lim else (-v_lim if request < -v_lim else request)
+            # the runway: never closer to an end than the stop from this speed
+            a_r = self.a_max / fa
+            room = (r_hi - self.S) if self.u >= 0.0 else (self.S - r_lo)
+            brake = self.u * self.u / (2.0 * a_r) + abs(self.u) * dt
+            if brake >= room and req * self.u >= 0.0:
+                self.profile = Profile(t_now, self.S, self.u, r_hi if self.u >= 0.0 else r_lo,
+                                       v_lim, a_r)
+                self.S, self.u = self.profile.at(t_next)
+                self.profile = None
+            else:
+                self.S, self.u = follow_speed(self.S, self.u, req, a_r, dt)
+        if stop != 2:
+            moving = self.u != 0.0 or self.S != self.last_S
+            self.rest_samples = 0 if moving else self.rest_samples + 1
+            self.last_S = self.S
+            rope_next = self.hoist.H if rd.rope_source == "planned" else rope + self.hoist.setpoint * dt
+            X_next = self.origin + self.stream.push(self.S - self.origin, rope_next)
+            r_ff = (X_next - self.X) / dt
+            self.X = X_next
+        else:
+            r_ff = 0.0
+        # observer: this sample's readings, a late frame fused at its capture
+        self._observe(inp, y_x, rope)
+        status |= self._sway_status
+        # feedback once the move is over
+        engaged = (stop == 0 and self.rest_samples > 1 and abs(self.X - self.S) <= 1e-9
+                   and abs(r_ff) <= 1e-9)
+        tab = self._tab(rope)
+        r_req = r_ff
+        if engaged:
+            status |= S["engaged"]
+        acting = False
+        if not engaged:
+            self.win_n = 0
+        if engaged and self.act:
+            m = self.m
+            # a steady push: the chain at its deflected equilibrium, the trolley on target
+            err = self.z[:m] - tab["equilibrium"] * self.z[m]
+            err[d.x_index] = self.z[d.x_index]
+            err[d.x_index] -= self.X - self.aim
+            swing = self._swing(rope)
+            acting = swing > rd.act_above or (self.was_acting and swing > rd.act_below)
+        if acting:
+            alpha_fb = -float(tab["K"] @ err)
+            r_req = self.r + alpha_fb * dt
+        # the last stage: the limits in force, no reversal while stopping
+        r_new, limited = self._limit(r_req, stop)
+        self.D += 0.5 * (self.r + r_new) * dt
+        self.was_acting = acting
+        if limited and not stop:
+            status |= S["limited"]
+        alpha = (r_new - self.r) / dt
+        self._predict(tab, alpha)
+        self.hist.alpha[self.k % len(self.hist.alpha)] = alpha
+        self.r = r_new
+        if acting:
+            status |= S["acting"]
+        if (self.mode == TARGET and engaged and not acting and x_ok
+                and abs(inp.trolley - self.target) <= rd.arrive_tol):
+            status |= S["arrived"]
+        self.k += 1
+        return r_new, self.hoist.setpoint, status
+
+    # --- pieces ----------------------------------------------------------------------
+
+    def _swing(self, rope):
+        """Swing amplitude seen in the frames of the last period at ``rope`` (m); 0 until
+        a period of frames at rest has come in (always 0 without a sway sensor)."""
+        if self.frame_samples == 0:
+            return 0.0
+        need = int(math.ceil(2.0 * math.pi / self.rd.modes.omega_at(rope)[0]
+                             / (self.frame_samples * self.dt)))
+        W = len(self.win)
+        need = need if need < W else W
+        if self.win_n < need:
+            return 0.0
+        mean = 0.0
+        for q in range(need):
+            mean += self.win[(self.win_i - 1 - q) % W]
+        mean /= need
+        var = 0.0
+        for q in range(need):
+            e = self.win[(self.win_i - 1 - q) % W] - mean
+            var += e * e
+        var = var / need - self.d.sensors.sway.variance
+        return math.sqrt(2.0 * var) if var > 0.0 else 0.0
+
+    def _stop_point(self, fa):
+        """Where the profile comes to rest braking at the limits from now, m."""
+        a = self.a_max / fa
+        return self.S + self.u * abs(self.u) / (2.0 * a)
+
+    def _resync(self):
+        """After a stop that left the reference: restart it where the trolley is."""
+        x = self.D + 0.5 * self.r * self.dt
+        self.origin = x
+        self.S, self.u, self.X = x, self.r, x
+        self.stream = FollowingStream(self.rd.modes, self.dt)
+        self.stream.push(0.0, self.rope_est)
+        self.profile = None
+
+    def _limit(self, r_req, stop):
+        dt = self.dt
+        step = self.a_max * dt
+        r = r_req if math.isfinite(r_req) else 0.0
+        if stop == 2:
+            r = 0.0
+        lo, hi = self.r - step, self.r + step
+        r1 = lo if r < lo else (hi if r > hi else r)
+        v = self.v_max
+        over = abs(self.r) - step
+        v = over if over > v else v
+        r1 = -v if r1 < -v else (v if r1 > v else r1)
+        if stop and r1 * self.stop_dir < 0.0:
+            r1 = 0.0
+        return r1, abs(r1 - r) > 1e-12
+
+    def _hoist_step(self, inp, stop, rope, t_now):
+        rd, hz, dt = self.rd, self.hoist, self.dt
+        status = 0
+        if rd.hoist_v <= 0.0:
+            hz.setpoint = 0.0
+            return 0
+        lo, hi = rd.rope_range
+        t_next = t_now + dt
+        if stop:
+            hz.profile = None
+            H1, h1 = follow_speed(hz.H, hz.h, 0.0, rd.hoist_a, dt)
+        elif inp.hoist_mode == 0:
+            tgt = inp.hoist_target
+            if math.isfinite(tgt) and lo <= tgt <= hi:
+                if hz.profile is None or tgt != hz.target:
+                    hz.target = tgt
+                    hz.profile = Profile(t_now, hz.H, hz.h, tgt, rd.hoist_v, rd.hoist_a)
+            else:
+                status |= RUNTIME_STATUS["hoist_rejected"]
+                if hz.profile is None:
+                    hz.profile = Profile(t_now, hz.H, hz.h, hz.target, rd.hoist_v, rd.hoist_a)
+            H1, h1 = hz.profile.at(t_next)
+        else:
+            hz.profile = None
+            req = inp.hoist_speed if math.isfinite(inp.hoist_speed) else 0.0
+            if not math.isfinite(inp.hoist_speed):
+                status |= RUNTIME_STATUS["hoist_rejected"]
+            v = rd.hoist_v
+            req = v if req > v else (-v if req < -v else req)
+            # never past the rope range: brake to its end in time
+            room = (hi - hz.H) if hz.h >= 0.0 else (hz.H - lo)
+            if hz.h * hz.h / (2.0 * rd.hoist_a) + abs(hz.h) * dt >= room and req * hz.h >= 0.0:
+                H1, h1 = Profile(t_now, hz.H, hz.h, hi if hz.h >= 0.0 else lo, v,
+                                 rd.hoist_a).at(t_next)
+            else:
+                H1, h1 = follow_speed(hz.H, hz.h, req, rd.hoist_a, dt)
+            hz.target = H1
+        sp = (H1 - hz.H) / dt
+        step = rd.hoist_a * dt
+        lo_s, hi_s = hz.setpoint - step, hz.setpoint + step
+        sp = lo_s if sp < lo_s else (hi_s if sp > hi_s else sp)
+        sp = -rd.hoist_v if sp < -rd.hoist_v else (rd.hoist_v if sp > rd.hoist_v else sp)
+        hz.H, hz.h, hz.setpoint = H1, h1, sp
+        return status
+
+    def _observe(self, inp, y_x, rope):
+        d, S = self.d, RUNTIME_STATUS
+        hist = self.hist
+        H = len(hist.z)
+        k = self.k
+        i = k % H
+        hist.z[i], hist.P[i], hist.y[i], hist.rope[i] = self.z, self.P, y_x, rope
+        self._sway_status = 0
+        self.sway_age += 1
+        age = inp.sway_age
+        fused = False
+        if d.sensors.sway is not None and age >= 0:
+            value = inp.sway
+            ok = (age < H and age <= k and math.isfinite(value)
+                  and abs(value) <= self.rd.sway_max)
+            if ok and self.check_frozen_sway:
+                self.sway_same = self.sway_same + 1 if value == self.sway_last else 0
+                self.sway_last = value
+                if self.sway_same >= self.rd.frozen_frames - 1:
+                    ok = False
+            if not ok and not math.isnan(value):
+                self._sway_status |= S["sway_invalid"]
+            if ok:
+                j = k - age
+                h = j % H
+                z, P = self._update_x(hist.z[h], hist.P[h], hist.y[h])
+                row = np.zeros(self.ma)
+                row[:d.n_links] = self._tab(hist.rope[h])["sway_arms"]
+                z, P = _update(z, P, row, value, d.sensors.sway.variance)
+                self.sway_age = age
+                self.win[self.win_i] = value
+                self.win_i = (self.win_i + 1) % len(self.win)
+                self.win_n += 1
+                for q in range(j + 1, k + 1):
+                    p = (q - 1) % H
+                    z, P = _predict(z, P, self._tab(hist.rope[p]), hist.alpha[p])
+                    hist.z[q % H], hist.P[q % H] = z, P
+                    z, P = self._update_x(z, P, hist.y[q % H])
+                fused = True
+        if not fused:
+            z, P = self._update_x(self.z, self.P, y_x)
+        if d.sensors.sway is not None and self.sway_age > self.frame_samples + self.delay + 1:
+            self._sway_status |= S["sway_lost"]
+        self.z, self.P = z, P
+
+    def _update_x(self, z, P, y):
+        if math.isnan(y):
+            return z, P
+        row = np.zeros(self.ma)
+        row[self.d.x_index] = 1.0
+        return _update(z, P, row, y, self.d.sensors.trolley_variance)
+
+    def _predict(self, tab, alpha):
+        self.z, self.P = _predict(self.z, self.P, tab, alpha)
+
+    @property
+    def estimate(self):
+        """The observer's state: the model's states and the wind force (N)."""
+        return self.z.copy()
+
+
+def _predict(z, P, tab, alpha):
+    Phi = tab["Phi"]
+    z = Phi @ z + tab["Gamma"] * alpha
+    P = Phi @ P @ Phi.T + tab["Qd"]
+    return z, 0.5 * (P + P.T)
+
+
+def _update(z, P, row, y, var):
+    Ph = P @ row
+    s = float(row @ Ph) + var
+    gain = Ph / s
+    z = z + gain * (y - float(row @ z))
+    P = P - np.outer(gain, Ph)
+    return z, P

@@ -1,0 +1,157 @@
+"""A shift: one target after another, with hoisting and gusts, in closed loop.
+
+Each cycle a random trolley target in the runway and a random rope length are sent; the
+next cycle starts when the controller reports ``arrived`` and the load has stayed
+within ``load_tol`` of the trolley for ``dwell`` s (or after ``cycle_limit`` s).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..wind import Wind
+from .runtime import RUNTIME_STATUS
+from .runtime_loop import run_runtime
+
+__all__ = ["ShiftResult", "run_shift", "rigid_move_time"]
+
+
+@dataclass(frozen=True)
+class ShiftResult:
+    """Per cycle (C cycles): targets, rope lengths, and what happened.
+
+    Parameters
+    ----------
+    targets, ropes : ndarray (C,)
+        m.
+    arrival_time : ndarray (C,)
+        From the cycle's start to ``arrived``, s (NaN: never).
+    settle_time : ndarray (C,)
+        To the load within ``load_tol`` for good, s.
+    arrival_error : ndarray (C,)
+        True trolley position minus target at the cycle's end (before the next target), m.
+    load_error : ndarray (C,)
+        Largest |load offset| from arrival to the cycle's end, m.
+    rigid_time : ndarray (C,)
+        The rigid-body move at the drive's limits, s.
+    peak_speed, peak_step : float
+        Largest |set-point| (m/s) and |set-point change| per sample (m/s) over the shift.
+    samples : int
+    """
+
+    targets: np.ndarray
+    ropes: np.ndarray
+    arrival_time: np.ndarray
+    settle_time: np.ndarray
+    arrival_error: np.ndarray
+    load_error: np.ndarray
+    rigid_time: np.ndarray
+    peak_speed: float
+    peak_step: float
+    samples: int
+
+
+def rigid_move_time(distance: float, v: float, a: float) -> float:
+    """Rest-to-rest time of the trapezoid (or triangle) at the limits, s."""
+    d = abs(distance)
+    return d / v + v / a if d >= v * v / a else 2.0 * math.sqrt(d / a)
+
+
+def run_shift(cf_crane, make, rd, n_cycles: int, *, seed: int = 0, start=(0.0, 11.0),
+              gust_n: float = 0.0, load_tol: float = 0.05, dwell: float = 1.0,
+              cycle_limit: float = 90.0, hoist: bool = True, inputs=None) -> ShiftResult:
+    """Run a shift of ``n_cycles`` random targets.
+
+    Parameters
+    ----------
+    cf_crane : callable
+        ``cf_crane(rope) -> Crane``: the true plant at a rope length.
+    make : callable
+        ``make(trolley, rope) -> controller`` (Python or C).
+    rd : RuntimeDesign
+    n_cycles : int
+    seed : int
+    start : (float, float)
+        Trolley position and rope length at the start, m.
+    gust_n : float
+        Peak of random gusts (one per cycle, 40 % of cycles), N; 0: still air.
+    load_tol, dwell, cycle_limit : float
+        m, s, s.
+    hoist : bool
+        Random rope lengths per cycle (else the start's).
+    inputs : list, optional
+        Filled with every sample's Inputs (for a replay).
+
+    Returns
+    -------
+    ShiftResult
+    """
+    rng = np.random.default_rng(seed)
+    lo, hi = rd.runway
+    rlo, rhi = rd.rope_range
+    targets = rng.uniform(lo, hi, n_cycles)
+    ropes = rng.uniform(rlo, rhi, n_cycles) if hoist else np.full(n_cycles, start[1])
+    dt = rd.dt
+    drive = rd.design.drive
+    knots_t, knots_f = [0.0], [0.0]
+    est_cycle = 40.0
+    for c in range(n_cycles):
+        if gust_n > 0 and rng.random() < 0.4:
+            t0 = c * est_cycle + rng.uniform(5.0, 30.0)
+            f = gust_n * rng.uniform(-1.0, 1.0)
+            knots_t += [t0, t0 + 2.0, t0 + 5.0]
+            knots_f += [0.0, f, 0.0]
+    wind = Wind(0.0, gust=(np.array(knots_t + [knots_t[-1] + 1.0]), np.array(knots_f + [0.0]))) \
+        if gust_n > 0 else None
+    ctl = make(start[0], start[1])
+    state = {"cycle": 0, "t0": 0.0, "arrived": None, "inside_since": None}
+    arrival = np.full(n_cycles, np.nan)
+    settle = np.full(n_cycles, np.nan)
+    err = np.full(n_cycles, np.nan)
+    load_err = np.zeros(n_cycles)
+    prev = [float(start[0])]
+
+    def commands(k, t, s):
+        c = min(state["cycle"], n_cycles - 1)
+        return {"target": float(targets[c]), "hoist_target": float(ropes[c])}
+
+    def on_sample(k, s):
+        c = state["cycle"]
+        t = k * dt
+        el = t - state["t0"]
+        arrived = (s["status"] & RUNTIME_STATUS["arrived"]) != 0
+        if arrived and state["arrived"] is None:
+            state["arrived"] = t
+            arrival[c] = el
+        off = abs(s["load"] - s["trolley"])
+        if state["arrived"] is not None:
+            load_err[c] = max(load_err[c], off)
+        if off <= load_tol:
+            if state["inside_since"] is None:
+                state["inside_since"] = t
+        else:
+            state["inside_since"] = None
+        done = (arrived and state["inside_since"] is not None
+                and t - state["inside_since"] >= dwell and t - state["arrived"] >= dwell)
+        if done or el >= cycle_limit:
+            err[c] = s["trolley"] - targets[c]
+            settle[c] = (max(state["inside_since"], state["t0"]) - state["t0"]
+                         if state["inside_since"] is not None else np.nan)
+            prev.append(float(targets[c]))
+            state.update(cycle=c + 1, t0=t + dt, arrived=None, inside_since=None)
+            return state["cycle"] >= n_cycles
+        return False
+
+    K = int(n_cycles * cycle_limit / dt) + 1
+    run = run_runtime(cf_crane(start[1]), ctl, rd, K, commands, wind=wind, start=start[0],
+                      seed=seed, on_sample=on_sample)
+    if inputs is not None:
+        inputs.extend(run.inputs)
+    rigid = np.array([rigid_move_time(targets[c] - prev[c], drive.v_max, drive.a_max)
+                      for c in range(n_cycles)])
+    steps = np.abs(np.diff(run.command))
+    return ShiftResult(targets, ropes, arrival, settle, err, load_err, rigid,
+                       float(np.abs(run.command).max()), float(steps.max()) if steps.size else 0.0,
+                       run.time.size)
