@@ -583,8 +583,11 @@ void antisway_ctl_step(antisway_ctl *c, const antisway_ctl_in *in, antisway_ctl_
     over = fabs(c->r) - step;
     v = over > v ? over : v;
     r_new = clampd(r_new, -v, v);
-    if (stop && r_new * c->stop_dir < 0.0) r_new = 0.0;
-    limited = fabs(r_new - r) > 1e-12;
+    if (stop) {{
+        double mag = r_new * c->stop_dir;
+        r_new = c->stop_dir * (mag < 0.0 ? 0.0 : (mag > fabs(c->r) ? fabs(c->r) : mag));
+    }}
+    limited = fabs(r_new - r) > 1e-9;
     c->D += 0.5 * (c->r + r_new) * DT;
     c->was_acting = acting;
     if (limited && !stop) st |= ANTISWAY_ST_LIMITED;

@@ -43,7 +43,8 @@ Faults, each a status bit (:data:`RUNTIME_STATUS`):
   the latency: ``sway_lost``, the observer runs on the model; a new frame recovers;
 * target or hoist target off the runway or rope range, or not finite: rejected, the
   previous one kept;
-* ``stop = 1``: the profile brakes at the limits, shaped (sway-free, one shaper length
+* ``stop = 1``: the profile brakes at the limits, shaped (the set-point held, never
+  raised, until the shaped one falls below it; nearly sway-free, up to one shaper length
   longer); ``stop = 2``: the set-point ramps to zero at ``a_max`` now. Neither reverses
   the move; the hoist ramps to rest too;
 * new limits: taken if within the design's (the profile re-planned), else rejected; a
@@ -577,9 +578,10 @@ class RuntimeController:
         over = abs(self.r) - step
         v = over if over > v else v
         r1 = -v if r1 < -v else (v if r1 > v else r1)
-        if stop and r1 * self.stop_dir < 0.0:
-            r1 = 0.0
-        return r1, abs(r1 - r) > 1e-12
+        if stop:  # neither reversing nor speeding up while stopping
+            mag = r1 * self.stop_dir
+            r1 = self.stop_dir * (0.0 if mag < 0.0 else (abs(self.r) if mag > abs(self.r) else mag))
+        return r1, abs(r1 - r) > 1e-9  # a cut of rounding size is no limit
 
     def _hoist_step(self, inp, stop, rope, t_now):
         rd, hz, dt = self.rd, self.hoist, self.dt
