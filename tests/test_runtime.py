@@ -176,7 +176,7 @@ def test_a_gust_at_rest_is_damped_and_the_trolley_returns_exactly(cf, rd):
 
 # --- faults --------------------------------------------------------------------------
 
-def _fault_run(cf, rd, corrupt=None, commands=None, K=4000, make=None):
+def _fault_run(cf, rd, corrupt=None, commands=None, K=6000, make=None):
     make = make or (lambda x, l: RuntimeController(rd, x, l))
     commands = commands or (lambda k, t, s: {"target": 12.0, "hoist_target": 6.0})
     return run_runtime(cf.crane(11.0), make(0.0, 11.0), rd, K, commands, corrupt=corrupt)

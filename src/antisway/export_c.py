@@ -73,6 +73,7 @@ typedef struct {{
     double f_phase[ANTISWAY_MODES][ANTISWAY_FOLLOW_HISTORY];
     double f_omega_prev[ANTISWAY_MODES];
     long long f_n;
+    int f_constant_amplitudes;          /* 1: no weighting for the rope's change (a position stream) */
 }} antisway_shaper;
 
 /* The shaper designed for the nominal rope length {rope} m. */
@@ -235,7 +236,7 @@ double antisway_push_rope(antisway_shaper *s, double x, double rope)
                 if (a == 0.0) continue;
                 target = th - follow_phase[k][i];
                 tau = p >= 0.0 ? f_index_of(s, k, target) : -1.0;
-                if ({weighting}) {{
+                if ({weighting} && !s->f_constant_amplitudes) {{
                     double centre = target + shift, l_c;
                     if (centre <= now) {{
                         double at = f_index_of(s, k, centre);

@@ -69,7 +69,7 @@ typedef struct {{
 }} antisway_profile;
 
 typedef struct {{
-    antisway_shaper stream;
+    antisway_shaper stream;        /* shapes the profile's position */
     long long k;
     double v_max, a_max;
     double origin, S, u, X, target, r, D, aim, stop_dir, last_S;
@@ -87,6 +87,8 @@ typedef struct {{
     double hz[ANTISWAY_CTL_HISTORY][ANTISWAY_CTL_STATES];
     double hP[ANTISWAY_CTL_HISTORY][ANTISWAY_CTL_STATES][ANTISWAY_CTL_STATES];
     double hy[ANTISWAY_CTL_HISTORY], hrope[ANTISWAY_CTL_HISTORY], halpha[ANTISWAY_CTL_HISTORY];
+    double hnom[ANTISWAY_CTL_HISTORY];
+    double zn[ANTISWAY_CTL_STATES - 1];
 }} antisway_ctl;
 
 /* 0, or -1 if the first readings are not finite (rope > 0). */
@@ -294,6 +296,13 @@ static long observe(antisway_ctl *c, const antisway_ctl_in *in, double y_x, doub
     memcpy(c->hP[i], c->P, sizeof c->P);
     c->hy[i] = y_x;
     c->hrope[i] = rope;
+    {{
+        tables t;
+        double nom = 0.0;
+        tables_at(rope, &t);
+        for (a = 0; a < NL; a++) nom += t.sway[a] * c->zn[a];
+        c->hnom[i] = nom;
+    }}
     c->sway_age += 1;
     if (HAS_SWAY && in->sway_age >= 0) {{
         double value = in->sway;
@@ -318,7 +327,7 @@ static long observe(antisway_ctl *c, const antisway_ctl_in *in, double y_x, doub
             for (a = 0; a < NL; a++) row[a] = t.sway[a];
             kf_update(z, P, row, value, SWAY_VAR);
             c->sway_age = age;
-            c->win[c->win_i] = value;
+            c->win[c->win_i] = value - c->hnom[h];
             c->win_i = (c->win_i + 1) % ANTISWAY_CTL_WINDOW;
             c->win_n += 1;
             for (q = j + 1; q <= k; q++) {{
@@ -347,7 +356,7 @@ static double swing(const antisway_ctl *c, double rope)
     if (FRAME_SAMPLES == 0) return 0.0;
     need = (int)ceil(2.0 * 3.141592653589793 / omega0_at(rope) / ((double)FRAME_SAMPLES * DT));
     need = need < W ? need : W;
-    if (c->win_n < need) return 0.0;
+    if (c->win_n < need) return -1.0;
     for (q = 0; q < need; q++) mean += c->win[((c->win_i - 1 - q) % W + W) % W];
     mean /= need;
     for (q = 0; q < need; q++) {{
@@ -361,6 +370,7 @@ static double swing(const antisway_ctl *c, double rope)
 static void stream_restart(antisway_ctl *c, double rope)
 {{
     memset(&c->stream, 0, sizeof c->stream);
+    c->stream.f_constant_amplitudes = 1;
     (void)antisway_push_rope(&c->stream, 0.0, rope);
 }}
 
@@ -435,7 +445,7 @@ void antisway_ctl_step(antisway_ctl *c, const antisway_ctl_in *in, antisway_ctl_
 {{
     long st = 0;
     double t_now = (double)c->k * DT, t_next, pred, rope, y_x, request = 0.0, fv, fa, r_ff;
-    double r_req, r_new, alpha, step, lo, hi, r, v, over;
+    double r_req, r_new, alpha, step, lo, hi, r, v, over, sw;
     int replan = 0, l_ok, x_ok, stop, onset, hoisting, engaged, acting = 0, limited, a;
     tables tab;
     /* limits */
@@ -501,7 +511,7 @@ void antisway_ctl_step(antisway_ctl *c, const antisway_ctl_in *in, antisway_ctl_
         replan = 1;
         if (c->stop_kind == 2) {{
             double x = c->D + 0.5 * c->r * DT;
-            c->origin = x; c->S = x; c->u = c->r; c->X = x;
+            c->origin = x; c->S = x; c->u = 0.0; c->X = x; c->last_S = x;
             stream_restart(c, c->rope_est);
             c->profile.valid = 0;
         }}
@@ -546,12 +556,12 @@ void antisway_ctl_step(antisway_ctl *c, const antisway_ctl_in *in, antisway_ctl_
     }}
     if (stop != 2) {{
         int moving = c->u != 0.0 || c->S != c->last_S;
-        double rope_next = ROPE_PLANNED ? c->H : rope + c->h_setpoint * DT, X_next;
+        double rope_next = ROPE_PLANNED ? c->H : rope + c->h_setpoint * DT;
         c->rest_samples = moving ? 0 : c->rest_samples + 1;
-        c->last_S = c->S;
-        X_next = c->origin + antisway_push_rope(&c->stream, c->S - c->origin, rope_next);
+        double X_next = c->origin + antisway_push_rope(&c->stream, c->S - c->origin, rope_next);
         r_ff = (X_next - c->X) / DT;
         c->X = X_next;
+        c->last_S = c->S;
     }} else r_ff = 0.0;
     /* the observer */
     st |= observe(c, in, y_x, rope);
@@ -559,13 +569,12 @@ void antisway_ctl_step(antisway_ctl *c, const antisway_ctl_in *in, antisway_ctl_
     tables_at(rope, &tab);
     r_req = r_ff;
     if (engaged) st |= ANTISWAY_ST_ENGAGED;
-    if (!engaged) c->win_n = 0;
+    sw = ACT ? swing(c, rope) : 0.0;
     if (engaged && ACT) {{
-        double err[M], sw;
+        double err[M];
         for (a = 0; a < M; a++) err[a] = c->z[a] - tab.eq[a] * c->z[M];
         err[XI] = c->z[XI];
         err[XI] -= c->X - c->aim;
-        sw = swing(c, rope);
         acting = sw > ACT_ABOVE || (c->was_acting && sw > ACT_BELOW);
         if (acting) {{
             double fb = 0.0;
@@ -594,9 +603,20 @@ void antisway_ctl_step(antisway_ctl *c, const antisway_ctl_in *in, antisway_ctl_
     alpha = (r_new - c->r) / DT;
     kf_predict(c->z, c->P, &tab, alpha);
     c->halpha[(int)(c->k % HN)] = alpha;
+    {{
+        double zn1[M], u = acting ? 0.0 : alpha;
+        int b;
+        for (a = 0; a < M; a++) {{
+            double s = 0.0;
+            for (b = 0; b < M; b++) s += tab.Phi[a][b] * c->zn[b];
+            zn1[a] = s + tab.Gamma[a] * u;
+        }}
+        memcpy(c->zn, zn1, sizeof zn1);
+        if (engaged && !acting && sw >= 0.0 && sw < ACT_BELOW) memset(c->zn, 0, sizeof c->zn);
+    }}
     c->r = r_new;
     if (acting) st |= ANTISWAY_ST_ACTING;
-    if (c->mode == 0 && engaged && !acting && x_ok && fabs(in->trolley - c->target) <= ARRIVE_TOL)
+    if (c->mode == 0 && engaged && !acting && x_ok && sw >= 0.0 && fabs(in->trolley - c->target) <= ARRIVE_TOL)
         st |= ANTISWAY_ST_ARRIVED;
     c->k += 1;
     out->trolley_setpoint = r_new;

@@ -264,7 +264,7 @@ def runtime_design_of(cf, sensor: str | None = None, rope_source: str | None = N
     if design is None:
         design = design_feedback(cf.crane, (cf.rope_min, cf.rope_max), drive_of(cf), sensors,
                                  cf.sample_time, weights_of(cf), int(ctl.get("table_points", 8)))
-    modes = following_modes(cf)
+    modes = replace(following_modes(cf), weighting=False)  # a position stream: constant amplitudes
     runway = (float(ctl.get("runway_min", min(0.0, cf.travel))),
               float(ctl.get("runway_max", max(0.0, cf.travel))))
     if not runway[0] < runway[1]:

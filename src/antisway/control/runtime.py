@@ -9,20 +9,26 @@ The same arithmetic is generated as C99 by :mod:`antisway.export_control`.
 How it moves. A rigid-body profile (:class:`~antisway.control.profile.Profile`, planned
 again whenever the target or the limits change, from its state then) gives a position
 ``S`` per sample. The rope-following shaper (:class:`~antisway.shapers.following.
-FollowingStream`) shapes that *position*, its impulses spaced in phase along the rope the
-controller plans (or measures): ``X = sum_i w_i S(tau_i)``, the weights summing to 1. The
-set-point sent is the forward difference ``r_k = (X_{k+1} - X_k) / dt``. The drive's
-ramp makes the trolley travel ``(r_{k-1} + r_k) dt / 2`` over sample k, and a lag keeps
-the integral of speed, so the sum telescopes: the trolley ends exactly at ``X_end =
-S_end``, the target, whatever the rope did on the way. Shaping speed would lose travel
-while the rope moves (the delays change under the input); shaping position cannot.
+FollowingStream`, its impulses spaced in phase along the rope the controller plans or
+measures, with constant amplitudes) shapes that *position*: ``X = sum_i A_i
+S(tau_i)``, the amplitudes summing to 1. The set-point sent is the forward difference
+``r_k = (X_{k+1} - X_k) / dt``. The drive's ramp makes the trolley travel ``(r_{k-1} +
+r_k) dt / 2`` over sample k, and a lag keeps the integral of speed, so the sum
+telescopes: the trolley ends exactly at ``X_end = S_end``, the target, whatever the rope
+did on the way. Shaping the speed instead loses travel while the rope moves (the delays
+change under the input), and making it up costs time and, when the rope lengthens, a
+reversal. A convex combination of a monotone profile with constant weights is monotone:
+a one-way move stays one way. (Amplitudes weighted for the swing's change with rope
+length, as the speed stream of :mod:`antisway.rope_following` has, would add a term
+``sum_i A_i' S(tau_i)`` to the speed: unshaped, it leaves centimetres of swing.)
 
 What that costs. While the rope shortens, ``tau_i`` runs faster than time and the
 shaped speed exceeds the profile's; the profile's limits are scaled down by factors
-worked out over the hoisting range (:func:`runtime_design`) whenever the hoist moves
+worked out over the hoisting range (:func:`hoist_margins`) whenever the hoist moves
 during a move, so that the set-point stays within the drive's limits. A final stage
 holds ``|r| <= v_max`` and ``|r_k - r_{k-1}| <= a_max dt`` in every case; if it ever
-acts (status ``limited``) the position is closed afterwards by the feedback.
+acts (status ``limited``) the travel it cut is re-aimed into the profile (``D``, the
+travel the set-points sent will have made, against ``X``).
 
 Feedback. A Kalman filter (the design's tables over rope length, a wind force state,
 delayed frames fused at their capture time, exactly as in :class:`~antisway.control.
@@ -114,8 +120,9 @@ class RuntimeDesign:
         the feedforward's exact arrival is left alone), always (on the model's prediction
         when there is no sensor), or never.
     act_above, act_below : float
-        The regulator starts when the swing the sway sensor sees at rest (amplitude, from
-        the variance of the frames over one period less the sensor's noise) exceeds
+        The regulator starts when the swing the sway sensor sees beyond the nominal chain's
+        (amplitude, from the variance over one period of the frames less what the model
+        predicts without wind or regulator, less the sensor's noise) exceeds
         ``act_above`` and hands back below ``act_below``; the feedforward then makes up,
         shaped, whatever the regulator left of the position (so the trolley ends exactly on
         target and does not hunt on sensor noise at standstill), m.
@@ -253,6 +260,7 @@ class _History:
     y: list = field(default_factory=list)
     rope: list = field(default_factory=list)
     alpha: list = field(default_factory=list)
+    nom: list = field(default_factory=list)
 
 
 class RuntimeController:
@@ -317,7 +325,9 @@ class RuntimeController:
         P[-1, -1] = 1.0
         self.z, self.P = z, P
         H = self.delay + 1
-        self.hist = _History([None] * H, [None] * H, [math.nan] * H, [rope] * H, [0.0] * H)
+        self.hist = _History([None] * H, [None] * H, [math.nan] * H, [rope] * H, [0.0] * H,
+                             [0.0] * H)
+        self.zn = np.zeros(self.m)
 
     # --- tables ----------------------------------------------------------------------
 
@@ -479,11 +489,11 @@ class RuntimeController:
         if stop != 2:
             moving = self.u != 0.0 or self.S != self.last_S
             self.rest_samples = 0 if moving else self.rest_samples + 1
-            self.last_S = self.S
             rope_next = self.hoist.H if rd.rope_source == "planned" else rope + self.hoist.setpoint * dt
             X_next = self.origin + self.stream.push(self.S - self.origin, rope_next)
             r_ff = (X_next - self.X) / dt
             self.X = X_next
+            self.last_S = self.S
         else:
             r_ff = 0.0
         # observer: this sample's readings, a late frame fused at its capture
@@ -497,15 +507,13 @@ class RuntimeController:
         if engaged:
             status |= S["engaged"]
         acting = False
-        if not engaged:
-            self.win_n = 0
+        swing = self._swing(rope) if self.act else 0.0
         if engaged and self.act:
             m = self.m
             # a steady push: the chain at its deflected equilibrium, the trolley on target
             err = self.z[:m] - tab["equilibrium"] * self.z[m]
             err[d.x_index] = self.z[d.x_index]
             err[d.x_index] -= self.X - self.aim
-            swing = self._swing(rope)
             acting = swing > rd.act_above or (self.was_acting and swing > rd.act_below)
         if acting:
             alpha_fb = -float(tab["K"] @ err)
@@ -519,10 +527,15 @@ class RuntimeController:
         alpha = (r_new - self.r) / dt
         self._predict(tab, alpha)
         self.hist.alpha[self.k % len(self.hist.alpha)] = alpha
+        m = self.m
+        # the nominal chain: what the commands other than the regulator's do to it in still air
+        self.zn = tab["Phi"][:m, :m] @ self.zn + tab["Gamma"][:m] * (0.0 if acting else alpha)
+        if engaged and not acting and 0.0 <= swing < rd.act_below:
+            self.zn = np.zeros(m)  # the load is at rest: so is the nominal (no drift over a shift)
         self.r = r_new
         if acting:
             status |= S["acting"]
-        if (self.mode == TARGET and engaged and not acting and x_ok
+        if (self.mode == TARGET and engaged and not acting and x_ok and swing >= 0.0
                 and abs(inp.trolley - self.target) <= rd.arrive_tol):
             status |= S["arrived"]
         self.k += 1
@@ -531,8 +544,9 @@ class RuntimeController:
     # --- pieces ----------------------------------------------------------------------
 
     def _swing(self, rope):
-        """Swing amplitude seen in the frames of the last period at ``rope`` (m); 0 until
-        a period of frames at rest has come in (always 0 without a sway sensor)."""
+        """Amplitude of the swing the frames of the last period at ``rope`` show beyond the
+        nominal chain's (m); -1 until a period of frames has come in (always 0 without a
+        sway sensor)."""
         if self.frame_samples == 0:
             return 0.0
         need = int(math.ceil(2.0 * math.pi / self.rd.modes.omega_at(rope)[0]
@@ -540,7 +554,7 @@ class RuntimeController:
         W = len(self.win)
         need = need if need < W else W
         if self.win_n < need:
-            return 0.0
+            return -1.0
         mean = 0.0
         for q in range(need):
             mean += self.win[(self.win_i - 1 - q) % W]
@@ -561,9 +575,10 @@ class RuntimeController:
         """After a stop that left the reference: restart it where the trolley is."""
         x = self.D + 0.5 * self.r * self.dt
         self.origin = x
-        self.S, self.u, self.X = x, self.r, x
+        self.S, self.u, self.X = x, 0.0, x
         self.stream = FollowingStream(self.rd.modes, self.dt)
         self.stream.push(0.0, self.rope_est)
+        self.last_S = x
         self.profile = None
 
     def _limit(self, r_req, stop):
@@ -635,6 +650,7 @@ class RuntimeController:
         k = self.k
         i = k % H
         hist.z[i], hist.P[i], hist.y[i], hist.rope[i] = self.z, self.P, y_x, rope
+        hist.nom[i] = float(self._tab(rope)["sway_arms"] @ self.zn[:d.n_links])
         self._sway_status = 0
         self.sway_age += 1
         age = inp.sway_age
@@ -658,7 +674,7 @@ class RuntimeController:
                 row[:d.n_links] = self._tab(hist.rope[h])["sway_arms"]
                 z, P = _update(z, P, row, value, d.sensors.sway.variance)
                 self.sway_age = age
-                self.win[self.win_i] = value
+                self.win[self.win_i] = value - hist.nom[h]
                 self.win_i = (self.win_i + 1) % len(self.win)
                 self.win_n += 1
                 for q in range(j + 1, k + 1):
