@@ -92,7 +92,10 @@ DOCUMENTED = ["antisway.plants.chain", "antisway.plants.point_mass", "antisway.p
               "antisway.executors", "antisway.sweep", "antisway.rope_following",
               "antisway.study.hoisting", "antisway.plants.spatial", "antisway.spatial_sim",
               "antisway.stepping", "antisway.response", "antisway.shapers.following",
-              "antisway.plants.rigged", "antisway.logs", "antisway.periodogram"]
+              "antisway.plants.rigged", "antisway.logs", "antisway.periodogram",
+              "antisway.control.profile", "antisway.control.runtime",
+              "antisway.control.runtime_loop", "antisway.control.shift",
+              "antisway.export_control", "antisway.c_controller"]
 
 
 def _public(module_name):

@@ -41,12 +41,26 @@ class _Out(ctypes.Structure):
 
 
 def compiler() -> str | None:
-    """The C compiler on PATH (cc or gcc), or None."""
+    """The C compiler on PATH.
+
+    Returns
+    -------
+    str or None
+        The path of cc or gcc, or None.
+    """
     return shutil.which("cc") or shutil.which("gcc")
 
 
 class CController:
-    """One crane's C controller: ``step(Inputs) -> (trolley m/s, hoist m/s, status)``."""
+    """One crane's C controller: ``step(Inputs) -> (trolley m/s, hoist m/s, status)``.
+
+    Parameters
+    ----------
+    lib : ctypes.CDLL
+        The compiled controller (:func:`build_c_controller`).
+    trolley, rope : float
+        The first encoder readings, m.
+    """
 
     def __init__(self, lib, trolley: float, rope: float):
         self._lib = lib

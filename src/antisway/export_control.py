@@ -13,7 +13,7 @@ import numpy as np
 
 from . import __version__
 from .control.runtime import RUNTIME_STATUS, RuntimeDesign
-from .export_c import _arr
+from .export_c import c_array
 
 __all__ = ["export_control"]
 
@@ -21,7 +21,7 @@ __all__ = ["export_control"]
 def _mat(a) -> str:
     a = np.asarray(a, float)
     if a.ndim == 1:
-        return _arr(a)
+        return c_array(a)
     return "{\n" + ",\n".join(_mat(row) for row in a) + "\n}"
 
 
@@ -612,7 +612,7 @@ void antisway_ctl_step(antisway_ctl *c, const antisway_ctl_in *in, antisway_ctl_
             zn1[a] = s + tab.Gamma[a] * u;
         }}
         memcpy(c->zn, zn1, sizeof zn1);
-        if (engaged && !acting && sw >= 0.0 && sw < ACT_BELOW) memset(c->zn, 0, sizeof c->zn);
+        if (acting || (engaged && sw >= 0.0 && sw < ACT_BELOW)) memset(c->zn, 0, sizeof c->zn);
     }}
     c->r = r_new;
     if (acting) st |= ANTISWAY_ST_ACTING;
@@ -627,9 +627,24 @@ void antisway_ctl_step(antisway_ctl *c, const antisway_ctl_in *in, antisway_ctl_
 
 
 def export_control(rd: RuntimeDesign, out_dir, name: str = "a crane") -> list:
-    """Write ``antisway_control.h`` and ``antisway_control.c`` for ``rd`` into ``out_dir``
-    (next to the shaper files of :func:`antisway.export_c.export_c`, whose rope-following
-    stream it uses). Returns the file names."""
+    """Write ``antisway_control.h`` and ``antisway_control.c`` for ``rd`` into ``out_dir``.
+
+    They go next to the shaper files of :func:`antisway.export_c.export_c`, whose
+    rope-following stream they use.
+
+    Parameters
+    ----------
+    rd : RuntimeDesign
+    out_dir : str or Path
+        An existing directory.
+    name : str
+        The crane's name, for the files' headers.
+
+    Returns
+    -------
+    list of str
+        The file names written.
+    """
     d = rd.design
     sway = d.sensors.sway
     out = Path(out_dir)

@@ -74,6 +74,17 @@ def follow_speed(s: float, u: float, request: float, a: float, dt: float):
     """One sample of a speed follower: the speed moves toward ``request`` at no more than
     ``a`` (a linear ramp), the position integrates it exactly.
 
+    Parameters
+    ----------
+    s, u : float
+        Position (m) and speed (m/s) at the sample's start.
+    request : float
+        Speed asked for, m/s.
+    a : float
+        Acceleration limit, m/s^2.
+    dt : float
+        Sample time, s.
+
     Returns
     -------
     s, u : float

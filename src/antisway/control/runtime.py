@@ -179,6 +179,15 @@ def hoist_margins(modes: FollowingModes, hoist_v: float, rope_range) -> tuple:
     split each ramp), so the same factor is used for it; the final stage and the re-aim
     of :class:`RuntimeController` cover what is left.
 
+    Parameters
+    ----------
+    modes : FollowingModes
+        The shaper's modes over rope length.
+    hoist_v : float
+        Hoist speed limit, m/s (0: no hoisting).
+    rope_range : (float, float)
+        Shortest and longest rope, m.
+
     Returns
     -------
     speed_factor, accel_factor : float
@@ -530,8 +539,10 @@ class RuntimeController:
         m = self.m
         # the nominal chain: what the commands other than the regulator's do to it in still air
         self.zn = tab["Phi"][:m, :m] @ self.zn + tab["Gamma"][:m] * (0.0 if acting else alpha)
-        if engaged and not acting and 0.0 <= swing < rd.act_below:
-            self.zn = np.zeros(m)  # the load is at rest: so is the nominal (no drift over a shift)
+        if acting or (engaged and 0.0 <= swing < rd.act_below):
+            # the regulator owns the swing, or the load is at rest: the nominal is rest (the
+            # frames are then judged as they are, and nothing drifts over a shift)
+            self.zn = np.zeros(m)
         self.r = r_new
         if acting:
             status |= S["acting"]

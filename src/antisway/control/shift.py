@@ -54,7 +54,20 @@ class ShiftResult:
 
 
 def rigid_move_time(distance: float, v: float, a: float) -> float:
-    """Rest-to-rest time of the trapezoid (or triangle) at the limits, s."""
+    """Rest-to-rest time of the trapezoid (or triangle) at the limits.
+
+    Parameters
+    ----------
+    distance : float
+        m (its sign is ignored).
+    v, a : float
+        Speed and acceleration limits, m/s and m/s^2.
+
+    Returns
+    -------
+    float
+        s.
+    """
     d = abs(distance)
     return d / v + v / a if d >= v * v / a else 2.0 * math.sqrt(d / a)
 
@@ -76,7 +89,8 @@ def run_shift(cf_crane, make, rd, n_cycles: int, *, seed: int = 0, start=(0.0, 1
     start : (float, float)
         Trolley position and rope length at the start, m.
     gust_n : float
-        Peak of random gusts (one per cycle, 40 % of cycles), N; 0: still air.
+        Peak of random gusts (in 40 % of each 60 s of the shift, rising over 2 s and gone 3 s
+        later), N; 0: still air.
     load_tol, dwell, cycle_limit : float
         m, s, s.
     hoist : bool
@@ -96,7 +110,7 @@ def run_shift(cf_crane, make, rd, n_cycles: int, *, seed: int = 0, start=(0.0, 1
     dt = rd.dt
     drive = rd.design.drive
     knots_t, knots_f = [0.0], [0.0]
-    est_cycle = 40.0
+    est_cycle = 60.0  # gusts spaced so that a cycle rarely meets two
     for c in range(n_cycles):
         if gust_n > 0 and rng.random() < 0.4:
             t0 = c * est_cycle + rng.uniform(5.0, 30.0)
