@@ -33,11 +33,12 @@ class ShiftResult:
     arrival_error : ndarray (C,)
         True trolley position minus target at the cycle's end (before the next target), m.
     load_error : ndarray (C,)
-        Largest |load offset| from arrival to the cycle's end, m.
+        Largest absolute load offset from arrival to the cycle's end, m.
     rigid_time : ndarray (C,)
         The rigid-body move at the drive's limits, s.
     peak_speed, peak_step : float
-        Largest |set-point| (m/s) and |set-point change| per sample (m/s) over the shift.
+        Largest absolute set-point (m/s) and set-point change per sample (m/s) over the
+        shift.
     samples : int
     """
 
