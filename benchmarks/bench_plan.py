@@ -7,6 +7,10 @@ the compiled kernel; and, for scale, the nonlinear verification alone (9 cranes 
 the move plus 30 s). The target is planning under 2 s on 2 cores. Then 200 m and 1 km on
 the example gantry's file (its 2 t rod under a 300 kg hook): a ramp, a cruise and the
 mirrored ramp, whose programmes do not grow with the distance (target under 2 s each).
+Last the fast gantry, where the linear model's plan fails on the chain and successive
+linear programmes on the chain take over: a point mass on 12 m, 20 m at 2.94 m/s and
+2.45 m/s^2, beside the shortest shaped move at the limits that meets the same tolerance
+over the same box (target under 10 s each).
 
     python benchmarks/bench_plan.py
 """
@@ -17,9 +21,9 @@ from pathlib import Path
 import numpy as np
 from _timing import best_of
 
-from antisway import SlenderPayloadCrane
+from antisway import PointMassCrane, SlenderPayloadCrane
 from antisway.config import load
-from antisway.plan import box_residuals, plan_move
+from antisway.plan import box_residuals, plan_move, shaped_moves
 
 
 def main():
@@ -43,6 +47,20 @@ def main():
               f"+{q.duration - q.rigid_body_time:.2f} s), worst residual "
               f"{np.degrees(q.worst_residual):.4f} deg; planning {t:.3f} s (target < 2 s: "
               f"{'met' if t < 2 else 'missed'})")
+    fast = PointMassCrane(12.0)
+    for spread, tol in ((0.25, 0.02), (0.25, 0.05), (0.1, 0.05), (0.0, 0.05)):
+        kw = dict(tolerance=np.radians(tol), sample_time=0.01, spread=(spread, 0.0))
+        t, q = best_of(lambda: plan_move(fast, 20.0, 2.94, 2.45, **kw))
+        ok = [r for r in shaped_moves(fast, 20.0, 2.94, 2.45, (spread, 0.0))
+              if r["worst_residual_deg"] <= tol]
+        best = min(ok, key=lambda r: r["move_time_s"]) if ok else None
+        its = "; ".join(" > ".join(f"{np.degrees(r):.3f}" for r in it) for it in q.chain_iterations)
+        shaped = (f"{best['shaper']} {best['how']} {best['move_time_s']:.2f} s" if best
+                  else "no shaped move meets it")
+        print(f"fast gantry +-{100 * spread:.0f} %, {tol} deg: planned move {q.duration:.2f} s, worst "
+              f"residual {np.degrees(q.worst_residual):.4f} deg over {q.residuals.size} cranes "
+              f"(chain iterations, deg: {its or 'none'}); shortest shaped: {shaped}; planning "
+              f"{t:.2f} s (target < 10 s: {'met' if t < 10 else 'missed'})")
 
 
 if __name__ == "__main__":

@@ -227,3 +227,58 @@ def test_a_tiny_move_is_two_blocks_that_end_at_the_target():
                   sample_time=0.01)
     assert p.duration == pytest.approx(0.2) and p.position[-1] == pytest.approx(1e-9, rel=1e-9)
     assert abs(p.velocity[-1]) < 1e-15
+
+
+# --- planning on the nonlinear chain ------------------------------------------------
+
+FAST = dict(distance=20.0, v_max=2.94, a_max=2.45)  # a point mass on 12 m, a fast gantry
+
+
+def test_the_chain_sensitivity_matches_simulation_and_finite_differences():
+    from antisway.sensitivity import nonlinear_residual_map
+
+    box = PointMassCrane(12.0).scaled(np.array([0.8, 1.2]), np.array([1.0, 1.0]))
+    rng = np.random.default_rng(4)
+    h = 0.1
+    a = rng.uniform(-0.6, 0.6, 60)
+    F, J, kappa = nonlinear_residual_map(box, a, h)
+    # the end state by the library's own integrator (RK8, another step grid), and the swing
+    # it leaves once the trolley stops
+    bp = h * np.arange(a.size + 1)
+    r = simulate(box, AccelCommand(bp, a, np.zeros(a.size)), a.size * h + 30.0, dt=h)
+    Vi = np.linalg.inv(box.mode_shapes())
+    end = r.angles[..., a.size]  # (P, n) at the move's end
+    assert np.allclose(F.real, np.einsum("pmi,pi->pm", Vi, end).reshape(-1), atol=1e-7)
+    assert np.allclose(kappa * np.abs(F), metrics.residual_swing(r, 30.0), rtol=2e-3)
+    for j in (0, 25, 59):
+        e = np.zeros(a.size)
+        e[j] = 1e-5
+        fd = (nonlinear_residual_map(box, a + e, h)[0] - nonlinear_residual_map(box, a - e, h)[0]) / 2e-5
+        assert np.allclose(J[:, j], fd, rtol=1e-3, atol=1e-8)
+
+
+@pytest.mark.parametrize("spread,tol_deg", [(0.25, 0.02), (0.1, 0.05), (0.0, 0.05)])
+def test_a_fast_crane_is_planned_on_the_chain(spread, tol_deg):
+    crane = PointMassCrane(12.0)
+    tol = np.radians(tol_deg)
+    p = plan_move(crane, FAST["distance"], FAST["v_max"], FAST["a_max"], tolerance=tol,
+                  sample_time=0.01, spread=(spread, 0.0))
+    assert p.chain_iterations  # the linear model's plan failed on the chain
+    last = p.chain_iterations[-1]
+    assert last[-1] <= tol < last[0] and all(b < a for a, b in zip(last, last[1:]))
+    # checked apart from the planner: the nonlinear chain at cranes it did not check
+    factors = np.array([1.0 - 0.83 * spread, 1.0 + 0.37 * spread, 1.0 + 0.91 * spread])
+    r = simulate(crane.scaled(factors, np.ones(3)), p.command, p.duration + 30.0)
+    assert np.all(metrics.residual_swing(r, 30.0) <= tol * 1.05)
+    v = np.cumsum(p.accel[:-1]) * 0.01
+    assert np.all(np.abs(p.accel) <= FAST["a_max"] + 1e-9) and np.all(np.abs(v) <= FAST["v_max"] + 1e-6)
+    assert p.position[-1] == pytest.approx(FAST["distance"], abs=1e-9)
+
+
+def test_interior_points_are_a_latin_hypercube():
+    from antisway.plan import interior_points
+
+    pts = interior_points(8, 2)
+    assert pts.shape == (8, 2) and np.all(np.abs(pts) < 1)
+    for axis in range(2):  # one point in each of 8 equal strata
+        assert sorted(np.floor((pts[:, axis] + 1) / 2 * 8).astype(int)) == list(range(8))

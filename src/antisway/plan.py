@@ -30,10 +30,11 @@ import numpy as np
 from . import metrics
 from ._validate import positive
 from .motion import AccelCommand, TrapezoidalMove, shape
+from .sensitivity import nonlinear_residual_map
 from .shapers import FAMILIES, design_for_crane, get_family
 from .simulate import simulate
 
-__all__ = ["MAX_PLAN_BLOCKS", "CRUISE_BLOCKS", "MAX_PLAN_SAMPLES", "CHECK_POINTS", "PlannedMove", "rigid_body_time", "box_residuals",
+__all__ = ["MAX_PLAN_BLOCKS", "CRUISE_BLOCKS", "MAX_PLAN_SAMPLES", "CHECK_POINTS", "INTERIOR_POINTS", "interior_points", "PlannedMove", "rigid_body_time", "box_residuals",
            "plan_move", "shaped_at_limits", "matched_vtol", "shaped_moves", "tradeoff"]
 
 #: The box is checked on the nonlinear chain at these (rope, payload) factors x spread.
@@ -66,6 +67,10 @@ class PlannedMove:
     shorter_infeasible : bool
         The programme one block shorter was infeasible (the duration is minimal to one
         block).
+    chain_iterations : tuple of tuple of float
+        Where the linear model's plan failed on the chain: the worst residual (rad) of each
+        successive linear programme on the chain, one tuple per block count tried (empty
+        when the linear plan held).
     """
 
     time: np.ndarray
@@ -81,6 +86,7 @@ class PlannedMove:
     tolerance: float
     design_tolerance: float
     shorter_infeasible: bool
+    chain_iterations: tuple = ()
 
     @property
     def worst_residual(self) -> float:
@@ -93,6 +99,8 @@ class PlannedMove:
                 "worst_residual_deg": float(np.degrees(self.worst_residual)),
                 "design_tolerance_deg": float(np.degrees(self.design_tolerance)),
                 "shorter_by_one_block_infeasible": self.shorter_infeasible,
+                "chain_iterations_deg": [[float(np.degrees(r)) for r in it]
+                                         for it in self.chain_iterations],
                 "time_s": self.time.tolist(), "accel": self.accel.tolist(),
                 "velocity": self.velocity.tolist(), "position": self.position.tolist()}
 
@@ -218,8 +226,11 @@ def _ltv_map(box, hoist, h, n_max, substeps: int = 10):
     return residual_map, (P, M)
 
 
-def _solve_lp(N, h, distance, v_max, a_max, jerk_max, residual_map, PM_shape, tol, n_dirs):
-    """Block accelerations (N,) of a feasible plan, or None."""
+def _solve_lp(N, h, distance, v_max, a_max, jerk_max, residual_map, PM_shape, tol, n_dirs,
+              offset=None, bounds=None):
+    """Block accelerations (N,) of a feasible plan, or None. ``offset`` (P M,) complex adds a
+    constant to the residual phasors (an affine map); ``bounds`` is ``(lo, hi)`` (N,) each,
+    within ``+-a_max`` (a trust region)."""
     from scipy.optimize import linprog  # scipy.optimize: slow to import
     from scipy.sparse import (  # scipy.sparse: loaded with the planner
         coo_matrix,
@@ -238,6 +249,8 @@ def _solve_lp(N, h, distance, v_max, a_max, jerk_max, residual_map, PM_shape, to
     rows = rows * kappa[None, :, None]
     A_res = hstack([csr_matrix(rows.reshape(-1, N)),
                     csr_matrix(np.tile(-np.cos(np.pi / n_dirs) * np.eye(n_r), (n_dirs, 1)))])
+    b_res = np.zeros(A_res.shape[0]) if offset is None else \
+        -((np.exp(-1j * phis)[:, None] * offset[None, :]).real * kappa[None, :]).reshape(-1)
     sum_rows = np.zeros((P, n_r))
     for p in range(P):
         sum_rows[p, p * M:(p + 1) * M] = 1.0
@@ -245,7 +258,7 @@ def _solve_lp(N, h, distance, v_max, a_max, jerk_max, residual_map, PM_shape, to
     cum = np.tril(np.ones((N - 1, N)), 0) * h  # velocity at the inner block edges
     A_vel = hstack([csr_matrix(np.vstack([cum, -cum])), csr_matrix((2 * (N - 1), n_r))])
     blocks = [A_res, A_sum, A_vel]
-    b_ub = [np.zeros(A_res.shape[0]), np.full(P, tol), np.full(2 * (N - 1), v_max)]
+    b_ub = [b_res, np.full(P, tol), np.full(2 * (N - 1), v_max)]
     if jerk_max is not None:
         D = coo_matrix((np.concatenate([np.ones(N), -np.ones(N)]),
                         (np.concatenate([np.arange(N), np.arange(1, N + 1)]),
@@ -256,10 +269,64 @@ def _solve_lp(N, h, distance, v_max, a_max, jerk_max, residual_map, PM_shape, to
     A_eq[0, :N] = h
     A_eq[1, :N] = h * (T - t - h / 2)
     c = np.concatenate([np.zeros(N), np.full(n_r, 1.0 / max(tol, 1e-300))])  # prefer margin
+    box = [(-a_max, a_max)] * N if bounds is None else \
+        [(max(-a_max, float(lo)), min(a_max, float(hi))) for lo, hi in zip(*bounds)]
     res = linprog(c, A_ub=vstack(blocks).tocsr(), b_ub=np.concatenate(b_ub), A_eq=A_eq,
-                  b_eq=[0.0, distance],
-                  bounds=[(-a_max, a_max)] * N + [(0, None)] * n_r, method="highs")
+                  b_eq=[0.0, distance], bounds=box + [(0, None)] * n_r, method="highs")
     return res.x[:N] if res.status == 0 else None
+
+
+#: Successive linear programmes on the nonlinear chain: most iterations per block count,
+#: and most block counts tried (each 5 % longer) before the planner gives up.
+SLP_ITERATIONS = 10
+SLP_LENGTHENINGS = 6
+
+
+def _refine_nonlinear(accel, h, distance, v_max, a_max, jerk_max, check_box, tol, n_dirs):
+    """Successive linear programmes on the chain linearised along its own trajectory.
+
+    Each iteration takes the mode amplitudes the current blocks leave at the move's end on
+    every checked crane, and their gradient (:func:`antisway.sensitivity.
+    nonlinear_residual_map`), and solves the planner's programme on that affine map within
+    a trust region around the current blocks; the step is kept when the residual it leaves
+    on the chain falls, and the region grows, else it shrinks.
+
+    Returns
+    -------
+    accel : ndarray or None
+        Blocks whose residual on the chain is within ``tol`` at every checked crane.
+    history : list of float
+        The worst residual (rad) at each iterate, the first the linear plan's.
+    """
+    P = check_box.shape[0]
+
+    def worst(F, kappa):
+        return float(np.max((np.abs(F) * kappa).reshape(P, -1).sum(axis=1)))
+
+    F, J, kappa = nonlinear_residual_map(check_box, accel, h)
+    history = [worst(F, kappa)]
+    pm = (P, F.size // P)
+    radius = 0.1 * a_max
+    for _ in range(SLP_ITERATIONS):
+        if history[-1] <= tol:
+            return accel, history
+        trial = _solve_lp(accel.size, h, distance, v_max, a_max, jerk_max,
+                          lambda N, J=J, kappa=kappa: (J, kappa), pm, tol, n_dirs,
+                          offset=F - J @ accel, bounds=(accel - radius, accel + radius))
+        if trial is None:
+            radius *= 2.0
+            if radius > 2.0 * a_max:
+                break
+            continue
+        F1, J1, kappa1 = nonlinear_residual_map(check_box, trial, h)
+        r1 = worst(F1, kappa1)
+        if r1 < history[-1]:
+            accel, F, J, kappa = trial, F1, J1, kappa1
+            history.append(r1)
+            radius = min(2.0 * a_max, 1.5 * radius)
+        else:
+            radius *= 0.5
+    return (accel if history[-1] <= tol else None), history
 
 
 def _shortest(distance, v_max, a_max, jerk_max, rmap, pm, tol, h, n_max, n_dirs):
@@ -290,8 +357,35 @@ def _shortest(distance, v_max, a_max, jerk_max, rmap, pm, tol, h, n_max, n_dirs)
     return n_hi, best, shorter_infeasible
 
 
+def interior_points(n: int, dims: int, seed: int = 0) -> np.ndarray:
+    """A Latin-hypercube sample of the box's interior: ``n`` points in ``(-1, 1)^dims``.
+
+    Parameters
+    ----------
+    n : int
+        Points (0: none).
+    dims : int
+        Axes (1 for a single link's rope, 2 for rope and payload).
+    seed : int
+        Of the sample (fixed, so that a plan is reproducible).
+
+    Returns
+    -------
+    ndarray, shape (n, dims)
+        Each axis cut into ``n`` equal strata, one point in each, strata paired at random.
+    """
+    rng = np.random.default_rng(seed)
+    u = (np.stack([rng.permutation(n) for _ in range(dims)], axis=1) + rng.random((n, dims))) / max(n, 1)
+    return 2.0 * u - 1.0
+
+
+#: Latin-hypercube points of the box's interior that a plan is checked at, beside the
+#: corners, edge midpoints and the nominal crane.
+INTERIOR_POINTS = 6
+
+
 def box_residuals(crane, command, spread, window: float = 30.0,
-                  hoist=None) -> tuple[np.ndarray, np.ndarray]:
+                  hoist=None, interior: int = 0) -> tuple[np.ndarray, np.ndarray]:
     """Nonlinear residual swing of a command at the nominal lengths and around the box.
 
     Parameters
@@ -305,18 +399,24 @@ def box_residuals(crane, command, spread, window: float = 30.0,
         Residual window after all motion stops, s.
     hoist : HoistMove, optional
         A hoist during the move.
+    interior : int
+        Latin-hypercube points of the interior checked too (:func:`interior_points`).
 
     Returns
     -------
     factors : ndarray, shape (n, 2)
         (rope, payload) factors: the nominal point, every corner and edge midpoint (9 for
-        two lengths; fewer for one link or a fixed rope).
+        two lengths; fewer for one link or a fixed rope), then the interior points.
     residuals : ndarray, shape (n,)
         rad.
     """
     spread = np.broadcast_to(np.asarray(spread, float), (2,))
+    two = crane.n_links > 1
     pts = sorted({(1 + a * spread[0], 1 + b * spread[1]) for a, b in CHECK_POINTS
-                  if crane.n_links > 1 or b == 0.0})
+                  if two or b == 0.0})
+    if interior and (spread[0] > 0 or (two and spread[1] > 0)):
+        lhs = interior_points(interior, 2 if two else 1)
+        pts += [(1 + p[0] * spread[0], 1 + (p[1] * spread[1] if two else 0.0)) for p in lhs]
     f = np.array(pts)
     end = max(command.end_time, hoist.end_time if hoist is not None else 0.0)
     r = simulate(crane.scaled(f[:, 0], f[:, 1]), command, end + window, hoist=hoist)
@@ -529,7 +629,8 @@ def plan_move(crane, distance: float, v_max: float, a_max: float, *, tolerance: 
     else:
         rmap, pm = _ltv_map(box, hoist, h, n_max)
     design_tol = 0.9 * tolerance
-    for _ in range(4):
+    iterations = []
+    for attempt in range(4):
         planned = None
         if cruising:
             planned = _cruise_plan(distance, v_max, a_max, jerk_max, rmap, pm, design_tol, h, dt,
@@ -541,20 +642,60 @@ def plan_move(crane, distance: float, v_max: float, a_max: float, *, tolerance: 
                                           h, n_max, n_dirs)
             accel = np.clip(accel, -a_max, a_max)
             cmd = _command(accel, h, distance)
-        factors, res = box_residuals(crane, cmd, spread, window, hoist)
+        factors, res = box_residuals(crane, cmd, spread, window, hoist, INTERIOR_POINTS)
         if np.max(res) <= tolerance:
             break
+        if planned is None and hoist is None:
+            # the linear model does not hold: iterate programmes on the chain itself
+            got = _plan_on_chain(crane, factors, accel, N, h, distance, v_max, a_max, jerk_max,
+                                 design_tol, tolerance, n_dirs, n_max, spread, window, rmap, pm,
+                                 iterations)
+            if got is not None:
+                cmd, factors, res, shorter = got
+                break
         design_tol *= 0.9 * tolerance / float(np.max(res))
     else:
         raise ValueError(f"the plan's nonlinear residual {np.degrees(np.max(res)):.3g} deg stays "
-                         f"above the tolerance {np.degrees(tolerance):.3g} deg: the swing is too "
-                         "large for the linear model; lower the limits")
+                         f"above the tolerance {np.degrees(tolerance):.3g} deg over the box, also "
+                         f"after {sum(len(i) for i in iterations)} linear programmes on the "
+                         "nonlinear chain: allow a longer move (max_duration), narrow the box or "
+                         "widen the tolerance")
     duration = float(cmd.end_time)
     time = dt * np.arange(int(round(duration / dt)) + 1)
     a_s, v_s, x_s = cmd.evaluate(time)
     a_s = np.append(cmd.segment_values(time[:-1])[0], 0.0)  # sample k holds its block's value
     return PlannedMove(time, a_s, v_s, x_s, duration, float(h), cmd, t_rigid, res, factors,
-                       tolerance, design_tol, shorter)
+                       tolerance, design_tol, shorter,
+                       tuple(tuple(float(r) for r in it) for it in iterations))
+
+
+def _plan_on_chain(crane, factors, accel, N, h, distance, v_max, a_max, jerk_max, design_tol,
+                   tolerance, n_dirs, n_max, spread, window, rmap, pm, iterations):
+    """The linear plan refined on the nonlinear chain (:func:`_refine_nonlinear`) at its
+    block count, then at counts 5 % longer each (started from the linear plan there), until
+    the chain's residual is within ``tolerance`` at every checked crane.
+
+    Returns
+    -------
+    (AccelCommand, factors, residuals, bool) or None
+        The move, the checked cranes' factors and residuals (rad), and whether a shorter
+        move was infeasible (unknown on the chain: False).
+    """
+    check = crane.scaled(factors[:, 0], factors[:, 1])
+    for _ in range(SLP_LENGTHENINGS):
+        refined, history = _refine_nonlinear(accel, h, distance, v_max, a_max, jerk_max, check,
+                                             design_tol, n_dirs)
+        iterations.append(history)
+        if refined is not None:
+            cmd = _command(np.clip(refined, -a_max, a_max), h, distance)
+            f, res = box_residuals(crane, cmd, spread, window, interior=INTERIOR_POINTS)
+            if np.max(res) <= tolerance:
+                return cmd, f, res, False
+        N = min(n_max, int(np.ceil(N * 1.05)))
+        accel = _solve_lp(N, h, distance, v_max, a_max, jerk_max, rmap, pm, design_tol, n_dirs)
+        if accel is None:
+            return None
+    return None
 
 
 def _command(accel, h, distance):
