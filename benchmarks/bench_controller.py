@@ -33,29 +33,32 @@ HARNESS = r"""
 #include <stdlib.h>
 #include <time.h>
 #include "antisway_control.h"
+#define REPEATS 5
 int main(int argc, char **argv)
 {
     FILE *f = fopen(argv[1], "rb"), *g;
-    long n, i;
+    long n, i, r;
     antisway_ctl_in *in;
     double *ns;
     static antisway_ctl c;
     antisway_ctl_out out;
     (void)argc;
     fseek(f, 0, SEEK_END); n = ftell(f) / (long)sizeof(antisway_ctl_in); fseek(f, 0, SEEK_SET);
-    in = malloc((size_t)n * sizeof *in); ns = malloc((size_t)n * sizeof *ns);
+    in = malloc((size_t)n * sizeof *in); ns = malloc((size_t)(n * REPEATS) * sizeof *ns);
     if (fread(in, sizeof *in, (size_t)n, f) != (size_t)n) return 1;
     fclose(f);
-    antisway_ctl_init(&c, atof(argv[3]), atof(argv[4]));
-    for (i = 0; i < n; i++) {
-        struct timespec a, b;
-        clock_gettime(CLOCK_MONOTONIC, &a);
-        antisway_ctl_step(&c, &in[i], &out);
-        clock_gettime(CLOCK_MONOTONIC, &b);
-        ns[i] = (double)(b.tv_sec - a.tv_sec) * 1e9 + (double)(b.tv_nsec - a.tv_nsec);
+    for (r = 0; r < REPEATS; r++) {  /* the same shift again: each sample's time per run */
+        antisway_ctl_init(&c, atof(argv[3]), atof(argv[4]));
+        for (i = 0; i < n; i++) {
+            struct timespec a, b;
+            clock_gettime(CLOCK_MONOTONIC, &a);
+            antisway_ctl_step(&c, &in[i], &out);
+            clock_gettime(CLOCK_MONOTONIC, &b);
+            ns[r * n + i] = (double)(b.tv_sec - a.tv_sec) * 1e9 + (double)(b.tv_nsec - a.tv_nsec);
+        }
     }
     g = fopen(argv[2], "wb");
-    fwrite(ns, sizeof *ns, (size_t)n, g);
+    fwrite(ns, sizeof *ns, (size_t)(n * REPEATS), g);
     fclose(g);
     return 0;
 }
@@ -90,12 +93,18 @@ def main():
                         repr(start[0]), repr(start[1])], check=True)
         ns = np.frombuffer((Path(tmp) / "ns.bin").read_bytes(), dtype=np.float64)
     assert ctypes.sizeof(_In) * len(inputs) == len(bytes(arr))
-    us = ns / 1e3
+    runs = ns.reshape(5, -1) / 1e3  # us, (repeats, samples)
+    us = runs[0]
+    own = runs.min(axis=0)  # what each sample costs itself, the machine's interruptions left out
     limit_us = dt * 1e6
     print(f"shift: {CYCLES} targets, {res.samples} samples ({res.samples * dt / 3600:.2f} h of crane time)")
-    print(f"per-sample time of antisway_ctl_step: median {np.median(us):.2f} us, "
+    print(f"per-sample time of antisway_ctl_step, one pass: median {np.median(us):.2f} us, "
           f"p99.9 {np.percentile(us, 99.9):.2f} us, max {us.max():.2f} us; "
           f"max / sample time = {us.max() / limit_us:.4f} (target <= 0.10)")
+    print(f"each sample's least time over 5 passes (its own cost): median {np.median(own):.2f} us, "
+          f"p99.9 {np.percentile(own, 99.9):.2f} us, max {own.max():.2f} us "
+          f"= {own.max() / limit_us:.4f} of the sample; the one-pass max over all 5 passes "
+          f"{runs.max():.0f} us")
     ok = np.abs(res.arrival_error) <= 1e-3
     print(f"arrivals within 1 mm: {int(ok.sum())} / {CYCLES} (worst {np.nanmax(np.abs(res.arrival_error)) * 1e3:.3f} mm)")
     settled = np.isfinite(res.settle_time)
