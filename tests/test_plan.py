@@ -282,3 +282,28 @@ def test_interior_points_are_a_latin_hypercube():
     assert pts.shape == (8, 2) and np.all(np.abs(pts) < 1)
     for axis in range(2):  # one point in each of 8 equal strata
         assert sorted(np.floor((pts[:, axis] + 1) / 2 * 8).astype(int)) == list(range(8))
+
+
+def test_varied_damping_gives_the_decay_of_its_ratio():
+    crane = PointMassCrane(12.0).varied(1.0, 0.05)
+    w = float(PointMassCrane(12.0).natural_frequencies()[0])
+    period = 2 * np.pi / (w * np.sqrt(1 - 0.05 ** 2))
+    r = simulate(crane, AccelCommand(np.array([0.0, 0.01]), np.array([0.0]), np.zeros(1)),
+                 2 * period, dt=period / 200, initial_state=[0.01, 0.0])
+    ratio = abs(r.theta1[200]) / 0.01  # one damped period later, at the same phase
+    assert ratio == pytest.approx(np.exp(-2 * np.pi * 0.05 / np.sqrt(1 - 0.05 ** 2)), rel=2e-3)
+
+
+def test_a_plan_over_the_payload_mass_holds_at_masses_it_did_not_check():
+    from antisway.plan import cranes_at
+
+    cf = load(Path(__file__).parent.parent / "examples" / "gantry-hoisting.toml")
+    crane = cf.crane()
+    p = plan_move(crane, 12.0, 1.0, 0.4, tolerance=TOL, sample_time=0.01, spread=(0.1, 0.1),
+                  mass_spread=0.2)
+    assert p.check_factors.shape[1] == 4 and set(p.check_factors[:, 2]) >= {0.8, 1.0, 1.2}
+    f = np.array([[0.93, 1.06, 0.86, 0.0], [1.08, 0.91, 1.17, 0.0]])
+    r = simulate(cranes_at(crane, f), p.command, p.duration + 30.0)
+    assert np.all(metrics.residual_swing(r, 30.0) <= TOL * 1.05)
+    with pytest.raises(ValueError, match="mass_spread must lie in"):
+        plan_move(crane, 12.0, 1.0, 0.4, tolerance=TOL, sample_time=0.01, mass_spread=0.7)

@@ -201,11 +201,13 @@ class CraneFile:
 
     def plan_options(self) -> dict:
         """Keyword arguments of :func:`antisway.plan.plan_move` from ``[plan]`` (defaults
-        where the section is silent): tolerance (rad), block_time, jerk_max, max_duration."""
+        where the section is silent): tolerance (rad), block_time, jerk_max, max_duration,
+        mass_spread and zeta_max (the box's payload-mass and damping axes)."""
         given = dict(self.plan or ())
         return {"tolerance": math.radians(given.get("tolerance_deg", 0.1)),
                 "block_time": given.get("block_time", 0.1), "jerk_max": given.get("jerk_max"),
-                "max_duration": given.get("max_duration")}
+                "max_duration": given.get("max_duration"),
+                "mass_spread": given.get("mass_spread", 0.0), "zeta_max": given.get("zeta_max", 0.0)}
 
     @property
     def plant_type(self):
@@ -254,7 +256,7 @@ SECTIONS = {
     "design": ("shaper", "zeta", "vtol", "uncertainty", "prune"),
     "controller": ("sample_time", "table_points"),
     "correction": ("factors", "a1", "a2"),
-    "plan": ("tolerance_deg", "block_time", "jerk_max", "max_duration"),
+    "plan": ("tolerance_deg", "block_time", "jerk_max", "max_duration", "mass_spread", "zeta_max"),
     "log": ("time", "angle", "trolley", "time_unit", "band_hz", "max_modes"),
     "sensor": ("kind", "point", "noise", "quantum", "period", "latency", "dropout",
                "trolley_noise", "trolley_quantum", "rope_quantum"),
@@ -384,10 +386,12 @@ def parse(text: str) -> CraneFile:
         sec = data["plan"]
         plan = []
         limits = {"tolerance_deg": (0, 10), "block_time": (0, 10), "jerk_max": (0, None),
-                  "max_duration": (0, None)}
+                  "max_duration": (0, None), "mass_spread": (0, 0.5), "zeta_max": (0, 0.3)}
         for key in sec:
             lo_p, hi_p = limits[key]
-            plan.append((key, number(f"plan.{key}", sec[key], lo_p, hi_p, hi_open=True)))
+            box_axis = key in ("mass_spread", "zeta_max")  # 0 allowed: no spread
+            plan.append((key, number(f"plan.{key}", sec[key], lo_p, hi_p, lo_open=not box_axis,
+                                     hi_open=key != "zeta_max")))
         plan = tuple(plan)
         if dict(plan).get("block_time", 0.1) < dt:
             raise ConfigError(f"plan.block_time must be >= controller.sample_time = {dt:g} s "

@@ -34,7 +34,7 @@ from .sensitivity import nonlinear_residual_map
 from .shapers import FAMILIES, design_for_crane, get_family
 from .simulate import simulate
 
-__all__ = ["MAX_PLAN_BLOCKS", "CRUISE_BLOCKS", "MAX_PLAN_SAMPLES", "CHECK_POINTS", "INTERIOR_POINTS", "interior_points", "PlannedMove", "rigid_body_time", "box_residuals",
+__all__ = ["MAX_PLAN_BLOCKS", "CRUISE_BLOCKS", "MAX_PLAN_SAMPLES", "CHECK_POINTS", "INTERIOR_POINTS", "interior_points", "cranes_at", "PlannedMove", "rigid_body_time", "box_residuals",
            "plan_move", "shaped_at_limits", "matched_vtol", "shaped_moves", "tradeoff"]
 
 #: The box is checked on the nonlinear chain at these (rope, payload) factors x spread.
@@ -384,8 +384,30 @@ def interior_points(n: int, dims: int, seed: int = 0) -> np.ndarray:
 INTERIOR_POINTS = 6
 
 
+def cranes_at(crane, factors):
+    """The cranes of the box at ``factors``.
+
+    Parameters
+    ----------
+    crane : PendulumChain
+        The nominal crane.
+    factors : ndarray, shape (n, 2) or (n, 4)
+        Rope and payload length factors, and optionally the payload's mass factor and the
+        slowest mode's damping ratio (:meth:`~antisway.plants.chain.PendulumChain.varied`).
+
+    Returns
+    -------
+    PendulumChain
+        Batch ``(n,)``.
+    """
+    f = np.asarray(factors, float)
+    box = crane.scaled(f[:, 0], f[:, 1])
+    return box.varied(f[:, 2], f[:, 3]) if f.shape[1] > 2 else box
+
+
 def box_residuals(crane, command, spread, window: float = 30.0,
-                  hoist=None, interior: int = 0) -> tuple[np.ndarray, np.ndarray]:
+                  hoist=None, interior: int = 0, mass_spread: float = 0.0,
+                  zeta_max: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
     """Nonlinear residual swing of a command at the nominal lengths and around the box.
 
     Parameters
@@ -401,25 +423,40 @@ def box_residuals(crane, command, spread, window: float = 30.0,
         A hoist during the move.
     interior : int
         Latin-hypercube points of the interior checked too (:func:`interior_points`).
+    mass_spread : float
+        Relative half-width of the payload's mass against the hook's (a chain only).
+    zeta_max : float
+        Largest damping ratio of the slowest mode (the box runs from 0).
 
     Returns
     -------
-    factors : ndarray, shape (n, 2)
-        (rope, payload) factors: the nominal point, every corner and edge midpoint (9 for
-        two lengths; fewer for one link or a fixed rope), then the interior points.
+    factors : ndarray, shape (n, 2), or (n, 4) with a mass spread or damping
+        (rope, payload[, mass, zeta]) factors: every point of the box's 3 x 3 (x 3 x 3)
+        grid (its centre, corners, edge and face midpoints; fewer for one link or a fixed
+        rope), then the interior points.
     residuals : ndarray, shape (n,)
         rad.
     """
     spread = np.broadcast_to(np.asarray(spread, float), (2,))
     two = crane.n_links > 1
+    mass = mass_spread if two else 0.0
+    extra = mass > 0 or zeta_max > 0
     pts = sorted({(1 + a * spread[0], 1 + b * spread[1]) for a, b in CHECK_POINTS
                   if two or b == 0.0})
-    if interior and (spread[0] > 0 or (two and spread[1] > 0)):
-        lhs = interior_points(interior, 2 if two else 1)
-        pts += [(1 + p[0] * spread[0], 1 + (p[1] * spread[1] if two else 0.0)) for p in lhs]
+    if extra:
+        pts = sorted({p + (1 + c * mass, (0.5 + 0.5 * e) * zeta_max) for p in pts
+                      for c in (-1.0, 0.0, 1.0) for e in (-1.0, 0.0, 1.0)})
+    axes = [spread[0] > 0, two and spread[1] > 0, mass > 0, zeta_max > 0]
+    if interior and any(axes):
+        lhs = interior_points(interior, int(sum(axes)))
+        for q in lhs:
+            u = iter(q)
+            x = [next(u) if on else 0.0 for on in axes]
+            p = (1 + x[0] * spread[0], 1 + x[1] * spread[1])
+            pts.append(p + ((1 + x[2] * mass, (0.5 + 0.5 * x[3]) * zeta_max) if extra else ()))
     f = np.array(pts)
     end = max(command.end_time, hoist.end_time if hoist is not None else 0.0)
-    r = simulate(crane.scaled(f[:, 0], f[:, 1]), command, end + window, hoist=hoist)
+    r = simulate(cranes_at(crane, f), command, end + window, hoist=hoist)
     return f, metrics.residual_swing(r, window)
 
 
@@ -534,7 +571,8 @@ def _cruise_plan(distance, v_max, a_max, jerk_max, rmap, pm, tol, h, dt, n_dirs,
 def plan_move(crane, distance: float, v_max: float, a_max: float, *, tolerance: float,
               sample_time: float, spread=(0.0, 0.0), jerk_max: float | None = None,
               block_time: float = 0.1, max_duration: float | None = None, box_points: int = 4,
-              n_dirs: int = 12, window: float = 30.0, hoist=None) -> PlannedMove:
+              n_dirs: int = 12, window: float = 30.0, hoist=None, mass_spread: float = 0.0,
+              zeta_max: float = 0.0) -> PlannedMove:
     """The shortest rest-to-rest move whose residual swing stays under a tolerance over the box.
 
     Piecewise-constant acceleration over blocks; one linear programme (HiGHS) per block
@@ -571,6 +609,12 @@ def plan_move(crane, distance: float, v_max: float, a_max: float, *, tolerance: 
         A hoist during the move (the rope follows it, so only the payload spread applies; a
         rope spread must be 0). The residual map then comes from the linear time-varying
         model; the residual is measured once the trolley and the hoist have both stopped.
+    mass_spread : float
+        Relative half-width of the payload's mass against the hook's, in [0, 0.5) (a chain
+        only: a point mass's swing does not depend on it).
+    zeta_max : float
+        Largest damping ratio of the slowest mode, in [0, 0.3]: the box runs from an
+        undamped crane to this one (damping at the rope's joint).
 
     Returns
     -------
@@ -598,6 +642,13 @@ def plan_move(crane, distance: float, v_max: float, a_max: float, *, tolerance: 
     spread = (float(pair[0]), float(pair[1]))
     if crane.shape != ():
         raise ValueError(f"crane must be one crane, not a batch (got shape {crane.shape})")
+    for name, v, hi in (("mass_spread", mass_spread, 0.5), ("zeta_max", zeta_max, 0.3)):
+        if not (np.ndim(v) == 0 and np.isfinite(v) and 0 <= v < hi + (name == "zeta_max") * 1e-12):
+            raise ValueError(f"{name} must lie in [0, {hi:g}{']' if name == 'zeta_max' else ')'} "
+                             f"(got {v!r})")
+    mass_spread, zeta_max = float(mass_spread), float(zeta_max)
+    if (mass_spread or zeta_max) and hoist is not None:
+        raise ValueError("mass_spread and zeta_max are not planned with a hoist")
     if hoist is not None and spread[0] != 0:
         raise ValueError(f"rope spread must be 0 with a hoist: the rope length follows the hoist "
                          f"(got {spread[0]!r})")
@@ -623,6 +674,11 @@ def plan_move(crane, distance: float, v_max: float, a_max: float, *, tolerance: 
                          f"(the linear programme grows with them); give block_time >= "
                          f"{t_rigid / MAX_PLAN_BLOCKS:.2g} s, or plan a shorter move")
     _, box = _box(crane, spread, box_points)
+    masses = [1 - mass_spread, 1 + mass_spread] if mass_spread and crane.n_links > 1 else [1.0]
+    zetas = [0.0, zeta_max] if zeta_max else [0.0]
+    if len(masses) * len(zetas) > 1:  # the programme's box: the corners of the extra axes
+        var = np.array([(m, z) for m in masses for z in zetas])
+        box = box.varied(var[:, :1], var[:, 1:]).flat((var.shape[0], box.shape[0]))
     n_max = max(int(np.floor(max_duration / h)), 2)
     if hoist is None:
         rmap, pm = _lti_map(box, h)
@@ -642,14 +698,15 @@ def plan_move(crane, distance: float, v_max: float, a_max: float, *, tolerance: 
                                           h, n_max, n_dirs)
             accel = np.clip(accel, -a_max, a_max)
             cmd = _command(accel, h, distance)
-        factors, res = box_residuals(crane, cmd, spread, window, hoist, INTERIOR_POINTS)
+        factors, res = box_residuals(crane, cmd, spread, window, hoist, INTERIOR_POINTS,
+                                     mass_spread, zeta_max)
         if np.max(res) <= tolerance:
             break
         if planned is None and hoist is None:
             # the linear model does not hold: iterate programmes on the chain itself
             got = _plan_on_chain(crane, factors, accel, N, h, distance, v_max, a_max, jerk_max,
                                  design_tol, tolerance, n_dirs, n_max, spread, window, rmap, pm,
-                                 iterations)
+                                 iterations, (mass_spread, zeta_max))
             if got is not None:
                 cmd, factors, res, shorter = got
                 break
@@ -670,7 +727,7 @@ def plan_move(crane, distance: float, v_max: float, a_max: float, *, tolerance: 
 
 
 def _plan_on_chain(crane, factors, accel, N, h, distance, v_max, a_max, jerk_max, design_tol,
-                   tolerance, n_dirs, n_max, spread, window, rmap, pm, iterations):
+                   tolerance, n_dirs, n_max, spread, window, rmap, pm, iterations, variations):
     """The linear plan refined on the nonlinear chain (:func:`_refine_nonlinear`) at its
     block count, then at counts 5 % longer each (started from the linear plan there), until
     the chain's residual is within ``tolerance`` at every checked crane.
@@ -681,14 +738,15 @@ def _plan_on_chain(crane, factors, accel, N, h, distance, v_max, a_max, jerk_max
         The move, the checked cranes' factors and residuals (rad), and whether a shorter
         move was infeasible (unknown on the chain: False).
     """
-    check = crane.scaled(factors[:, 0], factors[:, 1])
+    check = cranes_at(crane, factors)
     for _ in range(SLP_LENGTHENINGS):
         refined, history = _refine_nonlinear(accel, h, distance, v_max, a_max, jerk_max, check,
                                              design_tol, n_dirs)
         iterations.append(history)
         if refined is not None:
             cmd = _command(np.clip(refined, -a_max, a_max), h, distance)
-            f, res = box_residuals(crane, cmd, spread, window, interior=INTERIOR_POINTS)
+            f, res = box_residuals(crane, cmd, spread, window, interior=INTERIOR_POINTS,
+                                   mass_spread=variations[0], zeta_max=variations[1])
             if np.max(res) <= tolerance:
                 return cmd, f, res, False
         N = min(n_max, int(np.ceil(N * 1.05)))

@@ -56,8 +56,12 @@ def cmd_plan(args) -> int:
     print(f"planned move: {p.duration:.3f} s ({100 * (p.duration / p.rigid_body_time - 1):+.1f} % "
           f"over the rigid-body minimum {p.rigid_body_time:.3f} s; one block of "
           f"{p.block_time:g} s less is infeasible: {'yes' if p.shorter_infeasible else 'no'})")
-    print(f"worst nonlinear residual at the nominal lengths, corners and edge midpoints: "
+    print(f"worst nonlinear residual over {p.residuals.size} cranes of the box (its grid of "
+          f"corners, edge midpoints and centre, and interior points): "
           f"{np.degrees(p.worst_residual):.4f} deg (tolerance {np.degrees(p.tolerance):g} deg)")
+    for it in p.chain_iterations:
+        print("the linear model's plan failed on the chain; linear programmes on the chain: "
+              + " > ".join(f"{np.degrees(r):.4f}" for r in it) + " deg")
     if lag is not None:
         print(f"through the drive (set-points every {cf.sample_time:g} s, speed-loop lag "
               f"{lag['lag_s']:g} s): worst residual {lag['residual_deg']:.4f} deg over the box "

@@ -335,6 +335,49 @@ class PendulumChain:
         cols = {f: np.broadcast_to(v, shape) for f, v in cols.items()}
         return type(self)._from_columns(cols, self.g)
 
+    def varied(self, mass_factor=1.0, zeta=0.0) -> "PendulumChain":
+        """The payload's mass, and damping at the rope's joint.
+
+        Parameters
+        ----------
+        mass_factor : float or array_like
+            Every link below the rope carries this times its mass (and inertia): the
+            payload against the hook.
+        zeta : float or array_like
+            Damping ratio of the slowest mode, >= 0, given by viscous damping at the rope's
+            joint (replacing any there): ``2 zeta omega_1 M0[0, 0]`` for a point mass
+            (``M0`` the mass matrix at rest, ``omega_1`` the undamped frequency), rescaled
+            for a chain until the slowest mode's ratio is ``zeta``.
+
+        Returns
+        -------
+        PendulumChain
+            The factors broadcast against the batch into a new batch.
+        """
+        mf = np.asarray(mass_factor, float)[..., None]
+        n = self.n_links
+        first = np.arange(n) == 0
+        cols = self._columns()
+        scale = np.where(first, 1.0, mf)
+        cols = {"length": cols["length"], "com": cols["com"], "inertia": cols["inertia"] * scale,
+                "mass": cols["mass"] * scale, "damping": cols["damping"]}
+        z = np.asarray(zeta, float)
+        if np.any(z < 0) or not np.all(np.isfinite(z)):
+            raise ValueError(f"zeta must be finite and >= 0 (got {zeta!r})")
+        shape = np.broadcast_shapes(*[v.shape for v in cols.values()], z.shape + (n,))
+        cols = {f: np.broadcast_to(v, shape).copy() for f, v in cols.items()}
+        cols["damping"][..., 0] = 0.0
+        bare = type(self)._from_columns(cols, self.g)
+        z = np.broadcast_to(z, shape[:-1])
+        w1 = bare.natural_frequencies()[..., 0]
+        c0 = 2.0 * z * w1 * bare.mass_matrix()[..., 0, 0]  # exact for a point mass
+        for _ in range(3 if n > 1 else 0):  # a chain: rescale to the slowest mode's ratio
+            cols["damping"][..., 0] = c0
+            got = type(self)._from_columns(cols, self.g).damping_ratios()[..., 0]
+            c0 = np.where(got > 0, c0 * z / np.where(got > 0, got, 1.0), c0)
+        cols["damping"][..., 0] = c0
+        return type(self)._from_columns(cols, self.g)
+
     def kernel_parameters(self, wind_center=None) -> np.ndarray:
         """Rows ``(N, 5 n + 2)`` of a flat batch for the compiled kernel (layout in
         :mod:`antisway.plants.kernel`); ``wind_center`` (m down the lowest link) defaults
