@@ -208,6 +208,10 @@ FAULTS = {
                                               "v_max": 0.5 if t >= 6 else math.nan}, "limits_changed"),
     "limits_too_high": (None, lambda k, t, s: {"target": 12.0, "hoist_target": 6.0,
                                                "v_max": 2.0 if t >= 6 else math.nan}, "limits_rejected"),
+    "stop_code_unknown": (None, lambda k, t, s: {"target": 12.0, "hoist_target": 6.0,
+                                                 "stop": 7 * int(6 <= t < 30)}, "stopping"),
+    "mode_unknown": (None, lambda k, t, s: {"target": 12.0, "hoist_target": 6.0,
+                                            "mode": 3 if 4 <= t < 5 else 0}, "target_rejected"),
 }
 
 
@@ -227,7 +231,7 @@ def test_every_fault_sets_its_status_and_keeps_the_command_bounded(cf, rd, name)
         assert over[0] and not over[np.argmin(over):].any()  # one ramp down, then within
         ramp = np.diff(np.abs(after[:np.argmin(over) + 1]))
         assert np.allclose(ramp[:-1], -cf.a_max * DT) and -cf.a_max * DT - 1e-12 <= ramp[-1] < 0
-    if name.startswith("stop"):
+    if name in ("stop_shaped", "stop_now", "stop_code_unknown"):
         stopping = has(run.status, "stopping")
         assert np.all(run.command[stopping] >= 0.0)  # the move was forward: no reversal
         assert np.all(np.diff(run.command[stopping]) <= 1e-12)  # only slowing down
@@ -237,7 +241,7 @@ def test_every_fault_sets_its_status_and_keeps_the_command_bounded(cf, rd, name)
             steps = -np.diff(ramp[ramp > 0])
             assert np.allclose(steps[:-1], cf.a_max * DT)
     if name in ("target_off_runway", "trolley_nan", "rope_nan", "rope_jump", "sway_outage",
-                "hoist_off_range", "trolley_off_runway"):
+                "hoist_off_range", "trolley_off_runway", "mode_unknown", "stop_code_unknown"):
         assert abs(run.trolley[-1] - 12.0) < 2e-3  # the previous target kept, reached
     if name == "trolley_frozen":
         # stopped while the encoder was frozen, then went on to the target
@@ -309,7 +313,8 @@ def test_the_c_controller_agrees_with_python(cf, rd, make_c):
 
 @needs_cc
 @pytest.mark.parametrize("name", ["trolley_frozen", "rope_nan", "stop_now", "target_off_runway",
-                                  "sway_out_of_range", "limits_too_high"])
+                                  "sway_out_of_range", "limits_too_high", "stop_code_unknown",
+                                  "mode_unknown"])
 def test_faults_give_the_same_status_in_c(cf, rd, make_c, name):
     make, _ = make_c
     corrupt, commands, bit = FAULTS[name]
@@ -361,3 +366,13 @@ def test_the_c_guard_catches_planted_violations():
     assert c_violations(clean.replace("a + 1", "f(a - 1)")) == ["recursion: f"]
     assert c_violations(clean.replace("return a + 1;", "double *p = malloc(8); return a;")) \
         == ["allocation: malloc"]
+
+
+def test_a_runtime_design_names_a_bad_setting(rd):
+    for field, value, match in (("rope_source", "guessed", "rope_source must be one of"),
+                                ("runway", (5.0, 1.0), "runway must be"),
+                                ("speed_factor", 0.5, "speed_factor must be >= 1"),
+                                ("act_below", 0.5, "act_below must be <= act_above"),
+                                ("rope_jump", math.nan, "rope_jump must be > 0")):
+        with pytest.raises(ValueError, match=match):
+            dataclasses.replace(rd, **{field: value})

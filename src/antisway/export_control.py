@@ -53,7 +53,7 @@ typedef struct {{
     int hoist_mode;            /* 0 to hoist_target, 1 at hoist_speed */
     double hoist_target;       /* m */
     double hoist_speed;        /* m/s */
-    int stop;                  /* 0 run, 1 stop shaped, 2 stop now */
+    int stop;                  /* 0 run, 1 stop shaped, 2 stop now; any other: 1 */
     double v_max, a_max;       /* trolley limits in force; NaN: unchanged */
 }} antisway_ctl_in;
 
@@ -494,7 +494,8 @@ void antisway_ctl_step(antisway_ctl *c, const antisway_ctl_in *in, antisway_ctl_
     if (c->fault) st |= ANTISWAY_ST_FAULT_STOP;
     y_x = x_ok ? in->trolley : NAN;
     /* commands */
-    if (in->mode != c->mode && (in->mode == 0 || in->mode == 1)) {{ c->mode = in->mode; replan = 1; }}
+    if (in->mode != 0 && in->mode != 1) st |= ANTISWAY_ST_TARGET_REJECTED;
+    else if (in->mode != c->mode) {{ c->mode = in->mode; replan = 1; }}
     if (c->mode == 0) {{
         if (isfinite(in->target) && RUNWAY_LO <= in->target && in->target <= RUNWAY_HI) {{
             if (in->target != c->target) {{ c->target = in->target; replan = 1; }}
@@ -503,7 +504,7 @@ void antisway_ctl_step(antisway_ctl *c, const antisway_ctl_in *in, antisway_ctl_
         request = isfinite(in->speed) ? in->speed : 0.0;
         if (!isfinite(in->speed)) st |= ANTISWAY_ST_TARGET_REJECTED;
     }}
-    stop = (in->stop == 1 || in->stop == 2) ? in->stop : 0;
+    stop = (in->stop == 0 || in->stop == 1 || in->stop == 2) ? in->stop : 1;  /* unknown: stop */
     if (c->fault && stop == 0) stop = 1;
     onset = stop && !c->stop_kind;
     if (onset) c->stop_dir = c->r > 0.0 ? 1.0 : (c->r < 0.0 ? -1.0 : 0.0);

@@ -148,6 +148,33 @@ class RuntimeDesign:
     act_above: float = 0.05
     act_below: float = 0.02
 
+    def __post_init__(self):
+        for name, choices in (("rope_source", ("planned", "measured")),
+                              ("feedback", ("sensor", "always", "never"))):
+            if getattr(self, name) not in choices:
+                raise ValueError(f"{name} must be one of {', '.join(choices)} "
+                                 f"(got {getattr(self, name)!r})")
+        lo, hi = (float(v) for v in self.runway)
+        r_lo, r_hi = (float(v) for v in self.rope_range)
+        if not (np.isfinite([lo, hi]).all() and lo < hi):
+            raise ValueError(f"runway must be (min, max) with min < max m (got {self.runway!r})")
+        if not (np.isfinite([r_lo, r_hi]).all() and 0 < r_lo <= r_hi):
+            raise ValueError(f"rope_range must be (min, max) with 0 < min <= max m (got {self.rope_range!r})")
+        for name in ("speed_factor", "accel_factor"):
+            if not (np.isfinite(getattr(self, name)) and getattr(self, name) >= 1.0):
+                raise ValueError(f"{name} must be >= 1 (got {getattr(self, name)!r})")
+        for name in ("hoist_v", "hoist_a"):
+            if not (np.isfinite(getattr(self, name)) and getattr(self, name) >= 0.0):
+                raise ValueError(f"{name} must be >= 0 (got {getattr(self, name)!r})")
+        for name in ("frozen_travel", "position_timeout", "rope_jump", "rope_resync", "sway_max",
+                     "arrive_tol", "act_above", "act_below"):
+            if not (np.isfinite(getattr(self, name)) and getattr(self, name) > 0.0):
+                raise ValueError(f"{name} must be > 0 (got {getattr(self, name)!r})")
+        if self.act_below > self.act_above:
+            raise ValueError(f"act_below must be <= act_above (got {self.act_below!r} > {self.act_above!r})")
+        if not (isinstance(self.frozen_frames, int) and 0 <= self.frozen_frames <= 10_000):
+            raise ValueError(f"frozen_frames must be an integer in [0, 10000] (got {self.frozen_frames!r})")
+
     @property
     def dt(self) -> float:
         return self.design.dt
@@ -222,7 +249,8 @@ class Inputs:
     sway_age : int
         Samples since that frame's capture; -1: no frame this sample.
     mode : int
-        :data:`TARGET` or :data:`OPERATOR`.
+        :data:`TARGET` or :data:`OPERATOR` (any other: the current mode kept, status
+        ``target_rejected``).
     target : float
         Trolley target, m (target mode).
     speed : float
@@ -232,7 +260,7 @@ class Inputs:
     hoist_target, hoist_speed : float
         m, m/s.
     stop : int
-        0 run; 1 stop shaped; 2 stop now.
+        0 run; 1 stop shaped; 2 stop now (any other code: 1).
     v_max, a_max : float
         Trolley limits in force, m/s, m/s^2.
     """
@@ -424,7 +452,9 @@ class RuntimeController:
             status |= S["fault_stop"]
         y_x = inp.trolley if x_ok else math.nan
         # commands
-        if inp.mode != self.mode and inp.mode in (TARGET, OPERATOR):
+        if inp.mode not in (TARGET, OPERATOR):
+            status |= S["target_rejected"]  # an unknown mode: the current one is kept
+        elif inp.mode != self.mode:
             self.mode = inp.mode
             replan = True
         if self.mode == TARGET:
@@ -439,7 +469,8 @@ class RuntimeController:
             request = inp.speed if math.isfinite(inp.speed) else 0.0
             if not math.isfinite(inp.speed):
                 status |= S["target_rejected"]
-        stop = inp.stop if inp.stop in (1, 2) else 0
+        # an unknown stop code is taken as a stop (shaped): the safe reading of a bad signal
+        stop = inp.stop if inp.stop in (0, 1, 2) else 1
         if self.fault and stop == 0:
             stop = 1
         onset = bool(stop) and not self.stop_kind
