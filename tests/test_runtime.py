@@ -312,9 +312,7 @@ def test_the_c_controller_agrees_with_python(cf, rd, make_c):
 
 
 @needs_cc
-@pytest.mark.parametrize("name", ["trolley_frozen", "rope_nan", "stop_now", "target_off_runway",
-                                  "sway_out_of_range", "limits_too_high", "stop_code_unknown",
-                                  "mode_unknown"])
+@pytest.mark.parametrize("name", sorted(FAULTS))
 def test_faults_give_the_same_status_in_c(cf, rd, make_c, name):
     make, _ = make_c
     corrupt, commands, bit = FAULTS[name]

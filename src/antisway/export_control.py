@@ -521,7 +521,9 @@ void antisway_ctl_step(antisway_ctl *c, const antisway_ctl_in *in, antisway_ctl_
     if (stop) st |= ANTISWAY_ST_STOPPING;
     /* the hoist */
     st |= hoist_step(c, in, stop, t_now);
-    hoisting = c->h != 0.0 || c->h_setpoint != 0.0 || (c->h_profile.valid && c->h_profile.t_end > t_now);
+    /* only a shortening rope makes the shaped set-point run ahead of the profile */
+    hoisting = c->h < 0.0 || c->h_setpoint < 0.0
+               || (c->h_profile.valid && c->h_profile.t_end > t_now && c->h_profile.target < c->H);
     if (hoisting && !c->was_hoisting) replan = 1;
     c->was_hoisting = hoisting;
     fv = hoisting ? SPEED_FACTOR : 1.0;

@@ -24,8 +24,9 @@ length, as the speed stream of :mod:`antisway.rope_following` has, would add a t
 
 What that costs. While the rope shortens, ``tau_i`` runs faster than time and the
 shaped speed exceeds the profile's; the profile's limits are scaled down by factors
-worked out over the hoisting range (:func:`hoist_margins`) whenever the hoist moves
-during a move, so that the set-point stays within the drive's limits. A final stage
+worked out over the hoisting range (:func:`hoist_margins`) whenever the hoist shortens
+the rope during a move, so that the set-point stays within the drive's limits (a
+lengthening rope slows the delays: the shaped speed stays under the profile's). A final stage
 holds ``|r| <= v_max`` and ``|r_k - r_{k-1}| <= a_max dt`` in every case; if it ever
 acts (status ``limited``) the travel it cut is re-aimed into the profile (``D``, the
 travel the set-points sent will have made, against ``X``).
@@ -486,8 +487,10 @@ class RuntimeController:
         # the hoist's reference
         hs = self._hoist_step(inp, stop, rope, t_now)
         status |= hs
-        hoisting = (self.hoist.h != 0.0 or self.hoist.setpoint != 0.0
-                    or (self.hoist.profile is not None and self.hoist.profile.t_end > t_now))
+        # only a shortening rope makes the shaped set-point run ahead of the profile
+        hz = self.hoist
+        hoisting = (hz.h < 0.0 or hz.setpoint < 0.0
+                    or (hz.profile is not None and hz.profile.t_end > t_now and hz.profile.target < hz.H))
         if hoisting and not self.was_hoisting:
             replan = True  # the limits the profile keeps to change
         self.was_hoisting = hoisting
