@@ -14,7 +14,14 @@ from .design import ControlDesign, Weights, design_feedback
 from .drive import MAX_LAG, Drive
 from .linear_model import POINTS, SampledModel, point_arms, sampled_model
 from .mpc import MpcController
-from .runtime import OPERATOR, RUNTIME_STATUS, TARGET, Inputs, RuntimeController, RuntimeDesign
+from .runtime import (
+           OPERATOR,
+           RUNTIME_STATUS,
+           TARGET,
+           Inputs,
+           RuntimeController,
+           RuntimeDesign,
+)
 from .sensors import IDEAL, SWAY_KINDS, Sensors, SwaySensor
 
 __all__ = ["ClosedLoopResponse", "simulate_closed_loop", "MODES", "STATUS", "Reference",
