@@ -151,12 +151,24 @@ def _modal_gains(box):
 
 def _lti_map(box, h):
     """Residual map of a fixed rope: ``N -> (W (P M, N) complex, kappa (P M,))`` with the
-    mode amplitudes ``|W a|`` (closed form per block) and theta3 rad per unit of them."""
+    mode amplitudes ``|W a|`` (closed form per block) and theta3 rad per unit of them.
+
+    A damped mode (ratio ``zeta``) decays from each block to the move's end ``T = N h``,
+    where the swing it leaves is largest: block j's phasor is ``int exp(-(sigma + i
+    omega_d) (T - tau)) d tau`` over the block (``sigma = zeta omega``); undamped, that is
+    the closed form below up to a phase common to all blocks."""
     om, kappa = _modal_gains(box)
     w = om.reshape(-1)[:, None]
+    zeta = box.damping_ratios().reshape(-1)[:, None]
+    damped = bool(np.any(zeta > 0))
+    s = zeta * w + 1j * w * np.sqrt(1.0 - np.minimum(zeta, 0.99) ** 2)  # sigma + i omega_d
 
     def residual_map(N):
         t = h * np.arange(N)
+        if damped:
+            T = N * h
+            return (np.exp(-s * (T - t[None, :] - h)) * (1.0 - np.exp(-s * h)) / s,
+                    kappa.reshape(-1))
         return h * np.sinc(w * h / 2 / np.pi) * np.exp(-1j * w * (t[None, :] + h / 2)), \
             kappa.reshape(-1)
 
