@@ -9,9 +9,17 @@ the median, p99.9 and max against the 10 ms sample. The shift's own record is pr
 too: arrivals, the load after each stop, and the time against the rigid-body move and
 the planned move of each distance.
 
+First, the hoisting scenarios of the runtime controller's issue through the same C: a
+12 m move while the rope goes 18 -> 4 m and 4 -> 18 m, at the file's hoist limits and at
+the issue's (18 -> 4 m in 14.5 s), with and without the sway sensor: the end error, when
+the trolley is within 1 mm for good, and the swing left against the unshaped trapezoid's
+(the plain move with the same hoist, through the same plant).
+
     python benchmarks/bench_controller.py [cycles]      (default 200)
 """
 import ctypes
+import dataclasses
+import math
 import subprocess
 import sys
 import tempfile
@@ -22,7 +30,10 @@ import numpy as np
 from antisway.c_controller import C_FLAGS, _In, build_c_controller, compiler
 from antisway.config import parse
 from antisway.control.from_file import runtime_design_of
+from antisway.control.runtime import hoist_margins
+from antisway.control.runtime_loop import run_runtime
 from antisway.control.shift import run_shift
+from antisway.motion import HoistMove, TrapezoidalMove, as_command
 from antisway.plan import plan_move
 
 CYCLES = int(sys.argv[1]) if len(sys.argv) > 1 else 200
@@ -65,6 +76,47 @@ int main(int argc, char **argv)
 """
 
 
+class _Unshaped:
+    """The plain trapezoid and the hoist at its limits, as set-points."""
+
+    def __init__(self, move, hoist, dt):
+        self.move, self.hoist, self.dt, self.k = as_command(move), hoist, dt, 0
+
+    def step(self, inp):
+        t = (self.k + 1) * self.dt
+        self.k += 1
+        return float(self.move.evaluate(np.array([t]))[1][0]), float(self.hoist.speed(t)), 0
+
+
+def scenarios(cf, tmp):
+    period = 2 * math.pi / float(cf.crane(18.0).natural_frequencies()[0])
+    print(f"hoisting during a 12 m move (budget: the planned move 17.5 s + a period at 18 m "
+          f"{period:.2f} s = {17.5 + period:.2f} s)")
+    for sensor in ("none", None):
+        base = runtime_design_of(cf, sensor=sensor)
+        for hv, ha in ((cf.hoist_speed, cf.hoist_accel), (1.2, 0.4)):
+            fv, fa = hoist_margins(base.modes, hv, base.rope_range)
+            rd = dataclasses.replace(base, hoist_v=hv, hoist_a=ha, speed_factor=fv, accel_factor=fa)
+            work = Path(tmp) / f"s{sensor}{hv}"
+            work.mkdir()
+            make = build_c_controller(cf, rd, work)
+            for l0, l1 in ((18.0, 4.0), (4.0, 18.0)):
+                K = 6000
+                run = run_runtime(cf.crane(l0), make(0.0, l0), rd, K,
+                                  lambda k, t, s: {"target": 12.0, "hoist_target": l1})
+                raw = run_runtime(cf.crane(l0), _Unshaped(TrapezoidalMove.from_limits(12.0, cf.v_max, cf.a_max),
+                                                          HoistMove.from_limits(l0, l1, hv, ha), rd.dt),
+                                  rd, K, lambda k, t, s: {})
+                off = np.flatnonzero(np.abs(run.trolley - 12.0) > 1e-3)
+                t1 = run.time[off[-1] + 1] if off.size and off[-1] + 1 < K else float("nan")
+                quiet = run.time >= 45.0
+                left, plain = np.abs(run.load_offset[quiet]).max(), np.abs(raw.load_offset[quiet]).max()
+                print(f"  {'camera' if sensor is None else 'encoders only'}, hoist {hv:g} m/s, "
+                      f"{l0:g} -> {l1:g} m: end {run.trolley[-1] - 12.0:+.1e} m, within 1 mm from "
+                      f"{t1:.2f} s, swing left {1e3 * left:.1f} mm (unshaped {1e3 * plain:.0f} mm, "
+                      f"{100 * left / plain:.2f} %)")
+
+
 def main():
     if compiler() is None:
         print("no C compiler on PATH")
@@ -74,6 +126,7 @@ def main():
     dt = rd.dt
     start = (0.0, 11.0)
     with tempfile.TemporaryDirectory() as tmp:
+        scenarios(cf, tmp)
         make = build_c_controller(cf, rd, tmp)
         inputs = []
         res = run_shift(cf.crane, make, rd, CYCLES, seed=7, start=start, gust_n=1000.0,
