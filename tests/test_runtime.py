@@ -374,3 +374,19 @@ def test_a_runtime_design_names_a_bad_setting(rd):
                                 ("rope_jump", math.nan, "rope_jump must be > 0")):
         with pytest.raises(ValueError, match=match):
             dataclasses.replace(rd, **{field: value})
+
+
+def test_a_crane_whose_hoist_is_not_commanded_refuses_hoist_requests(cf):
+    from antisway.config import parse
+
+    text = EXAMPLE.read_text()
+    text = "\n".join(line for line in text.splitlines() if not line.startswith("hoist_"))
+    plain = parse(text)
+    rd = runtime_design_of(plain, sensor="none")
+    assert rd.hoist_v == 0.0
+    ctl = RuntimeController(rd, 0.0, 11.0)
+    run = run_runtime(plain.crane(11.0), ctl, rd, 2500,
+                      lambda k, t, s: {"target": 6.0, "hoist_target": 11.0 if t < 10 else 5.0})
+    refused = has(run.status, "hoist_rejected")
+    assert not refused[run.time < 10].any() and refused[run.time >= 10.01].all()
+    assert np.all(run.hoist_command == 0.0) and abs(run.trolley[-1] - 6.0) < 1e-9

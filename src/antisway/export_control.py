@@ -399,7 +399,12 @@ static long hoist_step(antisway_ctl *c, const antisway_ctl_in *in, int stop, dou
 {{
     long st = 0;
     double t_next = t_now + DT, H1, h1, sp, step;
-    if (HOIST_V <= 0.0) {{ c->h_setpoint = 0.0; return 0; }}
+    if (HOIST_V <= 0.0) {{  /* the hoist is not ours to command: a request to move it is refused */
+        double asked = in->hoist_mode == 0 ? in->hoist_target : in->hoist_speed;
+        int moves = in->hoist_mode == 0 ? asked != c->H : asked != 0.0;
+        c->h_setpoint = 0.0;
+        return (moves && !isnan(asked)) ? ANTISWAY_ST_HOIST_REJECTED : 0;
+    }}
     if (stop) {{
         c->h_profile.valid = 0;
         H1 = c->H; h1 = c->h;

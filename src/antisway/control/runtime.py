@@ -646,9 +646,11 @@ class RuntimeController:
     def _hoist_step(self, inp, stop, rope, t_now):
         rd, hz, dt = self.rd, self.hoist, self.dt
         status = 0
-        if rd.hoist_v <= 0.0:
+        if rd.hoist_v <= 0.0:  # the hoist is not ours to command: a request to move it is refused
             hz.setpoint = 0.0
-            return 0
+            asked = (inp.hoist_target != hz.H) if inp.hoist_mode == 0 else (inp.hoist_speed != 0.0)
+            return RUNTIME_STATUS["hoist_rejected"] if asked and not math.isnan(
+                inp.hoist_target if inp.hoist_mode == 0 else inp.hoist_speed) else 0
         lo, hi = rd.rope_range
         t_next = t_now + dt
         if stop:
