@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-from ..plants.kernel import chain_accel
+from ..plants.kernel import chain_accel, rk_stage_state
 
 __all__ = ["advance_sample"]
 
@@ -41,11 +41,7 @@ def advance_sample(links, params, y, s0, h, alpha, beta, tau, rope_scale, hoist_
         for s in range(S):
             hs = h[s]
             for i in range(n_st):
-                for q in range(m):
-                    v = y[c, q]
-                    for r in range(i):
-                        v += A[i, r] * hs * K[r, q]
-                    ys[q] = v
+                rk_stage_state(y[c], K, A, B, hs, i, n_st, ys)
                 for q in range(n):
                     th[q] = ys[q]
                     om[q] = ys[n + q]
@@ -65,8 +61,5 @@ def advance_sample(links, params, y, s0, h, alpha, beta, tau, rope_scale, hoist_
                 for q in range(n):
                     K[i, q] = om[q]
                     K[i, n + q] = acc[q]
-            for q in range(m):
-                v = y[c, q]
-                for r in range(n_st):
-                    v += B[r] * hs * K[r, q]
-                y[c, q] = v
+            rk_stage_state(y[c], K, A, B, hs, n_st, n_st, ys)
+            y[c, :] = ys

@@ -29,7 +29,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-__all__ = ["chain_accel", "chain_rhs_batch", "integrate_chain", "integrate_lanes", "links_tag"]
+__all__ = ["chain_accel", "rk_stage_state", "chain_rhs_batch", "integrate_chain", "integrate_lanes", "links_tag"]
 
 
 @njit(cache=True, inline="always")
@@ -118,6 +118,22 @@ def chain_accel(links, P, th, om, l, ld, ldd, u, F, work, out):
         out[i] = s
 
 
+@njit(cache=True, inline="always")
+def rk_stage_state(y, K, A, B, h, i, n_st, ys):
+    """Into ``ys``: the state at stage ``i`` of an explicit Runge-Kutta step of length ``h``
+    from ``y``, ``y + h sum_r A_ir K_r``, or the step's end ``y + h sum_r B_r K_r`` when
+    ``i == n_st`` (stage slopes ``K`` (n_st, m))."""
+    for q in range(y.size):
+        acc_q = y[q]
+        if i == n_st:
+            for r in range(n_st):
+                acc_q += B[r] * h * K[r, q]
+        else:
+            for r in range(i):
+                acc_q += A[i, r] * h * K[r, q]
+        ys[q] = acc_q
+
+
 @njit(cache=True)
 def chain_rhs_batch(links, params, state, inputs):
     """d(state)/dt for a flat batch: ``params`` (N, 5n+2), ``state`` (N, 2n), ``inputs``
@@ -179,20 +195,9 @@ def integrate_chain(links, params, y0, step_h, fresh, u_tab, cmd_index, hoist_ta
                     for q in range(m):
                         K[0, q] = f_new[q]
                     continue
-                # the state at this stage: y, y + h sum_r A_ir K_r, or the step's end
+                rk_stage_state(y, K, A, B, h, i, n_st, ys)
                 if i == n_st:
-                    for q in range(m):
-                        acc_q = y[q]
-                        for r in range(n_st):
-                            acc_q += B[r] * h * K[r, q]
-                        y_new[q] = acc_q
-                        ys[q] = acc_q
-                else:
-                    for q in range(m):
-                        acc_q = y[q]
-                        for r in range(i):
-                            acc_q += A[i, r] * h * K[r, q]
-                        ys[q] = acc_q
+                    y_new[:] = ys
                 for q in range(n):
                     th[q] = ys[q]
                     om[q] = ys[n + q]
@@ -298,19 +303,9 @@ def integrate_lanes(links, params, grid_of, step_h, fresh, u_tab, step_off, out_
                     for q in range(m):
                         K[0, q] = f_new[q]
                     continue
+                rk_stage_state(y, K, A, B, h, i, n_st, ys)
                 if i == n_st:
-                    for q in range(m):
-                        acc_q = y[q]
-                        for r in range(n_st):
-                            acc_q += B[r] * h * K[r, q]
-                        y_new[q] = acc_q
-                        ys[q] = acc_q
-                else:
-                    for q in range(m):
-                        acc_q = y[q]
-                        for r in range(i):
-                            acc_q += A[i, r] * h * K[r, q]
-                        ys[q] = acc_q
+                    y_new[:] = ys
                 for q in range(n):
                     th[q] = ys[q]
                     om[q] = ys[n + q]
