@@ -61,15 +61,6 @@ def test_planned_move_is_near_the_rigid_body_limit_and_minimal(gantry_plan):
     assert p.shorter_infeasible
 
 
-def test_point_mass_plan_with_a_jerk_limit():
-    crane = PointMassCrane(6.0)
-    p = plan_move(crane, 5.0, 0.8, 0.5, tolerance=np.radians(0.05), sample_time=0.004,
-                  spread=0.15, jerk_max=1.0)
-    assert p.worst_residual < np.radians(0.05)
-    steps = np.abs(np.diff(np.concatenate([[0.0], p.command.accel, [0.0]])))
-    assert np.max(steps) <= 1.0 * p.block_time + 1e-9
-
-
 def test_shaped_at_limits_uses_the_full_acceleration_and_saves_time():
     s = zvd(0.9)
     plain = shape(TrapezoidalMove.from_limits(12.0, 1.0, 0.4), s)

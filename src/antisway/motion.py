@@ -221,6 +221,41 @@ class SCurveMove:
             raise ValueError(f"jerk_time must lie in (0, accel_time/2 = {self.accel_time / 2:g}] s "
                              f"(got {self.jerk_time!r})")
 
+    @classmethod
+    def from_limits(cls, distance: float, v_max: float, a_max: float,
+                    jerk_max: float) -> "SCurveMove":
+        """The fastest rest-to-rest move within speed, acceleration and jerk limits.
+
+        Parameters
+        ----------
+        distance : float
+            m, > 0.
+        v_max, a_max, jerk_max : float
+            m/s, m/s^2 and m/s^3, > 0.
+
+        Returns
+        -------
+        SCurveMove
+            Cruising at ``v_max`` where the distance allows, else at the highest speed whose
+            two ramps cover it; each ramp at ``a_max`` where the speed allows, else a
+            triangle of acceleration at ``jerk_max``.
+        """
+        d = positive("distance", distance, allow_array=False)
+        v = positive("v_max", v_max, allow_array=False)
+        a = positive("a_max", a_max, allow_array=False)
+        J = positive("jerk_max", jerk_max, allow_array=False)
+
+        def ramp(speed):  # (ramp time, peak acceleration) from rest to `speed`
+            peak = min(a, np.sqrt(speed * J))
+            return speed / peak + peak / J, peak
+
+        if v * ramp(v)[0] > d:  # the two ramps alone are longer than the move
+            v = 0.5 * (-a * a / J + np.sqrt(a ** 4 / J ** 2 + 4 * a * d))
+            if v < a * a / J:  # nor is a_max reached
+                v = (d * d * J / 4) ** (1 / 3)
+        ta, peak = ramp(v)
+        return cls(d, 2 * ta + max(d / v - ta, 0.0), ta, min(peak / J, ta / 2))
+
     @property
     def cruise_speed(self) -> float:
         return self.distance / (self.move_time - self.accel_time)

@@ -7,14 +7,20 @@ is linear in ``a``:
 
 * rest to rest at the target: ``sum_k a_k h = 0`` and ``sum_k a_k h (T - t_k - h/2) = D``;
 * ``|a_k| <= a_max``; the velocity is piecewise linear, so ``|v| <= v_max`` everywhere
-  is ``|h sum_{k<j} a_k| <= v_max`` at the block edges; a jerk limit bounds the steps
-  ``|a_k - a_{k-1}| <= j_max h`` (the drive ramps each step over one block);
+  is ``|h sum_{k<j} a_k| <= v_max`` at the block edges;
 * residual swing: after the move, mode m of a crane of the box is a free oscillation of
   complex amplitude ``F_m = sum_k a_k h sinc(w_m h / 2) exp(-i w_m (t_k + h/2))`` times
   ``|c_m beta_m| / w_m`` rad in theta3 (``beta`` the modal input gain, ``c`` theta3's
   modal weight). ``|F_m| <= r_m`` is kept by projections on ``n_dirs`` directions (an
   inscribed polygon, conservative by ``cos(pi / n_dirs)``) and ``sum_m r_m <= tol`` at
   every box point: the linear residual bound of that crane.
+
+Under a jerk limit the variables are the accelerations at the inner block edges instead,
+linear between them and 0 at the move's ends, so the jerk is ``(a_{k+1} - a_k) / h``
+everywhere and ``|a_{k+1} - a_k| <= j_max h`` bounds it; each edge's hat function has the
+phasor ``h sinc^2(w_m h / 2) exp(-i w_m t_k)``, and the speed, now quadratic within a
+block, is held to ``v_max - j_max h^2 / 32`` at the edges and the midpoints, which keeps
+it within ``v_max`` at every instant.
 
 scipy's HiGHS decides each linear programme; a bisection on N finds the shortest, and
 the plan is then simulated on the nonlinear chain at the nominal lengths and every
@@ -29,8 +35,8 @@ import numpy as np
 
 from . import metrics
 from ._validate import positive
-from .motion import AccelCommand, TrapezoidalMove, shape
-from .sensitivity import nonlinear_residual_map
+from .motion import AccelCommand, SCurveMove, TrapezoidalMove, shape
+from .sensitivity import input_columns, nonlinear_residual_map
 from .shapers import FAMILIES, design_for_crane, get_family
 from .simulate import simulate
 
@@ -57,7 +63,8 @@ class PlannedMove:
     command : AccelCommand
         The same move, exact.
     rigid_body_time : float
-        The bang-coast-bang minimum without sway constraints, s.
+        The minimum without sway constraints, s: bang-coast-bang, or the fastest S-curve
+        under a jerk limit.
     residuals : ndarray, shape (n_checks,)
         Nonlinear residual swing at each of ``check_factors``, rad.
     check_factors : ndarray, shape (n_checks, 2)
@@ -71,6 +78,9 @@ class PlannedMove:
         Where the linear model's plan failed on the chain: the worst residual (rad) of each
         successive linear programme on the chain, one tuple per block count tried (empty
         when the linear plan held).
+    jerk_max : float or None
+        The jerk limit the move keeps at every instant, m/s^3 (None: piecewise-constant
+        acceleration).
     """
 
     time: np.ndarray
@@ -87,6 +97,7 @@ class PlannedMove:
     design_tolerance: float
     shorter_infeasible: bool
     chain_iterations: tuple = ()
+    jerk_max: float | None = None
 
     @property
     def worst_residual(self) -> float:
@@ -95,7 +106,8 @@ class PlannedMove:
     def to_dict(self) -> dict:
         return {"duration_s": self.duration, "rigid_body_time_s": self.rigid_body_time,
                 "over_rigid_body_pct": 100 * (self.duration / self.rigid_body_time - 1),
-                "block_time_s": self.block_time, "tolerance_deg": float(np.degrees(self.tolerance)),
+                "block_time_s": self.block_time, "jerk_max_m_s3": self.jerk_max,
+                "tolerance_deg": float(np.degrees(self.tolerance)),
                 "worst_residual_deg": float(np.degrees(self.worst_residual)),
                 "design_tolerance_deg": float(np.degrees(self.design_tolerance)),
                 "shorter_by_one_block_infeasible": self.shorter_infeasible,
@@ -149,14 +161,17 @@ def _modal_gains(box):
     return om, np.abs(c * beta) / om
 
 
-def _lti_map(box, h):
-    """Residual map of a fixed rope: ``N -> (W (P M, N) complex, kappa (P M,))`` with the
-    mode amplitudes ``|W a|`` (closed form per block) and theta3 rad per unit of them.
+def _lti_map(box, h, ramps=False):
+    """Residual map of a fixed rope: ``N -> (W (P M, n) complex, kappa (P M,))`` with the
+    mode amplitudes ``|W a|`` (closed form per block, or per inner block edge with
+    ``ramps``: ``n = N - 1``) and theta3 rad per unit of them.
 
     A damped mode (ratio ``zeta``) decays from each block to the move's end ``T = N h``,
     where the swing it leaves is largest: block j's phasor is ``int exp(-(sigma + i
     omega_d) (T - tau)) d tau`` over the block (``sigma = zeta omega``); undamped, that is
-    the closed form below up to a phase common to all blocks."""
+    the closed form below up to a phase common to all blocks. With ``ramps`` the input is
+    linear between the edges: edge k's hat function weighs ``int (1 - |u| / h) exp(s u) du
+    = (2 cosh(s h) - 2) / (s^2 h)`` around it, ``h sinc^2(omega h / 2)`` undamped."""
     om, kappa = _modal_gains(box)
     w = om.reshape(-1)[:, None]
     zeta = box.damping_ratios().reshape(-1)[:, None]
@@ -164,9 +179,16 @@ def _lti_map(box, h):
     s = zeta * w + 1j * w * np.sqrt(1.0 - np.minimum(zeta, 0.99) ** 2)  # sigma + i omega_d
 
     def residual_map(N):
+        T = N * h
+        if ramps:
+            t = h * np.arange(1, N)
+            if damped:
+                return (np.exp(-s * (T - t[None, :])) * (2.0 * np.cosh(s * h) - 2.0) / (s * s * h),
+                        kappa.reshape(-1))
+            return h * np.sinc(w * h / 2 / np.pi) ** 2 * np.exp(-1j * w * t[None, :]), \
+                kappa.reshape(-1)
         t = h * np.arange(N)
         if damped:
-            T = N * h
             return (np.exp(-s * (T - t[None, :] - h)) * (1.0 - np.exp(-s * h)) / s,
                     kappa.reshape(-1))
         return h * np.sinc(w * h / 2 / np.pi) * np.exp(-1j * w * (t[None, :] + h / 2)), \
@@ -175,7 +197,7 @@ def _lti_map(box, h):
     return residual_map, om.shape
 
 
-def _ltv_map(box, hoist, h, n_max, substeps: int = 10):
+def _ltv_map(box, hoist, h, n_max, substeps: int = 10, ramps=False):
     """Residual map while hoisting, from the linear time-varying model.
 
     The linearisation about rest, ``x' = A(t) x + B(t) u``, comes from the chain's own
@@ -183,7 +205,8 @@ def _ltv_map(box, hoist, h, n_max, substeps: int = 10):
     ``lambda' = -A^T lambda`` is integrated back (RK4, ``h / substeps`` steps) from the end
     ``T_f`` (after the hoist and the longest move) for each modal functional of the final
     rope (q_m and q_m'/omega_m, so ``|F_m|`` is the mode's amplitude, constant once the
-    rope stops); a block's weight is ``int lambda^T B`` over it.
+    rope stops); a block's weight is ``int lambda^T B`` over it (an inner edge's, with
+    ``ramps``, the same weighted by its hat function).
     """
     n = box.n_links
     T_f = max(n_max * h, float(hoist.end_time) + h)
@@ -221,11 +244,9 @@ def _ltv_map(box, hoist, h, n_max, substeps: int = 10):
         lam = lam - step / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
         g[i - 1] = np.einsum("pfi,pi->pf", mid, B[i - 1])
         g[i - 2] = np.einsum("pfi,pi->pf", lam, B[i - 2])
-    # Simpson over each step, summed over the substeps of each block
-    per_step = step / 6 * (g[0:-1:2] + 4 * g[1::2] + g[2::2])  # (K, P, 2M)
     n_blocks = K // substeps
-    blocks = per_step.reshape(n_blocks, substeps, P, 2 * M).sum(axis=1)  # (Nb, P, 2M)
-    W = (blocks[..., :M] + 1j * blocks[..., M:]).transpose(1, 2, 0).reshape(P * M, n_blocks)
+    cols = input_columns(g, step, substeps, ramps)  # (Nb or Nb + 1, P, 2M)
+    W = (cols[..., :M] + 1j * cols[..., M:]).transpose(1, 2, 0).reshape(P * M, -1)
     zeros = [np.zeros(end.shape)] * n
     _, grad = end.payload_angle(*zeros, gradient=True)
     kappa = np.abs(np.einsum("pn,pnm->pm", np.stack(grad, axis=-1), V)).reshape(-1)
@@ -233,59 +254,101 @@ def _ltv_map(box, hoist, h, n_max, substeps: int = 10):
     def residual_map(N):
         if N > n_blocks:
             raise ValueError(f"the hoisting map covers {n_blocks} blocks (asked for {N})")
-        return W[:, :N], kappa
+        return (W[:, 1:N] if ramps else W[:, :N]), kappa
 
     return residual_map, (P, M)
 
 
+def _kinematics(N, h, jerk_max):
+    """The move's kinematics as rows linear in its variables.
+
+    Without a jerk limit the variables are the N block accelerations (held over each
+    block); with one, the accelerations at the N - 1 inner block edges, linear between
+    them and 0 at both ends, so that the jerk is bounded everywhere.
+
+    Returns
+    -------
+    dict
+        ``n`` (variables); ``vel`` (m, n), the speed at points whose bound ``v_lim``
+        guarantees ``|v| <= v_max`` at every instant (the inner edges, and with a jerk
+        limit the block midpoints too: a quadratic with ``|v''| <= j_max`` sampled every
+        ``h / 2`` peaks at most ``j_max h^2 / 32`` above its samples); ``end`` (n,) the
+        final speed; ``reach`` (n,) the distance travelled by the move's end; ``steps``
+        (k, n) the acceleration's changes over each block, within ``j_max h`` (None
+        without a jerk limit); ``edges`` (N + 1, n), the acceleration at every block edge
+        (with a jerk limit).
+    """
+    T = N * h
+    if jerk_max is None:
+        t = h * np.arange(N)
+        return {"n": N, "vel": np.tril(np.ones((N - 1, N)), 0) * h, "v_margin": 0.0,
+                "end": np.full(N, h), "reach": h * (T - t - h / 2), "steps": None, "edges": None}
+    n = N - 1
+    edges = np.zeros((N + 1, n))
+    edges[np.arange(1, N), np.arange(n)] = 1.0
+    # speed at each edge: the trapezoid rule is exact for a linear acceleration
+    v_edge = np.vstack([np.zeros((1, n)), h * np.cumsum(0.5 * (edges[:-1] + edges[1:]), axis=0)])
+    v_mid = v_edge[:-1] + h * (3 * edges[:-1] + edges[1:]) / 8
+    return {"n": n, "vel": np.vstack([v_edge[1:N], v_mid]), "v_margin": jerk_max * h * h / 32,
+            "end": v_edge[N], "reach": h * (T - h * np.arange(1, N)),
+            "steps": edges[1:] - edges[:-1], "edges": edges}
+
+
+def _residual_rows(weight, kappa, n_dirs, n_var):
+    """The polygon rows of every residual phasor, and the sum rows of each crane."""
+    from scipy.sparse import csr_matrix, hstack  # scipy.sparse: loaded with the planner
+
+    n_r = weight.shape[0]
+    phis = np.arange(n_dirs) * 2 * np.pi / n_dirs
+    rows = (np.exp(-1j * phis)[:, None, None] * weight[None]).real * kappa[None, :, None]
+    A_res = hstack([csr_matrix(rows.reshape(-1, n_var)),
+                    csr_matrix(np.tile(-np.cos(np.pi / n_dirs) * np.eye(n_r), (n_dirs, 1)))])
+    return A_res, phis
+
+
 def _solve_lp(N, h, distance, v_max, a_max, jerk_max, residual_map, PM_shape, tol, n_dirs,
               offset=None, bounds=None):
-    """Block accelerations (N,) of a feasible plan, or None. ``offset`` (P M,) complex adds a
-    constant to the residual phasors (an affine map); ``bounds`` is ``(lo, hi)`` (N,) each,
-    within ``+-a_max`` (a trust region)."""
+    """The variables of a feasible plan (:func:`_kinematics`), or None. ``offset`` (P M,)
+    complex adds a constant to the residual phasors (an affine map); ``bounds`` is ``(lo,
+    hi)`` (n,) each, within ``+-a_max`` (a trust region)."""
     from scipy.optimize import linprog  # scipy.optimize: slow to import
     from scipy.sparse import (  # scipy.sparse: loaded with the planner
-        coo_matrix,
         csr_matrix,
         hstack,
         vstack,
     )
 
     P, M = PM_shape
-    T = N * h
-    t = h * np.arange(N)
+    kin = _kinematics(N, h, jerk_max)
+    n = kin["n"]
+    if n < 1:
+        return None
     n_r = P * M
-    weight, kappa = residual_map(N)  # residual phasors of each block, (P M, N)
-    phis = np.arange(n_dirs) * 2 * np.pi / n_dirs
-    rows = (np.exp(-1j * phis)[:, None, None] * weight[None]).real  # (dirs, PM, N)
-    rows = rows * kappa[None, :, None]
-    A_res = hstack([csr_matrix(rows.reshape(-1, N)),
-                    csr_matrix(np.tile(-np.cos(np.pi / n_dirs) * np.eye(n_r), (n_dirs, 1)))])
+    weight, kappa = residual_map(N)  # residual phasors of each variable, (P M, n)
+    A_res, phis = _residual_rows(weight, kappa, n_dirs, n)
     b_res = np.zeros(A_res.shape[0]) if offset is None else \
         -((np.exp(-1j * phis)[:, None] * offset[None, :]).real * kappa[None, :]).reshape(-1)
     sum_rows = np.zeros((P, n_r))
     for p in range(P):
         sum_rows[p, p * M:(p + 1) * M] = 1.0
-    A_sum = hstack([csr_matrix((P, N)), csr_matrix(sum_rows)])
-    cum = np.tril(np.ones((N - 1, N)), 0) * h  # velocity at the inner block edges
-    A_vel = hstack([csr_matrix(np.vstack([cum, -cum])), csr_matrix((2 * (N - 1), n_r))])
+    A_sum = hstack([csr_matrix((P, n)), csr_matrix(sum_rows)])
+    vel = kin["vel"]
+    A_vel = hstack([csr_matrix(np.vstack([vel, -vel])), csr_matrix((2 * vel.shape[0], n_r))])
     blocks = [A_res, A_sum, A_vel]
-    b_ub = [b_res, np.full(P, tol), np.full(2 * (N - 1), v_max)]
-    if jerk_max is not None:
-        D = coo_matrix((np.concatenate([np.ones(N), -np.ones(N)]),
-                        (np.concatenate([np.arange(N), np.arange(1, N + 1)]),
-                         np.concatenate([np.arange(N), np.arange(N)]))), shape=(N + 1, N)).tocsr()
-        blocks.append(hstack([vstack([D, -D]), csr_matrix((2 * (N + 1), n_r))]))
-        b_ub.append(np.full(2 * (N + 1), jerk_max * h))
-    A_eq = np.zeros((2, N + n_r))
-    A_eq[0, :N] = h
-    A_eq[1, :N] = h * (T - t - h / 2)
-    c = np.concatenate([np.zeros(N), np.full(n_r, 1.0 / max(tol, 1e-300))])  # prefer margin
-    box = [(-a_max, a_max)] * N if bounds is None else \
+    b_ub = [b_res, np.full(P, tol), np.full(2 * vel.shape[0], v_max - kin["v_margin"])]
+    if kin["steps"] is not None:
+        D = kin["steps"]
+        blocks.append(hstack([csr_matrix(np.vstack([D, -D])), csr_matrix((2 * D.shape[0], n_r))]))
+        b_ub.append(np.full(2 * D.shape[0], jerk_max * h))
+    A_eq = np.zeros((2, n + n_r))
+    A_eq[0, :n] = kin["end"]
+    A_eq[1, :n] = kin["reach"]
+    c = np.concatenate([np.zeros(n), np.full(n_r, 1.0 / max(tol, 1e-300))])  # prefer margin
+    box = [(-a_max, a_max)] * n if bounds is None else \
         [(max(-a_max, float(lo)), min(a_max, float(hi))) for lo, hi in zip(*bounds)]
     res = linprog(c, A_ub=vstack(blocks).tocsr(), b_ub=np.concatenate(b_ub), A_eq=A_eq,
                   b_eq=[0.0, distance], bounds=box + [(0, None)] * n_r, method="highs")
-    return res.x[:N] if res.status == 0 else None
+    return res.x[:n] if res.status == 0 else None
 
 
 #: Successive linear programmes on the nonlinear chain: most iterations per block count,
@@ -311,18 +374,19 @@ def _refine_nonlinear(accel, h, distance, v_max, a_max, jerk_max, check_box, tol
         The worst residual (rad) at each iterate, the first the linear plan's.
     """
     P = check_box.shape[0]
+    N = accel.size + (jerk_max is not None)
 
     def worst(F, kappa):
         return float(np.max((np.abs(F) * kappa).reshape(P, -1).sum(axis=1)))
 
-    F, J, kappa = nonlinear_residual_map(check_box, accel, h)
+    F, J, kappa = _chain_map(check_box, accel, h, jerk_max)
     history = [worst(F, kappa)]
     pm = (P, F.size // P)
     radius = 0.1 * a_max
     for _ in range(SLP_ITERATIONS):
         if history[-1] <= tol:
             return accel, history
-        trial = _solve_lp(accel.size, h, distance, v_max, a_max, jerk_max,
+        trial = _solve_lp(N, h, distance, v_max, a_max, jerk_max,
                           lambda N, J=J, kappa=kappa: (J, kappa), pm, tol, n_dirs,
                           offset=F - J @ accel, bounds=(accel - radius, accel + radius))
         if trial is None:
@@ -330,7 +394,7 @@ def _refine_nonlinear(accel, h, distance, v_max, a_max, jerk_max, check_box, tol
             if radius > 2.0 * a_max:
                 break
             continue
-        F1, J1, kappa1 = nonlinear_residual_map(check_box, trial, h)
+        F1, J1, kappa1 = _chain_map(check_box, trial, h, jerk_max)
         r1 = worst(F1, kappa1)
         if r1 < history[-1]:
             accel, F, J, kappa = trial, F1, J1, kappa1
@@ -341,12 +405,28 @@ def _refine_nonlinear(accel, h, distance, v_max, a_max, jerk_max, check_box, tol
     return (accel if history[-1] <= tol else None), history
 
 
+def _chain_map(check_box, x, h, jerk_max):
+    """:func:`~antisway.sensitivity.nonlinear_residual_map` in the plan's variables."""
+    if jerk_max is None:
+        return nonlinear_residual_map(check_box, x, h)
+    F, J, kappa = nonlinear_residual_map(check_box, np.concatenate([[0.0], x, [0.0]]), h,
+                                         ramps=True)
+    return F, J[:, 1:-1], kappa
+
+
+def _rigid_time(distance, v_max, a_max, jerk_max):
+    """The fastest move without sway constraints (an S-curve under a jerk limit), s."""
+    if jerk_max is None:
+        return rigid_body_time(distance, v_max, a_max)
+    return SCurveMove.from_limits(distance, v_max, a_max, jerk_max).move_time
+
+
 def _shortest(distance, v_max, a_max, jerk_max, rmap, pm, tol, h, n_max, n_dirs):
-    """(N, accelerations, shorter_infeasible) of the fewest blocks that are feasible."""
+    """(N, variables, shorter_infeasible) of the fewest blocks that are feasible."""
     def solve(N):
         return _solve_lp(N, h, distance, v_max, a_max, jerk_max, rmap, pm, tol, n_dirs)
 
-    n_lo = max(2, int(np.floor(rigid_body_time(distance, v_max, a_max) / h)) - 1)
+    n_lo = max(2, int(np.floor(_rigid_time(distance, v_max, a_max, jerk_max) / h)) - 1)
     lo_tested = False  # n_lo starts as a bound, not as a solved programme
     n_hi = min(n_lo + 1, n_max)
     best = solve(n_hi)
@@ -485,41 +565,48 @@ MAX_PLAN_SAMPLES = 5_000_000
 
 def _solve_ramp(N, h, v_max, a_max, jerk_max, residual_map, PM_shape, tol, n_dirs):
     """The ramp from rest to ``v_max`` in N blocks that covers the most ground while its
-    own residual phasors stay within ``tol`` over the box: (accelerations (N,), distance m)
-    or None."""
+    own residual phasors stay within ``tol`` over the box: (variables (n,) of
+    :func:`_kinematics`, distance m) or None. With a jerk limit the acceleration is 0 at
+    both ends, so the ramp runs into the cruise without a step."""
     from scipy.optimize import linprog  # scipy.optimize: slow to import
+    from scipy.sparse import (  # scipy.sparse: loaded with the planner
+        csr_matrix,
+        hstack,
+        vstack,
+    )
 
     P, M = PM_shape
-    T = N * h
-    t = h * np.arange(N)
+    kin = _kinematics(N, h, jerk_max)
+    n = kin["n"]
+    if n < 1:
+        return None
     n_r = P * M
     weight, kappa = residual_map(N)
-    phis = np.arange(n_dirs) * 2 * np.pi / n_dirs
-    rows = (np.exp(-1j * phis)[:, None, None] * weight[None]).real * kappa[None, :, None]
-    A_res = np.hstack([rows.reshape(-1, N), np.tile(-np.cos(np.pi / n_dirs) * np.eye(n_r), (n_dirs, 1))])
-    sum_rows = np.zeros((P, N + n_r))
+    A_res, _ = _residual_rows(weight, kappa, n_dirs, n)
+    sum_rows = np.zeros((P, n_r))
     for p in range(P):
-        sum_rows[p, N + p * M:N + (p + 1) * M] = 1.0
-    cum = np.tril(np.ones((N - 1, N)), 0) * h  # speed at the inner block edges: 0 .. v_max
-    A_vel = np.hstack([np.vstack([cum, -cum]), np.zeros((2 * (N - 1), n_r))])
-    blocks = [A_res, sum_rows, A_vel]
-    b_ub = [np.zeros(A_res.shape[0]), np.full(P, tol), np.concatenate([np.full(N - 1, v_max),
-                                                                       np.zeros(N - 1)])]
-    if jerk_max is not None:
-        D = np.zeros((N, N + n_r))  # steps between blocks, and from rest into the first
-        D[np.arange(N), np.arange(N)] = 1.0
-        D[np.arange(1, N), np.arange(N - 1)] = -1.0
-        blocks.append(np.vstack([D, -D]))
-        b_ub.append(np.full(2 * N, jerk_max * h))
-    A_eq = np.zeros((1, N + n_r))
-    A_eq[0, :N] = h
-    reach = h * (T - t - h / 2)  # the ramp's distance per unit of each block's acceleration
-    c = np.concatenate([-reach / max(v_max * T, 1e-300), np.full(n_r, 1e-6 / max(tol, 1e-300))])
-    res = linprog(c, A_ub=np.vstack(blocks), b_ub=np.concatenate(b_ub), A_eq=A_eq,
-                  b_eq=[v_max], bounds=[(-a_max, a_max)] * N + [(0, None)] * n_r, method="highs")
+        sum_rows[p, p * M:(p + 1) * M] = 1.0
+    # speed 0 .. v_max; the last block of a jerk-limited ramp needs no midpoint, since its
+    # acceleration falls to 0 and keeps its sign, so its speed rises to v_max
+    vel = kin["vel"] if jerk_max is None else kin["vel"][:-1]
+    A_vel = np.vstack([vel, -vel])
+    blocks = [A_res, hstack([csr_matrix((P, n)), csr_matrix(sum_rows)]),
+              hstack([csr_matrix(A_vel), csr_matrix((A_vel.shape[0], n_r))])]
+    b_ub = [np.zeros(A_res.shape[0]), np.full(P, tol),
+            np.concatenate([np.full(vel.shape[0], v_max - kin["v_margin"]), np.zeros(vel.shape[0])])]
+    if kin["steps"] is not None:
+        D = kin["steps"]
+        blocks.append(hstack([csr_matrix(np.vstack([D, -D])), csr_matrix((2 * D.shape[0], n_r))]))
+        b_ub.append(np.full(2 * D.shape[0], jerk_max * h))
+    A_eq = np.zeros((1, n + n_r))
+    A_eq[0, :n] = kin["end"]
+    reach = kin["reach"]  # the ramp's distance per unit of each variable
+    c = np.concatenate([-reach / max(v_max * N * h, 1e-300), np.full(n_r, 1e-6 / max(tol, 1e-300))])
+    res = linprog(c, A_ub=vstack(blocks).tocsr(), b_ub=np.concatenate(b_ub), A_eq=A_eq,
+                  b_eq=[v_max], bounds=[(-a_max, a_max)] * n + [(0, None)] * n_r, method="highs")
     if res.status != 0:
         return None
-    a = res.x[:N]
+    a = res.x[:n]
     return a, float(reach @ a)
 
 
@@ -539,8 +626,9 @@ def _cruise_plan(distance, v_max, a_max, jerk_max, rmap, pm, tol, h, dt, n_dirs,
         The move, and whether one block shorter ramps were infeasible; None when the move
         is too short to cruise.
     """
-    n0 = max(2, int(np.ceil(v_max / a_max / h - 1e-9)))
-    om = None
+    ramp_time = v_max / a_max if jerk_max is None else \
+        v_max / min(a_max, np.sqrt(v_max * jerk_max)) + min(a_max, np.sqrt(v_max * jerk_max)) / jerk_max
+    n0 = max(2, int(np.ceil(ramp_time / h - 1e-9)))
     results = {}
 
     def total(N):
@@ -556,7 +644,6 @@ def _cruise_plan(distance, v_max, a_max, jerk_max, rmap, pm, tol, h, dt, n_dirs,
             return None
     first = N
     # the ramp's best length lies within about a period of the slowest mode past the first
-    del om
     span = max(8, first)
     coarse = range(first, min(n_max, first + span) + 1, max(1, span // 12))
     best = min((N for N in coarse if total(N) is not None), key=lambda N: total(N)[1])
@@ -570,13 +657,20 @@ def _cruise_plan(distance, v_max, a_max, jerk_max, rmap, pm, tol, h, dt, n_dirs,
     steps = int(np.ceil(cruise / dt - 1e-9))
     cruise_t = steps * dt
     scale = distance / (2 * reach + v_max * cruise_t)
-    N = a.size
+    N = best
     bp = np.concatenate([h * np.arange(N + 1), N * h + cruise_t + h * np.arange(N + 1)])
-    accel = np.concatenate([a, [0.0], -a[::-1]]) * scale
+    if jerk_max is None:
+        accel = np.concatenate([a, [0.0], -a[::-1]]) * scale
+        jerk = np.zeros(accel.size)
+    else:  # the ramp's edges, linear between, then the same mirrored in time
+        up = np.concatenate([[0.0], a, [0.0]]) * scale
+        down = -up[::-1]
+        accel = np.concatenate([up[:-1], [0.0], down[:-1]])
+        jerk = np.concatenate([np.diff(up) / h, [0.0], np.diff(down) / h])
     if cruise_t == 0:
         bp = np.delete(bp, N + 1)
-        accel = np.delete(accel, N)
-    cmd = AccelCommand(bp, accel, np.zeros(accel.size), "planned, cruising")
+        accel, jerk = np.delete(accel, N), np.delete(jerk, N)
+    cmd = AccelCommand(bp, accel, jerk, "planned, cruising")
     return cmd, first == best and first > n0
 
 
@@ -587,9 +681,9 @@ def plan_move(crane, distance: float, v_max: float, a_max: float, *, tolerance: 
               zeta_max: float = 0.0) -> PlannedMove:
     """The shortest rest-to-rest move whose residual swing stays under a tolerance over the box.
 
-    Piecewise-constant acceleration over blocks; one linear programme (HiGHS) per block
-    count on the linear model's residual map, bisected to the fewest blocks, then checked on
-    the nonlinear chain.
+    Piecewise-constant acceleration over blocks (piecewise linear under a jerk limit); one
+    linear programme (HiGHS) per block count on the linear model's residual map, bisected
+    to the fewest blocks, then checked on the nonlinear chain.
 
     Parameters
     ----------
@@ -606,9 +700,11 @@ def plan_move(crane, distance: float, v_max: float, a_max: float, *, tolerance: 
     spread : float or (float, float)
         Relative half-widths of the rope and payload lengths, in [0, 0.5).
     jerk_max : float, optional
-        Bound on acceleration steps per block, m/s^3.
+        Jerk limit, m/s^3: the acceleration is then linear between the block edges and 0 at
+        both ends, ``|jerk| <= jerk_max`` at every instant, and ``|v| <= v_max`` holds
+        between the edges too.
     block_time : float
-        Length of the blocks of constant acceleration (rounded to samples), s.
+        Length of the blocks (rounded to samples), s.
     max_duration : float, optional
         Longest move considered, s (default 5 times the rigid-body minimum).
     box_points : int
@@ -668,7 +764,7 @@ def plan_move(crane, distance: float, v_max: float, a_max: float, *, tolerance: 
         raise ValueError(f"box_points must be an integer >= 2 (got {box_points!r})")
     b = max(1, int(round(positive("block_time", block_time, allow_array=False) / dt)))
     h = b * dt
-    t_rigid = rigid_body_time(distance, v_max, a_max)
+    t_rigid = _rigid_time(distance, v_max, a_max, jerk_max)
     max_duration = max(5 * t_rigid, 2 * h) if max_duration is None else \
         positive("max_duration", max_duration, allow_array=False)
     if max_duration < t_rigid:
@@ -693,9 +789,9 @@ def plan_move(crane, distance: float, v_max: float, a_max: float, *, tolerance: 
         box = box.varied(var[:, :1], var[:, 1:]).flat((var.shape[0], box.shape[0]))
     n_max = max(int(np.floor(max_duration / h)), 2)
     if hoist is None:
-        rmap, pm = _lti_map(box, h)
+        rmap, pm = _lti_map(box, h, jerk_max is not None)
     else:
-        rmap, pm = _ltv_map(box, hoist, h, n_max)
+        rmap, pm = _ltv_map(box, hoist, h, n_max, ramps=jerk_max is not None)
     design_tol = 0.9 * tolerance
     iterations = []
     for attempt in range(4):
@@ -709,7 +805,7 @@ def plan_move(crane, distance: float, v_max: float, a_max: float, *, tolerance: 
             N, accel, shorter = _shortest(distance, v_max, a_max, jerk_max, rmap, pm, design_tol,
                                           h, n_max, n_dirs)
             accel = np.clip(accel, -a_max, a_max)
-            cmd = _command(accel, h, distance)
+            cmd = _command(accel, h, distance, jerk_max)
         factors, res = box_residuals(crane, cmd, spread, window, hoist, INTERIOR_POINTS,
                                      mass_spread, zeta_max)
         if np.max(res) <= tolerance:
@@ -735,7 +831,7 @@ def plan_move(crane, distance: float, v_max: float, a_max: float, *, tolerance: 
     a_s = np.append(cmd.segment_values(time[:-1])[0], 0.0)  # sample k holds its block's value
     return PlannedMove(time, a_s, v_s, x_s, duration, float(h), cmd, t_rigid, res, factors,
                        tolerance, design_tol, shorter,
-                       tuple(tuple(float(r) for r in it) for it in iterations))
+                       tuple(tuple(float(r) for r in it) for it in iterations), jerk_max)
 
 
 def _plan_on_chain(crane, factors, accel, N, h, distance, v_max, a_max, jerk_max, design_tol,
@@ -756,7 +852,7 @@ def _plan_on_chain(crane, factors, accel, N, h, distance, v_max, a_max, jerk_max
                                              design_tol, n_dirs)
         iterations.append(history)
         if refined is not None:
-            cmd = _command(np.clip(refined, -a_max, a_max), h, distance)
+            cmd = _command(np.clip(refined, -a_max, a_max), h, distance, jerk_max)
             f, res = box_residuals(crane, cmd, spread, window, interior=INTERIOR_POINTS,
                                    mass_spread=variations[0], zeta_max=variations[1])
             if np.max(res) <= tolerance:
@@ -768,26 +864,36 @@ def _plan_on_chain(crane, factors, accel, N, h, distance, v_max, a_max, jerk_max
     return None
 
 
-def _command(accel, h, distance):
-    """The block accelerations as an exact command, with the last rounding of the position
-    taken up by scaling (the programme's equality holds to its tolerance, ~1e-9)."""
-    N = accel.size
+def _command(x, h, distance, jerk_max=None):
+    """The plan's variables as an exact command, with the last rounding of the position
+    taken up by scaling (the programme's equalities hold to its tolerance, ~1e-9): block
+    accelerations, or with a jerk limit the inner edges' (linear between, 0 at both ends)."""
+    N = x.size + (jerk_max is not None)
     bp = h * np.arange(N + 1)
-    cmd = AccelCommand(bp, accel, np.zeros(N), "planned")
-    v_end = cmd.final_velocity
-    if abs(v_end) > 0:  # remove the programme's rounding of the final velocity
-        accel = accel - v_end / (N * h)
-        cmd = AccelCommand(bp, accel, np.zeros(N), "planned")
-    scale = distance / cmd.final_position
-    return AccelCommand(bp, accel * scale, np.zeros(N), "planned")
+    if jerk_max is None:
+        cmd = AccelCommand(bp, x, np.zeros(N), "planned")
+        v_end = cmd.final_velocity
+        if abs(v_end) > 0:  # remove the programme's rounding of the final velocity
+            x = x - v_end / (N * h)
+            cmd = AccelCommand(bp, x, np.zeros(N), "planned")
+        return AccelCommand(bp, x * distance / cmd.final_position, np.zeros(N), "planned")
+    x = x - np.sum(x) / x.size  # the final speed, h sum(x), to 0
+    edges = np.concatenate([[0.0], x, [0.0]])
+    cmd = AccelCommand(bp, edges[:-1], np.diff(edges) / h, "planned, jerk-limited")
+    edges = edges * distance / cmd.final_position
+    return AccelCommand(bp, edges[:-1], np.diff(edges) / h, "planned, jerk-limited")
 
 
-def shaped_at_limits(move_distance: float, shaper, v_max: float, a_max: float) -> AccelCommand:
-    """A shaped trapezoid whose *shaped* command uses the full ``a_max`` and ``v_max``.
+def shaped_at_limits(move_distance: float, shaper, v_max: float, a_max: float,
+                     jerk_max: float | None = None) -> AccelCommand:
+    """A shaped trapezoid (or S-curve) whose *shaped* command uses the full limits.
 
     A shaper with positive impulses spreads the acceleration, so the unshaped move can
     accelerate harder: its acceleration is raised (bisection) until the shaped command's
-    peak equals ``a_max``; the cruise speed stays ``v_max`` (impulses sum to 1).
+    peak equals ``a_max``; the cruise speed stays ``v_max`` (impulses sum to 1). Under a
+    jerk limit the unshaped move is the fastest S-curve (:meth:`~antisway.motion.
+    SCurveMove.from_limits`), its jerk raised in proportion to its acceleration, until the
+    shaped command's peak acceleration reaches ``a_max`` or its peak jerk ``jerk_max``.
 
     Parameters
     ----------
@@ -796,6 +902,8 @@ def shaped_at_limits(move_distance: float, shaper, v_max: float, a_max: float) -
     shaper : Shaper
     v_max, a_max : float
         m/s, m/s^2.
+    jerk_max : float, optional
+        m/s^3.
 
     Returns
     -------
@@ -803,8 +911,13 @@ def shaped_at_limits(move_distance: float, shaper, v_max: float, a_max: float) -
     """
 
     def peak(a):
-        cmd = shape(TrapezoidalMove.from_limits(move_distance, v_max, a), shaper)
-        return float(np.max(np.abs(cmd.accel))), cmd
+        if jerk_max is None:
+            cmd = shape(TrapezoidalMove.from_limits(move_distance, v_max, a), shaper)
+            return float(np.max(np.abs(cmd.accel))), cmd
+        cmd = shape(SCurveMove.from_limits(move_distance, v_max, a, jerk_max * a / a_max), shaper)
+        # the acceleration is linear within segments: its peak is at a segment's end
+        ends = np.abs(np.concatenate([cmd.accel, cmd.accel + cmd.jerk * np.diff(cmd.breakpoints)]))
+        return max(float(np.max(ends)), float(np.max(np.abs(cmd.jerk))) * a_max / jerk_max), cmd
 
     lo, hi = a_max, a_max
     p, best = peak(a_max)
@@ -858,13 +971,20 @@ def _comparison(families):
     return [get_family(f) for f in families]
 
 
+def _accel_step(cmd):
+    """The largest jump of a command's acceleration (from and to rest included), m/s^2."""
+    ends = cmd.accel + cmd.jerk * np.diff(cmd.breakpoints)
+    return float(np.max(np.abs(np.concatenate([cmd.accel, [0.0]]) - np.concatenate([[0.0], ends]))))
+
+
 def shaped_moves(crane, distance: float, v_max: float, a_max: float, spread, vtol: float = 0.05,
-                 families=None, window: float = 30.0) -> list[dict]:
-    """Move time and worst nonlinear residual over the box of shaped trapezoids.
+                 families=None, window: float = 30.0, jerk_max: float | None = None) -> list[dict]:
+    """Move time and worst nonlinear residual over the box of shaped trapezoids and S-curves.
 
     Each family designed for the nominal crane as its traits say (on every mode, the lowest
     only, or over the box): plain (the shaper's length added to the fastest trapezoid) and
-    at the drive limits (:func:`shaped_at_limits`).
+    at the drive limits (:func:`shaped_at_limits`); under a jerk limit, the fastest S-curve
+    shaped the same two ways beside them.
 
     Parameters
     ----------
@@ -879,27 +999,39 @@ def shaped_moves(crane, distance: float, v_max: float, a_max: float, spread, vto
         Shaper families; default those of the registry marked ``in_comparison``.
     window : float
         Residual window, s.
+    jerk_max : float, optional
+        Jerk limit, m/s^3: S-curves join the table.
 
     Returns
     -------
     list of dict
-        Per shaper and ``how`` ("plain" or "at limits"): ``move_time_s``,
-        ``worst_residual_deg``, ``peak_accel_m_s2`` and ``peak_speed_m_s``.
+        Per shaper, ``profile`` ("trapezoid" or "s-curve") and ``how`` ("plain" or "at
+        limits"): ``move_time_s``, ``worst_residual_deg``, ``peak_accel_m_s2``,
+        ``peak_speed_m_s`` and ``peak_jerk_m_s3`` (None where the acceleration steps).
     """
 
     designs = [(f.name, design_for_crane(f, crane, 0.0, vtol, spread))
                for f in _comparison(families)]
-    plain = TrapezoidalMove.from_limits(distance, v_max, a_max)
+    profiles = [("trapezoid", TrapezoidalMove.from_limits(distance, v_max, a_max), None)]
+    if jerk_max is not None:
+        jerk_max = positive("jerk_max", jerk_max, allow_array=False)
+        profiles.append(("s-curve", SCurveMove.from_limits(distance, v_max, a_max, jerk_max),
+                         jerk_max))
     rows = []
     for name, s in designs:
-        for how, cmd in (("plain", shape(plain, s)),
-                         ("at limits", shaped_at_limits(distance, s, v_max, a_max))):
-            _, res = box_residuals(crane, cmd, spread, window)
-            _, v, _ = cmd.evaluate(np.linspace(0, cmd.end_time, 2001))
-            rows.append({"shaper": name, "how": how, "move_time_s": cmd.end_time,
-                         "worst_residual_deg": float(np.degrees(np.max(res))),
-                         "peak_accel_m_s2": float(np.max(np.abs(cmd.accel))),
-                         "peak_speed_m_s": float(np.max(np.abs(v)))})
+        for profile, plain, jerk in profiles:
+            for how, cmd in (("plain", shape(plain, s)),
+                             ("at limits", shaped_at_limits(distance, s, v_max, a_max, jerk))):
+                _, res = box_residuals(crane, cmd, spread, window)
+                _, v, _ = cmd.evaluate(np.linspace(0, cmd.end_time, 2001))
+                ends = cmd.accel + cmd.jerk * np.diff(cmd.breakpoints)
+                rows.append({"shaper": name, "profile": profile, "how": how,
+                             "move_time_s": cmd.end_time,
+                             "worst_residual_deg": float(np.degrees(np.max(res))),
+                             "peak_accel_m_s2": float(np.max(np.abs(np.concatenate([cmd.accel, ends])))),
+                             "peak_speed_m_s": float(np.max(np.abs(v))),
+                             "peak_jerk_m_s3": None if _accel_step(cmd) > 1e-9 * a_max else
+                             float(np.max(np.abs(cmd.jerk)))})
     return rows
 
 
@@ -927,7 +1059,8 @@ def tradeoff(crane, distance: float, v_max: float, a_max: float, *, tolerance: f
     design_spread : float
         The box the box families (robust, si) are designed for.
     **plan_kwargs
-        Passed to :func:`plan_move`.
+        Passed to :func:`plan_move`; a ``jerk_max`` among them makes the shaped moves
+        S-curves (:func:`shaped_at_limits`).
 
     Returns
     -------
@@ -945,8 +1078,8 @@ def tradeoff(crane, distance: float, v_max: float, a_max: float, *, tolerance: f
     box = (design_spread, design_spread)
     designs = [(f"{f.name} +-{100 * design_spread:g} %" if f.needs_box else f.name,
                 design_for_crane(f, crane, 0.0, vtol, box)) for f in _comparison(families)]
-    for name, s in designs:
-        cmd = shaped_at_limits(distance, s, v_max, a_max)
+    for name, s in designs:  # S-curves under the plan's jerk limit, trapezoids without
+        cmd = shaped_at_limits(distance, s, v_max, a_max, plan_kwargs.get("jerk_max"))
         for w in widths:
             _, res = box_residuals(crane, cmd, (w, w))
             worst = float(np.max(res))

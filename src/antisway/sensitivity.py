@@ -1,81 +1,133 @@
 """The residual swing of a block-wise move on the nonlinear chain, and its gradient.
 
-For the move's block accelerations ``a`` (N blocks of ``h`` s) the chain is integrated
+For the move's block accelerations ``a`` (N blocks of ``h`` s; or its acceleration at the
+N + 1 block edges, linear in between, for a jerk-limited move) the chain is integrated
 (RK4, ``h / substeps`` steps) to the move's end ``T``; the residual is the mode
 amplitudes of the state there, ``F_m = (V^-1 q)_m + i (V^-1 q')_m / omega_m`` (modes of
 the crane at rest, so ``|F_m|`` is the free swing the move leaves). Its gradient with
 respect to each block's acceleration comes from the adjoint of the chain linearised
 *along that trajectory* (complex-step derivatives of the chain's own ``rhs``),
 ``lambda' = -A(t)^T lambda`` from ``lambda(T) = dF/dx``, a block's column being ``int
-lambda^T B`` over it. It is what a planner needs to iterate linear programmes on the
+lambda^T B`` over it (an edge's, the same integral weighted by its hat function). It is what a planner needs to iterate linear programmes on the
 nonlinear model (:func:`antisway.plan.plan_move`).
 """
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["nonlinear_residual_map"]
+__all__ = ["nonlinear_residual_map", "input_columns"]
 
 _STEP = 1e-30
 
 
-def _states(box, accel, h, substeps):
+def input_columns(g, step: float, substeps: int, ramps: bool = False) -> np.ndarray:
+    """Integrals of a sampled function against each block's input shape (Simpson's rule).
+
+    Parameters
+    ----------
+    g : ndarray, shape (2 K + 1, ...)
+        Values at the grid points ``k step`` and the halves between, in time order; ``K``
+        a whole number of blocks of ``substeps`` steps.
+    step : float
+        s.
+    substeps : int
+        Steps per block.
+    ramps : bool
+        False: one column per block (``int g`` over it). True: one per block edge, ``int g
+        phi_k`` with ``phi_k`` the hat function that is 1 at edge k and 0 at its neighbours
+        (the input linear between edges).
+
+    Returns
+    -------
+    ndarray, shape (n_blocks, ...) or (n_blocks + 1, ...)
+    """
+    K = (g.shape[0] - 1) // 2
+    nb = K // substeps
+    g0, gm, g1 = g[0:-1:2], g[1::2], g[2::2]
+    per_block = (nb, substeps) + g.shape[1:]
+    m0 = (step / 6 * (g0 + 4 * gm + g1)).reshape(per_block).sum(axis=1)
+    if not ramps:
+        return m0
+    s = (np.arange(K) % substeps).reshape((K,) + (1,) * (g.ndim - 1))
+    rising = step / 6 * (g0 * s + 4 * gm * (s + 0.5) + g1 * (s + 1)) / substeps
+    m1 = rising.reshape(per_block).sum(axis=1)  # against the hat rising over the block
+    out = np.zeros((nb + 1,) + g.shape[1:], dtype=np.result_type(g, float))
+    out[:-1] += m0 - m1
+    out[1:] += m1
+    return out
+
+
+def _inputs(accel, h, substeps, ramps):
+    """The input at each step's start, middle and end (K,) each."""
+    if not ramps:
+        u = np.repeat(accel, substeps)
+        return u, u, u
+    N = accel.size - 1
+    K = N * substeps
+    t = np.arange(2 * K + 1) / (2 * substeps)  # in blocks
+    u = np.interp(t, np.arange(N + 1), accel)
+    return u[0:-1:2], u[1::2], u[2::2]
+
+
+def _states(box, inputs, h, substeps):
     """RK4 states at the grid (K + 1, P, 2n) and the halves between (K, P, 2n)."""
     n = box.n_links
-    K = accel.size * substeps
+    u0, um, u1 = inputs
+    K = u0.size
     dt = h / substeps
-    u = np.repeat(accel, substeps)
     x = np.zeros(box.shape + (2 * n,))
     grid = np.empty((K + 1,) + x.shape)
     half = np.empty((K,) + x.shape)
     grid[0] = x
     for k in range(K):
-        f0 = box.rhs(x, u[k])
-        k2 = box.rhs(x + 0.5 * dt * f0, u[k])
-        k3 = box.rhs(x + 0.5 * dt * k2, u[k])
-        k4 = box.rhs(x + dt * k3, u[k])
+        f0 = box.rhs(x, u0[k])
+        k2 = box.rhs(x + 0.5 * dt * f0, um[k])
+        k3 = box.rhs(x + 0.5 * dt * k2, um[k])
+        k4 = box.rhs(x + dt * k3, u1[k])
         x1 = x + dt / 6 * (f0 + 2 * k2 + 2 * k3 + k4)
-        f1 = box.rhs(x1, u[k])
+        f1 = box.rhs(x1, u1[k])
         half[k] = 0.5 * (x + x1) + dt / 8 * (f0 - f1)  # cubic Hermite midpoint
         grid[k + 1] = x = x1
-    return grid, half, u
+    return grid, half
 
 
-def nonlinear_residual_map(box, accel, h: float, substeps: int = 10):
+def nonlinear_residual_map(box, accel, h: float, substeps: int = 10, ramps: bool = False):
     """Mode amplitudes at the move's end and their gradient in the block accelerations.
 
     Parameters
     ----------
     box : Crane
         The cranes checked, batch shape ``(P,)``, at rest at the start.
-    accel : ndarray, shape (N,)
-        Block accelerations, m/s^2.
+    accel : ndarray, shape (N,), or (N + 1,) with ``ramps``
+        Block accelerations, or the acceleration at the block edges, m/s^2.
     h : float
         Block length, s.
     substeps : int
         Integration steps per block.
+    ramps : bool
+        The acceleration is linear between the block edges (a jerk-limited move).
 
     Returns
     -------
     F : ndarray, complex, shape (P M,)
         Mode amplitudes at ``T = N h`` (rad of the modal coordinates).
-    J : ndarray, complex, shape (P M, N)
-        ``dF / da``, per m/s^2 of each block.
+    J : ndarray, complex, shape (P M, accel.size)
+        ``dF / da``, per m/s^2 of each block (or edge).
     kappa : ndarray, shape (P M,)
         The payload angle's rad per unit of each mode amplitude.
     """
     accel = np.asarray(accel, float)
-    N = accel.size
     n = box.n_links
-    grid, half, u = _states(box, accel, h, substeps)
-    K = N * substeps
+    inputs = _inputs(accel, h, substeps, ramps)
+    grid, half = _states(box, inputs, h, substeps)
+    K = inputs[0].size
     dt = h / substeps
     # states and inputs at every grid and half point, in time order
     pts = np.empty((2 * K + 1,) + grid.shape[1:])
     pts[0::2], pts[1::2] = grid, half
     u_pts = np.empty(2 * K + 1)
-    u_pts[0::2] = np.append(u, u[-1])
-    u_pts[1::2] = u
+    u_pts[0::2] = np.append(inputs[0], inputs[2][-1])
+    u_pts[1::2] = inputs[1]
     eye = _STEP * 1j * np.eye(2 * n)
     probe = pts[None] + eye[:, None, None, :]  # (2n cols, T, P, 2n)
     A = box.rhs(probe, u_pts[None, :, None]).imag / _STEP  # (cols, T, P, rows)
@@ -108,9 +160,8 @@ def nonlinear_residual_map(box, accel, h: float, substeps: int = 10):
         lam = lam - dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
         g[i - 1] = np.einsum("pfi,pi->pf", mid, B[i - 1])
         g[i - 2] = np.einsum("pfi,pi->pf", lam, B[i - 2])
-    per_step = dt / 6 * (g[0:-1:2] + 4 * g[1::2] + g[2::2])
-    blocks = per_step.reshape(N, substeps, P, 2 * M).sum(axis=1)
-    J = (blocks[..., :M] + 1j * blocks[..., M:]).transpose(1, 2, 0).reshape(P * M, N)
+    cols = input_columns(g, dt, substeps, ramps)
+    J = (cols[..., :M] + 1j * cols[..., M:]).transpose(1, 2, 0).reshape(P * M, accel.size)
     zeros = [np.zeros(box.shape)] * n
     _, grad = box.payload_angle(*zeros, gradient=True)
     kappa = np.abs(np.einsum("pn,pnm->pm", np.stack(grad, axis=-1), V)).reshape(-1)

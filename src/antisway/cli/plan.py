@@ -38,7 +38,8 @@ def cmd_plan(args) -> int:
                   hoist=hoist, **opts)
     compare = not (args.no_compare or hoist)  # shaped moves are compared on a fixed rope
     vtol = matched_vtol(crane, distance, cf.v_max, cf.a_max, opts["tolerance"]) if compare else None
-    rows = shaped_moves(crane, distance, cf.v_max, cf.a_max, spread, vtol) if compare else []
+    rows = shaped_moves(crane, distance, cf.v_max, cf.a_max, spread, vtol,
+                        jerk_max=opts["jerk_max"]) if compare else []
     lag = through_drive(cf, crane, p.command, spread) if cf.drive_lag > 0 and hoist is None else None
     if args.out:
         _write(args, cf, crane, distance, spread, opts, p, rows, vtol)
@@ -56,6 +57,9 @@ def cmd_plan(args) -> int:
     print(f"planned move: {p.duration:.3f} s ({100 * (p.duration / p.rigid_body_time - 1):+.1f} % "
           f"over the rigid-body minimum {p.rigid_body_time:.3f} s; one block of "
           f"{p.block_time:g} s less is infeasible: {'yes' if p.shorter_infeasible else 'no'})")
+    if p.jerk_max is not None:
+        print(f"jerk limited to {p.jerk_max:g} m/s^3 at every instant (acceleration linear between "
+              f"the blocks' edges; the rigid-body minimum is the fastest S-curve)")
     print(f"worst nonlinear residual over {p.residuals.size} cranes of the box (its grid of "
           f"corners, edge midpoints and centre, and interior points): "
           f"{np.degrees(p.worst_residual):.4f} deg (tolerance {np.degrees(p.tolerance):g} deg)")
@@ -70,10 +74,12 @@ def cmd_plan(args) -> int:
     if rows:
         print(f"shaped moves (EI and robust designed for vtol = {100 * vtol:.2f} % of the unshaped "
               f"residual, the same {np.degrees(p.tolerance):g} deg):")
-        print(f"{'shaper':<17} {'':<10} {'move time (s)':>13} {'worst residual (deg)':>21}")
+        print(f"{'shaper':<17} {'profile':<10} {'':<10} {'move time (s)':>13} "
+              f"{'worst residual (deg)':>21} {'peak jerk (m/s^3)':>18}")
         for r in rows:
-            print(f"{r['shaper']:<17} {r['how']:<10} {r['move_time_s']:>13.3f} "
-                  f"{r['worst_residual_deg']:>21.4f}")
+            jerk = "steps" if r["peak_jerk_m_s3"] is None else f"{r['peak_jerk_m_s3']:.3f}"
+            print(f"{r['shaper']:<17} {r['profile']:<10} {r['how']:<10} {r['move_time_s']:>13.3f} "
+                  f"{r['worst_residual_deg']:>21.4f} {jerk:>18}")
     if args.out:
         print(f"written to {args.out}/")
     return 0

@@ -1,0 +1,156 @@
+"""The jerk limit: the fastest S-curve, the planner's piecewise-linear acceleration (jerk
+bounded at every instant, speed within its limit between the block edges), its hat-function
+phasors and chain gradient, and S-curves shaped at the limits beside trapezoids."""
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from reference import reference_theta3
+
+from antisway import PointMassCrane, SlenderPayloadCrane
+from antisway.motion import AccelCommand, SCurveMove
+from antisway.plan import plan_move, shaped_at_limits, shaped_moves
+from antisway.sensitivity import input_columns, nonlinear_residual_map
+from antisway.shapers import zvd
+from antisway.simulate import simulate
+
+
+def _dense(cmd, n=200_001):
+    t = np.linspace(0.0, cmd.end_time, n)
+    a, v, x = cmd.evaluate(t)
+    return t, a, v, x
+
+
+def _textbook_time(d, v, a, J):
+    """Minimum time of a rest-to-rest move under speed, acceleration and jerk limits, by
+    regime: cruising at v with ramps at a; no cruise but a reached; neither."""
+    if v >= a * a / J and d >= v * (v / a + a / J):
+        return d / v + v / a + a / J
+    w = (-a * a / J + np.sqrt(a ** 4 / J ** 2 + 4 * a * d)) / 2  # top speed, a reached
+    if w >= a * a / J and w <= v:
+        return 2 * (w / a + a / J)
+    if v < a * a / J and d >= 2 * v * np.sqrt(v / J):  # cruising, a never reached
+        return d / v + 2 * np.sqrt(v / J)
+    return 4 * (d / (2 * J)) ** (1 / 3)
+
+
+@settings(max_examples=60, deadline=None)
+@given(d=st.floats(0.01, 500.0), v=st.floats(0.1, 4.0), a=st.floats(0.1, 3.0), J=st.floats(0.1, 20.0))
+def test_the_fastest_s_curve_keeps_every_limit_and_takes_the_textbook_time(d, v, a, J):
+    m = SCurveMove.from_limits(d, v, a, J)
+    cmd = m.command()
+    _, acc, vel, _ = _dense(cmd, 20_001)
+    assert np.max(np.abs(acc)) <= a * (1 + 1e-9) and np.max(np.abs(vel)) <= v * (1 + 1e-9)
+    assert np.max(np.abs(cmd.jerk)) <= J * (1 + 1e-9)
+    assert cmd.final_position == pytest.approx(d, rel=1e-9)
+    assert abs(cmd.final_velocity) <= 1e-9 * v
+    assert m.move_time == pytest.approx(_textbook_time(d, v, a, J), rel=1e-9)
+
+
+def test_hat_columns_are_the_exact_integral_of_a_linear_interpolation():
+    h, sub, w = 0.25, 8, 1.7
+    N = 12
+    step = h / sub
+    t = step * np.arange(2 * N * sub + 1) / 2
+    g = np.exp(-1j * w * t)
+    hats = input_columns(g, step, sub, ramps=True)
+    k = np.arange(1, N)  # inner edges: the hat's integral in closed form
+    exact = h * (np.sin(w * h / 2) / (w * h / 2)) ** 2 * np.exp(-1j * w * k * h)
+    assert np.allclose(hats[1:N], exact, rtol=1e-6)
+    blocks = input_columns(g, step, sub)
+    exact_b = (np.exp(-1j * w * h * np.arange(N)) - np.exp(-1j * w * h * np.arange(1, N + 1))) / (1j * w)
+    assert np.allclose(blocks, exact_b, rtol=1e-7)
+    # the hats' columns sum to the blocks' (the hats sum to one over the move)
+    assert np.allclose(hats.sum(axis=0), blocks.sum(axis=0), rtol=1e-12)
+
+
+def test_the_chain_gradient_in_the_block_edges_matches_finite_differences():
+    box = SlenderPayloadCrane(11.0, 3.0).scaled(np.array([1.0, 1.1]), np.array([1.0, 0.9]))
+    rng = np.random.default_rng(1)
+    a = np.concatenate([[0.0], rng.normal(0, 1.5, 29), [0.0]])
+    F, J, _ = nonlinear_residual_map(box, a, 0.2, ramps=True)
+    assert J.shape == (F.size, a.size)
+    for j in (1, 5, 17):
+        e = np.zeros(a.size)
+        e[j] = 1e-5
+        fd = (nonlinear_residual_map(box, a + e, 0.2, ramps=True)[0]
+              - nonlinear_residual_map(box, a - e, 0.2, ramps=True)[0]) / 2e-5
+        assert np.allclose(J[:, j], fd, rtol=0, atol=1e-5 * np.max(np.abs(fd)))
+    # the end state by the library's own integrator (RK8, another grid) on the same
+    # piecewise-linear acceleration
+    cmd = AccelCommand(0.2 * np.arange(a.size), a[:-1], np.diff(a) / 0.2)
+    r = simulate(box, cmd, cmd.end_time + 1.0, dt=0.2)
+    Vi = np.linalg.inv(box.mode_shapes())
+    end = r.angles[..., a.size - 1]
+    assert np.allclose(F.real, np.einsum("pmi,pi->pm", Vi, end).reshape(-1), atol=1e-7)
+
+
+def _check_jerk_limited(p, v_max, a_max, jerk_max, distance):
+    cmd = p.command
+    t, a, v, x = _dense(cmd)
+    assert np.max(np.abs(np.diff(a)) / np.diff(t)) <= jerk_max * (1 + 1e-6)  # no step anywhere
+    assert abs(a[0]) < 1e-12 and abs(a[-1]) < 1e-12
+    assert np.max(np.abs(a)) <= a_max * (1 + 1e-9) and np.max(np.abs(v)) <= v_max * (1 + 1e-12)
+    assert x[-1] == pytest.approx(distance, abs=1e-9) and abs(v[-1]) < 1e-9
+    # the sampled trajectory a drive gets is the same move
+    assert np.allclose(p.velocity, cmd.evaluate(p.time)[1], atol=1e-12)
+
+
+@pytest.fixture(scope="module")
+def gantry_jerk_plan():
+    crane = SlenderPayloadCrane(11.0, 3.0)
+    return crane, plan_move(crane, 12.0, 1.0, 0.4, tolerance=np.radians(0.1), sample_time=0.01,
+                            spread=(0.1, 0.1), jerk_max=0.5)
+
+
+def test_a_jerk_limited_plan_keeps_the_jerk_at_every_instant_and_ends_sway_free(gantry_jerk_plan):
+    crane, p = gantry_jerk_plan
+    _check_jerk_limited(p, 1.0, 0.4, 0.5, 12.0)
+    assert p.jerk_max == 0.5 and p.worst_residual <= np.radians(0.1)
+    s_curve = SCurveMove.from_limits(12.0, 1.0, 0.4, 0.5).move_time
+    assert p.rigid_body_time == pytest.approx(s_curve) and p.duration > s_curve
+    # the residual at a corner of the box, by the adaptive reference integrator
+    corner = SlenderPayloadCrane(11.0 * 1.1, 3.0 * 0.9)
+    t = np.arange(0.0, p.duration + 30.0, 0.01)
+    theta = reference_theta3(corner, p.command, t)[t > p.duration]
+    assert np.max(np.abs(theta)) <= np.radians(0.1) * 1.02
+
+
+def test_the_jerk_limited_plan_beats_every_shaped_s_curve_that_meets_the_tolerance(gantry_jerk_plan):
+    crane, p = gantry_jerk_plan
+    rows = shaped_moves(crane, 12.0, 1.0, 0.4, (0.1, 0.1), vtol=0.0133, jerk_max=0.5,
+                        families=["zv", "zvd", "ei"])
+    s_rows = [r for r in rows if r["profile"] == "s-curve"]
+    assert {r["shaper"] for r in s_rows} == {"zv", "zvd", "ei"} and len(s_rows) == 6
+    assert all(r["peak_jerk_m_s3"] <= 0.5 * (1 + 1e-9) for r in s_rows)
+    assert all(r["peak_jerk_m_s3"] is None for r in rows if r["profile"] == "trapezoid")
+    ok = [r["move_time_s"] for r in s_rows if r["worst_residual_deg"] <= 0.1]
+    assert ok and p.duration <= min(ok)
+
+
+def test_an_s_curve_shaped_at_the_limits_reaches_one_limit_and_keeps_both():
+    s = zvd(0.9)
+    for J in (0.2, 5.0):  # the jerk binds, then the acceleration
+        cmd = shaped_at_limits(12.0, s, 1.0, 0.4, jerk_max=J)
+        _, a, v, _ = _dense(cmd)
+        peak_a, peak_j = np.max(np.abs(a)), np.max(np.abs(cmd.jerk))
+        assert peak_a <= 0.4 * (1 + 1e-9) and peak_j <= J * (1 + 1e-9)
+        assert max(peak_a / 0.4, peak_j / J) == pytest.approx(1.0, rel=1e-6)
+        assert np.max(v) <= 1.0 + 1e-9 and cmd.final_position == pytest.approx(12.0, abs=1e-9)
+
+
+def test_a_long_jerk_limited_move_cruises_with_the_jerk_bounded():
+    crane = SlenderPayloadCrane(11.0, 3.0)
+    p = plan_move(crane, 200.0, 1.0, 0.4, tolerance=np.radians(0.1), sample_time=0.01,
+                  spread=(0.1, 0.1), jerk_max=0.5)
+    assert "cruising" in p.command.name
+    _check_jerk_limited(p, 1.0, 0.4, 0.5, 200.0)
+    assert p.worst_residual <= np.radians(0.1)
+
+
+def test_a_fast_crane_plans_on_the_chain_under_a_jerk_limit():
+    crane = PointMassCrane(12.0)
+    p = plan_move(crane, 20.0, 2.94, 2.45, tolerance=np.radians(0.05), sample_time=0.01,
+                  spread=(0.1, 0.0), jerk_max=10.0)
+    assert p.chain_iterations and p.worst_residual <= np.radians(0.05)
+    _check_jerk_limited(p, 2.94, 2.45, 10.0, 20.0)
