@@ -197,18 +197,24 @@ def _lti_map(box, h, ramps=False):
     return residual_map, om.shape
 
 
-def _ltv_map(box, hoist, h, n_max, substeps: int = 10, ramps=False):
+def _substeps(h):
+    """Integration steps per block of the chain's linearisations: about 0.01 s each."""
+    return max(1, int(round(h / 0.01)))
+
+
+def _ltv_map(box, hoist, h, n_max, ramps=False):
     """Residual map while hoisting, from the linear time-varying model.
 
     The linearisation about rest, ``x' = A(t) x + B(t) u``, comes from the chain's own
     ``rhs`` by complex-step differentiation along the rope profile. The adjoint
-    ``lambda' = -A^T lambda`` is integrated back (RK4, ``h / substeps`` steps) from the end
+    ``lambda' = -A^T lambda`` is integrated back (RK4, steps of about 0.01 s) from the end
     ``T_f`` (after the hoist and the longest move) for each modal functional of the final
     rope (q_m and q_m'/omega_m, so ``|F_m|`` is the mode's amplitude, constant once the
     rope stops); a block's weight is ``int lambda^T B`` over it (an inner edge's, with
     ``ramps``, the same weighted by its hat function).
     """
     n = box.n_links
+    substeps = _substeps(h)
     T_f = max(n_max * h, float(hoist.end_time) + h)
     K = int(np.ceil(T_f / h)) * substeps
     step = T_f / K
@@ -259,95 +265,132 @@ def _ltv_map(box, hoist, h, n_max, substeps: int = 10, ramps=False):
     return residual_map, (P, M)
 
 
-def _kinematics(N, h, jerk_max):
-    """The move's kinematics as rows linear in its variables.
+def _programme(N, h, jerk_max, residual_map, PM_shape, tol, n_dirs, *, a_bounds, v_range,
+               end_speed, distance=None, offset=None, ramp=False):
+    """The constraints of one linear programme of N blocks, sparse.
 
-    Without a jerk limit the variables are the N block accelerations (held over each
-    block); with one, the accelerations at the N - 1 inner block edges, linear between
-    them and 0 at both ends, so that the jerk is bounded everywhere.
+    The variables are ``[x (n), r (P M), v (N - 1)]``: ``x`` the move's (without a jerk
+    limit the N block accelerations, held over each block; with one, the accelerations at
+    the N - 1 inner block edges, linear between them and 0 at both ends, so the jerk is
+    bounded everywhere), ``r`` the bound of each residual phasor, ``v`` the speed at the
+    inner edges, tied to ``x`` by one sparse recursion per edge (a dense cumulative sum
+    would make the programme quadratic in N). With a jerk limit the speed is quadratic
+    within a block: a quadratic with ``|v''| <= j_max`` sampled every ``h / 2`` peaks at
+    most ``j_max h^2 / 32`` above its samples, so the edges and midpoints are held that
+    much inside ``v_range``.
+
+    Parameters
+    ----------
+    a_bounds : list of (float, float)
+        Bounds of each ``x``.
+    v_range : (float, float)
+        The speed's range, m/s.
+    end_speed : float
+        The speed at the end, m/s.
+    distance : float, optional
+        The distance at the end, m (None: free).
+    offset : ndarray, complex, shape (P M,), optional
+        A constant added to the residual phasors (an affine map).
+    ramp : bool
+        A ramp into a cruise: the last block's midpoint is not held (its acceleration falls
+        to 0 without changing sign, so its speed rises to ``end_speed``).
 
     Returns
     -------
     dict
-        ``n`` (variables); ``vel`` (m, n), the speed at points whose bound ``v_lim``
-        guarantees ``|v| <= v_max`` at every instant (the inner edges, and with a jerk
-        limit the block midpoints too: a quadratic with ``|v''| <= j_max`` sampled every
-        ``h / 2`` peaks at most ``j_max h^2 / 32`` above its samples); ``end`` (n,) the
-        final speed; ``reach`` (n,) the distance travelled by the move's end; ``steps``
-        (k, n) the acceleration's changes over each block, within ``j_max h`` (None
-        without a jerk limit); ``edges`` (N + 1, n), the acceleration at every block edge
-        (with a jerk limit).
+        ``A_ub, b_ub, A_eq, b_eq, bounds, n, n_r, reach`` (the distance per unit of each
+        ``x``).
     """
-    T = N * h
-    if jerk_max is None:
-        t = h * np.arange(N)
-        return {"n": N, "vel": np.tril(np.ones((N - 1, N)), 0) * h, "v_margin": 0.0,
-                "end": np.full(N, h), "reach": h * (T - t - h / 2), "steps": None, "edges": None}
-    n = N - 1
-    edges = np.zeros((N + 1, n))
-    edges[np.arange(1, N), np.arange(n)] = 1.0
-    # speed at each edge: the trapezoid rule is exact for a linear acceleration
-    v_edge = np.vstack([np.zeros((1, n)), h * np.cumsum(0.5 * (edges[:-1] + edges[1:]), axis=0)])
-    v_mid = v_edge[:-1] + h * (3 * edges[:-1] + edges[1:]) / 8
-    return {"n": n, "vel": np.vstack([v_edge[1:N], v_mid]), "v_margin": jerk_max * h * h / 32,
-            "end": v_edge[N], "reach": h * (T - h * np.arange(1, N)),
-            "steps": edges[1:] - edges[:-1], "edges": edges}
-
-
-def _residual_rows(weight, kappa, n_dirs, n_var):
-    """The polygon rows of every residual phasor, and the sum rows of each crane."""
-    from scipy.sparse import csr_matrix, hstack  # scipy.sparse: loaded with the planner
-
-    n_r = weight.shape[0]
-    phis = np.arange(n_dirs) * 2 * np.pi / n_dirs
-    rows = (np.exp(-1j * phis)[:, None, None] * weight[None]).real * kappa[None, :, None]
-    A_res = hstack([csr_matrix(rows.reshape(-1, n_var)),
-                    csr_matrix(np.tile(-np.cos(np.pi / n_dirs) * np.eye(n_r), (n_dirs, 1)))])
-    return A_res, phis
-
-
-def _solve_lp(N, h, distance, v_max, a_max, jerk_max, residual_map, PM_shape, tol, n_dirs,
-              offset=None, bounds=None):
-    """The variables of a feasible plan (:func:`_kinematics`), or None. ``offset`` (P M,)
-    complex adds a constant to the residual phasors (an affine map); ``bounds`` is ``(lo,
-    hi)`` (n,) each, within ``+-a_max`` (a trust region)."""
-    from scipy.optimize import linprog  # scipy.optimize: slow to import
-    from scipy.sparse import (  # scipy.sparse: loaded with the planner
+    from scipy.sparse import (  # scipy.sparse: with the planner
+        coo_matrix,
         csr_matrix,
         hstack,
         vstack,
     )
 
     P, M = PM_shape
-    kin = _kinematics(N, h, jerk_max)
-    n = kin["n"]
-    if n < 1:
-        return None
     n_r = P * M
+    T = N * h
+    jerk = jerk_max is not None
+    n = N - 1 if jerk else N
+    nv = N - 1
+    margin = jerk_max * h * h / 32 if jerk else 0.0
+    lo, hi = v_range[0] + margin * (v_range[0] < 0), v_range[1] - margin
+
     weight, kappa = residual_map(N)  # residual phasors of each variable, (P M, n)
-    A_res, phis = _residual_rows(weight, kappa, n_dirs, n)
+    phis = np.arange(n_dirs) * 2 * np.pi / n_dirs
+    rows = (np.exp(-1j * phis)[:, None, None] * weight[None]).real * kappa[None, :, None]
+    A_res = hstack([csr_matrix(rows.reshape(-1, n)),
+                    csr_matrix(np.tile(-np.cos(np.pi / n_dirs) * np.eye(n_r), (n_dirs, 1))),
+                    csr_matrix((n_dirs * n_r, nv))])
     b_res = np.zeros(A_res.shape[0]) if offset is None else \
         -((np.exp(-1j * phis)[:, None] * offset[None, :]).real * kappa[None, :]).reshape(-1)
-    sum_rows = np.zeros((P, n_r))
-    for p in range(P):
-        sum_rows[p, p * M:(p + 1) * M] = 1.0
-    A_sum = hstack([csr_matrix((P, n)), csr_matrix(sum_rows)])
-    vel = kin["vel"]
-    A_vel = hstack([csr_matrix(np.vstack([vel, -vel])), csr_matrix((2 * vel.shape[0], n_r))])
-    blocks = [A_res, A_sum, A_vel]
-    b_ub = [b_res, np.full(P, tol), np.full(2 * vel.shape[0], v_max - kin["v_margin"])]
-    if kin["steps"] is not None:
-        D = kin["steps"]
-        blocks.append(hstack([csr_matrix(np.vstack([D, -D])), csr_matrix((2 * D.shape[0], n_r))]))
-        b_ub.append(np.full(2 * D.shape[0], jerk_max * h))
-    A_eq = np.zeros((2, n + n_r))
-    A_eq[0, :n] = kin["end"]
-    A_eq[1, :n] = kin["reach"]
-    c = np.concatenate([np.zeros(n), np.full(n_r, 1.0 / max(tol, 1e-300))])  # prefer margin
+    sums = coo_matrix((np.ones(n_r), (np.repeat(np.arange(P), M), np.arange(n_r))), shape=(P, n_r))
+    A_sum = hstack([csr_matrix((P, n)), sums, csr_matrix((P, nv))])
+
+    # edges[k] = the acceleration at edge k (0 .. N) as a combination of x
+    if jerk:
+        edges = coo_matrix((np.ones(n), (np.arange(1, N), np.arange(n))), shape=(N + 1, n)).tocsr()
+        gain = 0.5 * h * (edges[:-1] + edges[1:])  # speed gained over each block (N, n)
+    else:
+        gain = h * csr_matrix(np.eye(N)) if N < 2 else \
+            coo_matrix((np.full(N, h), (np.arange(N), np.arange(N))), shape=(N, N)).tocsr()
+    # v_j - v_{j-1} = gain_{j-1} x for the inner edges j = 1 .. N-1 (v_0 = 0)
+    diff = coo_matrix((np.concatenate([np.ones(nv), -np.ones(max(nv - 1, 0))]),
+                       (np.concatenate([np.arange(nv), np.arange(1, nv)]),
+                        np.concatenate([np.arange(nv), np.arange(max(nv - 1, 0))]))), shape=(nv, nv))
+    A_rec = hstack([-gain[:nv], csr_matrix((nv, n_r)), diff])
+    # the end: v_{N-1} + gain_{N-1} x = end_speed; the distance: reach x
+    last_v = coo_matrix((np.ones(min(nv, 1)), (np.zeros(min(nv, 1), int), np.arange(nv - 1, nv))),
+                        shape=(1, nv))
+    A_end = hstack([gain[N - 1:N], csr_matrix((1, n_r)), last_v])
+    reach = h * (T - h * np.arange(1, N)) if jerk else h * (T - h * np.arange(N) - h / 2)
+    eq, b_eq = [A_rec, A_end], [np.zeros(nv), [end_speed]]
+    if distance is not None:
+        eq.append(hstack([csr_matrix(reach[None, :]), csr_matrix((1, n_r + nv))]))
+        b_eq.append([distance])
+
+    ub, b_ub = [A_res, A_sum], [b_res, np.full(P, tol)]
+    if jerk:
+        # block midpoints: v_j + h (3 a_j + a_{j+1}) / 8, with v_0 = 0
+        pick = coo_matrix((np.ones(nv), (np.arange(1, N), np.arange(nv))), shape=(N, nv))
+        mid = hstack([h * (3 * edges[:-1] + edges[1:]) / 8, csr_matrix((N, n_r)), pick]).tocsr()
+        if ramp:
+            mid = mid[:-1]
+        ub += [mid, -mid]
+        b_ub += [np.full(mid.shape[0], hi), np.full(mid.shape[0], -lo)]
+        steps = hstack([edges[1:] - edges[:-1], csr_matrix((N, n_r + nv))])
+        ub += [steps, -steps]
+        b_ub += [np.full(N, jerk_max * h)] * 2
+    return {"A_ub": vstack(ub).tocsr(), "b_ub": np.concatenate(b_ub),
+            "A_eq": vstack(eq).tocsr(), "b_eq": np.concatenate(b_eq),
+            "bounds": list(a_bounds) + [(0, None)] * n_r + [(lo, hi)] * nv,
+            "n": n, "n_r": n_r, "nv": nv, "reach": reach}
+
+
+def _n_vars(N, jerk_max):
+    """The move's variables for N blocks (:func:`_programme`)."""
+    return N - 1 if jerk_max is not None else N
+
+
+def _solve_lp(N, h, distance, v_max, a_max, jerk_max, residual_map, PM_shape, tol, n_dirs,
+              offset=None, bounds=None):
+    """The move's variables (:func:`_programme`) of a feasible plan, or None. ``offset``
+    (P M,) complex adds a constant to the residual phasors (an affine map); ``bounds`` is
+    ``(lo, hi)`` (n,) each, within ``+-a_max`` (a trust region)."""
+    from scipy.optimize import linprog  # scipy.optimize: slow to import
+
+    n = _n_vars(N, jerk_max)
+    if N < 2 or n < 1:  # one block cannot start and end at rest and travel
+        return None
     box = [(-a_max, a_max)] * n if bounds is None else \
         [(max(-a_max, float(lo)), min(a_max, float(hi))) for lo, hi in zip(*bounds)]
-    res = linprog(c, A_ub=vstack(blocks).tocsr(), b_ub=np.concatenate(b_ub), A_eq=A_eq,
-                  b_eq=[0.0, distance], bounds=box + [(0, None)] * n_r, method="highs")
+    lp = _programme(N, h, jerk_max, residual_map, PM_shape, tol, n_dirs, a_bounds=box,
+                    v_range=(-v_max, v_max), end_speed=0.0, distance=distance, offset=offset)
+    c = np.concatenate([np.zeros(n), np.full(lp["n_r"], 1.0 / max(tol, 1e-300)),
+                        np.zeros(lp["nv"])])  # prefer margin
+    res = linprog(c, A_ub=lp["A_ub"], b_ub=lp["b_ub"], A_eq=lp["A_eq"], b_eq=lp["b_eq"],
+                  bounds=lp["bounds"], method="highs")
     return res.x[:n] if res.status == 0 else None
 
 
@@ -408,9 +451,9 @@ def _refine_nonlinear(accel, h, distance, v_max, a_max, jerk_max, check_box, tol
 def _chain_map(check_box, x, h, jerk_max):
     """:func:`~antisway.sensitivity.nonlinear_residual_map` in the plan's variables."""
     if jerk_max is None:
-        return nonlinear_residual_map(check_box, x, h)
+        return nonlinear_residual_map(check_box, x, h, _substeps(h))
     F, J, kappa = nonlinear_residual_map(check_box, np.concatenate([[0.0], x, [0.0]]), h,
-                                         ramps=True)
+                                         _substeps(h), ramps=True)
     return F, J[:, 1:-1], kappa
 
 
@@ -555,9 +598,9 @@ def box_residuals(crane, command, spread, window: float = 30.0,
 #: Most blocks a plan may have: the linear programme (and its time) grows with them, and
 #: 1500 blocks already take minutes on two cores.
 MAX_PLAN_BLOCKS = 1500
-#: A fixed-rope move whose rigid-body time exceeds this many blocks is planned as a ramp,
-#: a cruise and the mirrored ramp (:func:`_cruise_plan`), whose programmes do not grow
-#: with the distance.
+#: A fixed-rope move whose rigid-body time exceeds this many blocks, and that has room for
+#: a cruise, is planned as a ramp, a cruise and the mirrored ramp (:func:`_cruise_plan`),
+#: whose programmes do not grow with the distance.
 CRUISE_BLOCKS = 200
 #: Most samples a plan's trajectory may hold (memory: four float arrays of this length).
 MAX_PLAN_SAMPLES = 5_000_000
@@ -565,45 +608,22 @@ MAX_PLAN_SAMPLES = 5_000_000
 
 def _solve_ramp(N, h, v_max, a_max, jerk_max, residual_map, PM_shape, tol, n_dirs):
     """The ramp from rest to ``v_max`` in N blocks that covers the most ground while its
-    own residual phasors stay within ``tol`` over the box: (variables (n,) of
-    :func:`_kinematics`, distance m) or None. With a jerk limit the acceleration is 0 at
+    own residual phasors stay within ``tol`` over the box: (the move's variables of
+    :func:`_programme`, distance m) or None. With a jerk limit the acceleration is 0 at
     both ends, so the ramp runs into the cruise without a step."""
     from scipy.optimize import linprog  # scipy.optimize: slow to import
-    from scipy.sparse import (  # scipy.sparse: loaded with the planner
-        csr_matrix,
-        hstack,
-        vstack,
-    )
 
-    P, M = PM_shape
-    kin = _kinematics(N, h, jerk_max)
-    n = kin["n"]
-    if n < 1:
+    n = _n_vars(N, jerk_max)
+    if N < 2 or n < 1:
         return None
-    n_r = P * M
-    weight, kappa = residual_map(N)
-    A_res, _ = _residual_rows(weight, kappa, n_dirs, n)
-    sum_rows = np.zeros((P, n_r))
-    for p in range(P):
-        sum_rows[p, p * M:(p + 1) * M] = 1.0
-    # speed 0 .. v_max; the last block of a jerk-limited ramp needs no midpoint, since its
-    # acceleration falls to 0 and keeps its sign, so its speed rises to v_max
-    vel = kin["vel"] if jerk_max is None else kin["vel"][:-1]
-    A_vel = np.vstack([vel, -vel])
-    blocks = [A_res, hstack([csr_matrix((P, n)), csr_matrix(sum_rows)]),
-              hstack([csr_matrix(A_vel), csr_matrix((A_vel.shape[0], n_r))])]
-    b_ub = [np.zeros(A_res.shape[0]), np.full(P, tol),
-            np.concatenate([np.full(vel.shape[0], v_max - kin["v_margin"]), np.zeros(vel.shape[0])])]
-    if kin["steps"] is not None:
-        D = kin["steps"]
-        blocks.append(hstack([csr_matrix(np.vstack([D, -D])), csr_matrix((2 * D.shape[0], n_r))]))
-        b_ub.append(np.full(2 * D.shape[0], jerk_max * h))
-    A_eq = np.zeros((1, n + n_r))
-    A_eq[0, :n] = kin["end"]
-    reach = kin["reach"]  # the ramp's distance per unit of each variable
-    c = np.concatenate([-reach / max(v_max * N * h, 1e-300), np.full(n_r, 1e-6 / max(tol, 1e-300))])
-    res = linprog(c, A_ub=vstack(blocks).tocsr(), b_ub=np.concatenate(b_ub), A_eq=A_eq,
-                  b_eq=[v_max], bounds=[(-a_max, a_max)] * n + [(0, None)] * n_r, method="highs")
+    lp = _programme(N, h, jerk_max, residual_map, PM_shape, tol, n_dirs,
+                    a_bounds=[(-a_max, a_max)] * n, v_range=(0.0, v_max), end_speed=v_max,
+                    ramp=True)
+    reach = lp["reach"]  # the ramp's distance per unit of each variable
+    c = np.concatenate([-reach / max(v_max * N * h, 1e-300),
+                        np.full(lp["n_r"], 1e-6 / max(tol, 1e-300)), np.zeros(lp["nv"])])
+    res = linprog(c, A_ub=lp["A_ub"], b_ub=lp["b_ub"], A_eq=lp["A_eq"], b_eq=lp["b_eq"],
+                  bounds=lp["bounds"], method="highs")
     if res.status != 0:
         return None
     a = res.x[:n]
@@ -771,7 +791,11 @@ def plan_move(crane, distance: float, v_max: float, a_max: float, *, tolerance: 
         raise ValueError(f"max_duration must be >= the rigid-body minimum {t_rigid:.4g} s for "
                          f"{distance:g} m within the limits (got {max_duration!r})")
     n_rigid = int(np.ceil(t_rigid / h - 1e-9))
-    cruising = hoist is None and n_rigid > CRUISE_BLOCKS
+    # a cruise needs room for two ramps, each about the rigid ramp plus the slowest period
+    period = 2 * np.pi / float(np.min(crane.natural_frequencies())) * np.sqrt(1 + spread[0])
+    ramp_room = 2 * v_max * (v_max / a_max + period)
+    cruising = hoist is None and n_rigid > CRUISE_BLOCKS and (distance > ramp_room or
+                                                              n_rigid > MAX_PLAN_BLOCKS)
     if cruising and t_rigid / dt > MAX_PLAN_SAMPLES:
         raise ValueError(f"distance {distance:g} m: the move takes {t_rigid:.4g} s at least, more "
                          f"than {MAX_PLAN_SAMPLES} samples of {dt:g} s in the trajectory; plan "
@@ -838,7 +862,10 @@ def _plan_on_chain(crane, factors, accel, N, h, distance, v_max, a_max, jerk_max
                    tolerance, n_dirs, n_max, spread, window, rmap, pm, iterations, variations):
     """The linear plan refined on the nonlinear chain (:func:`_refine_nonlinear`) at its
     block count, then at counts 5 % longer each (started from the linear plan there), until
-    the chain's residual is within ``tolerance`` at every checked crane.
+    the chain's residual is within ``tolerance`` at every checked crane. (Bisecting back
+    between the last count that failed and the one that held, from the move that held
+    squeezed in time, saved 0.3 s of the fast gantry's 15.9 s and tripled the planning
+    time, so it is not done.)
 
     Returns
     -------
