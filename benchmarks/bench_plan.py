@@ -10,12 +10,16 @@ mirrored ramp, whose programmes do not grow with the distance (target under 2 s 
 Last the fast gantry, where the linear model's plan fails on the chain and successive
 linear programmes on the chain take over: a point mass on 12 m, 20 m at 2.94 m/s and
 2.45 m/s^2, beside the shortest shaped move at the limits that meets the same tolerance
-over the same box (target under 10 s each).
+over the same box (target under 10 s each). Then a real jerk limit (the acceleration
+linear between block edges) on the example and the fast gantry, beside the shortest
+shaped S-curve at the limits that meets the tolerance. Last the move time against block
+length, down to the 10 ms sample time, with the planning cost (one run each).
 
     python benchmarks/bench_plan.py
 """
 from __future__ import annotations
 
+import time
 from pathlib import Path
 
 import numpy as np
@@ -61,6 +65,40 @@ def main():
               f"residual {np.degrees(q.worst_residual):.4f} deg over {q.residuals.size} cranes "
               f"(chain iterations, deg: {its or 'none'}); shortest shaped: {shaped}; planning "
               f"{t:.2f} s (target < 10 s: {'met' if t < 10 else 'missed'})")
+
+
+    print("jerk limit (acceleration linear between the block edges):")
+    for name, c, d, v, a, J, box, tol in (
+            ("example gantry", crane, 12.0, 1.0, 0.4, 0.5, (0.1, 0.1), 0.1),
+            ("example gantry", crane, 12.0, 1.0, 0.4, 2.0, (0.1, 0.1), 0.1),
+            ("fast gantry", fast, 20.0, 2.94, 2.45, 10.0, (0.1, 0.0), 0.05)):
+        t0 = time.perf_counter()
+        q = plan_move(c, d, v, a, tolerance=np.radians(tol), sample_time=0.01, spread=box,
+                      jerk_max=J)
+        t = time.perf_counter() - t0
+        rows = shaped_moves(c, d, v, a, box, jerk_max=J)
+        ok = [r for r in rows if r["profile"] == "s-curve" and r["worst_residual_deg"] <= tol]
+        best = min(ok, key=lambda r: r["move_time_s"]) if ok else None
+        shaped = (f"{best['shaper']} {best['how']} {best['move_time_s']:.2f} s" if best
+                  else "no shaped S-curve meets it")
+        print(f"  {name} +-{100 * box[0]:.0f} %, {tol} deg, jerk {J:g} m/s^3: planned {q.duration:.2f} s "
+              f"(fastest S-curve {q.rigid_body_time:.2f} s), peak jerk "
+              f"{np.max(np.abs(q.command.jerk)):.4f}, worst residual "
+              f"{np.degrees(q.worst_residual):.4f} deg; shortest shaped S-curve: {shaped}; "
+              f"planning {t:.2f} s")
+    print("move time against block length (one run each):")
+    print(f"  {'case':<34} {'block (s)':>9} {'move (s)':>9} {'residual (deg)':>15} {'planning (s)':>13}")
+    for name, c, d, v, a, box, tol in (
+            ("example gantry +-10 %, 0.1 deg", crane, 12.0, 1.0, 0.4, (0.1, 0.1), 0.1),
+            ("fast gantry +-25 %, 0.02 deg", fast, 20.0, 2.94, 2.45, (0.25, 0.0), 0.02),
+            ("fast gantry 0, 0.05 deg", fast, 20.0, 2.94, 2.45, (0.0, 0.0), 0.05)):
+        for block in (0.2, 0.1, 0.05, 0.02, 0.01):
+            t0 = time.perf_counter()
+            q = plan_move(c, d, v, a, tolerance=np.radians(tol), sample_time=0.01, spread=box,
+                          block_time=block)
+            t = time.perf_counter() - t0
+            print(f"  {name:<34} {block:>9g} {q.duration:>9.2f} {np.degrees(q.worst_residual):>15.4f} "
+                  f"{t:>13.2f}")
 
 
 if __name__ == "__main__":

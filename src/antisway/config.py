@@ -199,15 +199,22 @@ class CraneFile:
     sensor: tuple | None = None  # ((key, value), ...) of the [sensor] section, if given
     control: tuple | None = None  # ((key, value), ...) of the [control] section, if given
 
-    def plan_options(self) -> dict:
+    def plan_options(self, hoisting: bool = False) -> dict:
         """Keyword arguments of :func:`antisway.plan.plan_move` from ``[plan]`` (defaults
         where the section is silent): tolerance (rad), block_time, jerk_max, max_duration,
-        mass_spread and zeta_max (the box's payload-mass and damping axes)."""
+        mass_spread and zeta_max (the box's payload-mass and damping axes), and the
+        ``[correction]`` factors (the box runs from the model to the corrected crane). A
+        plan while ``hoisting`` is on the model (the rope follows the hoist), so it gets no
+        mass, damping or correction axis."""
         given = dict(self.plan or ())
-        return {"tolerance": math.radians(given.get("tolerance_deg", 0.1)),
+        opts = {"tolerance": math.radians(given.get("tolerance_deg", 0.1)),
                 "block_time": given.get("block_time", 0.1), "jerk_max": given.get("jerk_max"),
                 "max_duration": given.get("max_duration"),
-                "mass_spread": given.get("mass_spread", 0.0), "zeta_max": given.get("zeta_max", 0.0)}
+                "mass_spread": given.get("mass_spread", 0.0), "zeta_max": given.get("zeta_max", 0.0),
+                "correction": self.factors}
+        if hoisting:
+            opts.update(mass_spread=0.0, zeta_max=0.0, correction=None)
+        return opts
 
     @property
     def plant_type(self):

@@ -40,7 +40,9 @@ from .sensitivity import input_columns, nonlinear_residual_map
 from .shapers import FAMILIES, design_for_crane, get_family
 from .simulate import simulate
 
-__all__ = ["MAX_PLAN_BLOCKS", "CRUISE_BLOCKS", "MAX_PLAN_SAMPLES", "CHECK_POINTS", "INTERIOR_POINTS", "interior_points", "cranes_at", "PlannedMove", "rigid_body_time", "box_residuals",
+__all__ = ["MAX_PLAN_BLOCKS", "CRUISE_BLOCKS", "MAX_PLAN_SAMPLES", "CHECK_POINTS", "INTERIOR_POINTS",
+           "interior_points", "cranes_at", "corrected_lengths", "PlannedMove", "rigid_body_time",
+           "box_residuals",
            "plan_move", "shaped_at_limits", "matched_vtol", "shaped_moves", "tradeoff"]
 
 #: The box is checked on the nonlinear chain at these (rope, payload) factors x spread.
@@ -540,9 +542,61 @@ def cranes_at(crane, factors):
     return box.varied(f[:, 2], f[:, 3]) if f.shape[1] > 2 else box
 
 
+def corrected_lengths(crane, factors) -> tuple[float, float]:
+    """Rope and payload length factors whose chain has the corrected frequencies.
+
+    A correction (``[correction]``, :func:`antisway.identify.correction_factors`) says the
+    crane swings at ``factors`` times the model's frequencies. The chain with those
+    frequencies is found by stretching its lengths: one factor for every length when the
+    factors are equal (the frequencies then scale as ``length^-1/2``, exactly), else the
+    rope's and the payload's apart (least squares in their logarithms).
+
+    Parameters
+    ----------
+    crane : PendulumChain
+        One crane.
+    factors : sequence of float
+        Measured over model frequency per mode, lowest first, each in [0.5, 2].
+
+    Returns
+    -------
+    (float, float)
+        Rope and payload length factors.
+
+    Raises
+    ------
+    ValueError
+        A factor out of range, the wrong count, or factors that no rope and payload
+        lengths give to 0.5 %.
+    """
+    om = np.atleast_1d(np.asarray(crane.natural_frequencies(), float))
+    c = np.asarray(factors, float)
+    if c.shape != om.shape:
+        raise ValueError(f"correction must give {om.size} factors, one per mode (got {c.size})")
+    if not (np.all(np.isfinite(c)) and np.all((c >= 0.5) & (c <= 2.0))):
+        raise ValueError(f"correction factors must lie in [0.5, 2] (got {c.tolist()})")
+    if np.allclose(c, c[0], rtol=0, atol=1e-12):
+        f = float(c[0]) ** -2
+        return f, f
+    from scipy.optimize import least_squares  # scipy.optimize: slow to import
+
+    target = np.log(om * c)
+
+    def misfit(u):
+        return np.log(np.atleast_1d(crane.scaled(np.exp(u[0]), np.exp(u[1])).natural_frequencies())) - target
+
+    u0 = np.full(2, -2.0 * np.log(float(np.exp(np.mean(np.log(c))))))
+    fit = least_squares(misfit, u0, bounds=(np.log(0.2), np.log(5.0)), xtol=1e-14, ftol=1e-14)
+    worst = float(np.max(np.abs(np.expm1(misfit(fit.x)))))
+    if worst > 5e-3:
+        raise ValueError(f"correction factors {c.tolist()}: no rope and payload lengths give these "
+                         f"frequencies (closest {100 * worst:.2g} % off); plan on the model")
+    return float(np.exp(fit.x[0])), float(np.exp(fit.x[1]))
+
+
 def box_residuals(crane, command, spread, window: float = 30.0,
                   hoist=None, interior: int = 0, mass_spread: float = 0.0,
-                  zeta_max: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+                  zeta_max: float = 0.0, corrected=None) -> tuple[np.ndarray, np.ndarray]:
     """Nonlinear residual swing of a command at the nominal lengths and around the box.
 
     Parameters
@@ -562,13 +616,17 @@ def box_residuals(crane, command, spread, window: float = 30.0,
         Relative half-width of the payload's mass against the hook's (a chain only).
     zeta_max : float
         Largest damping ratio of the slowest mode (the box runs from 0).
+    corrected : (float, float), optional
+        Rope and payload length factors of a corrected crane (:func:`corrected_lengths`):
+        the box is then swept from the model (0) to the corrected crane (1), at 0, 1/2 and
+        1 and along the interior points' extra axis.
 
     Returns
     -------
     factors : ndarray, shape (n, 2), or (n, 4) with a mass spread or damping
         (rope, payload[, mass, zeta]) factors: every point of the box's 3 x 3 (x 3 x 3)
         grid (its centre, corners, edge and face midpoints; fewer for one link or a fixed
-        rope), then the interior points.
+        rope), three times along a correction, then the interior points.
     residuals : ndarray, shape (n,)
         rad.
     """
@@ -581,14 +639,23 @@ def box_residuals(crane, command, spread, window: float = 30.0,
     if extra:
         pts = sorted({p + (1 + c * mass, (0.5 + 0.5 * e) * zeta_max) for p in pts
                       for c in (-1.0, 0.0, 1.0) for e in (-1.0, 0.0, 1.0)})
-    axes = [spread[0] > 0, two and spread[1] > 0, mass > 0, zeta_max > 0]
+    corr = np.log(np.asarray((1.0, 1.0) if corrected is None else corrected, float))
+
+    def along(p, e):  # a point of the box moved a fraction e of the way to the correction
+        return (p[0] * float(np.exp(e * corr[0])), p[1] * float(np.exp(e * corr[1]))) + tuple(p[2:])
+
+    corrected = bool(np.any(corr != 0))
+    if corrected:
+        pts = sorted({along(p, e) for p in pts for e in (0.0, 0.5, 1.0)})
+    axes = [spread[0] > 0, two and spread[1] > 0, mass > 0, zeta_max > 0, corrected]
     if interior and any(axes):
         lhs = interior_points(interior, int(sum(axes)))
         for q in lhs:
             u = iter(q)
             x = [next(u) if on else 0.0 for on in axes]
             p = (1 + x[0] * spread[0], 1 + x[1] * spread[1])
-            pts.append(p + ((1 + x[2] * mass, (0.5 + 0.5 * x[3]) * zeta_max) if extra else ()))
+            p = p + ((1 + x[2] * mass, (0.5 + 0.5 * x[3]) * zeta_max) if extra else ())
+            pts.append(along(p, 0.5 + 0.5 * x[4]) if corrected else p)
     f = np.array(pts)
     end = max(command.end_time, hoist.end_time if hoist is not None else 0.0)
     r = simulate(cranes_at(crane, f), command, end + window, hoist=hoist)
@@ -698,7 +765,7 @@ def plan_move(crane, distance: float, v_max: float, a_max: float, *, tolerance: 
               sample_time: float, spread=(0.0, 0.0), jerk_max: float | None = None,
               block_time: float = 0.1, max_duration: float | None = None, box_points: int = 4,
               n_dirs: int = 12, window: float = 30.0, hoist=None, mass_spread: float = 0.0,
-              zeta_max: float = 0.0) -> PlannedMove:
+              zeta_max: float = 0.0, correction=None) -> PlannedMove:
     """The shortest rest-to-rest move whose residual swing stays under a tolerance over the box.
 
     Piecewise-constant acceleration over blocks (piecewise linear under a jerk limit); one
@@ -743,6 +810,10 @@ def plan_move(crane, distance: float, v_max: float, a_max: float, *, tolerance: 
     zeta_max : float
         Largest damping ratio of the slowest mode, in [0, 0.3]: the box runs from an
         undamped crane to this one (damping at the rope's joint).
+    correction : sequence of float, optional
+        Measured over model frequency per mode, lowest first (``[correction]``): the box
+        then runs from the model to the crane with these frequencies
+        (:func:`corrected_lengths`), so the plan holds on both and between.
 
     Returns
     -------
@@ -777,6 +848,11 @@ def plan_move(crane, distance: float, v_max: float, a_max: float, *, tolerance: 
     mass_spread, zeta_max = float(mass_spread), float(zeta_max)
     if (mass_spread or zeta_max) and hoist is not None:
         raise ValueError("mass_spread and zeta_max are not planned with a hoist")
+    lengths = None if correction is None else corrected_lengths(crane, correction)
+    if lengths == (1.0, 1.0):
+        lengths = None
+    if lengths is not None and hoist is not None:
+        raise ValueError("a correction is not planned with a hoist (the rope follows the hoist)")
     if hoist is not None and spread[0] != 0:
         raise ValueError(f"rope spread must be 0 with a hoist: the rope length follows the hoist "
                          f"(got {spread[0]!r})")
@@ -805,7 +881,10 @@ def plan_move(crane, distance: float, v_max: float, a_max: float, *, tolerance: 
                          f"blocks of {h:g} s, and a plan is limited to {MAX_PLAN_BLOCKS} blocks "
                          f"(the linear programme grows with them); give block_time >= "
                          f"{t_rigid / MAX_PLAN_BLOCKS:.2g} s, or plan a shorter move")
-    _, box = _box(crane, spread, box_points)
+    pairs, box = _box(crane, spread, box_points)
+    if lengths is not None:  # the box at the model and at the corrected crane
+        pairs = np.vstack([pairs, pairs * np.array(lengths)])
+        box = crane.scaled(pairs[:, 0], pairs[:, 1])
     masses = [1 - mass_spread, 1 + mass_spread] if mass_spread and crane.n_links > 1 else [1.0]
     zetas = [0.0, zeta_max] if zeta_max else [0.0]
     if len(masses) * len(zetas) > 1:  # the programme's box: the corners of the extra axes
@@ -831,14 +910,14 @@ def plan_move(crane, distance: float, v_max: float, a_max: float, *, tolerance: 
             accel = np.clip(accel, -a_max, a_max)
             cmd = _command(accel, h, distance, jerk_max)
         factors, res = box_residuals(crane, cmd, spread, window, hoist, INTERIOR_POINTS,
-                                     mass_spread, zeta_max)
+                                     mass_spread, zeta_max, lengths)
         if np.max(res) <= tolerance:
             break
         if planned is None and hoist is None:
             # the linear model does not hold: iterate programmes on the chain itself
             got = _plan_on_chain(crane, factors, accel, N, h, distance, v_max, a_max, jerk_max,
                                  design_tol, tolerance, n_dirs, n_max, spread, window, rmap, pm,
-                                 iterations, (mass_spread, zeta_max))
+                                 iterations, (mass_spread, zeta_max, lengths))
             if got is not None:
                 cmd, factors, res, shorter = got
                 break
@@ -881,7 +960,8 @@ def _plan_on_chain(crane, factors, accel, N, h, distance, v_max, a_max, jerk_max
         if refined is not None:
             cmd = _command(np.clip(refined, -a_max, a_max), h, distance, jerk_max)
             f, res = box_residuals(crane, cmd, spread, window, interior=INTERIOR_POINTS,
-                                   mass_spread=variations[0], zeta_max=variations[1])
+                                   mass_spread=variations[0], zeta_max=variations[1],
+                                   corrected=variations[2])
             if np.max(res) <= tolerance:
                 return cmd, f, res, False
         N = min(n_max, int(np.ceil(N * 1.05)))
@@ -1005,7 +1085,8 @@ def _accel_step(cmd):
 
 
 def shaped_moves(crane, distance: float, v_max: float, a_max: float, spread, vtol: float = 0.05,
-                 families=None, window: float = 30.0, jerk_max: float | None = None) -> list[dict]:
+                 families=None, window: float = 30.0, jerk_max: float | None = None,
+                 correction=None) -> list[dict]:
     """Move time and worst nonlinear residual over the box of shaped trapezoids and S-curves.
 
     Each family designed for the nominal crane as its traits say (on every mode, the lowest
@@ -1028,6 +1109,9 @@ def shaped_moves(crane, distance: float, v_max: float, a_max: float, spread, vto
         Residual window, s.
     jerk_max : float, optional
         Jerk limit, m/s^3: S-curves join the table.
+    correction : sequence of float, optional
+        Frequency factors per mode (as :func:`plan_move`): the shapers are designed for the
+        corrected crane, and checked over the box from the model to it.
 
     Returns
     -------
@@ -1037,7 +1121,9 @@ def shaped_moves(crane, distance: float, v_max: float, a_max: float, spread, vto
         ``peak_speed_m_s`` and ``peak_jerk_m_s3`` (None where the acceleration steps).
     """
 
-    designs = [(f.name, design_for_crane(f, crane, 0.0, vtol, spread))
+    lengths = None if correction is None else corrected_lengths(crane, correction)
+    target = crane if lengths is None else crane.scaled(*lengths)
+    designs = [(f.name, design_for_crane(f, target, 0.0, vtol, spread))
                for f in _comparison(families)]
     profiles = [("trapezoid", TrapezoidalMove.from_limits(distance, v_max, a_max), None)]
     if jerk_max is not None:
@@ -1049,7 +1135,7 @@ def shaped_moves(crane, distance: float, v_max: float, a_max: float, spread, vto
         for profile, plain, jerk in profiles:
             for how, cmd in (("plain", shape(plain, s)),
                              ("at limits", shaped_at_limits(distance, s, v_max, a_max, jerk))):
-                _, res = box_residuals(crane, cmd, spread, window)
+                _, res = box_residuals(crane, cmd, spread, window, corrected=lengths)
                 _, v, _ = cmd.evaluate(np.linspace(0, cmd.end_time, 2001))
                 ends = cmd.accel + cmd.jerk * np.diff(cmd.breakpoints)
                 rows.append({"shaper": name, "profile": profile, "how": how,
@@ -1087,7 +1173,8 @@ def tradeoff(crane, distance: float, v_max: float, a_max: float, *, tolerance: f
         The box the box families (robust, si) are designed for.
     **plan_kwargs
         Passed to :func:`plan_move`; a ``jerk_max`` among them makes the shaped moves
-        S-curves (:func:`shaped_at_limits`).
+        S-curves (:func:`shaped_at_limits`), and a ``correction`` designs them for the
+        corrected crane and checks them over the box from the model to it.
 
     Returns
     -------
@@ -1103,12 +1190,15 @@ def tradeoff(crane, distance: float, v_max: float, a_max: float, *, tolerance: f
         rows.append({"method": "planner", "width": w, "move_time_s": p.duration,
                      "worst_residual_deg": float(np.degrees(p.worst_residual)), "within": True})
     box = (design_spread, design_spread)
+    correction = plan_kwargs.get("correction")
+    lengths = None if correction is None else corrected_lengths(crane, correction)
+    target = crane if lengths is None else crane.scaled(*lengths)
     designs = [(f"{f.name} +-{100 * design_spread:g} %" if f.needs_box else f.name,
-                design_for_crane(f, crane, 0.0, vtol, box)) for f in _comparison(families)]
+                design_for_crane(f, target, 0.0, vtol, box)) for f in _comparison(families)]
     for name, s in designs:  # S-curves under the plan's jerk limit, trapezoids without
         cmd = shaped_at_limits(distance, s, v_max, a_max, plan_kwargs.get("jerk_max"))
         for w in widths:
-            _, res = box_residuals(crane, cmd, (w, w))
+            _, res = box_residuals(crane, cmd, (w, w), corrected=lengths)
             worst = float(np.max(res))
             rows.append({"method": name, "width": w, "move_time_s": cmd.end_time,
                          "worst_residual_deg": float(np.degrees(worst)), "within": worst <= tolerance})

@@ -9,7 +9,7 @@ from ..config import load
 from ..control.from_file import through_drive
 from ..files import check_target, transactional_dir, write_csv, write_json
 from ..motion import HoistMove
-from ..plan import matched_vtol, plan_move, shaped_moves, tradeoff
+from ..plan import corrected_lengths, matched_vtol, plan_move, shaped_moves, tradeoff
 from ..plotting import save, tradeoff_figure
 from ._common import UsageError
 
@@ -33,13 +33,13 @@ def cmd_plan(args) -> int:
     hoist = _hoist(args, cf, crane)
     # while hoisting the rope length follows the hoist: only the payload spread applies
     spread = (0.0 if hoist else cf.rope_uncertainty, cf.payload_uncertainty)
-    opts = cf.plan_options()
+    opts = cf.plan_options(hoisting=hoist is not None)
     p = plan_move(crane, distance, cf.v_max, cf.a_max, sample_time=cf.sample_time, spread=spread,
                   hoist=hoist, **opts)
     compare = not (args.no_compare or hoist)  # shaped moves are compared on a fixed rope
     vtol = matched_vtol(crane, distance, cf.v_max, cf.a_max, opts["tolerance"]) if compare else None
     rows = shaped_moves(crane, distance, cf.v_max, cf.a_max, spread, vtol,
-                        jerk_max=opts["jerk_max"]) if compare else []
+                        jerk_max=opts["jerk_max"], correction=opts["correction"]) if compare else []
     lag = through_drive(cf, crane, p.command, spread) if cf.drive_lag > 0 and hoist is None else None
     if args.out:
         _write(args, cf, crane, distance, spread, opts, p, rows, vtol)
@@ -54,6 +54,15 @@ def cmd_plan(args) -> int:
     if hoist is not None:
         print(f"hoist: rope {hoist.start_length:g} -> {hoist.end_length:g} m in "
               f"{hoist.move_time:.3f} s during the move")
+        if cf.factors is not None or dict(cf.plan or ()).get("mass_spread") or \
+                dict(cf.plan or ()).get("zeta_max"):
+            print("while hoisting the plan is made on the model: the file's correction, "
+                  "plan.mass_spread and plan.zeta_max are not applied")
+    elif opts["correction"] is not None:
+        lengths = corrected_lengths(crane, opts["correction"])
+        print(f"box from the model to the corrected crane (frequencies x "
+              f"{', '.join(f'{c:g}' for c in opts['correction'])}: rope x {lengths[0]:.4f}, "
+              f"payload x {lengths[1]:.4f})")
     print(f"planned move: {p.duration:.3f} s ({100 * (p.duration / p.rigid_body_time - 1):+.1f} % "
           f"over the rigid-body minimum {p.rigid_body_time:.3f} s; one block of "
           f"{p.block_time:g} s less is infeasible: {'yes' if p.shorter_infeasible else 'no'})")

@@ -88,7 +88,7 @@ def feedforward_of(cf, nominal, distance: float, hoist=None):
     spread = (0.0 if hoist else cf.rope_uncertainty, cf.payload_uncertainty)
     ctl = dict(cf.control or ())
     if ctl.get("feedforward", "plan") == "plan":
-        opts = cf.plan_options()
+        opts = cf.plan_options(hoisting=hoist is not None)
         if "plan_tolerance_deg" in ctl:
             opts["tolerance"] = math.radians(ctl["plan_tolerance_deg"])
         return plan_move(nominal, distance, cf.v_max, cf.a_max, sample_time=cf.sample_time,

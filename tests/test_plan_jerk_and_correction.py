@@ -1,6 +1,10 @@
 """The jerk limit: the fastest S-curve, the planner's piecewise-linear acceleration (jerk
 bounded at every instant, speed within its limit between the block edges), its hat-function
-phasors and chain gradient, and S-curves shaped at the limits beside trapezoids."""
+phasors and chain gradient, S-curves shaped at the limits beside trapezoids; and the
+correction factors as an axis of the box."""
+import json
+from pathlib import Path
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -154,3 +158,69 @@ def test_a_fast_crane_plans_on_the_chain_under_a_jerk_limit():
                   spread=(0.1, 0.0), jerk_max=10.0)
     assert p.chain_iterations and p.worst_residual <= np.radians(0.05)
     _check_jerk_limited(p, 2.94, 2.45, 10.0, 20.0)
+
+
+# --- the correction factors as an axis of the box ------------------------------------
+
+def test_corrected_lengths_give_the_corrected_frequencies():
+    from antisway.plan import corrected_lengths
+
+    # a point mass: omega = sqrt(g / L), so a factor c on the frequency is 1 / c^2 on L
+    r, p = corrected_lengths(PointMassCrane(12.0), [0.9])
+    assert r == pytest.approx(1 / 0.81, rel=1e-12)
+    g = 9.81
+    assert np.sqrt(g / (12.0 * r)) == pytest.approx(0.9 * np.sqrt(g / 12.0), rel=1e-3)
+    crane = SlenderPayloadCrane(11.0, 3.0)
+    for c in ([0.97, 1.04], [1.0, 1.1], [0.93, 0.93]):
+        r, p = corrected_lengths(crane, c)
+        # the corrected crane built from its lengths directly, not through scaled()
+        got = SlenderPayloadCrane(11.0 * r, 3.0 * p).natural_frequencies()
+        assert np.allclose(got / crane.natural_frequencies(), c, rtol=1e-6)
+
+
+@pytest.mark.parametrize("factors,word", [([0.9], "2 factors"), ([0.4, 1.0], "[0.5, 2]"),
+                                          ([1.5, 0.6], "no rope and payload lengths"),
+                                          ([float("nan"), 1.0], "[0.5, 2]")])
+def test_a_correction_no_crane_has_is_a_clear_error(factors, word):
+    with pytest.raises(ValueError, match=word.replace("[", r"\[").replace("]", r"\]")):
+        plan_move(SlenderPayloadCrane(11.0, 3.0), 12.0, 1.0, 0.4, tolerance=np.radians(0.1),
+                  sample_time=0.01, spread=0.1, correction=factors)
+
+
+def test_a_plan_over_a_correction_holds_from_the_model_to_the_corrected_crane():
+    crane = SlenderPayloadCrane(11.0, 3.0)
+    tol = np.radians(0.1)
+    kw = dict(tolerance=tol, sample_time=0.01, spread=(0.1, 0.1))
+    model = plan_move(crane, 12.0, 1.0, 0.4, **kw)
+    p = plan_move(crane, 12.0, 1.0, 0.4, correction=[0.93, 0.93], **kw)
+    assert p.duration >= model.duration and p.worst_residual <= tol
+    # cranes the planner did not check: between the model and the correction (frequencies
+    # x 0.93 is lengths x 1 / 0.93^2), inside the box
+    lengths = [(11.0 * 1.04, 3.0 * 0.97), (11.0 / 0.95 ** 2, 3.0 / 0.95 ** 2),
+               (11.0 / 0.93 ** 2 * 1.08, 3.0 / 0.93 ** 2 * 0.92)]
+    t = np.arange(0.0, p.duration + 30.0, 0.01)
+    for rope, pay in lengths:
+        theta = reference_theta3(SlenderPayloadCrane(rope, pay), p.command, t)[t > p.duration]
+        assert np.max(np.abs(theta)) <= tol * 1.05
+    # the model's plan does not hold on the corrected crane
+    theta = reference_theta3(SlenderPayloadCrane(11.0 / 0.93 ** 2, 3.0 / 0.93 ** 2), model.command,
+                             np.arange(0.0, model.duration + 30.0, 0.01))
+    assert np.max(np.abs(theta[-3000:])) > 2 * tol
+
+
+def test_the_plan_command_spans_the_files_correction_and_says_so(tmp_path, capsys):
+    from antisway.cli import main
+
+    text = (Path(__file__).parent.parent / "examples" / "gantry-hoisting.toml").read_text()
+    path = tmp_path / "corrected.toml"
+    path.write_text(text + "\n[correction]\nfactors = [0.95, 0.95]\n")
+    assert main(["plan", str(path), "--no-compare", "--json"]) == 0
+    corrected = json.loads(capsys.readouterr().out)
+    assert main(["plan", str(Path(__file__).parent.parent / "examples" / "gantry-hoisting.toml"),
+                 "--no-compare", "--json"]) == 0
+    model = json.loads(capsys.readouterr().out)
+    assert corrected["duration_s"] > model["duration_s"]
+    assert corrected["worst_residual_deg"] <= 0.1
+    assert main(["plan", str(path), "--no-compare"]) == 0
+    out = capsys.readouterr().out
+    assert "box from the model to the corrected crane" in out and "rope x 1.1080" in out
