@@ -7,6 +7,7 @@ noisy runs. Closed loop: a per-crane solve_ivp loop driving the same controller.
 """
 import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -464,3 +465,22 @@ def test_cli_control_refuses_bad_numbers_in_one_line(tmp_path, capsys, args, mes
     assert main(["control", str(f)] + args) == 2
     err = capsys.readouterr().err
     assert message in err and len(err.strip().splitlines()) == 1 and "Traceback" not in err
+
+
+def test_a_drive_lag_never_adds_to_a_planned_moves_residual():
+    # a first-order lag multiplies each mode's residual phasor by 1 / (1 + i omega tau),
+    # of modulus <= 1, so the plan's box needs no lag axis: checked on the nonlinear chain
+    from antisway.control.from_file import through_drive
+    from antisway.plan import plan_move
+
+    text = (Path(__file__).parent.parent / "examples" / "gantry-hoisting.toml").read_text()
+    cf = parse(text)
+    crane = cf.crane()
+    p = plan_move(crane, cf.travel, cf.v_max, cf.a_max, sample_time=cf.sample_time,
+                  spread=(0.1, 0.1), tolerance=np.radians(0.1))
+    for lag in (0.2, 1.0):
+        got = through_drive(parse(text.replace("lag = 0.2 ", f"lag = {lag} ")), crane, p.command,
+                            (0.1, 0.1))
+        w = crane.scaled(np.array([0.9, 1.1]), 1.0).natural_frequencies()[:, 0]
+        gain = np.max(1.0 / np.sqrt(1.0 + (w * lag) ** 2))
+        assert got["residual_deg"] <= got["exact_residual_deg"] * min(1.0, gain * 1.1)
