@@ -88,6 +88,26 @@ def test_a_point_is_the_simulation_a_user_would_run_by_hand():
     assert row["samples"] == 3 and row["error"] is None
 
 
+def test_the_sweeps_phase_step_is_the_one_simulate_is_given():
+    import dataclasses
+
+    spec = dataclasses.replace(_spec(), max_phase_step=0.9)
+    i = next(i for i in range(spec.n_points) if spec.point(i)["spread"] == 0.0
+             and spec.point(i)["shaper"] == "zvd" and spec.point(i)["rope"] == 3.0)
+    p = spec.point(i)
+    crane = PendulumChain.slender(p["rope"], p["payload"], 500.0, p["hook_mass"])
+    cmd = shape(TrapezoidalMove.from_limits(p["travel"], p["speed"], 0.4),
+                multimode("zvd", crane.natural_frequencies(), 0.0, 0.05, prune_tol=1e-3))
+    got = {}
+    for step in (0.9, 0.25):
+        r = simulate(crane, cmd, cmd.end_time + 10.0, max_phase_step=step)
+        got[step] = float(np.degrees(metrics.residual_swing(r, 10.0)))
+    row = evaluate_point(spec, i)
+    assert row["residual_max_deg"] == pytest.approx(got[0.9], rel=1e-12)
+    assert got[0.9] != got[0.25]  # the setting reaches the integrator
+    assert row["residual_max_deg"] == pytest.approx(got[0.25], rel=1e-4)  # and costs little
+
+
 def test_sample_streams_are_the_spawned_seed_sequences():
     children = np.random.SeedSequence(11).spawn(5)
     for i, child in enumerate(children):
@@ -185,6 +205,8 @@ def test_resume_refuses_another_sweep_and_an_occupied_directory_is_kept(tmp_path
     ("samples = 0", "sweep.samples"),
     ("spread = [0.7]", "sweep.spread"),
     ("colour = 3", "colour"),
+    ("max_phase_step = 0", "sweep.max_phase_step"),
+    ("max_phase_step = 1.5", "sweep.max_phase_step"),
     ("rope = {min = 1.0, max = 9.0, count = 10000}\\nspeed = {min = 0.1, max = 1.0, count = 10000}",
      "at most"),
 ])

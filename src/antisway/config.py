@@ -271,7 +271,7 @@ SECTIONS = {
                 "model_accel", "drive_accel", "table_points", "runway_min", "runway_max", "rope_source"),
     # read by antisway.sweep (antisway sweep); checked here only for unknown keys
     "sweep": ("rope", "payload", "hook_mass", "travel", "speed", "shaper", "spread",
-              "samples", "seed", "chunk", "window"),
+              "samples", "seed", "chunk", "window", "max_phase_step"),
 }
 
 

@@ -16,7 +16,8 @@ spread     relative error of the plant's lengths                \\-
 
 and the sweep is their cartesian product (axes not listed keep the crane file's value).
 Each point designs its shaper on the nominal crane's modes, shapes the fastest trapezoid
-of its travel and speed, and simulates it on the nonlinear chain. With ``spread > 0`` the
+of its travel and speed, and simulates it on the nonlinear chain (steps of at most
+``max_phase_step`` rad of its fastest mode, 0.5 unless the section says). With ``spread > 0`` the
 plant is ``samples`` cranes whose rope and payload lengths carry independent uniform
 errors of +-spread, drawn from the point's own random stream (:func:`antisway.executors.
 sample_rng` of its index), so every point's result depends on nothing but its index.
@@ -51,13 +52,15 @@ from .plants import REQUIRED, build_plant
 from .shapers import FAMILIES, Shaper, design_for_crane
 from .simulate import simulate_scores
 
-__all__ = ["AXES", "UNITS", "MAX_POINTS", "COLUMNS", "SweepSpec", "parse_spec", "load_spec",
+__all__ = ["AXES", "UNITS", "SWEEP_PHASE_STEP", "MAX_POINTS", "COLUMNS", "SweepSpec", "parse_spec", "load_spec",
            "evaluate_point", "evaluate_chunk", "run_sweep"]
 
 #: The axes, in the order of the product (the last varies fastest).
 AXES = ("rope", "payload", "hook_mass", "travel", "speed", "shaper", "spread")
 UNITS = {"rope": "m", "payload": "m", "hook_mass": "kg", "travel": "m", "speed": "m/s",
          "shaper": "", "spread": ""}
+#: Phase advance per integration step of a sweep's points, rad (``[sweep] max_phase_step``).
+SWEEP_PHASE_STEP = 0.5
 #: Largest sweep accepted, points.
 MAX_POINTS = 10_000_000
 COLUMNS = ("index", "rope_m", "payload_m", "hook_mass_kg", "travel_m", "speed_m_s", "shaper",
@@ -83,6 +86,11 @@ class SweepSpec:
         Points per chunk (one task, one part file).
     window : float
         Residual window after the move, s.
+    max_phase_step : float
+        Phase advance of each point's fastest mode per integration step, rad
+        (:func:`antisway.simulate.simulate`). The sweep's default, 0.5, is twice
+        ``simulate``'s: on the example sweep it moves no residual or peak by more than
+        2e-8 deg, and halves the steps.
     """
 
     crane: object
@@ -91,6 +99,7 @@ class SweepSpec:
     seed: int = 2026
     chunk: int = 256
     window: float = 30.0
+    max_phase_step: float = SWEEP_PHASE_STEP
 
     @property
     def shape(self) -> tuple[int, ...]:
@@ -116,7 +125,8 @@ class SweepSpec:
                           for k, v in vars(self.crane).items()},
                 "axes": {name: list(values) for name, values in self.axes},
                 "samples": self.samples, "seed": self.seed, "chunk": self.chunk,
-                "window": self.window, "points": self.n_points}
+                "window": self.window, "max_phase_step": self.max_phase_step,
+                "points": self.n_points}
 
     def fingerprint(self) -> str:
         """SHA-256 of :meth:`describe`, to refuse resuming a different sweep."""
@@ -206,7 +216,8 @@ def parse_spec(text: str) -> SweepSpec:
         if isinstance(v, bool) or not isinstance(v, int) or not lo <= v <= hi:
             raise ConfigError(f"sweep.{key} must be an integer in [{lo}, {hi}] (got {v!r})")
     window = number("sweep.window", sec.get("window", 30.0), 0, 600)
-    spec = SweepSpec(cf, tuple((k, axes[k]) for k in AXES), samples, seed, chunk, window)
+    phase = number("sweep.max_phase_step", sec.get("max_phase_step", SWEEP_PHASE_STEP), 0, 1.0)
+    spec = SweepSpec(cf, tuple((k, axes[k]) for k in AXES), samples, seed, chunk, window, phase)
     if spec.n_points > MAX_POINTS:
         raise ConfigError(f"the sweep has {spec.n_points} points; at most {MAX_POINTS} are accepted")
     return spec
@@ -260,7 +271,8 @@ def evaluate_point(spec: SweepSpec, index: int, cache: dict | None = None) -> di
     row, job = _prepare(spec, index, {} if cache is None else cache)
     if job is None:
         return row
-    return _score(row, job[1], simulate_scores([job], spec.window)[0])
+    return _score(row, job[1], simulate_scores([job], spec.window,
+                                               max_phase_step=spec.max_phase_step)[0])
 
 
 def _prepare(spec, index, cache):
@@ -339,7 +351,7 @@ def evaluate_chunk(task) -> dict:
     cache = {}
     prepared = [_prepare(spec, i, cache) for i in indices]
     jobs = [job for _, job in prepared if job is not None]
-    results = iter(simulate_scores(jobs, spec.window))
+    results = iter(simulate_scores(jobs, spec.window, max_phase_step=spec.max_phase_step))
     rows = [row if job is None else _score(row, job[1], next(results))
             for row, job in prepared]
     return {c: [r[c] for r in rows] for c in COLUMNS}
