@@ -303,7 +303,11 @@ def _prepare(spec, index, cache):
             shaper = cache[rig + (p["shaper"],)] = design_for_crane(
                 p["shaper"], crane, cf.zeta, cf.vtol, (cf.rope_uncertainty, cf.payload_uncertainty),
                 prune_tol=cf.prune or None)
-        cmd = shape(TrapezoidalMove.from_limits(p["travel"], p["speed"], cf.a_max), shaper)
+        move = rig + (p["shaper"], p["travel"], p["speed"])  # shared by the spread axis
+        cmd = cache.get(move)
+        if cmd is None:
+            cmd = cache[move] = shape(TrapezoidalMove.from_limits(p["travel"], p["speed"], cf.a_max),
+                                      shaper)
         plants = crane
         if p["spread"] > 0:
             s = p["spread"]
