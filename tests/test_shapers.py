@@ -8,6 +8,7 @@ from antisway import SlenderPayloadCrane
 from antisway.shapers import (
     FAMILIES,
     Shaper,
+    box_frequency_bands,
     design,
     design_for_crane,
     discretize,
@@ -274,6 +275,53 @@ def test_robust_box_design_covers_a_fresh_sampling_and_is_shorter_than_dual_zvd(
     dual = multimode("zvd", crane.natural_frequencies(), 0.0)
     assert worst_residual_over_box(dual, crane, 0.1) <= 0.05  # Dual-ZVD covers it too ...
     assert s.duration < dual.duration  # ... but takes longer
+
+
+def _whole_programme_design(w, vtol, n_grid=160, n_dirs=16, margin=0.005, rel_tol=2e-3):
+    """The shortest shaper by bisection on the whole programme at every trial duration (every
+    frequency's every projection), built here from the formulation in the module's docstring."""
+    from scipy.optimize import linprog
+
+    v = vtol * (1 - margin)
+
+    def solve(T):
+        t = np.linspace(0.0, T, n_grid + 1)
+        phis = np.arange(n_dirs) * 2 * np.pi / n_dirs
+        A = np.cos(w[None, :, None] * t[None, None, :] - phis[:, None, None]).reshape(-1, t.size)
+        c = np.zeros(t.size)
+        c[-1] = -1.0
+        r = linprog(c, A_ub=A, b_ub=np.full(A.shape[0], v * np.cos(np.pi / n_dirs)),
+                    A_eq=np.ones((1, t.size)), b_eq=[1.0], bounds=(0, None), method="highs")
+        return (r.x, t) if r.status == 0 else None
+
+    lo, hi = 0.0, np.pi / w.max()
+    best = solve(hi)
+    while best is None:
+        lo, hi = hi, hi * 1.5
+        best = solve(hi)
+    while hi - lo > rel_tol * hi:
+        mid = 0.5 * (lo + hi)
+        got = solve(mid)
+        if got is None:
+            lo = mid
+        else:
+            hi, best = mid, got
+    x, t = best
+    keep = x > 1e-9
+    return t[keep], x[keep] / x[keep].sum()
+
+
+@pytest.mark.parametrize("rope, payload, spread", [(10.0, 3.0, 0.1), (4.0, 6.0, 0.2), (25.0, 1.0, 0.05)])
+def test_the_robust_design_is_the_one_the_whole_programme_gives(rope, payload, spread):
+    # the design decides each trial duration on a subset of the frequencies (cutting planes);
+    # the shaper must be the one bisecting on the whole programme gives
+    crane = SlenderPayloadCrane(rope, payload)
+    bands = box_frequency_bands(crane, spread)
+    w = np.unique(np.concatenate([np.linspace(lo, hi, 64) for lo, hi in bands]))
+    times, amps = _whole_programme_design(w, 0.05)
+    s = robust_box(crane, spread=spread, vtol=0.05)
+    np.testing.assert_array_equal(s.times, times)
+    np.testing.assert_array_equal(s.amplitudes, amps)
 
 
 # --- digital shaping ------------------------------------------------------------------------

@@ -21,21 +21,52 @@ __all__ = ["min_duration_shaper", "band", "si", "box_frequency_bands", "robust_b
            "worst_residual_over_box"]
 
 
-def _feasible(T, omegas, vtol, zeta, n_grid, n_dirs):
+def _rows(T, omegas, zeta, n_grid, n_dirs):
+    """The impulse grid (n_t,) and the residual's projections (dirs, n_w, n_t)."""
     t = np.linspace(0.0, T, n_grid + 1)
     wd = omegas * np.sqrt(1 - zeta * zeta)
     decay = np.exp(zeta * omegas[:, None] * (t[None, :] - T))  # (n_w, n_t)
     phase = wd[:, None] * t[None, :]
     phis = np.arange(n_dirs) * 2 * np.pi / n_dirs
-    rows = decay[None] * np.cos(phase[None] - phis[:, None, None])  # (dirs, n_w, n_t)
+    return t, decay[None] * np.cos(phase[None] - phis[:, None, None])
+
+
+def _solve(rows, t, vtol, n_dirs):
+    from scipy.optimize import linprog  # lazily: scipy.optimize is slow to import
+
     A_ub = rows.reshape(-1, t.size)
     b_ub = np.full(A_ub.shape[0], vtol * np.cos(np.pi / n_dirs))
     c = np.zeros(t.size)
     c[-1] = -1.0  # prefer an impulse at T, so the shaper's duration is T
-    from scipy.optimize import linprog  # lazily: scipy.optimize is slow to import
-    res = linprog(c, A_ub=A_ub, b_ub=b_ub, A_eq=np.ones((1, t.size)), b_eq=[1.0],
-                  bounds=(0, None), method="highs")
+    return linprog(c, A_ub=A_ub, b_ub=b_ub, A_eq=np.ones((1, t.size)), b_eq=[1.0],
+                   bounds=(0, None), method="highs")
+
+
+def _feasible(T, omegas, vtol, zeta, n_grid, n_dirs):
+    """The amplitudes and grid of the programme at duration T, or None when infeasible."""
+    t, rows = _rows(T, omegas, zeta, n_grid, n_dirs)
+    res = _solve(rows, t, vtol, n_dirs)
     return (res.x, t) if res.status == 0 else None
+
+
+def _is_feasible(T, omegas, vtol, zeta, n_grid, n_dirs):
+    """Whether the programme at duration T is feasible, by cutting planes: the programme on
+    every eighth frequency, then again with each frequency the solution misses added,
+    until the solution meets them all (feasible) or the subset is infeasible (so is the
+    whole). It decides what :func:`_feasible` decides, on far fewer rows."""
+    t, rows = _rows(T, omegas, zeta, n_grid, n_dirs)
+    bound = vtol * np.cos(np.pi / n_dirs)
+    active = np.zeros(omegas.size, bool)
+    active[::8] = True
+    active[-1] = True
+    while True:
+        res = _solve(rows[:, active], t, vtol, n_dirs)
+        if res.status != 0:
+            return False
+        missed = np.any(rows @ res.x > bound + 1e-9, axis=0) & ~active
+        if not missed.any():
+            return True
+        active |= missed
 
 
 def min_duration_shaper(omegas, vtol: float = 0.05, zeta: float = 0.0, *, n_grid: int = 160,
@@ -81,20 +112,18 @@ def min_duration_shaper(omegas, vtol: float = 0.05, zeta: float = 0.0, *, n_grid
     # a non-negative shaper needs at least half a period of the highest frequency
     lo = 0.0
     hi = np.pi / w.max()
-    best = _feasible(hi, w, v_design, zeta, n_grid, n_dirs)
-    while best is None:
+    while not _is_feasible(hi, w, v_design, zeta, n_grid, n_dirs):
         lo, hi = hi, hi * 1.5
         if hi > 400 * np.pi / w.min():
             raise ValueError(f"no non-negative shaper reaches vtol = {vtol!r} over these "
                              "frequencies within 200 periods of the lowest")
-        best = _feasible(hi, w, v_design, zeta, n_grid, n_dirs)
     while hi - lo > rel_tol * hi:
         mid = 0.5 * (lo + hi)
-        trial = _feasible(mid, w, v_design, zeta, n_grid, n_dirs)
-        if trial is None:
-            lo = mid
+        if _is_feasible(mid, w, v_design, zeta, n_grid, n_dirs):
+            hi = mid
         else:
-            hi, best = mid, trial
+            lo = mid
+    best = _feasible(hi, w, v_design, zeta, n_grid, n_dirs)  # the whole programme, once
     amps, t = best
     keep = amps > 1e-9
     a = amps[keep]
