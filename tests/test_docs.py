@@ -95,7 +95,8 @@ DOCUMENTED = ["antisway.plants.chain", "antisway.plants.point_mass", "antisway.p
               "antisway.plants.rigged", "antisway.logs", "antisway.periodogram",
               "antisway.control.profile", "antisway.control.runtime",
               "antisway.control.runtime_loop", "antisway.control.shift",
-              "antisway.export_control", "antisway.c_controller", "antisway.sensitivity"]
+              "antisway.export_control", "antisway.c_controller", "antisway.sensitivity",
+              "antisway.plan_programme"]
 
 
 def _public(module_name):

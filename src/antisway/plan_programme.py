@@ -1,0 +1,614 @@
+"""The linear programmes of a planned move (:func:`antisway.plan.plan_move`).
+
+The residual maps (fixed rope, closed form per block; hoisting, from the linear
+time-varying model), the programme of one block count (sparse: the speeds tied to the
+accelerations by one recursion per block edge), its solution by HiGHS, the ramp of a long
+move's cruise plan, and the successive programmes on the nonlinear chain. The method is
+described in :mod:`antisway.plan`.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .motion import AccelCommand
+from .sensitivity import input_columns, nonlinear_residual_map
+
+__all__ = ["modal_gains", "fixed_rope_map", "chain_substeps", "hoisting_map", "programme",
+           "n_variables", "solve_move", "SLP_ITERATIONS", "refine_on_chain", "chain_map",
+           "solve_ramp", "cruise_move"]
+
+
+def modal_gains(box):
+    """Frequencies and the payload angle's gain of each mode of a batch of cranes.
+
+    Parameters
+    ----------
+    box : PendulumChain
+        Batch ``(P,)``.
+
+    Returns
+    -------
+    om : ndarray, shape (P, M)
+        Natural frequencies, rad/s.
+    gain : ndarray, shape (P, M)
+        theta3's amplitude per unit integral of the trolley's acceleration,
+        ``abs(c beta) / omega`` (``beta`` the modal input gain, ``c`` theta3's modal weight),
+        rad per m/s.
+    """
+    om = box.natural_frequencies()
+    V = box.mode_shapes()
+    beta = np.linalg.solve(V, box.input_vector()[..., None])[..., 0]
+    zeros = [np.zeros(box.shape)] * box.n_links
+    _, grad = box.payload_angle(*zeros, gradient=True)
+    g = np.stack(grad, axis=-1)  # (P, n)
+    c = np.einsum("pn,pnm->pm", g, V)
+    return om, np.abs(c * beta) / om
+
+
+def fixed_rope_map(box, h, ramps=False):
+    """Residual map of a fixed rope, in closed form.
+
+    The mode amplitudes a move leaves are ``|W x|``, and theta3 rad per unit of each is
+    ``kappa``. A damped mode (ratio ``zeta``) decays from each block to the move's end ``T
+    = N h``, where the swing it leaves is largest: block j's phasor is ``int exp(-(sigma +
+    i omega_d) (T - tau)) d tau`` over the block (``sigma = zeta omega``); undamped, that
+    is ``h sinc(omega h / 2) exp(-i omega (t_j + h / 2))`` up to a phase common to all
+    blocks. With ``ramps`` the input is linear between the edges: edge k's hat function
+    weighs ``int (1 - |u| / h) exp(s u) du = (2 cosh(s h) - 2) / (s^2 h)`` around it,
+    ``h sinc^2(omega h / 2)`` undamped.
+
+    Parameters
+    ----------
+    box : PendulumChain
+        The cranes of the box, batch ``(P,)``.
+    h : float
+        Block length, s.
+    ramps : bool
+        The variables are the accelerations at the inner block edges (a jerk limit).
+
+    Returns
+    -------
+    residual_map : callable
+        ``N -> (W (P M, n) complex, kappa (P M,))``, ``n = N`` blocks or ``N - 1`` edges.
+    PM_shape : (int, int)
+        Cranes and modes.
+    """
+    om, kappa = modal_gains(box)
+    w = om.reshape(-1)[:, None]
+    zeta = box.damping_ratios().reshape(-1)[:, None]
+    damped = bool(np.any(zeta > 0))
+    s = zeta * w + 1j * w * np.sqrt(1.0 - np.minimum(zeta, 0.99) ** 2)  # sigma + i omega_d
+
+    def residual_map(N):
+        T = N * h
+        if ramps:
+            t = h * np.arange(1, N)
+            if damped:
+                return (np.exp(-s * (T - t[None, :])) * (2.0 * np.cosh(s * h) - 2.0) / (s * s * h),
+                        kappa.reshape(-1))
+            return h * np.sinc(w * h / 2 / np.pi) ** 2 * np.exp(-1j * w * t[None, :]), \
+                kappa.reshape(-1)
+        t = h * np.arange(N)
+        if damped:
+            return (np.exp(-s * (T - t[None, :] - h)) * (1.0 - np.exp(-s * h)) / s,
+                    kappa.reshape(-1))
+        return h * np.sinc(w * h / 2 / np.pi) * np.exp(-1j * w * (t[None, :] + h / 2)), \
+            kappa.reshape(-1)
+
+    return residual_map, om.shape
+
+
+def chain_substeps(h):
+    """Integration steps per block of the chain's linearisations, about 0.01 s each.
+
+    Parameters
+    ----------
+    h : float
+        Block length, s.
+
+    Returns
+    -------
+    int
+        At least 1.
+    """
+    return max(1, int(round(h / 0.01)))
+
+
+def hoisting_map(box, hoist, h, n_max, ramps=False):
+    """Residual map while hoisting, from the linear time-varying model.
+
+    The linearisation about rest, ``x' = A(t) x + B(t) u``, comes from the chain's own
+    ``rhs`` by complex-step differentiation along the rope profile. The adjoint
+    ``lambda' = -A^T lambda`` is integrated back (RK4, steps of about 0.01 s) from the end
+    ``T_f`` (after the hoist and the longest move) for each modal functional of the final
+    rope (q_m and q_m'/omega_m, so ``|F_m|`` is the mode's amplitude, constant once the
+    rope stops); a block's weight is ``int lambda^T B`` over it (an inner edge's, with
+    ``ramps``, the same weighted by its hat function).
+
+    Parameters
+    ----------
+    box : PendulumChain
+        The cranes of the box at the hoist's first rope length, batch ``(P,)``.
+    hoist : HoistMove
+        The rope's motion.
+    h : float
+        Block length, s.
+    n_max : int
+        Most blocks a move may have.
+    ramps : bool
+        The variables are the accelerations at the inner block edges (a jerk limit).
+
+    Returns
+    -------
+    residual_map : callable
+        ``N -> (W (P M, n) complex, kappa (P M,))`` for ``N <= n_max``.
+    PM_shape : (int, int)
+        Cranes and modes.
+    """
+    n = box.n_links
+    substeps = chain_substeps(h)
+    T_f = max(n_max * h, float(hoist.end_time) + h)
+    K = int(np.ceil(T_f / h)) * substeps
+    step = T_f / K
+    t = step * np.arange(2 * K + 1) / 2  # grid and half points
+    rope = tuple(np.asarray(f(t), float)[:, None] for f in (hoist.length, hoist.speed, hoist.accel))
+    eye = 1e-30j * np.eye(2 * n)
+    states = np.broadcast_to(eye[:, None, None, :], (2 * n, t.size) + box.shape + (2 * n,))
+    A = (box.rhs(states, 0.0, rope=rope).imag / 1e-30)  # (2n cols, T, P, 2n rows)
+    A = np.moveaxis(A, 0, -1)  # (T, P, rows, cols)
+    B = box.rhs(np.zeros(box.shape + (2 * n,), complex), 1e-30j, rope=rope).imag / 1e-30  # (T, P, 2n)
+    end = box.scaled(rope[0][-1, 0] / np.asarray(box.rope_length), 1.0)
+    om = end.natural_frequencies()
+    V = end.mode_shapes()
+    Vi = np.linalg.inv(V)  # (P, n, n)
+    P, M = om.shape
+    lam = np.zeros((P, 2 * M, 2 * n))  # functionals: q_m, then q_m'/omega_m
+    lam[:, :M, :n] = Vi
+    lam[:, M:, n:] = Vi / om[..., None]
+    At = np.swapaxes(A, -1, -2)
+
+    def f(i, x):
+        return -np.einsum("pij,pfj->pfi", At[i], x)
+
+    g = np.empty((2 * K + 1, P, 2 * M))  # lambda^T B along the grid
+    g[-1] = np.einsum("pfi,pi->pf", lam, B[-1])
+    for k in range(K, 0, -1):  # RK4 backward from grid point k to k-1
+        i = 2 * k
+        k1 = f(i, lam)
+        k2 = f(i - 1, lam - 0.5 * step * k1)
+        k3 = f(i - 1, lam - 0.5 * step * k2)
+        k4 = f(i - 2, lam - step * k3)
+        mid = lam - 0.5 * step * (k1 + k2) / 2  # value at the half point, for Simpson
+        lam = lam - step / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        g[i - 1] = np.einsum("pfi,pi->pf", mid, B[i - 1])
+        g[i - 2] = np.einsum("pfi,pi->pf", lam, B[i - 2])
+    n_blocks = K // substeps
+    cols = input_columns(g, step, substeps, ramps)  # (Nb or Nb + 1, P, 2M)
+    W = (cols[..., :M] + 1j * cols[..., M:]).transpose(1, 2, 0).reshape(P * M, -1)
+    zeros = [np.zeros(end.shape)] * n
+    _, grad = end.payload_angle(*zeros, gradient=True)
+    kappa = np.abs(np.einsum("pn,pnm->pm", np.stack(grad, axis=-1), V)).reshape(-1)
+
+    def residual_map(N):
+        if N > n_blocks:
+            raise ValueError(f"the hoisting map covers {n_blocks} blocks (asked for {N})")
+        return (W[:, 1:N] if ramps else W[:, :N]), kappa
+
+    return residual_map, (P, M)
+
+
+def programme(N, h, jerk_max, residual_map, PM_shape, tol, n_dirs, *, a_bounds, v_range,
+              end_speed, distance=None, offset=None, ramp=False):
+    """The constraints of one linear programme of N blocks, sparse.
+
+    The variables are ``[x (n), r (P M), v (N - 1)]``: ``x`` the move's (without a jerk
+    limit the N block accelerations, held over each block; with one, the accelerations at
+    the N - 1 inner block edges, linear between them and 0 at both ends, so the jerk is
+    bounded everywhere), ``r`` the bound of each residual phasor, ``v`` the speed at the
+    inner edges, tied to ``x`` by one sparse recursion per edge (a dense cumulative sum
+    would make the programme quadratic in N). With a jerk limit the speed is quadratic
+    within a block: a quadratic with ``|v''| <= j_max`` sampled every ``h / 2`` peaks at
+    most ``j_max h^2 / 32`` above its samples, so the edges and midpoints are held that
+    much inside ``v_range``.
+
+    Parameters
+    ----------
+    N : int
+        Blocks.
+    h : float
+        Block length, s.
+    jerk_max : float or None
+        Jerk limit, m/s^3.
+    residual_map : callable
+        ``N -> (W (P M, n) complex, kappa (P M,))``.
+    PM_shape : (int, int)
+        Cranes P and modes M of the map.
+    tol : float
+        Residual allowed at every crane, rad.
+    n_dirs : int
+        Directions of the polygon that bounds each residual phasor.
+    a_bounds : list of (float, float)
+        Bounds of each ``x``, m/s^2.
+    v_range : (float, float)
+        The speed's range, m/s.
+    end_speed : float
+        The speed at the end, m/s.
+    distance : float, optional
+        The distance at the end, m (None: free).
+    offset : ndarray, complex, shape (P M,), optional
+        A constant added to the residual phasors (an affine map).
+    ramp : bool
+        A ramp into a cruise: the last block's midpoint is not held (its acceleration falls
+        to 0 without changing sign, so its speed rises to ``end_speed``).
+
+    Returns
+    -------
+    dict
+        ``A_ub, b_ub, A_eq, b_eq, bounds`` for :func:`scipy.optimize.linprog`; ``n``,
+        ``n_r``, ``nv`` (the three groups' sizes) and ``reach`` (n,), the distance per unit
+        of each ``x``, m per m/s^2.
+    """
+    from scipy.sparse import (  # scipy.sparse: with the planner
+        coo_matrix,
+        csr_matrix,
+        hstack,
+        vstack,
+    )
+
+    P, M = PM_shape
+    n_r = P * M
+    T = N * h
+    jerk = jerk_max is not None
+    n = N - 1 if jerk else N
+    nv = N - 1
+    margin = jerk_max * h * h / 32 if jerk else 0.0
+    lo, hi = v_range[0] + margin * (v_range[0] < 0), v_range[1] - margin
+
+    weight, kappa = residual_map(N)  # residual phasors of each variable, (P M, n)
+    phis = np.arange(n_dirs) * 2 * np.pi / n_dirs
+    rows = (np.exp(-1j * phis)[:, None, None] * weight[None]).real * kappa[None, :, None]
+    A_res = hstack([csr_matrix(rows.reshape(-1, n)),
+                    csr_matrix(np.tile(-np.cos(np.pi / n_dirs) * np.eye(n_r), (n_dirs, 1))),
+                    csr_matrix((n_dirs * n_r, nv))])
+    b_res = np.zeros(A_res.shape[0]) if offset is None else \
+        -((np.exp(-1j * phis)[:, None] * offset[None, :]).real * kappa[None, :]).reshape(-1)
+    sums = coo_matrix((np.ones(n_r), (np.repeat(np.arange(P), M), np.arange(n_r))), shape=(P, n_r))
+    A_sum = hstack([csr_matrix((P, n)), sums, csr_matrix((P, nv))])
+
+    # edges[k] = the acceleration at edge k (0 .. N) as a combination of x
+    if jerk:
+        edges = coo_matrix((np.ones(n), (np.arange(1, N), np.arange(n))), shape=(N + 1, n)).tocsr()
+        gain = 0.5 * h * (edges[:-1] + edges[1:])  # speed gained over each block (N, n)
+    else:
+        gain = h * csr_matrix(np.eye(N)) if N < 2 else \
+            coo_matrix((np.full(N, h), (np.arange(N), np.arange(N))), shape=(N, N)).tocsr()
+    # v_j - v_{j-1} = gain_{j-1} x for the inner edges j = 1 .. N-1 (v_0 = 0)
+    diff = coo_matrix((np.concatenate([np.ones(nv), -np.ones(max(nv - 1, 0))]),
+                       (np.concatenate([np.arange(nv), np.arange(1, nv)]),
+                        np.concatenate([np.arange(nv), np.arange(max(nv - 1, 0))]))), shape=(nv, nv))
+    A_rec = hstack([-gain[:nv], csr_matrix((nv, n_r)), diff])
+    # the end: v_{N-1} + gain_{N-1} x = end_speed; the distance: reach x
+    last_v = coo_matrix((np.ones(min(nv, 1)), (np.zeros(min(nv, 1), int), np.arange(nv - 1, nv))),
+                        shape=(1, nv))
+    A_end = hstack([gain[N - 1:N], csr_matrix((1, n_r)), last_v])
+    reach = h * (T - h * np.arange(1, N)) if jerk else h * (T - h * np.arange(N) - h / 2)
+    eq, b_eq = [A_rec, A_end], [np.zeros(nv), [end_speed]]
+    if distance is not None:
+        eq.append(hstack([csr_matrix(reach[None, :]), csr_matrix((1, n_r + nv))]))
+        b_eq.append([distance])
+
+    ub, b_ub = [A_res, A_sum], [b_res, np.full(P, tol)]
+    if jerk:
+        # block midpoints: v_j + h (3 a_j + a_{j+1}) / 8, with v_0 = 0
+        pick = coo_matrix((np.ones(nv), (np.arange(1, N), np.arange(nv))), shape=(N, nv))
+        mid = hstack([h * (3 * edges[:-1] + edges[1:]) / 8, csr_matrix((N, n_r)), pick]).tocsr()
+        if ramp:
+            mid = mid[:-1]
+        ub += [mid, -mid]
+        b_ub += [np.full(mid.shape[0], hi), np.full(mid.shape[0], -lo)]
+        steps = hstack([edges[1:] - edges[:-1], csr_matrix((N, n_r + nv))])
+        ub += [steps, -steps]
+        b_ub += [np.full(N, jerk_max * h)] * 2
+    return {"A_ub": vstack(ub).tocsr(), "b_ub": np.concatenate(b_ub),
+            "A_eq": vstack(eq).tocsr(), "b_eq": np.concatenate(b_eq),
+            "bounds": list(a_bounds) + [(0, None)] * n_r + [(lo, hi)] * nv,
+            "n": n, "n_r": n_r, "nv": nv, "reach": reach}
+
+
+def n_variables(N, jerk_max):
+    """The move's variables for N blocks (:func:`programme`).
+
+    Parameters
+    ----------
+    N : int
+        Blocks.
+    jerk_max : float or None
+        Jerk limit (its variables are the N - 1 inner edges).
+
+    Returns
+    -------
+    int
+    """
+    return N - 1 if jerk_max is not None else N
+
+
+def solve_move(N, h, distance, v_max, a_max, jerk_max, residual_map, PM_shape, tol, n_dirs,
+               offset=None, bounds=None):
+    """The move's variables of a feasible plan of N blocks, rest to rest.
+
+    Parameters
+    ----------
+    N : int
+        Blocks.
+    h : float
+        Block length, s.
+    distance : float
+        Travel, m.
+    v_max, a_max : float
+        Speed (m/s) and acceleration (m/s^2) limits.
+    jerk_max : float or None
+        Jerk limit, m/s^3 (None: piecewise-constant acceleration).
+    residual_map : callable
+        ``N -> (W (P M, n) complex, kappa (P M,))``, from :func:`fixed_rope_map` or
+        :func:`hoisting_map`.
+    PM_shape : (int, int)
+        Cranes P and modes M of the map.
+    tol : float
+        Residual allowed at every crane, rad.
+    n_dirs : int
+        Directions of the polygon that bounds each residual phasor.
+    offset : ndarray, complex, shape (P M,), optional
+        A constant added to the residual phasors (an affine map).
+    bounds : (ndarray, ndarray), optional
+        ``(lo, hi)``, (n,) each, within ``+-a_max``: a trust region.
+
+    Returns
+    -------
+    ndarray, shape (n,), or None
+        The variables (:func:`programme`), or None when the programme is infeasible.
+    """
+    from scipy.optimize import linprog  # scipy.optimize: slow to import
+
+    n = n_variables(N, jerk_max)
+    if N < 2 or n < 1:  # one block cannot start and end at rest and travel
+        return None
+    box = [(-a_max, a_max)] * n if bounds is None else \
+        [(max(-a_max, float(lo)), min(a_max, float(hi))) for lo, hi in zip(*bounds)]
+    lp = programme(N, h, jerk_max, residual_map, PM_shape, tol, n_dirs, a_bounds=box,
+                   v_range=(-v_max, v_max), end_speed=0.0, distance=distance, offset=offset)
+    c = np.concatenate([np.zeros(n), np.full(lp["n_r"], 1.0 / max(tol, 1e-300)),
+                        np.zeros(lp["nv"])])  # prefer margin
+    res = linprog(c, A_ub=lp["A_ub"], b_ub=lp["b_ub"], A_eq=lp["A_eq"], b_eq=lp["b_eq"],
+                  bounds=lp["bounds"], method="highs")
+    return res.x[:n] if res.status == 0 else None
+
+
+#: Successive linear programmes on the nonlinear chain: most iterations per block count.
+SLP_ITERATIONS = 10
+
+
+def refine_on_chain(accel, h, distance, v_max, a_max, jerk_max, check_box, tol, n_dirs):
+    """Successive linear programmes on the chain linearised along its own trajectory.
+
+    Each iteration takes the mode amplitudes the current blocks leave at the move's end on
+    every checked crane, and their gradient (:func:`antisway.sensitivity.
+    nonlinear_residual_map`), and solves the planner's programme on that affine map within
+    a trust region around the current blocks; the step is kept when the residual it leaves
+    on the chain falls, and the region grows, else it shrinks.
+
+    Parameters
+    ----------
+    accel : ndarray, shape (n,)
+        The starting move's variables (:func:`programme`), m/s^2.
+    h : float
+        Block length, s.
+    distance : float
+        Travel, m.
+    v_max, a_max : float
+        Speed (m/s) and acceleration (m/s^2) limits.
+    jerk_max : float or None
+        Jerk limit, m/s^3.
+    check_box : PendulumChain
+        The checked cranes, batch ``(P,)``.
+    tol : float
+        Residual allowed at every checked crane, rad.
+    n_dirs : int
+        Directions of the polygon that bounds each residual phasor.
+
+    Returns
+    -------
+    accel : ndarray or None
+        Variables whose residual on the chain is within ``tol`` at every checked crane.
+    history : list of float
+        The worst residual (rad) at each iterate, the first the starting move's.
+    """
+    P = check_box.shape[0]
+    N = accel.size + (jerk_max is not None)
+
+    def worst(F, kappa):
+        return float(np.max((np.abs(F) * kappa).reshape(P, -1).sum(axis=1)))
+
+    F, J, kappa = chain_map(check_box, accel, h, jerk_max)
+    history = [worst(F, kappa)]
+    pm = (P, F.size // P)
+    radius = 0.1 * a_max
+    for _ in range(SLP_ITERATIONS):
+        if history[-1] <= tol:
+            return accel, history
+        trial = solve_move(N, h, distance, v_max, a_max, jerk_max,
+                          lambda N, J=J, kappa=kappa: (J, kappa), pm, tol, n_dirs,
+                          offset=F - J @ accel, bounds=(accel - radius, accel + radius))
+        if trial is None:
+            radius *= 2.0
+            if radius > 2.0 * a_max:
+                break
+            continue
+        F1, J1, kappa1 = chain_map(check_box, trial, h, jerk_max)
+        r1 = worst(F1, kappa1)
+        if r1 < history[-1]:
+            accel, F, J, kappa = trial, F1, J1, kappa1
+            history.append(r1)
+            radius = min(2.0 * a_max, 1.5 * radius)
+        else:
+            radius *= 0.5
+    return (accel if history[-1] <= tol else None), history
+
+
+def chain_map(check_box, x, h, jerk_max):
+    """The residual on the chain and its gradient, in the plan's variables.
+
+    Parameters
+    ----------
+    check_box : PendulumChain
+        Batch ``(P,)``.
+    x : ndarray, shape (n,)
+        The variables (:func:`programme`), m/s^2.
+    h : float
+        Block length, s.
+    jerk_max : float or None
+        Jerk limit (the variables are then the inner block edges).
+
+    Returns
+    -------
+    F, J, kappa : ndarray
+        As :func:`~antisway.sensitivity.nonlinear_residual_map`, ``J`` (P M, n).
+    """
+    if jerk_max is None:
+        return nonlinear_residual_map(check_box, x, h, chain_substeps(h))
+    F, J, kappa = nonlinear_residual_map(check_box, np.concatenate([[0.0], x, [0.0]]), h,
+                                         chain_substeps(h), ramps=True)
+    return F, J[:, 1:-1], kappa
+
+
+def solve_ramp(N, h, v_max, a_max, jerk_max, residual_map, PM_shape, tol, n_dirs):
+    """The ramp from rest to ``v_max`` in N blocks that covers the most ground while its
+    own residual phasors stay within ``tol`` over the box. With a jerk limit the
+    acceleration is 0 at both ends, so the ramp runs into the cruise without a step.
+
+    Parameters
+    ----------
+    N : int
+        Blocks.
+    h : float
+        Block length, s.
+    v_max, a_max : float
+        Speed (m/s) and acceleration (m/s^2) limits.
+    jerk_max : float or None
+        Jerk limit, m/s^3.
+    residual_map : callable
+        ``N -> (W (P M, n) complex, kappa (P M,))``.
+    PM_shape : (int, int)
+        Cranes P and modes M of the map.
+    tol : float
+        Residual allowed of the ramp alone, rad.
+    n_dirs : int
+        Directions of the polygon that bounds each residual phasor.
+
+    Returns
+    -------
+    (ndarray, float) or None
+        The variables (:func:`programme`) and the distance the ramp covers, m; None when
+        infeasible.
+    """
+    from scipy.optimize import linprog  # scipy.optimize: slow to import
+
+    n = n_variables(N, jerk_max)
+    if N < 2 or n < 1:
+        return None
+    lp = programme(N, h, jerk_max, residual_map, PM_shape, tol, n_dirs,
+                   a_bounds=[(-a_max, a_max)] * n, v_range=(0.0, v_max), end_speed=v_max,
+                   ramp=True)
+    reach = lp["reach"]  # the ramp's distance per unit of each variable
+    c = np.concatenate([-reach / max(v_max * N * h, 1e-300),
+                        np.full(lp["n_r"], 1e-6 / max(tol, 1e-300)), np.zeros(lp["nv"])])
+    res = linprog(c, A_ub=lp["A_ub"], b_ub=lp["b_ub"], A_eq=lp["A_eq"], b_eq=lp["b_eq"],
+                  bounds=lp["bounds"], method="highs")
+    if res.status != 0:
+        return None
+    a = res.x[:n]
+    return a, float(reach @ a)
+
+
+def cruise_move(distance, v_max, a_max, jerk_max, rmap, pm, tol, h, dt, n_dirs, n_max):
+    """A long move as a ramp to ``v_max``, a cruise and the ramp mirrored in time.
+
+    The mirrored ramp's residual phasors have the moduli of the first ramp's (linear,
+    undamped), so whatever the cruise's length the residual is at most twice one ramp's:
+    each ramp is held to ``tol / 2``. The ramp's block count is chosen for the shortest
+    whole move (ramp time against the ground it covers), so the programmes, and the
+    planning time, do not depend on the distance. The cruise is rounded up to whole samples
+    and the accelerations scaled (down) to keep the distance exact.
+
+    Parameters
+    ----------
+    distance : float
+        Travel, m.
+    v_max, a_max : float
+        Speed (m/s) and acceleration (m/s^2) limits.
+    jerk_max : float or None
+        Jerk limit, m/s^3.
+    rmap : callable
+        The residual map (:func:`fixed_rope_map`).
+    pm : (int, int)
+        Its cranes and modes.
+    tol : float
+        Residual allowed of the whole move, rad.
+    h, dt : float
+        Block length and sample time, s.
+    n_dirs : int
+        Directions of the polygon that bounds each residual phasor.
+    n_max : int
+        Most blocks a ramp may have.
+
+    Returns
+    -------
+    (AccelCommand, bool) or None
+        The move, and whether one block shorter ramps were infeasible; None when the move
+        is too short to cruise.
+    """
+    ramp_time = v_max / a_max if jerk_max is None else \
+        v_max / min(a_max, np.sqrt(v_max * jerk_max)) + min(a_max, np.sqrt(v_max * jerk_max)) / jerk_max
+    n0 = max(2, int(np.ceil(ramp_time / h - 1e-9)))
+    results = {}
+
+    def total(N):
+        if N not in results:
+            got = solve_ramp(N, h, v_max, a_max, jerk_max, rmap, pm, tol / 2, n_dirs)
+            results[N] = None if got is None else (got, 2 * N * h + (distance - 2 * got[1]) / v_max)
+        return results[N]
+
+    N = n0
+    while total(N) is None:  # the first block count that can reach v_max within tolerance
+        N = N + max(1, N // 8)
+        if N > n_max:
+            return None
+    first = N
+    # the ramp's best length lies within about a period of the slowest mode past the first
+    span = max(8, first)
+    coarse = range(first, min(n_max, first + span) + 1, max(1, span // 12))
+    best = min((N for N in coarse if total(N) is not None), key=lambda N: total(N)[1])
+    for N in range(max(first, best - span // 12), min(n_max, best + span // 12) + 1):
+        if total(N) is not None and total(N)[1] < total(best)[1]:
+            best = N
+    (a, reach), _ = total(best)
+    cruise = (distance - 2 * reach) / v_max
+    if cruise < 0:
+        return None
+    steps = int(np.ceil(cruise / dt - 1e-9))
+    cruise_t = steps * dt
+    scale = distance / (2 * reach + v_max * cruise_t)
+    N = best
+    bp = np.concatenate([h * np.arange(N + 1), N * h + cruise_t + h * np.arange(N + 1)])
+    if jerk_max is None:
+        accel = np.concatenate([a, [0.0], -a[::-1]]) * scale
+        jerk = np.zeros(accel.size)
+    else:  # the ramp's edges, linear between, then the same mirrored in time
+        up = np.concatenate([[0.0], a, [0.0]]) * scale
+        down = -up[::-1]
+        accel = np.concatenate([up[:-1], [0.0], down[:-1]])
+        jerk = np.concatenate([np.diff(up) / h, [0.0], np.diff(down) / h])
+    if cruise_t == 0:
+        bp = np.delete(bp, N + 1)
+        accel, jerk = np.delete(accel, N), np.delete(jerk, N)
+    cmd = AccelCommand(bp, accel, jerk, "planned, cruising")
+    return cmd, first == best and first > n0
