@@ -160,6 +160,21 @@ def test_a_fast_crane_plans_on_the_chain_under_a_jerk_limit():
     _check_jerk_limited(p, 2.94, 2.45, 10.0, 20.0)
 
 
+def test_a_jerk_limited_plan_while_hoisting_ends_sway_free():
+    from antisway import metrics
+    from antisway.motion import HoistMove
+
+    crane = SlenderPayloadCrane(18.0, 3.0)
+    hoist = HoistMove.from_limits(18.0, 4.0, 1.0, 0.5)
+    p = plan_move(crane, 12.0, 1.0, 0.4, tolerance=np.radians(0.1), sample_time=0.01,
+                  spread=(0.0, 0.1), hoist=hoist, jerk_max=0.5)
+    _check_jerk_limited(p, 1.0, 0.4, 0.5, 12.0)
+    # payload lengths the planner did not check, on the chain while the rope moves
+    r = simulate(crane.scaled(np.ones(2), np.array([0.93, 1.06])), p.command,
+                 max(p.duration, hoist.end_time) + 30.0, hoist=hoist)
+    assert np.all(metrics.residual_swing(r, 30.0) <= np.radians(0.1) * 1.05)
+
+
 # --- the correction factors as an axis of the box ------------------------------------
 
 def test_corrected_lengths_give_the_corrected_frequencies():
