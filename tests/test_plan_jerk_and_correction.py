@@ -96,8 +96,9 @@ def _check_jerk_limited(p, v_max, a_max, jerk_max, distance):
     assert abs(a[0]) < 1e-12 and abs(a[-1]) < 1e-12
     assert np.max(np.abs(a)) <= a_max * (1 + 1e-9) and np.max(np.abs(v)) <= v_max * (1 + 1e-12)
     assert x[-1] == pytest.approx(distance, abs=1e-9) and abs(v[-1]) < 1e-9
-    # the sampled trajectory a drive gets is the same move
+    # the sampled trajectory a drive gets is the same move, and never past a limit
     assert np.allclose(p.velocity, cmd.evaluate(p.time)[1], atol=1e-12)
+    assert np.max(np.abs(p.velocity)) <= v_max and np.max(np.abs(p.accel)) <= a_max
 
 
 @pytest.fixture(scope="module")

@@ -546,6 +546,8 @@ def plan_move(crane, distance: float, v_max: float, a_max: float, *, tolerance: 
     time = dt * np.arange(int(round(duration / dt)) + 1)
     a_s, v_s, x_s = cmd.evaluate(time)
     a_s = np.append(cmd.segment_values(time[:-1])[0], 0.0)  # sample k holds its block's value
+    # the set-points a drive receives never pass its limits, not even by a rounding
+    a_s, v_s = np.clip(a_s, -a_max, a_max), np.clip(v_s, -v_max, v_max)
     return PlannedMove(time, a_s, v_s, x_s, duration, float(h), cmd, t_rigid, res, factors,
                        tolerance, design_tol, shorter,
                        tuple(tuple(float(r) for r in it) for it in iterations), jerk_max)
