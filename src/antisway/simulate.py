@@ -186,6 +186,7 @@ def _lane_grids(runs, dt, max_phase_step):
     positive("max_phase_step", max_phase_step, allow_array=False)
     prepared, grids, lanes = [], [], []  # grids: (h, fresh, u_tab, step, frac); lanes: (params, grid)
     n_links = None
+    valid = []
     for crane, command, t_end in runs:
         try:
             cmds = as_commands(command)
@@ -202,13 +203,25 @@ def _lane_grids(runs, dt, max_phase_step):
         except ValueError as err:
             prepared.append(err)
             continue
+        valid.append((len(prepared), crane, cmds, t_end))
+        prepared.append(None)
+    if not valid:
+        return prepared, grids, lanes, n_links
+    # every run's cranes in one batch: their frequencies and kernel rows in one call each
+    # (the same per-matrix arithmetic as one run alone, so the same bits)
+    flats = [crane.flat(crane.shape) for _, crane, _, _ in valid]
+    every = type(flats[0]).concatenate(flats)
+    w_every = every.natural_frequencies().max(axis=-1)
+    params_every = every.kernel_parameters(None)
+    start = np.cumsum([0] + [int(np.prod(f.shape, dtype=int)) for f in flats])
+    for k, (slot, crane, cmds, t_end) in enumerate(valid):
         shape = crane.shape
-        flat = crane.flat(shape)
-        N = int(np.prod(shape, dtype=int))
+        flat = flats[k]
+        N = int(start[k + 1] - start[k])
         time = dt * np.arange(int(np.ceil(t_end / dt - 1e-9)) + 1)
         table = segment_table(cmds, float(time[-1]), [(), ()])
-        w_max = flat.natural_frequencies().max(axis=-1)
-        params = flat.kernel_parameters(None)
+        w_max = w_every[start[k]:start[k + 1]]
+        params = params_every[start[k]:start[k + 1]]
         order = np.empty(N, dtype=int)
         for idx in _frequency_groups(w_max):
             _, _, h, fresh, u_tab, step, frac = _group_steps(
@@ -217,7 +230,7 @@ def _lane_grids(runs, dt, max_phase_step):
             for c in idx:
                 order[c] = len(lanes)
                 lanes.append((params[c], len(grids) - 1))
-        prepared.append((crane, flat, shape, cmds, time, N, order))
+        prepared[slot] = (crane, flat, shape, cmds, time, N, order)
     return prepared, grids, lanes, n_links
 
 
@@ -381,12 +394,13 @@ def _group_steps(table, h_max, time):
     """A group's steps on the segment table ``(bp, accel, jerk)``: (segment, start, length,
     fresh) of each step (:func:`step_grid`), every command's acceleration at each stage
     ``(n_cmd, S, N_STAGES + 1)``, and the step and fraction of every output time."""
+    from .plants.kernel import output_steps  # numba: compiled only when first used
+
     bp, a_tab, j_tab = table
     seg, t0, h, fresh = step_grid(bp, h_max)
     tau = (t0 - bp[seg])[:, None] + RK_C_END[None, :] * h[:, None]
     u_tab = np.ascontiguousarray(a_tab[:, seg, None] + j_tab[:, seg, None] * tau[None])
-    step = np.clip(np.searchsorted(t0, time, side="right") - 1, 0, t0.size - 1)
-    frac = (time - t0[step]) / h[step]
+    step, frac = output_steps(t0, h, np.ascontiguousarray(time, dtype=float))
     return seg, t0, h, fresh, u_tab, step, frac
 
 
@@ -473,31 +487,31 @@ def _run_lanes(prepared, grids, lanes, n_links, keep, window):
         links_tag,
     )
 
-    arms = np.zeros((len(lanes), n_links))
+    params = np.ascontiguousarray(np.array([lane[0] for lane in lanes]))
+    n = n_links
+    # each link angle's arm in the lowest body's centre of mass, m, from the parameter rows
+    # (layout in antisway.plants.kernel): the upper links' lengths, the lowest's centre
+    arms = np.ascontiguousarray(np.concatenate([params[:, :n - 1], params[:, 3 * n - 1:3 * n]],
+                                               axis=1))
     after = np.zeros((len(lanes), 2), dtype=np.int64)
     after[:, 1] = -1
     for k, item in enumerate(prepared):
-        if isinstance(item, ValueError):
+        if isinstance(item, ValueError) or window is None:
             continue
         crane, flat, shape, cmds, time, N, order = item
-        rows = _centre_arms(flat)
-        if window is not None:
-            end = cmds[0].end_time
-            if time[-1] < end + window - 1e-9:
-                prepared[k] = ValueError(f"window must fit in the simulated time: it needs t_end "
-                                         f">= {end + window:g} s (the run ends at {time[-1]:g} s)")
-                continue
-            mask = np.flatnonzero((time >= end - MERGE_TIME) & (time <= end + window + 1e-9))
-        for c in range(N):
-            arms[order[c]] = rows[c]
-            if window is not None:
-                after[order[c]] = (mask[0], mask[-1])
+        end = cmds[0].end_time
+        if time[-1] < end + window - 1e-9:
+            prepared[k] = ValueError(f"window must fit in the simulated time: it needs t_end "
+                                     f">= {end + window:g} s (the run ends at {time[-1]:g} s)")
+            continue
+        mask = np.flatnonzero((time >= end - MERGE_TIME) & (time <= end + window + 1e-9))
+        after[order] = (mask[0], mask[-1])
     step_off = np.cumsum([0] + [g[0].size for g in grids])
     out_off = np.cumsum([0] + [g[3].size for g in grids])
     grid_of = np.array([lane[1] for lane in lanes])
     lane_off = np.cumsum(np.concatenate([[0], [grids[g][3].size for g in grid_of]]))
     out, peak, resid, bad = integrate_lanes(
-        links_tag(n_links), np.ascontiguousarray(np.array([lane[0] for lane in lanes])), grid_of,
+        links_tag(n_links), params, grid_of,
         np.concatenate([g[0] for g in grids]), np.concatenate([g[1] for g in grids]),
         np.ascontiguousarray(np.concatenate([g[2] for g in grids])), step_off,
         np.concatenate([g[3] for g in grids]), np.concatenate([g[4] for g in grids]), out_off,
@@ -505,12 +519,3 @@ def _run_lanes(prepared, grids, lanes, n_links, keep, window):
     return out, peak, resid, bad, lane_off
 
 
-def _centre_arms(flat):
-    """Arms (N, n) of each link angle in the lowest body's centre of mass, m."""
-    links = flat.links
-    n = len(links)
-    rows = np.empty(flat.shape + (n,))
-    for j in range(n - 1):
-        rows[..., j] = links[j].length
-    rows[..., n - 1] = links[-1].com
-    return rows

@@ -314,6 +314,33 @@ class PendulumChain:
                 for f, v in self._columns().items()}
         return type(self)._from_columns(cols, self.g)
 
+    @classmethod
+    def concatenate(cls, chains) -> "PendulumChain":
+        """One flat batch of several chains' flattened batches, in order.
+
+        Parameters
+        ----------
+        chains : sequence of PendulumChain
+            Chains of the same number of links and gravity.
+
+        Returns
+        -------
+        PendulumChain
+            Batch ``(sum of their sizes,)``.
+
+        Raises
+        ------
+        ValueError
+            No chains, or chains of different links or gravity.
+        """
+        chains = list(chains)
+        if not chains or any(c.n_links != chains[0].n_links or c.g != chains[0].g for c in chains):
+            raise ValueError("concatenate needs chains of the same number of links and gravity")
+        n = chains[0].n_links
+        cols = {f: np.concatenate([getattr(c, f"_{f}").reshape(-1, n) for c in chains])
+                for f in _FIELDS}
+        return cls._from_columns(cols, chains[0].g)
+
     def take(self, indices) -> "PendulumChain":
         """The chains at ``indices`` of a flat (1-D) batch."""
         return type(self)._from_columns({f: v[indices] for f, v in self._columns().items()}, self.g)

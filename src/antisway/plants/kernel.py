@@ -29,7 +29,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-__all__ = ["chain_accel", "rk_stage_state", "chain_rhs_batch", "integrate_chain", "integrate_lanes", "links_tag"]
+__all__ = ["chain_accel", "output_steps", "rk_stage_state", "chain_rhs_batch", "integrate_chain", "integrate_lanes", "links_tag"]
 
 
 @njit(cache=True, inline="always")
@@ -238,6 +238,36 @@ def integrate_chain(links, params, y0, step_h, fresh, u_tab, cmd_index, hoist_ta
             for q in range(m):
                 y[q] = y_new[q]
     return out
+
+
+@njit(cache=True)
+def output_steps(t0, h, time):
+    """The step of each output time and its fraction into it: what
+    ``clip(searchsorted(t0, time, side="right") - 1, 0, len(t0) - 1)`` and ``(time -
+    t0[step]) / h[step]`` give, by one merge of the two ascending arrays.
+
+    Parameters
+    ----------
+    t0, h : ndarray, shape (S,)
+        Start and length of each step, s, ascending.
+    time : ndarray, shape (T,)
+        Output times, s, ascending.
+
+    Returns
+    -------
+    step : ndarray of int64, shape (T,)
+    frac : ndarray, shape (T,)
+    """
+    S = t0.size
+    step = np.empty(time.size, np.int64)
+    frac = np.empty(time.size)
+    j = 0
+    for i in range(time.size):
+        while j + 1 < S and t0[j + 1] <= time[i]:
+            j += 1
+        step[i] = j
+        frac[i] = (time[i] - t0[j]) / h[j]
+    return step, frac
 
 
 def links_tag(n: int) -> tuple:
