@@ -324,10 +324,13 @@ def shape(move, shaper: Shaper) -> AccelCommand:
     starts = bp[:-1]
     acc = np.zeros(starts.size)
     jerk = np.zeros(starts.size)
-    for tau, amp in zip(shaper.times, shaper.amplitudes):
-        a, j = ref.segment_values(starts - tau)
-        acc += amp * np.where(starts - tau >= -_MERGE, a, 0.0)
-        jerk += amp * np.where(starts - tau >= -_MERGE, j, 0.0)
+    local = starts[None, :] - shaper.times[:, None]  # every impulse's delayed time, at once
+    a_all, j_all = ref.segment_values(local)
+    a_all = np.where(local >= -_MERGE, a_all, 0.0)
+    j_all = np.where(local >= -_MERGE, j_all, 0.0)
+    for i, amp in enumerate(shaper.amplitudes):  # summed in impulse order, as one by one
+        acc += amp * a_all[i]
+        jerk += amp * j_all[i]
     name = f"{ref.name}+{shaper.name}" if shaper.name else ref.name
     return AccelCommand(bp, acc, jerk, name)
 

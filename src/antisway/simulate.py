@@ -214,12 +214,16 @@ def _lane_grids(runs, dt, max_phase_step):
     w_every = every.natural_frequencies().max(axis=-1)
     params_every = every.kernel_parameters(None)
     start = np.cumsum([0] + [int(np.prod(f.shape, dtype=int)) for f in flats])
+    tables = {}  # runs of one command and length share its segment table
     for k, (slot, crane, cmds, t_end) in enumerate(valid):
         shape = crane.shape
         flat = flats[k]
         N = int(start[k + 1] - start[k])
         time = dt * np.arange(int(np.ceil(t_end / dt - 1e-9)) + 1)
-        table = segment_table(cmds, float(time[-1]), [(), ()])
+        key = (id(cmds[0]), float(time[-1]))
+        if key not in tables:
+            tables[key] = segment_table(cmds, float(time[-1]), [(), ()])
+        table = tables[key]
         w_max = w_every[start[k]:start[k + 1]]
         params = params_every[start[k]:start[k + 1]]
         order = np.empty(N, dtype=int)

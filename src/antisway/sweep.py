@@ -321,16 +321,20 @@ def _prepare(spec, index, cache):
     return row, (plants, cmd, cmd.end_time + spec.window)
 
 
-def _score(row, cmd, scored):
-    """The row scored from its run's (peak, residual) swing (or the error the run gave)."""
+def _score(row, cmd, scored, speeds=None):
+    """The row scored from its run's (peak, residual) swing (or the error the run gave);
+    ``speeds`` keeps each command's peak speed for the points that share it."""
     if isinstance(scored, ValueError):
         row["error"] = str(scored).splitlines()[0]
         return row
     peak, residual = (np.degrees(np.atleast_1d(v)) for v in scored)
-    _, v, _ = cmd.evaluate(cmd.breakpoints)  # the speed is piecewise linear: peaks at knots
+    speeds = {} if speeds is None else speeds
+    if id(cmd) not in speeds:
+        _, v, _ = cmd.evaluate(cmd.breakpoints)  # the speed is piecewise linear: peaks at knots
+        speeds[id(cmd)] = float(np.max(np.abs(v)))
     row.update(residual_mean_deg=float(residual.mean()), residual_max_deg=float(residual.max()),
                peak_deg=float(np.max(peak)), move_time_s=float(cmd.end_time),
-               peak_command_m_s=float(np.max(np.abs(v))))
+               peak_command_m_s=speeds[id(cmd)])
     return row
 
 
@@ -356,7 +360,8 @@ def evaluate_chunk(task) -> dict:
     prepared = [_prepare(spec, i, cache) for i in indices]
     jobs = [job for _, job in prepared if job is not None]
     results = iter(simulate_scores(jobs, spec.window, max_phase_step=spec.max_phase_step))
-    rows = [row if job is None else _score(row, job[1], next(results))
+    speeds = {}
+    rows = [row if job is None else _score(row, job[1], next(results), speeds)
             for row, job in prepared]
     return {c: [r[c] for r in rows] for c in COLUMNS}
 
