@@ -176,12 +176,13 @@ def test_energy_balance_with_hoisting_wind_and_damping():
 
     y = np.array([0.6, -0.4, 0.0, 0.5, 0, 0, 0, 0])
     e0 = energy(y, 0.0)
-    bp = np.unique(np.concatenate([[0.0, 100.0], trolley.breakpoints, hoist.breakpoints,
+    t_end = 65.0  # every input has ended (the gust at 60 s), and the chain swings on
+    bp = np.unique(np.concatenate([[0.0, t_end], trolley.breakpoints, hoist.breakpoints,
                                    wind.breakpoints]))
     for a, b in zip(bp[:-1], bp[1:]):
         y = solve_ivp(f, (a, b), y, method="DOP853", rtol=1e-12, atol=1e-12).y[:, -1]
     work_trolley, work_hoist, work_wind, dissipated = y[2 * n:]
-    change = energy(y, 100.0) - e0
+    change = energy(y, t_end) - e0
     scale = max(abs(change), abs(work_trolley), abs(work_hoist), abs(work_wind), dissipated)
     assert min(abs(work_hoist), abs(work_wind), dissipated, abs(work_trolley)) > 1.0
     assert abs(change - (work_trolley + work_hoist + work_wind - dissipated)) < 1e-8 * scale

@@ -132,8 +132,9 @@ def test_energy_is_conserved_in_free_swing(sympy_model):
     for l, lp in [(3.0, 3.0), (10.0, 1.0), (1.0, 8.0)]:
         crane = SlenderPayloadCrane(l, lp)
         x0 = np.array([np.radians(30), np.radians(-30), 0.0, 0.0])
-        sol = solve_ivp(lambda t, x: crane.rhs(x, 0.0), (0, 100), x0, method="DOP853",
-                        rtol=1e-13, atol=1e-13, dense_output=False, t_eval=np.linspace(0, 100, 2001))
+        # 40 s: from 6 periods of the slowest crane's low mode to 20 of the shortest's
+        sol = solve_ivp(lambda t, x: crane.rhs(x, 0.0), (0, 40), x0, method="DOP853",
+                        rtol=1e-13, atol=1e-13, dense_output=False, t_eval=np.linspace(0, 40, 801))
         e = energy(*sol.y, l, lp, G)
         scale = abs(energy(0, 0, 0, 0, l, lp, G))
         assert np.max(np.abs(e - e[0])) / scale < 1e-9
