@@ -216,11 +216,12 @@ def test_a_plan_over_a_correction_holds_from_the_model_to_the_corrected_crane():
                (11.0 / 0.93 ** 2 * 1.08, 3.0 / 0.93 ** 2 * 0.92)]
     t = np.arange(0.0, p.duration + 30.0, 0.01)
     for rope, pay in lengths:
-        theta = reference_theta3(SlenderPayloadCrane(rope, pay), p.command, t)[t > p.duration]
+        theta = reference_theta3(SlenderPayloadCrane(rope, pay), p.command, t, rtol=1e-10,
+                                 atol=1e-12)[t > p.duration]
         assert np.max(np.abs(theta)) <= tol * 1.05
     # the model's plan does not hold on the corrected crane
     theta = reference_theta3(SlenderPayloadCrane(11.0 / 0.93 ** 2, 3.0 / 0.93 ** 2), model.command,
-                             np.arange(0.0, model.duration + 30.0, 0.01))
+                             np.arange(0.0, model.duration + 30.0, 0.01), rtol=1e-10, atol=1e-12)
     assert np.max(np.abs(theta[-3000:])) > 2 * tol
 
 
@@ -230,13 +231,12 @@ def test_the_plan_command_spans_the_files_correction_and_says_so(tmp_path, capsy
     text = (Path(__file__).parent.parent / "examples" / "gantry-hoisting.toml").read_text()
     path = tmp_path / "corrected.toml"
     path.write_text(text + "\n[correction]\nfactors = [0.95, 0.95]\n")
-    assert main(["plan", str(path), "--no-compare", "--json"]) == 0
-    corrected = json.loads(capsys.readouterr().out)
-    assert main(["plan", str(Path(__file__).parent.parent / "examples" / "gantry-hoisting.toml"),
-                 "--no-compare", "--json"]) == 0
-    model = json.loads(capsys.readouterr().out)
-    assert corrected["duration_s"] > model["duration_s"]
-    assert corrected["worst_residual_deg"] <= 0.1
     assert main(["plan", str(path), "--no-compare"]) == 0
     out = capsys.readouterr().out
     assert "box from the model to the corrected crane" in out and "rope x 1.1080" in out
+    corrected = float(out.split("planned move: ")[1].split(" s")[0])
+    worst = float(out.split("interior points): ")[1].split(" deg")[0])
+    assert main(["plan", str(Path(__file__).parent.parent / "examples" / "gantry-hoisting.toml"),
+                 "--no-compare", "--json"]) == 0
+    model = json.loads(capsys.readouterr().out)
+    assert corrected > model["duration_s"] and worst <= 0.1

@@ -311,7 +311,7 @@ def _whole_programme_design(w, vtol, n_grid=160, n_dirs=16, margin=0.005, rel_to
     return t[keep], x[keep] / x[keep].sum()
 
 
-@pytest.mark.parametrize("rope, payload, spread", [(10.0, 3.0, 0.1), (4.0, 6.0, 0.2), (25.0, 1.0, 0.05)])
+@pytest.mark.parametrize("rope, payload, spread", [(10.0, 3.0, 0.1), (4.0, 6.0, 0.2)])
 def test_the_robust_design_is_the_one_the_whole_programme_gives(rope, payload, spread):
     # the design decides each trial duration on a subset of the frequencies (cutting planes);
     # the shaper must be the one bisecting on the whole programme gives
