@@ -508,8 +508,9 @@ def _run_lanes(prepared, grids, lanes, n_links, keep, window):
             prepared[k] = ValueError(f"window must fit in the simulated time: it needs t_end "
                                      f">= {end + window:g} s (the run ends at {time[-1]:g} s)")
             continue
-        mask = np.flatnonzero((time >= end - MERGE_TIME) & (time <= end + window + 1e-9))
-        after[order] = (mask[0], mask[-1])
+        # the window's samples: time is ascending, so its first and last by bisection
+        after[order] = (np.searchsorted(time, end - MERGE_TIME, side="left"),
+                        np.searchsorted(time, end + window + 1e-9, side="right") - 1)
     step_off = np.cumsum([0] + [g[0].size for g in grids])
     out_off = np.cumsum([0] + [g[3].size for g in grids])
     grid_of = np.array([lane[1] for lane in lanes])
