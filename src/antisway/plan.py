@@ -436,8 +436,9 @@ def plan_move(crane, distance: float, v_max: float, a_max: float, *, tolerance: 
     Raises
     ------
     ValueError
-        Bad limits, an empty or too wide box, a tolerance the block grid cannot meet, or no
-        feasible move within ``max_duration``.
+        Bad limits, an empty or too wide box, a correction no lengths give (or one with a
+        hoist), a tolerance the block grid cannot meet, or no feasible move within
+        ``max_duration``.
     """
     distance = positive("distance", distance, allow_array=False)
     v_max = positive("v_max", v_max, allow_array=False)
