@@ -797,8 +797,8 @@ def tradeoff(crane, distance: float, v_max: float, a_max: float, *, tolerance: f
     Returns
     -------
     list of dict
-        Per width and method: move time, worst residual, and ``within`` where it meets the
-        tolerance.
+        Per width and method: move time, worst residual, ``within`` where it meets the
+        tolerance, and the ``profile`` ("planned", or the shaped "trapezoid" or "s-curve").
     """
 
     rows = []
@@ -806,7 +806,8 @@ def tradeoff(crane, distance: float, v_max: float, a_max: float, *, tolerance: f
         p = plan_move(crane, distance, v_max, a_max, tolerance=tolerance, sample_time=sample_time,
                       spread=(w, w), **plan_kwargs)
         rows.append({"method": "planner", "width": w, "move_time_s": p.duration,
-                     "worst_residual_deg": float(np.degrees(p.worst_residual)), "within": True})
+                     "worst_residual_deg": float(np.degrees(p.worst_residual)), "within": True,
+                     "profile": "planned"})
     box = (design_spread, design_spread)
     correction = plan_kwargs.get("correction")
     lengths = None if correction is None else corrected_lengths(crane, correction)
@@ -819,5 +820,6 @@ def tradeoff(crane, distance: float, v_max: float, a_max: float, *, tolerance: f
             _, res = box_residuals(crane, cmd, (w, w), corrected=lengths)
             worst = float(np.max(res))
             rows.append({"method": name, "width": w, "move_time_s": cmd.end_time,
-                         "worst_residual_deg": float(np.degrees(worst)), "within": worst <= tolerance})
+                         "worst_residual_deg": float(np.degrees(worst)), "within": worst <= tolerance,
+                         "profile": "trapezoid" if plan_kwargs.get("jerk_max") is None else "s-curve"})
     return rows

@@ -132,8 +132,9 @@ def tradeoff_figure(rows, tolerance_deg: float, rigid_time: float):
     ax.axhline(rigid_time, color="0.4", ls=":", lw=1, label=f"rigid-body minimum {rigid_time:.2f} s")
     ax.set_xlabel("box half-width, rope and payload (%)")
     ax.set_ylabel("move time (s)")
+    shaped = "S-curves" if any(r.get("profile") == "s-curve" for r in rows) else "trapezoids"
     ax.set_title(f"Fastest move with residual under {tolerance_deg:g} deg over the box "
-                 "(shapers: at the drive limits)")
+                 f"(shaped {shaped} at the drive limits)")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))  # beside, not over
     fig.tight_layout()
