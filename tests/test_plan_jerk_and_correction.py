@@ -240,3 +240,35 @@ def test_the_plan_command_spans_the_files_correction_and_says_so(tmp_path, capsy
                  "--no-compare", "--json"]) == 0
     model = json.loads(capsys.readouterr().out)
     assert corrected > model["duration_s"] and worst <= 0.1
+
+
+def test_the_tradeoff_compares_the_planner_with_shaped_s_curves_under_a_jerk_limit():
+    from antisway import metrics
+    from antisway.plan import tradeoff
+
+    crane = SlenderPayloadCrane(11.0, 3.0)
+    tol = np.radians(0.1)
+    rows = tradeoff(crane, 12.0, 1.0, 0.4, tolerance=tol, sample_time=0.01, widths=(0.0, 0.1),
+                    families=["zvd"], jerk_max=0.5)
+    planner = [r for r in rows if r["method"] == "planner"]
+    shaped = [r for r in rows if r["method"] == "zvd"]
+    assert [r["profile"] for r in planner] == ["planned"] * 2 and all(r["within"] for r in planner)
+    assert [r["profile"] for r in shaped] == ["s-curve"] * 2
+    # the shaped row rebuilt here: ZVD on both modes, an S-curve at the limits, simulated over
+    # the box's 3 x 3 grid
+    from antisway.shapers import design_for_crane
+
+    cmd = shaped_at_limits(12.0, design_for_crane("zvd", crane, 0.0, 0.05, (0.1, 0.1)), 1.0, 0.4,
+                           jerk_max=0.5)
+    f = np.array([0.9, 1.0, 1.1])
+    box = crane.scaled(np.repeat(f, 3), np.tile(f, 3))
+    r = simulate(box, cmd, cmd.end_time + 30.0)
+    assert shaped[1]["move_time_s"] == pytest.approx(cmd.end_time, rel=1e-12)
+    assert shaped[1]["worst_residual_deg"] == pytest.approx(
+        float(np.degrees(np.max(metrics.residual_swing(r, 30.0)))), rel=1e-9)
+    assert shaped[0]["move_time_s"] == shaped[1]["move_time_s"] > planner[1]["move_time_s"]
+    plan = plan_move(crane, 12.0, 1.0, 0.4, tolerance=tol, sample_time=0.01, spread=(0.1, 0.1),
+                     jerk_max=0.5)
+    r = simulate(box, plan.command, plan.duration + 30.0)
+    assert np.degrees(np.max(metrics.residual_swing(r, 30.0))) <= planner[1]["worst_residual_deg"] + 1e-9
+    assert planner[1]["move_time_s"] == plan.duration
