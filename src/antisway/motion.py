@@ -111,6 +111,25 @@ class AccelCommand:
         return acc, vel, pos
 
     @property
+    def peak_accel(self) -> float:
+        """The largest magnitude of the acceleration, m/s^2 (linear within each segment, so
+        at a segment's start or end)."""
+        if self.accel.size == 0:
+            return 0.0
+        ends = self.accel + self.jerk * np.diff(self.breakpoints)
+        return float(np.max(np.abs(np.concatenate([self.accel, ends]))))
+
+    @property
+    def largest_step(self) -> float:
+        """The largest jump of the acceleration at a breakpoint, from and to rest included,
+        m/s^2 (0 for a jerk-limited command)."""
+        if self.accel.size == 0:
+            return 0.0
+        ends = self.accel + self.jerk * np.diff(self.breakpoints)
+        return float(np.max(np.abs(np.concatenate([self.accel, [0.0]])
+                                   - np.concatenate([[0.0], ends]))))
+
+    @property
     def final_velocity(self) -> float:
         return float(self._knots()[0][-1])
 
@@ -245,16 +264,30 @@ class SCurveMove:
         a = positive("a_max", a_max, allow_array=False)
         J = positive("jerk_max", jerk_max, allow_array=False)
 
-        def ramp(speed):  # (ramp time, peak acceleration) from rest to `speed`
-            peak = min(a, np.sqrt(speed * J))
-            return speed / peak + peak / J, peak
-
-        if v * ramp(v)[0] > d:  # the two ramps alone are longer than the move
+        if v * cls.ramp(v, a, J)[0] > d:  # the two ramps alone are longer than the move
             v = 0.5 * (-a * a / J + np.sqrt(a ** 4 / J ** 2 + 4 * a * d))
             if v < a * a / J:  # nor is a_max reached
                 v = (d * d * J / 4) ** (1 / 3)
-        ta, peak = ramp(v)
+        ta, peak = cls.ramp(v, a, J)
         return cls(d, 2 * ta + max(d / v - ta, 0.0), ta, min(peak / J, ta / 2))
+
+    @staticmethod
+    def ramp(speed: float, a_max: float, jerk_max: float) -> tuple[float, float]:
+        """The fastest jerk-limited ramp from rest to ``speed``.
+
+        Parameters
+        ----------
+        speed, a_max, jerk_max : float
+            m/s, m/s^2 and m/s^3, > 0.
+
+        Returns
+        -------
+        (float, float)
+            Its time, s, and its peak acceleration, m/s^2 (``a_max``, or less where the
+            speed is reached first).
+        """
+        peak = min(a_max, float(np.sqrt(speed * jerk_max)))
+        return speed / peak + peak / jerk_max, peak
 
     @property
     def cruise_speed(self) -> float:

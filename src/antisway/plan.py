@@ -640,9 +640,7 @@ def shaped_at_limits(move_distance: float, shaper, v_max: float, a_max: float,
             cmd = shape(TrapezoidalMove.from_limits(move_distance, v_max, a), shaper)
             return float(np.max(np.abs(cmd.accel))), cmd
         cmd = shape(SCurveMove.from_limits(move_distance, v_max, a, jerk_max * a / a_max), shaper)
-        # the acceleration is linear within segments: its peak is at a segment's end
-        ends = np.abs(np.concatenate([cmd.accel, cmd.accel + cmd.jerk * np.diff(cmd.breakpoints)]))
-        return max(float(np.max(ends)), float(np.max(np.abs(cmd.jerk))) * a_max / jerk_max), cmd
+        return max(cmd.peak_accel, float(np.max(np.abs(cmd.jerk))) * a_max / jerk_max), cmd
 
     lo, hi = a_max, a_max
     p, best = peak(a_max)
@@ -694,12 +692,6 @@ def _comparison(families):
     if families is None:
         return [f for f in FAMILIES.values() if f.in_comparison]
     return [get_family(f) for f in families]
-
-
-def _accel_step(cmd):
-    """The largest jump of a command's acceleration (from and to rest included), m/s^2."""
-    ends = cmd.accel + cmd.jerk * np.diff(cmd.breakpoints)
-    return float(np.max(np.abs(np.concatenate([cmd.accel, [0.0]]) - np.concatenate([[0.0], ends]))))
 
 
 def shaped_moves(crane, distance: float, v_max: float, a_max: float, spread, vtol: float = 0.05,
@@ -755,13 +747,12 @@ def shaped_moves(crane, distance: float, v_max: float, a_max: float, spread, vto
                              ("at limits", shaped_at_limits(distance, s, v_max, a_max, jerk))):
                 _, res = box_residuals(crane, cmd, spread, window, corrected=lengths)
                 _, v, _ = cmd.evaluate(np.linspace(0, cmd.end_time, 2001))
-                ends = cmd.accel + cmd.jerk * np.diff(cmd.breakpoints)
                 rows.append({"shaper": name, "profile": profile, "how": how,
                              "move_time_s": cmd.end_time,
                              "worst_residual_deg": float(np.degrees(np.max(res))),
-                             "peak_accel_m_s2": float(np.max(np.abs(np.concatenate([cmd.accel, ends])))),
+                             "peak_accel_m_s2": cmd.peak_accel,
                              "peak_speed_m_s": float(np.max(np.abs(v))),
-                             "peak_jerk_m_s3": None if _accel_step(cmd) > 1e-9 * a_max else
+                             "peak_jerk_m_s3": None if cmd.largest_step > 1e-9 * a_max else
                              float(np.max(np.abs(cmd.jerk)))})
     return rows
 

@@ -10,8 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .motion import AccelCommand
-from .sensitivity import input_columns, nonlinear_residual_map
+from .motion import AccelCommand, SCurveMove
+from .sensitivity import adjoint_columns, modal_functionals, nonlinear_residual_map
 
 __all__ = ["modal_gains", "fixed_rope_map", "chain_substeps", "hoisting_map", "programme",
            "n_variables", "solve_move", "SLP_ITERATIONS", "refine_on_chain", "chain_map",
@@ -158,36 +158,10 @@ def hoisting_map(box, hoist, h, n_max, ramps=False):
     A = np.moveaxis(A, 0, -1)  # (T, P, rows, cols)
     B = box.rhs(np.zeros(box.shape + (2 * n,), complex), 1e-30j, rope=rope).imag / 1e-30  # (T, P, 2n)
     end = box.scaled(rope[0][-1, 0] / np.asarray(box.rope_length), 1.0)
-    om = end.natural_frequencies()
-    V = end.mode_shapes()
-    Vi = np.linalg.inv(V)  # (P, n, n)
-    P, M = om.shape
-    lam = np.zeros((P, 2 * M, 2 * n))  # functionals: q_m, then q_m'/omega_m
-    lam[:, :M, :n] = Vi
-    lam[:, M:, n:] = Vi / om[..., None]
-    At = np.swapaxes(A, -1, -2)
-
-    def f(i, x):
-        return -np.einsum("pij,pfj->pfi", At[i], x)
-
-    g = np.empty((2 * K + 1, P, 2 * M))  # lambda^T B along the grid
-    g[-1] = np.einsum("pfi,pi->pf", lam, B[-1])
-    for k in range(K, 0, -1):  # RK4 backward from grid point k to k-1
-        i = 2 * k
-        k1 = f(i, lam)
-        k2 = f(i - 1, lam - 0.5 * step * k1)
-        k3 = f(i - 1, lam - 0.5 * step * k2)
-        k4 = f(i - 2, lam - step * k3)
-        mid = lam - 0.5 * step * (k1 + k2) / 2  # value at the half point, for Simpson
-        lam = lam - step / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-        g[i - 1] = np.einsum("pfi,pi->pf", mid, B[i - 1])
-        g[i - 2] = np.einsum("pfi,pi->pf", lam, B[i - 2])
+    _, _, lam, kappa = modal_functionals(end)  # the modes of the final rope
+    W = adjoint_columns(np.swapaxes(A, -1, -2), B, lam, step, substeps, ramps)
     n_blocks = K // substeps
-    cols = input_columns(g, step, substeps, ramps)  # (Nb or Nb + 1, P, 2M)
-    W = (cols[..., :M] + 1j * cols[..., M:]).transpose(1, 2, 0).reshape(P * M, -1)
-    zeros = [np.zeros(end.shape)] * n
-    _, grad = end.payload_angle(*zeros, gradient=True)
-    kappa = np.abs(np.einsum("pn,pnm->pm", np.stack(grad, axis=-1), V)).reshape(-1)
+    P, M = lam.shape[0], lam.shape[1] // 2
 
     def residual_map(N):
         if N > n_blocks:
@@ -566,8 +540,7 @@ def cruise_move(distance, v_max, a_max, jerk_max, rmap, pm, tol, h, dt, n_dirs, 
         The move, and whether one block shorter ramps were infeasible; None when the move
         is too short to cruise.
     """
-    ramp_time = v_max / a_max if jerk_max is None else \
-        v_max / min(a_max, np.sqrt(v_max * jerk_max)) + min(a_max, np.sqrt(v_max * jerk_max)) / jerk_max
+    ramp_time = v_max / a_max if jerk_max is None else SCurveMove.ramp(v_max, a_max, jerk_max)[0]
     n0 = max(2, int(np.ceil(ramp_time / h - 1e-9)))
     results = {}
 

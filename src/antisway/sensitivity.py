@@ -8,14 +8,16 @@ the crane at rest, so ``|F_m|`` is the free swing the move leaves). Its gradient
 respect to each block's acceleration comes from the adjoint of the chain linearised
 *along that trajectory* (complex-step derivatives of the chain's own ``rhs``),
 ``lambda' = -A(t)^T lambda`` from ``lambda(T) = dF/dx``, a block's column being ``int
-lambda^T B`` over it (an edge's, the same integral weighted by its hat function). It is what a planner needs to iterate linear programmes on the
-nonlinear model (:func:`antisway.plan.plan_move`).
+lambda^T B`` over it (an edge's, the same integral weighted by its hat function). It is
+what a planner needs to iterate linear programmes on the nonlinear model
+(:func:`antisway.plan.plan_move`); the planner's hoisting map runs the same adjoint
+(:func:`modal_functionals`, :func:`adjoint_columns`) along the rope profile instead.
 """
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["nonlinear_residual_map", "input_columns"]
+__all__ = ["nonlinear_residual_map", "input_columns", "modal_functionals", "adjoint_columns"]
 
 _STEP = 1e-30
 
@@ -55,6 +57,91 @@ def input_columns(g, step: float, substeps: int, ramps: bool = False) -> np.ndar
     out[:-1] += m0 - m1
     out[1:] += m1
     return out
+
+
+def modal_functionals(crane):
+    """The modes of cranes at rest as functionals of the state, and theta3 per unit of each.
+
+    Parameters
+    ----------
+    crane : PendulumChain
+        Batch ``(P,)``.
+
+    Returns
+    -------
+    om : ndarray, shape (P, M)
+        Natural frequencies, rad/s.
+    Vi : ndarray, shape (P, M, n)
+        Inverse mode shapes: ``Vi q`` is the modal coordinates of the link angles ``q``.
+    lam : ndarray, shape (P, 2 M, 2 n)
+        The functionals ``q_m`` then ``q_m' / omega_m`` of the state, so that ``F_m = lam_m
+        x + i lam_{M+m} x`` is mode m's complex amplitude (its modulus the free swing).
+    kappa : ndarray, shape (P M,)
+        The payload angle's rad per unit of each mode amplitude.
+    """
+    n = crane.n_links
+    om = crane.natural_frequencies()
+    V = crane.mode_shapes()
+    Vi = np.linalg.inv(V)
+    P, M = om.shape
+    lam = np.zeros((P, 2 * M, 2 * n))
+    lam[:, :M, :n] = Vi
+    lam[:, M:, n:] = Vi / om[..., None]
+    zeros = [np.zeros(crane.shape)] * n
+    _, grad = crane.payload_angle(*zeros, gradient=True)
+    kappa = np.abs(np.einsum("pn,pnm->pm", np.stack(grad, axis=-1), V)).reshape(-1)
+    return om, Vi, lam, kappa
+
+
+def adjoint_columns(At, B, lam, step: float, substeps: int, ramps: bool = False) -> np.ndarray:
+    """Each block's (or edge's) column of the modal amplitudes' gradient, by the adjoint.
+
+    ``lambda' = -A(t)^T lambda`` is integrated back (RK4) from ``lam`` at the end over the
+    grid, and ``lambda^T B`` is integrated against each block's input shape
+    (:func:`input_columns`).
+
+    Parameters
+    ----------
+    At : ndarray, shape (2 K + 1, P, 2 n, 2 n)
+        The transposed state matrix ``A^T`` at the grid points ``k step`` and the halves
+        between, in time order.
+    B : ndarray, shape (2 K + 1, P, 2 n)
+        The input vector at the same points.
+    lam : ndarray, shape (P, 2 M, 2 n)
+        The functionals at the end (:func:`modal_functionals`).
+    step : float
+        Grid step, s.
+    substeps : int
+        Steps per block.
+    ramps : bool
+        Columns per block edge (the input linear between edges) instead of per block.
+
+    Returns
+    -------
+    ndarray, complex, shape (P M, n_columns)
+        ``dF / d(input)``.
+    """
+    K = (At.shape[0] - 1) // 2
+    P, M2 = lam.shape[:2]
+    M = M2 // 2
+
+    def f(i, x):
+        return -np.einsum("pij,pfj->pfi", At[i], x)
+
+    g = np.empty((2 * K + 1, P, 2 * M))  # lambda^T B along the grid
+    g[-1] = np.einsum("pfi,pi->pf", lam, B[-1])
+    for k in range(K, 0, -1):  # RK4 backward from grid point k to k-1
+        i = 2 * k
+        k1 = f(i, lam)
+        k2 = f(i - 1, lam - 0.5 * step * k1)
+        k3 = f(i - 1, lam - 0.5 * step * k2)
+        k4 = f(i - 2, lam - step * k3)
+        mid = lam - 0.5 * step * (k1 + k2) / 2  # value at the half point, for Simpson
+        lam = lam - step / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        g[i - 1] = np.einsum("pfi,pi->pf", mid, B[i - 1])
+        g[i - 2] = np.einsum("pfi,pi->pf", lam, B[i - 2])
+    cols = input_columns(g, step, substeps, ramps)
+    return (cols[..., :M] + 1j * cols[..., M:]).transpose(1, 2, 0).reshape(P * M, -1)
 
 
 def _inputs(accel, h, substeps, ramps):
@@ -134,35 +221,9 @@ def nonlinear_residual_map(box, accel, h: float, substeps: int = 10, ramps: bool
     At = np.moveaxis(A, 0, -1)  # (T, P, rows, cols)
     At = np.swapaxes(At, -1, -2)  # transposed: (T, P, cols, rows)
     B = box.rhs(pts.astype(complex), u_pts[:, None] + _STEP * 1j).imag / _STEP  # (T, P, 2n)
-    om = box.natural_frequencies()
-    V = box.mode_shapes()
-    Vi = np.linalg.inv(V)
-    P, M = om.shape
-    lam = np.zeros((P, 2 * M, 2 * n))
-    lam[:, :M, :n] = Vi
-    lam[:, M:, n:] = Vi / om[..., None]
+    om, Vi, lam, kappa = modal_functionals(box)
     xT = grid[-1]
     F = (np.einsum("pmi,pi->pm", Vi, xT[:, :n])
          + 1j * np.einsum("pmi,pi->pm", Vi, xT[:, n:]) / om)
-
-    def f(i, x):
-        return -np.einsum("pij,pfj->pfi", At[i], x)
-
-    g = np.empty((2 * K + 1, P, 2 * M))
-    g[-1] = np.einsum("pfi,pi->pf", lam, B[-1])
-    for k in range(K, 0, -1):
-        i = 2 * k
-        k1 = f(i, lam)
-        k2 = f(i - 1, lam - 0.5 * dt * k1)
-        k3 = f(i - 1, lam - 0.5 * dt * k2)
-        k4 = f(i - 2, lam - dt * k3)
-        mid = lam - 0.5 * dt * (k1 + k2) / 2
-        lam = lam - dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-        g[i - 1] = np.einsum("pfi,pi->pf", mid, B[i - 1])
-        g[i - 2] = np.einsum("pfi,pi->pf", lam, B[i - 2])
-    cols = input_columns(g, dt, substeps, ramps)
-    J = (cols[..., :M] + 1j * cols[..., M:]).transpose(1, 2, 0).reshape(P * M, accel.size)
-    zeros = [np.zeros(box.shape)] * n
-    _, grad = box.payload_angle(*zeros, gradient=True)
-    kappa = np.abs(np.einsum("pn,pnm->pm", np.stack(grad, axis=-1), V)).reshape(-1)
+    J = adjoint_columns(At, B, lam, dt, substeps, ramps)
     return F.reshape(-1), J, kappa

@@ -487,16 +487,13 @@ def _run_lanes(prepared, grids, lanes, n_links, keep, window):
     first bad sample, each lane's first output column). With a residual ``window``, a run
     whose output does not cover it is replaced by its error in ``prepared``."""
     from .plants.kernel import (  # numba: compiled only when first used
+        centre_arms,
         integrate_lanes,
         links_tag,
     )
 
     params = np.ascontiguousarray(np.array([lane[0] for lane in lanes]))
-    n = n_links
-    # each link angle's arm in the lowest body's centre of mass, m, from the parameter rows
-    # (layout in antisway.plants.kernel): the upper links' lengths, the lowest's centre
-    arms = np.ascontiguousarray(np.concatenate([params[:, :n - 1], params[:, 3 * n - 1:3 * n]],
-                                               axis=1))
+    arms = centre_arms(params, n_links)
     after = np.zeros((len(lanes), 2), dtype=np.int64)
     after[:, 1] = -1
     for k, item in enumerate(prepared):
@@ -522,5 +519,3 @@ def _run_lanes(prepared, grids, lanes, n_links, keep, window):
         np.concatenate([g[3] for g in grids]), np.concatenate([g[4] for g in grids]), out_off,
         lane_off, keep, arms, after, RK_A, RK_B)
     return out, peak, resid, bad, lane_off
-
-

@@ -17,8 +17,8 @@ spread     relative error of the plant's lengths                \\-
 and the sweep is their cartesian product (axes not listed keep the crane file's value).
 Each point designs its shaper on the nominal crane's modes, shapes the fastest trapezoid
 of its travel and speed, and simulates it on the nonlinear chain (steps of at most
-``max_phase_step`` rad of its fastest mode, 0.5 unless the section says). With ``spread > 0`` the
-plant is ``samples`` cranes whose rope and payload lengths carry independent uniform
+``max_phase_step`` rad of its fastest mode, 0.5 unless the section says). With ``spread >
+0`` the plant is ``samples`` cranes whose rope and payload lengths carry independent uniform
 errors of +-spread, drawn from the point's own random stream (:func:`antisway.executors.
 sample_rng` of its index), so every point's result depends on nothing but its index.
 
@@ -52,8 +52,8 @@ from .plants import REQUIRED, build_plant
 from .shapers import FAMILIES, Shaper, design_for_crane
 from .simulate import simulate_scores
 
-__all__ = ["AXES", "UNITS", "SWEEP_PHASE_STEP", "MAX_POINTS", "COLUMNS", "SweepSpec", "parse_spec", "load_spec",
-           "evaluate_point", "evaluate_chunk", "run_sweep"]
+__all__ = ["AXES", "UNITS", "SWEEP_PHASE_STEP", "MAX_POINTS", "COLUMNS", "SweepSpec", "parse_spec",
+           "load_spec", "evaluate_point", "evaluate_chunk", "run_sweep"]
 
 #: The axes, in the order of the product (the last varies fastest).
 AXES = ("rope", "payload", "hook_mass", "travel", "speed", "shaper", "spread")

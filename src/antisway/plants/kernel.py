@@ -29,7 +29,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-__all__ = ["chain_accel", "output_steps", "rk_stage_state", "chain_rhs_batch", "integrate_chain", "integrate_lanes", "links_tag"]
+__all__ = ["chain_accel", "output_steps", "rk_stage_state", "chain_rhs_batch", "integrate_chain",
+           "integrate_lanes", "centre_arms", "links_tag"]
 
 
 @njit(cache=True, inline="always")
@@ -268,6 +269,25 @@ def output_steps(t0, h, time):
         step[i] = j
         frac[i] = (time[i] - t0[j]) / h[j]
     return step, frac
+
+
+def centre_arms(params, n: int) -> np.ndarray:
+    """Each link angle's arm in the lowest body's centre of mass, from parameter rows.
+
+    Parameters
+    ----------
+    params : ndarray, shape (N, 5 n + 2)
+        Parameter rows (layout above).
+    n : int
+        Links.
+
+    Returns
+    -------
+    ndarray, shape (N, n)
+        The upper links' lengths, then the lowest link's centre-of-mass distance, m.
+    """
+    return np.ascontiguousarray(np.concatenate([params[:, :n - 1], params[:, 3 * n - 1:3 * n]],
+                                               axis=1))
 
 
 def links_tag(n: int) -> tuple:
