@@ -1,5 +1,6 @@
 """The paper's study on reduced settings: properties, determinism, output safety."""
 import json
+import math
 
 import numpy as np
 import pytest
@@ -59,8 +60,15 @@ def test_reproduce_end_to_end_on_a_small_study(tmp_path):
                  "robustness.csv", "boundary_grid.csv", "calibration.csv"):
         assert (out / name).stat().st_size > 0, name
     b = json.loads((out / "boundary.json").read_text())
-    assert b["valid_count"] == headline["valid_count"] and set(b["constants"]) == \
-        {"c0", "c1", "tau1", "c2", "tau2"}
+    assert b["valid_count"] == headline["valid_count"] and set(b["curve"]) == \
+        {"l_ref", "level", "amp1", "tau1", "amp2", "tau2"}
+    # the threshold written is the curve written, evaluated independently here
+    k = b["curve"]
+    for l, lp in zip(b["threshold_rope_m"], b["threshold_payload_m"]):
+        e1 = min(-(l - k["l_ref"]) / k["tau1"], 700.0)
+        e2 = min(-(l - k["l_ref"]) / k["tau2"], 700.0)
+        assert lp == pytest.approx(k["level"] + k["amp1"] * math.exp(e1) + k["amp2"] * math.exp(e2),
+                                   rel=1e-12, abs=1e-9)
     c = json.loads((out / "calibration.json").read_text())
     assert {"a1", "a2", "phi1", "phi2", "b0", "b1", "b2", "rmse_improvement_pct"} <= set(c)
     header = (out / "conditions.csv").read_text().splitlines()[0].split(",")

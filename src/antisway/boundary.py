@@ -10,7 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import least_squares
+from scipy.optimize import lsq_linear, minimize
 
 from ._validate import count, finite_vector, positive
 from .constants import STANDARD_GRAVITY
@@ -18,7 +18,7 @@ from .executors import chunks, run_all
 from .plants import build_plant
 
 __all__ = ["grid_axis", "BoundarySweep", "sweep", "boundary_curve", "transition_points",
-           "BoundaryFit", "fit_boundary"]
+           "BoundaryFit", "reference_form", "fit_boundary"]
 
 
 def grid_axis(lo: float, hi: float, step: float, name: str) -> np.ndarray:
@@ -194,67 +194,161 @@ def transition_points(result: BoundarySweep) -> tuple[np.ndarray, np.ndarray]:
 
 @dataclass(frozen=True)
 class BoundaryFit:
-    """The fitted boundary curve (:func:`boundary_curve`); callable on rope lengths.
+    """The fitted boundary curve; callable on rope lengths.
+
+    The paper's form ``c0 - c1 (1 - exp(-l/tau1)) - c2 (1 - exp(-l/tau2))`` is kept in a
+    well-conditioned parametrisation about a reference length ``l_ref`` (the shortest rope
+    with a transition):
+
+        lp(l) = level + amp1 exp(-(l - l_ref)/tau1) + amp2 exp(-(l - l_ref)/tau2)
+
+    so that ``c1 = amp1 exp(l_ref/tau1)``, ``c2 = amp2 exp(l_ref/tau2)`` and
+    ``c0 = level + c1 + c2``. With a short time constant the paper's c0 and c1 are huge
+    and nearly cancel while ``amp1`` stays of the size of the payloads.
 
     Parameters
     ----------
-    c0, c1, tau1, c2, tau2 : float
-        Constants, m.
+    l_ref : float
+        Reference rope length, m.
+    level, amp1, amp2 : float
+        m.
+    tau1, tau2 : float
+        Decay lengths, m, ``tau1 <= tau2``.
     rmse : float
         RMS distance of the transition points from the curve, m.
     misclassified : int
         Grid points on the wrong side of the curve.
     """
-    c0: float
-    c1: float
+    l_ref: float
+    level: float
+    amp1: float
     tau1: float
-    c2: float
+    amp2: float
     tau2: float
-    rmse: float  # m, of the fitted curve against the transition points
-    misclassified: int  # grid points on the wrong side of the curve
+    rmse: float
+    misclassified: int
+
+    def curve(self) -> dict:
+        """The well-conditioned constants by name, m."""
+        return {"l_ref": self.l_ref, "level": self.level, "amp1": self.amp1,
+                "tau1": self.tau1, "amp2": self.amp2, "tau2": self.tau2}
 
     def constants(self) -> dict:
-        return {"c0": self.c0, "c1": self.c1, "tau1": self.tau1, "c2": self.c2, "tau2": self.tau2}
+        """The same curve in the paper's form (c0, c1, tau1, c2, tau2), m.
+
+        c0 and c1 may be very large and nearly cancel; compare curves, not these.
+        """
+        c1 = self.amp1 * np.exp(self.l_ref / self.tau1)
+        c2 = self.amp2 * np.exp(self.l_ref / self.tau2)
+        return {"c0": float(self.level + c1 + c2), "c1": float(c1), "tau1": self.tau1,
+                "c2": float(c2), "tau2": self.tau2}
 
     def __call__(self, l):
-        return boundary_curve(l, self.c0, self.c1, self.tau1, self.c2, self.tau2)
+        return _reference_form(np.asarray(l, float), self.l_ref, self.level, self.amp1,
+                               self.tau1, self.amp2, self.tau2)
 
 
-def _residuals(p, ls, lps, all_valid, none_valid, below, above):
-    return np.concatenate([
-        boundary_curve(ls, *p) - lps,
-        np.maximum(0.0, boundary_curve(all_valid, *p) - below),
-        np.maximum(0.0, above - boundary_curve(none_valid, *p))])
+def reference_form(constants: dict, l_ref: float) -> dict:
+    """The paper-form constants (c0, c1, tau1, c2, tau2) about ``l_ref``.
+
+    Parameters
+    ----------
+    constants : dict
+        c0, c1, tau1, c2, tau2, m.
+    l_ref : float
+        m.
+
+    Returns
+    -------
+    dict
+        level, amp1, tau1, amp2, tau2 and l_ref, m (see :class:`BoundaryFit`).
+    """
+    c0, c1, t1, c2, t2 = (float(constants[k]) for k in ("c0", "c1", "tau1", "c2", "tau2"))
+    return {"l_ref": float(l_ref), "level": c0 - c1 - c2, "amp1": c1 * np.exp(-l_ref / t1),
+            "tau1": t1, "amp2": c2 * np.exp(-l_ref / t2), "tau2": t2}
 
 
-#: Function evaluations of a start's screening run, of a full run, and how far behind the
-#: leading start (cost ratio) a start may be after screening to be run to the end.
-SCREEN_NFEV, FULL_NFEV, SCREEN_FACTOR = 1000, 20000, 4.0
+def _decay(l, l_ref, tau):
+    # exp(+700) is the largest finite exponential; a curve that far above the grid is as
+    # good as infinite for classifying it
+    return np.exp(np.minimum(-(l - l_ref) / tau, 700.0))
 
 
-def _fit_from(task):
-    x0, lower, upper, data, max_nfev = task
-    return least_squares(_residuals, x0, bounds=(lower, upper), x_scale="jac",
-                         max_nfev=max_nfev, args=data)
+def _reference_form(l, l_ref, level, amp1, tau1, amp2, tau2):
+    return level + amp1 * _decay(l, l_ref, tau1) + amp2 * _decay(l, l_ref, tau2)
 
 
-def fit_boundary(result: BoundarySweep, starts=(), executor=None) -> BoundaryFit:
-    """Least-squares fit of the paper's boundary form to the transition points (scipy).
+#: Bounds of the decay lengths, m, and the log-spaced values per axis the profile is
+#: searched over before it is refined.
+TAU_BOUNDS = (0.01, 100.0)
+TAU_GRID = 17
+
+
+@dataclass(frozen=True)
+class _Data:
+    ls: np.ndarray  # rope lengths with a transition, m
+    lps: np.ndarray  # their transition payload lengths, m
+    all_valid: np.ndarray  # rope lengths whose payloads are all valid: curve <= below
+    none_valid: np.ndarray  # all invalid: curve >= above
+    below: float
+    above: float
+    l_ref: float
+
+
+def _inner(data: _Data, tau1: float, tau2: float):
+    """The best (level, amp1, amp2) for fixed decay lengths, and its cost.
+
+    For fixed decay lengths the problem is convex (linear residuals and one-sided linear
+    penalties, amp >= 0), so its minimum is unique. It is found by semi-smooth Newton
+    steps: each solves the bounded linear least squares of the transition rows and the
+    penalties violated at the last solution (exactly, by BVLS); a solution whose violated
+    set is its own satisfies the convex problem's optimality conditions. Should the sets
+    cycle, the best of the visited solutions is kept.
+    """
+    def rows(l):
+        return np.stack([np.ones_like(l), _decay(l, data.l_ref, tau1),
+                         _decay(l, data.l_ref, tau2)], axis=-1)
+
+    A_eq, A_le, A_ge = rows(data.ls), rows(data.all_valid), rows(data.none_valid)
+
+    def residuals(x):
+        return np.concatenate([A_eq @ x - data.lps, np.maximum(0.0, A_le @ x - data.below),
+                               np.maximum(0.0, data.above - A_ge @ x)])
+
+    le = np.zeros(A_le.shape[0], bool)
+    ge = np.zeros(A_ge.shape[0], bool)
+    seen, best = set(), None
+    for _ in range(2 * (le.size + ge.size) + 4):
+        A = np.vstack([A_eq, A_le[le], A_ge[ge]])
+        y = np.concatenate([data.lps, np.full(le.sum(), data.below), np.full(ge.sum(), data.above)])
+        scale = np.maximum(np.abs(A).max(axis=0), 1e-300)
+        x = lsq_linear(A / scale, y, bounds=([-np.inf, 0, 0], np.inf), method="bvls",
+                       tol=1e-14).x / scale
+        r = residuals(x)
+        if best is None or r @ r < best[1]:
+            best = (x, float(r @ r), r[:data.ls.size])
+        seen.add((le.tobytes(), ge.tobytes()))
+        le, ge = A_le @ x > data.below, A_ge @ x < data.above
+        if (le.tobytes(), ge.tobytes()) in seen:
+            break
+    return best
+
+
+def fit_boundary(result: BoundarySweep) -> BoundaryFit:
+    """Least-squares fit of the paper's boundary form to the transition points.
 
     Rope lengths whose payloads are all valid (all invalid) add one-sided residuals that
-    keep the curve below (above) the grid there. Bounds: c0, c1, c2 >= 0 and
-    0.01 <= tau <= 100 m. The lowest cost of the starts run to the end is kept; the two
-    exponentials are ordered so that tau1 <= tau2.
+    keep the curve below (above) the grid there. Bounds: c1, c2 >= 0 and
+    0.01 <= tau1 <= tau2 <= 100 m. For fixed decay lengths the best level and amplitudes
+    solve a convex problem exactly; the decay lengths are searched on a log grid and the
+    best point refined with bounds (L-BFGS-B), so the global minimum of the profile is
+    found and an optimum on a bound is reached exactly. The result is therefore the same
+    curve on any machine to rounding, where a local fit of the five constants from a
+    start stops anywhere along the near-flat valley that a short decay length leaves.
 
     Parameters
     ----------
     result : BoundarySweep
-    starts : sequence of dict
-        Extra starting points (the five constants by name), tried before two generic ones.
-        Every start is first run for ``SCREEN_NFEV`` evaluations; those within
-        ``SCREEN_FACTOR`` of the best cost then are run to convergence.
-    executor : Executor, optional
-        Runs the starts as separate tasks (:mod:`antisway.executors`).
 
     Returns
     -------
@@ -263,42 +357,38 @@ def fit_boundary(result: BoundarySweep, starts=(), executor=None) -> BoundaryFit
     Raises
     ------
     ValueError
-        Fewer than 5 rope lengths with a transition (widen the grid).
+        Fewer than 3 rope lengths with a transition (widen the grid).
     """
     ls, lps = transition_points(result)
-    if ls.size < 5:
+    if ls.size < 3:
         raise ValueError(f"the sweep has only {ls.size} rope lengths with a transition; "
-                         "at least 5 are needed to fit 5 constants (widen the grid)")
+                         "at least 3 are needed to fit the boundary (widen the grid)")
     step = float(np.diff(result.payload).mean()) if result.payload.size > 1 else 0.0
-    all_valid = result.rope[result.valid.all(axis=1)]
-    none_valid = result.rope[~result.valid.any(axis=1)]
-    below = result.payload.min() - step / 2  # the curve must pass under an all-valid column
-    above = result.payload.max() + step / 2  # and over an all-invalid one
+    data = _Data(ls, lps, result.rope[result.valid.all(axis=1)],
+                 result.rope[~result.valid.any(axis=1)],
+                 float(result.payload.min() - step / 2), float(result.payload.max() + step / 2),
+                 float(ls.min()))
+    lo, hi = np.log(TAU_BOUNDS)
+    grid = np.linspace(lo, hi, TAU_GRID)
 
-    starts = [[s[k] for k in ("c0", "c1", "tau1", "c2", "tau2")] for s in starts] + [
-        [lps.max() * 2, lps.max() * 2, ls.min(), lps.max() / 2, ls.mean()],
-        [lps.max(), lps.max() - lps.min(), np.ptp(ls) / 5 + 0.1, 1.0, np.ptp(ls) + 1],
-    ]
-    lower = [0, 0, 0.01, 0, 0.01]
-    upper = [np.inf, np.inf, 100, np.inf, 100]
+    def profile(u):
+        t1, t2 = np.exp(np.clip(u, lo, hi))
+        return _inner(data, min(t1, t2), max(t1, t2))[1]
 
-    data = (ls, lps, all_valid, none_valid, below, above)
-    tasks = [(np.clip(x0, np.array(lower) + 1e-9, np.minimum(upper, 1e6)), lower, upper, data)
-             for x0 in starts]
-    # screen every start on a short budget, then run only the promising ones to the end
-    # (a start far behind after SCREEN_NFEV evaluations has never won on the paper's grid)
-    screened = run_all(_fit_from, [t + (SCREEN_NFEV,) for t in tasks], executor)
-    lead = min(s.cost for s in screened)
-    keep = [t for t, s in zip(tasks, screened) if s.cost <= SCREEN_FACTOR * lead]
-    best = None
-    for sol in run_all(_fit_from, [t + (FULL_NFEV,) for t in keep], executor):
-        if best is None or sol.cost < best.cost:
-            best = sol
-    c0, c1, t1, c2, t2 = best.x
-    if t1 > t2:
-        c1, t1, c2, t2 = c2, t2, c1, t1
+    pairs = [(a, b) for i, a in enumerate(grid) for b in grid[i + 1:]]
+    costs = [profile(np.array(p)) for p in pairs]
+    u0 = np.array(pairs[int(np.argmin(costs))])
+    sol = minimize(profile, u0, method="L-BFGS-B", bounds=[(lo, hi), (lo, hi)],
+                   options={"ftol": 1e-15, "gtol": 1e-12, "maxiter": 500})
+    u = sol.x if sol.fun <= min(costs) else u0
+    t1, t2 = sorted(np.exp(np.clip(u, lo, hi)))
+    # a decay length within rounding of its bound is that bound
+    t1, t2 = (TAU_BOUNDS[0] if abs(t - TAU_BOUNDS[0]) <= 1e-9 * TAU_BOUNDS[0] else
+              TAU_BOUNDS[1] if abs(t - TAU_BOUNDS[1]) <= 1e-9 * TAU_BOUNDS[1] else float(t)
+              for t in (t1, t2))
+    (level, amp1, amp2), _, fitted = _inner(data, t1, t2)
+    fit = BoundaryFit(data.l_ref, float(level), float(amp1), float(t1), float(amp2), float(t2),
+                      float(np.sqrt(np.mean(fitted ** 2))), 0)
     L, LP = np.meshgrid(result.rope, result.payload, indexing="ij")
-    predicted = LP > boundary_curve(L, c0, c1, t1, c2, t2)
-    rmse = float(np.sqrt(np.mean(best.fun[:ls.size] ** 2)))
-    return BoundaryFit(float(c0), float(c1), float(t1), float(c2), float(t2), rmse,
-                       int(np.sum(predicted != result.valid)))
+    wrong = int(np.sum((LP > fit(L)) != result.valid))
+    return BoundaryFit(**{**fit.__dict__, "misclassified": wrong})

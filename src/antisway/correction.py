@@ -38,7 +38,8 @@ from .plants import Crane, build_plant
 from .simulate import simulate
 
 __all__ = ["PARAMS", "PAPER_NAMES", "IDENTITY", "LOWER", "UPPER", "WINDOWS", "sample_times",
-           "corrected_theta3", "nonlinear_impulse_reference", "Calibration", "calibrate"]
+           "corrected_theta3", "nonlinear_impulse_reference", "standard_errors", "Calibration",
+           "calibrate"]
 
 #: Parameter order inside this module: low-mode then high-mode factors and phases.
 PARAMS = ("a_low", "a_high", "phi_low", "phi_high", "b0", "b1", "b2")
@@ -231,6 +232,12 @@ class Calibration:
         In the order ``PARAMS``.
     rmse_before, rmse_after : ndarray, shape (n,)
         RMS error of the analytic model against the reference before and after, rad.
+    std_errors : ndarray, shape (n, 7)
+        Standard error of each parameter (units of ``params``): the square root of the
+        diagonal of ``s^2 (J^T J)^-1`` at the solution over the whole record, with ``s^2``
+        the residual sum of squares over (samples - 7). The residual is model error, not
+        noise, so this measures how well the record determines a parameter rather than a
+        confidence interval; a parameter along a flat direction of the fit has a large one.
     """
 
     rope: np.ndarray  # (N,) m
@@ -238,6 +245,7 @@ class Calibration:
     params: np.ndarray  # (N, 7) in PARAMS order
     rmse_before: np.ndarray  # (N,) rad: identity parameters (the raw analytic model)
     rmse_after: np.ndarray  # (N,) rad
+    std_errors: np.ndarray  # (N, 7) in PARAMS order
 
     @property
     def improvement_pct(self) -> np.ndarray:
@@ -262,8 +270,40 @@ class Calibration:
         return self.mean("a_low"), self.mean("a_high")
 
 
+def standard_errors(J: np.ndarray, r: np.ndarray) -> np.ndarray:
+    """Standard errors of least-squares parameters from the Jacobian and residuals.
+
+    Parameters
+    ----------
+    J : ndarray, shape (n, n_time, p)
+        Jacobian of the residuals at the solution.
+    r : ndarray, shape (n, n_time)
+        Residuals at the solution.
+
+    Returns
+    -------
+    ndarray, shape (n, p)
+        ``sqrt(diag(s^2 (J^T J)^-1))`` with ``s^2 = |r|^2 / (n_time - p)``; ``inf`` where
+        ``J^T J`` is singular.
+    """
+    n_time, p = J.shape[-2:]
+    s2 = np.einsum("nt,nt->n", r, r) / max(n_time - p, 1)
+    A = J.transpose(0, 2, 1) @ J
+    out = np.full(A.shape[:2], np.inf)
+    scale = np.sqrt(np.einsum("nii->ni", A))
+    ok = np.all(scale > 0, axis=1)
+    # the inverse of the correlation form is far better conditioned than that of J^T J
+    R = A[ok] / (scale[ok, :, None] * scale[ok, None, :])
+    cond = np.linalg.cond(R)
+    good = cond < 1e14
+    idx = np.flatnonzero(ok)[good]
+    inv_diag = np.einsum("nii->ni", np.linalg.inv(R[good])) / scale[idx] ** 2
+    out[idx] = np.sqrt(s2[idx, None] * inv_diag)
+    return out
+
+
 def _fit_chunk(task):
-    """Fit one chunk of configurations: (params, RMSE before, RMSE after)."""
+    """Fit one chunk of configurations: (params, RMSE before, RMSE after, std errors)."""
     rope, payload, ref, t, windows, engine = task
     crane = build_plant("slender", rope, length=payload)
     p = np.tile(IDENTITY, (rope.size, 1))
@@ -276,8 +316,9 @@ def _fit_chunk(task):
         else:
             p = np.array([_scipy_fit(crane.take([i]), ref[i, m], t[m], p[i])
                           for i in range(p.shape[0])])
-    model = _model(crane, p, t, jacobian=False)[0]
-    return p, before, np.sqrt(np.mean((model - ref) ** 2, axis=-1))
+    model, J = _model(crane, p, t)
+    return (p, before, np.sqrt(np.mean((model - ref) ** 2, axis=-1)),
+            standard_errors(J, model - ref))
 
 
 def calibrate(rope, payload, reference=None, t=None, engine: str = "batched",
@@ -327,6 +368,7 @@ def calibrate(rope, payload, reference=None, t=None, engine: str = "batched",
     params = np.empty((N, 7))
     before = np.empty(N)
     after = np.empty(N)
+    errors = np.empty((N, 7))
     everything = build_plant("slender", rope, length=payload)
     if reference is None:
         reference_all = nonlinear_impulse_reference(everything, t)
@@ -341,6 +383,7 @@ def calibrate(rope, payload, reference=None, t=None, engine: str = "batched",
     parts = chunks(N, chunk)
     tasks = [(rope[c.start:c.stop], payload[c.start:c.stop], reference_all[c.start:c.stop], t,
               tuple(windows), engine) for c in parts]
-    for c, (p, b, a) in zip(parts, run_all(_fit_chunk, tasks, executor, progress)):
+    for c, (p, b, a, e) in zip(parts, run_all(_fit_chunk, tasks, executor, progress)):
         params[c.start:c.stop], before[c.start:c.stop], after[c.start:c.stop] = p, b, a
-    return Calibration(rope, payload, params, before, after)
+        errors[c.start:c.stop] = e
+    return Calibration(rope, payload, params, before, after, errors)

@@ -57,9 +57,10 @@ def _run_stage(args, work):
 def cmd_boundary(args) -> int:
     def work(cfg, tmp, ex):
         result, fit = stage_boundary(cfg, tmp, args.quiet, ex)
-        c = ", ".join(f"{k} = {v:.5g}" for k, v in fit.constants().items())
+        c = ", ".join(f"{k} = {v:.5g}" for k, v in fit.curve().items())
         return (f"valid configurations: {result.valid_count} of {result.valid.size} "
-                f"(paper: {paper.VALID_COUNT})\nfitted boundary: {c}")
+                f"(paper: {paper.VALID_COUNT})\nfitted boundary, lp = level + amp1 exp(-(l - l_ref)/tau1)"
+                f" + amp2 exp(-(l - l_ref)/tau2): {c} (m)")
     return _run_stage(args, work)
 
 

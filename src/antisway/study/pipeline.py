@@ -42,7 +42,8 @@ class BoundaryPoint:
 
 @dataclass(frozen=True)
 class CalibrationRow:
-    """The fitted correction of one configuration, in the paper's parameter names."""
+    """The fitted correction of one configuration, in the paper's parameter names, with
+    the standard error of each parameter (``se_`` columns, same units)."""
 
     rope_m: float
     payload_m: float
@@ -56,6 +57,13 @@ class CalibrationRow:
     rmse_before_deg: float
     rmse_after_deg: float
     improvement_pct: float
+    se_a2: float
+    se_a1: float
+    se_phi2: float
+    se_phi1: float
+    se_b0: float
+    se_b1: float
+    se_b2: float
 
 
 def _sweep(cfg: StudyConfig, executor=None):
@@ -114,7 +122,7 @@ def stage_boundary(cfg: StudyConfig, out, quiet=False, executor=None, draw=None)
     with progress_bar("boundary", 3, quiet) as bar:
         result = _sweep(cfg, executor)
         bar(1)
-        fit = bnd.fit_boundary(result, starts=[paper.BOUNDARY_CONSTANTS], executor=executor)
+        fit = bnd.fit_boundary(result)
         bar(2)
         L, LP = np.meshgrid(result.rope, result.payload, indexing="ij")
         write_csv(out / "boundary_grid.csv", [
@@ -123,10 +131,13 @@ def stage_boundary(cfg: StudyConfig, out, quiet=False, executor=None, draw=None)
                                   result.valid.ravel())])
         write_json(out / "boundary.json", {
             "valid_count": result.valid_count, "grid_points": int(result.valid.size),
-            "threshold_deg": cfg.threshold_deg, "constants": fit.constants(),
+            "threshold_deg": cfg.threshold_deg, "curve": fit.curve(),
+            "threshold_rope_m": result.rope.tolist(),
+            "threshold_payload_m": fit(result.rope).tolist(),
             "fit_rmse_m": fit.rmse, "misclassified_points": fit.misclassified,
             "transition_rope_lengths_m": bnd.transition_points(result)[0].tolist(),
-            "paper": {"valid_count": paper.VALID_COUNT, "constants": paper.BOUNDARY_CONSTANTS}})
+            "paper": {"valid_count": paper.VALID_COUNT, "constants": paper.BOUNDARY_CONSTANTS,
+                      "curve": bnd.reference_form(paper.BOUNDARY_CONSTANTS, fit.l_ref)}})
         fd = _figdir(out)
         draw("boundary_map_figure", fd / "boundary_map.png", result, fit)
         draw("boundary_fit_figure", fd / "boundary_fit.png", result, fit,
@@ -147,7 +158,11 @@ def stage_calibration(cfg: StudyConfig, out, result=None, quiet=False, executor=
         **{PAPER_NAMES[k]: float(cal.params[i, j]) for j, k in enumerate(PARAMS)},
         rmse_before_deg=float(np.degrees(cal.rmse_before[i])),
         rmse_after_deg=float(np.degrees(cal.rmse_after[i])),
-        improvement_pct=float(cal.improvement_pct[i])) for i in range(l.size)]
+        improvement_pct=float(cal.improvement_pct[i]),
+        # an uncertainty, so three significant digits
+        **{"se_" + PAPER_NAMES[k]: float(f"{cal.std_errors[i, j]:.3g}")
+           for j, k in enumerate(PARAMS)})
+        for i in range(l.size)]
     write_csv(out / "calibration.csv", rows)
     summary = cal.summary()
     summary["paper"] = paper.CALIBRATION_MEANS

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import __version__
-from ..boundary import transition_points
+from ..boundary import TAU_BOUNDS, reference_form, transition_points
 from . import paper
 from .methods import METHODS, PAPER_METHODS
 
@@ -19,6 +19,16 @@ table{border-collapse:collapse;margin:0.6em 0 1.4em;font-size:13px}
 td,th{border:1px solid #bbb;padding:3px 7px;text-align:right}th{background:#eee}
 td.l,th.l{text-align:left}img{max-width:100%;border:1px solid #ddd;margin:0.4em 0}
 .note{background:#f6f6f0;border-left:4px solid #cc9;padding:0.5em 1em}"""
+
+
+def _on_bounds(fit) -> str:
+    said = []
+    if fit.tau1 == TAU_BOUNDS[0]:
+        said.append(f"tau1 on its lower bound ({TAU_BOUNDS[0]:g} m: the curve drops from above "
+                    "the grid to the first transition within centimetres of rope)")
+    if fit.tau2 == TAU_BOUNDS[1]:
+        said.append(f"tau2 on its upper bound ({TAU_BOUNDS[1]:g} m: nearly a straight line)")
+    return ": the least-squares optimum has " + " and ".join(said) if said else ""
 
 
 def _img(out: Path, name: str) -> str:
@@ -99,15 +109,26 @@ def _choices_section(cfg) -> list:
 
 def _boundary_section(out, boundary_result, fit) -> list:
     ls = transition_points(boundary_result)[0]
+    published = reference_form(paper.BOUNDARY_CONSTANTS, fit.l_ref)
+    names = {"level": "level (m)", "amp1": "amp1 (m)", "tau1": "tau1 (m)", "amp2": "amp2 (m)",
+             "tau2": "tau2 (m)"}
+    ours = fit.curve()
+    c1 = fit.constants()["c1"]
     return ["<h2>1. Applicability boundary</h2>", _table(["quantity", "ours", "paper"], [
         ["valid configurations", boundary_result.valid_count, paper.VALID_COUNT]] + [
-        [k, _f(v, 6), _f(paper.BOUNDARY_CONSTANTS[k], 6)] for k, v in fit.constants().items()] + [
+        [label, _f(ours[k], 6), _f(published[k], 6)] for k, label in names.items()] + [
         ["fit RMSE (m)", _f(fit.rmse), "n/a"], ["grid points on the wrong side", fit.misclassified,
                                                 "n/a"]]),
-        f"<p>Only rope lengths {', '.join(f'{x:g}' for x in ls)} m have both valid and "
-        "invalid payload lengths on this grid, so the five constants are poorly determined "
-        "(the paper's c0 and c1, both large and nearly cancelling, show the same). "
-        "Compare the curves, not the constants.</p>",
+        f"<p>The curve is written about l_ref = {fit.l_ref:g} m, the shortest rope with a "
+        "transition: lp(l) = level + amp1 exp(-(l - l_ref)/tau1) + amp2 exp(-(l - l_ref)/tau2), "
+        "the paper's form with c1 = amp1 exp(l_ref/tau1), c2 = amp2 exp(l_ref/tau2) and "
+        "c0 = level + c1 + c2 (the paper's column is its constants in this form). "
+        f"Only rope lengths {', '.join(f'{x:g}' for x in ls)} m have both valid and "
+        "invalid payload lengths on this grid, so the paper's five constants are poorly "
+        f"determined{_on_bounds(fit)}; the paper-form c0 and c1 are then {_f(c1, 3)} and "
+        f"nearly cancel (the paper's, {paper.BOUNDARY_CONSTANTS['c0']:g} and "
+        f"{paper.BOUNDARY_CONSTANTS['c1']:g}, show the same). Compare the curves, not the "
+        "constants.</p>",
         _img(out, "boundary_map.png"), _img(out, "boundary_fit.png")]
 
 
