@@ -95,10 +95,12 @@ extern const antisway_filter antisway_nominal_filter;
 void antisway_init(antisway_shaper *s, const antisway_filter *f);
 int antisway_set_filter(antisway_shaper *s, const antisway_filter *f);
 double antisway_push(antisway_shaper *s, double x);
-/* The tabulated shaper at rope length `rope` (m, clamped to {rope_min}..{rope_max}). */
+/* The tabulated shaper at rope length `rope` (m, clamped to {rope_min}..{rope_max}); -1 and
+ * *out unchanged for a NaN length. */
 int antisway_filter_for_rope(double rope, antisway_filter *out);
 /* Shaping that follows the rope: push the set-point and the rope length measured this
- * cycle (m). Each mode's impulses are spaced in phase along the measured rope profile and
+ * cycle (m; a reading that is not finite counts as the last one, every reading is clamped
+ * to the table's range). Each mode's impulses are spaced in phase along the measured rope profile and
  * weighted for the swing's change with rope length; the output never exceeds the inputs'
  * range and never reverses a one-way move. Use it instead of antisway_push for a stream
  * (on a shaper set up by antisway_init as usual); the travel it misses while the rope
@@ -223,6 +225,10 @@ double antisway_push_rope(antisway_shaper *s, double x, double rope)
     long long n = s->f_n;
     int k, i, j, cur = 0, n_terms = 1;
     const int H = ANTISWAY_FOLLOW_HISTORY;
+    /* a reading that is not finite is the last one pushed; every reading within the table */
+    if (!isfinite(rope)) rope = n > 0 ? s->f_rope[(n - 1) % H] : follow_ropes[ANTISWAY_FOLLOW_POINTS - 1];
+    if (rope < follow_ropes[0]) rope = follow_ropes[0];
+    if (rope > follow_ropes[ANTISWAY_FOLLOW_POINTS - 1]) rope = follow_ropes[ANTISWAY_FOLLOW_POINTS - 1];
     f_omega_at(rope, om);
     for (k = 0; k < ANTISWAY_MODES; k++) {{
         double prev = n > 0 ? s->f_phase[k][(n - 1) % H] : 0.0;
@@ -283,6 +289,7 @@ int antisway_filter_for_rope(double rope, antisway_filter *out)
     double gains[ANTISWAY_HISTORY + 2];
     double r = rope, w, sum = 0.0;
     int i, k = 0, n = 0;
+    if (isnan(rope)) return -1;  /* no length: *out unchanged */
     if (r < table_ropes[0]) r = table_ropes[0];
     if (r > table_ropes[ANTISWAY_TABLE_POINTS - 1]) r = table_ropes[ANTISWAY_TABLE_POINTS - 1];
     if (ANTISWAY_TABLE_POINTS == 1) {{

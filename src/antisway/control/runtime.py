@@ -68,7 +68,7 @@ from ..shapers.following import FollowingModes, FollowingStream
 from .design import ControlDesign, interpolation
 from .profile import Profile, follow_speed
 
-__all__ = ["RUNTIME_STATUS", "TARGET", "OPERATOR", "RuntimeDesign", "Inputs", "RuntimeController",
+__all__ = ["RUNTIME_STATUS", "TARGET", "OPERATOR", "RUNWAY_SLACK", "RuntimeDesign", "Inputs", "RuntimeController",
            "hoist_margins"]
 
 #: Status bits of the runtime controller (those shared with the sway feedback keep their values).
@@ -80,6 +80,10 @@ RUNTIME_STATUS = {"ok": 0, "sway_lost": 1, "trolley_invalid": 2, "rope_invalid":
                   "acting": 65536}
 #: Trolley modes.
 TARGET, OPERATOR = 0, 1
+#: How far past a runway end the guard lets a braking trolley come to rest, m: rounding,
+#: and the last sample of a shaped arrival on the end (well inside the 1 mm the controller
+#: promises).
+RUNWAY_SLACK = 2.5e-4
 
 
 @dataclass(frozen=True, eq=False)
@@ -127,6 +131,11 @@ class RuntimeDesign:
         ``act_above`` and hands back below ``act_below``; the feedforward then makes up,
         shaped, whatever the regulator left of the position (so the trolley ends exactly on
         target and does not hunt on sensor noise at standstill), m.
+    v_floor_fraction, a_floor_fraction : float
+        The lowest limits in force a limits change may set, as fractions of the design's
+        ``v_max`` and ``a_max``, in (0, 1]. The stops and the runway guard brake at the
+        acceleration in force, so ``a_floor`` bounds every stopping distance:
+        ``v_max^2 / (2 a_floor)`` plus one sample's travel.
     """
 
     design: ControlDesign
@@ -148,6 +157,8 @@ class RuntimeDesign:
     feedback: str = "sensor"
     act_above: float = 0.05
     act_below: float = 0.02
+    v_floor_fraction: float = 0.01
+    a_floor_fraction: float = 0.25
 
     def __post_init__(self):
         for name, choices in (("rope_source", ("planned", "measured")),
@@ -173,12 +184,32 @@ class RuntimeDesign:
                 raise ValueError(f"{name} must be > 0 (got {getattr(self, name)!r})")
         if self.act_below > self.act_above:
             raise ValueError(f"act_below must be <= act_above (got {self.act_below!r} > {self.act_above!r})")
+        for name in ("v_floor_fraction", "a_floor_fraction"):
+            if not (np.isfinite(getattr(self, name)) and 0.0 < getattr(self, name) <= 1.0):
+                raise ValueError(f"{name} must be in (0, 1] (got {getattr(self, name)!r})")
         if not (isinstance(self.frozen_frames, int) and 0 <= self.frozen_frames <= 10_000):
             raise ValueError(f"frozen_frames must be an integer in [0, 10000] (got {self.frozen_frames!r})")
 
     @property
     def dt(self) -> float:
         return self.design.dt
+
+    @property
+    def v_floor(self) -> float:
+        """The lowest speed limit a limits change may set, m/s."""
+        return self.v_floor_fraction * self.design.drive.v_max
+
+    @property
+    def a_floor(self) -> float:
+        """The lowest acceleration limit a limits change may set, m/s^2."""
+        return self.a_floor_fraction * self.design.drive.a_max
+
+    @property
+    def worst_stop_distance(self) -> float:
+        """The farthest a ``stop = 2`` travels from any state within the limits, m: full
+        speed braked at the lowest acceleration a limits change may set, plus one sample."""
+        v = self.design.drive.v_max
+        return v * v / (2.0 * self.a_floor) + v * self.dt
 
     @property
     def window_frames(self) -> int:
@@ -392,8 +423,8 @@ class RuntimeController:
         if not (math.isnan(inp.v_max) and math.isnan(inp.a_max)):
             v = self.v_max if math.isnan(inp.v_max) else inp.v_max
             a = self.a_max if math.isnan(inp.a_max) else inp.a_max
-            if (math.isfinite(v) and math.isfinite(a) and 0.0 < v <= d.drive.v_max
-                    and 0.0 < a <= d.drive.a_max):
+            if (math.isfinite(v) and math.isfinite(a) and rd.v_floor <= v <= d.drive.v_max
+                    and rd.a_floor <= a <= d.drive.a_max and self._can_stop(a)):
                 if v != self.v_max or a != self.a_max:
                     self.v_max, self.a_max = v, a
                     status |= S["limits_changed"]
@@ -511,24 +542,24 @@ class RuntimeController:
                 self.aim = aim
                 replan = True
             if replan or self.profile is None:
-                self.profile = Profile(t_now, self.S, self.u, self.target + self.aim,
-                                       self.v_max / fv, self.a_max / fa)
+                goal = self.target + self.aim
+                goal = r_lo if goal < r_lo else (r_hi if goal > r_hi else goal)
+                self.profile = Profile(t_now, self.S, self.u, goal, self.v_max / fv,
+                                       self.a_max / fa)
             self.S, self.u = self.profile.at(t_next)
         else:
             self.profile = None
             v_lim = self.v_max / fv
             req = v_lim if request > v_lim else (-v_lim if request < -v_lim else request)
-            # the runway: never closer to an end than the stop from this speed
+            # the runway: the next state must still be able to brake before an end, or the
+            # reference brakes onto that end now (at rest there, a request on is no move)
             a_r = self.a_max / fa
-            room = (r_hi - self.S) if self.u >= 0.0 else (self.S - r_lo)
-            brake = self.u * self.u / (2.0 * a_r) + abs(self.u) * dt
-            if brake >= room and req * self.u >= 0.0:
-                self.profile = Profile(t_now, self.S, self.u, r_hi if self.u >= 0.0 else r_lo,
-                                       v_lim, a_r)
-                self.S, self.u = self.profile.at(t_next)
-                self.profile = None
-            else:
-                self.S, self.u = follow_speed(self.S, self.u, req, a_r, dt)
+            S1, u1 = follow_speed(self.S, self.u, req, a_r, dt)
+            rest = S1 + u1 * abs(u1) / (2.0 * a_r)
+            if rest > r_hi or rest < r_lo:
+                end = r_hi if rest > r_hi else r_lo
+                S1, u1 = Profile(t_now, self.S, self.u, end, v_lim, a_r).at(t_next)
+            self.S, self.u = S1, u1
         if stop != 2:
             moving = self.u != 0.0 or self.S != self.last_S
             self.rest_samples = 0 if moving else self.rest_samples + 1
@@ -641,7 +672,35 @@ class RuntimeController:
         if stop:  # neither reversing nor speeding up while stopping
             mag = r1 * self.stop_dir
             r1 = self.stop_dir * (0.0 if mag < 0.0 else (abs(self.r) if mag > abs(self.r) else mag))
+        # the runway, whatever asked for the speed (profile, joystick, regulator): braking
+        # at a_max from the next set-point must come to rest on the runway
+        top, bottom = self._runway_speeds()
+        r1 = top if r1 > top else (bottom if r1 < bottom else r1)
+        r1 = lo if r1 < lo else (hi if r1 > hi else r1)  # never past the drive's ramp
         return r1, abs(r1 - r) > 1e-9  # a cut of rounding size is no limit
+
+    def _runway_speeds(self):
+        """The highest and lowest set-points this sample from which braking at ``a_max``
+        still comes to rest within ``RUNWAY_SLACK`` of the runway's ends, m/s.
+
+        Over the sample the drive travels ``(r + r_new) dt / 2``; braking at ``a`` from
+        ``r_new`` then travels at most ``r_new^2 / (2 a) + |r_new| dt / 2``. The largest
+        ``r_new`` whose rest lies short of the end solves ``r_new^2 / (2 a) + r_new dt = R``.
+        """
+        dt, a = self.dt, self.a_max
+        lo, hi = self.rd.runway
+        here = self.D + 0.5 * self.r * dt
+        out = []
+        for room in (hi + RUNWAY_SLACK - here, here - (lo - RUNWAY_SLACK)):
+            out.append(a * (math.sqrt(dt * dt + 2.0 * room / a) - dt) if room > 0.0 else 0.0)
+        return out[0], -out[1]
+
+    def _can_stop(self, a):
+        """Whether braking at ``a`` from the set-point now still rests on the runway."""
+        lo, hi = self.rd.runway
+        r = self.r
+        rest = self.D + 0.5 * r * self.dt + (r * abs(r) / (2.0 * a) + r * self.dt * 0.5)
+        return lo - RUNWAY_SLACK <= rest <= hi + RUNWAY_SLACK
 
     def _hoist_step(self, inp, stop, rope, t_now):
         rd, hz, dt = self.rd, self.hoist, self.dt

@@ -7,6 +7,8 @@ shaping of a planned move).
 """
 from __future__ import annotations
 
+import math
+
 from dataclasses import dataclass
 
 import numpy as np
@@ -161,9 +163,17 @@ class FollowingStream:
         return lo + (f if f < 1.0 else 1.0)
 
     def push(self, value: float, rope: float) -> float:
-        """One input sample (the set-point) and the rope length now (m); one output."""
+        """One input sample (the set-point) and the rope length now (m); one output.
+
+        A rope reading that is not finite is taken as the last one pushed (the longest
+        rope of the table before any), and every reading is clamped to the table's range,
+        so no reading makes the output undefined.
+        """
         m = self.modes
         n, S, dt = self.n, self.size, self.dt
+        if not math.isfinite(rope):
+            rope = self.rope[(n - 1) % S] if n > 0 else float(m.ropes[-1])
+        rope = min(max(rope, float(m.ropes[0])), float(m.ropes[-1]))
         om = m.omega_at(rope)
         for k in range(m.n_modes):
             prev = self.phase[k][(n - 1) % S] if n > 0 else 0.0
