@@ -10,29 +10,16 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from antisway.c_controller import build_c_controller, compiler
-from antisway.config import load
+from antisway.c_controller import build_c_controller
 from antisway.control.from_file import runtime_design_of
 from antisway.control.profile import Profile, follow_speed
 from antisway.control.runtime import OPERATOR, RUNTIME_STATUS, RuntimeController
 from antisway.control.runtime_loop import run_runtime
 from antisway.control.shift import run_shift
 from antisway.motion import HoistMove, TrapezoidalMove, as_command
+from gantry import EXAMPLE, HAS_CC, cf, has, needs_cc, rd  # noqa: F401 (fixtures)
 
-EXAMPLE = Path(__file__).parent.parent / "examples" / "gantry-hoisting.toml"
-HAS_CC = compiler() is not None
-needs_cc = pytest.mark.skipif(not HAS_CC, reason="no C compiler (cc or gcc) on PATH")
 DT = 0.01
-
-
-@pytest.fixture(scope="module")
-def cf():
-    return load(EXAMPLE)
-
-
-@pytest.fixture(scope="module")
-def rd(cf):
-    return runtime_design_of(cf)
 
 
 @pytest.fixture(scope="module")
@@ -46,10 +33,6 @@ def make_c(cf, rd):
         pytest.skip("no C compiler")
     tmp = tempfile.mkdtemp()
     return build_c_controller(cf, rd, tmp), Path(tmp)
-
-
-def has(status, name):
-    return (np.asarray(status) & RUNTIME_STATUS[name]) != 0
 
 
 def assert_within_limits(run, v_max, a_max, tol=1e-12):

@@ -10,33 +10,19 @@ C agrees with Python.
 """
 import math
 import tempfile
-from pathlib import Path
 
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from antisway.c_controller import build_c_controller, compiler
-from antisway.config import load
-from antisway.control.from_file import runtime_design_of
-from antisway.control.runtime import OPERATOR, RUNTIME_STATUS, RuntimeController
+from antisway.c_controller import build_c_controller
+from antisway.control.runtime import OPERATOR, RuntimeController
 from antisway.control.runtime_loop import run_runtime
+from gantry import HAS_CC, cf, has, rd  # noqa: F401 (fixtures)
 
-EXAMPLE = Path(__file__).parent.parent / "examples" / "gantry-hoisting.toml"
-HAS_CC = compiler() is not None
 DT = 0.01
 PAST_END = 1e-3  # m: the most the trolley may pass a runway end
-
-
-@pytest.fixture(scope="module")
-def cf():
-    return load(EXAMPLE)
-
-
-@pytest.fixture(scope="module")
-def rd(cf):
-    return runtime_design_of(cf)
 
 
 @pytest.fixture(scope="module")
@@ -45,10 +31,6 @@ def makers(cf, rd):
     if HAS_CC:
         out["c"] = build_c_controller(cf, rd, tempfile.mkdtemp())
     return out
-
-
-def has(status, name):
-    return (np.asarray(status) & RUNTIME_STATUS[name]) != 0
 
 
 def _run(cf, rd, make, commands, K, x0=0.0, corrupt=None):

@@ -381,14 +381,17 @@ def fit_boundary(result: BoundarySweep) -> BoundaryFit:
     sol = minimize(profile, u0, method="L-BFGS-B", bounds=[(lo, hi), (lo, hi)],
                    options={"ftol": 1e-15, "gtol": 1e-12, "maxiter": 500})
     u = sol.x if sol.fun <= min(costs) else u0
-    t1, t2 = sorted(np.exp(np.clip(u, lo, hi)))
-    # a decay length within rounding of its bound is that bound
-    t1, t2 = (TAU_BOUNDS[0] if abs(t - TAU_BOUNDS[0]) <= 1e-9 * TAU_BOUNDS[0] else
-              TAU_BOUNDS[1] if abs(t - TAU_BOUNDS[1]) <= 1e-9 * TAU_BOUNDS[1] else float(t)
-              for t in (t1, t2))
+    t1, t2 = sorted(_on_bound(t) for t in np.exp(np.clip(u, lo, hi)))
     (level, amp1, amp2), _, fitted = _inner(data, t1, t2)
-    fit = BoundaryFit(data.l_ref, float(level), float(amp1), float(t1), float(amp2), float(t2),
-                      float(np.sqrt(np.mean(fitted ** 2))), 0)
     L, LP = np.meshgrid(result.rope, result.payload, indexing="ij")
-    wrong = int(np.sum((LP > fit(L)) != result.valid))
-    return BoundaryFit(**{**fit.__dict__, "misclassified": wrong})
+    above = LP > _reference_form(L, data.l_ref, level, amp1, t1, amp2, t2)
+    return BoundaryFit(data.l_ref, float(level), float(amp1), t1, float(amp2), t2,
+                       float(np.sqrt(np.mean(fitted ** 2))), int(np.sum(above != result.valid)))
+
+
+def _on_bound(tau: float) -> float:
+    """A decay length within rounding of one of ``TAU_BOUNDS`` is that bound."""
+    for bound in TAU_BOUNDS:
+        if abs(tau - bound) <= 1e-9 * bound:
+            return bound
+    return float(tau)

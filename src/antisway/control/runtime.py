@@ -696,7 +696,8 @@ class RuntimeController:
         return out[0], -out[1]
 
     def _can_stop(self, a):
-        """Whether braking at ``a`` from the set-point now still rests on the runway."""
+        """Whether braking at ``a`` from the set-point now still rests on the runway (the
+        travel bound of :meth:`_runway_speeds`, signed)."""
         lo, hi = self.rd.runway
         r = self.r
         rest = self.D + 0.5 * r * self.dt + (r * abs(r) / (2.0 * a) + r * self.dt * 0.5)

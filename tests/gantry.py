@@ -1,0 +1,30 @@
+"""The example gantry that the runtime controller's tests drive: its crane file, its
+runtime design, and whether a C compiler is there for the C twin."""
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from antisway.c_controller import compiler
+from antisway.config import load
+from antisway.control.from_file import runtime_design_of
+from antisway.control.runtime import RUNTIME_STATUS
+
+EXAMPLE = Path(__file__).parent.parent / "examples" / "gantry-hoisting.toml"
+HAS_CC = compiler() is not None
+needs_cc = pytest.mark.skipif(not HAS_CC, reason="no C compiler (cc or gcc) on PATH")
+
+
+@pytest.fixture(scope="module")
+def cf():
+    return load(EXAMPLE)
+
+
+@pytest.fixture(scope="module")
+def rd(cf):
+    return runtime_design_of(cf)
+
+
+def has(status, name):
+    """Whether each status word has the bit ``name``."""
+    return (np.asarray(status) & RUNTIME_STATUS[name]) != 0
