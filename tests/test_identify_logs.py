@@ -17,7 +17,7 @@ from swing_logs import make_log, to_csv
 
 from antisway.cli import main
 from antisway.config import ConfigError, parse
-from antisway.identify import SWING_HZ_MAX, LogError, identify_log
+from antisway.identify import SWING_HZ_MAX, LogError, encoder_jitter, identify_log
 from antisway.logs import Log, read_log
 
 
@@ -64,6 +64,38 @@ def test_the_fit_starts_where_the_trolley_stopped_or_where_forcing_ends():
         np.testing.assert_allclose(fit.modes.omegas, c["omegas"], rtol=1e-3)
 
 
+def _jittered(c, sd, quantum, seed=1):
+    """The log's trolley column with encoder noise of ``sd`` m, read to ``quantum`` m."""
+    rng = np.random.default_rng(seed)
+    return np.round((c["trolley"] + rng.normal(0.0, sd, c["trolley"].size)) / quantum) * quantum
+
+
+@pytest.mark.parametrize("seed", [3, 6])
+def test_encoder_jitter_does_not_move_the_free_swing_window(seed):
+    # sub-millimetre jitter on a 0.1 mm encoder: the window still starts where the move
+    # ended, and a log sliced after the move has a trolley at rest from its first row
+    c = make_log(seed, "one")
+    x = _jittered(c, 3e-4, 1e-4)
+    fit = identify_log(read_log(to_csv(dict(c, trolley=x))))
+    # the band of 5 noise deviations (1.5 mm) is entered up to 0.2 s before a slow stop
+    assert fit.window[0] == pytest.approx(c["move_end"], abs=0.25)
+    np.testing.assert_allclose(fit.modes.omegas, c["omegas"], rtol=1e-3)
+    late = c["t_log"] >= c["move_end"] + 0.5
+    sliced = dict(c, t_log=c["t_log"][late], angle=c["angle"][late], trolley=x[late])
+    fit = identify_log(read_log(to_csv(sliced)))
+    assert fit.window[0] == pytest.approx(sliced["t_log"][0], abs=0.05)
+    assert fit.window_reason == "the trolley column shows no move"
+    np.testing.assert_allclose(fit.modes.omegas, c["omegas"], rtol=1e-3)
+
+
+def test_the_jitter_estimate_reads_the_noise_not_the_move():
+    t = np.arange(0, 30, 0.01)
+    smooth = np.where(t < 10, 0.2 * t ** 2, 20 + 4 * (t - 10))  # a move's smooth motion
+    noise = np.random.default_rng(2).normal(0, 5e-4, t.size)
+    assert encoder_jitter(smooth) < 1e-6
+    assert encoder_jitter(smooth + noise) == pytest.approx(5e-4, rel=0.1)
+
+
 def test_a_log_driven_to_its_end_has_no_free_swing():
     t = np.arange(0, 30, 0.01)
     x = 0.5 * t  # still moving at the end
@@ -87,6 +119,36 @@ def test_one_mode_in_single_mode_data_and_two_when_there_are_two():
     two = one + 0.01 * np.cos(2 * np.pi * 0.31 * t + 1.0)
     fit = identify_log(_log(t, two))
     np.testing.assert_allclose(fit.modes.omegas / (2 * np.pi), [0.31, 0.85], rtol=1e-3)
+
+
+def test_a_constant_angle_is_no_motion_and_a_wild_sample_is_named():
+    t = np.arange(0, 60, 0.01)
+    with pytest.raises(LogError, match="no motion"):
+        identify_log(_log(t, np.full(t.size, 0.002)))
+    rows = "\n".join(f"{v:.2f},{0.01 * np.sin(v):.6f}" for v in t[:500])
+    with pytest.raises(LogError, match=r"angle sample 3 .* beyond \+-pi"):
+        read_log("time,theta\n" + rows.replace("\n0.02,", "\n0.02,1e308,", 1).replace(
+            "1e308,0.000200", "1e308"))
+
+
+def test_a_byte_order_mark_is_not_part_of_the_first_column():
+    c = make_log(8, "one")
+    text = to_csv(c)
+    for raw in ("\ufeff" + text, ("\ufeff" + text).encode("utf-8")):
+        log = read_log(raw, columns=("time", "sway_angle_rad"))
+        assert log.columns["time"] == "time"
+        np.testing.assert_allclose(log.t, c["t_log"][~np.isnan(c["angle"])], rtol=1e-12)
+
+
+def test_a_huge_header_is_refused_without_reading_it_all():
+    import time
+    wide = "a," * 2_000_000 + "b\n0,1\n"  # 4 MB of header
+    t0 = time.process_time()
+    with pytest.raises(LogError, match="header row is longer than 64 KiB"):
+        read_log(wide.encode())
+    with pytest.raises(LogError, match="more than 4096 columns"):
+        read_log(("a," * 5000 + "b\n0,1\n").encode())
+    assert time.process_time() - t0 < 5.0  # bounded: the 60 MB header case took 30 s a million cells
 
 
 def test_saturated_and_aliased_logs_are_refused():

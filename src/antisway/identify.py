@@ -296,12 +296,43 @@ def _fit_modes(tt, theta, u, modes, lo, hi) -> Identified:
     return _result(tt, theta, p, sol, modes)
 
 
+def encoder_jitter(x) -> float:
+    """The standard deviation of a trolley column's noise (encoder jitter and quantisation),
+    in its own unit: from the median of its second differences, which a move's smooth
+    motion barely touches (a sample's noise enters three of them, sqrt(6) times its own).
+
+    Parameters
+    ----------
+    x : ndarray, shape (N,)
+
+    Returns
+    -------
+    float
+    """
+    d2 = np.diff(np.asarray(x, float), 2)
+    if d2.size == 0:
+        return 0.0
+    return float(1.4826 * np.median(np.abs(d2 - np.median(d2))) / np.sqrt(6.0))
+
+
+#: How many noise deviations (:func:`encoder_jitter`) a trolley column must leave its
+#: resting value by to count as moving.
+JITTER_BAND = 5.0
+
+
 def _free_window(log_t, theta, trolley, kind):
-    """(start s, reason, forced until) of the free swing from a trolley column."""
+    """(start s, reason, forced until) of the free swing from a trolley column: the trolley
+    has stopped once it stays at rest, to within its encoder's noise."""
     x = np.asarray(trolley, float)
-    speed = x if kind == "speed" else np.gradient(x, log_t)
-    peak = float(np.max(np.abs(speed)))
-    moving = np.abs(speed) > max(1e-3, 0.01 * peak)
+    noise = encoder_jitter(x)
+    if kind == "speed":
+        peak = float(np.max(np.abs(x)))
+        moving = np.abs(x) > max(1e-3, 0.01 * peak, JITTER_BAND * noise)
+    else:
+        tail = x[-max(5, x.size // 20):]
+        rest = float(np.median(tail))
+        # at rest: within the noise band of where it ends (and 0.1 mm, a quantum's floor)
+        moving = np.abs(x - rest) > max(JITTER_BAND * noise, 1e-4)
     if not moving.any():
         return float(log_t[0]), "the trolley column shows no move", None
     stop = float(log_t[np.flatnonzero(moving)[-1]])
@@ -432,8 +463,12 @@ SATURATED_FRACTION = 0.05
 
 
 def _check_saturation(theta):
-    """Refuse a log whose angle sticks at its extreme (a sensor at the end of its range)."""
+    """Refuse a log whose angle never moves, or sticks at its extreme (a sensor at the end
+    of its range)."""
     n = theta.size
+    if theta.max() == theta.min():
+        raise LogError(f"no motion: every angle sample is {theta.max():.6g} rad; the log holds "
+                       "no swing to identify")
     for ext in (theta.max(), theta.min()):
         at = int(np.sum(theta == ext))
         if at >= max(10, SATURATED_FRACTION * n) and abs(ext) > 0:

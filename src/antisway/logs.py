@@ -93,6 +93,9 @@ def _separator(first_line: str) -> str:
     return sep if counts[sep] else ","
 
 
+#: Longest header row read, characters, and most columns: a log has a few dozen.
+MAX_HEADER = 64 * 1024
+MAX_COLUMNS = 4096
 #: Rows converted to numbers at a time (memory stays with the numbers, not the text).
 CHUNK_ROWS = 100_000
 
@@ -125,8 +128,10 @@ def read_log(text, columns: tuple[str, str] | None = None, trolley: str | None =
         A ``ValueError``: not CSV, no header or data row, a column that cannot be found or
         is not numeric, or time that does not increase.
     """
-    lines = io.TextIOWrapper(io.BytesIO(text), encoding="utf-8", newline="") \
-        if isinstance(text, (bytes, bytearray)) else io.StringIO(text, newline="")
+    # utf-8-sig: a byte-order mark some loggers write is not part of the first column's name
+    lines = io.TextIOWrapper(io.BytesIO(text), encoding="utf-8-sig", newline="") \
+        if isinstance(text, (bytes, bytearray)) else io.StringIO(text.removeprefix("\ufeff"),
+                                                                 newline="")
     try:
         return _read(lines, columns, trolley, time_unit)
     except UnicodeDecodeError:
@@ -135,11 +140,15 @@ def read_log(text, columns: tuple[str, str] | None = None, trolley: str | None =
 
 def _read(lines, columns, trolley, time_unit) -> Log:
     first = ""
-    for first in lines:
-        if first.strip():
-            break
-    if not first.strip():
-        raise LogError("the log needs a header row and at least one data row")
+    while not first.strip():
+        first = lines.readline(MAX_HEADER + 1)
+        if len(first) > MAX_HEADER:
+            raise LogError(f"the header row is longer than {MAX_HEADER // 1024} KiB: not a log's "
+                           "header")
+        if not first:
+            raise LogError("the log needs a header row and at least one data row")
+    if first.count(_separator(first)) >= MAX_COLUMNS:
+        raise LogError(f"the header row has more than {MAX_COLUMNS} columns: not a log's header")
     sep = _separator(first)
     try:
         header = [h.strip() for h in next(csv.reader([first], delimiter=sep))]
@@ -214,6 +223,11 @@ def _read(lines, columns, trolley, time_unit) -> Log:
     t = t * _TIME_SCALE[unit]
     if _base(header[ai])[1] == "deg":
         theta = np.radians(theta)
+    wild = np.abs(theta) > np.pi  # NaN compares False: a lost sample stays lost
+    if wild.any():
+        k = int(np.argmax(wild))
+        raise LogError(f"angle sample {k + 1} (column {header[ai]!r}) is {theta[k]:.6g} rad, beyond "
+                       "+-pi: not a swing angle (a column in degrees is named *_deg)")
     keep = ~np.isnan(theta)
     if x is not None:
         # a gap in the trolley column: the last known value holds (a drive log's convention)
