@@ -179,6 +179,76 @@ def test_a_damaged_part_is_recomputed_not_trusted(tmp_path):
     assert summary["computed_chunks"] == 4 and summary["reused_chunks"] == 0
 
 
+def test_a_part_copied_over_another_is_recomputed_not_trusted(tmp_path, monkeypatch):
+    # same row count, valid Parquet, other points: only its chunk fingerprint tells
+    pytest.importorskip("pyarrow")
+    import antisway.sweep as sw
+
+    spec = _spec(8)  # 6 chunks of 8 points
+    out = tmp_path / "run"
+
+    def stop_after_two(k, seen=[]):
+        seen.append(k)
+        if len(seen) == 2:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        run_sweep(spec, out, on_chunk=stop_after_two)
+    parts = out / "parts"
+    (parts / "part-000001.parquet").write_bytes((parts / "part-000000.parquet").read_bytes())
+    computed = []
+    real = sw.evaluate_chunk
+    monkeypatch.setattr(sw, "evaluate_chunk", lambda task: computed.append(task[1].start) or real(task))
+    summary = run_sweep(spec, out, resume=True)
+    assert sorted(computed) == [8, 16, 24, 32, 40] and summary["reused_chunks"] == 1
+    rows = _read(out)
+    assert rows["index"] == list(range(spec.n_points))  # no point lost, none twice
+
+
+def test_pool_workers_exit_when_their_parent_is_killed(tmp_path):
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    script = tmp_path / "parent.py"
+    script.write_text(
+        "import time\n"
+        "from antisway.executors import ProcessExecutor\n"
+        "if __name__ == '__main__':\n"
+        "    ex = ProcessExecutor(2)\n"
+        "    [f.result() for f in [ex.submit(time.sleep, 0.5) for _ in range(2)]]\n"
+        "    print(' '.join(str(p) for p in ex._pool._processes), flush=True)\n"
+        "    time.sleep(600)\n")
+    parent = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE, text=True)
+    workers = [int(p) for p in parent.stdout.readline().split()]
+    assert len(workers) == 2
+    parent.send_signal(signal.SIGKILL)
+    parent.wait()
+    deadline = time.monotonic() + 20.0
+    alive = workers
+    while alive and time.monotonic() < deadline:
+        time.sleep(0.2)
+        alive = [w for w in workers if _alive(w)]
+    assert not alive, f"workers {alive} outlived their parent"
+
+
+def _alive(pid):
+    import os
+    try:
+        with open(f"/proc/{pid}/stat") as fh:
+            return fh.read().split(")")[-1].split()[0] != "Z"
+    except FileNotFoundError:
+        return False
+    except OSError:  # pragma: no cover - not Linux
+        try:
+            os.kill(pid, 0)
+        except ProcessLookupError:
+            return False
+        return True
+
+
 def test_resume_refuses_another_sweep_and_an_occupied_directory_is_kept(tmp_path):
     pytest.importorskip("pyarrow")
     out = tmp_path / "run"
@@ -222,7 +292,7 @@ def test_bad_sweep_sections_are_refused_naming_the_key(line, message):
 
 def test_a_move_too_violent_for_the_rope_is_reported_not_scored():
     text = (SMALL % 5).replace("rope = {min = 3.0, max = 9.0, count = 3}", "rope = [0.2]")
-    text = text.replace("a_max = 0.4", "a_max = 30.0").replace("v_max = 0.8", "v_max = 20.0")
+    text = text.replace("a_max = 0.4", "a_max = 20.0").replace("v_max = 0.8", "v_max = 20.0")
     spec = parse_spec(text)
     row = evaluate_point(spec, 0)
     assert row["error"] and row["residual_max_deg"] is None

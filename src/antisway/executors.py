@@ -22,6 +22,8 @@ import abc
 import multiprocessing
 import os
 import sys
+import threading
+import time
 from concurrent.futures import Future, ProcessPoolExecutor, as_completed
 from typing import Callable, Iterable, Iterator, Sequence
 
@@ -166,7 +168,7 @@ class ProcessExecutor(Executor):
         self.workers = count("workers", workers if workers is not None else _cores(), 1, 1024)
         self._pool = ProcessPoolExecutor(self.workers,
                                          mp_context=multiprocessing.get_context("spawn"),
-                                         initializer=_single_threaded)
+                                         initializer=_worker_start, initargs=(os.getpid(),))
 
     def submit(self, fn, *args):
         return self._pool.submit(fn, *args)
@@ -313,6 +315,24 @@ def _single_threaded():
     os.environ["NUMBA_NUM_THREADS"] = "1"
     if "numba" in sys.modules:
         sys.modules["numba"].set_num_threads(1)
+
+
+#: How often a worker checks that the process that started it is alive, s.
+PARENT_POLL = 0.5
+
+
+def _worker_start(parent: int):
+    """A pool worker's start: single-threaded kernels, and an exit when its parent dies (a
+    ``kill -9`` of the parent would otherwise leave it blocked on the pool's pipe)."""
+    _single_threaded()
+    threading.Thread(target=_exit_with_parent, args=(parent,), daemon=True,
+                     name="antisway-parent-watch").start()
+
+
+def _exit_with_parent(parent: int):
+    while os.getppid() == parent:
+        time.sleep(PARENT_POLL)
+    os._exit(1)
 
 
 def run_all(fn: Callable, tasks: Iterable, executor: Executor | None = None,

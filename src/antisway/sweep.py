@@ -43,7 +43,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .config import MAX_LENGTH, ConfigError, number, parse, tomllib
+from .config import MAX_LENGTH, SPEED_RANGE, ConfigError, number, parse, toml_data
 from .constants import MAX_MASS
 from .executors import LocalExecutor, chunks, sample_rng
 from .files import MAX_CRANE_FILE, atomic_path, read_limited, write_json
@@ -177,7 +177,7 @@ def parse_spec(text: str) -> SweepSpec:
     """
 
     cf = parse(text)
-    data = tomllib.loads(text)
+    data = toml_data(text)
     if "sweep" not in data:
         raise ConfigError("the crane file has no [sweep] section (see antisway.sweep)")
     sec = data["sweep"]
@@ -195,7 +195,7 @@ def parse_spec(text: str) -> SweepSpec:
         "hook_mass": _values("hook_mass", sec.get("hook_mass", fields.get(
             "hook_mass", _default(cf.plant_type.fields.get("hook_mass")))), 0, MAX_MASS, "kg"),
         "travel": _values("travel", sec.get("travel", cf.travel), 0, 1e4, "m"),
-        "speed": _values("speed", sec.get("speed", cf.v_max), 0, 100, "m/s"),
+        "speed": _values("speed", sec.get("speed", cf.v_max), 0, SPEED_RANGE[1], "m/s"),
         "spread": _values("spread", sec.get("spread", 0.0), 0, 0.5, ""),
     }
     for key in ("rope", "payload", "travel", "speed"):
@@ -378,31 +378,53 @@ def _part_name(k: int) -> str:
     return f"part-{k:06d}.parquet"
 
 
-def _write_table(columns: dict, path: Path) -> None:
+#: The key of a part file's metadata that holds its chunk's fingerprint.
+CHUNK_KEY = b"antisway.chunk"
+
+
+def chunk_fingerprint(spec: SweepSpec, points: range) -> str:
+    """What one part file must hold: the sweep's fingerprint and the chunk's point indices.
+
+    Parameters
+    ----------
+    spec : SweepSpec
+    points : range
+        The chunk's point indices.
+
+    Returns
+    -------
+    str
+        A SHA-256 hex digest.
+    """
+    return hashlib.sha256(f"{spec.fingerprint()}:{points.start}:{points.stop}".encode()).hexdigest()
+
+
+def _write_table(columns: dict, path: Path, fingerprint: str) -> None:
     import pyarrow as pa  # pyarrow: optional extra
     import pyarrow.parquet as pq  # pyarrow: optional extra
 
 
-    table = pa.table(columns, schema=_schema())
+    table = pa.table(columns, schema=_schema().with_metadata({CHUNK_KEY: fingerprint.encode()}))
     with atomic_path(path) as tmp:
         pq.write_table(table, tmp)
 
 
 def _finished_parts(parts: Path, spec: SweepSpec) -> set[int]:
-    """Chunks whose part file is complete (readable, with every row)."""
+    """Chunks whose part file is complete: readable, with every row, and its fingerprint
+    that of this sweep's chunk (a part copied over another is recomputed)."""
     import pyarrow.parquet as pq  # pyarrow: optional extra
 
     done = set()
-    for k in range(spec.n_chunks):
+    for k, points in enumerate(chunks(spec.n_points, spec.chunk)):
         path = parts / _part_name(k)
         if not path.is_file():
             continue
-        expected = min(spec.chunk, spec.n_points - k * spec.chunk)
         try:
-            rows = pq.read_metadata(path).num_rows
+            meta = pq.read_metadata(path)
+            mark = (meta.metadata or {}).get(CHUNK_KEY, b"").decode()
         except Exception:  # a damaged part is recomputed  # noqa: BLE001
             continue
-        if rows == expected:
+        if meta.num_rows == len(points) and mark == chunk_fingerprint(spec, points):
             done.add(k)
     return done
 
@@ -475,7 +497,7 @@ def run_sweep(spec: SweepSpec, out, executor=None, resume: bool = False, force: 
     if progress is not None:
         progress(finished, len(ranges))
     for j, columns in executor.imap_unordered(evaluate_chunk, [(spec, ranges[k]) for k in todo]):
-        _write_table(columns, parts / _part_name(todo[j]))
+        _write_table(columns, parts / _part_name(todo[j]), chunk_fingerprint(spec, ranges[todo[j]]))
         finished += 1
         if progress is not None:
             progress(finished, len(ranges))
@@ -494,7 +516,8 @@ def _combine(spec: SweepSpec, out: Path, parts: Path) -> dict:
     import pyarrow.parquet as pq  # pyarrow: optional extra
 
 
-    tables = [pq.read_table(parts / _part_name(k), schema=_schema()) for k in range(spec.n_chunks)]
+    tables = [pq.read_table(parts / _part_name(k)).replace_schema_metadata(None).cast(_schema())
+              for k in range(spec.n_chunks)]
     table = pa.concat_tables(tables)
     with atomic_path(out / "sweep.parquet") as tmp:
         pq.write_table(table, tmp)
