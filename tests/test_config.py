@@ -42,7 +42,7 @@ def test_defaults_and_values():
 
 @pytest.mark.parametrize("edit, match", [
     (("rope_length = 10.0", "rope_lenght = 10.0"), "unknown key crane.rope_lenght"),
-    (("rope_length = 10.0", "rope_length = -1"), r"crane.rope_length must lie in \(0"),
+    (("rope_length = 10.0", "rope_length = -1"), r"crane.rope_length must lie in \[0.001, 10000.0\] m"),
     (("rope_length = 10.0", 'rope_length = "long"'), "crane.rope_length must be a number"),
     (("rope_length = 10.0", "rope_length = { min = 5, max = 2 }"), "max must be >= min"),
     (('type = "slender"', 'type = "rod"'), "payload.type must be"),

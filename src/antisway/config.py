@@ -51,23 +51,48 @@ except ModuleNotFoundError:  # pragma: no cover - Python 3.10
     import tomli as tomllib
 
 
-from .constants import LENGTH_RANGE, MAX_MASS, STANDARD_GRAVITY
+import numpy as np
+
+from .constants import LENGTH_RANGE, MAX_MASS, OMEGA_RANGE, STANDARD_GRAVITY
 from .files import MAX_CRANE_FILE, read_limited
 from .plants import PLANTS, build_plant
 from .plants.registry import LINK_KEYS, REQUIRED
 from .shapers import FAMILIES
 
 __all__ = ["MAX_LENGTH", "ConfigError", "number", "CraneFile", "SECTIONS", "parse", "payload_keys",
-           "MAX_LINKS", "load"]
+           "MAX_LINKS", "load", "toml_data", "nesting_depth", "run_duration", "check_run_samples"]
 
 MAX_LENGTH = LENGTH_RANGE[1]
+#: Drive speeds (m/s) and accelerations (m/s^2) a crane file accepts, trolley, bridge and
+#: hoist: beyond them no crane drive exists, and their squares and ratios stay far inside
+#: floating point.
+SPEED_RANGE = (1e-3, 20.0)
+ACCEL_RANGE = (1e-3, 20.0)
+#: Gravity, m/s^2.
+GRAVITY_RANGE = (0.1, 100.0)
+#: Controller cycles, s.
+SAMPLE_TIME_RANGE = (1e-4, 1.0)
+#: The smallest residual swing a plan may be asked for, deg: a tenth of a milliradian's
+#: hundredth, below which the programme's constraints are rounding noise.
+MIN_TOLERANCE_DEG = 1e-3
+#: Most controller samples a simulation of the file's move may take (the move, its hoist
+#: and the settling window): the work a file asks for is bounded before it starts.
+MAX_RUN_SAMPLES = 100_000
+#: The settling window simulated after a move, s.
+SETTLE_WINDOW = 15.0
+#: Longest move a crane file may give, m.
+MAX_TRAVEL = 1e4
+#: Longest speed-loop lag, s.
+MAX_LAG = 5.0
+#: Deepest nesting of arrays and inline tables a crane file may use (the format needs 3).
+MAX_NESTING = 16
 
 
 class ConfigError(ValueError):
     """A crane file that cannot be used; the message names the key and what is allowed."""
 
 
-def number(key, value, lo=None, hi=None, lo_open=True, hi_open=False):
+def number(key, value, lo=None, hi=None, lo_open=True, hi_open=False, unit=""):
     """A crane-file number checked against its range.
 
     Parameters
@@ -80,6 +105,8 @@ def number(key, value, lo=None, hi=None, lo_open=True, hi_open=False):
         Range ends (None: unbounded).
     lo_open, hi_open : bool
         Whether each end is excluded.
+    unit : str
+        The file's unit of the number, for the message.
 
     Returns
     -------
@@ -99,8 +126,73 @@ def number(key, value, lo=None, hi=None, lo_open=True, hi_open=False):
         left = "(" if lo_open else "["
         right = ")" if hi_open else "]"
         rng = f"{left}{lo if lo is not None else '-inf'}, {hi if hi is not None else 'inf'}{right}"
-        raise ConfigError(f"{key} must lie in {rng} (got {value!r})")
+        raise ConfigError(f"{key} must lie in {rng}{' ' + unit if unit else ''} (got {value!r})")
     return v
+
+
+def nesting_depth(text: str) -> int:
+    """The deepest nesting of brackets and braces in a TOML text, outside strings and
+    comments (a table header such as ``[[payload.link]]`` counts as its brackets).
+
+    Parameters
+    ----------
+    text : str
+
+    Returns
+    -------
+    int
+    """
+    depth = deepest = i = 0
+    n = len(text)
+    while i < n:
+        c = text[i]
+        if c == "#":
+            j = text.find("\n", i)
+            i = n if j < 0 else j
+            continue
+        if c in "\"'":
+            quote = c * 3 if text.startswith(c * 3, i) else c
+            i += len(quote)
+            while i < n and not text.startswith(quote, i):
+                if c == '"' and text[i] == "\\":
+                    i += 1  # an escaped character in a basic string
+                elif len(quote) == 1 and text[i] == "\n":
+                    break  # an unterminated one-line string: tomllib reports it
+                i += 1
+            i += len(quote)
+            continue
+        if c in "[{":
+            depth += 1
+            deepest = max(deepest, depth)
+        elif c in "]}":
+            depth = max(depth - 1, 0)
+        i += 1
+    return deepest
+
+
+def _toml_text(text: str) -> str:
+    """The text tomllib may read: without a byte-order mark (some editors write one), and
+    refused if nested deeper than :data:`MAX_NESTING` (tomllib recurses on nesting)."""
+    text = text.removeprefix("\ufeff")
+    depth = nesting_depth(text)
+    if depth > MAX_NESTING:
+        raise ConfigError(f"the file nests arrays or inline tables {depth} deep; a crane file "
+                          f"uses at most {MAX_NESTING}")
+    return text
+
+
+def toml_data(text: str) -> dict:
+    """The tables of a crane file's TOML text (a byte-order mark dropped, nesting bounded).
+
+    Raises
+    ------
+    ConfigError
+        Nested too deep, or not valid TOML.
+    """
+    try:
+        return tomllib.loads(_toml_text(text))
+    except tomllib.TOMLDecodeError as err:
+        raise ConfigError(f"not valid TOML: {err}") from None
 
 
 def _table(key, value):
@@ -217,6 +309,55 @@ class CraneFile:
         return opts
 
     @property
+    def runway(self) -> tuple[float, float]:
+        """Where the trolley may go, m: ``[control] runway_min/max``, by default from 0 to
+        the reference move's end."""
+        ctl = dict(self.control or ())
+        return (float(ctl.get("runway_min", min(0.0, self.travel))),
+                float(ctl.get("runway_max", max(0.0, self.travel))))
+
+    def rope_in_range(self, rope, what: str = "rope") -> float:
+        """A rope length checked against the hoisting range (None: the nominal), m.
+
+        Raises
+        ------
+        ValueError
+            Not a finite length inside ``[rope_min, rope_max]``; the message names ``what``.
+        """
+        if rope is None:
+            return self.rope_nominal
+        l = float(rope)
+        if not (math.isfinite(l) and self.rope_min - 1e-9 <= l <= self.rope_max + 1e-9):
+            raise ValueError(f"{what} must lie in the crane's rope range [{self.rope_min:g}, "
+                             f"{self.rope_max:g}] m (got {rope!r})")
+        return l
+
+    def target_in_runway(self, target, what: str = "target", start: float = 0.0) -> float:
+        """A move's travel from ``start`` checked as the drive's controller checks a target:
+        finite, not zero, its end on the runway, and a simulation of it within
+        :data:`MAX_RUN_SAMPLES` (None: the reference move ``[drive] travel``), m.
+
+        Raises
+        ------
+        ValueError
+            The message names ``what`` and the allowed range.
+        """
+        if target is None:
+            target, what = self.travel, "drive.travel"
+        d = float(target)
+        lo, hi = self.runway
+        if not (math.isfinite(d) and 0 < d <= MAX_TRAVEL):
+            raise ValueError(f"{what} must lie in (0, {MAX_TRAVEL:g}] m (got {target!r})")
+        if not lo - 1e-9 <= start <= hi + 1e-9:
+            raise ValueError(f"the trolley's start {start:g} m is off the runway [{lo:g}, {hi:g}] m "
+                             "(control.runway_min/max)")
+        if not lo - 1e-9 <= start + d <= hi + 1e-9:
+            raise ValueError(f"{what} = {d:g} m ends at {start + d:g} m, off the runway "
+                             f"[{lo:g}, {hi:g}] m (control.runway_min/max)")
+        check_run_samples(self, d, what=f"the move of {what} = {d:g} m")
+        return d
+
+    @property
     def plant_type(self):
         """The rig's registry entry (:class:`antisway.plants.PlantType`)."""
         return PLANTS[self.payload]
@@ -294,10 +435,7 @@ def parse(text: str) -> CraneFile:
         wrong type or an out-of-range value.
     """
 
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as err:
-        raise ConfigError(f"not valid TOML: {err}") from None
+    data = toml_data(text)
     _no_unknown("file", data, SECTIONS)
     for sec, keys in SECTIONS.items():
         _no_unknown(sec, _table(sec, data.get(sec, {})), payload_keys() if sec == "payload" else keys)
@@ -309,13 +447,14 @@ def parse(text: str) -> CraneFile:
         _no_unknown("crane.rope_length", rope, ("min", "max"))
         if "min" not in rope or "max" not in rope:
             raise ConfigError("crane.rope_length as a table needs both min and max (m)")
-        lo = number("crane.rope_length.min", rope["min"], 0, MAX_LENGTH)
-        hi = number("crane.rope_length.max", rope["max"], 0, MAX_LENGTH)
+        lo = number("crane.rope_length.min", rope["min"], *LENGTH_RANGE, lo_open=False, unit="m")
+        hi = number("crane.rope_length.max", rope["max"], *LENGTH_RANGE, lo_open=False, unit="m")
         if hi < lo:
             raise ConfigError(f"crane.rope_length.max must be >= min (got min {lo!r}, max {hi!r})")
     else:
-        lo = hi = number("crane.rope_length", rope, 0, MAX_LENGTH)
-    g = number("crane.g", crane.get("g", STANDARD_GRAVITY), 0)
+        lo = hi = number("crane.rope_length", rope, *LENGTH_RANGE, lo_open=False, unit="m")
+    g = number("crane.g", crane.get("g", STANDARD_GRAVITY), *GRAVITY_RANGE, lo_open=False,
+               unit="m/s^2")
     name = crane.get("name", "")
     if not isinstance(name, str):
         raise ConfigError(f"crane.name must be a string (got {name!r})")
@@ -327,20 +466,22 @@ def parse(text: str) -> CraneFile:
     for key in ("v_max", "a_max"):
         if key not in drive:
             raise ConfigError(f"drive.{key} is required ({'m/s' if key == 'v_max' else 'm/s^2'})")
-    v_max = number("drive.v_max", drive["v_max"], 0)
-    a_max = number("drive.a_max", drive["a_max"], 0)
+    v_max = _speed("drive.v_max", drive["v_max"])
+    a_max = _accel("drive.a_max", drive["a_max"])
     if "travel" in drive and "travel_x" in drive:
         raise ConfigError("drive.travel and drive.travel_x are the same move: give one of them")
     travel_key = "travel_x" if "travel_x" in drive else "travel"
-    travel = number(f"drive.{travel_key}", drive.get(travel_key, 2 * v_max * v_max / a_max), 0)
-    travel_y = number("drive.travel_y", drive["travel_y"], 0) if "travel_y" in drive else None
+    travel = number(f"drive.{travel_key}", drive.get(travel_key, 2 * v_max * v_max / a_max), 0,
+                    MAX_TRAVEL, unit="m")
+    travel_y = number("drive.travel_y", drive["travel_y"], 0, MAX_TRAVEL, unit="m") \
+        if "travel_y" in drive else None
     for key in ("v_max_y", "a_max_y"):
         if key in drive and travel_y is None:
             raise ConfigError(f"drive.{key} needs drive.travel_y (the move's second axis)")
-    v_max_y = number("drive.v_max_y", drive.get("v_max_y", v_max), 0) if travel_y else None
-    a_max_y = number("drive.a_max_y", drive.get("a_max_y", a_max), 0) if travel_y else None
-    hoist_speed = number("drive.hoist_speed", drive["hoist_speed"], 0) if "hoist_speed" in drive else None
-    hoist_accel = number("drive.hoist_accel", drive["hoist_accel"], 0) if "hoist_accel" in drive else None
+    v_max_y = _speed("drive.v_max_y", drive.get("v_max_y", v_max)) if travel_y else None
+    a_max_y = _accel("drive.a_max_y", drive.get("a_max_y", a_max)) if travel_y else None
+    hoist_speed = _speed("drive.hoist_speed", drive["hoist_speed"]) if "hoist_speed" in drive else None
+    hoist_accel = _accel("drive.hoist_accel", drive["hoist_accel"]) if "hoist_accel" in drive else None
     during = drive.get("hoist_during_move", False)
     if not isinstance(during, bool):
         raise ConfigError(f"drive.hoist_during_move must be true or false (got {during!r})")
@@ -348,7 +489,7 @@ def parse(text: str) -> CraneFile:
     if during:
         if hoist_speed is None or hoist_accel is None:
             raise ConfigError("drive.hoist_during_move needs drive.hoist_speed and drive.hoist_accel")
-        hoist_move = tuple(number(f"drive.{k}", drive.get(k, default), 0, MAX_LENGTH)
+        hoist_move = tuple(number(f"drive.{k}", drive.get(k, default), 0, MAX_LENGTH, unit="m")
                            for k, default in (("hoist_start_length", hi), ("hoist_end_length", lo)))
         for k, v in zip(("hoist_start_length", "hoist_end_length"), hoist_move):
             if not lo - 1e-12 <= v <= hi + 1e-12:
@@ -370,14 +511,16 @@ def parse(text: str) -> CraneFile:
     vtol = number("design.vtol", design.get("vtol", 0.05), 0, 1, hi_open=True)
     unc = _table("design.uncertainty", design.get("uncertainty", {}))
     _no_unknown("design.uncertainty", unc, ("rope", "payload"))
-    ru = number("design.uncertainty.rope", unc.get("rope", 0.1), 0, 0.5, lo_open=False)
-    pu = number("design.uncertainty.payload", unc.get("payload", 0.1), 0, 0.5, lo_open=False)
+    ru = number("design.uncertainty.rope", unc.get("rope", 0.1), 0, 0.5, lo_open=False, hi_open=True)
+    pu = number("design.uncertainty.payload", unc.get("payload", 0.1), 0, 0.5, lo_open=False,
+                hi_open=True)
     prune = number("design.prune", design.get("prune", 1e-3), 0, 0.1, lo_open=False)
 
     ctl = data.get("controller", {})
     if "sample_time" not in ctl:
         raise ConfigError("controller.sample_time is required (s)")
-    dt = number("controller.sample_time", ctl["sample_time"], 0, 1.0)
+    dt = number("controller.sample_time", ctl["sample_time"], *SAMPLE_TIME_RANGE, lo_open=False,
+                unit="s")
     pts = ctl.get("table_points", 8)
     if isinstance(pts, bool) or not isinstance(pts, int) or not 2 <= pts <= 64:
         raise ConfigError(f"controller.table_points must be an integer in [2, 64] (got {pts!r})")
@@ -392,18 +535,15 @@ def parse(text: str) -> CraneFile:
     if "plan" in data:
         sec = data["plan"]
         plan = []
-        limits = {"tolerance_deg": (0, 10), "block_time": (0, 10), "jerk_max": (0, None),
-                  "max_duration": (0, None), "mass_spread": (0, 0.5), "zeta_max": (0, 0.3)}
         for key in sec:
-            lo_p, hi_p = limits[key]
-            box_axis = key in ("mass_spread", "zeta_max")  # 0 allowed: no spread
-            plan.append((key, number(f"plan.{key}", sec[key], lo_p, hi_p, lo_open=not box_axis,
-                                     hi_open=key != "zeta_max")))
+            lo_p, hi_p, lo_open, hi_open, unit = _PLAN_RANGES[key]
+            plan.append((key, number(f"plan.{key}", sec[key], lo_p, hi_p, lo_open=lo_open,
+                                     hi_open=hi_open, unit=unit)))
         plan = tuple(plan)
         if dict(plan).get("block_time", 0.1) < dt:
             raise ConfigError(f"plan.block_time must be >= controller.sample_time = {dt:g} s "
                               f"(got {dict(plan)['block_time']!r})")
-    lag = number("drive.lag", drive.get("lag", 0.0), 0, 5.0, lo_open=False)
+    lag = number("drive.lag", drive.get("lag", 0.0), 0, MAX_LAG, lo_open=False, unit="s")
     sensor = _choices_and_numbers("sensor", data.get("sensor"), _SENSOR_RANGES, _SENSOR_CHOICES)
     control = _choices_and_numbers("control", data.get("control"), _CONTROL_RANGES, _CONTROL_CHOICES)
     if sensor is not None and "period" in dict(sensor):
@@ -411,24 +551,114 @@ def parse(text: str) -> CraneFile:
         if abs(frames - round(frames)) > 1e-6 * max(frames, 1.0) or round(frames) < 1:
             raise ConfigError(f"sensor.period must be a whole number of controller.sample_time = "
                               f"{dt:g} s (got {dict(sensor)['period']!r})")
-    return CraneFile(lo, hi, kind, fields, g, v_max, a_max, travel, shaper, zeta, vtol, ru, pu,
-                     prune, dt, pts, name, factors, hoist_speed, hoist_accel, plan, travel_y,
-                     v_max_y, a_max_y, hoist_move, _log_section(data.get("log")), lag, sensor,
-                     control)
+    if control is not None:
+        given = dict(control)
+        r_lo = given.get("runway_min", min(0.0, travel))
+        r_hi = given.get("runway_max", max(0.0, travel))
+        if not r_lo < r_hi:
+            raise ConfigError(f"control.runway_min must be < control.runway_max (got runway "
+                              f"[{r_lo:g}, {r_hi:g}] m)")
+    cf = CraneFile(lo, hi, kind, fields, g, v_max, a_max, travel, shaper, zeta, vtol, ru, pu,
+                   prune, dt, pts, name, factors, hoist_speed, hoist_accel, plan, travel_y,
+                   v_max_y, a_max_y, hoist_move, _log_section(data.get("log")), lag, sensor,
+                   control)
+    _check_modes(cf)
+    try:
+        check_run_samples(cf, travel, hoist_move, f"the move of drive.{travel_key} = {travel:g} m")
+    except ValueError as err:
+        raise ConfigError(str(err)) from None
+    return cf
 
 
-#: The numbers of ``[sensor]``: (low, high, low end open); units in the README.
-_SENSOR_RANGES = {"noise": (0.0, 1.0, False), "quantum": (0.0, 0.1, False),
-                  "period": (0.0, 10.0, True), "latency": (0.0, 2.0, False),
-                  "dropout": (0.0, 0.999, False), "trolley_noise": (0.0, 0.1, False),
-                  "trolley_quantum": (0.0, 0.1, False), "rope_quantum": (0.0, 0.1, False)}
+def _speed(key, value):
+    return number(key, value, *SPEED_RANGE, lo_open=False, unit="m/s")
+
+
+def _accel(key, value):
+    return number(key, value, *ACCEL_RANGE, lo_open=False, unit="m/s^2")
+
+
+def _check_modes(cf):
+    """The rig's swing frequencies over the rope range must be ones a shaper is designed for."""
+    for rope in (cf.rope_min, cf.rope_max):
+        w = np.asarray(cf.crane(rope).natural_frequencies(), dtype=float).ravel()
+        if not np.all(np.isfinite(w)) or w.min() < OMEGA_RANGE[0] or w.max() > OMEGA_RANGE[1]:
+            raise ConfigError(
+                f"the rig's swing frequencies at rope length {rope:g} m span "
+                f"{w.min():.4g}-{w.max():.4g} rad/s, outside the {OMEGA_RANGE[0]:g}-"
+                f"{OMEGA_RANGE[1]:g} rad/s antisway designs for: change crane.rope_length, "
+                "crane.g or the payload's lengths")
+
+
+def run_duration(cf, distance, hoist=None) -> float:
+    """How long a simulation of a move of ``distance`` lasts: the rigid-body move at the
+    trolley's limits, the hoist, one period of the slowest mode per shaper impulse span,
+    the drive's lag settling and the settling window.
+
+    Parameters
+    ----------
+    cf : CraneFile
+    distance : float
+        Travel, m.
+    hoist : (float, float), optional
+        Rope start and end lengths hoisted during the move, m.
+
+    Returns
+    -------
+    float
+        Seconds.
+    """
+    d = abs(float(distance))
+    v, a = cf.v_max, cf.a_max
+    move = d / v + v / a if d >= v * v / a else 2.0 * math.sqrt(d / a)
+    if hoist is not None and cf.hoist_speed and cf.hoist_accel:
+        hv, ha = cf.hoist_speed, cf.hoist_accel
+        h = abs(hoist[1] - hoist[0])
+        move = max(move, h / hv + hv / ha if h >= hv * hv / ha else 2.0 * math.sqrt(h / ha))
+    slowest = 2.0 * math.pi / float(np.min(cf.crane(cf.rope_max).natural_frequencies()))
+    return move + 2.0 * slowest + 10.0 * cf.drive_lag + SETTLE_WINDOW
+
+
+def check_run_samples(cf, distance, hoist=None, what="the move"):
+    """Refuse a simulation of more than :data:`MAX_RUN_SAMPLES` controller samples.
+
+    Raises
+    ------
+    ValueError
+        The one line names what to change.
+    """
+    n = run_duration(cf, distance, hoist) / cf.sample_time
+    if n > MAX_RUN_SAMPLES:
+        raise ValueError(
+            f"{what} and its settling take about {n * cf.sample_time:.4g} s = {n:.3g} samples of "
+            f"controller.sample_time = {cf.sample_time:g} s, more than {MAX_RUN_SAMPLES} a run "
+            f"may simulate: raise controller.sample_time, drive.a_max or drive.v_max, or "
+            f"shorten the move")
+
+
+#: The numbers of ``[plan]``: (low, high, low end open, high end open, unit).
+_PLAN_RANGES = {"tolerance_deg": (MIN_TOLERANCE_DEG, 10.0, False, True, "deg"),
+                "block_time": (1e-4, 10.0, False, True, "s"),
+                "jerk_max": (1e-3, 1e4, False, False, "m/s^3"),
+                "max_duration": (0.0, 1e4, True, False, "s"),
+                "mass_spread": (0.0, 0.5, False, True, ""), "zeta_max": (0.0, 0.3, False, False, "")}
+#: The numbers of ``[sensor]``: (low, high, low end open, unit).
+_SENSOR_RANGES = {"noise": (0.0, 1.0, False, "m or rad"), "quantum": (0.0, 0.1, False, "m or rad"),
+                  "period": (0.0, 10.0, True, "s"), "latency": (0.0, 2.0, False, "s"),
+                  "dropout": (0.0, 0.999, False, ""), "trolley_noise": (0.0, 0.1, False, "m"),
+                  "trolley_quantum": (0.0, 0.1, False, "m"), "rope_quantum": (0.0, 0.1, False, "m")}
 _SENSOR_CHOICES = {"kind": ("offset", "angle", "none"), "point": ("hook", "top", "centre")}
 #: The numbers of ``[control]``.
-_CONTROL_RANGES = {"plan_tolerance_deg": (0.0, 10.0, True), "load_m": (0.0, 100.0, True), "load_speed_m_s": (0.0, 100.0, True),
-                   "link_rate": (0.0, 100.0, True), "force_rate_n": (0.0, 1e9, True),
-                   "model_accel": (0.0, 100.0, True), "drive_accel": (0.0, 100.0, True),
-                   "table_points": (2, 64, False), "runway_min": (-1e5, 1e5, False),
-                   "runway_max": (-1e5, 1e5, False)}
+#: The weights are Bryson scales (their inverse squares weigh the cost): the low ends keep
+#: the Riccati equation's weights inside 1e12 of each other.
+_CONTROL_RANGES = {"plan_tolerance_deg": (MIN_TOLERANCE_DEG, 10.0, False, "deg"),
+                   "load_m": (1e-4, 100.0, False, "m"), "load_speed_m_s": (1e-4, 100.0, False, "m/s"),
+                   "link_rate": (1e-4, 100.0, False, "rad/s"),
+                   "force_rate_n": (1e-3, 1e9, False, "N/s^0.5"),
+                   "model_accel": (1e-6, 100.0, False, "rad/s^2"),
+                   "drive_accel": (1e-6, 100.0, False, "m/s^2"),
+                   "table_points": (2, 64, False, ""), "runway_min": (-1e5, 1e5, False, "m"),
+                   "runway_max": (-1e5, 1e5, False, "m")}
 _CONTROL_CHOICES = {"mode": ("both", "feedback", "feedforward"),
                     "feedforward": ("plan", "shaper"), "controller": ("lqr", "mpc"),
                     "rope_source": ("planned", "measured")}
@@ -446,10 +676,10 @@ def _choices_and_numbers(section, sec, ranges, choices):
                                   f"{', '.join(repr(c) for c in choices[key])} (got {value!r})")
             out.append((key, value))
         else:
-            lo, hi, lo_open = ranges[key]
+            lo, hi, lo_open, unit = ranges[key]
             if key == "table_points" and (isinstance(value, bool) or not isinstance(value, int)):
                 raise ConfigError(f"{section}.{key} must be an integer in [{lo}, {hi}] (got {value!r})")
-            out.append((key, number(f"{section}.{key}", value, lo, hi, lo_open=lo_open)))
+            out.append((key, number(f"{section}.{key}", value, lo, hi, lo_open=lo_open, unit=unit)))
     return tuple(out)
 
 

@@ -542,6 +542,8 @@ def cruise_move(distance, v_max, a_max, jerk_max, rmap, pm, tol, h, dt, n_dirs, 
     """
     ramp_time = v_max / a_max if jerk_max is None else SCurveMove.ramp(v_max, a_max, jerk_max)[0]
     n0 = max(2, int(np.ceil(ramp_time / h - 1e-9)))
+    if n0 > n_max:  # no ramp to full speed fits the programme
+        return None
     results = {}
 
     def total(N):

@@ -38,6 +38,11 @@ def _finite(v):
 
 def cmd_control(args) -> int:
     cf = load(args.config)
+    # the drive's controller's checks, with the flags' names
+    cf.rope_in_range(args.rope, "--rope")
+    cf.target_in_runway(args.target, "--target")
+    if args.hoist_to is not None:
+        cf.rope_in_range(args.hoist_to, "--hoist-to")
     if args.out:
         check_target(args.out, args.force)
     sc = scenario(cf, target=args.target, rope=args.rope, hoist_to=args.hoist_to,

@@ -22,14 +22,14 @@ def _hoist(args, cf, crane):
     if cf.hoist_speed is None or cf.hoist_accel is None:
         raise UsageError("antisway plan: --hoist-to needs drive.hoist_speed and drive.hoist_accel "
                          "in the crane file")
-    return HoistMove.from_limits(float(crane.rope_length), args.hoist_to, cf.hoist_speed,
-                                 cf.hoist_accel)
+    end = cf.rope_in_range(args.hoist_to, "--hoist-to")
+    return HoistMove.from_limits(float(crane.rope_length), end, cf.hoist_speed, cf.hoist_accel)
 
 
 def cmd_plan(args) -> int:
     cf = load(args.config)
-    crane = cf.crane(args.rope)
-    distance = cf.travel if args.distance is None else args.distance
+    crane = cf.crane(cf.rope_in_range(args.rope, "--rope"))
+    distance = cf.target_in_runway(args.distance, "--distance")
     hoist = _hoist(args, cf, crane)
     # while hoisting the rope length follows the hoist: only the payload spread applies
     spread = (0.0 if hoist else cf.rope_uncertainty, cf.payload_uncertainty)
@@ -78,8 +78,11 @@ def cmd_plan(args) -> int:
     if lag is not None:
         print(f"through the drive (set-points every {cf.sample_time:g} s, speed-loop lag "
               f"{lag['lag_s']:g} s): worst residual {lag['residual_deg']:.4f} deg over the box "
-              f"corners ({lag['exact_residual_deg']:.4f} deg with the exact acceleration), the "
-              f"trolley at the target {lag['arrival_delay_s']:.2f} s after the plan's end")
+              f"corners ({lag['exact_residual_deg']:.4f} deg with the exact acceleration), " +
+              ("the trolley not within 1 mm of the target by the window's end"
+               if lag["arrival_delay_s"] is None else
+               f"the trolley within 1 mm of the target {abs(lag['arrival_delay_s']):.2f} s "
+               f"{'after' if lag['arrival_delay_s'] >= 0 else 'before'} the plan's end"))
     if rows:
         print(f"shaped moves (EI and robust designed for vtol = {100 * vtol:.2f} % of the unshaped "
               f"residual, the same {np.degrees(p.tolerance):g} deg):")

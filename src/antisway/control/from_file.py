@@ -112,21 +112,23 @@ def through_drive(cf, crane, command, spread=(0.0, 0.0), window: float = 30.0) -
     spread : (float, float)
         Rope and payload half-widths of the box.
     window : float
-        Residual window after the move, s.
+        Residual window after the move, s (at least twelve lags, which a first-order lag
+        needs to close a full-speed lag's distance to 1 mm).
 
     Returns
     -------
     dict
         ``lag_s``; ``residual_deg`` and ``exact_residual_deg`` (worst over the box, through
         the drive and with the exact acceleration); ``arrival_delay_s`` (when the trolley
-        comes within 1 mm of the target for good, after the command's end).
+        comes within 1 mm of the target for good, after the command's end; None if it is not
+        there by the window's end).
     """
     corners = BOX_CORNERS if any(spread) else BOX_CORNERS[:1]
     rf = np.array([1.0 + a * spread[0] for a, _ in corners])
     pf = np.array([1.0 + b * spread[1] for _, b in corners])
     plants = crane.scaled(rf, pf)
     drive = drive_of(cf)
-    t_end = command.end_time + window
+    t_end = command.end_time + max(window, 12.0 * cf.drive_lag)
     out = {"lag_s": drive.lag}
     for key, d in (("residual_deg", drive), ("exact_residual_deg", Drive(cf.v_max, cf.a_max, 0.0))):
         # the feedforward alone: its design's one rope length is never used for feedback
@@ -138,8 +140,11 @@ def through_drive(cf, crane, command, spread=(0.0, 0.0), window: float = 30.0) -
         out[key] = float(np.degrees(np.abs(r.theta3[:, tail]).max()))
         if d is drive:
             off = np.abs(r.trolley[0] - command.final_position) > 1e-3
-            last = r.time[np.flatnonzero(off)[-1] + 1] if off.any() else 0.0
-            out["arrival_delay_s"] = float(last - command.end_time)
+            if off[-1]:
+                out["arrival_delay_s"] = None
+            else:
+                last = r.time[np.flatnonzero(off)[-1] + 1] if off.any() else command.end_time
+                out["arrival_delay_s"] = float(last - command.end_time)
     return out
 
 
@@ -185,24 +190,15 @@ def scenario(cf, *, target=None, rope=None, hoist_to=None, gust=None, sensor=Non
     mode = ctl.get("mode", "both") if mode is None else mode
     if t_end is not None and not (math.isfinite(t_end) and 0 < t_end <= MAX_RUN_TIME):
         raise ValueError(f"t_end must lie in (0, {MAX_RUN_TIME:g}] s (got {t_end!r})")
-    rope = cf.rope_nominal if rope is None else float(rope)
-    if not math.isfinite(rope):
-        raise ValueError(f"rope must be a finite length in m (got {rope!r})")
-    if not cf.rope_min - 1e-9 <= rope <= cf.rope_max + 1e-9:
-        raise ValueError(f"rope must lie in the crane's rope range [{cf.rope_min:g}, "
-                         f"{cf.rope_max:g}] m (got {rope!r})")
-    distance = cf.travel if target is None else float(target)
-    if not (math.isfinite(distance) and 0 < distance <= 1e4):
-        raise ValueError(f"target must lie in (0, 10000] m (got {target!r})")
+    rope = cf.rope_in_range(rope)
+    distance = cf.target_in_runway(target)
     nominal = cf.crane(rope)
     if hoist is not None and hoist_to is not None:
         raise ValueError("give hoist or hoist_to, not both")
     if hoist_to is not None:
         if cf.hoist_speed is None or cf.hoist_accel is None:
             raise ValueError("--hoist-to needs drive.hoist_speed and drive.hoist_accel in the crane file")
-        if not cf.rope_min - 1e-9 <= hoist_to <= cf.rope_max + 1e-9:
-            raise ValueError(f"hoist_to must lie in the crane's rope range [{cf.rope_min:g}, "
-                             f"{cf.rope_max:g}] m (got {hoist_to!r})")
+        hoist_to = cf.rope_in_range(hoist_to, "hoist_to")
         hoist = HoistMove.from_limits(rope, hoist_to, cf.hoist_speed, cf.hoist_accel)
     spread = (0.0 if hoist else cf.rope_uncertainty, cf.payload_uncertainty)
     if command is None:
@@ -265,10 +261,7 @@ def runtime_design_of(cf, sensor: str | None = None, rope_source: str | None = N
         design = design_feedback(cf.crane, (cf.rope_min, cf.rope_max), drive_of(cf), sensors,
                                  cf.sample_time, weights_of(cf), int(ctl.get("table_points", 8)))
     modes = replace(following_modes(cf), weighting=False)  # a position stream: constant amplitudes
-    runway = (float(ctl.get("runway_min", min(0.0, cf.travel))),
-              float(ctl.get("runway_max", max(0.0, cf.travel))))
-    if not runway[0] < runway[1]:
-        raise ValueError(f"control.runway_min must be < control.runway_max (got {runway})")
+    runway = cf.runway
     hv = cf.hoist_speed or 0.0
     ha = cf.hoist_accel or 0.0
     if hv <= 0 or ha <= 0:
