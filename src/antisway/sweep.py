@@ -53,7 +53,8 @@ from .shapers import FAMILIES, Shaper, design_for_crane
 from .simulate import simulate_scores
 
 __all__ = ["AXES", "UNITS", "SWEEP_PHASE_STEP", "MAX_POINTS", "COLUMNS", "SweepSpec", "parse_spec",
-           "load_spec", "evaluate_point", "evaluate_chunk", "run_sweep"]
+           "require_parquet", "chunk_fingerprint", "load_spec", "evaluate_point", "evaluate_chunk",
+           "run_sweep"]
 
 #: The axes, in the order of the product (the last varies fastest).
 AXES = ("rope", "payload", "hook_mass", "travel", "speed", "shaper", "spread")
@@ -429,6 +430,21 @@ def _finished_parts(parts: Path, spec: SweepSpec) -> set[int]:
     return done
 
 
+def require_parquet() -> None:
+    """Refuse before any work when pyarrow, which writes the sweep's Parquet files, is
+    missing.
+
+    Raises
+    ------
+    ValueError
+        One line naming the extra to install.
+    """
+    try:
+        import pyarrow  # noqa: F401  (pyarrow: optional extra, checked before any work)
+    except ImportError:
+        raise ValueError("a sweep writes Parquet files: pip install 'antisway[sweep]'") from None
+
+
 def run_sweep(spec: SweepSpec, out, executor=None, resume: bool = False, force: bool = False,
               progress=None, on_chunk=None) -> dict:
     """Run a sweep into a directory, chunk by chunk (see the module docstring).
@@ -463,10 +479,7 @@ def run_sweep(spec: SweepSpec, out, executor=None, resume: bool = False, force: 
         ``resume``), or ``resume`` is asked for a different sweep.
     """
 
-    try:
-        import pyarrow  # noqa: F401  (pyarrow: optional extra, checked before any work)
-    except ImportError:
-        raise ValueError("a sweep writes Parquet files: pip install 'antisway[sweep]'") from None
+    require_parquet()
     out = Path(out)
     manifest = {"fingerprint": spec.fingerprint(), "spec": spec.describe(), "columns": COLUMNS}
     parts = out / "parts"

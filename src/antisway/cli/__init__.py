@@ -13,9 +13,14 @@ from ._common import Parser, UsageError
 
 GROUPS = (basic, study, controller, closed_loop, plan, sweep)
 
+#: The extra of ``pyproject.toml`` that installs each optional package.
+EXTRAS = {"pyarrow": "sweep", "dask": "dask", "distributed": "dask", "sphinx": "docs",
+          "numpydoc": "docs", "sphinx_gallery": "docs", "pandas": "docs"}
+
 
 def build_parser() -> Parser:
-    parser = Parser(prog="antisway", description="Feedforward anti-sway control for bridge cranes.")
+    parser = Parser(prog="antisway", description="Anti-sway control for cranes: models, shapers, "
+                    "planned moves, sway feedback and the controller for the drive.")
     parser.add_argument("--version", action="version", version=f"antisway {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=Parser)
     for group in GROUPS:
@@ -28,6 +33,14 @@ def main(argv=None) -> int:
     try:
         args = parser.parse_args(argv)
         return args.func(args)
+    except ModuleNotFoundError as err:  # an optional package this command needs
+        root = (err.name or "").split(".")[0]
+        extra = EXTRAS.get(root)
+        if extra is None:
+            raise
+        print(f"antisway: error: this needs the optional package {root!r}: "
+              f"pip install 'antisway[{extra}]'", file=sys.stderr)
+        return 2
     except (UsageError, ValueError) as err:
         msg = str(err).splitlines()[0] if str(err) else type(err).__name__
         if not msg.startswith("antisway"):

@@ -5,7 +5,7 @@ import json
 import sys
 
 from ..progress import progress_bar
-from ..sweep import load_spec, run_sweep
+from ..sweep import load_spec, require_parquet, run_sweep
 from ._common import add_executor_flags, executor_from
 
 __all__ = ["cmd_sweep", "register"]
@@ -13,6 +13,7 @@ __all__ = ["cmd_sweep", "register"]
 
 def cmd_sweep(args) -> int:
     spec = load_spec(args.config)
+    require_parquet()  # before the workers and the progress bar start
     with executor_from(args) as ex, progress_bar("sweep", spec.n_chunks, args.quiet) as bar:
         try:
             summary = run_sweep(spec, args.out, ex, resume=args.resume, force=args.force,

@@ -91,7 +91,7 @@ class MpcController(SwayController):
     def _solver(self, lane, p):
         s = self._solvers[lane].get(p)
         if s is None:
-            import osqp  # osqp: only when an MPC runs (the mpc extra)
+            import osqp  # osqp: imported only when an MPC runs
             import scipy.sparse as sparse  # scipy: OSQP takes sparse matrices
 
             H, _ = self._matrices(p)
