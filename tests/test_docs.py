@@ -121,3 +121,11 @@ def test_public_docstrings_have_numpydoc_sections(module_name):
         if codes & {"PR01", "RT01", "GL08"}:
             missing.append((qualname, sorted(codes & {"PR01", "RT01", "GL08"})))
     assert not missing, missing
+
+
+def test_the_export_guide_lists_every_status_bit_of_the_controller():
+    from antisway.control.runtime import RUNTIME_STATUS
+
+    text = (DOCS / "guide" / "export.rst").read_text()
+    rows = dict(re.findall(r"\* - ``([a-z_]+)``\n\s+- (\d+)", text))
+    assert {k: int(v) for k, v in rows.items()} == {k: v for k, v in RUNTIME_STATUS.items() if v}
