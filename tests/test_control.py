@@ -449,12 +449,12 @@ def test_through_drive_without_lag_is_the_exact_simulation():
     (["--t-end", "nan"], "t_end must lie in"),
     (["--t-end", "1e308"], "t_end must lie in"),
     (["--t-end", "2"], "t_end must be >= the move's end"),
-    (["--target", "nan"], "target must lie in"),
-    (["--target", "inf"], "target must lie in"),
-    (["--rope", "nan"], "rope must be a finite length"),
+    (["--target", "nan"], "--target must lie in"),
+    (["--target", "inf"], "--target must lie in"),
+    (["--rope", "nan"], "--rope must lie in the crane's rope range"),
     (["--gust", "nan,1,1,1"], "gust force must lie in"),
     (["--gust", "1000,inf,1,1"], "gust start must be >= 0"),
-    (["--hoist-to", "nan"], "hoist_to must lie in"),
+    (["--hoist-to", "nan"], "--hoist-to must lie in"),
     (["--seed", "-1"], "seed"),
 ])
 def test_cli_control_refuses_bad_numbers_in_one_line(tmp_path, capsys, args, message):
@@ -484,3 +484,38 @@ def test_a_drive_lag_never_adds_to_a_planned_moves_residual():
         w = crane.scaled(np.array([0.9, 1.1]), 1.0).natural_frequencies()[:, 0]
         gain = np.max(1.0 / np.sqrt(1.0 + (w * lag) ** 2))
         assert got["residual_deg"] <= got["exact_residual_deg"] * min(1.0, gain * 1.1)
+
+
+class _PerSample(SwayController):
+    """The feedforward stepped the way a feedback controller is: one sample per kernel call
+    (its mode is not "feedforward" between the steps, so the loop cannot run it ahead)."""
+
+    estimate = None
+
+    def step(self, trolley, rope, frame=None):
+        self.mode = "feedforward"
+        try:
+            return super().step(trolley, rope, frame)
+        finally:
+            self.mode = "stepped"
+
+
+def test_an_open_loop_feedforward_run_ahead_is_the_run_stepped_sample_by_sample():
+    # the whole run in one compiled call gives the bits of the per-sample loop: swing,
+    # trolley, sway frames (noise and dropouts), over a box, hoisting, in a gust, with lag
+    cf = parse(Path("examples/gantry-hoisting.toml").read_text())
+    from antisway.control.from_file import scenario
+
+    sc = scenario(cf, target=10.0, mode="feedforward", box=True, hoist_to=7.0,
+                  gust=(800.0, 5.0, 1.0, 2.0))
+    ff = sc.controller
+    stepped = _PerSample(ff.design, ff.reference, "feedforward")
+    stepped.mode = "stepped"
+    runs = [simulate_closed_loop(sc.plants, c, sc.t_end, hoist=sc.hoist, wind=sc.wind,
+                                 rope_error=sc.rope_error, seed=5) for c in (ff, stepped)]
+    a, b = runs
+    for key in ("angles", "theta3", "trolley", "commands"):
+        np.testing.assert_array_equal(getattr(a, key), getattr(b, key), err_msg=key)
+    for key in ("sway", "sway_true", "trolley"):
+        np.testing.assert_array_equal(a.measurements[key], b.measurements[key], err_msg=key)
+    assert np.isfinite(a.measurements["sway"]).sum() > 100  # frames were seen

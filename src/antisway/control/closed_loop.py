@@ -95,10 +95,18 @@ class ClosedLoopResponse:
         return self.trolley + self.load_offset
 
 
+def _sway_reading(sway, arms, theta, scale):
+    """What the sway sensor sees without noise (N,): the offset of its point (the rope's arm
+    scaled with the rope, ``scale`` (N,)), or the top link's angle."""
+    if sway.kind != "offset":
+        return theta[:, 0]
+    return np.sum(arms * np.sin(theta), axis=1) + (scale - 1.0) * arms[:, 0] * np.sin(theta[:, 0])
+
+
 def simulate_closed_loop(crane, controller: SwayController, t_end: float, *, target=None,
                          hoist=None, wind=None, sensors: Sensors | None = None,
                          drive: Drive | None = None, rope_error=1.0, seed: int = 0,
-                         outages=(), initial_state=None) -> ClosedLoopResponse:
+                         outages=(), initial_state=None, progress=None) -> ClosedLoopResponse:
     """Run ``controller`` on ``crane`` (a batch of lanes) from 0 to ``t_end`` s.
 
     Parameters
@@ -128,13 +136,15 @@ def simulate_closed_loop(crane, controller: SwayController, t_end: float, *, tar
         Times (s) when no sway frame gets through.
     initial_state : array_like, optional
         batch + (2 n_links,), rad and rad/s; default rest.
+    progress : callable, optional
+        ``progress(done, total)`` in lane-samples, about a hundred times over the run.
 
     Returns
     -------
     ClosedLoopResponse
     """
     from ..plants.kernel import links_tag  # numba
-    from .loop_kernel import advance_sample  # numba: compiled only when first used
+    from .loop_kernel import advance_run, advance_sample  # numba: compiled only when first used
 
     if not isinstance(controller, SwayController):
         raise ValueError(f"controller must be an antisway.control.SwayController "
@@ -212,29 +222,40 @@ def simulate_closed_loop(crane, controller: SwayController, t_end: float, *, tar
     r = np.zeros(N)
     controller.start(N, rope_read[:, 0])
     pending = {}
+    # an open-loop feedforward reads no measurement: its drive is known before the plant
+    # moves, so the plant runs afterwards, every sample in one compiled call
+    open_loop = controller.mode == "feedforward"
+    every = max(1, K // 100)
+    if open_loop:
+        alphas, betas = np.zeros((K - 1, N)), np.zeros((K - 1, N))
+        frames = []  # (capture sample, its noise draws, lost) of each frame
     with np.errstate(invalid="ignore", over="ignore"):
         for k in range(K):
             angles[:, :, k] = y[:, :n]
             rec["x"][:, k], rec["v"][:, k], rec["a"][:, k] = x, v, a
             m_x = quantise(x + sensors.trolley_noise * rng.standard_normal(N), sensors.trolley_quantum)
             m_l = quantise(rope_read[:, k], sensors.rope_quantum) * np.ones(N)
-            if sway is not None:
-                scale = rope_read[:, k] * rope_error / L0  # the rope's arm follows the rope
-                true = (np.sum(arms * np.sin(y[:, :n]), axis=1) + (scale - 1.0) * arms[:, 0]
-                        * np.sin(y[:, 0]) if sway.kind == "offset" else y[:, 0])
+            if sway is not None and not open_loop:
+                true = _sway_reading(sway, arms, y[:, :n], rope_read[:, k] * rope_error / L0)
                 rec["s_true"][:, k] = true
             else:
                 rec["s_true"][:, k] = np.nan
             if sway is not None and k % frame_every == 0:
-                val = quantise(true + sway.noise * rng.standard_normal(N), sway.quantum)
+                draws = rng.standard_normal(N)
                 lost = rng.random(N) < sway.dropout
                 if any(s <= time[k] < e for s, e in outages):
                     lost[:] = True
-                pending[k + delay] = (k, np.where(lost, np.nan, val))
+                if open_loop:
+                    frames.append((k, draws, lost))
+                else:
+                    val = quantise(true + sway.noise * draws, sway.quantum)
+                    pending[k + delay] = (k, np.where(lost, np.nan, val))
             frame = pending.pop(k, None)
             rec["m_x"][:, k], rec["m_l"][:, k] = m_x, m_l
             rec["m_s"][:, k] = frame[1] if frame is not None else np.nan
             r_new, st = controller.step(m_x, m_l, frame)
+            if progress is not None and (k % every == 0 or k == K - 1):
+                progress((k + 1) * N, K * N)
             status[:, k] = st
             est = getattr(controller, "estimate", None)
             if est is not None and controller.mode != "feedforward":
@@ -249,6 +270,9 @@ def simulate_closed_loop(crane, controller: SwayController, t_end: float, *, tar
                 break
             x, v, a, alpha, beta = drive.advance(x, v, a, r, r_new, dt)
             r = r_new
+            if open_loop:
+                alphas[k], betas[k] = alpha, beta
+                continue
             i0, i1 = first[k], first[k + 1]
             advance_sample(links_tag(n), params, y, np.ascontiguousarray(t0[i0:i1] - time[k]),
                            np.ascontiguousarray(h[i0:i1]), np.ascontiguousarray(alpha),
@@ -259,6 +283,30 @@ def simulate_closed_loop(crane, controller: SwayController, t_end: float, *, tar
                 raise ValueError(f"the closed loop left the model near t = {time[k + 1]:.3g} s "
                                  "(a link swung past horizontal): the controller is unstable "
                                  "on this plant")
+    if open_loop:
+        states = np.full((N, K, 2 * n), np.nan)
+        left = np.empty(N, np.int64)
+        steps = first[-1] if K > 1 else 0
+        sample_of = np.repeat(np.arange(K - 1), np.diff(first)).astype(np.int64)
+        advance_run(links_tag(n), params, y, np.ascontiguousarray(t0[:steps] - time[sample_of]),
+                    np.ascontiguousarray(h[:steps]), sample_of, alphas, betas, drive.lag,
+                    rope_error, np.ascontiguousarray(hoist_tab[:steps, :N_STAGES]),
+                    hoist is not None, np.ascontiguousarray(wind_tab[:steps, :N_STAGES]), RK_A,
+                    RK_B, C, states, left)
+        if np.any(left >= 0):
+            k = int(left[left >= 0].min())
+            raise ValueError(f"the closed loop left the model near t = {time[k]:.3g} s (a link "
+                             "swung past horizontal): the controller is unstable on this plant")
+        angles[:] = np.moveaxis(states[:, :, :n], 1, 2)
+        if sway is not None:
+            with np.errstate(invalid="ignore", over="ignore"):
+                for k in range(K):
+                    rec["s_true"][:, k] = _sway_reading(sway, arms, states[:, k, :n],
+                                                        rope_read[:, k] * rope_error / L0)
+                for j, draws, lost in frames:
+                    if j + delay < K:
+                        val = quantise(rec["s_true"][:, j] + sway.noise * draws, sway.quantum)
+                        rec["m_s"][:, j + delay] = np.where(lost, np.nan, val)
     theta3 = flat.payload_angle(*(angles[:, j] for j in range(n)),
                                 rope_length=(rope_read * rope_error[:, None]) if hoist is not None else None)
     rope_true = rope_read * rope_error[:, None]

@@ -14,7 +14,7 @@ from numba import njit, prange
 
 from ..plants.kernel import chain_accel, rk_stage_state
 
-__all__ = ["advance_sample"]
+__all__ = ["advance_sample", "advance_run"]
 
 
 @njit(cache=True, parallel=True)
@@ -63,3 +63,72 @@ def advance_sample(links, params, y, s0, h, alpha, beta, tau, rope_scale, hoist_
                     K[i, n + q] = acc[q]
             rk_stage_state(y[c], K, A, B, hs, n_st, n_st, ys)
             y[c, :] = ys
+
+
+@njit(cache=True, parallel=True)
+def advance_run(links, params, y, s0, h, sample_of, alpha, beta, tau, rope_scale, hoist_tab,
+                has_hoist, wind_tab, A, B, C, states, left):
+    """Advance ``y`` (N, 2n) over a whole run whose drive accelerations are known before it
+    starts (an open-loop feedforward): the steps of every sample in one call.
+
+    ``s0`` (S,) is each step's start from its sample's start, s; ``sample_of`` (S,) its
+    sample; ``alpha``, ``beta`` (K - 1, N) the drive's acceleration terms per sample (as in
+    :func:`advance_sample`). ``states`` (N, K, 2n) receives the state at each sample's
+    start; ``left`` (N,) the first sample at which a lane left the model (a link past
+    horizontal, or not finite), or -1. A lane that leaves stops there."""
+    n = len(links)
+    N = y.shape[0]
+    S = h.size
+    n_st = B.size
+    m = 2 * n
+    K = states.shape[1]
+    for c in prange(N):
+        P = params[c]
+        work = np.empty((4 * n + 2, n))
+        Kst = np.empty((n_st, m))
+        ys = np.empty(m)
+        th = np.empty(n)
+        om = np.empty(n)
+        acc = np.empty(n)
+        sc = rope_scale[c]
+        left[c] = -1
+        states[c, 0, :] = y[c]
+        for s in range(S):
+            k = sample_of[s]
+            hs = h[s]
+            for i in range(n_st):
+                rk_stage_state(y[c], Kst, A, B, hs, i, n_st, ys)
+                for q in range(n):
+                    th[q] = ys[q]
+                    om[q] = ys[n + q]
+                t = s0[s] + C[i] * hs
+                u = alpha[k, c]
+                if tau > 0.0:
+                    u += beta[k, c] * np.exp(-t / tau)
+                if has_hoist:
+                    l = sc * hoist_tab[s, i, 0]
+                    ld = sc * hoist_tab[s, i, 1]
+                    ldd = sc * hoist_tab[s, i, 2]
+                else:
+                    l = P[0]
+                    ld = 0.0
+                    ldd = 0.0
+                chain_accel(links, P, th, om, l, ld, ldd, u, wind_tab[s, i], work, acc)
+                for q in range(n):
+                    Kst[i, q] = om[q]
+                    Kst[i, n + q] = acc[q]
+            rk_stage_state(y[c], Kst, A, B, hs, n_st, n_st, ys)
+            y[c, :] = ys
+            if s == S - 1 or sample_of[s + 1] != k:  # the end of sample k
+                bad = False
+                for q in range(m):
+                    if not np.isfinite(ys[q]):
+                        bad = True
+                for q in range(n):
+                    if abs(ys[q]) >= 0.5 * np.pi:
+                        bad = True
+                if k + 1 < K:
+                    states[c, k + 1, :] = ys
+                if bad:
+                    left[c] = k + 1
+                    break
