@@ -10,6 +10,7 @@ from ..control.from_file import run, scenario
 from ..control.scores import SETTLE_TOLERANCE
 from ..files import check_target, transactional_dir, write_csv, write_json
 from ..plotting import closed_loop_figure, save
+from ..progress import progress_bar
 from ._common import UsageError
 
 __all__ = ["cmd_control", "register"]
@@ -32,6 +33,11 @@ def _gust(text):
     return tuple(parts)
 
 
+#: What each mode does, in words.
+MODE_WORDS = {"both": "feedforward and feedback", "feedback": "feedback alone",
+              "feedforward": "feedforward alone"}
+
+
 def _finite(v):
     return None if not np.isfinite(v) else float(v)
 
@@ -48,7 +54,10 @@ def cmd_control(args) -> int:
     sc = scenario(cf, target=args.target, rope=args.rope, hoist_to=args.hoist_to,
                   gust=_gust(args.gust), sensor=args.sensor, mode=args.mode, box=args.box,
                   t_end=args.t_end, engage=args.engage, controller=args.controller)
-    r, s = run(sc, seed=args.seed)
+    samples = int(np.ceil(sc.t_end / cf.sample_time - 1e-9)) + 1
+    with progress_bar("control (plant-samples)", len(sc.rope_error) * samples,
+                      args.quiet or args.json) as bar:
+        r, s = run(sc, seed=args.seed, progress=bar)
     lanes = [{"rope_factor": float(f), "payload_factor": float(p), **{k: _finite(s[k][i]) for k in FIELDS}}
              for i, (f, p) in enumerate(zip(sc.rope_error, np.asarray(sc.plants.links[-1].length)
                                             / float(np.asarray(cf.crane(args.rope).links[-1].length))))]
@@ -57,7 +66,8 @@ def cmd_control(args) -> int:
                      and np.all(np.abs(r.trolley_accel) <= cf.a_max * (1 + 1e-12)))
     report = {**worst, "target_m": r.target, "mode": sc.controller.mode,
               "controller": "mpc" if hasattr(sc.controller, "blocks") else "lqr",
-              "feedforward_end_s": sc.feedforward_end, "limits_held": limits_ok,
+              "feedforward_end_s": sc.feedforward_end, "disturbed_until_s": sc.disturbed_until,
+              "limits_held": limits_ok,
               "sensor": "none" if sc.controller.design.sensors.sway is None
               else sc.controller.design.sensors.sway.kind, "lanes": lanes}
     if args.out:
@@ -81,14 +91,24 @@ def cmd_control(args) -> int:
         print(json.dumps(report))
         return 0
 
-    def fmt(v, unit):
-        return "not settled" if v is None else f"{v:.3f} {unit}"
-    print(f"{cf.name or args.config}: {report['mode']} to {r.target:g} m, sensor {report['sensor']}, "
-          f"{len(lanes)} plant(s){' (box corners)' if args.box else ''}")
-    print(f"worst over the plants: settling to +-{1000 * SETTLE_TOLERANCE:g} mm "
-          f"{fmt(worst['settling_time_s'], 's')} after the move or the gust, cycle time "
-          f"{fmt(worst['cycle_time_s'], 's')}, load error {fmt(worst['load_error_m'], 'm')}, trolley "
-          f"error {fmt(worst['trolley_error_m'], 'm')}, residual {fmt(worst['residual_deg'], 'deg')}")
+    def at(v):
+        return "not within the run" if v is None else f"{v:8.2f} s"
+    plants = f"{len(lanes)} plant{'s' if len(lanes) > 1 else ''}" + (" (the box's corners)" if args.box else "")
+    print(f"{cf.name or args.config}: {MODE_WORDS[report['mode']]} to {r.target:g} m, "
+          f"{report['controller'].upper()} feedback, sway sensor {report['sensor']}, {plants}")
+    print("times from the run's start (t = 0), the worst plant; the JSON keys in brackets:")
+    def row(what, v, key):
+        return f"  {what:<36} {at(v)}  [{key}]"
+    print(row("the feedforward's move ends", sc.feedforward_end, "feedforward_end_s"))
+    print(row("the last disturbance (move, gust)", sc.disturbed_until, "disturbed_until_s"))
+    settle = worst["settling_time_s"]
+    after = "never" if settle is None else f"{settle:.2f} s"
+    print(row(f"the load within +-{1000 * SETTLE_TOLERANCE:g} mm for good", worst["cycle_time_s"],
+              "cycle_time_s") + f", {after} after the last disturbance [settling_time_s]")
+    print(row("the trolley's last move over 1 mm", worst["arrival_s"], "arrival_s"))
+    print(f"over the run's last 5 s: load error {worst['load_error_m']:.3f} m [load_error_m], trolley "
+          f"error {worst['trolley_error_m']:.3f} m [trolley_error_m], swing {worst['residual_deg']:.3f} "
+          f"deg [residual_deg]")
     print(f"peaks: speed {worst['peak_speed_m_s']:.4f} m/s (limit {cf.v_max:g}), accel "
           f"{worst['peak_accel_m_s2']:.4f} m/s^2 (limit {cf.a_max:g}); limits held: "
           f"{'yes' if limits_ok else 'NO'}")
@@ -121,4 +141,5 @@ def register(sub):
     p.add_argument("--force", action="store_true", help="replace a non-empty output directory")
     p.add_argument("--plot", metavar="F.png", help="draw the load error, swing and speeds")
     p.add_argument("--json", action="store_true", help="print the figures of merit as JSON")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_control)

@@ -35,9 +35,10 @@ def cmd_design(args) -> int:
         print(json.dumps(summary, indent=2))
         return 0
     sh = summary["shaper"]
-    print(f"{cf.name or args.config}: {sh['name']} shaper, {len(sh['times_s'])} impulses, "
-          f"added delay {summary['added_delay_s']:.3f} s, {len(summary['digital']['delays'])} taps "
-          f"at {cf.sample_time:g} s")
+    print(f"{cf.name or args.config}: {sh['name']} shaper of {len(sh['times_s'])} impulses; a "
+          f"shaped move arrives {summary['added_delay_s']:.3f} s later than the unshaped one "
+          f"(the added delay); as a digital filter, {len(summary['digital']['delays'])} taps "
+          f"(its non-zero coefficients, at whole {cf.sample_time:g} s samples of delay)")
     print(f"predicted residual swing of the full-speed move: nominal "
           f"{summary['nominal_residual_deg']:.4f} deg, worst case {summary['worst_residual_deg']:.4f} deg")
     if summary.get("diagonal"):
@@ -50,6 +51,8 @@ def cmd_design(args) -> int:
               f"peak command {r['peak_command_m_s']:.4f} m/s, move {r['move_time_s']:.2f} s")
     if args.out:
         print(f"design report: {args.out}/design.md")
+    else:
+        print("(--out DIR writes the design report: impulses, predictions, sensitivity curve)")
     return 0
 
 
@@ -60,13 +63,15 @@ def cmd_export(args) -> int:
         facts = export_c(cf, tmp)
         if rd is not None:
             facts["files"] += export_control(rd, tmp, cf.name or "a crane")
-    print(f"wrote {', '.join(facts['files'])} to {args.out}/ ({facts['taps']} taps, "
-          f"{facts['table_points']}-point rope table, history {facts['history']} samples)")
+    print(f"wrote {', '.join(facts['files'])} to {args.out}/ (a shaper of {facts['taps']} taps, "
+          f"tabulated at {facts['table_points']} rope lengths; {facts['history']} samples of "
+          f"command history)")
     if rd is not None:
         print(f"runtime controller: {rd.design.ropes.size}-point feedback table over "
               f"{rd.rope_range[0]:g}-{rd.rope_range[1]:g} m, runway {rd.runway[0]:g}-{rd.runway[1]:g} m, "
               f"{'sway sensor' if rd.design.sensors.sway is not None else 'encoders only'}; "
-              f"profile limits / {rd.speed_factor:.3f} while hoisting")
+              f"while the hoist moves, the trolley's profile keeps to 1/{rd.speed_factor:.3f} of "
+              f"v_max and 1/{rd.accel_factor:.3f} of a_max (room for the rope-following shaper)")
     return 0
 
 

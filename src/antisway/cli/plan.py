@@ -63,9 +63,11 @@ def cmd_plan(args) -> int:
         print(f"box from the model to the corrected crane (frequencies x "
               f"{', '.join(f'{c:g}' for c in opts['correction'])}: rope x {lengths[0]:.4f}, "
               f"payload x {lengths[1]:.4f})")
+    shorter = ("no move one block shorter meets the tolerance" if p.shorter_infeasible else
+               "a move one block shorter was not ruled out")
     print(f"planned move: {p.duration:.3f} s ({100 * (p.duration / p.rigid_body_time - 1):+.1f} % "
-          f"over the rigid-body minimum {p.rigid_body_time:.3f} s; one block of "
-          f"{p.block_time:g} s less is infeasible: {'yes' if p.shorter_infeasible else 'no'})")
+          f"over the rigid-body minimum {p.rigid_body_time:.3f} s; blocks of {p.block_time:g} s "
+          f"of constant acceleration; {shorter})")
     if p.jerk_max is not None:
         print(f"jerk limited to {p.jerk_max:g} m/s^3 at every instant (acceleration linear between "
               f"the blocks' edges; the rigid-body minimum is the fastest S-curve)")

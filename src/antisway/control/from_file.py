@@ -232,10 +232,11 @@ def scenario(cf, *, target=None, rope=None, hoist_to=None, gust=None, sensor=Non
     return Scenario(controller, plants, rf, corners, hoist, wind, t_end, command.end_time, disturbed)
 
 
-def run(sc: Scenario, seed: int = 0):
-    """Simulate a scenario: (ClosedLoopResponse, scores dict of per-lane arrays)."""
+def run(sc: Scenario, seed: int = 0, progress=None):
+    """Simulate a scenario: (ClosedLoopResponse, scores dict of per-lane arrays);
+    ``progress(done, total)`` in lane-samples."""
     r = simulate_closed_loop(sc.plants, sc.controller, sc.t_end, hoist=sc.hoist, wind=sc.wind,
-                             rope_error=sc.rope_error, seed=seed)
+                             rope_error=sc.rope_error, seed=seed, progress=progress)
     return r, scores(r, disturbed_until=sc.disturbed_until)
 
 
