@@ -143,3 +143,18 @@ def test_the_golden_copy_is_small_and_whole():
     size = sum(p.stat().st_size for p in GOLDEN.iterdir())
     assert size < 700_000
     assert gzip.decompress((GOLDEN / "calibration.csv.gz").read_bytes()).count(b"\n") == 2626
+
+
+def test_no_table_of_the_report_repeats_a_sentence_in_more_than_three_cells(report):
+    from page_checks import repeated_sentences
+
+    assert repeated_sentences((report / "index.html").read_text()) == []
+
+
+def test_the_repetition_check_catches_a_repeated_explanation():
+    from page_checks import repeated_sentences
+
+    cell = "<td>Ours is 0.5 x the paper's. Both shapers are designed for zeta = 0.2.</td>"
+    planted = "<table><tr>" + cell * 4 + "</tr></table>"
+    assert repeated_sentences(planted) == [("Both shapers are designed for zeta = 0.2.", 4)]
+    assert repeated_sentences("<table><tr>" + cell * 3 + "</tr></table>") == []

@@ -74,16 +74,25 @@ def calibration_distribution_figure(cal):
 
 
 def calibration_example_figure(t, reference, raw, corrected, rope, payload):
+    """The response (the three curves lie within a line's width of each other) and, below,
+    each model's error against the reference, where they differ."""
     plt = pyplot()
-    fig, ax = plt.subplots(figsize=(8, 4))
+    fig, (ax, err) = plt.subplots(2, 1, figsize=(8, 5.5), sharex=True,
+                                  gridspec_kw={"height_ratios": [3, 2]})
     ax.plot(t, np.degrees(reference), "b-", lw=1.6, label="reference (nonlinear simulation)")
     ax.plot(t, np.degrees(raw), "r--", lw=1.2, label="analytic model")
-    ax.plot(t, np.degrees(corrected), "g-", lw=1.0, label="corrected model")
-    ax.set_xlabel("time (s)")
+    ax.plot(t, np.degrees(corrected), "g:", lw=1.4, label="corrected model")
     ax.set_ylabel("theta3 (deg)")
     ax.set_title(f"Unit-impulse response, l = {rope:g} m, lp = {payload:g} m")
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    err.plot(t, np.degrees(raw - reference), "r-", lw=1.0, label="analytic - reference")
+    err.plot(t, np.degrees(corrected - reference), "g-", lw=1.0, label="corrected - reference")
+    err.set_xlabel("time (s)")
+    err.set_ylabel("error (deg)")
+    err.grid(alpha=0.3)
+    err.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    fig.tight_layout()
     return fig
 
 
@@ -107,11 +116,13 @@ def conditions_figure(result, conditions, zeta, methods):
                      f"T = {cond.move_time:g} s", fontsize=9)
         ax.set_ylabel("theta3 (deg)")
         ax.grid(alpha=0.3)
-    axes.flat[0].legend(fontsize=7, ncol=2)
     for ax in axes[-1]:
         ax.set_xlabel("time (s)")
     fig.suptitle(f"Payload swing per method, design zeta = {zeta:g} (nonlinear plant)")
-    fig.tight_layout()
+    handles, labels = axes.flat[0].get_legend_handles_labels()
+    fig.tight_layout(rect=(0, 0, 1, 0.95))
+    fig.legend(handles, labels, loc="upper center", ncol=len(labels), fontsize=8,
+               bbox_to_anchor=(0.5, 0.965), frameon=False)  # above the panels, off the curves
     return fig
 
 
@@ -130,7 +141,9 @@ def ranking_figure(rows, conditions, zeta, methods):
     ax.set_ylabel("max residual theta3 (deg)")
     ax.set_title(f"Residual swing by method, design zeta = {zeta:g}")
     ax.grid(alpha=0.3, axis="y")
-    ax.legend(fontsize=7, ncol=5)
+    ax.legend(fontsize=7, ncol=len(methods) // 2 + 1, loc="upper center",
+              bbox_to_anchor=(0.5, -0.08), frameon=False)  # below the axes, off the bars
+    fig.tight_layout()
     return fig
 
 
@@ -147,7 +160,7 @@ def robustness_box_figure(rob, zeta, methods):
         ax.grid(alpha=0.3, axis="y")
     fig.suptitle(f"Residual swing over {rob.residual_deg.shape[1]} perturbed plants "
                  f"(design zeta = {zeta:g})")
-    fig.tight_layout()
+    fig.tight_layout(h_pad=2.0)  # room for the rotated method names above the next title
     return fig
 
 
@@ -159,11 +172,14 @@ def robustness_best_figure(rob, zeta):
     vals = [best[n][1] for n in nums]
     colors = [STUDY_COLORS.get(best[n][0], "0.5") for n in nums]
     ax.bar([f"C{n}" for n in nums], vals, color=colors)
-    for i, n in enumerate(nums):
-        ax.text(i, vals[i], best[n][0], ha="center", va="bottom", fontsize=7, rotation=90)
+    winners = list(dict.fromkeys(best[n][0] for n in nums))  # the method is the bar's colour
+    handles = [plt.Rectangle((0, 0), 1, 1, color=STUDY_COLORS.get(w, "0.5")) for w in winners]
+    ax.legend(handles, winners, fontsize=8, title="best method", loc="upper left",
+              bbox_to_anchor=(1.01, 1.0))
     ax.set_ylabel("mean residual of the best method (deg)")
     ax.set_title(f"Best method per condition (design zeta = {zeta:g})")
     ax.grid(alpha=0.3, axis="y")
+    fig.tight_layout()
     return fig
 
 

@@ -54,17 +54,23 @@ def _f(x, nd=4):
     return f"{x:.{nd}g}" if isinstance(x, float) else str(x)
 
 
-def _difference_sentence(method, ours, published):
+#: Why a row of Table 3 differs from the paper's, by the note's letter; each is printed
+#: once below the table.
+DIFFERENCE_NOTES = {
+    "a": "Unshaped swing: it depends only on the ramp time, which the paper does not state "
+         "(ours: move time / 5).",
+    "b": f"Both shapers are designed for zeta = {paper.DESIGN_ZETA:g} but the plant is "
+         "undamped, so the residual is set by that mismatch and by the unstated ramp time; the "
+         "paper's Simulink reference also differs from its own model.",
+    "c": "The paper's table has no value here.",
+}
+
+
+def _difference_note(method, published) -> str:
+    """The letter of :data:`DIFFERENCE_NOTES` that explains a row of Table 3."""
     if published is None:
-        return "The paper's table has no value here."
-    ratio = ours / published if published else np.inf
-    if method == "original":
-        return (f"Unshaped swing: ours is {ratio:.2f} x the paper's. It depends only on the ramp "
-                "time, which the paper does not state (ours: move time / 5).")
-    return (f"Ours is {ratio:.2g} x the paper's. Both shapers are designed for zeta = "
-            f"{paper.DESIGN_ZETA:g} but "
-            "the plant is undamped, so the residual is set by that mismatch and by the "
-            "unstated ramp time; the paper's Simulink reference also differs from its own model.")
+        return "c"
+    return "a" if method == "original" else "b"
 
 
 KEPT = f"the {paper.KEPT_CONDITIONS} kept conditions"
@@ -90,7 +96,9 @@ def _summary_section(cfg, boundary_result, cal, cond_res) -> list:
 
 def _choices_section(cfg) -> list:
     names = cfg.method_names()
-    choice_rows = [[k, html.escape(str(v))] for k, v in cfg.describe().items() if k != "conditions"]
+    choice_rows = [[k, html.escape(", ".join(names) + " (all)" if k == "methods" and v is None
+                                   else str(v))]
+                   for k, v in cfg.describe().items() if k != "conditions"]
     return ["<h2>Choices</h2>", _table(["setting", "value"], choice_rows, left=2),
             "<div class='note'><ul>"
             "<li>Plant: the full nonlinear double pendulum (rope + rigid rod), derived by "
@@ -163,7 +171,7 @@ def _conditions_section(out, cfg, cond_res) -> list:
         for cond in cfg.conditions:
             rows = [cond_res.row(cond.number, m, z) for m in names]
             body.append([f"C{cond.number}"] + [
-                f"{_f(r.residual_deg, 3)} ({r.suppression_pct:.1f} %)" for r in rows])
+                f"{_f(r.residual_deg, 3)}&nbsp;({r.suppression_pct:.1f}&nbsp;%)" for r in rows])
         body.append([f"mean suppression, {paper.KEPT_CONDITIONS} kept"]
                     + [f"{av[m]['kept']:.1f} %" for m in names])
         body.append([f"mean suppression, all {len(cfg.conditions)}"]
@@ -212,9 +220,13 @@ def _comparison_section(cfg, cond_res) -> list:
         for m in paper_methods:
             ours = cond_res.row(cond.number, m, z_paper).residual_deg
             published = paper.TABLE3.get(cond.number, {}).get(m)
-            body.append([f"C{cond.number}", m, _f(ours, 4), _f(published, 4),
-                         html.escape(_difference_sentence(m, ours, published))])
-    parts.append(_table(["condition", "method", "ours", "paper", "why they differ"], body, left=2))
+            ratio = "n/a" if not published else f"{ours / published:.2g}"
+            body.append([f"C{cond.number}", m, _f(ours, 4), _f(published, 4), ratio,
+                         f"({_difference_note(m, published)})"])
+    parts.append(_table(["condition", "method", "ours", "paper", "ours / paper", "why (note)"],
+                        body, left=2))
+    parts.append("<p>Why they differ: " + " ".join(
+        f"({k}) {html.escape(v)}" for k, v in DIFFERENCE_NOTES.items()) + "</p>")
     av = cond_res.averages(z_paper)
     body = [[m, f"{av[m]['kept']:.1f}", f"{paper.MEAN_SUPPRESSION[m]:.1f}"]
             for m in paper.MEAN_SUPPRESSION if m in names]
