@@ -53,4 +53,5 @@ for shaper in table.columns:
 ax.set_xlabel("rope length (m)")
 ax.set_ylabel("worst residual over 4 cranes with +-10 % (deg)")
 ax.grid(alpha=0.3)
-ax.legend(fontsize=8)
+_ = ax.legend(fontsize=8)
+fig.tight_layout()

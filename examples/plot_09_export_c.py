@@ -5,7 +5,9 @@ Exporting C and running it from a small harness
 ``antisway export c`` writes a dependency-free C99 streaming shaper for a crane file: the
 drive calls ``antisway_push`` once per cycle with the operator's speed request and sends
 what it returns. Here the C is compiled with the system compiler, driven by a joystick
-signal, and compared with the Python ``StreamingShaper`` sample by sample.
+signal, and compared with the Python ``StreamingShaper`` sample by sample. The whole
+runtime controller, which the same command writes for a file with ``[control]``, is
+driven through a hoisting move and a fault in the next example.
 """
 import shutil
 import subprocess
@@ -64,4 +66,5 @@ if c_out is not None:
 ax.set_xlabel("time (s)")
 ax.set_ylabel("speed set-point (m/s)")
 ax.grid(alpha=0.3)
-ax.legend()
+_ = ax.legend()
+fig.tight_layout()

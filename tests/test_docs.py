@@ -53,7 +53,7 @@ def test_every_gallery_example_ran_and_shows_its_figures(html, example):
 def test_the_guide_pages_show_figures(html):
     run, out = html
     assert run.returncode == 0, run.stderr[-3000:]
-    for name in ("design", "identify", "plan", "sweep", "export"):
+    for name in ("design", "identify", "plan", "sweep", "export", "control"):
         page = (out / "guide" / f"{name}.html").read_text()
         assert re.search(r'<img[^>]+src="[^"]*sphx_glr_plot_\d+_\w+_001\.png"', page), name
     index = (out / "gallery" / "index.html").read_text()
@@ -129,3 +129,22 @@ def test_the_export_guide_lists_every_status_bit_of_the_controller():
     text = (DOCS / "guide" / "export.rst").read_text()
     rows = dict(re.findall(r"\* - ``([a-z_]+)``\n\s+- (\d+)", text))
     assert {k: int(v) for k, v in rows.items()} == {k: v for k, v in RUNTIME_STATUS.items() if v}
+
+
+def test_no_gallery_page_prints_an_object_repr(html):
+    from page_checks import object_reprs
+
+    run, out = html
+    assert run.returncode == 0, run.stderr[-3000:]
+    pages = sorted((out / "gallery").glob("plot_*.html"))
+    assert len(pages) == len(EXAMPLES)
+    found = {p.name: object_reprs(p.read_text()) for p in pages}
+    assert not any(found.values()), found
+
+
+def test_the_object_repr_check_catches_a_printed_legend():
+    from page_checks import object_reprs
+
+    planted = '<pre>&lt;matplotlib.legend.Legend object at 0x7f3a2c1d9e50&gt;</pre>'
+    assert object_reprs(planted) == ["<matplotlib.legend.Legend object at 0x7f3a2c1d9e50>"]
+    assert object_reprs("<pre>at 0x10 the object</pre>") == []

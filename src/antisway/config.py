@@ -184,6 +184,15 @@ def _toml_text(text: str) -> str:
 def toml_data(text: str) -> dict:
     """The tables of a crane file's TOML text (a byte-order mark dropped, nesting bounded).
 
+    Parameters
+    ----------
+    text : str
+        TOML.
+
+    Returns
+    -------
+    dict
+
     Raises
     ------
     ConfigError
@@ -621,6 +630,16 @@ def run_duration(cf, distance, hoist=None) -> float:
 
 def check_run_samples(cf, distance, hoist=None, what="the move"):
     """Refuse a simulation of more than :data:`MAX_RUN_SAMPLES` controller samples.
+
+    Parameters
+    ----------
+    cf : CraneFile
+    distance : float
+        Travel, m.
+    hoist : (float, float), optional
+        Rope start and end lengths hoisted during the move, m.
+    what : str
+        The move, for the message.
 
     Raises
     ------
