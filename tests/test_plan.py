@@ -298,3 +298,31 @@ def test_a_plan_over_the_payload_mass_holds_at_masses_it_did_not_check():
     assert np.all(metrics.residual_swing(r, 30.0) <= TOL * 1.05)
     with pytest.raises(ValueError, match="mass_spread must lie in"):
         plan_move(crane, 12.0, 1.0, 0.4, tolerance=TOL, sample_time=0.01, mass_spread=0.7)
+
+
+def test_a_stalled_simplex_hands_the_programme_to_the_interior_point_method(monkeypatch):
+    # the same programme, solved by the simplex and (the simplex given no time) by the
+    # interior-point method: the same optimum; with no time for either, one clear line
+    import antisway.plan_programme as pp
+    from scipy.optimize import linprog
+
+    rng = np.random.default_rng(0)
+    A = rng.normal(size=(30, 12))
+    lp = {"A_ub": A, "b_ub": A @ rng.uniform(0.1, 0.9, 12) + 0.1, "A_eq": np.ones((1, 12)),
+          "b_eq": [6.0], "bounds": [(0.0, 1.0)] * 12}
+    c = rng.normal(size=12)
+    want = linprog(c, A_ub=lp["A_ub"], b_ub=lp["b_ub"], A_eq=lp["A_eq"], b_eq=lp["b_eq"],
+                   bounds=lp["bounds"], method="highs-ds")
+    assert want.status == 0
+    monkeypatch.setattr(pp, "SIMPLEX_TIME_LIMIT", 0.0)
+    got = pp.solve_lp(c, lp)
+    assert got.status == 0 and got.fun == pytest.approx(want.fun, rel=1e-7, abs=1e-9)
+    import scipy.optimize
+    from scipy.optimize import OptimizeResult
+
+    calls = []
+    monkeypatch.setattr(scipy.optimize, "linprog",  # a solver that always runs out of time
+                        lambda *a, **k: calls.append(k["method"]) or OptimizeResult(status=1))
+    with pytest.raises(ValueError, match="plan.block_time"):
+        pp.solve_lp(c, lp)
+    assert calls == ["highs", "highs-ipm"]

@@ -341,8 +341,6 @@ def solve_move(N, h, distance, v_max, a_max, jerk_max, residual_map, PM_shape, t
     ndarray, shape (n,), or None
         The variables (:func:`programme`), or None when the programme is infeasible.
     """
-    from scipy.optimize import linprog  # scipy.optimize: slow to import
-
     n = n_variables(N, jerk_max)
     if N < 2 or n < 1:  # one block cannot start and end at rest and travel
         return None
@@ -352,9 +350,49 @@ def solve_move(N, h, distance, v_max, a_max, jerk_max, residual_map, PM_shape, t
                    v_range=(-v_max, v_max), end_speed=0.0, distance=distance, offset=offset)
     c = np.concatenate([np.zeros(n), np.full(lp["n_r"], 1.0 / max(tol, 1e-300)),
                         np.zeros(lp["nv"])])  # prefer margin
-    res = linprog(c, A_ub=lp["A_ub"], b_ub=lp["b_ub"], A_eq=lp["A_eq"], b_eq=lp["b_eq"],
-                  bounds=lp["bounds"], method="highs")
+    res = solve_lp(c, lp)
     return res.x[:n] if res.status == 0 else None
+
+
+#: Seconds HiGHS's dual simplex gets before the interior-point method takes over, and the
+#: interior-point method's own limit. Some long programmes stall the simplex for minutes
+#: while the interior-point method solves them in a second.
+SIMPLEX_TIME_LIMIT = 10.0
+IPM_TIME_LIMIT = 120.0
+
+
+def solve_lp(c, lp):
+    """``linprog`` of a programme (:func:`programme`'s dict) with HiGHS, in bounded time.
+
+    Parameters
+    ----------
+    c : ndarray, shape (n,)
+        Costs.
+    lp : dict
+        ``A_ub``, ``b_ub``, ``A_eq``, ``b_eq``, ``bounds``.
+
+    Returns
+    -------
+    scipy.optimize.OptimizeResult
+        Status 0 solved, 2 infeasible (3 unbounded).
+
+    Raises
+    ------
+    ValueError
+        Neither method finished within its time limit.
+    """
+    from scipy.optimize import linprog  # scipy.optimize: slow to import
+
+    args = dict(A_ub=lp["A_ub"], b_ub=lp["b_ub"], A_eq=lp["A_eq"], b_eq=lp["b_eq"],
+                bounds=lp["bounds"])
+    res = linprog(c, **args, method="highs", options={"time_limit": SIMPLEX_TIME_LIMIT})
+    if res.status == 1:  # the simplex stalled: the interior-point method, then crossover
+        res = linprog(c, **args, method="highs-ipm", options={"time_limit": IPM_TIME_LIMIT})
+    if res.status == 1:
+        raise ValueError(f"the planner's linear programme ({c.size} variables) did not finish "
+                         f"in {SIMPLEX_TIME_LIMIT + IPM_TIME_LIMIT:g} s: raise plan.block_time "
+                         "(fewer blocks) or plan.tolerance_deg")
+    return res
 
 
 #: Successive linear programmes on the nonlinear chain: most iterations per block count.
@@ -484,8 +522,6 @@ def solve_ramp(N, h, v_max, a_max, jerk_max, residual_map, PM_shape, tol, n_dirs
         The variables (:func:`programme`) and the distance the ramp covers, m; None when
         infeasible.
     """
-    from scipy.optimize import linprog  # scipy.optimize: slow to import
-
     n = n_variables(N, jerk_max)
     if N < 2 or n < 1:
         return None
@@ -495,8 +531,7 @@ def solve_ramp(N, h, v_max, a_max, jerk_max, residual_map, PM_shape, tol, n_dirs
     reach = lp["reach"]  # the ramp's distance per unit of each variable
     c = np.concatenate([-reach / max(v_max * N * h, 1e-300),
                         np.full(lp["n_r"], 1e-6 / max(tol, 1e-300)), np.zeros(lp["nv"])])
-    res = linprog(c, A_ub=lp["A_ub"], b_ub=lp["b_ub"], A_eq=lp["A_eq"], b_eq=lp["b_eq"],
-                  bounds=lp["bounds"], method="highs")
+    res = solve_lp(c, lp)
     if res.status != 0:
         return None
     a = res.x[:n]
