@@ -17,7 +17,6 @@ the trolley is within 1 mm for good, and the swing left against the unshaped tra
 
     python benchmarks/bench_controller.py [cycles]      (default 200)
 """
-import ctypes
 import dataclasses
 import math
 import subprocess
@@ -27,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from antisway.c_controller import C_FLAGS, _In, build_c_controller, compiler
+from antisway.c_controller import C_FLAGS, build_c_controller, compiler, pack_inputs
 from antisway.config import parse
 from antisway.control.from_file import runtime_design_of
 from antisway.control.runtime import hoist_margins
@@ -131,11 +130,8 @@ def main():
         inputs = []
         res = run_shift(cf.crane, make, rd, CYCLES, seed=7, start=start, gust_n=1000.0,
                         inputs=inputs)
-        arr = (_In * len(inputs))()
-        for i, inp in enumerate(inputs):
-            for name, _ in _In._fields_:
-                setattr(arr[i], name, getattr(inp, name))
-        (Path(tmp) / "inputs.bin").write_bytes(bytes(arr))
+        packed = pack_inputs(inputs)
+        (Path(tmp) / "inputs.bin").write_bytes(packed)
         (Path(tmp) / "harness.c").write_text(HARNESS)
         exe = Path(tmp) / "harness"
         # _POSIX_C_SOURCE for clock_gettime under -std=c99; the controller's own flags
@@ -145,7 +141,6 @@ def main():
         subprocess.run([str(exe), str(Path(tmp) / "inputs.bin"), str(Path(tmp) / "ns.bin"),
                         repr(start[0]), repr(start[1])], check=True)
         ns = np.frombuffer((Path(tmp) / "ns.bin").read_bytes(), dtype=np.float64)
-    assert ctypes.sizeof(_In) * len(inputs) == len(bytes(arr))
     runs = ns.reshape(5, -1) / 1e3  # us, (repeats, samples)
     us = runs[0]
     own = runs.min(axis=0)  # what each sample costs itself, the machine's interruptions left out

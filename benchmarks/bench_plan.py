@@ -13,7 +13,9 @@ linear programmes on the chain take over: a point mass on 12 m, 20 m at 2.94 m/s
 over the same box (target under 10 s each). Then a real jerk limit (the acceleration
 linear between block edges) on the example and the fast gantry, beside the shortest
 shaped S-curve at the limits that meets the tolerance. Last the move time against block
-length, down to the 10 ms sample time, with the planning cost (one run each).
+length, down to the 10 ms sample time, with the planning cost (one run each). And
+``antisway plan`` itself, a fresh process with the drive check through the lag, against
+the library's planning time (target: within 2x, and 1 km under 3 s).
 
     python benchmarks/bench_plan.py
 """
@@ -28,6 +30,35 @@ from _timing import best_of
 from antisway import PointMassCrane, SlenderPayloadCrane
 from antisway.config import load
 from antisway.plan import box_residuals, plan_move, shaped_moves
+
+
+def cli_against_library(cf_text: str):
+    """``antisway plan FILE --no-compare --distance D`` (a fresh process: imports, the
+    plan, its nonlinear check and the drive check through the lag) against ``plan_move``
+    of the same crane in this warm process, at 1 nm, 200 m and 1 km."""
+    import os
+    import subprocess
+    import sys
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "crane.toml"
+        path.write_text(cf_text)
+        cf = load(path)
+        crane = cf.crane()
+        opts = cf.plan_options()
+        for distance in (1e-9, 200.0, 1000.0):
+            t_lib, _ = best_of(lambda: plan_move(
+                crane, distance, cf.v_max, cf.a_max, sample_time=cf.sample_time,
+                spread=(cf.rope_uncertainty, cf.payload_uncertainty), **opts))
+            cmd = [sys.executable, "-m", "antisway", "plan", str(path), "--no-compare",
+                   "--distance", repr(distance)]
+            t_cli, p = best_of(lambda: subprocess.run(cmd, capture_output=True, text=True,
+                                                      env={**os.environ}))
+            assert p.returncode == 0, p.stderr
+            print(f"CLI plan {distance:g} m: {t_cli:.2f} s, library {t_lib:.2f} s: CLI / library "
+                  f"= {t_cli / t_lib:.1f} (target < 2; 1 km under 3 s: "
+                  f"{'met' if t_cli < 3 or distance != 1000.0 else 'missed'})")
 
 
 def main():
@@ -99,6 +130,9 @@ def main():
             t = time.perf_counter() - t0
             print(f"  {name:<34} {block:>9g} {q.duration:>9.2f} {np.degrees(q.worst_residual):>15.4f} "
                   f"{t:>13.2f}")
+    # the command line, a fresh process each run, on the example file (runway widened to 1 km)
+    example = (Path(__file__).resolve().parents[1] / "examples" / "gantry-hoisting.toml").read_text()
+    cli_against_library(example.replace("runway_max = 30.0", "runway_max = 1100.0"))
 
 
 if __name__ == "__main__":

@@ -1,4 +1,5 @@
-"""The core imports no plotting or data-frame library (DESIGN.md: figures live in study/)."""
+"""The core imports no plotting or data-frame library: figures are drawn by the modules that
+write reports (``plotting``, the study's figures), which import matplotlib only when called."""
 import subprocess
 import sys
 

@@ -16,7 +16,7 @@ from .control.runtime import Inputs, RuntimeDesign
 from .export_c import export_c
 from .export_control import export_control
 
-__all__ = ["C_FLAGS", "CController", "build_c_controller", "compiler"]
+__all__ = ["C_FLAGS", "CController", "build_c_controller", "compiler", "pack_inputs"]
 
 #: Flags antisway's own generated C must compile under.
 C_FLAGS = ("-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-O2", "-ffp-contract=off")
@@ -38,6 +38,26 @@ class _In(ctypes.Structure):
 class _Out(ctypes.Structure):
     _fields_ = [("trolley_setpoint", ctypes.c_double), ("hoist_setpoint", ctypes.c_double),
                 ("status", ctypes.c_long)]
+
+
+def pack_inputs(inputs) -> bytes:
+    """Inputs as an array of the C ``antisway_ctl_in`` structs, in this machine's layout
+    (what a C harness reads back with ``fread``).
+
+    Parameters
+    ----------
+    inputs : sequence of Inputs
+
+    Returns
+    -------
+    bytes
+        ``len(inputs) * sizeof(antisway_ctl_in)`` bytes.
+    """
+    arr = (_In * len(inputs))()
+    for i, inp in enumerate(inputs):
+        for name, _ in _In._fields_:
+            setattr(arr[i], name, getattr(inp, name))
+    return bytes(arr)
 
 
 def compiler() -> str | None:

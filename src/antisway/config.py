@@ -318,10 +318,13 @@ class CraneFile:
         return opts
 
     @property
-    def runway(self) -> tuple[float, float]:
+    def runway(self) -> tuple[float, float] | None:
         """Where the trolley may go, m: ``[control] runway_min/max``, by default from 0 to
-        the reference move's end."""
-        ctl = dict(self.control or ())
+        the reference move's end (the runtime controller's); None without ``[control]``
+        (no controller for the drive, so no runway)."""
+        if self.control is None:
+            return None
+        ctl = dict(self.control)
         return (float(ctl.get("runway_min", min(0.0, self.travel))),
                 float(ctl.get("runway_max", max(0.0, self.travel))))
 
@@ -343,7 +346,8 @@ class CraneFile:
 
     def target_in_runway(self, target, what: str = "target", start: float = 0.0) -> float:
         """A move's travel from ``start`` checked as the drive's controller checks a target:
-        finite, not zero, its end on the runway, and a simulation of it within
+        finite, not zero, its end on the runway (if the file has ``[control]``), and a
+        simulation of it within
         :data:`MAX_RUN_SAMPLES` (None: the reference move ``[drive] travel``), m.
 
         Raises
@@ -354,9 +358,9 @@ class CraneFile:
         if target is None:
             target, what = self.travel, "drive.travel"
         d = float(target)
-        lo, hi = self.runway
         if not (math.isfinite(d) and 0 < d <= MAX_TRAVEL):
             raise ValueError(f"{what} must lie in (0, {MAX_TRAVEL:g}] m (got {target!r})")
+        lo, hi = self.runway or (-math.inf, math.inf)
         if not lo - 1e-9 <= start <= hi + 1e-9:
             raise ValueError(f"the trolley's start {start:g} m is off the runway [{lo:g}, {hi:g}] m "
                              "(control.runway_min/max)")

@@ -40,7 +40,8 @@ from .logs import Log, LogError
 from .periodogram import decimate, hold_runs, periodogram, uniform
 
 __all__ = ["LogError", "Identified", "LogFit", "identify", "identify_log", "correction_factors",
-           "SWING_HZ_MAX", "ZETA_SWING_MAX", "MIN_CYCLES", "MAX_FIT_SAMPLES", "Z95"]
+           "SWING_HZ_MAX", "ZETA_SWING_MAX", "MIN_CYCLES", "MAX_FIT_SAMPLES", "Z95", "encoder_jitter",
+           "JITTER_BAND"]
 
 #: No crane swing mode lies above this, Hz (a 2.5 mm pendulum swings at 10 Hz).
 SWING_HZ_MAX = 10.0

@@ -15,7 +15,7 @@ from .sensitivity import adjoint_columns, modal_functionals, nonlinear_residual_
 
 __all__ = ["modal_gains", "fixed_rope_map", "chain_substeps", "hoisting_map", "programme",
            "n_variables", "solve_move", "SLP_ITERATIONS", "refine_on_chain", "chain_map",
-           "solve_ramp", "cruise_move"]
+           "solve_ramp", "cruise_move", "solve_lp", "SIMPLEX_TIME_LIMIT", "IPM_TIME_LIMIT"]
 
 
 def modal_gains(box):

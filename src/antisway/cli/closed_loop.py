@@ -65,7 +65,7 @@ def cmd_control(args) -> int:
     limits_ok = bool(np.all(np.abs(r.trolley_velocity) <= cf.v_max * (1 + 1e-12))
                      and np.all(np.abs(r.trolley_accel) <= cf.a_max * (1 + 1e-12)))
     report = {**worst, "target_m": r.target, "mode": sc.controller.mode,
-              "controller": "mpc" if hasattr(sc.controller, "blocks") else "lqr",
+              "controller": sc.controller.law,
               "feedforward_end_s": sc.feedforward_end, "disturbed_until_s": sc.disturbed_until,
               "limits_held": limits_ok,
               "sensor": "none" if sc.controller.design.sensors.sway is None

@@ -86,6 +86,9 @@ class SwayController:
         box) removes by the move's end; feedback acting on it then fights it.
     """
 
+    #: The feedback law's name (a key of ``antisway.control.scenario.CONTROLLERS``).
+    law = "lqr"
+
     def __init__(self, design: ControlDesign, reference: Reference, mode: str = "both",
                  engage: str = "after_move"):
         if mode not in MODES:

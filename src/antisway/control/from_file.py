@@ -262,7 +262,7 @@ def runtime_design_of(cf, sensor: str | None = None, rope_source: str | None = N
         design = design_feedback(cf.crane, (cf.rope_min, cf.rope_max), drive_of(cf), sensors,
                                  cf.sample_time, weights_of(cf), int(ctl.get("table_points", 8)))
     modes = replace(following_modes(cf), weighting=False)  # a position stream: constant amplitudes
-    runway = cf.runway
+    runway = cf.runway or (min(0.0, cf.travel), max(0.0, cf.travel))
     hv = cf.hoist_speed or 0.0
     ha = cf.hoist_accel or 0.0
     if hv <= 0 or ha <= 0:

@@ -41,6 +41,8 @@ class MpcController(SwayController):
         Samples between two programmes (the plan's input is held in between), >= 1.
     """
 
+    law = "mpc"
+
     def __init__(self, design: ControlDesign, reference: Reference, mode: str = "both",
                  engage: str = "after_move", block: int = 20, blocks: int = 40, replan: int = 5):
         super().__init__(design, reference, mode, engage)
