@@ -177,3 +177,16 @@ def test_each_fuzz_class_catches_its_planted_regression(tmp_path, monkeypatch, k
         assert _problem(result, 2, key) is not None
     else:
         assert _fuzz_problem(tmp_path, kind, key, value) is not None
+
+
+def test_the_runway_is_the_exported_controllers_or_none():
+    # with [control] the runtime controller's runway (default 0 to drive.travel) bounds
+    # the targets; without it there is no controller to export, so no runway
+    cf = parse(EXAMPLE)
+    assert cf.runway == (0.0, 30.0)
+    with pytest.raises(ValueError, match=r"off the runway \[0, 30\] m"):
+        cf.target_in_runway(30.5)
+    default = parse(EXAMPLE.replace("runway_min = 0.0", "").replace("runway_max = 30.0", ""))
+    assert default.runway == (0.0, default.travel)
+    bare = parse(EXAMPLE[:EXAMPLE.index("[control]")])
+    assert bare.runway is None and bare.target_in_runway(200.0) == 200.0
