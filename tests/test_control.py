@@ -519,3 +519,11 @@ def test_an_open_loop_feedforward_run_ahead_is_the_run_stepped_sample_by_sample(
     for key in ("sway", "sway_true", "trolley"):
         np.testing.assert_array_equal(a.measurements[key], b.measurements[key], err_msg=key)
     assert np.isfinite(a.measurements["sway"]).sum() > 100  # frames were seen
+
+
+def test_weights_the_riccati_equation_cannot_take_are_one_line_naming_the_keys():
+    # 1e-300 m of load error squares to an infinite weight: python-control's own message
+    # ("Q must be a symmetric matrix") named no key of the crane file
+    with pytest.raises(ValueError, match=r"no LQR gain at rope length 11 m.*\[control\] load_m"):
+        design_feedback(rig, (11.0, 11.0), Drive(1.0, 0.4, 0.2), Sensors(SwaySensor()), DT,
+                        Weights(load_m=1e-300))

@@ -211,8 +211,14 @@ def design_feedback(crane_at, rope_range, drive: Drive, sensors: Sensors, dt: fl
         idx = np.arange(n, 2 * n)
         Q[idx, idx] += 1.0 / weights.link_rate ** 2  # a little on every state keeps the Riccati well posed
         Qs[p] = Q
-        Kp, _, _ = ct.dlqr(model.Phi[p], model.Gamma[p][:, None], Q,
-                           np.array([[1.0 / u_scale ** 2]]))
+        try:
+            Kp, _, _ = ct.dlqr(model.Phi[p], model.Gamma[p][:, None], Q,
+                               np.array([[1.0 / u_scale ** 2]]))
+        except (ValueError, TypeError, ArithmeticError, np.linalg.LinAlgError) as err:
+            # the Riccati solver's own words ("symplectic pencil", ...) name no key
+            raise ValueError(f"no LQR gain at rope length {ropes[p]:g} m: the Riccati equation "
+                             f"has no stabilising solution for these weights ({type(err).__name__}"
+                             "); change [control] load_m, load_speed_m_s or link_rate") from None
         K[p] = np.asarray(Kp)[0]
         radius[p] = float(np.max(np.abs(np.linalg.eigvals(model.Phi[p] - np.outer(model.Gamma[p], K[p])))))
     if np.any(radius >= 1.0):
