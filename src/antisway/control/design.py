@@ -205,13 +205,16 @@ def design_feedback(crane_at, rope_range, drive: Drive, sensors: Sensors, dt: fl
         c_rate[n:2 * n] = load[p]
         c_v = np.zeros(m)
         c_v[2 * n + 1] = 1.0
-        Q = (np.outer(c_pos, c_pos) / weights.load_m ** 2 + np.outer(c_rate, c_rate)
-             / weights.load_speed_m_s ** 2 + np.outer(c_v, c_v) / v_scale ** 2
-             + 1e-6 * np.eye(m))
-        idx = np.arange(n, 2 * n)
-        Q[idx, idx] += 1.0 / weights.link_rate ** 2  # a little on every state keeps the Riccati well posed
+        with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
+            Q = (np.outer(c_pos, c_pos) / weights.load_m ** 2 + np.outer(c_rate, c_rate)
+                 / weights.load_speed_m_s ** 2 + np.outer(c_v, c_v) / v_scale ** 2
+                 + 1e-6 * np.eye(m))
+            idx = np.arange(n, 2 * n)
+            Q[idx, idx] += 1.0 / weights.link_rate ** 2  # a little on every state keeps the Riccati well posed
         Qs[p] = Q
         try:
+            if not np.all(np.isfinite(Q)):
+                raise ArithmeticError("a weight overflows")
             Kp, _, _ = ct.dlqr(model.Phi[p], model.Gamma[p][:, None], Q,
                                np.array([[1.0 / u_scale ** 2]]))
         except (ValueError, TypeError, ArithmeticError, np.linalg.LinAlgError) as err:
