@@ -117,8 +117,8 @@ def classify(rc, err, timed_out):
         return "ok"
     if rc != 2 or "Traceback" in err or len(lines) != 1:
         return "traceback"
-    # a clear line names a key (section.key) or a flag, and what is allowed
-    names = re.search(r"\b[a-z_]+\.[a-z_]+\b|--[a-z-]+", lines[0])
+    # a clear line names a key (section.key), a flag or a line of the file
+    names = re.search(r"\b[a-z_]+\.[a-z_]+\b|--[a-z-]+|\bline \d+\b", lines[0])
     return "clear" if names else "unclear"
 
 

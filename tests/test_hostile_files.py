@@ -58,7 +58,7 @@ def _problem(result, expect_rc, names=None):
 NESTED = "[crane]\nrope_length = 4.0\nx = " + "[" * 500 + "]" * 500 + "\n"
 
 REFUSED = [  # (what, file text, argv, the name the one line must hold)
-    ("500-deep nesting", NESTED, ["design", "{}"], "nests arrays"),
+    ("500-deep nesting", NESTED, ["design", "{}"], "line 3 nests arrays or inline tables 500 deep"),
     ("load_m = 1e-300", with_value(EXAMPLE, "control.load_m", "1e-300"), ["export", "c", "{}", "--out",
                                                                       "{out}"], "control.load_m"),
     ("v_max = 1e300", with_value(EXAMPLE, "drive.v_max", "1e300"), ["plan", "{}"], "drive.v_max"),

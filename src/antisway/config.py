@@ -142,7 +142,12 @@ def nesting_depth(text: str) -> int:
     -------
     int
     """
-    depth = deepest = i = 0
+    return _deepest(text)[0]
+
+
+def _deepest(text: str) -> tuple[int, int]:
+    """(deepest nesting, the line it is reached on, from 1) of :func:`nesting_depth`."""
+    depth = deepest = i = at = 0
     n = len(text)
     while i < n:
         c = text[i]
@@ -163,20 +168,21 @@ def nesting_depth(text: str) -> int:
             continue
         if c in "[{":
             depth += 1
-            deepest = max(deepest, depth)
+            if depth > deepest:
+                deepest, at = depth, i
         elif c in "]}":
             depth = max(depth - 1, 0)
         i += 1
-    return deepest
+    return deepest, text.count("\n", 0, at) + 1
 
 
 def _toml_text(text: str) -> str:
     """The text tomllib may read: without a byte-order mark (some editors write one), and
     refused if nested deeper than :data:`MAX_NESTING` (tomllib recurses on nesting)."""
     text = text.removeprefix("\ufeff")
-    depth = nesting_depth(text)
+    depth, line = _deepest(text)
     if depth > MAX_NESTING:
-        raise ConfigError(f"the file nests arrays or inline tables {depth} deep; a crane file "
+        raise ConfigError(f"line {line} nests arrays or inline tables {depth} deep; a crane file "
                           f"uses at most {MAX_NESTING}")
     return text
 
