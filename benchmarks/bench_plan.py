@@ -56,9 +56,10 @@ def cli_against_library(cf_text: str):
             t_cli, p = best_of(lambda: subprocess.run(cmd, capture_output=True, text=True,
                                                       env={**os.environ}))
             assert p.returncode == 0, p.stderr
+            km = f"; 1 km under 3 s: {'met' if t_cli < 3 else 'missed'}" if distance == 1000.0 else ""
             print(f"CLI plan {distance:g} m: {t_cli:.2f} s, library {t_lib:.2f} s: CLI / library "
-                  f"= {t_cli / t_lib:.1f} (target < 2; 1 km under 3 s: "
-                  f"{'met' if t_cli < 3 or distance != 1000.0 else 'missed'})")
+                  f"= {t_cli / t_lib:.1f} (target < 2: {'met' if t_cli < 2 * t_lib else 'missed'}"
+                  f"{km})")
 
 
 def main():

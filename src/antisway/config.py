@@ -60,7 +60,10 @@ from .plants.registry import LINK_KEYS, REQUIRED
 from .shapers import FAMILIES
 
 __all__ = ["MAX_LENGTH", "ConfigError", "number", "CraneFile", "SECTIONS", "parse", "payload_keys",
-           "MAX_LINKS", "load", "toml_data", "nesting_depth", "run_duration", "check_run_samples"]
+           "MAX_LINKS", "load", "toml_data", "nesting_depth", "run_duration", "check_run_samples",
+           "MAX_RUN_SAMPLES", "MAX_OPEN_LOOP_SAMPLES", "SPEED_RANGE", "ACCEL_RANGE", "GRAVITY_RANGE",
+           "SAMPLE_TIME_RANGE", "MIN_TOLERANCE_DEG", "MAX_TRAVEL", "MAX_LAG", "MAX_NESTING",
+           "SETTLE_WINDOW"]
 
 MAX_LENGTH = LENGTH_RANGE[1]
 #: Drive speeds (m/s) and accelerations (m/s^2) a crane file accepts, trolley, bridge and
@@ -78,6 +81,9 @@ MIN_TOLERANCE_DEG = 1e-3
 #: Most controller samples a simulation of the file's move may take (the move, its hoist
 #: and the settling window): the work a file asks for is bounded before it starts.
 MAX_RUN_SAMPLES = 100_000
+#: Most samples of an open-loop run (the plan's check through the drive): its plant steps
+#: in one compiled call, so only memory bounds it (about 1 kB a sample over the box).
+MAX_OPEN_LOOP_SAMPLES = 250_000
 #: The settling window simulated after a move, s.
 SETTLE_WINDOW = 15.0
 #: Longest move a crane file may give, m.
@@ -350,7 +356,8 @@ class CraneFile:
                              f"{self.rope_max:g}] m (got {rope!r})")
         return l
 
-    def target_in_runway(self, target, what: str = "target", start: float = 0.0) -> float:
+    def target_in_runway(self, target, what: str = "target", start: float = 0.0,
+                         limit: int | None = None) -> float:
         """A move's travel from ``start`` checked as the drive's controller checks a target:
         finite, not zero, its end on the runway (if the file has ``[control]``), and a
         simulation of it within
@@ -373,7 +380,7 @@ class CraneFile:
         if not lo - 1e-9 <= start + d <= hi + 1e-9:
             raise ValueError(f"{what} = {d:g} m ends at {start + d:g} m, off the runway "
                              f"[{lo:g}, {hi:g}] m (control.runway_min/max)")
-        check_run_samples(self, d, what=f"the move of {what} = {d:g} m")
+        check_run_samples(self, d, what=f"the move of {what} = {d:g} m", limit=limit)
         return d
 
     @property
@@ -638,7 +645,7 @@ def run_duration(cf, distance, hoist=None) -> float:
     return move + 2.0 * slowest + 10.0 * cf.drive_lag + SETTLE_WINDOW
 
 
-def check_run_samples(cf, distance, hoist=None, what="the move"):
+def check_run_samples(cf, distance, hoist=None, what="the move", limit=None):
     """Refuse a simulation of more than :data:`MAX_RUN_SAMPLES` controller samples.
 
     Parameters
@@ -650,6 +657,9 @@ def check_run_samples(cf, distance, hoist=None, what="the move"):
         Rope start and end lengths hoisted during the move, m.
     what : str
         The move, for the message.
+    limit : int, optional
+        Most samples (default :data:`MAX_RUN_SAMPLES`; an open-loop run, which steps every
+        sample in one compiled call, may take :data:`MAX_OPEN_LOOP_SAMPLES`).
 
     Raises
     ------
@@ -657,10 +667,11 @@ def check_run_samples(cf, distance, hoist=None, what="the move"):
         The one line names what to change.
     """
     n = run_duration(cf, distance, hoist) / cf.sample_time
-    if n > MAX_RUN_SAMPLES:
+    limit = MAX_RUN_SAMPLES if limit is None else int(limit)
+    if n > limit:
         raise ValueError(
             f"{what} and its settling take about {n * cf.sample_time:.4g} s = {n:.3g} samples of "
-            f"controller.sample_time = {cf.sample_time:g} s, more than {MAX_RUN_SAMPLES} a run "
+            f"controller.sample_time = {cf.sample_time:g} s, more than {limit} a run "
             f"may simulate: raise controller.sample_time, drive.a_max or drive.v_max, or "
             f"shorten the move")
 

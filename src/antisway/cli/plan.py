@@ -5,7 +5,7 @@ import json
 
 import numpy as np
 
-from ..config import load
+from ..config import MAX_OPEN_LOOP_SAMPLES, load
 from ..control.from_file import through_drive
 from ..files import check_target, transactional_dir, write_csv, write_json
 from ..motion import HoistMove
@@ -29,7 +29,8 @@ def _hoist(args, cf, crane):
 def cmd_plan(args) -> int:
     cf = load(args.config)
     crane = cf.crane(cf.rope_in_range(args.rope, "--rope"))
-    distance = cf.target_in_runway(args.distance, "--distance")
+    # the plan's only simulation is its open-loop check through the drive
+    distance = cf.target_in_runway(args.distance, "--distance", limit=MAX_OPEN_LOOP_SAMPLES)
     hoist = _hoist(args, cf, crane)
     # while hoisting the rope length follows the hoist: only the payload spread applies
     spread = (0.0 if hoist else cf.rope_uncertainty, cf.payload_uncertainty)
