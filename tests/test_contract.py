@@ -156,5 +156,6 @@ def test_the_repetition_check_catches_a_repeated_explanation():
 
     cell = "<td>Ours is 0.5 x the paper's. Both shapers are designed for zeta = 0.2.</td>"
     planted = "<table><tr>" + cell * 4 + "</tr></table>"
-    assert repeated_sentences(planted) == [("Both shapers are designed for zeta = 0.2.", 4)]
+    assert sorted(repeated_sentences(planted)) == [
+        ("Both shapers are designed for zeta = 0.2.", 4), ("Ours is 0.5 x the paper's.", 4)]
     assert repeated_sentences("<table><tr>" + cell * 3 + "</tr></table>") == []

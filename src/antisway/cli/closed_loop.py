@@ -10,6 +10,7 @@ from ..control.from_file import run, scenario
 from ..control.scores import SETTLE_TOLERANCE
 from ..files import check_target, transactional_dir, write_csv, write_json
 from ..plotting import closed_loop_figure, save
+from .._validate import count
 from ..progress import progress_bar
 from ._common import UsageError
 
@@ -44,6 +45,7 @@ def _finite(v):
 
 def cmd_control(args) -> int:
     cf = load(args.config)
+    count("--seed", args.seed, 0, 2**63 - 1)  # before the run's progress lines start
     # the drive's controller's checks, with the flags' names
     cf.rope_in_range(args.rope, "--rope")
     cf.target_in_runway(args.target, "--target")
