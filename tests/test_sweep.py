@@ -139,6 +139,17 @@ def test_identical_bits_whatever_the_executor_workers_and_chunk_size(tmp_path):
     assert a["index"] == list(range(48))
 
 
+def _stop_after(n):
+    """An ``on_chunk`` that interrupts the sweep once ``n`` chunks are written."""
+    seen = []
+
+    def on_chunk(k):
+        seen.append(k)
+        if len(seen) == n:
+            raise KeyboardInterrupt
+    return on_chunk
+
+
 def test_an_interrupted_sweep_resumes_without_recomputing(tmp_path, monkeypatch):
     pytest.importorskip("pyarrow")
     import antisway.sweep as sw
@@ -146,13 +157,8 @@ def test_an_interrupted_sweep_resumes_without_recomputing(tmp_path, monkeypatch)
     spec = _spec(8)  # 6 chunks
     out = tmp_path / "run"
 
-    def stop_after_two(k, seen=[]):
-        seen.append(k)
-        if len(seen) == 2:
-            raise KeyboardInterrupt
-
     with pytest.raises(KeyboardInterrupt):
-        run_sweep(spec, out, on_chunk=stop_after_two)
+        run_sweep(spec, out, on_chunk=_stop_after(2))
     parts = sorted(p.name for p in (out / "parts").iterdir())
     assert parts == ["part-000000.parquet", "part-000001.parquet"]
     assert not (out / "sweep.parquet").exists()  # no final file with missing chunks
@@ -187,13 +193,8 @@ def test_a_part_copied_over_another_is_recomputed_not_trusted(tmp_path, monkeypa
     spec = _spec(8)  # 6 chunks of 8 points
     out = tmp_path / "run"
 
-    def stop_after_two(k, seen=[]):
-        seen.append(k)
-        if len(seen) == 2:
-            raise KeyboardInterrupt
-
     with pytest.raises(KeyboardInterrupt):
-        run_sweep(spec, out, on_chunk=stop_after_two)
+        run_sweep(spec, out, on_chunk=_stop_after(2))
     parts = out / "parts"
     (parts / "part-000001.parquet").write_bytes((parts / "part-000000.parquet").read_bytes())
     computed = []

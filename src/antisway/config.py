@@ -551,8 +551,8 @@ def parse(text: str) -> CraneFile:
     if isinstance(pts, bool) or not isinstance(pts, int) or not 2 <= pts <= 64:
         raise ConfigError(f"controller.table_points must be an integer in [2, 64] (got {pts!r})")
     try:  # the rig must build at both ends of the rope range (masses, lengths, density)
-        n_modes = build_plant(kind, lo, g=g, **_thawed(kind, fields)).n_modes
-        build_plant(kind, hi, g=g, **_thawed(kind, fields))
+        ends = {rope: build_plant(kind, rope, g=g, **_thawed(kind, fields)) for rope in (lo, hi)}
+        n_modes = ends[lo].n_modes
     except ValueError as err:
         raise ConfigError(f"payload: {err}") from None
     factors = _correction(_table("correction", data.get("correction", {})), n_modes,
@@ -588,7 +588,7 @@ def parse(text: str) -> CraneFile:
                    prune, dt, pts, name, factors, hoist_speed, hoist_accel, plan, travel_y,
                    v_max_y, a_max_y, hoist_move, _log_section(data.get("log")), lag, sensor,
                    control)
-    _check_modes(cf)
+    _check_modes(ends)
     try:
         check_run_samples(cf, travel, hoist_move, f"the move of drive.{travel_key} = {travel:g} m")
     except ValueError as err:
@@ -604,10 +604,11 @@ def _accel(key, value):
     return number(key, value, *ACCEL_RANGE, lo_open=False, unit="m/s^2")
 
 
-def _check_modes(cf):
-    """The rig's swing frequencies over the rope range must be ones a shaper is designed for."""
-    for rope in (cf.rope_min, cf.rope_max):
-        w = np.asarray(cf.crane(rope).natural_frequencies(), dtype=float).ravel()
+def _check_modes(ends):
+    """The rig's swing frequencies at both ends of the rope range (``{rope m: crane}``) must
+    be ones a shaper is designed for."""
+    for rope, crane in ends.items():
+        w = np.asarray(crane.natural_frequencies(), dtype=float).ravel()
         if not np.all(np.isfinite(w)) or w.min() < OMEGA_RANGE[0] or w.max() > OMEGA_RANGE[1]:
             raise ConfigError(
                 f"the rig's swing frequencies at rope length {rope:g} m span "

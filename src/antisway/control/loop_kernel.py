@@ -17,6 +17,41 @@ from ..plants.kernel import chain_accel, rk_stage_state
 __all__ = ["advance_sample", "advance_run"]
 
 
+@njit(cache=True)
+def _step(links, P, yc, K, A, B, C, hs, t0, alpha, beta, tau, sc, hoist_row, has_hoist,
+          wind_row, work, ys, th, om, acc):
+    """One explicit Runge-Kutta step of length ``hs`` of one lane's state ``yc`` (in place),
+    starting ``t0`` s after its sample's start; the drive's acceleration ``alpha + beta
+    exp(-t / tau)``, the rope ``sc`` times ``hoist_row`` (n_st, 3) and the wind
+    ``wind_row`` (n_st,) at the stages. ``K``, ``work``, ``ys``, ``th``, ``om``, ``acc``:
+    scratch."""
+    n = len(links)
+    n_st = B.size
+    for i in range(n_st):
+        rk_stage_state(yc, K, A, B, hs, i, n_st, ys)
+        for q in range(n):
+            th[q] = ys[q]
+            om[q] = ys[n + q]
+        t = t0 + C[i] * hs
+        u = alpha
+        if tau > 0.0:
+            u += beta * np.exp(-t / tau)
+        if has_hoist:
+            l = sc * hoist_row[i, 0]
+            ld = sc * hoist_row[i, 1]
+            ldd = sc * hoist_row[i, 2]
+        else:
+            l = P[0]
+            ld = 0.0
+            ldd = 0.0
+        chain_accel(links, P, th, om, l, ld, ldd, u, wind_row[i], work, acc)
+        for q in range(n):
+            K[i, q] = om[q]
+            K[i, n + q] = acc[q]
+    rk_stage_state(yc, K, A, B, hs, n_st, n_st, ys)
+    yc[:] = ys
+
+
 @njit(cache=True, parallel=True)
 def advance_sample(links, params, y, s0, h, alpha, beta, tau, rope_scale, hoist_tab, has_hoist,
                    wind_tab, A, B, C):
@@ -26,43 +61,18 @@ def advance_sample(links, params, y, s0, h, alpha, beta, tau, rope_scale, hoist_
     tableau."""
     n = len(links)
     N = y.shape[0]
-    S = h.size
     n_st = B.size
     m = 2 * n
     for c in prange(N):
-        P = params[c]
         work = np.empty((4 * n + 2, n))
         K = np.empty((n_st, m))
         ys = np.empty(m)
         th = np.empty(n)
         om = np.empty(n)
         acc = np.empty(n)
-        sc = rope_scale[c]
-        for s in range(S):
-            hs = h[s]
-            for i in range(n_st):
-                rk_stage_state(y[c], K, A, B, hs, i, n_st, ys)
-                for q in range(n):
-                    th[q] = ys[q]
-                    om[q] = ys[n + q]
-                t = s0[s] + C[i] * hs
-                u = alpha[c]
-                if tau > 0.0:
-                    u += beta[c] * np.exp(-t / tau)
-                if has_hoist:
-                    l = sc * hoist_tab[s, i, 0]
-                    ld = sc * hoist_tab[s, i, 1]
-                    ldd = sc * hoist_tab[s, i, 2]
-                else:
-                    l = P[0]
-                    ld = 0.0
-                    ldd = 0.0
-                chain_accel(links, P, th, om, l, ld, ldd, u, wind_tab[s, i], work, acc)
-                for q in range(n):
-                    K[i, q] = om[q]
-                    K[i, n + q] = acc[q]
-            rk_stage_state(y[c], K, A, B, hs, n_st, n_st, ys)
-            y[c, :] = ys
+        for s in range(h.size):
+            _step(links, params[c], y[c], K, A, B, C, h[s], s0[s], alpha[c], beta[c], tau,
+                  rope_scale[c], hoist_tab[s], has_hoist, wind_tab[s], work, ys, th, om, acc)
 
 
 @njit(cache=True, parallel=True)
@@ -83,42 +93,19 @@ def advance_run(links, params, y, s0, h, sample_of, alpha, beta, tau, rope_scale
     m = 2 * n
     K = states.shape[1]
     for c in prange(N):
-        P = params[c]
         work = np.empty((4 * n + 2, n))
         Kst = np.empty((n_st, m))
         ys = np.empty(m)
         th = np.empty(n)
         om = np.empty(n)
         acc = np.empty(n)
-        sc = rope_scale[c]
         left[c] = -1
         states[c, 0, :] = y[c]
         for s in range(S):
             k = sample_of[s]
-            hs = h[s]
-            for i in range(n_st):
-                rk_stage_state(y[c], Kst, A, B, hs, i, n_st, ys)
-                for q in range(n):
-                    th[q] = ys[q]
-                    om[q] = ys[n + q]
-                t = s0[s] + C[i] * hs
-                u = alpha[k, c]
-                if tau > 0.0:
-                    u += beta[k, c] * np.exp(-t / tau)
-                if has_hoist:
-                    l = sc * hoist_tab[s, i, 0]
-                    ld = sc * hoist_tab[s, i, 1]
-                    ldd = sc * hoist_tab[s, i, 2]
-                else:
-                    l = P[0]
-                    ld = 0.0
-                    ldd = 0.0
-                chain_accel(links, P, th, om, l, ld, ldd, u, wind_tab[s, i], work, acc)
-                for q in range(n):
-                    Kst[i, q] = om[q]
-                    Kst[i, n + q] = acc[q]
-            rk_stage_state(y[c], Kst, A, B, hs, n_st, n_st, ys)
-            y[c, :] = ys
+            _step(links, params[c], y[c], Kst, A, B, C, h[s], s0[s], alpha[k, c], beta[k, c],
+                  tau, rope_scale[c], hoist_tab[s], has_hoist, wind_tab[s], work, ys, th, om,
+                  acc)
             if s == S - 1 or sample_of[s + 1] != k:  # the end of sample k
                 bad = False
                 for q in range(m):
