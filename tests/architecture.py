@@ -16,7 +16,7 @@ from pathlib import Path
 HEAVY = {"matplotlib", "dask", "distributed", "pyarrow", "pandas", "scipy", "numba", "sympy",
          "osqp", "control"}
 HEAVY_OWN = {"antisway.plants.kernel": "numba", "antisway.plants.spatial_kernel": "numba",
-             "antisway.control.loop_kernel": "numba"}
+             "antisway.control.loop_kernel": "numba", "antisway.correction_kernel": "numba"}
 
 
 @dataclass(frozen=True)

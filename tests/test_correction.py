@@ -19,7 +19,7 @@ LP = np.array([3.0, 3.0, 19.0, 1.0])
 TRUE = np.array([0.97, 1.05, 0.3, -0.2, 0.001, 0.8, -0.0002])
 
 
-@pytest.mark.parametrize("engine", ["batched", "scipy"])
+@pytest.mark.parametrize("engine", ["compiled", "batched", "scipy"])
 def test_recovers_known_parameters_from_a_synthetic_reference(engine):
     crane = SlenderPayloadCrane(L, LP)
     t = sample_times()
@@ -53,12 +53,44 @@ def test_jacobian_matches_finite_differences():
                                    err_msg=PARAMS[k])
 
 
-def test_batched_engine_agrees_with_scipy_on_the_nonlinear_reference():
-    a = calibrate(L, LP, engine="batched")
+@pytest.mark.parametrize("engine", ["compiled", "batched"])
+def test_lm_engines_agree_with_scipy_on_the_nonlinear_reference(engine):
+    a = calibrate(L, LP, engine=engine)
     b = calibrate(L, LP, engine="scipy")
     np.testing.assert_allclose(a.rmse_after, b.rmse_after, rtol=1e-4)
     np.testing.assert_allclose(a.params[:, [0, 1, 5]], b.params[:, [0, 1, 5]], atol=1e-4)
     assert np.all(a.improvement_pct > 50)
+
+
+def test_compiled_fit_runs_the_batched_iteration():
+    """The same iteration summed sample by sample: the same RMSEs to rounding, and every
+    parameter within a small fraction of its standard error; the standard errors and
+    RMSEs from the summed J^T J equal those of the stored Jacobian."""
+    t = sample_times()
+    ref = nonlinear_impulse_reference(SlenderPayloadCrane(L, LP), t)
+    a = calibrate(L, LP, reference=ref, engine="compiled")
+    b = calibrate(L, LP, reference=ref, engine="batched")
+    np.testing.assert_allclose(a.rmse_before, b.rmse_before, rtol=1e-12)
+    np.testing.assert_allclose(a.rmse_after, b.rmse_after, rtol=1e-9)
+    assert np.all(np.abs(a.params - b.params) <= 1e-3 * b.std_errors)
+    np.testing.assert_allclose(a.std_errors, b.std_errors, rtol=1e-6)
+
+
+def test_compiled_fit_on_a_grid_that_is_not_uniform():
+    """Off a uniform grid the phasors are exact per sample; the fit still recovers."""
+    t = np.sort(np.random.default_rng(3).uniform(0, 30, 2000))
+    t[0] = 0.0
+    crane = SlenderPayloadCrane(L[:2], LP[:2])
+    ref = corrected_theta3(crane, np.tile(TRUE, (2, 1)), t)
+    cal = calibrate(L[:2], LP[:2], reference=ref, t=t)
+    np.testing.assert_allclose(cal.params, np.tile(TRUE, (2, 1)), atol=1e-6)
+
+
+def test_times_and_engine_are_checked():
+    with pytest.raises(ValueError, match="strictly increasing"):
+        calibrate(L, LP, t=np.array([0.0, 0.02, 0.01]))
+    with pytest.raises(ValueError, match="engine must be one of compiled, batched, scipy"):
+        calibrate(L, LP, engine="fast")
 
 
 def test_reference_can_be_a_callable_or_recorded_and_is_checked():

@@ -18,11 +18,15 @@ reported with the paper's names (``a1`` = high-mode factor).
 
 Fitting. A frequency factor is a badly multimodal parameter over a 30 s record (a 5 %
 error in a 5 rad/s mode is 7 rad of phase at the end), so the fit grows the window:
-5, 15 then 30 s, each fit starting from the last. Every configuration is fitted at
-once by a vectorised Levenberg-Marquardt with the bounds enforced by projection
-(``engine="batched"``); ``engine="scipy"`` runs ``scipy.optimize.least_squares``
+5, 15 then 30 s, each fit starting from the last. The fit is a Levenberg-Marquardt with
+the bounds enforced by projection. By default it is compiled and runs one configuration
+per thread, summing ``J^T J`` sample by sample (``engine="compiled"``,
+:mod:`.correction_kernel`); ``engine="batched"`` runs the same iteration on arrays of
+every configuration at once; ``engine="scipy"`` runs ``scipy.optimize.least_squares``
 (trust-region reflective, same residuals, Jacobian, bounds and windows) per
-configuration, as the reference implementation the batched engine is tested against.
+configuration, as the reference implementation both are tested against. The engines
+agree to rounding in the directions the data determine; a parameter along a flat
+direction of the fit may move within its standard error.
 """
 from __future__ import annotations
 
@@ -38,8 +42,9 @@ from .plants import Crane, build_plant
 from .simulate import simulate
 
 __all__ = ["PARAMS", "PAPER_NAMES", "IDENTITY", "LOWER", "UPPER", "WINDOWS", "sample_times",
-           "corrected_theta3", "nonlinear_impulse_reference", "standard_errors", "Calibration",
-           "calibrate"]
+           "corrected_theta3", "nonlinear_impulse_reference", "standard_errors",
+           "standard_errors_from_normal", "Calibration",
+           "ENGINES", "calibrate"]
 
 #: Parameter order inside this module: low-mode then high-mode factors and phases.
 PARAMS = ("a_low", "a_high", "phi_low", "phi_high", "b0", "b1", "b2")
@@ -95,7 +100,10 @@ def corrected_theta3(crane: Crane, params, t) -> np.ndarray:
     return theta3
 
 
-def _phasors(rate, phase, t, block: int = 64):
+_BLOCK = 64  # samples per block of the phasor recurrence (correction_kernel.BLOCK)
+
+
+def _phasors(rate, phase, t, block: int = _BLOCK):
     """exp(i (rate t + phase)) for rates/phases (N, 2) on times t, shape (N, 2, T).
 
     On a uniform grid the phasor is built from exact values at block starts times a
@@ -103,8 +111,7 @@ def _phasors(rate, phase, t, block: int = 64):
     less than a sine and a cosine per sample.
     """
     dt = t[1] - t[0] if t.size > 1 else 0.0
-    uniform = t.size > 2 * block and np.allclose(np.diff(t), dt, rtol=0, atol=1e-12)
-    if not uniform:
+    if t.size < 2 or not _uniform(t) or block != _BLOCK:
         return np.exp(1j * (rate[..., None] * t + phase[..., None]))
     n_blocks = -(-t.size // block)
     starts = t[0] + dt * block * np.arange(n_blocks)
@@ -208,6 +215,30 @@ def _lm_batched(crane, ref, t, p0, iterations=30, gain_tol=1e-8):
     return p
 
 
+def _uniform(t) -> bool:
+    """Whether ``t`` is a uniform grid the block phasor recurrence applies to."""
+    dt = t[1] - t[0]
+    return bool(t.size > 2 * _BLOCK and np.allclose(np.diff(t), dt, rtol=0, atol=1e-12))
+
+
+def _fit_compiled(crane, ref, t, windows, iterations=30, gain_tol=1e-8):
+    """The compiled fit from the identity over every window: (params, RMSE before, RMSE
+    after, standard errors), as :func:`_fit_chunk` returns them."""
+    from .correction_kernel import lm_fit  # numba: compiled only when first used
+
+    counts = np.array([np.count_nonzero(t <= w + 1e-9) for w in windows], dtype=np.int64)
+    if np.any(counts < 2):
+        raise ValueError(f"every fit window must hold at least 2 samples (windows {windows} s)")
+    p0 = np.tile(IDENTITY, (crane.shape[0], 1))
+    p, before, after, normal = lm_fit(
+        crane.natural_frequencies(), np.ascontiguousarray(crane.impulse_modal_coefficients()),
+        np.ascontiguousarray(crane.payload_arms()), np.ascontiguousarray(ref), t, p0, counts,
+        np.array([_uniform(t[:m]) for m in counts]), _uniform(t), iterations, gain_tol,
+        LOWER, UPPER)
+    return (p, np.sqrt(before / t.size), np.sqrt(after / t.size),
+            standard_errors_from_normal(normal, after, t.size))
+
+
 def _scipy_fit(crane_one, ref, t, p0):
     def fun(p):
         return _model(crane_one, p[None], t)[0][0] - ref
@@ -286,9 +317,30 @@ def standard_errors(J: np.ndarray, r: np.ndarray) -> np.ndarray:
         ``sqrt(diag(s^2 (J^T J)^-1))`` with ``s^2 = |r|^2 / (n_time - p)``; ``inf`` where
         ``J^T J`` is singular.
     """
-    n_time, p = J.shape[-2:]
-    s2 = np.einsum("nt,nt->n", r, r) / max(n_time - p, 1)
-    A = J.transpose(0, 2, 1) @ J
+    n_time = J.shape[-2]
+    return standard_errors_from_normal(J.transpose(0, 2, 1) @ J, np.einsum("nt,nt->n", r, r),
+                                       n_time)
+
+
+def standard_errors_from_normal(A: np.ndarray, rss: np.ndarray, n_time: int) -> np.ndarray:
+    """Standard errors from ``J^T J`` and the residual sum of squares.
+
+    Parameters
+    ----------
+    A : ndarray, shape (n, p, p)
+        ``J^T J`` at the solution.
+    rss : ndarray, shape (n,)
+        ``|r|^2`` at the solution.
+    n_time : int
+        Samples in the fit.
+
+    Returns
+    -------
+    ndarray, shape (n, p)
+        As :func:`standard_errors`.
+    """
+    p = A.shape[-1]
+    s2 = rss / max(n_time - p, 1)
     out = np.full(A.shape[:2], np.inf)
     scale = np.sqrt(np.einsum("nii->ni", A))
     ok = np.all(scale > 0, axis=1)
@@ -306,6 +358,8 @@ def _fit_chunk(task):
     """Fit one chunk of configurations: (params, RMSE before, RMSE after, std errors)."""
     rope, payload, ref, t, windows, engine = task
     crane = build_plant("slender", rope, length=payload)
+    if engine == "compiled":
+        return _fit_compiled(crane, ref, t, windows)
     p = np.tile(IDENTITY, (rope.size, 1))
     model0 = _model(crane, p, t, jacobian=False)[0]
     before = np.sqrt(np.mean((model0 - ref) ** 2, axis=-1))
@@ -321,7 +375,10 @@ def _fit_chunk(task):
             standard_errors(J, model - ref))
 
 
-def calibrate(rope, payload, reference=None, t=None, engine: str = "batched",
+ENGINES = ("compiled", "batched", "scipy")
+
+
+def calibrate(rope, payload, reference=None, t=None, engine: str = "compiled",
               chunk: int = 16, windows=WINDOWS, progress=None, executor=None) -> Calibration:
     """Fit the seven correction parameters for every configuration.
 
@@ -333,9 +390,10 @@ def calibrate(rope, payload, reference=None, t=None, engine: str = "batched",
         ``None`` for the nonlinear impulse response, a callable
         ``reference(crane, t) -> theta3 (n, n_time)``, or recorded theta3 ``(n, n_time)``.
     t : array_like, optional
-        Sample times, s (default :func:`sample_times`).
-    engine : {"batched", "scipy"}
-        The batched Gauss-Newton fit, or scipy's ``least_squares`` per configuration.
+        Sample times, s, strictly increasing (default :func:`sample_times`).
+    engine : {"compiled", "batched", "scipy"}
+        The compiled Levenberg-Marquardt, the same on arrays of every configuration, or
+        scipy's ``least_squares`` per configuration.
     chunk : int
         Configurations fitted per batch.
     windows : sequence of float
@@ -352,18 +410,20 @@ def calibrate(rope, payload, reference=None, t=None, engine: str = "batched",
     Raises
     ------
     ValueError
-        Shapes that differ, bad lengths, an unknown engine or a reference of the wrong
-        shape.
+        Shapes that differ, bad lengths, times not increasing, an unknown engine or a
+        reference of the wrong shape.
     """
     rope = np.atleast_1d(np.asarray(rope, float))
     payload = np.atleast_1d(np.asarray(payload, float))
     if rope.shape != payload.shape or rope.ndim != 1:
         raise ValueError("rope and payload must be 1-D arrays of equal length")
-    if engine not in ("batched", "scipy"):
-        raise ValueError(f"engine must be 'batched' or 'scipy' (got {engine!r})")
+    if engine not in ENGINES:
+        raise ValueError(f"engine must be one of {', '.join(ENGINES)} (got {engine!r})")
 
     chunk = count("chunk", chunk, 1, 10**6)
     t = sample_times() if t is None else np.asarray(t, float)
+    if t.ndim != 1 or t.size < 2 or not np.all(np.isfinite(t)) or np.any(np.diff(t) <= 0):
+        raise ValueError("t must be at least 2 finite sample times, s, strictly increasing")
     N = rope.size
     params = np.empty((N, 7))
     before = np.empty(N)

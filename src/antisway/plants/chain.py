@@ -589,6 +589,15 @@ class PendulumChain:
         )
         return chain_rhs_batch(links_tag(n), params, y, np.ascontiguousarray(inputs)).reshape(shape + (2 * n,))
 
+    def payload_arms(self) -> np.ndarray:
+        """Arms of each link in the position of the lowest body's centre, batch + (n,), m.
+
+        The lowest body's centre sits at ``sum_j a_j (sin th_j, -cos th_j)`` below the
+        trolley: ``a_j`` is link j's length above it, and its own centre's distance for the
+        lowest link.
+        """
+        return self._arms()[..., -1, :]
+
     def payload_angle(self, *link_angles, rope_length=None, gradient: bool = False):
         """Angle of the lowest link's centre of mass seen from the trolley, rad.
 
@@ -603,7 +612,7 @@ class PendulumChain:
             raise ValueError(f"payload_angle needs {n} link angle arrays (got {len(link_angles)})")
         th = [np.asarray(a, float) for a in link_angles]
         extra = max(a.ndim for a in th) - len(self.shape)
-        arms = self._arms()[..., -1, :]
+        arms = self.payload_arms()
         arms = arms.reshape(self.shape + (1,) * max(extra, 0) + (n,))
         a = [arms[..., j] for j in range(n)]
         if rope_length is not None:
