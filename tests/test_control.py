@@ -95,6 +95,31 @@ def test_drive_never_exceeds_its_limits(requests, lag):
         r = r1
 
 
+@settings(max_examples=40, deadline=None)
+@given(st.lists(st.one_of(st.floats(-5, 5), st.just(float("nan")), st.just(float("inf"))),
+                min_size=1, max_size=80),
+       st.sampled_from([0.0, 0.01, 0.2, 1.0]))
+def test_a_lane_run_ahead_gives_the_bits_of_the_per_sample_drive(requests, lag):
+    # ramp_sequence and run are the sample-by-sample ramp and advance, for one lane
+    d = Drive(0.8, 0.3, lag)
+    r = np.zeros(3)
+    x = v = a = np.zeros(3)
+    ramped, states, coeffs = [], [], []
+    for q in requests:
+        r1 = d.ramp(r, np.full(3, q), DT)
+        ramped.append(r1[0])
+        states.append((x[0], v[0], a[0]))
+        x, v, a, alpha, beta = d.advance(x, v, a, r, r1, DT)
+        coeffs.append((alpha[0], beta[0]))
+        r = r1
+    seq = d.ramp_sequence(0.0, requests, DT)
+    np.testing.assert_array_equal(seq, ramped)
+    xs, vs, as_, alphas, betas = d.run(seq, DT)
+    np.testing.assert_array_equal(np.stack([xs, vs, as_], axis=1), np.array(states))
+    np.testing.assert_array_equal(np.stack([alphas, betas], axis=1),
+                                  np.array(coeffs)[:-1].reshape(-1, 2))
+
+
 def test_drive_refuses_bad_limits():
     with pytest.raises(ValueError, match="lag must lie in"):
         Drive(1.0, 0.4, -0.1)
@@ -527,3 +552,26 @@ def test_weights_the_riccati_equation_cannot_take_are_one_line_naming_the_keys()
     with pytest.raises(ValueError, match=r"no LQR gain at rope length 11 m.*\[control\] load_m"):
         design_feedback(rig, (11.0, 11.0), Drive(1.0, 0.4, 0.2), Sensors(SwaySensor()), DT,
                         Weights(load_m=1e-300))
+
+
+def test_a_feedforward_alone_designs_no_regulator():
+    # no gain is designed for a controller that never uses one, so python-control (1.5 s
+    # to import) is not loaded on the way to the drive check of `antisway plan`
+    import subprocess
+    import sys
+
+    code = ("import sys; from pathlib import Path; from antisway.config import parse;"
+            "from antisway.control.from_file import through_drive;"
+            "from antisway.motion import TrapezoidalMove;"
+            "cf = parse(Path('examples/gantry-hoisting.toml').read_text());"
+            "r = through_drive(cf, cf.crane(), TrapezoidalMove.from_limits(2.0, 1.0, 0.4).command());"
+            "print(r['residual_deg'] >= 0, 'control' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.split() == ["True", "False"]
+    ff = build_controller(rig, (11.0, 11.0), NOMINAL, Drive(1.0, 0.4, 0.2), Sensors(), DT,
+                          _move(), 20.0, mode="feedforward")
+    assert np.all(np.isnan(ff.design.K)) and np.all(np.isnan(ff.design.closed_loop_radius))
+    both = design_feedback(rig, (11.0, 11.0), Drive(1.0, 0.4, 0.2), Sensors(), DT)
+    assert np.all(np.isfinite(both.K))
+    with pytest.raises(ValueError, match="only a feedforward runs ahead"):
+        SwayController(both, Reference.at_rest(1.0, 10), "feedback").feedforward_ahead(3)

@@ -26,7 +26,7 @@ from ..stepping import (
     step_grid,
 )
 from ..wind import Wind
-from .controller import SwayController
+from .controller import SwayController, reading_status
 from .drive import Drive
 from .linear_model import point_arms
 from .sensors import Sensors, quantise
@@ -101,6 +101,50 @@ def _sway_reading(sway, arms, theta, scale):
     if sway.kind != "offset":
         return theta[:, 0]
     return np.sum(arms * np.sin(theta), axis=1) + (scale - 1.0) * arms[:, 0] * np.sin(theta[:, 0])
+
+
+def _open_loop(controller, sensors, drive, rng, outages, rec, status, time, rope_read):
+    """A feedforward's set-points and the drive's response, computed ahead for one lane
+    (all lanes are driven alike), and the encoder readings and sway frames' draws of the
+    whole run, drawn in the order the sample-by-sample loop draws them.
+
+    Fills ``rec``'s trolley, command, reading and estimate rows and ``status``; returns the
+    drive's acceleration coefficients ``alpha, beta`` (K - 1,) of every sample but the last
+    and the frames ``(capture sample, noise draws (N,), lost (N,))``.
+    """
+    N, K = status.shape
+    dt = time[1] - time[0] if K > 1 else controller.design.dt
+    setpoints = controller.feedforward_ahead(K)
+    cmd = drive.ramp_sequence(0.0, setpoints, dt)  # the drive's own ramp generator
+    x, v, a, alpha, beta = drive.run(cmd, dt)
+    sway = sensors.sway
+    frame_every = sway.frame_samples(dt) if sway is not None else 0
+    # a generator fills an array draw by draw, so one call for many samples gives the
+    # numbers of one call per sample
+    frames = []
+    if sway is None:
+        noise = rng.standard_normal((K, N))
+    else:
+        noise = np.empty((K, N))
+        for k in range(0, K, frame_every):
+            noise[k] = rng.standard_normal(N)
+            draws = rng.standard_normal(N)
+            lost = rng.random(N) < sway.dropout
+            if any(s <= time[k] < e for s, e in outages):
+                lost[:] = True
+            frames.append((k, draws, lost))
+            noise[k + 1:k + frame_every] = rng.standard_normal(
+                (min(k + frame_every, K) - k - 1, N))
+    for key, row in (("x", x), ("v", v), ("a", a), ("cmd", cmd)):
+        rec[key][:] = row
+    with np.errstate(invalid="ignore", over="ignore"):
+        rec["m_x"][:] = quantise(x[:, None] + sensors.trolley_noise * noise,
+                                 sensors.trolley_quantum).T
+        rec["m_l"][:] = quantise(rope_read, sensors.rope_quantum)
+    for key in ("m_s", "s_true", "e_load", "e_force"):
+        rec[key][:] = np.nan
+    status[:] = reading_status(rec["m_x"], rec["m_l"])
+    return alpha, beta, frames
 
 
 def simulate_closed_loop(crane, controller: SwayController, t_end: float, *, target=None,
@@ -221,73 +265,18 @@ def simulate_closed_loop(crane, controller: SwayController, t_end: float, *, tar
     a = np.zeros(N)
     r = np.zeros(N)
     controller.start(N, rope_read[:, 0])
-    pending = {}
-    # an open-loop feedforward reads no measurement: its drive is known before the plant
-    # moves, so the plant runs afterwards, every sample in one compiled call
-    open_loop = controller.mode == "feedforward"
-    every = max(1, K // 100)
-    if open_loop:
-        alphas, betas = np.zeros((K - 1, N)), np.zeros((K - 1, N))
-        frames = []  # (capture sample, its noise draws, lost) of each frame
-    with np.errstate(invalid="ignore", over="ignore"):
-        for k in range(K):
-            angles[:, :, k] = y[:, :n]
-            rec["x"][:, k], rec["v"][:, k], rec["a"][:, k] = x, v, a
-            m_x = quantise(x + sensors.trolley_noise * rng.standard_normal(N), sensors.trolley_quantum)
-            m_l = quantise(rope_read[:, k], sensors.rope_quantum) * np.ones(N)
-            if sway is not None and not open_loop:
-                true = _sway_reading(sway, arms, y[:, :n], rope_read[:, k] * rope_error / L0)
-                rec["s_true"][:, k] = true
-            else:
-                rec["s_true"][:, k] = np.nan
-            if sway is not None and k % frame_every == 0:
-                draws = rng.standard_normal(N)
-                lost = rng.random(N) < sway.dropout
-                if any(s <= time[k] < e for s, e in outages):
-                    lost[:] = True
-                if open_loop:
-                    frames.append((k, draws, lost))
-                else:
-                    val = quantise(true + sway.noise * draws, sway.quantum)
-                    pending[k + delay] = (k, np.where(lost, np.nan, val))
-            frame = pending.pop(k, None)
-            rec["m_x"][:, k], rec["m_l"][:, k] = m_x, m_l
-            rec["m_s"][:, k] = frame[1] if frame is not None else np.nan
-            r_new, st = controller.step(m_x, m_l, frame)
-            if progress is not None and (k % every == 0 or k == K - 1):
-                progress((k + 1) * N, K * N)
-            status[:, k] = st
-            est = getattr(controller, "estimate", None)
-            if est is not None and controller.mode != "feedforward":
-                m = design.n_states
-                rec["e_load"][:, k] = np.sum(controller.tab["load_arms"] * est[:, :n], axis=1)
-                rec["e_force"][:, k] = est[:, m]
-            else:
-                rec["e_load"][:, k] = rec["e_force"][:, k] = np.nan
-            r_new = drive.ramp(r, r_new, dt)  # the drive's own ramp generator
-            rec["cmd"][:, k] = r_new
-            if k == K - 1:
-                break
-            x, v, a, alpha, beta = drive.advance(x, v, a, r, r_new, dt)
-            r = r_new
-            if open_loop:
-                alphas[k], betas[k] = alpha, beta
-                continue
-            i0, i1 = first[k], first[k + 1]
-            advance_sample(links_tag(n), params, y, np.ascontiguousarray(t0[i0:i1] - time[k]),
-                           np.ascontiguousarray(h[i0:i1]), np.ascontiguousarray(alpha),
-                           np.ascontiguousarray(beta), drive.lag, rope_error,
-                           np.ascontiguousarray(hoist_tab[i0:i1, :N_STAGES]), hoist is not None,
-                           np.ascontiguousarray(wind_tab[i0:i1, :N_STAGES]), RK_A, RK_B, C)
-            if not np.all(np.isfinite(y)) or np.any(np.abs(y[:, :n]) >= 0.5 * np.pi):
-                raise ValueError(f"the closed loop left the model near t = {time[k + 1]:.3g} s "
-                                 "(a link swung past horizontal): the controller is unstable "
-                                 "on this plant")
-    if open_loop:
+    # an open-loop feedforward reads no measurement: its set-points and the drive's
+    # response are known before the plant moves, so they are computed ahead for one lane
+    # (every lane gets the same) and the plant runs afterwards, in one compiled call
+    if controller.mode == "feedforward":
+        alpha, beta, frames = _open_loop(controller, sensors, drive, rng, outages, rec,
+                                         status, time, rope_read)
         states = np.full((N, K, 2 * n), np.nan)
         left = np.empty(N, np.int64)
         steps = first[-1] if K > 1 else 0
         sample_of = np.repeat(np.arange(K - 1), np.diff(first)).astype(np.int64)
+        alphas, betas = (np.ascontiguousarray(np.broadcast_to(c[:, None], (K - 1, N)))
+                         for c in (alpha, beta))
         advance_run(links_tag(n), params, y, np.ascontiguousarray(t0[:steps] - time[sample_of]),
                     np.ascontiguousarray(h[:steps]), sample_of, alphas, betas, drive.lag,
                     rope_error, np.ascontiguousarray(hoist_tab[:steps, :N_STAGES]),
@@ -307,6 +296,59 @@ def simulate_closed_loop(crane, controller: SwayController, t_end: float, *, tar
                     if j + delay < K:
                         val = quantise(rec["s_true"][:, j] + sway.noise * draws, sway.quantum)
                         rec["m_s"][:, j + delay] = np.where(lost, np.nan, val)
+        if progress is not None:
+            progress(K * N, K * N)
+    else:
+        pending = {}
+        every = max(1, K // 100)
+        with np.errstate(invalid="ignore", over="ignore"):
+            for k in range(K):
+                angles[:, :, k] = y[:, :n]
+                rec["x"][:, k], rec["v"][:, k], rec["a"][:, k] = x, v, a
+                m_x = quantise(x + sensors.trolley_noise * rng.standard_normal(N), sensors.trolley_quantum)
+                m_l = quantise(rope_read[:, k], sensors.rope_quantum) * np.ones(N)
+                if sway is not None:
+                    true = _sway_reading(sway, arms, y[:, :n], rope_read[:, k] * rope_error / L0)
+                    rec["s_true"][:, k] = true
+                else:
+                    rec["s_true"][:, k] = np.nan
+                if sway is not None and k % frame_every == 0:
+                    draws = rng.standard_normal(N)
+                    lost = rng.random(N) < sway.dropout
+                    if any(s <= time[k] < e for s, e in outages):
+                        lost[:] = True
+                    val = quantise(true + sway.noise * draws, sway.quantum)
+                    pending[k + delay] = (k, np.where(lost, np.nan, val))
+                frame = pending.pop(k, None)
+                rec["m_x"][:, k], rec["m_l"][:, k] = m_x, m_l
+                rec["m_s"][:, k] = frame[1] if frame is not None else np.nan
+                r_new, st = controller.step(m_x, m_l, frame)
+                if progress is not None and (k % every == 0 or k == K - 1):
+                    progress((k + 1) * N, K * N)
+                status[:, k] = st
+                est = getattr(controller, "estimate", None)
+                if est is not None:
+                    m = design.n_states
+                    rec["e_load"][:, k] = np.sum(controller.tab["load_arms"] * est[:, :n], axis=1)
+                    rec["e_force"][:, k] = est[:, m]
+                else:
+                    rec["e_load"][:, k] = rec["e_force"][:, k] = np.nan
+                r_new = drive.ramp(r, r_new, dt)  # the drive's own ramp generator
+                rec["cmd"][:, k] = r_new
+                if k == K - 1:
+                    break
+                x, v, a, alpha, beta = drive.advance(x, v, a, r, r_new, dt)
+                r = r_new
+                i0, i1 = first[k], first[k + 1]
+                advance_sample(links_tag(n), params, y, np.ascontiguousarray(t0[i0:i1] - time[k]),
+                               np.ascontiguousarray(h[i0:i1]), np.ascontiguousarray(alpha),
+                               np.ascontiguousarray(beta), drive.lag, rope_error,
+                               np.ascontiguousarray(hoist_tab[i0:i1, :N_STAGES]), hoist is not None,
+                               np.ascontiguousarray(wind_tab[i0:i1, :N_STAGES]), RK_A, RK_B, C)
+                if not np.all(np.isfinite(y)) or np.any(np.abs(y[:, :n]) >= 0.5 * np.pi):
+                    raise ValueError(f"the closed loop left the model near t = {time[k + 1]:.3g} s "
+                                     "(a link swung past horizontal): the controller is unstable "
+                                     "on this plant")
     theta3 = flat.payload_angle(*(angles[:, j] for j in range(n)),
                                 rope_length=(rope_read * rope_error[:, None]) if hoist is not None else None)
     rope_true = rope_read * rope_error[:, None]

@@ -24,7 +24,7 @@ import numpy as np
 
 from .design import ControlDesign
 
-__all__ = ["MODES", "ENGAGE", "STATUS", "Reference", "SwayController"]
+__all__ = ["MODES", "ENGAGE", "STATUS", "Reference", "reading_status", "SwayController"]
 
 #: What the controller does: the feedforward alone, the feedback alone, or both.
 MODES = ("feedforward", "feedback", "both")
@@ -68,6 +68,26 @@ class Reference:
         """``values`` (one of the reference's arrays) at sample(s) ``k``, held at its last
         value past the end."""
         return values[np.minimum(k, values.size - 1)]
+
+
+def reading_status(trolley, rope) -> np.ndarray:
+    """The status bits the encoder readings set: ``trolley_invalid`` where the trolley's is
+    not finite, ``rope_invalid`` where the rope's is not a finite positive length.
+
+    Parameters
+    ----------
+    trolley, rope : ndarray
+        Readings, m (any shape, the same).
+
+    Returns
+    -------
+    ndarray of int
+        Bits of :data:`STATUS`.
+    """
+    trolley = np.asarray(trolley, float)
+    rope = np.asarray(rope, float)
+    status = np.where(np.isfinite(rope) & (rope > 0), 0, STATUS["rope_invalid"])
+    return status | np.where(np.isfinite(trolley), 0, STATUS["trolley_invalid"])
 
 
 class SwayController:
@@ -124,6 +144,34 @@ class SwayController:
         self._hist = [None] * H
         self.k = 0
 
+    def feedforward_ahead(self, n_samples: int) -> np.ndarray:
+        """The set-points of the next ``n_samples`` samples of a feedforward alone, which reads
+        no measurement: what :meth:`step` returns for them in every lane (the status bits
+        of those samples are :func:`reading_status` of their readings).
+
+        Parameters
+        ----------
+        n_samples : int
+
+        Returns
+        -------
+        ndarray, shape (n_samples,)
+            m/s.
+        """
+        if self.mode != "feedforward":
+            raise ValueError(f"only a feedforward runs ahead (this controller's mode is "
+                             f"{self.mode!r})")
+        if not np.all(self.r == self.r[0]):
+            raise ValueError("the lanes' set-points differ: step them one sample at a time")
+        d = self.design
+        ref = self.reference
+        k = self.k + np.arange(int(n_samples))
+        out = d.drive.ramp_sequence(float(self.r[0]), ref.at(ref.setpoint, k), d.dt)
+        if out.size:
+            self.r = np.full(self.N, out[-1])
+        self.k += out.size
+        return out
+
     # --- one sample -------------------------------------------------------------------
 
     def step(self, trolley, rope, frame=None):
@@ -149,14 +197,12 @@ class SwayController:
         d = self.design
         k = self.k
         ref = self.reference
-        status = np.zeros(self.N, int)
         trolley = np.asarray(trolley, float)
         rope = np.asarray(rope, float)
+        status = reading_status(trolley, rope)
         rope_ok = np.isfinite(rope) & (rope > 0)
-        status |= np.where(rope_ok, 0, STATUS["rope_invalid"])
         self.rope = np.where(rope_ok, rope, self.rope)
         x_ok = np.isfinite(trolley)
-        status |= np.where(x_ok, 0, STATUS["trolley_invalid"])
         alpha_ref = (ref.at(ref.setpoint, k) - (ref.at(ref.setpoint, k - 1) if k else 0.0)) / d.dt
         if self.mode == "feedforward":
             r_new = d.drive.ramp(self.r, np.full(self.N, ref.at(ref.setpoint, k)), d.dt)

@@ -148,7 +148,8 @@ def interpolation(ropes, rope):
 
 
 def design_feedback(crane_at, rope_range, drive: Drive, sensors: Sensors, dt: float,
-                    weights: Weights = Weights(), table_points: int = 8) -> ControlDesign:
+                    weights: Weights = Weights(), table_points: int = 8,
+                    regulator: bool = True) -> ControlDesign:
     """Design the regulator and the observer's model over the hoisting range.
 
     Parameters
@@ -165,6 +166,9 @@ def design_feedback(crane_at, rope_range, drive: Drive, sensors: Sensors, dt: fl
     weights : Weights
     table_points : int
         Rope lengths tabulated over a hoisting range, in [2, 64].
+    regulator : bool
+        Design the LQR gains. ``False`` for a feedforward alone, which never reads them:
+        its gains and spectral radii are NaN, and python-control is not loaded.
 
     Returns
     -------
@@ -175,8 +179,6 @@ def design_feedback(crane_at, rope_range, drive: Drive, sensors: Sensors, dt: fl
     ValueError
         Bad arguments, or a rope length where no stabilising gain exists.
     """
-    import control as ct  # python-control: imported where a controller is designed
-
     dt = positive("dt", dt, allow_array=False)
     lo, hi = (float(v) for v in rope_range)
     if not (0 < lo <= hi):
@@ -195,9 +197,11 @@ def design_feedback(crane_at, rope_range, drive: Drive, sensors: Sensors, dt: fl
         sway_arms[:, 0] = 1.0
     v_scale = weights.speed_m_s or drive.v_max
     u_scale = weights.effort_m_s2 or drive.a_max
-    K = np.empty((P, m))
+    K = np.full((P, m), np.nan)
     Qs = np.empty((P, m, m))
-    radius = np.empty(P)
+    radius = np.full(P, np.nan)
+    if regulator:
+        import control as ct  # python-control: imported where a regulator is designed
     for p in range(P):
         c_pos = model.row(load[p])
         c_pos[2 * n] = 1.0
@@ -212,6 +216,8 @@ def design_feedback(crane_at, rope_range, drive: Drive, sensors: Sensors, dt: fl
             idx = np.arange(n, 2 * n)
             Q[idx, idx] += 1.0 / weights.link_rate ** 2  # a little on every state keeps the Riccati well posed
         Qs[p] = Q
+        if not regulator:
+            continue
         try:
             if not np.all(np.isfinite(Q)):
                 raise ArithmeticError("a weight overflows")
@@ -224,7 +230,7 @@ def design_feedback(crane_at, rope_range, drive: Drive, sensors: Sensors, dt: fl
                              "); change [control] load_m, load_speed_m_s or link_rate") from None
         K[p] = np.asarray(Kp)[0]
         radius[p] = float(np.max(np.abs(np.linalg.eigvals(model.Phi[p] - np.outer(model.Gamma[p], K[p])))))
-    if np.any(radius >= 1.0):
+    if regulator and np.any(radius >= 1.0):
         bad = float(ropes[int(np.argmax(radius))])
         raise ValueError(f"no stabilising feedback at rope length {bad:g} m (closed-loop "
                          f"eigenvalue {float(radius.max()):.6f}); change the [control] weights")

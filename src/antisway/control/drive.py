@@ -15,6 +15,7 @@ limits hold exactly for any set-point sequence, without a clip inside the speed 
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -99,13 +100,92 @@ class Drive:
         alpha = (np.asarray(r1, float) - r0) / dt
         if self.lag == 0.0:
             x = np.asarray(x, float)
-            return (x + v * dt + 0.5 * alpha * dt * dt, v + alpha * dt, alpha, alpha,
-                    np.zeros_like(alpha))
-        tau = self.lag
+            return (*_advance_exact(x, v, alpha, dt), alpha, alpha, np.zeros_like(alpha))
         beta = np.asarray(a, float) - alpha
-        decay = np.exp(-dt / tau)
-        one_minus = -np.expm1(-dt / tau)
-        a1 = alpha + beta * decay
-        v1 = v + alpha * dt + beta * tau * one_minus
-        x1 = x + v * dt + 0.5 * alpha * dt * dt + beta * tau * (dt - tau * one_minus)
-        return x1, v1, a1, alpha, beta
+        return (*_advance_lagged(x, v, alpha, beta, dt, self.lag, *self._decay(dt)), alpha, beta)
+
+    def _decay(self, dt: float):
+        """exp(-dt/lag) and 1 - exp(-dt/lag), the same for every sample."""
+        return np.exp(-dt / self.lag), -np.expm1(-dt / self.lag)
+
+    def ramp_sequence(self, previous: float, requested, dt: float) -> np.ndarray:
+        """:meth:`ramp` over a sequence of samples, for one lane: the same numbers.
+
+        Parameters
+        ----------
+        previous : float
+            Set-point before the first sample, m/s.
+        requested : array_like, shape (K,)
+            Requested set-point of each sample, m/s (NaN: hold).
+        dt : float
+            Sample time, s.
+
+        Returns
+        -------
+        ndarray, shape (K,)
+            The set-point at the end of each sample, m/s.
+        """
+        step = self.a_max * dt
+        v_max = self.v_max
+        prev = float(previous)
+        out = np.empty(np.size(requested))
+        for i, req in enumerate(np.asarray(requested, float).ravel().tolist()):
+            if not math.isfinite(req):
+                req = prev
+            lo, hi = prev - step, prev + step
+            r = lo if req < lo else (hi if req > hi else req)  # np.clip, for one number
+            prev = out[i] = -v_max if r < -v_max else (v_max if r > v_max else r)
+        return out
+
+    def run(self, setpoints, dt: float):
+        """:meth:`advance` over a run from rest, for one lane: the same numbers.
+
+        Parameters
+        ----------
+        setpoints : array_like, shape (K,)
+            The ramped set-point at the end of each sample (:meth:`ramp_sequence`), m/s; the
+            set-point before the first is 0.
+        dt : float
+            Sample time, s.
+
+        Returns
+        -------
+        x, v, a : ndarray, shape (K,)
+            Position (m), speed (m/s) and acceleration (m/s^2) at the start of each sample.
+        alpha, beta : ndarray, shape (K - 1,)
+            As :meth:`advance`, for every sample but the last.
+        """
+        r = np.asarray(setpoints, float).ravel().tolist()
+        K = len(r)
+        x, v, a = np.zeros(K), np.zeros(K), np.zeros(K)
+        alpha, beta = np.zeros(max(K - 1, 0)), np.zeros(max(K - 1, 0))
+        xk = vk = ak = 0.0
+        r0 = 0.0
+        lagged = self.lag > 0.0
+        if lagged:
+            decay, one_minus = (float(c) for c in self._decay(dt))
+        for k in range(K - 1):
+            al = (r[k] - r0) / dt
+            alpha[k] = al
+            if lagged:
+                be = beta[k] = ak - al
+                xk, vk, ak = _advance_lagged(xk, vk, al, be, dt, self.lag, decay, one_minus)
+            else:
+                xk, vk = _advance_exact(xk, vk, al, dt)
+                ak = al
+            x[k + 1], v[k + 1], a[k + 1] = xk, vk, ak
+            r0 = r[k]
+        return x, v, a, alpha, beta
+
+
+# One expression for arrays and for floats, so that a lane stepped alone and a batch agree
+# bit for bit.
+def _advance_exact(x, v, alpha, dt):
+    return x + v * dt + 0.5 * alpha * dt * dt, v + alpha * dt
+
+
+def _advance_lagged(x, v, alpha, beta, dt, tau, decay, one_minus):
+    a1 = alpha + beta * decay
+    v1 = v + alpha * dt + beta * tau * one_minus
+    x1 = x + v * dt + 0.5 * alpha * dt * dt + beta * tau * (dt - tau * one_minus)
+    return x1, v1, a1

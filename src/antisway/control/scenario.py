@@ -84,7 +84,8 @@ def build_controller(crane_at, rope_range, nominal, drive, sensors: Sensors, dt:
     make = SwayController if controller == "lqr" else \
         (lambda *a: MpcController(*a, **(mpc_options or {})))
     if design is None:
-        design = design_feedback(crane_at, rope_range, drive, sensors, dt, weights, table_points)
+        design = design_feedback(crane_at, rope_range, drive, sensors, dt, weights, table_points,
+                                 regulator=mode != "feedforward")
     command = as_command(command)
     K = int(np.ceil(t_end / dt - 1e-9)) + 1
     target = float(command.final_position)
