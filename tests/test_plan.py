@@ -104,6 +104,17 @@ def test_plan_cli_json_arrays_match_the_library(capsys):
     assert rep["duration_s"] == pytest.approx(p.duration)
 
 
+def test_plan_cli_shows_its_steps_unless_quiet(capsys):
+    # off a terminal the bar is a line at the start and one at the end
+    assert main(["plan", str(EXAMPLE), "--no-compare"]) == 0
+    out, err = capsys.readouterr()
+    lines = err.strip().splitlines()
+    assert len(lines) == 2 and "drive check" in lines[0] and "shaped moves" not in lines[0]
+    assert "0/2" in lines[0] and "2/2" in lines[1] and "planned move" in out
+    assert main(["plan", str(EXAMPLE), "--no-compare", "--quiet"]) == 0
+    assert capsys.readouterr().err == ""
+
+
 @pytest.mark.parametrize("argv", [
     ["plan", str(EXAMPLE), "--rope", "-3"],
     ["plan", str(EXAMPLE), "--distance", "0"],

@@ -11,6 +11,7 @@ from ..files import check_target, transactional_dir, write_csv, write_json
 from ..motion import HoistMove
 from ..plan import corrected_lengths, matched_vtol, plan_move, shaped_moves, tradeoff
 from ..plotting import save, tradeoff_figure
+from ..progress import progress_bar
 from ._common import UsageError
 
 __all__ = ["cmd_plan", "register"]
@@ -35,13 +36,23 @@ def cmd_plan(args) -> int:
     # while hoisting the rope length follows the hoist: only the payload spread applies
     spread = (0.0 if hoist else cf.rope_uncertainty, cf.payload_uncertainty)
     opts = cf.plan_options(hoisting=hoist is not None)
-    p = plan_move(crane, distance, cf.v_max, cf.a_max, sample_time=cf.sample_time, spread=spread,
-                  hoist=hoist, **opts)
     compare = not (args.no_compare or hoist)  # shaped moves are compared on a fixed rope
-    vtol = matched_vtol(crane, distance, cf.v_max, cf.a_max, opts["tolerance"]) if compare else None
-    rows = shaped_moves(crane, distance, cf.v_max, cf.a_max, spread, vtol,
-                        jerk_max=opts["jerk_max"], correction=opts["correction"]) if compare else []
-    lag = through_drive(cf, crane, p.command, spread) if cf.drive_lag > 0 and hoist is None else None
+    drive_check = cf.drive_lag > 0 and hoist is None
+    steps = 1 + compare + drive_check
+    parts = ["programmes, nonlinear check"] + ["shaped moves"] * compare + \
+        ["drive check"] * drive_check
+    with progress_bar(f"plan ({'; '.join(parts)})", steps, args.quiet or args.json) as bar:
+        p = plan_move(crane, distance, cf.v_max, cf.a_max, sample_time=cf.sample_time,
+                      spread=spread, hoist=hoist, **opts)
+        bar(1)
+        vtol = matched_vtol(crane, distance, cf.v_max, cf.a_max, opts["tolerance"]) \
+            if compare else None
+        rows = shaped_moves(crane, distance, cf.v_max, cf.a_max, spread, vtol,
+                            jerk_max=opts["jerk_max"], correction=opts["correction"]) \
+            if compare else []
+        bar(1 + compare)
+        lag = through_drive(cf, crane, p.command, spread) if drive_check else None
+        bar(steps)
     if args.out:
         _write(args, cf, crane, distance, spread, opts, p, rows, vtol)
     if args.json:
@@ -133,4 +144,5 @@ def register(sub):
     p.add_argument("--json", action="store_true",
                    help="print the plan as JSON: arrays time_s, accel, velocity, position")
     p.add_argument("--no-compare", action="store_true", help="skip the table of shaped moves")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_plan)
