@@ -16,7 +16,7 @@ from _baseline import solve_loop
 
 from antisway import PendulumChain
 from antisway.motion import HoistMove, TrapezoidalMove
-from antisway.simulate import simulate
+from antisway.simulation.simulate import simulate
 
 T_END, DT = 60.0, 0.01
 

@@ -26,14 +26,14 @@ from pathlib import Path
 
 import numpy as np
 
-from antisway.c_controller import C_FLAGS, build_c_controller, compiler, pack_inputs
+from antisway.export.compiled import C_FLAGS, build_c_controller, compiler, pack_inputs
 from antisway.config import parse
 from antisway.control.from_file import runtime_design_of
 from antisway.control.runtime import hoist_margins
-from antisway.control.runtime_loop import run_runtime
+from antisway.control.runtime_simulation import run_runtime
 from antisway.control.shift import run_shift
 from antisway.motion import HoistMove, TrapezoidalMove, as_command
-from antisway.plan import plan_move
+from antisway.planning.plan import plan_move
 
 CYCLES = int(sys.argv[1]) if len(sys.argv) > 1 else 200
 ROOT = Path(__file__).resolve().parents[1]

@@ -29,7 +29,7 @@ from _timing import best_of
 
 from antisway import PointMassCrane, SlenderPayloadCrane
 from antisway.config import load
-from antisway.plan import box_residuals, plan_move, shaped_moves
+from antisway.planning.plan import box_residuals, plan_move, shaped_moves
 
 
 def cli_against_library(cf_text: str):

@@ -20,9 +20,9 @@ from _timing import best_of
 from scipy.integrate import solve_ivp
 
 from antisway import SlenderPayloadCrane
-from antisway.boundary import grid_axis, sweep
+from antisway.study.boundary import grid_axis, sweep
 from antisway.motion import AccelCommand
-from antisway.simulate import simulate
+from antisway.simulation.simulate import simulate
 from antisway.study.paper import BOUNDARY_THRESHOLD_DEG
 
 N_CONFIGS = 2657

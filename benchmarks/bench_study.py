@@ -30,8 +30,8 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from antisway import SlenderPayloadCrane
-from antisway.boundary import grid_axis, sweep
-from antisway.correction import calibrate, nonlinear_impulse_reference, sample_times
+from antisway.study.boundary import grid_axis, sweep
+from antisway.study.correction import calibrate, nonlinear_impulse_reference, sample_times
 from antisway.study.paper import BOUNDARY_THRESHOLD_DEG
 
 
@@ -120,7 +120,7 @@ def reproduce_time(executor, env=None):
 def stages(executor):
     """Wall time of each stage on ``executor`` (None: this process)."""
     from antisway.study import pipeline
-    from antisway.study.config import StudyConfig
+    from antisway.study.settings import StudyConfig
     from antisway.study.report import write_report
 
     cfg = StudyConfig()

@@ -11,7 +11,7 @@ import os
 
 import numpy as np
 
-from antisway.plan import plan_move, rigid_body_time, tradeoff
+from antisway.planning.plan import plan_move, rigid_body_time, tradeoff
 from antisway.plants import build_plant
 from antisway.plotting import tradeoff_figure
 

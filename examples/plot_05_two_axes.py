@@ -12,7 +12,7 @@ from antisway.motion import TrapezoidalMove, shape
 from antisway.plants import build_plant
 from antisway.plotting import two_axis_figure
 from antisway.shapers import design_for_crane
-from antisway.simulate import simulate
+from antisway.simulation.simulate import simulate
 
 crane = build_plant("slender", 11.0, length=3.0, mass=2000.0, hook_mass=300.0)
 zvd = design_for_crane("zvd", crane)

@@ -14,7 +14,7 @@ from antisway.motion import TrapezoidalMove, shape
 from antisway.plants import build_plant
 from antisway.plotting import pyplot
 from antisway.shapers import design_for_crane
-from antisway.simulate import simulate
+from antisway.simulation.simulate import simulate
 
 crane = build_plant("slender", 11.0, length=3.0, mass=2000.0, hook_mass=300.0)
 cmd = shape(TrapezoidalMove.from_limits(12.0, 1.0, 0.4), design_for_crane("zvd", crane))

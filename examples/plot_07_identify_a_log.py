@@ -20,7 +20,7 @@ from antisway.logs import read_log
 from antisway.motion import TrapezoidalMove
 from antisway.plants import build_plant
 from antisway.plotting import identify_figure, save
-from antisway.simulate import simulate
+from antisway.simulation.simulate import simulate
 
 # %%
 # A log from the nonlinear chain: a 2 t load under a 1.5 t hook on 8 m of rope.

@@ -18,7 +18,7 @@ import numpy as np
 
 from antisway.config import load
 from antisway.design import rope_filter
-from antisway.export_c import export_c
+from antisway.export.c_shaper import export_c
 from antisway.plotting import pyplot
 from antisway.shapers import StreamingShaper
 

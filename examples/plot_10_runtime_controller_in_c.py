@@ -17,11 +17,11 @@ from pathlib import Path
 
 import numpy as np
 
-from antisway.c_controller import build_c_controller, compiler
+from antisway.export.compiled import build_c_controller, compiler
 from antisway.config import load
 from antisway.control.from_file import runtime_design_of
 from antisway.control.runtime import RUNTIME_STATUS, RuntimeController
-from antisway.control.runtime_loop import run_runtime
+from antisway.control.runtime_simulation import run_runtime
 from antisway.plotting import pyplot
 
 here = Path(__file__).parent if "__file__" in globals() else Path(".")  # the gallery runs in examples/

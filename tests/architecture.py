@@ -16,7 +16,7 @@ from pathlib import Path
 HEAVY = {"matplotlib", "dask", "distributed", "pyarrow", "pandas", "scipy", "numba", "sympy",
          "osqp", "control"}
 HEAVY_OWN = {"antisway.plants.kernel": "numba", "antisway.plants.spatial_kernel": "numba",
-             "antisway.control.loop_kernel": "numba", "antisway.correction_kernel": "numba"}
+             "antisway.control.loop_kernel": "numba", "antisway.study.correction_kernel": "numba"}
 
 
 @dataclass(frozen=True)
@@ -173,6 +173,7 @@ def violations(root: Path, layers: dict) -> list:
         if len(m.split(".")) > 1 and _layer(m, layers) is None:
             out.append(f"no layer: {m} is not in the README's layer table")
     out += [f"import cycle: {' -> '.join(c)}" for c in _cycles(graph)]
+    out += repeated_names(mods)
     # concrete plant classes, named anywhere outside plants/ (the package's face re-exports them)
     classes = concrete_plants(root)
     for m, path in mods.items():
@@ -194,6 +195,21 @@ def violations(root: Path, layers: dict) -> list:
                 out += [f"concrete plant: {m} imports {n}, line {imp.line}"
                         for n in imp.names if n in classes]
     return sorted(set(out))
+
+
+def repeated_names(mods: dict) -> list:
+    """A module name used by two modules (a package's ``__init__`` aside). The command line's
+    modules are named after the commands, so they repeat the library's nouns by design and
+    are checked only among themselves."""
+    seen = {}
+    for m in mods:
+        parts = m.split(".")
+        if len(parts) < 2:
+            continue
+        scope = "cli" if parts[1] == "cli" else "library"
+        seen.setdefault((scope, parts[-1]), []).append(m)
+    return [f"repeated module name: {name} ({', '.join(sorted(ms))})"
+            for (_, name), ms in sorted(seen.items()) if len(ms) > 1 and name != "cli"]
 
 
 def _cycles(graph: dict) -> list:

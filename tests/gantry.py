@@ -5,7 +5,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from antisway.c_controller import compiler
+from antisway.export.compiled import compiler
 from antisway.config import load
 from antisway.control.from_file import runtime_design_of
 from antisway.control.runtime import RUNTIME_STATUS

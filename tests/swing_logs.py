@@ -12,7 +12,7 @@ import numpy as np
 
 from antisway.motion import TrapezoidalMove
 from antisway.plants import build_plant
-from antisway.simulate import simulate
+from antisway.simulation.simulate import simulate
 
 
 def rig(kind: str, rope: float):

@@ -18,11 +18,11 @@ from antisway import metrics
 from antisway.cli import main
 from antisway.config import ConfigError, load, parse
 from antisway.motion import AccelCommand, TrapezoidalMove, shape
-from antisway.plan import shaped_moves
+from antisway.planning.plan import shaped_moves
 from antisway.plants import PLANTS, Field, PlantType, build_plant
 from antisway.plants.chain import Link, PendulumChain
 from antisway.shapers import FAMILIES, Family, design_for_crane, zv
-from antisway.simulate import simulate
+from antisway.simulation.simulate import simulate
 from antisway.sweep import evaluate_point, parse_spec
 
 PILE = Path(__file__).parent.parent / "examples" / "rigged-pile.toml"

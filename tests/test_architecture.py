@@ -10,7 +10,7 @@ import scipy.linalg
 
 from antisway import PLANTS, build_plant
 from antisway.motion import TrapezoidalMove
-from antisway.simulate import simulate
+from antisway.simulation.simulate import simulate
 
 SRC = Path(__file__).resolve().parents[1] / "src" / "antisway"
 README = SRC.parents[1] / "README.md"
@@ -22,8 +22,8 @@ LAYERS = architecture.layers_from_readme(README.read_text())
 
 
 def test_the_readme_declares_the_layers_of_every_module():
-    assert LAYERS["plants"] < LAYERS["shapers"] < LAYERS["motion"] < LAYERS["simulate"] < \
-        LAYERS["plan"] < LAYERS["study"] < LAYERS["cli"]
+    assert LAYERS["plants"] < LAYERS["shapers"] < LAYERS["motion"] < LAYERS["simulation"] < \
+        LAYERS["planning"] < LAYERS["study"] < LAYERS["cli"]
     names = {p.stem if p.is_file() else p.name for p in SRC.iterdir()
              if (p.suffix == ".py" and p.stem != "__init__") or (p / "__init__.py").exists()}
     assert set(LAYERS) == names  # no module left out, and no name of a module that is not there
@@ -75,14 +75,16 @@ PLANTS_OF_EACH_KIND = {
          ("motion.py", "from .shapers import Shaper", "from .shapers import Shaper\nfrom . import config")],
         "import cycle: antisway.config -> antisway.motion"),
     "plants -> simulate": (
-        [("plants/chain.py", "from .base import", "from ..simulate import simulate\nfrom .base import")],
-        "upward import: antisway.plants.chain (layer 2) imports antisway.simulate"),
+        [("plants/chain.py", "from .base import",
+          "from ..simulation.simulate import simulate\nfrom .base import")],
+        "upward import: antisway.plants.chain (layer 2) imports antisway.simulation.simulate"),
     "plants -> shapers": (
         [("plants/chain.py", None, FN.format("from ..shapers import zvd  # scipy"))],
         "upward import: antisway.plants.chain (layer 2) imports antisway.shapers"),
     "a private module from outside its package": (
-        [("simulate.py", "from .wind import Wind", "from .wind import Wind\nfrom .plants._secret import X")],
-        "private module: antisway.simulate imports antisway.plants._secret"),
+        [("simulation/simulate.py", "from ..wind import Wind",
+          "from ..wind import Wind\nfrom ..plants._secret import X")],
+        "private module: antisway.simulation.simulate imports antisway.plants._secret"),
     "a private name across modules": (
         [("sweep.py", "from .plants import REQUIRED", "from .plants import REQUIRED\nfrom .config import _thawed")],
         "private name: antisway.sweep takes _thawed from antisway.config"),
@@ -100,27 +102,31 @@ PLANTS_OF_EACH_KIND = {
         [("design.py", None, FN.format("import pyarrow"))],
         "in-function import without a comment naming pyarrow: antisway.design"),
     "a module without a layer": ([], "no layer: antisway.newthing"),
+    "a module name used twice": ([], "repeated module name: response"),
 }
 
 
 @pytest.mark.parametrize("kind", sorted(PLANTS_OF_EACH_KIND))
 def test_the_checker_catches_each_kind_of_violation(tmp_path, kind):
     edits, expected = PLANTS_OF_EACH_KIND[kind]
-    extra = [("plants/_secret.py", "X = 1\n"), ("newthing.py", '"""A new module."""\n')]
+    extra = [("plants/_secret.py", "X = 1\n"), ("newthing.py", '"""A new module."""\n'),
+             ("control/response.py", '"""A second response."""\n')]
     clean = architecture.violations(_planted(tmp_path / "clean", [], extra[:1]), LAYERS)
-    assert [v for v in clean if "newthing" not in v] == []
-    root = _planted(tmp_path / "planted", edits, extra if kind.endswith("layer") else extra[:1])
+    assert clean == []
+    new = extra[:1] + ([extra[1]] if kind.endswith("layer") else []) + \
+        ([extra[2]] if kind.endswith("twice") else [])
+    root = _planted(tmp_path / "planted", edits, new)
     found = architecture.violations(root, LAYERS)
     assert any(v.startswith(expected) for v in found), found
 
 
 @pytest.mark.parametrize("edit, expected", [
-    (("boundary.py", None, "THRESHOLD_DEG = 10.0"), "retypes the paper's 10.0 as THRESHOLD_DEG"),
-    (("boundary.py", "def sweep(rope, payload, threshold_deg: float,",
+    (("study/boundary.py", None, "THRESHOLD_DEG = 10.0"), "retypes the paper's 10.0 as THRESHOLD_DEG"),
+    (("study/boundary.py", "def sweep(rope, payload, threshold_deg: float,",
       "def sweep(rope, payload, threshold_deg: float = 10,"), "as threshold_deg"),
     (("metrics.py", None, 'NOTE = "(paper 51.6 %)"'), "quotes the paper's 51.6"),
     (("metrics.py", None, "FACTOR = 1.1309"), "retypes the paper's 1.1309"),
-    (("study/config.py", "design_zetas: tuple = (DESIGN_ZETA, 0.0)",
+    (("study/settings.py", "design_zetas: tuple = (DESIGN_ZETA, 0.0)",
       "design_zetas: tuple = (0.2, 0.0)"), "retypes the paper's 0.2 as design_zetas"),
 ])
 def test_the_number_scan_catches_a_published_number_typed_again(tmp_path, edit, expected):

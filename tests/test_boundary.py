@@ -5,7 +5,7 @@ import scipy.linalg
 
 from scipy.optimize import least_squares
 
-from antisway.boundary import (TAU_BOUNDS, boundary_curve, fit_boundary, grid_axis,
+from antisway.study.boundary import (TAU_BOUNDS, boundary_curve, fit_boundary, grid_axis,
                                reference_form, sweep, transition_points)
 
 ROPE = grid_axis(1.0, 8.0, 0.5, "rope")

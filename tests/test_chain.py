@@ -14,7 +14,7 @@ from antisway import (
     build_plant,
 )
 from antisway.motion import AccelCommand, HoistMove, TrapezoidalMove
-from antisway.simulate import simulate
+from antisway.simulation.simulate import simulate
 
 G = 9.81
 

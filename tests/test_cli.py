@@ -93,7 +93,7 @@ def test_simulate_json_matches_library(capsys):
     from antisway.metrics import peak_swing, residual_swing
     from antisway.motion import TrapezoidalMove, shape
     from antisway.shapers import multimode
-    from antisway.simulate import simulate
+    from antisway.simulation.simulate import simulate
 
     rc, out, _ = run(capsys, "simulate", "--rope", "10", "--payload", "3", "--distance", "9",
                      "--move-time", "6", "--shaper", "zvd", "--zeta", "0.2", "--json")
@@ -156,7 +156,7 @@ def test_modes_of_a_hook_and_load_rig(capsys):
 def test_simulate_with_hoist_and_wind_matches_the_library(capsys):
     from antisway import Wind, metrics
     from antisway.motion import HoistMove, TrapezoidalMove
-    from antisway.simulate import simulate
+    from antisway.simulation.simulate import simulate
 
     rc, out, _ = run(capsys, "simulate", "--rope", "12", "--payload", "3", "--distance", "6",
                      "--move-time", "8", "--hoist-to", "6", "--hoist-time", "10", "--wind", "0.5",

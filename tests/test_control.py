@@ -436,7 +436,7 @@ def test_mpc_holds_the_limits_on_a_large_gust():
 
 
 def test_control_study_quick(tmp_path):
-    from antisway.study.closed_loop import run_control_study
+    from antisway.study.feedback import run_control_study
 
     h = run_control_study(tmp_path, quiet=True, quick=True)
     for name in ("index.html", "control.csv", "control.json", "settling_vs_latency.png",
@@ -457,7 +457,7 @@ def test_control_study_quick(tmp_path):
 def test_through_drive_without_lag_is_the_exact_simulation():
     from antisway import metrics
     from antisway.control.from_file import through_drive
-    from antisway.simulate import simulate
+    from antisway.simulation.simulate import simulate
 
     cf = parse(BASE.replace("v_max = 1.0", "v_max = 1.0\nlag = 0.3"))
     crane = cf.crane()
@@ -496,7 +496,7 @@ def test_a_drive_lag_never_adds_to_a_planned_moves_residual():
     # a first-order lag multiplies each mode's residual phasor by 1 / (1 + i omega tau),
     # of modulus <= 1, so the plan's box needs no lag axis: checked on the nonlinear chain
     from antisway.control.from_file import through_drive
-    from antisway.plan import plan_move
+    from antisway.planning.plan import plan_move
 
     text = (Path(__file__).parent.parent / "examples" / "gantry-hoisting.toml").read_text()
     cf = parse(text)

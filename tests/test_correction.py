@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from antisway import SlenderPayloadCrane
-from antisway.correction import (
+from antisway.study.correction import (
     IDENTITY,
     PARAMS,
     _model,

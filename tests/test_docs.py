@@ -82,21 +82,21 @@ def test_every_workflow_has_a_page():
 #: The modules of the API reference; every public function and class in them documents
 #: its parameters and what it returns in numpydoc sections.
 DOCUMENTED = ["antisway.plants.chain", "antisway.plants.point_mass", "antisway.plants.slender",
-              "antisway.plants.registry", "antisway.wind", "antisway.shapers.shaper",
+              "antisway.plants.rigs", "antisway.wind", "antisway.shapers.shaper",
               "antisway.shapers.families", "antisway.shapers.hump", "antisway.shapers.smoothers", "antisway.shapers.optimal",
-              "antisway.shapers.registry", "antisway.shapers.residual", "antisway.shapers.digital",
-              "antisway.shapers.streaming", "antisway.motion", "antisway.plan",
-              "antisway.simulate", "antisway.metrics", "antisway.config", "antisway.design",
-              "antisway.design_report", "antisway.export_c", "antisway.identify",
-              "antisway.files", "antisway.progress", "antisway.boundary", "antisway.correction",
+              "antisway.shapers.catalogue", "antisway.shapers.residual", "antisway.shapers.digital",
+              "antisway.shapers.streaming", "antisway.motion", "antisway.planning.plan",
+              "antisway.simulation.simulate", "antisway.metrics", "antisway.config", "antisway.design",
+              "antisway.design_report", "antisway.export.c_shaper", "antisway.identify",
+              "antisway.files", "antisway.progress", "antisway.study.boundary", "antisway.study.correction",
               "antisway.executors", "antisway.sweep", "antisway.rope_following",
-              "antisway.study.hoisting", "antisway.plants.spatial", "antisway.spatial_sim",
-              "antisway.stepping", "antisway.response", "antisway.shapers.following",
+              "antisway.study.hoisting", "antisway.plants.spatial", "antisway.simulation.spatial_sim",
+              "antisway.simulation.stepping", "antisway.simulation.response", "antisway.shapers.following",
               "antisway.plants.rigged", "antisway.logs", "antisway.periodogram",
               "antisway.control.profile", "antisway.control.runtime",
-              "antisway.control.runtime_loop", "antisway.control.shift",
-              "antisway.export_control", "antisway.c_controller", "antisway.sensitivity",
-              "antisway.plan_programme"]
+              "antisway.control.runtime_simulation", "antisway.control.shift",
+              "antisway.export.c_runtime", "antisway.export.compiled", "antisway.planning.sensitivity",
+              "antisway.planning.programme"]
 
 
 def _public(module_name):

@@ -8,7 +8,7 @@ import pytest
 
 from antisway.config import load
 from antisway.design import rope_filter, shaper_table
-from antisway.export_c import export_c
+from antisway.export.c_shaper import export_c
 from antisway.shapers import StreamingShaper
 
 EXAMPLES = Path(__file__).parent.parent / "examples"

@@ -16,18 +16,17 @@ from antisway import (
     PointMassCrane,
     SlenderPayloadCrane,
     Wind,
-    boundary,
     build_plant,
-    correction,
     identify,
     metrics,
     motion,
-    plan,
     shapers,
 )
+from antisway.planning import plan
+from antisway.study import boundary, correction
 from antisway.logs import Log
 from antisway.plants import rigged_rod
-from antisway.simulate import simulate
+from antisway.simulation.simulate import simulate
 
 NAN, INF = float("nan"), float("inf")
 #: Bad values per parameter kind. "scalar": one number; "batch": a number or an array of

@@ -3,9 +3,9 @@ write reports (``plotting``, the study's figures), which import matplotlib only 
 import subprocess
 import sys
 
-CORE = ["antisway", "antisway.simulate", "antisway.shapers", "antisway.correction",
-        "antisway.boundary", "antisway.metrics", "antisway.motion", "antisway.design",
-        "antisway.identify", "antisway.config", "antisway.export_c", "antisway.cli",
+CORE = ["antisway", "antisway.simulation.simulate", "antisway.shapers", "antisway.study.correction",
+        "antisway.study.boundary", "antisway.metrics", "antisway.motion", "antisway.design",
+        "antisway.identify", "antisway.config", "antisway.export.c_shaper", "antisway.cli",
         "antisway.executors", "antisway.sweep", "antisway.study.pipeline"]
 
 

@@ -12,7 +12,7 @@ from antisway.metrics import (
 )
 from antisway.motion import TrapezoidalMove, shape
 from antisway.shapers import zvd
-from antisway.simulate import Response, simulate
+from antisway.simulation.simulate import Response, simulate
 
 
 def synthetic(theta, time, end):

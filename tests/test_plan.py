@@ -11,9 +11,9 @@ from antisway import PointMassCrane, SlenderPayloadCrane, metrics
 from antisway.cli import main
 from antisway.config import load, parse
 from antisway.motion import AccelCommand, HoistMove, TrapezoidalMove, shape
-from antisway.plan import plan_move, rigid_body_time, shaped_at_limits
+from antisway.planning.plan import plan_move, rigid_body_time, shaped_at_limits
 from antisway.shapers import zvd
-from antisway.simulate import simulate
+from antisway.simulation.simulate import simulate
 
 TOL = np.radians(0.1)
 
@@ -140,7 +140,7 @@ def test_exported_c_plan_table_is_the_planned_velocity(tmp_path):
     import shutil
 
     from antisway.config import load
-    from antisway.export_c import export_c
+    from antisway.export.c_shaper import export_c
 
     cc = shutil.which("cc") or shutil.which("gcc")
     if cc is None:
@@ -164,7 +164,7 @@ def test_exported_c_plan_table_is_the_planned_velocity(tmp_path):
 
 def test_plan_while_hoisting_is_sway_free_and_a_fixed_rope_plan_is_not():
     from antisway.motion import HoistMove
-    from antisway.plan import box_residuals
+    from antisway.planning.plan import box_residuals
 
     crane = SlenderPayloadCrane(18.0, 3.0)
     hoist = HoistMove.from_limits(18.0, 4.0, 1.0, 0.5)
@@ -185,7 +185,7 @@ def test_plan_while_hoisting_is_sway_free_and_a_fixed_rope_plan_is_not():
 
 
 def test_a_move_too_long_to_plan_in_blocks_is_refused_with_the_block_time_that_would_do():
-    from antisway.plan import MAX_PLAN_BLOCKS
+    from antisway.planning.plan import MAX_PLAN_BLOCKS
 
     crane = SlenderPayloadCrane(11.0, 3.0)
     hoist = HoistMove(11.0, 10.0, move_time=5.0, accel_time=1.0)  # no cruise while hoisting
@@ -237,7 +237,7 @@ FAST = dict(distance=20.0, v_max=2.94, a_max=2.45)  # a point mass on 12 m, a fa
 
 
 def test_the_chain_sensitivity_matches_simulation_and_finite_differences():
-    from antisway.sensitivity import nonlinear_residual_map
+    from antisway.planning.sensitivity import nonlinear_residual_map
 
     box = PointMassCrane(12.0).scaled(np.array([0.8, 1.2]), np.array([1.0, 1.0]))
     rng = np.random.default_rng(4)
@@ -278,7 +278,7 @@ def test_a_fast_crane_is_planned_on_the_chain(spread, tol_deg):
 
 
 def test_interior_points_are_a_latin_hypercube():
-    from antisway.plan import interior_points
+    from antisway.planning.plan import interior_points
 
     pts = interior_points(8, 2)
     assert pts.shape == (8, 2) and np.all(np.abs(pts) < 1)
@@ -297,7 +297,7 @@ def test_varied_damping_gives_the_decay_of_its_ratio():
 
 
 def test_a_plan_over_the_payload_mass_holds_at_masses_it_did_not_check():
-    from antisway.plan import cranes_at
+    from antisway.planning.plan import cranes_at
 
     cf = load(Path(__file__).parent.parent / "examples" / "gantry-hoisting.toml")
     crane = cf.crane()
@@ -314,7 +314,7 @@ def test_a_plan_over_the_payload_mass_holds_at_masses_it_did_not_check():
 def test_a_stalled_simplex_hands_the_programme_to_the_interior_point_method(monkeypatch):
     # the same programme, solved by the simplex and (the simplex given no time) by the
     # interior-point method: the same optimum; with no time for either, one clear line
-    import antisway.plan_programme as pp
+    import antisway.planning.programme as pp
     from scipy.optimize import linprog
 
     rng = np.random.default_rng(0)

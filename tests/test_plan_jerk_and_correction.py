@@ -13,10 +13,10 @@ from reference import reference_theta3
 
 from antisway import PointMassCrane, SlenderPayloadCrane
 from antisway.motion import AccelCommand, SCurveMove
-from antisway.plan import plan_move, shaped_at_limits, shaped_moves
-from antisway.sensitivity import input_columns, nonlinear_residual_map
+from antisway.planning.plan import plan_move, shaped_at_limits, shaped_moves
+from antisway.planning.sensitivity import input_columns, nonlinear_residual_map
 from antisway.shapers import zvd
-from antisway.simulate import simulate
+from antisway.simulation.simulate import simulate
 
 
 def _dense(cmd, n=200_001):
@@ -179,7 +179,7 @@ def test_a_jerk_limited_plan_while_hoisting_ends_sway_free():
 # --- the correction factors as an axis of the box ------------------------------------
 
 def test_corrected_lengths_give_the_corrected_frequencies():
-    from antisway.plan import corrected_lengths
+    from antisway.planning.plan import corrected_lengths
 
     # a point mass: omega = sqrt(g / L), so a factor c on the frequency is 1 / c^2 on L
     r, p = corrected_lengths(PointMassCrane(12.0), [0.9])
@@ -244,7 +244,7 @@ def test_the_plan_command_spans_the_files_correction_and_says_so(tmp_path, capsy
 
 def test_the_tradeoff_compares_the_planner_with_shaped_s_curves_under_a_jerk_limit():
     from antisway import metrics
-    from antisway.plan import tradeoff
+    from antisway.planning.plan import tradeoff
 
     crane = SlenderPayloadCrane(11.0, 3.0)
     tol = np.radians(0.1)

@@ -8,7 +8,7 @@ from antisway import SlenderPayloadCrane
 from antisway.cli import main
 from antisway.config import ConfigError, load
 from antisway.motion import TrapezoidalMove
-from antisway.simulate import simulate
+from antisway.simulation.simulate import simulate
 
 
 def run(capsys, *argv):

@@ -6,7 +6,7 @@ from antisway import PendulumChain, metrics
 from antisway.motion import HoistMove, TrapezoidalMove, shape
 from antisway.rope_following import follow_rope
 from antisway.shapers import design
-from antisway.simulate import simulate
+from antisway.simulation.simulate import simulate
 
 V, A = 1.0, 0.4
 

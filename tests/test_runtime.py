@@ -10,11 +10,11 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from antisway.c_controller import build_c_controller
+from antisway.export.compiled import build_c_controller
 from antisway.control.from_file import runtime_design_of
 from antisway.control.profile import Profile, follow_speed
 from antisway.control.runtime import OPERATOR, RUNTIME_STATUS, RuntimeController
-from antisway.control.runtime_loop import run_runtime
+from antisway.control.runtime_simulation import run_runtime
 from antisway.control.shift import run_shift
 from antisway.motion import HoistMove, TrapezoidalMove, as_command
 from gantry import EXAMPLE, HAS_CC, cf, has, needs_cc, rd  # noqa: F401 (fixtures)

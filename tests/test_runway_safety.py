@@ -16,9 +16,9 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from antisway.c_controller import build_c_controller
+from antisway.export.compiled import build_c_controller
 from antisway.control.runtime import OPERATOR, RuntimeController
-from antisway.control.runtime_loop import run_runtime
+from antisway.control.runtime_simulation import run_runtime
 from gantry import HAS_CC, cf, has, rd  # noqa: F401 (fixtures)
 
 DT = 0.01

@@ -9,7 +9,7 @@ from reference import reference_theta3
 from antisway import PointMassCrane, SlenderPayloadCrane, metrics
 from antisway.motion import AccelCommand, TrapezoidalMove, shape
 from antisway.shapers import multimode, zvd
-from antisway.simulate import simulate
+from antisway.simulation.simulate import simulate
 
 # the paper's Table 2: (l, lp, D, T); ramp time T/5 (the paper does not state it)
 CONDITIONS = [(3, 3, 2, 3), (3, 3, 2, 6), (3, 3, 9, 3), (3, 3, 9, 6),
@@ -192,7 +192,7 @@ def _lane_runs():
 
 
 def test_a_batched_lane_is_the_crane_simulated_alone_bit_for_bit():
-    from antisway.simulate import simulate_lanes
+    from antisway.simulation.simulate import simulate_lanes
 
     runs = _lane_runs()
     batched = simulate_lanes(runs)
@@ -207,7 +207,7 @@ def test_a_batched_lane_is_the_crane_simulated_alone_bit_for_bit():
 
 
 def test_scores_in_the_kernel_are_the_metrics_of_the_simulation():
-    from antisway.simulate import simulate_scores
+    from antisway.simulation.simulate import simulate_scores
 
     runs = _lane_runs()
     scored = simulate_scores(runs, 20.0)

@@ -8,7 +8,7 @@ from antisway import PendulumChain, metrics
 from antisway.motion import AccelCommand, HoistMove, TrapezoidalMove, shape
 from antisway.plants.spatial import SpatialChain
 from antisway.shapers import multimode
-from antisway.simulate import simulate
+from antisway.simulation.simulate import simulate
 
 
 def _lagrangian(n):

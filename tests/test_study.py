@@ -8,7 +8,7 @@ import pytest
 from antisway.cli import main
 from antisway.files import transactional_dir
 from antisway.study.conditions import run_conditions
-from antisway.study.config import CONDITIONS, StudyConfig
+from antisway.study.settings import CONDITIONS, StudyConfig
 from antisway.study.pipeline import reproduce, stage_robustness
 
 PAPER_METHODS = ("original", "zvd", "dual-zvd", "corrected-dual-zvd")

@@ -16,7 +16,7 @@ from antisway.executors import (
 from antisway.motion import TrapezoidalMove, shape
 from antisway.plants import PendulumChain
 from antisway.shapers import multimode
-from antisway.simulate import simulate
+from antisway.simulation.simulate import simulate
 from antisway.sweep import COLUMNS, evaluate_point, parse_spec, run_sweep
 
 SMALL = """

@@ -56,7 +56,7 @@ import numpy as np
 from .constants import LENGTH_RANGE, MAX_MASS, OMEGA_RANGE, STANDARD_GRAVITY
 from .files import MAX_CRANE_FILE, read_limited
 from .plants import PLANTS, build_plant
-from .plants.registry import LINK_KEYS, REQUIRED
+from .plants.rigs import LINK_KEYS, REQUIRED
 from .shapers import FAMILIES
 
 __all__ = ["MAX_LENGTH", "ConfigError", "number", "CraneFile", "SECTIONS", "parse", "payload_keys",
@@ -313,7 +313,7 @@ class CraneFile:
     control: tuple | None = None  # ((key, value), ...) of the [control] section, if given
 
     def plan_options(self, hoisting: bool = False) -> dict:
-        """Keyword arguments of :func:`antisway.plan.plan_move` from ``[plan]`` (defaults
+        """Keyword arguments of :func:`antisway.planning.plan.plan_move` from ``[plan]`` (defaults
         where the section is silent): tolerance (rad), block_time, jerk_max, max_duration,
         mass_spread and zeta_max (the box's payload-mass and damping axes), and the
         ``[correction]`` factors (the box runs from the model to the corrected crane). A

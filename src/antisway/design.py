@@ -19,7 +19,7 @@ from .shapers import (
     get_family,
     single_mode_family,
 )
-from .simulate import simulate
+from .simulation.simulate import simulate
 
 __all__ = ["design_shaper", "shaper_table", "rope_filter", "full_speed_move", "predictions",
            "design_summary", "diagonal_move", "hoisting_during_move", "following_modes"]

@@ -1,6 +1,6 @@
 """Measures of a simulated run: residual and peak swing, suppression, settling, time cost.
 
-All take a :class:`~antisway.simulate.Response` and work over its batch (results have
+All take a :class:`~antisway.simulation.simulate.Response` and work over its batch (results have
 shape ``response.shape``). Angles in rad, times in s.
 """
 from __future__ import annotations

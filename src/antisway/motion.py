@@ -373,7 +373,7 @@ class HoistMove:
     """Rope paid out or hauled in with a trapezoidal rope speed.
 
     Any object with ``length(t)``, ``speed(t)`` and ``accel(t)`` (vectorised, SI units) can
-    stand in for it in :func:`antisway.simulate.simulate`; an optional ``breakpoints``
+    stand in for it in :func:`antisway.simulation.simulate.simulate`; an optional ``breakpoints``
     attribute lists the times where its acceleration jumps.
 
     Parameters

@@ -50,7 +50,7 @@ from .files import MAX_CRANE_FILE, atomic_path, read_limited, write_json
 from .motion import TrapezoidalMove, shape
 from .plants import REQUIRED, build_plant
 from .shapers import FAMILIES, Shaper, design_for_crane
-from .simulate import simulate_scores
+from .simulation.simulate import simulate_scores
 
 __all__ = ["AXES", "UNITS", "SWEEP_PHASE_STEP", "MAX_POINTS", "COLUMNS", "SweepSpec", "parse_spec",
            "require_parquet", "chunk_fingerprint", "load_spec", "evaluate_point", "evaluate_chunk",
@@ -89,7 +89,7 @@ class SweepSpec:
         Residual window after the move, s.
     max_phase_step : float
         Phase advance of each point's fastest mode per integration step, rad
-        (:func:`antisway.simulate.simulate`). The sweep's default, 0.5, is twice
+        (:func:`antisway.simulation.simulate.simulate`). The sweep's default, 0.5, is twice
         ``simulate``'s: on the example sweep it moves no residual or peak by more than
         2e-8 deg, and halves the steps.
     """
@@ -344,7 +344,7 @@ def evaluate_chunk(task) -> dict:
 
     The points are designed one by one (cranes and shapers shared within the chunk) and
     simulated together, each on its own step grid,
-    scored in the kernel (:func:`antisway.simulate.simulate_scores`), so every point's result
+    scored in the kernel (:func:`antisway.simulation.simulate.simulate_scores`), so every point's result
     is the one it has alone, whatever the chunk.
 
     Parameters

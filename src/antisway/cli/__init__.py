@@ -8,10 +8,10 @@ from __future__ import annotations
 import sys
 
 from .. import __version__
-from . import basic, closed_loop, controller, plan, study, sweep
+from . import basic, control, design, export, identify, plan, study, sweep
 from ._common import Parser, UsageError
 
-GROUPS = (basic, study, controller, closed_loop, plan, sweep)
+GROUPS = (basic, study, design, export, identify, control, plan, sweep)
 
 #: The extra of ``pyproject.toml`` that installs each optional package.
 EXTRAS = {"pyarrow": "sweep", "dask": "dask", "distributed": "dask", "sphinx": "docs",

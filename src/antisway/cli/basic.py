@@ -10,7 +10,7 @@ from ..constants import LENGTH_RANGE
 from ..motion import HoistMove, TrapezoidalMove, shape
 from ..plotting import save, sensitivity_figure, two_axis_figure
 from ..shapers import FAMILIES, box_frequency_bands
-from ..simulate import simulate
+from ..simulation.simulate import simulate
 from ..wind import Wind
 from ._common import UsageError, add_crane_args, check_flag_range, crane_from_args
 

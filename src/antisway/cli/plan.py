@@ -9,7 +9,7 @@ from ..config import MAX_OPEN_LOOP_SAMPLES, load
 from ..control.from_file import through_drive
 from ..files import check_target, transactional_dir, write_csv, write_json
 from ..motion import HoistMove
-from ..plan import corrected_lengths, matched_vtol, plan_move, shaped_moves, tradeoff
+from ..planning.plan import corrected_lengths, matched_vtol, plan_move, shaped_moves, tradeoff
 from ..plotting import save, tradeoff_figure
 from ..progress import progress_bar
 from ._common import UsageError

@@ -5,8 +5,8 @@ import json
 
 from ..files import MAX_LOG_FILE, check_target, read_limited, transactional_dir
 from ..study import paper
-from ..study.closed_loop import run_control_study
-from ..study.config import StudyConfig
+from ..study.feedback import run_control_study
+from ..study.settings import StudyConfig
 from ..study.extended import run_extended
 from ..study.pipeline import (
     reproduce,

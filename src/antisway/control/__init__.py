@@ -10,7 +10,7 @@ target, exact arrival while hoisting, faults with status bits), also generated a
 """
 from .closed_loop import ClosedLoopResponse, simulate_closed_loop
 from .controller import MODES, STATUS, Reference, SwayController
-from .design import ControlDesign, Weights, design_feedback
+from .feedback_design import ControlDesign, Weights, design_feedback
 from .drive import MAX_LAG, Drive
 from .linear_model import POINTS, SampledModel, point_arms, sampled_model
 from .mpc import MpcController

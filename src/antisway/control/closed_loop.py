@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .._validate import count, positive
-from ..stepping import (
+from ..simulation.stepping import (
     N_STAGES,
     RK_A,
     RK_B,

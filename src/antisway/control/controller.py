@@ -7,7 +7,7 @@ target). On the nominal plant in still air the deviations are zero, so the feedb
 adds nothing to the feedforward; model error, wind and sensor noise make them non-zero
 and the loop acts on them.
 
-The observer is a Kalman filter on the deviation model (:mod:`antisway.control.design`), its covariance
+The observer is a Kalman filter on the deviation model (:mod:`antisway.control.feedback_design`), its covariance
 propagated sample by sample so that measurement patterns (a 10 Hz sensor in a 100 Hz
 loop, dropouts) are handled exactly. A sway frame that arrives ``d`` samples after its
 capture is fused at its capture time: the filter goes back to its prediction for that
@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .design import ControlDesign
+from .feedback_design import ControlDesign
 
 __all__ = ["MODES", "ENGAGE", "STATUS", "Reference", "reading_status", "SwayController"]
 

@@ -8,11 +8,11 @@ import numpy as np
 
 from ..design import following_modes
 from ..motion import HoistMove, TrapezoidalMove, shape
-from ..plan import plan_move
+from ..planning.plan import plan_move
 from ..shapers import design_for_crane
 from ..wind import Wind
 from .closed_loop import MAX_RUN_TIME, simulate_closed_loop
-from .design import Weights, design_feedback
+from .feedback_design import Weights, design_feedback
 from .drive import Drive
 from .runtime import RuntimeDesign, hoist_margins
 from .scenario import build_controller

@@ -11,7 +11,7 @@ the swing's period small)::
                |r + b dt sum_{i<=j} (alpha_ref_i + u_i)| <= v_max   (the set-point)
 
 with ``P_N`` the Riccati solution of the blocked model (so the tail costs what the LQR
-would). The model, weights and observer are those of the LQR (:mod:`antisway.control.design`); the
+would). The model, weights and observer are those of the LQR (:mod:`antisway.control.feedback_design`); the
 limits are met exactly by construction, and the drive's ramp holds them again. Should a
 programme fail (infeasible, not converged) the lane falls back to the LQR, clipped, with
 the status bit ``mpc_fallback``.
@@ -21,7 +21,7 @@ from __future__ import annotations
 import numpy as np
 
 from .controller import STATUS, Reference, SwayController
-from .design import ControlDesign
+from .feedback_design import ControlDesign
 
 __all__ = ["MpcController"]
 

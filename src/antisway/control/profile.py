@@ -6,7 +6,7 @@ most three phases of constant acceleration (toward a peak speed, a cruise, a ram
 rest). It starts from any speed, so a new target or new limits can be taken mid-move
 without a jump in position or speed; from a speed above ``v`` (a lowered limit) it first
 slows to ``v``. The arithmetic is plain floating point in a fixed order, written the same
-way in the generated C (:mod:`antisway.export_control`), so the two agree to rounding.
+way in the generated C (:mod:`antisway.export.c_runtime`), so the two agree to rounding.
 """
 from __future__ import annotations
 

@@ -4,7 +4,7 @@ One crane, stepped once per sample. Each sample it takes the encoder readings, t
 sensor's frame when one arrives, and the operator's commands (a target or a joystick
 speed for the trolley, a target or a speed for the hoist, a stop request, the limits in
 force), and returns the trolley's and the hoist's velocity set-points and a status word.
-The same arithmetic is generated as C99 by :mod:`antisway.export_control`.
+The same arithmetic is generated as C99 by :mod:`antisway.export.c_runtime`.
 
 How it moves. A rigid-body profile (:class:`~antisway.control.profile.Profile`, planned
 again whenever the target or the limits change, from its state then) gives a position
@@ -65,7 +65,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..shapers.following import FollowingModes, FollowingStream
-from .design import ControlDesign, interpolation
+from .feedback_design import ControlDesign, interpolation
 from .profile import Profile, follow_speed
 
 __all__ = ["RUNTIME_STATUS", "TARGET", "OPERATOR", "RUNWAY_SLACK", "RuntimeDesign", "Inputs", "RuntimeController",

@@ -6,7 +6,7 @@ import numpy as np
 from ..motion import as_command
 from .closed_loop import simulate_closed_loop
 from .controller import MODES, Reference, SwayController
-from .design import Weights, design_feedback
+from .feedback_design import Weights, design_feedback
 from .mpc import MpcController
 from .sensors import Sensors
 

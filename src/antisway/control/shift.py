@@ -13,7 +13,7 @@ import numpy as np
 
 from ..wind import Wind
 from .runtime import RUNTIME_STATUS
-from .runtime_loop import run_runtime
+from .runtime_simulation import run_runtime
 
 __all__ = ["ShiftResult", "run_shift", "rigid_move_time"]
 

@@ -7,7 +7,7 @@ Every model is a :class:`PendulumChain` (``chain.py``); ``PointMassCrane`` and
 from .base import STANDARD_GRAVITY, Crane, SwingAngles
 from .chain import Link, PendulumChain, mass_properties
 from .point_mass import PointMassCrane
-from .registry import PLANTS, REQUIRED, Field, PlantType, build_plant
+from .rigs import PLANTS, REQUIRED, Field, PlantType, build_plant
 from .rigged import rigged_rod
 from .slender import SlenderPayloadCrane
 from .spatial import SpatialChain, as_spatial

@@ -13,7 +13,7 @@ from .optimal import (
     si,
     worst_residual_over_box,
 )
-from .registry import (
+from .catalogue import (
     FALLBACK_FAMILY,
     FAMILIES,
     Family,

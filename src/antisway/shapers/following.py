@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._validate import count, positive
-from .registry import design
+from .catalogue import design
 
 __all__ = ["ADIABATIC_EXPONENT", "FollowingModes", "FollowingStream"]
 

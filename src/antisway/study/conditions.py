@@ -15,8 +15,8 @@ from .. import metrics
 from ..executors import run_all
 from ..motion import TrapezoidalMove, shape
 from ..plants import build_plant
-from ..simulate import simulate
-from .config import StudyConfig
+from ..simulation.simulate import simulate
+from .settings import StudyConfig
 from .methods import design_all
 from .paper import EXCLUDED_CONDITIONS
 

@@ -37,7 +37,7 @@ from ..motion import TrapezoidalMove, shape
 from ..plants import as_spatial, build_plant
 from ..progress import progress_bar
 from ..shapers import Shaper, multimode
-from ..simulate import simulate
+from ..simulation.simulate import simulate
 from ..wind import Wind
 from .hoisting import delayed, hoisting_comparison
 

@@ -3,8 +3,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..boundary import boundary_curve
-from ..correction import PAPER_NAMES, PARAMS
+from .boundary import boundary_curve
+from .correction import PAPER_NAMES, PARAMS
 from ..plotting import pyplot, response_figure, save, sensitivity_figure  # noqa: F401
 
 __all__ = ["boundary_map_figure", "boundary_fit_figure", "calibration_distribution_figure",

@@ -23,7 +23,7 @@ from ..shapers import (
     multimode,
     triangle_smoother,
 )
-from ..simulate import simulate
+from ..simulation.simulate import simulate
 
 __all__ = ["TIMINGS", "HoistingRow", "hoisting_comparison", "delayed"]
 

@@ -11,8 +11,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import boundary as bnd
-from ..correction import (
+from . import boundary as bnd
+from .correction import (
     PAPER_NAMES,
     PARAMS,
     calibrate,
@@ -25,7 +25,7 @@ from ..plants import build_plant
 from ..progress import progress_bar
 from . import figures, paper
 from .conditions import run_conditions
-from .config import StudyConfig
+from .settings import StudyConfig
 from .report import write_report
 from .robustness import run_robustness
 

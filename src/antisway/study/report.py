@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import __version__
-from ..boundary import TAU_BOUNDS, reference_form, transition_points
+from .boundary import TAU_BOUNDS, reference_form, transition_points
 from . import paper
 from .methods import METHODS, PAPER_METHODS
 

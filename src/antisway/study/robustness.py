@@ -15,7 +15,7 @@ from .. import metrics
 from ..executors import run_all
 from ..plants import build_plant
 from .conditions import design_conditions, simulate_condition
-from .config import StudyConfig
+from .settings import StudyConfig
 
 __all__ = ["RobustnessSummaryRow", "RobustnessRun", "RobustnessResult", "run_robustness"]
 

@@ -10,7 +10,7 @@ respect to each block's acceleration comes from the adjoint of the chain lineari
 ``lambda' = -A(t)^T lambda`` from ``lambda(T) = dF/dx``, a block's column being ``int
 lambda^T B`` over it (an edge's, the same integral weighted by its hat function). It is
 what a planner needs to iterate linear programmes on the nonlinear model
-(:func:`antisway.plan.plan_move`); the planner's hoisting map runs the same adjoint
+(:func:`antisway.planning.plan.plan_move`); the planner's hoisting map runs the same adjoint
 (:func:`modal_functionals`, :func:`adjoint_columns`) along the rope profile instead.
 """
 from __future__ import annotations

@@ -5,7 +5,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .plotting import response_figure, save
+from ..plotting import response_figure, save
 
 __all__ = ["Response"]
 

@@ -12,9 +12,9 @@ import shutil
 import subprocess
 from pathlib import Path
 
-from .control.runtime import Inputs, RuntimeDesign
-from .export_c import export_c
-from .export_control import export_control
+from ..control.runtime import Inputs, RuntimeDesign
+from .c_shaper import export_c
+from .c_runtime import export_control
 
 __all__ = ["C_FLAGS", "CController", "build_c_controller", "compiler", "pack_inputs"]
 

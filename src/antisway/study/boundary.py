@@ -12,10 +12,10 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import lsq_linear, minimize
 
-from ._validate import count, finite_vector, positive
-from .constants import STANDARD_GRAVITY
-from .executors import chunks, run_all
-from .plants import build_plant
+from .._validate import count, finite_vector, positive
+from ..constants import STANDARD_GRAVITY
+from ..executors import chunks, run_all
+from ..plants import build_plant
 
 __all__ = ["grid_axis", "BoundarySweep", "sweep", "boundary_curve", "transition_points",
            "BoundaryFit", "reference_form", "fit_boundary"]

@@ -21,8 +21,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._validate import positive
-from .constants import TIME_MERGE as MERGE_TIME
+from .._validate import positive
+from ..constants import TIME_MERGE as MERGE_TIME
 from .response import Response
 from .spatial_sim import simulate_spatial
 from .stepping import (
@@ -36,7 +36,7 @@ from .stepping import (
     shortest_rope,
     step_grid,
 )
-from .wind import Wind
+from ..wind import Wind
 
 __all__ = ["DEFAULT_PHASE_STEP", "DEFAULT_MIN_ROPE", "simulate", "simulate_lanes", "simulate_scores",
            "Response"]
@@ -398,7 +398,7 @@ def _group_steps(table, h_max, time):
     """A group's steps on the segment table ``(bp, accel, jerk)``: (segment, start, length,
     fresh) of each step (:func:`step_grid`), every command's acceleration at each stage
     ``(n_cmd, S, N_STAGES + 1)``, and the step and fraction of every output time."""
-    from .plants.kernel import output_steps  # numba: compiled only when first used
+    from ..plants.kernel import output_steps  # numba: compiled only when first used
 
     bp, a_tab, j_tab = table
     seg, t0, h, fresh = step_grid(bp, h_max)
@@ -409,7 +409,7 @@ def _group_steps(table, h_max, time):
 
 
 def _nonlinear(flat, table, cmd_index, time, y0, phase_step, hoist, wind, min_rope):
-    from .plants.kernel import (  # numba: compiled only when first used
+    from ..plants.kernel import (  # numba: compiled only when first used
         integrate_chain,
         links_tag,
     )
@@ -486,7 +486,7 @@ def _run_lanes(prepared, grids, lanes, n_links, keep, window):
     """The lanes through the compiled kernel: (angles or an empty array, peak, residual,
     first bad sample, each lane's first output column). With a residual ``window``, a run
     whose output does not cover it is replaced by its error in ``prepared``."""
-    from .plants.kernel import (  # numba: compiled only when first used
+    from ..plants.kernel import (  # numba: compiled only when first used
         centre_arms,
         integrate_lanes,
         links_tag,

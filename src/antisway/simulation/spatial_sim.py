@@ -9,9 +9,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._validate import positive
-from .motion import AccelCommand
-from .plants.spatial import as_spatial, basis
+from .._validate import positive
+from ..motion import AccelCommand
+from ..plants.spatial import as_spatial, basis
 from .response import Response
 from .stepping import (
     RK_A,
@@ -97,7 +97,7 @@ def simulate_spatial(crane, command_x, command_y, t_end, dt=0.01, model="nonline
     y = np.zeros(4 * n) if initial_state is None else np.array(initial_state, float).reshape(4 * n)
     if not np.all(np.isfinite(y)):
         raise ValueError("initial_state must be finite")
-    from .plants.spatial_kernel import integrate_spatial  # numba, loaded only when run
+    from ..plants.spatial_kernel import integrate_spatial  # numba, loaded only when run
 
     L, m, c, J, d = spatial.link_arrays()
     P = np.concatenate([L, m, c, J, d, [spatial.g]])

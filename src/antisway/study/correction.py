@@ -35,11 +35,11 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import least_squares
 
-from ._validate import count, positive
-from .executors import chunks, run_all
-from .motion import AccelCommand
-from .plants import Crane, build_plant
-from .simulate import simulate
+from .._validate import count, positive
+from ..executors import chunks, run_all
+from ..motion import AccelCommand
+from ..plants import Crane, build_plant
+from ..simulation.simulate import simulate
 
 __all__ = ["PARAMS", "PAPER_NAMES", "IDENTITY", "LOWER", "UPPER", "WINDOWS", "sample_times",
            "corrected_theta3", "nonlinear_impulse_reference", "standard_errors",

@@ -1,6 +1,6 @@
 """Compiled (numba) projected Levenberg-Marquardt fit of the seven correction parameters.
 
-The same iteration as :func:`antisway.correction._lm_batched` (damping, projection on the
+The same iteration as :func:`antisway.study.correction._lm_batched` (damping, projection on the
 bounds, acceptance, stopping rule and growing windows), run one configuration per thread.
 The model, its Jacobian, ``J^T J`` and ``J^T r`` are accumulated sample by sample, so no
 ``(n, n_time, 7)`` Jacobian is ever stored: this is what makes it faster than the array

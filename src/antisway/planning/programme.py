@@ -1,16 +1,16 @@
-"""The linear programmes of a planned move (:func:`antisway.plan.plan_move`).
+"""The linear programmes of a planned move (:func:`antisway.planning.plan.plan_move`).
 
 The residual maps (fixed rope, closed form per block; hoisting, from the linear
 time-varying model), the programme of one block count (sparse: the speeds tied to the
 accelerations by one recursion per block edge), its solution by HiGHS, the ramp of a long
 move's cruise plan, and the successive programmes on the nonlinear chain. The method is
-described in :mod:`antisway.plan`.
+described in :mod:`antisway.planning.plan`.
 """
 from __future__ import annotations
 
 import numpy as np
 
-from .motion import AccelCommand, SCurveMove
+from ..motion import AccelCommand, SCurveMove
 from .sensitivity import adjoint_columns, modal_functionals, nonlinear_residual_map
 
 __all__ = ["modal_gains", "fixed_rope_map", "chain_substeps", "hoisting_map", "programme",
@@ -403,7 +403,7 @@ def refine_on_chain(accel, h, distance, v_max, a_max, jerk_max, check_box, tol, 
     """Successive linear programmes on the chain linearised along its own trajectory.
 
     Each iteration takes the mode amplitudes the current blocks leave at the move's end on
-    every checked crane, and their gradient (:func:`antisway.sensitivity.
+    every checked crane, and their gradient (:func:`antisway.planning.sensitivity.
     nonlinear_residual_map`), and solves the planner's programme on that affine map within
     a trust region around the current blocks; the step is kept when the residual it leaves
     on the chain falls, and the region grows, else it shrinks.
@@ -483,7 +483,7 @@ def chain_map(check_box, x, h, jerk_max):
     Returns
     -------
     F, J, kappa : ndarray
-        As :func:`~antisway.sensitivity.nonlinear_residual_map`, ``J`` (P M, n).
+        As :func:`~antisway.planning.sensitivity.nonlinear_residual_map`, ``J`` (P M, n).
     """
     if jerk_max is None:
         return nonlinear_residual_map(check_box, x, h, chain_substeps(h))

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..stepping import N_STAGES, RK_A, RK_B, RK_C_END
+from ..simulation.stepping import N_STAGES, RK_A, RK_B, RK_C_END
 from ..wind import Wind
 from .linear_model import point_arms
 from .runtime import RUNTIME_STATUS, Inputs

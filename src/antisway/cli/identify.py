@@ -1,4 +1,5 @@
-"""From design to the controller: design, export, identify."""
+"""``antisway identify LOG.csv``: frequencies and damping of the swing from an angle log, and
+the correction factors of a crane file."""
 from __future__ import annotations
 
 import argparse
@@ -8,71 +9,13 @@ import numpy as np
 
 from ..config import load
 from ..constants import STANDARD_GRAVITY
-from ..control.from_file import runtime_design_of
-from ..design import design_summary
-from ..design_report import write_design_report
-from ..export_c import export_c
-from ..export_control import export_control
-from ..files import MAX_LOG_FILE, check_target, read_limited, transactional_dir
+from ..files import MAX_LOG_FILE, read_limited
 from ..identify import correction_factors, identify_log
 from ..logs import read_log
 from ..plotting import identify_figure, save
 from ._common import UsageError, crane_from_args
 
-__all__ = ["cmd_design", "cmd_export", "cmd_identify", "register"]
-
-# --- from design to the controller ------------------------------------------------------
-
-def cmd_design(args) -> int:
-    cf = load(args.config)
-    if args.out:
-        check_target(args.out, args.force)  # before the work, not after
-    summary = design_summary(cf)
-    if args.out:
-        with transactional_dir(args.out, args.force) as tmp:
-            write_design_report(cf, summary, tmp)
-    if args.json:
-        print(json.dumps(summary, indent=2))
-        return 0
-    sh = summary["shaper"]
-    print(f"{cf.name or args.config}: {sh['name']} shaper of {len(sh['times_s'])} impulses; a "
-          f"shaped move arrives {summary['added_delay_s']:.3f} s later than the unshaped one "
-          f"(the added delay); as a digital filter, {len(summary['digital']['delays'])} taps "
-          f"(its non-zero coefficients, at whole {cf.sample_time:g} s samples of delay)")
-    print(f"predicted residual swing of the full-speed move: nominal "
-          f"{summary['nominal_residual_deg']:.4f} deg, worst case {summary['worst_residual_deg']:.4f} deg")
-    if summary.get("diagonal"):
-        dg = summary["diagonal"]
-        print(f"diagonal full-speed move ({dg['travel_x_m']:g} m x {dg['travel_y_m']:g} m): residual "
-              f"x {dg['shaped_residual_x_deg']:.4f} deg, y {dg['shaped_residual_y_deg']:.4f} deg "
-              f"(unshaped {dg['unshaped_residual_deg']:.4f} deg)")
-    for r in summary.get("hoisting") or []:
-        print(f"hoisting during the move, {r['method']}: residual {r['residual_deg']:.4f} deg, "
-              f"peak command {r['peak_command_m_s']:.4f} m/s, move {r['move_time_s']:.2f} s")
-    if args.out:
-        print(f"design report: {args.out}/design.md")
-    else:
-        print("(--out DIR writes the design report: impulses, predictions, sensitivity curve)")
-    return 0
-
-
-def cmd_export(args) -> int:
-    cf = load(args.config)
-    rd = runtime_design_of(cf) if cf.control is not None else None
-    with transactional_dir(args.out, args.force) as tmp:
-        facts = export_c(cf, tmp)
-        if rd is not None:
-            facts["files"] += export_control(rd, tmp, cf.name or "a crane")
-    print(f"wrote {', '.join(facts['files'])} to {args.out}/ (a shaper of {facts['taps']} taps, "
-          f"tabulated at {facts['table_points']} rope lengths; {facts['history']} samples of "
-          f"command history)")
-    if rd is not None:
-        print(f"runtime controller: {rd.design.ropes.size}-point feedback table over "
-              f"{rd.rope_range[0]:g}-{rd.rope_range[1]:g} m, runway {rd.runway[0]:g}-{rd.runway[1]:g} m, "
-              f"{'sway sensor' if rd.design.sensors.sway is not None else 'encoders only'}; "
-              f"while the hoist moves, the trolley's profile keeps to 1/{rd.speed_factor:.3f} of "
-              f"v_max and 1/{rd.accel_factor:.3f} of a_max (room for the rope-following shaper)")
-    return 0
+__all__ = ["cmd_identify", "register"]
 
 
 def _log_options(args, cf):
@@ -164,18 +107,6 @@ def cmd_identify(args) -> int:
 
 
 def register(sub):
-    p = sub.add_parser("design", help="design the shaper of a crane file and report on it")
-    p.add_argument("config", metavar="CONFIG.toml")
-    p.add_argument("--out", metavar="DIR", help="write the design report here")
-    p.add_argument("--force", action="store_true", help="replace a non-empty output directory")
-    p.add_argument("--json", action="store_true", help="print the design as JSON")
-    p.set_defaults(func=cmd_design)
-    p = sub.add_parser("export", help="generate controller code for a crane file")
-    p.add_argument("language", choices=["c"], help="target language (c: dependency-free C99)")
-    p.add_argument("config", metavar="CONFIG.toml")
-    p.add_argument("--out", metavar="DIR", required=True, help="output directory")
-    p.add_argument("--force", action="store_true", help="replace a non-empty output directory")
-    p.set_defaults(func=cmd_export)
     p = sub.add_parser("identify", help="frequencies and damping of the swing from an angle log")
     p.add_argument("log", metavar="LOG.csv", help="CSV with a header: time (s) and angle (rad, or "
                                                   "a column name ending in _deg)")

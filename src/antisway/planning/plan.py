@@ -33,18 +33,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import metrics
-from ._validate import positive
-from .motion import AccelCommand, SCurveMove, TrapezoidalMove, shape
-from .plan_programme import (
-    cruise_move,
-    fixed_rope_map,
-    hoisting_map,
-    refine_on_chain,
-    solve_move,
-)
-from .shapers import FAMILIES, design_for_crane, get_family
-from .simulate import simulate
+from .. import metrics
+from .._validate import positive
+from ..motion import AccelCommand, SCurveMove, TrapezoidalMove, shape
+from .programme import cruise_move, fixed_rope_map, hoisting_map, refine_on_chain, solve_move
+from ..shapers import FAMILIES, design_for_crane, get_family
+from ..simulation.simulate import simulate
 
 __all__ = ["MAX_PLAN_BLOCKS", "CRUISE_BLOCKS", "MAX_PLAN_SAMPLES", "CHECK_POINTS", "INTERIOR_POINTS",
            "interior_points", "cranes_at", "corrected_lengths", "PlannedMove", "rigid_body_time",
@@ -368,7 +362,7 @@ def box_residuals(crane, command, spread, window: float = 30.0,
 MAX_PLAN_BLOCKS = 1500
 #: A fixed-rope move whose rigid-body time exceeds this many blocks, and that has room for
 #: a cruise, is planned as a ramp, a cruise and the mirrored ramp
-#: (:func:`~antisway.plan_programme.cruise_move`), whose programmes do not grow with the
+#: (:func:`~antisway.planning.programme.cruise_move`), whose programmes do not grow with the
 #: distance.
 CRUISE_BLOCKS = 200
 #: Most samples a plan's trajectory may hold (memory: four float arrays of this length).
@@ -557,7 +551,7 @@ def plan_move(crane, distance: float, v_max: float, a_max: float, *, tolerance: 
 def _plan_on_chain(crane, factors, accel, N, h, distance, v_max, a_max, jerk_max, design_tol,
                    tolerance, n_dirs, n_max, spread, window, rmap, pm, iterations, variations):
     """The linear plan refined on the nonlinear chain
-    (:func:`~antisway.plan_programme.refine_on_chain`) at its block count, then at counts
+    (:func:`~antisway.planning.programme.refine_on_chain`) at its block count, then at counts
     5 % longer each (started from the linear plan there), until
     the chain's residual is within ``tolerance`` at every checked crane. (Bisecting back
     between the last count that failed and the one that held, from the move that held

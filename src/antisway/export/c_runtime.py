@@ -2,7 +2,7 @@
 
 ``antisway_control.h`` / ``antisway_control.c`` hold the controller's tables as constants
 and one step function, the same arithmetic as the Python class in the same order. They
-use the rope-following stream of ``antisway_shaper.c`` (:mod:`antisway.export_c`) for
+use the rope-following stream of ``antisway_shaper.c`` (:mod:`antisway.export.c_shaper`) for
 the shaping. Fixed memory (one ``antisway_ctl`` struct, no allocation), no recursion.
 """
 from __future__ import annotations
@@ -11,9 +11,9 @@ from pathlib import Path
 
 import numpy as np
 
-from . import __version__
-from .control.runtime import RUNTIME_STATUS, RUNWAY_SLACK, RuntimeDesign
-from .export_c import c_array
+from .. import __version__
+from ..control.runtime import RUNTIME_STATUS, RUNWAY_SLACK, RuntimeDesign
+from .c_shaper import c_array
 
 __all__ = ["export_control"]
 
@@ -668,7 +668,7 @@ void antisway_ctl_step(antisway_ctl *c, const antisway_ctl_in *in, antisway_ctl_
 def export_control(rd: RuntimeDesign, out_dir, name: str = "a crane") -> list:
     """Write ``antisway_control.h`` and ``antisway_control.c`` for ``rd`` into ``out_dir``.
 
-    They go next to the shaper files of :func:`antisway.export_c.export_c`, whose
+    They go next to the shaper files of :func:`antisway.export.c_shaper.export_c`, whose
     rope-following stream they use.
 
     Parameters

@@ -11,11 +11,11 @@ from pathlib import Path
 
 import numpy as np
 
-from . import __version__
-from .config import CraneFile
-from .design import following_modes, rope_filter, shaper_table
-from .plan import plan_move
-from .shapers.following import ADIABATIC_EXPONENT, FollowingStream
+from .. import __version__
+from ..config import CraneFile
+from ..design import following_modes, rope_filter, shaper_table
+from ..planning.plan import plan_move
+from ..shapers.following import ADIABATIC_EXPONENT, FollowingStream
 
 __all__ = ["HEADER", "SOURCE", "c_array", "export_c", "PLAN_HEADER"]
 

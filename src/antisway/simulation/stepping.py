@@ -1,7 +1,7 @@
 """The fixed-step grid every nonlinear simulation path steps on.
 
-The planar path (:mod:`antisway.simulate`) and the spatial path
-(:mod:`antisway.spatial_sim`) share it: the Dormand-Prince 8 tableau, the union of every
+The planar path (:mod:`antisway.simulation.simulate`) and the spatial path
+(:mod:`antisway.simulation.spatial_sim`) share it: the Dormand-Prince 8 tableau, the union of every
 input's breakpoints with each command's (acceleration, jerk) on each segment, steps of at
 most ``h_max`` that land on every breakpoint, and the hoist's rope length, speed and
 acceleration at every stage.
@@ -10,9 +10,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import _dop853 as DOP853
-from .constants import TIME_MERGE as MERGE_TIME
-from .motion import as_command
+from .. import _dop853 as DOP853
+from ..constants import TIME_MERGE as MERGE_TIME
+from ..motion import as_command
 
 __all__ = ["N_STAGES", "RK_A", "RK_B", "RK_C_END", "as_commands", "segment_table", "check_hoist",
            "step_grid", "hoist_tables", "shortest_rope"]

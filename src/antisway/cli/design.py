@@ -1,0 +1,53 @@
+"""``antisway design CONFIG.toml``: the shaper of a crane file, its predictions and report."""
+from __future__ import annotations
+
+import json
+
+from ..config import load
+from ..design import design_summary
+from ..design_report import write_design_report
+from ..files import check_target, transactional_dir
+
+__all__ = ["cmd_design", "register"]
+
+
+def cmd_design(args) -> int:
+    cf = load(args.config)
+    if args.out:
+        check_target(args.out, args.force)  # before the work, not after
+    summary = design_summary(cf)
+    if args.out:
+        with transactional_dir(args.out, args.force) as tmp:
+            write_design_report(cf, summary, tmp)
+    if args.json:
+        print(json.dumps(summary, indent=2))
+        return 0
+    sh = summary["shaper"]
+    print(f"{cf.name or args.config}: {sh['name']} shaper of {len(sh['times_s'])} impulses; a "
+          f"shaped move arrives {summary['added_delay_s']:.3f} s later than the unshaped one "
+          f"(the added delay); as a digital filter, {len(summary['digital']['delays'])} taps "
+          f"(its non-zero coefficients, at whole {cf.sample_time:g} s samples of delay)")
+    print(f"predicted residual swing of the full-speed move: nominal "
+          f"{summary['nominal_residual_deg']:.4f} deg, worst case {summary['worst_residual_deg']:.4f} deg")
+    if summary.get("diagonal"):
+        dg = summary["diagonal"]
+        print(f"diagonal full-speed move ({dg['travel_x_m']:g} m x {dg['travel_y_m']:g} m): residual "
+              f"x {dg['shaped_residual_x_deg']:.4f} deg, y {dg['shaped_residual_y_deg']:.4f} deg "
+              f"(unshaped {dg['unshaped_residual_deg']:.4f} deg)")
+    for r in summary.get("hoisting") or []:
+        print(f"hoisting during the move, {r['method']}: residual {r['residual_deg']:.4f} deg, "
+              f"peak command {r['peak_command_m_s']:.4f} m/s, move {r['move_time_s']:.2f} s")
+    if args.out:
+        print(f"design report: {args.out}/design.md")
+    else:
+        print("(--out DIR writes the design report: impulses, predictions, sensitivity curve)")
+    return 0
+
+
+def register(sub):
+    p = sub.add_parser("design", help="design the shaper of a crane file and report on it")
+    p.add_argument("config", metavar="CONFIG.toml")
+    p.add_argument("--out", metavar="DIR", help="write the design report here")
+    p.add_argument("--force", action="store_true", help="replace a non-empty output directory")
+    p.add_argument("--json", action="store_true", help="print the design as JSON")
+    p.set_defaults(func=cmd_design)
