@@ -414,24 +414,60 @@ class RuntimeController:
 
     def step(self, inp: Inputs):
         """One sample: readings and commands in; ``(trolley set-point m/s, hoist set-point
-        m/s, status bits)`` out."""
-        rd, d, dt, S = self.rd, self.d, self.dt, RUNTIME_STATUS
-        status = 0
+        m/s, status bits)`` out.
+
+        The stages, in order: the limits, the rope and trolley encoders' monitors, the
+        commands, the hoist, the trolley's rigid profile, the rope-following shaping, the
+        observer, the feedback law, the limiter; each returns the status bits it sets.
+        """
+        dt = self.dt
         t_now = self.k * dt
-        replan = False
-        # limits
-        if not (math.isnan(inp.v_max) and math.isnan(inp.a_max)):
-            v = self.v_max if math.isnan(inp.v_max) else inp.v_max
-            a = self.a_max if math.isnan(inp.a_max) else inp.a_max
-            if (math.isfinite(v) and math.isfinite(a) and rd.v_floor <= v <= d.drive.v_max
-                    and rd.a_floor <= a <= d.drive.a_max and self._can_stop(a)):
-                if v != self.v_max or a != self.a_max:
-                    self.v_max, self.a_max = v, a
-                    status |= S["limits_changed"]
-                    replan = True
-            else:
-                status |= S["limits_rejected"]
-        # rope encoder
+        status, replan = self._limits_stage(inp)
+        s, rope = self._rope_stage(inp)
+        status |= s
+        s, y_x, x_ok, recovered = self._trolley_stage(inp)
+        status |= s
+        s, request, stop, onset, changed = self._command_stage(inp)
+        status |= s
+        replan = replan or recovered or changed
+        status |= self._hoist_step(inp, stop, rope, t_now)
+        fv, fa, started = self._hoisting_factors(t_now)
+        replan = self._profile_stage(stop, onset, replan or started, request, fv, fa, t_now)
+        r_ff = self._shaping_stage(stop, rope)
+        # observer: this sample's readings, a late frame fused at its capture
+        self._observe(inp, y_x, rope)
+        status |= self._sway_status
+        s, r_req, engaged, acting, swing, tab = self._law_stage(stop, r_ff, rope)
+        status |= s
+        # the last stage: the limits in force, no reversal while stopping
+        r_new, limited = self._limit(r_req, stop)
+        status |= self._advance_stage(r_new, limited, stop, acting, engaged, swing, tab)
+        if (self.mode == TARGET and engaged and not acting and x_ok and swing >= 0.0
+                and abs(inp.trolley - self.target) <= self.rd.arrive_tol):
+            status |= RUNTIME_STATUS["arrived"]
+        self.k += 1
+        return r_new, self.hoist.setpoint, status
+
+    # --- the stages of a sample ---------------------------------------------------------
+
+    def _limits_stage(self, inp):
+        """A limit change that keeps within the design and can still stop: (status, replan)."""
+        rd, d, S = self.rd, self.d, RUNTIME_STATUS
+        if math.isnan(inp.v_max) and math.isnan(inp.a_max):
+            return 0, False
+        v = self.v_max if math.isnan(inp.v_max) else inp.v_max
+        a = self.a_max if math.isnan(inp.a_max) else inp.a_max
+        if not (math.isfinite(v) and math.isfinite(a) and rd.v_floor <= v <= d.drive.v_max
+                and rd.a_floor <= a <= d.drive.a_max and self._can_stop(a)):
+            return S["limits_rejected"], False
+        if v != self.v_max or a != self.a_max:
+            self.v_max, self.a_max = v, a
+            return S["limits_changed"], True
+        return 0, False
+
+    def _rope_stage(self, inp):
+        """The rope encoder's monitor (range, frozen, jumps): (status, rope estimate m)."""
+        rd, dt, S = self.rd, self.dt, RUNTIME_STATUS
         lo, hi = rd.rope_range
         pred = self.rope_est + self.hoist.setpoint * dt
         l_ok = math.isfinite(inp.rope) and lo - 0.5 <= inp.rope <= hi + 0.5
@@ -443,6 +479,7 @@ class RuntimeController:
             self.rope_last = inp.rope
         if self.l_still > rd.frozen_travel:
             l_ok = False
+        status = 0
         if not l_ok:
             status |= S["rope_invalid"]
             self.rope_est = pred
@@ -454,9 +491,14 @@ class RuntimeController:
         else:
             self.jump_time = 0.0
             self.rope_est = inp.rope
-        rope = self.rope_est
-        # trolley encoder
+        return status, self.rope_est
+
+    def _trolley_stage(self, inp):
+        """The trolley encoder's monitor (range, frozen, the position timeout's fault stop):
+        (status, the reading the observer takes or NaN, reading good, fault cleared)."""
+        rd, dt, S = self.rd, self.dt, RUNTIME_STATUS
         r_lo, r_hi = rd.runway
+        status = 0
         x_ok = math.isfinite(inp.trolley) and r_lo - 0.5 <= inp.trolley <= r_hi + 0.5
         if x_ok and inp.trolley == self.x_last:
             self.x_still += abs(self.r) * dt
@@ -475,25 +517,33 @@ class RuntimeController:
         else:
             self.x_bad_time += dt
             self.x_good_time = 0.0
+        cleared = False
         if self.x_bad_time > rd.position_timeout:
             self.fault = True
         elif self.fault and self.x_good_time > rd.position_timeout:
             self.fault = False
-            replan = True
+            cleared = True
         if self.fault:
             status |= S["fault_stop"]
-        y_x = inp.trolley if x_ok else math.nan
-        # commands
+        return status, (inp.trolley if x_ok else math.nan), x_ok, cleared
+
+    def _command_stage(self, inp):
+        """Mode, target, operator speed and stop: (status, speed request m/s, stop kind,
+        a stop's first sample, a changed command)."""
+        r_lo, r_hi = self.rd.runway
+        S = RUNTIME_STATUS
+        status = 0
+        changed = False
         if inp.mode not in (TARGET, OPERATOR):
             status |= S["target_rejected"]  # an unknown mode: the current one is kept
         elif inp.mode != self.mode:
             self.mode = inp.mode
-            replan = True
+            changed = True
         if self.mode == TARGET:
             if math.isfinite(inp.target) and r_lo <= inp.target <= r_hi:
                 if inp.target != self.target:
                     self.target = inp.target
-                    replan = True
+                    changed = True
             else:
                 status |= S["target_rejected"]
             request = 0.0
@@ -509,25 +559,31 @@ class RuntimeController:
         if onset:
             self.stop_dir = 1.0 if self.r > 0.0 else (-1.0 if self.r < 0.0 else 0.0)
         if self.stop_kind and not stop:
-            replan = True
+            changed = True
             if self.stop_kind == 2:
                 self._resync()
         self.stop_kind = stop
         if stop:
             status |= S["stopping"]
-        # the hoist's reference
-        hs = self._hoist_step(inp, stop, rope, t_now)
-        status |= hs
+        return status, request, stop, onset, changed
+
+    def _hoisting_factors(self, t_now):
+        """The profile's speed and acceleration divisors while the rope shortens, and whether
+        that started now: (fv, fa, started)."""
+        rd = self.rd
         # only a shortening rope makes the shaped set-point run ahead of the profile
         hz = self.hoist
         hoisting = (hz.h < 0.0 or hz.setpoint < 0.0
                     or (hz.profile is not None and hz.profile.t_end > t_now and hz.profile.target < hz.H))
-        if hoisting and not self.was_hoisting:
-            replan = True  # the limits the profile keeps to change
+        started = hoisting and not self.was_hoisting  # the limits the profile keeps to change
         self.was_hoisting = hoisting
-        fv = rd.speed_factor if hoisting else 1.0
-        fa = rd.accel_factor if hoisting else 1.0
-        # the trolley's rigid profile, one sample on
+        return (rd.speed_factor if hoisting else 1.0), (rd.accel_factor if hoisting else 1.0), started
+
+    def _profile_stage(self, stop, onset, replan, request, fv, fa, t_now):
+        """The trolley's rigid profile, one sample on (a stop, the target, or the operator's
+        speed kept to the runway); returns ``replan`` as this stage leaves it."""
+        rd, dt = self.rd, self.dt
+        r_lo, r_hi = rd.runway
         t_next = t_now + dt
         if stop == 1:
             if onset or self.profile is None:
@@ -560,26 +616,33 @@ class RuntimeController:
                 end = r_hi if rest > r_hi else r_lo
                 S1, u1 = Profile(t_now, self.S, self.u, end, v_lim, a_r).at(t_next)
             self.S, self.u = S1, u1
-        if stop != 2:
-            moving = self.u != 0.0 or self.S != self.last_S
-            self.rest_samples = 0 if moving else self.rest_samples + 1
-            rope_next = self.hoist.H if rd.rope_source == "planned" else rope + self.hoist.setpoint * dt
-            X_next = self.origin + self.stream.push(self.S - self.origin, rope_next)
-            r_ff = (X_next - self.X) / dt
-            self.X = X_next
-            self.last_S = self.S
-        else:
-            r_ff = 0.0
-        # observer: this sample's readings, a late frame fused at its capture
-        self._observe(inp, y_x, rope)
-        status |= self._sway_status
-        # feedback once the move is over
+        return replan
+
+    def _shaping_stage(self, stop, rope):
+        """The profile through the rope-following shaper: the feedforward set-point, m/s."""
+        if stop == 2:
+            return 0.0
+        dt = self.dt
+        moving = self.u != 0.0 or self.S != self.last_S
+        self.rest_samples = 0 if moving else self.rest_samples + 1
+        rope_next = self.hoist.H if self.rd.rope_source == "planned" else rope + self.hoist.setpoint * dt
+        X_next = self.origin + self.stream.push(self.S - self.origin, rope_next)
+        r_ff = (X_next - self.X) / dt
+        self.X = X_next
+        self.last_S = self.S
+        return r_ff
+
+    def _law_stage(self, stop, r_ff, rope):
+        """Feedback once the move is over, with hysteresis on the swing: (status, requested
+        set-point m/s, engaged, acting, swing m, the tables at ``rope``)."""
+        rd, d = self.rd, self.d
+        status = 0
         engaged = (stop == 0 and self.rest_samples > 1 and abs(self.X - self.S) <= 1e-9
                    and abs(r_ff) <= 1e-9)
         tab = self._tab(rope)
         r_req = r_ff
         if engaged:
-            status |= S["engaged"]
+            status |= RUNTIME_STATUS["engaged"]
         acting = False
         swing = self._swing(rope) if self.act else 0.0
         if engaged and self.act:
@@ -591,9 +654,14 @@ class RuntimeController:
             acting = swing > rd.act_above or (self.was_acting and swing > rd.act_below)
         if acting:
             alpha_fb = -float(tab["K"] @ err)
-            r_req = self.r + alpha_fb * dt
-        # the last stage: the limits in force, no reversal while stopping
-        r_new, limited = self._limit(r_req, stop)
+            r_req = self.r + alpha_fb * self.dt
+        return status, r_req, engaged, acting, swing, tab
+
+    def _advance_stage(self, r_new, limited, stop, acting, engaged, swing, tab):
+        """The limited set-point taken: distance, the observer's prediction, the nominal
+        chain; returns the status bits (limited, acting)."""
+        rd, dt, S = self.rd, self.dt, RUNTIME_STATUS
+        status = 0
         self.D += 0.5 * (self.r + r_new) * dt
         self.was_acting = acting
         if limited and not stop:
@@ -611,11 +679,7 @@ class RuntimeController:
         self.r = r_new
         if acting:
             status |= S["acting"]
-        if (self.mode == TARGET and engaged and not acting and x_ok and swing >= 0.0
-                and abs(inp.trolley - self.target) <= rd.arrive_tol):
-            status |= S["arrived"]
-        self.k += 1
-        return r_new, self.hoist.setpoint, status
+        return status
 
     # --- pieces ----------------------------------------------------------------------
 
