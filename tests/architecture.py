@@ -174,6 +174,7 @@ def violations(root: Path, layers: dict) -> list:
             out.append(f"no layer: {m} is not in the README's layer table")
     out += [f"import cycle: {' -> '.join(c)}" for c in _cycles(graph)]
     out += repeated_names(mods)
+    out += repeated_choices(mods)
     # concrete plant classes, named anywhere outside plants/ (the package's face re-exports them)
     classes = concrete_plants(root)
     for m, path in mods.items():
@@ -210,6 +211,50 @@ def repeated_names(mods: dict) -> list:
         seen.setdefault((scope, parts[-1]), []).append(m)
     return [f"repeated module name: {name} ({', '.join(sorted(ms))})"
             for (_, name), ms in sorted(seen.items()) if len(ms) > 1 and name != "cli"]
+
+
+def _strings(node):
+    """The strings of a literal tuple, list or set of two or more strings, else None."""
+    if isinstance(node, (ast.Tuple, ast.List, ast.Set)) and len(node.elts) >= 2 and all(
+            isinstance(e, ast.Constant) and isinstance(e.value, str) for e in node.elts):
+        return frozenset(e.value for e in node.elts)
+    return None
+
+
+def allowed_values(tree) -> list:
+    """(values, line) of each literal list of allowed values in a module: the right side of
+    ``in`` / ``not in``, an argument's ``choices=``, and a module-level constant (a tuple,
+    or a dict of them)."""
+    out = []
+    for node in ast.walk(tree):
+        found = []
+        if isinstance(node, ast.Compare):
+            found = [c for op, c in zip(node.ops, node.comparators) if isinstance(op, (ast.In, ast.NotIn))]
+        elif isinstance(node, ast.keyword) and node.arg == "choices":
+            found = [node.value]
+        for c in found:
+            if _strings(c):
+                out.append((_strings(c), c.lineno))
+    for node in tree.body:
+        if isinstance(node, (ast.Assign, ast.AnnAssign)):
+            targets = node.targets if isinstance(node, ast.Assign) else [node.target]
+            if not any(isinstance(t, ast.Name) and t.id.lstrip("_").isupper() for t in targets):
+                continue
+            values = node.value.values if isinstance(node.value, ast.Dict) else [node.value]
+            out += [(_strings(v), v.lineno) for v in values if v is not None and _strings(v)]
+    return out
+
+
+def repeated_choices(mods: dict) -> list:
+    """A list of allowed values written out in two modules (it belongs to one owner, whose
+    name the others import)."""
+    where = {}
+    for m, path in mods.items():
+        for values, line in allowed_values(ast.parse(path.read_text())):
+            where.setdefault(values, {}).setdefault(m, line)
+    return [f"allowed values listed twice: {sorted(v)} in " +
+            ", ".join(f"{m} line {line}" for m, line in sorted(at.items()))
+            for v, at in sorted(where.items(), key=lambda kv: sorted(kv[0])) if len(at) > 1]
 
 
 def _cycles(graph: dict) -> list:

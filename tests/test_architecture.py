@@ -103,6 +103,12 @@ PLANTS_OF_EACH_KIND = {
         "in-function import without a comment naming pyarrow: antisway.design"),
     "a module without a layer": ([], "no layer: antisway.newthing"),
     "a module name used twice": ([], "repeated module name: response"),
+    "allowed values written out again": (
+        [("cli/control.py", "choices=FEEDBACK_LAWS", 'choices=("lqr", "mpc")')],
+        "allowed values listed twice: ['lqr', 'mpc'] in antisway.cli.control line"),
+    "allowed values written out again in a membership test": (
+        [("rope_following.py", "if mode not in ROPE_SOURCES:", 'if mode not in ("measured", "planned"):')],
+        "allowed values listed twice: ['measured', 'planned']"),
 }
 
 

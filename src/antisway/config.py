@@ -53,8 +53,22 @@ except ModuleNotFoundError:  # pragma: no cover - Python 3.10
 
 import numpy as np
 
-from .constants import LENGTH_RANGE, MAX_MASS, OMEGA_RANGE, STANDARD_GRAVITY
+from .constants import (
+    CONTROL_MODES,
+    FEEDBACK_LAWS,
+    FEEDFORWARDS,
+    LENGTH_RANGE,
+    MAX_LAG,
+    MAX_MASS,
+    OMEGA_RANGE,
+    ROPE_SOURCES,
+    SENSOR_POINTS,
+    STANDARD_GRAVITY,
+    SWAY_SENSOR_KINDS,
+    TABLE_POINTS,
+)
 from .files import MAX_CRANE_FILE, read_limited
+from .logs import TIME_UNITS
 from .plants import PLANTS, build_plant
 from .plants.rigs import LINK_KEYS, REQUIRED
 from .shapers import FAMILIES
@@ -89,7 +103,6 @@ SETTLE_WINDOW = 15.0
 #: Longest move a crane file may give, m.
 MAX_TRAVEL = 1e4
 #: Longest speed-loop lag, s.
-MAX_LAG = 5.0
 #: Deepest nesting of arrays and inline tables a crane file may use (the format needs 3).
 MAX_NESTING = 16
 
@@ -547,7 +560,7 @@ def parse(text: str) -> CraneFile:
         raise ConfigError("controller.sample_time is required (s)")
     dt = number("controller.sample_time", ctl["sample_time"], *SAMPLE_TIME_RANGE, lo_open=False,
                 unit="s")
-    pts = ctl.get("table_points", 8)
+    pts = ctl.get("table_points", TABLE_POINTS)
     if isinstance(pts, bool) or not isinstance(pts, int) or not 2 <= pts <= 64:
         raise ConfigError(f"controller.table_points must be an integer in [2, 64] (got {pts!r})")
     try:  # the rig must build at both ends of the rope range (masses, lengths, density)
@@ -688,7 +701,7 @@ _SENSOR_RANGES = {"noise": (0.0, 1.0, False, "m or rad"), "quantum": (0.0, 0.1, 
                   "period": (0.0, 10.0, True, "s"), "latency": (0.0, 2.0, False, "s"),
                   "dropout": (0.0, 0.999, False, ""), "trolley_noise": (0.0, 0.1, False, "m"),
                   "trolley_quantum": (0.0, 0.1, False, "m"), "rope_quantum": (0.0, 0.1, False, "m")}
-_SENSOR_CHOICES = {"kind": ("offset", "angle", "none"), "point": ("hook", "top", "centre")}
+_SENSOR_CHOICES = {"kind": SWAY_SENSOR_KINDS + ("none",), "point": SENSOR_POINTS}
 #: The numbers of ``[control]``.
 #: The weights are Bryson scales (their inverse squares weigh the cost): the low ends keep
 #: the Riccati equation's weights inside 1e12 of each other.
@@ -700,9 +713,8 @@ _CONTROL_RANGES = {"plan_tolerance_deg": (MIN_TOLERANCE_DEG, 10.0, False, "deg")
                    "drive_accel": (1e-6, 100.0, False, "m/s^2"),
                    "table_points": (2, 64, False, ""), "runway_min": (-1e5, 1e5, False, "m"),
                    "runway_max": (-1e5, 1e5, False, "m")}
-_CONTROL_CHOICES = {"mode": ("both", "feedback", "feedforward"),
-                    "feedforward": ("plan", "shaper"), "controller": ("lqr", "mpc"),
-                    "rope_source": ("planned", "measured")}
+_CONTROL_CHOICES = {"mode": CONTROL_MODES, "feedforward": FEEDFORWARDS,
+                    "controller": FEEDBACK_LAWS, "rope_source": ROPE_SOURCES}
 
 
 def _choices_and_numbers(section, sec, ranges, choices):
@@ -737,7 +749,7 @@ def _log_section(sec):
     if ("time" in sec) != ("angle" in sec):
         raise ConfigError("log.time and log.angle name the columns together: give both")
     if "time_unit" in sec:
-        if sec["time_unit"] not in ("s", "ms", "us"):
+        if sec["time_unit"] not in TIME_UNITS:
             raise ConfigError(f"log.time_unit must be 's', 'ms' or 'us' (got {sec['time_unit']!r})")
         out.append(("time_unit", sec["time_unit"]))
     if "band_hz" in sec:

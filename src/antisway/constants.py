@@ -1,7 +1,8 @@
 """Numbers the whole product shares, defined once."""
 
 __all__ = ["STANDARD_GRAVITY", "TIME_MERGE", "OMEGA_RANGE", "MAX_BAND_RATIO", "LENGTH_RANGE",
-           "MAX_MASS"]
+           "MAX_MASS", "MAX_LAG", "TABLE_POINTS", "CONTROL_MODES", "ENGAGE_WHEN", "FEEDBACK_LAWS",
+           "FEEDFORWARDS", "ROPE_SOURCES", "SWAY_SENSOR_KINDS", "SENSOR_POINTS"]
 
 #: Standard gravity, the default everywhere, m/s^2.
 STANDARD_GRAVITY = 9.81
@@ -15,3 +16,24 @@ MAX_BAND_RATIO = 20.0
 #: physics of a crane no longer applies and products of them overflow.
 LENGTH_RANGE = (1e-3, 1e4)
 MAX_MASS = 1e7
+#: Longest speed-loop lag of a drive, s.
+MAX_LAG = 5.0
+#: Rope lengths the designs are tabulated at over a hoisting range, by default.
+TABLE_POINTS = 8
+
+# The choices of the crane file's [sensor] and [control] sections, listed once. Their owners
+# (antisway.control) sit above the crane file's parser, so both take them from here.
+#: What the controller does: the feedforward alone, the feedback alone, or both.
+CONTROL_MODES = ("feedforward", "feedback", "both")
+#: When the feedback starts to act on top of a feedforward.
+ENGAGE_WHEN = ("after_move", "always")
+#: The feedback laws.
+FEEDBACK_LAWS = ("lqr", "mpc")
+#: What the controller's feedforward is: the planned move or a shaped one.
+FEEDFORWARDS = ("plan", "shaper")
+#: Where the rope-following shaper takes the rope length from.
+ROPE_SOURCES = ("planned", "measured")
+#: Sway sensors: an offset of a point from under the trolley, or the rope's angle.
+SWAY_SENSOR_KINDS = ("offset", "angle")
+#: The point an offset sensor sees.
+SENSOR_POINTS = ("hook", "top", "centre")

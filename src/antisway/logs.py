@@ -25,7 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["LogError", "Log", "read_log", "TIME_NAMES", "ANGLE_NAMES", "TROLLEY_NAMES",
+__all__ = ["LogError", "Log", "read_log", "TIME_UNITS", "TIME_NAMES", "ANGLE_NAMES", "TROLLEY_NAMES",
            "SPEED_NAMES"]
 
 #: Header names (lower case, unit suffix removed) of each kind of column, in preference order.
@@ -38,6 +38,8 @@ SPEED_NAMES = ("speed", "trolley_speed", "velocity", "trolley_velocity", "v", "t
 
 _UNIT = re.compile(r"^(.*?)(?:[_ \[(]+(s|ms|us|deg|rad|m|m_s|mm|m/s)[\])]?)?$")
 _TIME_SCALE = {"s": 1.0, "ms": 1e-3, "us": 1e-6}
+#: The time units a log's time column may be in.
+TIME_UNITS = tuple(_TIME_SCALE)
 
 
 class LogError(ValueError):

@@ -40,6 +40,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ._validate import non_negative, positive
+from .constants import ROPE_SOURCES
 from .motion import AccelCommand, TrapezoidalMove
 from .shapers import design
 from .shapers.following import ADIABATIC_EXPONENT, FollowingModes, FollowingStream
@@ -219,7 +220,7 @@ def follow_rope(crane, distance: float, v_max: float, a_max: float, hoist, *,
     a_max = positive("a_max", a_max, allow_array=False)
     sample = positive("sample", sample, allow_array=False)
     start = non_negative("start", start)
-    if mode not in ("planned", "measured"):
+    if mode not in ROPE_SOURCES:
         raise ValueError(f"mode must be 'planned' or 'measured' (got {mode!r})")
     l_start = float(_rope_on(hoist, 0.0))
     base = crane.scaled(l_start / float(np.asarray(crane.rope_length)))

@@ -5,6 +5,7 @@ import argparse
 
 from ..config import load
 from ..constants import LENGTH_RANGE, STANDARD_GRAVITY
+from ..executors import KINDS as EXECUTOR_KINDS
 from ..executors import make_executor
 from ..plants import PLANTS, REQUIRED, build_plant
 
@@ -119,7 +120,7 @@ def add_crane_args(p, rope_required=True):
 def add_executor_flags(p) -> None:
     """``--executor``, ``--workers``, ``--scheduler``, ``--dask-local`` (see antisway.executors)."""
     g = p.add_argument_group("where the work runs")
-    g.add_argument("--executor", choices=["auto", "local", "processes", "dask"], default=None,
+    g.add_argument("--executor", choices=EXECUTOR_KINDS, default=None,
                    help="local (this process), processes (a pool; the default when this "
                         "machine has more than one core), or dask")
     g.add_argument("--workers", type=int, default=None, metavar="N",

@@ -6,6 +6,7 @@ import json
 import numpy as np
 
 from ..config import load
+from ..constants import CONTROL_MODES, ENGAGE_WHEN, FEEDBACK_LAWS, SWAY_SENSOR_KINDS
 from ..control.from_file import run, scenario
 from ..control.scores import SETTLE_TOLERANCE
 from ..files import check_target, transactional_dir, write_csv, write_json
@@ -128,13 +129,13 @@ def register(sub):
                    help="hoist to L m during the move, at drive.hoist_speed and hoist_accel")
     p.add_argument("--gust", default=None, metavar="F,START,RISE,FALL",
                    help="a gust on the load: peak N, start s, rise s, fall s")
-    p.add_argument("--sensor", choices=("offset", "angle", "none"), default=None,
+    p.add_argument("--sensor", choices=SWAY_SENSOR_KINDS + ("none",), default=None,
                    help="the sway sensor's kind (default the file's [sensor]; none: encoders only)")
-    p.add_argument("--mode", choices=("both", "feedback", "feedforward"), default=None,
+    p.add_argument("--mode", choices=CONTROL_MODES, default=None,
                    help="feedforward and feedback (default [control] mode), either alone")
-    p.add_argument("--controller", choices=("lqr", "mpc"), default=None,
+    p.add_argument("--controller", choices=FEEDBACK_LAWS, default=None,
                    help="the feedback law (default [control] controller, else lqr)")
-    p.add_argument("--engage", choices=("after_move", "always"), default="after_move",
+    p.add_argument("--engage", choices=ENGAGE_WHEN, default="after_move",
                    help="when feedback acts on top of the feedforward (default after its move)")
     p.add_argument("--box", action="store_true", help="also the corners of the uncertainty box")
     p.add_argument("--t-end", type=float, default=None, help="length of the run, s")

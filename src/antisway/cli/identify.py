@@ -11,7 +11,7 @@ from ..config import load
 from ..constants import STANDARD_GRAVITY
 from ..files import MAX_LOG_FILE, read_limited
 from ..identify import correction_factors, identify_log
-from ..logs import read_log
+from ..logs import TIME_UNITS, read_log
 from ..plotting import identify_figure, save
 from ._common import UsageError, crane_from_args
 
@@ -115,7 +115,7 @@ def register(sub):
     p.add_argument("--trolley", metavar="NAME|none",
                    help="trolley position or speed column: fit only after the drive stopped "
                         "(default: found by name)")
-    p.add_argument("--time-unit", choices=["s", "ms", "us"], default=None,
+    p.add_argument("--time-unit", choices=TIME_UNITS, default=None,
                    help="time unit (default: from the column name, else the sample spacing)")
     p.add_argument("--band", metavar="LO,HI", help="frequencies to search, Hz")
     p.add_argument("--modes", default=None, metavar="N|auto",

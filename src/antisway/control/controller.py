@@ -22,14 +22,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..constants import CONTROL_MODES, ENGAGE_WHEN
 from .feedback_design import ControlDesign
 
 __all__ = ["MODES", "ENGAGE", "STATUS", "Reference", "reading_status", "SwayController"]
 
-#: What the controller does: the feedforward alone, the feedback alone, or both.
-MODES = ("feedforward", "feedback", "both")
+#: What the controller does (:data:`antisway.constants.CONTROL_MODES`).
+MODES = CONTROL_MODES
 #: When the feedback starts to act on top of a feedforward.
-ENGAGE = ("after_move", "always")
+ENGAGE = ENGAGE_WHEN
 #: Status bits returned every sample.
 STATUS = {"ok": 0, "sway_lost": 1, "trolley_invalid": 2, "rope_invalid": 4, "sway_invalid": 8,
           "mpc_fallback": 16}

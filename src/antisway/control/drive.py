@@ -21,11 +21,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._validate import positive
+from ..constants import MAX_LAG
 
 __all__ = ["MAX_LAG", "Drive"]
 
-#: Longest speed-loop lag accepted, s.
-MAX_LAG = 5.0
 
 
 @dataclass(frozen=True)

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._validate import count, positive
+from ..constants import TABLE_POINTS
 from .drive import Drive
 from .linear_model import point_arms, sampled_model
 from .sensors import Sensors
@@ -148,7 +149,7 @@ def interpolation(ropes, rope):
 
 
 def design_feedback(crane_at, rope_range, drive: Drive, sensors: Sensors, dt: float,
-                    weights: Weights = Weights(), table_points: int = 8,
+                    weights: Weights = Weights(), table_points: int = TABLE_POINTS,
                     regulator: bool = True) -> ControlDesign:
     """Design the regulator and the observer's model over the hoisting range.
 

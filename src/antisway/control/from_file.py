@@ -6,6 +6,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from ..constants import TABLE_POINTS
 from ..design import following_modes
 from ..motion import HoistMove, TrapezoidalMove, shape
 from ..planning.plan import plan_move
@@ -219,7 +220,7 @@ def scenario(cf, *, target=None, rope=None, hoist_to=None, gust=None, sensor=Non
             sensors.sway, latency=sensors.sway.latency if latency is None else latency,
             noise=sensors.sway.noise if noise is None else noise))
     design = design_feedback(cf.crane, (cf.rope_min, cf.rope_max), drive, sensors, cf.sample_time,
-                             weights_of(cf), int(ctl.get("table_points", 8)))
+                             weights_of(cf), int(ctl.get("table_points", TABLE_POINTS)))
     controller = build_controller(cf.crane, (cf.rope_min, cf.rope_max), nominal, drive, sensors,
                                   cf.sample_time, command, t_end, mode=mode, hoist=hoist,
                                   design=design, engage=engage,
@@ -260,7 +261,7 @@ def runtime_design_of(cf, sensor: str | None = None, rope_source: str | None = N
     sensors = sensors_of(cf, sensor)
     if design is None:
         design = design_feedback(cf.crane, (cf.rope_min, cf.rope_max), drive_of(cf), sensors,
-                                 cf.sample_time, weights_of(cf), int(ctl.get("table_points", 8)))
+                                 cf.sample_time, weights_of(cf), int(ctl.get("table_points", TABLE_POINTS)))
     modes = replace(following_modes(cf), weighting=False)  # a position stream: constant amplitudes
     runway = cf.runway or (min(0.0, cf.travel), max(0.0, cf.travel))
     hv = cf.hoist_speed or 0.0

@@ -64,6 +64,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..constants import ROPE_SOURCES
 from ..shapers.following import FollowingModes, FollowingStream
 from .feedback_design import ControlDesign, interpolation
 from .profile import Profile, follow_speed
@@ -161,7 +162,7 @@ class RuntimeDesign:
     a_floor_fraction: float = 0.25
 
     def __post_init__(self):
-        for name, choices in (("rope_source", ("planned", "measured")),
+        for name, choices in (("rope_source", ROPE_SOURCES),
                               ("feedback", ("sensor", "always", "never"))):
             if getattr(self, name) not in choices:
                 raise ValueError(f"{name} must be one of {', '.join(choices)} "

@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..constants import FEEDBACK_LAWS
 from ..motion import as_command
 from .closed_loop import simulate_closed_loop
 from .controller import MODES, Reference, SwayController
@@ -13,7 +14,7 @@ from .sensors import Sensors
 __all__ = ["CONTROLLERS", "feedforward_setpoints", "build_controller"]
 
 #: The feedback laws.
-CONTROLLERS = ("lqr", "mpc")
+CONTROLLERS = FEEDBACK_LAWS
 
 
 def feedforward_setpoints(command, dt: float, n_samples: int) -> np.ndarray:

@@ -38,7 +38,10 @@ from .stepping import (
 )
 from ..wind import Wind
 
-__all__ = ["DEFAULT_PHASE_STEP", "DEFAULT_MIN_ROPE", "simulate", "simulate_lanes", "simulate_scores",
+#: The plant models a run can be simulated on.
+MODELS = ("linear", "nonlinear")
+
+__all__ = ["MODELS", "DEFAULT_PHASE_STEP", "DEFAULT_MIN_ROPE", "simulate", "simulate_lanes", "simulate_scores",
            "Response"]
 
 #: Default phase advance of the fastest mode per step (rad): keeps theta3 within ~3e-9 rad
@@ -101,7 +104,7 @@ def simulate(crane, command, t_end: float, dt: float = 0.01, model: str = "nonli
     last_end = max(c.end_time for c in cmds)
     if t_end < last_end:
         raise ValueError(f"t_end must be >= the command's end time {last_end:g} s (got {t_end!r})")
-    if model not in ("linear", "nonlinear"):
+    if model not in MODELS:
         raise ValueError(f"model must be 'linear' or 'nonlinear' (got {model!r})")
     positive("max_phase_step", max_phase_step, allow_array=False)
     min_rope_length = positive("min_rope_length", min_rope_length, allow_array=False)

@@ -26,6 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from ..config import load, parse
+from ..constants import CONTROL_MODES
 from ..control.from_file import feedforward_of, run, scenario
 from ..control.scores import SETTLE_TOLERANCE
 from ..files import write_csv, write_json
@@ -127,7 +128,7 @@ def run_control_study(out, quiet: bool = False, quick: bool = False) -> dict:
     nominal = cf.crane()
     plan = feedforward_of(cf, nominal, cf.travel)
     end = plan.end_time
-    methods = ("feedforward", "feedback", "both") + (() if quick else ("both (MPC)",))
+    methods = CONTROL_MODES + (() if quick else ("both (MPC)",))
     latencies = (0.0, 0.2) if quick else (0.0, 0.05, 0.1, 0.15, 0.2)
     noises = (0.03,) if quick else (0.0, 0.01, 0.03)
     lags = (0.5,) if quick else (0.0, 0.2, 0.5)

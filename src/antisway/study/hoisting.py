@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import metrics
+from ..constants import ROPE_SOURCES
 from ..motion import AccelCommand, HoistMove, TrapezoidalMove, shape
 from ..rope_following import follow_rope
 from ..shapers import (
@@ -119,7 +120,7 @@ def hoisting_comparison(crane, rope_min, rope_max, distance, v_max, a_max, hoist
                 commands[name] = (delayed(shaped, travel_start), shaped.end_time + travel_start)
             commands["table hand-over"] = _table_handover(crane, rope_min, rope_max, family,
                                                           zeta, vtol, move, hoist, travel_start)
-            for mode in ("planned", "measured"):
+            for mode in ROPE_SOURCES:
                 c = follow_rope(crane, distance, v_max, a_max, hoist, family=family, zeta=zeta,
                                 vtol=vtol, mode=mode, start=travel_start)
                 commands[f"following, {mode}"] = (c.command(), c.end_time)

@@ -6,6 +6,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from .._validate import fraction, positive
+from ..simulation.simulate import MODELS
 from .methods import METHODS
 from .paper import BOUNDARY_THRESHOLD_DEG, CONDITIONS, DESIGN_ZETA, Condition  # noqa: F401
 
@@ -55,7 +56,7 @@ class StudyConfig:
         if not (isinstance(self.runs, (int, np.integer)) and self.runs >= 1):
             raise ValueError(f"runs must be an integer >= 1 (got {self.runs!r})")
         fraction("spread", self.spread)
-        if self.plant not in ("linear", "nonlinear"):
+        if self.plant not in MODELS:
             raise ValueError(f"plant must be 'linear' or 'nonlinear' (got {self.plant!r})")
 
     def describe(self) -> dict:
