@@ -86,7 +86,7 @@ DOCUMENTED = ["antisway.plants.chain", "antisway.plants.point_mass", "antisway.p
               "antisway.shapers.families", "antisway.shapers.hump", "antisway.shapers.smoothers", "antisway.shapers.optimal",
               "antisway.shapers.catalogue", "antisway.shapers.residual", "antisway.shapers.digital",
               "antisway.shapers.streaming", "antisway.motion", "antisway.planning.plan",
-              "antisway.simulation.simulate", "antisway.metrics", "antisway.config", "antisway.design",
+              "antisway.simulation.simulate", "antisway.metrics", "antisway.config", "antisway.sections", "antisway.design",
               "antisway.design_report", "antisway.export.c_shaper", "antisway.identify",
               "antisway.files", "antisway.progress", "antisway.study.boundary", "antisway.study.correction",
               "antisway.executors", "antisway.sweep", "antisway.rope_following",

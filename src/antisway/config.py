@@ -43,7 +43,7 @@ the value and what is allowed.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 try:  # Python 3.11+
     import tomllib
@@ -71,6 +71,7 @@ from .files import MAX_CRANE_FILE, read_limited
 from .logs import TIME_UNITS
 from .plants import PLANTS, build_plant
 from .plants.rigs import LINK_KEYS, REQUIRED
+from .sections import ControlSection, LogSection, PlanSection, SensorSection
 from .shapers import FAMILIES
 
 __all__ = ["MAX_LENGTH", "ConfigError", "number", "CraneFile", "SECTIONS", "parse", "payload_keys",
@@ -276,23 +277,22 @@ class CraneFile:
         Measured over model frequency per mode, lowest first (``[correction]``).
     hoist_speed, hoist_accel : float, optional
         Hoist limits, m/s, m/s^2.
-    plan : tuple, optional
-        The ``[plan]`` section as (key, value) pairs.
+    plan : PlanSection, optional
+        The ``[plan]`` section.
     travel_y, v_max_y, a_max_y : float, optional
         The reference move's second axis (``[drive] travel_y``) and its drive limits
         (default those of x), m, m/s, m/s^2.
     hoist_during_move : (float, float), optional
         The rope's start and end lengths while the reference move travels (``[drive]
         hoist_during_move = true``), m.
-    log : tuple, optional
-        The ``[log]`` section (how ``antisway identify`` reads this crane's logs) as (key,
-        value) pairs.
+    log : LogSection, optional
+        The ``[log]`` section (how ``antisway identify`` reads this crane's logs).
     drive_lag : float
         The speed loop's first-order lag (``[drive] lag``), s.
-    sensor : tuple, optional
-        The ``[sensor]`` section (what the controller measures) as (key, value) pairs.
-    control : tuple, optional
-        The ``[control]`` section (the feedback's weights and mode) as (key, value) pairs.
+    sensor : SensorSection, optional
+        The ``[sensor]`` section (what the controller measures).
+    control : ControlSection, optional
+        The ``[control]`` section (the feedback's weights and mode).
     """
 
     rope_min: float
@@ -315,15 +315,15 @@ class CraneFile:
     factors: tuple | None = None  # measured / model frequency per mode, lowest first
     hoist_speed: float | None = None  # m/s
     hoist_accel: float | None = None  # m/s^2
-    plan: tuple | None = None  # ((key, value), ...) of the [plan] section, if given
+    plan: PlanSection | None = None  # the [plan] section, if given
     travel_y: float | None = None  # m, the second axis of the reference move
     v_max_y: float | None = None  # m/s
     a_max_y: float | None = None  # m/s^2
     hoist_during_move: tuple | None = None  # (start length m, end length m)
-    log: tuple | None = None  # ((key, value), ...) of the [log] section, if given
+    log: LogSection | None = None  # the [log] section, if given
     drive_lag: float = 0.0  # s
-    sensor: tuple | None = None  # ((key, value), ...) of the [sensor] section, if given
-    control: tuple | None = None  # ((key, value), ...) of the [control] section, if given
+    sensor: SensorSection | None = None  # the [sensor] section, if given
+    control: ControlSection | None = None  # the [control] section, if given
 
     def plan_options(self, hoisting: bool = False) -> dict:
         """Keyword arguments of :func:`antisway.planning.plan.plan_move` from ``[plan]`` (defaults
@@ -332,12 +332,10 @@ class CraneFile:
         ``[correction]`` factors (the box runs from the model to the corrected crane). A
         plan while ``hoisting`` is on the model (the rope follows the hoist), so it gets no
         mass, damping or correction axis."""
-        given = dict(self.plan or ())
-        opts = {"tolerance": math.radians(given.get("tolerance_deg", 0.1)),
-                "block_time": given.get("block_time", 0.1), "jerk_max": given.get("jerk_max"),
-                "max_duration": given.get("max_duration"),
-                "mass_spread": given.get("mass_spread", 0.0), "zeta_max": given.get("zeta_max", 0.0),
-                "correction": self.factors}
+        p = self.plan or PlanSection()
+        opts = {"tolerance": math.radians(p.tolerance_deg), "block_time": p.block_time,
+                "jerk_max": p.jerk_max, "max_duration": p.max_duration,
+                "mass_spread": p.mass_spread, "zeta_max": p.zeta_max, "correction": self.factors}
         if hoisting:
             opts.update(mass_spread=0.0, zeta_max=0.0, correction=None)
         return opts
@@ -349,9 +347,7 @@ class CraneFile:
         (no controller for the drive, so no runway)."""
         if self.control is None:
             return None
-        ctl = dict(self.control)
-        return (float(ctl.get("runway_min", min(0.0, self.travel))),
-                float(ctl.get("runway_max", max(0.0, self.travel))))
+        return tuple(float(v) for v in _runway(self.control, self.travel))
 
     def rope_in_range(self, rope, what: str = "rope") -> float:
         """A rope length checked against the hoisting range (None: the nominal), m.
@@ -443,12 +439,11 @@ SECTIONS = {
     "design": ("shaper", "zeta", "vtol", "uncertainty", "prune"),
     "controller": ("sample_time", "table_points"),
     "correction": ("factors", "a1", "a2"),
-    "plan": ("tolerance_deg", "block_time", "jerk_max", "max_duration", "mass_spread", "zeta_max"),
-    "log": ("time", "angle", "trolley", "time_unit", "band_hz", "max_modes"),
-    "sensor": ("kind", "point", "noise", "quantum", "period", "latency", "dropout",
-               "trolley_noise", "trolley_quantum", "rope_quantum"),
-    "control": ("mode", "feedforward", "controller", "plan_tolerance_deg", "load_m", "load_speed_m_s", "link_rate", "force_rate_n",
-                "model_accel", "drive_accel", "table_points", "runway_min", "runway_max", "rope_source"),
+    # the typed sections' keys are their fields
+    "plan": tuple(f.name for f in fields(PlanSection)),
+    "log": tuple(f.name for f in fields(LogSection)),
+    "sensor": tuple(f.name for f in fields(SensorSection)),
+    "control": tuple(f.name for f in fields(ControlSection)),
     # read by antisway.sweep (antisway sweep); checked here only for unknown keys
     "sweep": ("rope", "payload", "hook_mass", "travel", "speed", "shaper", "spread",
               "samples", "seed", "chunk", "window", "max_phase_step"),
@@ -578,22 +573,22 @@ def parse(text: str) -> CraneFile:
             lo_p, hi_p, lo_open, hi_open, unit = _PLAN_RANGES[key]
             plan.append((key, number(f"plan.{key}", sec[key], lo_p, hi_p, lo_open=lo_open,
                                      hi_open=hi_open, unit=unit)))
-        plan = tuple(plan)
-        if dict(plan).get("block_time", 0.1) < dt:
+        plan = PlanSection(**dict(plan))
+        if plan.block_time < dt:
             raise ConfigError(f"plan.block_time must be >= controller.sample_time = {dt:g} s "
-                              f"(got {dict(plan)['block_time']!r})")
+                              f"(got {plan.block_time!r})")
     lag = number("drive.lag", drive.get("lag", 0.0), 0, MAX_LAG, lo_open=False, unit="s")
     sensor = _choices_and_numbers("sensor", data.get("sensor"), _SENSOR_RANGES, _SENSOR_CHOICES)
+    sensor = None if sensor is None else SensorSection(**dict(sensor))
     control = _choices_and_numbers("control", data.get("control"), _CONTROL_RANGES, _CONTROL_CHOICES)
-    if sensor is not None and "period" in dict(sensor):
-        frames = dict(sensor)["period"] / dt
+    control = None if control is None else ControlSection(**dict(control))
+    if sensor is not None and sensor.period is not None:
+        frames = sensor.period / dt
         if abs(frames - round(frames)) > 1e-6 * max(frames, 1.0) or round(frames) < 1:
             raise ConfigError(f"sensor.period must be a whole number of controller.sample_time = "
-                              f"{dt:g} s (got {dict(sensor)['period']!r})")
+                              f"{dt:g} s (got {sensor.period!r})")
     if control is not None:
-        given = dict(control)
-        r_lo = given.get("runway_min", min(0.0, travel))
-        r_hi = given.get("runway_max", max(0.0, travel))
+        r_lo, r_hi = _runway(control, travel)
         if not r_lo < r_hi:
             raise ConfigError(f"control.runway_min must be < control.runway_max (got runway "
                               f"[{r_lo:g}, {r_hi:g}] m)")
@@ -718,7 +713,8 @@ _CONTROL_CHOICES = {"mode": CONTROL_MODES, "feedforward": FEEDFORWARDS,
 
 
 def _choices_and_numbers(section, sec, ranges, choices):
-    """A section of strings from fixed choices and numbers in ranges, as (key, value) pairs."""
+    """A section of strings from fixed choices and numbers in ranges, as (key, value) pairs
+    (the fields of its :mod:`antisway.sections` type)."""
     if sec is None:
         return None
     out = []
@@ -732,7 +728,8 @@ def _choices_and_numbers(section, sec, ranges, choices):
             lo, hi, lo_open, unit = ranges[key]
             if key == "table_points" and (isinstance(value, bool) or not isinstance(value, int)):
                 raise ConfigError(f"{section}.{key} must be an integer in [{lo}, {hi}] (got {value!r})")
-            out.append((key, number(f"{section}.{key}", value, lo, hi, lo_open=lo_open, unit=unit)))
+            checked = number(f"{section}.{key}", value, lo, hi, lo_open=lo_open, unit=unit)
+            out.append((key, int(checked) if key == "table_points" else checked))
     return tuple(out)
 
 
@@ -766,7 +763,13 @@ def _log_section(sec):
         if isinstance(m, bool) or not isinstance(m, int) or not 1 <= m <= 4:
             raise ConfigError(f"log.max_modes must be an integer in [1, 4] (got {m!r})")
         out.append(("max_modes", m))
-    return tuple(out)
+    return LogSection(**dict(out))
+
+
+def _runway(control: ControlSection, travel: float) -> tuple[float, float]:
+    """``[control] runway_min/max``, by default from 0 to the reference move's end, m."""
+    return (min(0.0, travel) if control.runway_min is None else control.runway_min,
+            max(0.0, travel) if control.runway_max is None else control.runway_max)
 
 
 def payload_keys() -> tuple:

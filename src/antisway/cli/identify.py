@@ -13,6 +13,7 @@ from ..files import MAX_LOG_FILE, read_limited
 from ..identify import correction_factors, identify_log
 from ..logs import TIME_UNITS, read_log
 from ..plotting import identify_figure, save
+from ..sections import LogSection
 from ._common import UsageError, crane_from_args
 
 __all__ = ["cmd_identify", "register"]
@@ -20,12 +21,12 @@ __all__ = ["cmd_identify", "register"]
 
 def _log_options(args, cf):
     """Columns, trolley column, time unit, band and modes: flags, else the file's [log]."""
-    given = dict(cf.log or ()) if cf is not None else {}
+    given = cf.log if cf is not None and cf.log is not None else LogSection()
     cols = tuple(c.strip() for c in args.columns.split(",")) if args.columns else None
     if cols is not None and len(cols) != 2:
         raise UsageError("antisway identify: --columns takes two names: time,angle")
-    if cols is None and "time" in given and "angle" in given:
-        cols = (given["time"], given["angle"])
+    if cols is None and given.time is not None:  # the file names both or neither
+        cols = (given.time, given.angle)
     band = None
     if args.band:
         try:
@@ -34,16 +35,16 @@ def _log_options(args, cf):
             raise UsageError(f"antisway identify: --band takes LO,HI in Hz (got {args.band!r})") from None
         if len(band) != 2:
             raise UsageError(f"antisway identify: --band takes LO,HI in Hz (got {args.band!r})")
-    elif "band_hz" in given:
-        band = tuple(given["band_hz"])
+    elif given.band_hz is not None:
+        band = tuple(given.band_hz)
     modes = None
     if args.modes not in (None, "auto"):
         try:
             modes = int(args.modes)
         except ValueError:
             raise UsageError(f"antisway identify: --modes takes a number or auto (got {args.modes!r})") from None
-    return (cols, args.trolley or given.get("trolley"), args.time_unit or given.get("time_unit"),
-            band, modes, args.max_modes if args.max_modes is not None else given.get("max_modes", 3))
+    return (cols, args.trolley or given.trolley, args.time_unit or given.time_unit,
+            band, modes, args.max_modes if args.max_modes is not None else given.max_modes)
 
 
 def cmd_identify(args) -> int:

@@ -66,8 +66,8 @@ def cmd_plan(args) -> int:
     if hoist is not None:
         print(f"hoist: rope {hoist.start_length:g} -> {hoist.end_length:g} m in "
               f"{hoist.move_time:.3f} s during the move")
-        if cf.factors is not None or dict(cf.plan or ()).get("mass_spread") or \
-                dict(cf.plan or ()).get("zeta_max"):
+        if cf.factors is not None or (cf.plan is not None and (cf.plan.mass_spread or
+                                                               cf.plan.zeta_max)):
             print("while hoisting the plan is made on the model: the file's correction, "
                   "plan.mass_spread and plan.zeta_max are not applied")
     elif opts["correction"] is not None:

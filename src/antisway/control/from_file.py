@@ -6,10 +6,10 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from ..constants import TABLE_POINTS
 from ..design import following_modes
 from ..motion import HoistMove, TrapezoidalMove, shape
 from ..planning.plan import plan_move
+from ..sections import ControlSection
 from ..shapers import design_for_crane
 from ..wind import Wind
 from .closed_loop import MAX_RUN_TIME, simulate_closed_loop
@@ -34,20 +34,17 @@ def drive_of(cf) -> Drive:
 def sensors_of(cf, kind: str | None = None) -> Sensors:
     """The crane file's ``[sensor]`` section; ``kind`` overrides its sway sensor's kind
     (``"none"``: encoders only)."""
-    sec = dict(cf.sensor or ())
-    kind = sec.get("kind", "offset" if cf.sensor else "none") if kind is None else kind
-    enc = {k: sec[k] for k in ("trolley_noise", "trolley_quantum", "rope_quantum") if k in sec}
+    sec = cf.sensor
+    kind = (sec.kind if sec is not None else "none") if kind is None else kind
+    enc = sec.encoders() if sec is not None else {}
     if kind == "none":
         return Sensors(None, **enc)
-    sway = {k: sec[k] for k in ("point", "noise", "quantum", "period", "latency", "dropout") if k in sec}
-    return Sensors(SwaySensor(kind, **sway), **enc)
+    return Sensors(SwaySensor(kind, **(sec.sway() if sec is not None else {})), **enc)
 
 
 def weights_of(cf) -> Weights:
     """The regulator's and observer's weights of ``[control]``."""
-    sec = dict(cf.control or ())
-    return Weights(**{k: sec[k] for k in ("load_m", "load_speed_m_s", "link_rate", "force_rate_n",
-                                          "model_accel", "drive_accel") if k in sec})
+    return Weights(**(cf.control.weights() if cf.control is not None else {}))
 
 
 def gust_wind(force: float, start: float, rise: float, fall: float) -> Wind:
@@ -87,11 +84,11 @@ def feedforward_of(cf, nominal, distance: float, hoist=None):
     AccelCommand
     """
     spread = (0.0 if hoist else cf.rope_uncertainty, cf.payload_uncertainty)
-    ctl = dict(cf.control or ())
-    if ctl.get("feedforward", "plan") == "plan":
+    ctl = cf.control or ControlSection()
+    if ctl.feedforward == "plan":
         opts = cf.plan_options(hoisting=hoist is not None)
-        if "plan_tolerance_deg" in ctl:
-            opts["tolerance"] = math.radians(ctl["plan_tolerance_deg"])
+        if ctl.plan_tolerance_deg is not None:
+            opts["tolerance"] = math.radians(ctl.plan_tolerance_deg)
         return plan_move(nominal, distance, cf.v_max, cf.a_max, sample_time=cf.sample_time,
                          spread=spread, hoist=hoist, **opts).command
     shaper = design_for_crane(cf.shaper, nominal, cf.zeta, cf.vtol, spread,
@@ -187,8 +184,8 @@ def scenario(cf, *, target=None, rope=None, hoist_to=None, gust=None, sensor=Non
     -------
     Scenario
     """
-    ctl = dict(cf.control or ())
-    mode = ctl.get("mode", "both") if mode is None else mode
+    ctl = cf.control or ControlSection()
+    mode = ctl.mode if mode is None else mode
     if t_end is not None and not (math.isfinite(t_end) and 0 < t_end <= MAX_RUN_TIME):
         raise ValueError(f"t_end must lie in (0, {MAX_RUN_TIME:g}] s (got {t_end!r})")
     rope = cf.rope_in_range(rope)
@@ -220,11 +217,11 @@ def scenario(cf, *, target=None, rope=None, hoist_to=None, gust=None, sensor=Non
             sensors.sway, latency=sensors.sway.latency if latency is None else latency,
             noise=sensors.sway.noise if noise is None else noise))
     design = design_feedback(cf.crane, (cf.rope_min, cf.rope_max), drive, sensors, cf.sample_time,
-                             weights_of(cf), int(ctl.get("table_points", TABLE_POINTS)))
+                             weights_of(cf), ctl.table_points)
     controller = build_controller(cf.crane, (cf.rope_min, cf.rope_max), nominal, drive, sensors,
                                   cf.sample_time, command, t_end, mode=mode, hoist=hoist,
                                   design=design, engage=engage,
-                                  controller=controller or ctl.get("controller", "lqr"))
+                                  controller=controller or ctl.controller)
     corners = BOX_CORNERS if box else BOX_CORNERS[:1]
     rf = np.array([1.0 + a * spread[0] for a, _ in corners])
     pf = np.array([1.0 + b * spread[1] for _, b in corners])
@@ -257,11 +254,11 @@ def runtime_design_of(cf, sensor: str | None = None, rope_source: str | None = N
     design : ControlDesign, optional
         Reuse the feedback tables (the same sensors).
     """
-    ctl = dict(cf.control or ())
+    ctl = cf.control or ControlSection()
     sensors = sensors_of(cf, sensor)
     if design is None:
         design = design_feedback(cf.crane, (cf.rope_min, cf.rope_max), drive_of(cf), sensors,
-                                 cf.sample_time, weights_of(cf), int(ctl.get("table_points", TABLE_POINTS)))
+                                 cf.sample_time, weights_of(cf), ctl.table_points)
     modes = replace(following_modes(cf), weighting=False)  # a position stream: constant amplitudes
     runway = cf.runway or (min(0.0, cf.travel), max(0.0, cf.travel))
     hv = cf.hoist_speed or 0.0
@@ -272,4 +269,4 @@ def runtime_design_of(cf, sensor: str | None = None, rope_source: str | None = N
     sway = sensors.sway
     sway_max = 0.5 * cf.rope_max if sway is None or sway.kind == "offset" else 0.6
     return RuntimeDesign(design, modes, runway, (cf.rope_min, cf.rope_max), hv, ha, fv, fa,
-                         rope_source or ctl.get("rope_source", "planned"), sway_max=sway_max)
+                         rope_source or ctl.rope_source, sway_max=sway_max)
