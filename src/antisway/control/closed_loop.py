@@ -103,6 +103,72 @@ def _sway_reading(sway, arms, theta, scale):
     return np.sum(arms * np.sin(theta), axis=1) + (scale - 1.0) * arms[:, 0] * np.sin(theta[:, 0])
 
 
+def _checked(crane, controller, t_end, seed, sensors, drive, wind, hoist):
+    """The arguments of :func:`simulate_closed_loop`, checked: (t_end, seed, sensors, drive,
+    hoist), the defaults taken from the controller's design."""
+    if not isinstance(controller, SwayController):
+        raise ValueError(f"controller must be an antisway.control.SwayController "
+                         f"(got {type(controller).__name__})")
+    design = controller.design
+    t_end = positive("t_end", t_end, allow_array=False)
+    if t_end > MAX_RUN_TIME:
+        raise ValueError(f"t_end must lie in (0, {MAX_RUN_TIME:g}] s (got {t_end!r})")
+    seed = count("seed", seed, 0, 2**63 - 1)
+    sensors = design.sensors if sensors is None else sensors
+    if not isinstance(sensors, Sensors):
+        raise ValueError(f"sensors must be an antisway.control.Sensors (got {type(sensors).__name__})")
+    drive = design.drive if drive is None else drive
+    if not isinstance(drive, Drive):
+        raise ValueError(f"drive must be an antisway.control.Drive (got {type(drive).__name__})")
+    if wind is not None and not isinstance(wind, Wind):
+        raise ValueError(f"wind must be an antisway.Wind (got {type(wind).__name__})")
+    hoist = check_hoist(hoist)
+    if crane.n_links != design.n_links:
+        raise ValueError(f"crane has {crane.n_links} links but the controller was designed for "
+                         f"{design.n_links}")
+    return t_end, seed, sensors, drive, hoist
+
+
+@dataclass(frozen=True, eq=False)
+class _Grid:
+    """The shared step grid of a closed-loop run: step starts ``t0`` and lengths ``h`` (S,) s,
+    the first step of each sample ``first`` (K,), the hoist's and the wind's values at the
+    stages, the chains' kernel parameters and the RK stage fractions ``C``."""
+
+    t0: np.ndarray
+    h: np.ndarray
+    first: np.ndarray
+    hoist_tab: np.ndarray
+    wind_tab: np.ndarray
+    params: np.ndarray
+    C: np.ndarray
+
+
+def _step_grid(flat, time, hoist, wind, rope_error, drive, dt) -> _Grid:
+    """Every sample, hoist and gust breakpoint, stepped finely enough for the fastest mode
+    at the shortest rope and for the drive's lag."""
+    extra = [getattr(hoist, "breakpoints", ()) if hoist is not None else (),
+             wind.breakpoints if wind is not None else ()]
+    bp = np.unique(np.concatenate([time] + [np.asarray(e, float) for e in extra]))
+    bp = bp[(bp >= 0) & (bp <= time[-1])]
+    bp = bp[np.concatenate([[True], np.diff(bp) > 1e-9])]
+    probe = flat
+    if hoist is not None:
+        shortest = shortest_rope(hoist, bp, 0.5)
+        probe = flat.scaled(shortest * rope_error / np.asarray(flat.rope_length))
+    h_max = PHASE_STEP / float(probe.natural_frequencies().max())
+    if drive.lag > 0:
+        h_max = min(h_max, max(drive.lag, dt / 64))
+    seg, t0, h, _ = step_grid(bp, h_max)
+    hoist_tab = np.zeros((t0.size, N_STAGES + 1, 3)) if hoist is None else hoist_tables(hoist, bp, seg, t0, h)
+    t_stage = t0[:, None] + RK_C_END[None, :] * h[:, None]
+    wind_tab = np.zeros(t_stage.shape) if wind is None else np.ascontiguousarray(wind.at(t_stage))
+    first = np.searchsorted(t0, time - 1e-12)
+    params = np.ascontiguousarray(flat.kernel_parameters(None if wind is None else wind.center))
+    C = np.ascontiguousarray(RK_C_END[:N_STAGES])
+    return _Grid(t0, h, first, hoist_tab, wind_tab, params, C)
+
+
 def _open_loop(controller, sensors, drive, rng, outages, rec, status, time, rope_read):
     """A feedforward's set-points and the drive's response, computed ahead for one lane
     (all lanes are driven alike), and the encoder readings and sway frames' draws of the
@@ -190,27 +256,10 @@ def simulate_closed_loop(crane, controller: SwayController, t_end: float, *, tar
     from ..plants.kernel import links_tag  # numba
     from .loop_kernel import advance_run, advance_sample  # numba: compiled only when first used
 
-    if not isinstance(controller, SwayController):
-        raise ValueError(f"controller must be an antisway.control.SwayController "
-                         f"(got {type(controller).__name__})")
+    t_end, seed, sensors, drive, hoist = _checked(crane, controller, t_end, seed, sensors, drive,
+                                                  wind, hoist)
     design = controller.design
     dt = design.dt
-    t_end = positive("t_end", t_end, allow_array=False)
-    if t_end > MAX_RUN_TIME:
-        raise ValueError(f"t_end must lie in (0, {MAX_RUN_TIME:g}] s (got {t_end!r})")
-    seed = count("seed", seed, 0, 2**63 - 1)
-    sensors = design.sensors if sensors is None else sensors
-    if not isinstance(sensors, Sensors):
-        raise ValueError(f"sensors must be an antisway.control.Sensors (got {type(sensors).__name__})")
-    drive = design.drive if drive is None else drive
-    if not isinstance(drive, Drive):
-        raise ValueError(f"drive must be an antisway.control.Drive (got {type(drive).__name__})")
-    if wind is not None and not isinstance(wind, Wind):
-        raise ValueError(f"wind must be an antisway.Wind (got {type(wind).__name__})")
-    hoist = check_hoist(hoist)
-    if crane.n_links != design.n_links:
-        raise ValueError(f"crane has {crane.n_links} links but the controller was designed for "
-                         f"{design.n_links}")
     shape = crane.shape
     N = int(np.prod(shape, dtype=int))
     flat = crane.flat(shape)
@@ -225,27 +274,9 @@ def simulate_closed_loop(crane, controller: SwayController, t_end: float, *, tar
         if not np.all(np.isfinite(y)):
             raise ValueError("initial_state must be finite")
 
-    # the shared step grid: every sample, hoist and gust breakpoint
-    extra = [getattr(hoist, "breakpoints", ()) if hoist is not None else (),
-             wind.breakpoints if wind is not None else ()]
-    bp = np.unique(np.concatenate([time] + [np.asarray(e, float) for e in extra]))
-    bp = bp[(bp >= 0) & (bp <= time[-1])]
-    bp = bp[np.concatenate([[True], np.diff(bp) > 1e-9])]
-    probe = flat
-    if hoist is not None:
-        shortest = shortest_rope(hoist, bp, 0.5)
-        probe = flat.scaled(shortest * rope_error / np.asarray(flat.rope_length))
-    h_max = PHASE_STEP / float(probe.natural_frequencies().max())
-    if drive.lag > 0:
-        h_max = min(h_max, max(drive.lag, dt / 64))
-    seg, t0, h, _ = step_grid(bp, h_max)
-    hoist_tab = np.zeros((t0.size, N_STAGES + 1, 3)) if hoist is None else hoist_tables(hoist, bp, seg, t0, h)
-    t_stage = t0[:, None] + RK_C_END[None, :] * h[:, None]
-    wind_tab = np.zeros(t_stage.shape) if wind is None else np.ascontiguousarray(wind.at(t_stage))
-    first = np.searchsorted(t0, time - 1e-12)
-    params = np.ascontiguousarray(flat.kernel_parameters(None if wind is None else wind.center))
-    C = np.ascontiguousarray(RK_C_END[:N_STAGES])
-
+    g = _step_grid(flat, time, hoist, wind, rope_error, drive, dt)
+    t0, h, first, hoist_tab, wind_tab, params, C = (g.t0, g.h, g.first, g.hoist_tab, g.wind_tab,
+                                                    g.params, g.C)
     rope_read = (np.asarray(hoist.length(time), float)[None, :] if hoist is not None
                  else (np.asarray(flat.rope_length, float) / rope_error)[:, None] * np.ones(K))
     rng = np.random.default_rng(seed)
