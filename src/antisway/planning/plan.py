@@ -506,6 +506,8 @@ def plan_move(crane, distance: float, v_max: float, a_max: float, *, tolerance: 
         rmap, pm = hoisting_map(box, hoist, h, n_max, ramps=jerk_max is not None)
     design_tol = 0.9 * tolerance
     iterations = []
+    programme_of = _Programme(distance, v_max, a_max, jerk_max, h, n_max, n_dirs, rmap, pm)
+    checked = _BoxCheck(crane, spread, window, hoist, mass_spread, zeta_max, lengths)
     for attempt in range(4):
         planned = None
         if cruising:
@@ -518,17 +520,16 @@ def plan_move(crane, distance: float, v_max: float, a_max: float, *, tolerance: 
                                           h, n_max, n_dirs)
             accel = np.clip(accel, -a_max, a_max)
             cmd = _command(accel, h, distance, jerk_max)
-        factors, res = box_residuals(crane, cmd, spread, window, hoist, INTERIOR_POINTS,
-                                     mass_spread, zeta_max, lengths)
+        factors, res = checked.residuals(cmd)
         if np.max(res) <= tolerance:
             break
         if planned is None and hoist is None:
             # the linear model does not hold: iterate programmes on the chain itself
-            got = _plan_on_chain(crane, factors, accel, N, h, distance, v_max, a_max, jerk_max,
-                                 design_tol, tolerance, n_dirs, n_max, spread, window, rmap, pm,
-                                 iterations, (mass_spread, zeta_max, lengths))
+            got, histories = _plan_on_chain(programme_of, checked, factors, accel, N, design_tol,
+                                            tolerance)
+            iterations += histories
             if got is not None:
-                cmd, factors, res, shorter = got
+                cmd, factors, res, shorter = got.command, got.factors, got.residuals, False
                 break
         design_tol *= 0.9 * tolerance / float(np.max(res))
     else:
@@ -548,8 +549,60 @@ def plan_move(crane, distance: float, v_max: float, a_max: float, *, tolerance: 
                        tuple(tuple(float(r) for r in it) for it in iterations), jerk_max)
 
 
-def _plan_on_chain(crane, factors, accel, N, h, distance, v_max, a_max, jerk_max, design_tol,
-                   tolerance, n_dirs, n_max, spread, window, rmap, pm, iterations, variations):
+@dataclass(frozen=True, eq=False)
+class _Programme:
+    """What the linear programmes of one plan share: the move (m, m/s, m/s^2, m/s^3), the
+    block length h (s), the most blocks, the directions of the residual's linearisation,
+    and the residual map and its programme matrices."""
+
+    distance: float
+    v_max: float
+    a_max: float
+    jerk_max: float | None
+    h: float
+    n_max: int
+    n_dirs: int
+    rmap: object
+    pm: object
+
+    def solve(self, N: int, design_tol: float):
+        """The block accelerations of the programme of ``N`` blocks (None: infeasible)."""
+        return solve_move(N, self.h, self.distance, self.v_max, self.a_max, self.jerk_max,
+                          self.rmap, self.pm, design_tol, self.n_dirs)
+
+
+@dataclass(frozen=True, eq=False)
+class _BoxCheck:
+    """The nonlinear check of a move over the box: the nominal crane, the rope and payload
+    half-widths, the residual window (s), the hoist, the mass and damping axes and the
+    corrected lengths."""
+
+    crane: object
+    spread: tuple
+    window: float
+    hoist: object
+    mass_spread: float
+    zeta_max: float
+    corrected: object
+
+    def residuals(self, cmd):
+        """(factors, residuals rad) of ``cmd`` at the checked cranes (:func:`box_residuals`)."""
+        return box_residuals(self.crane, cmd, self.spread, self.window, self.hoist,
+                             INTERIOR_POINTS, self.mass_spread, self.zeta_max, self.corrected)
+
+
+@dataclass(frozen=True, eq=False)
+class _ChainPlan:
+    """A move planned on the nonlinear chain, with its checked cranes' factors and
+    residuals (rad)."""
+
+    command: AccelCommand
+    factors: np.ndarray
+    residuals: np.ndarray
+
+
+def _plan_on_chain(prog: _Programme, checked: _BoxCheck, factors, accel, N, design_tol,
+                   tolerance):
     """The linear plan refined on the nonlinear chain
     (:func:`~antisway.planning.programme.refine_on_chain`) at its block count, then at counts
     5 % longer each (started from the linear plan there), until
@@ -560,27 +613,28 @@ def _plan_on_chain(crane, factors, accel, N, h, distance, v_max, a_max, jerk_max
 
     Returns
     -------
-    (AccelCommand, factors, residuals, bool) or None
-        The move, the checked cranes' factors and residuals (rad), and whether a shorter
-        move was infeasible (unknown on the chain: False).
+    _ChainPlan or None
+        The move (None: none found).
+    list
+        Each refinement's history of residuals.
     """
-    check = cranes_at(crane, factors)
+    check = cranes_at(checked.crane, factors)
+    histories = []
     for _ in range(SLP_LENGTHENINGS):
-        refined, history = refine_on_chain(accel, h, distance, v_max, a_max, jerk_max, check,
-                                           design_tol, n_dirs)
-        iterations.append(history)
+        refined, history = refine_on_chain(accel, prog.h, prog.distance, prog.v_max, prog.a_max,
+                                           prog.jerk_max, check, design_tol, prog.n_dirs)
+        histories.append(history)
         if refined is not None:
-            cmd = _command(np.clip(refined, -a_max, a_max), h, distance, jerk_max)
-            f, res = box_residuals(crane, cmd, spread, window, interior=INTERIOR_POINTS,
-                                   mass_spread=variations[0], zeta_max=variations[1],
-                                   corrected=variations[2])
+            cmd = _command(np.clip(refined, -prog.a_max, prog.a_max), prog.h, prog.distance,
+                           prog.jerk_max)
+            f, res = checked.residuals(cmd)
             if np.max(res) <= tolerance:
-                return cmd, f, res, False
-        N = min(n_max, int(np.ceil(N * 1.05)))
-        accel = solve_move(N, h, distance, v_max, a_max, jerk_max, rmap, pm, design_tol, n_dirs)
+                return _ChainPlan(cmd, f, res), histories
+        N = min(prog.n_max, int(np.ceil(N * 1.05)))
+        accel = prog.solve(N, design_tol)
         if accel is None:
-            return None
-    return None
+            return None, histories
+    return None, histories
 
 
 def _command(x, h, distance, jerk_max=None):
