@@ -15,8 +15,8 @@ import sys
 
 import numpy as np
 
-from antisway.identify import identify_log
-from antisway.logs import read_log
+from antisway.identify.fit import identify_log
+from antisway.identify.logs import read_log
 from antisway.motion import TrapezoidalMove
 from antisway.plants import build_plant
 from antisway.plotting import identify_figure, save

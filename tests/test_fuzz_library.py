@@ -24,7 +24,7 @@ from antisway import (
 )
 from antisway.planning import plan
 from antisway.study import boundary, correction
-from antisway.logs import Log
+from antisway.identify.logs import Log
 from antisway.plants import rigged_rod
 from antisway.simulation.simulate import simulate
 

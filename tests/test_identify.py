@@ -9,8 +9,8 @@ from hypothesis import strategies as st
 
 from antisway import PointMassCrane, SlenderPayloadCrane
 from antisway.cli import main
-from antisway.identify import LogError, correction_factors, identify
-from antisway.logs import read_log
+from antisway.identify.fit import LogError, correction_factors, identify
+from antisway.identify.logs import read_log
 
 
 def synthetic_log(seed, omegas, zetas, amps=(0.05, 0.01), span=60.0, n=3000, snr_db=20.0):

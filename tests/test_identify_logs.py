@@ -17,8 +17,8 @@ from swing_logs import make_log, to_csv
 
 from antisway.cli import main
 from antisway.config import ConfigError, parse
-from antisway.identify import SWING_HZ_MAX, LogError, encoder_jitter, identify_log
-from antisway.logs import Log, read_log
+from antisway.identify.fit import SWING_HZ_MAX, LogError, encoder_jitter, identify_log
+from antisway.identify.logs import Log, read_log
 
 
 def _log(t, theta, trolley=None, kind=None):
@@ -226,8 +226,8 @@ def test_a_long_fast_log_is_identified_in_bounded_memory():
         import resource, sys
         resource.setrlimit(resource.RLIMIT_AS, (4 << 30, 4 << 30))
         import numpy as np
-        from antisway.identify import identify_log
-        from antisway.logs import Log
+        from antisway.identify.fit import identify_log
+        from antisway.identify.logs import Log
         t = np.arange(6_000_000) * 1e-4
         rng = np.random.default_rng(0)
         th = 0.02 * np.exp(-0.001 * t) * np.cos(2 * np.pi * 0.2 * t) + rng.normal(0, 1e-3, t.size)

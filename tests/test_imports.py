@@ -5,7 +5,7 @@ import sys
 
 CORE = ["antisway", "antisway.simulation.simulate", "antisway.shapers", "antisway.study.correction",
         "antisway.study.boundary", "antisway.metrics", "antisway.motion", "antisway.design",
-        "antisway.identify", "antisway.config", "antisway.export.c_shaper", "antisway.cli",
+        "antisway.identify.fit", "antisway.config", "antisway.export.c_shaper", "antisway.cli",
         "antisway.executors", "antisway.sweep", "antisway.study.pipeline"]
 
 

@@ -68,7 +68,7 @@ from .constants import (
     TABLE_POINTS,
 )
 from .files import MAX_CRANE_FILE, read_limited
-from .logs import TIME_UNITS
+from .identify.logs import TIME_UNITS
 from .plants import PLANTS, build_plant
 from .plants.rigs import LINK_KEYS, REQUIRED
 from .sections import ControlSection, LogSection, PlanSection, SensorSection

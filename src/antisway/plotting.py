@@ -8,7 +8,7 @@ from __future__ import annotations
 import numpy as np
 
 from .files import atomic_path
-from .periodogram import periodogram, uniform
+from .identify.periodogram import periodogram, uniform
 
 __all__ = ["pyplot", "save", "sensitivity_figure", "response_figure", "two_axis_figure",
            "tradeoff_figure", "identify_figure", "closed_loop_figure"]
@@ -146,8 +146,8 @@ def identify_figure(log, fit, title: str = ""):
 
     Parameters
     ----------
-    log : antisway.logs.Log
-    fit : antisway.identify.LogFit
+    log : antisway.identify.logs.Log
+    fit : antisway.identify.fit.LogFit
     title : str
 
     Returns

@@ -10,8 +10,8 @@ import numpy as np
 from ..config import load
 from ..constants import STANDARD_GRAVITY
 from ..files import MAX_LOG_FILE, read_limited
-from ..identify import correction_factors, identify_log
-from ..logs import TIME_UNITS, read_log
+from ..identify.fit import correction_factors, identify_log
+from ..identify.logs import TIME_UNITS, read_log
 from ..plotting import identify_figure, save
 from ..sections import LogSection
 from ._common import UsageError, crane_from_args

@@ -240,7 +240,7 @@ def cranes_at(crane, factors):
 def corrected_lengths(crane, factors) -> tuple[float, float]:
     """Rope and payload length factors whose chain has the corrected frequencies.
 
-    A correction (``[correction]``, :func:`antisway.identify.correction_factors`) says the
+    A correction (``[correction]``, :func:`antisway.identify.fit.correction_factors`) says the
     crane swings at ``factors`` times the model's frequencies. The chain with those
     frequencies is found by stretching its lengths: one factor for every length when the
     factors are equal (the frequencies then scale as ``length^-1/2``, exactly), else the

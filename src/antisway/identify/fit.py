@@ -7,7 +7,7 @@ The free swing is fitted by a sum of damped sinusoids plus a drift line,
 
 by variable projection: for given (w_k, zeta_k) the amplitudes and the drift are a linear
 least-squares solve, and scipy's ``least_squares`` adjusts the frequencies and dampings.
-Starts come from the peaks of a bounded periodogram (:mod:`antisway.periodogram`), one
+Starts come from the peaks of a bounded periodogram (:mod:`antisway.identify.periodogram`), one
 mode at a time on what the modes found so far leave unexplained.
 
 :func:`identify_log` takes a log as it comes off a rig:
@@ -371,7 +371,7 @@ def identify_log(log: Log, modes: int | None = None, max_modes: int = 3,
     Parameters
     ----------
     log : Log
-        From :func:`antisway.logs.read_log`.
+        From :func:`antisway.identify.logs.read_log`.
     modes : int, optional
         Fit exactly this many modes (1-4); default: chosen by evidence up to ``max_modes``.
     max_modes : int
