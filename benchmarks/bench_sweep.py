@@ -17,7 +17,7 @@ import time
 from pathlib import Path
 
 from antisway.executors import make_executor
-from antisway.sweep import load_spec, run_sweep
+from antisway.cranefile.sweep import load_spec, run_sweep
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "sweep.toml"
 

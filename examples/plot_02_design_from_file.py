@@ -11,8 +11,8 @@ from pathlib import Path
 
 import numpy as np
 
-from antisway.config import load
-from antisway.design import design_summary
+from antisway.cranefile.parse import load
+from antisway.cranefile.design import design_summary
 from antisway.plotting import sensitivity_figure
 
 here = Path(__file__).parent if "__file__" in globals() else Path(".")  # the gallery runs in examples/
@@ -29,7 +29,7 @@ for p in summary["predictions"]:
 
 # %%
 # The shaper's sensitivity over the frequencies the uncertainty box reaches.
-from antisway.design import design_shaper  # noqa: E402
+from antisway.cranefile.design import design_shaper  # noqa: E402
 
 crane = cf.crane()
 fig = sensitivity_figure(design_shaper(cf), np.atleast_1d(crane.natural_frequencies()),

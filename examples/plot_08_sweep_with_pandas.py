@@ -14,7 +14,7 @@ from pathlib import Path
 import pandas as pd
 
 from antisway.plotting import pyplot
-from antisway.sweep import parse_spec, run_sweep
+from antisway.cranefile.sweep import parse_spec, run_sweep
 
 quick = bool(os.environ.get("ANTISWAY_DOCS_QUICK"))
 ropes = "[4.0, 10.0, 16.0]" if quick else "{ min = 4.0, max = 18.0, count = 8 }"

@@ -16,8 +16,8 @@ from pathlib import Path
 
 import numpy as np
 
-from antisway.config import load
-from antisway.design import rope_filter
+from antisway.cranefile.parse import load
+from antisway.cranefile.design import rope_filter
 from antisway.export.c_shaper import export_c
 from antisway.plotting import pyplot
 from antisway.shapers import StreamingShaper

@@ -16,14 +16,14 @@ from hypothesis import strategies as st
 
 from antisway import metrics
 from antisway.cli import main
-from antisway.config import ConfigError, load, parse
+from antisway.cranefile.parse import ConfigError, load, parse
 from antisway.motion import AccelCommand, TrapezoidalMove, shape
 from antisway.planning.plan import shaped_moves
 from antisway.plants import PLANTS, Field, PlantType, build_plant
 from antisway.plants.chain import Link, PendulumChain
 from antisway.shapers import FAMILIES, Family, design_for_crane, zv
 from antisway.simulation.simulate import simulate
-from antisway.sweep import evaluate_point, parse_spec
+from antisway.cranefile.sweep import evaluate_point, parse_spec
 
 PILE = Path(__file__).parent.parent / "examples" / "rigged-pile.toml"
 

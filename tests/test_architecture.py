@@ -71,9 +71,8 @@ FN = "\n\ndef _planted_helper():\n    {}\n    return None\n"
 
 PLANTS_OF_EACH_KIND = {
     "cycle through an in-function import": (
-        [("config.py", None, FN.format("from .motion import TrapezoidalMove  # scipy")),
-         ("motion.py", "from .shapers import Shaper", "from .shapers import Shaper\nfrom . import config")],
-        "import cycle: antisway.config -> antisway.motion"),
+        [("motion.py", None, FN.format("from .rope_following import follow_rope  # scipy"))],
+        "import cycle: antisway.motion -> antisway.rope_following"),
     "plants -> simulate": (
         [("plants/chain.py", "from .base import",
           "from ..simulation.simulate import simulate\nfrom .base import")],
@@ -86,21 +85,22 @@ PLANTS_OF_EACH_KIND = {
           "from ..wind import Wind\nfrom ..plants._secret import X")],
         "private module: antisway.simulation.simulate imports antisway.plants._secret"),
     "a private name across modules": (
-        [("sweep.py", "from .plants import REQUIRED", "from .plants import REQUIRED\nfrom .config import _thawed")],
-        "private name: antisway.sweep takes _thawed from antisway.config"),
+        [("cranefile/sweep.py", "from ..plants import REQUIRED, build_plant\n",
+          "from ..plants import REQUIRED, build_plant\nfrom .parse import _thawed\n")],
+        "private name: antisway.cranefile.sweep takes _thawed from antisway.cranefile.parse"),
     "a private name through a module": (
-        [("design.py", None, FN.format("return metrics._after_end_mask"))],
-        "private name: antisway.design uses metrics._after_end_mask"),
+        [("cranefile/design.py", None, FN.format("return metrics._after_end_mask"))],
+        "private name: antisway.cranefile.design uses metrics._after_end_mask"),
     "a concrete plant named outside plants/": (
-        [("design.py", None, "from .plants import PointMassCrane" + FN.format(
+        [("cranefile/design.py", None, "from ..plants import PointMassCrane" + FN.format(
             "isinstance(None, PointMassCrane)"))],
-        "concrete plant: antisway.design names PointMassCrane"),
+        "concrete plant: antisway.cranefile.design names PointMassCrane"),
     "an own module imported inside a function": (
-        [("design.py", None, FN.format("from .metrics import peak_swing"))],
-        "in-function import: antisway.design imports antisway.metrics"),
+        [("cranefile/design.py", None, FN.format("from ..metrics import peak_swing"))],
+        "in-function import: antisway.cranefile.design imports antisway.metrics"),
     "a heavy import without its comment": (
-        [("design.py", None, FN.format("import pyarrow"))],
-        "in-function import without a comment naming pyarrow: antisway.design"),
+        [("cranefile/design.py", None, FN.format("import pyarrow"))],
+        "in-function import without a comment naming pyarrow: antisway.cranefile.design"),
     "a module without a layer": ([], "no layer: antisway.newthing"),
     "a module name used twice": ([], "repeated module name: response"),
     "allowed values written out again": (

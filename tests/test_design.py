@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from antisway.cli import main
-from antisway.config import load, parse
-from antisway.design import design_shaper, design_summary, shaper_table
+from antisway.cranefile.parse import load, parse
+from antisway.cranefile.design import design_shaper, design_summary, shaper_table
 from antisway.shapers import multimode
 
 EXAMPLES = Path(__file__).parent.parent / "examples"
@@ -59,7 +59,7 @@ def test_cli_design_writes_the_report(tmp_path, capsys):
 
 def test_one_rule_puts_impulses_onto_samples():
     # the rope table at any of its points is the filter designed directly at that length
-    from antisway.design import rope_filter
+    from antisway.cranefile.design import rope_filter
 
     cf = load(EXAMPLES / "gantry-hoisting.toml")
     table = shaper_table(cf)
@@ -78,8 +78,8 @@ def test_one_rule_puts_impulses_onto_samples():
 
 
 def test_two_axes_and_hoisting_during_the_move_are_reported(tmp_path):
-    from antisway.config import load
-    from antisway.design import design_summary
+    from antisway.cranefile.parse import load
+    from antisway.cranefile.design import design_summary
 
     cf = load(Path(__file__).parent.parent / "examples" / "gantry-two-axes.toml")
     assert (cf.travel, cf.travel_y, cf.v_max_y, cf.a_max_y) == (12.0, 8.0, 0.6, 0.2)
@@ -108,7 +108,7 @@ def test_two_axes_and_hoisting_during_the_move_are_reported(tmp_path):
     ("hoist_during_move = 1\n", "true or false"),
 ])
 def test_drive_keys_for_two_axes_and_hoisting_are_checked(extra, message):
-    from antisway.config import ConfigError, parse
+    from antisway.cranefile.parse import ConfigError, parse
 
     text = """[crane]
 rope_length = {min = 4.0, max = 18.0}

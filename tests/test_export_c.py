@@ -6,8 +6,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from antisway.config import load
-from antisway.design import rope_filter, shaper_table
+from antisway.cranefile.parse import load
+from antisway.cranefile.design import rope_filter, shaper_table
 from antisway.export.c_shaper import export_c
 from antisway.shapers import StreamingShaper
 
@@ -141,7 +141,7 @@ int main(int argc, char **argv) {
 @pytest.mark.parametrize("example", ["gantry-hoisting.toml", "overhead-point-mass.toml",
                                      "rigged-pile.toml"])
 def test_c_rope_following_matches_the_python_stream(tmp_path, example):
-    from antisway.design import following_modes
+    from antisway.cranefile.design import following_modes
     from antisway.motion import HoistMove, TrapezoidalMove
 
     cf = load(EXAMPLES / example)

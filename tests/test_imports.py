@@ -4,9 +4,9 @@ import subprocess
 import sys
 
 CORE = ["antisway", "antisway.simulation.simulate", "antisway.shapers", "antisway.study.correction",
-        "antisway.study.boundary", "antisway.metrics", "antisway.motion", "antisway.design",
-        "antisway.identify.fit", "antisway.config", "antisway.export.c_shaper", "antisway.cli",
-        "antisway.executors", "antisway.sweep", "antisway.study.pipeline"]
+        "antisway.study.boundary", "antisway.metrics", "antisway.motion", "antisway.cranefile.design",
+        "antisway.identify.fit", "antisway.cranefile.parse", "antisway.export.c_shaper", "antisway.cli",
+        "antisway.executors", "antisway.cranefile.sweep", "antisway.study.pipeline"]
 
 
 def test_core_does_not_import_matplotlib_or_pandas():

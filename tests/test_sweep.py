@@ -17,7 +17,7 @@ from antisway.motion import TrapezoidalMove, shape
 from antisway.plants import PendulumChain
 from antisway.shapers import multimode
 from antisway.simulation.simulate import simulate
-from antisway.sweep import COLUMNS, evaluate_point, parse_spec, run_sweep
+from antisway.cranefile.sweep import COLUMNS, evaluate_point, parse_spec, run_sweep
 
 SMALL = """
 [crane]
@@ -152,7 +152,7 @@ def _stop_after(n):
 
 def test_an_interrupted_sweep_resumes_without_recomputing(tmp_path, monkeypatch):
     pytest.importorskip("pyarrow")
-    import antisway.sweep as sw
+    import antisway.cranefile.sweep as sw
 
     spec = _spec(8)  # 6 chunks
     out = tmp_path / "run"
@@ -188,7 +188,7 @@ def test_a_damaged_part_is_recomputed_not_trusted(tmp_path):
 def test_a_part_copied_over_another_is_recomputed_not_trusted(tmp_path, monkeypatch):
     # same row count, valid Parquet, other points: only its chunk fingerprint tells
     pytest.importorskip("pyarrow")
-    import antisway.sweep as sw
+    import antisway.cranefile.sweep as sw
 
     spec = _spec(8)  # 6 chunks of 8 points
     out = tmp_path / "run"
@@ -282,7 +282,7 @@ def test_resume_refuses_another_sweep_and_an_occupied_directory_is_kept(tmp_path
      "at most"),
 ])
 def test_bad_sweep_sections_are_refused_naming_the_key(line, message):
-    from antisway.config import ConfigError
+    from antisway.cranefile.parse import ConfigError
 
     text = SMALL % 5
     key = line.split(" =")[0]

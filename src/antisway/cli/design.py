@@ -3,9 +3,9 @@ from __future__ import annotations
 
 import json
 
-from ..config import load
-from ..design import design_summary
-from ..design_report import write_design_report
+from ..cranefile.parse import load
+from ..cranefile.design import design_summary
+from ..cranefile.design_report import write_design_report
 from ..files import check_target, transactional_dir
 
 __all__ = ["cmd_design", "register"]

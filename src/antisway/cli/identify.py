@@ -7,13 +7,13 @@ import json
 
 import numpy as np
 
-from ..config import load
+from ..cranefile.parse import load
 from ..constants import STANDARD_GRAVITY
 from ..files import MAX_LOG_FILE, read_limited
 from ..identify.fit import correction_factors, identify_log
 from ..identify.logs import TIME_UNITS, read_log
 from ..plotting import identify_figure, save
-from ..sections import LogSection
+from ..cranefile.sections import LogSection
 from ._common import UsageError, crane_from_args
 
 __all__ = ["cmd_identify", "register"]

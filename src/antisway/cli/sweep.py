@@ -5,7 +5,7 @@ import json
 import sys
 
 from ..progress import progress_bar
-from ..sweep import load_spec, require_parquet, run_sweep
+from ..cranefile.sweep import load_spec, require_parquet, run_sweep
 from ._common import add_executor_flags, executor_from
 
 __all__ = ["cmd_sweep", "register"]

@@ -6,10 +6,10 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from ..design import following_modes
+from ..cranefile.design import following_modes
 from ..motion import HoistMove, TrapezoidalMove, shape
 from ..planning.plan import plan_move
-from ..sections import ControlSection
+from ..cranefile.sections import ControlSection
 from ..shapers import design_for_crane
 from ..wind import Wind
 from .closed_loop import MAX_RUN_TIME, simulate_closed_loop

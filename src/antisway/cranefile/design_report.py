@@ -5,10 +5,10 @@ from pathlib import Path
 
 import numpy as np
 
-from . import plotting as figures
+from .. import plotting as figures
 from .design import design_shaper
-from .files import write_csv, write_json
-from .shapers import box_frequency_bands
+from ..files import write_csv, write_json
+from ..shapers import box_frequency_bands
 
 __all__ = ["sensitivity_over_uncertainty_figure", "write_design_report"]
 
@@ -54,7 +54,7 @@ def write_design_report(cf, summary: dict, out) -> None:
     ----------
     cf : CraneFile
     summary : dict
-        :func:`antisway.design.design_summary` of ``cf``.
+        :func:`antisway.cranefile.design.design_summary` of ``cf``.
     out : str or Path
         An existing directory (the CLI gives a transactional one): ``design.json``,
         ``impulses.csv``, ``predictions.csv``, ``sensitivity.png`` and ``design.md``.

@@ -43,14 +43,14 @@ from pathlib import Path
 
 import numpy as np
 
-from .config import MAX_LENGTH, SPEED_RANGE, ConfigError, number, parse, toml_data
-from .constants import MAX_MASS
-from .executors import LocalExecutor, chunks, sample_rng
-from .files import MAX_CRANE_FILE, atomic_path, read_limited, write_json
-from .motion import TrapezoidalMove, shape
-from .plants import REQUIRED, build_plant
-from .shapers import FAMILIES, Shaper, design_for_crane
-from .simulation.simulate import simulate_scores
+from .parse import MAX_LENGTH, SPEED_RANGE, ConfigError, number, parse, toml_data
+from ..constants import MAX_MASS
+from ..executors import LocalExecutor, chunks, sample_rng
+from ..files import MAX_CRANE_FILE, atomic_path, read_limited, write_json
+from ..motion import TrapezoidalMove, shape
+from ..plants import REQUIRED, build_plant
+from ..shapers import FAMILIES, Shaper, design_for_crane
+from ..simulation.simulate import simulate_scores
 
 __all__ = ["AXES", "UNITS", "SWEEP_PHASE_STEP", "MAX_POINTS", "COLUMNS", "SweepSpec", "parse_spec",
            "require_parquet", "chunk_fingerprint", "load_spec", "evaluate_point", "evaluate_chunk",
@@ -180,7 +180,7 @@ def parse_spec(text: str) -> SweepSpec:
     cf = parse(text)
     data = toml_data(text)
     if "sweep" not in data:
-        raise ConfigError("the crane file has no [sweep] section (see antisway.sweep)")
+        raise ConfigError("the crane file has no [sweep] section (see antisway.cranefile.sweep)")
     sec = data["sweep"]
     fields = dict(cf.payload_fields)
     payload_key = cf.plant_type.sweep_length

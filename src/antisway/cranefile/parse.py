@@ -53,7 +53,7 @@ except ModuleNotFoundError:  # pragma: no cover - Python 3.10
 
 import numpy as np
 
-from .constants import (
+from ..constants import (
     CONTROL_MODES,
     FEEDBACK_LAWS,
     FEEDFORWARDS,
@@ -67,12 +67,12 @@ from .constants import (
     SWAY_SENSOR_KINDS,
     TABLE_POINTS,
 )
-from .files import MAX_CRANE_FILE, read_limited
-from .identify.logs import TIME_UNITS
-from .plants import PLANTS, build_plant
-from .plants.rigs import LINK_KEYS, REQUIRED
+from ..files import MAX_CRANE_FILE, read_limited
+from ..identify.logs import TIME_UNITS
+from ..plants import PLANTS, build_plant
+from ..plants.rigs import LINK_KEYS, REQUIRED
 from .sections import ControlSection, LogSection, PlanSection, SensorSection
-from .shapers import FAMILIES
+from ..shapers import FAMILIES
 
 __all__ = ["MAX_LENGTH", "ConfigError", "number", "CraneFile", "SECTIONS", "parse", "payload_keys",
            "MAX_LINKS", "load", "toml_data", "nesting_depth", "run_duration", "check_run_samples",
@@ -444,7 +444,7 @@ SECTIONS = {
     "log": tuple(f.name for f in fields(LogSection)),
     "sensor": tuple(f.name for f in fields(SensorSection)),
     "control": tuple(f.name for f in fields(ControlSection)),
-    # read by antisway.sweep (antisway sweep); checked here only for unknown keys
+    # read by antisway.cranefile.sweep (antisway sweep); checked here only for unknown keys
     "sweep": ("rope", "payload", "hook_mass", "travel", "speed", "shaper", "spread",
               "samples", "seed", "chunk", "window", "max_phase_step"),
 }
@@ -714,7 +714,7 @@ _CONTROL_CHOICES = {"mode": CONTROL_MODES, "feedforward": FEEDFORWARDS,
 
 def _choices_and_numbers(section, sec, ranges, choices):
     """A section of strings from fixed choices and numbers in ranges, as (key, value) pairs
-    (the fields of its :mod:`antisway.sections` type)."""
+    (the fields of its :mod:`antisway.cranefile.sections` type)."""
     if sec is None:
         return None
     out = []

@@ -5,12 +5,12 @@ from functools import lru_cache
 
 import numpy as np
 
-from . import metrics
-from .config import CraneFile
-from .motion import HoistMove, TrapezoidalMove, shape
-from .plants import as_spatial
-from .rope_following import FollowingModes, follow_rope
-from .shapers import (
+from .. import metrics
+from .parse import CraneFile
+from ..motion import HoistMove, TrapezoidalMove, shape
+from ..plants import as_spatial
+from ..rope_following import FollowingModes, follow_rope
+from ..shapers import (
     DigitalFilter,
     Shaper,
     ShaperTable,
@@ -19,7 +19,7 @@ from .shapers import (
     get_family,
     single_mode_family,
 )
-from .simulation.simulate import simulate
+from ..simulation.simulate import simulate
 
 __all__ = ["design_shaper", "shaper_table", "rope_filter", "full_speed_move", "predictions",
            "design_summary", "diagonal_move", "hoisting_during_move", "following_modes"]
