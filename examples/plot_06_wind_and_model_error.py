@@ -9,7 +9,7 @@ and an EI shaper designed for 11 m of rope when the real rope is longer or short
 import numpy as np
 
 from antisway import Wind
-from antisway import metrics
+from antisway.simulation import metrics
 from antisway.motion import TrapezoidalMove, shape
 from antisway.plants import build_plant
 from antisway.plotting import pyplot

@@ -14,7 +14,7 @@ import scipy.linalg
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from antisway import metrics
+from antisway.simulation import metrics
 from antisway.cli import main
 from antisway.cranefile.parse import ConfigError, load, parse
 from antisway.motion import AccelCommand, TrapezoidalMove, shape

@@ -81,8 +81,8 @@ PLANTS_OF_EACH_KIND = {
         [("plants/chain.py", None, FN.format("from ..shapers import zvd  # scipy"))],
         "upward import: antisway.plants.chain (layer 2) imports antisway.shapers"),
     "a private module from outside its package": (
-        [("simulation/simulate.py", "from ..wind import Wind",
-          "from ..wind import Wind\nfrom ..plants._secret import X")],
+        [("simulation/simulate.py", "from ..plants.wind import Wind",
+          "from ..plants.wind import Wind\nfrom ..plants._secret import X")],
         "private module: antisway.simulation.simulate imports antisway.plants._secret"),
     "a private name across modules": (
         [("cranefile/sweep.py", "from ..plants import REQUIRED, build_plant\n",
@@ -96,8 +96,8 @@ PLANTS_OF_EACH_KIND = {
             "isinstance(None, PointMassCrane)"))],
         "concrete plant: antisway.cranefile.design names PointMassCrane"),
     "an own module imported inside a function": (
-        [("cranefile/design.py", None, FN.format("from ..metrics import peak_swing"))],
-        "in-function import: antisway.cranefile.design imports antisway.metrics"),
+        [("cranefile/design.py", None, FN.format("from ..simulation.metrics import peak_swing"))],
+        "in-function import: antisway.cranefile.design imports antisway.simulation.metrics"),
     "a heavy import without its comment": (
         [("cranefile/design.py", None, FN.format("import pyarrow"))],
         "in-function import without a comment naming pyarrow: antisway.cranefile.design"),
@@ -130,8 +130,8 @@ def test_the_checker_catches_each_kind_of_violation(tmp_path, kind):
     (("study/boundary.py", None, "THRESHOLD_DEG = 10.0"), "retypes the paper's 10.0 as THRESHOLD_DEG"),
     (("study/boundary.py", "def sweep(rope, payload, threshold_deg: float,",
       "def sweep(rope, payload, threshold_deg: float = 10,"), "as threshold_deg"),
-    (("metrics.py", None, 'NOTE = "(paper 51.6 %)"'), "quotes the paper's 51.6"),
-    (("metrics.py", None, "FACTOR = 1.1309"), "retypes the paper's 1.1309"),
+    (("simulation/metrics.py", None, 'NOTE = "(paper 51.6 %)"'), "quotes the paper's 51.6"),
+    (("simulation/metrics.py", None, "FACTOR = 1.1309"), "retypes the paper's 1.1309"),
     (("study/settings.py", "design_zetas: tuple = (DESIGN_ZETA, 0.0)",
       "design_zetas: tuple = (0.2, 0.0)"), "retypes the paper's 0.2 as design_zetas"),
 ])

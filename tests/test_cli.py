@@ -90,7 +90,7 @@ def test_shaper_bad_input(capsys, argv):
 
 
 def test_simulate_json_matches_library(capsys):
-    from antisway.metrics import peak_swing, residual_swing
+    from antisway.simulation.metrics import peak_swing, residual_swing
     from antisway.motion import TrapezoidalMove, shape
     from antisway.shapers import multimode
     from antisway.simulation.simulate import simulate
@@ -154,7 +154,8 @@ def test_modes_of_a_hook_and_load_rig(capsys):
 
 
 def test_simulate_with_hoist_and_wind_matches_the_library(capsys):
-    from antisway import Wind, metrics
+    from antisway import Wind
+    from antisway.simulation import metrics
     from antisway.motion import HoistMove, TrapezoidalMove
     from antisway.simulation.simulate import simulate
 

@@ -35,7 +35,7 @@ from antisway.control.scores import settle_time
 from antisway.motion import AccelCommand, HoistMove, TrapezoidalMove, shape
 from antisway.plants import build_plant
 from antisway.shapers import multimode
-from antisway.wind import Wind
+from antisway.plants.wind import Wind
 
 DT = 0.01
 
@@ -455,7 +455,7 @@ def test_control_study_quick(tmp_path):
 
 
 def test_through_drive_without_lag_is_the_exact_simulation():
-    from antisway import metrics
+    from antisway.simulation import metrics
     from antisway.control.from_file import through_drive
     from antisway.simulation.simulate import simulate
 

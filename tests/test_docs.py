@@ -82,11 +82,11 @@ def test_every_workflow_has_a_page():
 #: The modules of the API reference; every public function and class in them documents
 #: its parameters and what it returns in numpydoc sections.
 DOCUMENTED = ["antisway.plants.chain", "antisway.plants.point_mass", "antisway.plants.slender",
-              "antisway.plants.rigs", "antisway.wind", "antisway.shapers.shaper",
+              "antisway.plants.rigs", "antisway.plants.wind", "antisway.shapers.shaper",
               "antisway.shapers.families", "antisway.shapers.hump", "antisway.shapers.smoothers", "antisway.shapers.optimal",
               "antisway.shapers.catalogue", "antisway.shapers.residual", "antisway.shapers.digital",
               "antisway.shapers.streaming", "antisway.motion", "antisway.planning.plan",
-              "antisway.simulation.simulate", "antisway.metrics", "antisway.cranefile.parse", "antisway.cranefile.sections", "antisway.cranefile.design",
+              "antisway.simulation.simulate", "antisway.simulation.metrics", "antisway.cranefile.parse", "antisway.cranefile.sections", "antisway.cranefile.design",
               "antisway.cranefile.design_report", "antisway.export.c_shaper", "antisway.identify.fit",
               "antisway.files", "antisway.progress", "antisway.study.boundary", "antisway.study.correction",
               "antisway.executors", "antisway.cranefile.sweep", "antisway.rope_following",

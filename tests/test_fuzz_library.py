@@ -18,10 +18,10 @@ from antisway import (
     Wind,
     build_plant,
     identify,
-    metrics,
     motion,
     shapers,
 )
+from antisway.simulation import metrics
 from antisway.planning import plan
 from antisway.study import boundary, correction
 from antisway.identify.logs import Log

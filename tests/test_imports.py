@@ -4,7 +4,7 @@ import subprocess
 import sys
 
 CORE = ["antisway", "antisway.simulation.simulate", "antisway.shapers", "antisway.study.correction",
-        "antisway.study.boundary", "antisway.metrics", "antisway.motion", "antisway.cranefile.design",
+        "antisway.study.boundary", "antisway.simulation.metrics", "antisway.motion", "antisway.cranefile.design",
         "antisway.identify.fit", "antisway.cranefile.parse", "antisway.export.c_shaper", "antisway.cli",
         "antisway.executors", "antisway.cranefile.sweep", "antisway.study.pipeline"]
 

@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from antisway import SlenderPayloadCrane
-from antisway.metrics import (
+from antisway.simulation.metrics import (
     peak_swing,
     residual_swing,
     settling_time,

@@ -7,7 +7,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from antisway import PointMassCrane, SlenderPayloadCrane, metrics
+from antisway import PointMassCrane, SlenderPayloadCrane
+from antisway.simulation import metrics
 from antisway.cli import main
 from antisway.cranefile.parse import load, parse
 from antisway.motion import AccelCommand, HoistMove, TrapezoidalMove, shape

@@ -162,7 +162,7 @@ def test_a_fast_crane_plans_on_the_chain_under_a_jerk_limit():
 
 
 def test_a_jerk_limited_plan_while_hoisting_ends_sway_free():
-    from antisway import metrics
+    from antisway.simulation import metrics
     from antisway.motion import HoistMove
 
     crane = SlenderPayloadCrane(18.0, 3.0)
@@ -243,7 +243,7 @@ def test_the_plan_command_spans_the_files_correction_and_says_so(tmp_path, capsy
 
 
 def test_the_tradeoff_compares_the_planner_with_shaped_s_curves_under_a_jerk_limit():
-    from antisway import metrics
+    from antisway.simulation import metrics
     from antisway.planning.plan import tradeoff
 
     crane = SlenderPayloadCrane(11.0, 3.0)

@@ -2,7 +2,8 @@
 import numpy as np
 import pytest
 
-from antisway import PendulumChain, metrics
+from antisway import PendulumChain
+from antisway.simulation import metrics
 from antisway.motion import HoistMove, TrapezoidalMove, shape
 from antisway.rope_following import follow_rope
 from antisway.shapers import design

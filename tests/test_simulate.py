@@ -6,7 +6,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from reference import reference_theta3
 
-from antisway import PointMassCrane, SlenderPayloadCrane, metrics
+from antisway import PointMassCrane, SlenderPayloadCrane
+from antisway.simulation import metrics
 from antisway.motion import AccelCommand, TrapezoidalMove, shape
 from antisway.shapers import multimode, zvd
 from antisway.simulation.simulate import simulate

@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from antisway import PendulumChain, metrics
+from antisway import PendulumChain
+from antisway.simulation import metrics
 from antisway.motion import AccelCommand, HoistMove, TrapezoidalMove, shape
 from antisway.plants.spatial import SpatialChain
 from antisway.shapers import multimode

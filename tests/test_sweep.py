@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from antisway import metrics
+from antisway.simulation import metrics
 from antisway.executors import (
     LocalExecutor,
     ProcessExecutor,

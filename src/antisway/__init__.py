@@ -14,7 +14,7 @@ from .plants import (
                      SwingAngles,
                      build_plant,
 )
-from .wind import Wind
+from .plants.wind import Wind
 
 __version__ = "0.2.0"
 

@@ -5,13 +5,14 @@ import json
 
 import numpy as np
 
-from .. import metrics, shapers
+from .. import shapers
+from ..simulation import metrics
 from ..constants import LENGTH_RANGE
 from ..motion import HoistMove, TrapezoidalMove, shape
 from ..plotting import save, sensitivity_figure, two_axis_figure
 from ..shapers import FAMILIES, box_frequency_bands
 from ..simulation.simulate import simulate
-from ..wind import Wind
+from ..plants.wind import Wind
 from ._common import UsageError, add_crane_args, check_flag_range, crane_from_args
 
 __all__ = ["modes_report", "cmd_modes", "design_from_args", "box_comparison", "cmd_box",

@@ -25,7 +25,7 @@ from ..simulation.stepping import (
     shortest_rope,
     step_grid,
 )
-from ..wind import Wind
+from ..plants.wind import Wind
 from .controller import SwayController, reading_status
 from .drive import Drive
 from .linear_model import point_arms

@@ -11,7 +11,7 @@ from ..motion import HoistMove, TrapezoidalMove, shape
 from ..planning.plan import plan_move
 from ..cranefile.sections import ControlSection
 from ..shapers import design_for_crane
-from ..wind import Wind
+from ..plants.wind import Wind
 from .closed_loop import MAX_RUN_TIME, simulate_closed_loop
 from .feedback_design import Weights, design_feedback
 from .drive import Drive

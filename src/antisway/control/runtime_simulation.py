@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..simulation.stepping import N_STAGES, RK_A, RK_B, RK_C_END
-from ..wind import Wind
+from ..plants.wind import Wind
 from .linear_model import point_arms
 from .runtime import RUNTIME_STATUS, Inputs
 from .sensors import quantise

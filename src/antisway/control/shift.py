@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..wind import Wind
+from ..plants.wind import Wind
 from .runtime import RUNTIME_STATUS
 from .runtime_simulation import run_runtime
 

@@ -5,7 +5,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from .. import metrics
+from ..simulation import metrics
 from .parse import CraneFile
 from ..motion import HoistMove, TrapezoidalMove, shape
 from ..plants import as_spatial

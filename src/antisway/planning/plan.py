@@ -33,7 +33,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .. import metrics
+from ..simulation import metrics
 from .._validate import positive
 from ..motion import AccelCommand, SCurveMove, TrapezoidalMove, shape
 from .programme import cruise_move, fixed_rope_map, hoisting_map, refine_on_chain, solve_move

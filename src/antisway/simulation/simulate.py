@@ -36,7 +36,7 @@ from .stepping import (
     shortest_rope,
     step_grid,
 )
-from ..wind import Wind
+from ..plants.wind import Wind
 
 #: The plant models a run can be simulated on.
 MODELS = ("linear", "nonlinear")

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .. import metrics
+from ..simulation import metrics
 from ..executors import run_all
 from ..motion import TrapezoidalMove, shape
 from ..plants import build_plant

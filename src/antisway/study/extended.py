@@ -30,7 +30,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import metrics
+from ..simulation import metrics
 from ..cranefile.parse import load
 from ..files import write_csv, write_json
 from ..motion import TrapezoidalMove, shape
@@ -38,7 +38,7 @@ from ..plants import as_spatial, build_plant
 from ..progress import progress_bar
 from ..shapers import Shaper, multimode
 from ..simulation.simulate import simulate
-from ..wind import Wind
+from ..plants.wind import Wind
 from .hoisting import delayed, hoisting_comparison
 
 __all__ = ["MONOPILE", "PILE_MOVE", "ModelRow", "DiagonalRow", "WindRow", "model_error",

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .. import metrics
+from ..simulation import metrics
 from ..constants import ROPE_SOURCES
 from ..motion import AccelCommand, HoistMove, TrapezoidalMove, shape
 from ..rope_following import follow_rope

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .. import metrics
+from ..simulation import metrics
 from ..executors import run_all
 from ..plants import build_plant
 from .conditions import design_conditions, simulate_condition

@@ -7,8 +7,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._validate import finite, non_negative, positive
-from .constants import TIME_MERGE
+from .._validate import finite, non_negative, positive
+from ..constants import TIME_MERGE
 
 __all__ = ["residual_swing", "peak_swing", "suppression_rate", "settling_time", "shaping_time_cost"]
 
