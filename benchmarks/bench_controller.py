@@ -27,7 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from antisway.export.compiled import C_FLAGS, build_c_controller, compiler, pack_inputs
-from antisway.cranefile.parse import parse
+from antisway.cranefile.reader import parse
 from antisway.control.from_file import runtime_design_of
 from antisway.control.runtime import hoist_margins
 from antisway.control.runtime_simulation import run_runtime

@@ -28,7 +28,7 @@ import numpy as np
 from _timing import best_of
 
 from antisway import PointMassCrane, SlenderPayloadCrane
-from antisway.cranefile.parse import load
+from antisway.cranefile.reader import load
 from antisway.planning.plan import box_residuals, plan_move, shaped_moves
 
 

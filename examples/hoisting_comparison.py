@@ -10,7 +10,7 @@ rope-following shaper, planned and measured.
 
     python examples/hoisting_comparison.py
 """
-from antisway.cranefile.parse import load
+from antisway.cranefile.reader import load
 from antisway.study.hoisting import hoisting_comparison
 
 cf = load(__file__.rsplit("/", 1)[0] + "/gantry-hoisting.toml")

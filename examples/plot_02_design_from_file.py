@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from antisway.cranefile.parse import load
+from antisway.cranefile.reader import load
 from antisway.cranefile.design import design_summary
 from antisway.plotting import sensitivity_figure
 

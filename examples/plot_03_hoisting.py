@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from antisway.cranefile.parse import load
+from antisway.cranefile.reader import load
 from antisway.plotting import pyplot
 from antisway.study.hoisting import TIMINGS, hoisting_comparison
 

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from antisway.cranefile.parse import load
+from antisway.cranefile.reader import load
 from antisway.cranefile.design import rope_filter
 from antisway.export.c_shaper import export_c
 from antisway.plotting import pyplot

@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from antisway.export.compiled import build_c_controller, compiler
-from antisway.cranefile.parse import load
+from antisway.cranefile.reader import load
 from antisway.control.from_file import runtime_design_of
 from antisway.control.runtime import RUNTIME_STATUS, RuntimeController
 from antisway.control.runtime_simulation import run_runtime

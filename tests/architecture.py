@@ -84,15 +84,16 @@ def imports(root: Path):
                 target = ".".join(base + ([node.module] if node.module else []))
             else:
                 target = node.module
-            plain = []
+            plain, bound = [], []
             for a in node.names:  # "from . import x" names a submodule when there is one
                 sub = f"{target}.{a.name}"
                 if sub in mods:
                     yield Import(me, sub, ("",), inner, node.lineno, comment, (a.asname or a.name,))
                 else:
                     plain.append(a.name)
+                    bound.append(a.asname or a.name)
             if plain:
-                yield Import(me, target, tuple(plain), inner, node.lineno, comment)
+                yield Import(me, target, tuple(plain), inner, node.lineno, comment, tuple(bound))
 
 
 def layers_from_readme(text: str) -> dict:
@@ -175,6 +176,7 @@ def violations(root: Path, layers: dict) -> list:
     out += [f"import cycle: {' -> '.join(c)}" for c in _cycles(graph)]
     out += repeated_names(mods)
     out += repeated_choices(mods)
+    out += shadowed_modules(found, mods)
     # concrete plant classes, named anywhere outside plants/ (the package's face re-exports them)
     classes = concrete_plants(root)
     for m, path in mods.items():
@@ -242,6 +244,21 @@ def allowed_values(tree) -> list:
                 continue
             values = node.value.values if isinstance(node.value, ast.Dict) else [node.value]
             out += [(_strings(v), v.lineno) for v in values if v is not None and _strings(v)]
+    return out
+
+
+def shadowed_modules(found, mods: dict) -> list:
+    """A package that binds a submodule's name to something else: ``import a.b as x`` then
+    gives that thing, not the module."""
+    out = []
+    for imp in found:
+        if not mods.get(imp.module, Path()).name == "__init__.py" or imp.in_function:
+            continue
+        for name in imp.bound:
+            sub = f"{imp.module}.{name}"
+            if sub in mods and imp.target != sub:
+                out.append(f"shadowed module: {sub} is bound to a name taken from {imp.target} "
+                           f"in its package, line {imp.line}")
     return out
 
 

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from antisway.export.compiled import compiler
-from antisway.cranefile.parse import load
+from antisway.cranefile.reader import load
 from antisway.control.from_file import runtime_design_of
 from antisway.control.runtime import RUNTIME_STATUS
 

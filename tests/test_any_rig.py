@@ -16,7 +16,7 @@ from hypothesis import strategies as st
 
 from antisway.simulation import metrics
 from antisway.cli import main
-from antisway.cranefile.parse import ConfigError, load, parse
+from antisway.cranefile.reader import ConfigError, load, parse
 from antisway.motion import AccelCommand, TrapezoidalMove, shape
 from antisway.planning.plan import shaped_moves
 from antisway.plants import PLANTS, Field, PlantType, build_plant

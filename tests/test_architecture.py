@@ -86,8 +86,8 @@ PLANTS_OF_EACH_KIND = {
         "private module: antisway.simulation.simulate imports antisway.plants._secret"),
     "a private name across modules": (
         [("cranefile/sweep.py", "from ..plants import REQUIRED, build_plant\n",
-          "from ..plants import REQUIRED, build_plant\nfrom .parse import _thawed\n")],
-        "private name: antisway.cranefile.sweep takes _thawed from antisway.cranefile.parse"),
+          "from ..plants import REQUIRED, build_plant\nfrom .reader import _thawed\n")],
+        "private name: antisway.cranefile.sweep takes _thawed from antisway.cranefile.reader"),
     "a private name through a module": (
         [("cranefile/design.py", None, FN.format("return metrics._after_end_mask"))],
         "private name: antisway.cranefile.design uses metrics._after_end_mask"),
@@ -103,6 +103,9 @@ PLANTS_OF_EACH_KIND = {
         "in-function import without a comment naming pyarrow: antisway.cranefile.design"),
     "a module without a layer": ([], "no layer: antisway.newthing"),
     "a module name used twice": ([], "repeated module name: response"),
+    "a package's name hiding its module": (
+        [("cranefile/__init__.py", None, "from .reader import load as design")],
+        "shadowed module: antisway.cranefile.design"),
     "allowed values written out again": (
         [("cli/control.py", "choices=FEEDBACK_LAWS", 'choices=("lqr", "mpc")')],
         "allowed values listed twice: ['lqr', 'mpc'] in antisway.cli.control line"),

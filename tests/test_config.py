@@ -7,7 +7,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from antisway.cli import main
-from antisway.cranefile.parse import ConfigError, load, parse
+from antisway.cranefile.reader import ConfigError, load, parse
 
 EXAMPLES = sorted((Path(__file__).parent.parent / "examples").glob("*.toml"))
 BASE = """

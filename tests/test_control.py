@@ -17,7 +17,7 @@ from scipy.integrate import solve_ivp
 from scipy.linalg import solve_discrete_are
 
 from antisway.cli import main
-from antisway.cranefile.parse import ConfigError, parse
+from antisway.cranefile.reader import ConfigError, parse
 from antisway.control import (
     STATUS,
     Drive,
@@ -560,7 +560,7 @@ def test_a_feedforward_alone_designs_no_regulator():
     import subprocess
     import sys
 
-    code = ("import sys; from pathlib import Path; from antisway.cranefile.parse import parse;"
+    code = ("import sys; from pathlib import Path; from antisway.cranefile.reader import parse;"
             "from antisway.control.from_file import through_drive;"
             "from antisway.motion import TrapezoidalMove;"
             "cf = parse(Path('examples/gantry-hoisting.toml').read_text());"

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from antisway.cli import main
-from antisway.cranefile.parse import load, parse
+from antisway.cranefile.reader import load, parse
 from antisway.cranefile.design import design_shaper, design_summary, shaper_table
 from antisway.shapers import multimode
 
@@ -78,7 +78,7 @@ def test_one_rule_puts_impulses_onto_samples():
 
 
 def test_two_axes_and_hoisting_during_the_move_are_reported(tmp_path):
-    from antisway.cranefile.parse import load
+    from antisway.cranefile.reader import load
     from antisway.cranefile.design import design_summary
 
     cf = load(Path(__file__).parent.parent / "examples" / "gantry-two-axes.toml")
@@ -108,7 +108,7 @@ def test_two_axes_and_hoisting_during_the_move_are_reported(tmp_path):
     ("hoist_during_move = 1\n", "true or false"),
 ])
 def test_drive_keys_for_two_axes_and_hoisting_are_checked(extra, message):
-    from antisway.cranefile.parse import ConfigError, parse
+    from antisway.cranefile.reader import ConfigError, parse
 
     text = """[crane]
 rope_length = {min = 4.0, max = 18.0}

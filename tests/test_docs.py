@@ -86,7 +86,7 @@ DOCUMENTED = ["antisway.plants.chain", "antisway.plants.point_mass", "antisway.p
               "antisway.shapers.families", "antisway.shapers.hump", "antisway.shapers.smoothers", "antisway.shapers.optimal",
               "antisway.shapers.catalogue", "antisway.shapers.residual", "antisway.shapers.digital",
               "antisway.shapers.streaming", "antisway.motion", "antisway.planning.plan",
-              "antisway.simulation.simulate", "antisway.simulation.metrics", "antisway.cranefile.parse", "antisway.cranefile.sections", "antisway.cranefile.design",
+              "antisway.simulation.simulate", "antisway.simulation.metrics", "antisway.cranefile.reader", "antisway.cranefile.sections", "antisway.cranefile.design",
               "antisway.cranefile.design_report", "antisway.export.c_shaper", "antisway.identify.fit",
               "antisway.files", "antisway.progress", "antisway.study.boundary", "antisway.study.correction",
               "antisway.executors", "antisway.cranefile.sweep", "antisway.rope_following",

@@ -6,7 +6,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from antisway.cranefile.parse import load
+from antisway.cranefile.reader import load
 from antisway.cranefile.design import rope_filter, shaper_table
 from antisway.export.c_shaper import export_c
 from antisway.shapers import StreamingShaper

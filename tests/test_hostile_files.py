@@ -15,9 +15,9 @@ from attack_cli import EXAMPLE, EXTREMES, with_value
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-import antisway.cranefile.parse as config
+import antisway.cranefile.reader as config
 from antisway.cli import main
-from antisway.cranefile.parse import ConfigError, nesting_depth, parse
+from antisway.cranefile.reader import ConfigError, nesting_depth, parse
 
 
 def _run(tmp_path, text, argv):

@@ -16,7 +16,7 @@ from hypothesis import strategies as st
 from swing_logs import make_log, to_csv
 
 from antisway.cli import main
-from antisway.cranefile.parse import ConfigError, parse
+from antisway.cranefile.reader import ConfigError, parse
 from antisway.identify.fit import SWING_HZ_MAX, LogError, encoder_jitter, identify_log
 from antisway.identify.logs import Log, read_log
 

@@ -5,7 +5,7 @@ import sys
 
 CORE = ["antisway", "antisway.simulation.simulate", "antisway.shapers", "antisway.study.correction",
         "antisway.study.boundary", "antisway.simulation.metrics", "antisway.motion", "antisway.cranefile.design",
-        "antisway.identify.fit", "antisway.cranefile.parse", "antisway.export.c_shaper", "antisway.cli",
+        "antisway.identify.fit", "antisway.cranefile.reader", "antisway.export.c_shaper", "antisway.cli",
         "antisway.executors", "antisway.cranefile.sweep", "antisway.study.pipeline"]
 
 

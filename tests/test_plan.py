@@ -10,7 +10,7 @@ import pytest
 from antisway import PointMassCrane, SlenderPayloadCrane
 from antisway.simulation import metrics
 from antisway.cli import main
-from antisway.cranefile.parse import load, parse
+from antisway.cranefile.reader import load, parse
 from antisway.motion import AccelCommand, HoistMove, TrapezoidalMove, shape
 from antisway.planning.plan import plan_move, rigid_body_time, shaped_at_limits
 from antisway.shapers import zvd
@@ -140,7 +140,7 @@ def test_plan_section_errors_name_the_key():
 def test_exported_c_plan_table_is_the_planned_velocity(tmp_path):
     import shutil
 
-    from antisway.cranefile.parse import load
+    from antisway.cranefile.reader import load
     from antisway.export.c_shaper import export_c
 
     cc = shutil.which("cc") or shutil.which("gcc")

@@ -6,7 +6,7 @@ import pytest
 
 from antisway import SlenderPayloadCrane
 from antisway.cli import main
-from antisway.cranefile.parse import ConfigError, load
+from antisway.cranefile.reader import ConfigError, load
 from antisway.motion import TrapezoidalMove
 from antisway.simulation.simulate import simulate
 

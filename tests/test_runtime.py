@@ -360,7 +360,7 @@ def test_a_runtime_design_names_a_bad_setting(rd):
 
 
 def test_a_crane_whose_hoist_is_not_commanded_refuses_hoist_requests(cf):
-    from antisway.cranefile.parse import parse
+    from antisway.cranefile.reader import parse
 
     text = EXAMPLE.read_text()
     text = "\n".join(line for line in text.splitlines() if not line.startswith("hoist_"))

@@ -282,7 +282,7 @@ def test_resume_refuses_another_sweep_and_an_occupied_directory_is_kept(tmp_path
      "at most"),
 ])
 def test_bad_sweep_sections_are_refused_naming_the_key(line, message):
-    from antisway.cranefile.parse import ConfigError
+    from antisway.cranefile.reader import ConfigError
 
     text = SMALL % 5
     key = line.split(" =")[0]

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import argparse
 
-from ..cranefile.parse import load
+from ..cranefile.reader import load
 from ..constants import LENGTH_RANGE, STANDARD_GRAVITY
 from ..executors import KINDS as EXECUTOR_KINDS
 from ..executors import make_executor

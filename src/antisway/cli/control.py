@@ -5,7 +5,7 @@ import json
 
 import numpy as np
 
-from ..cranefile.parse import load
+from ..cranefile.reader import load
 from ..constants import CONTROL_MODES, ENGAGE_WHEN, FEEDBACK_LAWS, SWAY_SENSOR_KINDS
 from ..control.from_file import run, scenario
 from ..control.scores import SETTLE_TOLERANCE

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import json
 
-from ..cranefile.parse import load
+from ..cranefile.reader import load
 from ..cranefile.design import design_summary
 from ..cranefile.design_report import write_design_report
 from ..files import check_target, transactional_dir

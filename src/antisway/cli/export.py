@@ -2,7 +2,7 @@
 of a crane file as C for the drive."""
 from __future__ import annotations
 
-from ..cranefile.parse import load
+from ..cranefile.reader import load
 from ..control.from_file import runtime_design_of
 from ..export.c_runtime import export_control
 from ..export.c_shaper import export_c

@@ -7,7 +7,7 @@ import json
 
 import numpy as np
 
-from ..cranefile.parse import load
+from ..cranefile.reader import load
 from ..constants import STANDARD_GRAVITY
 from ..files import MAX_LOG_FILE, read_limited
 from ..identify.fit import correction_factors, identify_log

@@ -5,7 +5,7 @@ import json
 
 import numpy as np
 
-from ..cranefile.parse import MAX_OPEN_LOOP_SAMPLES, load
+from ..cranefile.reader import MAX_OPEN_LOOP_SAMPLES, load
 from ..control.from_file import through_drive
 from ..files import check_target, transactional_dir, write_csv, write_json
 from ..motion import HoistMove

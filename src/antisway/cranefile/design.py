@@ -6,7 +6,7 @@ from functools import lru_cache
 import numpy as np
 
 from ..simulation import metrics
-from .parse import CraneFile
+from .reader import CraneFile
 from ..motion import HoistMove, TrapezoidalMove, shape
 from ..plants import as_spatial
 from ..rope_following import FollowingModes, follow_rope

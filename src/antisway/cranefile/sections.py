@@ -1,6 +1,6 @@
 """The optional sections of a crane file, typed, with their defaults in one place.
 
-:func:`antisway.cranefile.parse.parse` checks each section's keys, ranges and choices and builds
+:func:`antisway.cranefile.reader.parse` checks each section's keys, ranges and choices and builds
 these from what the file gives; a key the file leaves out takes the default written here.
 A field whose default is ``None`` takes its owner's default where it is used (the sensor
 model's noise, the regulator's weights), so that no default is written twice.

@@ -43,7 +43,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .parse import MAX_LENGTH, SPEED_RANGE, ConfigError, number, parse, toml_data
+from .reader import MAX_LENGTH, SPEED_RANGE, ConfigError, number, parse, toml_data
 from ..constants import MAX_MASS
 from ..executors import LocalExecutor, chunks, sample_rng
 from ..files import MAX_CRANE_FILE, atomic_path, read_limited, write_json

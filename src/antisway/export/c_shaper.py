@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import __version__
-from ..cranefile.parse import CraneFile
+from ..cranefile.reader import CraneFile
 from ..cranefile.design import following_modes, rope_filter, shaper_table
 from ..planning.plan import plan_move
 from ..shapers.following import ADIABATIC_EXPONENT, FollowingStream

@@ -31,7 +31,7 @@ from pathlib import Path
 import numpy as np
 
 from ..simulation import metrics
-from ..cranefile.parse import load
+from ..cranefile.reader import load
 from ..files import write_csv, write_json
 from ..motion import TrapezoidalMove, shape
 from ..plants import as_spatial, build_plant

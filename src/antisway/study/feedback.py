@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..cranefile.parse import load, parse
+from ..cranefile.reader import load, parse
 from ..constants import CONTROL_MODES
 from ..control.from_file import feedforward_of, run, scenario
 from ..control.scores import SETTLE_TOLERANCE
