@@ -179,7 +179,7 @@ def _open_loop(controller, sensors, drive, rng, outages, rec, status, time, rope
     and the frames ``(capture sample, noise draws (N,), lost (N,))``.
     """
     N, K = status.shape
-    dt = time[1] - time[0] if K > 1 else controller.design.dt
+    dt = controller.design.dt
     setpoints = controller.feedforward_ahead(K)
     cmd = drive.ramp_sequence(0.0, setpoints, dt)  # the drive's own ramp generator
     x, v, a, alpha, beta = drive.run(cmd, dt)

@@ -100,10 +100,13 @@ def corrected_theta3(crane: Crane, params, t) -> np.ndarray:
     return theta3
 
 
-_BLOCK = 64  # samples per block of the phasor recurrence (correction_kernel.BLOCK)
+_BLOCK = 64  # samples per block of the phasor recurrence (both engines)
+# the Levenberg-Marquardt's stopping rule (both engines)
+_LM_ITERATIONS = 30
+_LM_GAIN_TOL = 1e-8
 
 
-def _phasors(rate, phase, t, block: int = _BLOCK):
+def _phasors(rate, phase, t):
     """exp(i (rate t + phase)) for rates/phases (N, 2) on times t, shape (N, 2, T).
 
     On a uniform grid the phasor is built from exact values at block starts times a
@@ -111,7 +114,8 @@ def _phasors(rate, phase, t, block: int = _BLOCK):
     less than a sine and a cosine per sample.
     """
     dt = t[1] - t[0] if t.size > 1 else 0.0
-    if t.size < 2 or not _uniform(t) or block != _BLOCK:
+    block = _BLOCK
+    if t.size < 2 or not _uniform(t):
         return np.exp(1j * (rate[..., None] * t + phase[..., None]))
     n_blocks = -(-t.size // block)
     starts = t[0] + dt * block * np.arange(n_blocks)
@@ -172,7 +176,7 @@ def nonlinear_impulse_reference(crane: Crane, t) -> np.ndarray:
     return r.theta3[..., :t.size]
 
 
-def _lm_batched(crane, ref, t, p0, iterations=30, gain_tol=1e-8):
+def _lm_batched(crane, ref, t, p0, iterations=_LM_ITERATIONS, gain_tol=_LM_GAIN_TOL):
     """Projected Levenberg-Marquardt, all configurations at once. Returns p (N, 7).
 
     A configuration drops out of the active set once an accepted step improves its cost
@@ -221,7 +225,7 @@ def _uniform(t) -> bool:
     return bool(t.size > 2 * _BLOCK and np.allclose(np.diff(t), dt, rtol=0, atol=1e-12))
 
 
-def _fit_compiled(crane, ref, t, windows, iterations=30, gain_tol=1e-8):
+def _fit_compiled(crane, ref, t, windows, iterations=_LM_ITERATIONS, gain_tol=_LM_GAIN_TOL):
     """The compiled fit from the identity over every window: (params, RMSE before, RMSE
     after, standard errors), as :func:`_fit_chunk` returns them."""
     from .correction_kernel import lm_fit  # numba: compiled only when first used
@@ -233,7 +237,7 @@ def _fit_compiled(crane, ref, t, windows, iterations=30, gain_tol=1e-8):
     p, before, after, normal = lm_fit(
         crane.natural_frequencies(), np.ascontiguousarray(crane.impulse_modal_coefficients()),
         np.ascontiguousarray(crane.payload_arms()), np.ascontiguousarray(ref), t, p0, counts,
-        np.array([_uniform(t[:m]) for m in counts]), _uniform(t), iterations, gain_tol,
+        np.array([_uniform(t[:m]) for m in counts]), _uniform(t), _BLOCK, iterations, gain_tol,
         LOWER, UPPER)
     return (p, np.sqrt(before / t.size), np.sqrt(after / t.size),
             standard_errors_from_normal(normal, after, t.size))

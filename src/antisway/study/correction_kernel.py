@@ -13,23 +13,22 @@ rope) and ``A1`` (the payload's centre of mass below the hook)::
     theta3 = b0 + b1 (theta_1 + atan2(A1 sin d, A0 + A1 cos d)) + b2 t,  d = theta_2 - theta_1
 
 The phasor ``exp(i psi_k)`` is built as in the array version: exact at the start of each
-block of ``BLOCK`` samples, times a table of in-block rotations.
+block of ``block`` samples, times a table of in-block rotations.
 """
 from __future__ import annotations
 
 import numpy as np
 from numba import njit, prange
 
-__all__ = ["BLOCK", "lm_fit"]
-
-#: Samples per block of the phasor recurrence (the array version's block).
-BLOCK = 64
+__all__ = ["lm_fit"]
 
 
 @njit(cache=True)
 def _evaluate(om, C, A0, A1, p, ref, t, m, uniform, A, g, rot):
     """Cost ``sum r^2`` over the first ``m`` samples; fills ``A = J^T J`` (7, 7) and
-    ``g = J^T r`` (7,). ``rot`` is scratch (2, BLOCK) complex."""
+    ``g = J^T r`` (7,). ``rot`` is scratch (2, block) complex, its width the phasor
+    recurrence's block."""
+    block = rot.shape[1]
     a_lo, a_hi, phi_lo, phi_hi = p[0], p[1], p[2], p[3]
     b0, b1, b2 = p[4], p[5], p[6]
     r0 = a_lo * om[0]
@@ -38,7 +37,7 @@ def _evaluate(om, C, A0, A1, p, ref, t, m, uniform, A, g, rot):
     g[:] = 0.0
     dt = t[1] - t[0]
     if uniform:
-        for j in range(BLOCK):
+        for j in range(block):
             x0 = r0 * (dt * j)
             x1 = r1 * (dt * j)
             rot[0, j] = complex(np.cos(x0), np.sin(x0))
@@ -52,9 +51,9 @@ def _evaluate(om, C, A0, A1, p, ref, t, m, uniform, A, g, rot):
     for s in range(m):
         tt = t[s]
         if uniform:
-            j = s % BLOCK
+            j = s % block
             if j == 0:
-                start = t[0] + (dt * BLOCK) * (s // BLOCK)
+                start = t[0] + (dt * block) * (s // block)
                 y0 = r0 * start + phi_lo
                 y1 = r1 * start + phi_hi
                 h0 = complex(np.cos(y0), np.sin(y0))
@@ -99,8 +98,8 @@ def _evaluate(om, C, A0, A1, p, ref, t, m, uniform, A, g, rot):
 
 
 @njit(cache=True, parallel=True)
-def lm_fit(om, C, arms, ref, t, p0, counts, uniform, uniform_full, iterations, gain_tol, lower,
-           upper):
+def lm_fit(om, C, arms, ref, t, p0, counts, uniform, uniform_full, block, iterations, gain_tol,
+           lower, upper):
     """Fit every configuration over growing windows.
 
     Parameters
@@ -124,6 +123,8 @@ def lm_fit(om, C, arms, ref, t, p0, counts, uniform, uniform_full, iterations, g
         recurrence applies).
     uniform_full : bool
         The same for the whole record.
+    block : int
+        Samples per block of the phasor recurrence.
     iterations : int
         Most damped steps per window.
     gain_tol : float
@@ -151,7 +152,7 @@ def lm_fit(om, C, arms, ref, t, p0, counts, uniform, uniform_full, iterations, g
         A_new = np.empty((7, 7))
         g_new = np.empty(7)
         M = np.empty((7, 7))
-        rot = np.empty((2, BLOCK), np.complex128)
+        rot = np.empty((2, block), np.complex128)
         p = p0[c].copy()
         A0, A1 = arms[c, 0], arms[c, 1]
         before[c] = _evaluate(om[c], C[c], A0, A1, p, ref[c], t, full, uniform_full, A, g, rot)
