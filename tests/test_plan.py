@@ -338,3 +338,36 @@ def test_a_stalled_simplex_hands_the_programme_to_the_interior_point_method(monk
     with pytest.raises(ValueError, match="plan.block_time"):
         pp.solve_lp(c, lp)
     assert calls == ["highs", "highs-ipm"]
+
+
+def test_a_cruising_moves_ramp_is_the_shortest_over_every_block_count(monkeypatch):
+    """The search for the ramp's block count takes a few programmes, because one more block
+    at full speed never makes the move longer; checked against every block count of the
+    range, each programme solved here, and the move's time worked out from its ramp."""
+    from antisway.planning import programme
+
+    seen = []
+    solve = programme.solve_ramp
+
+    def recording(N, *args):
+        seen.append((N, args))
+        return solve(N, *args)
+
+    monkeypatch.setattr(programme, "solve_ramp", recording)
+    crane, distance, v, a, dt = PointMassCrane(10.0), 100.0, 1.0, 0.4, 0.01
+    p = plan_move(crane, distance, v, a, tolerance=TOL, sample_time=dt, spread=(0.1, 0.1))
+    assert p.command.name == "planned, cruising"
+    args = seen[0][1]
+    h = args[0]
+    feasible = [N for N, _ in seen if solve(N, *args) is not None]
+    first = min(feasible)
+    times = {}
+    for N in range(first, first + max(8, first) + 1):
+        got = solve(N, *args)
+        if got is not None:
+            cruise = np.ceil(((distance - 2 * got[1]) / v) / dt - 1e-9) * dt
+            times[N] = 2 * N * h + cruise
+    assert len(seen) < len(times) / 2  # far fewer programmes than the full scan
+    assert p.duration <= min(times.values()) + 1e-9
+    ordered = [times[N] for N in sorted(times)]
+    assert all(b <= a + 1e-6 for a, b in zip(ordered, ordered[1:]))  # never longer with N

@@ -538,6 +538,10 @@ def solve_ramp(N, h, v_max, a_max, jerk_max, residual_map, PM_shape, tol, n_dirs
     return a, float(reach @ a)
 
 
+#: Time a cruising move may give away for fewer blocks in its ramp, s (far below a sample).
+_CRUISE_SLACK = 1e-6
+
+
 def cruise_move(distance, v_max, a_max, jerk_max, rmap, pm, tol, h, dt, n_dirs, n_max):
     """A long move as a ramp to ``v_max``, a cruise and the ramp mirrored in time.
 
@@ -593,13 +597,22 @@ def cruise_move(distance, v_max, a_max, jerk_max, rmap, pm, tol, h, dt, n_dirs, 
         if N > n_max:
             return None
     first = N
-    # the ramp's best length lies within about a period of the slowest mode past the first
-    span = max(8, first)
-    coarse = range(first, min(n_max, first + span) + 1, max(1, span // 12))
-    best = min((N for N in coarse if total(N) is not None), key=lambda N: total(N)[1])
-    for N in range(max(first, best - span // 12), min(n_max, best + span // 12) + 1):
-        if total(N) is not None and total(N)[1] < total(best)[1]:
-            best = N
+    # A ramp of N blocks followed by one block at v_max is a ramp of N + 1 blocks that covers
+    # v_max h more, so the move's time never grows with N: the shortest move is reached at
+    # the end of the range, and the search wants the fewest blocks that reach it. The range
+    # ends about a period of the slowest mode past the first feasible count.
+    hi = min(n_max, first + max(8, first))
+    if total(hi) is None:  # not expected (see above); then the best of the range's ends
+        hi = first
+    goal = total(hi)[1] + _CRUISE_SLACK
+    lo = first - 1  # total(lo) is above the goal or infeasible; total(hi) is within it
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if total(mid) is not None and total(mid)[1] <= goal:
+            hi = mid
+        else:
+            lo = mid
+    best = hi
     (a, reach), _ = total(best)
     cruise = (distance - 2 * reach) / v_max
     if cruise < 0:
