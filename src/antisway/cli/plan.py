@@ -51,7 +51,7 @@ def cmd_plan(args) -> int:
                             jerk_max=opts["jerk_max"], correction=opts["correction"]) \
             if compare else []
         bar(1 + compare)
-        lag = through_drive(cf, crane, p.command, spread) if drive_check else None
+        lag = through_drive(cf, crane, p.command, spread, exact=False) if drive_check else None
         bar(steps)
     if args.out:
         _write(args, cf, crane, distance, spread, opts, p, rows, vtol)
@@ -91,8 +91,8 @@ def cmd_plan(args) -> int:
               + " > ".join(f"{np.degrees(r):.4f}" for r in it) + " deg")
     if lag is not None:
         print(f"through the drive (set-points every {cf.sample_time:g} s, speed-loop lag "
-              f"{lag['lag_s']:g} s): worst residual {lag['residual_deg']:.4f} deg over the box "
-              f"corners ({lag['exact_residual_deg']:.4f} deg with the exact acceleration), " +
+              f"{lag['lag_s']:g} s): worst residual {lag['residual_deg']:.4f} deg over the nominal and the box "
+              f"corners (the nonlinear check above has the exact acceleration), " +
               ("the trolley not within 1 mm of the target by the window's end"
                if lag["arrival_delay_s"] is None else
                f"the trolley within 1 mm of the target {abs(lag['arrival_delay_s']):.2f} s "

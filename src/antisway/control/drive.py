@@ -97,11 +97,16 @@ class Drive:
             0`` without lag), s from the sample's start.
         """
         alpha = (np.asarray(r1, float) - r0) / dt
+        x = np.asarray(x, float)
         if self.lag == 0.0:
-            x = np.asarray(x, float)
-            return (*_advance_exact(x, v, alpha, dt), alpha, alpha, np.zeros_like(alpha))
+            beta = np.zeros_like(alpha)
+            return (x + _position_step(v, alpha, beta, dt, 0.0, 1.0),
+                    v + _speed_step(alpha, beta, dt, 0.0, 1.0), alpha, alpha, beta)
         beta = np.asarray(a, float) - alpha
-        return (*_advance_lagged(x, v, alpha, beta, dt, self.lag, *self._decay(dt)), alpha, beta)
+        decay, one_minus = self._decay(dt)
+        return (x + _position_step(v, alpha, beta, dt, self.lag, one_minus),
+                v + _speed_step(alpha, beta, dt, self.lag, one_minus),
+                alpha + beta * decay, alpha, beta)
 
     def _decay(self, dt: float):
         """exp(-dt/lag) and 1 - exp(-dt/lag), the same for every sample."""
@@ -126,13 +131,20 @@ class Drive:
         """
         step = self.a_max * dt
         v_max = self.v_max
+        req = np.asarray(requested, float).ravel()
+        prev_of = np.concatenate([[float(previous)], req[:-1]])
+        # a sequence the ramp passes unchanged (each request within reach of the one before
+        # and within the speed limit, none NaN) is its own answer: the loop below gives it
+        # back number for number
+        if np.all((req >= prev_of - step) & (req <= prev_of + step) & (np.abs(req) <= v_max)):
+            return req.copy()
         prev = float(previous)
-        out = np.empty(np.size(requested))
-        for i, req in enumerate(np.asarray(requested, float).ravel().tolist()):
-            if not math.isfinite(req):
-                req = prev
+        out = np.empty(req.size)
+        for i, r in enumerate(req.tolist()):
+            if not math.isfinite(r):
+                r = prev
             lo, hi = prev - step, prev + step
-            r = lo if req < lo else (hi if req > hi else req)  # np.clip, for one number
+            r = lo if r < lo else (hi if r > hi else r)  # np.clip, for one number
             prev = out[i] = -v_max if r < -v_max else (v_max if r > v_max else r)
         return out
 
@@ -154,37 +166,33 @@ class Drive:
         alpha, beta : ndarray, shape (K - 1,)
             As :meth:`advance`, for every sample but the last.
         """
-        r = np.asarray(setpoints, float).ravel().tolist()
-        K = len(r)
+        r = np.asarray(setpoints, float).ravel()
+        K = r.size
         x, v, a = np.zeros(K), np.zeros(K), np.zeros(K)
-        alpha, beta = np.zeros(max(K - 1, 0)), np.zeros(max(K - 1, 0))
-        xk = vk = ak = 0.0
-        r0 = 0.0
-        lagged = self.lag > 0.0
-        if lagged:
+        alpha = np.diff(r, prepend=0.0)[:-1] / dt
+        beta = np.zeros(alpha.size)
+        tau, one_minus = self.lag, 1.0
+        if tau == 0.0:
+            a[1:] = alpha
+        else:
             decay, one_minus = (float(c) for c in self._decay(dt))
-        for k in range(K - 1):
-            al = (r[k] - r0) / dt
-            alpha[k] = al
-            if lagged:
+            ak = 0.0
+            for k, al in enumerate(alpha.tolist()):  # the one recurrence that is not a sum
                 be = beta[k] = ak - al
-                xk, vk, ak = _advance_lagged(xk, vk, al, be, dt, self.lag, decay, one_minus)
-            else:
-                xk, vk = _advance_exact(xk, vk, al, dt)
-                ak = al
-            x[k + 1], v[k + 1], a[k + 1] = xk, vk, ak
-            r0 = r[k]
+                a[k + 1] = ak = al + be * decay
+        # speed and position are running sums of their steps, and np.cumsum adds in order,
+        # as the sample-by-sample advance does
+        np.cumsum(_speed_step(alpha, beta, dt, tau, one_minus), out=v[1:])
+        np.cumsum(_position_step(v[:-1], alpha, beta, dt, tau, one_minus), out=x[1:])
         return x, v, a, alpha, beta
 
 
-# One expression for arrays and for floats, so that a lane stepped alone and a batch agree
-# bit for bit.
-def _advance_exact(x, v, alpha, dt):
-    return x + v * dt + 0.5 * alpha * dt * dt, v + alpha * dt
+# One expression for arrays and for floats, so that a lane stepped alone, a batch and a run
+# ahead agree bit for bit. Over a sample the acceleration is alpha + beta exp(-s / tau)
+# (beta = 0 without lag; one_minus = 1 - exp(-dt / tau)).
+def _speed_step(alpha, beta, dt, tau, one_minus):
+    return alpha * dt + beta * tau * one_minus
 
 
-def _advance_lagged(x, v, alpha, beta, dt, tau, decay, one_minus):
-    a1 = alpha + beta * decay
-    v1 = v + alpha * dt + beta * tau * one_minus
-    x1 = x + v * dt + 0.5 * alpha * dt * dt + beta * tau * (dt - tau * one_minus)
-    return x1, v1, a1
+def _position_step(v, alpha, beta, dt, tau, one_minus):
+    return v * dt + 0.5 * alpha * dt * dt + beta * tau * (dt - tau * one_minus)

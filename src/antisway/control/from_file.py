@@ -96,7 +96,8 @@ def feedforward_of(cf, nominal, distance: float, hoist=None):
     return shape(TrapezoidalMove.from_limits(distance, cf.v_max, cf.a_max), shaper)
 
 
-def through_drive(cf, crane, command, spread=(0.0, 0.0), window: float = 30.0) -> dict:
+def through_drive(cf, crane, command, spread=(0.0, 0.0), window: float = 30.0,
+                  exact: bool = True) -> dict:
     """What the drive's lag costs a feedforward: the move sent as set-points through the
     drive of ``cf`` (its ramp and lag), against the exact acceleration, on the nominal
     crane and the corners of the box.
@@ -112,12 +113,16 @@ def through_drive(cf, crane, command, spread=(0.0, 0.0), window: float = 30.0) -
     window : float
         Residual window after the move, s (at least twelve lags, which a first-order lag
         needs to close a full-speed lag's distance to 1 mm).
+    exact : bool
+        Also run the exact acceleration on the same corners (a caller that has checked the
+        command on the chain already, as :func:`~antisway.planning.plan.plan_move` does,
+        can skip it).
 
     Returns
     -------
     dict
-        ``lag_s``; ``residual_deg`` and ``exact_residual_deg`` (worst over the box, through
-        the drive and with the exact acceleration); ``arrival_delay_s`` (when the trolley
+        ``lag_s``; ``residual_deg`` and, with ``exact``, ``exact_residual_deg`` (worst over
+        the box, through the drive and with the exact acceleration); ``arrival_delay_s`` (when the trolley
         comes within 1 mm of the target for good, after the command's end; None if it is not
         there by the window's end).
     """
@@ -128,7 +133,9 @@ def through_drive(cf, crane, command, spread=(0.0, 0.0), window: float = 30.0) -
     drive = drive_of(cf)
     t_end = command.end_time + max(window, 12.0 * cf.drive_lag)
     out = {"lag_s": drive.lag}
-    for key, d in (("residual_deg", drive), ("exact_residual_deg", Drive(cf.v_max, cf.a_max, 0.0))):
+    runs = (("residual_deg", drive),) + \
+        ((("exact_residual_deg", Drive(cf.v_max, cf.a_max, 0.0)),) if exact else ())
+    for key, d in runs:
         # the feedforward alone: its design's one rope length is never used for feedback
         rope = float(crane.rope_length)
         ff = build_controller(cf.crane, (rope, rope), crane, d, Sensors(), cf.sample_time,

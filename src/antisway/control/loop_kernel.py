@@ -34,7 +34,7 @@ def _step(links, P, yc, K, A, B, C, hs, t0, alpha, beta, tau, sc, hoist_row, has
             om[q] = ys[n + q]
         t = t0 + C[i] * hs
         u = alpha
-        if tau > 0.0:
+        if tau > 0.0 and beta != 0.0:  # beta underflows to 0 a few hundred lags into a cruise
             u += beta * np.exp(-t / tau)
         if has_hoist:
             l = sc * hoist_row[i, 0]
