@@ -21,9 +21,115 @@ from __future__ import annotations
 import numpy as np
 
 from .controller import STATUS, Reference, SwayController
-from .feedback_design import ControlDesign
+from .feedback_design import ControlDesign, interpolation
 
-__all__ = ["MpcController"]
+__all__ = ["MpcController", "SOLVER_SETTINGS", "HORIZON", "condensed", "constraint_matrix", "table_point",
+           "new_solver", "solved"]
+
+#: OSQP's settings for every programme, in Python and in the generated C: a cold start, and
+#: the step size adapted every 25 iterations (not on a timer), so that a solve depends on
+#: its programme alone and the C solver's iterates are the Python one's.
+SOLVER_SETTINGS = dict(verbose=False, warm_starting=False, polishing=False, rho=0.1,
+                       adaptive_rho=True, adaptive_rho_interval=25, eps_abs=1e-7, eps_rel=1e-7, max_iter=4000)
+#: Samples per block, blocks in the horizon, and samples between two programmes.
+HORIZON = {"block": 20, "blocks": 40, "replan": 5}
+
+
+def condensed(design: ControlDesign, p: int, block: int, blocks: int):
+    """The condensed programme of table point ``p``: its Hessian and the linear term's map.
+
+    Parameters
+    ----------
+    design : ControlDesign
+    p : int
+        Table point (rope length ``design.ropes[p]``).
+    block, blocks : int
+        Samples per block and blocks in the horizon.
+
+    Returns
+    -------
+    H : ndarray, shape (blocks, blocks)
+        Symmetric positive definite.
+    G : ndarray, shape (blocks, m)
+        The linear term is ``G @ e`` for the regulated error ``e`` (m,).
+    """
+    from scipy.linalg import solve_discrete_are  # scipy: its Riccati solver
+
+    d = design
+    m, b, N = d.n_states, block, blocks
+    Phi = d.Phi[p, :m, :m]
+    Gam = d.Gamma[p, :m]
+    Phib = np.linalg.matrix_power(Phi, b)
+    Gamb = sum(np.linalg.matrix_power(Phi, i) @ Gam for i in range(b))
+    Q = d.Q[p] * b
+    R = d.R * b
+    PN = solve_discrete_are(Phib, Gamb[:, None], Q, np.array([[R]]))
+    Sx = np.empty((N, m, m))
+    Su = np.zeros((N, m, N))
+    A = np.eye(m)
+    for j in range(N):
+        A = Phib @ A
+        Sx[j] = A
+        for i in range(j + 1):
+            Su[j, :, i] = np.linalg.matrix_power(Phib, j - i) @ Gamb
+    W = np.broadcast_to(Q, (N, m, m)).copy()
+    W[-1] = PN
+    H = np.einsum("jai,jab,jbk->ik", Su, W, Su) + R * np.eye(N)
+    G = np.einsum("jai,jab,jbc->ic", Su, W, Sx)
+    return 0.5 * (H + H.T), G
+
+
+def constraint_matrix(blocks: int, block: int, dt: float) -> np.ndarray:
+    """The programme's constraints on its variables ``u`` (blocks,): each ramp rate, then
+    the set-point's change at each block's end, ``block dt sum_{i<=j} u_i``.
+
+    Returns
+    -------
+    ndarray, shape (2 blocks, blocks)
+    """
+    return np.vstack([np.eye(blocks), np.tril(np.ones((blocks, blocks))) * block * dt])
+
+
+def table_point(ropes: np.ndarray, rope) -> np.ndarray:
+    """The table point nearest each rope length (the programme's model): the left point of
+    the interval, or the right one past its middle (the C code's rule too).
+
+    Parameters
+    ----------
+    ropes : ndarray, shape (P,)
+        m, increasing.
+    rope : array_like, shape (N,)
+        m.
+
+    Returns
+    -------
+    ndarray of int, shape (N,)
+        Indices into ``ropes``.
+    """
+    i, w = interpolation(ropes, rope)
+    return i + (w > 0.5)
+
+
+def new_solver(H: np.ndarray, A: np.ndarray):
+    """An OSQP solver set up on Hessian ``H`` and constraints ``A`` (bounds +-1 until updated),
+    with :data:`SOLVER_SETTINGS`."""
+    import osqp  # osqp: imported only when an MPC runs
+    import scipy.sparse as sparse  # scipy: OSQP takes sparse matrices
+
+    n = H.shape[0]
+    s = osqp.OSQP()
+    s.setup(P=sparse.triu(sparse.csc_matrix(H), format="csc"), q=np.zeros(n),
+            A=sparse.csc_matrix(A), l=-np.ones(A.shape[0]), u=np.ones(A.shape[0]),
+            **SOLVER_SETTINGS)
+    return s
+
+
+def solved(result) -> bool:
+    """Whether an OSQP result is a solution (solved, or solved to the loose tolerance)."""
+    from osqp import SolverStatus  # osqp: the result came from it
+
+    ok = (SolverStatus.OSQP_SOLVED, SolverStatus.OSQP_SOLVED_INACCURATE)
+    return result.info.status_val in ok and bool(np.all(np.isfinite(result.x)))
 
 
 class MpcController(SwayController):
@@ -44,7 +150,8 @@ class MpcController(SwayController):
     law = "mpc"
 
     def __init__(self, design: ControlDesign, reference: Reference, mode: str = "both",
-                 engage: str = "after_move", block: int = 20, blocks: int = 40, replan: int = 5):
+                 engage: str = "after_move", block: int = HORIZON["block"],
+                 blocks: int = HORIZON["blocks"], replan: int = HORIZON["replan"]):
         super().__init__(design, reference, mode, engage)
         for name, v, lo, hi in (("block", block, 1, 1000), ("blocks", blocks, 2, 200),
                                 ("replan", replan, 1, 1000)):
@@ -60,52 +167,17 @@ class MpcController(SwayController):
         self._plan_status = np.zeros(self.N, int)
 
     def _matrices(self, p):
-        """Condensed prediction and cost of table point ``p`` (cached)."""
-        if p in self._condensed:
-            return self._condensed[p]
-        from scipy.linalg import solve_discrete_are  # scipy: its Riccati solver
-
-        d = self.design
-        m, b, N = d.n_states, self.block, self.blocks
-        Phi = d.Phi[p, :m, :m]
-        Gam = d.Gamma[p, :m]
-        Phib = np.linalg.matrix_power(Phi, b)
-        Gamb = sum(np.linalg.matrix_power(Phi, i) @ Gam for i in range(b))
-        Q = d.Q[p] * b
-        R = d.R * b
-        PN = solve_discrete_are(Phib, Gamb[:, None], Q, np.array([[R]]))
-        Sx = np.empty((N, m, m))
-        Su = np.zeros((N, m, N))
-        A = np.eye(m)
-        for j in range(N):
-            A = Phib @ A
-            Sx[j] = A
-            for i in range(j + 1):
-                Su[j, :, i] = np.linalg.matrix_power(Phib, j - i) @ Gamb
-        W = np.broadcast_to(Q, (N, m, m)).copy()
-        W[-1] = PN
-        H = np.einsum("jai,jab,jbk->ik", Su, W, Su) + R * np.eye(N)
-        G = np.einsum("jai,jab,jbc->ic", Su, W, Sx)
-        out = (0.5 * (H + H.T), G)
-        self._condensed[p] = out
-        return out
+        """Condensed programme of table point ``p`` (cached)."""
+        if p not in self._condensed:
+            self._condensed[p] = condensed(self.design, p, self.block, self.blocks)
+        return self._condensed[p]
 
     def _solver(self, lane, p):
         s = self._solvers[lane].get(p)
         if s is None:
-            import osqp  # osqp: imported only when an MPC runs
-            import scipy.sparse as sparse  # scipy: OSQP takes sparse matrices
-
             H, _ = self._matrices(p)
-            N = self.blocks
-            Acon = np.vstack([np.eye(N), np.tril(np.ones((N, N))) * self.block * self.design.dt])
-            s = osqp.OSQP()
-            s.setup(P=sparse.triu(sparse.csc_matrix(H), format="csc"), q=np.zeros(N),
-                    A=sparse.csc_matrix(Acon), l=-np.ones(2 * N), u=np.ones(2 * N),
-                    verbose=False, warm_starting=True, polishing=False, eps_abs=1e-7, eps_rel=1e-7,
-                    max_iter=4000)
+            s = new_solver(H, constraint_matrix(self.blocks, self.block, self.design.dt))
             self._solvers[lane][p] = s
-            self._solved = (osqp.SolverStatus.OSQP_SOLVED, osqp.SolverStatus.OSQP_SOLVED_INACCURATE)
         return s
 
     def _feedback(self, k, err, tab):
@@ -121,11 +193,10 @@ class MpcController(SwayController):
         a_ref = ((sp - prev) / dt).reshape(N, b).mean(axis=1)
         lo_a, hi_a = -d.drive.a_max - a_ref, d.drive.a_max - a_ref
         drift = np.cumsum(a_ref) * b * dt
-        p_idx = np.clip(np.round(np.interp(self.rope, d.ropes, np.arange(d.ropes.size))).astype(int),
-                        0, d.ropes.size - 1)
+        p_idx = table_point(d.ropes, self.rope)
         lqr = -np.einsum("ni,ni->n", tab["K"], err)
-        u0 = np.empty(self.N)
         status = np.zeros(self.N, int)
+        u0 = np.empty(self.N)
         for lane in range(self.N):
             p = int(p_idx[lane])
             _, G = self._matrices(p)
@@ -136,7 +207,7 @@ class MpcController(SwayController):
             lo = np.minimum(lo, hi)  # a set-point already beyond a limit: stay feasible
             s.update(q=G @ err[lane], l=lo, u=hi)
             res = s.solve(raise_error=False)
-            if res.info.status_val in self._solved and np.all(np.isfinite(res.x)):
+            if solved(res):
                 u0[lane] = res.x[0]
             else:
                 u0[lane] = np.clip(lqr[lane], lo_a[0], hi_a[0])

@@ -64,10 +64,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..constants import ROPE_SOURCES
+from ..constants import FEEDBACK_LAWS, ROPE_SOURCES
 from ..shapers.following import FollowingModes, FollowingStream
 from .feedback_design import ControlDesign, interpolation
 from .profile import Profile, follow_speed
+from .runtime_laws import RUNTIME_LAWS
 
 __all__ = ["RUNTIME_STATUS", "TARGET", "OPERATOR", "RUNWAY_SLACK", "RuntimeDesign", "Inputs", "RuntimeController",
            "hoist_margins"]
@@ -78,7 +79,7 @@ RUNTIME_STATUS = {"ok": 0, "sway_lost": 1, "trolley_invalid": 2, "rope_invalid":
                   "target_rejected": 128, "hoist_rejected": 256, "stopping": 512,
                   "limits_changed": 1024, "limits_rejected": 2048, "limited": 4096,
                   "arrived": 8192, "fault_stop": 16384, "engaged": 32768,
-                  "acting": 65536}
+                  "acting": 65536, "mpc_fallback": 16}
 #: Trolley modes.
 TARGET, OPERATOR = 0, 1
 #: How far past a runway end the guard lets a braking trolley come to rest, m: rounding,
@@ -137,6 +138,8 @@ class RuntimeDesign:
         ``v_max`` and ``a_max``, in (0, 1]. The stops and the runway guard brake at the
         acceleration in force, so ``a_floor`` bounds every stopping distance:
         ``v_max^2 / (2 a_floor)`` plus one sample's travel.
+    law : {"lqr", "mpc"}
+        The feedback law (:data:`~antisway.control.runtime_laws.RUNTIME_LAWS`).
     """
 
     design: ControlDesign
@@ -160,10 +163,12 @@ class RuntimeDesign:
     act_below: float = 0.02
     v_floor_fraction: float = 0.01
     a_floor_fraction: float = 0.25
+    law: str = "lqr"
 
     def __post_init__(self):
         for name, choices in (("rope_source", ROPE_SOURCES),
-                              ("feedback", ("sensor", "always", "never"))):
+                              ("feedback", ("sensor", "always", "never")),
+                              ("law", FEEDBACK_LAWS)):
             if getattr(self, name) not in choices:
                 raise ValueError(f"{name} must be one of {', '.join(choices)} "
                                  f"(got {getattr(self, name)!r})")
@@ -356,6 +361,7 @@ class RuntimeController:
         self.check_frozen_sway = (sway is not None and rd.frozen_frames > 0
                                   and sway.noise > sway.quantum)
         self.act = rd.feedback == "always" or (rd.feedback == "sensor" and sway is not None)
+        self.law = RUNTIME_LAWS[rd.law](d)
         self.k = 0
         # the trolley's reference
         self.origin = trolley
@@ -654,8 +660,11 @@ class RuntimeController:
             err[d.x_index] -= self.X - self.aim
             acting = swing > rd.act_above or (self.was_acting and swing > rd.act_below)
         if acting:
-            alpha_fb = -float(tab["K"] @ err)
-            r_req = self.r + alpha_fb * self.dt
+            rate, fallback = self.law.rate(self.k, not self.was_acting, err, tab, rope, self.r,
+                                           self.v_max, self.a_max)
+            r_req = self.r + rate * self.dt
+            if fallback:
+                status |= RUNTIME_STATUS["mpc_fallback"]
         return status, r_req, engaged, acting, swing, tab
 
     def _advance_stage(self, r_new, limited, stop, acting, engaged, swing, tab):

@@ -1,0 +1,126 @@
+"""The feedback laws of the runtime controller: the scheduled LQR and the constrained MPC.
+
+A law turns the regulated error (the observer's estimate less the equilibrium under the
+estimated force, the trolley against where the feedforward rests) into the set-point's
+ramp rate, m/s^2, within the limits in force. The same arithmetic is generated as C by
+:mod:`antisway.export.c_runtime` (the MPC through OSQP's own code generation). A new law
+is one class here and one line in :data:`RUNTIME_LAWS`.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .feedback_design import ControlDesign
+from .mpc import HORIZON, SOLVER_SETTINGS, condensed, constraint_matrix, new_solver, solved, table_point
+
+__all__ = ["RUNTIME_LAWS", "LqrLaw", "MpcLaw", "mpc_bounds"]
+
+
+class LqrLaw:
+    """``alpha = -K(rope) e``, the gains interpolated over rope length.
+
+    Parameters
+    ----------
+    design : ControlDesign
+    """
+
+    name = "lqr"
+
+    def __init__(self, design: ControlDesign):
+        self.design = design
+
+    def rate(self, k: int, starting: bool, err, tab, rope: float, r: float, v_max: float,
+             a_max: float):
+        """The ramp rate this sample.
+
+        Parameters
+        ----------
+        k : int
+            Sample.
+        starting : bool
+            The regulator starts to act this sample.
+        err : ndarray, shape (m,)
+            Regulated error.
+        tab : dict
+            The design's tables at ``rope`` (``K`` among them).
+        rope : float
+            m.
+        r : float
+            The set-point now, m/s.
+        v_max, a_max : float
+            Limits in force, m/s and m/s^2.
+
+        Returns
+        -------
+        rate : float
+            m/s^2 (the limiter that follows holds the limits again).
+        fallback : bool
+            The law fell back to another (the MPC to the LQR).
+        """
+        return -float(tab["K"] @ err), False
+
+
+def mpc_bounds(r: float, v_max: float, a_max: float, blocks: int):
+    """The programme's bounds: each block's ramp rate within ``a_max``, and the set-point
+    at each block's end within ``v_max`` (a set-point already beyond it: kept feasible).
+
+    Returns
+    -------
+    lo, hi : ndarray, shape (2 blocks,)
+    """
+    lo = np.concatenate([np.full(blocks, -a_max), np.full(blocks, -v_max - r)])
+    hi = np.concatenate([np.full(blocks, a_max), np.full(blocks, v_max - r)])
+    return np.minimum(lo, hi), hi
+
+
+class MpcLaw(LqrLaw):
+    """The MPC of :mod:`antisway.control.mpc` at rest (no feedforward left to follow): the
+    programme of the table point nearest the rope, solved when the regulator starts and
+    every ``replan`` samples after, its first block's ramp rate held in between. A
+    programme that is not solved falls back to the LQR, clipped to ``a_max``.
+
+    Parameters
+    ----------
+    design : ControlDesign
+    """
+
+    name = "mpc"
+
+    def __init__(self, design: ControlDesign):
+        super().__init__(design)
+        self.block, self.blocks, self.replan = (HORIZON[k] for k in ("block", "blocks", "replan"))
+        self.programmes = [condensed(design, p, self.block, self.blocks)
+                           for p in range(design.ropes.size)]
+        self.constraints = constraint_matrix(self.blocks, self.block, design.dt)
+        self._solvers = {}
+        self.k0 = 0
+        self.held = (0.0, False)
+
+    def solver(self, p: int):
+        """OSQP's solver of table point ``p`` (set up when first used)."""
+        if p not in self._solvers:
+            self._solvers[p] = new_solver(self.programmes[p][0], self.constraints)
+        return self._solvers[p]
+
+    def rate(self, k, starting, err, tab, rope, r, v_max, a_max):
+        if starting:
+            self.k0 = k
+        if (k - self.k0) % self.replan:
+            return self.held
+        p = int(table_point(self.design.ropes, rope)[0])
+        s = self.solver(p)
+        lo, hi = mpc_bounds(r, v_max, a_max, self.blocks)
+        s.update(q=self.programmes[p][1] @ err, l=lo, u=hi)
+        # each solve from the same step size, so that it depends on its programme alone
+        s.update_settings(rho=SOLVER_SETTINGS["rho"])
+        res = s.solve(raise_error=False)
+        if solved(res):
+            self.held = (float(res.x[0]), False)
+        else:
+            lqr = -float(tab["K"] @ err)
+            self.held = (min(max(lqr, -a_max), a_max), True)
+        return self.held
+
+
+#: The laws by the name ``[control] controller`` gives.
+RUNTIME_LAWS = {"lqr": LqrLaw, "mpc": MpcLaw}
