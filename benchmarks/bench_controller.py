@@ -9,7 +9,9 @@ the median, p99.9 and max against the 10 ms sample. The shift's own record is pr
 too: arrivals, the load after each stop, and the time against the rigid-body move and
 the planned move of each distance.
 
-First, the hoisting scenarios of the runtime controller's issue through the same C: a
+First each feedback law at rest through gusts of 1-4 kN (the LQR's rate, clipped at a_max,
+swings up from 2.5 kN; the MPC keeps the limits inside its programme). Then the hoisting
+scenarios of the runtime controller's issue through the same C: a
 12 m move while the rope goes 18 -> 4 m and 4 -> 18 m, at the file's hoist limits and at
 the issue's (18 -> 4 m in 14.5 s), with and without the sway sensor: the end error, when
 the trolley is within 1 mm for good, and the swing left against the unshaped trapezoid's
@@ -26,10 +28,11 @@ from pathlib import Path
 
 import numpy as np
 
-from antisway.export.compiled import C_FLAGS, build_c_controller, compiler, pack_inputs
+from antisway.export.compiled import build_c_controller, compile_controller, compiler, pack_inputs
 from antisway.cranefile.reader import parse
-from antisway.control.from_file import runtime_design_of
-from antisway.control.runtime import hoist_margins
+from antisway.control.from_file import gust_wind, runtime_design_of
+from antisway.control.mpc import HORIZON
+from antisway.control.runtime import RUNTIME_STATUS, RuntimeController, hoist_margins
 from antisway.control.runtime_simulation import run_runtime
 from antisway.control.shift import run_shift
 from antisway.motion import HoistMove, TrapezoidalMove, as_command
@@ -49,12 +52,13 @@ int main(int argc, char **argv)
     FILE *f = fopen(argv[1], "rb"), *g;
     long n, i, r;
     antisway_ctl_in *in;
-    double *ns;
+    double *ns, *st;
     static antisway_ctl c;
     antisway_ctl_out out;
     (void)argc;
     fseek(f, 0, SEEK_END); n = ftell(f) / (long)sizeof(antisway_ctl_in); fseek(f, 0, SEEK_SET);
     in = malloc((size_t)n * sizeof *in); ns = malloc((size_t)(n * REPEATS) * sizeof *ns);
+    st = malloc((size_t)n * sizeof *st);
     if (fread(in, sizeof *in, (size_t)n, f) != (size_t)n) return 1;
     fclose(f);
     for (r = 0; r < REPEATS; r++) {  /* the same shift again: each sample's time per run */
@@ -65,10 +69,12 @@ int main(int argc, char **argv)
             antisway_ctl_step(&c, &in[i], &out);
             clock_gettime(CLOCK_MONOTONIC, &b);
             ns[r * n + i] = (double)(b.tv_sec - a.tv_sec) * 1e9 + (double)(b.tv_nsec - a.tv_nsec);
+            st[i] = (double)out.status;
         }
     }
     g = fopen(argv[2], "wb");
     fwrite(ns, sizeof *ns, (size_t)(n * REPEATS), g);
+    fwrite(st, sizeof *st, (size_t)n, g);
     fclose(g);
     return 0;
 }
@@ -116,6 +122,23 @@ def scenarios(cf, tmp):
                       f"{100 * left / plain:.2f} %)")
 
 
+def laws_at_a_gust(cf):
+    """Each feedback law of the drive's controller (Python) at rest through a 3 s gust on the
+    load: how large a swing it leaves."""
+    print("a gust at rest (rising 2 s, gone 3 s later), rope 11 m: peak load offset, and the "
+          "largest over the last 10 s of 80 s")
+    for law in ("lqr", "mpc"):
+        rd = runtime_design_of(cf, law=law)
+        cells = []
+        for force in (1000.0, 2000.0, 2500.0, 3000.0, 4000.0):
+            run = run_runtime(cf.crane(11.0), RuntimeController(rd, 5.0, 11.0), rd, 8000,
+                              lambda k, t, s: {"target": 5.0, "hoist_target": 11.0},
+                              wind=gust_wind(force, 2.0, 2.0, 3.0), start=5.0, seed=2)
+            cells.append(f"{force / 1000:g} kN {np.abs(run.load_offset).max():.2f} / "
+                         f"{np.abs(run.load_offset[-1000:]).max():.3f} m")
+        print(f"  {law.upper()}: " + "; ".join(cells))
+
+
 def main():
     if compiler() is None:
         print("no C compiler on PATH")
@@ -124,6 +147,7 @@ def main():
     rd = runtime_design_of(cf)
     dt = rd.dt
     start = (0.0, 11.0)
+    laws_at_a_gust(cf)
     with tempfile.TemporaryDirectory() as tmp:
         scenarios(cf, tmp)
         make = build_c_controller(cf, rd, tmp)
@@ -135,12 +159,12 @@ def main():
         (Path(tmp) / "harness.c").write_text(HARNESS)
         exe = Path(tmp) / "harness"
         # _POSIX_C_SOURCE for clock_gettime under -std=c99; the controller's own flags
-        subprocess.run([compiler(), *C_FLAGS, "-D_POSIX_C_SOURCE=199309L", "-o", str(exe),
-                        str(Path(tmp) / "harness.c"), str(Path(tmp) / "antisway_control.c"),
-                        str(Path(tmp) / "antisway_shaper.c"), "-lm"], check=True)
+        compile_controller(compiler(), tmp, exe, [Path(tmp) / "harness.c"],
+                           flags=["-D_POSIX_C_SOURCE=199309L"])
         subprocess.run([str(exe), str(Path(tmp) / "inputs.bin"), str(Path(tmp) / "ns.bin"),
                         repr(start[0]), repr(start[1])], check=True)
-        ns = np.frombuffer((Path(tmp) / "ns.bin").read_bytes(), dtype=np.float64)
+        got = np.frombuffer((Path(tmp) / "ns.bin").read_bytes(), dtype=np.float64)
+    ns, status = got[:5 * len(inputs)], got[5 * len(inputs):].astype(np.int64)
     runs = ns.reshape(5, -1) / 1e3  # us, (repeats, samples)
     us = runs[0]
     own = runs.min(axis=0)  # what each sample costs itself, the machine's interruptions left out
@@ -153,6 +177,24 @@ def main():
           f"p99.9 {np.percentile(own, 99.9):.2f} us, max {own.max():.2f} us "
           f"= {own.max() / limit_us:.4f} of the sample; the one-pass max over all 5 passes "
           f"{runs.max():.0f} us")
+    acting = (status & RUNTIME_STATUS["acting"]) != 0
+    if rd.law == "mpc":
+        # the samples that solve a programme: the regulator's first and every replan-th after
+        start_k = np.flatnonzero(acting & ~np.concatenate([[False], acting[:-1]]))
+        solving = np.zeros(acting.size, bool)
+        for k0 in start_k:
+            k1 = k0 + np.argmax(~acting[k0:]) if (~acting[k0:]).any() else acting.size
+            solving[k0:k1:HORIZON["replan"]] = True
+        solve_us = own[solving]
+        fallback = int(((status & RUNTIME_STATUS["mpc_fallback"]) != 0).sum())
+        if solve_us.size:
+            print(f"MPC in C (OSQP's generated solver, {rd.design.ropes.size} programmes): "
+                  f"{solve_us.size} samples solved one; their time median {np.median(solve_us):.0f} us, "
+                  f"max {solve_us.max():.0f} us = {solve_us.max() / limit_us:.3f} of the sample "
+                  f"(target 1 ms: {'met' if solve_us.max() <= 1000 else 'missed'}); "
+                  f"fallbacks to the LQR {fallback}")
+        else:
+            print("MPC in C: the regulator never acted in this shift")
     ok = np.abs(res.arrival_error) <= 1e-3
     print(f"arrivals within 1 mm: {int(ok.sum())} / {CYCLES} (worst {np.nanmax(np.abs(res.arrival_error)) * 1e3:.3f} mm)")
     settled = np.isfinite(res.settle_time)

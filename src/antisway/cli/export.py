@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from ..cranefile.reader import load
 from ..control.from_file import runtime_design_of
+from ..export.c_mpc import OSQP_DIR
 from ..export.c_runtime import export_control
 from ..export.c_shaper import export_c
 from ..files import transactional_dir
@@ -22,17 +23,26 @@ def cmd_export(args) -> int:
           f"tabulated at {facts['table_points']} rope lengths; {facts['history']} samples of "
           f"command history)")
     if rd is not None:
-        print(f"runtime controller: {rd.design.ropes.size}-point feedback table over "
-              f"{rd.rope_range[0]:g}-{rd.rope_range[1]:g} m, runway {rd.runway[0]:g}-{rd.runway[1]:g} m, "
-              f"{'sway sensor' if rd.design.sensors.sway is not None else 'encoders only'}; "
-              f"while the hoist moves, the trolley's profile keeps to 1/{rd.speed_factor:.3f} of "
-              f"v_max and 1/{rd.accel_factor:.3f} of a_max (room for the rope-following shaper)")
+        law = {"lqr": "the scheduled LQR", "mpc": "the MPC (OSQP's generated solver, one "
+               f"programme per table point, in {OSQP_DIR}/)"}[rd.law]
+        acts = "never acts" if rd.feedback == "never" else (
+            "acts at rest on the sway sensor's frames" if rd.design.sensors.sway is not None
+            else "has no sway sensor to act on")
+        print(f"runtime controller: feedforward the {cf.shaper} shaper on a rigid-body profile, "
+              f"following the rope; feedback {law}, which {acts}; {rd.design.ropes.size}-point "
+              f"feedback table over {rd.rope_range[0]:g}-{rd.rope_range[1]:g} m, runway "
+              f"{rd.runway[0]:g}-{rd.runway[1]:g} m; while the hoist moves, the trolley's "
+              f"profile keeps to 1/{rd.speed_factor:.3f} of v_max and 1/{rd.accel_factor:.3f} "
+              "of a_max (room for the rope-following shaper)")
+        if rd.law == "mpc":
+            print(f"build: cc -std=c99 -O2 -I{OSQP_DIR}/inc/public -I{OSQP_DIR}/inc/private "
+                  f"-I{OSQP_DIR} antisway_*.c {OSQP_DIR}/src/*.c {OSQP_DIR}/*_workspace.c -lm")
     return 0
 
 
 def register(sub):
     p = sub.add_parser("export", help="generate controller code for a crane file")
-    p.add_argument("language", choices=["c"], help="target language (c: dependency-free C99)")
+    p.add_argument("language", choices=["c"], help="target language (c: C99 with no dependency; the MPC brings OSQP's generated solver along)")
     p.add_argument("config", metavar="CONFIG.toml")
     p.add_argument("--out", metavar="DIR", required=True, help="output directory")
     p.add_argument("--force", action="store_true", help="replace a non-empty output directory")

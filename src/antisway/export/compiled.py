@@ -13,10 +13,12 @@ import subprocess
 from pathlib import Path
 
 from ..control.runtime import Inputs, RuntimeDesign
-from .c_shaper import export_c
+from .c_mpc import osqp_includes, osqp_sources
 from .c_runtime import export_control
+from .c_shaper import export_c
 
-__all__ = ["C_FLAGS", "CController", "build_c_controller", "compiler", "pack_inputs"]
+__all__ = ["C_FLAGS", "CController", "build_c_controller", "compile_controller", "compiler",
+           "pack_inputs"]
 
 #: Flags antisway's own generated C must compile under.
 C_FLAGS = ("-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-O2", "-ffp-contract=off")
@@ -97,6 +99,53 @@ class CController:
         return self._out.trolley_setpoint, self._out.hoist_setpoint, int(self._out.status)
 
 
+def _compile(cmd):
+    res = subprocess.run(cmd, capture_output=True, text=True)
+    if res.returncode != 0:
+        raise RuntimeError(f"the generated C does not compile:\n{res.stderr}")
+
+
+def compile_controller(cc: str, out_dir, output, extra_sources=(), *, shared: bool = False,
+                       flags=()) -> None:
+    """Compile an export's controller (with ``extra_sources``, a harness or a shim) into
+    ``output``: antisway's files under :data:`C_FLAGS`, OSQP's generated solver (when the
+    export has the MPC) as it comes.
+
+    Parameters
+    ----------
+    cc : str
+        The compiler.
+    out_dir : str or Path
+        The export (:func:`~antisway.export.c_shaper.export_c` and
+        :func:`~antisway.export.c_runtime.export_control` written there).
+    output : str or Path
+        The program or shared library to write.
+    extra_sources : sequence of path
+        More of our own sources (held to :data:`C_FLAGS` too).
+    shared : bool
+        A shared library (position-independent code) instead of a program.
+    flags : sequence of str
+        More flags for our own files (a feature macro).
+
+    Raises
+    ------
+    RuntimeError
+        The code does not compile (the compiler's message).
+    """
+    out = Path(out_dir)
+    pic = ["-fPIC"] if shared else []
+    ours = [out / "antisway_shaper.c", out / "antisway_control.c", *map(Path, extra_sources)]
+    objects = []
+    if (out / "antisway_mpc.c").exists():
+        ours.append(out / "antisway_mpc.c")
+        for src in osqp_sources(out):
+            obj = Path(src).with_suffix(".o")
+            _compile([cc, "-O2", *pic, *osqp_includes(out), "-c", src, "-o", str(obj)])
+            objects.append(str(obj))
+    _compile([cc, *C_FLAGS, *flags, *pic, *(["-shared"] if shared else []), *osqp_includes(out),
+              "-o", str(output), *map(str, ours), *objects, "-lm"])
+
+
 def build_c_controller(cf, rd: RuntimeDesign, work_dir):
     """Generate, compile and load the C controller of ``cf`` with design ``rd``.
 
@@ -125,11 +174,7 @@ def build_c_controller(cf, rd: RuntimeDesign, work_dir):
     export_control(rd, out, cf.name or "a crane")
     (out / "sizeof.c").write_text(_SIZE)
     lib = out / "libantisway_control.so"
-    cmd = [cc, *C_FLAGS, "-fPIC", "-shared", "-o", str(lib), str(out / "antisway_shaper.c"),
-           str(out / "antisway_control.c"), str(out / "sizeof.c"), "-lm"]
-    res = subprocess.run(cmd, capture_output=True, text=True)
-    if res.returncode != 0:
-        raise RuntimeError(f"the generated C does not compile:\n{res.stderr}")
+    compile_controller(cc, out, lib, [out / "sizeof.c"], shared=True)
     handle = ctypes.CDLL(str(lib))
     handle.antisway_ctl_sizeof.restype = ctypes.c_ulong
     handle.antisway_ctl_init.restype = ctypes.c_int

@@ -1,0 +1,161 @@
+"""The runtime controller's feedback laws: the MPC in Python and as OSQP's generated C,
+its fallback, and the crane file's choices the drive's controller honours or refuses."""
+import dataclasses
+import subprocess
+import shutil
+import tempfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from antisway.cli import main
+from antisway.constants import FEEDBACK_LAWS
+from antisway.control.from_file import gust_wind, runtime_design_of
+from antisway.control.runtime import RuntimeController
+from antisway.control.runtime_laws import RUNTIME_LAWS, MpcLaw
+from antisway.control.runtime_simulation import run_runtime
+from antisway.cranefile.reader import parse
+from antisway.export.c_runtime import LAW_C
+from antisway.export.compiled import build_c_controller
+from gantry import EXAMPLE, HAS_CC, cf, has, needs_cc  # noqa: F401 (fixtures)
+
+DT = 0.01
+
+
+def _commands(k, t, s):
+    """At rest on 5 m through a gust, then 12 m while hoisting 11 -> 6 m."""
+    return {"target": 5.0 if t < 30 else 12.0, "hoist_target": 11.0 if t < 40 else 6.0}
+
+
+@pytest.fixture(scope="module")
+def mpc_design(cf):
+    return runtime_design_of(cf, law="mpc")
+
+
+@pytest.fixture(scope="module")
+def mpc_c(cf, mpc_design):
+    if not HAS_CC:
+        pytest.skip("no C compiler")
+    tmp = Path(tempfile.mkdtemp())
+    return build_c_controller(cf, mpc_design, tmp), tmp
+
+
+def test_every_law_of_the_file_has_python_and_c():
+    assert set(RUNTIME_LAWS) == set(LAW_C) == set(FEEDBACK_LAWS)
+
+
+@needs_cc
+def test_the_mpc_in_c_agrees_with_python_while_it_acts(cf, mpc_design, mpc_c):
+    make, _ = mpc_c
+    run = run_runtime(cf.crane(11.0), make(5.0, 11.0), mpc_design, 9000, _commands,
+                      wind=gust_wind(3000.0, 2.0, 2.0, 3.0), start=5.0, seed=2)
+    py = RuntimeController(mpc_design, 5.0, 11.0)
+    out = np.array([py.step(inp) for inp in run.inputs])
+    acting = has(run.status, "acting")
+    assert acting.sum() > 500  # the MPC ran: a programme every 5 samples of these
+    assert not has(run.status, "mpc_fallback").any()
+    assert np.array_equal(out[:, 2].astype(int), run.status)
+    # OSQP stops at eps 1e-7 on the programme's residuals; the same iterates in Python and C
+    # agree far closer than that
+    assert np.max(np.abs(out[:, 0] - run.command)) <= 1e-7
+    c = np.concatenate([[0.0], run.command])
+    assert np.all(np.abs(c) <= cf.v_max + 1e-12) and np.all(np.abs(np.diff(c)) <= cf.a_max * DT + 1e-12)
+    # the gust damped and the move ended on target
+    assert np.abs(run.load_offset[-500:]).max() < 0.05 and abs(run.trolley[-1] - 12.0) < 1e-3
+
+
+def _allocators(objects) -> set:
+    """The allocation functions compiled objects call (their undefined symbols)."""
+    undefined = set()
+    for o in objects:
+        undefined |= set(subprocess.run([shutil.which("nm"), "-u", str(o)], capture_output=True,
+                                        text=True, check=True).stdout.split())
+    return undefined & {"malloc", "calloc", "realloc", "free"}
+
+
+@needs_cc
+@pytest.mark.skipif(shutil.which("nm") is None, reason="no nm")
+def test_the_mpcs_generated_solver_allocates_nothing(mpc_c, tmp_path):
+    # OSQP's sources hold allocating code for its non-embedded build; what the embedded
+    # build compiles references no allocator at all
+    _, out = mpc_c
+    objects = sorted(out.glob("osqp/**/*.o"))
+    assert any("workspace" in o.name for o in objects) and any("osqp_api" in o.name for o in objects)
+    assert _allocators(objects) == set()
+    planted = tmp_path / "planted.c"  # the check sees an allocation when there is one
+    planted.write_text("#include <stdlib.h>\nvoid *f(void) { return malloc(8); }\n")
+    subprocess.run([shutil.which("cc") or "gcc", "-c", str(planted), "-o", str(tmp_path / "p.o")],
+                   check=True)
+    assert _allocators([tmp_path / "p.o"]) == {"malloc"}
+
+
+def test_the_mpc_damps_a_gust_that_saturates_the_drive(cf, mpc_design):
+    # 4 kN on the 2.3 t load for 3 s: the regulator's rate is held at a_max for seconds
+    # (the LQR, clipped so, swings up from 2.5 kN on this crane: bench_controller.py)
+    run = run_runtime(cf.crane(11.0), RuntimeController(mpc_design, 5.0, 11.0), mpc_design, 6000,
+                      lambda k, t, s: {"target": 5.0, "hoist_target": 11.0},
+                      wind=gust_wind(4000.0, 2.0, 2.0, 3.0), start=5.0, seed=2)
+    c = np.concatenate([[0.0], run.command])
+    assert np.abs(np.diff(c)).max() >= 0.99 * 0.4 * DT  # the limit was reached
+    assert np.abs(run.load_offset[-1000:]).max() < 0.05 and abs(run.trolley[-1] - 5.0) < 1e-3
+
+
+def test_an_unsolved_programme_falls_back_to_the_clipped_lqr(mpc_design):
+    d = mpc_design.design
+    law = MpcLaw(d)
+    p = 3
+    law.solver(p).update_settings(max_iter=1)  # a programme that cannot converge
+    tab = d.at(np.array([d.ropes[p]]))
+    tab = {k: v[0] for k, v in tab.items()}
+    err = np.zeros(d.n_states)
+    err[0] = 0.05
+    rate, fallback = law.rate(0, True, err, tab, float(d.ropes[p]), 0.0, 1.0, 0.4)
+    lqr = -float(d.K[p] @ err)
+    assert fallback and rate == pytest.approx(np.clip(lqr, -0.4, 0.4), abs=1e-12)
+    # solved, it keeps within the limits of its programme
+    law.solver(p).update_settings(max_iter=4000)
+    rate, fallback = law.rate(5, False, err, tab, float(d.ropes[p]), 0.0, 1.0, 0.05)
+    assert not fallback and abs(rate) <= 0.05 * (1 + 1e-6)
+
+
+def test_feedforward_alone_never_acts(cf):
+    text = EXAMPLE.read_text().replace('mode = "both"', 'mode = "feedforward"')
+    rd = runtime_design_of(parse(text))
+    assert rd.feedback == "never"
+    run = run_runtime(cf.crane(11.0), RuntimeController(rd, 5.0, 11.0), rd, 3000,
+                      lambda k, t, s: {"target": 5.0, "hoist_target": 11.0},
+                      wind=gust_wind(3000.0, 2.0, 2.0, 3.0), start=5.0)
+    assert not has(run.status, "acting").any() and np.abs(run.load_offset[-300:]).max() > 0.1
+
+
+@pytest.mark.parametrize("old, new, key", [
+    ('feedforward = "shaper"', 'feedforward = "plan"', "[control] feedforward"),
+    ('mode = "both"', 'mode = "feedback"', "[control] mode"),
+])
+def test_the_export_refuses_what_the_drive_cannot_run_in_one_line(tmp_path, capsys, old, new, key):
+    text = EXAMPLE.read_text()
+    assert old in text
+    f = tmp_path / "c.toml"
+    f.write_text(text.replace(old, new))
+    assert main(["export", "c", str(f), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert key in err and len(err.splitlines()) == 1
+    assert not (tmp_path / "out").exists()  # nothing half-written
+
+
+def test_a_default_feedforward_is_the_shaper_and_the_export_says_so(tmp_path, capsys):
+    text = EXAMPLE.read_text().replace('feedforward = "shaper"', "")
+    f = tmp_path / "c.toml"
+    f.write_text(text)
+    assert main(["export", "c", str(f), "--out", str(tmp_path / "out")]) == 0
+    out = capsys.readouterr().out
+    assert "feedforward the zvd shaper" in out and "MPC" in out
+
+
+def test_the_law_is_the_files(cf):
+    assert runtime_design_of(cf).law == "mpc"  # the example asks for the MPC
+    lqr = parse(EXAMPLE.read_text().replace('controller = "mpc"', 'controller = "lqr"'))
+    assert runtime_design_of(lqr).law == "lqr"
+    with pytest.raises(ValueError, match="law must be one of"):
+        dataclasses.replace(runtime_design_of(lqr), law="pid")
