@@ -6,7 +6,10 @@ change to an absurd ``a_max`` mid-move, a plausible one near an end, the joystic
 invariants are checked on the simulated trolley, not on the controller's own reference:
 it never passes a runway end by more than 1 mm, every set-point stays within the drive's
 limits, ``stop = 2`` brings it to rest within the design's stated stopping distance, and
-C agrees with Python.
+C agrees with Python. The guard is the controller's last stage, whatever the feedback law;
+these runs use the LQR, whose Python and C are the same arithmetic to the last bit, so
+that their status words can be compared sample by sample (the MPC's solver agrees to its
+tolerance, and a status decided on a knife's edge may then differ).
 """
 import math
 import tempfile
@@ -19,10 +22,16 @@ from hypothesis import strategies as st
 from antisway.export.compiled import build_c_controller
 from antisway.control.runtime import OPERATOR, RuntimeController
 from antisway.control.runtime_simulation import run_runtime
-from gantry import HAS_CC, cf, has, rd  # noqa: F401 (fixtures)
+from antisway.control.from_file import runtime_design_of
+from gantry import HAS_CC, cf, has  # noqa: F401 (fixtures)
 
 DT = 0.01
 PAST_END = 1e-3  # m: the most the trolley may pass a runway end
+
+
+@pytest.fixture(scope="module")
+def rd(cf):
+    return runtime_design_of(cf, law="lqr")
 
 
 @pytest.fixture(scope="module")

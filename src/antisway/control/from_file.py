@@ -246,10 +246,12 @@ def run(sc: Scenario, seed: int = 0, progress=None):
 
 
 def runtime_design_of(cf, sensor: str | None = None, rope_source: str | None = None,
-                      design=None) -> RuntimeDesign:
-    """The runtime controller's design for a crane file: the feedback tables of
-    ``[control]``, the rope-following shaper of ``[design]``, the runway of ``[control]``
-    (default ``[0, travel]``) and the hoist limits of ``[drive]``.
+                      design=None, law: str | None = None) -> RuntimeDesign:
+    """The runtime controller's design for a crane file: the feedback tables and law of
+    ``[control]`` (``mode = "feedforward"``: the regulator never acts), the rope-following
+    shaper of ``[design]``, the runway of ``[control]`` (default ``[0, travel]``) and the
+    hoist limits of ``[drive]``. A ``[control]`` choice the drive's controller cannot run
+    (``feedforward = "plan"``, ``mode = "feedback"``) is refused (ValueError naming the key).
 
     Parameters
     ----------
@@ -260,8 +262,11 @@ def runtime_design_of(cf, sensor: str | None = None, rope_source: str | None = N
         Default ``[control] rope_source``, else ``"planned"``.
     design : ControlDesign, optional
         Reuse the feedback tables (the same sensors).
+    law : {"lqr", "mpc"}, optional
+        The feedback law (default ``[control] controller``).
     """
     ctl = cf.control or ControlSection()
+    _refuse_what_the_drive_cannot_run(ctl)
     sensors = sensors_of(cf, sensor)
     if design is None:
         design = design_feedback(cf.crane, (cf.rope_min, cf.rope_max), drive_of(cf), sensors,
@@ -276,4 +281,19 @@ def runtime_design_of(cf, sensor: str | None = None, rope_source: str | None = N
     sway = sensors.sway
     sway_max = 0.5 * cf.rope_max if sway is None or sway.kind == "offset" else 0.6
     return RuntimeDesign(design, modes, runway, (cf.rope_min, cf.rope_max), hv, ha, fv, fa,
-                         rope_source or ctl.rope_source, sway_max=sway_max)
+                         rope_source or ctl.rope_source, sway_max=sway_max,
+                         law=law or ctl.controller,
+                         feedback="never" if ctl.mode == "feedforward" else "sensor")
+
+
+def _refuse_what_the_drive_cannot_run(ctl: ControlSection) -> None:
+    """The choices of ``[control]`` the runtime controller has no way to honour, refused in
+    one line naming the key (a default that the file does not state is not a choice: the
+    drive's feedforward is then the file's shaper, and its export says so)."""
+    if ctl.feedforward == "plan" and "feedforward" in ctl.stated:
+        raise ValueError("[control] feedforward = 'plan' is not on the drive's controller, which "
+                         "shapes a rigid-body profile with the [design] shaper: set feedforward = "
+                         "'shaper' to build it (antisway control simulates either)")
+    if ctl.mode == "feedback":
+        raise ValueError("[control] mode = 'feedback' is not on the drive's controller, which "
+                         "always moves by its feedforward: set mode = 'both' or 'feedforward'")

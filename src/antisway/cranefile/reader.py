@@ -581,7 +581,8 @@ def parse(text: str) -> CraneFile:
     sensor = _choices_and_numbers("sensor", data.get("sensor"), _SENSOR_RANGES, _SENSOR_CHOICES)
     sensor = None if sensor is None else SensorSection(**dict(sensor))
     control = _choices_and_numbers("control", data.get("control"), _CONTROL_RANGES, _CONTROL_CHOICES)
-    control = None if control is None else ControlSection(**dict(control))
+    control = None if control is None else ControlSection(**dict(control),
+                                                          stated=frozenset(dict(control)))
     if sensor is not None and sensor.period is not None:
         frames = sensor.period / dt
         if abs(frames - round(frames)) > 1e-6 * max(frames, 1.0) or round(frames) < 1:

@@ -95,6 +95,8 @@ class ControlSection:
         Rope lengths the feedback is tabulated at over the hoisting range.
     runway_min, runway_max : float, optional
         Where the trolley may go, m (None: from 0 to the reference move's end).
+    stated : frozenset of str
+        The keys the file gave (the others are defaults).
     """
 
     mode: str = "both"
@@ -111,6 +113,7 @@ class ControlSection:
     table_points: int = TABLE_POINTS
     runway_min: float | None = None  # m
     runway_max: float | None = None  # m
+    stated: frozenset = frozenset()
 
     def weights(self) -> dict:
         """The regulator's and observer's weights the file gives."""

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import html
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -125,6 +125,9 @@ def run_control_study(out, quiet: bool = False, quick: bool = False) -> dict:
     out = Path(out)
     example = Path(__file__).resolve().parents[3] / "examples" / "gantry-hoisting.toml"
     cf = load(example) if example.is_file() else parse(GANTRY)
+    # the study's feedforward is the planned move (to 0.2 deg: the load need only come inside
+    # +-50 mm, the feedback damps the rest), whatever the example's drive runs
+    cf = replace(cf, control=replace(cf.control, feedforward="plan", plan_tolerance_deg=0.2))
     nominal = cf.crane()
     plan = feedforward_of(cf, nominal, cf.travel)
     end = plan.end_time
