@@ -101,6 +101,26 @@ def test_the_mpc_damps_a_gust_that_saturates_the_drive(cf, mpc_design):
     assert np.abs(run.load_offset[-1000:]).max() < 0.05 and abs(run.trolley[-1] - 5.0) < 1e-3
 
 
+@pytest.mark.parametrize("lag, rope, payload", [(0.0, 1.1, 1.1), (0.0, 0.9, 0.9),
+                                                (0.4, 1.1, 0.9), (0.4, 1.1, 1.1)])
+def test_the_shipped_law_holds_on_a_drive_and_crane_it_does_not_know(cf, mpc_design, lag, rope,
+                                                                     payload):
+    # declared lag 0.2 s; the true one 0 or twice that, on the box's corners of rope and
+    # payload: a 3 kN gust at rest, then a 12 m move, on the nonlinear chain
+    from antisway.control.drive import Drive
+
+    plant = cf.crane(11.0).scaled(rope, payload)
+    run = run_runtime(plant, RuntimeController(mpc_design, 5.0, 11.0), mpc_design, 8000,
+                      lambda k, t, s: {"target": 5.0 if t < 30 else 17.0, "hoist_target": 11.0},
+                      wind=gust_wind(3000.0, 2.0, 2.0, 3.0), drive=Drive(cf.v_max, cf.a_max, lag),
+                      start=5.0, seed=2)
+    assert has(run.status, "acting").any()
+    assert np.abs(run.load_offset[-1000:]).max() < 0.05
+    assert abs(run.trolley[-1] - 17.0) < 1e-3
+    c = np.concatenate([[0.0], run.command])
+    assert np.all(np.abs(c) <= cf.v_max + 1e-12) and np.all(np.abs(np.diff(c)) <= cf.a_max * DT + 1e-12)
+
+
 def test_an_unsolved_programme_falls_back_to_the_clipped_lqr(mpc_design):
     d = mpc_design.design
     law = MpcLaw(d)
