@@ -121,22 +121,30 @@ def test_the_shipped_law_holds_on_a_drive_and_crane_it_does_not_know(cf, mpc_des
     assert np.all(np.abs(c) <= cf.v_max + 1e-12) and np.all(np.abs(np.diff(c)) <= cf.a_max * DT + 1e-12)
 
 
-def test_an_unsolved_programme_falls_back_to_the_clipped_lqr(mpc_design):
+def test_a_solve_is_bounded_and_a_programme_without_an_answer_falls_back(mpc_design):
+    from antisway.control.mpc import SOLVER_SETTINGS
+
     d = mpc_design.design
     law = MpcLaw(d)
     p = 3
-    law.solver(p).update_settings(max_iter=1)  # a programme that cannot converge
-    tab = d.at(np.array([d.ropes[p]]))
-    tab = {k: v[0] for k, v in tab.items()}
+    tab = {k: v[0] for k, v in d.at(np.array([d.ropes[p]])).items()}
     err = np.zeros(d.n_states)
     err[0] = 0.05
+    s = law.solver(p)
+    # cut short by the iteration bound: the iterate, within the first block's bound
+    s.update_settings(max_iter=25)
     rate, fallback = law.rate(0, True, err, tab, float(d.ropes[p]), 0.0, 1.0, 0.4)
-    lqr = -float(d.K[p] @ err)
-    assert fallback and rate == pytest.approx(np.clip(lqr, -0.4, 0.4), abs=1e-12)
-    # solved, it keeps within the limits of its programme
-    law.solver(p).update_settings(max_iter=4000)
+    assert s.solve(raise_error=False).info.status == "maximum iterations reached"
+    assert not fallback and np.isfinite(rate) and abs(rate) <= 0.4
+    s.update_settings(max_iter=SOLVER_SETTINGS["max_iter"])
+    # solved, within a lowered limit
     rate, fallback = law.rate(5, False, err, tab, float(d.ropes[p]), 0.0, 1.0, 0.05)
-    assert not fallback and abs(rate) <= 0.05 * (1 + 1e-6)
+    assert not fallback and abs(rate) <= 0.05
+    # no answer (a non-finite programme): the LQR's rate, clipped, and the flag
+    err[1] = np.inf
+    rate, fallback = law.rate(10, False, err, tab, float(d.ropes[p]), 0.0, 1.0, 0.4)
+    lqr = -float(d.K[p] @ err)
+    assert fallback and (rate == np.clip(lqr, -0.4, 0.4) or (np.isnan(rate) and np.isnan(lqr)))
 
 
 def test_feedforward_alone_never_acts(cf):

@@ -26,11 +26,13 @@ from .feedback_design import ControlDesign, interpolation
 __all__ = ["MpcController", "SOLVER_SETTINGS", "HORIZON", "condensed", "constraint_matrix", "table_point",
            "new_solver", "solved"]
 
-#: OSQP's settings for every programme, in Python and in the generated C: a cold start, and
-#: the step size adapted every 25 iterations (not on a timer), so that a solve depends on
-#: its programme alone and the C solver's iterates are the Python one's.
+#: OSQP's settings for every programme, in Python and in the generated C: a cold start, the
+#: step size adapted every 25 iterations (not on a timer), so that a solve depends on its
+#: programme alone and the C solver's iterates are the Python one's; and at most 150
+#: iterations, so that a solve on the drive takes a bounded time (under 1 ms).
 SOLVER_SETTINGS = dict(verbose=False, warm_starting=False, polishing=False, rho=0.1,
-                       adaptive_rho=True, adaptive_rho_interval=25, eps_abs=1e-7, eps_rel=1e-7, max_iter=4000)
+                       adaptive_rho=True, adaptive_rho_interval=25, eps_abs=1e-7, eps_rel=1e-7,
+                       max_iter=150)
 #: Samples per block, blocks in the horizon, and samples between two programmes.
 HORIZON = {"block": 20, "blocks": 40, "replan": 5}
 
@@ -125,10 +127,13 @@ def new_solver(H: np.ndarray, A: np.ndarray):
 
 
 def solved(result) -> bool:
-    """Whether an OSQP result is a solution (solved, or solved to the loose tolerance)."""
+    """Whether an OSQP result can be used: solved, solved to the loose tolerance, or the
+    iterate where the iteration bound stopped it (ADMM's iterates approach the solution,
+    and the drive's ramp holds the limits again), all of it finite."""
     from osqp import SolverStatus  # osqp: the result came from it
 
-    ok = (SolverStatus.OSQP_SOLVED, SolverStatus.OSQP_SOLVED_INACCURATE)
+    ok = (SolverStatus.OSQP_SOLVED, SolverStatus.OSQP_SOLVED_INACCURATE,
+          SolverStatus.OSQP_MAX_ITER_REACHED)
     return result.info.status_val in ok and bool(np.all(np.isfinite(result.x)))
 
 
@@ -208,7 +213,7 @@ class MpcController(SwayController):
             s.update(q=G @ err[lane], l=lo, u=hi)
             res = s.solve(raise_error=False)
             if solved(res):
-                u0[lane] = res.x[0]
+                u0[lane] = np.clip(res.x[0], lo_a[0], hi_a[0])
             else:
                 u0[lane] = np.clip(lqr[lane], lo_a[0], hi_a[0])
                 status[lane] = STATUS["mpc_fallback"]

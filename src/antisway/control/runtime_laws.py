@@ -76,8 +76,9 @@ def mpc_bounds(r: float, v_max: float, a_max: float, blocks: int):
 class MpcLaw(LqrLaw):
     """The MPC of :mod:`antisway.control.mpc` at rest (no feedforward left to follow): the
     programme of the table point nearest the rope, solved when the regulator starts and
-    every ``replan`` samples after, its first block's ramp rate held in between. A
-    programme that is not solved falls back to the LQR, clipped to ``a_max``.
+    every ``replan`` samples after, its first block's ramp rate held in between (a solve
+    stopped by the iteration bound gives its iterate). A programme without a usable answer
+    (infeasible, not finite) falls back to the LQR, clipped to ``a_max``.
 
     Parameters
     ----------
@@ -114,8 +115,8 @@ class MpcLaw(LqrLaw):
         # each solve from the same step size, so that it depends on its programme alone
         s.update_settings(rho=SOLVER_SETTINGS["rho"])
         res = s.solve(raise_error=False)
-        if solved(res):
-            self.held = (float(res.x[0]), False)
+        if solved(res):  # the first block's rate, within the programme's bound on it
+            self.held = (min(max(float(res.x[0]), -a_max), a_max), False)
         else:
             lqr = -float(tab["K"] @ err)
             self.held = (min(max(lqr, -a_max), a_max), True)

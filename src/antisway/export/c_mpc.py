@@ -31,7 +31,8 @@ HEADER = """/* antisway_mpc.h: the MPC of the runtime controller for {name}. Gen
 
 /* The programme of table point p for the regulated error err (m states) from set-point r
  * (m/s) within the limits v_max (m/s) and a_max (m/s^2): the first block's ramp rate
- * (m/s^2). *fallback = 1 when it is not solved (then lqr clipped to a_max). */
+ * (m/s^2), within a_max. *fallback = 1 when the solver gives no usable answer (then lqr
+ * clipped to a_max); at most the iteration bound of OSQP's settings. */
 double antisway_mpc_rate(int p, const double *err, double r, double v_max, double a_max,
                          double lqr, int *fallback);
 
@@ -75,11 +76,13 @@ double antisway_mpc_rate(int p, const double *err, double r, double v_max, doubl
     osqp_update_data_vec(s, q, l, u);
     osqp_update_rho(s, MPC_RHO);
     osqp_solve(s);
-    ok = s->info->status_val == OSQP_SOLVED || s->info->status_val == OSQP_SOLVED_INACCURATE;
+    ok = s->info->status_val == OSQP_SOLVED || s->info->status_val == OSQP_SOLVED_INACCURATE
+         || s->info->status_val == OSQP_MAX_ITER_REACHED;  /* the bound's iterate is usable */
     for (j = 0; j < NB && ok; j++) ok = isfinite(s->solution->x[j]);
     if (ok) {{
+        double x0 = s->solution->x[0];
         *fallback = 0;
-        return s->solution->x[0];
+        return x0 < -a_max ? -a_max : (x0 > a_max ? a_max : x0);
     }}
     *fallback = 1;
     return lqr < -a_max ? -a_max : (lqr > a_max ? a_max : lqr);
