@@ -35,8 +35,9 @@ def cmd_export(args) -> int:
               f"profile keeps to 1/{rd.speed_factor:.3f} of v_max and 1/{rd.accel_factor:.3f} "
               "of a_max (room for the rope-following shaper)")
         if rd.law == "mpc":
-            print(f"build: cc -std=c99 -O2 -I{OSQP_DIR}/inc/public -I{OSQP_DIR}/inc/private "
-                  f"-I{OSQP_DIR} antisway_*.c {OSQP_DIR}/src/*.c {OSQP_DIR}/*_workspace.c -lm")
+            print(f"build, with the drive's program (here main.c): cc -std=c99 -O2 "
+                  f"-I{OSQP_DIR}/inc/public -I{OSQP_DIR}/inc/private -I{OSQP_DIR} main.c "
+                  f"antisway_*.c {OSQP_DIR}/src/*.c {OSQP_DIR}/*_workspace.c -lm")
     return 0
 
 
