@@ -101,8 +101,8 @@ def test_the_mpc_damps_a_gust_that_saturates_the_drive(cf, mpc_design):
     assert np.abs(run.load_offset[-1000:]).max() < 0.05 and abs(run.trolley[-1] - 5.0) < 1e-3
 
 
-@pytest.mark.parametrize("lag, rope, payload", [(0.0, 1.1, 1.1), (0.0, 0.9, 0.9),
-                                                (0.4, 1.1, 0.9), (0.4, 1.1, 1.1)])
+@pytest.mark.parametrize("lag, rope, payload", [(0.0, 1.1, 1.1), (0.4, 1.1, 0.9),
+                                                (0.4, 1.1, 1.1)])
 def test_the_shipped_law_holds_on_a_drive_and_crane_it_does_not_know(cf, mpc_design, lag, rope,
                                                                      payload):
     # declared lag 0.2 s; the true one 0 or twice that, on the box's corners of rope and

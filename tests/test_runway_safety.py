@@ -146,6 +146,27 @@ def test_adversarial_sway_frames_do_not_push_the_trolley_off_the_runway(cf, rd, 
     _assert_safe(run, rd, cf)
 
 
+def test_adversarial_sway_frames_under_the_mpc_keep_the_trolley_on_the_runway(cf):
+    """The same frames with the example's MPC acting, and the limits lowered to the floor on
+    the way: the last stage holds the runway whatever the law asks."""
+    rd = runtime_design_of(cf, law="mpc")
+
+    def corrupt(k, t, r):
+        if t > 25.0 and r["sway_age"] >= 0:
+            return {**r, "sway": 0.9 * rd.sway_max * (1 if (k // 150) % 2 else -1)}
+        return r
+
+    def commands(k, t, s):
+        out = {"target": 30.0, "hoist_target": 11.0}
+        if t > 40.0:
+            out["a_max"] = rd.a_floor
+        return out
+
+    run = _run(cf, rd, lambda x, l: RuntimeController(rd, x, l), commands, 7000, corrupt=corrupt)
+    assert has(run.status, "acting").any()
+    _assert_safe(run, rd, cf)
+
+
 _segment = st.tuples(
     st.sampled_from(["target", "joystick", "stop1", "stop2", "limits", "frames"]),
     st.floats(-5.0, 35.0), st.floats(-2.0, 2.0),
