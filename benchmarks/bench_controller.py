@@ -10,7 +10,9 @@ too: arrivals, the load after each stop, and the time against the rigid-body mov
 the planned move of each distance.
 
 First each feedback law at rest through gusts of 1-4 kN (the LQR's rate, clipped at a_max,
-swings up from 2.5 kN; the MPC keeps the limits inside its programme). Then the hoisting
+swings up from 2.5 kN; the MPC keeps the limits inside its programme), and with a drive lag
+and a crane the design does not know (the box's corners, the true lag 0 to twice the
+declared). Then the hoisting
 scenarios of the runtime controller's issue through the same C: a
 12 m move while the rope goes 18 -> 4 m and 4 -> 18 m, at the file's hoist limits and at
 the issue's (18 -> 4 m in 14.5 s), with and without the sway sensor: the end error, when
@@ -31,6 +33,7 @@ import numpy as np
 from antisway.export.compiled import build_c_controller, compile_controller, compiler, pack_inputs
 from antisway.cranefile.reader import parse
 from antisway.control.from_file import gust_wind, runtime_design_of
+from antisway.control.drive import Drive
 from antisway.control.mpc import HORIZON
 from antisway.control.runtime import RUNTIME_STATUS, RuntimeController, hoist_margins
 from antisway.control.runtime_simulation import run_runtime
@@ -139,6 +142,31 @@ def laws_at_a_gust(cf):
         print(f"  {law.upper()}: " + "; ".join(cells))
 
 
+def laws_on_an_unknown_drive(cf):
+    """Each law with a true drive lag of 0, the declared 0.2 s and twice that, at the box's
+    rope and payload corners: a 1.5 kN gust at rest (short of saturating the drive), then a
+    12 m move; the largest load offset over the last 10 s of 80 s."""
+    print("a drive and a crane the design does not know (declared lag 0.2 s; 1.5 kN gust, "
+          "then 12 m): largest load offset over the last 10 s, worst of the box's 5 points")
+    box = ((1.0, 1.0), (0.9, 0.9), (1.1, 1.1), (0.9, 1.1), (1.1, 0.9))
+    for law in ("lqr", "mpc"):
+        rd = runtime_design_of(cf, law=law)
+        cells = []
+        for lag in (0.0, 0.2, 0.4):
+            worst, off = 0.0, 0.0
+            for rope, payload in box:
+                run = run_runtime(cf.crane(11.0).scaled(rope, payload),
+                                  RuntimeController(rd, 5.0, 11.0), rd, 8000,
+                                  lambda k, t, s: {"target": 5.0 if t < 30 else 17.0,
+                                                   "hoist_target": 11.0},
+                                  wind=gust_wind(1500.0, 2.0, 2.0, 3.0),
+                                  drive=Drive(cf.v_max, cf.a_max, lag), start=5.0, seed=2)
+                worst = max(worst, float(np.abs(run.load_offset[-1000:]).max()))
+                off = max(off, abs(float(run.trolley[-1]) - 17.0))
+            cells.append(f"lag {lag:g} s: {worst:.3f} m (trolley off by {off:.3f} m)")
+        print(f"  {law.upper()}: " + "; ".join(cells))
+
+
 def main():
     if compiler() is None:
         print("no C compiler on PATH")
@@ -148,6 +176,7 @@ def main():
     dt = rd.dt
     start = (0.0, 11.0)
     laws_at_a_gust(cf)
+    laws_on_an_unknown_drive(cf)
     with tempfile.TemporaryDirectory() as tmp:
         scenarios(cf, tmp)
         make = build_c_controller(cf, rd, tmp)
