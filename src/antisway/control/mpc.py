@@ -18,12 +18,14 @@ the status bit ``mpc_fallback``.
 """
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 
 from .controller import STATUS, Reference, SwayController
 from .feedback_design import ControlDesign, interpolation
 
-__all__ = ["MpcController", "SOLVER_SETTINGS", "HORIZON", "condensed", "constraint_matrix", "table_point",
+__all__ = ["MpcController", "SOLVER_SETTINGS", "HORIZON", "condensed", "programmes", "bounds", "constraint_matrix", "table_point",
            "new_solver", "solved"]
 
 #: OSQP's settings for every programme, in Python and in the generated C: a cold start, the
@@ -112,6 +114,37 @@ def table_point(ropes: np.ndarray, rope) -> np.ndarray:
     return i + (w > 0.5)
 
 
+def bounds(r: float, v_max: float, a_max: float, a_ref: np.ndarray, drift: np.ndarray):
+    """The programme's bounds on its rows (:func:`constraint_matrix`): each block's ramp
+    rate ``a_ref + u`` within ``a_max``, and the set-point ``r + drift + change`` at each
+    block's end within ``v_max`` (a set-point already beyond it: kept feasible).
+
+    Parameters
+    ----------
+    r : float
+        The set-point now, m/s.
+    v_max, a_max : float
+        Limits, m/s and m/s^2.
+    a_ref, drift : ndarray, shape (blocks,)
+        The feedforward's ramp rate per block (m/s^2) and the set-point change it makes by
+        each block's end (m/s); zeros at rest.
+
+    Returns
+    -------
+    lo, hi : ndarray, shape (2 blocks,)
+    """
+    lo = np.concatenate([-a_max - a_ref, -v_max - r - drift])
+    hi = np.concatenate([a_max - a_ref, v_max - r - drift])
+    return np.minimum(lo, hi), hi
+
+
+@lru_cache(maxsize=16)
+def programmes(design: ControlDesign, block: int, blocks: int) -> tuple:
+    """:func:`condensed` at every table point of ``design``, worked out once per design
+    (every controller built on it shares them)."""
+    return tuple(condensed(design, p, block, blocks) for p in range(design.ropes.size))
+
+
 def new_solver(H: np.ndarray, A: np.ndarray):
     """An OSQP solver set up on Hessian ``H`` and constraints ``A`` (bounds +-1 until updated),
     with :data:`SOLVER_SETTINGS`."""
@@ -163,7 +196,6 @@ class MpcController(SwayController):
             if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or not lo <= v <= hi:
                 raise ValueError(f"{name} must be an integer in [{lo}, {hi}] (got {v!r})")
         self.block, self.blocks, self.replan = int(block), int(blocks), int(replan)
-        self._condensed = {}
 
     def start(self, n_lanes: int, rope) -> None:
         super().start(n_lanes, rope)
@@ -172,10 +204,8 @@ class MpcController(SwayController):
         self._plan_status = np.zeros(self.N, int)
 
     def _matrices(self, p):
-        """Condensed programme of table point ``p`` (cached)."""
-        if p not in self._condensed:
-            self._condensed[p] = condensed(self.design, p, self.block, self.blocks)
-        return self._condensed[p]
+        """Condensed programme of table point ``p``."""
+        return programmes(self.design, self.block, self.blocks)[p]
 
     def _solver(self, lane, p):
         s = self._solvers[lane].get(p)
@@ -196,7 +226,7 @@ class MpcController(SwayController):
         sp = ref.at(ref.setpoint, samples)
         prev = np.concatenate([[ref.at(ref.setpoint, k - 1) if k else 0.0], sp[:-1]])
         a_ref = ((sp - prev) / dt).reshape(N, b).mean(axis=1)
-        lo_a, hi_a = -d.drive.a_max - a_ref, d.drive.a_max - a_ref
+        lo_a, hi_a = -d.drive.a_max - a_ref, d.drive.a_max - a_ref  # the first block's clip
         drift = np.cumsum(a_ref) * b * dt
         p_idx = table_point(d.ropes, self.rope)
         lqr = -np.einsum("ni,ni->n", tab["K"], err)
@@ -207,9 +237,7 @@ class MpcController(SwayController):
             _, G = self._matrices(p)
             s = self._solver(lane, p)
             r = self.r[lane]
-            lo = np.concatenate([lo_a, -d.drive.v_max - r - drift])
-            hi = np.concatenate([hi_a, d.drive.v_max - r - drift])
-            lo = np.minimum(lo, hi)  # a set-point already beyond a limit: stay feasible
+            lo, hi = bounds(r, d.drive.v_max, d.drive.a_max, a_ref, drift)
             s.update(q=G @ err[lane], l=lo, u=hi)
             res = s.solve(raise_error=False)
             if solved(res):

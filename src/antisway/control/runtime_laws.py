@@ -11,9 +11,10 @@ from __future__ import annotations
 import numpy as np
 
 from .feedback_design import ControlDesign
-from .mpc import HORIZON, SOLVER_SETTINGS, condensed, constraint_matrix, new_solver, solved, table_point
+from .mpc import (HORIZON, SOLVER_SETTINGS, bounds, constraint_matrix, new_solver, programmes,
+                  solved, table_point)
 
-__all__ = ["RUNTIME_LAWS", "LqrLaw", "MpcLaw", "mpc_bounds"]
+__all__ = ["RUNTIME_LAWS", "LqrLaw", "MpcLaw"]
 
 
 class LqrLaw:
@@ -60,19 +61,6 @@ class LqrLaw:
         return -float(tab["K"] @ err), False
 
 
-def mpc_bounds(r: float, v_max: float, a_max: float, blocks: int):
-    """The programme's bounds: each block's ramp rate within ``a_max``, and the set-point
-    at each block's end within ``v_max`` (a set-point already beyond it: kept feasible).
-
-    Returns
-    -------
-    lo, hi : ndarray, shape (2 blocks,)
-    """
-    lo = np.concatenate([np.full(blocks, -a_max), np.full(blocks, -v_max - r)])
-    hi = np.concatenate([np.full(blocks, a_max), np.full(blocks, v_max - r)])
-    return np.minimum(lo, hi), hi
-
-
 class MpcLaw(LqrLaw):
     """The MPC of :mod:`antisway.control.mpc` at rest (no feedforward left to follow): the
     programme of the table point nearest the rope, solved when the regulator starts and
@@ -90,8 +78,7 @@ class MpcLaw(LqrLaw):
     def __init__(self, design: ControlDesign):
         super().__init__(design)
         self.block, self.blocks, self.replan = (HORIZON[k] for k in ("block", "blocks", "replan"))
-        self.programmes = [condensed(design, p, self.block, self.blocks)
-                           for p in range(design.ropes.size)]
+        self.programmes = programmes(design, self.block, self.blocks)
         self.constraints = constraint_matrix(self.blocks, self.block, design.dt)
         self._solvers = {}
         self.k0 = 0
@@ -110,7 +97,8 @@ class MpcLaw(LqrLaw):
             return self.held
         p = int(table_point(self.design.ropes, rope)[0])
         s = self.solver(p)
-        lo, hi = mpc_bounds(r, v_max, a_max, self.blocks)
+        zero = np.zeros(self.blocks)  # at rest: no feedforward in the horizon
+        lo, hi = bounds(r, v_max, a_max, zero, zero)
         s.update(q=self.programmes[p][1] @ err, l=lo, u=hi)
         # each solve from the same step size, so that it depends on its programme alone
         s.update_settings(rho=SOLVER_SETTINGS["rho"])

@@ -149,6 +149,8 @@ static const double F_OMEGA[FP][NM] = {f_omega};
 
 typedef struct {{
     double Phi[MA][MA], Gamma[MA], K[M], eq[M], sway[NL], load[NL], Qd[MA][MA];
+    int i;      /* the table interval's left point */
+    double w;   /* and the weight of its right one */
 }} tables;
 
 static double clampd(double x, double lo, double hi) {{ return x < lo ? lo : (x > hi ? hi : x); }}
@@ -162,6 +164,8 @@ static void tables_at(double rope, tables *t)
         if (i > NP - 2) i = NP - 2;
         w = clampd((rope - T_ROPES[i]) / (T_ROPES[i + 1] - T_ROPES[i]), 0.0, 1.0);
     }}
+    t->i = i;
+    t->w = w;
     for (a = 0; a < MA; a++) {{
         for (b = 0; b < MA; b++) {{
             t->Phi[a][b] = NP == 1 ? T_PHI[0][a][b] : T_PHI[i][a][b] * (1.0 - w) + T_PHI[i + 1][a][b] * w;
@@ -679,17 +683,9 @@ LAW_C = {
             "static const long long MPC_REPLAN = {replan};  /* samples between two programmes */\n",
             """\
             if (!c->was_acting) c->mpc_k0 = c->k;
-            if ((c->k - c->mpc_k0) % MPC_REPLAN == 0) {
-                double w = 0.0;
-                int i = 0;
-                if (NP > 1) {  /* the nearest table point: the left one, or the right past the middle */
-                    while (i < NP - 1 && T_ROPES[i + 1] <= rope) i++;
-                    if (i > NP - 2) i = NP - 2;
-                    w = clampd((rope - T_ROPES[i]) / (T_ROPES[i + 1] - T_ROPES[i]), 0.0, 1.0);
-                }
-                c->mpc_held = antisway_mpc_rate(i + (w > 0.5), err, c->r, c->v_max, c->a_max, -fb,
-                                                &c->mpc_fallback);
-            }
+            if ((c->k - c->mpc_k0) % MPC_REPLAN == 0)  /* the nearest table point's programme */
+                c->mpc_held = antisway_mpc_rate(tab.i + (tab.w > 0.5), err, c->r, c->v_max,
+                                                c->a_max, -fb, &c->mpc_fallback);
             rate = c->mpc_held;
             if (c->mpc_fallback) st |= ANTISWAY_ST_MPC_FALLBACK;"""),
 }
