@@ -2,7 +2,7 @@
 
 __all__ = ["STANDARD_GRAVITY", "TIME_MERGE", "OMEGA_RANGE", "MAX_BAND_RATIO", "LENGTH_RANGE",
            "MAX_MASS", "MAX_LAG", "TABLE_POINTS", "CONTROL_MODES", "ENGAGE_WHEN", "FEEDBACK_LAWS",
-           "FEEDFORWARDS", "ROPE_SOURCES", "SWAY_SENSOR_KINDS", "SENSOR_POINTS"]
+           "FEEDFORWARDS", "ROPE_SOURCES", "SWAY_SENSOR_KINDS", "SENSOR_POINTS", "ACT_ABOVE", "ACT_BELOW"]
 
 #: Standard gravity, the default everywhere, m/s^2.
 STANDARD_GRAVITY = 9.81
@@ -23,6 +23,9 @@ TABLE_POINTS = 8
 
 # The choices of the crane file's [sensor] and [control] sections, listed once. Their owners
 # (antisway.control) sit above the crane file's parser, so both take them from here.
+#: The drive's regulator starts above this swing beyond the model's, and hands back below
+#: the second, by default, m at the hook.
+ACT_ABOVE, ACT_BELOW = 0.05, 0.02
 #: What the controller does: the feedforward alone, the feedback alone, or both.
 CONTROL_MODES = ("feedforward", "feedback", "both")
 #: When the feedback starts to act on top of a feedforward.

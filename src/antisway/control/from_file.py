@@ -192,6 +192,7 @@ def scenario(cf, *, target=None, rope=None, hoist_to=None, gust=None, sensor=Non
     Scenario
     """
     ctl = cf.control or ControlSection()
+    _require_the_payload_mass(cf)
     mode = ctl.mode if mode is None else mode
     if t_end is not None and not (math.isfinite(t_end) and 0 < t_end <= MAX_RUN_TIME):
         raise ValueError(f"t_end must lie in (0, {MAX_RUN_TIME:g}] s (got {t_end!r})")
@@ -267,6 +268,7 @@ def runtime_design_of(cf, sensor: str | None = None, rope_source: str | None = N
     """
     ctl = cf.control or ControlSection()
     _refuse_what_the_drive_cannot_run(ctl)
+    _require_the_payload_mass(cf)
     sensors = sensors_of(cf, sensor)
     if design is None:
         design = design_feedback(cf.crane, (cf.rope_min, cf.rope_max), drive_of(cf), sensors,
@@ -280,10 +282,27 @@ def runtime_design_of(cf, sensor: str | None = None, rope_source: str | None = N
     fv, fa = hoist_margins(modes, hv, (cf.rope_min, cf.rope_max))
     sway = sensors.sway
     sway_max = 0.5 * cf.rope_max if sway is None or sway.kind == "offset" else 0.6
+    limits = {"rope_margin": max(ROPE_MARGIN_MIN, ROPE_MARGIN_FRACTION * cf.rope_max),
+              **ctl.thresholds()}
     return RuntimeDesign(design, modes, runway, (cf.rope_min, cf.rope_max), hv, ha, fv, fa,
                          rope_source or ctl.rope_source, sway_max=sway_max,
                          law=law or ctl.controller,
-                         feedback="never" if ctl.mode == "feedforward" else "sensor")
+                         feedback="never" if ctl.mode == "feedforward" else "sensor", **limits)
+
+
+#: The default plausibility margin of the rope reading: this fraction of the longest rope,
+#: but at least ``ROPE_MARGIN_MIN`` m (a real rope a few per cent off a fixed-rope file's
+#: length is a rope, not a broken encoder).
+ROPE_MARGIN_FRACTION, ROPE_MARGIN_MIN = 0.1, 0.5
+
+
+def _require_the_payload_mass(cf) -> None:
+    """Refuse a rig whose load mass the file leaves to the default: the observer's wind
+    force state is in newtons, so a 1 kg stand-in would scale it wrongly (ValueError)."""
+    if "mass" in cf.plant_type.fields and "mass" not in dict(cf.payload_fields):
+        raise ValueError(f"payload.mass is needed for the feedback (payload.type = "
+                         f"{cf.payload!r}): its observer estimates the wind force in N, so give "
+                         "the load's mass in kg")
 
 
 def _refuse_what_the_drive_cannot_run(ctl: ControlSection) -> None:

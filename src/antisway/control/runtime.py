@@ -48,8 +48,8 @@ Faults, each a status bit (:data:`RUNTIME_STATUS`):
   ``rope_resync`` s is taken as the new length);
 * sway frame NaN, out of range, frozen or too late: ignored; no frame for a period plus
   the latency: ``sway_lost``, the observer runs on the model; a new frame recovers;
-* target or hoist target off the runway or rope range, or not finite: rejected, the
-  previous one kept;
+* target or hoist target off the runway or rope range, or infinite: rejected, the
+  previous one kept (NaN is no command: the previous one kept, no status);
 * ``stop = 1``: the profile brakes at the limits, shaped (the set-point held, never
   raised, until the shaped one falls below it; nearly sway-free, up to one shaper length
   longer); ``stop = 2``: the set-point ramps to zero at ``a_max`` now. Neither reverses
@@ -64,7 +64,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..constants import FEEDBACK_LAWS, ROPE_SOURCES
+from ..constants import ACT_ABOVE, ACT_BELOW, FEEDBACK_LAWS, ROPE_SOURCES
 from ..shapers.following import FollowingModes, FollowingStream
 from .feedback_design import ControlDesign, interpolation
 from .profile import Profile, follow_speed
@@ -118,6 +118,10 @@ class RuntimeDesign:
         How long a jumped rope reading must persist to be taken, s.
     sway_max : float
         Largest plausible sway reading (m, or rad for an angle sensor).
+    rope_margin, runway_margin : float
+        How far outside the rope range and the runway an encoder reading is still taken
+        as plausible, m (a real rope or trolley a little off the design's, not a broken
+        encoder).
     frozen_frames : int
         Identical sway frames in a row that mark the sensor frozen (0: not checked).
     arrive_tol : float
@@ -132,7 +136,8 @@ class RuntimeDesign:
         predicts without wind or regulator, less the sensor's noise) exceeds
         ``act_above`` and hands back below ``act_below``; the feedforward then makes up,
         shaped, whatever the regulator left of the position (so the trolley ends exactly on
-        target and does not hunt on sensor noise at standstill), m.
+        target and does not hunt on sensor noise at standstill), m (an angle sensor's
+        frames count as the rope length times the angle).
     v_floor_fraction, a_floor_fraction : float
         The lowest limits in force a limits change may set, as fractions of the design's
         ``v_max`` and ``a_max``, in (0, 1]. The stops and the runway guard brake at the
@@ -156,11 +161,13 @@ class RuntimeDesign:
     rope_jump: float = 0.05
     rope_resync: float = 0.5
     sway_max: float = 3.0
+    rope_margin: float = 0.5
+    runway_margin: float = 0.5
     frozen_frames: int = 20
     arrive_tol: float = 1e-3
     feedback: str = "sensor"
-    act_above: float = 0.05
-    act_below: float = 0.02
+    act_above: float = ACT_ABOVE
+    act_below: float = ACT_BELOW
     v_floor_fraction: float = 0.01
     a_floor_fraction: float = 0.25
     law: str = "lqr"
@@ -185,7 +192,7 @@ class RuntimeDesign:
             if not (np.isfinite(getattr(self, name)) and getattr(self, name) >= 0.0):
                 raise ValueError(f"{name} must be >= 0 (got {getattr(self, name)!r})")
         for name in ("frozen_travel", "position_timeout", "rope_jump", "rope_resync", "sway_max",
-                     "arrive_tol", "act_above", "act_below"):
+                     "arrive_tol", "act_above", "act_below", "rope_margin", "runway_margin"):
             if not (np.isfinite(getattr(self, name)) and getattr(self, name) > 0.0):
                 raise ValueError(f"{name} must be > 0 (got {getattr(self, name)!r})")
         if self.act_below > self.act_above:
@@ -290,13 +297,13 @@ class Inputs:
         :data:`TARGET` or :data:`OPERATOR` (any other: the current mode kept, status
         ``target_rejected``).
     target : float
-        Trolley target, m (target mode).
+        Trolley target, m (target mode); NaN: no target this sample, the current one kept.
     speed : float
         Joystick speed request, m/s (operator mode).
     hoist_mode : int
         0: go to ``hoist_target``; 1: follow ``hoist_speed``.
     hoist_target, hoist_speed : float
-        m, m/s.
+        m (NaN: none this sample, the current one kept), m/s.
     stop : int
         0 run; 1 stop shaped; 2 stop now (any other code: 1).
     v_max, a_max : float
@@ -477,7 +484,7 @@ class RuntimeController:
         rd, dt, S = self.rd, self.dt, RUNTIME_STATUS
         lo, hi = rd.rope_range
         pred = self.rope_est + self.hoist.setpoint * dt
-        l_ok = math.isfinite(inp.rope) and lo - 0.5 <= inp.rope <= hi + 0.5
+        l_ok = math.isfinite(inp.rope) and lo - rd.rope_margin <= inp.rope <= hi + rd.rope_margin
         if l_ok and inp.rope == self.rope_last:
             self.l_still += abs(self.hoist.setpoint) * dt
         else:
@@ -506,7 +513,8 @@ class RuntimeController:
         rd, dt, S = self.rd, self.dt, RUNTIME_STATUS
         r_lo, r_hi = rd.runway
         status = 0
-        x_ok = math.isfinite(inp.trolley) and r_lo - 0.5 <= inp.trolley <= r_hi + 0.5
+        x_ok = (math.isfinite(inp.trolley)
+                and r_lo - rd.runway_margin <= inp.trolley <= r_hi + rd.runway_margin)
         if x_ok and inp.trolley == self.x_last:
             self.x_still += abs(self.r) * dt
         else:
@@ -551,7 +559,7 @@ class RuntimeController:
                 if inp.target != self.target:
                     self.target = inp.target
                     changed = True
-            else:
+            elif not math.isnan(inp.target):  # NaN: no target this sample
                 status |= S["target_rejected"]
             request = 0.0
         else:
@@ -695,7 +703,7 @@ class RuntimeController:
 
     def _swing(self, rope):
         """Amplitude of the swing the frames of the last period at ``rope`` show beyond the
-        nominal chain's (m); -1 until a period of frames has come in (always 0 without a
+        nominal chain's (m; an angle's times the rope); -1 until a period of frames has come in (always 0 without a
         sway sensor)."""
         if self.frame_samples == 0:
             return 0.0
@@ -714,7 +722,8 @@ class RuntimeController:
             e = self.win[(self.win_i - 1 - q) % W] - mean
             var += e * e
         var = var / need - self.d.sensors.sway.variance
-        return math.sqrt(2.0 * var) if var > 0.0 else 0.0
+        amp = math.sqrt(2.0 * var) if var > 0.0 else 0.0
+        return amp * rope if self.d.sensors.sway.kind == "angle" else amp
 
     def _stop_point(self, fa):
         """Where the profile comes to rest braking at the limits from now, m."""
@@ -797,7 +806,8 @@ class RuntimeController:
                     hz.target = tgt
                     hz.profile = Profile(t_now, hz.H, hz.h, tgt, rd.hoist_v, rd.hoist_a)
             else:
-                status |= RUNTIME_STATUS["hoist_rejected"]
+                if not math.isnan(tgt):  # NaN: no hoist target this sample
+                    status |= RUNTIME_STATUS["hoist_rejected"]
                 if hz.profile is None:
                     hz.profile = Profile(t_now, hz.H, hz.h, hz.target, rd.hoist_v, rd.hoist_a)
             H1, h1 = hz.profile.at(t_next)

@@ -289,8 +289,11 @@ def hoisting_during_move(cf: CraneFile, window: float = 30.0) -> list:
 def following_modes(cf: CraneFile):
     """The crane's modes over its hoisting range, for shaping that follows the rope.
 
-    The configured family on every mode (``shapers.FALLBACK_FAMILY`` where the configured
-    family has no single-mode form), frequencies scaled by the file's correction factors.
+    A family with a single-mode form is designed on every mode, frequencies scaled by the
+    file's correction factors. A family designed over the uncertainty box (``si``,
+    ``robust``) is designed for the whole crane at its nominal rope, over the file's box
+    (``[design] uncertainty`` and the payload's), and follows the rope as one train
+    whose phases are the first mode's: at the nominal rope it is that design exactly.
 
     Parameters
     ----------
@@ -301,10 +304,16 @@ def following_modes(cf: CraneFile):
     FollowingModes
     """
 
-    family = single_mode_family(cf.shaper)
+    fam = get_family(cf.shaper)
+    family = single_mode_family(fam)
     modes = FollowingModes.from_crane(cf.crane(), cf.rope_min, cf.rope_max, family.name, cf.zeta,
                                       cf.vtol)
     scaled = modes.omegas * np.array(cf.frequency_factors())[None, :]
+    if fam.needs_box:
+        train = design_shaper(cf)
+        w1 = float(np.interp(cf.rope_nominal, modes.ropes, scaled[:, 0]))
+        return FollowingModes(modes.ropes, scaled[:, :1], (w1 * np.asarray(train.times))[None, :],
+                              np.asarray(train.amplitudes, float)[None, :], modes.weighting)
     keep = family.shaped_count(scaled.shape[1])
     return FollowingModes(modes.ropes, scaled[:, :keep], modes.phases[:keep],
                           modes.amplitudes[:keep], modes.weighting)

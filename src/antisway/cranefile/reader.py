@@ -54,6 +54,8 @@ except ModuleNotFoundError:  # pragma: no cover - Python 3.10
 import numpy as np
 
 from ..constants import (
+    ACT_ABOVE,
+    ACT_BELOW,
     CONTROL_MODES,
     FEEDBACK_LAWS,
     FEEDFORWARDS,
@@ -589,6 +591,12 @@ def parse(text: str) -> CraneFile:
             raise ConfigError(f"sensor.period must be a whole number of controller.sample_time = "
                               f"{dt:g} s (got {sensor.period!r})")
     if control is not None:
+        above = control.act_above_m if control.act_above_m is not None else ACT_ABOVE
+        below = control.act_below_m if control.act_below_m is not None else ACT_BELOW
+        if below > above:
+            raise ConfigError(f"control.act_below_m must be <= control.act_above_m (got "
+                              f"{below:g} > {above:g} m; the defaults are {ACT_BELOW:g} and "
+                              f"{ACT_ABOVE:g} m)")
         r_lo, r_hi = _runway(control, travel)
         if not r_lo < r_hi:
             raise ConfigError(f"control.runway_min must be < control.runway_max (got runway "
@@ -708,7 +716,16 @@ _CONTROL_RANGES = {"plan_tolerance_deg": (MIN_TOLERANCE_DEG, 10.0, False, "deg")
                    "model_accel": (1e-6, 100.0, False, "rad/s^2"),
                    "drive_accel": (1e-6, 100.0, False, "m/s^2"),
                    "table_points": (2, 64, False, ""), "runway_min": (-1e5, 1e5, False, "m"),
-                   "runway_max": (-1e5, 1e5, False, "m")}
+                   "runway_max": (-1e5, 1e5, False, "m"),
+                   "act_above_m": (0.0, 10.0, True, "m"), "act_below_m": (0.0, 10.0, True, "m"),
+                   "arrive_tol_m": (1e-6, 1.0, False, "m"),
+                   "frozen_travel_m": (1e-4, 10.0, False, "m"),
+                   "position_timeout_s": (0.0, 60.0, True, "s"),
+                   "rope_jump_m": (1e-4, 100.0, False, "m"), "rope_resync_s": (0.0, 60.0, True, "s"),
+                   "rope_margin_m": (0.0, 1e3, True, "m"), "runway_margin_m": (0.0, 1e3, True, "m"),
+                   "frozen_frames": (0, 10_000, False, "")}
+#: The whole numbers among them.
+_CONTROL_INTEGERS = ("table_points", "frozen_frames")
 _CONTROL_CHOICES = {"mode": CONTROL_MODES, "feedforward": FEEDFORWARDS,
                     "controller": FEEDBACK_LAWS, "rope_source": ROPE_SOURCES}
 
@@ -727,10 +744,11 @@ def _choices_and_numbers(section, sec, ranges, choices):
             out.append((key, value))
         else:
             lo, hi, lo_open, unit = ranges[key]
-            if key == "table_points" and (isinstance(value, bool) or not isinstance(value, int)):
+            whole = key in _CONTROL_INTEGERS
+            if whole and (isinstance(value, bool) or not isinstance(value, int)):
                 raise ConfigError(f"{section}.{key} must be an integer in [{lo}, {hi}] (got {value!r})")
             checked = number(f"{section}.{key}", value, lo, hi, lo_open=lo_open, unit=unit)
-            out.append((key, int(checked) if key == "table_points" else checked))
+            out.append((key, int(checked) if whole else checked))
     return tuple(out)
 
 

@@ -95,6 +95,23 @@ class ControlSection:
         Rope lengths the feedback is tabulated at over the hoisting range.
     runway_min, runway_max : float, optional
         Where the trolley may go, m (None: from 0 to the reference move's end).
+    act_above_m, act_below_m : float, optional
+        The drive's regulator starts when the swing beyond the model's exceeds
+        ``act_above_m`` and hands back below ``act_below_m``, m at the hook.
+    arrive_tol_m : float, optional
+        Trolley error under which the drive's controller reports ``arrived``, m.
+    frozen_travel_m : float, optional
+        Commanded travel with an unchanged encoder reading that marks it frozen, m.
+    position_timeout_s : float, optional
+        How long the trolley may go unmeasured before a stop, s.
+    rope_jump_m, rope_resync_s : float, optional
+        Largest accepted jump of the rope reading from the prediction, m, and how long a
+        jump must persist to be taken as the new length, s.
+    rope_margin_m, runway_margin_m : float, optional
+        How far outside the rope range and the runway an encoder reading is plausible, m
+        (None: 10 % of the longest rope but at least 0.5 m; 0.5 m).
+    frozen_frames : int, optional
+        Identical sway frames in a row that mark the sensor frozen (0: not checked).
     stated : frozenset of str
         The keys the file gave (the others are defaults).
     """
@@ -113,6 +130,16 @@ class ControlSection:
     table_points: int = TABLE_POINTS
     runway_min: float | None = None  # m
     runway_max: float | None = None  # m
+    act_above_m: float | None = None  # m
+    act_below_m: float | None = None  # m
+    arrive_tol_m: float | None = None  # m
+    frozen_travel_m: float | None = None  # m
+    position_timeout_s: float | None = None  # s
+    rope_jump_m: float | None = None  # m
+    rope_resync_s: float | None = None  # s
+    rope_margin_m: float | None = None  # m
+    runway_margin_m: float | None = None  # m
+    frozen_frames: int | None = None
     stated: frozenset = frozenset()
 
     def weights(self) -> dict:
@@ -120,6 +147,23 @@ class ControlSection:
         return {k: v for k, v in given(self).items()
                 if k in ("load_m", "load_speed_m_s", "link_rate", "force_rate_n", "model_accel",
                          "drive_accel")}
+
+    def thresholds(self) -> dict:
+        """The drive's controller's thresholds the file gives, as
+        :class:`~antisway.control.runtime.RuntimeDesign` fields."""
+        out = {}
+        for key, v in given(self).items():
+            if key in RUNTIME_THRESHOLDS:
+                out[RUNTIME_THRESHOLDS[key]] = v
+        return out
+
+
+#: ``[control]`` keys of the drive's controller's thresholds, and the RuntimeDesign fields they set.
+RUNTIME_THRESHOLDS = {"act_above_m": "act_above", "act_below_m": "act_below",
+                      "arrive_tol_m": "arrive_tol", "frozen_travel_m": "frozen_travel",
+                      "position_timeout_s": "position_timeout", "rope_jump_m": "rope_jump",
+                      "rope_resync_s": "rope_resync", "rope_margin_m": "rope_margin",
+                      "runway_margin_m": "runway_margin", "frozen_frames": "frozen_frames"}
 
 
 @dataclass(frozen=True)

@@ -50,10 +50,10 @@ typedef struct {{
     double sway;               /* a sway frame arriving now (m or rad); NaN: dropped */
     int sway_age;              /* samples since its capture; -1: no frame */
     int mode;                  /* 0 target, 1 operator */
-    double target;             /* m */
+    double target;             /* m; NaN: none this sample (the current one kept) */
     double speed;              /* operator's speed request, m/s */
     int hoist_mode;            /* 0 to hoist_target, 1 at hoist_speed */
-    double hoist_target;       /* m */
+    double hoist_target;       /* m; NaN: none this sample */
     double hoist_speed;        /* m/s */
     int stop;                  /* 0 run, 1 stop shaped, 2 stop now; any other: 1 */
     double v_max, a_max;       /* trolley limits in force; NaN: unchanged */
@@ -129,6 +129,8 @@ static const int ROPE_PLANNED = {planned};
 static const double FROZEN_TRAVEL = {frozen_travel!r}, POSITION_TIMEOUT = {position_timeout!r};
 static const double ROPE_JUMP = {rope_jump!r}, ROPE_RESYNC = {rope_resync!r};
 static const double SWAY_MAX = {sway_max!r};
+static const double ROPE_MARGIN = {rope_margin!r}, RUNWAY_MARGIN = {runway_margin!r};
+static const int SWAY_ANGLE = {sway_angle};
 static const int FROZEN_FRAMES = {frozen_frames}, CHECK_FROZEN_SWAY = {check_frozen};
 static const double ARRIVE_TOL = {arrive_tol!r};
 static const int ACT = {act}, HAS_SWAY = {has_sway};
@@ -375,7 +377,8 @@ static double swing(const antisway_ctl *c, double rope)
         var += e * e;
     }}
     var = var / need - SWAY_VAR;
-    return var > 0.0 ? sqrt(2.0 * var) : 0.0;
+    var = var > 0.0 ? sqrt(2.0 * var) : 0.0;
+    return SWAY_ANGLE ? var * rope : var;  /* an angle's swing counts at the hook, m */
 }}
 
 static void stream_restart(antisway_ctl *c, double rope)
@@ -428,7 +431,7 @@ static long hoist_step(antisway_ctl *c, const antisway_ctl_in *in, int stop, dou
                 profile_plan(&c->h_profile, t_now, c->H, c->h, tgt, HOIST_V, HOIST_A);
             }}
         }} else {{
-            st |= ANTISWAY_ST_HOIST_REJECTED;
+            if (!isnan(tgt)) st |= ANTISWAY_ST_HOIST_REJECTED;  /* NaN: no hoist target */
             if (!c->h_profile.valid)
                 profile_plan(&c->h_profile, t_now, c->H, c->h, c->h_target, HOIST_V, HOIST_A);
         }}
@@ -498,7 +501,7 @@ void antisway_ctl_step(antisway_ctl *c, const antisway_ctl_in *in, antisway_ctl_
     }}
     /* rope encoder */
     pred = c->rope_est + c->h_setpoint * DT;
-    l_ok = isfinite(in->rope) && ROPE_LO - 0.5 <= in->rope && in->rope <= ROPE_HI + 0.5;
+    l_ok = isfinite(in->rope) && ROPE_LO - ROPE_MARGIN <= in->rope && in->rope <= ROPE_HI + ROPE_MARGIN;
     if (l_ok && in->rope == c->rope_last) c->l_still += fabs(c->h_setpoint) * DT;
     else c->l_still = 0.0;
     if (l_ok) c->rope_last = in->rope;
@@ -517,7 +520,8 @@ void antisway_ctl_step(antisway_ctl *c, const antisway_ctl_in *in, antisway_ctl_
     }}
     rope = c->rope_est;
     /* trolley encoder */
-    x_ok = isfinite(in->trolley) && RUNWAY_LO - 0.5 <= in->trolley && in->trolley <= RUNWAY_HI + 0.5;
+    x_ok = isfinite(in->trolley) && RUNWAY_LO - RUNWAY_MARGIN <= in->trolley
+           && in->trolley <= RUNWAY_HI + RUNWAY_MARGIN;
     if (x_ok && in->trolley == c->x_last) c->x_still += fabs(c->r) * DT;
     else c->x_still = 0.0;
     if (x_ok) c->x_last = in->trolley;
@@ -535,7 +539,7 @@ void antisway_ctl_step(antisway_ctl *c, const antisway_ctl_in *in, antisway_ctl_
     if (c->mode == 0) {{
         if (isfinite(in->target) && RUNWAY_LO <= in->target && in->target <= RUNWAY_HI) {{
             if (in->target != c->target) {{ c->target = in->target; replan = 1; }}
-        }} else st |= ANTISWAY_ST_TARGET_REJECTED;
+        }} else if (!isnan(in->target)) st |= ANTISWAY_ST_TARGET_REJECTED;  /* NaN: no target */
     }} else {{
         request = isfinite(in->speed) ? in->speed : 0.0;
         if (!isfinite(in->speed)) st |= ANTISWAY_ST_TARGET_REJECTED;
@@ -735,7 +739,9 @@ def export_control(rd: RuntimeDesign, out_dir, name: str = "a crane") -> list:
         fa=float(rd.accel_factor), planned=int(rd.rope_source == "planned"),
         frozen_travel=float(rd.frozen_travel), position_timeout=float(rd.position_timeout),
         rope_jump=float(rd.rope_jump), rope_resync=float(rd.rope_resync),
-        sway_max=float(rd.sway_max), frozen_frames=int(rd.frozen_frames),
+        sway_max=float(rd.sway_max), rope_margin=float(rd.rope_margin),
+        runway_margin=float(rd.runway_margin),
+        sway_angle=int(sway is not None and sway.kind == "angle"), frozen_frames=int(rd.frozen_frames),
         check_frozen=int(sway is not None and rd.frozen_frames > 0 and sway.noise > sway.quantum),
         arrive_tol=float(rd.arrive_tol), act=act, has_sway=int(sway is not None),
         act_above=float(rd.act_above), act_below=float(rd.act_below),
