@@ -452,6 +452,12 @@ def test_control_study_quick(tmp_path):
     assert pick[("lag", "0.5 s", "feedforward")]["cycle_time_s"] > \
         pick[("move", "still air", "feedforward")]["cycle_time_s"]
     assert h["cycle_time_s"] == pick[("move", "still air", "both")]["cycle_time_s"]
+    # the drive's controller (the exported one) damps the gust over the box where the
+    # feedforward alone cannot
+    drive = pick[("gust", "2000 N after", "drive (shaper + MPC)")]
+    assert drive["worst_settling_time_s"] is not None
+    assert drive["residual_deg"] < 0.5 * ff["residual_deg"]
+    assert drive["peak_accel_m_s2"] <= 0.4 * (1 + 1e-12)
 
 
 def test_through_drive_without_lag_is_the_exact_simulation():

@@ -1,4 +1,8 @@
-"""Sway feedback on the command line: ``antisway control CONFIG.toml``."""
+"""The drive's controller simulated on the command line: ``antisway control CONFIG.toml``.
+
+It runs :class:`~antisway.control.runtime.RuntimeController`, the controller that
+``antisway export c`` generates, on the nonlinear chain with the file's sensors and drive.
+"""
 from __future__ import annotations
 
 import json
@@ -6,8 +10,8 @@ import json
 import numpy as np
 
 from ..cranefile.reader import load
-from ..constants import CONTROL_MODES, ENGAGE_WHEN, FEEDBACK_LAWS, SWAY_SENSOR_KINDS
-from ..control.from_file import run, scenario
+from ..constants import FEEDBACK_LAWS, SWAY_SENSOR_KINDS
+from ..control.drive_scenario import drive_scenario, run_drive_scenario
 from ..control.scores import SETTLE_TOLERANCE
 from ..files import check_target, transactional_dir, write_csv, write_json
 from ..plotting import closed_loop_figure, save
@@ -35,11 +39,6 @@ def _gust(text):
     return tuple(parts)
 
 
-#: What each mode does, in words.
-MODE_WORDS = {"both": "feedforward and feedback", "feedback": "feedback alone",
-              "feedforward": "feedforward alone"}
-
-
 def _finite(v):
     return None if not np.isfinite(v) else float(v)
 
@@ -54,34 +53,46 @@ def cmd_control(args) -> int:
         cf.rope_in_range(args.hoist_to, "--hoist-to")
     if args.out:
         check_target(args.out, args.force)
-    sc = scenario(cf, target=args.target, rope=args.rope, hoist_to=args.hoist_to,
-                  gust=_gust(args.gust), sensor=args.sensor, mode=args.mode, box=args.box,
-                  t_end=args.t_end, engage=args.engage, controller=args.controller)
+    sc = drive_scenario(cf, target=args.target, rope=args.rope, hoist_to=args.hoist_to,
+                        gust=_gust(args.gust), sensor=args.sensor, mode=args.mode, box=args.box,
+                        t_end=args.t_end, controller=args.controller)
     samples = int(np.ceil(sc.t_end / cf.sample_time - 1e-9)) + 1
-    with progress_bar("control (plant-samples)", len(sc.rope_error) * samples,
+    with progress_bar("control (plant-samples)", len(sc.plants) * samples,
                       args.quiet or args.json) as bar:
-        r, s = run(sc, seed=args.seed, progress=bar)
-    lanes = [{"rope_factor": float(f), "payload_factor": float(p), **{k: _finite(s[k][i]) for k in FIELDS}}
-             for i, (f, p) in enumerate(zip(sc.rope_error, np.asarray(sc.plants.links[-1].length)
-                                            / float(np.asarray(cf.crane(args.rope).links[-1].length))))]
+        r, s = run_drive_scenario(sc, seed=args.seed, progress=bar)
+    lanes = [{"rope_factor": float(f), "payload_factor": float(p),
+              **{k: _finite(s[k][i]) for k in FIELDS}}
+             for i, (f, p) in enumerate(zip(sc.rope_error, sc.payload_factor))]
     worst = {k: (None if any(l[k] is None for l in lanes) else max(l[k] for l in lanes)) for k in FIELDS}
-    limits_ok = bool(np.all(np.abs(r.trolley_velocity) <= cf.v_max * (1 + 1e-12))
+    limits_ok = bool(np.all(np.abs(r.commands) <= cf.v_max * (1 + 1e-12))
+                     and np.all(np.abs(r.trolley_velocity) <= cf.v_max * (1 + 1e-12))
                      and np.all(np.abs(r.trolley_accel) <= cf.a_max * (1 + 1e-12)))
-    report = {**worst, "target_m": r.target, "mode": sc.controller.mode,
-              "controller": sc.controller.law,
-              "feedforward_end_s": sc.feedforward_end, "disturbed_until_s": sc.disturbed_until,
+    rd = sc.rd
+    acting = r.has("acting")
+    ff_end = float(np.nanmax(r.feedforward_end)) if np.isfinite(r.feedforward_end).any() else None
+    report = {**worst, "target_m": r.target,
+              "mode": "feedforward" if rd.feedback == "never" else "both",
+              "feedforward": "rope-following " + _family(cf) + " shaper on a rigid-body profile",
+              "controller": rd.law if rd.feedback != "never" else "none",
+              "engagement": _engagement(rd),
+              "acted_s": float(acting.sum(axis=1).max() * cf.sample_time),
+              "feedforward_end_s": ff_end,
+              "disturbed_until_s": max(ff_end or sc.move_estimate, sc.gust_end),
               "limits_held": limits_ok,
-              "sensor": "none" if sc.controller.design.sensors.sway is None
-              else sc.controller.design.sensors.sway.kind, "lanes": lanes}
+              "sensor": "none" if rd.design.sensors.sway is None else rd.design.sensors.sway.kind,
+              "lanes": lanes}
     if args.out:
         with transactional_dir(args.out, args.force) as tmp:
             rows = [{"time_s": float(t), "trolley_m": float(r.trolley[0, k]),
                      "trolley_speed_m_s": float(r.trolley_velocity[0, k]),
-                     "trolley_accel_m_s2": float(r.trolley_accel[0, k]), "rope_m": float(r.rope_length[0, k]),
+                     "trolley_accel_m_s2": float(r.trolley_accel[0, k]),
+                     "rope_m": float(r.rope_length[0, k]),
                      "load_offset_m": float(r.load_offset[0, k]), "load_m": float(r.load_position[0, k]),
-                     "theta3_deg": float(np.degrees(r.theta3[0, k])), "command_m_s": float(r.commands[0, k]),
+                     "theta3_deg": float(np.degrees(r.theta3[0, k])),
+                     "command_m_s": float(r.commands[0, k]),
+                     "hoist_command_m_s": float(r.hoist_commands[0, k]),
                      "sway_measured": float(r.measurements["sway"][0, k]),
-                     "force_estimate_n": float(r.estimates["force"][0, k]) if r.estimates else float("nan"),
+                     "force_estimate_n": float(r.force_estimate[0, k]),
                      "status": int(r.status[0, k])} for k, t in enumerate(r.time)]
             write_csv(tmp / "trajectory.csv", rows)
             write_json(tmp / "control.json", report)
@@ -89,7 +100,8 @@ def cmd_control(args) -> int:
         labels = [f"rope x{l['rope_factor']:.2f}, payload x{l['payload_factor']:.2f}" for l in lanes]
         save(closed_loop_figure(r.time, r.load_position - r.target, np.degrees(r.theta3), r.commands,
                                 r.trolley_velocity, labels, SETTLE_TOLERANCE,
-                                f"{cf.name or args.config}: {sc.controller.mode}"), args.plot)
+                                f"{cf.name or args.config}: the drive's controller, "
+                                f"{report['controller'].upper()} feedback"), args.plot)
     if args.json:
         print(json.dumps(report))
         return 0
@@ -97,18 +109,23 @@ def cmd_control(args) -> int:
     def at(v):
         return "not within the run" if v is None else f"{v:8.2f} s"
     plants = f"{len(lanes)} plant{'s' if len(lanes) > 1 else ''}" + (" (the box's corners)" if args.box else "")
-    print(f"{cf.name or args.config}: {MODE_WORDS[report['mode']]} to {r.target:g} m, "
-          f"{report['controller'].upper()} feedback, sway sensor {report['sensor']}, {plants}")
+    law = "no feedback" if report["controller"] == "none" else f"{report['controller'].upper()} feedback"
+    print(f"{cf.name or args.config}: the drive's controller (as export c builds it) to "
+          f"{r.target:g} m, {plants}")
+    print(f"  feedforward: {report['feedforward']}; {law}, {report['engagement']}; "
+          f"sway sensor {report['sensor']}")
     print("times from the run's start (t = 0), the worst plant; the JSON keys in brackets:")
+
     def row(what, v, key):
         return f"  {what:<36} {at(v)}  [{key}]"
-    print(row("the feedforward's move ends", sc.feedforward_end, "feedforward_end_s"))
-    print(row("the last disturbance (move, gust)", sc.disturbed_until, "disturbed_until_s"))
+    print(row("the feedforward's move ends", report["feedforward_end_s"], "feedforward_end_s"))
+    print(row("the last disturbance (move, gust)", report["disturbed_until_s"], "disturbed_until_s"))
     settle = worst["settling_time_s"]
     after = "never" if settle is None else f"{settle:.2f} s"
     print(row(f"the load within +-{1000 * SETTLE_TOLERANCE:g} mm for good", worst["cycle_time_s"],
               "cycle_time_s") + f", {after} after the last disturbance [settling_time_s]")
     print(row("the trolley's last move over 1 mm", worst["arrival_s"], "arrival_s"))
+    print(f"  the feedback acted for {report['acted_s']:.2f} s [acted_s]")
     print(f"over the run's last 5 s: load error {worst['load_error_m']:.3f} m [load_error_m], trolley "
           f"error {worst['trolley_error_m']:.3f} m [trolley_error_m], swing {worst['residual_deg']:.3f} "
           f"deg [residual_deg]")
@@ -118,6 +135,20 @@ def cmd_control(args) -> int:
     if args.out:
         print(f"trajectory: {args.out}/trajectory.csv")
     return 0
+
+
+def _family(cf) -> str:
+    return str(cf.shaper).upper()
+
+
+def _engagement(rd) -> str:
+    """When the feedback acts, in words."""
+    if rd.feedback == "never":
+        return "never acting"
+    if rd.design.sensors.sway is None and rd.feedback == "sensor":
+        return "never acting (no sway sensor)"
+    return (f"acting after the move when the swing beyond the model's exceeds "
+            f"{1000 * rd.act_above:g} mm, until under {1000 * rd.act_below:g} mm")
 
 
 def register(sub):
@@ -131,12 +162,10 @@ def register(sub):
                    help="a gust on the load: peak N, start s, rise s, fall s")
     p.add_argument("--sensor", choices=SWAY_SENSOR_KINDS + ("none",), default=None,
                    help="the sway sensor's kind (default the file's [sensor]; none: encoders only)")
-    p.add_argument("--mode", choices=CONTROL_MODES, default=None,
-                   help="feedforward and feedback (default [control] mode), either alone")
+    p.add_argument("--mode", choices=("both", "feedforward"), default=None,
+                   help="feedforward and feedback (default [control] mode), or feedforward alone")
     p.add_argument("--controller", choices=FEEDBACK_LAWS, default=None,
                    help="the feedback law (default [control] controller, else lqr)")
-    p.add_argument("--engage", choices=ENGAGE_WHEN, default="after_move",
-                   help="when feedback acts on top of the feedforward (default after its move)")
     p.add_argument("--box", action="store_true", help="also the corners of the uncertainty box")
     p.add_argument("--t-end", type=float, default=None, help="length of the run, s")
     p.add_argument("--seed", type=int, default=0, help="of the sensors' noise and dropouts")

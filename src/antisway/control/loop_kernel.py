@@ -14,7 +14,7 @@ from numba import njit, prange
 
 from ..plants.kernel import chain_accel, rk_stage_state
 
-__all__ = ["advance_sample", "advance_run"]
+__all__ = ["advance_sample", "advance_one", "advance_run"]
 
 
 @njit(cache=True)
@@ -52,9 +52,8 @@ def _step(links, P, yc, K, A, B, C, hs, t0, alpha, beta, tau, sc, hoist_row, has
     yc[:] = ys
 
 
-@njit(cache=True, parallel=True)
-def advance_sample(links, params, y, s0, h, alpha, beta, tau, rope_scale, hoist_tab, has_hoist,
-                   wind_tab, A, B, C):
+def _advance_sample(links, params, y, s0, h, alpha, beta, tau, rope_scale, hoist_tab, has_hoist,
+                    wind_tab, A, B, C):
     """Advance ``y`` (N, 2n) in place over the steps ``s0`` (S,) (start from the sample's
     start, s) of lengths ``h`` (S,). ``hoist_tab`` (S, n_st, 3): ``[l, l', l'']`` at each
     stage of the nominal profile; ``wind_tab`` (S, n_st): N; ``A``, ``B``, ``C``: the
@@ -73,6 +72,13 @@ def advance_sample(links, params, y, s0, h, alpha, beta, tau, rope_scale, hoist_
         for s in range(h.size):
             _step(links, params[c], y[c], K, A, B, C, h[s], s0[s], alpha[c], beta[c], tau,
                   rope_scale[c], hoist_tab[s], has_hoist, wind_tab[s], work, ys, th, om, acc)
+
+
+#: The lanes of a batch in parallel.
+advance_sample = njit(cache=True, parallel=True)(_advance_sample)
+#: One lane, on the calling thread (a thread pool's wake-up per sample costs more than
+#: the lane's steps).
+advance_one = njit(cache=True)(_advance_sample)
 
 
 @njit(cache=True, parallel=True)

@@ -411,10 +411,16 @@ class RuntimeController:
         self.hist = _History([None] * H, [None] * H, [math.nan] * H, [rope] * H, [0.0] * H,
                              [0.0] * H)
         self.zn = np.zeros(self.m)
+        self._tab_cache = None
 
     # --- tables ----------------------------------------------------------------------
 
     def _tab(self, rope):
+        """The design's tables at ``rope`` m (the last rope's kept: at a fixed rope, and
+        between the encoder's steps, it is asked for again and again)."""
+        cached = self._tab_cache
+        if cached is not None and cached[0] == rope:
+            return cached[1]
         d = self.d
         i, w = interpolation(d.ropes, np.array([rope]))
         i, w = int(i[0]), float(w[0])
@@ -422,6 +428,7 @@ class RuntimeController:
         for name in ("Phi", "Gamma", "K", "equilibrium", "sway_arms", "load_arms", "Qd"):
             tab = getattr(d, name)
             out[name] = tab[0] if tab.shape[0] == 1 else tab[i] * (1.0 - w) + tab[i + 1] * w
+        self._tab_cache = (rope, out)
         return out
 
     # --- one sample ------------------------------------------------------------------

@@ -33,6 +33,11 @@ class RuntimeRun:
     ----------
     time, trolley, trolley_velocity, rope, load_offset, command, hoist_command : ndarray (K,)
         s, m, m/s, m (true rope), m (load from trolley), m/s, m/s.
+    trolley_accel, theta3 : ndarray (K,)
+        m/s^2; the angle of the lowest body's centre of mass seen from the trolley, rad.
+    force_estimate : ndarray (K,)
+        The observer's wind force after each sample, N (NaN for a controller that does
+        not show its estimate).
     status : ndarray of int (K,)
     readings : dict of ndarray (K,)
         What reached the controller: ``trolley``, ``rope``, ``sway``, ``sway_age``.
@@ -50,6 +55,9 @@ class RuntimeRun:
     status: np.ndarray
     readings: dict
     inputs: list
+    trolley_accel: np.ndarray
+    theta3: np.ndarray
+    force_estimate: np.ndarray
 
     @property
     def load_position(self):
@@ -101,7 +109,7 @@ def run_runtime(crane, controller, rd, n_samples: int, commands, *, wind: Wind |
     RuntimeRun
     """
     from ..plants.kernel import links_tag  # numba
-    from .loop_kernel import advance_sample  # numba: compiled only when first used
+    from .loop_kernel import advance_one  # numba: compiled only when first used
 
     d = rd.design
     dt = d.dt
@@ -128,7 +136,9 @@ def run_runtime(crane, controller, rd, n_samples: int, commands, *, wind: Wind |
     frame_every = sway.frame_samples(dt) if sway is not None else 0
     delay = sway.delay_samples(dt) if sway is not None else 0
     K = int(n_samples)
-    rec = {k: np.full(K, np.nan) for k in ("x", "v", "l", "load", "cmd", "hcmd", "m_x", "m_l", "m_s", "age")}
+    rec = {k: np.full(K, np.nan) for k in ("x", "v", "a", "l", "load", "cmd", "hcmd", "m_x", "m_l",
+                                           "m_s", "age", "force")}
+    angles = np.full((n, K), np.nan)
     status = np.zeros(K, int)
     inputs = []
     y = np.zeros((1, 2 * n))
@@ -142,7 +152,8 @@ def run_runtime(crane, controller, rd, n_samples: int, commands, *, wind: Wind |
         L = hl * rope_error
         sin = np.sin(y[0, :n])
         load = float(np.sum(load_arms * sin) + (L / L0 - 1.0) * load_arms[0] * sin[0])
-        rec["x"][k], rec["v"][k], rec["l"][k], rec["load"][k] = x, v, L, load
+        rec["x"][k], rec["v"][k], rec["a"][k], rec["l"][k], rec["load"][k] = x, v, a, L, load
+        angles[:, k] = y[0, :n]
         m_x = float(quantise(x + sensors.trolley_noise * rng.standard_normal(), sensors.trolley_quantum))
         m_l = float(quantise(hl, sensors.rope_quantum))
         frame, age = math.nan, -1
@@ -166,6 +177,9 @@ def run_runtime(crane, controller, rd, n_samples: int, commands, *, wind: Wind |
         rec["m_x"][k], rec["m_l"][k], rec["m_s"][k], rec["age"][k] = (
             readings["trolley"], readings["rope"], readings["sway"], readings["sway_age"])
         rec["cmd"][k], rec["hcmd"][k], status[k] = r_new, h_new, st
+        est = getattr(controller, "estimate", None)
+        if est is not None:
+            rec["force"][k] = float(est[-1])
         state = {"status": st, "trolley": x, "load": x + load, "rope": L, "k": k}
         if on_sample is not None and on_sample(k, state):
             K = k + 1
@@ -182,7 +196,7 @@ def run_runtime(crane, controller, rd, n_samples: int, commands, *, wind: Wind |
         hoist_tab[:, :, 2] = jerk
         wind_tab = (np.ascontiguousarray(wind.at(t + t_stage)) if wind is not None
                     else np.zeros((n_sub, N_STAGES)))
-        advance_sample(links_tag(n), params, y, s_off, h_arr,
+        advance_one(links_tag(n), params, y, s_off, h_arr,
                        np.array([float(alpha)]), np.array([float(beta)]), drive.lag,
                        np.array([rope_error]), hoist_tab, True, wind_tab, RK_A, RK_B, C)
         if not np.all(np.isfinite(y)) or np.any(np.abs(y[0, :n]) >= 0.5 * np.pi):
@@ -190,7 +204,9 @@ def run_runtime(crane, controller, rd, n_samples: int, commands, *, wind: Wind |
         x, v, a, r = float(x1), float(v1), float(a1), r_new
         hl, hv = hl + 0.5 * (hv + h_new) * dt, h_new
     cut = slice(0, K)
+    theta3 = crane.payload_angle(*angles[:, cut], rope_length=rec["l"][cut])
     return RuntimeRun(dt * np.arange(K), rec["x"][cut], rec["v"][cut], rec["l"][cut],
                       rec["load"][cut], rec["cmd"][cut], rec["hcmd"][cut], status[cut],
                       {"trolley": rec["m_x"][cut], "rope": rec["m_l"][cut],
-                       "sway": rec["m_s"][cut], "sway_age": rec["age"][cut]}, inputs)
+                       "sway": rec["m_s"][cut], "sway_age": rec["age"][cut]}, inputs,
+                      rec["a"][cut], np.asarray(theta3, float), rec["force"][cut])

@@ -5,8 +5,10 @@ uncertainty box (rope and payload +-10 %), with the file's sensor (a hook camera
 Hz, 50 ms) and drive (0.2 s lag):
 
 1. **The full-speed move** (12 m at 1 m/s, 0.4 m/s^2) in still air: cycle time to +-50 mm
-   at the load, feedforward (the planned move over the box) alone, feedback alone (the
-   LQR moving the trolley to the target), both, and both with the MPC.
+   at the load, for the drive's controller (the one ``antisway export c`` generates: the
+   file's shaper and the MPC after the move) and, by the batch closed loop, feedforward
+   (the planned move over the box) alone, feedback alone (the LQR moving the trolley to
+   the target), both, and both with the MPC.
 2. **Gusts** of 500 N and 2 kN (2 s rise, 3 s fall) during and after the move: settling
    to +-50 mm after the gust's end, and the swing left.
 3. **Sensor latency** 0-200 ms and **noise** 0-3 cm, with the 2 kN gust after the move.
@@ -27,6 +29,7 @@ import numpy as np
 
 from ..cranefile.reader import load, parse
 from ..constants import CONTROL_MODES
+from ..control.drive_scenario import drive_scenario, run_drive_scenario
 from ..control.from_file import feedforward_of, run, scenario
 from ..control.scores import SETTLE_TOLERANCE
 from ..files import write_csv, write_json
@@ -105,6 +108,29 @@ def _case(cf, part, case, method, command, **kw):
     return row, r
 
 
+#: The row name of the drive's controller (what ``antisway export c`` generates).
+DRIVE = "drive (shaper + MPC)"
+
+
+def _drive_case(cf, part, case, **kw):
+    """One case on the drive's controller over the box: (StudyRow, DriveRuns)."""
+    sc = drive_scenario(cf, box=True, **kw)
+    r, s = run_drive_scenario(sc)
+    row = StudyRow(part, case, DRIVE, _worst(s["cycle_time_s"]),
+                   None if np.isnan(s["settling_time_s"][0]) else float(s["settling_time_s"][0]),
+                   _worst(s["settling_time_s"]), float(np.max(s["residual_deg"])),
+                   float(np.max(s["load_error_m"])), float(np.max(s["peak_accel_m_s2"])))
+    return row, r
+
+
+def _drive_file(cf):
+    """The study's crane file as the drive runs it: the ``[design]`` shaper as feedforward,
+    the MPC as the law."""
+    ctl = replace(cf.control, feedforward="shaper", controller="mpc", plan_tolerance_deg=None,
+                  stated=cf.control.stated | {"feedforward", "controller"})
+    return replace(cf, control=ctl)
+
+
 def run_control_study(out, quiet: bool = False, quick: bool = False) -> dict:
     """Run the study and write its report into ``out``.
 
@@ -115,7 +141,8 @@ def run_control_study(out, quiet: bool = False, quick: bool = False) -> dict:
     quiet : bool
         No progress bar.
     quick : bool
-        Fewer cases (two latencies, one noise and lag level, no MPC): for tests.
+        Fewer cases (two latencies, one noise and lag level, no batch MPC, the drive's
+        controller on the 2 kN gust after its move only): for tests.
 
     Returns
     -------
@@ -125,6 +152,7 @@ def run_control_study(out, quiet: bool = False, quick: bool = False) -> dict:
     out = Path(out)
     example = Path(__file__).resolve().parents[3] / "examples" / "gantry-hoisting.toml"
     cf = load(example) if example.is_file() else parse(GANTRY)
+    drive_cf = _drive_file(cf)
     # the study's feedforward is the planned move (to 0.2 deg: the load need only come inside
     # +-50 mm, the feedback damps the rest), whatever the example's drive runs
     cf = replace(cf, control=replace(cf.control, feedforward="plan", plan_tolerance_deg=0.2))
@@ -144,8 +172,23 @@ def run_control_study(out, quiet: bool = False, quick: bool = False) -> dict:
                 for lat in latencies for m in ("both",) + (() if quick else ("both (MPC)",))]
              + [("noise", f"{100 * nz:g} cm", "both", {"gust": gust_after, "noise": nz}) for nz in noises]
              + [("lag", f"{lag:g} s", m, {"lag": lag}) for lag in lags for m in ("feedforward", "both")])
+    # the drive's controller, on the same cases (its own move, the shaper's, times the gusts)
+    drive_end = drive_scenario(drive_cf).move_estimate
+    drive_cases = ([] if quick else [("move", "still air", {})]) + [
+        ("gust", f"{f:g} N {when}", {"gust": (f, t0, 2.0, 3.0)})
+        for f in (500.0, 2000.0)
+        for when, t0 in (("during", 0.4 * drive_end), ("after", drive_end + 1.0))
+        if not (quick and (f == 500.0 or when == "during"))] + (
+        [] if quick else [("lag", f"{lag:g} s", {"lag": lag}) for lag in lags])
     rows, runs, times = [], {}, {}
-    with progress_bar("control study", len(cases) + 2, quiet) as bar:
+    with progress_bar("control study", len(cases) + len(drive_cases) + 2, quiet) as bar:
+        for part, case, kw in drive_cases:
+            t = time.perf_counter()
+            row, r = _drive_case(drive_cf, part, case, **kw)
+            times[part] = times.get(part, 0.0) + time.perf_counter() - t
+            rows.append(row)
+            runs[(part, case, DRIVE)] = r
+            bar(1)
         for part, case, method, kw in cases:
             t = time.perf_counter()
             row, r = _case(cf, part, case, method, plan, **kw)
@@ -166,7 +209,7 @@ def run_control_study(out, quiet: bool = False, quick: bool = False) -> dict:
     write_json(out / "control.json", {"rows": [asdict(r) for r in rows], "seconds": times,
                                       "plan_s": end})
     _latency_figure(out, rows)
-    _gust_figure(out, runs, methods)
+    _gust_figure(out, runs, methods + (DRIVE,))
     (out / "index.html").write_text(_page(cf, rows, times, end))
     both = [r for r in rows if r.part == "move" and r.method == "both"][0]
     gust = [r for r in rows if r.case == "2000 N after" and r.method == "both"][0]
@@ -233,7 +276,11 @@ def _page(cf, rows, times, end) -> str:
         f"Each case runs the nominal crane and the four corners of the +-10 % box; times are "
         f"to +-{1000 * SETTLE_TOLERANCE:g} mm at the load (cycle: from the start; settling: "
         "after the later of the move's end and the gust's end; worst: over the box). The "
-        "feedback engages when the feedforward's move ends. Every number was computed by this "
+        "feedback engages when the feedforward's move ends. The rows <i>" + html.escape(DRIVE)
+        + "</i> run the drive's controller, the one <code>antisway export c</code> generates: "
+        "the [design] shaper following the rope on a rigid-body profile, and the MPC acting "
+        "after the move while the swing beyond the model's is over 5 cm (the other rows are "
+        "the batch closed loop on the planned move, for comparison). Every number was computed by this "
         f"run ({sum(times.values()):.0f} s).</p>",
         "\n".join(table),
         "<h2>Settling against latency</h2><img src='settling_vs_latency.png'>",
