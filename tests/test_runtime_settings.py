@@ -184,3 +184,34 @@ def test_the_c_twin_judges_the_angle_and_takes_a_missing_target_the_same(tmp_pat
     assert has(a[:, 2].astype(int), "rope_invalid")[400:500].all()  # 0.75 m off: past 0.7
     assert not has(a[:, 2].astype(int), "rope_invalid")[300:400].any()
     assert not has(a[:, 2].astype(int), "target_rejected").any()
+
+
+def test_a_runtime_design_from_python_objects_is_the_files(tmp_path):
+    from antisway.control.drive import Drive
+    from antisway.control.runtime_build import runtime_design
+    from antisway.control.sensors import Sensors, SwaySensor
+    from antisway.plants import PendulumChain
+
+    cf = fixed_rope(tmp_path)
+    from_file = runtime_design_of(cf)
+    crane = PendulumChain.point_mass(10.0, 1500.0)
+    sensors = Sensors(SwaySensor("offset", noise=0.01, period=0.1, latency=0.05))
+    mine = runtime_design(crane, (10.0, 10.0), Drive(0.8, 0.4, 0.0), sensors, 0.01, (0.0, 10.0),
+                          rope_margin=1.0, sway_max=5.0)
+    for name in ("Phi", "Gamma", "K", "Qd"):
+        assert np.allclose(getattr(mine.design, name), getattr(from_file.design, name),
+                           rtol=1e-12, atol=1e-15)
+    assert np.allclose(mine.modes.phases, from_file.modes.phases)
+    assert np.allclose(mine.modes.omegas, from_file.modes.omegas, rtol=1e-12)
+    assert (mine.runway, mine.rope_range, mine.law) == ((0.0, 10.0), (10.0, 10.0), "lqr")
+    # it drives a move to the target exactly
+    c = RuntimeController(mine, 0.0, 10.0)
+    x = v = 0.0
+    for k in range(2500):
+        r, _, _ = c.step(Inputs(x, 10.0, target=7.0))
+        x += 0.5 * (v + r) * mine.dt
+        v = r
+    assert abs(x - 7.0) < 1e-9
+    with pytest.raises(ValueError, match="designed over a box"):
+        runtime_design(crane, (10.0, 10.0), Drive(0.8, 0.4, 0.0), sensors, 0.01, (0.0, 10.0),
+                       shaper="si")

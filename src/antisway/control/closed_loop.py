@@ -29,6 +29,7 @@ from ..plants.wind import Wind
 from .controller import SwayController, reading_status
 from .drive import Drive
 from .linear_model import point_arms
+from .sensor_sampling import SensorSampler
 from .sensors import Sensors, quantise
 
 __all__ = ["MAX_RUN_TIME", "ClosedLoopResponse", "simulate_closed_loop"]
@@ -282,7 +283,6 @@ def simulate_closed_loop(crane, controller: SwayController, t_end: float, *, tar
     rng = np.random.default_rng(seed)
     sway = sensors.sway
     arms = point_arms(flat, sway.point_seen) if sway is not None else None
-    frame_every = sway.frame_samples(dt) if sway is not None else 0
     delay = sway.delay_samples(dt) if sway is not None else 0
     load_arms = point_arms(flat, "centre")
     L0 = np.asarray(flat.rope_length, float).reshape(N)
@@ -330,27 +330,21 @@ def simulate_closed_loop(crane, controller: SwayController, t_end: float, *, tar
         if progress is not None:
             progress(K * N, K * N)
     else:
-        pending = {}
+        sampler = SensorSampler(sensors, dt, N, rng, outages=outages)
         every = max(1, K // 100)
         with np.errstate(invalid="ignore", over="ignore"):
             for k in range(K):
                 angles[:, :, k] = y[:, :n]
                 rec["x"][:, k], rec["v"][:, k], rec["a"][:, k] = x, v, a
-                m_x = quantise(x + sensors.trolley_noise * rng.standard_normal(N), sensors.trolley_quantum)
-                m_l = quantise(rope_read[:, k], sensors.rope_quantum) * np.ones(N)
+                m_x, m_l = sampler.encoders(k, x, rope_read[:, k])
                 if sway is not None:
                     true = _sway_reading(sway, arms, y[:, :n], rope_read[:, k] * rope_error / L0)
                     rec["s_true"][:, k] = true
                 else:
+                    true = None
                     rec["s_true"][:, k] = np.nan
-                if sway is not None and k % frame_every == 0:
-                    draws = rng.standard_normal(N)
-                    lost = rng.random(N) < sway.dropout
-                    if any(s <= time[k] < e for s, e in outages):
-                        lost[:] = True
-                    val = quantise(true + sway.noise * draws, sway.quantum)
-                    pending[k + delay] = (k, np.where(lost, np.nan, val))
-                frame = pending.pop(k, None)
+                got = sampler.frame(k, true)
+                frame = None if got is None else (k - got[1], got[0])
                 rec["m_x"][:, k], rec["m_l"][:, k] = m_x, m_l
                 rec["m_s"][:, k] = frame[1] if frame is not None else np.nan
                 r_new, st = controller.step(m_x, m_l, frame)

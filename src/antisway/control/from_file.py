@@ -15,7 +15,8 @@ from ..plants.wind import Wind
 from .closed_loop import MAX_RUN_TIME, simulate_closed_loop
 from .feedback_design import Weights, design_feedback
 from .drive import Drive
-from .runtime import RuntimeDesign, hoist_margins
+from .runtime import RuntimeDesign
+from .runtime_build import runtime_design
 from .scenario import build_controller
 from .scores import scores
 from .sensors import Sensors, SwaySensor
@@ -270,24 +271,19 @@ def runtime_design_of(cf, sensor: str | None = None, rope_source: str | None = N
     _refuse_what_the_drive_cannot_run(ctl)
     _require_the_payload_mass(cf)
     sensors = sensors_of(cf, sensor)
-    if design is None:
-        design = design_feedback(cf.crane, (cf.rope_min, cf.rope_max), drive_of(cf), sensors,
-                                 cf.sample_time, weights_of(cf), ctl.table_points)
     modes = replace(following_modes(cf), weighting=False)  # a position stream: constant amplitudes
     runway = cf.runway or (min(0.0, cf.travel), max(0.0, cf.travel))
-    hv = cf.hoist_speed or 0.0
-    ha = cf.hoist_accel or 0.0
-    if hv <= 0 or ha <= 0:
-        hv = ha = 0.0
-    fv, fa = hoist_margins(modes, hv, (cf.rope_min, cf.rope_max))
     sway = sensors.sway
     sway_max = 0.5 * cf.rope_max if sway is None or sway.kind == "offset" else 0.6
-    limits = {"rope_margin": max(ROPE_MARGIN_MIN, ROPE_MARGIN_FRACTION * cf.rope_max),
-              **ctl.thresholds()}
-    return RuntimeDesign(design, modes, runway, (cf.rope_min, cf.rope_max), hv, ha, fv, fa,
-                         rope_source or ctl.rope_source, sway_max=sway_max,
-                         law=law or ctl.controller,
-                         feedback="never" if ctl.mode == "feedforward" else "sensor", **limits)
+    settings = {"rope_margin": max(ROPE_MARGIN_MIN, ROPE_MARGIN_FRACTION * cf.rope_max),
+                **ctl.thresholds()}
+    return runtime_design(cf.crane, (cf.rope_min, cf.rope_max), drive_of(cf), sensors,
+                          cf.sample_time, runway, hoist_v=cf.hoist_speed or 0.0,
+                          hoist_a=cf.hoist_accel or 0.0, weights=weights_of(cf),
+                          table_points=ctl.table_points, law=law or ctl.controller, modes=modes,
+                          design=design, rope_source=rope_source or ctl.rope_source,
+                          sway_max=sway_max,
+                          feedback="never" if ctl.mode == "feedforward" else "sensor", **settings)
 
 
 #: The default plausibility margin of the rope reading: this fraction of the longest rope,

@@ -17,7 +17,7 @@ from ..simulation.stepping import N_STAGES, RK_A, RK_B, RK_C_END
 from ..plants.wind import Wind
 from .linear_model import point_arms
 from .runtime import RUNTIME_STATUS, Inputs
-from .sensors import quantise
+from .sensor_sampling import SensorSampler
 
 __all__ = ["RuntimeRun", "run_runtime"]
 
@@ -133,8 +133,7 @@ def run_runtime(crane, controller, rd, n_samples: int, commands, *, wind: Wind |
     sway = sensors.sway
     arms = point_arms(crane, sway.point_seen) if sway is not None else None
     load_arms = point_arms(crane, "centre")
-    frame_every = sway.frame_samples(dt) if sway is not None else 0
-    delay = sway.delay_samples(dt) if sway is not None else 0
+    sampler = SensorSampler(sensors, dt, 1, rng)
     K = int(n_samples)
     rec = {k: np.full(K, np.nan) for k in ("x", "v", "a", "l", "load", "cmd", "hcmd", "m_x", "m_l",
                                            "m_s", "age", "force")}
@@ -145,7 +144,6 @@ def run_runtime(crane, controller, rd, n_samples: int, commands, *, wind: Wind |
     x = float(start)
     v = a = r = 0.0
     hl, hv = rope, 0.0  # hoist encoder length and set-point
-    pending = {}
     state = {"status": 0, "trolley": x, "load": x, "rope": rope}
     for k in range(K):
         t = k * dt
@@ -154,19 +152,13 @@ def run_runtime(crane, controller, rd, n_samples: int, commands, *, wind: Wind |
         load = float(np.sum(load_arms * sin) + (L / L0 - 1.0) * load_arms[0] * sin[0])
         rec["x"][k], rec["v"][k], rec["a"][k], rec["l"][k], rec["load"][k] = x, v, a, L, load
         angles[:, k] = y[0, :n]
-        m_x = float(quantise(x + sensors.trolley_noise * rng.standard_normal(), sensors.trolley_quantum))
-        m_l = float(quantise(hl, sensors.rope_quantum))
-        frame, age = math.nan, -1
-        if sway is not None:
-            if k % frame_every == 0:
-                true = (float(np.sum(arms * sin) + (L / L0 - 1.0) * arms[0] * sin[0])
-                        if sway.kind == "offset" else float(y[0, 0]))
-                val = float(quantise(true + sway.noise * rng.standard_normal(), sway.quantum))
-                if rng.random() < sway.dropout:
-                    val = math.nan
-                pending[k + delay] = val
-            if k in pending:
-                frame, age = pending.pop(k), delay
+        m_x, m_l = (float(v[0]) for v in sampler.encoders(k, [x], [hl]))
+        true = math.nan
+        if sampler.is_capture(k):
+            true = (float(np.sum(arms * sin) + (L / L0 - 1.0) * arms[0] * sin[0])
+                    if sway.kind == "offset" else float(y[0, 0]))
+        got = sampler.frame(k, [true])
+        frame, age = (float(got[0][0]), got[1]) if got is not None else (math.nan, -1)
         readings = {"trolley": m_x, "rope": m_l, "sway": frame, "sway_age": age}
         if corrupt is not None:
             readings = corrupt(k, t, dict(readings))

@@ -1,0 +1,67 @@
+"""The sensors as a reusable object: what reaches a controller, sample by sample."""
+import math
+
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from antisway.control.sensor_sampling import SensorSampler
+from antisway.control.sensors import Sensors, SwaySensor
+
+DT = 0.01
+
+
+@settings(max_examples=40, deadline=None)
+@given(period=st.integers(1, 20), latency=st.integers(0, 30), lanes=st.integers(1, 4))
+def test_each_frame_arrives_one_latency_after_its_capture(period, latency, lanes):
+    sampler = SensorSampler(Sensors(SwaySensor(noise=0.0, period=period * DT, latency=latency * DT)),
+                            DT, lanes)
+    arrivals = []
+    for k in range(200):
+        sampler.encoders(k, np.zeros(lanes), np.full(lanes, 10.0))
+        got = sampler.frame(k, np.full(lanes, float(k)))  # the reading is the sample's index
+        if got is not None:
+            values, age = got
+            assert age == latency and np.all(values == k - latency)
+            arrivals.append(k)
+    expected = [c + latency for c in range(0, 200, period) if c + latency < 200]
+    assert arrivals == expected
+
+
+def test_noise_resolution_and_dropouts_have_the_stated_statistics():
+    sway = SwaySensor(noise=0.02, quantum=0.005, period=DT, latency=0.0, dropout=0.25)
+    sampler = SensorSampler(Sensors(sway, trolley_noise=0.003), DT, lanes=8, seed=11)
+    frames, trolley = [], []
+    for k in range(5000):
+        x, rope = sampler.encoders(k, np.full(8, 2.0), np.full(8, 7.0))
+        trolley.append(x)
+        assert np.all(rope == 7.0)
+        frames.append(sampler.frame(k, np.full(8, 0.1))[0])
+    frames, trolley = np.array(frames), np.array(trolley)
+    lost = np.isnan(frames)
+    n = lost.size
+    # binomial: the lost fraction within 4 standard deviations of 0.25
+    assert abs(lost.mean() - 0.25) < 4 * math.sqrt(0.25 * 0.75 / n)
+    kept = frames[~lost]
+    assert np.allclose(kept / 0.005, np.round(kept / 0.005))  # on the resolution's grid
+    assert abs(kept.std() - math.sqrt(0.02 ** 2 + 0.005 ** 2 / 12)) < 0.001
+    assert abs(trolley.std() - 0.003) < 1e-4 and abs(trolley.mean() - 2.0) < 1e-4
+
+
+def test_an_outage_loses_every_frame_captured_in_it():
+    sampler = SensorSampler(Sensors(SwaySensor(noise=0.0, period=0.1, latency=0.05)), DT, 2,
+                            outages=[(1.0, 2.0)])
+    got = {}
+    for k in range(400):
+        sampler.encoders(k, np.zeros(2), np.ones(2))
+        f = sampler.frame(k, np.ones(2))
+        if f is not None:
+            got[k - f[1]] = f[0]
+    for capture, values in got.items():
+        assert np.all(np.isnan(values)) == (1.0 <= capture * DT < 2.0)
+
+
+def test_without_a_sway_sensor_no_frame_arrives():
+    sampler = SensorSampler(Sensors(None), DT)
+    assert all(sampler.frame(k, None) is None for k in range(50))
+    assert not sampler.is_capture(0)
