@@ -80,14 +80,15 @@ class MpcLaw(LqrLaw):
         self.block, self.blocks, self.replan = (HORIZON[k] for k in ("block", "blocks", "replan"))
         self.programmes = programmes(design, self.block, self.blocks)
         self.constraints = constraint_matrix(self.blocks, self.block, design.dt)
-        self._solvers = {}
+        # every table point's solver set up now, as the generated C has them: none is set
+        # up (allocated, factorised) in the middle of a gust, and a missing OSQP is said at
+        # the start
+        self._solvers = [new_solver(H, self.constraints) for H, _ in self.programmes]
         self.k0 = 0
         self.held = (0.0, False)
 
     def solver(self, p: int):
-        """OSQP's solver of table point ``p`` (set up when first used)."""
-        if p not in self._solvers:
-            self._solvers[p] = new_solver(self.programmes[p][0], self.constraints)
+        """OSQP's solver of table point ``p``."""
         return self._solvers[p]
 
     def rate(self, k, starting, err, tab, rope, r, v_max, a_max):
