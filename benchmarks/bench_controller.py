@@ -37,7 +37,7 @@ from antisway.control.drive import Drive
 from antisway.control.mpc import HORIZON
 from antisway.control.runtime import RUNTIME_STATUS, RuntimeController, hoist_margins
 from antisway.control.runtime_simulation import run_runtime
-from antisway.control.shift import run_shift
+from antisway.control.shift import rigid_move_time, run_shift
 from antisway.motion import HoistMove, TrapezoidalMove, as_command
 from antisway.planning.plan import plan_move
 
@@ -167,6 +167,31 @@ def laws_on_an_unknown_drive(cf):
         print(f"  {law.upper()}: " + "; ".join(cells))
 
 
+def fixed_rope_moves_against_the_plan(cf, rd, rope=11.0):
+    """Each fixed-rope move of the drive's controller against ``antisway plan``'s move of the
+    same distance at the same rope (0.1 deg over the box): when the trolley is within 1 mm
+    for good and the load within +-50 mm."""
+    print(f"fixed-rope moves at {rope:g} m, the drive's controller (the file's shaper) against "
+          f"antisway plan (0.1 deg over the box):")
+    spread = (cf.rope_uncertainty, cf.payload_uncertainty)
+    gaps = []
+    for d in (2.0, 5.0, 10.0, 20.0):
+        plan = plan_move(cf.crane(rope), d, cf.v_max, cf.a_max, sample_time=rd.dt, spread=spread,
+                         **cf.plan_options()).duration
+        K = int((plan + 40.0) / rd.dt)
+        run = run_runtime(cf.crane(rope), RuntimeController(rd, 0.0, rope), rd, K,
+                          lambda k, t, s, d=d: {"target": d, "hoist_target": rope}, seed=3)
+        off = (np.abs(run.trolley - d) > 1e-3) | (np.abs(run.load_position - d) > 0.05)
+        done = float(run.time[np.flatnonzero(off)[-1] + 1])
+        gaps.append(done - plan)
+        print(f"  {d:5.1f} m: {done:6.2f} s against the plan's {plan:6.2f} s "
+              f"(+{done - plan:.2f} s; target within 0.2 s)")
+    w = rd.modes.omega_at(rope)
+    length = sum(float(rd.modes.phases[m, -1]) / w[m] for m in range(rd.modes.n_modes))
+    print(f"  worst gap {max(gaps):.2f} s; the shaper's own length at {rope:g} m is {length:.2f} s "
+          f"(a plan shapes its move in the move's own time)")
+
+
 def main():
     if compiler() is None:
         print("no C compiler on PATH")
@@ -177,6 +202,7 @@ def main():
     start = (0.0, 11.0)
     laws_at_a_gust(cf)
     laws_on_an_unknown_drive(cf)
+    fixed_rope_moves_against_the_plan(cf, rd)
     with tempfile.TemporaryDirectory() as tmp:
         scenarios(cf, tmp)
         make = build_c_controller(cf, rd, tmp)
@@ -242,8 +268,16 @@ def main():
                         np.concatenate([[0.0], durations]))
     total = float(np.nansum(res.arrival_time))
     print(f"total time to arrival {total:.0f} s; rigid-body moves {res.rigid_time.sum():.0f} s "
-          f"(ratio {total / res.rigid_time.sum():.3f}); planned moves (0.1 deg over the box, "
-          f"nominal rope) {planned.sum():.0f} s (ratio {total / planned.sum():.3f})")
+          f"(ratio {total / res.rigid_time.sum():.3f}; target <= 1.35); planned moves (0.1 deg "
+          f"over the box, nominal rope) {planned.sum():.0f} s (ratio {total / planned.sum():.3f})")
+    # every cycle of this shift hoists: the hoist's own rigid move bounds a cycle from below too
+    prev_rope = np.concatenate([[start[1]], res.ropes[:-1]])
+    hoist_rigid = np.array([rigid_move_time(r1 - r0, rd.hoist_v, rd.hoist_a)
+                            for r0, r1 in zip(prev_rope, res.ropes)])
+    floor = np.maximum(res.rigid_time, hoist_rigid)
+    print(f"cycles whose rope changes: {int(np.sum(np.abs(res.ropes - prev_rope) > 1e-9))} / "
+          f"{CYCLES}; the larger of the trolley's and the hoist's rigid-body moves "
+          f"{floor.sum():.0f} s (ratio {total / floor.sum():.3f})")
     return 0
 
 

@@ -95,6 +95,8 @@ DOCUMENTED = ["antisway.plants.chain", "antisway.plants.point_mass", "antisway.p
               "antisway.plants.rigged", "antisway.identify.logs", "antisway.identify.periodogram",
               "antisway.control.profile", "antisway.control.runtime",
               "antisway.control.runtime_simulation", "antisway.control.shift",
+              "antisway.control.sensor_sampling", "antisway.control.runtime_build",
+              "antisway.control.drive_scenario", "antisway.control.runtime_laws",
               "antisway.export.c_runtime", "antisway.export.compiled", "antisway.planning.sensitivity",
               "antisway.planning.programme"]
 

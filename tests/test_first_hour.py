@@ -16,7 +16,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 #: Top-level packages installed only by the extras of pyproject.toml.
-EXTRAS_ONLY = ("pytest", "hypothesis", "sympy", "pandas", "pyarrow", "dask", "distributed",
+EXTRAS_ONLY = ("pytest", "xdist", "hypothesis", "sympy", "pandas", "pyarrow", "dask", "distributed",
                "sphinx", "numpydoc", "sphinx_gallery")
 #: Commands left to their own tests: the paper's whole study takes a minute.
 SLOW = ("antisway reproduce",)

@@ -116,7 +116,17 @@ class DriveRuns:
         return self.trolley + self.load_offset
 
     def has(self, name: str) -> np.ndarray:
-        """Samples whose status has bit ``name`` (bool, (N, K))."""
+        """Samples whose status has a bit.
+
+        Parameters
+        ----------
+        name : str
+            A :data:`~antisway.control.runtime.RUNTIME_STATUS` name.
+
+        Returns
+        -------
+        ndarray of bool, shape (N, K)
+        """
         return (self.status & RUNTIME_STATUS[name]) != 0
 
 
@@ -202,10 +212,22 @@ def drive_scenario(cf, *, target=None, rope=None, hoist_to=None, gust=None, sens
 
 
 def run_drive_scenario(sc: DriveScenario, seed: int = 0, progress=None):
-    """Run every lane of ``sc``: (DriveRuns, scores dict of per-lane arrays).
+    """Run every lane of a scenario.
 
-    The settling is counted from the later of the nominal lane's move end and the gust's
-    end. ``progress(done, total)`` in lane-samples.
+    Parameters
+    ----------
+    sc : DriveScenario
+    seed : int
+        Of the sensors' noise and dropouts (the same for every lane).
+    progress : callable, optional
+        ``progress(done, total)`` in lane-samples.
+
+    Returns
+    -------
+    runs : DriveRuns
+    scores : dict of ndarray (N,)
+        :func:`~antisway.control.scores.scores`, the settling counted from the later of
+        the nominal lane's move end and the gust's end.
     """
     dt = sc.rd.dt
     K = int(math.ceil(sc.t_end / dt - 1e-9)) + 1

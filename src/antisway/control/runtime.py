@@ -440,6 +440,27 @@ class RuntimeController:
         The stages, in order: the limits, the rope and trolley encoders' monitors, the
         commands, the hoist, the trolley's rigid profile, the rope-following shaping, the
         observer, the feedback law, the limiter; each returns the status bits it sets.
+
+        What a set-point means to the drive. The controller assumes a speed-controlled
+        drive whose speed reference ramps linearly from the previous set-point ``r_{k-1}``
+        to this one ``r_k`` over the next sample (and a lag, if the design has one, after
+        it), so the trolley travels ``(r_{k-1} + r_k) dt / 2`` over the sample; the
+        set-points' rate ``(r_k - r_{k-1}) / dt`` is within ``a_max`` but may step from one
+        sample to the next (no jerk or force-rate limit is kept). A drive that holds each
+        set-point for the sample instead travels ``r_k dt``: the travel still sums to the
+        target, but its path runs half a sample ahead of the model's.
+
+        Parameters
+        ----------
+        inp : Inputs
+            This sample's readings and commands.
+
+        Returns
+        -------
+        trolley, hoist : float
+            Velocity set-points, m/s.
+        status : int
+            :data:`RUNTIME_STATUS` bits.
         """
         dt = self.dt
         t_now = self.k * dt

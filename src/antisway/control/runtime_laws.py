@@ -88,10 +88,37 @@ class MpcLaw(LqrLaw):
         self.held = (0.0, False)
 
     def solver(self, p: int):
-        """OSQP's solver of table point ``p``."""
+        """OSQP's solver of a table point.
+
+        Parameters
+        ----------
+        p : int
+            Table point.
+
+        Returns
+        -------
+        osqp.OSQP
+        """
         return self._solvers[p]
 
     def rate(self, k, starting, err, tab, rope, r, v_max, a_max):
+        """The MPC's ramp rate (see :meth:`LqrLaw.rate` for the arguments).
+
+        Parameters
+        ----------
+        k : int
+        starting : bool
+        err : ndarray, shape (m,)
+        tab : dict
+        rope, r, v_max, a_max : float
+
+        Returns
+        -------
+        rate : float
+            m/s^2.
+        fallback : bool
+            No usable answer: the clipped LQR's rate.
+        """
         if starting:
             self.k0 = k
         if (k - self.k0) % self.replan:

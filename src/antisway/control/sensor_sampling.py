@@ -68,8 +68,20 @@ class SensorSampler:
         self._pending = {}
 
     def encoders(self, k: int, trolley, rope):
-        """The trolley and rope encoders' readings of sample ``k``: ``(trolley, rope)``,
-        each (lanes,) m."""
+        """The trolley and rope encoders' readings of sample ``k``.
+
+        Parameters
+        ----------
+        k : int
+            Sample.
+        trolley, rope : array_like, shape (lanes,)
+            The true trolley position and the rope the hoist encoder sees, m.
+
+        Returns
+        -------
+        trolley, rope : ndarray, shape (lanes,)
+            The readings, m.
+        """
         s = self.sensors
         x = np.asarray(trolley, float)
         m_x = quantise(x + s.trolley_noise * self.rng.standard_normal(self.lanes), s.trolley_quantum)
@@ -77,13 +89,36 @@ class SensorSampler:
         return m_x, m_l
 
     def is_capture(self, k: int) -> bool:
-        """Whether the sway sensor captures a frame at sample ``k`` (its reading is needed)."""
+        """Whether the sway sensor captures a frame at sample ``k`` (its reading is needed).
+
+        Parameters
+        ----------
+        k : int
+            Sample.
+
+        Returns
+        -------
+        bool
+        """
         return self.sensors.sway is not None and k % self.every == 0
 
     def frame(self, k: int, sway_true):
-        """Capture a frame of ``sway_true`` (lanes,) when sample ``k`` is a capture, and
-        return the frame arriving at sample ``k``: ``(values (lanes,), age in samples)``,
-        NaN where it was lost, or None when no frame arrives."""
+        """Capture a frame of ``sway_true`` when sample ``k`` is a capture, and return the
+        frame arriving at sample ``k``.
+
+        Parameters
+        ----------
+        k : int
+            Sample.
+        sway_true : array_like, shape (lanes,), or None
+            What a perfect sway sensor reads now (m, or rad); read only at a capture.
+
+        Returns
+        -------
+        (ndarray (lanes,), int) or None
+            The frame's values (NaN where it was lost) and its age in samples, or None when
+            no frame arrives at ``k``.
+        """
         sway = self.sensors.sway
         if sway is None:
             return None
