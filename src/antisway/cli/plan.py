@@ -38,25 +38,31 @@ def cmd_plan(args) -> int:
     opts = cf.plan_options(hoisting=hoist is not None)
     compare = not (args.no_compare or hoist)  # shaped moves are compared on a fixed rope
     drive_check = cf.drive_lag > 0 and hoist is None
-    steps = 1 + compare + drive_check
-    parts = ["programmes, nonlinear check"] + ["shaped moves"] * compare + \
-        ["drive check"] * drive_check
+    bounded = opts["max_swing"] is not None
+    steps = 1 + bounded + compare + drive_check
+    parts = ["programmes, nonlinear check"] + ["the move without the swing bound"] * bounded + \
+        ["shaped moves"] * compare + ["drive check"] * drive_check
     with progress_bar(f"plan ({'; '.join(parts)})", steps, args.quiet or args.json) as bar:
         p = plan_move(crane, distance, cf.v_max, cf.a_max, sample_time=cf.sample_time,
                       spread=spread, hoist=hoist, **opts)
-        bar(1)
+        free = plan_move(crane, distance, cf.v_max, cf.a_max, sample_time=cf.sample_time,
+                         spread=spread, hoist=hoist, **{**opts, "max_swing": None}) \
+            if bounded else None
+        bar(1 + bounded)
         vtol = matched_vtol(crane, distance, cf.v_max, cf.a_max, opts["tolerance"]) \
             if compare else None
         rows = shaped_moves(crane, distance, cf.v_max, cf.a_max, spread, vtol,
                             jerk_max=opts["jerk_max"], correction=opts["correction"]) \
             if compare else []
-        bar(1 + compare)
+        bar(1 + bounded + compare)
         lag = through_drive(cf, crane, p.command, spread, exact=False) if drive_check else None
         bar(steps)
     if args.out:
         _write(args, cf, crane, distance, spread, opts, p, rows, vtol)
     if args.json:
         rep = p.to_dict()
+        rep["unbounded_duration_s"] = None if free is None else free.duration
+        rep["unbounded_peak_swing_deg"] = None if free is None else float(np.degrees(free.peak_swing))
         rep["shaped_moves"] = rows
         rep["through_drive"] = lag
         print(json.dumps(rep))
@@ -80,6 +86,14 @@ def cmd_plan(args) -> int:
     print(f"planned move: {p.duration:.3f} s ({100 * (p.duration / p.rigid_body_time - 1):+.1f} % "
           f"over the rigid-body minimum {p.rigid_body_time:.3f} s; blocks of {p.block_time:g} s "
           f"of constant acceleration; {shorter})")
+    if free is not None:
+        print(f"swing during the move held within {np.degrees(p.max_swing):g} deg (plan.max_swing_deg): "
+              f"its peak {np.degrees(p.peak_swing):.3f} deg on the nominal crane, where the move "
+              f"without the bound swings {np.degrees(free.peak_swing):.3f} deg in "
+              f"{free.duration:.3f} s: the bound costs {p.duration - free.duration:+.3f} s")
+    else:
+        print(f"swing during the move: peak {np.degrees(p.peak_swing):.3f} deg on the nominal crane "
+              f"(plan.max_swing_deg bounds it)")
     if p.jerk_max is not None:
         print(f"jerk limited to {p.jerk_max:g} m/s^3 at every instant (acceleration linear between "
               f"the blocks' edges; the rigid-body minimum is the fastest S-curve)")

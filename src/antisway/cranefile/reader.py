@@ -330,16 +330,18 @@ class CraneFile:
     def plan_options(self, hoisting: bool = False) -> dict:
         """Keyword arguments of :func:`antisway.planning.plan.plan_move` from ``[plan]`` (defaults
         where the section is silent): tolerance (rad), block_time, jerk_max, max_duration,
-        mass_spread and zeta_max (the box's payload-mass and damping axes), and the
-        ``[correction]`` factors (the box runs from the model to the corrected crane). A
-        plan while ``hoisting`` is on the model (the rope follows the hoist), so it gets no
-        mass, damping or correction axis."""
+        mass_spread and zeta_max (the box's payload-mass and damping axes), the
+        ``[correction]`` factors (the box runs from the model to the corrected crane) and
+        max_swing (rad, the bound on the swing during the move). A plan while ``hoisting`` is
+        on the model (the rope follows the hoist), so it gets no mass, damping or correction
+        axis, and no swing bound."""
         p = self.plan or PlanSection()
         opts = {"tolerance": math.radians(p.tolerance_deg), "block_time": p.block_time,
                 "jerk_max": p.jerk_max, "max_duration": p.max_duration,
-                "mass_spread": p.mass_spread, "zeta_max": p.zeta_max, "correction": self.factors}
+                "mass_spread": p.mass_spread, "zeta_max": p.zeta_max, "correction": self.factors,
+                "max_swing": None if p.max_swing_deg is None else math.radians(p.max_swing_deg)}
         if hoisting:
-            opts.update(mass_spread=0.0, zeta_max=0.0, correction=None)
+            opts.update(mass_spread=0.0, zeta_max=0.0, correction=None, max_swing=None)
         return opts
 
     @property
@@ -579,6 +581,9 @@ def parse(text: str) -> CraneFile:
         if plan.block_time < dt:
             raise ConfigError(f"plan.block_time must be >= controller.sample_time = {dt:g} s "
                               f"(got {plan.block_time!r})")
+        if plan.max_swing_deg is not None and plan.jerk_max is not None:
+            raise ConfigError("plan.max_swing_deg is planned for blocks of constant acceleration: "
+                              "not with plan.jerk_max (give one of them)")
     lag = number("drive.lag", drive.get("lag", 0.0), 0, MAX_LAG, lo_open=False, unit="s")
     sensor = _choices_and_numbers("sensor", data.get("sensor"), _SENSOR_RANGES, _SENSOR_CHOICES)
     sensor = None if sensor is None else SensorSection(**dict(sensor))
@@ -699,7 +704,8 @@ _PLAN_RANGES = {"tolerance_deg": (MIN_TOLERANCE_DEG, 10.0, False, True, "deg"),
                 "block_time": (1e-4, 10.0, False, True, "s"),
                 "jerk_max": (1e-3, 1e4, False, False, "m/s^3"),
                 "max_duration": (0.0, 1e4, True, False, "s"),
-                "mass_spread": (0.0, 0.5, False, True, ""), "zeta_max": (0.0, 0.3, False, False, "")}
+                "mass_spread": (0.0, 0.5, False, True, ""), "zeta_max": (0.0, 0.3, False, False, ""),
+                "max_swing_deg": (0.0, 45.0, True, True, "deg")}
 #: The numbers of ``[sensor]``: (low, high, low end open, unit).
 _SENSOR_RANGES = {"noise": (0.0, 1.0, False, "m or rad"), "quantum": (0.0, 0.1, False, "m or rad"),
                   "period": (0.0, 10.0, True, "s"), "latency": (0.0, 2.0, False, "s"),

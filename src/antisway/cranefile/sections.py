@@ -184,6 +184,9 @@ class PlanSection:
         Relative half-width of the box's payload-mass axis.
     zeta_max : float
         Largest damping ratio of the box's damping axis.
+    max_swing_deg : float, optional
+        Largest payload angle during the move, deg (None: not bounded); on a fixed rope,
+        without a jerk limit.
     """
 
     tolerance_deg: float = 0.1  # deg
@@ -192,6 +195,7 @@ class PlanSection:
     max_duration: float | None = None  # s, None: the planner's own bound
     mass_spread: float = 0.0
     zeta_max: float = 0.0
+    max_swing_deg: float | None = None  # deg, None: not bounded
 
 
 @dataclass(frozen=True)

@@ -36,7 +36,14 @@ import numpy as np
 from ..simulation import metrics
 from .._validate import positive
 from ..motion import AccelCommand, SCurveMove, TrapezoidalMove, shape
-from .programme import cruise_move, fixed_rope_map, hoisting_map, refine_on_chain, solve_move
+from .programme import (
+    SwingBound,
+    cruise_move,
+    fixed_rope_map,
+    hoisting_map,
+    refine_on_chain,
+    solve_move,
+)
 from ..shapers import FAMILIES, design_for_crane, get_family
 from ..simulation.simulate import simulate
 
@@ -82,6 +89,12 @@ class PlannedMove:
     jerk_max : float or None
         The jerk limit the move keeps at every instant, m/s^3 (None: piecewise-constant
         acceleration).
+    max_swing : float or None
+        The bound on the payload angle during the move the programme held, rad (None:
+        none).
+    peak_swing : float
+        The largest payload angle during the move on the nominal crane, rad (its linear
+        model; with a hoist, the chain).
     """
 
     time: np.ndarray
@@ -99,6 +112,8 @@ class PlannedMove:
     shorter_infeasible: bool
     chain_iterations: tuple = ()
     jerk_max: float | None = None
+    max_swing: float | None = None
+    peak_swing: float = float("nan")
 
     @property
     def worst_residual(self) -> float:
@@ -108,6 +123,8 @@ class PlannedMove:
         return {"duration_s": self.duration, "rigid_body_time_s": self.rigid_body_time,
                 "over_rigid_body_pct": 100 * (self.duration / self.rigid_body_time - 1),
                 "block_time_s": self.block_time, "jerk_max_m_s3": self.jerk_max,
+                "max_swing_deg": None if self.max_swing is None else float(np.degrees(self.max_swing)),
+                "peak_swing_deg": float(np.degrees(self.peak_swing)),
                 "tolerance_deg": float(np.degrees(self.tolerance)),
                 "worst_residual_deg": float(np.degrees(self.worst_residual)),
                 "design_tolerance_deg": float(np.degrees(self.design_tolerance)),
@@ -373,7 +390,7 @@ def plan_move(crane, distance: float, v_max: float, a_max: float, *, tolerance: 
               sample_time: float, spread=(0.0, 0.0), jerk_max: float | None = None,
               block_time: float = 0.1, max_duration: float | None = None, box_points: int = 4,
               n_dirs: int = 12, window: float = 30.0, hoist=None, mass_spread: float = 0.0,
-              zeta_max: float = 0.0, correction=None) -> PlannedMove:
+              zeta_max: float = 0.0, correction=None, max_swing: float | None = None) -> PlannedMove:
     """The shortest rest-to-rest move whose residual swing stays under a tolerance over the box.
 
     Piecewise-constant acceleration over blocks (piecewise linear under a jerk limit); one
@@ -422,6 +439,10 @@ def plan_move(crane, distance: float, v_max: float, a_max: float, *, tolerance: 
         Measured over model frequency per mode, lowest first (``[correction]``): the box
         then runs from the model to the crane with these frequencies
         (:func:`corrected_lengths`), so the plan holds on both and between.
+    max_swing : float, optional
+        Largest payload angle allowed during the move, rad, held inside every programme at
+        the nominal crane and the box's corners (:class:`~antisway.planning.programme.
+        SwingBound`); not with a jerk limit or a hoist.
 
     Returns
     -------
@@ -457,6 +478,13 @@ def plan_move(crane, distance: float, v_max: float, a_max: float, *, tolerance: 
     mass_spread, zeta_max = float(mass_spread), float(zeta_max)
     if (mass_spread or zeta_max) and hoist is not None:
         raise ValueError("mass_spread and zeta_max are not planned with a hoist")
+    if max_swing is not None:
+        max_swing = positive("max_swing", max_swing, allow_array=False)
+        if max_swing >= np.radians(45):
+            raise ValueError(f"max_swing must lie in (0, 45 deg) (got {np.degrees(max_swing)!r} deg)")
+        if jerk_max is not None or hoist is not None:
+            raise ValueError("max_swing is planned for piecewise-constant blocks on a fixed rope: "
+                             "not with a jerk limit or a hoist")
     lengths = None if correction is None else corrected_lengths(crane, correction)
     if lengths == (1.0, 1.0):
         lengths = None
@@ -504,6 +532,11 @@ def plan_move(crane, distance: float, v_max: float, a_max: float, *, tolerance: 
         rmap, pm = fixed_rope_map(box, h, jerk_max is not None)
     else:
         rmap, pm = hoisting_map(box, hoist, h, n_max, ramps=jerk_max is not None)
+    if max_swing is not None:  # held at the nominal crane and the box's corners
+        pays = (-1, 1) if crane.n_links > 1 else (0,)
+        corners = np.array(sorted({(1.0, 1.0)} | {(1 + a * spread[0], 1 + b * spread[1])
+                                                  for a in (-1, 1) for b in pays}))
+        rmap = SwingBound(rmap, crane.scaled(corners[:, 0], corners[:, 1]), h, max_swing)
     design_tol = 0.9 * tolerance
     iterations = []
     programme_of = _Programme(distance, v_max, a_max, jerk_max, h, n_max, n_dirs, rmap, pm)
@@ -544,9 +577,12 @@ def plan_move(crane, distance: float, v_max: float, a_max: float, *, tolerance: 
     a_s = np.append(cmd.segment_values(time[:-1])[0], 0.0)  # sample k holds its block's value
     # the set-points a drive receives never pass its limits, not even by a rounding
     a_s, v_s = np.clip(a_s, -a_max, a_max), np.clip(v_s, -v_max, v_max)
+    during = simulate(crane, cmd, duration, model="linear" if hoist is None else "nonlinear",
+                      hoist=hoist)
     return PlannedMove(time, a_s, v_s, x_s, duration, float(h), cmd, t_rigid, res, factors,
                        tolerance, design_tol, shorter,
-                       tuple(tuple(float(r) for r in it) for it in iterations), jerk_max)
+                       tuple(tuple(float(r) for r in it) for it in iterations), jerk_max,
+                       max_swing, float(np.max(metrics.peak_swing(during))))
 
 
 @dataclass(frozen=True, eq=False)
@@ -622,7 +658,8 @@ def _plan_on_chain(prog: _Programme, checked: _BoxCheck, factors, accel, N, desi
     histories = []
     for _ in range(SLP_LENGTHENINGS):
         refined, history = refine_on_chain(accel, prog.h, prog.distance, prog.v_max, prog.a_max,
-                                           prog.jerk_max, check, design_tol, prog.n_dirs)
+                                           prog.jerk_max, check, design_tol, prog.n_dirs,
+                                           prog.rmap if isinstance(prog.rmap, SwingBound) else None)
         histories.append(history)
         if refined is not None:
             cmd = _command(np.clip(refined, -prog.a_max, prog.a_max), prog.h, prog.distance,

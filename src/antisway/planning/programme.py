@@ -8,12 +8,14 @@ described in :mod:`antisway.planning.plan`.
 """
 from __future__ import annotations
 
+import copy
+
 import numpy as np
 
 from ..motion import AccelCommand, SCurveMove
 from .sensitivity import adjoint_columns, modal_functionals, nonlinear_residual_map
 
-__all__ = ["modal_gains", "fixed_rope_map", "chain_substeps", "hoisting_map", "programme",
+__all__ = ["modal_gains", "fixed_rope_map", "SwingBound", "chain_substeps", "hoisting_map", "programme",
            "n_variables", "solve_move", "SLP_ITERATIONS", "refine_on_chain", "chain_map",
            "solve_ramp", "cruise_move", "solve_lp", "SIMPLEX_TIME_LIMIT", "IPM_TIME_LIMIT"]
 
@@ -96,6 +98,90 @@ def fixed_rope_map(box, h, ramps=False):
             kappa.reshape(-1)
 
     return residual_map, om.shape
+
+
+class SwingBound:
+    """A residual map whose programmes also hold the payload angle during the move.
+
+    ``theta3`` of a linear crane under a block-wise acceleration is linear in the blocks:
+    mode m contributes ``c_m beta_m / omega_m int a(tau) sin(omega_m (t - tau)) dtau`` (the
+    modal input gain ``beta``, theta3's modal weight ``c``, signed, so the modes add as they
+    do on the crane). The programme holds ``|theta3|`` at every block edge and midpoint, on
+    every crane given, within ``bound cos(omega h / 4)`` (``omega`` the fastest mode): between
+    those samples, half a block apart, a swing exceeds its samples by at most that factor,
+    so the bound holds at every instant of the linear model. Damping is left out, which
+    only overstates the swing.
+
+    Parameters
+    ----------
+    residual_map : callable
+        The map it wraps (:func:`fixed_rope_map`, piecewise-constant blocks).
+    cranes : PendulumChain
+        The cranes whose swing is held, batch ``(Q,)``.
+    h : float
+        Block length, s.
+    bound : float
+        Largest payload angle allowed during the move, rad.
+    """
+
+    def __init__(self, residual_map, cranes, h: float, bound: float):
+        self.residual_map = residual_map
+        self.h = float(h)
+        om = cranes.natural_frequencies()
+        self.bound = float(bound) * float(np.cos(min(np.max(om) * self.h / 4.0, np.pi / 4)))
+        V = cranes.mode_shapes()
+        beta = np.linalg.solve(V, cranes.input_vector()[..., None])[..., 0]
+        zeros = [np.zeros(cranes.shape)] * cranes.n_links
+        _, grad = cranes.payload_angle(*zeros, gradient=True)
+        c = np.einsum("qn,qnm->qm", np.stack(grad, axis=-1), V)
+        self.om = om.reshape(-1, om.shape[-1])
+        self.gain = (c * beta / om).reshape(self.om.shape)
+
+    def __call__(self, N):
+        return self.residual_map(N)
+
+    def around(self, residual_map) -> "SwingBound":
+        """The same bound on another residual map (the chain's, in successive programmes).
+
+        Parameters
+        ----------
+        residual_map : callable
+
+        Returns
+        -------
+        SwingBound
+        """
+        other = copy.copy(self)
+        other.residual_map = residual_map
+        return other
+
+    def swing(self, N):
+        """The rows of theta3 at the sampled times over the N block accelerations.
+
+        Parameters
+        ----------
+        N : int
+            Blocks.
+
+        Returns
+        -------
+        S : ndarray, shape (Q 2 N, N)
+            rad per m/s^2.
+        bound : float
+            rad.
+        """
+        h = self.h
+        t = np.sort(np.concatenate([h * np.arange(1, N + 1), h * (np.arange(N) + 0.5)]))
+        start = h * np.arange(N)
+        end = np.minimum(start[None, :] + h, t[:, None])  # (T, N)
+        active = t[:, None] > start[None, :]
+        rows = []
+        for om, gain in zip(self.om, self.gain):
+            w = om[:, None, None]
+            part = (np.cos(w * (t[None, :, None] - end[None])) -
+                    np.cos(w * (t[None, :, None] - start[None, None, :]))) / w
+            rows.append(np.einsum("m,mtn->tn", gain, part) * active)
+        return np.concatenate(rows), self.bound
 
 
 def chain_substeps(h):
@@ -272,6 +358,12 @@ def programme(N, h, jerk_max, residual_map, PM_shape, tol, n_dirs, *, a_bounds, 
         b_eq.append([distance])
 
     ub, b_ub = [A_res, A_sum], [b_res, np.full(P, tol)]
+    swing = getattr(residual_map, "swing", None)
+    if swing is not None:  # the payload angle during the move (SwingBound)
+        S, bound = swing(N)
+        A_sw = hstack([csr_matrix(S), csr_matrix((S.shape[0], n_r + nv))])
+        ub += [A_sw, -A_sw]
+        b_ub += [np.full(S.shape[0], bound)] * 2
     if jerk:
         # block midpoints: v_j + h (3 a_j + a_{j+1}) / 8, with v_0 = 0
         pick = coo_matrix((np.ones(nv), (np.arange(1, N), np.arange(nv))), shape=(N, nv))
@@ -399,7 +491,8 @@ def solve_lp(c, lp):
 SLP_ITERATIONS = 10
 
 
-def refine_on_chain(accel, h, distance, v_max, a_max, jerk_max, check_box, tol, n_dirs):
+def refine_on_chain(accel, h, distance, v_max, a_max, jerk_max, check_box, tol, n_dirs,
+                    swing=None):
     """Successive linear programmes on the chain linearised along its own trajectory.
 
     Each iteration takes the mode amplitudes the current blocks leave at the move's end on
@@ -426,6 +519,8 @@ def refine_on_chain(accel, h, distance, v_max, a_max, jerk_max, check_box, tol, 
         Residual allowed at every checked crane, rad.
     n_dirs : int
         Directions of the polygon that bounds each residual phasor.
+    swing : SwingBound, optional
+        The bound on the swing during the move, held in every programme too.
 
     Returns
     -------
@@ -447,8 +542,9 @@ def refine_on_chain(accel, h, distance, v_max, a_max, jerk_max, check_box, tol, 
     for _ in range(SLP_ITERATIONS):
         if history[-1] <= tol:
             return accel, history
+        local = lambda N, J=J, kappa=kappa: (J, kappa)  # noqa: E731 (the map at this iterate)
         trial = solve_move(N, h, distance, v_max, a_max, jerk_max,
-                          lambda N, J=J, kappa=kappa: (J, kappa), pm, tol, n_dirs,
+                          local if swing is None else swing.around(local), pm, tol, n_dirs,
                           offset=F - J @ accel, bounds=(accel - radius, accel + radius))
         if trial is None:
             radius *= 2.0
