@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from ..cranefile.reader import load
 from ..control.from_file import runtime_design_of
+from ..control.margins import regulator_margins
 from ..export.c_mpc import OSQP_DIR
 from ..export.c_runtime import export_control
 from ..export.c_shaper import export_c
@@ -34,6 +35,16 @@ def cmd_export(args) -> int:
               f"{rd.runway[0]:g}-{rd.runway[1]:g} m; while the hoist moves, the trolley's "
               f"profile keeps to 1/{rd.speed_factor:.3f} of v_max and 1/{rd.accel_factor:.3f} "
               "of a_max (room for the rope-following shaper)")
+        if rd.feedback != "never":
+            rows = regulator_margins(rd.design, cf.crane, (cf.rope_uncertainty, cf.payload_uncertainty))
+            gm = min((abs(r.gain_margin_db) for r in rows), default=float("inf"))
+            who = "the LQR's (the MPC's first move, unconstrained)" if rd.law == "mpc" else "the LQR's"
+            print(f"margins at the plant input, {who}, state feedback, over the "
+                  f"{rd.design.ropes.size} table ropes and the box's corners ({len(rows)} loops): "
+                  f"gain {gm:.1f} dB, phase {min(r.phase_margin_deg for r in rows):.1f} deg, "
+                  f"delay {min(r.delay_margin_s for r in rows):.3f} s; stable up to a true drive "
+                  f"lag of {min(r.lag_limit_s for r in rows):.2f} s (declared "
+                  f"{rd.design.drive.lag:g} s); the observer and the drive's limits take more")
         if rd.law == "mpc":
             print(f"build, with the drive's program (here main.c): cc -std=c99 -O2 "
                   f"-I{OSQP_DIR}/inc/public -I{OSQP_DIR}/inc/private -I{OSQP_DIR} main.c "
