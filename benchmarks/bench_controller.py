@@ -192,6 +192,48 @@ def fixed_rope_moves_against_the_plan(cf, rd, rope=11.0):
           f"(a plan shapes its move in the move's own time)")
 
 
+def tender_stop(cf, rd, rope=10.0):
+    """The tender's stop: the rated load on a 10 m rope, a stop from full speed; the load
+    within +-50 mm (of the trolley at rest) in under 5 s? Then the trolley sent back to
+    where the stop began."""
+    print(f"the tender's stop: {rope:g} m rope, the rated load, a stop from full speed "
+          f"({cf.v_max:g} m/s) held until the load settles, then a return to where it began:")
+    stops = rd.stop_distances(cf.a_max)
+    for kind, name in ((2, "quick"), (1, "shaped")):
+        state = {"onset": None, "rest": None, "x0": None}
+
+        def commands(k, t, s):
+            out = {"target": 29.0, "hoist_target": rope}
+            if t >= 16.0 and state["rest"] is None:
+                out["stop"] = kind
+            elif state["rest"] is not None:
+                out["target"] = state["x0"]  # back to where the stop began
+            return out
+
+        def on_sample(k, s):
+            t = k * rd.dt
+            if t >= 16.0 and state["x0"] is None:
+                state["x0"] = s["trolley"]
+            return False
+
+        run = run_runtime(cf.crane(rope), RuntimeController(rd, 0.0, rope), rd, 9000, commands,
+                          on_sample=on_sample, seed=2)
+        k0 = int(16.0 / rd.dt)
+        # at rest: the set-point zero for good after the onset (the stop still held)
+        moving = np.abs(run.command[k0:]) > 0.0
+        k_rest = k0 + (np.flatnonzero(moving)[0] + np.argmin(moving[np.flatnonzero(moving)[0]:]))
+        held = slice(k_rest, k_rest + int(20.0 / rd.dt))
+        off = np.abs(run.load_offset[held]) > 0.05
+        settle = float(np.flatnonzero(off)[-1] + 1) * rd.dt if off.any() else 0.0
+        travel = run.trolley[k_rest] - run.trolley[k0]
+        print(f"  {name:6} stop: {travel:.2f} m from the onset (bound {stops[name]:.2f} m), at rest "
+              f"{(k_rest - k0) * rd.dt:.2f} s after it; the load within +-50 mm of the trolley "
+              + (f"{settle:.2f} s after the trolley stopped" if settle < 20.0 else "not within 20 s")
+              + f" ({'met' if settle < 5.0 else 'missed'}: under 5 s); largest swing at rest "
+              f"{np.abs(run.load_offset[held]).max() * 1e3:.0f} mm (the regulator does not act "
+              "while a stop is held)")
+
+
 def main():
     if compiler() is None:
         print("no C compiler on PATH")
@@ -203,6 +245,7 @@ def main():
     laws_at_a_gust(cf)
     laws_on_an_unknown_drive(cf)
     fixed_rope_moves_against_the_plan(cf, rd)
+    tender_stop(cf, rd)
     with tempfile.TemporaryDirectory() as tmp:
         scenarios(cf, tmp)
         make = build_c_controller(cf, rd, tmp)

@@ -66,7 +66,8 @@ def _both(makers, run_one):
 def test_the_stated_stop_bound_is_full_speed_at_the_floor(cf, rd):
     assert rd.a_floor == pytest.approx(0.25 * cf.a_max)
     v = cf.v_max
-    assert rd.worst_stop_distance == pytest.approx(v * v / (2 * 0.25 * cf.a_max) + v * DT)
+    assert rd.worst_stop_distance == pytest.approx(v * v / (2 * 0.25 * cf.a_max) + v * DT
+                                                   + v * cf.drive_lag)
 
 
 @pytest.mark.parametrize("a_new", [1e-300, 5e-324, 0.00995])

@@ -6,6 +6,7 @@ import json
 from ..cranefile.reader import load
 from ..cranefile.design import design_summary
 from ..cranefile.design_report import write_design_report
+from ..control.from_file import runtime_design_of
 from ..files import check_target, transactional_dir
 
 __all__ = ["cmd_design", "register"]
@@ -16,6 +17,8 @@ def cmd_design(args) -> int:
     if args.out:
         check_target(args.out, args.force)  # before the work, not after
     summary = design_summary(cf)
+    stops, why = _stops(cf)
+    summary["stops_m"] = stops
     if args.out:
         with transactional_dir(args.out, args.force) as tmp:
             write_design_report(cf, summary, tmp)
@@ -37,11 +40,34 @@ def cmd_design(args) -> int:
     for r in summary.get("hoisting") or []:
         print(f"hoisting during the move, {r['method']}: residual {r['residual_deg']:.4f} deg, "
               f"peak command {r['peak_command_m_s']:.4f} m/s, move {r['move_time_s']:.2f} s")
+    if stops is not None:
+        at, floor = stops["at_a_max"], stops["at_a_floor"]
+        print(f"stops of the drive's controller, the farthest from any state at full speed "
+              f"{cf.v_max:g} m/s: quick (stop = 2) {at['quick']:.2f} m, shaped (stop = 1) "
+              f"{at['shaped']:.2f} m, after a trolley-encoder fault {at['fault']:.2f} m at a_max "
+              f"{cf.a_max:g} m/s^2; at the lowest a_max a limits change may set "
+              f"({stops['a_floor_m_s2']:g} m/s^2): {floor['quick']:.2f}, {floor['shaped']:.2f}, "
+              f"{floor['fault']:.2f} m")
+    elif why:
+        print(f"stops: no drive's controller for this file ({why})")
     if args.out:
         print(f"design report: {args.out}/design.md")
     else:
         print("(--out DIR writes the design report: impulses, predictions, sensitivity curve)")
     return 0
+
+
+def _stops(cf):
+    """The drive's controller's stop bounds at the file's a_max and at the floor, or None
+    (and why) where the file has no ``[control]`` or one the drive cannot run."""
+    if cf.control is None:
+        return None, None
+    try:
+        rd = runtime_design_of(cf, sensor="none")  # the stops do not depend on the sensor
+    except ValueError as err:
+        return None, str(err)
+    return {"at_a_max": rd.stop_distances(cf.a_max), "at_a_floor": rd.stop_distances(),
+            "a_floor_m_s2": rd.a_floor}, None
 
 
 def register(sub):

@@ -45,6 +45,10 @@ def cmd_export(args) -> int:
                   f"delay {min(r.delay_margin_s for r in rows):.3f} s; stable up to a true drive "
                   f"lag of {min(r.lag_limit_s for r in rows):.2f} s (declared "
                   f"{rd.design.drive.lag:g} s); the observer and the drive's limits take more")
+        stops = rd.stop_distances(rd.design.drive.a_max)
+        print(f"stops from full speed at a_max, the farthest: quick {stops['quick']:.2f} m, shaped "
+              f"{stops['shaped']:.2f} m, after a trolley-encoder fault {stops['fault']:.2f} m "
+              f"(antisway design prints them at the lowest a_max too)")
         if rd.law == "mpc":
             print(f"build, with the drive's program (here main.c): cc -std=c99 -O2 "
                   f"-I{OSQP_DIR}/inc/public -I{OSQP_DIR}/inc/private -I{OSQP_DIR} main.c "

@@ -141,8 +141,8 @@ class RuntimeDesign:
     v_floor_fraction, a_floor_fraction : float
         The lowest limits in force a limits change may set, as fractions of the design's
         ``v_max`` and ``a_max``, in (0, 1]. The stops and the runway guard brake at the
-        acceleration in force, so ``a_floor`` bounds every stopping distance:
-        ``v_max^2 / (2 a_floor)`` plus one sample's travel.
+        acceleration in force, so ``a_floor`` bounds every stopping distance
+        (:meth:`stop_distances`).
     law : {"lqr", "mpc"}
         The feedback law (:data:`~antisway.control.runtime_laws.RUNTIME_LAWS`).
     """
@@ -220,9 +220,53 @@ class RuntimeDesign:
     @property
     def worst_stop_distance(self) -> float:
         """The farthest a ``stop = 2`` travels from any state within the limits, m: full
-        speed braked at the lowest acceleration a limits change may set, plus one sample."""
-        v = self.design.drive.v_max
-        return v * v / (2.0 * self.a_floor) + v * self.dt
+        speed braked at the lowest acceleration a limits change may set, plus one sample and
+        the drive lag's trail (``stop_distances()["quick"]``)."""
+        return self.stop_distances()["quick"]
+
+    @property
+    def shaper_mean_delay(self) -> float:
+        """The rope-following shaper's mean delay at the longest rope, s: how far its output
+        lags a profile moving at constant speed, in time (the modes' cascade adds them)."""
+        slowest = self.modes.omegas.min(axis=0)
+        return float(np.sum(np.sum(self.modes.amplitudes * self.modes.phases, axis=1) / slowest))
+
+    def stop_distances(self, a_max: float | None = None) -> dict:
+        """The farthest each kind of stop travels from its onset, from any state within the
+        limits, m.
+
+        Each adds the drive's lag times ``v_max``: a lagging trolley trails the travel of
+        the set-points sent by that much, and makes it up after they stop.
+
+        * ``quick`` (``stop = 2``): full speed braked at ``a_max``, plus one sample.
+        * ``shaped`` (``stop = 1``): the shaped output trails the profile by at most
+          ``v_max`` times the shaper's mean delay (:attr:`shaper_mean_delay`), and the
+          profile then brakes at ``a_max`` (divided by ``accel_factor`` while hoisting);
+          one sample more for the onset.
+        * ``fault`` (the trolley unmeasured for ``position_timeout``): that long at
+          ``v_max``, one sample to trip, then a shaped stop.
+
+        Parameters
+        ----------
+        a_max : float, optional
+            The acceleration limit in force, m/s^2 (default the lowest a limits change may
+            set, :attr:`a_floor`: the bound over every state).
+
+        Returns
+        -------
+        dict of float
+            ``quick``, ``shaped``, ``fault``, m.
+        """
+        v, dt = self.design.drive.v_max, self.dt
+        a = self.a_floor if a_max is None else float(a_max)
+        if not (math.isfinite(a) and self.a_floor <= a <= self.design.drive.a_max):
+            raise ValueError(f"a_max must lie in [{self.a_floor:g}, {self.design.drive.a_max:g}] "
+                             f"m/s^2 (got {a_max!r})")
+        trail = v * self.design.drive.lag
+        shaped = (v * self.shaper_mean_delay + v * v / (2.0 * a / self.accel_factor) + v * dt
+                  + trail)
+        return {"quick": v * v / (2.0 * a) + v * dt + trail, "shaped": shaped,
+                "fault": v * (self.position_timeout + dt) + shaped}
 
     @property
     def window_frames(self) -> int:
