@@ -2,8 +2,8 @@
 
 The loop is broken at the plant's input, the ramp rate ``alpha`` of the drive's set-point:
 ``L(z) = K (zI - Phi)^-1 Gamma`` of the sampled model (:mod:`antisway.control.linear_model`)
-of the *true* crane, a corner of the uncertainty box, under the design's gain ``K`` of the
-nearest table point, the regulator acting on the crane's state (the observer's own loss of
+of the *true* crane, a corner of the uncertainty box, under the design's gain ``K`` at
+that table rope, the regulator acting on the crane's state (the observer's own loss of
 margin is not in these numbers). For each rope of the design's table and each corner:
 
 * the gain margin (how much more, or less, gain the loop takes), dB;
@@ -12,11 +12,12 @@ margin is not in these numbers). For each rope of the design's table and each co
   design's; a drive slower than it is the commonest surprise on site), s.
 
 The margins come from the loop's frequency response on the unit circle, evaluated on a
-fine grid up to the Nyquist frequency (python-control's ``stability_margins`` gave 0.065 s
-and 0.35 s of delay margin, by its two methods, for a loop of the example gantry whose
-closed loop with a delay of 15 samples is stable and with 20 is not: the chain's
-near-cancelling modes defeat its polynomial and interpolation searches). The lag limit is
-a bisection on the closed loop's eigenvalues with the lag in the model.
+fine grid up to the Nyquist frequency. python-control's ``stability_margins`` by its
+default method gave 0.065 s of delay margin for a loop of the example gantry whose closed
+loop with a delay of 15 samples is stable and with 20 is not (the chain's near-cancelling
+modes defeat its polynomial search); on an ``frd`` of this grid it agrees with this
+module to 1e-8, a hundred times slower. The lag limit is a bisection on the closed loop's
+eigenvalues with the lag in the model.
 """
 from __future__ import annotations
 
