@@ -17,8 +17,7 @@ from ..cranefile.sections import ControlSection
 from ..plants.wind import Wind
 from .closed_loop import MAX_RUN_TIME
 from .drive import Drive
-from .feedback_design import design_feedback
-from .from_file import BOX_CORNERS, drive_of, gust_wind, runtime_design_of, sensors_of, weights_of
+from .from_file import BOX_CORNERS, feedback_of, gust_wind, runtime_design_of
 from .profile import Profile
 from .runtime import RUNTIME_STATUS, RuntimeController, RuntimeDesign
 from .runtime_simulation import run_runtime
@@ -176,14 +175,7 @@ def drive_scenario(cf, *, target=None, rope=None, hoist_to=None, gust=None, sens
     hoist_to = rope if hoist_to is None else cf.rope_in_range(hoist_to, "hoist_to")
     if hoist_to != rope and (cf.hoist_speed is None or cf.hoist_accel is None):
         raise ValueError("--hoist-to needs drive.hoist_speed and drive.hoist_accel in the crane file")
-    drive = drive_of(cf) if lag is None else Drive(cf.v_max, cf.a_max, lag)
-    sensors = sensors_of(cf, sensor)
-    if sensors.sway is not None and (latency is not None or noise is not None):
-        sensors = replace(sensors, sway=replace(
-            sensors.sway, latency=sensors.sway.latency if latency is None else latency,
-            noise=sensors.sway.noise if noise is None else noise))
-    design = design_feedback(cf.crane, (cf.rope_min, cf.rope_max), drive, sensors,
-                             cf.sample_time, weights_of(cf), ctl.table_points)
+    drive, _, design = feedback_of(cf, sensor, lag, latency, noise)
     rd = runtime_design_of(cf, sensor, design=design, law=controller)
     if mode == "feedforward":
         rd = replace(rd, feedback="never")

@@ -21,7 +21,8 @@ from .scenario import build_controller
 from .scores import scores
 from .sensors import Sensors, SwaySensor
 
-__all__ = ["runtime_design_of", "Scenario", "through_drive", "feedforward_of", "drive_of", "sensors_of", "weights_of", "gust_wind", "scenario", "run"]
+__all__ = ["runtime_design_of", "Scenario", "through_drive", "feedforward_of", "drive_of", "sensors_of",
+           "weights_of", "feedback_of", "gust_wind", "scenario", "run"]
 
 #: Box corners checked by ``--box``: (rope, payload) factors times the file's spread.
 BOX_CORNERS = ((0.0, 0.0), (-1.0, -1.0), (-1.0, 1.0), (1.0, -1.0), (1.0, 1.0))
@@ -219,14 +220,7 @@ def scenario(cf, *, target=None, rope=None, hoist_to=None, gust=None, sensor=Non
                          "nearer target or a shorter --t-end")
     if t_end < command.end_time:
         raise ValueError(f"t_end must be >= the move's end {command.end_time:.3f} s (got {t_end!r})")
-    drive = drive_of(cf) if lag is None else Drive(cf.v_max, cf.a_max, lag)
-    sensors = sensors_of(cf, sensor)
-    if sensors.sway is not None and (latency is not None or noise is not None):
-        sensors = replace(sensors, sway=replace(
-            sensors.sway, latency=sensors.sway.latency if latency is None else latency,
-            noise=sensors.sway.noise if noise is None else noise))
-    design = design_feedback(cf.crane, (cf.rope_min, cf.rope_max), drive, sensors, cf.sample_time,
-                             weights_of(cf), ctl.table_points)
+    drive, sensors, design = feedback_of(cf, sensor, lag, latency, noise)
     controller = build_controller(cf.crane, (cf.rope_min, cf.rope_max), nominal, drive, sensors,
                                   cf.sample_time, command, t_end, mode=mode, hoist=hoist,
                                   design=design, engage=engage,
@@ -237,6 +231,36 @@ def scenario(cf, *, target=None, rope=None, hoist_to=None, gust=None, sensor=Non
     plants = nominal.scaled(rf, pf)
     disturbed = max(command.end_time, float(wind.breakpoints[-1]) if wind else 0.0)
     return Scenario(controller, plants, rf, corners, hoist, wind, t_end, command.end_time, disturbed)
+
+
+def feedback_of(cf, sensor=None, lag=None, latency=None, noise=None):
+    """The drive, the sensors and the feedback tables of a crane file, with overrides.
+
+    Parameters
+    ----------
+    cf : CraneFile
+    sensor : str, optional
+        Sway sensor kind override (``"none"``: encoders only).
+    lag, latency, noise : float, optional
+        The drive's lag (s), the sway sensor's latency (s) and noise, instead of the
+        file's: the design is made for them, as a file stating them would have it.
+
+    Returns
+    -------
+    drive : Drive
+    sensors : Sensors
+    design : ControlDesign
+    """
+    ctl = cf.control or ControlSection()
+    drive = drive_of(cf) if lag is None else Drive(cf.v_max, cf.a_max, lag)
+    sensors = sensors_of(cf, sensor)
+    if sensors.sway is not None and (latency is not None or noise is not None):
+        sensors = replace(sensors, sway=replace(
+            sensors.sway, latency=sensors.sway.latency if latency is None else latency,
+            noise=sensors.sway.noise if noise is None else noise))
+    design = design_feedback(cf.crane, (cf.rope_min, cf.rope_max), drive, sensors, cf.sample_time,
+                             weights_of(cf), ctl.table_points)
+    return drive, sensors, design
 
 
 def run(sc: Scenario, seed: int = 0, progress=None):

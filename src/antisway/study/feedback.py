@@ -101,11 +101,15 @@ def _case(cf, part, case, method, command, **kw):
                         "both": ("both", "lqr"), "both (MPC)": ("both", "mpc")}[method]
     sc = scenario(cf, mode=mode, controller=controller, box=True, command=command, **kw)
     r, s = run(sc)
-    row = StudyRow(part, case, method, _worst(s["cycle_time_s"]),
-                   None if np.isnan(s["settling_time_s"][0]) else float(s["settling_time_s"][0]),
-                   _worst(s["settling_time_s"]), float(np.max(s["residual_deg"])),
-                   float(np.max(s["load_error_m"])), float(np.max(s["peak_accel_m_s2"])))
-    return row, r
+    return _row(part, case, method, s), r
+
+
+def _row(part, case, method, s):
+    """A StudyRow of a case's per-lane scores (the nominal lane first)."""
+    return StudyRow(part, case, method, _worst(s["cycle_time_s"]),
+                    None if np.isnan(s["settling_time_s"][0]) else float(s["settling_time_s"][0]),
+                    _worst(s["settling_time_s"]), float(np.max(s["residual_deg"])),
+                    float(np.max(s["load_error_m"])), float(np.max(s["peak_accel_m_s2"])))
 
 
 #: The row name of the drive's controller (what ``antisway export c`` generates).
@@ -116,11 +120,7 @@ def _drive_case(cf, part, case, **kw):
     """One case on the drive's controller over the box: (StudyRow, DriveRuns)."""
     sc = drive_scenario(cf, box=True, **kw)
     r, s = run_drive_scenario(sc)
-    row = StudyRow(part, case, DRIVE, _worst(s["cycle_time_s"]),
-                   None if np.isnan(s["settling_time_s"][0]) else float(s["settling_time_s"][0]),
-                   _worst(s["settling_time_s"]), float(np.max(s["residual_deg"])),
-                   float(np.max(s["load_error_m"])), float(np.max(s["peak_accel_m_s2"])))
-    return row, r
+    return _row(part, case, DRIVE, s), r
 
 
 def _drive_file(cf):
