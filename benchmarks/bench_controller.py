@@ -5,9 +5,12 @@ random gusts (up to 1 kN) runs in closed loop on the nonlinear chain of the exam
 gantry, the controller being the generated C (hook camera, drive lag 0.2 s). Its
 inputs, sample by sample, are then replayed through a C harness compiled with the same
 flags, which times every call of ``antisway_ctl_step`` (CLOCK_MONOTONIC) and reports
-the median, p99.9 and max against the 10 ms sample. The shift's own record is printed
-too: arrivals, the load after each stop, and the time against the rigid-body move and
-the planned move of each distance.
+the median, p99.9 and max against the 10 ms sample, for the file's law and for the other
+law compiled and replayed on the same inputs. The shift's own record is printed too:
+arrivals, the load after each stop, and the time against the rigid-body move, the planned
+move of each distance, and the larger of the trolley's and the hoist's rigid-body moves.
+Before the shift: each fixed-rope move against ``antisway plan``, and the tender's stop
+from full speed.
 
 First each feedback law at rest through gusts of 1-4 kN (the LQR's rate, clipped at a_max,
 swings up from 2.5 kN; the MPC keeps the limits inside its programme), and with a drive lag
@@ -192,6 +195,22 @@ def fixed_rope_moves_against_the_plan(cf, rd, rope=11.0):
           f"(a plan shapes its move in the move's own time)")
 
 
+def _timed_in_c(folder, packed, n, start):
+    """Replay ``packed`` inputs through the controller generated in ``folder``, timing each
+    call: (times us (5 passes, n samples), status words (n,))."""
+    folder = Path(folder)
+    (folder / "inputs.bin").write_bytes(packed)
+    (folder / "harness.c").write_text(HARNESS)
+    exe = folder / "harness"
+    # _POSIX_C_SOURCE for clock_gettime under -std=c99; the controller's own flags
+    compile_controller(compiler(), folder, exe, [folder / "harness.c"],
+                       flags=["-D_POSIX_C_SOURCE=199309L"])
+    subprocess.run([str(exe), str(folder / "inputs.bin"), str(folder / "ns.bin"),
+                    repr(start[0]), repr(start[1])], check=True)
+    got = np.frombuffer((folder / "ns.bin").read_bytes(), dtype=np.float64)
+    return got[:5 * n].reshape(5, -1) / 1e3, got[5 * n:].astype(np.int64)
+
+
 def tender_stop(cf, rd, rope=10.0):
     """The tender's stop: the rated load on a 10 m rope, a stop from full speed; the load
     within +-50 mm (of the trolley at rest) in under 5 s? Then the trolley sent back to
@@ -253,17 +272,13 @@ def main():
         res = run_shift(cf.crane, make, rd, CYCLES, seed=7, start=start, gust_n=1000.0,
                         inputs=inputs)
         packed = pack_inputs(inputs)
-        (Path(tmp) / "inputs.bin").write_bytes(packed)
-        (Path(tmp) / "harness.c").write_text(HARNESS)
-        exe = Path(tmp) / "harness"
-        # _POSIX_C_SOURCE for clock_gettime under -std=c99; the controller's own flags
-        compile_controller(compiler(), tmp, exe, [Path(tmp) / "harness.c"],
-                           flags=["-D_POSIX_C_SOURCE=199309L"])
-        subprocess.run([str(exe), str(Path(tmp) / "inputs.bin"), str(Path(tmp) / "ns.bin"),
-                        repr(start[0]), repr(start[1])], check=True)
-        got = np.frombuffer((Path(tmp) / "ns.bin").read_bytes(), dtype=np.float64)
-    ns, status = got[:5 * len(inputs)], got[5 * len(inputs):].astype(np.int64)
-    runs = ns.reshape(5, -1) / 1e3  # us, (repeats, samples)
+        runs, status = _timed_in_c(tmp, packed, len(inputs), start)
+        # the other law, compiled and timed on the same inputs (its own answers to them)
+        other = "lqr" if rd.law == "mpc" else "mpc"
+        other_dir = Path(tmp) / other
+        other_dir.mkdir()
+        build_c_controller(cf, runtime_design_of(cf, law=other), str(other_dir))
+        other_runs, _ = _timed_in_c(other_dir, packed, len(inputs), start)
     us = runs[0]
     own = runs.min(axis=0)  # what each sample costs itself, the machine's interruptions left out
     limit_us = dt * 1e6
@@ -293,6 +308,10 @@ def main():
                   f"fallbacks to the LQR {fallback}")
         else:
             print("MPC in C: the regulator never acted in this shift")
+    other_own = other_runs.min(axis=0)
+    print(f"the {other.upper()} in C on the same inputs: each sample's least time over 5 passes: "
+          f"median {np.median(other_own):.2f} us, p99.9 {np.percentile(other_own, 99.9):.2f} us, "
+          f"max {other_own.max():.2f} us = {other_own.max() / limit_us:.4f} of the sample")
     ok = np.abs(res.arrival_error) <= 1e-3
     print(f"arrivals within 1 mm: {int(ok.sum())} / {CYCLES} (worst {np.nanmax(np.abs(res.arrival_error)) * 1e3:.3f} mm)")
     settled = np.isfinite(res.settle_time)
