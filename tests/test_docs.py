@@ -9,6 +9,8 @@ from pathlib import Path
 import pytest
 
 DOCS = Path(__file__).resolve().parents[1] / "docs"
+# the build writes the gallery into docs/: one worker builds it, the others leave it alone
+pytestmark = pytest.mark.xdist_group("docs")
 GUIDE = sorted((DOCS / "guide").glob("*.rst"))
 
 
