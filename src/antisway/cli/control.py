@@ -72,7 +72,7 @@ def cmd_control(args) -> int:
     ff_end = float(np.nanmax(r.feedforward_end)) if np.isfinite(r.feedforward_end).any() else None
     report = {**worst, "target_m": r.target,
               "mode": "feedforward" if rd.feedback == "never" else "both",
-              "feedforward": "rope-following " + _family(cf) + " shaper on a rigid-body profile",
+              "feedforward": f"rope-following {str(cf.shaper).upper()} shaper on a rigid-body profile",
               "controller": rd.law if rd.feedback != "never" else "none",
               "engagement": _engagement(rd),
               "acted_s": float(acting.sum(axis=1).max() * cf.sample_time),
@@ -137,16 +137,10 @@ def cmd_control(args) -> int:
     return 0
 
 
-def _family(cf) -> str:
-    return str(cf.shaper).upper()
-
-
 def _engagement(rd) -> str:
     """When the feedback acts, in words."""
-    if rd.feedback == "never":
-        return "never acting"
-    if rd.design.sensors.sway is None and rd.feedback == "sensor":
-        return "never acting (no sway sensor)"
+    if not rd.acts:
+        return "never acting" + (" (no sway sensor)" if rd.feedback == "sensor" else "")
     return (f"acting after the move when the swing beyond the model's exceeds "
             f"{1000 * rd.act_above:g} mm, until under {1000 * rd.act_below:g} mm")
 

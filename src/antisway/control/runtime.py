@@ -208,6 +208,13 @@ class RuntimeDesign:
         return self.design.dt
 
     @property
+    def acts(self) -> bool:
+        """Whether the regulator may act at all: ``feedback = "always"``, or ``"sensor"``
+        with a sway sensor fitted."""
+        return self.feedback == "always" or (self.feedback == "sensor"
+                                             and self.design.sensors.sway is not None)
+
+    @property
     def v_floor(self) -> float:
         """The lowest speed limit a limits change may set, m/s."""
         return self.v_floor_fraction * self.design.drive.v_max
@@ -411,7 +418,7 @@ class RuntimeController:
         self.frame_samples = sway.frame_samples(self.dt) if sway is not None else 0
         self.check_frozen_sway = (sway is not None and rd.frozen_frames > 0
                                   and sway.noise > sway.quantum)
-        self.act = rd.feedback == "always" or (rd.feedback == "sensor" and sway is not None)
+        self.act = rd.acts
         self.law = RUNTIME_LAWS[rd.law](d)
         self.k = 0
         # the trolley's reference

@@ -725,7 +725,7 @@ def export_control(rd: RuntimeDesign, out_dir, name: str = "a crane") -> list:
     (out / "antisway_control.h").write_text(HEADER.format(
         name=name, version=__version__, dt=d.dt, ma=d.n_states + 1, hist=hist,
         window=rd.window_frames, status_defs=defs))
-    act = int(rd.feedback == "always" or (rd.feedback == "sensor" and sway is not None))
+    act = int(rd.acts)
     law_include, law_rate = LAW_C[rd.law]
     src = SOURCE.format(
         law_include=law_include.format(replan=getattr(law, "replan", 1)), law_rate=law_rate,
