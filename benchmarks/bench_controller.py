@@ -9,8 +9,9 @@ the median, p99.9 and max against the 10 ms sample, for the file's law and for t
 law compiled and replayed on the same inputs. The shift's own record is printed too:
 arrivals, the load after each stop, and the time against the rigid-body move, the planned
 move of each distance, and the larger of the trolley's and the hoist's rigid-body moves.
-Before the shift: each fixed-rope move against ``antisway plan``, and the tender's stop
-from full speed.
+Before the shift: each fixed-rope move against ``antisway plan``, with the file's shaper
+and with the planned moves' tables (``feedforward = "plan"``), and the tender's stop from
+full speed.
 
 First each feedback law at rest through gusts of 1-4 kN (the LQR's rate, clipped at a_max,
 swings up from 2.5 kN; the MPC keeps the limits inside its programme), and with a drive lag
@@ -170,29 +171,35 @@ def laws_on_an_unknown_drive(cf):
         print(f"  {law.upper()}: " + "; ".join(cells))
 
 
-def fixed_rope_moves_against_the_plan(cf, rd, rope=11.0):
+def fixed_rope_moves_against_the_plan(cf, rd, planned, ropes=(4.0, 11.0, 18.0), start=2.0):
     """Each fixed-rope move of the drive's controller against ``antisway plan``'s move of the
     same distance at the same rope (0.1 deg over the box): when the trolley is within 1 mm
-    for good and the load within +-50 mm."""
-    print(f"fixed-rope moves at {rope:g} m, the drive's controller (the file's shaper) against "
-          f"antisway plan (0.1 deg over the box):")
+    for good and the load within +-50 mm, with the file's shaper and with the planned
+    moves' tables (``feedforward = "plan"``, ``planned``)."""
+    pt = planned.plan
+    print(f"fixed-rope moves from {start:g} m, the drive's controller against antisway plan (0.1 deg "
+          f"over the box); the planned moves' tables: {pt.ropes.size} ropes, {pt.nbytes / 1024:.0f} "
+          f"KiB in C (target < 256 KiB)")
     spread = (cf.rope_uncertainty, cf.payload_uncertainty)
-    gaps = []
-    for d in (2.0, 5.0, 10.0, 20.0):
-        plan = plan_move(cf.crane(rope), d, cf.v_max, cf.a_max, sample_time=rd.dt, spread=spread,
-                         **cf.plan_options()).duration
-        K = int((plan + 40.0) / rd.dt)
-        run = run_runtime(cf.crane(rope), RuntimeController(rd, 0.0, rope), rd, K,
-                          lambda k, t, s, d=d: {"target": d, "hoist_target": rope}, seed=3)
-        off = (np.abs(run.trolley - d) > 1e-3) | (np.abs(run.load_position - d) > 0.05)
-        done = float(run.time[np.flatnonzero(off)[-1] + 1])
-        gaps.append(done - plan)
-        print(f"  {d:5.1f} m: {done:6.2f} s against the plan's {plan:6.2f} s "
-              f"(+{done - plan:.2f} s; target within 0.2 s)")
-    w = rd.modes.omega_at(rope)
-    length = sum(float(rd.modes.phases[m, -1]) / w[m] for m in range(rd.modes.n_modes))
-    print(f"  worst gap {max(gaps):.2f} s; the shaper's own length at {rope:g} m is {length:.2f} s "
-          f"(a plan shapes its move in the move's own time)")
+    gaps = {"shaper": [], "plan": []}
+    for rope in ropes:
+        for d in (2.0, 5.0, 10.0, 20.0):
+            plan = plan_move(cf.crane(rope), d, cf.v_max, cf.a_max, sample_time=rd.dt,
+                             spread=spread, **cf.plan_options()).duration
+            K = int((plan + 40.0) / rd.dt)
+            done = {}
+            for name, design in (("shaper", rd), ("plan", planned)):
+                run = run_runtime(cf.crane(rope), RuntimeController(design, start, rope), design, K,
+                                  lambda k, t, s, d=d: {"target": start + d, "hoist_target": rope},
+                                  seed=3, start=start)
+                off = (np.abs(run.trolley - start - d) > 1e-3) | (np.abs(run.load_position - start - d) > 0.05)
+                done[name] = float(run.time[np.flatnonzero(off)[-1] + 1])
+                gaps[name].append(done[name] - plan)
+            print(f"  rope {rope:4.1f} m, {d:5.1f} m: plan {plan:6.2f} s; shaper {done['shaper']:6.2f} s "
+                  f"(+{done['shaper'] - plan:.2f}); planned tables {done['plan']:6.2f} s "
+                  f"(+{done['plan'] - plan:.2f}; target within 0.2 s)")
+    print(f"  worst gap: shaper +{max(gaps['shaper']):.2f} s, planned tables +{max(gaps['plan']):.2f} s "
+          f"(median +{np.median(gaps['plan']):.2f} s)")
 
 
 def _timed_in_c(folder, packed, n, start):
@@ -263,7 +270,10 @@ def main():
     start = (0.0, 11.0)
     laws_at_a_gust(cf)
     laws_on_an_unknown_drive(cf)
-    fixed_rope_moves_against_the_plan(cf, rd)
+    planned_cf = parse((ROOT / "examples" / "gantry-hoisting.toml").read_text().replace(
+        'feedforward = "shaper"', 'feedforward = "plan"'))
+    planned = runtime_design_of(planned_cf, design=rd.design)
+    fixed_rope_moves_against_the_plan(cf, rd, planned)
     tender_stop(cf, rd)
     with tempfile.TemporaryDirectory() as tmp:
         scenarios(cf, tmp)

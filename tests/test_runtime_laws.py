@@ -157,15 +157,18 @@ def test_feedforward_alone_never_acts(cf):
     assert not has(run.status, "acting").any() and np.abs(run.load_offset[-300:]).max() > 0.1
 
 
-@pytest.mark.parametrize("old, new, key", [
-    ('feedforward = "shaper"', 'feedforward = "plan"', "[control] feedforward"),
-    ('mode = "both"', 'mode = "feedback"', "[control] mode"),
+@pytest.mark.parametrize("changes, key", [
+    ([('feedforward = "shaper"', 'feedforward = "plan"'),
+      ("block_time = 0.1", "block_time = 0.1\njerk_max = 2.0")], "[plan] jerk_max"),
+    ([('mode = "both"', 'mode = "feedback"')], "[control] mode"),
 ])
-def test_the_export_refuses_what_the_drive_cannot_run_in_one_line(tmp_path, capsys, old, new, key):
+def test_the_export_refuses_what_the_drive_cannot_run_in_one_line(tmp_path, capsys, changes, key):
     text = EXAMPLE.read_text()
-    assert old in text
+    for old, new in changes:
+        assert old in text
+        text = text.replace(old, new)
     f = tmp_path / "c.toml"
-    f.write_text(text.replace(old, new))
+    f.write_text(text)
     assert main(["export", "c", str(f), "--out", str(tmp_path / "out")]) == 2
     err = capsys.readouterr().err.strip()
     assert key in err and len(err.splitlines()) == 1
@@ -178,7 +181,7 @@ def test_a_default_feedforward_is_the_shaper_and_the_export_says_so(tmp_path, ca
     f.write_text(text)
     assert main(["export", "c", str(f), "--out", str(tmp_path / "out")]) == 0
     out = capsys.readouterr().out
-    assert "feedforward the zvd shaper" in out and "MPC" in out
+    assert "feedforward rope-following ZVD shaper" in out and "MPC" in out
 
 
 def test_the_law_is_the_files(cf):

@@ -1,7 +1,7 @@
 """Numbers the whole product shares, defined once."""
 
 __all__ = ["STANDARD_GRAVITY", "TIME_MERGE", "OMEGA_RANGE", "MAX_BAND_RATIO", "LENGTH_RANGE",
-           "MAX_MASS", "MAX_LAG", "TABLE_POINTS", "CONTROL_MODES", "ENGAGE_WHEN", "FEEDBACK_LAWS",
+           "MAX_MASS", "MAX_LAG", "TABLE_POINTS", "PLAN_POINTS", "CONTROL_MODES", "ENGAGE_WHEN", "FEEDBACK_LAWS",
            "FEEDFORWARDS", "ROPE_SOURCES", "SWAY_SENSOR_KINDS", "SENSOR_POINTS", "ACT_ABOVE", "ACT_BELOW"]
 
 #: Standard gravity, the default everywhere, m/s^2.
@@ -20,6 +20,8 @@ MAX_MASS = 1e7
 MAX_LAG = 5.0
 #: Rope lengths the designs are tabulated at over a hoisting range, by default.
 TABLE_POINTS = 8
+#: Rope lengths the drive's planned moves are tabulated at by default.
+PLAN_POINTS = 8
 
 # The choices of the crane file's [sensor] and [control] sections, listed once. Their owners
 # (antisway.control) sit above the crane file's parser, so both take them from here.

@@ -12,6 +12,8 @@ import numpy as np
 from ..cranefile.reader import load
 from ..constants import FEEDBACK_LAWS, SWAY_SENSOR_KINDS
 from ..control.drive_scenario import drive_scenario, run_drive_scenario
+from ..control.from_file import (check_plan_choices, feedforward_words, plan_tables_of,
+                                 plans_on_the_drive)
 from ..control.scores import SETTLE_TOLERANCE
 from ..files import check_target, transactional_dir, write_csv, write_json
 from ..plotting import closed_loop_figure, save
@@ -53,9 +55,15 @@ def cmd_control(args) -> int:
         cf.rope_in_range(args.hoist_to, "--hoist-to")
     if args.out:
         check_target(args.out, args.force)
+    plan = None
+    if plans_on_the_drive(cf):  # the tables take a while: a bar of their own
+        check_plan_choices(cf)
+        with progress_bar("planned moves (table ropes)", cf.control.plan_points,
+                          args.quiet or args.json) as bar:
+            plan = plan_tables_of(cf, progress=bar)
     sc = drive_scenario(cf, target=args.target, rope=args.rope, hoist_to=args.hoist_to,
                         gust=_gust(args.gust), sensor=args.sensor, mode=args.mode, box=args.box,
-                        t_end=args.t_end, controller=args.controller)
+                        t_end=args.t_end, controller=args.controller, plan=plan)
     samples = int(np.ceil(sc.t_end / cf.sample_time - 1e-9)) + 1
     with progress_bar("control (plant-samples)", len(sc.plants) * samples,
                       args.quiet or args.json) as bar:
@@ -72,7 +80,7 @@ def cmd_control(args) -> int:
     ff_end = float(np.nanmax(r.feedforward_end)) if np.isfinite(r.feedforward_end).any() else None
     report = {**worst, "target_m": r.target,
               "mode": "feedforward" if rd.feedback == "never" else "both",
-              "feedforward": f"rope-following {str(cf.shaper).upper()} shaper on a rigid-body profile",
+              "feedforward": feedforward_words(cf, rd),
               "controller": rd.law if rd.feedback != "never" else "none",
               "engagement": _engagement(rd),
               "acted_s": float(acting.sum(axis=1).max() * cf.sample_time),

@@ -3,19 +3,26 @@ of a crane file as C for the drive."""
 from __future__ import annotations
 
 from ..cranefile.reader import load
-from ..control.from_file import runtime_design_of
+from ..control.from_file import (check_plan_choices, feedforward_words, plan_tables_of,
+                                 plans_on_the_drive, runtime_design_of)
 from ..control.margins import regulator_margins
 from ..export.c_mpc import OSQP_DIR
 from ..export.c_runtime import export_control
 from ..export.c_shaper import export_c
 from ..files import transactional_dir
+from ..progress import progress_bar
 
 __all__ = ["cmd_export", "register"]
 
 
 def cmd_export(args) -> int:
     cf = load(args.config)
-    rd = runtime_design_of(cf) if cf.control is not None else None
+    plan = None
+    if plans_on_the_drive(cf):  # the tables take a while: a bar of their own
+        check_plan_choices(cf)
+        with progress_bar("planned moves (table ropes)", cf.control.plan_points) as bar:
+            plan = plan_tables_of(cf, progress=bar)
+    rd = runtime_design_of(cf, plan=plan) if cf.control is not None else None
     with transactional_dir(args.out, args.force) as tmp:
         facts = export_c(cf, tmp)
         if rd is not None:
@@ -29,8 +36,8 @@ def cmd_export(args) -> int:
         acts = "never acts" if rd.feedback == "never" else (
             "acts at rest on the sway sensor's frames" if rd.design.sensors.sway is not None
             else "has no sway sensor to act on")
-        print(f"runtime controller: feedforward the {cf.shaper} shaper on a rigid-body profile, "
-              f"following the rope; feedback {law}, which {acts}; {rd.design.ropes.size}-point "
+        print(f"runtime controller: feedforward {feedforward_words(cf, rd)}; feedback {law}, which "
+              f"{acts}; {rd.design.ropes.size}-point "
               f"feedback table over {rd.rope_range[0]:g}-{rd.rope_range[1]:g} m, runway "
               f"{rd.runway[0]:g}-{rd.runway[1]:g} m; while the hoist moves, the trolley's "
               f"profile keeps to 1/{rd.speed_factor:.3f} of v_max and 1/{rd.accel_factor:.3f} "

@@ -131,7 +131,7 @@ class DriveRuns:
 
 def drive_scenario(cf, *, target=None, rope=None, hoist_to=None, gust=None, sensor=None,
                    mode=None, box=False, t_end=None, controller=None, lag=None, latency=None,
-                   noise=None) -> DriveScenario:
+                   noise=None, plan=None) -> DriveScenario:
     """The crane file's move on the drive's controller.
 
     Parameters
@@ -158,6 +158,8 @@ def drive_scenario(cf, *, target=None, rope=None, hoist_to=None, gust=None, sens
     lag, latency, noise : float, optional
         The drive's lag (s), the sway sensor's latency (s) and noise: the design is made
         for them, as a file stating them would have it.
+    plan : PlanTables, optional
+        The planned moves' tables, made already for this file (``feedforward = "plan"``).
 
     Returns
     -------
@@ -176,7 +178,7 @@ def drive_scenario(cf, *, target=None, rope=None, hoist_to=None, gust=None, sens
     if hoist_to != rope and (cf.hoist_speed is None or cf.hoist_accel is None):
         raise ValueError("--hoist-to needs drive.hoist_speed and drive.hoist_accel in the crane file")
     drive, _, design = feedback_of(cf, sensor, lag, latency, noise)
-    rd = runtime_design_of(cf, sensor, design=design, law=controller)
+    rd = runtime_design_of(cf, sensor, design=design, law=controller, plan=plan)
     if mode == "feedforward":
         rd = replace(rd, feedback="never")
     hoisting = hoist_to != rope

@@ -15,13 +15,14 @@ from ..plants.wind import Wind
 from .closed_loop import MAX_RUN_TIME, simulate_closed_loop
 from .feedback_design import Weights, design_feedback
 from .drive import Drive
+from .plan_tables import PlanTables, plan_tables
 from .runtime import RuntimeDesign
 from .runtime_build import runtime_design
 from .scenario import build_controller
 from .scores import scores
 from .sensors import Sensors, SwaySensor
 
-__all__ = ["runtime_design_of", "Scenario", "through_drive", "feedforward_of", "drive_of", "sensors_of",
+__all__ = ["runtime_design_of", "plan_tables_of", "check_plan_choices", "plans_on_the_drive", "feedforward_words", "Scenario", "through_drive", "feedforward_of", "drive_of", "sensors_of",
            "weights_of", "feedback_of", "gust_wind", "scenario", "run"]
 
 #: Box corners checked by ``--box``: (rope, payload) factors times the file's spread.
@@ -272,12 +273,14 @@ def run(sc: Scenario, seed: int = 0, progress=None):
 
 
 def runtime_design_of(cf, sensor: str | None = None, rope_source: str | None = None,
-                      design=None, law: str | None = None) -> RuntimeDesign:
+                      design=None, law: str | None = None, plan: PlanTables | None = None,
+                      progress=None) -> RuntimeDesign:
     """The runtime controller's design for a crane file: the feedback tables and law of
     ``[control]`` (``mode = "feedforward"``: the regulator never acts), the rope-following
-    shaper of ``[design]``, the runway of ``[control]`` (default ``[0, travel]``) and the
+    shaper of ``[design]``, with ``feedforward = "plan"`` stated the planned moves' tables
+    (:func:`plan_tables_of`), the runway of ``[control]`` (default ``[0, travel]``) and the
     hoist limits of ``[drive]``. A ``[control]`` choice the drive's controller cannot run
-    (``feedforward = "plan"``, ``mode = "feedback"``) is refused (ValueError naming the key).
+    (``mode = "feedback"``) is refused (ValueError naming the key).
 
     Parameters
     ----------
@@ -290,9 +293,15 @@ def runtime_design_of(cf, sensor: str | None = None, rope_source: str | None = N
         Reuse the feedback tables (the same sensors).
     law : {"lqr", "mpc"}, optional
         The feedback law (default ``[control] controller``).
+    plan : PlanTables, optional
+        Reuse the planned moves' tables (made already for this file).
+    progress : callable, optional
+        ``progress(done)`` with the planned moves' table ropes done so far.
     """
     ctl = cf.control or ControlSection()
     _refuse_what_the_drive_cannot_run(ctl)
+    if plan is None and plans_on_the_drive(cf):
+        plan = plan_tables_of(cf, progress)
     _require_the_payload_mass(cf)
     sensors = sensors_of(cf, sensor)
     modes = replace(following_modes(cf), weighting=False)  # a position stream: constant amplitudes
@@ -307,7 +316,58 @@ def runtime_design_of(cf, sensor: str | None = None, rope_source: str | None = N
                           table_points=ctl.table_points, law=law or ctl.controller, modes=modes,
                           design=design, rope_source=rope_source or ctl.rope_source,
                           sway_max=sway_max,
-                          feedback="never" if ctl.mode == "feedforward" else "sensor", **settings)
+                          feedback="never" if ctl.mode == "feedforward" else "sensor",
+                          plan=plan, **settings)
+
+
+def feedforward_words(cf, rd: RuntimeDesign) -> str:
+    """What the drive's controller moves by, in words (the CLI's and the study's)."""
+    shaped = f"rope-following {str(cf.shaper).upper()} shaper on a rigid-body profile"
+    if rd.plan is None:
+        return shaped
+    pt = rd.plan
+    return (f"planned moves from tables ({pt.ropes.size} rope{'s' if pt.ropes.size > 1 else ''}, "
+            f"{pt.nbytes / 1024:.0f} KiB) from rest at a fixed rope and the design's limits; "
+            f"otherwise the {shaped}")
+
+
+def plans_on_the_drive(cf) -> bool:
+    """Whether the file asks for the planned moves on the drive: ``[control] feedforward =
+    "plan"`` stated (unstated, the drive shapes its moves with the ``[design]`` shaper)."""
+    ctl = cf.control
+    return ctl is not None and ctl.feedforward == "plan" and "feedforward" in ctl.stated
+
+
+def check_plan_choices(cf) -> None:
+    """Refuse, in one line naming the key, a ``[plan]`` choice the drive's planned moves do
+    not hold: a jerk limit, a swing bound, a mass or damping axis, a correction
+    (ValueError)."""
+    opts = cf.plan_options()
+    for key, given in (("jerk_max", opts["jerk_max"] is not None),
+                       ("max_swing_deg", opts["max_swing"] is not None),
+                       ("mass_spread", bool(opts["mass_spread"])), ("zeta_max", bool(opts["zeta_max"])),
+                       ("[correction]", opts["correction"] is not None)):
+        if given:
+            raise ValueError(f"{key if key.startswith('[') else '[plan] ' + key} is not held by "
+                             "the drive's planned moves: remove it, or set [control] feedforward "
+                             "= 'shaper'")
+
+
+def plan_tables_of(cf, progress=None) -> PlanTables:
+    """The drive's planned moves for a crane file (:func:`~antisway.control.plan_tables.
+    plan_tables`): ``[drive]`` limits, the ``[controller]`` sample time, the ``[design]``
+    box, the tolerance of ``[control] plan_tolerance_deg`` (else ``[plan]``), ``[plan]
+    block_time``, ``[control] plan_points`` ropes, and moves up to the runway's length. A
+    ``[plan]`` choice the tables do not hold is refused (:func:`check_plan_choices`)."""
+    check_plan_choices(cf)
+    ctl = cf.control or ControlSection()
+    opts = cf.plan_options()
+    tol = opts["tolerance"] if ctl.plan_tolerance_deg is None else math.radians(ctl.plan_tolerance_deg)
+    lo, hi = cf.runway or (min(0.0, cf.travel), max(0.0, cf.travel))
+    return plan_tables(cf.crane, (cf.rope_min, cf.rope_max), cf.v_max, cf.a_max, cf.sample_time,
+                       tolerance=tol, longest=hi - lo,
+                       spread=(cf.rope_uncertainty, cf.payload_uncertainty),
+                       block_time=opts["block_time"], points=ctl.plan_points, progress=progress)
 
 
 #: The default plausibility margin of the rope reading: this fraction of the longest rope,
@@ -329,10 +389,6 @@ def _refuse_what_the_drive_cannot_run(ctl: ControlSection) -> None:
     """The choices of ``[control]`` the runtime controller has no way to honour, refused in
     one line naming the key (a default that the file does not state is not a choice: the
     drive's feedforward is then the file's shaper, and its export says so)."""
-    if ctl.feedforward == "plan" and "feedforward" in ctl.stated:
-        raise ValueError("[control] feedforward = 'plan' is not on the drive's controller, which "
-                         "shapes a rigid-body profile with the [design] shaper: set feedforward = "
-                         "'shaper' to build it (antisway control simulates either)")
     if ctl.mode == "feedback":
         raise ValueError("[control] mode = 'feedback' is not on the drive's controller, which "
                          "always moves by its feedforward: set mode = 'both' or 'feedforward'")

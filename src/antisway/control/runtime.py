@@ -67,6 +67,7 @@ import numpy as np
 from ..constants import ACT_ABOVE, ACT_BELOW, FEEDBACK_LAWS, ROPE_SOURCES
 from ..shapers.following import FollowingModes, FollowingStream
 from .feedback_design import ControlDesign, interpolation
+from .plan_tables import PlanTables
 from .profile import Profile, follow_speed
 from .runtime_laws import RUNTIME_LAWS
 
@@ -145,6 +146,11 @@ class RuntimeDesign:
         (:meth:`stop_distances`).
     law : {"lqr", "mpc"}
         The feedback law (:data:`~antisway.control.runtime_laws.RUNTIME_LAWS`).
+    plan : PlanTables, optional
+        The planner's fixed-rope moves (:mod:`~antisway.control.plan_tables`): a move
+        started from rest with the hoist still, at the design's limits and within the
+        tables' ropes, is the tabulated planned move instead of the shaped profile (None:
+        every move is shaped).
     """
 
     design: ControlDesign
@@ -171,6 +177,7 @@ class RuntimeDesign:
     v_floor_fraction: float = 0.01
     a_floor_fraction: float = 0.25
     law: str = "lqr"
+    plan: PlanTables | None = None
 
     def __post_init__(self):
         for name, choices in (("rope_source", ROPE_SOURCES),
@@ -202,6 +209,13 @@ class RuntimeDesign:
                 raise ValueError(f"{name} must be in (0, 1] (got {getattr(self, name)!r})")
         if not (isinstance(self.frozen_frames, int) and 0 <= self.frozen_frames <= 10_000):
             raise ValueError(f"frozen_frames must be an integer in [0, 10000] (got {self.frozen_frames!r})")
+        plan = self.plan
+        if plan is not None:
+            d = self.design
+            if not (plan.dt == d.dt and plan.v_max == d.drive.v_max and plan.a_max == d.drive.a_max):
+                raise ValueError(f"plan tables must be made for this drive: dt {d.dt!r} s, v_max "
+                                 f"{d.drive.v_max!r} m/s, a_max {d.drive.a_max!r} m/s^2 (got "
+                                 f"{plan.dt!r}, {plan.v_max!r}, {plan.a_max!r})")
 
     @property
     def dt(self) -> float:
@@ -463,6 +477,8 @@ class RuntimeController:
                              [0.0] * H)
         self.zn = np.zeros(self.m)
         self._tab_cache = None
+        self.planned = None    # the tabulated planned move under way (PlannedDriveMove)
+        self.plan_k0 = 0       # the sample it started at
 
     # --- tables ----------------------------------------------------------------------
 
@@ -525,8 +541,12 @@ class RuntimeController:
         replan = replan or recovered or changed
         status |= self._hoist_step(inp, stop, rope, t_now)
         fv, fa, started = self._hoisting_factors(t_now)
-        replan = self._profile_stage(stop, onset, replan or started, request, fv, fa, t_now)
-        r_ff = self._shaping_stage(stop, rope)
+        planning, replan = self._plan_stage(stop, replan or started, rope, t_now)
+        if planning:
+            r_ff = self._planned_stage(rope, t_now)
+        else:
+            replan = self._profile_stage(stop, onset, replan, request, fv, fa, t_now)
+            r_ff = self._shaping_stage(stop, rope)
         # observer: this sample's readings, a late frame fused at its capture
         self._observe(inp, y_x, rope)
         status |= self._sway_status
@@ -712,6 +732,89 @@ class RuntimeController:
             self.S, self.u = S1, u1
         return replan
 
+    def _plan_stage(self, stop, replan, rope, t_now):
+        """The tabulated planned move: started on a new target from rest with the hoist
+        still and the design's limits in force, and handed to the shaper when anything
+        interrupts it (a stop, a new target or mode, new limits, the hoist, a fault);
+        returns (this sample moves by the plan, replan)."""
+        tables = self.rd.plan
+        if tables is None:
+            return False, replan
+        hz = self.hoist
+        still = (hz.h == 0.0 and hz.setpoint == 0.0
+                 and (hz.profile is None or hz.profile.t_end <= t_now))
+        if self.planned is not None:
+            if stop or replan or self.mode != TARGET or not still:
+                self._hand_over(rope)
+                return False, True
+            return True, False
+        at_rest = (self.u == 0.0 and abs(self.X - self.S) <= 1e-9 and abs(self.r) <= 1e-12
+                   and self.rest_samples > self.rd.settle_samples)
+        if not (replan and stop == 0 and self.mode == TARGET and still and at_rest
+                and not self.was_acting and self.v_max == self.d.drive.v_max
+                and self.a_max == self.d.drive.a_max):
+            return False, replan
+        table_rope = self._shaper_rope(rope)
+        if not float(tables.edges[0]) <= table_rope <= float(tables.edges[-1]):
+            return False, replan
+        aim = self.X - (self.D + 0.5 * self.r * self.dt)
+        if abs(aim - self.aim) > 1e-9:
+            self.aim = aim
+        r_lo, r_hi = self.rd.runway
+        goal = self.target + self.aim
+        goal = r_lo if goal < r_lo else (r_hi if goal > r_hi else goal)
+        room = tables.room
+        if not (r_lo + room <= self.X <= r_hi - room and r_lo + room <= goal <= r_hi - room):
+            return False, replan  # near a runway end: the shaper's one-way move
+        move = tables.choose(table_rope, goal - self.X)
+        if move is None:
+            return False, replan
+        self.planned, self.plan_k0 = move, self.k
+        return True, False
+
+    def _planned_stage(self, rope, t_now):
+        """One sample of the planned move: its set-point, m/s. At its end the reference
+        rests where it arrived, and the shaper restarts there."""
+        dt = self.dt
+        move = self.planned
+        m = self.k - self.plan_k0 + 1
+        r_ff = self.rd.plan.speed(move, m)
+        self.X = self.X + r_ff * dt
+        self.S, self.u, self.last_S = self.X, r_ff, self.X
+        self.rest_samples = 0
+        if m >= move.samples:
+            self.planned = None
+            self.origin = self.X
+            self.stream = FollowingStream(self.rd.modes, dt)
+            self.stream.push(0.0, self._shaper_rope(rope))
+            self.u = 0.0
+            self.profile = Profile(t_now, self.X, 0.0, self.X, self.v_max, self.a_max)
+            self.rest_samples = self.rd.settle_samples + 1
+        return r_ff
+
+    def _hand_over(self, rope):
+        """An interrupted planned move handed to the rope-following shaper at the plan's
+        speed: the stream's history is filled with a past at that speed, so its output
+        goes on from the reference without a step, and the profile re-plans from there."""
+        dt, v = self.dt, self.u
+        stream = FollowingStream(self.rd.modes, dt)
+        n = stream.size
+        rope_now = self._shaper_rope(rope)
+        y = 0.0
+        for j in range(n):
+            y = stream.push(-v * dt * (n - 1 - j), rope_now)
+        self.stream = stream
+        self.origin = self.X - y
+        self.S = self.last_S = self.origin
+        self.planned = None
+        self.profile = None
+
+    def _shaper_rope(self, rope):
+        """The rope the shaper follows next sample, m (the hoist's plan, or the encoder)."""
+        if self.rd.rope_source == "planned":
+            return self.hoist.H
+        return rope + self.hoist.setpoint * self.dt
+
     def _shaping_stage(self, stop, rope):
         """The profile through the rope-following shaper: the feedforward set-point, m/s."""
         if stop == 2:
@@ -719,8 +822,7 @@ class RuntimeController:
         dt = self.dt
         moving = self.u != 0.0 or self.S != self.last_S
         self.rest_samples = 0 if moving else self.rest_samples + 1
-        rope_next = self.hoist.H if self.rd.rope_source == "planned" else rope + self.hoist.setpoint * dt
-        X_next = self.origin + self.stream.push(self.S - self.origin, rope_next)
+        X_next = self.origin + self.stream.push(self.S - self.origin, self._shaper_rope(rope))
         r_ff = (X_next - self.X) / dt
         self.X = X_next
         self.last_S = self.S

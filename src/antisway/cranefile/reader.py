@@ -721,7 +721,8 @@ _CONTROL_RANGES = {"plan_tolerance_deg": (MIN_TOLERANCE_DEG, 10.0, False, "deg")
                    "force_rate_n": (1e-3, 1e9, False, "N/s^0.5"),
                    "model_accel": (1e-6, 100.0, False, "rad/s^2"),
                    "drive_accel": (1e-6, 100.0, False, "m/s^2"),
-                   "table_points": (2, 64, False, ""), "runway_min": (-1e5, 1e5, False, "m"),
+                   "table_points": (2, 64, False, ""), "plan_points": (1, 64, False, ""),
+                   "runway_min": (-1e5, 1e5, False, "m"),
                    "runway_max": (-1e5, 1e5, False, "m"),
                    "act_above_m": (0.0, 10.0, True, "m"), "act_below_m": (0.0, 10.0, True, "m"),
                    "arrive_tol_m": (1e-6, 1.0, False, "m"),
@@ -731,7 +732,7 @@ _CONTROL_RANGES = {"plan_tolerance_deg": (MIN_TOLERANCE_DEG, 10.0, False, "deg")
                    "rope_margin_m": (0.0, 1e3, True, "m"), "runway_margin_m": (0.0, 1e3, True, "m"),
                    "frozen_frames": (0, 10_000, False, "")}
 #: The whole numbers among them.
-_CONTROL_INTEGERS = ("table_points", "frozen_frames")
+_CONTROL_INTEGERS = ("table_points", "plan_points", "frozen_frames")
 _CONTROL_CHOICES = {"mode": CONTROL_MODES, "feedforward": FEEDFORWARDS,
                     "controller": FEEDBACK_LAWS, "rope_source": ROPE_SOURCES}
 

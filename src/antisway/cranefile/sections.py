@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, fields
 
-from ..constants import TABLE_POINTS
+from ..constants import PLAN_POINTS, TABLE_POINTS
 
 __all__ = ["SensorSection", "ControlSection", "PlanSection", "LogSection", "given"]
 
@@ -82,6 +82,10 @@ class ControlSection:
     ----------
     mode : {"feedforward", "feedback", "both"}
     feedforward : {"plan", "shaper"}
+        What moves the trolley. On the drive's controller: ``"plan"`` stated, the planner's
+        fixed-rope moves from tables (:mod:`antisway.control.plan_tables`), the shaper
+        while hoisting; otherwise the ``[design]`` shaper on a rigid-body profile. In the
+        batch closed loop, the planned move or the shaped one.
     controller : {"lqr", "mpc"}
         The feedback law.
     rope_source : {"planned", "measured"}
@@ -93,6 +97,10 @@ class ControlSection:
         m/s^2 (None: :class:`antisway.control.Weights`' defaults).
     table_points : int
         Rope lengths the feedback is tabulated at over the hoisting range.
+    plan_points : int
+        Rope lengths the drive's planned moves are tabulated at (``feedforward = "plan"``),
+        spaced geometrically over the hoisting range: more points, moves nearer the
+        planner's at each rope, and larger tables.
     runway_min, runway_max : float, optional
         Where the trolley may go, m (None: from 0 to the reference move's end).
     act_above_m, act_below_m : float, optional
@@ -128,6 +136,7 @@ class ControlSection:
     model_accel: float | None = None  # rad/s^2
     drive_accel: float | None = None  # m/s^2
     table_points: int = TABLE_POINTS
+    plan_points: int = PLAN_POINTS
     runway_min: float | None = None  # m
     runway_max: float | None = None  # m
     act_above_m: float | None = None  # m

@@ -13,6 +13,7 @@ import numpy as np
 
 from .. import __version__
 from ..control.runtime import RUNTIME_STATUS, RUNWAY_SLACK, RuntimeDesign
+from ..control.plan_tables import runs
 from ..control.runtime_laws import RUNTIME_LAWS
 from .c_mpc import export_mpc
 from .c_shaper import c_array
@@ -91,6 +92,9 @@ typedef struct {{
     double hy[ANTISWAY_CTL_HISTORY], hrope[ANTISWAY_CTL_HISTORY], halpha[ANTISWAY_CTL_HISTORY];
     double hnom[ANTISWAY_CTL_HISTORY];
     double zn[ANTISWAY_CTL_STATES - 1];
+    int plan_on, plan_point, plan_entry;  /* the tabulated planned move under way */
+    double plan_scale;
+    long long plan_cruise, plan_samples, plan_k0;
     long long mpc_k0;              /* the MPC: the sample the regulator started at */
     double mpc_held;               /* its last ramp rate, m/s^2, held between programmes */
     int mpc_fallback;
@@ -137,6 +141,27 @@ static const int ACT = {act}, HAS_SWAY = {has_sway};
 static const double ACT_ABOVE = {act_above!r}, ACT_BELOW = {act_below!r};
 static const double SWAY_VAR = {sway_var!r}, TROLLEY_VAR = {trolley_var!r};
 static const long long FRAME_SAMPLES = {frame_samples}, DELAY = {delay};
+
+static const long long SETTLE_SAMPLES = {settle};  /* the shaper drained, at the longest rope */
+/* the planned moves (antisway.control.plan_tables): PLAN_R table ropes (0: none) */
+#define PLAN_R {plan_r}
+#define PLAN_MOVES {plan_moves}
+static const int PLAN_BLOCK = {plan_block};
+static const double PLAN_EDGES[PLAN_R + 1] = {plan_edges};
+static const int PLAN_SHORT_FIRST[PLAN_R + 1] = {plan_short_first}, PLAN_SHORT_COUNT[PLAN_R + 1] = {plan_short_count};
+static const int PLAN_RAMP_FIRST[PLAN_R + 1] = {plan_ramp_first}, PLAN_RAMP_COUNT[PLAN_R + 1] = {plan_ramp_count};
+/* each move: its first run, its runs, its block edges and its distance (m) */
+static const int PLAN_RUN0[PLAN_MOVES] = {plan_run0}, PLAN_RUNS[PLAN_MOVES] = {plan_runs};
+static const int PLAN_LEN[PLAN_MOVES] = {plan_len};
+static const double PLAN_REACH[PLAN_MOVES] = {plan_reach};
+/* each run: its edges, where its velocities start in PLAN_Q, and whether it repeats one */
+static const int RUN_COUNT[{plan_n_runs}] = {run_count};
+static const long RUN_AT[{plan_n_runs}] = {run_at};
+static const unsigned char RUN_REPEAT[{plan_n_runs}] = {run_repeat};
+static const short PLAN_Q[{plan_values}] = {plan_q};  /* velocities, units of PLAN_UNIT */
+static const double PLAN_UNIT = {plan_unit!r};  /* m/s */
+static const double PLAN_V_MAX = {plan_v_max!r}, PLAN_A_MAX = {plan_a_max!r};
+static const double PLAN_ROOM = {plan_room!r};  /* m from a runway end a planned move keeps */
 
 static const double T_ROPES[NP] = {ropes};
 static const double T_PHI[NP][MA][MA] = {Phi};
@@ -388,6 +413,97 @@ static void stream_restart(antisway_ctl *c, double rope)
     (void)antisway_push_rope(&c->stream, 0.0, rope);
 }}
 
+/* --- the planned moves (antisway.control.plan_tables.PlanTables) --- */
+
+/* The velocity at edge j + 1 of move q (j in [0, PLAN_LEN[q])), m/s. */
+static double plan_value(int q, long long j)
+{{
+    int r, end = PLAN_RUN0[q] + PLAN_RUNS[q];
+    for (r = PLAN_RUN0[q]; r < end; r++) {{
+        if (j < RUN_COUNT[r]) return (double)PLAN_Q[RUN_AT[r] + (RUN_REPEAT[r] ? 0 : j)] * PLAN_UNIT;
+        j -= RUN_COUNT[r];
+    }}
+    return 0.0;
+}}
+
+/* The speed at sample m of move q, whose velocities are at block edges 1 .. n (0 at edge
+ * 0; past the last, 0 for a short move and the last value for a ramp), linear between. */
+static double edge_speed(int q, long long m, int ramp)
+{{
+    int n = PLAN_LEN[q];
+    long long j = m / PLAN_BLOCK;
+    double f = (double)(m - j * PLAN_BLOCK) / PLAN_BLOCK, lo, hi;
+    lo = j == 0 ? 0.0 : (j <= n ? plan_value(q, j - 1) : (ramp ? plan_value(q, n - 1) : 0.0));
+    hi = j < n ? plan_value(q, j) : (ramp ? plan_value(q, n - 1) : 0.0);
+    return lo * (1.0 - f) + hi * f;
+}}
+
+/* The fastest tabulated move of distance m (signed) at rope m: 1, or 0 for none. */
+static int plan_choose(antisway_ctl *c, double rope, double distance)
+{{
+    double d = fabs(distance), unit, s;
+    int i = 0, e, k, best_e = -1;
+    long long best_n = -1, cruise = -1;
+    if (!(d > 0.0 && isfinite(d))) return 0;
+    while (i < PLAN_R - 1 && rope >= PLAN_EDGES[i + 1]) i++;
+    for (e = 0; e < PLAN_SHORT_COUNT[i]; e++) {{
+        int q = PLAN_SHORT_FIRST[i] + e;
+        if (PLAN_REACH[q] >= d) {{ best_e = e; best_n = (long long)(PLAN_LEN[q] + 1) * PLAN_BLOCK; break; }}
+    }}
+    for (k = 0; k < PLAN_RAMP_COUNT[i]; k++) {{
+        int q = PLAN_RAMP_FIRST[i] + k;
+        double reach = PLAN_REACH[q], v_c = plan_value(q, PLAN_LEN[q] - 1);
+        long long cr, n_long;
+        if (d < 2.0 * reach) continue;
+        cr = (long long)ceil((d - 2.0 * reach) / (v_c * DT) - 1e-9);
+        cr = cr > 0 ? cr : 0;
+        n_long = 2 * (long long)PLAN_LEN[q] * PLAN_BLOCK + cr;
+        if (best_n < 0 || n_long < best_n) {{ best_e = -1 - k; best_n = n_long; cruise = cr; }}
+    }}
+    if (best_n < 0) return 0;  /* farther than a short move, nearer than two ramps */
+    if (best_e >= 0) {{
+        unit = PLAN_REACH[PLAN_SHORT_FIRST[i] + best_e];
+        cruise = 0;
+    }} else {{
+        int q = PLAN_RAMP_FIRST[i] - 1 - best_e;
+        unit = 2.0 * PLAN_REACH[q] + (double)cruise * DT * plan_value(q, PLAN_LEN[q] - 1);
+    }}
+    s = d / unit;
+    c->plan_point = i; c->plan_entry = best_e; c->plan_scale = distance > 0 ? s : -s;
+    c->plan_cruise = cruise; c->plan_samples = best_n;
+    return 1;
+}}
+
+/* The set-point m samples into the planned move, m/s. */
+static double plan_speed(const antisway_ctl *c, long long m)
+{{
+    int q;
+    long long ramp;
+    if (m <= 0 || m >= c->plan_samples) return 0.0;
+    if (c->plan_entry >= 0)
+        return c->plan_scale * edge_speed(PLAN_SHORT_FIRST[c->plan_point] + c->plan_entry, m, 0);
+    q = PLAN_RAMP_FIRST[c->plan_point] - 1 - c->plan_entry;
+    ramp = (long long)PLAN_LEN[q] * PLAN_BLOCK;
+    if (m <= ramp) return c->plan_scale * edge_speed(q, m, 1);
+    if (m <= ramp + c->plan_cruise) return c->plan_scale * plan_value(q, PLAN_LEN[q] - 1);
+    return c->plan_scale * edge_speed(q, 2 * ramp + c->plan_cruise - m, 1);
+}}
+
+/* An interrupted planned move handed to the shaper at the plan's speed: the stream's
+ * history filled with a past at that speed, the profile re-planned from there. */
+static void plan_hand_over(antisway_ctl *c, double rope_now)
+{{
+    double v = c->u, y = 0.0;
+    int j, n = ANTISWAY_FOLLOW_HISTORY;
+    memset(&c->stream, 0, sizeof c->stream);
+    c->stream.f_constant_amplitudes = 1;
+    for (j = 0; j < n; j++) y = antisway_push_rope(&c->stream, -v * DT * (double)(n - 1 - j), rope_now);
+    c->origin = c->X - y;
+    c->S = c->origin; c->last_S = c->origin;
+    c->plan_on = 0;
+    c->profile.valid = 0;
+}}
+
 int antisway_ctl_init(antisway_ctl *c, double trolley, double rope)
 {{
     int a, i;
@@ -397,7 +513,7 @@ int antisway_ctl_init(antisway_ctl *c, double trolley, double rope)
     c->origin = trolley; c->S = trolley; c->u = 0.0; c->X = trolley; c->target = trolley;
     c->D = trolley; c->last_S = trolley;
     c->mode = 0;
-    c->rest_samples = 2;  /* at rest from the start */
+    c->rest_samples = SETTLE_SAMPLES + 1;  /* at rest from the start */
     stream_restart(c, rope);
     c->H = rope; c->h = 0.0; c->h_target = rope; c->h_setpoint = 0.0;
     c->rope_est = rope; c->rope_last = rope; c->x_last = trolley;
@@ -484,7 +600,7 @@ void antisway_ctl_step(antisway_ctl *c, const antisway_ctl_in *in, antisway_ctl_
     long st = 0;
     double t_now = (double)c->k * DT, t_next, pred, rope, y_x, request = 0.0, fv, fa, r_ff;
     double r_req, r_new, alpha, step, lo, hi, r, v, over, sw;
-    int replan = 0, l_ok, x_ok, stop, onset, hoisting, engaged, acting = 0, limited, a;
+    int replan = 0, l_ok, x_ok, stop, onset, hoisting, engaged, acting = 0, limited, a, planning;
     tables tab;
     /* limits */
     if (!(isnan(in->v_max) && isnan(in->a_max))) {{
@@ -568,9 +684,53 @@ void antisway_ctl_step(antisway_ctl *c, const antisway_ctl_in *in, antisway_ctl_
     c->was_hoisting = hoisting;
     fv = hoisting ? SPEED_FACTOR : 1.0;
     fa = hoisting ? ACCEL_FACTOR : 1.0;
-    /* the rigid profile, one sample on */
+    /* the planned move: started from rest on a new target, handed over when interrupted */
     t_next = t_now + DT;
-    if (stop == 1) {{
+    planning = 0;
+    if (PLAN_R > 0) {{
+        int still = c->h == 0.0 && c->h_setpoint == 0.0
+                    && (!c->h_profile.valid || c->h_profile.t_end <= t_now);
+        double table_rope = ROPE_PLANNED ? c->H : rope + c->h_setpoint * DT;
+        if (c->plan_on) {{
+            if (stop || replan || c->mode != 0 || !still) {{
+                plan_hand_over(c, table_rope);
+                replan = 1;
+            }} else planning = 1;
+        }} else if (replan && stop == 0 && c->mode == 0 && still && c->u == 0.0
+                   && fabs(c->X - c->S) <= 1e-9 && fabs(c->r) <= 1e-12
+                   && c->rest_samples > SETTLE_SAMPLES && !c->was_acting
+                   && c->v_max == PLAN_V_MAX && c->a_max == PLAN_A_MAX
+                   && PLAN_EDGES[0] <= table_rope && table_rope <= PLAN_EDGES[PLAN_R]) {{
+            double aim = c->X - (c->D + 0.5 * c->r * DT), goal;
+            if (fabs(aim - c->aim) > 1e-9) c->aim = aim;
+            goal = clampd(c->target + c->aim, RUNWAY_LO, RUNWAY_HI);
+            /* near a runway end: the shaper's one-way move */
+            if (RUNWAY_LO + PLAN_ROOM <= c->X && c->X <= RUNWAY_HI - PLAN_ROOM
+                && RUNWAY_LO + PLAN_ROOM <= goal && goal <= RUNWAY_HI - PLAN_ROOM
+                && plan_choose(c, table_rope, goal - c->X)) {{
+                c->plan_on = 1; c->plan_k0 = c->k;
+                planning = 1; replan = 0;
+            }}
+        }}
+        if (planning) {{
+            long long m = c->k - c->plan_k0 + 1;
+            r_ff = plan_speed(c, m);
+            c->X = c->X + r_ff * DT;
+            c->S = c->X; c->u = r_ff; c->last_S = c->X;
+            c->rest_samples = 0;
+            if (m >= c->plan_samples) {{  /* at rest: the shaper restarts where it arrived */
+                c->plan_on = 0;
+                c->origin = c->X;
+                stream_restart(c, table_rope);
+                c->u = 0.0;
+                profile_plan(&c->profile, t_now, c->X, 0.0, c->X, c->v_max, c->a_max);
+                c->rest_samples = SETTLE_SAMPLES + 1;
+            }}
+        }}
+    }}
+    /* the rigid profile, one sample on */
+    if (planning) {{
+    }} else if (stop == 1) {{
         if (onset || !c->profile.valid) {{
             double aa = c->a_max / fa;
             profile_plan(&c->profile, t_now, c->S, c->u, c->S + c->u * fabs(c->u) / (2.0 * aa),
@@ -600,7 +760,8 @@ void antisway_ctl_step(antisway_ctl *c, const antisway_ctl_in *in, antisway_ctl_
         }}
         c->S = S1; c->u = u1;
     }}
-    if (stop != 2) {{
+    if (planning) {{
+    }} else if (stop != 2) {{
         int moving = c->u != 0.0 || c->S != c->last_S;
         double rope_next = ROPE_PLANNED ? c->H : rope + c->h_setpoint * DT;
         c->rest_samples = moving ? 0 : c->rest_samples + 1;
@@ -695,6 +856,47 @@ LAW_C = {
 }
 
 
+def _ints(values) -> str:
+    return "{" + ", ".join(str(int(v)) for v in values) + "}"
+
+
+def _plan_constants(rd: RuntimeDesign) -> dict:
+    """The planned moves' tables as C initialisers (one dummy entry without tables: C has
+    no empty arrays)."""
+    pt = rd.plan
+    if pt is None:
+        return dict(plan_r=0, plan_moves=1, plan_block=1, plan_edges="{0.0}", plan_short_first="{0}",
+                    plan_short_count="{0}", plan_ramp_first="{0}", plan_ramp_count="{0}",
+                    plan_run0="{0}", plan_runs="{0}", plan_len="{0}", plan_reach="{0.0}",
+                    plan_n_runs=1, run_count="{0}", run_at="{0}", run_repeat="{0}",
+                    plan_values=1, plan_q="{0}", plan_unit=0.0, plan_v_max=0.0, plan_a_max=0.0,
+                    plan_room=0.0)
+    sf, sc, rf, rc, reach = [], [], [], [], []
+    n = 0
+    for i in range(pt.ropes.size):
+        sf.append(n); sc.append(len(pt.shorts[i])); n += len(pt.shorts[i])
+        rf.append(n); rc.append(len(pt.ramps[i])); n += len(pt.ramps[i])
+        reach += list(pt.reaches[1][i]) + list(pt.reaches[0][i])
+    moves = pt.moves()
+    run0, n_runs, count, at, repeat, values = [], [], [], [], [], []
+    for q in moves:
+        got = runs(q)
+        run0.append(len(count)); n_runs.append(len(got))
+        for c, vals in got:
+            count.append(c); at.append(len(values)); repeat.append(int(len(vals) == 1 and c > 1))
+            values += list(vals)
+    lines = [", ".join(str(v) for v in values[i:i + 16]) for i in range(0, len(values), 16)]
+    return dict(plan_r=pt.ropes.size, plan_moves=len(moves), plan_block=pt.block,
+                plan_edges=_mat(pt.edges), plan_short_first=_ints(sf + [0]),
+                plan_short_count=_ints(sc + [0]), plan_ramp_first=_ints(rf + [0]),
+                plan_ramp_count=_ints(rc + [0]), plan_run0=_ints(run0), plan_runs=_ints(n_runs),
+                plan_len=_ints(V.size for V in moves), plan_reach=_mat(np.array(reach)),
+                plan_n_runs=len(count), run_count=_ints(count), run_at=_ints(at),
+                run_repeat=_ints(repeat), plan_values=len(values),
+                plan_q="{\n" + ",\n".join(lines) + "\n}", plan_unit=float(pt.unit),
+                plan_v_max=float(pt.v_max), plan_a_max=float(pt.a_max), plan_room=float(pt.room))
+
+
 def export_control(rd: RuntimeDesign, out_dir, name: str = "a crane") -> list:
     """Write ``antisway_control.h`` and ``antisway_control.c`` for ``rd`` into ``out_dir``.
 
@@ -751,7 +953,8 @@ def export_control(rd: RuntimeDesign, out_dir, name: str = "a crane") -> list:
         delay=sway.delay_samples(d.dt) if sway is not None else 0,
         ropes=_mat(d.ropes), Phi=_mat(d.Phi), Gamma=_mat(d.Gamma), K=_mat(d.K),
         eq=_mat(d.equilibrium), sway_arms=_mat(d.sway_arms), load_arms=_mat(d.load_arms),
-        Qd=_mat(d.Qd), f_ropes=_mat(rd.modes.ropes), f_omega=_mat(rd.modes.omegas))
+        Qd=_mat(d.Qd), f_ropes=_mat(rd.modes.ropes), f_omega=_mat(rd.modes.omegas),
+        settle=rd.settle_samples, **_plan_constants(rd))
     (out / "antisway_control.c").write_text(src)
     written = ["antisway_control.h", "antisway_control.c"]
     if rd.law == "mpc":

@@ -1,0 +1,454 @@
+"""The planner's fixed-rope moves as tables the drive's controller reads at run time.
+
+:func:`antisway.planning.plan.plan_move` finds the fewest blocks of constant acceleration
+whose rest-to-rest move stays within the residual tolerance over the uncertainty box. A
+drive cannot solve linear programmes between two samples, so the moves are solved ahead,
+at a few rope lengths, in two forms:
+
+* **short moves**: for every ``stride``-th block count N, the farthest rest-to-rest move
+  of N blocks within the tolerance (a linear programme). Scaling a move by
+  ``s <= 1`` keeps it within every constraint (the limits are symmetric, the residual is
+  linear), so the distances a count of N blocks can cover are exactly ``[0, D_max(N)]``:
+  a move of ``d`` is the entry with the fewest blocks that reaches ``d``, scaled by ``d /
+  D_max``, which is the planner's own block count up to ``stride - 1`` blocks. The entries end
+  where a long move (below) takes at most :data:`CRUISE_SLACK` longer.
+* **long moves**: a ramp from rest to ``v_max`` (:func:`~antisway.planning.programme.
+  solve_ramp`, each ramp within half the tolerance), a cruise of whole samples, and the
+  ramp mirrored in time; scaled, as above, to end exactly at ``d``. A longer ramp loses
+  less time against a rigid move at ``v_max`` (its deficit falls in steps of tenths of a
+  second as the blocks grow by about a period), so each step of that staircase is kept:
+  a move takes the best ramp whose two copies fit its distance.
+
+The faster of the two is taken. Each table rope's moves are designed over the box widened
+to the rope cell the rope is looked up in (the geometric midpoints to its neighbours), so
+any rope of the cell keeps the file's box and tolerance; that widening, and the stride, are
+what the tables cost in time against :func:`~antisway.planning.plan.plan_move` at the exact
+rope.
+
+A move is stored as the velocity at its block edges in whole units of ``v_max / 32000``
+(16-bit integers; both sides read the same numbers), after a shrink of ``1e-3`` so the
+rounding never passes a limit (a step of the rounded velocities is at most one unit more
+than the shrunk one's, and a unit is well under a thousandth of ``a_max h``). The C tables
+keep each run of at least :data:`MIN_RUN` equal velocities (a cruise) as one value and
+its length. The velocity is linear within each block and the blocks are
+whole samples, so the set-point the drive receives at sample ``m`` of the move is the
+velocity at ``m dt``: the drive's ramp between samples reproduces the plan exactly, and the
+travel ``sum (r_{m-1} + r_m) dt / 2`` is the move's integral, the target to rounding.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+
+from ..constants import PLAN_POINTS
+from ..executors import LocalExecutor, ProcessExecutor
+from ..planning.programme import fixed_rope_map, programme, solve_lp, solve_ramp
+
+__all__ = ["PlanTables", "PlannedDriveMove", "plan_tables", "runs", "PLAN_STRIDE", "UNITS", "MIN_RUN"]
+
+#: Block counts between two short-move entries (a move takes at most ``stride - 1``
+#: blocks more than the planner's).
+PLAN_STRIDE = 2
+#: Block counts between two ramps tried, and the time a longer ramp must gain to be kept, s.
+RAMP_STEP, RAMP_GAIN = 5, 0.05
+#: The short moves end where a ramp, a cruise and the ramp mirrored take at most this much
+#: longer, s.
+CRUISE_SLACK = 0.1
+_SHRINK = 1.0 - 1e-3
+#: Velocity units per ``v_max``.
+UNITS = 32000
+#: The shortest run of equal velocities the C tables keep as one value.
+MIN_RUN = 8
+
+
+@dataclass(frozen=True)
+class PlannedDriveMove:
+    """One move chosen from the tables.
+
+    Parameters
+    ----------
+    point : int
+        The table rope it was designed at.
+    entry : int
+        The short move's entry, or ``-1 - k``: ramp k, a cruise and the ramp mirrored.
+    scale : float
+        The stored move's velocities times this (signed: the direction), in (0, 1].
+    cruise : int
+        Samples at the cruise speed (long moves).
+    samples : int
+        Samples from the start until the move is at rest.
+    """
+
+    point: int
+    entry: int
+    scale: float
+    cruise: int
+    samples: int
+
+
+@dataclass(frozen=True, eq=False)
+class PlanTables:
+    """The planned moves of one crane and drive, over rope length.
+
+    Parameters
+    ----------
+    ropes : ndarray, shape (R,)
+        The table ropes, m, increasing.
+    edges : ndarray, shape (R + 1,)
+        The rope cells: a rope in ``[edges[i], edges[i + 1])`` reads point ``i``, m.
+    block : int
+        Samples per block.
+    dt : float
+        Sample time, s.
+    ramps : tuple of tuple of ndarray
+        Per rope, per ramp (block counts increasing), the velocity at its block edges 1 ..
+        N (the last is the cruise speed), in units of ``unit`` (int16).
+    shorts : tuple of tuple of ndarray
+        Per rope, per entry (block counts increasing), the velocity at the inner block
+        edges 1 .. N - 1, in units of ``unit`` (int16).
+    v_max, a_max : float
+        The drive limits the moves are planned at (used only while those are in force).
+    tolerance : float
+        Residual swing held over the box, rad.
+    spread : (float, float)
+        The box's relative rope and payload half-widths (before the cells widen the rope).
+    unit : float
+        The velocity of one table unit, m/s (``v_max / UNITS``).
+    """
+
+    ropes: np.ndarray
+    edges: np.ndarray
+    block: int
+    dt: float
+    ramps: tuple
+    shorts: tuple
+    v_max: float
+    a_max: float
+    tolerance: float
+    spread: tuple
+    unit: float
+
+    @property
+    def block_time(self) -> float:
+        return self.block * self.dt
+
+    @cached_property
+    def speeds(self) -> tuple:
+        """``(ramps, shorts)`` as velocities, m/s (each unit count times ``unit``)."""
+        return (tuple(tuple(q.astype(float) * self.unit for q in R) for R in self.ramps),
+                tuple(tuple(q.astype(float) * self.unit for q in S) for S in self.shorts))
+
+    @cached_property
+    def reaches(self) -> tuple:
+        """``(ramps, shorts)``: per rope, each ramp's and each short move's distance, m (a
+        move's integral: the block edges' velocities summed in order, times the block
+        time; a ramp's last edge counts half)."""
+        h = self.block_time
+
+        def summed(V):
+            total = 0.0
+            for v in V:
+                total += float(v)
+            return total
+
+        ramps, shorts = self.speeds
+        return (tuple(tuple(h * (summed(V[:-1]) + 0.5 * float(V[-1])) for V in R) for R in ramps),
+                tuple(tuple(h * summed(V) for V in S) for S in shorts))
+
+    @cached_property
+    def room(self) -> float:
+        """How far from a runway end a planned move must start and end, m: the farthest a
+        short move goes back past its start or on past its goal (one may reverse for a
+        moment), with the braking at ``a_max`` from its speed then, and a millimetre; the
+        runway guard then never acts on a planned move (scaled moves go less far)."""
+        dt, b, a = self.dt, self.block, self.a_max
+        worst = 0.0
+        for S in self.speeds[1]:
+            for V in S:
+                edges = np.concatenate([[0.0], V, [0.0]])
+                v = np.interp(np.arange(edges.size * b - b + 1) / b, np.arange(edges.size), edges)
+                x = np.cumsum(v) * dt
+                back = np.maximum(-v, 0.0)
+                on = np.maximum(v, 0.0)
+                worst = max(worst, float(np.max(-x + back * back / (2 * a) + back * dt)),
+                            float(np.max(x - x[-1] + on * on / (2 * a) + on * dt)))
+        return max(worst, 0.0) + 1e-3
+
+    def ramp_reach(self, i: int, k: int) -> float:
+        """The distance ramp ``k`` at point ``i`` covers, m."""
+        return self.reaches[0][i][k]
+
+    def short_reach(self, i: int, e: int) -> float:
+        """The distance short entry ``e`` at point ``i`` covers, m."""
+        return self.reaches[1][i][e]
+
+    @property
+    def n_values(self) -> int:
+        """The velocities the tables hold."""
+        return int(sum(v.size for s in self.ramps + self.shorts for v in s))
+
+    def moves(self) -> list:
+        """Every move in the C tables' order (per rope: its short moves, then its ramps)."""
+        out = []
+        for i in range(self.ropes.size):
+            out += list(self.shorts[i]) + list(self.ramps[i])
+        return out
+
+    @property
+    def nbytes(self) -> int:
+        """The tables' size in the C code, bytes: the 16-bit velocities as runs
+        (:func:`runs`, 8 bytes a run), a first run, a run count, a length and a reach per
+        move (20 bytes), and the ropes' cells and indices."""
+        values, n_runs = 0, 0
+        moves = self.moves()
+        for q in moves:
+            for count, vals in runs(q):
+                values += len(vals)
+                n_runs += 1
+        return 2 * values + 8 * n_runs + 20 * len(moves) + 8 * (self.ropes.size + 1) + 16 * self.ropes.size
+
+    def point_of(self, rope: float) -> int:
+        """The table rope whose cell holds ``rope`` (clamped to the ends)."""
+        i = 0
+        while i < self.ropes.size - 1 and rope >= float(self.edges[i + 1]):
+            i += 1
+        return i
+
+    def choose(self, rope: float, distance: float) -> PlannedDriveMove | None:
+        """The fastest tabulated move of ``distance`` m (signed) at ``rope`` m; None for no
+        travel."""
+        d = abs(distance)
+        if not (d > 0.0 and math.isfinite(d)):
+            return None
+        i = self.point_of(rope)
+        dt, b = self.dt, self.block
+        best_e, best_n = -1, -1
+        for e in range(len(self.shorts[i])):
+            if self.short_reach(i, e) >= d:
+                best_e, best_n = e, (self.shorts[i][e].size + 1) * b
+                break
+        cruise = -1
+        for k in range(len(self.ramps[i])):
+            reach = self.ramp_reach(i, k)
+            V = self.speeds[0][i][k]
+            if d < 2.0 * reach:
+                continue
+            c = int(math.ceil((d - 2.0 * reach) / (float(V[-1]) * dt) - 1e-9))
+            c = c if c > 0 else 0
+            n_long = 2 * V.size * b + c
+            if best_n < 0 or n_long < best_n:
+                best_e, best_n, cruise = -1 - k, n_long, c
+        if best_n < 0:  # farther than a short move, nearer than two ramps
+            return None
+        if best_e >= 0:
+            unit, cruise = self.short_reach(i, best_e), 0
+        else:
+            V = self.speeds[0][i][-1 - best_e]
+            unit = 2.0 * self.ramp_reach(i, -1 - best_e) + cruise * dt * float(V[-1])
+        s = d / unit
+        return PlannedDriveMove(i, best_e, s if distance > 0 else -s, cruise, best_n)
+
+    def speed(self, move: PlannedDriveMove, m: int) -> float:
+        """The set-point ``m`` samples into ``move`` (the velocity at ``m dt``), m/s; 0 from
+        ``move.samples`` on."""
+        b = self.block
+        if m <= 0 or m >= move.samples:
+            return 0.0
+        if move.entry >= 0:
+            return move.scale * _edge_speed(self.speeds[1][move.point][move.entry], m, b, False)
+        V = self.speeds[0][move.point][-1 - move.entry]
+        ramp = V.size * b
+        if m <= ramp:
+            return move.scale * _edge_speed(V, m, b, True)
+        if m <= ramp + move.cruise:
+            return move.scale * float(V[-1])
+        return move.scale * _edge_speed(V, 2 * ramp + move.cruise - m, b, True)
+
+
+def _edge_speed(V, m, b, ramp):
+    """The speed at sample ``m`` of velocities ``V`` at block edges 1 .. (0 at edge 0; past
+    the last, 0 for a short move and the last value for a ramp), linear between edges."""
+    j = m // b
+    f = (m - j * b) / b
+    n = V.size
+    lo = 0.0 if j == 0 else (float(V[j - 1]) if j <= n else (float(V[-1]) if ramp else 0.0))
+    hi = float(V[j]) if j < n else (float(V[-1]) if ramp else 0.0)
+    return lo * (1.0 - f) + hi * f
+
+
+def runs(q, min_run: int = MIN_RUN) -> list:
+    """A move's unit counts as runs ``(count, values)``: a run of at least ``min_run``
+    equal counts is ``(count, (value,))``, the counts between such runs ``(count,
+    counts)``."""
+    q = [int(v) for v in q]
+    out, i, lit = [], 0, []
+    while i < len(q):
+        j = i
+        while j < len(q) and q[j] == q[i]:
+            j += 1
+        if j - i >= min_run:
+            if lit:
+                out.append((len(lit), tuple(lit)))
+                lit = []
+            out.append((j - i, (q[i],)))
+        else:
+            lit += q[i:j]
+        i = j
+    if lit:
+        out.append((len(lit), tuple(lit)))
+    return out
+
+
+def _units(V, v_max, a_max, h, unit):
+    """Velocities (m/s) as whole units of ``unit``, shrunk first so no step passes a limit."""
+    q = np.rint(np.asarray(V, float) * _SHRINK / unit).astype(np.int16)
+    edges = np.concatenate([[0.0], q.astype(float) * unit])
+    if np.any(np.abs(edges) > v_max) or np.any(np.abs(np.diff(edges)) > a_max * h):
+        raise ValueError("a tabulated move passes the drive's limits after rounding")
+    return q
+
+
+def _cell_box(crane_at, rope, lo_edge, hi_edge, spread, box_points):
+    """The cranes a table rope's moves hold over: its cell's ropes widened by the rope
+    spread, and the payload spread."""
+    crane = crane_at(rope)
+    f = np.linspace(lo_edge * (1 - spread[0]) / rope, hi_edge * (1 + spread[0]) / rope, box_points)
+    p = np.linspace(1 - spread[1], 1 + spread[1], box_points) if crane.n_links > 1 else [1.0]
+    pairs = np.array([(a, c) for a in f for c in p])
+    return crane.scaled(pairs[:, 0], pairs[:, 1])
+
+
+def _farthest(N, h, v_max, a_max, rmap, pm, tol, n_dirs):
+    """The farthest rest-to-rest move of N blocks (a short one may reverse for a moment, as
+    the planner's may): (inner edge velocities, reach m), or None."""
+    lp = programme(N, h, None, rmap, pm, tol, n_dirs, a_bounds=[(-a_max, a_max)] * N,
+                   v_range=(-v_max, v_max), end_speed=0.0)
+    c = np.concatenate([-lp["reach"] / (v_max * N * h), np.zeros(lp["n_r"] + lp["nv"])])
+    res = solve_lp(c, lp)
+    if res.status != 0:
+        return None
+    a = res.x[:N]
+    return np.cumsum(a * h)[:-1], float(lp["reach"] @ a)
+
+
+def _ramps(h, v_max, a_max, rmap, pm, tol, n_dirs, n_max, longest):
+    """The table's ramps to ``v_max``: from the first block count that holds the tolerance
+    on (every :data:`RAMP_STEP` counts) while two of them fit the longest move, each ramp
+    that loses :data:`RAMP_GAIN` s less than the ramps before it. Returns each ramp's
+    velocity at edges 1 .. N, block counts increasing."""
+    N = max(2, int(math.ceil(v_max / a_max / h - 1e-9)))
+    got = solve_ramp(N, h, v_max, a_max, None, rmap, pm, tol / 2, n_dirs)
+    while got is None:
+        N += max(1, N // 8)
+        if N > n_max:
+            raise ValueError(f"no ramp to v_max = {v_max:g} m/s within {n_max} blocks holds the "
+                             "tolerance over the box: widen the tolerance or narrow the box")
+        got = solve_ramp(N, h, v_max, a_max, None, rmap, pm, tol / 2, n_dirs)
+    kept = [(got[0], N * h - got[1] / v_max)]
+    M = N + RAMP_STEP
+    while M <= n_max:
+        more = solve_ramp(M, h, v_max, a_max, None, rmap, pm, tol / 2, n_dirs)
+        if more is not None:
+            if 2 * more[1] > longest:
+                break
+            if M * h - more[1] / v_max < kept[-1][1] - RAMP_GAIN:
+                kept.append((more[0], M * h - more[1] / v_max))
+        M += RAMP_STEP
+    return [np.cumsum(a * h) for a, _ in kept]
+
+
+def _rope_moves(task):
+    """One table rope's ramps and short moves (a worker's task): ``task`` is ``(box, h,
+    v_max, a_max, tol, n_dirs, n_max, stride, unit, longest)``."""
+    box, h, v_max, a_max, tol, n_dirs, n_max, stride, unit, longest = task
+    rmap, pm = fixed_rope_map(box, h)
+    ramp_set = tuple(_units(V, v_max, a_max, h, unit)
+                     for V in _ramps(h, v_max, a_max, rmap, pm, tol, n_dirs, n_max, longest))
+    reaches = [h * unit * (float(np.sum(V[:-1].astype(float))) + 0.5 * float(V[-1]))
+               for V in ramp_set]
+
+    def cruising(D):  # the best ramp-cruise-ramp time over D m, s (inf: none fits)
+        return min((2 * V.size * h + (D - 2 * R) / (float(V[-1]) * unit)
+                    for V, R in zip(ramp_set, reaches) if D >= 2 * R), default=math.inf)
+
+    entries, N = [], 2
+    while N <= n_max:  # short moves up to the longest, while a cruise is slower
+        got = _farthest(N, h, v_max, a_max, rmap, pm, tol, n_dirs)
+        if got is not None:
+            entries.append(_units(np.clip(got[0], -v_max, v_max), v_max, a_max, h, unit))
+            if got[1] >= longest or N * h >= cruising(got[1]) - CRUISE_SLACK:
+                break
+        N += stride
+    return ramp_set, tuple(entries)
+
+
+def plan_tables(crane_at, rope_range, v_max: float, a_max: float, dt: float, *,
+                tolerance: float, longest: float, spread=(0.0, 0.0), block_time: float = 0.1,
+                points: int = PLAN_POINTS, stride: int = PLAN_STRIDE, n_dirs: int = 12,
+                box_points: int = 4, progress=None, workers: int | None = None) -> PlanTables:
+    """Tabulate the planned moves of a crane over its rope range.
+
+    Parameters
+    ----------
+    crane_at : callable
+        ``crane_at(rope) -> PendulumChain``, one crane at that rope length (m).
+    rope_range : (float, float)
+        Shortest and longest rope, m.
+    v_max, a_max : float
+        Drive limits, m/s and m/s^2.
+    dt : float
+        Sample time, s.
+    tolerance : float
+        Residual swing allowed after a move over the box, rad (the programmes hold 0.9 of
+        it, as the planner does).
+    longest : float
+        The longest move, m (the runway's length): the short moves end there.
+    spread : (float, float)
+        Relative half-widths of the rope and payload lengths.
+    block_time : float
+        Block length, s (rounded to whole samples).
+    points : int
+        Table ropes, spaced geometrically over the range (1 for a fixed rope).
+    stride : int
+        Block counts between two short-move entries.
+    n_dirs, box_points : int
+        The programmes' polygon directions and grid points per box axis.
+    progress : callable, optional
+        ``progress(done, total)``, called as the table ropes are done.
+    workers : int, optional
+        Processes the ropes are tabulated in (default: every core when there are several
+        ropes; 1: this process).
+
+    Returns
+    -------
+    PlanTables
+    """
+    lo, hi = (float(v) for v in rope_range)
+    if not (isinstance(points, int) and 1 <= points <= 64):
+        raise ValueError(f"plan points must be an integer in [1, 64] (got {points!r})")
+    if not (isinstance(stride, int) and 1 <= stride <= 10):
+        raise ValueError(f"plan stride must be an integer in [1, 10] (got {stride!r})")
+    if not (math.isfinite(longest) and longest > 0):
+        raise ValueError(f"longest must be a distance > 0 m (got {longest!r})")
+    points = 1 if hi <= lo else points
+    ropes = lo * (hi / lo) ** (np.arange(points) / max(points - 1, 1)) if points > 1 else np.array([lo])
+    mids = np.sqrt(ropes[:-1] * ropes[1:])
+    edges = np.concatenate([[lo], mids, [hi]])
+    b = max(1, int(round(block_time / dt)))
+    h = b * dt
+    unit = v_max / UNITS
+    tasks = [(_cell_box(crane_at, float(rope), float(edges[i]), float(edges[i + 1]), spread, box_points),
+              h, float(v_max), float(a_max), 0.9 * tolerance, n_dirs, 1500, stride, unit, float(longest))
+             for i, rope in enumerate(ropes)]
+    if workers == 1 or len(tasks) == 1:
+        executor = LocalExecutor()
+    else:
+        executor = ProcessExecutor(workers)
+    with executor:
+        got = executor.map(_rope_moves, tasks, progress)
+    return PlanTables(np.asarray(ropes, float), edges, b, float(dt), tuple(g[0] for g in got),
+                      tuple(g[1] for g in got), float(v_max), float(a_max), float(tolerance),
+                      tuple(float(s) for s in spread), float(unit))

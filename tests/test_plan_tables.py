@@ -1,0 +1,161 @@
+"""The planner's moves on the drive: tables, the controller's moves from them, the C twin."""
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+
+from antisway.cranefile.reader import load
+from antisway.control.from_file import plan_tables_of, runtime_design_of
+from antisway.control.plan_tables import UNITS, runs
+from antisway.control.runtime import Inputs, RuntimeController
+from antisway.control.runtime_simulation import run_runtime
+from antisway.export.compiled import build_c_controller
+from antisway.planning.plan import plan_move
+from gantry import has, needs_cc
+from test_runtime_settings import FIXED_ROPE
+
+PLANNED = FIXED_ROPE.replace('feedforward = "shaper"', 'feedforward = "plan"').replace(
+    "[design]", "[plan]\ntolerance_deg = 0.1\n\n[design]")
+
+
+def planned_file(tmp_path, control="", plan=""):
+    path = tmp_path / "crane.toml"
+    path.write_text(PLANNED.format(mass="mass = 1500.0", shaper="zvd", kind="offset",
+                                   control=control).replace("[plan]\n", "[plan]\n" + plan))
+    return load(path)
+
+
+@pytest.fixture(scope="module")
+def planned(tmp_path_factory):
+    cf = planned_file(tmp_path_factory.mktemp("plan"))
+    return cf, runtime_design_of(cf)
+
+
+def ideal_move(rd, distance, rope=10.0, samples=3000, start=1.0):
+    """The set-points of a move of ``distance`` from ``start`` m on a drive that follows them exactly (the
+    trolley's reading is the travel of the set-points sent)."""
+    c = RuntimeController(rd, start, rope)
+    r, x, out = 0.0, start, []
+    for k in range(samples):
+        r_new, _, status = c.step(Inputs(x, rope, target=start + distance if k == 0 else math.nan))
+        x += 0.5 * (r + r_new) * rd.dt
+        r = r_new
+        out.append((r_new, status))
+    return np.array(out)
+
+
+@pytest.mark.parametrize("distance", [0.3, 2.0, 5.0, 8.5])
+def test_a_fixed_rope_move_takes_the_planners_time_and_ends_on_target(planned, distance):
+    cf, rd = planned
+    out = ideal_move(rd, distance)
+    r = out[:, 0]
+    end = (np.nonzero(r)[0][-1] + 1) * rd.dt  # the last set-point that moved
+    p = plan_move(cf.crane(), distance, cf.v_max, cf.a_max, sample_time=rd.dt,
+                  spread=(cf.rope_uncertainty, cf.payload_uncertainty), **cf.plan_options())
+    # the planner's own block count, up to the table's stride (one block)
+    assert end <= p.duration + 0.1 + 1e-9
+    travel = np.sum(r) * rd.dt  # the drive's ramps: sum (r[k-1] + r[k]) dt / 2
+    assert abs(travel - distance) <= 1e-9
+    assert np.all(np.abs(r) <= cf.v_max) and np.all(np.abs(np.diff(r)) <= cf.a_max * rd.dt + 1e-12)
+    x = np.cumsum(r) * rd.dt
+    assert -x.min() <= rd.plan.room and x.max() - distance <= rd.plan.room
+    assert not has(out[:, 1].astype(int), "limited").any()
+
+
+def test_the_planned_move_leaves_the_box_within_the_tolerance_on_the_chain(planned):
+    cf, rd = planned
+    tol = cf.plan_options()["tolerance"]
+    rd = runtime_design_of(cf, plan=rd.plan, sensor="none")
+    for factor in (0.9, 1.0, 1.1):  # the box's rope corners (the encoder reads the design's)
+        run = run_runtime(cf.crane(10.0 * factor), RuntimeController(rd, 1.0, 10.0), rd, 2400,
+                          lambda k, t, s: {"target": 7.0}, rope_error=factor, start=1.0)
+        moving = np.nonzero(run.command)[0]
+        after = run.theta3[moving[-1] + 1:]
+        assert after.size > 400
+        assert np.max(np.abs(after)) <= 1.05 * tol, factor  # the chain, not the linear model
+        assert abs(run.trolley[-1] - 7.0) <= 1e-3
+
+
+def test_a_move_interrupted_by_a_new_target_is_handed_to_the_shaper_and_arrives(planned):
+    cf, rd = planned
+    rd = runtime_design_of(cf, plan=rd.plan, sensor="none")  # arrived needs no frames then
+    c = RuntimeController(rd, 1.0, 10.0)
+    r, x, out = 0.0, 1.0, []
+    for k in range(4000):
+        target = 8.0 if k < 500 else 3.0  # mid-move, back short of where it is headed
+        if k == 499:
+            assert c.planned is not None  # the first move was the planned one
+        r_new, _, status = c.step(Inputs(x, 10.0, target=target))
+        x += 0.5 * (r + r_new) * rd.dt
+        out.append((r_new, status))
+        r = r_new
+    out = np.array(out)
+    assert np.all(np.abs(np.diff(out[:, 0])) <= cf.a_max * rd.dt + 1e-12)  # no step at the hand-over
+    assert abs(x - 3.0) <= 1e-3
+    assert has(out[:, 1].astype(int), "arrived")[-1]
+
+
+@given(distance=st.floats(-9.5, 9.5).filter(lambda d: abs(d) > 1e-4))
+@settings(max_examples=40, deadline=None)
+def test_every_tabulated_move_is_exact_and_within_the_limits(planned, distance):
+    _, rd = planned
+    pt = rd.plan
+    move = pt.choose(10.0, distance)
+    v = np.array([pt.speed(move, m) for m in range(move.samples + 2)])
+    assert v[-1] == 0.0 and v[0] == 0.0
+    assert abs(np.sum(v) * rd.dt - distance) <= 1e-9 * max(1.0, abs(distance))
+    assert np.all(np.abs(v) <= pt.v_max) and np.all(np.abs(np.diff(v)) <= pt.a_max * rd.dt + 1e-12)
+    x = np.cumsum(v) * rd.dt * np.sign(distance)
+    assert -x.min() <= pt.room and x.max() - abs(distance) <= pt.room
+
+
+def test_the_tables_runs_give_back_every_velocity():
+    q = np.array([1, 2, 3] + [7] * 9 + [5, 4] + [7] * 3 + [0] * 8, np.int16)
+    got = runs(q)
+    back = [v for count, vals in got for v in (vals * count if len(vals) == 1 else vals)]
+    assert back == q.tolist()
+    assert [c for c, _ in got] == [3, 9, 5, 8]  # runs of 8 or more are one value
+    assert UNITS < 2**15  # the velocities fit a C short
+
+
+@needs_cc
+def test_python_and_c_run_the_same_planned_moves_and_their_faults(planned, tmp_path):
+    cf, rd = planned
+    make = build_c_controller(cf, rd, str(tmp_path))
+
+    def commands(k, t, s):
+        out = {"target": 5.0 if k < 1200 else (9.0 if k < 1500 else 2.0)}
+        if 2600 < k < 2700:
+            out["stop"] = 1
+        if 3900 < k < 3950:
+            out["stop"] = 2
+        if k == 4800:
+            out["target"] = 7.0
+        if k == 5000:
+            out["a_max"] = 0.3  # new limits mid-move: the shaper takes over
+        return out
+
+    def corrupt(k, t, readings):
+        if 6000 <= k < 6080:
+            readings["trolley"] = math.nan
+        return readings
+
+    py = RuntimeController(rd, 1.0, 10.0)
+    planned_at = []
+    a = run_runtime(cf.crane(), py, rd, 8000, commands, seed=3, corrupt=corrupt, start=1.0,
+                    on_sample=lambda k, s: planned_at.append(py.planned is not None))
+    b = run_runtime(cf.crane(), make(1.0, 10.0), rd, 8000, commands, seed=3, corrupt=corrupt,
+                    start=1.0)
+    assert sum(planned_at) > 1000  # most of the moving is planned
+    assert np.array_equal(a.status, b.status)
+    assert np.max(np.abs(a.command - b.command)) <= 1e-9
+    status = a.status.astype(int)
+    for bit in ("stopping", "limits_changed", "trolley_invalid", "arrived"):
+        assert has(status, bit).any(), bit
+
+
+def test_plan_choices_the_tables_do_not_hold_are_refused_in_one_line(tmp_path):
+    cf = planned_file(tmp_path, plan="jerk_max = 1.0\n")
+    with pytest.raises(ValueError, match=r"\[plan\] jerk_max .* feedforward = 'shaper'"):
+        plan_tables_of(cf)
