@@ -195,9 +195,11 @@ def fixed_rope_moves_against_the_plan(cf, rd, planned, ropes=(4.0, 11.0, 18.0), 
                 off = (np.abs(run.trolley - start - d) > 1e-3) | (np.abs(run.load_position - start - d) > 0.05)
                 done[name] = float(run.time[np.flatnonzero(off)[-1] + 1])
                 gaps[name].append(done[name] - plan)
+                sent = float(run.time[np.flatnonzero(run.command)[-1] + 1])  # the last set-point that moved
             print(f"  rope {rope:4.1f} m, {d:5.1f} m: plan {plan:6.2f} s; shaper {done['shaper']:6.2f} s "
                   f"(+{done['shaper'] - plan:.2f}); planned tables {done['plan']:6.2f} s "
-                  f"(+{done['plan'] - plan:.2f}; target within 0.2 s)")
+                  f"(+{done['plan'] - plan:.2f}; target within 0.2 s), their set-points end at "
+                  f"{sent:6.2f} s (the rest is the drive's lag)")
     print(f"  worst gap: shaper +{max(gaps['shaper']):.2f} s, planned tables +{max(gaps['plan']):.2f} s "
           f"(median +{np.median(gaps['plan']):.2f} s)")
 

@@ -159,3 +159,19 @@ def test_plan_choices_the_tables_do_not_hold_are_refused_in_one_line(tmp_path):
     cf = planned_file(tmp_path, plan="jerk_max = 1.0\n")
     with pytest.raises(ValueError, match=r"\[plan\] jerk_max .* feedforward = 'shaper'"):
         plan_tables_of(cf)
+
+
+def test_what_the_tables_do_not_cover_moves_by_the_shaper(planned):
+    cf, rd = planned
+    room = rd.plan.room
+    assert 0.0 < room < 0.1
+    for start, target in ((0.0, 5.0), (1.0, 10.0)):  # from or onto a runway end (0 - 10 m)
+        c = RuntimeController(rd, start, 10.0)
+        c.step(Inputs(start, 10.0, target=target))
+        assert c.planned is None
+    c = RuntimeController(rd, 1.0, 10.0)
+    c.step(Inputs(1.0, 10.0, target=5.0, v_max=0.6))  # other limits in force
+    assert c.planned is None
+    c = RuntimeController(rd, 1.0, 10.0)
+    c.step(Inputs(1.0, 10.0, target=5.0))
+    assert c.planned is not None
