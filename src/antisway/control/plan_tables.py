@@ -5,12 +5,13 @@ whose rest-to-rest move stays within the residual tolerance over the uncertainty
 drive cannot solve linear programmes between two samples, so the moves are solved ahead,
 at a few rope lengths, in two forms:
 
-* **short moves**: for every ``stride``-th block count N, the farthest rest-to-rest move
-  of N blocks within the tolerance (a linear programme). Scaling a move by
+* **short moves**: for every ``stride``-th block count N (and, for long moves, one count
+  in every :data:`STRIDE_FRACTION` of N), the farthest rest-to-rest move of N blocks
+  within the tolerance (a linear programme). Scaling a move by
   ``s <= 1`` keeps it within every constraint (the limits are symmetric, the residual is
   linear), so the distances a count of N blocks can cover are exactly ``[0, D_max(N)]``:
   a move of ``d`` is the entry with the fewest blocks that reaches ``d``, scaled by ``d /
-  D_max``, which is the planner's own block count up to ``stride - 1`` blocks. The entries end
+  D_max``, which is the planner's own block count up to the stride less one. The entries end
   where a long move (below) takes at most :data:`CRUISE_SLACK` longer.
 * **long moves**: a ramp from rest to ``v_max`` (:func:`~antisway.planning.programme.
   solve_ramp`, each ramp within half the tolerance), a cruise of whole samples, and the
@@ -47,11 +48,15 @@ from ..constants import PLAN_POINTS
 from ..executors import LocalExecutor, ProcessExecutor
 from ..planning.programme import fixed_rope_map, programme, solve_lp, solve_ramp
 
-__all__ = ["PlanTables", "PlannedDriveMove", "plan_tables", "runs", "PLAN_STRIDE", "UNITS", "MIN_RUN"]
+__all__ = ["PlanTables", "PlannedDriveMove", "plan_tables", "runs", "PLAN_STRIDE", "STRIDE_FRACTION",
+           "UNITS", "MIN_RUN"]
 
 #: Block counts between two short-move entries (a move takes at most ``stride - 1``
 #: blocks more than the planner's).
 PLAN_STRIDE = 2
+#: Past ``stride / STRIDE_FRACTION`` blocks the entries are this fraction of their block
+#: count apart (a long move then takes at most 1.5 % more than the planner's).
+STRIDE_FRACTION = 0.015
 #: Block counts between two ramps tried, and the time a longer ramp must gain to be kept, s.
 RAMP_STEP, RAMP_GAIN = 5, 0.05
 #: The short moves end where a ramp, a cruise and the ramp mirrored take at most this much
@@ -280,9 +285,22 @@ def _edge_speed(V, m, b, ramp):
 
 
 def runs(q, min_run: int = MIN_RUN) -> list:
-    """A move's unit counts as runs ``(count, values)``: a run of at least ``min_run``
-    equal counts is ``(count, (value,))``, the counts between such runs ``(count,
-    counts)``."""
+    """A move's unit counts as runs: how the C tables hold them.
+
+    Parameters
+    ----------
+    q : sequence of int
+        The move's velocities, in table units.
+    min_run : int
+        The shortest run of equal counts kept as one value.
+
+    Returns
+    -------
+    list of (int, tuple of int)
+        ``(count, (value,))`` for a run of at least ``min_run`` equal counts, ``(count,
+        counts)`` for the counts between such runs; in order, the counts summing to
+        ``len(q)``.
+    """
     q = [int(v) for v in q]
     out, i, lit = [], 0, []
     while i < len(q):
@@ -381,7 +399,7 @@ def _rope_moves(task):
             entries.append(_units(np.clip(got[0], -v_max, v_max), v_max, a_max, h, unit))
             if got[1] >= longest or N * h >= cruising(got[1]) - CRUISE_SLACK:
                 break
-        N += stride
+        N += max(stride, int(STRIDE_FRACTION * N))
     return ramp_set, tuple(entries)
 
 
@@ -413,7 +431,8 @@ def plan_tables(crane_at, rope_range, v_max: float, a_max: float, dt: float, *,
     points : int
         Table ropes, spaced geometrically over the range (1 for a fixed rope).
     stride : int
-        Block counts between two short-move entries.
+        Block counts between two short-move entries (more apart for long moves:
+        :data:`STRIDE_FRACTION`).
     n_dirs, box_points : int
         The programmes' polygon directions and grid points per box axis.
     progress : callable, optional

@@ -133,8 +133,9 @@ class RuntimeDesign:
         when there is no sensor), or never.
     act_above, act_below : float
         The regulator starts when the swing the sway sensor sees beyond the nominal chain's
-        (amplitude, from the variance over one period of the frames less what the model
-        predicts without wind or regulator, less the sensor's noise) exceeds
+        (amplitude, from the variance over one period of the frames captured since the
+        last move ended, less what the model predicts without wind or regulator, less the
+        sensor's noise) exceeds
         ``act_above`` and hands back below ``act_below``; the feedforward then makes up,
         shaped, whatever the regulator left of the position (so the trolley ends exactly on
         target and does not hunt on sensor noise at standstill), m (an angle sensor's
@@ -466,6 +467,8 @@ class RuntimeController:
         self.sway_last, self.sway_same = math.nan, 0
         self.win = [0.0] * rd.window_frames
         self.win_i = self.win_n = 0
+        self.was_engaged = True  # at rest from the start
+        self.swing_seen = False  # a period of frames has come in since the start
         # observer
         z = np.zeros(self.ma)
         z[d.x_index] = trolley
@@ -555,7 +558,9 @@ class RuntimeController:
         # the last stage: the limits in force, no reversal while stopping
         r_new, limited = self._limit(r_req, stop)
         status |= self._advance_stage(r_new, limited, stop, acting, engaged, swing, tab)
-        if (self.mode == TARGET and engaged and not acting and x_ok and swing >= 0.0
+        if swing >= 0.0:
+            self.swing_seen = True
+        if (self.mode == TARGET and engaged and not acting and x_ok and self.swing_seen
                 and abs(inp.trolley - self.target) <= self.rd.arrive_tol):
             status |= RUNTIME_STATUS["arrived"]
         self.k += 1
@@ -839,6 +844,12 @@ class RuntimeController:
         r_req = r_ff
         if engaged:
             status |= RUNTIME_STATUS["engaged"]
+        if engaged and not self.was_engaged:
+            # a move just ended: its swing is judged on the frames from now on (during a
+            # move a plant off the nominal one departs from the model's swing by more than
+            # it will leave)
+            self.win_n = 0
+        self.was_engaged = engaged
         acting = False
         swing = self._swing(rope) if self.act else 0.0
         if engaged and self.act:
@@ -884,8 +895,8 @@ class RuntimeController:
 
     def _swing(self, rope):
         """Amplitude of the swing the frames of the last period at ``rope`` show beyond the
-        nominal chain's (m; an angle's times the rope); -1 until a period of frames has come in (always 0 without a
-        sway sensor)."""
+        nominal chain's (m; an angle's times the rope); -1 until a period of frames has
+        come in since the last move ended (always 0 without a sway sensor)."""
         if self.frame_samples == 0:
             return 0.0
         need = int(math.ceil(2.0 * math.pi / self.rd.modes.omega_at(rope)[0]

@@ -92,6 +92,8 @@ typedef struct {{
     double hy[ANTISWAY_CTL_HISTORY], hrope[ANTISWAY_CTL_HISTORY], halpha[ANTISWAY_CTL_HISTORY];
     double hnom[ANTISWAY_CTL_HISTORY];
     double zn[ANTISWAY_CTL_STATES - 1];
+    int was_engaged;               /* the last sample was engaged: the move was over */
+    int swing_seen;                /* a period of sway frames has come in since the start */
     int plan_on, plan_point, plan_entry;  /* the tabulated planned move under way */
     double plan_scale;
     long long plan_cruise, plan_samples, plan_k0;
@@ -514,6 +516,7 @@ int antisway_ctl_init(antisway_ctl *c, double trolley, double rope)
     c->D = trolley; c->last_S = trolley;
     c->mode = 0;
     c->rest_samples = SETTLE_SAMPLES + 1;  /* at rest from the start */
+    c->was_engaged = 1;
     stream_restart(c, rope);
     c->H = rope; c->h = 0.0; c->h_target = rope; c->h_setpoint = 0.0;
     c->rope_est = rope; c->rope_last = rope; c->x_last = trolley;
@@ -776,6 +779,8 @@ void antisway_ctl_step(antisway_ctl *c, const antisway_ctl_in *in, antisway_ctl_
     tables_at(rope, &tab);
     r_req = r_ff;
     if (engaged) st |= ANTISWAY_ST_ENGAGED;
+    if (engaged && !c->was_engaged) c->win_n = 0;  /* a move just ended: judge its frames from now */
+    c->was_engaged = engaged;
     sw = ACT ? swing(c, rope) : 0.0;
     if (engaged && ACT) {{
         double err[M];
@@ -830,7 +835,8 @@ void antisway_ctl_step(antisway_ctl *c, const antisway_ctl_in *in, antisway_ctl_
     }}
     c->r = r_new;
     if (acting) st |= ANTISWAY_ST_ACTING;
-    if (c->mode == 0 && engaged && !acting && x_ok && sw >= 0.0 && fabs(in->trolley - c->target) <= ARRIVE_TOL)
+    if (sw >= 0.0) c->swing_seen = 1;
+    if (c->mode == 0 && engaged && !acting && x_ok && c->swing_seen && fabs(in->trolley - c->target) <= ARRIVE_TOL)
         st |= ANTISWAY_ST_ARRIVED;
     c->k += 1;
     out->trolley_setpoint = r_new;
