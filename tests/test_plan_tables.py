@@ -175,3 +175,17 @@ def test_what_the_tables_do_not_cover_moves_by_the_shaper(planned):
     c = RuntimeController(rd, 1.0, 10.0)
     c.step(Inputs(1.0, 10.0, target=5.0))
     assert c.planned is not None
+
+
+def test_a_robust_move_at_the_box_corners_leaves_the_feedback_idle(planned):
+    """The swing is judged on the frames after the move: during it, a plant off the model
+    swings unlike the model by more than the move leaves."""
+    cf, rd = planned
+    tol = cf.plan_options()["tolerance"]
+    for factor in (0.9, 1.1):
+        run = run_runtime(cf.crane(10.0 * factor), RuntimeController(rd, 1.0, 10.0), rd, 3000,
+                          lambda k, t, s: {"target": 6.0}, rope_error=factor, start=1.0, seed=4)
+        end = np.flatnonzero(run.command)[-1] + 1
+        assert np.max(np.abs(run.theta3[end:])) <= 1.05 * tol  # the move left no more than that
+        assert not has(run.status, "acting").any(), factor
+        assert has(run.status, "arrived")[end + 1:].all()
