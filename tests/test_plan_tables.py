@@ -189,3 +189,19 @@ def test_a_robust_move_at_the_box_corners_leaves_the_feedback_idle(planned):
         assert np.max(np.abs(run.theta3[end:])) <= 1.05 * tol  # the move left no more than that
         assert not has(run.status, "acting").any(), factor
         assert has(run.status, "arrived")[end + 1:].all()
+
+
+@needs_cc
+def test_the_stated_table_size_is_what_the_compiler_lays_out(planned, tmp_path):
+    import shutil
+    import subprocess
+    if shutil.which("nm") is None:
+        pytest.skip("no nm on PATH")
+    cf, rd = planned
+    build_c_controller(cf, rd, str(tmp_path))
+    out = subprocess.run(["nm", "-S", "--defined-only", str(tmp_path / "libantisway_control.so")],
+                         capture_output=True, text=True, check=True).stdout
+    laid_out = sum(int(p[1], 16) for p in (line.split() for line in out.splitlines())
+                   if len(p) == 4 and p[3].startswith(("PLAN_", "RUN_")))
+    # a compiler may fold the few one-rope index arrays into the code
+    assert rd.plan.nbytes - 64 <= laid_out <= rd.plan.nbytes

@@ -205,15 +205,17 @@ class PlanTables:
     @property
     def nbytes(self) -> int:
         """The tables' size in the C code, bytes: the 16-bit velocities as runs
-        (:func:`runs`, 8 bytes a run), a first run, a run count, a length and a reach per
-        move (20 bytes), and the ropes' cells and indices."""
+        (:func:`runs`; a 16-bit count and a 32-bit start a run), per move a 32-bit first
+        run, 16-bit run and edge counts and a double reach, and per rope its cell (a
+        double) and four 32-bit indices."""
         values, n_runs = 0, 0
         moves = self.moves()
         for q in moves:
             for count, vals in runs(q):
                 values += len(vals)
                 n_runs += 1
-        return 2 * values + 8 * n_runs + 20 * len(moves) + 8 * (self.ropes.size + 1) + 16 * self.ropes.size
+        return (2 * values + 6 * n_runs + 16 * len(moves) + 8 * (self.ropes.size + 1)
+                + 16 * (self.ropes.size + 1))
 
     def point_of(self, rope: float) -> int:
         """The table rope whose cell holds ``rope`` (clamped to the ends)."""

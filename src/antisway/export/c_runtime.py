@@ -153,13 +153,12 @@ static const double PLAN_EDGES[PLAN_R + 1] = {plan_edges};
 static const int PLAN_SHORT_FIRST[PLAN_R + 1] = {plan_short_first}, PLAN_SHORT_COUNT[PLAN_R + 1] = {plan_short_count};
 static const int PLAN_RAMP_FIRST[PLAN_R + 1] = {plan_ramp_first}, PLAN_RAMP_COUNT[PLAN_R + 1] = {plan_ramp_count};
 /* each move: its first run, its runs, its block edges and its distance (m) */
-static const int PLAN_RUN0[PLAN_MOVES] = {plan_run0}, PLAN_RUNS[PLAN_MOVES] = {plan_runs};
-static const int PLAN_LEN[PLAN_MOVES] = {plan_len};
+static const int PLAN_RUN0[PLAN_MOVES] = {plan_run0};
+static const short PLAN_RUNS[PLAN_MOVES] = {plan_runs}, PLAN_LEN[PLAN_MOVES] = {plan_len};
 static const double PLAN_REACH[PLAN_MOVES] = {plan_reach};
-/* each run: its edges, where its velocities start in PLAN_Q, and whether it repeats one */
-static const int RUN_COUNT[{plan_n_runs}] = {run_count};
-static const long RUN_AT[{plan_n_runs}] = {run_at};
-static const unsigned char RUN_REPEAT[{plan_n_runs}] = {run_repeat};
+/* each run: its edges (negative: one velocity repeated), where its velocities start in PLAN_Q */
+static const short RUN_COUNT[{plan_n_runs}] = {run_count};
+static const int RUN_AT[{plan_n_runs}] = {run_at};
 static const short PLAN_Q[{plan_values}] = {plan_q};  /* velocities, units of PLAN_UNIT */
 static const double PLAN_UNIT = {plan_unit!r};  /* m/s */
 static const double PLAN_V_MAX = {plan_v_max!r}, PLAN_A_MAX = {plan_a_max!r};
@@ -422,8 +421,9 @@ static double plan_value(int q, long long j)
 {{
     int r, end = PLAN_RUN0[q] + PLAN_RUNS[q];
     for (r = PLAN_RUN0[q]; r < end; r++) {{
-        if (j < RUN_COUNT[r]) return (double)PLAN_Q[RUN_AT[r] + (RUN_REPEAT[r] ? 0 : j)] * PLAN_UNIT;
-        j -= RUN_COUNT[r];
+        int repeat = RUN_COUNT[r] < 0, count = repeat ? -RUN_COUNT[r] : RUN_COUNT[r];
+        if (j < count) return (double)PLAN_Q[RUN_AT[r] + (repeat ? 0 : j)] * PLAN_UNIT;
+        j -= count;
     }}
     return 0.0;
 }}
@@ -874,7 +874,7 @@ def _plan_constants(rd: RuntimeDesign) -> dict:
         return dict(plan_r=0, plan_moves=1, plan_block=1, plan_edges="{0.0}", plan_short_first="{0}",
                     plan_short_count="{0}", plan_ramp_first="{0}", plan_ramp_count="{0}",
                     plan_run0="{0}", plan_runs="{0}", plan_len="{0}", plan_reach="{0.0}",
-                    plan_n_runs=1, run_count="{0}", run_at="{0}", run_repeat="{0}",
+                    plan_n_runs=1, run_count="{0}", run_at="{0}",
                     plan_values=1, plan_q="{0}", plan_unit=0.0, plan_v_max=0.0, plan_a_max=0.0,
                     plan_room=0.0)
     sf, sc, rf, rc, reach = [], [], [], [], []
@@ -884,12 +884,12 @@ def _plan_constants(rd: RuntimeDesign) -> dict:
         rf.append(n); rc.append(len(pt.ramps[i])); n += len(pt.ramps[i])
         reach += list(pt.reaches[1][i]) + list(pt.reaches[0][i])
     moves = pt.moves()
-    run0, n_runs, count, at, repeat, values = [], [], [], [], [], []
+    run0, n_runs, count, at, values = [], [], [], [], []
     for q in moves:
         got = runs(q)
         run0.append(len(count)); n_runs.append(len(got))
         for c, vals in got:
-            count.append(c); at.append(len(values)); repeat.append(int(len(vals) == 1 and c > 1))
+            count.append(-c if len(vals) == 1 and c > 1 else c); at.append(len(values))
             values += list(vals)
     lines = [", ".join(str(v) for v in values[i:i + 16]) for i in range(0, len(values), 16)]
     return dict(plan_r=pt.ropes.size, plan_moves=len(moves), plan_block=pt.block,
@@ -898,7 +898,7 @@ def _plan_constants(rd: RuntimeDesign) -> dict:
                 plan_ramp_count=_ints(rc + [0]), plan_run0=_ints(run0), plan_runs=_ints(n_runs),
                 plan_len=_ints(V.size for V in moves), plan_reach=_mat(np.array(reach)),
                 plan_n_runs=len(count), run_count=_ints(count), run_at=_ints(at),
-                run_repeat=_ints(repeat), plan_values=len(values),
+                plan_values=len(values),
                 plan_q="{\n" + ",\n".join(lines) + "\n}", plan_unit=float(pt.unit),
                 plan_v_max=float(pt.v_max), plan_a_max=float(pt.a_max), plan_room=float(pt.room))
 
