@@ -53,13 +53,13 @@ def test_a_fixed_rope_move_takes_the_planners_time_and_ends_on_target(planned, d
     end = (np.nonzero(r)[0][-1] + 1) * rd.dt  # the last set-point that moved
     p = plan_move(cf.crane(), distance, cf.v_max, cf.a_max, sample_time=rd.dt,
                   spread=(cf.rope_uncertainty, cf.payload_uncertainty), **cf.plan_options())
-    # the planner's own block count, up to the table's stride (one block)
-    assert end <= p.duration + 0.1 + 1e-9
+    # the planner's own block count, up to the table's stride (one block) and the one-way
+    # moves' cost on a short move (one stride more)
+    assert end <= p.duration + 0.2 + 1e-9
     travel = np.sum(r) * rd.dt  # the drive's ramps: sum (r[k-1] + r[k]) dt / 2
     assert abs(travel - distance) <= 1e-9
     assert np.all(np.abs(r) <= cf.v_max) and np.all(np.abs(np.diff(r)) <= cf.a_max * rd.dt + 1e-12)
-    x = np.cumsum(r) * rd.dt
-    assert -x.min() <= rd.plan.room and x.max() - distance <= rd.plan.room
+    assert np.all(r >= 0.0)  # one way: never behind the start nor past the target
     assert not has(out[:, 1].astype(int), "limited").any()
 
 
@@ -106,8 +106,7 @@ def test_every_tabulated_move_is_exact_and_within_the_limits(planned, distance):
     assert v[-1] == 0.0 and v[0] == 0.0
     assert abs(np.sum(v) * rd.dt - distance) <= 1e-9 * max(1.0, abs(distance))
     assert np.all(np.abs(v) <= pt.v_max) and np.all(np.abs(np.diff(v)) <= pt.a_max * rd.dt + 1e-12)
-    x = np.cumsum(v) * rd.dt * np.sign(distance)
-    assert -x.min() <= pt.room and x.max() - abs(distance) <= pt.room
+    assert np.all(v * np.sign(distance) >= 0.0)  # one way
 
 
 def test_the_tables_runs_give_back_every_velocity():
@@ -165,10 +164,12 @@ def test_what_the_tables_do_not_cover_moves_by_the_shaper(planned):
     cf, rd = planned
     room = rd.plan.room
     assert 0.0 < room < 0.1
-    for start, target in ((0.0, 5.0), (1.0, 10.0)):  # from or onto a runway end (0 - 10 m)
-        c = RuntimeController(rd, start, 10.0)
-        c.step(Inputs(start, 10.0, target=target))
-        assert c.planned is None
+    c = RuntimeController(rd, 1.0, 10.0)
+    c.step(Inputs(1.0, 10.0, target=10.0))  # onto the runway's end (0 - 10 m)
+    assert c.planned is None
+    c = RuntimeController(rd, 0.0, 10.0)
+    c.step(Inputs(0.0, 10.0, target=5.0))  # from it: a one-way move needs no room behind
+    assert c.planned is not None
     c = RuntimeController(rd, 1.0, 10.0)
     c.step(Inputs(1.0, 10.0, target=5.0, v_max=0.6))  # other limits in force
     assert c.planned is None

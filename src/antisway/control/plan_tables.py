@@ -6,8 +6,9 @@ drive cannot solve linear programmes between two samples, so the moves are solve
 at a few rope lengths, in two forms:
 
 * **short moves**: for every ``stride``-th block count N (and, for long moves, one count
-  in every :data:`STRIDE_FRACTION` of N), the farthest rest-to-rest move of N blocks
-  within the tolerance (a linear programme). Scaling a move by
+  in every :data:`STRIDE_FRACTION` of N), the farthest one-way rest-to-rest move of N
+  blocks within the tolerance (a linear programme; the planner's own may reverse for a
+  moment on a short move, which costs these a stride or so below 2 m). Scaling a move by
   ``s <= 1`` keeps it within every constraint (the limits are symmetric, the residual is
   linear), so the distances a count of N blocks can cover are exactly ``[0, D_max(N)]``:
   a move of ``d`` is the entry with the fewest blocks that reaches ``d``, scaled by ``d /
@@ -165,22 +166,20 @@ class PlanTables:
 
     @cached_property
     def room(self) -> float:
-        """How far from a runway end a planned move must start and end, m: the farthest a
-        short move goes back past its start or on past its goal (one may reverse for a
-        moment), with the braking at ``a_max`` from its speed then, and a millimetre; the
-        runway guard then never acts on a planned move (scaled moves go less far)."""
+        """How far short of a runway end a planned move must end, m: the farthest any move
+        comes to passing its goal when braking at ``a_max`` from its speed (a sample's
+        travel at most; the moves are one way and end at rest), so the runway guard never
+        acts on a planned move. Behind its start a move needs no room."""
         dt, b, a = self.dt, self.block, self.a_max
         worst = 0.0
-        for S in self.speeds[1]:
-            for V in S:
-                edges = np.concatenate([[0.0], V, [0.0]])
-                v = np.interp(np.arange(edges.size * b - b + 1) / b, np.arange(edges.size), edges)
-                x = np.cumsum(v) * dt
-                back = np.maximum(-v, 0.0)
-                on = np.maximum(v, 0.0)
-                worst = max(worst, float(np.max(-x + back * back / (2 * a) + back * dt)),
-                            float(np.max(x - x[-1] + on * on / (2 * a) + on * dt)))
-        return max(worst, 0.0) + 1e-3
+        ramps, shorts = self.speeds
+        moves = [np.concatenate([V, V[-2::-1]]) for R in ramps for V in R]  # no cruise
+        for V in moves + [V for S in shorts for V in S]:
+            edges = np.concatenate([[0.0], V, [0.0]])
+            v = np.interp(np.arange(edges.size * b - b + 1) / b, np.arange(edges.size), edges)
+            x = np.cumsum(v) * dt
+            worst = max(worst, float(np.max(x - x[-1] + v * v / (2 * a) + v * dt)))
+        return worst
 
     def ramp_reach(self, i: int, k: int) -> float:
         """The distance ramp ``k`` at point ``i`` covers, m."""
@@ -342,10 +341,11 @@ def _cell_box(crane_at, rope, lo_edge, hi_edge, spread, box_points):
 
 
 def _farthest(N, h, v_max, a_max, rmap, pm, tol, n_dirs):
-    """The farthest rest-to-rest move of N blocks (a short one may reverse for a moment, as
-    the planner's may): (inner edge velocities, reach m), or None."""
+    """The farthest one-way rest-to-rest move of N blocks (the planner's may reverse for a
+    moment on a short move; a trolley on the drive does not, so it can start at a runway
+    end): (inner edge velocities, reach m), or None."""
     lp = programme(N, h, None, rmap, pm, tol, n_dirs, a_bounds=[(-a_max, a_max)] * N,
-                   v_range=(-v_max, v_max), end_speed=0.0)
+                   v_range=(0.0, v_max), end_speed=0.0)
     c = np.concatenate([-lp["reach"] / (v_max * N * h), np.zeros(lp["n_r"] + lp["nv"])])
     res = solve_lp(c, lp)
     if res.status != 0:

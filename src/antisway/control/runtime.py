@@ -769,8 +769,8 @@ class RuntimeController:
         goal = self.target + self.aim
         goal = r_lo if goal < r_lo else (r_hi if goal > r_hi else goal)
         room = tables.room
-        if not (r_lo + room <= self.X <= r_hi - room and r_lo + room <= goal <= r_hi - room):
-            return False, replan  # near a runway end: the shaper's one-way move
+        if not r_lo + room <= goal <= r_hi - room:
+            return False, replan  # onto a runway end: the shaper, whose arrival the guard allows
         move = tables.choose(table_rope, goal - self.X)
         if move is None:
             return False, replan

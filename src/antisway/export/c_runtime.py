@@ -162,7 +162,7 @@ static const int RUN_AT[{plan_n_runs}] = {run_at};
 static const short PLAN_Q[{plan_values}] = {plan_q};  /* velocities, units of PLAN_UNIT */
 static const double PLAN_UNIT = {plan_unit!r};  /* m/s */
 static const double PLAN_V_MAX = {plan_v_max!r}, PLAN_A_MAX = {plan_a_max!r};
-static const double PLAN_ROOM = {plan_room!r};  /* m from a runway end a planned move keeps */
+static const double PLAN_ROOM = {plan_room!r};  /* m short of a runway end a planned move must end */
 
 static const double T_ROPES[NP] = {ropes};
 static const double T_PHI[NP][MA][MA] = {Phi};
@@ -707,9 +707,8 @@ void antisway_ctl_step(antisway_ctl *c, const antisway_ctl_in *in, antisway_ctl_
             double aim = c->X - (c->D + 0.5 * c->r * DT), goal;
             if (fabs(aim - c->aim) > 1e-9) c->aim = aim;
             goal = clampd(c->target + c->aim, RUNWAY_LO, RUNWAY_HI);
-            /* near a runway end: the shaper's one-way move */
-            if (RUNWAY_LO + PLAN_ROOM <= c->X && c->X <= RUNWAY_HI - PLAN_ROOM
-                && RUNWAY_LO + PLAN_ROOM <= goal && goal <= RUNWAY_HI - PLAN_ROOM
+            /* onto a runway end: the shaper, whose arrival the guard allows */
+            if (RUNWAY_LO + PLAN_ROOM <= goal && goal <= RUNWAY_HI - PLAN_ROOM
                 && plan_choose(c, table_rope, goal - c->X)) {{
                 c->plan_on = 1; c->plan_k0 = c->k;
                 planning = 1; replan = 0;
