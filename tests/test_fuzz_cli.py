@@ -3,6 +3,7 @@ import contextlib
 import io
 import warnings
 
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -25,6 +26,8 @@ VALID = {"modes": ["--rope", "4"], "shaper zvd": ["--omega", "1.5"],
          "shaper si": ["--omega", "1", "--omega", "2"], "shaper ei": ["--omega", "2"],
          "simulate": ["--rope", "4", "--distance", "2", "--move-time", "4"]}
 SEEN = {0: 0, 2: 0}
+# the count is per process: the check that reads it runs on the fuzzing's worker
+pytestmark = pytest.mark.xdist_group("fuzz_cli")
 
 
 @st.composite

@@ -13,6 +13,7 @@ import tempfile
 import warnings
 from pathlib import Path
 
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -40,6 +41,8 @@ GOOD = dict(rope="6.0", kind="slender", length="3.0", mass="1000", v_max="0.8", 
 LOG_GOOD = "t,theta\n" + "".join(f"{k * 0.01},{0.1 * __import__('math').cos(1.3 * k * 0.01)}\n"
                                  for k in range(3000))
 SEEN = {0: 0, 2: 0}
+# the count is per process: the check that reads it runs on the fuzzing's worker
+pytestmark = pytest.mark.xdist_group("fuzz_files")
 
 
 def _file(kind, where: Path, crane_values) -> str:
