@@ -58,7 +58,8 @@ def cmd_control(args) -> int:
     plan = None
     if plans_on_the_drive(cf):  # the tables take a while: a bar of their own
         check_plan_choices(cf)
-        with progress_bar("planned moves (table ropes)", cf.control.plan_points,
+        with progress_bar("planned moves (table ropes)",
+                          1 if cf.rope_min == cf.rope_max else cf.control.plan_points,
                           args.quiet or args.json) as bar:
             plan = plan_tables_of(cf, progress=bar)
     sc = drive_scenario(cf, target=args.target, rope=args.rope, hoist_to=args.hoist_to,

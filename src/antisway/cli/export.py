@@ -20,7 +20,8 @@ def cmd_export(args) -> int:
     plan = None
     if plans_on_the_drive(cf):  # the tables take a while: a bar of their own
         check_plan_choices(cf)
-        with progress_bar("planned moves (table ropes)", cf.control.plan_points) as bar:
+        ropes = 1 if cf.rope_min == cf.rope_max else cf.control.plan_points
+        with progress_bar("planned moves (table ropes)", ropes) as bar:
             plan = plan_tables_of(cf, progress=bar)
     rd = runtime_design_of(cf, plan=plan) if cf.control is not None else None
     with transactional_dir(args.out, args.force) as tmp:
