@@ -217,6 +217,8 @@ class RuntimeDesign:
                 raise ValueError(f"plan tables must be made for this drive: dt {d.dt!r} s, v_max "
                                  f"{d.drive.v_max!r} m/s, a_max {d.drive.a_max!r} m/s^2 (got "
                                  f"{plan.dt!r}, {plan.v_max!r}, {plan.a_max!r})")
+            # what choosing a move reads, worked out at design time, not in a sample's step
+            plan.reaches, plan.room  # noqa: B018
 
     @property
     def dt(self) -> float:
