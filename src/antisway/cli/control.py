@@ -84,6 +84,7 @@ def cmd_control(args) -> int:
               "feedforward": feedforward_words(cf, rd),
               "controller": rd.law if rd.feedback != "never" else "none",
               "engagement": _engagement(rd),
+              "regulate": rd.regulate,
               "acted_s": float(acting.sum(axis=1).max() * cf.sample_time),
               "feedforward_end_s": ff_end,
               "disturbed_until_s": max(ff_end or sc.move_estimate, sc.gust_end),
@@ -121,7 +122,9 @@ def cmd_control(args) -> int:
     law = "no feedback" if report["controller"] == "none" else f"{report['controller'].upper()} feedback"
     print(f"{cf.name or args.config}: the drive's controller (as export c builds it) to "
           f"{r.target:g} m, {plants}")
-    print(f"  feedforward: {report['feedforward']}; {law}, {report['engagement']}; "
+    held = "" if report["controller"] == "none" else \
+        f", holding the {rd.regulate} on target under a steady push"
+    print(f"  feedforward: {report['feedforward']}; {law}, {report['engagement']}{held}; "
           f"sway sensor {report['sensor']}")
     print("times from the run's start (t = 0), the worst plant; the JSON keys in brackets:")
 

@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..constants import CONTROL_MODES, ENGAGE_WHEN
+from ..constants import CONTROL_MODES, ENGAGE_WHEN, REGULATE
 from .feedback_design import ControlDesign
 
 __all__ = ["MODES", "ENGAGE", "STATUS", "Reference", "reading_status", "SwayController"]
@@ -105,17 +105,24 @@ class SwayController:
         (the observer runs from the start), or from the start. During a move, a model
         error's deviation from the reference is one the feedforward (a plan robust over the
         box) removes by the move's end; feedback acting on it then fights it.
+    regulate : {"trolley", "load"}
+        What the feedback holds on the reference under a steady push (the estimated wind
+        force): the trolley (the chain at its deflected equilibrium), or the load (the
+        trolley standing off against the push), as the drive's ``[control] regulate``.
     """
 
     #: The feedback law's name (a key of ``antisway.control.scenario.CONTROLLERS``).
     law = "lqr"
 
     def __init__(self, design: ControlDesign, reference: Reference, mode: str = "both",
-                 engage: str = "after_move"):
+                 engage: str = "after_move", *, regulate: str = "trolley"):
         if mode not in MODES:
             raise ValueError(f"mode must be one of {', '.join(MODES)} (got {mode!r})")
         if engage not in ENGAGE:
             raise ValueError(f"engage must be one of {', '.join(ENGAGE)} (got {engage!r})")
+        if regulate not in REGULATE:
+            raise ValueError(f"regulate must be one of {', '.join(REGULATE)} (got {regulate!r})")
+        self.regulate = regulate
         moving = np.flatnonzero(np.abs(np.asarray(reference.setpoint)) > 1e-9)
         self.engage_sample = 0 if (engage == "always" or mode == "feedback" or not moving.size) \
             else int(moving[-1]) + 1
@@ -241,6 +248,8 @@ class SwayController:
             status |= np.where(lost, STATUS["sway_lost"], 0)
         m = d.n_states
         err = z[:, :m] - tab["equilibrium"] * z[:, m:]
+        if self.regulate == "trolley":
+            err[:, d.x_index] = z[:, d.x_index]
         alpha = alpha_ref
         if k >= self.engage_sample:
             alpha = alpha_ref + self._feedback(k, err, tab)

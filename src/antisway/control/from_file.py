@@ -225,7 +225,8 @@ def scenario(cf, *, target=None, rope=None, hoist_to=None, gust=None, sensor=Non
     controller = build_controller(cf.crane, (cf.rope_min, cf.rope_max), nominal, drive, sensors,
                                   cf.sample_time, command, t_end, mode=mode, hoist=hoist,
                                   design=design, engage=engage,
-                                  controller=controller or ctl.controller)
+                                  controller=controller or ctl.controller,
+                                  regulate=ctl.regulate)
     corners = BOX_CORNERS if box else BOX_CORNERS[:1]
     rf = np.array([1.0 + a * spread[0] for a, _ in corners])
     pf = np.array([1.0 + b * spread[1] for _, b in corners])
@@ -304,6 +305,10 @@ def runtime_design_of(cf, sensor: str | None = None, rope_source: str | None = N
         plan = plan_tables_of(cf, progress)
     _require_the_payload_mass(cf)
     sensors = sensors_of(cf, sensor)
+    if ctl.regulate == "load" and (sensors.sway is None or ctl.mode == "feedforward"):
+        raise ValueError("[control] regulate = 'load' needs a sway sensor ([sensor] kind) and "
+                         "mode = 'both': without them the load's stand-off under a push is not "
+                         "observed (set regulate = 'trolley')")
     modes = replace(following_modes(cf), weighting=False)  # a position stream: constant amplitudes
     runway = cf.runway or (min(0.0, cf.travel), max(0.0, cf.travel))
     sway = sensors.sway
@@ -315,7 +320,7 @@ def runtime_design_of(cf, sensor: str | None = None, rope_source: str | None = N
                           hoist_a=cf.hoist_accel or 0.0, weights=weights_of(cf),
                           table_points=ctl.table_points, law=law or ctl.controller, modes=modes,
                           design=design, rope_source=rope_source or ctl.rope_source,
-                          sway_max=sway_max,
+                          sway_max=sway_max, regulate=ctl.regulate,
                           feedback="never" if ctl.mode == "feedforward" else "sensor",
                           plan=plan, **settings)
 

@@ -175,7 +175,7 @@ class MpcController(SwayController):
 
     Parameters
     ----------
-    design, reference, mode, engage
+    design, reference, mode, engage, regulate
         As :class:`SwayController`.
     block : int
         Samples per block of the horizon, >= 1.
@@ -189,8 +189,9 @@ class MpcController(SwayController):
 
     def __init__(self, design: ControlDesign, reference: Reference, mode: str = "both",
                  engage: str = "after_move", block: int = HORIZON["block"],
-                 blocks: int = HORIZON["blocks"], replan: int = HORIZON["replan"]):
-        super().__init__(design, reference, mode, engage)
+                 blocks: int = HORIZON["blocks"], replan: int = HORIZON["replan"],
+                 regulate: str = "trolley"):
+        super().__init__(design, reference, mode, engage, regulate=regulate)
         for name, v, lo, hi in (("block", block, 1, 1000), ("blocks", blocks, 2, 200),
                                 ("replan", replan, 1, 1000)):
             if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or not lo <= v <= hi:

@@ -64,7 +64,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..constants import ACT_ABOVE, ACT_BELOW, FEEDBACK_LAWS, ROPE_SOURCES
+from ..constants import ACT_ABOVE, ACT_BELOW, FEEDBACK_LAWS, REGULATE, ROPE_SOURCES
 from ..shapers.following import FollowingModes, FollowingStream
 from .feedback_design import ControlDesign, interpolation
 from .plan_tables import PlanTables
@@ -126,7 +126,8 @@ class RuntimeDesign:
     frozen_frames : int
         Identical sway frames in a row that mark the sensor frozen (0: not checked).
     arrive_tol : float
-        Trolley error under which it is ``arrived``, m.
+        Trolley error under which it is ``arrived``, m (from its stand-off point with
+        ``regulate = "load"``).
     feedback : {"sensor", "always", "never"}
         When the regulator acts after a move: only with a sway sensor fitted (without one
         the feedforward's exact arrival is left alone), always (on the model's prediction
@@ -147,6 +148,17 @@ class RuntimeDesign:
         (:meth:`stop_distances`).
     law : {"lqr", "mpc"}
         The feedback law (:data:`~antisway.control.runtime_laws.RUNTIME_LAWS`).
+    regulate : {"trolley", "load"}
+        What is held on target under a steady push (the observer's wind force ``F``).
+        ``"trolley"``: the regulator damps the swing about the chain's deflected
+        equilibrium with the trolley on target, and the load hangs off it by the push.
+        ``"load"``: the regulator damps it about the equilibrium with the *load* on
+        target, and the trolley then stands off against the push by ``lean`` (m): the
+        static deflection the sway frames show (their mean over the last period, by the
+        design's deflection per newton), taken when the regulator hands back, and again,
+        shaped, whenever at rest with the load calm (swing under ``act_below``) it departs
+        from the one taken by more than ``act_below`` (a deadband: the trolley does not
+        follow the frames' noise). Needs a sway sensor and an acting regulator.
     plan : PlanTables, optional
         The planner's fixed-rope moves (:mod:`~antisway.control.plan_tables`): a move
         started from rest with the hoist still, at the design's limits and within the
@@ -178,12 +190,13 @@ class RuntimeDesign:
     v_floor_fraction: float = 0.01
     a_floor_fraction: float = 0.25
     law: str = "lqr"
+    regulate: str = "trolley"
     plan: PlanTables | None = None
 
     def __post_init__(self):
         for name, choices in (("rope_source", ROPE_SOURCES),
                               ("feedback", ("sensor", "always", "never")),
-                              ("law", FEEDBACK_LAWS)):
+                              ("law", FEEDBACK_LAWS), ("regulate", REGULATE)):
             if getattr(self, name) not in choices:
                 raise ValueError(f"{name} must be one of {', '.join(choices)} "
                                  f"(got {getattr(self, name)!r})")
@@ -210,6 +223,10 @@ class RuntimeDesign:
                 raise ValueError(f"{name} must be in (0, 1] (got {getattr(self, name)!r})")
         if not (isinstance(self.frozen_frames, int) and 0 <= self.frozen_frames <= 10_000):
             raise ValueError(f"frozen_frames must be an integer in [0, 10000] (got {self.frozen_frames!r})")
+        if self.regulate == "load" and not self.acts:
+            raise ValueError("regulate = 'load' needs a sway sensor and a regulator that acts "
+                             "(feedback 'sensor' or 'always' with a sensor fitted): without them "
+                             "the load's stand-off under a push is not observed")
         plan = self.plan
         if plan is not None:
             d = self.design
@@ -452,6 +469,8 @@ class RuntimeController:
         self.r = 0.0
         self.D = trolley       # where the drive comes to rest on the commands so far, m
         self.aim = 0.0         # the profile aims at target + aim (travel the last stage cut)
+        self.lean = 0.0        # and + lean: the stand-off under a push (regulate = "load"), m
+        self.releaned = False  # lean was taken anew: the profile plans to it
         self.was_acting = False
         self.stop_dir = 0.0
         self.stop_kind = 0
@@ -563,7 +582,7 @@ class RuntimeController:
         if swing >= 0.0:
             self.swing_seen = True
         if (self.mode == TARGET and engaged and not acting and x_ok and self.swing_seen
-                and abs(inp.trolley - self.target) <= self.rd.arrive_tol):
+                and abs(inp.trolley - self._goal(0.0)) <= self.rd.arrive_tol):
             status |= RUNTIME_STATUS["arrived"]
         self.k += 1
         return r_new, self.hoist.setpoint, status
@@ -718,11 +737,12 @@ class RuntimeController:
             if not self.was_acting and abs(aim - self.aim) > 1e-9:
                 self.aim = aim
                 replan = True
+            if self.releaned:
+                self.releaned = False
+                replan = True
             if replan or self.profile is None:
-                goal = self.target + self.aim
-                goal = r_lo if goal < r_lo else (r_hi if goal > r_hi else goal)
-                self.profile = Profile(t_now, self.S, self.u, goal, self.v_max / fv,
-                                       self.a_max / fa)
+                self.profile = Profile(t_now, self.S, self.u, self._goal(self.aim),
+                                       self.v_max / fv, self.a_max / fa)
             self.S, self.u = self.profile.at(t_next)
         else:
             self.profile = None
@@ -767,9 +787,9 @@ class RuntimeController:
         aim = self.X - (self.D + 0.5 * self.r * self.dt)
         if abs(aim - self.aim) > 1e-9:
             self.aim = aim
+        self.releaned = False
         r_lo, r_hi = self.rd.runway
-        goal = self.target + self.aim
-        goal = r_lo if goal < r_lo else (r_hi if goal > r_hi else goal)
+        goal = self._goal(self.aim)
         room = tables.room
         if not r_lo + room <= goal <= r_hi - room:
             return False, replan  # onto a runway end: the shaper, whose arrival the guard allows
@@ -853,14 +873,20 @@ class RuntimeController:
             self.win_n = 0
         self.was_engaged = engaged
         acting = False
-        swing = self._swing(rope) if self.act else 0.0
+        swing, frames = self._swing(rope) if self.act else (0.0, 0.0)
         if engaged and self.act:
-            m = self.m
-            # a steady push: the chain at its deflected equilibrium, the trolley on target
+            m, xi = self.m, d.x_index
+            # a steady push: the chain at its deflected equilibrium, and the trolley on
+            # target, or standing off so that the load is (less the stand-off already taken)
             err = self.z[:m] - tab["equilibrium"] * self.z[m]
-            err[d.x_index] = self.z[d.x_index]
-            err[d.x_index] -= self.X - self.aim
+            if rd.regulate == "trolley":
+                err[xi] = self.z[xi]
+            else:
+                err[xi] += self.lean
+            err[xi] -= self.X - self.aim
             acting = swing > rd.act_above or (self.was_acting and swing > rd.act_below)
+            if rd.regulate == "load":
+                self._take_lean(acting, swing, frames, tab)
         if acting:
             rate, fallback = self.law.rate(self.k, not self.was_acting, err, tab, rope, self.r,
                                            self.v_max, self.a_max)
@@ -868,6 +894,33 @@ class RuntimeController:
             if fallback:
                 status |= RUNTIME_STATUS["mpc_fallback"]
         return status, r_req, engaged, acting, swing, tab
+
+    def _take_lean(self, acting, swing, frames, tab):
+        """``regulate = "load"``: the stand-off under the push the frames show (their mean
+        over the last period, converted by the design's static deflection per newton: far
+        less noisy than the observer's force), taken when the regulator hands back, or at
+        rest with the load calm when it has moved from the one taken by more than
+        ``act_below`` (and the sensor is not lost)."""
+        rd, d = self.rd, self.d
+        eq = tab["equilibrium"]
+        per_newton = float(tab["sway_arms"] @ eq[:d.n_links])  # the frames' static reading, /N
+        if swing < 0.0 or per_newton == 0.0:
+            return
+        lean = float(eq[d.x_index]) * frames / per_newton
+        handing_back = self.was_acting and not acting
+        calm = (not acting and swing < rd.act_below
+                and not self._sway_status & RUNTIME_STATUS["sway_lost"]
+                and abs(lean - self.lean) > rd.act_below)
+        if handing_back or calm:
+            self.lean = lean
+            self.releaned = True
+
+    def _goal(self, aim):
+        """Where the profile comes to rest for the target, m: ``target + aim + lean``, kept
+        to the runway (``aim = 0``: where the trolley is to arrive)."""
+        r_lo, r_hi = self.rd.runway
+        goal = self.target + aim + self.lean
+        return r_lo if goal < r_lo else (r_hi if goal > r_hi else goal)
 
     def _advance_stage(self, r_new, limited, stop, acting, engaged, swing, tab):
         """The limited set-point taken: distance, the observer's prediction, the nominal
@@ -896,17 +949,18 @@ class RuntimeController:
     # --- pieces ----------------------------------------------------------------------
 
     def _swing(self, rope):
-        """Amplitude of the swing the frames of the last period at ``rope`` show beyond the
-        nominal chain's (m; an angle's times the rope); -1 until a period of frames has
-        come in since the last move ended (always 0 without a sway sensor)."""
+        """The frames of the last period at ``rope`` beyond the nominal chain's: the
+        swing's amplitude (m; an angle's times the rope), and their mean (the sensor's
+        unit); (-1, 0) until a period of frames has come in since the last move ended
+        ((0, 0) without a sway sensor)."""
         if self.frame_samples == 0:
-            return 0.0
+            return 0.0, 0.0
         need = int(math.ceil(2.0 * math.pi / self.rd.modes.omega_at(rope)[0]
                              / (self.frame_samples * self.dt)))
         W = len(self.win)
         need = need if need < W else W
         if self.win_n < need:
-            return -1.0
+            return -1.0, 0.0
         mean = 0.0
         for q in range(need):
             mean += self.win[(self.win_i - 1 - q) % W]
@@ -917,7 +971,7 @@ class RuntimeController:
             var += e * e
         var = var / need - self.d.sensors.sway.variance
         amp = math.sqrt(2.0 * var) if var > 0.0 else 0.0
-        return amp * rope if self.d.sensors.sway.kind == "angle" else amp
+        return (amp * rope if self.d.sensors.sway.kind == "angle" else amp), mean
 
     def _stop_point(self, fa):
         """Where the profile comes to rest braking at the limits from now, m."""

@@ -42,7 +42,7 @@ def build_controller(crane_at, rope_range, nominal, drive, sensors: Sensors, dt:
                      t_end: float, *, mode: str = "both", weights: Weights = Weights(),
                      table_points: int = 8, hoist=None, design=None,
                      engage: str = "after_move", controller: str = "lqr",
-                     mpc_options: dict | None = None) -> SwayController:
+                     mpc_options: dict | None = None, regulate: str = "trolley") -> SwayController:
     """A controller with its feedforward and reference, ready for :func:`simulate_closed_loop`.
 
     Parameters
@@ -73,6 +73,8 @@ def build_controller(crane_at, rope_range, nominal, drive, sensors: Sensors, dt:
         The feedback: the scheduled LQR, or the constrained MPC (:class:`MpcController`).
     mpc_options : dict, optional
         ``block``, ``blocks``, ``replan`` of the MPC.
+    regulate : {"trolley", "load"}
+        What the feedback holds on target under a steady push (:class:`SwayController`).
 
     Returns
     -------
@@ -82,8 +84,10 @@ def build_controller(crane_at, rope_range, nominal, drive, sensors: Sensors, dt:
         raise ValueError(f"mode must be one of {', '.join(MODES)} (got {mode!r})")
     if controller not in CONTROLLERS:
         raise ValueError(f"controller must be one of {', '.join(CONTROLLERS)} (got {controller!r})")
-    make = SwayController if controller == "lqr" else \
-        (lambda *a: MpcController(*a, **(mpc_options or {})))
+    def make(*args):
+        if controller == "lqr":
+            return SwayController(*args, regulate=regulate)
+        return MpcController(*args, regulate=regulate, **(mpc_options or {}))
     if design is None:
         design = design_feedback(crane_at, rope_range, drive, sensors, dt, weights, table_points,
                                  regulator=mode != "feedforward")

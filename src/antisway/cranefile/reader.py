@@ -63,6 +63,7 @@ from ..constants import (
     MAX_LAG,
     MAX_MASS,
     OMEGA_RANGE,
+    REGULATE,
     ROPE_SOURCES,
     SENSOR_POINTS,
     STANDARD_GRAVITY,
@@ -734,7 +735,8 @@ _CONTROL_RANGES = {"plan_tolerance_deg": (MIN_TOLERANCE_DEG, 10.0, False, "deg")
 #: The whole numbers among them.
 _CONTROL_INTEGERS = ("table_points", "plan_points", "frozen_frames")
 _CONTROL_CHOICES = {"mode": CONTROL_MODES, "feedforward": FEEDFORWARDS,
-                    "controller": FEEDBACK_LAWS, "rope_source": ROPE_SOURCES}
+                    "controller": FEEDBACK_LAWS, "rope_source": ROPE_SOURCES,
+                    "regulate": REGULATE}
 
 
 def _choices_and_numbers(section, sec, ranges, choices):

@@ -90,6 +90,10 @@ class ControlSection:
         The feedback law.
     rope_source : {"planned", "measured"}
         Where the rope-following shaper takes the rope length from.
+    regulate : {"trolley", "load"}
+        What the drive's controller holds on target under a steady push (wind): the
+        trolley, the load hanging deflected; or the load, the trolley standing off against
+        the push by the observer's estimate of the deflection.
     plan_tolerance_deg : float, optional
         The planned feedforward's residual tolerance, deg (None: ``[plan] tolerance_deg``).
     load_m, load_speed_m_s, link_rate, force_rate_n, model_accel, drive_accel : float, optional
@@ -128,6 +132,7 @@ class ControlSection:
     feedforward: str = "plan"
     controller: str = "lqr"
     rope_source: str = "planned"
+    regulate: str = "trolley"
     plan_tolerance_deg: float | None = None  # deg
     load_m: float | None = None  # m
     load_speed_m_s: float | None = None  # m/s

@@ -76,6 +76,8 @@ typedef struct {{
     long long k;
     double v_max, a_max;
     double origin, S, u, X, target, r, D, aim, stop_dir, last_S;
+    double lean;                   /* the stand-off under a push (regulate = "load"), m */
+    int releaned;                  /* lean was taken anew: the profile plans to it */
     int mode, stop_kind, was_hoisting, was_acting, fault, sway_same;
     long long rest_samples, sway_age;
     antisway_profile profile;
@@ -141,6 +143,7 @@ static const int FROZEN_FRAMES = {frozen_frames}, CHECK_FROZEN_SWAY = {check_fro
 static const double ARRIVE_TOL = {arrive_tol!r};
 static const int ACT = {act}, HAS_SWAY = {has_sway};
 static const double ACT_ABOVE = {act_above!r}, ACT_BELOW = {act_below!r};
+static const int REGULATE_LOAD = {regulate_load};  /* the load on target under a push */
 static const double SWAY_VAR = {sway_var!r}, TROLLEY_VAR = {trolley_var!r};
 static const long long FRAME_SAMPLES = {frame_samples}, DELAY = {delay};
 
@@ -387,17 +390,21 @@ static long observe(antisway_ctl *c, const antisway_ctl_in *in, double y_x, doub
     return st;
 }}
 
-static double swing(const antisway_ctl *c, double rope)
+/* The swing's amplitude over the last period of frames (-1 until there is one), and
+   their mean in *mean (the sensor's unit). */
+static double swing(const antisway_ctl *c, double rope, double *frames)
 {{
     const int W = ANTISWAY_CTL_WINDOW;
     int need, q;
     double mean = 0.0, var = 0.0;
+    *frames = 0.0;
     if (FRAME_SAMPLES == 0) return 0.0;
     need = (int)ceil(2.0 * 3.141592653589793 / omega0_at(rope) / ((double)FRAME_SAMPLES * DT));
     need = need < W ? need : W;
     if (c->win_n < need) return -1.0;
     for (q = 0; q < need; q++) mean += c->win[((c->win_i - 1 - q) % W + W) % W];
     mean /= need;
+    *frames = mean;
     for (q = 0; q < need; q++) {{
         double e = c->win[((c->win_i - 1 - q) % W + W) % W] - mean;
         var += e * e;
@@ -602,7 +609,7 @@ void antisway_ctl_step(antisway_ctl *c, const antisway_ctl_in *in, antisway_ctl_
 {{
     long st = 0;
     double t_now = (double)c->k * DT, t_next, pred, rope, y_x, request = 0.0, fv, fa, r_ff;
-    double r_req, r_new, alpha, step, lo, hi, r, v, over, sw;
+    double r_req, r_new, alpha, step, lo, hi, r, v, over, sw, frames;
     int replan = 0, l_ok, x_ok, stop, onset, hoisting, engaged, acting = 0, limited, a, planning;
     tables tab;
     /* limits */
@@ -706,7 +713,8 @@ void antisway_ctl_step(antisway_ctl *c, const antisway_ctl_in *in, antisway_ctl_
                    && PLAN_EDGES[0] <= table_rope && table_rope <= PLAN_EDGES[PLAN_R]) {{
             double aim = c->X - (c->D + 0.5 * c->r * DT), goal;
             if (fabs(aim - c->aim) > 1e-9) c->aim = aim;
-            goal = clampd(c->target + c->aim, RUNWAY_LO, RUNWAY_HI);
+            c->releaned = 0;
+            goal = clampd(c->target + c->aim + c->lean, RUNWAY_LO, RUNWAY_HI);
             /* onto a runway end: the shaper, whose arrival the guard allows */
             if (RUNWAY_LO + PLAN_ROOM <= goal && goal <= RUNWAY_HI - PLAN_ROOM
                 && plan_choose(c, table_rope, goal - c->X)) {{
@@ -744,8 +752,10 @@ void antisway_ctl_step(antisway_ctl *c, const antisway_ctl_in *in, antisway_ctl_
     }} else if (c->mode == 0) {{
         double aim = c->X - (c->D + 0.5 * c->r * DT);
         if (!c->was_acting && fabs(aim - c->aim) > 1e-9) {{ c->aim = aim; replan = 1; }}
+        if (c->releaned) {{ c->releaned = 0; replan = 1; }}
         if (replan || !c->profile.valid)
-            profile_plan(&c->profile, t_now, c->S, c->u, clampd(c->target + c->aim, RUNWAY_LO, RUNWAY_HI),
+            profile_plan(&c->profile, t_now, c->S, c->u,
+                         clampd(c->target + c->aim + c->lean, RUNWAY_LO, RUNWAY_HI),
                          c->v_max / fv, c->a_max / fa);
         profile_at(&c->profile, t_next, &c->S, &c->u);
     }} else {{
@@ -780,13 +790,28 @@ void antisway_ctl_step(antisway_ctl *c, const antisway_ctl_in *in, antisway_ctl_
     if (engaged) st |= ANTISWAY_ST_ENGAGED;
     if (engaged && !c->was_engaged) c->win_n = 0;  /* a move just ended: judge its frames from now */
     c->was_engaged = engaged;
-    sw = ACT ? swing(c, rope) : 0.0;
+    frames = 0.0;
+    sw = ACT ? swing(c, rope, &frames) : 0.0;
     if (engaged && ACT) {{
         double err[M];
         for (a = 0; a < M; a++) err[a] = c->z[a] - tab.eq[a] * c->z[M];
-        err[XI] = c->z[XI];
+        if (REGULATE_LOAD) err[XI] += c->lean;
+        else err[XI] = c->z[XI];
         err[XI] -= c->X - c->aim;
         acting = sw > ACT_ABOVE || (c->was_acting && sw > ACT_BELOW);
+        if (REGULATE_LOAD) {{  /* the stand-off the frames show: at a hand-back, or calm past the deadband */
+            double per_newton = 0.0;
+            for (a = 0; a < NL; a++) per_newton += tab.sway[a] * tab.eq[a];
+            if (sw >= 0.0 && per_newton != 0.0) {{
+                double lean = tab.eq[XI] * frames / per_newton;
+                if ((c->was_acting && !acting)
+                    || (!acting && sw < ACT_BELOW && !(st & ANTISWAY_ST_SWAY_LOST)
+                        && fabs(lean - c->lean) > ACT_BELOW)) {{
+                    c->lean = lean;
+                    c->releaned = 1;
+                }}
+            }}
+        }}
         if (acting) {{
             double fb = 0.0, rate;
             for (a = 0; a < M; a++) fb += tab.K[a] * err[a];
@@ -835,7 +860,8 @@ void antisway_ctl_step(antisway_ctl *c, const antisway_ctl_in *in, antisway_ctl_
     c->r = r_new;
     if (acting) st |= ANTISWAY_ST_ACTING;
     if (sw >= 0.0) c->swing_seen = 1;
-    if (c->mode == 0 && engaged && !acting && x_ok && c->swing_seen && fabs(in->trolley - c->target) <= ARRIVE_TOL)
+    if (c->mode == 0 && engaged && !acting && x_ok && c->swing_seen
+        && fabs(in->trolley - clampd(c->target + c->lean, RUNWAY_LO, RUNWAY_HI)) <= ARRIVE_TOL)
         st |= ANTISWAY_ST_ARRIVED;
     c->k += 1;
     out->trolley_setpoint = r_new;
@@ -952,6 +978,7 @@ def export_control(rd: RuntimeDesign, out_dir, name: str = "a crane") -> list:
         check_frozen=int(sway is not None and rd.frozen_frames > 0 and sway.noise > sway.quantum),
         arrive_tol=float(rd.arrive_tol), act=act, has_sway=int(sway is not None),
         act_above=float(rd.act_above), act_below=float(rd.act_below),
+        regulate_load=int(rd.regulate == "load"),
         sway_var=float(sway.variance) if sway is not None else 1.0,
         trolley_var=float(d.sensors.trolley_variance),
         frame_samples=sway.frame_samples(d.dt) if sway is not None else 0,
