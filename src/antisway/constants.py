@@ -2,7 +2,7 @@
 
 __all__ = ["STANDARD_GRAVITY", "TIME_MERGE", "OMEGA_RANGE", "MAX_BAND_RATIO", "LENGTH_RANGE",
            "MAX_MASS", "MAX_LAG", "TABLE_POINTS", "PLAN_POINTS", "CONTROL_MODES", "ENGAGE_WHEN", "FEEDBACK_LAWS",
-           "FEEDFORWARDS", "ROPE_SOURCES", "REGULATE", "SWAY_SENSOR_KINDS", "SENSOR_POINTS", "ACT_ABOVE", "ACT_BELOW"]
+           "FEEDFORWARDS", "ROPE_SOURCES", "REGULATE", "MAX_JERK_SAMPLES", "SWAY_SENSOR_KINDS", "SENSOR_POINTS", "ACT_ABOVE", "ACT_BELOW"]
 
 #: Standard gravity, the default everywhere, m/s^2.
 STANDARD_GRAVITY = 9.81
@@ -38,6 +38,8 @@ FEEDBACK_LAWS = ("lqr", "mpc")
 FEEDFORWARDS = ("plan", "shaper")
 #: Where the rope-following shaper takes the rope length from.
 ROPE_SOURCES = ("planned", "measured")
+#: The most samples the runtime controller averages its set-points over for a jerk limit.
+MAX_JERK_SAMPLES = 1000
 #: What the feedback holds on target under a steady push: the trolley (the load hangs
 #: deflected), or the load (the trolley stands off against the push).
 REGULATE = ("trolley", "load")

@@ -43,16 +43,23 @@ def cmd_export(args) -> int:
               f"{rd.runway[0]:g}-{rd.runway[1]:g} m; while the hoist moves, the trolley's "
               f"profile keeps to 1/{rd.speed_factor:.3f} of v_max and 1/{rd.accel_factor:.3f} "
               "of a_max (room for the rope-following shaper)")
+        n = rd.jerk_samples
+        if n > 1:
+            print(f"jerk limit {rd.design.drive.jerk_max:g} m/s^3: the set-points sent are the "
+                  f"average of the last {n} (ANTISWAY_CTL_JERK), each move's {(n - 1) * rd.dt:.2f} s "
+                  "longer; the regulator is designed with that average as a lag")
         if rd.feedback != "never":
             rows = regulator_margins(rd.design, cf.crane, (cf.rope_uncertainty, cf.payload_uncertainty))
             gm = min((abs(r.gain_margin_db) for r in rows), default=float("inf"))
             who = "the LQR's (the MPC's first move, unconstrained)" if rd.law == "mpc" else "the LQR's"
+            declared = (f"{rd.design.drive.model_lag(rd.dt):g} s with the jerk limit's average"
+                        if n > 1 else f"{rd.design.drive.lag:g} s")
             print(f"margins at the plant input, {who}, state feedback, over the "
                   f"{rd.design.ropes.size} table ropes and the box's corners ({len(rows)} loops): "
                   f"gain {gm:.1f} dB, phase {min(r.phase_margin_deg for r in rows):.1f} deg, "
                   f"delay {min(r.delay_margin_s for r in rows):.3f} s; stable up to a true drive "
-                  f"lag of {min(r.lag_limit_s for r in rows):.2f} s (declared "
-                  f"{rd.design.drive.lag:g} s); the observer and the drive's limits take more")
+                  f"lag of {min(r.lag_limit_s for r in rows):.2f} s (declared {declared}); the "
+                  "observer and the drive's limits take more")
         stops = rd.stop_distances(rd.design.drive.a_max)
         print(f"stops from full speed at a_max, the farthest: quick {stops['quick']:.2f} m, shaped "
               f"{stops['shaped']:.2f} m, after a trolley-encoder fault {stops['fault']:.2f} m "

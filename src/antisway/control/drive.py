@@ -39,11 +39,16 @@ class Drive:
         Acceleration limit (the set-point ramp), m/s^2, > 0.
     lag : float
         First-order lag of the speed loop, s, in [0, MAX_LAG].
+    jerk_max : float, optional
+        The ramp generator's jerk limit, m/s^3: the set-point's ramp rate may change by at
+        most ``jerk_max dt`` from one sample to the next (None: no limit). The runtime
+        controller keeps to it by averaging its set-points over :meth:`jerk_samples`.
     """
 
     v_max: float
     a_max: float
     lag: float = 0.0
+    jerk_max: float | None = None
 
     def __post_init__(self):
         object.__setattr__(self, "v_max", positive("v_max", self.v_max, allow_array=False))
@@ -52,6 +57,46 @@ class Drive:
         if not (np.isfinite(lag) and 0.0 <= lag <= MAX_LAG):
             raise ValueError(f"lag must lie in [0, {MAX_LAG:g}] s (got {self.lag!r})")
         object.__setattr__(self, "lag", lag)
+        if self.jerk_max is not None:
+            object.__setattr__(self, "jerk_max", positive("jerk_max", self.jerk_max,
+                                                          allow_array=False))
+
+    def jerk_samples(self, dt: float) -> int:
+        """Samples a moving average of set-points must span to hold ``jerk_max``: the least
+        ``n`` with ``2 a_max / (n dt) <= jerk_max`` (1 without a jerk limit).
+
+        A moving average of set-points within ``v_max``, whose steps are within ``a_max
+        dt``, is within both, and its ramp rate changes by at most ``2 a_max / n`` a sample.
+
+        Parameters
+        ----------
+        dt : float
+            Sample time, s.
+
+        Returns
+        -------
+        int
+        """
+        if self.jerk_max is None:
+            return 1
+        return max(1, int(math.ceil(2.0 * self.a_max / (self.jerk_max * dt) - 1e-9)))
+
+    def model_lag(self, dt: float) -> float:
+        """The lag the controller's model gives this drive, s: the speed loop's, and for a
+        jerk limit the moving average's mean delay ``(n - 1) dt / 2`` (a first-order lag
+        of the same mean delay stands in for it, so that the regulator is designed with
+        the delay in its loop).
+
+        Parameters
+        ----------
+        dt : float
+            Sample time, s.
+
+        Returns
+        -------
+        float
+        """
+        return self.lag + (self.jerk_samples(dt) - 1) * dt / 2.0
 
     def ramp(self, previous, requested, dt: float):
         """The set-point the ramp generator reaches at the end of a sample.

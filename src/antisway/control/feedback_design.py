@@ -187,7 +187,7 @@ def design_feedback(crane_at, rope_range, drive: Drive, sensors: Sensors, dt: fl
     P = 1 if hi == lo else count("table_points", table_points, 2, 64)
     ropes = np.linspace(lo, hi, P)
     crane = crane_at(ropes)
-    model = sampled_model(crane, drive.lag, dt)
+    model = sampled_model(crane, drive.model_lag(dt), dt)
     n, m = crane.n_links, model.n_states
     load = point_arms(crane, "centre")
     sway = sensors.sway

@@ -31,7 +31,7 @@ BOX_CORNERS = ((0.0, 0.0), (-1.0, -1.0), (-1.0, 1.0), (1.0, -1.0), (1.0, 1.0))
 
 def drive_of(cf) -> Drive:
     """The crane file's trolley drive."""
-    return Drive(cf.v_max, cf.a_max, cf.drive_lag)
+    return Drive(cf.v_max, cf.a_max, cf.drive_lag, cf.drive_jerk)
 
 
 def sensors_of(cf, kind: str | None = None) -> Sensors:
@@ -196,6 +196,10 @@ def scenario(cf, *, target=None, rope=None, hoist_to=None, gust=None, sensor=Non
     """
     ctl = cf.control or ControlSection()
     _require_the_payload_mass(cf)
+    if cf.drive_jerk is not None:
+        raise ValueError("[drive] jerk_max is kept by the drive's controller (antisway control, "
+                         "export c), not by the batch closed loop that studies other controllers: "
+                         "remove it to study them")
     mode = ctl.mode if mode is None else mode
     if t_end is not None and not (math.isfinite(t_end) and 0 < t_end <= MAX_RUN_TIME):
         raise ValueError(f"t_end must lie in (0, {MAX_RUN_TIME:g}] s (got {t_end!r})")
@@ -348,7 +352,8 @@ def check_plan_choices(cf) -> None:
     not hold: a jerk limit, a swing bound, a mass or damping axis, a correction
     (ValueError)."""
     opts = cf.plan_options()
-    for key, given in (("jerk_max", opts["jerk_max"] is not None),
+    stated_jerk = cf.plan is not None and cf.plan.jerk_max is not None
+    for key, given in (("jerk_max", stated_jerk),
                        ("max_swing_deg", opts["max_swing"] is not None),
                        ("mass_spread", bool(opts["mass_spread"])), ("zeta_max", bool(opts["zeta_max"])),
                        ("[correction]", opts["correction"] is not None)):

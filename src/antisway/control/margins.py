@@ -28,7 +28,7 @@ import numpy as np
 from ..constants import MAX_LAG
 from .linear_model import sampled_model
 
-__all__ = ["LoopMargins", "loop_margins", "regulator_margins", "GRID"]
+__all__ = ["LoopMargins", "loop_margins", "regulator_margins", "averaged_loop_radius", "GRID"]
 
 #: (rope, payload) factors of the box's corners, times the file's spread, and the nominal.
 CORNERS = ((0.0, 0.0), (-1.0, -1.0), (-1.0, 1.0), (1.0, -1.0), (1.0, 1.0))
@@ -89,6 +89,56 @@ def _lag_limit(crane, dt, K, declared) -> float:
         mid = 0.5 * (lo + hi)
         lo, hi = (mid, hi) if _stable(crane, mid, dt, K) else (lo, mid)
     return lo
+
+
+def averaged_loop_radius(crane, lag: float, n: int, dt: float, K) -> float:
+    """The closed loop's largest eigenvalue modulus when the set-points are averaged over
+    ``n`` samples before the drive (a jerk limit, :meth:`~antisway.control.drive.Drive.
+    jerk_samples`): the gain ``K`` on the true crane with its drive ``lag``, the drive
+    taking the average of the regulator's last ``n`` ramp rates, exactly (the design's
+    model has the average as a lag, :meth:`~antisway.control.drive.Drive.model_lag`).
+
+    Where the true drive has no lag state and the design has one, the gain on it acts on
+    the trolley's acceleration, the drive's last averaged rate.
+
+    Parameters
+    ----------
+    crane : Crane
+        One crane (batch ``(1,)`` or ``()``).
+    lag : float
+        The true drive's lag, s.
+    n : int
+        Samples averaged, >= 1.
+    dt : float
+        s.
+    K : ndarray, shape (m,)
+        The design's gain.
+
+    Returns
+    -------
+    float
+        < 1: stable.
+    """
+    model = sampled_model(crane, lag, dt)
+    Phi, Gamma = np.asarray(model.Phi).reshape(-1, model.n_states), np.asarray(model.Gamma).reshape(-1)
+    mt = Phi.shape[0]
+    K = np.asarray(K, float)
+    N = mt + n  # the crane's states, then the regulator's last n rates u[k-1] .. u[k-n]
+    # u[k] = F X[k]
+    F = np.zeros(N)
+    F[:min(mt, K.size)] = -K[:mt]
+    if K.size > mt:  # the design's acceleration state: the last averaged rate
+        F[mt:mt + n] -= K[mt] / n
+    # the rate sent: (u[k] + u[k-1] + ... + u[k-n+1]) / n
+    sent = F / n
+    sent[mt:mt + n - 1] += 1.0 / n
+    A = np.zeros((N, N))
+    A[:mt, :mt] = Phi
+    A[:mt] += np.outer(Gamma, sent)
+    A[mt] = F
+    for i in range(1, n):
+        A[mt + i, mt + i - 1] = 1.0
+    return float(np.max(np.abs(np.linalg.eigvals(A))))
 
 
 #: Frequencies of the response's grid, up to the Nyquist frequency.
@@ -153,7 +203,7 @@ def regulator_margins(design, crane_at, spread=(0.0, 0.0)) -> list:
     list of LoopMargins
     """
     dt = design.dt
-    lag = float(design.drive.lag)
+    lag = float(design.drive.model_lag(dt))  # the lag the gains were designed with
     corners = CORNERS if any(spread) else CORNERS[:1]
     out = []
     for p, rope in enumerate(np.asarray(design.ropes, float)):

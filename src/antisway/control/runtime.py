@@ -31,6 +31,18 @@ holds ``|r| <= v_max`` and ``|r_k - r_{k-1}| <= a_max dt`` in every case; if it 
 acts (status ``limited``) the travel it cut is re-aimed into the profile (``D``, the
 travel the set-points sent will have made, against ``X``).
 
+A jerk-limited drive (``Drive.jerk_max``). What the last stage gives is averaged over the
+last ``n`` samples (:attr:`RuntimeDesign.jerk_samples`, ``n >= 2 a_max / (jerk_max dt)``)
+before it is sent. A moving average of set-points within ``v_max``, whose steps are within
+``a_max dt``, is within both, and its ramp rate changes by at most ``2 a_max / n`` a
+sample: within ``jerk_max dt``, whatever asked for the speed (profile, planned move,
+regulator, a stop). It travels what its input travels once drained, so the arrival stays
+exact; its path is a convex combination of the input's, so the runway holds; it trails
+the input by at most ``v_max (n - 1) dt / 2``, which every stop bound adds. Its cost is
+``(n - 1) dt`` on every move, and a delay in the regulator's loop: the design's model
+takes the average as a lag of the same mean delay (:meth:`~antisway.control.drive.Drive.
+model_lag`), and the observer the last stage's rate.
+
 Feedback. A Kalman filter (the design's tables over rope length, a wind force state,
 delayed frames fused at their capture time, exactly as in :class:`~antisway.control.
 controller.SwayController`) runs every sample. When the move is over (the profile at
@@ -64,7 +76,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..constants import ACT_ABOVE, ACT_BELOW, FEEDBACK_LAWS, REGULATE, ROPE_SOURCES
+from ..constants import ACT_ABOVE, ACT_BELOW, FEEDBACK_LAWS, MAX_JERK_SAMPLES, REGULATE, ROPE_SOURCES
 from ..shapers.following import FollowingModes, FollowingStream
 from .feedback_design import ControlDesign, interpolation
 from .plan_tables import PlanTables
@@ -223,6 +235,13 @@ class RuntimeDesign:
                 raise ValueError(f"{name} must be in (0, 1] (got {getattr(self, name)!r})")
         if not (isinstance(self.frozen_frames, int) and 0 <= self.frozen_frames <= 10_000):
             raise ValueError(f"frozen_frames must be an integer in [0, 10000] (got {self.frozen_frames!r})")
+        jerk = self.design.drive.jerk_max
+        if jerk is not None and self.jerk_samples > MAX_JERK_SAMPLES:
+            least = 2.0 * self.design.drive.a_max / (MAX_JERK_SAMPLES * self.dt)
+            raise ValueError(f"jerk_max must be >= {least:.4g} m/s^3 for a_max "
+                             f"{self.design.drive.a_max:g} m/s^2 at a {self.dt:g} s sample (got "
+                             f"{jerk!r}): the set-points are averaged over 2 a_max / (jerk_max "
+                             f"dt) samples, at most {MAX_JERK_SAMPLES}")
         if self.regulate == "load" and not self.acts:
             raise ValueError("regulate = 'load' needs a sway sensor and a regulator that acts "
                              "(feedback 'sensor' or 'always' with a sensor fitted): without them "
@@ -277,7 +296,9 @@ class RuntimeDesign:
         limits, m.
 
         Each adds the drive's lag times ``v_max``: a lagging trolley trails the travel of
-        the set-points sent by that much, and makes it up after they stop.
+        the set-points sent by that much, and makes it up after they stop; and, for a
+        jerk-limited drive, ``v_max (n - 1) dt / 2`` by which the averaged set-points sent
+        trail the last stage's (:attr:`jerk_samples` ``n``).
 
         * ``quick`` (``stop = 2``): full speed braked at ``a_max``, plus one sample.
         * ``shaped`` (``stop = 1``): the shaped output trails the profile by at most
@@ -303,11 +324,17 @@ class RuntimeDesign:
         if not (math.isfinite(a) and self.a_floor <= a <= self.design.drive.a_max):
             raise ValueError(f"a_max must lie in [{self.a_floor:g}, {self.design.drive.a_max:g}] "
                              f"m/s^2 (got {a_max!r})")
-        trail = v * self.design.drive.lag
+        trail = v * self.design.drive.lag + v * (self.jerk_samples - 1) * dt / 2.0
         shaped = (v * self.shaper_mean_delay + v * v / (2.0 * a / self.accel_factor) + v * dt
                   + trail)
         return {"quick": v * v / (2.0 * a) + v * dt + trail, "shaped": shaped,
                 "fault": v * (self.position_timeout + dt) + shaped}
+
+    @property
+    def jerk_samples(self) -> int:
+        """Samples the set-points are averaged over before they are sent: the least ``n``
+        with ``2 a_max / (n dt) <= jerk_max`` (1 without a jerk limit)."""
+        return self.design.drive.jerk_samples(self.dt)
 
     @property
     def window_frames(self) -> int:
@@ -466,7 +493,9 @@ class RuntimeController:
         self.was_hoisting = False
         self.stream = FollowingStream(rd.modes, self.dt)
         self.stream.push(0.0, rope)
-        self.r = 0.0
+        self.r = 0.0           # the last stage's set-point, m/s
+        self.sent = 0.0        # the set-point sent: the average of the last n of them
+        self.jerk_buf = [0.0] * rd.jerk_samples
         self.D = trolley       # where the drive comes to rest on the commands so far, m
         self.aim = 0.0         # the profile aims at target + aim (travel the last stage cut)
         self.lean = 0.0        # and + lean: the stand-off under a push (regulate = "load"), m
@@ -536,8 +565,10 @@ class RuntimeController:
         drive whose speed reference ramps linearly from the previous set-point ``r_{k-1}``
         to this one ``r_k`` over the next sample (and a lag, if the design has one, after
         it), so the trolley travels ``(r_{k-1} + r_k) dt / 2`` over the sample; the
-        set-points' rate ``(r_k - r_{k-1}) / dt`` is within ``a_max`` but may step from one
-        sample to the next (no jerk or force-rate limit is kept). A drive that holds each
+        set-points' rate ``(r_k - r_{k-1}) / dt`` is within ``a_max``; it may step from one
+        sample to the next by up to ``2 a_max`` without a jerk limit, and by at most
+        ``jerk_max dt`` with one (``Drive.jerk_max``: the set-points sent are then the
+        average of the last :attr:`RuntimeDesign.jerk_samples`). A drive that holds each
         set-point for the sample instead travels ``r_k dt``: the travel still sums to the
         target, but its path runs half a sample ahead of the model's.
 
@@ -585,7 +616,7 @@ class RuntimeController:
                 and abs(inp.trolley - self._goal(0.0)) <= self.rd.arrive_tol):
             status |= RUNTIME_STATUS["arrived"]
         self.k += 1
-        return r_new, self.hoist.setpoint, status
+        return self.sent, self.hoist.setpoint, status
 
     # --- the stages of a sample ---------------------------------------------------------
 
@@ -641,7 +672,7 @@ class RuntimeController:
         x_ok = (math.isfinite(inp.trolley)
                 and r_lo - rd.runway_margin <= inp.trolley <= r_hi + rd.runway_margin)
         if x_ok and inp.trolley == self.x_last:
-            self.x_still += abs(self.r) * dt
+            self.x_still += abs(self.sent) * dt
         else:
             self.x_still = 0.0
         if x_ok:
@@ -931,6 +962,13 @@ class RuntimeController:
         self.was_acting = acting
         if limited and not stop:
             status |= S["limited"]
+        buf = self.jerk_buf
+        buf[self.k % len(buf)] = r_new
+        total = 0.0
+        for q in range(len(buf)):
+            total += buf[q]
+        self.sent = total / len(buf)
+        # the model's input: the last stage's rate (its lag stands in for the average)
         alpha = (r_new - self.r) / dt
         self._predict(tab, alpha)
         self.hist.alpha[self.k % len(self.hist.alpha)] = alpha

@@ -12,6 +12,7 @@ from ..constants import TABLE_POINTS
 from ..shapers.catalogue import single_mode_family
 from ..shapers.following import FollowingModes
 from .feedback_design import Weights, design_feedback
+from .margins import averaged_loop_radius
 from .runtime import RuntimeDesign, hoist_margins
 
 __all__ = ["runtime_design"]
@@ -82,9 +83,27 @@ def runtime_design(crane, rope_range, drive, sensors, sample_time: float, runway
     if design is None:
         design = design_feedback(crane_at, (lo, hi), drive, sensors, sample_time,
                                  weights or Weights(), table_points)
+    _check_the_averaged_loop(crane_at, design, settings.get("feedback", "sensor"))
     hv, ha = float(hoist_v), float(hoist_a)
     if hv <= 0 or ha <= 0:
         hv = ha = 0.0
     fv, fa = hoist_margins(modes, hv, (lo, hi))
     return RuntimeDesign(design, modes, tuple(runway), (lo, hi), hv, ha, fv, fa, law=law,
                          **settings)
+
+
+def _check_the_averaged_loop(crane_at, design, feedback) -> None:
+    """Refuse a jerk limit whose averaging of the set-points leaves the regulator unstable
+    at a table rope (:func:`~antisway.control.margins.averaged_loop_radius`; ValueError)."""
+    drive, dt = design.drive, design.dt
+    n = drive.jerk_samples(dt)
+    acts = feedback == "always" or (feedback == "sensor" and design.sensors.sway is not None)
+    if n == 1 or not acts or not np.all(np.isfinite(design.K)):
+        return
+    for p, rope in enumerate(np.asarray(design.ropes, float)):
+        radius = averaged_loop_radius(crane_at(np.array([rope])), drive.lag, n, dt, design.K[p])
+        if radius >= 1.0:
+            raise ValueError(f"the drive's jerk_max = {drive.jerk_max:g} m/s^3 ([drive] jerk_max) averages the set-points over "
+                             f"{n} samples ({n * dt:g} s), and with that delay in its loop the "
+                             f"regulator is unstable at rope {rope:g} m (closed-loop eigenvalue "
+                             f"{radius:.5f}): raise jerk_max, or run the feedforward alone")

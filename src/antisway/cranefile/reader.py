@@ -292,6 +292,9 @@ class CraneFile:
         The ``[log]`` section (how ``antisway identify`` reads this crane's logs).
     drive_lag : float
         The speed loop's first-order lag (``[drive] lag``), s.
+    drive_jerk : float, optional
+        The drive's jerk limit (``[drive] jerk_max``), m/s^3: held by the drive's
+        controller, and the planner's jerk limit where ``[plan]`` gives none.
     sensor : SensorSection, optional
         The ``[sensor]`` section (what the controller measures).
     control : ControlSection, optional
@@ -327,18 +330,21 @@ class CraneFile:
     drive_lag: float = 0.0  # s
     sensor: SensorSection | None = None  # the [sensor] section, if given
     control: ControlSection | None = None  # the [control] section, if given
+    drive_jerk: float | None = None  # m/s^3
 
     def plan_options(self, hoisting: bool = False) -> dict:
         """Keyword arguments of :func:`antisway.planning.plan.plan_move` from ``[plan]`` (defaults
         where the section is silent): tolerance (rad), block_time, jerk_max, max_duration,
-        mass_spread and zeta_max (the box's payload-mass and damping axes), the
+        mass_spread and zeta_max (the box's payload-mass and damping axes; jerk_max is
+        ``[drive] jerk_max`` where ``[plan]`` gives none), the
         ``[correction]`` factors (the box runs from the model to the corrected crane) and
         max_swing (rad, the bound on the swing during the move). A plan while ``hoisting`` is
         on the model (the rope follows the hoist), so it gets no mass, damping or correction
         axis, and no swing bound."""
         p = self.plan or PlanSection()
         opts = {"tolerance": math.radians(p.tolerance_deg), "block_time": p.block_time,
-                "jerk_max": p.jerk_max, "max_duration": p.max_duration,
+                "jerk_max": p.jerk_max if p.jerk_max is not None else self.drive_jerk,
+                "max_duration": p.max_duration,
                 "mass_spread": p.mass_spread, "zeta_max": p.zeta_max, "correction": self.factors,
                 "max_swing": None if p.max_swing_deg is None else math.radians(p.max_swing_deg)}
         if hoisting:
@@ -440,7 +446,7 @@ SECTIONS = {
     "hook": ("mass",),
     "drive": ("v_max", "a_max", "travel", "hoist_speed", "hoist_accel", "travel_x", "travel_y",
               "v_max_y", "a_max_y", "hoist_during_move", "hoist_start_length",
-              "hoist_end_length", "lag"),
+              "hoist_end_length", "lag", "jerk_max"),
     "design": ("shaper", "zeta", "vtol", "uncertainty", "prune"),
     "controller": ("sample_time", "table_points"),
     "correction": ("factors", "a1", "a2"),
@@ -586,6 +592,13 @@ def parse(text: str) -> CraneFile:
             raise ConfigError("plan.max_swing_deg is planned for blocks of constant acceleration: "
                               "not with plan.jerk_max (give one of them)")
     lag = number("drive.lag", drive.get("lag", 0.0), 0, MAX_LAG, lo_open=False, unit="s")
+    jerk = drive.get("jerk_max")
+    if jerk is not None:
+        jerk = number("drive.jerk_max", jerk, *_PLAN_RANGES["jerk_max"][:4],
+                      unit=_PLAN_RANGES["jerk_max"][4])
+        if plan is not None and plan.max_swing_deg is not None and plan.jerk_max is None:
+            raise ConfigError("plan.max_swing_deg is planned for blocks of constant acceleration: "
+                              "not with drive.jerk_max, which the planner would keep to")
     sensor = _choices_and_numbers("sensor", data.get("sensor"), _SENSOR_RANGES, _SENSOR_CHOICES)
     sensor = None if sensor is None else SensorSection(**dict(sensor))
     control = _choices_and_numbers("control", data.get("control"), _CONTROL_RANGES, _CONTROL_CHOICES)
@@ -610,7 +623,7 @@ def parse(text: str) -> CraneFile:
     cf = CraneFile(lo, hi, kind, fields, g, v_max, a_max, travel, shaper, zeta, vtol, ru, pu,
                    prune, dt, pts, name, factors, hoist_speed, hoist_accel, plan, travel_y,
                    v_max_y, a_max_y, hoist_move, _log_section(data.get("log")), lag, sensor,
-                   control)
+                   control, jerk)
     _check_modes(ends)
     try:
         check_run_samples(cf, travel, hoist_move, f"the move of drive.{travel_key} = {travel:g} m")

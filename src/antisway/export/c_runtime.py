@@ -44,6 +44,7 @@ HEADER = """/* antisway_control.h: the runtime controller for {name}. Generated 
 #define ANTISWAY_CTL_STATES {ma}
 #define ANTISWAY_CTL_HISTORY {hist}
 #define ANTISWAY_CTL_WINDOW {window}
+#define ANTISWAY_CTL_JERK {jerk}       /* set-points averaged before they are sent (jerk limit) */
 {status_defs}
 
 typedef struct {{
@@ -77,6 +78,8 @@ typedef struct {{
     double v_max, a_max;
     double origin, S, u, X, target, r, D, aim, stop_dir, last_S;
     double lean;                   /* the stand-off under a push (regulate = "load"), m */
+    double sent;                   /* the set-point sent: the last ANTISWAY_CTL_JERK averaged */
+    double jbuf[ANTISWAY_CTL_JERK];
     int releaned;                  /* lean was taken anew: the profile plans to it */
     int mode, stop_kind, was_hoisting, was_acting, fault, sway_same;
     long long rest_samples, sway_age;
@@ -648,7 +651,7 @@ void antisway_ctl_step(antisway_ctl *c, const antisway_ctl_in *in, antisway_ctl_
     /* trolley encoder */
     x_ok = isfinite(in->trolley) && RUNWAY_LO - RUNWAY_MARGIN <= in->trolley
            && in->trolley <= RUNWAY_HI + RUNWAY_MARGIN;
-    if (x_ok && in->trolley == c->x_last) c->x_still += fabs(c->r) * DT;
+    if (x_ok && in->trolley == c->x_last) c->x_still += fabs(c->sent) * DT;
     else c->x_still = 0.0;
     if (x_ok) c->x_last = in->trolley;
     if (!x_ok) st |= ANTISWAY_ST_TROLLEY_INVALID;
@@ -843,7 +846,15 @@ void antisway_ctl_step(antisway_ctl *c, const antisway_ctl_in *in, antisway_ctl_
     c->D += 0.5 * (c->r + r_new) * DT;
     c->was_acting = acting;
     if (limited && !stop) st |= ANTISWAY_ST_LIMITED;
-    alpha = (r_new - c->r) / DT;
+    {{  /* the jerk limit: the average of the last ANTISWAY_CTL_JERK set-points is sent */
+        double total = 0.0, sent;
+        int q;
+        c->jbuf[(int)(c->k % ANTISWAY_CTL_JERK)] = r_new;
+        for (q = 0; q < ANTISWAY_CTL_JERK; q++) total += c->jbuf[q];
+        sent = total / ANTISWAY_CTL_JERK;
+        c->sent = sent;
+        alpha = (r_new - c->r) / DT;  /* the model's input: its lag stands in for the average */
+    }}
     kf_predict(c->z, c->P, &tab, alpha);
     c->halpha[(int)(c->k % HN)] = alpha;
     {{
@@ -864,7 +875,7 @@ void antisway_ctl_step(antisway_ctl *c, const antisway_ctl_in *in, antisway_ctl_
         && fabs(in->trolley - clampd(c->target + c->lean, RUNWAY_LO, RUNWAY_HI)) <= ARRIVE_TOL)
         st |= ANTISWAY_ST_ARRIVED;
     c->k += 1;
-    out->trolley_setpoint = r_new;
+    out->trolley_setpoint = c->sent;
     out->hoist_setpoint = c->h_setpoint;
     out->status = st;
 }}
@@ -957,7 +968,7 @@ def export_control(rd: RuntimeDesign, out_dir, name: str = "a crane") -> list:
     hist = (sway.delay_samples(d.dt) if sway is not None else 0) + 1
     (out / "antisway_control.h").write_text(HEADER.format(
         name=name, version=__version__, dt=d.dt, ma=d.n_states + 1, hist=hist,
-        window=rd.window_frames, status_defs=defs))
+        window=rd.window_frames, jerk=rd.jerk_samples, status_defs=defs))
     act = int(rd.acts)
     law_include, law_rate = LAW_C[rd.law]
     src = SOURCE.format(
