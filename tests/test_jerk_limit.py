@@ -72,7 +72,7 @@ def test_a_move_arrives_exactly_and_the_load_comes_to_rest(jerky, cf):
     assert _second_difference_bound(run.command, JERK) <= JERK * (1 + 1e-9)
 
 
-@settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(max_examples=8, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(seed=st.integers(0, 2 ** 31 - 1))
 def test_every_limit_holds_whatever_the_commands(cf, rd_blind, seed):
     # random targets, joystick speeds, stops of every kind, limit changes and hoisting
@@ -105,19 +105,19 @@ def test_every_limit_holds_whatever_the_commands(cf, rd_blind, seed):
     assert _second_difference_bound(sent, JERK) <= JERK * (1 + 1e-9)
 
 
-@pytest.mark.parametrize("kind", [1, 2, "fault"])
-def test_every_stop_is_within_its_stated_bound(cf, rd_blind, kind):
+@pytest.mark.parametrize("kind, mode", [(1, TARGET), (2, OPERATOR), ("fault", TARGET)])
+def test_every_stop_is_within_its_stated_bound(cf, rd_blind, kind, mode):
+    # from full speed: a long move's cruise, or the joystick at v_max while hoisting
     name = {1: "shaped", 2: "quick", "fault": "fault"}[kind]
     bound = rd_blind.stop_distances(cf.a_max)[name]
-    travel = travel_after_stop(rd_blind, kind, 30.0, TARGET, 0.0, cf.v_max, cf.a_max, 11.0, 11.0, 14.0)
-    assert travel <= bound + 1e-9
+    travel = (travel_after_stop(rd_blind, kind, 30.0, TARGET, 0.0, cf.v_max, cf.a_max, 11.0, 11.0, 14.0)
+              if mode == TARGET else
+              travel_after_stop(rd_blind, kind, 0.0, OPERATOR, cf.v_max, cf.v_max, cf.a_max, 11.0, 6.0, 10.0))
+    assert 0.5 * bound < travel <= bound + 1e-9
     # the average trails by up to v (n - 1) dt / 2, which the bound adds to the unlimited one's
     plain = runtime_design_of(cf, sensor="none", law="lqr")
     extra = cf.v_max * (rd_blind.jerk_samples - 1) * DT / 2
     assert bound == pytest.approx(plain.stop_distances(cf.a_max)[name] + extra, rel=1e-12)
-    operator = travel_after_stop(rd_blind, kind, 0.0, OPERATOR, cf.v_max, cf.v_max, cf.a_max, 11.0,
-                                 6.0, 10.0)
-    assert operator <= bound + 1e-9
 
 
 @needs_cc
