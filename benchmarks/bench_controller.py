@@ -352,6 +352,14 @@ def main():
     print(f"cycles whose rope changes: {int(np.sum(np.abs(res.ropes - prev_rope) > 1e-9))} / "
           f"{CYCLES}; the larger of the trolley's and the hoist's rigid-body moves "
           f"{floor.sum():.0f} s (ratio {total / floor.sum():.3f})")
+    # a shaped move lasts its rigid move and the shaper's length: at each cycle's end rope,
+    # the cascade's last impulse (every mode's last phase over its frequency there)
+    length = np.array([float(np.sum(rd.modes.phases[:, -1] / np.array(rd.modes.omega_at(r))))
+                       for r in res.ropes])
+    shaped = res.rigid_time + length
+    print(f"the shaper's length at each cycle's end rope, summed: {length.sum():.0f} s; rigid-body "
+          f"moves so shaped {shaped.sum():.0f} s = {shaped.sum() / res.rigid_time.sum():.3f} times "
+          f"the rigid ones (ratio of the shift to them {total / shaped.sum():.3f})")
     return 0
 
 
