@@ -20,6 +20,7 @@ from ..plotting import closed_loop_figure, save
 from .._validate import count
 from ..progress import progress_bar
 from ._common import UsageError
+from .control_two_axes import cmd_two_axes
 
 __all__ = ["cmd_control", "register"]
 
@@ -41,6 +42,19 @@ def _gust(text):
     return tuple(parts)
 
 
+def _targets(text):
+    """``--target``: ``X`` (the trolley alone) or ``X,Y`` (both axes), m; None: the file's."""
+    if text is None:
+        return None
+    try:
+        parts = [float(v) for v in text.split(",")]
+    except ValueError:
+        parts = []
+    if len(parts) not in (1, 2):
+        raise UsageError(f"antisway control: --target takes X or X,Y (m) (got {text!r})")
+    return parts
+
+
 def _finite(v):
     return None if not np.isfinite(v) else float(v)
 
@@ -48,9 +62,15 @@ def _finite(v):
 def cmd_control(args) -> int:
     cf = load(args.config)
     count("--seed", args.seed, 0, 2**63 - 1)  # before the run's progress lines start
+    targets = _targets(args.target)
+    args.target = None if targets is None else targets[0]
     # the drive's controller's checks, with the flags' names
     cf.rope_in_range(args.rope, "--rope")
     cf.target_in_runway(args.target, "--target")
+    if targets is not None and len(targets) == 2:
+        if args.out:
+            check_target(args.out, args.force)
+        return cmd_two_axes(args, cf, (targets[0], targets[1]), _gust(args.gust))
     if args.hoist_to is not None:
         cf.rope_in_range(args.hoist_to, "--hoist-to")
     if args.out:
@@ -160,7 +180,9 @@ def _engagement(rd) -> str:
 def register(sub):
     p = sub.add_parser("control", help="closed-loop sway control of a crane file, simulated")
     p.add_argument("config", metavar="CONFIG.toml")
-    p.add_argument("--target", type=float, default=None, help="travel in m (default drive.travel)")
+    p.add_argument("--target", default=None, metavar="X[,Y]",
+                   help="travel in m (default drive.travel); X,Y: the trolley to X and the bridge "
+                        "to Y at once, on the spatial chain (needs drive.travel_y)")
     p.add_argument("--rope", type=float, default=None, help="rope length at the start, m (default nominal)")
     p.add_argument("--hoist-to", type=float, default=None, metavar="L",
                    help="hoist to L m during the move, at drive.hoist_speed and hoist_accel")

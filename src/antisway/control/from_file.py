@@ -21,6 +21,7 @@ from .runtime_build import runtime_design
 from .scenario import build_controller
 from .scores import scores
 from .sensors import Sensors, SwaySensor
+from .two_axes import TwoAxisDesign
 
 __all__ = ["runtime_design_of", "plan_tables_of", "check_plan_choices", "plans_on_the_drive", "feedforward_words", "Scenario", "through_drive", "feedforward_of", "drive_of", "sensors_of",
            "weights_of", "feedback_of", "gust_wind", "scenario", "run"]
@@ -327,6 +328,43 @@ def runtime_design_of(cf, sensor: str | None = None, rope_source: str | None = N
                           sway_max=sway_max, regulate=ctl.regulate,
                           feedback="never" if ctl.mode == "feedforward" else "sensor",
                           plan=plan, **settings)
+
+
+def two_axis_design_of(cf, sensor: str | None = None, law: str | None = None) -> TwoAxisDesign:
+    """Both travel axes' designs for a crane file: the trolley's (:func:`runtime_design_of`)
+    and the bridge's, the same file with ``[drive] v_max_y``, ``a_max_y`` and the runway
+    of ``[control] bridge_runway_min/max`` (default from 0 to ``[drive] travel_y``); the
+    same crane, hoist, sensors, drive lag, law and thresholds.
+
+    Parameters
+    ----------
+    cf : CraneFile
+    sensor : str, optional
+        Sway sensor kind override (``"none"``: encoders only).
+    law : {"lqr", "mpc"}, optional
+
+    Returns
+    -------
+    TwoAxisDesign
+
+    Raises
+    ------
+    ValueError
+        A file without ``[drive] travel_y``, or a choice either axis refuses.
+    """
+    if cf.travel_y is None:
+        raise ValueError("two axes need [drive] travel_y (and v_max_y, a_max_y): the bridge's "
+                         "move and limits")
+    ctl = cf.control or ControlSection()
+    lo = min(0.0, cf.travel_y) if ctl.bridge_runway_min is None else ctl.bridge_runway_min
+    hi = max(0.0, cf.travel_y) if ctl.bridge_runway_max is None else ctl.bridge_runway_max
+    if not lo < hi:
+        raise ValueError(f"[control] bridge_runway_min must be < bridge_runway_max (got [{lo:g}, "
+                         f"{hi:g}] m)")
+    bridge = replace(cf, v_max=cf.v_max_y, a_max=cf.a_max_y, travel=cf.travel_y,
+                     control=replace(ctl, runway_min=lo, runway_max=hi))
+    return TwoAxisDesign(runtime_design_of(cf, sensor, law=law),
+                         runtime_design_of(bridge, sensor, law=law))
 
 
 def feedforward_words(cf, rd: RuntimeDesign) -> str:

@@ -738,6 +738,8 @@ _CONTROL_RANGES = {"plan_tolerance_deg": (MIN_TOLERANCE_DEG, 10.0, False, "deg")
                    "table_points": (2, 64, False, ""), "plan_points": (1, 64, False, ""),
                    "runway_min": (-1e5, 1e5, False, "m"),
                    "runway_max": (-1e5, 1e5, False, "m"),
+                   "bridge_runway_min": (-1e5, 1e5, False, "m"),
+                   "bridge_runway_max": (-1e5, 1e5, False, "m"),
                    "act_above_m": (0.0, 10.0, True, "m"), "act_below_m": (0.0, 10.0, True, "m"),
                    "arrive_tol_m": (1e-6, 1.0, False, "m"),
                    "frozen_travel_m": (1e-4, 10.0, False, "m"),

@@ -107,6 +107,8 @@ class ControlSection:
         planner's at each rope, and larger tables.
     runway_min, runway_max : float, optional
         Where the trolley may go, m (None: from 0 to the reference move's end).
+    bridge_runway_min, bridge_runway_max : float, optional
+        Where the bridge may go, m (None: from 0 to ``[drive] travel_y``).
     act_above_m, act_below_m : float, optional
         The drive's regulator starts when the swing beyond the model's exceeds
         ``act_above_m`` and hands back below ``act_below_m``, m at the hook.
@@ -144,6 +146,8 @@ class ControlSection:
     plan_points: int = PLAN_POINTS
     runway_min: float | None = None  # m
     runway_max: float | None = None  # m
+    bridge_runway_min: float | None = None  # m
+    bridge_runway_max: float | None = None  # m
     act_above_m: float | None = None  # m
     act_below_m: float | None = None  # m
     arrive_tol_m: float | None = None  # m
