@@ -100,6 +100,7 @@ DOCUMENTED = ["antisway.plants.chain", "antisway.plants.point_mass", "antisway.p
               "antisway.control.sensor_sampling", "antisway.control.runtime_build",
               "antisway.control.drive_scenario", "antisway.control.runtime_laws",
               "antisway.control.margins", "antisway.control.plan_tables",
+              "antisway.control.two_axes", "antisway.control.two_axes_simulation",
               "antisway.export.c_runtime", "antisway.export.compiled", "antisway.planning.sensitivity",
               "antisway.planning.programme"]
 

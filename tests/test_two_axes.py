@@ -98,13 +98,11 @@ def test_one_axis_on_the_spatial_chain_is_the_planar_run(xy, blind):
 
 
 def test_a_fault_on_one_axis_stops_both(xy, blind):
-    c = TwoAxisController(blind, 0.0, 0.0, 11.0)
     faults = []
 
     def commands(k, t):
         return {"target_x": 15.0, "target_y": 5.0, "hoist_target": 11.0}
-    run = run_two_axes(xy.crane(11.0), c, blind, 3000, commands)
-    # the same move again, the bridge's encoder lost from 8 s
+    # a diagonal (as the test above arrives), the bridge's encoder lost from 8 s
     c2 = TwoAxisController(blind, 0.0, 0.0, 11.0)
     x = y = 0.0
     for k in range(3000):
@@ -117,7 +115,6 @@ def test_a_fault_on_one_axis_stops_both(xy, blind):
     stopped = np.flatnonzero(sx & RUNTIME_STATUS["stopping"])
     assert stopped.size and stopped[0] * blind.dt < 8.0 + blind.trolley.position_timeout + 0.05
     assert abs(rx[-1]) < 1e-12 and abs(x - 15.0) > 1.0  # the trolley stopped short of its target
-    assert run.position[0, -1] == pytest.approx(15.0, abs=1e-3)  # where it went without the fault
 
 
 def test_the_command_line_runs_both_axes_or_says_why_not(tmp_path, capsys):

@@ -23,7 +23,7 @@ from .scores import scores
 from .sensors import Sensors, SwaySensor
 from .two_axes import TwoAxisDesign
 
-__all__ = ["runtime_design_of", "plan_tables_of", "check_plan_choices", "plans_on_the_drive", "feedforward_words", "Scenario", "through_drive", "feedforward_of", "drive_of", "sensors_of",
+__all__ = ["runtime_design_of", "two_axis_design_of", "plan_tables_of", "check_plan_choices", "plans_on_the_drive", "feedforward_words", "Scenario", "through_drive", "feedforward_of", "drive_of", "sensors_of",
            "weights_of", "feedback_of", "gust_wind", "scenario", "run"]
 
 #: Box corners checked by ``--box``: (rope, payload) factors times the file's spread.
