@@ -29,30 +29,26 @@ FIELDS = ("settling_time_s", "cycle_time_s", "load_error_m", "trolley_error_m", 
           "peak_accel_m_s2", "residual_deg", "arrival_s")
 
 
-def _gust(text):
-    if text is None:
-        return None
+def _numbers(text, flag, counts, form):
+    """A flag's comma-separated numbers, as many as one of ``counts``."""
     try:
         parts = [float(v) for v in text.split(",")]
     except ValueError:
         parts = []
-    if len(parts) != 4:
-        raise UsageError(f"antisway control: --gust takes F,START,RISE,FALL (N, s, s, s) "
-                         f"(got {text!r})")
-    return tuple(parts)
+    if len(parts) not in counts:
+        raise UsageError(f"antisway control: {flag} takes {form} (got {text!r})")
+    return parts
+
+
+def _gust(text):
+    """``--gust F,START,RISE,FALL``; None: no gust."""
+    return None if text is None else tuple(_numbers(text, "--gust", (4,),
+                                                    "F,START,RISE,FALL (N, s, s, s)"))
 
 
 def _targets(text):
     """``--target``: ``X`` (the trolley alone) or ``X,Y`` (both axes), m; None: the file's."""
-    if text is None:
-        return None
-    try:
-        parts = [float(v) for v in text.split(",")]
-    except ValueError:
-        parts = []
-    if len(parts) not in (1, 2):
-        raise UsageError(f"antisway control: --target takes X or X,Y (m) (got {text!r})")
-    return parts
+    return None if text is None else _numbers(text, "--target", (1, 2), "X or X,Y (m)")
 
 
 def _finite(v):
