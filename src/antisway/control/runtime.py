@@ -324,7 +324,7 @@ class RuntimeDesign:
         if not (math.isfinite(a) and self.a_floor <= a <= self.design.drive.a_max):
             raise ValueError(f"a_max must lie in [{self.a_floor:g}, {self.design.drive.a_max:g}] "
                              f"m/s^2 (got {a_max!r})")
-        trail = v * self.design.drive.lag + v * (self.jerk_samples - 1) * dt / 2.0
+        trail = v * self.design.drive.model_lag(dt)  # the lag, and the average's trail
         shaped = (v * self.shaper_mean_delay + v * v / (2.0 * a / self.accel_factor) + v * dt
                   + trail)
         return {"quick": v * v / (2.0 * a) + v * dt + trail, "shaped": shaped,
