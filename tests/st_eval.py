@@ -6,35 +6,49 @@ The subset and its rules (each pinned by ``test_st_eval.py``, which also proves 
 broken rule is caught):
 
 * **Types.** ``LREAL`` (IEEE 754 double, Python's float), ``BOOL``, the signed integers
-  ``SINT``, ``INT``, ``DINT``, ``LINT`` (their ranges checked on every store), and
-  ``ARRAY[lo..hi, ...] OF`` those, bounds checked on every access. Arithmetic mixing an
-  integer and an ``LREAL`` is refused: the code converts explicitly.
+  ``SINT``, ``INT``, ``DINT``, ``LINT`` and the bit string ``DWORD`` (their ranges checked
+  on every store), ``ARRAY[lo..hi, ...] OF`` those, bounds checked on every access, and
+  instances of the program's function blocks. Arithmetic mixing an integer and an
+  ``LREAL`` is refused: the code converts explicitly. ``AND``/``OR`` of two integers (the
+  ``DWORD`` status words) are bitwise.
 * **Integer arithmetic.** ``/`` truncates toward zero and ``MOD`` takes the dividend's sign
   (``-7 / 2 = -3``, ``-7 MOD 3 = -1``, IEC 61131-3 Table 29); a zero divisor is an error.
 * **LREAL arithmetic.** The IEEE operations; division by zero is an error (the generated
   code must not divide by zero); comparisons with NaN are false, ``<>`` true.
 * **Conversions.** ``LINT_TO_LREAL`` (and the other ``*_TO_LREAL``) exact;
+  ``DINT_TO_LINT`` exact, ``LINT_TO_DINT`` refused outside ``DINT``'s range;
   ``TRUNC_LINT``/``TRUNC_DINT``/``TRUNC`` toward zero; ``LREAL_TO_DINT``/``LREAL_TO_LINT``
   round to nearest, ties to even (IEC 61131-3 Table 22, note b).
 * **Statements.** ``:=``, ``IF``/``ELSIF``/``ELSE``, ``FOR`` (its bounds evaluated once on
   entry, the end inclusive, ``BY`` a non-zero step), ``RETURN``; ``AND``/``OR``/``XOR``
-  evaluate both operands. Functions: ``VAR_INPUT`` by value, ``VAR_IN_OUT`` by reference,
-  locals fresh each call, the result the variable named as the function. ``EXPT``,
-  ``SQRT``, ``ABS``.
+  evaluate both operands. Functions: ``VAR_INPUT`` by value, ``VAR_IN_OUT`` by reference
+  (a scalar's value copied back on return), locals fresh each call, the result the
+  variable named as the function; a call may stand as a statement. A function block
+  instance called as a statement keeps its variables, and its outputs read as
+  ``Instance.Output``. ``EXPT``, ``SQRT``, ``ABS``.
 """
 from __future__ import annotations
 
 import dataclasses
 import functools
 import math
+import operator
 
 from blark import parse_source_code
 from blark import transform as tf
 
 INT_RANGES = {"SINT": 8, "INT": 16, "DINT": 32, "LINT": 64}
+#: The unsigned bit strings: their widths.
+BIT_RANGES = {"DWORD": 32}
 
 #: The most passes of one FOR the evaluator takes (the generated code's loops are shorter).
 MAX_PASSES = 100_000
+
+
+#: The LREAL operations that need no rule beyond IEEE 754 (``/`` checks its divisor).
+_FLOAT_OPS = {"+": operator.add, "-": operator.sub, "*": operator.mul, "<": operator.lt,
+              "<=": operator.le, ">": operator.gt, ">=": operator.ge, "=": operator.eq,
+              "<>": operator.ne}
 
 
 class StError(Exception):
@@ -101,8 +115,32 @@ class _Array:
     dims: list          # [(lo, hi), ...]
     elem: str
     data: list
+    levels: tuple = ()  # an array of arrays: the subscripts of each level, outermost first
+
+    def subscripts(self, frame, elements):
+        """The flat subscript values of ``T[i, j]`` or, for an array of arrays, ``T[i][j]``."""
+        shape = tuple(len(el.subscripts) for el in elements)
+        return self.check((shape, None), [frame.eval(x) for el in elements for x in el.subscripts])
+
+    def __post_init__(self):
+        self.key = self.levels or (len(self.dims),)
+
+    def check(self, subs, values):
+        """``values``, once the subscripts' shape ``subs[0]`` is found to fit the levels."""
+        if subs[0] != self.key:
+            raise StError(f"{self.name}: subscripts {subs[0]} for its levels "
+                          f"{self.levels or (len(self.dims),)}")
+        return values
 
     def _flat(self, idx, rules):
+        if len(idx) == 1 == len(self.dims):  # the common cases, in bounds
+            (i,), ((lo, hi),) = idx, self.dims
+            if type(i) is int and lo <= i <= hi:
+                return i - lo
+        elif len(idx) == 2 == len(self.dims):
+            (i, j), ((lo, hi), (lo2, hi2)) = idx, self.dims
+            if type(i) is int and type(j) is int and lo <= i <= hi and lo2 <= j <= hi2:
+                return (i - lo) * (hi2 - lo2 + 1) + (j - lo2)
         if len(idx) != len(self.dims):
             raise StError(f"{self.name}: {len(idx)} subscripts for {len(self.dims)} dimensions")
         flat = 0
@@ -162,20 +200,24 @@ class Frame:
     def __init__(self, program: Program, pou):
         self.p, self.rules = program, program.rules
         made = program.templates.get(id(pou))
-        if made is not None:  # the declarations, evaluated once per POU
-            types, values, self.constants = made
-            self.types = types
-            self.vars = {k: (_Array(v.name, v.dims, v.elem, list(v.data)) if isinstance(v, _Array)
-                             else v) for k, v in values.items()}
-            return
-        self._declare_all(pou)
-        program.templates[id(pou)] = (self.types, {
-            k: (_Array(v.name, v.dims, v.elem, list(v.data)) if isinstance(v, _Array) else v)
-            for k, v in self.vars.items()}, self.constants)
+        if made is None:  # the declarations, evaluated once per POU
+            self._declare_all(pou)
+            made = program.templates[id(pou)] = (self.types, dict(self.vars), self.constants,
+                                                 self.inouts)
+        self.types, values, self.constants, self.inouts = made
+        self.vars = {k: self._fresh(k, v) for k, v in values.items()}
+
+    def _fresh(self, name, v):
+        """A variable's initial value for a new activation (a constant array shared)."""
+        if isinstance(v, _Array) and name not in self.constants:
+            return _Array(v.name, v.dims, v.elem, list(v.data), v.levels)
+        if isinstance(v, _BlockType):
+            return Instance(self.p, self.p.pous[v.name])
+        return v
 
     def _declare_all(self, pou):
         self.vars, self.types = {}, {}
-        self.constants = set()
+        self.constants, self.inouts = set(), set()
         if isinstance(pou, tf.Function):
             ret = _name(pou.return_type.type_name if hasattr(pou.return_type, "type_name")
                         else pou.return_type.type)
@@ -183,32 +225,77 @@ class Frame:
             self.vars[_name(pou.name)] = _zero(ret)
         for block in pou.declarations:
             constant = block.attrs is not None and "CONSTANT" in str(block.attrs).upper()
+            inout = isinstance(block, tf.InputOutputDeclarations)
             for item in block.items:
                 for dv in item.variables:
                     name = _name(dv.variable.name)
                     self._declare(name, item.init)
                     if constant:
                         self.constants.add(name)
+                    if inout:
+                        self.inouts.add(name)
 
     def _declare(self, name, init):
         if isinstance(init, tf.ArrayTypeInitialization):
-            spec = init.spec
-            dims = [(self.eval(r.start), self.eval(r.stop)) for r in spec.subranges]
-            elem = _name(spec.type.type_name)
+            spec, dims, levels = init.spec, [], []
+            while isinstance(spec, tf.ArraySpecification):  # ARRAY[..] OF ARRAY[..] OF ..
+                dims += [(self.eval(r.start), self.eval(r.stop)) for r in spec.subranges]
+                levels.append(len(spec.subranges))
+                spec = spec.type
+            elem = _name(spec.type_name)
             size = math.prod(hi - lo + 1 for lo, hi in dims)
             data = [_zero(elem)] * size
-            if init.value is not None:
+            if init.value is not None and len(levels) > 1:  # each level's brackets, complete
+                sizes, at = [], 0
+                for n in levels:
+                    sizes.append(math.prod(hi - lo + 1 for lo, hi in dims[at:at + n]))
+                    at += n
+                data = [self._coerce(elem, v, name) for v in self._nested(init.value, sizes, name)]
+            elif init.value is not None:
                 values = list(self._flatten(init.value))
                 if len(values) > size:
                     raise StError(f"{name}: {len(values)} initial values for {size} elements")
                 data[:len(values)] = [self._coerce(elem, v, name) for v in values]
-            self.vars[name] = _Array(name, dims, elem, data)
+            self.vars[name] = _Array(name, dims, elem, data, tuple(levels) if len(levels) > 1 else ())
             self.types[name] = "ARRAY"
+        elif _name(init.spec.type) in self.p.pous:  # a function block instance
+            fb = _name(init.spec.type)
+            if not isinstance(self.p.pous[fb], tf.FunctionBlock) or init.value is not None:
+                raise StError(f"{name}: {fb} is not a function block to instantiate")
+            self.types[name] = fb
+            self.vars[name] = _BlockType(fb)
         else:
             elem = _name(init.spec.type)
             self.types[name] = elem
             self.vars[name] = _zero(elem) if init.value is None else self._coerce(
                 elem, self.eval(init.value), name)
+
+    @staticmethod
+    def _items(node):
+        """One bracket's elements (blark's tree holds a list's tail as an unbracketed
+        initialisation inside it)."""
+        for el in node.elements:
+            if (isinstance(el.element, tf.ArrayInitialization) and not el.element.brackets
+                    and el.count is None):
+                yield from Frame._items(el.element)
+            else:
+                yield el
+
+    def _nested(self, node, sizes, name):
+        items = list(self._items(node))
+        if len(items) != sizes[0]:
+            raise StError(f"{name}: {len(items)} initial values where its level has {sizes[0]}")
+        for el in items:
+            if el.count is not None:
+                raise StError(f"{name}: a repeat count inside an array of arrays")
+            if len(sizes) > 1:
+                if not isinstance(el.element, tf.ArrayInitialization):
+                    raise StError(f"{name}: a value where an inner array's brackets belong")
+                yield from self._nested(el.element, sizes[1:], name)
+            elif isinstance(el.element, tf.ArrayInitialization):
+                raise StError(f"{name}: brackets where a value belongs")
+            else:
+                yield self.eval(el.element)
 
     def _flatten(self, node):
         for el in node.elements:
@@ -228,14 +315,23 @@ class Frame:
             if not isinstance(v, bool):
                 raise StError(f"{name}: a BOOL takes a BOOL (got {v!r})")
             return v
-        bits = INT_RANGES[elem]
         if isinstance(v, bool) or not isinstance(v, int):
             raise StError(f"{name}: an {elem} takes an integer (got {v!r})")
-        if not -2 ** (bits - 1) <= v < 2 ** (bits - 1):
+        if elem in BIT_RANGES:
+            lo, hi = 0, 2 ** BIT_RANGES[elem]
+        elif elem in INT_RANGES:
+            lo, hi = -2 ** (INT_RANGES[elem] - 1), 2 ** (INT_RANGES[elem] - 1)
+        else:
+            raise StError(f"{name}: a {elem} takes no value")
+        if not lo <= v < hi:
             raise StError(f"{name}: {v} outside {elem}'s range")
         return v
 
     def store(self, name, value, subscripts=None):
+        if (subscripts is None and type(value) is float and self.types.get(name) == "LREAL"
+                and name not in self.constants):  # the common case, checked in full below
+            self.vars[name] = value
+            return
         if name in self.constants:
             raise StError(f"{name} is a constant")
         if subscripts is None:
@@ -252,55 +348,122 @@ class Frame:
             return  # RETURN ends the activation early; the result is already stored
 
     def exec_list(self, statements):
-        for s in statements:
-            self.exec(s)
+        for fn in self._block(statements):
+            fn(self)
 
     def exec(self, s):
+        self._stmt(s)(self)
+
+    def _block(self, statements):
+        """The closures of a statement list (compiled once)."""
+        key = ("block", id(statements))
+        fns = self.p.compiled.get(key)
+        if fns is None:
+            fns = self.p.compiled[key] = (statements, tuple(self._stmt(s) for s in statements))
+        return fns[1]
+
+    def _stmt(self, s):
+        fn = self.p.compiled.get(id(s))
+        if fn is None:
+            fn = self.p.compiled[id(s)] = self._compile_stmt(s)
+        return fn
+
+    def _compile_stmt(self, s):
+        """A closure ``f(frame)`` running statement ``s``: its expressions compiled, its
+        branches and loop bodies compiled once."""
         if isinstance(s, tf.AssignmentStatement):
-            value = self.eval(s.expression)
+            value = self._ex(s.expression)
+            stores = []
             for target in s.variables:
-                self._assign(target, value)
-        elif isinstance(s, tf.IfStatement):
-            if self._bool(self.eval(s.if_expression)):
-                self.exec_list(s.statements.statements if s.statements else [])
-                return
-            for clause in s.else_ifs:
-                if self._bool(self.eval(clause.if_expression)):
-                    self.exec_list(clause.statements.statements if clause.statements else [])
-                    return
-            if s.else_clause is not None and s.else_clause.statements is not None:
-                self.exec_list(s.else_clause.statements.statements)
-        elif isinstance(s, tf.ForStatement):
+                if isinstance(target, tf.SimpleVariable):
+                    name = _name(target.name)
+                    stores.append(lambda f, v, name=name: f.store(name, v))
+                elif isinstance(target, tf.MultiElementVariable):
+                    name, elements = _name(target.name.name), list(target.elements)
+                    subs = self._subscripts(elements)
+                    stores.append(lambda f, v, name=name, subs=subs:
+                                  f.store(name, v, f.vars[name].check(subs, [x(f) for x in subs[1]])))
+                else:
+                    raise StError(f"assignment target outside the subset: {type(target).__name__}")
+            if len(stores) == 1:
+                (one,) = stores
+                return lambda f: one(f, value(f))
+
+            def assign(f):
+                v = value(f)
+                for st in stores:
+                    st(f, v)
+            return assign
+        if isinstance(s, tf.IfStatement):
+            def body(sl):
+                return self._block(sl.statements) if sl is not None else ()
+            clauses = [(self._ex(s.if_expression), body(s.statements))]
+            clauses += [(self._ex(c.if_expression), body(c.statements)) for c in s.else_ifs]
+            other = body(s.else_clause.statements) if s.else_clause is not None else ()
+
+            def branch(f):
+                for cond, fns in clauses:
+                    if f._bool(cond(f)):
+                        for fn in fns:
+                            fn(f)
+                        return
+                for fn in other:
+                    fn(f)
+            return branch
+        if isinstance(s, tf.ForStatement):
             name = _name(s.control.name)
-            start = self.eval(s.from_)
-            step = 1 if s.step is None else self.eval(s.step)
-            if not all(isinstance(v, int) and not isinstance(v, bool) for v in (start, step)):
-                raise StError("FOR bounds must be integers")
-            if step == 0:
-                raise StError("FOR with a zero step")
-            end = self.eval(s.to)
-            i = start
-            for _ in range(MAX_PASSES + 1):
-                if _ == MAX_PASSES:
-                    raise StError(f"FOR {name} ran past {MAX_PASSES} passes")
-                if not self.rules.for_bound_once:
-                    end = self.eval(s.to)
-                if (step > 0 and i > end) or (step < 0 and i < end):
-                    break
-                self.store(name, i)
-                self.exec_list(s.statements.statements if s.statements else [])
-                i += step
-        elif isinstance(s, tf.ReturnStatement):
-            raise _Return()
+            start_of, end_of = self._ex(s.from_), self._ex(s.to)
+            step_of = (lambda f: 1) if s.step is None else self._ex(s.step)
+            fns = self._block(s.statements.statements) if s.statements else ()
+
+            def loop(f):
+                start, step = start_of(f), step_of(f)
+                if not all(isinstance(v, int) and not isinstance(v, bool) for v in (start, step)):
+                    raise StError("FOR bounds must be integers")
+                if step == 0:
+                    raise StError("FOR with a zero step")
+                end = end_of(f)
+                i = start
+                for n in range(MAX_PASSES + 1):
+                    if n == MAX_PASSES:
+                        raise StError(f"FOR {name} ran past {MAX_PASSES} passes")
+                    if not f.rules.for_bound_once:
+                        end = end_of(f)
+                    if (step > 0 and i > end) or (step < 0 and i < end):
+                        break
+                    f.store(name, i)
+                    for fn in fns:
+                        fn(f)
+                    i += step
+            return loop
+        if isinstance(s, tf.ReturnStatement):
+            def ret(f):
+                raise _Return()
+            return ret
+        if isinstance(s, tf.FunctionCallStatement):
+            return lambda f: f._call_statement(s)
+        raise StError(f"statement outside the subset: {type(s).__name__}")
+
+    def _call_statement(self, s):
+        target = self.vars.get(_name(s.name.name))
+        if isinstance(target, Instance):  # a function block's call: its inputs, one run
+            for prm in s.parameters:
+                if not isinstance(prm, tf.InputParameterAssignment) or prm.name is None:
+                    raise StError(f"{_name(s.name.name)}: call its inputs by name")
+                pname = _name(prm.name.name)
+                if pname not in target.inputs:
+                    raise StError(f"{_name(s.name.name)}: {pname} is not an input")
+                target.frame.store(pname, self.eval(prm.value))
+            target.frame.run(target.fb.body)
         else:
-            raise StError(f"statement outside the subset: {type(s).__name__}")
+            self._call(s)  # a function's call, its result dropped
 
     def _assign(self, target, value):
         if isinstance(target, tf.SimpleVariable):
             self.store(_name(target.name), value)
         elif isinstance(target, tf.MultiElementVariable):
-            (sub,) = target.elements
-            self.store(_name(target.name.name), value, [self.eval(x) for x in sub.subscripts])
+            name = _name(target.name.name)
+            self.store(name, value, self.vars[name].subscripts(self, target.elements))
         else:
             raise StError(f"assignment target outside the subset: {type(target).__name__}")
 
@@ -313,38 +476,75 @@ class Frame:
     # --- expressions --------------------------------------------------------------
     def eval(self, e):
         """The value of expression ``e`` (compiled once into a closure, then called)."""
+        return self._ex(e)(self)
+
+    def _ex(self, e):
         fn = self.p.compiled.get(id(e))
         if fn is None:
-            fn = self.p.compiled[id(e)] = self._compile(e)
-        return fn(self)
+            fn = self.p.compiled[id(e)] = (e, self._compile(e))
+        return fn[1]
+
+    def _subscripts(self, elements):
+        """The shape of ``T[i, j]`` / ``T[i][j]`` and its subscripts' closures."""
+        return (tuple(len(el.subscripts) for el in elements),
+                [self._ex(x) for el in elements for x in el.subscripts])
 
     def _compile(self, e):
         """A closure ``f(frame) -> value`` for ``e``: literals parsed, names and operators
         resolved once; the same rules as :meth:`_eval_node`."""
-        if isinstance(e, (tf.Integer, tf.Real, tf.Boolean)):
+        if isinstance(e, (tf.Integer, tf.HexInteger, tf.Real, tf.Boolean)):
             v = self._eval_node(e)
             return lambda f: v
         if isinstance(e, tf.SimpleVariable):
             name = _name(e.name)
             return lambda f: f.vars[name]
+        if isinstance(e, tf.MultiElementVariable) and isinstance(e.elements[0], tf.FieldSelector):
+            (field,) = e.elements
+            name, member = _name(e.name.name), _name(field.field.name)
+
+            def output(f):
+                inst = f.vars[name]
+                if not isinstance(inst, Instance) or member not in inst.outputs:
+                    raise StError(f"{name}.{member} is not a function block's output")
+                return inst.frame.vars[member]
+            return output
         if isinstance(e, tf.MultiElementVariable):
-            (sub,) = e.elements
-            name = _name(e.name.name)
-            subs = list(sub.subscripts)
+            name, subs = _name(e.name.name), self._subscripts(list(e.elements))
 
             def element(f):
                 arr = f.vars[name]
-                return arr.data[arr._flat([f.eval(x) for x in subs], f.rules)]
+                return arr.data[arr._flat(arr.check(subs, [x(f) for x in subs[1]]), f.rules)]
             return element
         if isinstance(e, tf.ParenthesizedExpression):
-            inner = e.expr
-            return lambda f: f.eval(inner)
+            return self._ex(e.expr)
         if isinstance(e, tf.BinaryOperation):
-            op, left, right = str(e.op).upper(), e.left, e.right
-            return lambda f: f._binary(op, f.eval(left), f.eval(right))
+            op, left, right = str(e.op).upper(), self._ex(e.left), self._ex(e.right)
+            fast = _FLOAT_OPS.get(op)
+            if fast is None:
+                return lambda f: f._binary(op, left(f), right(f))
+
+            def binary(f):  # two LREALs: the IEEE operation; anything else by the rules
+                a, b = left(f), right(f)
+                if type(a) is float and type(b) is float:
+                    return fast(a, b)
+                return f._binary(op, a, b)
+            return binary
+        if isinstance(e, tf.UnaryOperation) and str(e.op).upper() in ("NOT", "-"):
+            inner, op = self._ex(e.expr), str(e.op).upper()
+            if op == "NOT":
+                return lambda f: not f._bool(inner(f))
+
+            def negate(f):
+                v = inner(f)
+                if isinstance(v, bool):
+                    raise StError("negation of a BOOL")
+                return -v
+            return negate
         return lambda f: f._eval_node(e)
 
     def _eval_node(self, e):
+        if isinstance(e, tf.HexInteger):
+            return int(str(e.value).replace("_", ""), 16)
         if isinstance(e, tf.Integer):
             return int(str(e.value).replace("_", ""))
         if isinstance(e, tf.Real):
@@ -354,9 +554,8 @@ class Frame:
         if isinstance(e, tf.SimpleVariable):
             return self.vars[_name(e.name)]
         if isinstance(e, tf.MultiElementVariable):
-            (sub,) = e.elements
             arr = self.vars[_name(e.name.name)]
-            return arr.data[arr._flat([self.eval(x) for x in sub.subscripts], self.rules)]
+            return arr.data[arr._flat(arr.subscripts(self, e.elements), self.rules)]
         if isinstance(e, tf.ParenthesizedExpression):
             return self.eval(e.expr)
         if isinstance(e, tf.UnaryOperation):
@@ -376,6 +575,10 @@ class Frame:
         raise StError(f"expression outside the subset: {type(e).__name__}")
 
     def _binary(self, op, a, b):
+        if op in ("AND", "OR", "XOR") and not isinstance(a, bool) and isinstance(a, int):
+            if isinstance(b, bool) or not isinstance(b, int) or a < 0 or b < 0:
+                raise StError(f"bitwise {op} takes two bit strings ({a!r}, {b!r})")
+            return {"AND": a & b, "OR": a | b, "XOR": a ^ b}[op]
         if op in ("AND", "OR", "XOR"):
             a, b = self._bool(a), self._bool(b)
             return {"AND": a and b, "OR": a or b, "XOR": a != b}[op]
@@ -418,20 +621,34 @@ class Frame:
         params = e.parameters
         if name in self.p.pous:
             fn = self.p.pous[name]
+            if not isinstance(fn, tf.Function):
+                raise StError(f"{name} is not a function")
             frame = Frame(self.p, fn)
+            back = []
             for prm in params:
                 if not isinstance(prm, tf.InputParameterAssignment) or prm.name is None:
                     raise StError(f"{name}: call its inputs by name")
                 pname = _name(prm.name.name)
-                if isinstance(frame.vars.get(pname), _Array):  # VAR_IN_OUT: by reference
-                    arr = self.vars[_name(prm.value.name)]
-                    mine = frame.vars[pname]
-                    if arr.dims != mine.dims or arr.elem != mine.elem:
-                        raise StError(f"{name}: {pname} is not an array of the declared shape")
-                    frame.vars[pname] = arr
+                if pname in frame.inouts:  # VAR_IN_OUT: by reference, to a variable
+                    if not isinstance(prm.value, tf.SimpleVariable):
+                        raise StError(f"{name}: {pname} takes a variable")
+                    mine, theirs = frame.vars[pname], _name(prm.value.name)
+                    if isinstance(mine, _Array):
+                        arr = self.vars[theirs]
+                        if (not isinstance(arr, _Array) or arr.dims != mine.dims or arr.elem != mine.elem
+                                or arr.levels != mine.levels):
+                            raise StError(f"{name}: {pname} is not an array of the declared shape")
+                        frame.vars[pname] = arr
+                    else:
+                        if self.types.get(theirs) != frame.types[pname]:
+                            raise StError(f"{name}: {pname} takes a {frame.types[pname]}")
+                        frame.store(pname, self.vars[theirs])
+                        back.append((theirs, pname))
                 else:
                     frame.store(pname, self.eval(prm.value))
             frame.run(fn.body)
+            for theirs, pname in back:
+                self.store(theirs, frame.vars[pname])
             return frame.vars[name]
         args = [self.eval(prm.value) for prm in params]
         if name in ("TRUNC", "TRUNC_LINT", "TRUNC_DINT", "LREAL_TRUNC_LINT"):
@@ -442,6 +659,11 @@ class Frame:
             (x,) = args
             self._real(x, name)
             return self.rules.to_int(x)
+        if name in ("DINT_TO_LINT", "LINT_TO_DINT"):
+            (x,) = args
+            if isinstance(x, bool) or not isinstance(x, int):
+                raise StError(f"{name} takes an integer (got {x!r})")
+            return self._coerce(name[-4:], x, name)
         if name in ("LINT_TO_LREAL", "DINT_TO_LREAL", "INT_TO_LREAL"):
             (x,) = args
             if isinstance(x, bool) or not isinstance(x, int):
@@ -469,12 +691,22 @@ class Frame:
             raise StError(f"{name} takes an LREAL (got {x!r})")
 
 
+@dataclasses.dataclass(frozen=True)
+class _BlockType:
+    """A declared function block instance, made anew for each instance holding it."""
+    name: str
+
+
 class Instance:
     """One function block instance: its variables persist between calls."""
 
     def __init__(self, program: Program, fb):
         self.fb = fb
         self.frame = Frame(program, fb)
+        sections = lambda kind: {_name(dv.variable.name) for b in fb.declarations  # noqa: E731
+                                 if isinstance(b, kind) for it in b.items for dv in it.variables}
+        self.inputs = sections(tf.InputDeclarations)
+        self.outputs = sections(tf.OutputDeclarations)
 
     def __call__(self, **inputs):
         """Set the inputs by name and run the block once."""

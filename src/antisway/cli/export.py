@@ -13,7 +13,9 @@ from ..export.c_runtime import export_control
 from ..export.c_shaper import export_c
 from ..export.c_two_axes import export_two_axes
 from ..export.st_model import plcopen_xml, st_text
+from ..export.st_controller import CONTROLLER_BLOCK, controller_pous, st_refusal
 from ..export.st_shaper import SHAPER_BLOCK, shaper_pous
+from ..constants import FEEDBACK_LAWS
 from ..files import transactional_dir
 from ..progress import progress_bar
 
@@ -21,9 +23,17 @@ __all__ = ["cmd_export", "cmd_export_st", "register"]
 
 
 def cmd_export_st(args, cf) -> int:
-    """``antisway export st``: the rope-following shaper's POUs as Structured Text files and
-    one PLCopen XML project."""
+    """``antisway export st``: the rope-following shaper's POUs, and with ``[control]`` the
+    runtime controller's, as Structured Text files and one PLCopen XML project."""
     pous = shaper_pous(cf)
+    rd = None
+    if cf.control is not None:  # refused before the tables are made
+        why = st_refusal(args.controller or cf.control.controller, plans_on_the_drive(cf),
+                         cf.travel_y is not None)
+        if why is not None:
+            raise ValueError(why)
+        rd = runtime_design_of(cf, law=args.controller)
+        pous += controller_pous(rd, cf.name or "a crane")
     xml = plcopen_xml(pous, cf.name or "antisway", __version__)  # before anything is written
     with transactional_dir(args.out, args.force) as tmp:
         names = []
@@ -36,9 +46,13 @@ def cmd_export_st(args, cf) -> int:
           f"Structured Text ({SHAPER_BLOCK}, called every {cf.sample_time:g} s; LREAL, fixed "
           "memory, bounded loops) and as a PLCopen XML (TC6 v2.01) project for CODESYS or "
           "TwinCAT")
-    if cf.control is not None:
-        print("the runtime controller of [control] is not generated as Structured Text: "
-              "antisway export c writes it (C99)")
+    if rd is not None:
+        print(f"runtime controller: {CONTROLLER_BLOCK} (the shaper's feedforward, the scheduled "
+              f"LQR on the delayed-frame observer, {rd.design.ropes.size}-point tables over "
+              f"{rd.rope_range[0]:g}-{rd.rope_range[1]:g} m, runway {rd.runway[0]:g}-"
+              f"{rd.runway[1]:g} m), the same arithmetic as antisway export c --controller "
+              f"{rd.law}; call it every {rd.dt:g} s and send TrolleySetpoint and HoistSetpoint "
+              "to the drives; Status holds the ST_ bits")
     return 0
 
 
@@ -64,10 +78,10 @@ def cmd_export(args) -> int:
             plan = plan_tables_of(cf, progress=bar)
     axes = None
     if cf.control is not None and cf.travel_y is not None:  # a bridge too: both axes
-        axes = two_axis_design_of(cf, plan=plan)
+        axes = two_axis_design_of(cf, law=args.controller, plan=plan)
         rd = axes.trolley
     else:
-        rd = runtime_design_of(cf, plan=plan) if cf.control is not None else None
+        rd = runtime_design_of(cf, plan=plan, law=args.controller) if cf.control is not None else None
     with transactional_dir(args.out, args.force) as tmp:
         facts = export_c(cf, tmp)
         if axes is not None:
@@ -131,8 +145,11 @@ def register(sub):
     p.add_argument("language", choices=["c", "st"],
                    help="target language (c: C99 with no dependency, the MPC bringing OSQP's "
                    "generated solver along; st: IEC 61131-3 Structured Text and PLCopen XML of "
-                   "the rope-following shaper)")
+                   "the rope-following shaper and the runtime controller)")
     p.add_argument("config", metavar="CONFIG.toml")
     p.add_argument("--out", metavar="DIR", required=True, help="output directory")
     p.add_argument("--force", action="store_true", help="replace a non-empty output directory")
+    p.add_argument("--controller", choices=FEEDBACK_LAWS, default=None,
+                   help="the runtime controller's feedback law, over [control] controller (as "
+                   "antisway control --controller; st: lqr only)")
     p.set_defaults(func=cmd_export)

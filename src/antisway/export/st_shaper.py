@@ -68,7 +68,10 @@ ELSE
 END_IF;
 """
 
-BLOCK_BODY = """N := Count;
+BLOCK_BODY = """IF Restart THEN  (* the history dropped: the stream starts anew with this sample *)
+    Count := 0;
+END_IF;
+N := Count;
 IF Rope >= -MAX_LREAL AND Rope <= MAX_LREAL THEN  (* finite *)
     R := Rope;
 ELSIF N > 0 THEN
@@ -91,7 +94,7 @@ FOR J := 0 TO {fp_hi} - 2 DO
 END_FOR;
 W := (R - FOLLOW_ROPES[K]) / (FOLLOW_ROPES[K + 1] - FOLLOW_ROPES[K]);
 FOR M := 0 TO {nm_hi} DO
-    Om[M] := (1.0 - W) * FOLLOW_OMEGA[K, M] + W * FOLLOW_OMEGA[K + 1, M];
+    Om[M] := (1.0 - W) * FOLLOW_OMEGA[K][M] + W * FOLLOW_OMEGA[K + 1][M];
 END_FOR;
 FOR M := 0 TO {nm_hi} DO
     IF N > 0 THEN
@@ -236,7 +239,9 @@ def shaper_pous(cf) -> list:
         "VAR_INPUT": (StVar("Setpoint", "LREAL", comment="m/s or m: the stream to shape"),
                       StVar("Rope", "LREAL", comment="m, measured this cycle"),
                       StVar("ConstantAmplitudes", "BOOL",
-                            comment="TRUE: no weighting for the rope's change (a position stream)")),
+                            comment="TRUE: no weighting for the rope's change (a position stream)"),
+                      StVar("Restart", "BOOL",
+                            comment="TRUE: the history is dropped first (the stream starts anew)")),
         "VAR_OUTPUT": (StVar("Shaped", "LREAL"),),
         "VAR CONSTANT": (
             StVar("SAMPLE_TIME", "LREAL", init=dt, comment="s"),
@@ -245,7 +250,8 @@ def shaper_pous(cf) -> list:
             StVar("EXPONENT", "LREAL", init=ADIABATIC_EXPONENT),
             StVar("MAX_LREAL", "LREAL", init=sys.float_info.max, comment="the largest finite LREAL"),
             StVar("FOLLOW_ROPES", "LREAL", ((0, fp - 1),), follow.ropes, "m"),
-            StVar("FOLLOW_OMEGA", "LREAL", ((0, fp - 1), (0, nm - 1)), follow.omegas, "rad/s"),
+            StVar("FOLLOW_OMEGA", "LREAL", ((0, fp - 1), (0, nm - 1)), follow.omegas, "rad/s",
+                  nested=True),
             StVar("FOLLOW_PHASE", "LREAL", ((0, nm - 1), (0, mi - 1)), follow.phases, "rad"),
             StVar("FOLLOW_AMP", "LREAL", ((0, nm - 1), (0, mi - 1)), follow.amplitudes)),
         "VAR": (
