@@ -103,6 +103,10 @@ class Rules:
     for_bound_once = True
     #: Whether array indices are checked against the declared bounds.
     check_bounds = True
+    #: Whether a scalar VAR_IN_OUT's value goes back to the caller's variable.
+    copy_back_inouts = True
+    #: Whether an array of arrays is indexed one bracket per level (``T[i][j]``).
+    check_levels = True
 
 
 class _Return(Exception):
@@ -120,14 +124,15 @@ class _Array:
     def subscripts(self, frame, elements):
         """The flat subscript values of ``T[i, j]`` or, for an array of arrays, ``T[i][j]``."""
         shape = tuple(len(el.subscripts) for el in elements)
-        return self.check((shape, None), [frame.eval(x) for el in elements for x in el.subscripts])
+        return self.check((shape, None), [frame.eval(x) for el in elements for x in el.subscripts],
+                          frame.rules)
 
     def __post_init__(self):
         self.key = self.levels or (len(self.dims),)
 
-    def check(self, subs, values):
+    def check(self, subs, values, rules):
         """``values``, once the subscripts' shape ``subs[0]`` is found to fit the levels."""
-        if subs[0] != self.key:
+        if subs[0] != self.key and (rules.check_levels or len(values) != len(self.dims)):
             raise StError(f"{self.name}: subscripts {subs[0]} for its levels "
                           f"{self.levels or (len(self.dims),)}")
         return values
@@ -382,7 +387,7 @@ class Frame:
                     name, elements = _name(target.name.name), list(target.elements)
                     subs = self._subscripts(elements)
                     stores.append(lambda f, v, name=name, subs=subs:
-                                  f.store(name, v, f.vars[name].check(subs, [x(f) for x in subs[1]])))
+                                  f.store(name, v, f.vars[name].check(subs, [x(f) for x in subs[1]], f.rules)))
                 else:
                     raise StError(f"assignment target outside the subset: {type(target).__name__}")
             if len(stores) == 1:
@@ -513,7 +518,7 @@ class Frame:
 
             def element(f):
                 arr = f.vars[name]
-                return arr.data[arr._flat(arr.check(subs, [x(f) for x in subs[1]]), f.rules)]
+                return arr.data[arr._flat(arr.check(subs, [x(f) for x in subs[1]], f.rules), f.rules)]
             return element
         if isinstance(e, tf.ParenthesizedExpression):
             return self._ex(e.expr)
@@ -647,7 +652,7 @@ class Frame:
                 else:
                     frame.store(pname, self.eval(prm.value))
             frame.run(fn.body)
-            for theirs, pname in back:
+            for theirs, pname in back if self.rules.copy_back_inouts else ():
                 self.store(theirs, frame.vars[pname])
             return frame.vars[name]
         args = [self.eval(prm.value) for prm in params]

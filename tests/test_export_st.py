@@ -15,6 +15,7 @@ from antisway.cli import main
 from antisway.cranefile.design import following_modes, rope_filter
 from antisway.cranefile.reader import load
 from antisway.export.st_model import plcopen_xml, st_real, st_text
+from antisway.export.st_controller import CONTROLLER_BLOCK
 from antisway.export.st_shaper import SHAPER_BLOCK, shaper_pous
 from antisway.shapers import StreamingShaper
 from gantry import needs_cc
@@ -61,17 +62,28 @@ def test_lreal_literals_read_back_exactly():
         st_real(float("nan"))
 
 
+#: The shaper's files, and with [control] the runtime controller's too.
+SHAPER_FILES = ["AntiswayFollowIndex.st", "AntiswayFollowValue.st", f"{SHAPER_BLOCK}.st"]
+CONTROLLER_FILES = [f"{p}.st" for p in (
+    "AntiswayFollowSpeed", "AntiswayKfPredict", "AntiswayKfUpdate", "AntiswayOmega0",
+    "AntiswayProfileAt", "AntiswayProfilePlan", "AntiswayTablesAt", "AntiswayTrolleyUpdate",
+    CONTROLLER_BLOCK)]
+
+
+@pytest.mark.xdist_group("st_controller")  # the controller's parse is shared with its tests
 @pytest.mark.parametrize("name", FILES)
 def test_every_file_parses_and_the_xml_validates(tmp_path, capsys, schema, name):
     from lxml import etree
 
     out = tmp_path / "st"
-    assert main(["export", "st", str(EXAMPLES / name), "--out", str(out)]) == 0
+    has_control = "[control]" in (EXAMPLES / name).read_text()
+    # the example's MPC has no ST form (test_export_st_controller): its LQR is exported
+    extra = ["--controller", "lqr"] if has_control else []
+    assert main(["export", "st", str(EXAMPLES / name), "--out", str(out), *extra]) == 0
     said = capsys.readouterr().out
-    assert SHAPER_BLOCK in said
+    assert SHAPER_BLOCK in said and (CONTROLLER_BLOCK in said) == has_control
     st_files = sorted(out.glob("*.st"))
-    assert [p.name for p in st_files] == ["AntiswayFollowIndex.st", "AntiswayFollowValue.st",
-                                          f"{SHAPER_BLOCK}.st"]
+    assert [p.name for p in st_files] == sorted(SHAPER_FILES + (CONTROLLER_FILES if has_control else []))
     for f in st_files:  # blark parses each (raising on a parse error)
         parsed(f.read_text())
     doc = etree.parse(str(out / "antisway.xml"))
@@ -82,8 +94,6 @@ def test_every_file_parses_and_the_xml_validates(tmp_path, capsys, schema, name)
     for pou in pous:  # each body in the XML is the .st file's
         body = pou.find("p:body/p:ST/x:xhtml", ns).text
         assert body.strip() in (out / f"{pou.get('name')}.st").read_text()
-    if "[control]" in (EXAMPLES / name).read_text():
-        assert "not generated as Structured Text" in said
 
 
 def test_the_schema_check_catches_a_broken_project(gantry, schema):
@@ -152,7 +162,7 @@ def test_export_st_refuses_bad_input_in_one_line(tmp_path, capsys):
     for argv, words in ((["export", "st", str(bad), "--out", str(tmp_path / "o")], "sample_time"),
                         (["export", "st", str(tmp_path / "missing.toml"), "--out", str(tmp_path / "o")],
                          "missing.toml"),
-                        (["export", "st", str(EXAMPLES / "gantry-hoisting.toml"), "--out", str(keep)],
+                        (["export", "st", str(EXAMPLES / "overhead-point-mass.toml"), "--out", str(keep)],
                          "not empty")):
         assert main(argv) == 2
         err = capsys.readouterr().err.strip().splitlines()

@@ -70,8 +70,63 @@ def check_real_to_int(rules):
         assert (fb["R"], fb["T"]) == (rounded, truncated), x
 
 
+def check_calls(rules):
+    # a function: VAR_INPUT by value, a scalar VAR_IN_OUT's new value back in the caller's
+    # variable; a function block instance keeps its variables between calls
+    text = """FUNCTION Bump : LREAL
+VAR_IN_OUT
+    S : LREAL;
+END_VAR
+VAR_INPUT
+    Add : LREAL;
+END_VAR
+S := S + Add;
+Add := 0.0;
+Bump := S * 2.0;
+END_FUNCTION
+FUNCTION_BLOCK FB_Count
+VAR_INPUT
+    Step : LREAL;
+END_VAR
+VAR_OUTPUT
+    Total : LREAL;
+END_VAR
+Total := Total + Step;
+END_FUNCTION_BLOCK
+FUNCTION_BLOCK FB_T
+VAR
+    C : FB_Count;
+    X : LREAL := 1.0;
+    D : LREAL := 5.0;
+    Y : LREAL;
+    Z : LREAL;
+END_VAR
+Y := Bump(S := X, Add := D);
+C(Step := D);
+C(Step := 2.0);
+Z := C.Total;
+END_FUNCTION_BLOCK
+"""
+    fb = Program(text, rules=rules).instance("FB_T")()
+    assert (fb["X"], fb["D"], fb["Y"], fb["Z"]) == (6.0, 5.0, 12.0, 7.0)
+    assert fb()["Z"] == 14.0  # the instance kept its total
+
+
+def check_bits_and_nesting(rules):
+    fb = _run("St := St OR 16#20; A := (St AND 16#8000) <> 0; B := (St AND 16#20) <> 0;",
+              "St : DWORD := 16#8001; A : BOOL; B : BOOL;", rules)
+    assert (fb["St"], fb["A"], fb["B"]) == (0x8021, True, True)
+    nested = ("T : ARRAY[0..1] OF ARRAY[0..2] OF LREAL := [[1.0, 2.0, 3.0], [4.0, 5.0, 6.0]]; "
+              "X : LREAL; I : DINT; J : DINT;")
+    got = [_run("X := T[I][J];", nested, rules, I=i, J=j)["X"] for i in range(2) for j in range(3)]
+    assert got == [1.0, 2.0, 3.0, 4.0, 5.0, 6.0]  # the outer index first
+    with pytest.raises(StError, match="levels"):  # one bracket per level
+        _run("X := T[1, 2];", nested, rules)
+
+
 CHECKS = {"lreal": check_lreal_arithmetic, "division": check_integer_division,
-          "bounds": check_array_bounds, "for": check_for_bounds, "conversion": check_real_to_int}
+          "bounds": check_array_bounds, "for": check_for_bounds, "conversion": check_real_to_int,
+          "calls": check_calls, "bits": check_bits_and_nesting}
 
 
 @pytest.mark.parametrize("name", sorted(CHECKS))
@@ -104,9 +159,18 @@ class _TruncDown(Rules):
     trunc = staticmethod(lambda x: math.floor(x))
 
 
+class _NoCopyBack(Rules):
+    copy_back_inouts = False
+
+
+class _FlatNesting(Rules):
+    check_levels = False
+
+
 
 BROKEN = [("division", _FloorMod), ("division", _FloorDiv), ("bounds", _UncheckedBounds),
-          ("for", _BoundEachPass), ("conversion", _RoundHalfUp), ("conversion", _TruncDown)]
+          ("for", _BoundEachPass), ("conversion", _RoundHalfUp), ("conversion", _TruncDown),
+          ("calls", _NoCopyBack), ("bits", _FlatNesting)]
 
 
 @pytest.mark.parametrize("name, broken", BROKEN, ids=[b.__name__ for _, b in BROKEN])
