@@ -42,3 +42,38 @@ for section in ("VAR_INPUT", "VAR_OUTPUT"):
 # The status bits, each a ``DWORD`` constant of the block (the C header's values).
 for name, bit in sorted(STATUS_CONSTANTS.items(), key=lambda kv: kv[1]):
     print(f"{name:22s} 16#{bit:08X}")
+
+# %%
+# What the units take on the PLC: each one's constants (the tables) and its variables, in
+# kilobytes (``LREAL``/``LINT`` 8 bytes, ``DINT``/``DWORD`` 4, ``BOOL`` 1; the controller's
+# shaper instance counted in the shaper's bar, a ``VAR_IN_OUT`` in its owner's). A
+# function's variables live only while it runs; a block's persist between cycles.
+import math  # noqa: E402
+
+from antisway.plotting import pyplot  # noqa: E402
+
+BYTES = {"LREAL": 8, "LINT": 8, "DINT": 4, "DWORD": 4, "BOOL": 1}
+
+
+def kilobytes(variables):
+    return sum(BYTES.get(v.kind, 0) * math.prod(hi - lo + 1 for lo, hi in v.dims)
+               for v in variables) / 1024
+
+
+names = [p.name for p in pous]
+constant = [kilobytes(p.sections.get("VAR CONSTANT", ())) for p in pous]
+state = [kilobytes(v for section in ("VAR_INPUT", "VAR_OUTPUT", "VAR") for v in p.sections.get(section, ()))
+         for p in pous]  # a VAR_IN_OUT is a reference to the caller's
+plt = pyplot()
+fig, ax = plt.subplots(figsize=(9, 4.5))
+y = range(len(names))
+ax.barh([i + 0.2 for i in y], constant, height=0.4, label="constants (tables)")
+ax.barh([i - 0.2 for i in y], state, height=0.4, label="variables")
+ax.set_yticks(list(y), names, fontsize=8)
+ax.invert_yaxis()
+ax.set_xlabel("kB")
+ax.legend(fontsize=8)
+ax.grid(alpha=0.3, axis="x")
+ax.set_title(f"{cf.name}: the Structured Text units' memory "
+             f"(in all {sum(constant) + sum(state):.0f} kB)", fontsize=10)
+fig.tight_layout()
