@@ -16,7 +16,8 @@ from antisway.control.from_file import gust_wind, runtime_design_of
 from antisway.control.runtime import OPERATOR, RUNTIME_STATUS, Inputs, RuntimeController
 from antisway.control.runtime_simulation import run_runtime
 from antisway.export.compiled import build_c_controller
-from antisway.export.st_controller import CONTROLLER_BLOCK, STATUS_CONSTANTS, controller_pous
+from antisway.export.st_controller import (CONTROLLER_BLOCK, CRANE_BLOCK, STATUS_CONSTANTS,
+                                           controller_pous, crane_pous)
 from antisway.export.st_model import st_text
 from antisway.export.st_shaper import shaper_pous
 from gantry import EXAMPLE, HAS_CC, cf, has  # noqa: F401 (fixtures)
@@ -220,7 +221,6 @@ def test_the_status_constants_are_the_c_headers_bits(tmp_path, cf, rd):
 @pytest.mark.parametrize("change, words", [
     (None, "controller = 'mpc'"),
     (('feedforward = "shaper"', 'feedforward = "plan"'), "feedforward = 'plan'"),
-    (("[drive]", "[drive]\ntravel_y = 8.0"), "travel_y"),
 ])
 def test_a_choice_st_cannot_emit_is_refused_in_one_line(tmp_path, capsys, change, words):
     text = EXAMPLE.read_text()
@@ -235,3 +235,100 @@ def test_a_choice_st_cannot_emit_is_refused_in_one_line(tmp_path, capsys, change
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and words in err[0], err
     assert not out.exists()  # nothing written
+
+
+# --- both travel axes: FB_AntiswayCrane ------------------------------------------------
+
+@pytest.fixture(scope="module")
+def two_axes():
+    """The example gantry with a bridge of 8 m: its trolley's units are the one-axis
+    block's, text for text (parsed once for both)."""
+    from antisway.control.from_file import two_axis_design_of
+    from antisway.cranefile.reader import parse
+
+    xy = parse(EXAMPLE.read_text().replace("[drive]", "[drive]\ntravel_y = 8.0", 1))
+    d = two_axis_design_of(xy, law="lqr")
+    texts = {p.name: st_text(p) for p in shaper_pous(xy) + crane_pous(d, xy.name)}
+    program = Program(*texts.values())
+    make = None
+    if HAS_CC:
+        from antisway.export.compiled_two_axes import build_c_two_axes
+
+        make = build_c_two_axes(xy, d, tempfile.mkdtemp())
+    return d, program, make, texts
+
+
+#: The crane's segments: (samples, commands, encoder fault).
+CRANE_SEGMENTS = [
+    (150, dict(target_x=9.0, target_y=4.0, hoist_target=6.0), None),     # a diagonal, hoisting
+    (80, dict(target_x=5.0, target_y=6.0, hoist_target=6.0), None),      # a new pair mid-move
+    (30, dict(target_x=5.0, target_y=6.0, hoist_target=6.0, mode=4), "y_nan"),
+    (150, dict(target_x=5.0, target_y=6.0, hoist_target=6.0), "y_frozen"),  # a fault stop
+    (60, dict(target_x=7.0, target_y=60.0, hoist_target=8.0, stop=7), "rope_jump"),
+    (60, dict(mode=OPERATOR, speed_x=0.5, speed_y=-0.3, hoist_target=8.0), "x_nan"),
+    (60, dict(target_x=3.0, target_y=2.0, hoist_target=8.0, stop=2), "sway_huge"),
+    (60, dict(target_x=3.0, target_y=2.0, hoist_target=8.0), None),
+]
+
+
+def test_both_axes_agree_with_python_and_c(two_axes):
+    """A diagonal while hoisting, a new pair of targets mid-move, an unknown mode, a NaN
+    bridge encoder then a frozen one (a fault stop of the bridge stopping the trolley),
+    a target off the bridge's runway with an unknown stop code and a rope jump, the
+    joystick on both axes with a NaN trolley encoder, a quick stop with huge sway frames."""
+    from antisway.control.two_axes import TwoAxisController, TwoAxisInputs
+
+    d, program, make, _ = two_axes
+    fb = program.instance(CRANE_BLOCK)
+    py = TwoAxisController(d, 2.0, 1.0, 11.0)
+    c = make(2.0, 1.0, 11.0) if make is not None else None
+    x, y, rope, k = 2.0, 1.0, 11.0, 0
+    seen = set()
+    for n, commands, fault in CRANE_SEGMENTS:
+        for _ in range(n):
+            enc = [x, y, rope]
+            if fault == "x_nan":
+                enc[0] = math.nan
+            elif fault == "y_nan":
+                enc[1] = math.nan
+            elif fault == "y_frozen":
+                enc[1] = 1.0
+            elif fault == "rope_jump" and k % 40 < 10:
+                enc[2] += 0.6
+            frame = k % 5 == 0
+            sway = (80.0 if fault == "sway_huge" else 0.02 * math.sin(0.9 * k * d.dt)) \
+                if frame else math.nan
+            inp = TwoAxisInputs(*enc, sway_x=sway, sway_y=-sway, sway_age=2 if frame else -1,
+                                **commands)
+            fb(Trolley=inp.trolley, Bridge=inp.bridge, Rope=inp.rope, SwayX=inp.sway_x,
+               SwayY=inp.sway_y, SwayAge=inp.sway_age, Mode=inp.mode, TargetX=inp.target_x,
+               TargetY=inp.target_y, SpeedX=inp.speed_x, SpeedY=inp.speed_y,
+               HoistMode=inp.hoist_mode, HoistTarget=inp.hoist_target,
+               HoistSpeed=inp.hoist_speed, Stop=inp.stop)
+            got = (fb["TrolleySetpoint"], fb["BridgeSetpoint"], fb["HoistSetpoint"],
+                   fb["StatusX"], fb["StatusY"])
+            for want in [py.step(inp)] + ([c.step(inp)] if c is not None else []):
+                assert max(abs(got[i] - want[i]) for i in range(3)) <= 1e-9, (k, got, want)
+                assert got[3:] == tuple(want[3:]), (k, got, want)
+            seen |= {name for name, v in RUNTIME_STATUS.items() if (got[3] | got[4]) & v}
+            x, y = x + got[0] * d.dt, y + got[1] * d.dt
+            rope = min(max(rope + got[2] * d.dt, 1.0), 25.0)
+            k += 1
+    assert {"fault_stop", "trolley_invalid", "target_rejected", "stopping", "rope_jump",
+            "sway_invalid", "limited"} <= seen, seen
+
+
+def test_export_st_writes_both_axes_for_a_file_with_a_bridge(tmp_path, capsys, two_axes):
+    path = tmp_path / "crane.toml"
+    path.write_text(EXAMPLE.read_text().replace("[drive]", "[drive]\ntravel_y = 8.0", 1))
+    out = tmp_path / "st"
+    assert main(["export", "st", str(path), "--out", str(out), "--controller", "lqr"]) == 0
+    said = capsys.readouterr().out
+    assert CRANE_BLOCK in said
+    names = {p.stem for p in out.glob("*.st")}
+    assert {CONTROLLER_BLOCK, "FB_AntiswayBridgeController", CRANE_BLOCK,
+            "AntiswayBridgeTablesAt"} <= names
+    texts = two_axes[3]
+    assert names == set(texts)
+    for name in names:  # the files are the units the agreement test ran, parsed by blark
+        assert (out / f"{name}.st").read_text() == texts[name]

@@ -13,7 +13,8 @@ from ..export.c_runtime import export_control
 from ..export.c_shaper import export_c
 from ..export.c_two_axes import export_two_axes
 from ..export.st_model import plcopen_xml, st_text
-from ..export.st_controller import CONTROLLER_BLOCK, controller_pous, st_refusal
+from ..export.st_controller import (BRIDGE_BLOCK, CONTROLLER_BLOCK, CRANE_BLOCK, controller_pous,
+                                    crane_pous, st_refusal)
 from ..export.st_shaper import SHAPER_BLOCK, shaper_pous
 from ..constants import FEEDBACK_LAWS
 from ..files import transactional_dir
@@ -28,12 +29,16 @@ def cmd_export_st(args, cf) -> int:
     pous = shaper_pous(cf)
     rd = None
     if cf.control is not None:  # refused before the tables are made
-        why = st_refusal(args.controller or cf.control.controller, plans_on_the_drive(cf),
-                         cf.travel_y is not None)
+        why = st_refusal(args.controller or cf.control.controller, plans_on_the_drive(cf))
         if why is not None:
             raise ValueError(why)
-        rd = runtime_design_of(cf, law=args.controller)
-        pous += controller_pous(rd, cf.name or "a crane")
+        if cf.travel_y is not None:  # a bridge too: both axes and the block stepping them
+            axes = two_axis_design_of(cf, law=args.controller)
+            rd = axes.trolley
+            pous += crane_pous(axes, cf.name or "a crane")
+        else:
+            rd = runtime_design_of(cf, law=args.controller)
+            pous += controller_pous(rd, cf.name or "a crane")
     xml = plcopen_xml(pous, cf.name or "antisway", __version__)  # before anything is written
     with transactional_dir(args.out, args.force) as tmp:
         names = []
@@ -53,6 +58,10 @@ def cmd_export_st(args, cf) -> int:
               f"{rd.runway[1]:g} m), the same arithmetic as antisway export c --controller "
               f"{rd.law}; call it every {rd.dt:g} s and send TrolleySetpoint and HoistSetpoint "
               "to the drives; Status holds the ST_ bits")
+        if cf.travel_y is not None:
+            print(f"both axes: {BRIDGE_BLOCK} (the bridge's tables) and {CRANE_BLOCK} stepping "
+                  "both and the hoist as antisway_crane.c does (one stop, a straight line to a "
+                  "pair of targets, a status word per axis): call FB_AntiswayCrane alone")
     return 0
 
 

@@ -6,7 +6,7 @@ sensitive, so the C's ``S``/``s``, ``H``/``h`` and ``P``/``p`` have names of the
 from __future__ import annotations
 
 __all__ = ["TABLES_BODY", "OMEGA_BODY", "PLAN_BODY", "AT_BODY", "SPEED_BODY", "PREDICT_BODY",
-           "UPDATE_BODY", "TROLLEY_UPDATE_BODY", "STEP_BODY"]
+           "UPDATE_BODY", "TROLLEY_UPDATE_BODY", "STEP_BODY", "CRANE_BODY"]
 
 #: AntiswayTablesAt: the feedback tables at a rope length, linear between the table's ropes.
 TABLES_BODY = """I := 0;
@@ -944,4 +944,142 @@ Samples := Samples + 1;
 TrolleySetpoint := Sent;
 HoistSetpoint := HoistSp;
 Status := St;
+ModeInForce := ModeNow;
+TargetInForce := TargetNow;
+ProfilePosition := S;
+"""
+
+#: FB_AntiswayCrane's body: both axes and the hoist, as ``antisway_crane.c`` steps them.
+CRANE_BODY = """IF NOT Started THEN  (* antisway_crane_init with the first readings *)
+    IF NOT (Trolley >= -MAX_LREAL AND Trolley <= MAX_LREAL AND Bridge >= -MAX_LREAL
+            AND Bridge <= MAX_LREAL AND Rope >= -MAX_LREAL AND Rope <= MAX_LREAL
+            AND Rope > 0.0) THEN
+        TrolleySetpoint := 0.0;
+        BridgeSetpoint := 0.0;
+        HoistSetpoint := 0.0;
+        StatusX := ST_FAULT_STOP;
+        StatusY := ST_FAULT_STOP;
+        RETURN;
+    END_IF;
+    Started := TRUE;
+    Targets[0] := Trolley;
+    Targets[1] := Bridge;
+    TargetsSet := TRUE;
+    ModeX := 0;  (* the axes' mode, targets and profile positions, as they start *)
+    TargetInX := Trolley;
+    TargetInY := Bridge;
+    PosX := Trolley;
+    PosY := Bridge;
+    FOR I := 0 TO 1 DO
+        Limits[I][0] := FULL[I][0];
+        Limits[I][1] := FULL[I][1];
+    END_FOR;
+    Faulted := FALSE;
+END_IF;
+IF Stop >= 0 AND Stop <= 2 THEN
+    StopNow := Stop;
+ELSE
+    StopNow := 1;
+END_IF;
+IF StopNow = 0 AND Faulted THEN
+    StopNow := 1;  (* the other axis lost its position: the crane stops as one *)
+END_IF;
+(* the line: a new pair of targets moves both axes along the straight line to them *)
+IF Mode = 0 OR Mode = 1 THEN
+    ModeNow := Mode;
+ELSE
+    ModeNow := ModeX;
+END_IF;
+IF ModeNow <> 0 THEN
+    TargetsSet := FALSE;
+    FOR I := 0 TO 1 DO
+        Limits[I][0] := FULL[I][0];
+        Limits[I][1] := FULL[I][1];
+    END_FOR;
+ELSE
+    IF TargetX >= -MAX_LREAL AND TargetX <= MAX_LREAL AND RUNWAY[0][0] <= TargetX
+       AND TargetX <= RUNWAY[0][1] THEN
+        Tx := TargetX;
+    ELSE
+        Tx := TargetInX;
+    END_IF;
+    IF TargetY >= -MAX_LREAL AND TargetY <= MAX_LREAL AND RUNWAY[1][0] <= TargetY
+       AND TargetY <= RUNWAY[1][1] THEN
+        Ty := TargetY;
+    ELSE
+        Ty := TargetInY;
+    END_IF;
+    IF NOT (TargetsSet AND Tx = Targets[0] AND Ty = Targets[1]) THEN
+        Targets[0] := Tx;
+        Targets[1] := Ty;
+        TargetsSet := TRUE;
+        (* each axis's share of the line's speed and acceleration, kept to its floors *)
+        Dx := Tx - PosX;
+        Dy := Ty - PosY;
+        Dist := SQRT(Dx * Dx + Dy * Dy);
+        IF Dist = 0.0 THEN
+            FOR I := 0 TO 1 DO
+                Limits[I][0] := FULL[I][0];
+                Limits[I][1] := FULL[I][1];
+            END_FOR;
+        ELSE
+            Share[0] := ABS(Dx) / Dist;
+            Share[1] := ABS(Dy) / Dist;
+            VSet := FALSE;  (* the C's INFINITY: no axis has bounded the line yet *)
+            ASet := FALSE;
+            FOR I := 0 TO 1 DO
+                IF Share[I] > 0.0 THEN
+                    IF NOT VSet OR FULL[I][0] / Share[I] < VPath THEN
+                        VPath := FULL[I][0] / Share[I];
+                        VSet := TRUE;
+                    END_IF;
+                    IF NOT ASet OR FULL[I][1] / Share[I] < APath THEN
+                        APath := FULL[I][1] / Share[I];
+                        ASet := TRUE;
+                    END_IF;
+                END_IF;
+            END_FOR;
+            FOR I := 0 TO 1 DO
+                IF Share[I] = 0.0 THEN
+                    Limits[I][0] := FULL[I][0];
+                    Limits[I][1] := FULL[I][1];
+                ELSE
+                    Vl := VPath * Share[I];
+                    IF Vl < FLOOR[I][0] THEN
+                        Vl := FLOOR[I][0];
+                    END_IF;
+                    IF Vl > FULL[I][0] THEN
+                        Vl := FULL[I][0];
+                    END_IF;
+                    Al := APath * Share[I];
+                    IF Al < FLOOR[I][1] THEN
+                        Al := FLOOR[I][1];
+                    END_IF;
+                    IF Al > FULL[I][1] THEN
+                        Al := FULL[I][1];
+                    END_IF;
+                    Limits[I][0] := Vl;
+                    Limits[I][1] := Al;
+                END_IF;
+            END_FOR;
+        END_IF;
+    END_IF;
+END_IF;
+X(Trolley := Trolley, Rope := Rope, Sway := SwayX, SwayAge := SwayAge, Mode := Mode,
+  Target := TargetX, Speed := SpeedX, HoistMode := HoistMode, HoistTarget := HoistTarget,
+  HoistSpeed := HoistSpeed, Stop := StopNow, VMax := Limits[0][0], AMax := Limits[0][1]);
+Y(Trolley := Bridge, Rope := Rope, Sway := SwayY, SwayAge := SwayAge, Mode := Mode,
+  Target := TargetY, Speed := SpeedY, HoistMode := HoistMode, HoistTarget := HoistTarget,
+  HoistSpeed := HoistSpeed, Stop := StopNow, VMax := Limits[1][0], AMax := Limits[1][1]);
+Faulted := ((X.Status OR Y.Status) AND ST_FAULT_STOP) <> ST_OK;
+ModeX := X.ModeInForce;
+TargetInX := X.TargetInForce;
+TargetInY := Y.TargetInForce;
+PosX := X.ProfilePosition;
+PosY := Y.ProfilePosition;
+TrolleySetpoint := X.TrolleySetpoint;
+BridgeSetpoint := Y.TrolleySetpoint;
+HoistSetpoint := X.HoistSetpoint;
+StatusX := X.Status;
+StatusY := Y.Status;
 """
