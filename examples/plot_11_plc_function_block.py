@@ -10,6 +10,7 @@ in one line and asks for ``--controller lqr``), written to a folder, and the blo
 interface and status bits are shown: what a PLC programmer wires to the drives in a 10 ms
 task. The guide's "On a PLC" gives the call and what the tests verified.
 """
+import math
 import tempfile
 from pathlib import Path
 
@@ -18,6 +19,7 @@ from antisway.cranefile.reader import load
 from antisway.export.st_controller import CONTROLLER_BLOCK, STATUS_CONSTANTS, controller_pous
 from antisway.export.st_model import st_text
 from antisway.export.st_shaper import shaper_pous
+from antisway.plotting import pyplot
 
 here = Path(__file__).parent if "__file__" in globals() else Path(".")  # the gallery runs in examples/
 cf = load(here / "gantry-hoisting.toml")
@@ -48,10 +50,6 @@ for name, bit in sorted(STATUS_CONSTANTS.items(), key=lambda kv: kv[1]):
 # kilobytes (``LREAL``/``LINT`` 8 bytes, ``DINT``/``DWORD`` 4, ``BOOL`` 1; the controller's
 # shaper instance counted in the shaper's bar, a ``VAR_IN_OUT`` in its owner's). A
 # function's variables live only while it runs; a block's persist between cycles.
-import math  # noqa: E402
-
-from antisway.plotting import pyplot  # noqa: E402
-
 BYTES = {"LREAL": 8, "LINT": 8, "DINT": 4, "DWORD": 4, "BOOL": 1}
 
 
