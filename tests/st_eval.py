@@ -121,12 +121,6 @@ class _Array:
     data: list
     levels: tuple = ()  # an array of arrays: the subscripts of each level, outermost first
 
-    def subscripts(self, frame, elements):
-        """The flat subscript values of ``T[i, j]`` or, for an array of arrays, ``T[i][j]``."""
-        shape = tuple(len(el.subscripts) for el in elements)
-        return self.check((shape, None), [frame.eval(x) for el in elements for x in el.subscripts],
-                          frame.rules)
-
     def __post_init__(self):
         self.key = self.levels or (len(self.dims),)
 
@@ -356,9 +350,6 @@ class Frame:
         for fn in self._block(statements):
             fn(self)
 
-    def exec(self, s):
-        self._stmt(s)(self)
-
     def _block(self, statements):
         """The closures of a statement list (compiled once)."""
         key = ("block", id(statements))
@@ -463,15 +454,6 @@ class Frame:
         else:
             self._call(s)  # a function's call, its result dropped
 
-    def _assign(self, target, value):
-        if isinstance(target, tf.SimpleVariable):
-            self.store(_name(target.name), value)
-        elif isinstance(target, tf.MultiElementVariable):
-            name = _name(target.name.name)
-            self.store(name, value, self.vars[name].subscripts(self, target.elements))
-        else:
-            raise StError(f"assignment target outside the subset: {type(target).__name__}")
-
     @staticmethod
     def _bool(v):
         if not isinstance(v, bool):
@@ -496,7 +478,7 @@ class Frame:
 
     def _compile(self, e):
         """A closure ``f(frame) -> value`` for ``e``: literals parsed, names and operators
-        resolved once; the same rules as :meth:`_eval_node`."""
+        resolved once; literals and calls by :meth:`_eval_node`."""
         if isinstance(e, (tf.Integer, tf.HexInteger, tf.Real, tf.Boolean)):
             v = self._eval_node(e)
             return lambda f: v
@@ -548,6 +530,7 @@ class Frame:
         return lambda f: f._eval_node(e)
 
     def _eval_node(self, e):
+        """A literal's value, or a call's (the nodes :meth:`_compile` does not take apart)."""
         if isinstance(e, tf.HexInteger):
             return int(str(e.value).replace("_", ""), 16)
         if isinstance(e, tf.Integer):
@@ -556,25 +539,8 @@ class Frame:
             return float(str(e.value).replace("_", ""))
         if isinstance(e, tf.Boolean):
             return str(e.value).upper() == "TRUE"
-        if isinstance(e, tf.SimpleVariable):
-            return self.vars[_name(e.name)]
-        if isinstance(e, tf.MultiElementVariable):
-            arr = self.vars[_name(e.name.name)]
-            return arr.data[arr._flat(arr.subscripts(self, e.elements), self.rules)]
-        if isinstance(e, tf.ParenthesizedExpression):
-            return self.eval(e.expr)
-        if isinstance(e, tf.UnaryOperation):
-            v = self.eval(e.expr)
-            op = str(e.op).upper()
-            if op == "NOT":
-                return not self._bool(v)
-            if op == "-":
-                if isinstance(v, bool):
-                    raise StError("negation of a BOOL")
-                return -v
-            raise StError(f"unary {op}")
-        if isinstance(e, tf.BinaryOperation):
-            return self._binary(str(e.op).upper(), self.eval(e.left), self.eval(e.right))
+        if isinstance(e, tf.UnaryOperation):  # NOT and - are compiled
+            raise StError(f"unary {str(e.op).upper()}")
         if isinstance(e, tf.FunctionCall):
             return self._call(e)
         raise StError(f"expression outside the subset: {type(e).__name__}")

@@ -21,14 +21,12 @@ Two of the C's choices have no Structured Text form and are refused by
 """
 from __future__ import annotations
 
-import sys
-
 from .. import __version__
 from ..control.runtime import RUNTIME_STATUS, RUNWAY_SLACK, RuntimeDesign
 from ..control.two_axes import TwoAxisDesign
 from .st_controller_body import (AT_BODY, CRANE_BODY, OMEGA_BODY, PLAN_BODY, PREDICT_BODY, SPEED_BODY,
                                  STEP_BODY, TABLES_BODY, TROLLEY_UPDATE_BODY, UPDATE_BODY)
-from .st_model import StPou, StVar
+from .st_model import StPou, StVar, max_lreal
 from .st_shaper import SHAPER_BLOCK
 
 __all__ = ["controller_pous", "crane_pous", "st_refusal", "CONTROLLER_BLOCK", "BRIDGE_BLOCK",
@@ -99,6 +97,10 @@ def _int_const(name, v, kind="DINT", comment=""):
 
 def _real_const(name, v, comment=""):
     return StVar(name, "LREAL", init=float(v), comment=comment)
+
+
+def _status_constants():
+    return tuple(StVar(k, "DWORD", init=v) for k, v in STATUS_CONSTANTS.items())
 
 
 def _stamp(name, what):
@@ -210,10 +212,8 @@ def _block(rd: RuntimeDesign, name: str, block: str = CONTROLLER_BLOCK,
     ma, nl, xi = d.n_states + 1, d.n_links, d.x_index
     hn = (sway.delay_samples(d.dt) if sway is not None else 0) + 1
     window, jerk = rd.window_frames, rd.jerk_samples
-    status = tuple(StVar(k, "DWORD", init=v) for k, v in STATUS_CONSTANTS.items())
-    constants = status + (
-        _real_const("SAMPLE_TIME", d.dt, "s: call the block this often"),
-        _real_const("MAX_LREAL", sys.float_info.max, "the largest finite LREAL"),
+    constants = _status_constants() + (
+        _real_const("SAMPLE_TIME", d.dt, "s: call the block this often"), max_lreal(),
         _int_const("MA", ma, comment="the observer's states"), _int_const("NL", nl),
         _int_const("XI", xi, comment="the trolley's state"),
         _int_const("HN", hn, "LINT", "samples kept for late frames"),
@@ -357,8 +357,7 @@ def controller_pous(rd: RuntimeDesign, name: str = "a crane") -> list:
 def _crane_block(design: TwoAxisDesign, name: str) -> StPou:
     x, y = design.trolley, design.bridge
     pair = lambda a, b, n, c: StVar(n, "LREAL", ((0, 1), (0, 1)), [a, b], c, nested=True)  # noqa: E731
-    constants = tuple(StVar(k, "DWORD", init=v) for k, v in STATUS_CONSTANTS.items()) + (
-        _real_const("MAX_LREAL", sys.float_info.max, "the largest finite LREAL"),
+    constants = _status_constants() + (max_lreal(),
         pair([x.design.drive.v_max, x.design.drive.a_max], [y.design.drive.v_max, y.design.drive.a_max],
              "FULL", "each axis's (v_max m/s, a_max m/s2), x then y"),
         pair([x.v_floor, x.a_floor], [y.v_floor, y.a_floor], "FLOOR", "the lowest limits in force"),

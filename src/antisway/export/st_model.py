@@ -6,13 +6,14 @@ model of the official schema), so that the two say the same.
 from __future__ import annotations
 
 import math
+import sys
 import textwrap
 from dataclasses import dataclass
 from datetime import datetime, timezone
 
 import numpy as np
 
-__all__ = ["StVar", "StPou", "st_real", "st_text", "plcopen_xml", "SECTIONS"]
+__all__ = ["StVar", "StPou", "st_real", "st_text", "plcopen_xml", "SECTIONS", "max_lreal"]
 
 #: The elementary types a variable may have (any other kind names a function block).
 ELEMENTARY = ("LREAL", "BOOL", "DINT", "LINT", "DWORD")
@@ -107,6 +108,12 @@ class StVar:
             n = hi - lo + 1
             vals = [vals[i:i + n] for i in range(0, len(vals), n)]
         return vals
+
+
+def max_lreal() -> StVar:
+    """The constant ``MAX_LREAL``: the generated code's finiteness test is
+    ``-MAX_LREAL <= X AND X <= MAX_LREAL`` (IEC 61131-3 has no ``isfinite``)."""
+    return StVar("MAX_LREAL", "LREAL", init=sys.float_info.max, comment="the largest finite LREAL")
 
 
 @dataclass(frozen=True)

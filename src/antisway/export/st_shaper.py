@@ -10,12 +10,10 @@ the function block, PascalCase variables, upper-case constants.
 """
 from __future__ import annotations
 
-import sys
-
 from .. import __version__
 from ..cranefile.design import following_modes
 from ..shapers.following import ADIABATIC_EXPONENT, FollowingStream
-from .st_model import StPou, StVar
+from .st_model import StPou, StVar, max_lreal
 
 __all__ = ["shaper_pous", "SHAPER_BLOCK"]
 
@@ -248,7 +246,7 @@ def shaper_pous(cf) -> list:
             StVar("HISTORY", "LINT", init=history),
             StVar("WEIGHTING", "BOOL", init=bool(follow.weighting)),
             StVar("EXPONENT", "LREAL", init=ADIABATIC_EXPONENT),
-            StVar("MAX_LREAL", "LREAL", init=sys.float_info.max, comment="the largest finite LREAL"),
+            max_lreal(),
             StVar("FOLLOW_ROPES", "LREAL", ((0, fp - 1),), follow.ropes, "m"),
             StVar("FOLLOW_OMEGA", "LREAL", ((0, fp - 1), (0, nm - 1)), follow.omegas, "rad/s",
                   nested=True),
