@@ -112,7 +112,13 @@ class StVar:
 
 def max_lreal() -> StVar:
     """The constant ``MAX_LREAL``: the generated code's finiteness test is
-    ``-MAX_LREAL <= X AND X <= MAX_LREAL`` (IEC 61131-3 has no ``isfinite``)."""
+    ``-MAX_LREAL <= X AND X <= MAX_LREAL`` (IEC 61131-3 has no ``isfinite``).
+
+    Returns
+    -------
+    StVar
+        Its declaration, for a ``VAR CONSTANT`` section.
+    """
     return StVar("MAX_LREAL", "LREAL", init=sys.float_info.max, comment="the largest finite LREAL")
 
 
