@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from antisway.cli import main
-from antisway.files import transactional_dir
+from antisway.files import OUTPUT_MARK, transactional_dir
 from antisway.study.conditions import run_conditions
 from antisway.study.settings import CONDITIONS, StudyConfig
 from antisway.study.pipeline import reproduce, stage_robustness
@@ -89,16 +89,24 @@ def test_output_is_refused_when_not_empty_and_kept_when_interrupted(tmp_path):
     with pytest.raises(ValueError, match="not empty"):
         with transactional_dir(out):
             raise AssertionError("a non-empty target must be refused before the block runs")
-    with pytest.raises(KeyboardInterrupt):
-        with transactional_dir(out, force=True) as d:
-            (d / "half.csv").write_text("partial")
-            raise KeyboardInterrupt
+    with pytest.raises(ValueError, match="did not write"):
+        with transactional_dir(out, force=True):
+            raise AssertionError("--force must not replace what antisway did not write")
     assert [p.name for p in out.iterdir()] == ["keep.txt"]
     assert (out / "keep.txt").read_text() == "precious"
-    assert [p.name for p in tmp_path.iterdir()] == ["r"]
-    with transactional_dir(out, force=True) as d:
+    own = tmp_path / "own"
+    with transactional_dir(own) as d:
+        (d / "old.csv").write_text("first run")
+    with pytest.raises(KeyboardInterrupt):
+        with transactional_dir(own, force=True) as d:
+            (d / "half.csv").write_text("partial")
+            raise KeyboardInterrupt
+    assert sorted(p.name for p in own.iterdir()) == [OUTPUT_MARK, "old.csv"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["own", "r"]
+    with transactional_dir(own, force=True) as d:
         (d / "new.csv").write_text("done")
-    assert [p.name for p in out.iterdir()] == ["new.csv"]
+    assert sorted(p.name for p in own.iterdir()) == [OUTPUT_MARK, "new.csv"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["own", "r"]
 
 
 def test_cli_study_commands_refuse_bad_input(tmp_path, capsys):
@@ -130,7 +138,7 @@ def test_the_extended_study_end_to_end(tmp_path):
     out = tmp_path / "ext"
     assert main(["study", "extended", "--quiet", "--out", str(out)]) == 0
     assert sorted(p.name for p in out.iterdir()) == [
-        "diagonal.csv", "extended.json", "hoisting.csv", "index.html", "model_error.csv",
+        OUTPUT_MARK, "diagonal.csv", "extended.json", "hoisting.csv", "index.html", "model_error.csv",
         "wind.csv"]
     data = json.loads((out / "extended.json").read_text())
     models = {r["model"]: r for r in data["model_error"]}

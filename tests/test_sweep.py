@@ -171,7 +171,7 @@ def test_an_interrupted_sweep_resumes_without_recomputing(tmp_path, monkeypatch)
     monkeypatch.setattr(sw, "evaluate_chunk", real)
     run_sweep(spec, fresh)
     assert _read(out) == _read(fresh)
-    assert sorted(p.name for p in out.iterdir()) == ["summary.json", "sweep.json", "sweep.parquet"]
+    assert sorted(p.name for p in out.iterdir()) == [".antisway-output", "summary.json", "sweep.json", "sweep.parquet"]
 
 
 def test_a_damaged_part_is_recomputed_not_trusted(tmp_path):

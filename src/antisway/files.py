@@ -16,12 +16,17 @@ import tempfile
 from contextlib import contextmanager
 from pathlib import Path
 
-__all__ = ["MAX_CRANE_FILE", "MAX_LOG_FILE", "current_umask", "read_limited", "atomic_path",
-           "write_text", "check_target", "transactional_dir", "write_csv", "write_json"]
+__all__ = ["MAX_CRANE_FILE", "MAX_LOG_FILE", "OUTPUT_MARK", "current_umask", "read_limited",
+           "atomic_path", "write_text", "resolve_out", "check_target", "mark_output", "transactional_dir",
+           "write_csv", "write_json"]
 
 #: Largest input the product reads, by kind, bytes.
 MAX_CRANE_FILE = 1 << 20
 MAX_LOG_FILE = 1 << 30  # a 10 kHz log of a shift with a few columns
+
+#: The file in every output directory antisway makes, listing what it wrote there:
+#: ``--force`` replaces a directory only when this file lists everything it holds.
+OUTPUT_MARK = ".antisway-output"
 
 
 def current_umask() -> int:
@@ -86,16 +91,26 @@ def atomic_path(path):
     ------
     ValueError
         The directory of ``path`` does not exist.
+    OSError
+        Writing failed (a full disk, say): it names ``path``, not the temporary file.
     """
     path = Path(path)
     if path.parent and not path.parent.exists():
         raise ValueError(f"output directory {str(path.parent)!r} does not exist")
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=path.suffix, dir=path.parent or ".")
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=path.suffix,
+                                   dir=path.parent or ".")
+    except OSError as err:
+        raise OSError(err.errno, err.strerror, str(path)) from None
     os.close(fd)
     os.chmod(tmp, 0o666 & ~current_umask())  # mkstemp makes 0600; give a normal file's mode
     try:
         yield Path(tmp)
         os.replace(tmp, path)
+    except OSError as err:
+        if err.filename in (None, tmp, str(tmp)):  # a full disk names no file, or the temporary one
+            raise OSError(err.errno, err.strerror, str(path)) from None
+        raise
     finally:
         if os.path.exists(tmp):
             os.unlink(tmp)
@@ -113,14 +128,13 @@ def write_text(path, text: str) -> None:
         tmp.write_text(text)
 
 
-def check_target(path, force: bool) -> Path:
-    """Refuse an output target before any work is done.
+def resolve_out(path) -> Path:
+    """``--out`` with a symbolic link followed: output goes where the link points (the
+    link itself stays); a link to nowhere is refused.
 
     Parameters
     ----------
     path : str or Path
-    force : bool
-        Accept a non-empty directory (it will be replaced).
 
     Returns
     -------
@@ -129,28 +143,111 @@ def check_target(path, force: bool) -> Path:
     Raises
     ------
     ValueError
-        ``path`` is a file, or a non-empty directory and ``force`` is false.
+        ``path`` is a dangling link.
     """
     path = Path(path)
+    if path.is_symlink():
+        if not path.exists():
+            raise ValueError(f"--out {str(path)!r} is a symbolic link to a missing path "
+                             f"({os.readlink(path)!r}): point it at a directory or choose another --out")
+        return Path(os.path.realpath(path))
+    return path
+
+
+def _protected(path: Path) -> bool:
+    """Whether ``path`` is ``/``, the home directory, the working directory or one above it."""
+    real = Path(os.path.realpath(path))
+    here = Path(os.path.realpath(os.getcwd()))
+    home = Path(os.path.realpath(os.path.expanduser("~")))
+    return real == Path(real.anchor) or real == home or real == here or real in here.parents
+
+
+def _foreign(path: Path) -> list:
+    """What ``path`` (a directory) holds that antisway's mark does not list: all of it
+    without a mark."""
+    names = sorted(p.name for p in path.iterdir())
+    try:
+        mark = json.loads((path / OUTPUT_MARK).read_text())
+        listed = set(mark["entries"]) | {OUTPUT_MARK}
+    except (OSError, ValueError, KeyError, TypeError):
+        return names
+    return [n for n in names if n not in listed]
+
+
+def check_target(path, force: bool) -> Path:
+    """Refuse an output target before any work is done.
+
+    ``force`` replaces only what antisway wrote: a directory whose :data:`OUTPUT_MARK`
+    lists everything in it, never one that holds anything else, nor ``/``, the home
+    directory, the working directory or a directory above it.
+
+    Parameters
+    ----------
+    path : str or Path
+        ``--out``; a symbolic link to a directory is followed.
+    force : bool
+        Accept a non-empty directory that antisway wrote (it will be replaced).
+
+    Returns
+    -------
+    Path
+        Where the output goes (the link's target for a link).
+
+    Raises
+    ------
+    ValueError
+        ``path`` is a file or a dangling link, or a non-empty directory and ``force`` is
+        false, or one that ``force`` may not replace.
+    """
+    path = resolve_out(path)
     if path.exists() and not path.is_dir():
         raise ValueError(f"--out {str(path)!r} exists and is not a directory")
-    if path.is_dir() and any(path.iterdir()) and not force:
-        raise ValueError(f"output directory {str(path)!r} is not empty; "
-                         "use --force to replace it")
+    if path.is_dir() and any(path.iterdir()):
+        if not force:
+            raise ValueError(f"output directory {str(path)!r} is not empty; "
+                             "use --force to replace it")
+        if _protected(path):
+            raise ValueError(f"--out {str(path)!r} is /, the home directory, the working "
+                             "directory or one above it: --force never replaces it; choose "
+                             "a new --out")
+        foreign = _foreign(path)
+        if foreign:
+            shown = ", ".join(repr(n) for n in foreign[:3]) + (", ..." if len(foreign) > 3 else "")
+            raise ValueError(f"--out {str(path)!r} holds what antisway did not write ({shown}): "
+                             "--force replaces only antisway's own output; choose a new --out")
     return path
+
+
+def mark_output(path, entries=None) -> None:
+    """Write :data:`OUTPUT_MARK` into an output directory, listing its entries.
+
+    Parameters
+    ----------
+    path : str or Path
+        The directory.
+    entries : iterable of str, optional
+        The names to list (default: what it holds now).
+    """
+    path = Path(path)
+    names = sorted(set(entries) if entries is not None else
+                   {p.name for p in path.iterdir()} - {OUTPUT_MARK})
+    write_json(path / OUTPUT_MARK, {"written_by": "antisway", "entries": names})
 
 
 @contextmanager
 def transactional_dir(path, force: bool = False):
     """A fresh temporary directory that replaces ``path`` only if the block succeeds.
 
-    An interrupted or failed run leaves ``path`` exactly as it was.
+    An interrupted or failed run leaves ``path`` exactly as it was, and no temporary
+    directory behind. The target is checked again when the work is done: a directory that
+    another run wrote meanwhile is not replaced (without ``force``, or with ``force`` when
+    it holds what antisway did not write).
 
     Parameters
     ----------
     path : str or Path
     force : bool
-        Replace a non-empty directory.
+        Replace a non-empty directory antisway wrote (see :func:`check_target`).
 
     Yields
     ------
@@ -160,25 +257,42 @@ def transactional_dir(path, force: bool = False):
     Raises
     ------
     ValueError
-        See :func:`check_target`.
+        See :func:`check_target`; or the target was filled while the run worked.
     """
     path = check_target(path, force)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{path.name}.partial-", dir=path.parent))
-    os.chmod(tmp, 0o777 & ~current_umask())  # mkdtemp makes 0700
     try:
+        os.chmod(tmp, 0o777 & ~current_umask())  # mkdtemp makes 0700
         yield tmp
-    except BaseException:
+        mark_output(tmp)
+        _commit(tmp, path, force)
+    finally:
         shutil.rmtree(tmp, ignore_errors=True)
+
+
+def _commit(tmp: Path, path: Path, force: bool) -> None:
+    """Move the finished ``tmp`` to ``path``: atomically onto a missing or empty
+    directory; over a full one only as :func:`check_target` allows, now."""
+    try:
+        os.rename(tmp, path)  # no target, or an empty directory: replaced atomically
+        return
+    except OSError as err:
+        if not path.is_dir() or not any(path.iterdir()):
+            raise OSError(err.errno, err.strerror, str(path)) from None
+    if not force:
+        raise ValueError(f"output directory {str(path)!r} was filled while this run worked "
+                         "(another run wrote it): nothing replaced; use --force to replace it")
+    check_target(path, force)
+    old = Path(tempfile.mkdtemp(prefix=f".{path.name}.old-", dir=path.parent))
+    os.rmdir(old)
+    os.rename(path, old)
+    try:
+        os.rename(tmp, path)
+    except OSError:
+        os.rename(old, path)  # put it back: nothing is lost
         raise
-    if path.exists():
-        old = Path(tempfile.mkdtemp(prefix=f".{path.name}.old-", dir=path.parent))
-        os.rmdir(old)
-        os.rename(path, old)
-        os.rename(tmp, path)
-        shutil.rmtree(old, ignore_errors=True)
-    else:
-        os.rename(tmp, path)
+    shutil.rmtree(old, ignore_errors=True)
 
 
 def _fmt(v):

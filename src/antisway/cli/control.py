@@ -194,7 +194,7 @@ def register(sub):
     p.add_argument("--t-end", type=float, default=None, help="length of the run, s")
     p.add_argument("--seed", type=int, default=0, help="of the sensors' noise and dropouts")
     p.add_argument("--out", metavar="DIR", help="write trajectory.csv and control.json here")
-    p.add_argument("--force", action="store_true", help="replace a non-empty output directory")
+    p.add_argument("--force", action="store_true", help="replace an output directory that antisway wrote (never one holding anything else)")
     p.add_argument("--plot", metavar="F.png", help="draw the load error, swing and speeds")
     p.add_argument("--json", action="store_true", help="print the figures of merit as JSON")
     p.add_argument("--quiet", action="store_true", help="no progress bar")

@@ -74,6 +74,6 @@ def register(sub):
     p = sub.add_parser("design", help="design the shaper of a crane file and report on it")
     p.add_argument("config", metavar="CONFIG.toml")
     p.add_argument("--out", metavar="DIR", help="write the design report here")
-    p.add_argument("--force", action="store_true", help="replace a non-empty output directory")
+    p.add_argument("--force", action="store_true", help="replace an output directory that antisway wrote (never one holding anything else)")
     p.add_argument("--json", action="store_true", help="print the design as JSON")
     p.set_defaults(func=cmd_design)

@@ -157,7 +157,7 @@ def register(sub):
                    "the rope-following shaper and the runtime controller)")
     p.add_argument("config", metavar="CONFIG.toml")
     p.add_argument("--out", metavar="DIR", required=True, help="output directory")
-    p.add_argument("--force", action="store_true", help="replace a non-empty output directory")
+    p.add_argument("--force", action="store_true", help="replace an output directory that antisway wrote (never one holding anything else)")
     p.add_argument("--controller", choices=FEEDBACK_LAWS, default=None,
                    help="the runtime controller's feedback law, over [control] controller (as "
                    "antisway control --controller; st: lqr only)")

@@ -154,7 +154,7 @@ def register(sub):
                    help="hoist to L m during the move, at drive.hoist_speed and hoist_accel")
     p.add_argument("--out", metavar="DIR", help="write the plan (CSV, JSON), the shaped moves and "
                                                 "the trade-off figure here")
-    p.add_argument("--force", action="store_true", help="replace a non-empty output directory")
+    p.add_argument("--force", action="store_true", help="replace an output directory that antisway wrote (never one holding anything else)")
     p.add_argument("--json", action="store_true",
                    help="print the plan as JSON: arrays time_s, accel, velocity, position")
     p.add_argument("--no-compare", action="store_true", help="skip the table of shaped moves")

@@ -135,7 +135,7 @@ def _study_parser(sub, name, help_, func, default_out, grid=True, mc=False, moti
     p = sub.add_parser(name, help=help_)
     p.add_argument("--out", default=default_out, metavar="DIR",
                    help=f"output directory (default {default_out})")
-    p.add_argument("--force", action="store_true", help="replace a non-empty output directory")
+    p.add_argument("--force", action="store_true", help="replace an output directory that antisway wrote (never one holding anything else)")
     p.add_argument("--quiet", action="store_true", help="no progress bars")
     add_executor_flags(p)
     if grid:
@@ -175,13 +175,13 @@ def register(sub):
     e = studies.add_parser("extended", help="model error, hoisting, diagonal moves and wind")
     e.add_argument("--out", default="antisway-extended", metavar="DIR",
                    help="output directory (default antisway-extended)")
-    e.add_argument("--force", action="store_true", help="replace a non-empty output directory")
+    e.add_argument("--force", action="store_true", help="replace an output directory that antisway wrote (never one holding anything else)")
     e.add_argument("--quiet", action="store_true", help="no progress bar")
     e.set_defaults(func=cmd_extended)
     c = studies.add_parser("control", help="feedforward, feedback and both on the example gantry")
     c.add_argument("--out", default="antisway-control", metavar="DIR",
                    help="output directory (default antisway-control)")
-    c.add_argument("--force", action="store_true", help="replace a non-empty output directory")
+    c.add_argument("--force", action="store_true", help="replace an output directory that antisway wrote (never one holding anything else)")
     c.add_argument("--quiet", action="store_true", help="no progress bar")
     c.add_argument("--quick", action="store_true", help="fewer cases (a smoke run)")
     c.set_defaults(func=cmd_control_study)

@@ -42,7 +42,7 @@ def register(sub):
                    help="output directory (default antisway-sweep)")
     p.add_argument("--resume", action="store_true",
                    help="continue an interrupted sweep in --out without recomputing its chunks")
-    p.add_argument("--force", action="store_true", help="replace a non-empty output directory")
+    p.add_argument("--force", action="store_true", help="replace an output directory that antisway wrote (never one holding anything else)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     add_executor_flags(p)

@@ -46,7 +46,8 @@ import numpy as np
 from .reader import MAX_LENGTH, SPEED_RANGE, ConfigError, number, parse, toml_data
 from ..constants import MAX_MASS
 from ..executors import LocalExecutor, chunks, sample_rng
-from ..files import MAX_CRANE_FILE, atomic_path, read_limited, write_json
+from ..files import (MAX_CRANE_FILE, atomic_path, check_target, mark_output, read_limited,
+                     resolve_out, write_json)
 from ..motion import TrapezoidalMove, shape
 from ..plants import REQUIRED, build_plant
 from ..shapers import FAMILIES, Shaper, design_for_crane
@@ -64,6 +65,8 @@ UNITS = {"rope": "m", "payload": "m", "hook_mass": "kg", "travel": "m", "speed":
 SWEEP_PHASE_STEP = 0.5
 #: Largest sweep accepted, points.
 MAX_POINTS = 10_000_000
+#: What a sweep writes into its directory (``parts/`` only while it runs).
+OUTPUTS = ("sweep.json", "parts", "sweep.parquet", "summary.json")
 COLUMNS = ("index", "rope_m", "payload_m", "hook_mass_kg", "travel_m", "speed_m_s", "shaper",
            "spread", "samples", "residual_mean_deg", "residual_max_deg", "peak_deg",
            "move_time_s", "peak_command_m_s", "error")
@@ -480,27 +483,37 @@ def run_sweep(spec: SweepSpec, out, executor=None, resume: bool = False, force: 
     """
 
     require_parquet()
-    out = Path(out)
     manifest = {"fingerprint": spec.fingerprint(), "spec": spec.describe(), "columns": COLUMNS}
-    parts = out / "parts"
-    if out.exists() and not out.is_dir():
-        raise ValueError(f"--out {str(out)!r} exists and is not a directory")
     if resume:
+        out = resolve_out(out)
         if not (out / "sweep.json").is_file():
             raise ValueError(f"nothing to resume in {str(out)!r} (no sweep.json)")
         try:
-            old = json.loads((out / "sweep.json").read_text())
-        except (OSError, ValueError):
-            raise ValueError(f"{str(out / 'sweep.json')!r} is not a sweep manifest") from None
-        if old.get("fingerprint") != manifest["fingerprint"]:
+            old = json.loads(read_limited(out / "sweep.json", MAX_CRANE_FILE, "sweep manifest"))
+        except ValueError:
+            old = None
+        if not isinstance(old, dict) or "fingerprint" not in old:
+            raise ValueError(f"{str(out / 'sweep.json')!r} is not a sweep manifest")
+        if old["fingerprint"] != manifest["fingerprint"]:
             raise ValueError(f"{str(out)!r} holds a different sweep; resume needs the same "
                              "crane file (or run without --resume into a new directory)")
-    elif out.is_dir() and any(out.iterdir()):
-        if not force:
+    else:
+        try:
+            out = check_target(out, force)
+        except ValueError as err:
+            if force or "not empty" not in str(err):
+                raise
             raise ValueError(f"output directory {str(out)!r} is not empty; use --resume to "
-                             "continue a sweep there or --force to replace it")
-        shutil.rmtree(out)
+                             "continue a sweep there or --force to replace it") from None
+        if out.is_dir():  # --force: check_target found only what antisway wrote here
+            for entry in out.iterdir():
+                if entry.is_dir() and not entry.is_symlink():
+                    shutil.rmtree(entry)
+                else:
+                    entry.unlink()
+    parts = out / "parts"
     parts.mkdir(parents=True, exist_ok=True)
+    mark_output(out, OUTPUTS)
     write_json(out / "sweep.json", manifest)
     done = _finished_parts(parts, spec) if resume else set()
     ranges = chunks(spec.n_points, spec.chunk)
