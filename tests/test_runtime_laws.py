@@ -133,18 +133,22 @@ def test_a_solve_is_bounded_and_a_programme_without_an_answer_falls_back(mpc_des
     s = law.solver(p)
     # cut short by the iteration bound: the iterate, within the first block's bound
     s.update_settings(max_iter=25)
-    rate, fallback = law.rate(0, True, err, tab, float(d.ropes[p]), 0.0, 1.0, 0.4)
+    rate, fallback = law.rate(0, True, err, tab, float(d.ropes[p]), 1.0, 0.0, 1.0, 0.4)
     assert s.solve(raise_error=False).info.status == "maximum iterations reached"
     assert not fallback and np.isfinite(rate) and abs(rate) <= 0.4
     s.update_settings(max_iter=SOLVER_SETTINGS["max_iter"])
     # solved, within a lowered limit
-    rate, fallback = law.rate(5, False, err, tab, float(d.ropes[p]), 0.0, 1.0, 0.05)
+    rate, fallback = law.rate(5, False, err, tab, float(d.ropes[p]), 1.0, 0.0, 1.0, 0.05)
     assert not fallback and abs(rate) <= 0.05
-    # no answer (a non-finite programme): the LQR's rate, clipped, and the flag
+    # no answer (a non-finite programme): the flag, and the LQR's damper (its rate would
+    # pass a_max): the swing's term and the slow trolley loop, clipped, written out here
     err[1] = np.inf
-    rate, fallback = law.rate(10, False, err, tab, float(d.ropes[p]), 0.0, 1.0, 0.4)
-    lqr = -float(d.K[p] @ err)
-    assert fallback and (rate == np.clip(lqr, -0.4, 0.4) or (np.isnan(rate) and np.isnan(lqr)))
+    err[d.n_links] = 0.3  # the upper link swinging
+    rate, fallback = law.rate(10, False, err, tab, float(d.ropes[p]), 1.0, 0.0, 1.0, 0.4)
+    n, xi = d.n_links, d.x_index
+    v_rel = sum(d.load_arms[p, j] * err[n + j] for j in range(n))
+    damper = v_rel - 0.09 * err[xi] - 0.6 * err[xi + 1]  # gain 1, return 0.3, at 1 rad/s
+    assert fallback and rate == pytest.approx(np.clip(damper, -0.4, 0.4), rel=1e-12)
 
 
 def test_feedforward_alone_never_acts(cf):

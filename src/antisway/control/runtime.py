@@ -919,7 +919,8 @@ class RuntimeController:
             if rd.regulate == "load":
                 self._take_lean(acting, swing, frames, tab)
         if acting:
-            rate, fallback = self.law.rate(self.k, not self.was_acting, err, tab, rope, self.r,
+            rate, fallback = self.law.rate(self.k, not self.was_acting, err, tab, rope,
+                                           float(rd.modes.omega_at(rope)[0]), self.r,
                                            self.v_max, self.a_max)
             r_req = self.r + rate * self.dt
             if fallback:

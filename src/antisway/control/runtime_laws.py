@@ -14,11 +14,29 @@ from .feedback_design import ControlDesign
 from .mpc import (HORIZON, SOLVER_SETTINGS, bounds, constraint_matrix, new_solver, programmes,
                   solved, table_point)
 
-__all__ = ["RUNTIME_LAWS", "LqrLaw", "MpcLaw"]
+__all__ = ["RUNTIME_LAWS", "DAMPER", "LqrLaw", "MpcLaw"]
+
+#: The saturated swing damper that the LQR hands the rate to while its own would pass
+#: ``a_max`` (a clipped LQR loses the swing's phase and can pump a large swing up):
+#: ``gain`` is the ramp rate per m/s of the load's speed relative to the trolley, times the
+#: first mode's frequency (rad/s); ``return`` the bandwidth of the slow trolley loop
+#: beneath it, as a fraction of that frequency (critically damped); ``exit`` the fraction
+#: of ``a_max`` the LQR's own rate must fall within to take the rate back.
+DAMPER = {"gain": 1.0, "return": 0.3, "exit": 0.5}
 
 
 class LqrLaw:
-    """``alpha = -K(rope) e``, the gains interpolated over rope length.
+    """``alpha = -K(rope) e``, the gains interpolated over rope length, while that rate is
+    within ``a_max``; beyond it, until the LQR's rate is back within ``DAMPER["exit"]``
+    of ``a_max``, the saturated swing damper of :data:`DAMPER`::
+
+        alpha = clip(g w v_rel - (c w)^2 e_x - 2 c w e_v, -a_max, a_max)
+
+    (``v_rel`` the load's speed relative to the trolley, m/s; ``e_x``, ``e_v`` the
+    trolley's position and speed errors; ``w`` the first mode's frequency, rad/s). Its
+    swing term takes energy out of the swing whatever the amplitude (the swing's energy
+    changes at ``-a v_rel``), and the trolley loop beneath it is slow against the swing, so
+    that a gust the drive cannot match is worn down at the limit instead of pumped up.
 
     Parameters
     ----------
@@ -29,9 +47,49 @@ class LqrLaw:
 
     def __init__(self, design: ControlDesign):
         self.design = design
+        self.damping = False
 
-    def rate(self, k: int, starting: bool, err, tab, rope: float, r: float, v_max: float,
-             a_max: float):
+    def bounded(self, starting: bool, err, tab, omega: float, a_max: float) -> float:
+        """The LQR's ramp rate, or the damper's while the LQR's would pass ``a_max``.
+
+        Parameters
+        ----------
+        starting : bool
+            The regulator starts to act this sample (the LQR first).
+        err : ndarray, shape (m,)
+            Regulated error.
+        tab : dict
+            The design's tables at the rope (``K`` and ``load_arms`` among them).
+        omega : float
+            The first mode's frequency at the rope, rad/s.
+        a_max : float
+            m/s^2.
+
+        Returns
+        -------
+        float
+            m/s^2.
+        """
+        d = self.design
+        n, xi = d.n_links, d.x_index
+        lqr = -float(tab["K"] @ err)
+        if starting:
+            self.damping = False
+        if abs(lqr) > a_max:
+            self.damping = True
+        elif abs(lqr) <= DAMPER["exit"] * a_max:
+            self.damping = False
+        if not self.damping:
+            return lqr
+        v_rel = 0.0
+        for j in range(n):
+            v_rel += tab["load_arms"][j] * err[n + j]
+        c = DAMPER["return"] * omega
+        rate = DAMPER["gain"] * omega * v_rel - c * c * err[xi] - 2.0 * c * err[xi + 1]
+        return -a_max if rate < -a_max else (a_max if rate > a_max else rate)
+
+    def rate(self, k: int, starting: bool, err, tab, rope: float, omega: float, r: float,
+             v_max: float, a_max: float):
         """The ramp rate this sample.
 
         Parameters
@@ -46,6 +104,8 @@ class LqrLaw:
             The design's tables at ``rope`` (``K`` among them).
         rope : float
             m.
+        omega : float
+            The first mode's frequency at ``rope``, rad/s.
         r : float
             The set-point now, m/s.
         v_max, a_max : float
@@ -58,7 +118,7 @@ class LqrLaw:
         fallback : bool
             The law fell back to another (the MPC to the LQR).
         """
-        return -float(tab["K"] @ err), False
+        return self.bounded(starting, err, tab, omega, a_max), False
 
 
 class MpcLaw(LqrLaw):
@@ -66,7 +126,7 @@ class MpcLaw(LqrLaw):
     programme of the table point nearest the rope, solved when the regulator starts and
     every ``replan`` samples after, its first block's ramp rate held in between (a solve
     stopped by the iteration bound gives its iterate). A programme without a usable answer
-    (infeasible, not finite) falls back to the LQR, clipped to ``a_max``.
+    (infeasible, not finite) falls back to the LQR with its damper (:meth:`LqrLaw.bounded`).
 
     Parameters
     ----------
@@ -101,7 +161,7 @@ class MpcLaw(LqrLaw):
         """
         return self._solvers[p]
 
-    def rate(self, k, starting, err, tab, rope, r, v_max, a_max):
+    def rate(self, k, starting, err, tab, rope, omega, r, v_max, a_max):
         """The MPC's ramp rate (see :meth:`LqrLaw.rate` for the arguments).
 
         Parameters
@@ -110,19 +170,22 @@ class MpcLaw(LqrLaw):
         starting : bool
         err : ndarray, shape (m,)
         tab : dict
-        rope, r, v_max, a_max : float
+        rope, omega, r, v_max, a_max : float
 
         Returns
         -------
         rate : float
             m/s^2.
         fallback : bool
-            No usable answer: the clipped LQR's rate.
+            No usable answer: the LQR's rate, with its damper.
         """
         if starting:
             self.k0 = k
         if (k - self.k0) % self.replan:
             return self.held
+        # the fallback's rate on every programme's sample, as the C computes it, so that the
+        # damper's state is the same whichever way the solves go
+        lqr = self.bounded(starting, err, tab, omega, a_max)
         p = int(table_point(self.design.ropes, rope)[0])
         s = self.solver(p)
         zero = np.zeros(self.blocks)  # at rest: no feedforward in the horizon
@@ -134,7 +197,6 @@ class MpcLaw(LqrLaw):
         if solved(res):  # the first block's rate, within the programme's bound on it
             self.held = (min(max(float(res.x[0]), -a_max), a_max), False)
         else:
-            lqr = -float(tab["K"] @ err)
             self.held = (min(max(lqr, -a_max), a_max), True)
         return self.held
 

@@ -14,7 +14,7 @@ import numpy as np
 from .. import __version__
 from ..control.runtime import RUNTIME_STATUS, RUNWAY_SLACK, RuntimeDesign
 from ..control.plan_tables import runs
-from ..control.runtime_laws import RUNTIME_LAWS
+from ..control.runtime_laws import DAMPER, RUNTIME_LAWS
 from .c_mpc import export_mpc
 from .c_names import for_axis
 from .c_shaper import c_array
@@ -121,6 +121,7 @@ typedef struct {{
     long long mpc_k0;              /* the MPC: the sample the regulator started at */
     double mpc_held;               /* its last ramp rate, m/s^2, held between programmes */
     int mpc_fallback;
+    int lqr_damping;               /* the LQR's rate passed a_max: its swing damper acts */
 }} antisway_ctl;
 
 /* 0, or -1 if the first readings are not finite (rope > 0). */
@@ -162,6 +163,9 @@ static const int FROZEN_FRAMES = {frozen_frames}, CHECK_FROZEN_SWAY = {check_fro
 static const double ARRIVE_TOL = {arrive_tol!r};
 static const int ACT = {act}, HAS_SWAY = {has_sway};
 static const double ACT_ABOVE = {act_above!r}, ACT_BELOW = {act_below!r};
+/* the LQR's saturated swing damper (antisway.control.runtime_laws.DAMPER) */
+static const double DAMPER_GAIN = {damper_gain!r}, DAMPER_RETURN = {damper_return!r};
+static const double DAMPER_EXIT = {damper_exit!r};
 static const int REGULATE_LOAD = {regulate_load};  /* the load on target under a push */
 static const double SWAY_VAR = {sway_var!r}, TROLLEY_VAR = {trolley_var!r};
 static const long long FRAME_SAMPLES = {frame_samples}, DELAY = {delay};
@@ -240,6 +244,23 @@ static double omega0_at(double rope)
     while (k < FP - 2 && F_ROPES[k + 1] <= r) k++;
     w = (r - F_ROPES[k]) / (F_ROPES[k + 1] - F_ROPES[k]);
     return (1 - w) * F_OMEGA[k][0] + w * F_OMEGA[k + 1][0];
+}}
+
+/* The LQR's ramp rate -fb, or its saturated swing damper's while the LQR's would pass a_max
+   (antisway.control.runtime_laws.LqrLaw.bounded). */
+static double lqr_bounded(antisway_ctl *c, int starting, const double *err, const tables *t,
+                          double omega, double a_max, double fb)
+{{
+    double lqr = -fb, v_rel = 0.0, cw, rate;
+    int j;
+    if (starting) c->lqr_damping = 0;
+    if (fabs(lqr) > a_max) c->lqr_damping = 1;
+    else if (fabs(lqr) <= DAMPER_EXIT * a_max) c->lqr_damping = 0;
+    if (!c->lqr_damping) return lqr;
+    for (j = 0; j < NL; j++) v_rel += t->load[j] * err[NL + j];
+    cw = DAMPER_RETURN * omega;
+    rate = DAMPER_GAIN * omega * v_rel - cw * cw * err[XI] - 2.0 * cw * err[XI + 1];
+    return clampd(rate, -a_max, a_max);
 }}
 
 /* --- the rigid profile (antisway.control.profile) --- */
@@ -901,14 +922,16 @@ void antisway_ctl_step(antisway_ctl *c, const antisway_ctl_in *in, antisway_ctl_
 #: Each law's C: what antisway_control.c includes, and how it sets ``rate`` (m/s^2) from
 #: the LQR's ``fb = K err`` when the regulator acts.
 LAW_C = {
-    "lqr": ("", "            rate = -fb;"),
+    "lqr": ("", "            rate = lqr_bounded(c, !c->was_acting, err, &tab, omega0_at(rope), c->a_max, fb);"),
     "mpc": ('#include "antisway_mpc.h"\n'
             "static const long long MPC_REPLAN = {replan};  /* samples between two programmes */\n",
             """\
             if (!c->was_acting) c->mpc_k0 = c->k;
             if ((c->k - c->mpc_k0) % MPC_REPLAN == 0)  /* the nearest table point's programme */
-                c->mpc_held = antisway_mpc_rate(tab.i + (tab.w > 0.5), err, c->r, c->v_max,
-                                                c->a_max, -fb, &c->mpc_fallback);
+                c->mpc_held = antisway_mpc_rate(tab.i + (tab.w > 0.5), err, c->r, c->v_max, c->a_max,
+                                                lqr_bounded(c, !c->was_acting, err, &tab,
+                                                            omega0_at(rope), c->a_max, fb),
+                                                &c->mpc_fallback);
             rate = c->mpc_held;
             if (c->mpc_fallback) st |= ANTISWAY_ST_MPC_FALLBACK;"""),
 }
@@ -1008,7 +1031,8 @@ def export_control(rd: RuntimeDesign, out_dir, name: str = "a crane", axis: str 
         sway_angle=int(sway is not None and sway.kind == "angle"), frozen_frames=int(rd.frozen_frames),
         check_frozen=int(sway is not None and rd.frozen_frames > 0 and sway.noise > sway.quantum),
         arrive_tol=float(rd.arrive_tol), act=act, has_sway=int(sway is not None),
-        act_above=float(rd.act_above), act_below=float(rd.act_below),
+        damper_gain=float(DAMPER["gain"]), damper_return=float(DAMPER["return"]),
+        damper_exit=float(DAMPER["exit"]), act_above=float(rd.act_above), act_below=float(rd.act_below),
         regulate_load=int(rd.regulate == "load"),
         sway_var=float(sway.variance) if sway is not None else 1.0,
         trolley_var=float(d.sensors.trolley_variance),

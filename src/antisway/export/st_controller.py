@@ -23,6 +23,7 @@ from __future__ import annotations
 
 from .. import __version__
 from ..control.runtime import RUNTIME_STATUS, RUNWAY_SLACK, RuntimeDesign
+from ..control.runtime_laws import DAMPER
 from ..control.two_axes import TwoAxisDesign
 from .st_controller_body import (AT_BODY, CRANE_BODY, OMEGA_BODY, PLAN_BODY, PREDICT_BODY, SPEED_BODY,
                                  STEP_BODY, TABLES_BODY, TROLLEY_UPDATE_BODY, UPDATE_BODY)
@@ -117,7 +118,8 @@ def _tables(rd: RuntimeDesign, name: str, function: str) -> StPou:
         "VAR_INPUT": (StVar("Rope", "LREAL", comment="m"),),
         "VAR_IN_OUT": (phi, gamma, _vec("Gain", ma - 1, "the LQR's gains"),
                        _vec("Eq", ma - 1, "the states per newton at rest"),
-                       _vec("SwayArm", nl, "the sway sensor's row"), qd,
+                       _vec("SwayArm", nl, "the sway sensor's row"),
+                       _vec("LoadArm", nl, "the load's arms on the link angles, m"), qd,
                        StVar("Weight", "LREAL", comment="of the right table point")),
         "VAR": _dint("I", "J", "A", "B") + _lreal("W"),
         "VAR CONSTANT": (
@@ -129,6 +131,7 @@ def _tables(rd: RuntimeDesign, name: str, function: str) -> StPou:
             StVar("T_K", "LREAL", dims(np_, ma - 1), d.K, nested=True),
             StVar("T_EQ", "LREAL", dims(np_, ma - 1), d.equilibrium, nested=True),
             StVar("T_SWAY", "LREAL", dims(np_, nl), d.sway_arms, nested=True),
+            StVar("T_LOAD", "LREAL", dims(np_, nl), d.load_arms, nested=True),
             StVar("T_QD", "LREAL", dims(np_, ma, ma), d.Qd, nested=True))},
         TABLES_BODY.replace("AntiswayTablesAt :=", f"{function} :="), returns="DINT",
         comment=_stamp(name, (
@@ -244,6 +247,8 @@ def _block(rd: RuntimeDesign, name: str, block: str = CONTROLLER_BLOCK,
         StVar("ACT", "BOOL", init=bool(rd.acts), comment="the regulator may act"),
         StVar("HAS_SWAY", "BOOL", init=sway is not None),
         _real_const("ACT_ABOVE", rd.act_above, "m"), _real_const("ACT_BELOW", rd.act_below, "m"),
+        _real_const("DAMPER_GAIN", DAMPER["gain"], "the LQR's swing damper, per rad/s"),
+        _real_const("DAMPER_RETURN", DAMPER["return"]), _real_const("DAMPER_EXIT", DAMPER["exit"]),
         StVar("REGULATE_LOAD", "BOOL", init=rd.regulate == "load"),
         _real_const("SWAY_VAR", sway.variance if sway is not None else 1.0),
         _int_const("FRAME_SAMPLES", sway.frame_samples(d.dt) if sway is not None else 0, "LINT"),
@@ -261,6 +266,7 @@ def _block(rd: RuntimeDesign, name: str, block: str = CONTROLLER_BLOCK,
         StVar("JerkBuf", "LREAL", ((0, jerk - 1),)),
         *_bool("Releaned", "WasHoisting", "WasActing", "Fault", "WasEngaged", "SwingSeen",
                "ProfValid", "HProfValid", "SwayLastOk"),
+        StVar("LqrDamping", "BOOL", comment="the LQR's rate passed the limit: its damper acts"),
         *_dint("ModeNow", "StopKind"), *_lint("SwaySame", "RestSamples", "SwayAgeNow"),
         StVar("Prof", "LREAL", prof, comment="the trolley's rigid profile"),
         StVar("HoistPos", "LREAL", comment="m: the hoist's profile"),
@@ -280,7 +286,7 @@ def _block(rd: RuntimeDesign, name: str, block: str = CONTROLLER_BLOCK,
     scratch = (
         StVar("St", "DWORD"),
         _mat("TabPhi", ma, ma), _vec("TabGamma", ma), _vec("TabK", ma - 1), _vec("TabEq", ma - 1),
-        _vec("TabSway", nl), _mat("TabQd", ma, ma), *_lreal("TabW"),
+        _vec("TabSway", nl), _vec("TabLoad", nl), _mat("TabQd", ma, ma), *_lreal("TabW"),
         _vec("Zf", ma), _mat("Pf", ma, ma), _vec("Row", ma), _vec("Err", ma - 1),
         _vec("Zn1", ma - 1), StVar("Brake", "LREAL", prof),
         *_lreal("TNow", "TNext", "Request", "Vv", "Aa", "Rest", "Pred", "RopeNow", "Xr", "Asked",
@@ -288,7 +294,7 @@ def _block(rd: RuntimeDesign, name: str, block: str = CONTROLLER_BLOCK,
                 "VLim", "ARate", "S1", "U1", "Req", "RopeNext", "XNext", "RFf", "Nom", "Frames",
                 "Sw", "Need", "Mean", "Spread", "Ew", "PerNewton", "LeanNew", "Fb", "Rate", "RReq",
                 "Rr", "Lo", "Up", "RNew", "Vc", "Over", "Mag", "Here", "Top", "Bottom", "Total",
-                "Alpha", "Un", "Acc"),
+                "Alpha", "Un", "Acc", "VRel", "Om", "Cw"),
         *_bool("Replan", "LimitsOk", "LOk", "XOk", "Onset", "Moves", "Hoisting", "Moving", "Fused",
                "FrameOk", "Engaged", "Acting", "Limited"),
         *_dint("StopNow", "A", "B", "I", "Hi", "Hc", "Hp", "Hq"),

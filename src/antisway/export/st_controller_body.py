@@ -59,6 +59,11 @@ FOR A := 0 TO NL - 1 DO
     ELSE
         SwayArm[A] := T_SWAY[I][A] * (1.0 - W) + T_SWAY[I + 1][A] * W;
     END_IF;
+    IF NP = 1 THEN
+        LoadArm[A] := T_LOAD[0][A];
+    ELSE
+        LoadArm[A] := T_LOAD[I][A] * (1.0 - W) + T_LOAD[I + 1][A] * W;
+    END_IF;
 END_FOR;
 AntiswayTablesAt := I;
 """
@@ -661,7 +666,7 @@ HistY[Hi] := Trolley;
 HistYOk[Hi] := XOk;
 HistRope[Hi] := RopeNow;
 AntiswayTablesAt(Rope := RopeNow, Phi := TabPhi, Gamma := TabGamma, Gain := TabK, Eq := TabEq,
-    SwayArm := TabSway, Qd := TabQd, Weight := TabW);
+    SwayArm := TabSway, LoadArm := TabLoad, Qd := TabQd, Weight := TabW);
 Nom := 0.0;
 FOR A := 0 TO NL - 1 DO
     Nom := Nom + TabSway[A] * Zn[A];
@@ -699,7 +704,7 @@ IF HAS_SWAY AND SwayAge >= 0 THEN
         END_FOR;
         AntiswayTrolleyUpdate(Z := Zf, P := Pf, Y := HistY[Hc], Valid := HistYOk[Hc]);
         AntiswayTablesAt(Rope := HistRope[Hc], Phi := TabPhi, Gamma := TabGamma, Gain := TabK,
-            Eq := TabEq, SwayArm := TabSway, Qd := TabQd, Weight := TabW);
+            Eq := TabEq, SwayArm := TabSway, LoadArm := TabLoad, Qd := TabQd, Weight := TabW);
         FOR A := 0 TO MA - 1 DO
             Row[A] := 0.0;
         END_FOR;
@@ -715,7 +720,7 @@ IF HAS_SWAY AND SwayAge >= 0 THEN
             Hp := LINT_TO_DINT((Q - 1) MOD HN);
             Hq := LINT_TO_DINT(Q MOD HN);
             AntiswayTablesAt(Rope := HistRope[Hp], Phi := TabPhi, Gamma := TabGamma, Gain := TabK,
-                Eq := TabEq, SwayArm := TabSway, Qd := TabQd, Weight := TabW);
+                Eq := TabEq, SwayArm := TabSway, LoadArm := TabLoad, Qd := TabQd, Weight := TabW);
             AntiswayKfPredict(Z := Zf, P := Pf, Phi := TabPhi, Gamma := TabGamma, Qd := TabQd,
                 Alpha := HistAlpha[Hp]);
             FOR A := 0 TO MA - 1 DO
@@ -743,7 +748,7 @@ IF HAS_SWAY AND SwayAgeNow > FRAME_SAMPLES + DELAY + 1 THEN
 END_IF;
 Engaged := StopNow = 0 AND RestSamples > 1 AND ABS(X - S) <= 1.0E-9 AND ABS(RFf) <= 1.0E-9;
 AntiswayTablesAt(Rope := RopeNow, Phi := TabPhi, Gamma := TabGamma, Gain := TabK, Eq := TabEq,
-    SwayArm := TabSway, Qd := TabQd, Weight := TabW);
+    SwayArm := TabSway, LoadArm := TabLoad, Qd := TabQd, Weight := TabW);
 RReq := RFf;
 IF Engaged THEN
     St := St OR ST_ENGAGED;
@@ -823,6 +828,28 @@ IF Engaged AND ACT THEN
             Fb := Fb + TabK[A] * Err[A];
         END_FOR;
         Rate := -Fb;
+        IF NOT WasActing THEN
+            LqrDamping := FALSE;
+        END_IF;
+        IF ABS(Rate) > AMaxNow THEN
+            LqrDamping := TRUE;
+        ELSIF ABS(Rate) <= DAMPER_EXIT * AMaxNow THEN
+            LqrDamping := FALSE;
+        END_IF;
+        IF LqrDamping THEN  (* the LQR's rate would pass the limit: the saturated swing damper *)
+            VRel := 0.0;
+            FOR A := 0 TO NL - 1 DO
+                VRel := VRel + TabLoad[A] * Err[NL + A];
+            END_FOR;
+            Om := AntiswayOmega0(Rope := RopeNow);
+            Cw := DAMPER_RETURN * Om;
+            Rate := DAMPER_GAIN * Om * VRel - Cw * Cw * Err[XI] - 2.0 * Cw * Err[XI + 1];
+            IF Rate < -AMaxNow THEN
+                Rate := -AMaxNow;
+            ELSIF Rate > AMaxNow THEN
+                Rate := AMaxNow;
+            END_IF;
+        END_IF;
         RReq := R + Rate * SAMPLE_TIME;
     END_IF;
 END_IF;
