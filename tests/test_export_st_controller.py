@@ -155,6 +155,20 @@ def test_the_regulator_acting_on_a_gust_agrees_with_python_and_c(cf, program, ma
     assert acting[-100:].all() and np.abs(got[acting, 0]).max() > 1e-3  # it acts, and moves
 
 
+def test_the_saturated_swing_damper_agrees_with_python_and_c(cf, program, make_c, rd):
+    """A 6 kN gust on the 11 m rope drives the LQR's rate past a_max: the block hands over to
+    the swing damper and back exactly where Python and C do."""
+    run = run_runtime(cf.crane(11.0), RuntimeController(rd, 5.0, 11.0), rd, 1400,
+                      lambda k, t, s: {"target": 5.0, "hoist_target": 11.0}, seed=2,
+                      wind=gust_wind(6000.0, 2.0, 2.0, 3.0), start=5.0)
+    got, want_py, want_c = _replay(program, make_c, rd, run.inputs)
+    _agree(got, want_py)
+    if want_c is not None:
+        _agree(got, want_c)
+    rate = np.diff(got[:, 0]) / rd.dt
+    assert np.isclose(np.abs(rate), cf.a_max, rtol=1e-9).sum() > 50  # it sat at the limit
+
+
 _reading = st.one_of(st.floats(allow_nan=True, allow_infinity=True, width=64),
                      st.floats(-5.0, 40.0))
 

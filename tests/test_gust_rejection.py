@@ -1,0 +1,103 @@
+"""Gusts the drive cannot cancel at once: every exportable law stays bounded and brings the
+load back to rest, in Python and in the generated C, on the nonlinear chain.
+
+A clipped LQR used to swing up from 2.5 kN on the example's 11 m rope (7.2 m of swing left
+after 80 s); the bound checked here is the one a swing-up cannot meet: the load back within
++-50 mm of the target, and the trolley within 1 mm, at the end of the run.
+"""
+import tempfile
+
+import numpy as np
+import pytest
+
+from antisway.control.drive import Drive
+from antisway.control.from_file import gust_wind, runtime_design_of
+from antisway.control.runtime import RuntimeController
+from antisway.control.runtime_laws import LqrLaw
+from antisway.control.runtime_simulation import run_runtime
+from antisway.export.compiled import build_c_controller
+from gantry import HAS_CC, cf, needs_cc  # noqa: F401 (fixtures)
+
+GUST_END = 7.0  # s: rising from 2 s over 2 s, gone 3 s later
+STEPS = 8000    # 80 s at 10 ms
+
+
+@pytest.fixture(scope="module")
+def designs(cf):
+    return {law: runtime_design_of(cf, law=law) for law in ("lqr", "mpc")}
+
+
+def _gust_run(cf, rd, force, lag, make=None, corner=(1.0, 1.0), move=False, steps=STEPS):
+    make = make or (lambda x, l: RuntimeController(rd, x, l))
+    end = 17.0 if move else 5.0
+    commands = (lambda k, t, s: {"target": end if t >= 1.0 else 5.0, "hoist_target": 11.0})
+    run = run_runtime(cf.crane(11.0).scaled(*corner), make(5.0, 11.0), rd, steps, commands,
+                      wind=gust_wind(force, 2.0, 2.0, 3.0), drive=Drive(cf.v_max, cf.a_max, lag),
+                      start=5.0, seed=2)
+    return run, end
+
+
+def _assert_back_at_rest(run, end, cf):
+    last = run.time >= run.time[-1] - 5.0
+    assert np.abs(run.load_position[last] - end).max() < 0.05
+    assert abs(run.trolley[-1] - end) < 1e-3
+    c = np.concatenate([[0.0], run.command])
+    assert np.abs(c).max() <= cf.v_max + 1e-12
+    assert np.abs(np.diff(c)).max() <= cf.a_max * 0.01 + 1e-12
+
+
+@pytest.mark.parametrize("law", ["lqr", "mpc"])
+@pytest.mark.parametrize("force, lag", [(1000.0, 0.2), (2500.0, 0.2), (3000.0, 0.0), (4000.0, 0.4),
+                                        (6000.0, 0.2), (6000.0, 0.4)])
+def test_a_gust_at_rest_is_brought_back_to_rest(cf, designs, law, force, lag):
+    run, end = _gust_run(cf, designs[law], force, lag)
+    _assert_back_at_rest(run, end, cf)
+
+
+@pytest.mark.parametrize("law", ["lqr", "mpc"])
+@pytest.mark.parametrize("corner", [(0.9, 1.1), (1.1, 0.9)])
+def test_a_large_gust_during_a_move_at_the_box_corners(cf, designs, law, corner):
+    run, end = _gust_run(cf, designs[law], 5000.0, 0.4, corner=corner, move=True)
+    _assert_back_at_rest(run, end, cf)
+
+
+def test_the_damper_is_what_holds_the_saturated_lqr(cf, designs, monkeypatch):
+    """Without the damper (the LQR clipped at a_max, as before) the 4 kN gust swings up."""
+    rd = designs["lqr"]
+    engaged = []
+    real = LqrLaw.bounded
+
+    def watched(self, starting, err, tab, omega, a_max):
+        rate = real(self, starting, err, tab, omega, a_max)
+        engaged.append(self.damping)
+        return rate
+
+    monkeypatch.setattr(LqrLaw, "bounded", watched)
+    run, end = _gust_run(cf, rd, 4000.0, 0.2)
+    _assert_back_at_rest(run, end, cf)
+    assert any(engaged) and not engaged[-1]  # it damped, then handed back to the LQR
+
+    def clipped(self, starting, err, tab, omega, a_max):
+        return -float(tab["K"] @ err)  # the rate stage clips it at a_max
+
+    monkeypatch.setattr(LqrLaw, "bounded", clipped)
+    run, end = _gust_run(cf, rd, 4000.0, 0.2)
+    assert np.abs(run.load_position[-500:] - end).max() > 1.0  # the old law's swing-up
+
+
+@pytest.fixture(scope="module")
+def c_controllers(cf, designs):
+    if not HAS_CC:
+        pytest.skip("no C compiler")
+    return {law: build_c_controller(cf, rd, tempfile.mkdtemp()) for law, rd in designs.items()}
+
+
+@needs_cc
+@pytest.mark.parametrize("law", ["lqr", "mpc"])
+@pytest.mark.parametrize("force, lag", [(3000.0, 0.0), (6000.0, 0.4)])
+def test_the_c_controller_brings_a_gust_back_to_rest(cf, designs, c_controllers, law, force, lag):
+    rd = designs[law]
+    run, end = _gust_run(cf, rd, force, lag, make=c_controllers[law])
+    _assert_back_at_rest(run, end, cf)
+    py, _ = _gust_run(cf, rd, force, lag, steps=1500)  # the same law while it damps
+    assert np.abs(run.command[:1500] - py.command).max() < 1e-8
