@@ -13,10 +13,10 @@ Before the shift: each fixed-rope move against ``antisway plan``, with the file'
 and with the planned moves' tables (``feedforward = "plan"``), and the tender's stop from
 full speed.
 
-First each feedback law at rest through gusts of 1-4 kN (the LQR's rate, clipped at a_max,
-swings up from 2.5 kN; the MPC keeps the limits inside its programme), and with a drive lag
-and a crane the design does not know (the box's corners, the true lag 0 to twice the
-declared). Then the hoisting
+First each feedback law at rest through gusts of 1-6 kN (the LQR hands over to its
+saturated swing damper while its rate would pass a_max; the MPC keeps the limits inside its
+programme), and with a drive lag and a crane the design does not know (the box's corners,
+the true lag 0 to twice the declared), with when the load is back within 50 mm. Then the hoisting
 scenarios of the runtime controller's issue through the same C: a
 12 m move while the rope goes 18 -> 4 m and 4 -> 18 m, at the file's hoist limits and at
 the issue's (18 -> 4 m in 14.5 s), with and without the sway sensor: the end error, when
@@ -129,46 +129,63 @@ def scenarios(cf, tmp):
                       f"{100 * left / plain:.2f} %)")
 
 
+def _settled_after(run, end, t_from):
+    """When the load is within 50 mm of ``end`` for good, s after ``t_from`` (inf: never)."""
+    off = np.flatnonzero(np.abs(run.load_position - end) > 0.05)
+    if off.size and off[-1] + 1 >= run.time.size:
+        return math.inf
+    return float(run.time[off[-1] + 1]) - t_from if off.size else 0.0
+
+
 def laws_at_a_gust(cf):
     """Each feedback law of the drive's controller (Python) at rest through a 3 s gust on the
-    load: how large a swing it leaves."""
-    print("a gust at rest (rising 2 s, gone 3 s later), rope 11 m: peak load offset, and the "
-          "largest over the last 10 s of 80 s")
+    load: how large a swing it leaves, and when the load is back within 50 mm."""
+    print("a gust at rest (rising 2 s, gone 3 s later), rope 11 m: peak load offset / the "
+          "largest over the last 10 s of 80 s / back within 50 mm, s after the gust ends "
+          "(target 20 s)")
     for law in ("lqr", "mpc"):
         rd = runtime_design_of(cf, law=law)
         cells = []
-        for force in (1000.0, 2000.0, 2500.0, 3000.0, 4000.0):
+        for force in (1000.0, 2000.0, 2500.0, 3000.0, 4000.0, 5000.0, 6000.0):
             run = run_runtime(cf.crane(11.0), RuntimeController(rd, 5.0, 11.0), rd, 8000,
                               lambda k, t, s: {"target": 5.0, "hoist_target": 11.0},
                               wind=gust_wind(force, 2.0, 2.0, 3.0), start=5.0, seed=2)
             cells.append(f"{force / 1000:g} kN {np.abs(run.load_offset).max():.2f} / "
-                         f"{np.abs(run.load_offset[-1000:]).max():.3f} m")
+                         f"{np.abs(run.load_offset[-1000:]).max():.3f} m / "
+                         f"{_settled_after(run, 5.0, 7.0):.1f} s")
         print(f"  {law.upper()}: " + "; ".join(cells))
 
 
 def laws_on_an_unknown_drive(cf):
     """Each law with a true drive lag of 0, the declared 0.2 s and twice that, at the box's
-    rope and payload corners: a 1.5 kN gust at rest (short of saturating the drive), then a
-    12 m move; the largest load offset over the last 10 s of 80 s."""
-    print("a drive and a crane the design does not know (declared lag 0.2 s; 1.5 kN gust, "
-          "then 12 m): largest load offset over the last 10 s, worst of the box's 5 points")
+    rope and payload corners: a gust at rest, then a 12 m move; the largest load offset
+    over the last 10 s of 80 s, and when the load is back within 50 mm after the gust."""
+    print("a drive and a crane the design does not know (declared lag 0.2 s; a gust, then "
+          "12 m from 30 s): largest load offset over the last 10 s / back within 50 mm, s "
+          "after the gust ends (target 20 s), worst of the box's 5 points")
     box = ((1.0, 1.0), (0.9, 0.9), (1.1, 1.1), (0.9, 1.1), (1.1, 0.9))
     for law in ("lqr", "mpc"):
         rd = runtime_design_of(cf, law=law)
-        cells = []
-        for lag in (0.0, 0.2, 0.4):
-            worst, off = 0.0, 0.0
-            for rope, payload in box:
-                run = run_runtime(cf.crane(11.0).scaled(rope, payload),
-                                  RuntimeController(rd, 5.0, 11.0), rd, 8000,
-                                  lambda k, t, s: {"target": 5.0 if t < 30 else 17.0,
-                                                   "hoist_target": 11.0},
-                                  wind=gust_wind(1500.0, 2.0, 2.0, 3.0),
-                                  drive=Drive(cf.v_max, cf.a_max, lag), start=5.0, seed=2)
-                worst = max(worst, float(np.abs(run.load_offset[-1000:]).max()))
-                off = max(off, abs(float(run.trolley[-1]) - 17.0))
-            cells.append(f"lag {lag:g} s: {worst:.3f} m (trolley off by {off:.3f} m)")
-        print(f"  {law.upper()}: " + "; ".join(cells))
+        for force in (1500.0, 3000.0, 6000.0):
+            cells = []
+            for lag in (0.0, 0.2, 0.4):
+                worst, off, settle = 0.0, 0.0, 0.0
+                for rope, payload in box:
+                    run = run_runtime(cf.crane(11.0).scaled(rope, payload),
+                                      RuntimeController(rd, 5.0, 11.0), rd, 8000,
+                                      lambda k, t, s: {"target": 5.0 if t < 30 else 17.0,
+                                                       "hoist_target": 11.0},
+                                      wind=gust_wind(force, 2.0, 2.0, 3.0),
+                                      drive=Drive(cf.v_max, cf.a_max, lag), start=5.0, seed=2)
+                    worst = max(worst, float(np.abs(run.load_offset[-1000:]).max()))
+                    off = max(off, abs(float(run.trolley[-1]) - 17.0))
+                    before = run.time < 30.0
+                    quiet = np.flatnonzero(np.abs(run.load_position[before] - 5.0) > 0.05)
+                    settle = max(settle, (float(run.time[quiet[-1] + 1]) - 7.0
+                                          if quiet[-1] + 1 < before.sum() else math.inf)
+                                 if quiet.size else 0.0)
+                cells.append(f"lag {lag:g} s: {worst:.3f} m, {settle:.1f} s (trolley off by {off:.3f} m)")
+            print(f"  {law.upper()}, {force / 1000:g} kN: " + "; ".join(cells))
 
 
 def fixed_rope_moves_against_the_plan(cf, rd, planned, ropes=(4.0, 11.0, 18.0), start=2.0):

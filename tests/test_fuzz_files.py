@@ -18,7 +18,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from antisway.cli import main
-from antisway.files import MAX_CRANE_FILE
+from antisway.files import MAX_CRANE_FILE, OUTPUT_MARK
 
 VALUES = ["0", "-1", "nan", "inf", "1e308", "1e-300", '"abc"', "[]", "true", "3", "0.5", "12"]
 CRANE = """[crane]
@@ -131,7 +131,8 @@ def test_fuzzed_files_and_outputs(command, file_kind, out_kind, crane_values):
         printed = out_buf.getvalue().lower().replace("nan samples dropped", "")
         assert "nan" not in printed, (args, printed)
         after = _snapshot(where)
-        leftovers = [p for p in after if ".partial-" in p or "/." in "/" + p and p not in before]
+        leftovers = [p for p in after if ".partial-" in p or "/." in "/" + p and p not in before
+                     and Path(p).name != OUTPUT_MARK]  # the mark is antisway's own output
         assert not leftovers, (args, leftovers)
         if rc == 2:
             assert len(err.strip().splitlines()) == 1, (args, err)

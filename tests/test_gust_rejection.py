@@ -5,6 +5,7 @@ A clipped LQR used to swing up from 2.5 kN on the example's 11 m rope (7.2 m of 
 after 80 s); the bound checked here is the one a swing-up cannot meet: the load back within
 +-50 mm of the target, and the trolley within 1 mm, at the end of the run.
 """
+import json
 import tempfile
 
 import numpy as np
@@ -16,7 +17,8 @@ from antisway.control.runtime import RuntimeController
 from antisway.control.runtime_laws import LqrLaw
 from antisway.control.runtime_simulation import run_runtime
 from antisway.export.compiled import build_c_controller
-from gantry import HAS_CC, cf, needs_cc  # noqa: F401 (fixtures)
+from antisway.cli import main
+from gantry import EXAMPLE, HAS_CC, cf, needs_cc  # noqa: F401 (fixtures)
 
 GUST_END = 7.0  # s: rising from 2 s over 2 s, gone 3 s later
 STEPS = 8000    # 80 s at 10 ms
@@ -101,3 +103,43 @@ def test_the_c_controller_brings_a_gust_back_to_rest(cf, designs, c_controllers,
     _assert_back_at_rest(run, end, cf)
     py, _ = _gust_run(cf, rd, force, lag, steps=1500)  # the same law while it damps
     assert np.abs(run.command[:1500] - py.command).max() < 1e-8
+
+
+# --- what the design prints: the limits each law was shown to hold ------------------------
+
+def _holds_in_c(cf, rd, make_c, force, lag):
+    """The law's C twin at rest mid-runway through the gust, judged here: the load within
+    50 mm of the target from 20 s after the gust ends to 5 s later."""
+    x0 = 0.5 * (rd.runway[0] + rd.runway[1])
+    rope = cf.rope_nominal
+    run = run_runtime(cf.crane(rope), make_c(x0, rope), rd, 3201,
+                      lambda k, t, s: {"target": x0, "hoist_target": rope},
+                      wind=gust_wind(force, 2.0, 2.0, 3.0), drive=Drive(cf.v_max, cf.a_max, lag),
+                      start=x0, seed=2)
+    late = run.time >= GUST_END + 20.0
+    return bool(np.all(np.abs(run.load_position[late] - x0) <= 0.05))
+
+
+@needs_cc
+def test_the_limits_the_design_prints_hold_in_c_and_the_next_gust_does_not(
+        cf, designs, c_controllers, capsys):
+    assert main(["design", str(EXAMPLE), "--json"]) == 0
+    stated = {lim["law"]: lim for lim in json.loads(capsys.readouterr().out)["law_limits"]}
+    assert sorted(stated) == ["lqr", "mpc"]
+    weight = sum(float(np.sum(link.mass)) for link in cf.crane(11.0).links) * cf.g
+    for law, rd in designs.items():
+        lim = stated[law]
+        assert lim["weight_n"] == pytest.approx(weight) and lim["gust_n"] > 0.0
+        make = c_controllers[law]
+        assert _holds_in_c(cf, rd, make, lim["gust_n"], cf.drive_lag)
+        for lag in (0.0, 2.0 * cf.drive_lag):
+            assert _holds_in_c(cf, rd, make, lim["lag_gust_n"], lag)
+        if lim["failed_n"] is not None:
+            assert not _holds_in_c(cf, rd, make, lim["failed_n"], cf.drive_lag)
+
+
+def test_a_crane_without_a_sway_sensor_claims_no_gust(cf):
+    from antisway.control.law_limits import law_limits
+
+    blind = runtime_design_of(cf, sensor="none")
+    assert law_limits(cf, blind) is None

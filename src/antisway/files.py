@@ -12,6 +12,7 @@ import io
 import json
 import os
 import shutil
+import stat
 import tempfile
 from contextlib import contextmanager
 from pathlib import Path
@@ -23,6 +24,8 @@ __all__ = ["MAX_CRANE_FILE", "MAX_LOG_FILE", "OUTPUT_MARK", "current_umask", "re
 #: Largest input the product reads, by kind, bytes.
 MAX_CRANE_FILE = 1 << 20
 MAX_LOG_FILE = 1 << 30  # a 10 kHz log of a shift with a few columns
+#: Bytes read at a time from a stream.
+READ_CHUNK = 1 << 20
 
 #: The file in every output directory antisway makes, listing what it wrote there:
 #: ``--force`` replaces a directory only when this file lists everything it holds.
@@ -49,8 +52,10 @@ def read_limited(path, limit: int, what: str) -> bytes:
     path : str or Path
         File to read.
     limit : int
-        Largest accepted size, bytes. At most ``limit + 1`` bytes are ever read, so an
-        endless file such as ``/dev/zero`` is refused in bounded memory.
+        Largest accepted size, bytes. A larger regular file is refused before it is read; a
+        stream is read in pieces of :data:`READ_CHUNK`, at most ``limit + 1`` bytes, and
+        refused at its first NUL byte (every file antisway reads is text); a device such
+        as ``/dev/zero`` is refused unread.
     what : str
         What the file is, for the error message ("crane file", "log").
 
@@ -61,16 +66,29 @@ def read_limited(path, limit: int, what: str) -> bytes:
     Raises
     ------
     ValueError
-        The file cannot be read, or is larger than ``limit``.
+        The file cannot be read, is a device, holds NUL bytes or is larger than ``limit``.
     """
     try:
         with open(path, "rb") as fh:
-            raw = fh.read(limit + 1)
+            mode = os.fstat(fh.fileno()).st_mode
+            if stat.S_ISCHR(mode) or stat.S_ISBLK(mode):
+                raise ValueError(f"{what} {str(path)!r} is a device, not a file: refused")
+            if stat.S_ISREG(mode) and os.fstat(fh.fileno()).st_size > limit:
+                raise ValueError(f"{what} {str(path)!r} is larger than {limit / 2**20:g} MiB: refused")
+            chunks, size = [], 0
+            while size <= limit:  # a pipe: in pieces, each looked at as it comes
+                piece = fh.read(min(READ_CHUNK, limit + 1 - size))
+                if not piece:
+                    break
+                if b"\0" in piece:
+                    raise ValueError(f"{what} {str(path)!r} holds NUL bytes: not a text file")
+                chunks.append(piece)
+                size += len(piece)
     except OSError as err:
         raise ValueError(f"cannot read {what} {str(path)!r}: {err.strerror or err}") from None
-    if len(raw) > limit:
+    if size > limit:
         raise ValueError(f"{what} {str(path)!r} is larger than {limit / 2**20:g} MiB: refused")
-    return raw
+    return b"".join(chunks)
 
 
 @contextmanager

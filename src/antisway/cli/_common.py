@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import argparse
 
+from ..control.law_limits import BAND, SETTLE, law_limits
 from ..cranefile.reader import load
 from ..constants import LENGTH_RANGE, STANDARD_GRAVITY
 from ..executors import KINDS as EXECUTOR_KINDS
@@ -146,3 +147,30 @@ def executor_from(args):
                          "(use --dask-local N for a local Dask cluster)")
     workers = args.dask_local if kind == "dask" else args.workers
     return make_executor(kind, workers, args.scheduler)
+
+
+def shown_limits(cf, designs) -> list:
+    """What each law was shown to hold (:func:`~antisway.control.law_limits.law_limits`).
+
+    Parameters
+    ----------
+    cf : CraneFile
+    designs : list of RuntimeDesign
+        One per law, as exported.
+
+    Returns
+    -------
+    list of LawLimits
+        Empty where no law acts.
+    """
+    return [lim for lim in (law_limits(cf, rd) for rd in designs) if lim is not None]
+
+
+def limits_lines(cf, shown) -> list:
+    """The lines that say :func:`shown_limits` to a person (none for an empty list)."""
+    if not shown:
+        return []
+    return [f"gusts and drive lags each law was shown to hold (the drive's controller at rest "
+            f"at {cf.rope_nominal:g} m on the nonlinear chain, a gust on the load rising 2 s "
+            f"and gone 3 s later, back within {1e3 * BAND:g} mm within {SETTLE:g} s after it "
+            "ends; Python, C and ST run the same arithmetic):"] + [f"  {lim.words()}" for lim in shown]

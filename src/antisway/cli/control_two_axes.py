@@ -60,6 +60,12 @@ def cmd_two_axes(args, cf, targets, gust) -> int:
     wind = None if gust is None else gust_wind(*gust)
     move = _move_estimate(d, targets, rope, hoist_to)
     gust_end = float(wind.breakpoints[-1]) if wind is not None else 0.0
+    if move > MAX_RUN_TIME:  # the limits, not --t-end, make the run too long
+        raise ValueError(f"the move to ({targets[0]:g}, {targets[1]:g}) m takes {move:.4g} s at the "
+                         f"drive's limits in force (trolley {d.trolley.design.drive.v_max:g} m/s, "
+                         f"bridge {d.bridge.design.drive.v_max:g} m/s: [drive] v_max, v_max_y), "
+                         f"past the longest run of {MAX_RUN_TIME:g} s: raise the limits or "
+                         "shorten the move")
     t_end = max(move, gust_end) + 15.0 if args.t_end is None else float(args.t_end)
     if not (math.isfinite(t_end) and move <= t_end <= MAX_RUN_TIME):
         raise ValueError(f"--t-end must lie in [{move:.3f}, {MAX_RUN_TIME:g}] s (the move's end "

@@ -6,7 +6,9 @@ import json
 from ..cranefile.reader import load
 from ..cranefile.design import design_summary
 from ..cranefile.design_report import write_design_report
+from ..constants import FEEDBACK_LAWS
 from ..control.from_file import runtime_design_of
+from ._common import limits_lines, shown_limits
 from ..files import check_target, transactional_dir
 
 __all__ = ["cmd_design", "register"]
@@ -19,6 +21,8 @@ def cmd_design(args) -> int:
     summary = design_summary(cf)
     stops, why = _stops(cf)
     summary["stops_m"] = stops
+    limits = shown_limits(cf, _laws(cf))
+    summary["law_limits"] = [lim.to_dict() for lim in limits]
     if args.out:
         with transactional_dir(args.out, args.force) as tmp:
             write_design_report(cf, summary, tmp)
@@ -50,11 +54,24 @@ def cmd_design(args) -> int:
               f"{floor['fault']:.2f} m")
     elif why:
         print(f"stops: no drive's controller for this file ({why})")
+    for line in limits_lines(cf, limits):
+        print(line)
     if args.out:
         print(f"design report: {args.out}/design.md")
     else:
         print("(--out DIR writes the design report: impulses, predictions, sensitivity curve)")
     return 0
+
+
+def _laws(cf) -> list:
+    """The drive's controller with each feedback law (none without ``[control]`` or where
+    the file's drive cannot run one)."""
+    if cf.control is None:
+        return []
+    try:
+        return [runtime_design_of(cf, law=law) for law in FEEDBACK_LAWS]
+    except ValueError:
+        return []
 
 
 def _stops(cf):

@@ -18,6 +18,7 @@ from ..export.st_controller import (BRIDGE_BLOCK, CONTROLLER_BLOCK, CRANE_BLOCK,
 from ..export.st_shaper import SHAPER_BLOCK, shaper_pous
 from ..constants import FEEDBACK_LAWS
 from ..files import transactional_dir
+from ._common import limits_lines, shown_limits
 from ..progress import progress_bar
 
 __all__ = ["cmd_export", "cmd_export_st", "register"]
@@ -58,6 +59,8 @@ def cmd_export_st(args, cf) -> int:
               f"{rd.runway[1]:g} m), the same arithmetic as antisway export c --controller "
               f"{rd.law}; call it every {rd.dt:g} s and send TrolleySetpoint and HoistSetpoint "
               "to the drives; Status holds the ST_ bits")
+        for line in limits_lines(cf, shown_limits(cf, [rd])):
+            print(line)
         if cf.travel_y is not None:
             print(f"both axes: {BRIDGE_BLOCK} (the bridge's tables) and {CRANE_BLOCK} stepping "
                   "both and the hoist as antisway_crane.c does (one stop, a straight line to a "
@@ -142,6 +145,8 @@ def cmd_export(args) -> int:
             if by.feedback != "never":
                 n_loops, words = _margins(by, cf)
                 print(f"the bridge's margins ({n_loops} loops): {words}")
+        for line in limits_lines(cf, shown_limits(cf, [rd])):
+            print(line)
         if rd.law == "mpc":
             print(f"build, with the drive's program (here main.c): cc -std=c99 -O2 "
                   f"-I{OSQP_DIR}/inc/public -I{OSQP_DIR}/inc/private -I{OSQP_DIR} main.c "

@@ -48,8 +48,10 @@ def _log_options(args, cf):
 
 
 def cmd_identify(args) -> int:
-    raw = read_limited(args.log, MAX_LOG_FILE, "log")  # before the (slow) work
     cf = load(args.config) if args.config else None
+    if cf is not None and args.rope is not None:
+        cf.rope_in_range(args.rope, "--rope")  # factors for a rope the crane never has: refused
+    raw = read_limited(args.log, MAX_LOG_FILE, "log")  # before the (slow) work
     cols, trolley, unit, band, modes, max_modes = _log_options(args, cf)
     log = read_log(raw, cols, trolley, unit)
     fit = identify_log(log, modes, max_modes, band)

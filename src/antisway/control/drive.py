@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._validate import positive
-from ..constants import MAX_LAG
+from ..constants import MAX_JERK_SAMPLES, MAX_LAG
 
 __all__ = ["MAX_LAG", "Drive"]
 
@@ -80,6 +80,27 @@ class Drive:
         if self.jerk_max is None:
             return 1
         return max(1, int(math.ceil(2.0 * self.a_max / (self.jerk_max * dt) - 1e-9)))
+
+    def check_jerk_window(self, dt: float) -> None:
+        """Refuse a jerk limit whose set-point average spans more than
+        :data:`~antisway.constants.MAX_JERK_SAMPLES` samples, before any work sized by it.
+
+        Parameters
+        ----------
+        dt : float
+            Sample time, s.
+
+        Raises
+        ------
+        ValueError
+            Naming ``jerk_max`` and the least value this ``a_max`` and ``dt`` allow.
+        """
+        if self.jerk_max is None or self.jerk_samples(dt) <= MAX_JERK_SAMPLES:
+            return
+        least = 2.0 * self.a_max / (MAX_JERK_SAMPLES * dt)
+        raise ValueError(f"[drive] jerk_max must be >= {least:.4g} m/s^3 for a_max {self.a_max:g} m/s^2 "
+                         f"at a {dt:g} s sample (got {self.jerk_max!r}): the set-points are "
+                         f"averaged over 2 a_max / (jerk_max dt) samples, at most {MAX_JERK_SAMPLES}")
 
     def model_lag(self, dt: float) -> float:
         """The lag the controller's model gives this drive, s: the speed loop's, and for a

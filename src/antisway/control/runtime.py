@@ -76,7 +76,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..constants import ACT_ABOVE, ACT_BELOW, FEEDBACK_LAWS, MAX_JERK_SAMPLES, REGULATE, ROPE_SOURCES
+from ..constants import ACT_ABOVE, ACT_BELOW, FEEDBACK_LAWS, REGULATE, ROPE_SOURCES
 from ..shapers.following import FollowingModes, FollowingStream
 from .feedback_design import ControlDesign, interpolation
 from .plan_tables import PlanTables
@@ -235,13 +235,7 @@ class RuntimeDesign:
                 raise ValueError(f"{name} must be in (0, 1] (got {getattr(self, name)!r})")
         if not (isinstance(self.frozen_frames, int) and 0 <= self.frozen_frames <= 10_000):
             raise ValueError(f"frozen_frames must be an integer in [0, 10000] (got {self.frozen_frames!r})")
-        jerk = self.design.drive.jerk_max
-        if jerk is not None and self.jerk_samples > MAX_JERK_SAMPLES:
-            least = 2.0 * self.design.drive.a_max / (MAX_JERK_SAMPLES * self.dt)
-            raise ValueError(f"jerk_max must be >= {least:.4g} m/s^3 for a_max "
-                             f"{self.design.drive.a_max:g} m/s^2 at a {self.dt:g} s sample (got "
-                             f"{jerk!r}): the set-points are averaged over 2 a_max / (jerk_max "
-                             f"dt) samples, at most {MAX_JERK_SAMPLES}")
+        self.design.drive.check_jerk_window(self.dt)
         if self.regulate == "load" and not self.acts:
             raise ValueError("regulate = 'load' needs a sway sensor and a regulator that acts "
                              "(feedback 'sensor' or 'always' with a sensor fitted): without them "
@@ -413,7 +407,8 @@ class Inputs:
     speed : float
         Joystick speed request, m/s (operator mode).
     hoist_mode : int
-        0: go to ``hoist_target``; 1: follow ``hoist_speed``.
+        0: go to ``hoist_target``; 1: follow ``hoist_speed`` (any other: the current mode
+        kept, status ``hoist_rejected``).
     hoist_target, hoist_speed : float
         m (NaN: none this sample, the current one kept), m/s.
     stop : int
@@ -445,6 +440,7 @@ class _Hoist:
     target: float = 0.0
     setpoint: float = 0.0  # set-point sent, m/s
     time: float = 0.0
+    mode: int = 0          # the hoist mode in force (an unknown code keeps it)
 
 
 @dataclass
@@ -1076,17 +1072,22 @@ class RuntimeController:
     def _hoist_step(self, inp, stop, rope, t_now):
         rd, hz, dt = self.rd, self.hoist, self.dt
         status = 0
+        if inp.hoist_mode in (0, 1):
+            hz.mode = int(inp.hoist_mode)
+        else:  # an unknown code: the hoist mode in force is kept, as the trolley's
+            status |= RUNTIME_STATUS["hoist_rejected"]
+        mode = hz.mode
         if rd.hoist_v <= 0.0:  # the hoist is not ours to command: a request to move it is refused
             hz.setpoint = 0.0
-            asked = (inp.hoist_target != hz.H) if inp.hoist_mode == 0 else (inp.hoist_speed != 0.0)
-            return RUNTIME_STATUS["hoist_rejected"] if asked and not math.isnan(
-                inp.hoist_target if inp.hoist_mode == 0 else inp.hoist_speed) else 0
+            asked = (inp.hoist_target != hz.H) if mode == 0 else (inp.hoist_speed != 0.0)
+            return status | (RUNTIME_STATUS["hoist_rejected"] if asked and not math.isnan(
+                inp.hoist_target if mode == 0 else inp.hoist_speed) else 0)
         lo, hi = rd.rope_range
         t_next = t_now + dt
         if stop:
             hz.profile = None
             H1, h1 = follow_speed(hz.H, hz.h, 0.0, rd.hoist_a, dt)
-        elif inp.hoist_mode == 0:
+        elif mode == 0:
             tgt = inp.hoist_target
             if math.isfinite(tgt) and lo <= tgt <= hi:
                 if hz.profile is None or tgt != hz.target:

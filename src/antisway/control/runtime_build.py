@@ -67,6 +67,7 @@ def runtime_design(crane, rope_range, drive, sensors, sample_time: float, runway
     RuntimeDesign
     """
     lo, hi = (float(v) for v in rope_range)
+    drive.check_jerk_window(sample_time)  # before the work it sizes
     if callable(crane):
         crane_at = crane
     else:

@@ -620,6 +620,16 @@ def parse(text: str) -> CraneFile:
         if not r_lo < r_hi:
             raise ConfigError(f"control.runway_min must be < control.runway_max (got runway "
                               f"[{r_lo:g}, {r_hi:g}] m)")
+        bridge = (control.bridge_runway_min, control.bridge_runway_max)
+        if any(v is not None for v in bridge):
+            if not travel_y:
+                raise ConfigError("control.bridge_runway_min/max are the bridge's runway: they "
+                                  "need drive.travel_y (the move's second axis), or remove them")
+            b_lo = min(0.0, travel_y) if bridge[0] is None else bridge[0]
+            b_hi = max(0.0, travel_y) if bridge[1] is None else bridge[1]
+            if not b_lo < b_hi:
+                raise ConfigError(f"control.bridge_runway_min must be < control.bridge_runway_max "
+                                  f"(got runway [{b_lo:g}, {b_hi:g}] m)")
     cf = CraneFile(lo, hi, kind, fields, g, v_max, a_max, travel, shaper, zeta, vtol, ru, pu,
                    prune, dt, pts, name, factors, hoist_speed, hoist_accel, plan, travel_y,
                    v_max_y, a_max_y, hoist_move, _log_section(data.get("log")), lag, sensor,

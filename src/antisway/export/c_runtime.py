@@ -70,7 +70,7 @@ typedef struct {{
     int mode;                  /* 0 target, 1 operator */
     double target;             /* m; NaN: none this sample (the current one kept) */
     double speed;              /* operator's speed request, m/s */
-    int hoist_mode;            /* 0 to hoist_target, 1 at hoist_speed */
+    int hoist_mode;            /* 0 to hoist_target, 1 at hoist_speed (other: kept, hoist_rejected) */
     double hoist_target;       /* m; NaN: none this sample */
     double hoist_speed;        /* m/s */
     int stop;                  /* 0 run, 1 stop shaped, 2 stop now; any other: 1 */
@@ -101,6 +101,7 @@ typedef struct {{
     long long rest_samples, sway_age;
     antisway_profile profile;
     double H, h, h_target, h_setpoint;
+    int h_mode;                    /* the hoist mode in force (an unknown code keeps it) */
     antisway_profile h_profile;
     double rope_est, rope_last, jump_time, x_last, x_still, x_bad_time, x_good_time, l_still;
     double sway_last;
@@ -565,7 +566,7 @@ int antisway_ctl_init(antisway_ctl *c, double trolley, double rope)
     c->rest_samples = SETTLE_SAMPLES + 1;  /* at rest from the start */
     c->was_engaged = 1;
     stream_restart(c, rope);
-    c->H = rope; c->h = 0.0; c->h_target = rope; c->h_setpoint = 0.0;
+    c->H = rope; c->h = 0.0; c->h_target = rope; c->h_setpoint = 0.0; c->h_mode = 0;
     c->rope_est = rope; c->rope_last = rope; c->x_last = trolley;
     c->sway_last = NAN;
     for (a = 0; a < MA; a++) c->P[a][a] = 1e-10;
@@ -579,17 +580,21 @@ static long hoist_step(antisway_ctl *c, const antisway_ctl_in *in, int stop, dou
 {{
     long st = 0;
     double t_next = t_now + DT, H1, h1, sp, step;
+    int mode;
+    if (in->hoist_mode == 0 || in->hoist_mode == 1) c->h_mode = in->hoist_mode;
+    else st |= ANTISWAY_ST_HOIST_REJECTED;  /* an unknown code: the mode in force is kept */
+    mode = c->h_mode;
     if (HOIST_V <= 0.0) {{  /* the hoist is not ours to command: a request to move it is refused */
-        double asked = in->hoist_mode == 0 ? in->hoist_target : in->hoist_speed;
-        int moves = in->hoist_mode == 0 ? asked != c->H : asked != 0.0;
+        double asked = mode == 0 ? in->hoist_target : in->hoist_speed;
+        int moves = mode == 0 ? asked != c->H : asked != 0.0;
         c->h_setpoint = 0.0;
-        return (moves && !isnan(asked)) ? ANTISWAY_ST_HOIST_REJECTED : 0;
+        return st | ((moves && !isnan(asked)) ? ANTISWAY_ST_HOIST_REJECTED : 0);
     }}
     if (stop) {{
         c->h_profile.valid = 0;
         H1 = c->H; h1 = c->h;
         follow_speed(&H1, &h1, 0.0, HOIST_A);
-    }} else if (in->hoist_mode == 0) {{
+    }} else if (mode == 0) {{
         double tgt = in->hoist_target;
         if (isfinite(tgt) && ROPE_LO <= tgt && tgt <= ROPE_HI) {{
             if (!c->h_profile.valid || tgt != c->h_target) {{

@@ -303,6 +303,7 @@ IF NOT Started THEN
     HoistPos := Rope;
     HoistVel := 0.0;
     HoistTargetNow := Rope;
+    HoistModeNow := 0;
     HoistSp := 0.0;
     RopeEst := Rope;
     RopeLast := Rope;
@@ -474,8 +475,13 @@ IF StopNow <> 0 THEN
 END_IF;
 (* the hoist *)
 TNext := TNow + SAMPLE_TIME;
+IF HoistMode = 0 OR HoistMode = 1 THEN
+    HoistModeNow := HoistMode;
+ELSE  (* an unknown code: the hoist mode in force is kept *)
+    St := St OR ST_HOIST_REJECTED;
+END_IF;
 IF HOIST_V <= 0.0 THEN  (* the hoist is not ours to command: a request to move it is refused *)
-    IF HoistMode = 0 THEN
+    IF HoistModeNow = 0 THEN
         Asked := HoistTarget;
         Moves := Asked <> HoistPos;
     ELSE
@@ -492,7 +498,7 @@ ELSE
         H1 := HoistPos;
         Hv1 := HoistVel;
         AntiswayFollowSpeed(S := H1, U := Hv1, Request := 0.0, A := HOIST_A);
-    ELSIF HoistMode = 0 THEN
+    ELSIF HoistModeNow = 0 THEN
         IF HoistTarget >= -MAX_LREAL AND HoistTarget <= MAX_LREAL AND ROPE_LO <= HoistTarget
            AND HoistTarget <= ROPE_HI THEN
             IF NOT HProfValid OR HoistTarget <> HoistTargetNow THEN

@@ -98,6 +98,9 @@ def _separator(first_line: str) -> str:
 #: Longest header row read, characters, and most columns: a log has a few dozen.
 MAX_HEADER = 64 * 1024
 MAX_COLUMNS = 4096
+#: A log's time span may hold at most this many median steps per row (its gaps marked, not
+#: filled, beyond that the analysis would be sized by a wild time).
+MAX_SPAN_STEPS = 100
 #: Rows converted to numbers at a time (memory stays with the numbers, not the text).
 CHUNK_ROWS = 100_000
 
@@ -218,6 +221,8 @@ def _read(lines, columns, trolley, time_unit) -> Log:
     if t.size > 1 and np.any(np.diff(t) <= 0):
         n = int(np.argmax(np.diff(t) <= 0)) + 3
         raise LogError(f"time must increase strictly (row {n} does not)")
+    if t.size > 2:
+        _check_gaps(t, header[ti])
     unit = time_unit or _base(header[ti])[1]
     if unit not in _TIME_SCALE:
         spacing = float(np.median(np.diff(t))) if t.size > 1 else 0.0
@@ -244,6 +249,20 @@ def _read(lines, columns, trolley, time_unit) -> Log:
     used = {"time": header[ti], "angle": header[ai], "trolley": header[xi] if xi is not None else None,
             "trolley_kind": kind, "time_unit": unit, "separator": sep}
     return Log(t[keep], theta[keep], None if x is None else x[keep], kind, int((~keep).sum()), used)
+
+
+def _check_gaps(t, name) -> None:
+    """Refuse a time column whose span holds far more steady steps than the log has rows:
+    one wild time (a clock reset, ``1e308``) would size the analysis by it."""
+    step = np.diff(t)
+    h = float(np.median(step))
+    span = float(t[-1] - t[0])
+    if np.isfinite(span) and span / h <= max(MAX_SPAN_STEPS * t.size, 1e6):
+        return
+    k = int(np.argmax(step))
+    raise LogError(f"time jumps from {t[k]:.6g} to {t[k + 1]:.6g} at row {k + 3} (column {name!r}; "
+                   f"the median step is {h:.6g}): the log spans {span / h:.3g} steps but holds "
+                   f"{t.size} rows; cut the log at the jump")
 
 
 def _numbers(cells, what, name, allow_nan, first_row=2):

@@ -178,6 +178,32 @@ def _rigid_time(distance, v_max, a_max, jerk_max):
     return SCurveMove.from_limits(distance, v_max, a_max, jerk_max).move_time
 
 
+def _infeasible_cause(message, box, hoist, h, n_max, distance, v_max, a_max, jerk_max,
+                      max_swing, tol, n_dirs) -> str:
+    """Why no move was found: the jerk limit or the swing bound where the move is found
+    without it, else ``message`` (the residual tolerance and the box)."""
+    if jerk_max is None and max_swing is None:
+        return message
+    if hoist is None:
+        rmap, pm = fixed_rope_map(box, h, False)
+    else:
+        rmap, pm = hoisting_map(box, hoist, h, n_max, ramps=False)
+    try:
+        _shortest(distance, v_max, a_max, None, rmap, pm, tol, h, n_max, n_dirs)
+    except ValueError:
+        return message
+    if max_swing is not None:
+        return (f"no move keeps the swing within max_swing = {np.degrees(max_swing):.3g} deg "
+                f"([plan] max_swing_deg) within max_duration = {n_max * h:g} s, though moves "
+                "reach the residual tolerance without that bound: raise max_swing_deg")
+    steep = 2.0 * a_max / h  # a jerk at least this steep cannot bind between blocks
+    advice = (f"a limit above 2 a_max / block_time = {steep:g} m/s^3 does not bind at this "
+              "block_time: leave it out" if jerk_max >= steep else "raise jerk_max")
+    return (f"no move holds jerk_max = {jerk_max:g} m/s^3 ([plan] or [drive] jerk_max) within "
+            f"max_duration = {n_max * h:g} s, though moves reach the residual tolerance without "
+            f"a jerk limit: {advice}")
+
+
 def _shortest(distance, v_max, a_max, jerk_max, rmap, pm, tol, h, n_max, n_dirs):
     """(N, variables, shorter_infeasible) of the fewest blocks that are feasible."""
     def solve(N):
@@ -549,8 +575,13 @@ def plan_move(crane, distance: float, v_max: float, a_max: float, *, tolerance: 
         if planned is not None:
             cmd, shorter = planned
         else:
-            N, accel, shorter = _shortest(distance, v_max, a_max, jerk_max, rmap, pm, design_tol,
-                                          h, n_max, n_dirs)
+            try:
+                N, accel, shorter = _shortest(distance, v_max, a_max, jerk_max, rmap, pm,
+                                              design_tol, h, n_max, n_dirs)
+            except ValueError as err:
+                raise ValueError(_infeasible_cause(str(err), box, hoist, h, n_max, distance, v_max,
+                                                   a_max, jerk_max, max_swing, design_tol,
+                                                   n_dirs)) from None
             accel = np.clip(accel, -a_max, a_max)
             cmd = _command(accel, h, distance, jerk_max)
         factors, res = checked.residuals(cmd)
