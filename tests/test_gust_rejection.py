@@ -63,6 +63,18 @@ def test_a_large_gust_during_a_move_at_the_box_corners(cf, designs, law, corner)
     _assert_back_at_rest(run, end, cf)
 
 
+@pytest.mark.parametrize("law", ["lqr", "mpc"])
+@pytest.mark.parametrize("lag", [0.0, 0.4])
+def test_a_move_after_a_large_gust_at_the_short_rope_heavy_payload_corner(cf, designs, law, lag):
+    """Where a damper of twice the gain let the swing grow after the move (0.95 m at 130 s)."""
+    rd = designs[law]
+    run = run_runtime(cf.crane(11.0).scaled(0.9, 1.1), RuntimeController(rd, 5.0, 11.0), rd, 9000,
+                      lambda k, t, s: {"target": 5.0 if t < 30.0 else 17.0, "hoist_target": 11.0},
+                      wind=gust_wind(6000.0, 2.0, 2.0, 3.0), drive=Drive(cf.v_max, cf.a_max, lag),
+                      start=5.0, seed=2)
+    _assert_back_at_rest(run, 17.0, cf)
+
+
 def test_the_damper_is_what_holds_the_saturated_lqr(cf, designs, monkeypatch):
     """Without the damper (the LQR clipped at a_max, as before) the 4 kN gust swings up."""
     rd = designs["lqr"]

@@ -92,7 +92,8 @@ def test_the_mpcs_generated_solver_allocates_nothing(mpc_c, tmp_path):
 
 def test_the_mpc_damps_a_gust_that_saturates_the_drive(cf, mpc_design):
     # 4 kN on the 2.3 t load for 3 s: the regulator's rate is held at a_max for seconds
-    # (the LQR, clipped so, swings up from 2.5 kN on this crane: bench_controller.py)
+    # (the LQR clipped alone swung up from 2.5 kN on this crane; its saturated swing damper
+    # now brings it back: test_gust_rejection.py)
     run = run_runtime(cf.crane(11.0), RuntimeController(mpc_design, 5.0, 11.0), mpc_design, 6000,
                       lambda k, t, s: {"target": 5.0, "hoist_target": 11.0},
                       wind=gust_wind(4000.0, 2.0, 2.0, 3.0), start=5.0, seed=2)

@@ -21,8 +21,10 @@ __all__ = ["RUNTIME_LAWS", "DAMPER", "LqrLaw", "MpcLaw"]
 #: ``gain`` is the ramp rate per m/s of the load's speed relative to the trolley, times the
 #: first mode's frequency (rad/s); ``return`` the bandwidth of the slow trolley loop
 #: beneath it, as a fraction of that frequency (critically damped); ``exit`` the fraction
-#: of ``a_max`` the LQR's own rate must fall within to take the rate back.
-DAMPER = {"gain": 1.0, "return": 0.3, "exit": 0.5}
+#: of ``a_max`` the LQR's own rate must fall within to take the rate back. A gain of 1 damps
+#: faster at the nominal crane but, at the box's short-rope, heavy-payload corner after a
+#: 6 kN gust and a move, let a 1 m swing grow (bench_controller.py); 0.5 brings every corner back.
+DAMPER = {"gain": 0.5, "return": 0.3, "exit": 0.5}
 
 
 class LqrLaw:
