@@ -159,10 +159,11 @@ def laws_at_a_gust(cf):
 def laws_on_an_unknown_drive(cf):
     """Each law with a true drive lag of 0, the declared 0.2 s and twice that, at the box's
     rope and payload corners: a gust at rest, then a 12 m move; the largest load offset
-    over the last 10 s of 80 s, and when the load is back within 50 mm after the gust."""
+    over the last 10 s of 100 s, and when the load is back within 50 mm after the gust."""
     print("a drive and a crane the design does not know (declared lag 0.2 s; a gust, then "
-          "12 m from 30 s): largest load offset over the last 10 s / back within 50 mm, s "
-          "after the gust ends (target 20 s), worst of the box's 5 points")
+          "12 m from 30 s): largest load offset over the last 10 s of 100 s / back within "
+          "50 mm, s after the gust ends (target 20 s; inf: not before the move), worst of the "
+          "box's 5 points")
     box = ((1.0, 1.0), (0.9, 0.9), (1.1, 1.1), (0.9, 1.1), (1.1, 0.9))
     for law in ("lqr", "mpc"):
         rd = runtime_design_of(cf, law=law)
@@ -172,7 +173,7 @@ def laws_on_an_unknown_drive(cf):
                 worst, off, settle = 0.0, 0.0, 0.0
                 for rope, payload in box:
                     run = run_runtime(cf.crane(11.0).scaled(rope, payload),
-                                      RuntimeController(rd, 5.0, 11.0), rd, 8000,
+                                      RuntimeController(rd, 5.0, 11.0), rd, 10000,
                                       lambda k, t, s: {"target": 5.0 if t < 30 else 17.0,
                                                        "hoist_target": 11.0},
                                       wind=gust_wind(force, 2.0, 2.0, 3.0),
