@@ -140,9 +140,10 @@ def _settled_after(run, end, t_from):
 def laws_at_a_gust(cf):
     """Each feedback law of the drive's controller (Python) at rest through a 3 s gust on the
     load: how large a swing it leaves, and when the load is back within 50 mm."""
-    print("a gust at rest (rising 2 s, gone 3 s later), rope 11 m: peak load offset / the "
-          "largest over the last 10 s of 80 s / back within 50 mm, s after the gust ends "
-          "(target 20 s)")
+    print("a gust at rest (rising 2 s from 2 s, gone 3 s later), rope 11 m: peak load offset "
+          "/ the largest over the last 10 s of 80 s / back within 50 mm, s after the gust ends "
+          "(target 20 s); the same gust from 12 s, after the controller's first period of "
+          "frames (it cannot act before)")
     for law in ("lqr", "mpc"):
         rd = runtime_design_of(cf, law=law)
         cells = []
@@ -150,9 +151,13 @@ def laws_at_a_gust(cf):
             run = run_runtime(cf.crane(11.0), RuntimeController(rd, 5.0, 11.0), rd, 8000,
                               lambda k, t, s: {"target": 5.0, "hoist_target": 11.0},
                               wind=gust_wind(force, 2.0, 2.0, 3.0), start=5.0, seed=2)
+            late = run_runtime(cf.crane(11.0), RuntimeController(rd, 5.0, 11.0), rd, 8000,
+                               lambda k, t, s: {"target": 5.0, "hoist_target": 11.0},
+                               wind=gust_wind(force, 12.0, 2.0, 3.0), start=5.0, seed=2)
             cells.append(f"{force / 1000:g} kN {np.abs(run.load_offset).max():.2f} / "
                          f"{np.abs(run.load_offset[-1000:]).max():.3f} m / "
-                         f"{_settled_after(run, 5.0, 7.0):.1f} s")
+                         f"{_settled_after(run, 5.0, 7.0):.1f} s (from 12 s: "
+                         f"{_settled_after(late, 5.0, 17.0):.1f} s)")
         print(f"  {law.upper()}: " + "; ".join(cells))
 
 

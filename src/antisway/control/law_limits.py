@@ -2,7 +2,9 @@
 
 The check runs the drive's controller (the same arithmetic as its C and ST) on the
 nonlinear chain at the crane's nominal rope, at rest mid-runway: a gust on the load rises
-over 2 s from 2 s and is gone 3 s later. The law *holds* a case when the load is back
+over 2 s from 2 s and is gone 3 s later: before the controller has a period of sway
+frames to act on, the harder case (a gust on a crane in operation is met about 1 s after
+it starts, and settles sooner). The law *holds* a case when the load is back
 within :data:`BAND` of the target within :data:`SETTLE` after the gust ends and stays
 there for :data:`STAY`.
 
