@@ -35,7 +35,8 @@ def test_too_violent_move_on_the_command_line(capsys, argv):
 @pytest.mark.skipif(not os.path.exists("/dev/zero"), reason="no /dev/zero")
 def test_endless_log_is_refused(capsys):
     rc, out, err = run(capsys, "identify", "/dev/zero")
-    assert rc == 2 and out == "" and "larger than" in err and len(err.strip().splitlines()) == 1
+    assert rc == 2 and out == "" and "is a device, not a file" in err
+    assert len(err.strip().splitlines()) == 1
 
 
 def test_huge_crane_file_is_refused(tmp_path):
