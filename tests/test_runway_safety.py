@@ -94,12 +94,6 @@ def test_an_absurd_acceleration_limit_is_refused_and_stop_now_brakes(cf, rd, mak
     assert abs(run.trolley[-1] - at_stop) <= rd.worst_stop_distance
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "known regression: after the LQR's saturated swing damper acts under the lowered a_max, "
-    "the trolley estimate X sits 6.2 mm ahead of the set-point's travel D, and the profile's "
-    "goal (target + aim, kept to the runway) is clipped at the runway's end, so the trolley "
-    "rests 6.2 mm short of a target at the end (clipping target + lean, then adding aim, "
-    "arrives exactly in Python; to be done in C and ST alike)"))
 def test_a_lowered_acceleration_that_cannot_stop_before_the_end_is_refused(cf, rd, makers):
     """Above the floor, but near the end at speed: braking at it would pass the end."""
     a_new = 1.01 * rd.a_floor

@@ -944,11 +944,12 @@ class RuntimeController:
             self.releaned = True
 
     def _goal(self, aim):
-        """Where the profile comes to rest for the target, m: ``target + aim + lean``, kept
-        to the runway (``aim = 0``: where the trolley is to arrive)."""
+        """Where the profile comes to rest for the target, m: ``target + lean`` kept to the
+        runway, plus ``aim`` (the travel the last stage cut, so that the trolley itself
+        arrives there; ``aim = 0``: where the trolley is to arrive)."""
         r_lo, r_hi = self.rd.runway
-        goal = self.target + aim + self.lean
-        return r_lo if goal < r_lo else (r_hi if goal > r_hi else goal)
+        goal = self.target + self.lean
+        return (r_lo if goal < r_lo else (r_hi if goal > r_hi else goal)) + aim
 
     def _advance_stage(self, r_new, limited, stop, acting, engaged, swing, tab):
         """The limited set-point taken: distance, the observer's prediction, the nominal

@@ -759,7 +759,7 @@ void antisway_ctl_step(antisway_ctl *c, const antisway_ctl_in *in, antisway_ctl_
             double aim = c->X - (c->D + 0.5 * c->r * DT), goal;
             if (fabs(aim - c->aim) > 1e-9) c->aim = aim;
             c->releaned = 0;
-            goal = clampd(c->target + c->aim + c->lean, RUNWAY_LO, RUNWAY_HI);
+            goal = (clampd(c->target + c->lean, RUNWAY_LO, RUNWAY_HI) + c->aim);
             /* onto a runway end: the shaper, whose arrival the guard allows */
             if (RUNWAY_LO + PLAN_ROOM <= goal && goal <= RUNWAY_HI - PLAN_ROOM
                 && plan_choose(c, table_rope, goal - c->X)) {{
@@ -800,7 +800,7 @@ void antisway_ctl_step(antisway_ctl *c, const antisway_ctl_in *in, antisway_ctl_
         if (c->releaned) {{ c->releaned = 0; replan = 1; }}
         if (replan || !c->profile.valid)
             profile_plan(&c->profile, t_now, c->S, c->u,
-                         clampd(c->target + c->aim + c->lean, RUNWAY_LO, RUNWAY_HI),
+                         (clampd(c->target + c->lean, RUNWAY_LO, RUNWAY_HI) + c->aim),
                          c->v_max / fv, c->a_max / fa);
         profile_at(&c->profile, t_next, &c->S, &c->u);
     }} else {{

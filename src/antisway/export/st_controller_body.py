@@ -602,12 +602,13 @@ ELSIF ModeNow = 0 THEN
         Replan := TRUE;
     END_IF;
     IF Replan OR NOT ProfValid THEN
-        Goal := TargetNow + Aim + Lean;
+        Goal := TargetNow + Lean;  (* the trolley's arrival kept to the runway, then the cut travel *)
         IF Goal < RUNWAY_LO THEN
             Goal := RUNWAY_LO;
         ELSIF Goal > RUNWAY_HI THEN
             Goal := RUNWAY_HI;
         END_IF;
+        Goal := Goal + Aim;
         ProfValid := AntiswayProfilePlan(Prof := Prof, T0 := TNow, S0 := S, U0 := U,
             Target := Goal, V := VMaxNow / Fv, A := AMaxNow / Fa);
     END_IF;
