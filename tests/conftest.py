@@ -1,4 +1,5 @@
 import os
+import tempfile
 
 import matplotlib
 
@@ -12,3 +13,7 @@ settings.register_profile("ci", max_examples=60, deadline=None, derandomize=True
 settings.register_profile("explore", max_examples=300, deadline=None)
 settings.register_profile("dev", max_examples=30, deadline=None)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
+
+# results antisway caches (the limits a law was shown to hold) go to a directory of the
+# test run's own, never the user's cache
+os.environ["ANTISWAY_CACHE"] = tempfile.mkdtemp(prefix="antisway-cache-")

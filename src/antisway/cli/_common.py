@@ -2,12 +2,22 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
+import functools
+import hashlib
+import json
+import math
+import os
+from pathlib import Path
 
-from ..control.law_limits import BAND, SETTLE, law_limits
+import numpy as np
+
+from ..control.law_limits import BAND, SETTLE, LawLimits, law_limits
 from ..cranefile.reader import load
 from ..constants import LENGTH_RANGE, STANDARD_GRAVITY
 from ..executors import KINDS as EXECUTOR_KINDS
 from ..executors import make_executor
+from ..files import read_limited, write_json
 from ..plants import PLANTS, REQUIRED, build_plant
 
 
@@ -149,21 +159,98 @@ def executor_from(args):
     return make_executor(kind, workers, args.scheduler)
 
 
-def shown_limits(cf, designs) -> list:
-    """What each law was shown to hold (:func:`~antisway.control.law_limits.law_limits`).
+#: Largest cache entry read, bytes.
+_CACHE_ENTRY = 1 << 16
+
+
+def cache_dir() -> Path:
+    """Where antisway keeps results that are slow to make and fixed by their inputs:
+    ``$ANTISWAY_CACHE``, else ``$XDG_CACHE_HOME/antisway``, else ``~/.cache/antisway``."""
+    root = os.environ.get("ANTISWAY_CACHE")
+    if not root:
+        root = os.path.join(os.environ.get("XDG_CACHE_HOME") or os.path.expanduser("~/.cache"),
+                            "antisway")
+    return Path(root)
+
+
+@functools.lru_cache(maxsize=1)
+def _source_digest() -> str:
+    """A digest of antisway's own source: a cached result made by other code is not read."""
+    h = hashlib.sha256()
+    for path in sorted(Path(__file__).resolve().parents[1].rglob("*.py")):
+        h.update(path.read_bytes())
+    return h.hexdigest()
+
+
+def _canonical(value) -> str:
+    """``value`` as text that is the same in every process (sets sorted, unlike ``repr``)."""
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        return type(value).__name__ + "(" + ",".join(
+            f"{f.name}={_canonical(getattr(value, f.name))}" for f in dataclasses.fields(value)) + ")"
+    if isinstance(value, (set, frozenset)):
+        return "{" + ",".join(sorted(_canonical(v) for v in value)) + "}"
+    if isinstance(value, dict):
+        return "{" + ",".join(sorted(f"{_canonical(k)}:{_canonical(v)}" for k, v in value.items())) + "}"
+    if isinstance(value, (list, tuple)):
+        return "[" + ",".join(_canonical(v) for v in value) + "]"
+    if isinstance(value, np.ndarray):  # its repr elides a long array's middle
+        return f"array{value.shape}{value.dtype}:{hashlib.sha256(value.tobytes()).hexdigest()}"
+    return repr(value)
+
+
+def _limits_key(cf, law) -> str:
+    text = "|".join([_canonical(cf), law, _source_digest()])
+    return hashlib.sha256(text.encode()).hexdigest()[:32]
+
+
+def _plausible(lim) -> bool:
+    numbers = (lim.gust_n, lim.lag_gust_n, lim.lag_s, lim.declared_lag_s, lim.weight_n)
+    return (isinstance(lim.law, str) and all(isinstance(v, (int, float)) and math.isfinite(v)
+                                             and v >= 0 for v in numbers)
+            and lim.weight_n > 0 and (lim.failed_n is None or isinstance(lim.failed_n, (int, float))))
+
+
+def shown_limits(cf, laws, design_of) -> list:
+    """What each law was shown to hold (:func:`~antisway.control.law_limits.law_limits`),
+    kept in :func:`cache_dir` by the crane file, the law and antisway's source (the
+    check takes seconds; a cache that cannot be read or written is passed by).
 
     Parameters
     ----------
     cf : CraneFile
-    designs : list of RuntimeDesign
-        One per law, as exported.
+    laws : iterable of str
+    design_of : callable
+        ``design_of(law) -> RuntimeDesign``, the drive's controller with that law as
+        exported; called only where the cache has no entry (a ValueError: the law is
+        left out).
 
     Returns
     -------
     list of LawLimits
         Empty where no law acts.
     """
-    return [lim for lim in (law_limits(cf, rd) for rd in designs) if lim is not None]
+    shown = []
+    for law in laws:
+        path = cache_dir() / f"law-limits-{_limits_key(cf, law)}.json"
+        try:
+            data = json.loads(read_limited(path, _CACHE_ENTRY, "cache entry"))
+            lim = None if data is None else LawLimits(**data)
+            if lim is not None and not _plausible(lim):
+                raise ValueError("a damaged cache entry")
+        except (ValueError, TypeError):
+            try:
+                rd = design_of(law)
+            except ValueError:  # a law this file's drive cannot run: nothing to show
+                continue
+            lim = law_limits(cf, rd)
+            try:
+                path.parent.mkdir(parents=True, exist_ok=True)
+                write_json(path, None if lim is None else dataclasses.asdict(lim))
+            except (OSError, ValueError):
+                pass
+        if lim is not None:
+            shown.append(lim)
+    return shown
 
 
 def limits_lines(cf, shown) -> list:
@@ -171,6 +258,7 @@ def limits_lines(cf, shown) -> list:
     if not shown:
         return []
     return [f"gusts and drive lags each law was shown to hold (the drive's controller at rest "
-            f"at {cf.rope_nominal:g} m on the nonlinear chain, a gust on the load rising 2 s "
-            f"and gone 3 s later, back within {1e3 * BAND:g} mm within {SETTLE:g} s after it "
-            "ends; Python, C and ST run the same arithmetic):"] + [f"  {lim.words()}" for lim in shown]
+            f"at {cf.rope_nominal:g} m on the nonlinear chain, a gust on the load rising over "
+            "2 s from 2 s, before the controller has a period of frames, and gone 3 s later; "
+            f"back within {1e3 * BAND:g} mm within {SETTLE:g} s after it ends; the C, and the "
+            "ST for the LQR, run the same arithmetic):"] + [f"  {lim.words()}" for lim in shown]

@@ -21,7 +21,8 @@ def cmd_design(args) -> int:
     summary = design_summary(cf)
     stops, why = _stops(cf)
     summary["stops_m"] = stops
-    limits = shown_limits(cf, _laws(cf))
+    limits = [] if stops is None else shown_limits(
+        cf, FEEDBACK_LAWS, lambda law: runtime_design_of(cf, law=law))
     summary["law_limits"] = [lim.to_dict() for lim in limits]
     if args.out:
         with transactional_dir(args.out, args.force) as tmp:
@@ -61,17 +62,6 @@ def cmd_design(args) -> int:
     else:
         print("(--out DIR writes the design report: impulses, predictions, sensitivity curve)")
     return 0
-
-
-def _laws(cf) -> list:
-    """The drive's controller with each feedback law (none without ``[control]`` or where
-    the file's drive cannot run one)."""
-    if cf.control is None:
-        return []
-    try:
-        return [runtime_design_of(cf, law=law) for law in FEEDBACK_LAWS]
-    except ValueError:
-        return []
 
 
 def _stops(cf):

@@ -59,7 +59,7 @@ def cmd_export_st(args, cf) -> int:
               f"{rd.runway[1]:g} m), the same arithmetic as antisway export c --controller "
               f"{rd.law}; call it every {rd.dt:g} s and send TrolleySetpoint and HoistSetpoint "
               "to the drives; Status holds the ST_ bits")
-        for line in limits_lines(cf, shown_limits(cf, [rd])):
+        for line in limits_lines(cf, shown_limits(cf, [rd.law], lambda law: rd)):
             print(line)
         if cf.travel_y is not None:
             print(f"both axes: {BRIDGE_BLOCK} (the bridge's tables) and {CRANE_BLOCK} stepping "
@@ -145,7 +145,7 @@ def cmd_export(args) -> int:
             if by.feedback != "never":
                 n_loops, words = _margins(by, cf)
                 print(f"the bridge's margins ({n_loops} loops): {words}")
-        for line in limits_lines(cf, shown_limits(cf, [rd])):
+        for line in limits_lines(cf, shown_limits(cf, [rd.law], lambda law: rd)):
             print(line)
         if rd.law == "mpc":
             print(f"build, with the drive's program (here main.c): cc -std=c99 -O2 "
