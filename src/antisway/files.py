@@ -172,12 +172,21 @@ def resolve_out(path) -> Path:
     return path
 
 
-def _protected(path: Path) -> bool:
-    """Whether ``path`` is ``/``, the home directory, the working directory or one above it."""
+def _protected(path: Path) -> str | None:
+    """What ``path`` is when it is ``/``, the home directory, the working directory or one
+    above it (None otherwise)."""
     real = Path(os.path.realpath(path))
     here = Path(os.path.realpath(os.getcwd()))
     home = Path(os.path.realpath(os.path.expanduser("~")))
-    return real == Path(real.anchor) or real == home or real == here or real in here.parents
+    if real == Path(real.anchor):
+        return "the file system's root"
+    if real == home:
+        return "the home directory"
+    if real == here:
+        return "the working directory"
+    if real in here.parents:
+        return "above the working directory"
+    return None
 
 
 def _foreign(path: Path) -> list:
@@ -224,9 +233,10 @@ def check_target(path, force: bool) -> Path:
         if not force:
             raise ValueError(f"output directory {str(path)!r} is not empty; "
                              "use --force to replace it")
-        if _protected(path):
-            raise ValueError(f"--out {str(path)!r} is /, the home directory, the working "
-                             "directory or one above it: --force never replaces it; choose "
+        what = _protected(path)
+        if what:
+            raise ValueError(f"--out {str(path)!r} is {what}: --force never replaces /, the "
+                             "home directory, the working directory or one above it; choose "
                              "a new --out")
         foreign = _foreign(path)
         if foreign:
