@@ -247,7 +247,7 @@ def shown_limits(cf, laws, design_of) -> list:
                 path.parent.mkdir(parents=True, exist_ok=True)
                 write_json(path, None if lim is None else dataclasses.asdict(lim))
             except (OSError, ValueError):
-                pass
+                pass  # not kept: the result is printed all the same
         if lim is not None:
             shown.append(lim)
     return shown
