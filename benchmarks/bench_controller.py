@@ -129,10 +129,12 @@ def scenarios(cf, tmp):
                       f"{100 * left / plain:.2f} %)")
 
 
-def _settled_after(run, end, t_from):
-    """When the load is within 50 mm of ``end`` for good, s after ``t_from`` (inf: never)."""
-    off = np.flatnonzero(np.abs(run.load_position - end) > 0.05)
-    if off.size and off[-1] + 1 >= run.time.size:
+def _settled_after(run, end, t_from, until=math.inf):
+    """When the load is within 50 mm of ``end`` for good before ``until``, s after
+    ``t_from`` (inf: not by then)."""
+    n = int(np.searchsorted(run.time, until))
+    off = np.flatnonzero(np.abs(run.load_position[:n] - end) > 0.05)
+    if off.size and off[-1] + 1 >= n:
         return math.inf
     return float(run.time[off[-1] + 1]) - t_from if off.size else 0.0
 
@@ -185,11 +187,7 @@ def laws_on_an_unknown_drive(cf):
                                       drive=Drive(cf.v_max, cf.a_max, lag), start=5.0, seed=2)
                     worst = max(worst, float(np.abs(run.load_offset[-1000:]).max()))
                     off = max(off, abs(float(run.trolley[-1]) - 17.0))
-                    before = run.time < 30.0
-                    quiet = np.flatnonzero(np.abs(run.load_position[before] - 5.0) > 0.05)
-                    settle = max(settle, (float(run.time[quiet[-1] + 1]) - 7.0
-                                          if quiet[-1] + 1 < before.sum() else math.inf)
-                                 if quiet.size else 0.0)
+                    settle = max(settle, _settled_after(run, 5.0, 7.0, until=30.0))
                 cells.append(f"lag {lag:g} s: {worst:.3f} m, {settle:.1f} s (trolley off by {off:.3f} m)")
             print(f"  {law.upper()}, {force / 1000:g} kN: " + "; ".join(cells))
 
