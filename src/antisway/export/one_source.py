@@ -1,0 +1,522 @@
+"""The restricted Python the drive's arithmetic is written in once, printed as C and as
+Structured Text.
+
+A *kernel* is a plain Python function whose body keeps to a subset that means the same
+in Python, C99 and IEC 61131-3 Structured Text, so that all three run one text:
+
+* **Types**, from the annotations: ``float`` (C ``double``, ST ``LREAL``), ``int``
+  (``int``, ``DINT``), ``bool`` and the arrays ``list[float]`` and ``list[int]`` (C
+  pointers, ST ``VAR_IN_OUT`` arrays of a size given when the ST is printed). The result
+  is ``float``, ``int``, ``bool`` or ``None``. A local takes the type of its first
+  assignment and keeps it.
+* **No implicit conversion**: both operands of an operator have one type (``float(i)``
+  converts an ``int``), ``/`` is between floats only, and ``sqrt`` and ``abs`` are the
+  only functions (``from math import sqrt``).
+* **Statements**: ``=`` to a local or an array element, ``+=``, ``-=``, ``*=``, ``if`` /
+  ``elif`` / ``else``, ``for i in range(...)`` with a constant positive step (its bounds
+  read once, as ST's ``FOR`` reads them), ``return``. A scalar parameter is not
+  assigned (ST's inputs are not variables of the function).
+* **Expressions** are printed fully parenthesised, in Python's order of evaluation, so
+  that C under ``-ffp-contract=off`` and ST round exactly as Python does.
+
+:func:`read` checks a function and gives its :class:`Kernel`; :func:`to_c` and
+:func:`to_st` print it. Anything outside the subset is refused with the line it is on
+(:class:`SubsetError`).
+"""
+from __future__ import annotations
+
+import ast
+import inspect
+import re
+import textwrap
+from dataclasses import dataclass
+
+from .st_model import StPou, StVar, st_real
+
+__all__ = ["Kernel", "SubsetError", "read", "to_c", "to_st"]
+
+SCALARS = ("float", "int", "bool")
+ARRAYS = {"list[float]": "float", "list[int]": "int"}
+_C_TYPES = {"float": "double", "int": "int", "bool": "int"}
+_ST_TYPES = {"float": "LREAL", "int": "DINT", "bool": "BOOL"}
+_BINOPS = {ast.Add: "+", ast.Sub: "-", ast.Mult: "*", ast.Div: "/"}
+_AUG = {ast.Add: "+", ast.Sub: "-", ast.Mult: "*"}
+_COMPARE_C = {ast.Lt: "<", ast.LtE: "<=", ast.Gt: ">", ast.GtE: ">=", ast.Eq: "==", ast.NotEq: "!="}
+#: Names a kernel may not use: Structured Text's and C's reserved words (ST's in any case).
+RESERVED = frozenset("""AND OR XOR NOT MOD IF THEN ELSE ELSIF END_IF FOR TO BY DO END_FOR WHILE
+    END_WHILE REPEAT UNTIL END_REPEAT CASE OF END_CASE RETURN EXIT CONTINUE VAR END_VAR
+    VAR_INPUT VAR_OUTPUT VAR_IN_OUT VAR_TEMP CONSTANT RETAIN FUNCTION END_FUNCTION
+    FUNCTION_BLOCK PROGRAM TRUE FALSE STEP INITIAL_STEP TRANSITION ACTION FROM AT ON TASK WITH
+    ARRAY STRUCT TYPE REAL LREAL INT DINT LINT SINT BOOL BYTE WORD DWORD TIME DATE STRING EN
+    ENO R_EDGE F_EDGE SQRT ABS MIN MAX SEL LIMIT INT DOUBLE CHAR LONG SHORT UNSIGNED SIGNED
+    STATIC CONST VOID STRUCT UNION ENUM SWITCH DEFAULT GOTO BREAK SIZEOF EXTERN REGISTER
+    VOLATILE AUTO INLINE RESTRICT MAIN""".split())
+_COMPARE_ST = {ast.Lt: "<", ast.LtE: "<=", ast.Gt: ">", ast.GtE: ">=", ast.Eq: "=", ast.NotEq: "<>"}
+
+
+class SubsetError(ValueError):
+    """A kernel steps outside the subset (the message names the function and line)."""
+
+
+@dataclass(frozen=True)
+class Kernel:
+    """One checked kernel.
+
+    Parameters
+    ----------
+    name : str
+    params : tuple of (str, str)
+        Each parameter's name and type (``float``, ``int``, ``bool``, ``list[float]``,
+        ``list[int]``), in order.
+    returns : str or None
+        The result's type.
+    local_types : tuple of (str, str)
+        Each local's name and type, in order of first assignment.
+    written : frozenset of str
+        The array parameters the kernel writes.
+    body : tuple of ast.stmt
+        The statements (the docstring left out).
+    doc : str
+        The first line of its docstring.
+    """
+
+    name: str
+    params: tuple
+    returns: str | None
+    local_types: tuple
+    written: frozenset
+    body: tuple
+    doc: str
+
+    @property
+    def types(self) -> dict:
+        return {**dict(self.params), **dict(self.local_types)}
+
+
+def read(fn) -> Kernel:
+    """Check that ``fn`` keeps to the subset and give its kernel.
+
+    Parameters
+    ----------
+    fn : function
+        A module-level function with every parameter and its result annotated.
+
+    Returns
+    -------
+    Kernel
+
+    Raises
+    ------
+    SubsetError
+        The first construct outside the subset, with its line.
+    """
+    source = textwrap.dedent(inspect.getsource(fn))
+    first = inspect.getsourcelines(fn)[1]
+    tree = ast.parse(source).body[0]
+    if not isinstance(tree, ast.FunctionDef) or tree.decorator_list:
+        raise SubsetError(f"{fn.__name__}: a kernel is a plain function without decorators")
+    return _Checker(tree, first - 1).kernel()
+
+
+class _Checker:
+    def __init__(self, fn: ast.FunctionDef, offset: int):
+        self.fn, self.offset = fn, offset
+        self.types: dict = {}
+        self.locals: dict = {}
+        self.written: set = set()
+
+    def fail(self, node, what: str):
+        raise SubsetError(f"{self.fn.name}, line {node.lineno + self.offset}: {what}")
+
+    def kernel(self) -> Kernel:
+        fn, args = self.fn, self.fn.args
+        if args.vararg or args.kwarg or args.kwonlyargs or args.defaults or args.posonlyargs:
+            self.fail(fn, "only plain positional parameters, without defaults")
+        params = []
+        for a in args.args:
+            self.name_ok(a, a.arg)
+            kind = ast.unparse(a.annotation) if a.annotation is not None else None
+            if kind not in SCALARS and kind not in ARRAYS:
+                self.fail(a, f"parameter {a.arg} needs a type among {', '.join((*SCALARS, *ARRAYS))}")
+            params.append((a.arg, kind))
+            self.types[a.arg] = kind
+        returns = ast.unparse(fn.returns) if fn.returns is not None else None
+        if returns == "None":
+            returns = None
+        elif returns not in SCALARS:
+            self.fail(fn, "the result must be annotated float, int, bool or None")
+        self.returns = returns
+        body = list(fn.body)
+        doc = ""
+        if body and isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant) \
+                and isinstance(body[0].value.value, str):
+            doc = body.pop(0).value.value.strip().splitlines()[0]
+        self.block(body)
+        return Kernel(fn.name, tuple(params), returns, tuple(self.locals.items()),
+                      frozenset(self.written), tuple(body), doc)
+
+    def block(self, stmts):
+        for s in stmts:
+            self.stmt(s)
+
+    def stmt(self, s):
+        if isinstance(s, ast.Assign):
+            if len(s.targets) != 1:
+                self.fail(s, "one target per assignment")
+            self.store(s.targets[0], self.expr(s.value))
+        elif isinstance(s, ast.AugAssign):
+            if type(s.op) not in _AUG:
+                self.fail(s, "only +=, -= and *=")
+            kind = self.expr(s.value)
+            if self.load(s.target) != kind:
+                self.fail(s, "both sides of an augmented assignment have one type")
+            self.store(s.target, kind)
+        elif isinstance(s, ast.If):
+            if self.expr(s.test) != "bool":
+                self.fail(s, "an if tests a bool")
+            self.block(s.body)
+            self.block(s.orelse)
+        elif isinstance(s, ast.For):
+            self.loop(s)
+        elif isinstance(s, ast.Return):
+            kind = None if s.value is None else self.expr(s.value)
+            if kind != self.returns:
+                self.fail(s, f"the result is {self.returns} (got {kind})")
+        else:
+            self.fail(s, f"{type(s).__name__} is outside the subset")
+
+    def loop(self, s):
+        call = s.iter
+        if (not isinstance(s.target, ast.Name) or s.orelse or not isinstance(call, ast.Call)
+                or not isinstance(call.func, ast.Name) or call.func.id != "range"
+                or call.keywords or not 1 <= len(call.args) <= 3):
+            self.fail(s, "a loop is for NAME in range(...), without else")
+        if len(call.args) == 3 and not (isinstance(call.args[2], ast.Constant)
+                                         and type(call.args[2].value) is int and call.args[2].value > 0):
+            self.fail(s, "a loop's step is a positive integer constant")
+        for a in call.args:
+            if self.expr(a) != "int":
+                self.fail(s, "a loop's bounds are int")
+        name = s.target.id
+        self.name_ok(s, name)
+        if name in self.types and self.types[name] != "int":
+            self.fail(s, f"{name} is not an int")
+        if name in dict(self.fn_params()):
+            self.fail(s, f"the loop variable {name} is a parameter")
+        self.types[name] = "int"
+        self.locals.setdefault(name, "int")
+        for inner in ast.walk(ast.Module(body=s.body, type_ignores=[])):
+            if isinstance(inner, (ast.Assign, ast.AugAssign)):
+                targets = inner.targets if isinstance(inner, ast.Assign) else [inner.target]
+                if any(isinstance(t, ast.Name) and t.id == name for t in targets):
+                    self.fail(inner, f"the loop variable {name} is assigned in its loop")
+        self.block(s.body)
+
+    def name_ok(self, node, name):
+        """A name means one variable in all three languages: not reserved in C or ST, and
+        not another's but for case (ST does not tell them apart)."""
+        if name.upper() in RESERVED:
+            self.fail(node, f"{name} is a reserved word in C or Structured Text")
+        if name.upper() == self.fn.name.upper() or re.fullmatch(r"end_\d+", name):
+            self.fail(node, f"{name} is the function's result in ST, or a loop bound in C")
+        seen = {n.upper(): n for n in self.types}
+        if name.upper() in seen and seen[name.upper()] != name:
+            self.fail(node, f"{name} and {seen[name.upper()]} differ only in case (one name in ST)")
+
+    def fn_params(self):
+        return [(a.arg, None) for a in self.fn.args.args]
+
+    def store(self, target, kind):
+        if isinstance(target, ast.Name):
+            name = target.id
+            self.name_ok(target, name)
+            if name in dict(self.fn_params()):
+                self.fail(target, f"parameter {name} is not assigned")
+            if name in self.types and self.types[name] != kind:
+                self.fail(target, f"{name} is {self.types[name]}, not {kind}")
+            if kind not in SCALARS:
+                self.fail(target, f"{name}: only scalars are assigned")
+            self.types[name] = kind
+            self.locals.setdefault(name, kind)
+        elif isinstance(target, ast.Subscript):
+            if self.load(target) != kind:
+                self.fail(target, f"an element of {ast.unparse(target.value)} is not {kind}")
+            self.written.add(target.value.id)
+        else:
+            self.fail(target, "a target is a name or an array element")
+
+    def load(self, node):
+        return self.expr(node)
+
+    def expr(self, e) -> str:
+        if isinstance(e, ast.Constant):
+            if type(e.value) in (bool, int, float):
+                return type(e.value).__name__
+            self.fail(e, f"constant {e.value!r} is outside the subset")
+        if isinstance(e, ast.Name):
+            if e.id not in self.types:
+                self.fail(e, f"{e.id} is used before it is assigned")
+            kind = self.types[e.id]
+            if kind in ARRAYS:
+                self.fail(e, f"the array {e.id} is used whole")
+            return kind
+        if isinstance(e, ast.Subscript):
+            if not isinstance(e.value, ast.Name) or self.types.get(e.value.id) not in ARRAYS:
+                self.fail(e, "only an array parameter is indexed")
+            if self.expr(e.slice) != "int":
+                self.fail(e, "an index is one int")
+            return ARRAYS[self.types[e.value.id]]
+        if isinstance(e, ast.BinOp):
+            if type(e.op) not in _BINOPS:
+                self.fail(e, f"operator {type(e.op).__name__} is outside the subset")
+            a, b = self.expr(e.left), self.expr(e.right)
+            if a != b or a == "bool":
+                self.fail(e, f"{ast.unparse(e)}: both operands of one numeric type (got {a}, {b})")
+            if isinstance(e.op, ast.Div) and a != "float":
+                self.fail(e, "/ is between floats")
+            return a
+        if isinstance(e, ast.UnaryOp):
+            kind = self.expr(e.operand)
+            if isinstance(e.op, ast.USub) and kind in ("float", "int"):
+                return kind
+            if isinstance(e.op, ast.Not) and kind == "bool":
+                return "bool"
+            self.fail(e, f"{ast.unparse(e)}: - of a number or not of a bool")
+        if isinstance(e, ast.Compare):
+            if len(e.ops) != 1 or type(e.ops[0]) not in _COMPARE_C:
+                self.fail(e, "one comparison at a time")
+            a, b = self.expr(e.left), self.expr(e.comparators[0])
+            if a != b or a == "bool":
+                self.fail(e, f"{ast.unparse(e)}: compares two numbers of one type")
+            return "bool"
+        if isinstance(e, ast.BoolOp):
+            if any(self.expr(v) != "bool" for v in e.values):
+                self.fail(e, "and / or join bools")
+            return "bool"
+        if isinstance(e, ast.Call):
+            if not isinstance(e.func, ast.Name) or e.keywords or len(e.args) != 1:
+                self.fail(e, "a call is sqrt(x), abs(x) or float(i)")
+            kind, name = self.expr(e.args[0]), e.func.id
+            if name == "sqrt" and kind == "float":
+                return "float"
+            if name == "abs" and kind in ("float", "int"):
+                return kind
+            if name == "float" and kind == "int":
+                return "float"
+            self.fail(e, f"{name}({kind}) is outside the subset")
+        self.fail(e, f"{type(e).__name__} is outside the subset")
+
+
+def _c_expr(e, types) -> str:
+    if isinstance(e, ast.Constant):
+        if type(e.value) is bool:
+            return "1" if e.value else "0"
+        return repr(e.value)
+    if isinstance(e, ast.Name):
+        return e.id
+    if isinstance(e, ast.Subscript):
+        return f"{e.value.id}[{_c_expr(e.slice, types)}]"
+    if isinstance(e, ast.BinOp):
+        return f"({_c_expr(e.left, types)} {_BINOPS[type(e.op)]} {_c_expr(e.right, types)})"
+    if isinstance(e, ast.UnaryOp):
+        return f"({'-' if isinstance(e.op, ast.USub) else '!'}{_c_expr(e.operand, types)})"
+    if isinstance(e, ast.Compare):
+        return (f"({_c_expr(e.left, types)} {_COMPARE_C[type(e.ops[0])]} "
+                f"{_c_expr(e.comparators[0], types)})")
+    if isinstance(e, ast.BoolOp):
+        op = " && " if isinstance(e.op, ast.And) else " || "
+        return "(" + op.join(_c_expr(v, types) for v in e.values) + ")"
+    name, arg = e.func.id, _c_expr(e.args[0], types)
+    if name == "float":
+        return f"((double){arg})"
+    if name == "abs":
+        return f"fabs({arg})" if _kind(e.args[0], types) == "float" else f"abs({arg})"
+    return f"sqrt({arg})"
+
+
+def _kind(e, types) -> str:
+    """The type of an expression already checked."""
+    if isinstance(e, ast.Constant):
+        return type(e.value).__name__
+    if isinstance(e, ast.Name):
+        return types[e.id]
+    if isinstance(e, ast.Subscript):
+        return ARRAYS[types[e.value.id]]
+    if isinstance(e, (ast.Compare, ast.BoolOp)):
+        return "bool"
+    if isinstance(e, ast.UnaryOp):
+        return _kind(e.operand, types)
+    if isinstance(e, ast.BinOp):
+        return _kind(e.left, types)
+    if e.func.id == "float":
+        return "float"
+    return _kind(e.args[0], types)
+
+
+def _c_block(stmts, types, depth, ends) -> list:
+    pad = "    " * depth
+    out = []
+    for s in stmts:
+        if isinstance(s, ast.Assign):
+            out.append(f"{pad}{_c_target(s.targets[0], types)} = {_c_expr(s.value, types)};")
+        elif isinstance(s, ast.AugAssign):
+            t = _c_target(s.target, types)
+            out.append(f"{pad}{t} = ({t} {_AUG[type(s.op)]} {_c_expr(s.value, types)});")
+        elif isinstance(s, ast.If):
+            out.append(f"{pad}if ({_c_expr(s.test, types)}) {{")
+            out += _c_block(s.body, types, depth + 1, ends)
+            if s.orelse:
+                out.append(f"{pad}}} else {{")
+                out += _c_block(s.orelse, types, depth + 1, ends)
+            out.append(f"{pad}}}")
+        elif isinstance(s, ast.For):
+            args = [_c_expr(a, types) for a in s.iter.args]
+            lo, hi = ("0", args[0]) if len(args) == 1 else args[:2]
+            step = args[2] if len(args) == 3 else "1"
+            i, end = s.target.id, f"end_{len(ends)}"
+            ends.append(end)
+            out.append(f"{pad}{end} = {hi};")
+            out.append(f"{pad}for ({i} = {lo}; {i} < {end}; {i} += {step}) {{")
+            out += _c_block(s.body, types, depth + 1, ends)
+            out.append(f"{pad}}}")
+        else:
+            out.append(f"{pad}return" + (f" {_c_expr(s.value, types)};" if s.value is not None else ";"))
+    return out
+
+
+def _c_target(t, types) -> str:
+    return t.id if isinstance(t, ast.Name) else f"{t.value.id}[{_c_expr(t.slice, types)}]"
+
+
+def to_c(kernel: Kernel, prefix: str = "static ") -> str:
+    """The kernel as one C99 function.
+
+    Parameters
+    ----------
+    kernel : Kernel
+    prefix : str
+        Written before the definition (``"static "``: local to its file).
+
+    Returns
+    -------
+    str
+        The definition; it needs ``<math.h>`` (and ``<stdlib.h>`` for an int ``abs``).
+    """
+    types = kernel.types
+    params = []
+    for name, kind in kernel.params:
+        if kind in ARRAYS:
+            const = "" if name in kernel.written else "const "
+            params.append(f"{const}{_C_TYPES[ARRAYS[kind]]} *{name}")
+        else:
+            params.append(f"{_C_TYPES[kind]} {name}")
+    ends: list = []
+    body = _c_block(kernel.body, types, 1, ends)
+    decls = [f"    {_C_TYPES[kind]} {name} = 0;" for name, kind in kernel.local_types]
+    decls += [f"    int {end} = 0;" for end in ends]
+    ret = _C_TYPES[kernel.returns] if kernel.returns else "void"
+    head = f"{prefix}{ret} {kernel.name}({', '.join(params) or 'void'})"
+    doc = f"/* {kernel.doc} (from antisway's one source) */\n" if kernel.doc else ""
+    return doc + head + "\n{\n" + "\n".join(decls + body) + "\n}\n"
+
+
+def _st_expr(e, types) -> str:
+    if isinstance(e, ast.Constant):
+        if type(e.value) is bool:
+            return "TRUE" if e.value else "FALSE"
+        if type(e.value) is float:
+            return st_real(e.value)
+        return str(e.value)
+    if isinstance(e, ast.Name):
+        return e.id
+    if isinstance(e, ast.Subscript):
+        return f"{e.value.id}[{_st_expr(e.slice, types)}]"
+    if isinstance(e, ast.BinOp):
+        return f"({_st_expr(e.left, types)} {_BINOPS[type(e.op)]} {_st_expr(e.right, types)})"
+    if isinstance(e, ast.UnaryOp):
+        if isinstance(e.op, ast.USub):
+            return f"(-{_st_expr(e.operand, types)})"
+        return f"(NOT {_st_expr(e.operand, types)})"
+    if isinstance(e, ast.Compare):
+        return (f"({_st_expr(e.left, types)} {_COMPARE_ST[type(e.ops[0])]} "
+                f"{_st_expr(e.comparators[0], types)})")
+    if isinstance(e, ast.BoolOp):
+        op = " AND " if isinstance(e.op, ast.And) else " OR "
+        return "(" + op.join(_st_expr(v, types) for v in e.values) + ")"
+    name, arg = e.func.id, _st_expr(e.args[0], types)
+    return {"float": "DINT_TO_LREAL", "abs": "ABS", "sqrt": "SQRT"}[name] + f"({arg})"
+
+
+def _st_block(stmts, types, name, depth) -> list:
+    pad = "    " * depth
+    out = []
+    for s in stmts:
+        if isinstance(s, ast.Assign):
+            out.append(f"{pad}{_st_target(s.targets[0], types)} := {_st_expr(s.value, types)};")
+        elif isinstance(s, ast.AugAssign):
+            t = _st_target(s.target, types)
+            out.append(f"{pad}{t} := ({t} {_AUG[type(s.op)]} {_st_expr(s.value, types)});")
+        elif isinstance(s, ast.If):
+            out.append(f"{pad}IF {_st_expr(s.test, types)} THEN")
+            out += _st_block(s.body, types, name, depth + 1)
+            orelse = s.orelse
+            while len(orelse) == 1 and isinstance(orelse[0], ast.If):
+                out.append(f"{pad}ELSIF {_st_expr(orelse[0].test, types)} THEN")
+                out += _st_block(orelse[0].body, types, name, depth + 1)
+                orelse = orelse[0].orelse
+            if orelse:
+                out.append(f"{pad}ELSE")
+                out += _st_block(orelse, types, name, depth + 1)
+            out.append(f"{pad}END_IF;")
+        elif isinstance(s, ast.For):
+            args = [_st_expr(a, types) for a in s.iter.args]
+            lo, hi = ("0", args[0]) if len(args) == 1 else args[:2]
+            step = f" BY {args[2]}" if len(args) == 3 else ""
+            out.append(f"{pad}FOR {s.target.id} := {lo} TO ({hi} - 1){step} DO")
+            out += _st_block(s.body, types, name, depth + 1)
+            out.append(f"{pad}END_FOR;")
+        else:
+            if s.value is not None:
+                out.append(f"{pad}{name} := {_st_expr(s.value, types)};")
+            out.append(f"{pad}RETURN;")
+    return out
+
+
+def _st_target(t, types) -> str:
+    return t.id if isinstance(t, ast.Name) else f"{t.value.id}[{_st_expr(t.slice, types)}]"
+
+
+def to_st(kernel: Kernel, sizes: dict, comment: str = "") -> StPou:
+    """The kernel as one Structured Text ``FUNCTION``.
+
+    Parameters
+    ----------
+    kernel : Kernel
+    sizes : dict
+        Each array parameter's length (its ST type is ``ARRAY[0..n-1]``).
+    comment : str
+        Written above the function (default: the docstring's first line).
+
+    Returns
+    -------
+    StPou
+        Scalars are ``VAR_INPUT``, arrays ``VAR_IN_OUT`` (passed by reference, as in C),
+        locals ``VAR``. A kernel without a result returns ``BOOL`` ``TRUE``.
+    """
+    types = kernel.types
+    inputs, inouts = [], []
+    for name, kind in kernel.params:
+        if kind in ARRAYS:
+            if name not in sizes or int(sizes[name]) < 1:
+                raise SubsetError(f"{kernel.name}: give the length of array {name}")
+            inouts.append(StVar(name, _ST_TYPES[ARRAYS[kind]], dims=((0, int(sizes[name]) - 1),)))
+        else:
+            inputs.append(StVar(name, _ST_TYPES[kind]))
+    local = tuple(StVar(name, _ST_TYPES[kind]) for name, kind in kernel.local_types)
+    body = _st_block(kernel.body, types, kernel.name, 1)
+    if kernel.returns is None:
+        body = [f"    {kernel.name} := TRUE;", *body]
+    return StPou("FUNCTION", kernel.name, {"VAR_INPUT": tuple(inputs), "VAR_IN_OUT": tuple(inouts),
+                                           "VAR": local}, "\n".join(body) + "\n",
+                 returns=_ST_TYPES[kernel.returns] if kernel.returns else "BOOL",
+                 comment=comment or kernel.doc)
