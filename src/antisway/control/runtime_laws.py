@@ -3,16 +3,15 @@
 A law turns the regulated error (the observer's estimate less the equilibrium under the
 estimated force, the trolley against where the feedforward rests) into the set-point's
 ramp rate, m/s^2, within the limits in force. The same arithmetic is generated as C by
-:mod:`antisway.export.c_runtime` (the MPC through OSQP's own code generation). A new law
-is one class here and one line in :data:`RUNTIME_LAWS`.
+:mod:`antisway.export.c_runtime` (the MPC's solver printed from its one source,
+:mod:`antisway.control.mpc_solver`). A new law is one class here and one line in
+:data:`RUNTIME_LAWS`.
 """
 from __future__ import annotations
 
-import numpy as np
-
 from .feedback_design import ControlDesign
-from .mpc import (HORIZON, SOLVER_SETTINGS, bounds, constraint_matrix, new_solver, programmes,
-                  solved, table_point)
+from .mpc import HORIZON, table_point
+from .mpc_solver import admm_tables, rate_of
 
 __all__ = ["RUNTIME_LAWS", "DAMPER", "LqrLaw", "MpcLaw"]
 
@@ -126,42 +125,29 @@ class LqrLaw:
 class MpcLaw(LqrLaw):
     """The MPC of :mod:`antisway.control.mpc` at rest (no feedforward left to follow): the
     programme of the table point nearest the rope, solved when the regulator starts and
-    every ``replan`` samples after, its first block's ramp rate held in between (a solve
-    stopped by the iteration bound gives its iterate). A programme without a usable answer
-    (infeasible, not finite) falls back to the LQR with its damper (:meth:`LqrLaw.bounded`).
+    every ``replan`` samples after by the fixed-iteration solver of
+    :mod:`antisway.control.mpc_solver`, its first block's ramp rate held in between. A
+    programme without a usable answer (infeasible, not finite) falls back to the LQR with
+    its damper (:meth:`LqrLaw.bounded`).
 
     Parameters
     ----------
     design : ControlDesign
+    compiled : bool
+        The solver compiled by numba (the simulations' path), or the Python function as it
+        reads (the reference).
     """
 
     name = "mpc"
 
-    def __init__(self, design: ControlDesign):
+    def __init__(self, design: ControlDesign, compiled: bool = True):
         super().__init__(design)
         self.block, self.blocks, self.replan = (HORIZON[k] for k in ("block", "blocks", "replan"))
-        self.programmes = programmes(design, self.block, self.blocks)
-        self.constraints = constraint_matrix(self.blocks, self.block, design.dt)
-        # every table point's solver set up now, as the generated C has them: none is set
-        # up (allocated, factorised) in the middle of a gust, and a missing OSQP is said at
-        # the start
-        self._solvers = [new_solver(H, self.constraints) for H, _ in self.programmes]
+        self.tables = admm_tables(design)
+        self.scratch = self.tables.scratch()
+        self.compiled = compiled
         self.k0 = 0
         self.held = (0.0, False)
-
-    def solver(self, p: int):
-        """OSQP's solver of a table point.
-
-        Parameters
-        ----------
-        p : int
-            Table point.
-
-        Returns
-        -------
-        osqp.OSQP
-        """
-        return self._solvers[p]
 
     def rate(self, k, starting, err, tab, rope, omega, r, v_max, a_max):
         """The MPC's ramp rate (see :meth:`LqrLaw.rate` for the arguments).
@@ -189,17 +175,8 @@ class MpcLaw(LqrLaw):
         # damper's state is the same whichever way the solves go
         lqr = self.bounded(starting, err, tab, omega, a_max)
         p = int(table_point(self.design.ropes, rope)[0])
-        s = self.solver(p)
-        zero = np.zeros(self.blocks)  # at rest: no feedforward in the horizon
-        lo, hi = bounds(r, v_max, a_max, zero, zero)
-        s.update(q=self.programmes[p][1] @ err, l=lo, u=hi)
-        # each solve from the same step size, so that it depends on its programme alone
-        s.update_settings(rho=SOLVER_SETTINGS["rho"])
-        res = s.solve(raise_error=False)
-        if solved(res):  # the first block's rate, within the programme's bound on it
-            self.held = (min(max(float(res.x[0]), -a_max), a_max), False)
-        else:
-            self.held = (min(max(lqr, -a_max), a_max), True)
+        self.held = rate_of(self.tables, p, err, r, v_max, a_max, lqr, self.scratch,
+                            self.compiled)
         return self.held
 
 
