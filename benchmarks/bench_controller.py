@@ -334,7 +334,7 @@ def main():
         solve_us = own[solving]
         fallback = int(((status & RUNTIME_STATUS["mpc_fallback"]) != 0).sum())
         if solve_us.size:
-            print(f"MPC in C (OSQP's generated solver, {rd.design.ropes.size} programmes): "
+            print(f"MPC in C (150 ADMM iterations, {rd.design.ropes.size} programmes): "
                   f"{solve_us.size} samples solved one; their time median {np.median(solve_us):.0f} us, "
                   f"max {solve_us.max():.0f} us = {solve_us.max() / limit_us:.3f} of the sample "
                   f"(target 1 ms: {'met' if solve_us.max() <= 1000 else 'missed'}); "

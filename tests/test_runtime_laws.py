@@ -1,4 +1,4 @@
-"""The runtime controller's feedback laws: the MPC in Python and as OSQP's generated C,
+"""The runtime controller's feedback laws: the MPC in Python and in the generated C,
 its fallback, and the crane file's choices the drive's controller honours or refuses."""
 import dataclasses
 import subprocess
@@ -56,9 +56,8 @@ def test_the_mpc_in_c_agrees_with_python_while_it_acts(cf, mpc_design, mpc_c):
     assert acting.sum() > 500  # the MPC ran: a programme every 5 samples of these
     assert not has(run.status, "mpc_fallback").any()
     assert np.array_equal(out[:, 2].astype(int), run.status)
-    # OSQP stops at eps 1e-7 on the programme's residuals; the same iterates in Python and C
-    # agree far closer than that
-    assert np.max(np.abs(out[:, 0] - run.command)) <= 1e-7
+    # one kernel, printed as C: the same iterations in the same order
+    assert np.max(np.abs(out[:, 0] - run.command)) <= 1e-9
     c = np.concatenate([[0.0], run.command])
     assert np.all(np.abs(c) <= cf.v_max + 1e-12) and np.all(np.abs(np.diff(c)) <= cf.a_max * DT + 1e-12)
     # the gust damped and the move ended on target
@@ -76,13 +75,12 @@ def _allocators(objects) -> set:
 
 @needs_cc
 @pytest.mark.skipif(shutil.which("nm") is None, reason="no nm")
-def test_the_mpcs_generated_solver_allocates_nothing(mpc_c, tmp_path):
-    # OSQP's sources hold allocating code for its non-embedded build; what the embedded
-    # build compiles references no allocator at all
+def test_the_mpcs_solver_allocates_nothing(mpc_c, tmp_path):
     _, out = mpc_c
-    objects = sorted(out.glob("osqp/**/*.o"))
-    assert any("workspace" in o.name for o in objects) and any("osqp_api" in o.name for o in objects)
-    assert _allocators(objects) == set()
+    obj = tmp_path / "mpc.o"
+    subprocess.run([shutil.which("cc") or "gcc", "-std=c99", "-O2", "-c", str(out / "antisway_mpc.c"),
+                    "-o", str(obj)], check=True)
+    assert _allocators([obj]) == set()
     planted = tmp_path / "planted.c"  # the check sees an allocation when there is one
     planted.write_text("#include <stdlib.h>\nvoid *f(void) { return malloc(8); }\n")
     subprocess.run([shutil.which("cc") or "gcc", "-c", str(planted), "-o", str(tmp_path / "p.o")],
@@ -123,29 +121,28 @@ def test_the_shipped_law_holds_on_a_drive_and_crane_it_does_not_know(cf, mpc_des
 
 
 def test_a_solve_is_bounded_and_a_programme_without_an_answer_falls_back(mpc_design):
-    from antisway.control.mpc import SOLVER_SETTINGS
-
     d = mpc_design.design
     law = MpcLaw(d)
     p = 3
-    tab = {k: v[0] for k, v in d.at(np.array([d.ropes[p]])).items()}
+    rope = float(d.ropes[p])
+    tab = {k: v[0] for k, v in d.at(np.array([rope])).items()}
     err = np.zeros(d.n_states)
     err[0] = 0.05
-    s = law.solver(p)
-    # cut short by the iteration bound: the iterate, within the first block's bound
-    s.update_settings(max_iter=25)
-    rate, fallback = law.rate(0, True, err, tab, float(d.ropes[p]), 1.0, 0.0, 1.0, 0.4)
-    assert s.solve(raise_error=False).info.status == "maximum iterations reached"
-    assert not fallback and np.isfinite(rate) and abs(rate) <= 0.4
-    s.update_settings(max_iter=SOLVER_SETTINGS["max_iter"])
     # solved, within a lowered limit
-    rate, fallback = law.rate(5, False, err, tab, float(d.ropes[p]), 1.0, 0.0, 1.0, 0.05)
-    assert not fallback and abs(rate) <= 0.05
+    rate, fallback = law.rate(0, True, err, tab, rope, 1.0, 0.0, 1.0, 0.05)
+    assert not fallback and 0 < abs(rate) <= 0.05
+    # the set-point 1.05 m/s over a lowered v_max of 1: one block (0.2 s at 0.4 m/s^2) takes
+    # 0.08 m/s back, so the programme holds, and its answer brakes
+    rate, fallback = law.rate(5, False, err, tab, rope, 1.0, 1.05, 1.0, 0.4)
+    assert not fallback and rate < -0.2
+    # 1.2 m/s over it: no move within a_max meets the first block's bound (infeasible)
+    rate, fallback = law.rate(10, False, err, tab, rope, 1.0, 1.2, 1.0, 0.4)
+    assert fallback and abs(rate) <= 0.4
     # no answer (a non-finite programme): the flag, and the LQR's damper (its rate would
     # pass a_max): the swing's term and the slow trolley loop, clipped, written out here
     err[1] = np.inf
     err[d.n_links] = 0.3  # the upper link swinging
-    rate, fallback = law.rate(10, False, err, tab, float(d.ropes[p]), 1.0, 0.0, 1.0, 0.4)
+    rate, fallback = law.rate(15, False, err, tab, rope, 1.0, 0.0, 1.0, 0.4)
     n, xi = d.n_links, d.x_index
     v_rel = sum(d.load_arms[p, j] * err[n + j] for j in range(n))
     damper = v_rel - 0.09 * err[xi] - 0.6 * err[xi + 1]  # gain 1, return 0.3, at 1 rad/s

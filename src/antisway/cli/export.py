@@ -8,7 +8,8 @@ from ..cranefile.reader import load
 from ..control.from_file import (check_plan_choices, feedforward_words, plan_tables_of,
                                  plans_on_the_drive, runtime_design_of, two_axis_design_of)
 from ..control.margins import regulator_margins
-from ..export.c_mpc import OSQP_DIR
+from ..control.mpc import HORIZON
+from ..control.mpc_solver import ADMM, flops_per_solve
 from ..export.c_runtime import export_control
 from ..export.c_shaper import export_c
 from ..export.c_two_axes import export_two_axes
@@ -104,8 +105,9 @@ def cmd_export(args) -> int:
           f"tabulated at {facts['table_points']} rope lengths; {facts['history']} samples of "
           f"command history)")
     if rd is not None:
-        law = {"lqr": "the scheduled LQR", "mpc": "the MPC (OSQP's generated solver, one "
-               f"programme per table point, in {OSQP_DIR}/)"}[rd.law]
+        law = {"lqr": "the scheduled LQR", "mpc": "the MPC (its programme solved in "
+               f"{ADMM['iterations']} ADMM iterations, {flops_per_solve(rd.design.n_states, HORIZON['blocks'], ADMM['iterations']):,} "
+               "floating-point operations a solve, in antisway_mpc.c)"}[rd.law]
         acts = "never acts" if rd.feedback == "never" else (
             "acts at rest on the sway sensor's frames" if rd.design.sensors.sway is not None
             else "has no sway sensor to act on")
@@ -147,18 +149,14 @@ def cmd_export(args) -> int:
                 print(f"the bridge's margins ({n_loops} loops): {words}")
         for line in limits_lines(cf, shown_limits(cf, [rd.law], lambda law: rd)):
             print(line)
-        if rd.law == "mpc":
-            print(f"build, with the drive's program (here main.c): cc -std=c99 -O2 "
-                  f"-I{OSQP_DIR}/inc/public -I{OSQP_DIR}/inc/private -I{OSQP_DIR} main.c "
-                  f"antisway_*.c {OSQP_DIR}/src/*.c {OSQP_DIR}/*_workspace.c -lm")
     return 0
 
 
 def register(sub):
     p = sub.add_parser("export", help="generate controller code for a crane file")
     p.add_argument("language", choices=["c", "st"],
-                   help="target language (c: C99 with no dependency, the MPC bringing OSQP's "
-                   "generated solver along; st: IEC 61131-3 Structured Text and PLCopen XML of "
+                   help="target language (c: C99 with no dependency, the MPC's fixed-iteration "
+                   "solver included; st: IEC 61131-3 Structured Text and PLCopen XML of "
                    "the rope-following shaper and the runtime controller)")
     p.add_argument("config", metavar="CONFIG.toml")
     p.add_argument("--out", metavar="DIR", required=True, help="output directory")

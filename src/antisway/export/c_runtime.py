@@ -987,8 +987,8 @@ def export_control(rd: RuntimeDesign, out_dir, name: str = "a crane", axis: str 
     """Write ``antisway_control.h`` and ``antisway_control.c`` for ``rd`` into ``out_dir``.
 
     They go next to the shaper files of :func:`antisway.export.c_shaper.export_c`, whose
-    rope-following stream they use. With the MPC (``rd.law``), its files and OSQP's
-    generated solver too (:func:`antisway.export.c_mpc.export_mpc`).
+    rope-following stream they use. With the MPC (``rd.law``), its solver's files too
+    (:func:`antisway.export.c_mpc.export_mpc`).
 
     Parameters
     ----------

@@ -13,7 +13,6 @@ import subprocess
 from pathlib import Path
 
 from ..control.runtime import Inputs, RuntimeDesign
-from .c_mpc import osqp_includes, osqp_sources
 from .c_runtime import export_control
 from .c_shaper import export_c
 
@@ -108,8 +107,7 @@ def _compile(cmd):
 def compile_controller(cc: str, out_dir, output, extra_sources=(), *, shared: bool = False,
                        flags=()) -> None:
     """Compile an export's controller (with ``extra_sources``, a harness or a shim) into
-    ``output``: antisway's files under :data:`C_FLAGS`, OSQP's generated solver (when the
-    export has the MPC) as it comes.
+    ``output``: antisway's files, the MPC's among them, under :data:`C_FLAGS`.
 
     Parameters
     ----------
@@ -137,16 +135,9 @@ def compile_controller(cc: str, out_dir, output, extra_sources=(), *, shared: bo
     ours = [out / "antisway_shaper.c", out / "antisway_control.c", *map(Path, extra_sources)]
     # both axes (antisway.export.c_two_axes): the bridge's controller and the crane's step
     ours += [out / f for f in ("antisway_bridge_control.c", "antisway_crane.c") if (out / f).exists()]
-    mpc = [out / f for f in ("antisway_mpc.c", "antisway_bridge_mpc.c") if (out / f).exists()]
-    objects = []
-    if mpc:
-        ours += mpc
-        for src in osqp_sources(out):
-            obj = Path(src).with_suffix(".o")
-            _compile([cc, "-O2", *pic, *osqp_includes(out), "-c", src, "-o", str(obj)])
-            objects.append(str(obj))
-    _compile([cc, *C_FLAGS, *flags, *pic, *(["-shared"] if shared else []), *osqp_includes(out),
-              "-o", str(output), *map(str, ours), *objects, "-lm"])
+    ours += [out / f for f in ("antisway_mpc.c", "antisway_bridge_mpc.c") if (out / f).exists()]
+    _compile([cc, *C_FLAGS, *flags, *pic, *(["-shared"] if shared else []),
+              "-o", str(output), *map(str, ours), "-lm"])
 
 
 def load_library(out_dir, name: str, sizeof_source: str):
