@@ -3,8 +3,8 @@ only the core install, with rc 0, or refuses in one line with rc 2 where it need
 
 The core install is stood for by blocking, in a fresh interpreter, every package that only
 the extras install (pytest, hypothesis, sympy, pandas, pyarrow, Dask, Sphinx); a planted
-regression (OSQP blocked too, as when it was an extra) shows the check catches a command
-that needs more than the core.
+regression (python-control blocked too, as if it were an extra) shows the check catches a
+command that needs more than the core.
 """
 import re
 import shutil
@@ -94,7 +94,7 @@ def test_every_command_shown_runs_with_the_core_install(cmd, workdir):
 def test_the_check_catches_a_command_that_needs_more_than_the_core(workdir):
     cmd = "antisway control examples/gantry-hoisting.toml --target 12"
     assert cmd in " ".join(shown_commands()) or "gantry-hoisting.toml" in cmd
-    assert problem(run_core_only(cmd, workdir, EXTRAS_ONLY + ("osqp",))) is not None
+    assert problem(run_core_only(cmd, workdir, EXTRAS_ONLY + ("control",))) is not None
 
 
 def test_a_missing_extra_is_named_in_one_line(workdir):
