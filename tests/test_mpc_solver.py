@@ -10,7 +10,8 @@ import pytest
 from antisway.control.drive import Drive
 from antisway.control.from_file import gust_wind, runtime_design_of
 from antisway.control.mpc import HORIZON, bounds, condensed, constraint_matrix
-from antisway.control.mpc_solver import ADMM, admm_tables, flops_per_solve, mpc_rate, rate_of
+from antisway.control.mpc_kernels import mpc_rate
+from antisway.control.mpc_solver import ADMM, admm_tables, flops_per_solve, rate_of
 from antisway.control.runtime import RuntimeController
 from antisway.control.runtime_laws import MpcLaw
 from antisway.control.runtime_simulation import run_runtime
@@ -140,8 +141,8 @@ def test_the_plain_and_compiled_paths_are_one_arithmetic(design, shift_programme
     tables = admm_tables(d)
     for rope, err, r, v_max, a_max, _ in shift_programmes[:: max(1, len(shift_programmes) // 6)]:
         p = int(table_point(d.ropes, rope)[0])
-        plain = rate_of(tables, p, err, r, v_max, a_max, 0.1, tables.scratch(), compiled=False)
-        fast = rate_of(tables, p, err, r, v_max, a_max, 0.1, tables.scratch(), compiled=True)
+        plain = rate_of(tables, p, err, r, v_max, a_max, 0.1, tables.scratch(), fast=False)
+        fast = rate_of(tables, p, err, r, v_max, a_max, 0.1, tables.scratch(), fast=True)
         assert plain == fast
 
 
@@ -149,8 +150,8 @@ def _count(node, trips) -> int:
     """Floating-point operations of a kernel's statements, by walking its syntax: every
     branch taken, a loop's body times its trip count (``trips``: the loop bound's name ->
     count)."""
-    float_names = {name for name, kind in inspect.get_annotations(mpc_rate).items()
-                   if kind in ("float", "list[float]")}
+    float_names = {a.arg for a in node.args.args
+                   if ast.unparse(a.annotation) in ("float", "list[float]")}
 
     def is_float(e):
         if isinstance(e, ast.Constant):
@@ -208,3 +209,36 @@ def test_the_stated_operation_count_is_the_kernels():
         assert _count(tree, {"n": n, "m": m, "iterations": it}) == flops_per_solve(m, n, it)
     # the example's solve: about 0.7 Mflop
     assert 6e5 < flops_per_solve(7, HORIZON["blocks"], ADMM["iterations"]) < 8e5
+
+
+def test_the_kernels_build_the_condensed_programme(design):
+    # the kernels' Hessian and linear map against numpy's (matrix powers and einsum), and
+    # their inverse against numpy's, at every table point
+    from antisway.control.mpc_kernels import mpc_hessian
+
+    d = design.design
+    t = admm_tables(d)
+    b, N = HORIZON["block"], HORIZON["blocks"]
+    A = constraint_matrix(N, b, d.dt)
+    work = t.setup_scratch()
+    G = np.zeros_like(t.G)
+    for p in range(d.ropes.size):
+        H_ref, G_ref = condensed(d, p, b, N)
+        mpc_hessian(p, t.m, t.n, b, t.phi, t.gam, t.qw, t.pn, t.rw, *work[:8], work[8], G)
+        H = work[8].reshape(N, N)
+        assert np.abs(H - H_ref).max() <= 1e-9 * np.abs(H_ref).max()
+        Gp = G.reshape(-1, N, t.m)[p]
+        assert np.abs(Gp - G_ref).max() <= 1e-9 * np.abs(G_ref).max()
+        K = H_ref + ADMM["sigma"] * np.eye(N) + t.rho[p] * A.T @ A
+        M = t.M.reshape(-1, N, N)[p]
+        assert np.abs(M @ K - np.eye(N)).max() <= 1e-9
+
+
+def test_the_table_point_is_the_batch_stacks(design):
+    from antisway.control.mpc import table_point
+    from antisway.control.mpc_solver import point_of
+
+    d = design.design
+    for rope in np.concatenate([d.ropes, np.linspace(d.ropes[0] - 1, d.ropes[-1] + 1, 97),
+                                (d.ropes[:-1] + d.ropes[1:]) / 2]):
+        assert point_of(d, rope) == int(table_point(d.ropes, rope)[0])

@@ -13,7 +13,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import one_source_kernels as kernels
-from antisway.control.mpc_solver import ADMM, admm_tables, mpc_rate, rate_of
+from antisway.control.mpc_kernels import mpc_rate
+from antisway.control.mpc_solver import ADMM, admm_tables, rate_of
 from antisway.export.compiled import C_FLAGS, compiler
 from antisway.export.one_source import SubsetError, read, to_c, to_st
 from antisway.export.st_model import st_text

@@ -26,7 +26,7 @@ from .controller import STATUS, Reference, SwayController
 from .feedback_design import ControlDesign, interpolation
 
 __all__ = ["MpcController", "SOLVER_SETTINGS", "HORIZON", "condensed", "programmes", "bounds", "constraint_matrix", "table_point",
-           "new_solver", "solved"]
+           "terminal_weight", "new_solver", "solved"]
 
 #: OSQP's settings for every programme, in Python and in the generated C: a cold start, the
 #: step size adapted every 25 iterations (not on a timer), so that a solve depends on its
@@ -57,17 +57,12 @@ def condensed(design: ControlDesign, p: int, block: int, blocks: int):
     G : ndarray, shape (blocks, m)
         The linear term is ``G @ e`` for the regulated error ``e`` (m,).
     """
-    from scipy.linalg import solve_discrete_are  # scipy: its Riccati solver
-
     d = design
     m, b, N = d.n_states, block, blocks
-    Phi = d.Phi[p, :m, :m]
-    Gam = d.Gamma[p, :m]
-    Phib = np.linalg.matrix_power(Phi, b)
-    Gamb = sum(np.linalg.matrix_power(Phi, i) @ Gam for i in range(b))
+    Phib, Gamb = _blocked(d, p, b)
     Q = d.Q[p] * b
     R = d.R * b
-    PN = solve_discrete_are(Phib, Gamb[:, None], Q, np.array([[R]]))
+    PN = terminal_weight(design, p, block)
     Sx = np.empty((N, m, m))
     Su = np.zeros((N, m, N))
     A = np.eye(m)
@@ -81,6 +76,28 @@ def condensed(design: ControlDesign, p: int, block: int, blocks: int):
     H = np.einsum("jai,jab,jbk->ik", Su, W, Su) + R * np.eye(N)
     G = np.einsum("jai,jab,jbc->ic", Su, W, Sx)
     return 0.5 * (H + H.T), G
+
+
+def _blocked(d: ControlDesign, p: int, b: int):
+    """The model of table point ``p`` over one block of ``b`` samples, the ramp rate held."""
+    m = d.n_states
+    Phi, Gam = d.Phi[p, :m, :m], d.Gamma[p, :m]
+    return np.linalg.matrix_power(Phi, b), sum(np.linalg.matrix_power(Phi, i) @ Gam for i in range(b))
+
+
+def terminal_weight(design: ControlDesign, p: int, block: int) -> np.ndarray:
+    """The programme's terminal weight at table point ``p``: the Riccati solution of the
+    blocked model, so that the tail beyond the horizon costs what the LQR would.
+
+    Returns
+    -------
+    ndarray, shape (m, m)
+    """
+    from scipy.linalg import solve_discrete_are  # scipy: its Riccati solver
+
+    Phib, Gamb = _blocked(design, p, block)
+    return solve_discrete_are(Phib, Gamb[:, None], design.Q[p] * block,
+                              np.array([[design.R * block]]))
 
 
 def constraint_matrix(blocks: int, block: int, dt: float) -> np.ndarray:

@@ -7,12 +7,14 @@ point nearest the rope::
     minimise 1/2 u'Hu + q'u   subject to   l <= A u <= h,   A = [I; c L]
 
 (``u`` the blocks' ramp-rate deviations, ``L`` lower-triangular ones, ``c`` the block's
-length in s). :func:`mpc_rate` runs the alternating-direction method of multipliers of
+length in s). :func:`~antisway.control.mpc_kernels.mpc_rate` runs the alternating-direction method of multipliers of
 OSQP (Stellato et al. 2020) with everything that makes OSQP's solve data-dependent fixed
 at design time: the step ``rho`` per table point, the relaxation, a cold start and
 exactly :data:`ADMM` ``["iterations"]`` iterations. The linear system of each iteration
-has a matrix that depends on the table point only, so its inverse is worked out here,
-once (:func:`admm_tables`), and an iteration is one dense product and a few passes over
+has a matrix that depends on the table point only, so its inverse is worked out once
+(:func:`admm_tables`, through the kernels :func:`~antisway.control.mpc_kernels.mpc_hessian`
+and :func:`~antisway.control.mpc_kernels.mpc_inverse`, which the PLC runs at start-up),
+and an iteration is one dense product and a few passes over
 the rows: a PLC runs it as well as C does, in a time that depends on nothing but the
 sizes (:func:`flops_per_solve`).
 
@@ -31,9 +33,10 @@ whose constraints hold to :data:`ADMM` ``["residual"]`` of ``a_max`` (the progra
 infeasible: a set-point beyond a lowered ``v_max`` by more than one block can take back)
 or the iterate is not finite, the law falls back to the LQR's rate, clipped, and says so.
 
-:func:`mpc_rate` is written in the subset of :mod:`antisway.export.one_source`: the
-exported C and Structured Text are printed from this function, and Python runs it as it
-reads (the reference) or compiled by numba (:func:`compiled_mpc_rate`).
+The kernels of :mod:`antisway.control.mpc_kernels` are written in the subset of
+:mod:`antisway.export.one_source`: the exported C and Structured Text are printed from
+them, and Python runs them as they read (the reference) or compiled by numba
+(:func:`compiled`).
 """
 from __future__ import annotations
 
@@ -42,10 +45,11 @@ from functools import lru_cache
 import numpy as np
 
 from .feedback_design import ControlDesign
-from .mpc import HORIZON, constraint_matrix, programmes
+from .mpc import HORIZON, terminal_weight
+from .mpc_kernels import mpc_hessian, mpc_inverse, mpc_rate, nearest_point
 
-__all__ = ["ADMM", "AdmmTables", "admm_tables", "mpc_rate", "compiled_mpc_rate",
-           "flops_per_solve", "rate_of"]
+__all__ = ["ADMM", "AdmmTables", "admm_tables", "compiled", "flops_per_solve", "rate_of",
+           "point_of"]
 
 #: The solver's fixed settings: iterations per solve; the step, as a fraction of the
 #: geometric mean of the Hessian's extreme eigenvalues (measured best over the shift's
@@ -54,132 +58,9 @@ __all__ = ["ADMM", "AdmmTables", "admm_tables", "mpc_rate", "compiled_mpc_rate",
 #: of ``a_max``, of a usable answer.
 ADMM = {"iterations": 150, "rho_scale": 0.5, "sigma": 1e-6, "alpha": 1.6, "residual": 0.025}
 
-def mpc_rate(p: int, err: list[float], r: float, v_max: float, a_max: float, lqr: float,
-             points: int, m: int, n: int, c: float, iterations: int, sigma: float,
-             alpha: float, residual: float, minv: list[float], gmap: list[float],
-             rho: list[float], q: list[float], rhs: list[float], x: list[float],
-             xt: list[float], z: list[float], y: list[float], fallback: list[int]) -> float:
-    """The MPC's ramp rate at table point ``p``, m/s^2, within ``a_max``.
-
-    Parameters
-    ----------
-    p : int
-        Table point (clamped to ``[0, points - 1]``).
-    err : list of float, shape (m,)
-        The regulated error.
-    r, v_max, a_max, lqr : float
-        The set-point now (m/s), the limits in force (m/s, m/s^2), and the LQR's rate
-        (m/s^2, the fallback).
-    points, m, n : int
-        Table points, states, blocks.
-    c : float
-        A block's length, s.
-    iterations : int
-        ADMM iterations.
-    sigma, alpha, residual : float
-        :data:`ADMM`'s proximal term, relaxation and residual fraction.
-    minv : list of float, shape (points * n * n,)
-        Per table point, the inverse of ``H + sigma I + rho A'A``, row-major.
-    gmap : list of float, shape (points * n * m,)
-        Per table point, the linear term's map (``q = G err``).
-    rho : list of float, shape (points,)
-        Per table point, the step.
-    q, rhs, x, xt : list of float, shape (n,)
-        Scratch.
-    z, y : list of float, shape (2 n,)
-        Scratch: the constraint rows' copy and multipliers.
-    fallback : list of int, shape (1,)
-        Set to 1 when the answer is the LQR's, else 0.
-
-    Returns
-    -------
-    float
-    """
-    pt = p
-    if pt < 0:
-        pt = 0
-    if pt > points - 1:
-        pt = points - 1
-    rho_p = rho[pt]
-    a_lo = -a_max
-    v_lo = (-v_max) - r
-    v_hi = v_max - r
-    if v_lo > v_hi:
-        v_lo = v_hi  # a set-point beyond a limit already: the bound kept feasible
-    for j in range(n):
-        s = 0.0
-        for a in range(m):
-            s += gmap[(pt * n + j) * m + a] * err[a]
-        q[j] = s
-        x[j] = 0.0
-        z[j] = 0.0
-        z[n + j] = 0.0
-        y[j] = 0.0
-        y[n + j] = 0.0
-    for k in range(iterations):
-        # the right-hand side sigma x - q + A'(rho z - y), A' summing the set-point rows
-        # from the last block back
-        tail = 0.0
-        for jj in range(n):
-            jr = (n - 1) - jj
-            tail += (rho_p * z[n + jr]) - y[n + jr]
-            rhs[jr] = (((sigma * x[jr]) - q[jr]) + ((rho_p * z[jr]) - y[jr])) + (c * tail)
-        for i in range(n):
-            s = 0.0
-            for j in range(n):
-                s += minv[(pt * n + i) * n + j] * rhs[j]
-            xt[i] = s
-        run = 0.0
-        for j in range(n):
-            run += xt[j]
-            relaxed = (alpha * xt[j]) + ((1.0 - alpha) * z[j])
-            zn = relaxed + (y[j] / rho_p)
-            if zn < a_lo:
-                zn = a_lo
-            if zn > a_max:
-                zn = a_max
-            y[j] += rho_p * (relaxed - zn)
-            z[j] = zn
-            relaxed = (alpha * (c * run)) + ((1.0 - alpha) * z[n + j])
-            zn = relaxed + (y[n + j] / rho_p)
-            if zn < v_lo:
-                zn = v_lo
-            if zn > v_hi:
-                zn = v_hi
-            y[n + j] += rho_p * (relaxed - zn)
-            z[n + j] = zn
-            x[j] = (alpha * xt[j]) + ((1.0 - alpha) * x[j])
-    # the constraints at the answer: the rates and the set-points within their bounds
-    worst = 0.0
-    run = 0.0
-    usable = True
-    for j in range(n):
-        if not (x[j] >= -1.7976931348623157e308 and x[j] <= 1.7976931348623157e308):
-            usable = False
-        run += x[j]
-        over = abs(x[j]) - a_max
-        if over > worst:
-            worst = over
-        if (c * run) - v_hi > worst:
-            worst = (c * run) - v_hi
-        if v_lo - (c * run) > worst:
-            worst = v_lo - (c * run)
-    if worst > residual * a_max:
-        usable = False
-    out = lqr
-    fallback[0] = 1
-    if usable:
-        out = x[0]
-        fallback[0] = 0
-    if out < a_lo:
-        out = a_lo
-    if out > a_max:
-        out = a_max
-    return out
-
-
 class AdmmTables:
-    """What :func:`mpc_rate` reads for one design, worked out once.
+    """What :func:`~antisway.control.mpc_kernels.mpc_rate` reads for one design, built by
+    the kernels from the model's tables (as the PLC builds them at start-up).
 
     Parameters
     ----------
@@ -187,30 +68,51 @@ class AdmmTables:
 
     Attributes
     ----------
-    M : ndarray, shape (P * n * n,)
-    G : ndarray, shape (P * n * m,)
+    M : ndarray, shape (P n n,)
+        Each table point's inverse of the iteration's matrix.
+    G : ndarray, shape (P n m,)
+        Each table point's linear term's map.
     rho : ndarray, shape (P,)
-    points, m, n : int
+        Each table point's step.
+    phi, gam, qw, pn, rw : ndarray
+        The model's tables the kernels build them from (flat, as
+        :func:`~antisway.control.mpc_kernels.mpc_hessian` takes them).
+    points, m, n, block : int
     c : float
         A block's length, s.
     """
 
     def __init__(self, design: ControlDesign):
-        block, blocks = HORIZON["block"], HORIZON["blocks"]
-        A = constraint_matrix(blocks, block, design.dt)
-        Ms, Gs, rhos = [], [], []
-        for H, G in programmes(design, block, blocks):
-            ev = np.linalg.eigvalsh(H)
-            rho = ADMM["rho_scale"] * float(np.sqrt(ev[0] * ev[-1]))
-            K = H + ADMM["sigma"] * np.eye(blocks) + rho * (A.T @ A)
-            Ms.append(np.linalg.inv(0.5 * (K + K.T)))
-            Gs.append(G)
-            rhos.append(rho)
-        self.M = np.ascontiguousarray(np.array(Ms).ravel())
-        self.G = np.ascontiguousarray(np.array(Gs).ravel())
-        self.rho = np.array(rhos)
-        self.points, self.n, self.m = len(rhos), blocks, design.n_states
-        self.c = block * design.dt
+        d = design
+        block, n, m = HORIZON["block"], HORIZON["blocks"], d.n_states
+        P = d.ropes.size
+        flat = lambda a: np.ascontiguousarray(np.asarray(a, float).ravel())  # noqa: E731
+        self.phi, self.gam = flat(d.Phi[:, :m, :m]), flat(d.Gamma[:, :m])
+        self.qw = flat(np.asarray(d.Q)[:, :m, :m] * block)
+        self.pn = flat([terminal_weight(d, p, block) for p in range(P)])
+        self.rw = flat(np.full(P, d.R * block))
+        self.points, self.n, self.m, self.block = P, n, m, block
+        self.c = block * d.dt
+        self.M, self.G, self.rho = np.zeros(P * n * n), np.zeros(P * n * m), np.zeros(P)
+        hessian, inverse = compiled(mpc_hessian), compiled(mpc_inverse)
+        work = self.setup_scratch()
+        for p in range(P):
+            hessian(p, m, n, block, self.phi, self.gam, self.qw, self.pn, self.rw, *work[:8],
+                    work[8], self.G)
+            ev = np.linalg.eigvalsh(work[8].reshape(n, n))
+            self.rho[p] = ADMM["rho_scale"] * float(np.sqrt(ev[0] * ev[-1]))
+            if not inverse(p, n, ADMM["sigma"], float(self.rho[p]), self.c, work[8], work[9],
+                           work[10], self.M):
+                raise ValueError(f"the MPC's programme at rope {d.ropes[p]:g} m is not convex")
+
+    def setup_scratch(self) -> list:
+        """The scratch arrays of :func:`~antisway.control.mpc_kernels.mpc_hessian` (phib,
+        gamb, tv, tm, pw, sd, ud, vd, hmat) and of
+        :func:`~antisway.control.mpc_kernels.mpc_inverse` (lmat, col), in that order."""
+        m, n = self.m, self.n
+        return [np.zeros(m * m), np.zeros(m), np.zeros(m), np.zeros(m * m), np.zeros(m * m),
+                np.zeros(n * m), np.zeros(n * m), np.zeros(n * m), np.zeros(n * n),
+                np.zeros(n * n), np.zeros(n)]
 
     def scratch(self) -> dict:
         """Fresh scratch arrays for one solve (fixed memory: sized by the tables alone)."""
@@ -225,17 +127,25 @@ def admm_tables(design: ControlDesign) -> AdmmTables:
     return AdmmTables(design)
 
 
-@lru_cache(maxsize=1)
-def compiled_mpc_rate():
-    """:func:`mpc_rate` compiled by numba (the same function, the same arithmetic)."""
-    import numba  # numba: the kernel's compiled path
+@lru_cache(maxsize=8)
+def compiled(kernel):
+    """A kernel of :mod:`antisway.control.mpc_kernels` compiled by numba (the same function,
+    the same arithmetic)."""
+    import numba  # numba: the kernels' compiled path
 
-    return numba.njit(cache=True)(mpc_rate)
+    return numba.njit(cache=True)(kernel)
+
+
+def point_of(design: ControlDesign, rope: float) -> int:
+    """The programme's table point at ``rope`` m
+    (:func:`~antisway.control.mpc_kernels.nearest_point`)."""
+    ropes = np.ascontiguousarray(design.ropes, float)
+    return nearest_point(float(rope), ropes, int(ropes.size))
 
 
 def rate_of(tables: AdmmTables, p: int, err, r: float, v_max: float, a_max: float, lqr: float,
-            scratch: dict, compiled: bool = True) -> tuple:
-    """:func:`mpc_rate` on ``tables``.
+            scratch: dict, fast: bool = True) -> tuple:
+    """:func:`~antisway.control.mpc_kernels.mpc_rate` on ``tables``.
 
     Parameters
     ----------
@@ -246,7 +156,7 @@ def rate_of(tables: AdmmTables, p: int, err, r: float, v_max: float, a_max: floa
     r, v_max, a_max, lqr : float
     scratch : dict
         From :meth:`AdmmTables.scratch`.
-    compiled : bool
+    fast : bool
         numba's compiled kernel, or the Python function as it reads.
 
     Returns
@@ -255,7 +165,7 @@ def rate_of(tables: AdmmTables, p: int, err, r: float, v_max: float, a_max: floa
         m/s^2.
     fallback : bool
     """
-    fn = compiled_mpc_rate() if compiled else mpc_rate
+    fn = compiled(mpc_rate) if fast else mpc_rate
     s = scratch
     rate = fn(int(p), np.ascontiguousarray(err, float), float(r), float(v_max), float(a_max),
               float(lqr), tables.points, tables.m, tables.n, tables.c, ADMM["iterations"],
@@ -265,7 +175,7 @@ def rate_of(tables: AdmmTables, p: int, err, r: float, v_max: float, a_max: floa
 
 
 def flops_per_solve(m: int, n: int, iterations: int) -> int:
-    """Floating-point operations of one :func:`mpc_rate` (additions, multiplications,
+    """Floating-point operations of one :func:`~antisway.control.mpc_kernels.mpc_rate` (additions, multiplications,
     divisions and comparisons of doubles, as written).
 
     Parameters

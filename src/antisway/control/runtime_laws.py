@@ -10,8 +10,8 @@ ramp rate, m/s^2, within the limits in force. The same arithmetic is generated a
 from __future__ import annotations
 
 from .feedback_design import ControlDesign
-from .mpc import HORIZON, table_point
-from .mpc_solver import admm_tables, rate_of
+from .mpc import HORIZON
+from .mpc_solver import admm_tables, point_of, rate_of
 
 __all__ = ["RUNTIME_LAWS", "DAMPER", "LqrLaw", "MpcLaw"]
 
@@ -133,19 +133,19 @@ class MpcLaw(LqrLaw):
     Parameters
     ----------
     design : ControlDesign
-    compiled : bool
+    fast : bool
         The solver compiled by numba (the simulations' path), or the Python function as it
         reads (the reference).
     """
 
     name = "mpc"
 
-    def __init__(self, design: ControlDesign, compiled: bool = True):
+    def __init__(self, design: ControlDesign, fast: bool = True):
         super().__init__(design)
         self.block, self.blocks, self.replan = (HORIZON[k] for k in ("block", "blocks", "replan"))
         self.tables = admm_tables(design)
         self.scratch = self.tables.scratch()
-        self.compiled = compiled
+        self.fast = fast
         self.k0 = 0
         self.held = (0.0, False)
 
@@ -174,9 +174,8 @@ class MpcLaw(LqrLaw):
         # the fallback's rate on every programme's sample, as the C computes it, so that the
         # damper's state is the same whichever way the solves go
         lqr = self.bounded(starting, err, tab, omega, a_max)
-        p = int(table_point(self.design.ropes, rope)[0])
-        self.held = rate_of(self.tables, p, err, r, v_max, a_max, lqr, self.scratch,
-                            self.compiled)
+        self.held = rate_of(self.tables, point_of(self.design, rope), err, r, v_max, a_max, lqr,
+                            self.scratch, self.fast)
         return self.held
 
 

@@ -933,7 +933,7 @@ LAW_C = {
             """\
             if (!c->was_acting) c->mpc_k0 = c->k;
             if ((c->k - c->mpc_k0) % MPC_REPLAN == 0)  /* the nearest table point's programme */
-                c->mpc_held = antisway_mpc_rate(tab.i + (tab.w > 0.5), err, c->r, c->v_max, c->a_max,
+                c->mpc_held = antisway_mpc_rate(rope, err, c->r, c->v_max, c->a_max,
                                                 lqr_bounded(c, !c->was_acting, err, &tab,
                                                             omega0_at(rope), c->a_max, fb),
                                                 &c->mpc_fallback);
