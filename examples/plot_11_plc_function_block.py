@@ -5,10 +5,10 @@ From a crane file to a PLC function block
 ``antisway export st`` writes the runtime controller as IEC 61131-3 Structured Text: the
 function block ``FB_AntiswayController`` with its tables as constant arrays, the shaper it
 moves with, and the functions they call. Here the units are made for the example gantry
-with the scheduled LQR (the file's MPC has no Structured Text form: the command refuses it
-in one line and asks for ``--controller lqr``), written to a folder, and the block's
-interface and status bits are shown: what a PLC programmer wires to the drives in a 10 ms
-task. The guide's "On a PLC" gives the call and what the tests verified.
+with the law its file names, the constrained MPC (its solver's four functions printed
+from the same source that Python runs), written to a folder, and the block's interface
+and status bits are shown: what a PLC programmer wires to the drives in a 10 ms task. The
+guide's "On a PLC" gives the call and what the tests verified.
 """
 import math
 import tempfile
@@ -23,7 +23,7 @@ from antisway.plotting import pyplot
 
 here = Path(__file__).parent if "__file__" in globals() else Path(".")  # the gallery runs in examples/
 cf = load(here / "gantry-hoisting.toml")
-rd = runtime_design_of(cf, law="lqr")  # what `antisway control --controller lqr` simulates
+rd = runtime_design_of(cf)  # what `antisway control` simulates: the file's MPC
 pous = shaper_pous(cf) + controller_pous(rd, cf.name)
 with tempfile.TemporaryDirectory() as tmp:
     for pou in pous:

@@ -68,6 +68,8 @@ CONTROLLER_FILES = [f"{p}.st" for p in (
     "AntiswayFollowSpeed", "AntiswayKfPredict", "AntiswayKfUpdate", "AntiswayOmega0",
     "AntiswayProfileAt", "AntiswayProfilePlan", "AntiswayTablesAt", "AntiswayTrolleyUpdate",
     CONTROLLER_BLOCK)]
+#: With the MPC, its kernels too.
+MPC_FILES = [f"AntiswayMpc{k}.st" for k in ("Hessian", "Inverse", "Point", "Rate")]
 
 
 @pytest.mark.xdist_group("st_controller")  # the controller's parse is shared with its tests
@@ -76,14 +78,16 @@ def test_every_file_parses_and_the_xml_validates(tmp_path, capsys, schema, name)
     from lxml import etree
 
     out = tmp_path / "st"
-    has_control = "[control]" in (EXAMPLES / name).read_text()
-    # the example's MPC has no ST form (test_export_st_controller): its LQR is exported
-    extra = ["--controller", "lqr"] if has_control else []
-    assert main(["export", "st", str(EXAMPLES / name), "--out", str(out), *extra]) == 0
+    text = (EXAMPLES / name).read_text()
+    has_control = "[control]" in text
+    has_mpc = has_control and 'controller = "mpc"' in text  # the file's law, the MPC too
+    assert main(["export", "st", str(EXAMPLES / name), "--out", str(out)]) == 0
     said = capsys.readouterr().out
     assert SHAPER_BLOCK in said and (CONTROLLER_BLOCK in said) == has_control
+    assert ("the constrained MPC" in said) == has_mpc
     st_files = sorted(out.glob("*.st"))
-    assert [p.name for p in st_files] == sorted(SHAPER_FILES + (CONTROLLER_FILES if has_control else []))
+    assert [p.name for p in st_files] == sorted(SHAPER_FILES + (CONTROLLER_FILES if has_control else [])
+                                                + (MPC_FILES if has_mpc else []))
     for f in st_files:  # blark parses each (raising on a parse error)
         parsed(f.read_text())
     doc = etree.parse(str(out / "antisway.xml"))

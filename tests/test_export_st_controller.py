@@ -233,15 +233,11 @@ def test_the_status_constants_are_the_c_headers_bits(tmp_path, cf, rd):
 
 
 @pytest.mark.parametrize("change, words", [
-    (None, "controller = 'mpc'"),
     (('feedforward = "shaper"', 'feedforward = "plan"'), "feedforward = 'plan'"),
 ])
 def test_a_choice_st_cannot_emit_is_refused_in_one_line(tmp_path, capsys, change, words):
-    text = EXAMPLE.read_text()
-    argv_extra = []
-    if change is not None:
-        text = text.replace(*change)
-        argv_extra = ["--controller", "lqr"]
+    text = EXAMPLE.read_text().replace(*change)
+    argv_extra = ["--controller", "lqr"]
     path = tmp_path / "crane.toml"
     path.write_text(text)
     out = tmp_path / "st"

@@ -54,8 +54,13 @@ def cmd_export_st(args, cf) -> int:
           "memory, bounded loops) and as a PLCopen XML (TC6 v2.01) project for CODESYS or "
           "TwinCAT")
     if rd is not None:
-        print(f"runtime controller: {CONTROLLER_BLOCK} (the shaper's feedforward, the scheduled "
-              f"LQR on the delayed-frame observer, {rd.design.ropes.size}-point tables over "
+        law = {"lqr": "the scheduled LQR", "mpc": "the constrained MPC, its programme solved in "
+               f"{ADMM['iterations']} ADMM iterations ({flops_per_solve(rd.design.n_states, HORIZON['blocks'], ADMM['iterations']):,} "
+               "floating-point operations a solve, one every "
+               f"{HORIZON['replan']} cycles; the block builds its solver's tables over its "
+               f"first {rd.design.ropes.size} cycles)"}[rd.law]
+        print(f"runtime controller: {CONTROLLER_BLOCK} (the shaper's feedforward, {law} "
+              f"on the delayed-frame observer, {rd.design.ropes.size}-point tables over "
               f"{rd.rope_range[0]:g}-{rd.rope_range[1]:g} m, runway {rd.runway[0]:g}-"
               f"{rd.runway[1]:g} m), the same arithmetic as antisway export c --controller "
               f"{rd.law}; call it every {rd.dt:g} s and send TrolleySetpoint and HoistSetpoint "
@@ -163,5 +168,5 @@ def register(sub):
     p.add_argument("--force", action="store_true", help="replace an output directory that antisway wrote (never one holding anything else)")
     p.add_argument("--controller", choices=FEEDBACK_LAWS, default=None,
                    help="the runtime controller's feedback law, over [control] controller (as "
-                   "antisway control --controller; st: lqr only)")
+                   "antisway control --controller)")
     p.set_defaults(func=cmd_export)

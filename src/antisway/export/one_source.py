@@ -420,7 +420,7 @@ def to_c(kernel: Kernel, prefix: str = "static ") -> str:
     return doc + head + "\n{\n" + "\n".join(decls + body) + "\n}\n"
 
 
-def _st_expr(e, types) -> str:
+def _st_expr(e, types, rows=None) -> str:
     if isinstance(e, ast.Constant):
         if type(e.value) is bool:
             return "TRUE" if e.value else "FALSE"
@@ -430,63 +430,80 @@ def _st_expr(e, types) -> str:
     if isinstance(e, ast.Name):
         return e.id
     if isinstance(e, ast.Subscript):
-        return f"{e.value.id}[{_st_expr(e.slice, types)}]"
+        return _st_element(e, types, rows)
     if isinstance(e, ast.BinOp):
-        return f"({_st_expr(e.left, types)} {_BINOPS[type(e.op)]} {_st_expr(e.right, types)})"
+        return (f"({_st_expr(e.left, types, rows)} {_BINOPS[type(e.op)]} "
+                f"{_st_expr(e.right, types, rows)})")
     if isinstance(e, ast.UnaryOp):
         if isinstance(e.op, ast.USub):
-            return f"(-{_st_expr(e.operand, types)})"
-        return f"(NOT {_st_expr(e.operand, types)})"
+            return f"(-{_st_expr(e.operand, types, rows)})"
+        return f"(NOT {_st_expr(e.operand, types, rows)})"
     if isinstance(e, ast.Compare):
-        return (f"({_st_expr(e.left, types)} {_COMPARE_ST[type(e.ops[0])]} "
-                f"{_st_expr(e.comparators[0], types)})")
+        return (f"({_st_expr(e.left, types, rows)} {_COMPARE_ST[type(e.ops[0])]} "
+                f"{_st_expr(e.comparators[0], types, rows)})")
     if isinstance(e, ast.BoolOp):
         op = " AND " if isinstance(e.op, ast.And) else " OR "
-        return "(" + op.join(_st_expr(v, types) for v in e.values) + ")"
-    name, arg = e.func.id, _st_expr(e.args[0], types)
+        return "(" + op.join(_st_expr(v, types, rows) for v in e.values) + ")"
+    name, arg = e.func.id, _st_expr(e.args[0], types, rows)
     return {"float": "DINT_TO_LREAL", "abs": "ABS", "sqrt": "SQRT"}[name] + f"({arg})"
 
 
-def _st_block(stmts, types, name, depth) -> list:
+def _st_element(e, types, rows) -> str:
+    """An array element; of a constant table laid out in rows (quicker for a PLC's
+    compiler, and blark, to read than one long list), its row and column."""
+    index = _st_expr(e.slice, types, rows)
+    row = (rows or {}).get(e.value.id)
+    if row is None:
+        return f"{e.value.id}[{index}]"
+    return f"{e.value.id}[{index} / {row}][{index} MOD {row}]"
+
+
+def _st_block(stmts, types, name, depth, rows=None) -> list:
     pad = "    " * depth
+    ex = lambda e: _st_expr(e, types, rows)  # noqa: E731
     out = []
     for s in stmts:
         if isinstance(s, ast.Assign):
-            out.append(f"{pad}{_st_target(s.targets[0], types)} := {_st_expr(s.value, types)};")
+            out.append(f"{pad}{_st_target(s.targets[0], types, rows)} := {ex(s.value)};")
         elif isinstance(s, ast.AugAssign):
-            t = _st_target(s.target, types)
-            out.append(f"{pad}{t} := ({t} {_AUG[type(s.op)]} {_st_expr(s.value, types)});")
+            t = _st_target(s.target, types, rows)
+            out.append(f"{pad}{t} := ({t} {_AUG[type(s.op)]} {ex(s.value)});")
         elif isinstance(s, ast.If):
-            out.append(f"{pad}IF {_st_expr(s.test, types)} THEN")
-            out += _st_block(s.body, types, name, depth + 1)
+            out.append(f"{pad}IF {ex(s.test)} THEN")
+            out += _st_block(s.body, types, name, depth + 1, rows)
             orelse = s.orelse
             while len(orelse) == 1 and isinstance(orelse[0], ast.If):
-                out.append(f"{pad}ELSIF {_st_expr(orelse[0].test, types)} THEN")
-                out += _st_block(orelse[0].body, types, name, depth + 1)
+                out.append(f"{pad}ELSIF {ex(orelse[0].test)} THEN")
+                out += _st_block(orelse[0].body, types, name, depth + 1, rows)
                 orelse = orelse[0].orelse
             if orelse:
                 out.append(f"{pad}ELSE")
-                out += _st_block(orelse, types, name, depth + 1)
+                out += _st_block(orelse, types, name, depth + 1, rows)
             out.append(f"{pad}END_IF;")
         elif isinstance(s, ast.For):
-            args = [_st_expr(a, types) for a in s.iter.args]
+            args = [ex(a) for a in s.iter.args]
             lo, hi = ("0", args[0]) if len(args) == 1 else args[:2]
             step = f" BY {args[2]}" if len(args) == 3 else ""
             out.append(f"{pad}FOR {s.target.id} := {lo} TO ({hi} - 1){step} DO")
-            out += _st_block(s.body, types, name, depth + 1)
+            out += _st_block(s.body, types, name, depth + 1, rows)
             out.append(f"{pad}END_FOR;")
         else:
             if s.value is not None:
-                out.append(f"{pad}{name} := {_st_expr(s.value, types)};")
+                out.append(f"{pad}{name} := {ex(s.value)};")
             out.append(f"{pad}RETURN;")
     return out
 
 
-def _st_target(t, types) -> str:
-    return t.id if isinstance(t, ast.Name) else f"{t.value.id}[{_st_expr(t.slice, types)}]"
+def _st_target(t, types, rows=None) -> str:
+    if isinstance(t, ast.Name):
+        return t.id
+    if (rows or {}).get(t.value.id) is not None:
+        raise SubsetError(f"{t.value.id} is a constant table: a kernel does not write it")
+    return f"{t.value.id}[{_st_expr(t.slice, types, rows)}]"
 
 
-def to_st(kernel: Kernel, sizes: dict, comment: str = "") -> StPou:
+def to_st(kernel: Kernel, sizes: dict, comment: str = "", *, name: str | None = None,
+          constants: dict | None = None, scratch=()) -> StPou:
     """The kernel as one Structured Text ``FUNCTION``.
 
     Parameters
@@ -496,6 +513,15 @@ def to_st(kernel: Kernel, sizes: dict, comment: str = "") -> StPou:
         Each array parameter's length (its ST type is ``ARRAY[0..n-1]``).
     comment : str
         Written above the function (default: the docstring's first line).
+    name : str, optional
+        The function's name in ST (default the kernel's); it names the result too.
+    constants : dict, optional
+        Array parameters given as the function's own constant tables instead: name ->
+        ``(values, row)``, laid out in rows of ``row`` (1: one flat list). They leave the
+        function's interface (a PLC passes no constant by reference).
+    scratch : iterable of str
+        Array parameters that are only the kernel's work space: the function's own
+        variables, out of its interface.
 
     Returns
     -------
@@ -504,19 +530,41 @@ def to_st(kernel: Kernel, sizes: dict, comment: str = "") -> StPou:
         locals ``VAR``. A kernel without a result returns ``BOOL`` ``TRUE``.
     """
     types = kernel.types
-    inputs, inouts = [], []
-    for name, kind in kernel.params:
-        if kind in ARRAYS:
-            if name not in sizes or int(sizes[name]) < 1:
-                raise SubsetError(f"{kernel.name}: give the length of array {name}")
-            inouts.append(StVar(name, _ST_TYPES[ARRAYS[kind]], dims=((0, int(sizes[name]) - 1),)))
-        else:
-            inputs.append(StVar(name, _ST_TYPES[kind]))
-    local = tuple(StVar(name, _ST_TYPES[kind]) for name, kind in kernel.local_types)
-    body = _st_block(kernel.body, types, kernel.name, 1)
+    constants, scratch = dict(constants or {}), set(scratch)
+    fn = name or kernel.name
+    inputs, inouts, own, tables, rows = [], [], [], [], {}
+    for pname, kind in kernel.params:
+        if kind not in ARRAYS:
+            inputs.append(StVar(pname, _ST_TYPES[kind]))
+            continue
+        elem = _ST_TYPES[ARRAYS[kind]]
+        if pname in constants:
+            if pname in kernel.written:
+                raise SubsetError(f"{kernel.name} writes {pname}: it cannot be a constant table")
+            values, row = constants[pname]
+            flat = list(values)
+            if int(row) > 1:
+                if len(flat) % int(row):
+                    raise SubsetError(f"{pname}: {len(flat)} values do not fill rows of {row}")
+                rows[pname] = int(row)
+                tables.append(StVar(pname, elem, ((0, len(flat) // int(row) - 1), (0, int(row) - 1)),
+                                    flat, nested=True))
+            else:
+                tables.append(StVar(pname, elem, ((0, len(flat) - 1),), flat))
+            continue
+        if pname not in sizes or int(sizes[pname]) < 1:
+            raise SubsetError(f"{kernel.name}: give the length of array {pname}")
+        var = StVar(pname, elem, dims=((0, int(sizes[pname]) - 1),))
+        (own if pname in scratch else inouts).append(var)
+    unknown = (set(constants) | scratch) - {p for p, kind in kernel.params if kind in ARRAYS}
+    if unknown:
+        raise SubsetError(f"{kernel.name} has no array parameter {', '.join(sorted(unknown))}")
+    local = tuple(own) + tuple(StVar(v, _ST_TYPES[kind]) for v, kind in kernel.local_types)
+    body = _st_block(kernel.body, types, fn, 1, rows)
     if kernel.returns is None:
-        body = [f"    {kernel.name} := TRUE;", *body]
-    return StPou("FUNCTION", kernel.name, {"VAR_INPUT": tuple(inputs), "VAR_IN_OUT": tuple(inouts),
-                                           "VAR": local}, "\n".join(body) + "\n",
+        body = [f"    {fn} := TRUE;", *body]
+    return StPou("FUNCTION", fn, {"VAR_INPUT": tuple(inputs), "VAR_IN_OUT": tuple(inouts),
+                                  "VAR": local, "VAR CONSTANT": tuple(tables)},
+                 "\n".join(body) + "\n",
                  returns=_ST_TYPES[kernel.returns] if kernel.returns else "BOOL",
                  comment=comment or kernel.doc)

@@ -1117,3 +1117,10 @@ HoistSetpoint := X.HoistSetpoint;
 StatusX := X.Status;
 StatusY := Y.Status;
 """
+
+
+#: The LQR's part of :data:`STEP_BODY`, inside its ``IF Acting``: ``Rate`` from the gains
+#: and, while the LQR's own would pass the limit, its saturated swing damper (the MPC's
+#: block computes it on each programme's sample as the solve's fallback).
+LQR_RATE = STEP_BODY[STEP_BODY.index("        Fb := 0.0;\n"):
+                     STEP_BODY.index("        RReq := R + Rate * SAMPLE_TIME;\n")]
