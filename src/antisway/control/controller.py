@@ -24,6 +24,7 @@ import numpy as np
 
 from ..constants import CONTROL_MODES, ENGAGE_WHEN, REGULATE
 from .feedback_design import ControlDesign
+from .status import RUNTIME_STATUS
 
 __all__ = ["MODES", "ENGAGE", "STATUS", "Reference", "reading_status", "SwayController"]
 
@@ -31,9 +32,9 @@ __all__ = ["MODES", "ENGAGE", "STATUS", "Reference", "reading_status", "SwayCont
 MODES = CONTROL_MODES
 #: When the feedback starts to act on top of a feedforward.
 ENGAGE = ENGAGE_WHEN
-#: Status bits returned every sample.
-STATUS = {"ok": 0, "sway_lost": 1, "trolley_invalid": 2, "rope_invalid": 4, "sway_invalid": 8,
-          "mpc_fallback": 16}
+#: Status bits returned every sample: the drive's controller's for the readings and the MPC.
+STATUS = {k: RUNTIME_STATUS[k] for k in ("ok", "sway_lost", "trolley_invalid", "rope_invalid",
+                                         "sway_invalid", "mpc_fallback")}
 
 
 @dataclass(frozen=True, eq=False)
