@@ -215,3 +215,29 @@ def test_a_runtime_design_from_python_objects_is_the_files(tmp_path):
     with pytest.raises(ValueError, match="designed over a box"):
         runtime_design(crane, (10.0, 10.0), Drive(0.8, 0.4, 0.0), sensors, 0.01, (0.0, 10.0),
                        shaper="si")
+
+
+@pytest.mark.parametrize("kind, rope", [("offset", 10.0), ("angle", 10.0)])
+def test_one_set_of_defaults_whichever_path_builds_the_controller(tmp_path, kind, rope):
+    # an outside simulator builds the crane from Python objects; the same crane from its
+    # file must get every threshold and margin the file leaves unstated the same
+    import dataclasses
+
+    from antisway.control.drive import Drive
+    from antisway.control.runtime import RuntimeDesign
+    from antisway.control.runtime_build import runtime_design
+    from antisway.control.sensors import Sensors, SwaySensor
+    from antisway.plants import PendulumChain
+
+    from_file = runtime_design_of(fixed_rope(tmp_path, kind=kind))
+    sensors = Sensors(SwaySensor(kind, noise=0.01, period=0.1, latency=0.05))
+    mine = runtime_design(PendulumChain.point_mass(rope, 1500.0), (rope, rope),
+                          Drive(0.8, 0.4, 0.0), sensors, 0.01, (0.0, 10.0))
+    skip = {"design", "modes", "plan", "runway", "rope_range", "hoist_v", "hoist_a"}
+    for f in dataclasses.fields(RuntimeDesign):
+        if f.name not in skip:
+            assert getattr(mine, f.name) == getattr(from_file, f.name), f.name
+    # and the crane-dependent ones are the stated rule: 10 % of the longest rope but at
+    # least 0.5 m; half the rope for an offset sensor, 0.6 rad for an angle
+    assert mine.rope_margin == max(0.5, 0.1 * rope)
+    assert mine.sway_max == (0.5 * rope if kind == "offset" else 0.6)

@@ -283,7 +283,7 @@ def runtime_design_of(cf, sensor: str | None = None, rope_source: str | None = N
                       progress=None) -> RuntimeDesign:
     """The runtime controller's design for a crane file: the feedback tables and law of
     ``[control]`` (``mode = "feedforward"``: the regulator never acts), the rope-following
-    shaper of ``[design]``, with ``feedforward = "plan"`` stated the planned moves' tables
+    shaper of ``[design]``, with ``feedforward = "plan"`` the planned moves' tables
     (:func:`plan_tables_of`), the runway of ``[control]`` (default ``[0, travel]``) and the
     hoist limits of ``[drive]``. A ``[control]`` choice the drive's controller cannot run
     (``mode = "feedback"``) is refused (ValueError naming the key).
@@ -316,16 +316,13 @@ def runtime_design_of(cf, sensor: str | None = None, rope_source: str | None = N
                          "observed (set regulate = 'trolley')")
     modes = replace(following_modes(cf), weighting=False)  # a position stream: constant amplitudes
     runway = cf.runway or (min(0.0, cf.travel), max(0.0, cf.travel))
-    sway = sensors.sway
-    sway_max = 0.5 * cf.rope_max if sway is None or sway.kind == "offset" else 0.6
-    settings = {"rope_margin": max(ROPE_MARGIN_MIN, ROPE_MARGIN_FRACTION * cf.rope_max),
-                **ctl.thresholds()}
+    settings = ctl.thresholds()  # the rest: RuntimeDesign's defaults, the same from Python
     return runtime_design(cf.crane, (cf.rope_min, cf.rope_max), drive_of(cf), sensors,
                           cf.sample_time, runway, hoist_v=cf.hoist_speed or 0.0,
                           hoist_a=cf.hoist_accel or 0.0, weights=weights_of(cf),
                           table_points=ctl.table_points, law=law or ctl.controller, modes=modes,
                           design=design, rope_source=rope_source or ctl.rope_source,
-                          sway_max=sway_max, regulate=ctl.regulate,
+                          regulate=ctl.regulate,
                           feedback="never" if ctl.mode == "feedforward" else "sensor",
                           plan=plan, **settings)
 
@@ -383,9 +380,9 @@ def feedforward_words(cf, rd: RuntimeDesign) -> str:
 
 def plans_on_the_drive(cf) -> bool:
     """Whether the file asks for the planned moves on the drive: ``[control] feedforward =
-    "plan"`` stated (unstated, the drive shapes its moves with the ``[design]`` shaper)."""
+    "plan"`` (the default, ``"shaper"``, shapes its moves with the ``[design]`` shaper)."""
     ctl = cf.control
-    return ctl is not None and ctl.feedforward == "plan" and "feedforward" in ctl.stated
+    return ctl is not None and ctl.feedforward == "plan"
 
 
 def check_plan_choices(cf) -> None:
@@ -419,12 +416,6 @@ def plan_tables_of(cf, progress=None) -> PlanTables:
                        tolerance=tol, longest=hi - lo,
                        spread=(cf.rope_uncertainty, cf.payload_uncertainty),
                        block_time=opts["block_time"], points=ctl.plan_points, progress=progress)
-
-
-#: The default plausibility margin of the rope reading: this fraction of the longest rope,
-#: but at least ``ROPE_MARGIN_MIN`` m (a real rope a few per cent off a fixed-rope file's
-#: length is a rope, not a broken encoder).
-ROPE_MARGIN_FRACTION, ROPE_MARGIN_MIN = 0.1, 0.5
 
 
 def _require_the_payload_mass(cf) -> None:

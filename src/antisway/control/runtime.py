@@ -82,23 +82,26 @@ from .feedback_design import ControlDesign, interpolation
 from .plan_tables import PlanTables
 from .profile import Profile, follow_speed
 from .runtime_laws import RUNTIME_LAWS
+from .status import RUNTIME_STATUS
 
 __all__ = ["RUNTIME_STATUS", "TARGET", "OPERATOR", "RUNWAY_SLACK", "RuntimeDesign", "Inputs", "RuntimeController",
            "hoist_margins"]
 
-#: Status bits of the runtime controller (those shared with the sway feedback keep their values).
-RUNTIME_STATUS = {"ok": 0, "sway_lost": 1, "trolley_invalid": 2, "rope_invalid": 4,
-                  "sway_invalid": 8, "rope_jump": 32, "trolley_frozen": 64,
-                  "target_rejected": 128, "hoist_rejected": 256, "stopping": 512,
-                  "limits_changed": 1024, "limits_rejected": 2048, "limited": 4096,
-                  "arrived": 8192, "fault_stop": 16384, "engaged": 32768,
-                  "acting": 65536, "mpc_fallback": 16}
 #: Trolley modes.
 TARGET, OPERATOR = 0, 1
 #: How far past a runway end the guard lets a braking trolley come to rest, m: rounding,
 #: and the last sample of a shaped arrival on the end (well inside the 1 mm the controller
 #: promises).
 RUNWAY_SLACK = 2.5e-4
+
+
+#: The default plausibility margin of the rope reading: this fraction of the longest rope,
+#: but at least ``ROPE_MARGIN_MIN`` m (a real rope a few per cent off a fixed-rope file's
+#: length is a rope, not a broken encoder).
+ROPE_MARGIN_FRACTION, ROPE_MARGIN_MIN = 0.1, 0.5
+#: The default largest plausible sway reading: this fraction of the longest rope for an
+#: offset sensor, m, or this angle, rad.
+SWAY_MAX_FRACTION, SWAY_MAX_ANGLE = 0.5, 0.6
 
 
 @dataclass(frozen=True, eq=False)
@@ -129,12 +132,15 @@ class RuntimeDesign:
         Largest accepted difference of a rope reading from the prediction, m.
     rope_resync : float
         How long a jumped rope reading must persist to be taken, s.
-    sway_max : float
-        Largest plausible sway reading (m, or rad for an angle sensor).
+    sway_max : float, optional
+        Largest plausible sway reading (m, or rad for an angle sensor); None: half the
+        longest rope for an offset sensor (or none), 0.6 rad for an angle sensor
+        (:data:`SWAY_MAX_FRACTION`, :data:`SWAY_MAX_ANGLE`).
     rope_margin, runway_margin : float
         How far outside the rope range and the runway an encoder reading is still taken
         as plausible, m (a real rope or trolley a little off the design's, not a broken
-        encoder).
+        encoder); ``rope_margin`` None: 10 % of the longest rope, at least 0.5 m
+        (:data:`ROPE_MARGIN_FRACTION`, :data:`ROPE_MARGIN_MIN`).
     frozen_frames : int
         Identical sway frames in a row that mark the sensor frozen (0: not checked).
     arrive_tol : float
@@ -191,8 +197,8 @@ class RuntimeDesign:
     position_timeout: float = 0.5
     rope_jump: float = 0.05
     rope_resync: float = 0.5
-    sway_max: float = 3.0
-    rope_margin: float = 0.5
+    sway_max: float | None = None
+    rope_margin: float | None = None
     runway_margin: float = 0.5
     frozen_frames: int = 20
     arrive_tol: float = 1e-3
@@ -218,6 +224,13 @@ class RuntimeDesign:
             raise ValueError(f"runway must be (min, max) with min < max m (got {self.runway!r})")
         if not (np.isfinite([r_lo, r_hi]).all() and 0 < r_lo <= r_hi):
             raise ValueError(f"rope_range must be (min, max) with 0 < min <= max m (got {self.rope_range!r})")
+        # the defaults that depend on the crane, worked out here whichever path builds it
+        sway = self.design.sensors.sway
+        if self.rope_margin is None:
+            object.__setattr__(self, "rope_margin", max(ROPE_MARGIN_MIN, ROPE_MARGIN_FRACTION * r_hi))
+        if self.sway_max is None:
+            object.__setattr__(self, "sway_max", SWAY_MAX_FRACTION * r_hi
+                               if sway is None or sway.kind == "offset" else SWAY_MAX_ANGLE)
         for name in ("speed_factor", "accel_factor"):
             if not (np.isfinite(getattr(self, name)) and getattr(self, name) >= 1.0):
                 raise ValueError(f"{name} must be >= 1 (got {getattr(self, name)!r})")

@@ -81,11 +81,11 @@ class ControlSection:
     Parameters
     ----------
     mode : {"feedforward", "feedback", "both"}
-    feedforward : {"plan", "shaper"}
-        What moves the trolley. On the drive's controller: ``"plan"`` stated, the planner's
-        fixed-rope moves from tables (:mod:`antisway.control.plan_tables`), the shaper
-        while hoisting; otherwise the ``[design]`` shaper on a rigid-body profile. In the
-        batch closed loop, the planned move or the shaped one.
+    feedforward : {"shaper", "plan"}
+        What moves the trolley: ``"shaper"`` (the default), the ``[design]`` shaper on a
+        rigid-body profile; ``"plan"``, on the drive's controller the planner's fixed-rope
+        moves from tables (:mod:`antisway.control.plan_tables`) and the shaper while
+        hoisting, in the batch closed loop the planned move.
     controller : {"lqr", "mpc"}
         The feedback law.
     rope_source : {"planned", "measured"}
@@ -131,7 +131,7 @@ class ControlSection:
     """
 
     mode: str = "both"
-    feedforward: str = "plan"
+    feedforward: str = "shaper"
     controller: str = "lqr"
     rope_source: str = "planned"
     regulate: str = "trolley"
