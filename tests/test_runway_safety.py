@@ -209,8 +209,12 @@ def test_random_command_streams_keep_the_trolley_on_the_runway(cf, rd, makers, s
 def test_the_safety_tests_catch_a_controller_without_the_guard(cf, rd, monkeypatch):
     """The guard proves it can fail: with the runway guard and the limit floors taken out,
     the joystick and absurd-limit attacks do leave the runway again."""
+    import antisway.control.runtime as runtime
+
     ctl = RuntimeController(rd, 2.0, 11.0)
-    monkeypatch.setattr(type(ctl), "_runway_speeds", lambda self: (math.inf, -math.inf))
+    real = runtime.limit_setpoint  # the limiter with a runway no trolley reaches
+    monkeypatch.setattr(runtime, "limit_setpoint",
+                        lambda *a: real(*a[:8], -1e12, 1e12, *a[10:]))
     monkeypatch.setattr(type(ctl), "_can_stop", lambda self, a: True)
     monkeypatch.setattr(type(rd), "a_floor", property(lambda self: 1e-300))
 

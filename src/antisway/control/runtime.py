@@ -81,6 +81,7 @@ from ..shapers.following import FollowingModes, FollowingStream
 from .feedback_design import ControlDesign, interpolation
 from .plan_tables import PlanTables
 from .profile import Profile, follow_speed
+from .runtime_kernels import limit_setpoint
 from .runtime_laws import RUNTIME_LAWS
 from .status import RUNTIME_STATUS
 
@@ -511,6 +512,7 @@ class RuntimeController:
         self.releaned = False  # lean was taken anew: the profile plans to it
         self.was_acting = False
         self.stop_dir = 0.0
+        self._cut = [0]  # the limiter kernel's flag: the request was cut
         self.stop_kind = 0
         self.hoist = _Hoist(H=rope, target=rope)
         # measurements
@@ -1038,46 +1040,16 @@ class RuntimeController:
         self.profile = None
 
     def _limit(self, r_req, stop):
-        dt = self.dt
-        step = self.a_max * dt
-        r = r_req if math.isfinite(r_req) else 0.0
-        if stop == 2:
-            r = 0.0
-        lo, hi = self.r - step, self.r + step
-        r1 = lo if r < lo else (hi if r > hi else r)
-        v = self.v_max
-        over = abs(self.r) - step
-        v = over if over > v else v
-        r1 = -v if r1 < -v else (v if r1 > v else r1)
-        if stop:  # neither reversing nor speeding up while stopping
-            mag = r1 * self.stop_dir
-            r1 = self.stop_dir * (0.0 if mag < 0.0 else (abs(self.r) if mag > abs(self.r) else mag))
-        # the runway, whatever asked for the speed (profile, joystick, regulator): braking
-        # at a_max from the next set-point must come to rest on the runway
-        top, bottom = self._runway_speeds()
-        r1 = top if r1 > top else (bottom if r1 < bottom else r1)
-        r1 = lo if r1 < lo else (hi if r1 > hi else r1)  # never past the drive's ramp
-        return r1, abs(r1 - r) > 1e-9  # a cut of rounding size is no limit
-
-    def _runway_speeds(self):
-        """The highest and lowest set-points this sample from which braking at ``a_max``
-        still comes to rest within ``RUNWAY_SLACK`` of the runway's ends, m/s.
-
-        Over the sample the drive travels ``(r + r_new) dt / 2``; braking at ``a`` from
-        ``r_new`` then travels at most ``r_new^2 / (2 a) + |r_new| dt / 2``. The largest
-        ``r_new`` whose rest lies short of the end solves ``r_new^2 / (2 a) + r_new dt = R``.
-        """
-        dt, a = self.dt, self.a_max
+        """The set-point sent (:func:`~antisway.control.runtime_kernels.limit_setpoint`) and
+        whether the request was cut."""
         lo, hi = self.rd.runway
-        here = self.D + 0.5 * self.r * dt
-        out = []
-        for room in (hi + RUNWAY_SLACK - here, here - (lo - RUNWAY_SLACK)):
-            out.append(a * (math.sqrt(dt * dt + 2.0 * room / a) - dt) if room > 0.0 else 0.0)
-        return out[0], -out[1]
+        r1 = limit_setpoint(float(r_req), int(stop), self.r, self.D, self.stop_dir, self.v_max,
+                            self.a_max, self.dt, float(lo), float(hi), RUNWAY_SLACK, self._cut)
+        return r1, bool(self._cut[0])
 
     def _can_stop(self, a):
         """Whether braking at ``a`` from the set-point now still rests on the runway (the
-        travel bound of :meth:`_runway_speeds`, signed)."""
+        travel bound of :func:`~antisway.control.runtime_kernels.limit_setpoint`, signed)."""
         lo, hi = self.rd.runway
         r = self.r
         rest = self.D + 0.5 * r * self.dt + (r * abs(r) / (2.0 * a) + r * self.dt * 0.5)

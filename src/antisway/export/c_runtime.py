@@ -14,10 +14,12 @@ import numpy as np
 from .. import __version__
 from ..control.runtime import RUNTIME_STATUS, RUNWAY_SLACK, RuntimeDesign
 from ..control.plan_tables import runs
+from ..control.runtime_kernels import limit_setpoint
 from ..control.runtime_laws import DAMPER, RUNTIME_LAWS
 from .c_mpc import export_mpc
 from .c_names import for_axis
 from .c_shaper import c_array
+from .one_source import read, to_c
 
 __all__ = ["export_control", "control_files"]
 
@@ -631,17 +633,7 @@ static long hoist_step(antisway_ctl *c, const antisway_ctl_in *in, int stop, dou
     return st;
 }}
 
-/* The highest and lowest set-points from which braking at a_max rests within RUNWAY_SLACK
- * of the runway's ends. */
-static void runway_speeds(const antisway_ctl *c, double *top, double *bottom)
-{{
-    double a = c->a_max, here = c->D + 0.5 * c->r * DT, room;
-    room = RUNWAY_HI + RUNWAY_SLACK - here;
-    *top = room > 0.0 ? a * (sqrt(DT * DT + 2.0 * room / a) - DT) : 0.0;
-    room = here - (RUNWAY_LO - RUNWAY_SLACK);
-    *bottom = room > 0.0 ? -(a * (sqrt(DT * DT + 2.0 * room / a) - DT)) : 0.0;
-}}
-
+{limit_kernel}
 /* Whether braking at a from the set-point now still rests on the runway. */
 static int can_stop(const antisway_ctl *c, double a)
 {{
@@ -654,7 +646,7 @@ void antisway_ctl_step(antisway_ctl *c, const antisway_ctl_in *in, antisway_ctl_
 {{
     long st = 0;
     double t_now = (double)c->k * DT, t_next, pred, rope, y_x, request = 0.0, fv, fa, r_ff;
-    double r_req, r_new, alpha, step, lo, hi, r, v, over, sw, frames;
+    double r_req, r_new, alpha, sw, frames;
     int replan = 0, l_ok, x_ok, stop, onset, hoisting, engaged, acting = 0, limited, a, planning;
     tables tab;
     /* limits */
@@ -865,26 +857,12 @@ void antisway_ctl_step(antisway_ctl *c, const antisway_ctl_in *in, antisway_ctl_
         }}
     }}
     /* the last stage */
-    step = c->a_max * DT;
-    r = isfinite(r_req) ? r_req : 0.0;
-    if (stop == 2) r = 0.0;
-    lo = c->r - step; hi = c->r + step;
-    r_new = clampd(r, lo, hi);
-    v = c->v_max;
-    over = fabs(c->r) - step;
-    v = over > v ? over : v;
-    r_new = clampd(r_new, -v, v);
-    if (stop) {{
-        double mag = r_new * c->stop_dir;
-        r_new = c->stop_dir * (mag < 0.0 ? 0.0 : (mag > fabs(c->r) ? fabs(c->r) : mag));
+    {{  /* the drive's limits, the stop and the runway (limit_setpoint, from the one source) */
+        int cut[1];
+        r_new = limit_setpoint(r_req, stop, c->r, c->D, c->stop_dir, c->v_max, c->a_max, DT,
+                               RUNWAY_LO, RUNWAY_HI, RUNWAY_SLACK, cut);
+        limited = cut[0];
     }}
-    {{  /* the runway, whatever asked for the speed: braking from r_new rests on it */
-        double top, bottom;
-        runway_speeds(c, &top, &bottom);
-        r_new = clampd(r_new, bottom, top);
-        r_new = clampd(r_new, lo, hi);
-    }}
-    limited = fabs(r_new - r) > 1e-9;
     c->D += 0.5 * (c->r + r_new) * DT;
     c->was_acting = acting;
     if (limited && !stop) st |= ANTISWAY_ST_LIMITED;
@@ -1046,7 +1024,7 @@ def export_control(rd: RuntimeDesign, out_dir, name: str = "a crane", axis: str 
         ropes=_mat(d.ropes), Phi=_mat(d.Phi), Gamma=_mat(d.Gamma), K=_mat(d.K),
         eq=_mat(d.equilibrium), sway_arms=_mat(d.sway_arms), load_arms=_mat(d.load_arms),
         Qd=_mat(d.Qd), f_ropes=_mat(rd.modes.ropes), f_omega=_mat(rd.modes.omegas),
-        settle=rd.settle_samples, **_plan_constants(rd))
+        settle=rd.settle_samples, limit_kernel=to_c(read(limit_setpoint)), **_plan_constants(rd))
     (out / source_name).write_text(for_axis(src, axis))
     written = [header_name, source_name]
     if rd.law == "mpc":

@@ -77,7 +77,7 @@ class Kernel:
     body : tuple of ast.stmt
         The statements (the docstring left out).
     doc : str
-        The first line of its docstring.
+        The first paragraph of its docstring, on one line.
     """
 
     name: str
@@ -150,7 +150,7 @@ class _Checker:
         doc = ""
         if body and isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant) \
                 and isinstance(body[0].value.value, str):
-            doc = body.pop(0).value.value.strip().splitlines()[0]
+            doc = " ".join(body.pop(0).value.value.strip().split("\n\n")[0].split())
         self.block(body)
         return Kernel(fn.name, tuple(params), returns, tuple(self.locals.items()),
                       frozenset(self.written), tuple(body), doc)
@@ -416,7 +416,8 @@ def to_c(kernel: Kernel, prefix: str = "static ") -> str:
     decls += [f"    int {end} = 0;" for end in ends]
     ret = _C_TYPES[kernel.returns] if kernel.returns else "void"
     head = f"{prefix}{ret} {kernel.name}({', '.join(params) or 'void'})"
-    doc = f"/* {kernel.doc} (from antisway's one source) */\n" if kernel.doc else ""
+    text = kernel.doc.replace("*/", "* /")
+    doc = f"/* {text} (from antisway's one source) */\n" if text else ""
     return doc + head + "\n{\n" + "\n".join(decls + body) + "\n}\n"
 
 

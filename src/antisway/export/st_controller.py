@@ -24,11 +24,13 @@ from __future__ import annotations
 
 from .. import __version__
 from ..control.runtime import RUNTIME_STATUS, RUNWAY_SLACK, RuntimeDesign
+from ..control.runtime_kernels import limit_setpoint
 from ..control.runtime_laws import DAMPER
 from ..control.two_axes import TwoAxisDesign
 from .st_controller_body import (AT_BODY, CRANE_BODY, LQR_RATE, OMEGA_BODY, PLAN_BODY, PREDICT_BODY,
                                  SPEED_BODY, STEP_BODY, TABLES_BODY, TROLLEY_UPDATE_BODY,
                                  UPDATE_BODY)
+from .one_source import read, to_st
 from .st_mpc import mpc_body, mpc_pous, mpc_variables
 from .st_model import StPou, StVar, max_lreal
 from .st_shaper import SHAPER_BLOCK
@@ -265,6 +267,7 @@ def _block(rd: RuntimeDesign, name: str, block: str = CONTROLLER_BLOCK,
         *_bool("Releaned", "WasHoisting", "WasActing", "Fault", "WasEngaged", "SwingSeen",
                "ProfValid", "HProfValid", "SwayLastOk"),
         StVar("LqrDamping", "BOOL", comment="the LQR's rate passed the limit: its damper acts"),
+        StVar("LimFlag", "DINT", ((0, 0),), comment="the limiter cut the request"),
         *_dint("ModeNow", "StopKind", "HoistModeNow"), *_lint("SwaySame", "RestSamples", "SwayAgeNow"),
         StVar("Prof", "LREAL", prof, comment="the trolley's rigid profile"),
         StVar("HoistPos", "LREAL", comment="m: the hoist's profile"),
@@ -291,7 +294,7 @@ def _block(rd: RuntimeDesign, name: str, block: str = CONTROLLER_BLOCK,
                 "H1", "Hv1", "HReq", "Room", "HEnd", "Sp", "StepA", "Fv", "Fa", "AimNew", "Goal",
                 "VLim", "ARate", "S1", "U1", "Req", "RopeNext", "XNext", "RFf", "Nom", "Frames",
                 "Sw", "Need", "Mean", "Spread", "Ew", "PerNewton", "LeanNew", "Fb", "Rate", "RReq",
-                "Rr", "Lo", "Up", "RNew", "Vc", "Over", "Mag", "Here", "Top", "Bottom", "Total",
+                "RNew", "Total",
                 "Alpha", "Un", "Acc", "VRel", "Om", "Cw"),
         *_bool("Replan", "LimitsOk", "LOk", "XOk", "Onset", "Moves", "Hoisting", "Moving", "Fused",
                "FrameOk", "Engaged", "Acting", "Limited"),
@@ -362,7 +365,8 @@ def controller_pous(rd: RuntimeDesign, name: str = "a crane") -> list:
         raise ValueError(why)
     name = name.replace("*)", "* )").replace("(*", "( *")
     mpc = mpc_pous(rd) if rd.law == "mpc" else []
-    return _helpers(rd, name) + mpc + [_block(rd, name)]
+    limit = to_st(read(limit_setpoint), {"limited": 1}, name="AntiswayLimitSetpoint")
+    return _helpers(rd, name) + [limit] + mpc + [_block(rd, name)]
 
 
 def _crane_block(design: TwoAxisDesign, name: str) -> StPou:

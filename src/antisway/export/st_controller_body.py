@@ -861,67 +861,10 @@ IF Engaged AND ACT THEN
     END_IF;
 END_IF;
 (* the last stage: the drive's limits *)
-StepA := AMaxNow * SAMPLE_TIME;
-IF RReq >= -MAX_LREAL AND RReq <= MAX_LREAL THEN
-    Rr := RReq;
-ELSE
-    Rr := 0.0;
-END_IF;
-IF StopNow = 2 THEN
-    Rr := 0.0;
-END_IF;
-Lo := R - StepA;
-Up := R + StepA;
-RNew := Rr;
-IF RNew < Lo THEN
-    RNew := Lo;
-ELSIF RNew > Up THEN
-    RNew := Up;
-END_IF;
-Vc := VMaxNow;
-Over := ABS(R) - StepA;
-IF Over > Vc THEN
-    Vc := Over;
-END_IF;
-IF RNew < -Vc THEN
-    RNew := -Vc;
-ELSIF RNew > Vc THEN
-    RNew := Vc;
-END_IF;
-IF StopNow <> 0 THEN
-    Mag := RNew * StopDir;
-    IF Mag < 0.0 THEN
-        Mag := 0.0;
-    ELSIF Mag > ABS(R) THEN
-        Mag := ABS(R);
-    END_IF;
-    RNew := StopDir * Mag;
-END_IF;
-(* the runway, whatever asked for the speed: braking from RNew at AMaxNow rests on it *)
-Here := D + 0.5 * R * SAMPLE_TIME;
-Room := RUNWAY_HI + RUNWAY_SLACK - Here;
-IF Room > 0.0 THEN
-    Top := AMaxNow * (SQRT(SAMPLE_TIME * SAMPLE_TIME + 2.0 * Room / AMaxNow) - SAMPLE_TIME);
-ELSE
-    Top := 0.0;
-END_IF;
-Room := Here - (RUNWAY_LO - RUNWAY_SLACK);
-IF Room > 0.0 THEN
-    Bottom := -(AMaxNow * (SQRT(SAMPLE_TIME * SAMPLE_TIME + 2.0 * Room / AMaxNow) - SAMPLE_TIME));
-ELSE
-    Bottom := 0.0;
-END_IF;
-IF RNew < Bottom THEN
-    RNew := Bottom;
-ELSIF RNew > Top THEN
-    RNew := Top;
-END_IF;
-IF RNew < Lo THEN
-    RNew := Lo;
-ELSIF RNew > Up THEN
-    RNew := Up;
-END_IF;
-Limited := ABS(RNew - Rr) > 1.0E-9;
+RNew := AntiswayLimitSetpoint(r_req := RReq, stop := StopNow, r := R, d := D,
+    stop_dir := StopDir, v_max := VMaxNow, a_max := AMaxNow, dt := SAMPLE_TIME,
+    runway_lo := RUNWAY_LO, runway_hi := RUNWAY_HI, slack := RUNWAY_SLACK, limited := LimFlag);
+Limited := LimFlag[0] <> 0;
 D := D + 0.5 * (R + RNew) * SAMPLE_TIME;
 WasActing := Acting;
 IF Limited AND StopNow = 0 THEN

@@ -1,0 +1,99 @@
+"""Stages of the drive's controller written once: kernels that
+:class:`~antisway.control.runtime.RuntimeController` runs and
+:mod:`antisway.export.one_source` prints as C and as Structured Text.
+
+Each keeps to that module's subset (plain arithmetic on scalars and flat arrays, one type
+per variable). What is here is the controller's arithmetic in every target; the stages
+not yet here are still written three times (Python, ``c_runtime.py``,
+``st_controller_body.py``), kept equal by the agreement tests.
+"""
+
+from math import sqrt
+
+__all__ = ["limit_setpoint"]
+
+
+def limit_setpoint(r_req: float, stop: int, r: float, d: float, stop_dir: float,
+                   v_max: float, a_max: float, dt: float, runway_lo: float,
+                   runway_hi: float, slack: float, limited: list[int]) -> float:
+    """The set-point sent this sample, m/s: ``r_req`` within the drive's ramp and speed
+    limit, neither reversing nor speeding up while a stop is held, and low enough that
+    braking at ``a_max`` from it comes to rest within ``slack`` of the runway.
+
+    Parameters
+    ----------
+    r_req : float
+        The requested set-point, m/s (not finite: 0).
+    stop : int
+        0 running, 1 a shaped stop, 2 a quick stop (the request taken as 0).
+    r : float
+        The set-point now, m/s.
+    d : float
+        The trolley's position the set-points have integrated to, m.
+    stop_dir : float
+        The direction a stop brakes in, +1 or -1.
+    v_max, a_max : float
+        The limits in force, m/s and m/s^2.
+    dt : float
+        The sample, s.
+    runway_lo, runway_hi, slack : float
+        The runway's ends and how far past one a braking trolley may rest, m.
+    limited : list of int, shape (1,)
+        Set to 1 when the request was cut by more than rounding, else 0.
+
+    Returns
+    -------
+    float
+    """
+    ramp = a_max * dt
+    req = 0.0
+    if r_req >= -1.7976931348623157e308 and r_req <= 1.7976931348623157e308:
+        req = r_req
+    if stop == 2:
+        req = 0.0
+    lo = r - ramp
+    hi = r + ramp
+    out = req
+    if out < lo:
+        out = lo
+    elif out > hi:
+        out = hi
+    v = v_max
+    over = abs(r) - ramp
+    if over > v:
+        v = over  # a set-point above a lowered limit comes down at the ramp
+    if out < -v:
+        out = -v
+    elif out > v:
+        out = v
+    if stop != 0:  # neither reversing nor speeding up while stopping
+        mag = out * stop_dir
+        if mag < 0.0:
+            mag = 0.0
+        elif mag > abs(r):
+            mag = abs(r)
+        out = stop_dir * mag
+    # the runway, whatever asked for the speed (profile, joystick, regulator): over the
+    # sample the drive travels (r + out) dt / 2, and braking at a_max from out then at most
+    # out^2 / (2 a_max) + |out| dt / 2; the largest out whose rest lies short of the end
+    here = d + ((0.5 * r) * dt)
+    top = 0.0
+    room = (runway_hi + slack) - here
+    if room > 0.0:
+        top = a_max * (sqrt((dt * dt) + ((2.0 * room) / a_max)) - dt)
+    bottom = 0.0
+    room = here - (runway_lo - slack)
+    if room > 0.0:
+        bottom = -(a_max * (sqrt((dt * dt) + ((2.0 * room) / a_max)) - dt))
+    if out > top:
+        out = top
+    elif out < bottom:
+        out = bottom
+    if out < lo:  # never past the drive's ramp
+        out = lo
+    elif out > hi:
+        out = hi
+    limited[0] = 0
+    if abs(out - req) > 1e-09:  # a cut of rounding size is no limit
+        limited[0] = 1
+    return out
