@@ -18,7 +18,7 @@ from antisway.control.runtime_simulation import run_runtime
 from gantry import cf  # noqa: F401 (fixture)
 
 #: How near OSQP's tight solution the first move must be, m/s^2 (0.05 % of the example's
-#: a_max; measured worst over these programmes about 6e-5).
+#: a_max; bench_mpc_solver.py measured 1.3e-4 worst over 1 267 such programmes).
 FIRST_MOVE_TOL = 2e-4
 
 

@@ -25,8 +25,9 @@ method: the programme's constraints are a box on ``u`` *and* on its running sums
 projection onto them is itself a programme, and the dual method's certified iteration
 bound for this conditioning (the Hessian's eigenvalues span about 4 000 to one) runs to
 thousands of iterations; ADMM with the step set from the Hessian's extreme eigenvalues
-reaches the first move within 1e-4 m/s^2 of OSQP's tight solution in 150 (the tests
-hold it to that on the shift's programmes and on random states over the box).
+reaches the first move within 2e-4 m/s^2 of OSQP's tight solution in 150 on the
+programmes of gusts and moves over the box (the tests hold it to that); on random states
+far harsher than a crane reaches it does not always converge, and says so.
 
 The usable answer is the first block's rate; where the iterations do not reach a point
 whose constraints hold to :data:`ADMM` ``["residual"]`` of ``a_max`` (the programme is
