@@ -70,3 +70,15 @@ def test_python_c_and_st_agree_while_the_mpc_acts(program, cf, rd, gust_inputs):
         assert np.array_equal(got[:, 2].astype(int), want[:, 2].astype(int))
     # the MPC's rate reached the drive's limit: the gust held it there
     assert np.abs(np.diff(want_py[acting, 0])).max() >= 0.99 * rd.design.drive.a_max * rd.dt
+
+
+def test_calls_without_readings_build_the_tables_and_start_nothing(program, rd):
+    # what the guide tells a PLC whose watchdog cannot allow the long first cycles: call
+    # the block in the start-up task with Rope := 0.0
+    fb = program.instance(CONTROLLER_BLOCK)
+    n = admm_tables(rd.design).points
+    for _ in range(n):
+        fb(Trolley=5.0, Rope=0.0, Sway=0.0, SwayAge=-1, Mode=0, Target=5.0, Speed=0.0,
+           HoistMode=0, HoistTarget=11.0, HoistSpeed=0.0, Stop=0, VMax=1.0, AMax=0.4)
+        assert fb["TrolleySetpoint"] == 0.0 and fb["Status"] & RUNTIME_STATUS["fault_stop"]
+    assert fb["MpcInit"] == n and not fb["Started"]
