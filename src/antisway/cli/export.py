@@ -10,7 +10,7 @@ from ..control.from_file import (check_plan_choices, feedforward_words, plan_tab
 from ..control.margins import regulator_margins
 from ..control.mpc import HORIZON
 from ..control.mpc_solver import ADMM, flops_per_solve
-from ..export.c_runtime import export_control
+from ..export.c_runtime import c_refusal, export_control
 from ..export.c_shaper import export_c
 from ..export.c_two_axes import export_two_axes
 from ..export.st_model import plcopen_xml, st_text
@@ -88,6 +88,10 @@ def cmd_export(args) -> int:
     cf = load(args.config)
     if args.language == "st":
         return cmd_export_st(args, cf)
+    if cf.control is not None:  # refused before any work
+        why = c_refusal(args.controller or cf.control.controller)
+        if why is not None:
+            raise ValueError(why)
     plan = None
     if plans_on_the_drive(cf):  # the tables take a while: a bar of their own
         check_plan_choices(cf)

@@ -3,7 +3,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..constants import FEEDBACK_LAWS
 from ..motion import as_command
 from .closed_loop import simulate_closed_loop
 from .controller import MODES, Reference, SwayController
@@ -11,10 +10,13 @@ from .feedback_design import Weights, design_feedback
 from .mpc import MpcController
 from .sensors import Sensors
 
-__all__ = ["CONTROLLERS", "feedforward_setpoints", "build_controller"]
+__all__ = ["BATCH_LAWS", "CONTROLLERS", "feedforward_setpoints", "build_controller"]
 
-#: The feedback laws.
-CONTROLLERS = FEEDBACK_LAWS
+#: The batch simulation's controller of each feedback law it has (the drive's controller
+#: may have more: :data:`antisway.control.runtime_laws.RUNTIME_LAWS`).
+BATCH_LAWS = {cls.law: cls for cls in (SwayController, MpcController)}
+#: Their names.
+CONTROLLERS = tuple(BATCH_LAWS)
 
 
 def feedforward_setpoints(command, dt: float, n_samples: int) -> np.ndarray:
@@ -83,11 +85,12 @@ def build_controller(crane_at, rope_range, nominal, drive, sensors: Sensors, dt:
     if mode not in MODES:
         raise ValueError(f"mode must be one of {', '.join(MODES)} (got {mode!r})")
     if controller not in CONTROLLERS:
-        raise ValueError(f"controller must be one of {', '.join(CONTROLLERS)} (got {controller!r})")
+        raise ValueError(f"controller must be one of {', '.join(CONTROLLERS)} in the batch "
+                         f"simulation (got {controller!r}; the drive's controller, antisway "
+                         "control, runs every law of the file)")
     def make(*args):
-        if controller == "lqr":
-            return SwayController(*args, regulate=regulate)
-        return MpcController(*args, regulate=regulate, **(mpc_options or {}))
+        options = (mpc_options or {}) if BATCH_LAWS[controller] is MpcController else {}
+        return BATCH_LAWS[controller](*args, regulate=regulate, **options)
     if design is None:
         design = design_feedback(crane_at, rope_range, drive, sensors, dt, weights, table_points,
                                  regulator=mode != "feedforward")

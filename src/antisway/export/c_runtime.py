@@ -21,7 +21,7 @@ from .c_names import for_axis
 from .c_shaper import c_array
 from .one_source import read, to_c
 
-__all__ = ["export_control", "control_files"]
+__all__ = ["export_control", "control_files", "c_refusal", "LAW_C"]
 
 def control_files(axis: str | None = None) -> tuple:
     """The file names of an axis's controller.
@@ -920,6 +920,15 @@ LAW_C = {
 }
 
 
+def c_refusal(law: str) -> str | None:
+    """Why the feedback law ``law`` has no C form, in one line; None if it has (its part of
+    the step in :data:`LAW_C`)."""
+    if law in LAW_C:
+        return None
+    return (f"[control] controller = {law!r} has no C form (the C carries "
+            f"{', '.join(sorted(LAW_C))}): antisway control runs it in Python only")
+
+
 def _ints(values) -> str:
     return "{" + ", ".join(str(int(v)) for v in values) + "}"
 
@@ -987,6 +996,9 @@ def export_control(rd: RuntimeDesign, out_dir, name: str = "a crane", axis: str 
     d = rd.design
     sway = d.sensors.sway
     out = Path(out_dir)
+    why = c_refusal(rd.law)
+    if why is not None:
+        raise ValueError(why)
     law = RUNTIME_LAWS[rd.law](d)
     name = name.replace("*/", "* /")
     defs = "\n".join(f"#define ANTISWAY_ST_{k.upper()} {v}L" for k, v in RUNTIME_STATUS.items())

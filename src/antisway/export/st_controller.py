@@ -25,7 +25,7 @@ from __future__ import annotations
 from .. import __version__
 from ..control.runtime import RUNTIME_STATUS, RUNWAY_SLACK, RuntimeDesign
 from ..control.runtime_kernels import limit_setpoint
-from ..control.runtime_laws import DAMPER
+from ..control.runtime_laws import DAMPER, LqrLaw, MpcLaw
 from ..control.two_axes import TwoAxisDesign
 from .st_controller_body import (AT_BODY, CRANE_BODY, LQR_RATE, OMEGA_BODY, PLAN_BODY, PREDICT_BODY,
                                  SPEED_BODY, STEP_BODY, TABLES_BODY, TROLLEY_UPDATE_BODY,
@@ -47,6 +47,11 @@ CRANE_BLOCK = "FB_AntiswayCrane"
 STATUS_CONSTANTS = {f"ST_{k.upper()}": v for k, v in RUNTIME_STATUS.items()}
 
 
+#: The feedback laws the Structured Text block carries (the LQR's part is in its body; the
+#: MPC's is :mod:`antisway.export.st_mpc`).
+ST_LAWS = (LqrLaw.name, MpcLaw.name)
+
+
 def st_refusal(law: str, plans: bool) -> str | None:
     """Why a runtime controller has no Structured Text form, in one line; None if it has.
 
@@ -61,6 +66,9 @@ def st_refusal(law: str, plans: bool) -> str | None:
     -------
     str or None
     """
+    if law not in ST_LAWS:
+        return (f"[control] controller = {law!r} has no Structured Text form (the block "
+                f"carries {', '.join(ST_LAWS)}): antisway control runs it in Python only")
     if plans:
         return ("[control] feedforward = 'plan' has no Structured Text form yet (the planned "
                 "moves' tables are generated as C only): set feedforward = 'shaper' for the PLC, "

@@ -22,7 +22,7 @@ from ..control.mpc_kernels import mpc_hessian, mpc_inverse, mpc_rate, nearest_po
 from ..control.mpc_solver import ADMM, admm_tables
 from ..control.runtime import RuntimeDesign
 from .one_source import read, to_st
-from .st_model import StPou, StVar
+from .st_model import StVar
 
 __all__ = ["mpc_pous", "mpc_variables", "mpc_body"]
 
