@@ -307,33 +307,6 @@ class _Checker:
         self.fail(e, f"{type(e).__name__} is outside the subset")
 
 
-def _c_expr(e, types) -> str:
-    if isinstance(e, ast.Constant):
-        if type(e.value) is bool:
-            return "1" if e.value else "0"
-        return repr(e.value)
-    if isinstance(e, ast.Name):
-        return e.id
-    if isinstance(e, ast.Subscript):
-        return f"{e.value.id}[{_c_expr(e.slice, types)}]"
-    if isinstance(e, ast.BinOp):
-        return f"({_c_expr(e.left, types)} {_BINOPS[type(e.op)]} {_c_expr(e.right, types)})"
-    if isinstance(e, ast.UnaryOp):
-        return f"({'-' if isinstance(e.op, ast.USub) else '!'}{_c_expr(e.operand, types)})"
-    if isinstance(e, ast.Compare):
-        return (f"({_c_expr(e.left, types)} {_COMPARE_C[type(e.ops[0])]} "
-                f"{_c_expr(e.comparators[0], types)})")
-    if isinstance(e, ast.BoolOp):
-        op = " && " if isinstance(e.op, ast.And) else " || "
-        return "(" + op.join(_c_expr(v, types) for v in e.values) + ")"
-    name, arg = e.func.id, _c_expr(e.args[0], types)
-    if name == "float":
-        return f"((double){arg})"
-    if name == "abs":
-        return f"fabs({arg})" if _kind(e.args[0], types) == "float" else f"abs({arg})"
-    return f"sqrt({arg})"
-
-
 def _kind(e, types) -> str:
     """The type of an expression already checked."""
     if isinstance(e, ast.Constant):
@@ -351,6 +324,77 @@ def _kind(e, types) -> str:
     if e.func.id == "float":
         return "float"
     return _kind(e.args[0], types)
+
+
+@dataclass(frozen=True)
+class _Spelling:
+    """How a target language writes what the subset's expressions do."""
+
+    true: str
+    false: str
+    real: object  # float -> its literal
+    binops: dict
+    compares: dict
+    conj: str
+    disj: str
+    neg: str
+    negation: str
+    to_real: str  # a format of the int -> float conversion
+    abs_real: str
+    abs_int: str
+    sqrt: str
+
+
+_C = _Spelling("1", "0", repr, _BINOPS, _COMPARE_C, " && ", " || ", "-", "!", "((double){})",
+               "fabs", "abs", "sqrt")
+_ST = _Spelling("TRUE", "FALSE", st_real, _BINOPS, _COMPARE_ST, " AND ", " OR ", "-", "NOT ",
+                "DINT_TO_LREAL({})", "ABS", "ABS", "SQRT")
+
+
+def _expr(e, types, sp: _Spelling, rows=None) -> str:
+    """An expression, fully parenthesised, in ``sp``'s language (``rows``: ST's constant
+    tables laid out in rows)."""
+    ex = lambda x: _expr(x, types, sp, rows)  # noqa: E731
+    if isinstance(e, ast.Constant):
+        if type(e.value) is bool:
+            return sp.true if e.value else sp.false
+        return sp.real(e.value) if type(e.value) is float else str(e.value)
+    if isinstance(e, ast.Name):
+        return e.id
+    if isinstance(e, ast.Subscript):
+        return _element(e, ex, rows)
+    if isinstance(e, ast.BinOp):
+        return f"({ex(e.left)} {sp.binops[type(e.op)]} {ex(e.right)})"
+    if isinstance(e, ast.UnaryOp):
+        return f"({sp.neg if isinstance(e.op, ast.USub) else sp.negation}{ex(e.operand)})"
+    if isinstance(e, ast.Compare):
+        return f"({ex(e.left)} {sp.compares[type(e.ops[0])]} {ex(e.comparators[0])})"
+    if isinstance(e, ast.BoolOp):
+        return "(" + (sp.conj if isinstance(e.op, ast.And) else sp.disj).join(map(ex, e.values)) + ")"
+    name, arg = e.func.id, ex(e.args[0])
+    if name == "float":
+        return sp.to_real.format(arg)
+    if name == "abs":
+        return f"{sp.abs_real if _kind(e.args[0], types) == 'float' else sp.abs_int}({arg})"
+    return f"{sp.sqrt}({arg})"
+
+
+def _element(e, ex, rows) -> str:
+    """An array element; of an ST constant table laid out in rows (quicker for a PLC's
+    compiler, and blark, to read than one long list), its row and column."""
+    index = ex(e.slice)
+    row = (rows or {}).get(e.value.id)
+    if row is None:
+        return f"{e.value.id}[{index}]"
+    return f"{e.value.id}[{index} / {row}][{index} MOD {row}]"
+
+
+def _c_expr(e, types) -> str:
+    return _expr(e, types, _C)
+
+
+def _st_expr(e, types, rows=None) -> str:
+    return _expr(e, types, _ST, rows)
 
 
 def _c_block(stmts, types, depth, ends) -> list:
@@ -419,44 +463,6 @@ def to_c(kernel: Kernel, prefix: str = "static ") -> str:
     text = kernel.doc.replace("*/", "* /")
     doc = f"/* {text} (from antisway's one source) */\n" if text else ""
     return doc + head + "\n{\n" + "\n".join(decls + body) + "\n}\n"
-
-
-def _st_expr(e, types, rows=None) -> str:
-    if isinstance(e, ast.Constant):
-        if type(e.value) is bool:
-            return "TRUE" if e.value else "FALSE"
-        if type(e.value) is float:
-            return st_real(e.value)
-        return str(e.value)
-    if isinstance(e, ast.Name):
-        return e.id
-    if isinstance(e, ast.Subscript):
-        return _st_element(e, types, rows)
-    if isinstance(e, ast.BinOp):
-        return (f"({_st_expr(e.left, types, rows)} {_BINOPS[type(e.op)]} "
-                f"{_st_expr(e.right, types, rows)})")
-    if isinstance(e, ast.UnaryOp):
-        if isinstance(e.op, ast.USub):
-            return f"(-{_st_expr(e.operand, types, rows)})"
-        return f"(NOT {_st_expr(e.operand, types, rows)})"
-    if isinstance(e, ast.Compare):
-        return (f"({_st_expr(e.left, types, rows)} {_COMPARE_ST[type(e.ops[0])]} "
-                f"{_st_expr(e.comparators[0], types, rows)})")
-    if isinstance(e, ast.BoolOp):
-        op = " AND " if isinstance(e.op, ast.And) else " OR "
-        return "(" + op.join(_st_expr(v, types, rows) for v in e.values) + ")"
-    name, arg = e.func.id, _st_expr(e.args[0], types, rows)
-    return {"float": "DINT_TO_LREAL", "abs": "ABS", "sqrt": "SQRT"}[name] + f"({arg})"
-
-
-def _st_element(e, types, rows) -> str:
-    """An array element; of a constant table laid out in rows (quicker for a PLC's
-    compiler, and blark, to read than one long list), its row and column."""
-    index = _st_expr(e.slice, types, rows)
-    row = (rows or {}).get(e.value.id)
-    if row is None:
-        return f"{e.value.id}[{index}]"
-    return f"{e.value.id}[{index} / {row}][{index} MOD {row}]"
 
 
 def _st_block(stmts, types, name, depth, rows=None) -> list:
