@@ -105,7 +105,9 @@ DOCUMENTED = ["antisway.plants.chain", "antisway.plants.point_mass", "antisway.p
               "antisway.export.c_runtime", "antisway.export.compiled", "antisway.export.c_two_axes", "antisway.export.c_names",
               "antisway.export.compiled_two_axes", "antisway.export.st_model",
               "antisway.export.st_shaper", "antisway.planning.sensitivity",
-              "antisway.planning.programme"]
+              "antisway.planning.programme", "antisway.control.mpc_solver",
+              "antisway.control.mpc_kernels", "antisway.control.runtime_kernels",
+              "antisway.export.one_source", "antisway.export.st_mpc", "antisway.export.c_mpc"]
 
 
 def _public(module_name):

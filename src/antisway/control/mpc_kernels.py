@@ -15,9 +15,21 @@ __all__ = ["nearest_point", "mpc_hessian", "mpc_inverse", "mpc_rate"]
 
 
 def nearest_point(rope: float, ropes: list[float], points: int) -> int:
-    """The table point nearest ``rope`` (m) in the ascending ``ropes`` (shape (points,)):
-    the left point of its interval, or the right one past the middle, the ends clamped
-    (the rule of :func:`antisway.control.mpc.table_point`)."""
+    """The table point nearest ``rope``: the left point of its interval, or the right one
+    past the middle, the ends clamped (the rule of :func:`antisway.control.mpc.table_point`).
+
+    Parameters
+    ----------
+    rope : float
+        m.
+    ropes : list of float, shape (points,)
+        The table's ropes, m, ascending.
+    points : int
+
+    Returns
+    -------
+    int
+    """
     if points < 2:
         return 0
     i = 0
@@ -160,6 +172,10 @@ def mpc_inverse(p: int, n: int, sigma: float, rho: float, c: float, hmat: list[f
     col : list of float, shape (n,)
         Scratch.
     minv : list of float, shape (P n n,)
+
+    Returns
+    -------
+    bool
     """
     # A'A = I + c^2 L'L, and (L'L)[i, k] = n - max(i, k) for L the running sums
     for i in range(n):

@@ -138,8 +138,19 @@ def compiled(kernel):
 
 
 def point_of(design: ControlDesign, rope: float) -> int:
-    """The programme's table point at ``rope`` m
-    (:func:`~antisway.control.mpc_kernels.nearest_point`)."""
+    """The programme's table point at a rope length
+    (:func:`~antisway.control.mpc_kernels.nearest_point`).
+
+    Parameters
+    ----------
+    design : ControlDesign
+    rope : float
+        m.
+
+    Returns
+    -------
+    int
+    """
     ropes = np.ascontiguousarray(design.ropes, float)
     return nearest_point(float(rope), ropes, int(ropes.size))
 

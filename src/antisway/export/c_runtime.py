@@ -922,7 +922,17 @@ LAW_C = {
 
 def c_refusal(law: str) -> str | None:
     """Why the feedback law ``law`` has no C form, in one line; None if it has (its part of
-    the step in :data:`LAW_C`)."""
+    the step in :data:`LAW_C`).
+
+    Parameters
+    ----------
+    law : str
+        A name of :data:`~antisway.control.runtime_laws.RUNTIME_LAWS`.
+
+    Returns
+    -------
+    str or None
+    """
     if law in LAW_C:
         return None
     return (f"[control] controller = {law!r} has no C form (the C carries "

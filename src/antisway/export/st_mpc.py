@@ -70,6 +70,11 @@ def mpc_pous(rd: RuntimeDesign, prefix: str = "Antisway") -> list:
 def mpc_variables(rd: RuntimeDesign) -> tuple:
     """The block's constants and state for the MPC.
 
+    Parameters
+    ----------
+    rd : RuntimeDesign
+        A design whose law is the MPC.
+
     Returns
     -------
     constants, state : tuple of StVar
