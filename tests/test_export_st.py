@@ -65,7 +65,8 @@ def test_lreal_literals_read_back_exactly():
 #: The shaper's files, and with [control] the runtime controller's too.
 SHAPER_FILES = ["AntiswayFollowIndex.st", "AntiswayFollowValue.st", f"{SHAPER_BLOCK}.st"]
 CONTROLLER_FILES = [f"{p}.st" for p in (
-    "AntiswayFollowSpeed", "AntiswayKfPredict", "AntiswayKfUpdate", "AntiswayLimitSetpoint", "AntiswayOmega0",
+    "AntiswayAcceptLimits", "AntiswayFollowSpeed", "AntiswayKfPredict", "AntiswayKfUpdate",
+    "AntiswayLimitSetpoint", "AntiswayOmega0",
     "AntiswayProfileAt", "AntiswayProfilePlan", "AntiswayTablesAt", "AntiswayTrolleyUpdate",
     CONTROLLER_BLOCK)]
 #: With the MPC, its kernels too.

@@ -215,7 +215,9 @@ def test_the_safety_tests_catch_a_controller_without_the_guard(cf, rd, monkeypat
     real = runtime.limit_setpoint  # the limiter with a runway no trolley reaches
     monkeypatch.setattr(runtime, "limit_setpoint",
                         lambda *a: real(*a[:8], -1e12, 1e12, *a[10:]))
-    monkeypatch.setattr(type(ctl), "_can_stop", lambda self, a: True)
+    real_limits = runtime.accept_limits  # and limits taken whatever the runway
+    monkeypatch.setattr(runtime, "accept_limits",
+                        lambda *a: real_limits(*a[:11], -1e308, 1e308, *a[13:]))
     monkeypatch.setattr(type(rd), "a_floor", property(lambda self: 1e-300))
 
     def commands(k, t, s):

@@ -81,7 +81,7 @@ from ..shapers.following import FollowingModes, FollowingStream
 from .feedback_design import ControlDesign, interpolation
 from .plan_tables import PlanTables
 from .profile import Profile, follow_speed
-from .runtime_kernels import limit_setpoint
+from .runtime_kernels import accept_limits, limit_setpoint
 from .runtime_laws import RUNTIME_LAWS
 from .status import RUNTIME_STATUS
 
@@ -513,6 +513,7 @@ class RuntimeController:
         self.was_acting = False
         self.stop_dir = 0.0
         self._cut = [0]  # the limiter kernel's flag: the request was cut
+        self._limits = [0.0, 0.0]  # the limits kernel's answer
         self.stop_kind = 0
         self.hoist = _Hoist(H=rope, target=rope)
         # measurements
@@ -634,15 +635,14 @@ class RuntimeController:
     def _limits_stage(self, inp):
         """A limit change that keeps within the design and can still stop: (status, replan)."""
         rd, d, S = self.rd, self.d, RUNTIME_STATUS
-        if math.isnan(inp.v_max) and math.isnan(inp.a_max):
-            return 0, False
-        v = self.v_max if math.isnan(inp.v_max) else inp.v_max
-        a = self.a_max if math.isnan(inp.a_max) else inp.a_max
-        if not (math.isfinite(v) and math.isfinite(a) and rd.v_floor <= v <= d.drive.v_max
-                and rd.a_floor <= a <= d.drive.a_max and self._can_stop(a)):
+        lo, hi = self.rd.runway
+        code = accept_limits(float(inp.v_max), float(inp.a_max), self.v_max, self.a_max,
+                             rd.v_floor, d.drive.v_max, rd.a_floor, d.drive.a_max, self.r,
+                             self.D, self.dt, float(lo), float(hi), RUNWAY_SLACK, self._limits)
+        if code == 2:
             return S["limits_rejected"], False
-        if v != self.v_max or a != self.a_max:
-            self.v_max, self.a_max = v, a
+        if code == 1:
+            self.v_max, self.a_max = self._limits
             return S["limits_changed"], True
         return 0, False
 
@@ -1046,14 +1046,6 @@ class RuntimeController:
         r1 = limit_setpoint(float(r_req), int(stop), self.r, self.D, self.stop_dir, self.v_max,
                             self.a_max, self.dt, float(lo), float(hi), RUNWAY_SLACK, self._cut)
         return r1, bool(self._cut[0])
-
-    def _can_stop(self, a):
-        """Whether braking at ``a`` from the set-point now still rests on the runway (the
-        travel bound of :func:`~antisway.control.runtime_kernels.limit_setpoint`, signed)."""
-        lo, hi = self.rd.runway
-        r = self.r
-        rest = self.D + 0.5 * r * self.dt + (r * abs(r) / (2.0 * a) + r * self.dt * 0.5)
-        return lo - RUNWAY_SLACK <= rest <= hi + RUNWAY_SLACK
 
     def _hoist_step(self, inp, stop, rope, t_now):
         rd, hz, dt = self.rd, self.hoist, self.dt

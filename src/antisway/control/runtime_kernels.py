@@ -10,7 +10,7 @@ not yet here are still written three times (Python, ``c_runtime.py``,
 
 from math import sqrt
 
-__all__ = ["limit_setpoint"]
+__all__ = ["limit_setpoint", "accept_limits"]
 
 
 def limit_setpoint(r_req: float, stop: int, r: float, d: float, stop_dir: float,
@@ -97,3 +97,54 @@ def limit_setpoint(r_req: float, stop: int, r: float, d: float, stop_dir: float,
     if abs(out - req) > 1e-09:  # a cut of rounding size is no limit
         limited[0] = 1
     return out
+
+
+def accept_limits(v_req: float, a_req: float, v_now: float, a_now: float, v_floor: float,
+                  v_top: float, a_floor: float, a_top: float, r: float, d: float, dt: float,
+                  runway_lo: float, runway_hi: float, slack: float, limits: list[float]) -> int:
+    """A change of the limits in force, taken or refused: 0 none asked (both NaN) or the
+    same, 1 taken (into ``limits``), 2 refused (outside the floors and the design's limits,
+    or a speed limit the drive could not stop within on the runway from the set-point now).
+
+    Parameters
+    ----------
+    v_req, a_req : float
+        The limits asked for, m/s and m/s^2 (NaN: the one in force kept).
+    v_now, a_now : float
+        The limits in force.
+    v_floor, v_top, a_floor, a_top : float
+        The lowest limits accepted and the design's.
+    r, d : float
+        The set-point now (m/s) and the position the set-points have integrated to (m).
+    dt : float
+        The sample, s.
+    runway_lo, runway_hi, slack : float
+        The runway's ends and how far past one a braking trolley may rest, m.
+    limits : list of float, shape (2,)
+        The limits taken (speed, acceleration), when the result is 1.
+
+    Returns
+    -------
+    int
+    """
+    if not (v_req == v_req) and not (a_req == a_req):
+        return 0
+    v = v_req
+    if not (v_req == v_req):
+        v = v_now
+    a = a_req
+    if not (a_req == a_req):
+        a = a_now
+    ok = (v >= -1.7976931348623157e308 and v <= 1.7976931348623157e308
+          and a >= -1.7976931348623157e308 and a <= 1.7976931348623157e308
+          and v_floor <= v and v <= v_top and a_floor <= a and a <= a_top)
+    if ok:  # braking at a from the set-point now still rests on the runway
+        rest = (d + ((0.5 * r) * dt)) + (((r * abs(r)) / (2.0 * a)) + ((r * dt) * 0.5))
+        ok = (runway_lo - slack) <= rest and rest <= (runway_hi + slack)
+    if not ok:
+        return 2
+    if v != v_now or a != a_now:
+        limits[0] = v
+        limits[1] = a
+        return 1
+    return 0

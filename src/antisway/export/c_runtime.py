@@ -14,7 +14,7 @@ import numpy as np
 from .. import __version__
 from ..control.runtime import RUNTIME_STATUS, RUNWAY_SLACK, RuntimeDesign
 from ..control.plan_tables import runs
-from ..control.runtime_kernels import limit_setpoint
+from ..control.runtime_kernels import accept_limits, limit_setpoint
 from ..control.runtime_laws import DAMPER, RUNTIME_LAWS
 from .c_mpc import export_mpc
 from .c_names import for_axis
@@ -634,14 +634,6 @@ static long hoist_step(antisway_ctl *c, const antisway_ctl_in *in, int stop, dou
 }}
 
 {limit_kernel}
-/* Whether braking at a from the set-point now still rests on the runway. */
-static int can_stop(const antisway_ctl *c, double a)
-{{
-    double r = c->r;
-    double rest = c->D + 0.5 * r * DT + (r * fabs(r) / (2.0 * a) + r * DT * 0.5);
-    return RUNWAY_LO - RUNWAY_SLACK <= rest && rest <= RUNWAY_HI + RUNWAY_SLACK;
-}}
-
 void antisway_ctl_step(antisway_ctl *c, const antisway_ctl_in *in, antisway_ctl_out *out)
 {{
     long st = 0;
@@ -649,18 +641,17 @@ void antisway_ctl_step(antisway_ctl *c, const antisway_ctl_in *in, antisway_ctl_
     double r_req, r_new, alpha, sw, frames;
     int replan = 0, l_ok, x_ok, stop, onset, hoisting, engaged, acting = 0, limited, a, planning;
     tables tab;
-    /* limits */
-    if (!(isnan(in->v_max) && isnan(in->a_max))) {{
-        double vv = isnan(in->v_max) ? c->v_max : in->v_max;
-        double aa = isnan(in->a_max) ? c->a_max : in->a_max;
-        if (isfinite(vv) && isfinite(aa) && V_FLOOR <= vv && vv <= V_MAX && A_FLOOR <= aa
-            && aa <= A_MAX && can_stop(c, aa)) {{
-            if (vv != c->v_max || aa != c->a_max) {{
-                c->v_max = vv; c->a_max = aa;
-                st |= ANTISWAY_ST_LIMITS_CHANGED;
-                replan = 1;
-            }}
-        }} else st |= ANTISWAY_ST_LIMITS_REJECTED;
+    {{  /* limits (accept_limits, from the one source) */
+        double lim[2];
+        int code = accept_limits(in->v_max, in->a_max, c->v_max, c->a_max, V_FLOOR, V_MAX,
+                                 A_FLOOR, A_MAX, c->r, c->D, DT, RUNWAY_LO, RUNWAY_HI,
+                                 RUNWAY_SLACK, lim);
+        if (code == 2) st |= ANTISWAY_ST_LIMITS_REJECTED;
+        if (code == 1) {{
+            c->v_max = lim[0]; c->a_max = lim[1];
+            st |= ANTISWAY_ST_LIMITS_CHANGED;
+            replan = 1;
+        }}
     }}
     /* rope encoder */
     pred = c->rope_est + c->h_setpoint * DT;
@@ -1046,7 +1037,7 @@ def export_control(rd: RuntimeDesign, out_dir, name: str = "a crane", axis: str 
         ropes=_mat(d.ropes), Phi=_mat(d.Phi), Gamma=_mat(d.Gamma), K=_mat(d.K),
         eq=_mat(d.equilibrium), sway_arms=_mat(d.sway_arms), load_arms=_mat(d.load_arms),
         Qd=_mat(d.Qd), f_ropes=_mat(rd.modes.ropes), f_omega=_mat(rd.modes.omegas),
-        settle=rd.settle_samples, limit_kernel=to_c(read(limit_setpoint)), **_plan_constants(rd))
+        settle=rd.settle_samples, limit_kernel=to_c(read(limit_setpoint)) + '\n' + to_c(read(accept_limits)), **_plan_constants(rd))
     (out / source_name).write_text(for_axis(src, axis))
     written = [header_name, source_name]
     if rd.law == "mpc":

@@ -24,7 +24,7 @@ from __future__ import annotations
 
 from .. import __version__
 from ..control.runtime import RUNTIME_STATUS, RUNWAY_SLACK, RuntimeDesign
-from ..control.runtime_kernels import limit_setpoint
+from ..control.runtime_kernels import accept_limits, limit_setpoint
 from ..control.runtime_laws import DAMPER, LqrLaw, MpcLaw
 from ..control.two_axes import TwoAxisDesign
 from .st_controller_body import (AT_BODY, CRANE_BODY, LQR_RATE, OMEGA_BODY, PLAN_BODY, PREDICT_BODY,
@@ -276,6 +276,8 @@ def _block(rd: RuntimeDesign, name: str, block: str = CONTROLLER_BLOCK,
                "ProfValid", "HProfValid", "SwayLastOk"),
         StVar("LqrDamping", "BOOL", comment="the LQR's rate passed the limit: its damper acts"),
         StVar("LimFlag", "DINT", ((0, 0),), comment="the limiter cut the request"),
+        StVar("LimitsNew", "LREAL", ((0, 1),), comment="limits taken this cycle"),
+        StVar("Code", "DINT", comment="the limits kernel's answer"),
         *_dint("ModeNow", "StopKind", "HoistModeNow"), *_lint("SwaySame", "RestSamples", "SwayAgeNow"),
         StVar("Prof", "LREAL", prof, comment="the trolley's rigid profile"),
         StVar("HoistPos", "LREAL", comment="m: the hoist's profile"),
@@ -298,13 +300,13 @@ def _block(rd: RuntimeDesign, name: str, block: str = CONTROLLER_BLOCK,
         _vec("TabSway", nl), _vec("TabLoad", nl), _mat("TabQd", ma, ma), *_lreal("TabW"),
         _vec("Zf", ma), _mat("Pf", ma, ma), _vec("Row", ma), _vec("Err", ma - 1),
         _vec("Zn1", ma - 1), StVar("Brake", "LREAL", prof),
-        *_lreal("TNow", "TNext", "Request", "Vv", "Aa", "Rest", "Pred", "RopeNow", "Xr", "Asked",
+        *_lreal("TNow", "TNext", "Request", "Aa", "Rest", "Pred", "RopeNow", "Xr", "Asked",
                 "H1", "Hv1", "HReq", "Room", "HEnd", "Sp", "StepA", "Fv", "Fa", "AimNew", "Goal",
                 "VLim", "ARate", "S1", "U1", "Req", "RopeNext", "XNext", "RFf", "Nom", "Frames",
                 "Sw", "Need", "Mean", "Spread", "Ew", "PerNewton", "LeanNew", "Fb", "Rate", "RReq",
                 "RNew", "Total",
                 "Alpha", "Un", "Acc", "VRel", "Om", "Cw"),
-        *_bool("Replan", "LimitsOk", "LOk", "XOk", "Onset", "Moves", "Hoisting", "Moving", "Fused",
+        *_bool("Replan", "LOk", "XOk", "Onset", "Moves", "Hoisting", "Moving", "Fused",
                "FrameOk", "Engaged", "Acting", "Limited"),
         *_dint("StopNow", "A", "B", "I", "Hi", "Hc", "Hp", "Hq"),
         *_lint("Age", "Jc", "Q", "NeedN"))
@@ -374,7 +376,8 @@ def controller_pous(rd: RuntimeDesign, name: str = "a crane") -> list:
     name = name.replace("*)", "* )").replace("(*", "( *")
     mpc = mpc_pous(rd) if rd.law == "mpc" else []
     limit = to_st(read(limit_setpoint), {"limited": 1}, name="AntiswayLimitSetpoint")
-    return _helpers(rd, name) + [limit] + mpc + [_block(rd, name)]
+    limits = to_st(read(accept_limits), {"limits": 2}, name="AntiswayAcceptLimits")
+    return _helpers(rd, name) + [limit, limits] + mpc + [_block(rd, name)]
 
 
 def _crane_block(design: TwoAxisDesign, name: str) -> StPou:

@@ -324,33 +324,17 @@ Replan := FALSE;
 Acting := FALSE;
 Request := 0.0;
 (* the limits *)
-IF NOT (NOT (VMax = VMax) AND NOT (AMax = AMax)) THEN
-    IF VMax = VMax THEN
-        Vv := VMax;
-    ELSE
-        Vv := VMaxNow;
-    END_IF;
-    IF AMax = AMax THEN
-        Aa := AMax;
-    ELSE
-        Aa := AMaxNow;
-    END_IF;
-    LimitsOk := Vv >= -MAX_LREAL AND Vv <= MAX_LREAL AND Aa >= -MAX_LREAL AND Aa <= MAX_LREAL
-                AND V_FLOOR <= Vv AND Vv <= V_MAX AND A_FLOOR <= Aa AND Aa <= A_MAX;
-    IF LimitsOk THEN  (* braking at Aa from the set-point now still rests on the runway *)
-        Rest := D + 0.5 * R * SAMPLE_TIME + (R * ABS(R) / (2.0 * Aa) + R * SAMPLE_TIME * 0.5);
-        LimitsOk := RUNWAY_LO - RUNWAY_SLACK <= Rest AND Rest <= RUNWAY_HI + RUNWAY_SLACK;
-    END_IF;
-    IF LimitsOk THEN
-        IF Vv <> VMaxNow OR Aa <> AMaxNow THEN
-            VMaxNow := Vv;
-            AMaxNow := Aa;
-            St := St OR ST_LIMITS_CHANGED;
-            Replan := TRUE;
-        END_IF;
-    ELSE
-        St := St OR ST_LIMITS_REJECTED;
-    END_IF;
+Code := AntiswayAcceptLimits(v_req := VMax, a_req := AMax, v_now := VMaxNow, a_now := AMaxNow,
+    v_floor := V_FLOOR, v_top := V_MAX, a_floor := A_FLOOR, a_top := A_MAX, r := R, d := D,
+    dt := SAMPLE_TIME, runway_lo := RUNWAY_LO, runway_hi := RUNWAY_HI, slack := RUNWAY_SLACK,
+    limits := LimitsNew);
+IF Code = 2 THEN
+    St := St OR ST_LIMITS_REJECTED;
+ELSIF Code = 1 THEN
+    VMaxNow := LimitsNew[0];
+    AMaxNow := LimitsNew[1];
+    St := St OR ST_LIMITS_CHANGED;
+    Replan := TRUE;
 END_IF;
 (* the rope encoder *)
 Pred := RopeEst + HoistSp * SAMPLE_TIME;
