@@ -121,6 +121,7 @@ def read(fn) -> Kernel:
 class _Checker:
     def __init__(self, fn: ast.FunctionDef, offset: int):
         self.fn, self.offset = fn, offset
+        self.param_names = {a.arg for a in fn.args.args}
         self.types: dict = {}
         self.locals: dict = {}
         self.written: set = set()
@@ -168,7 +169,7 @@ class _Checker:
             if type(s.op) not in _AUG:
                 self.fail(s, "only +=, -= and *=")
             kind = self.expr(s.value)
-            if self.load(s.target) != kind:
+            if self.expr(s.target) != kind:
                 self.fail(s, "both sides of an augmented assignment have one type")
             self.store(s.target, kind)
         elif isinstance(s, ast.If):
@@ -201,7 +202,7 @@ class _Checker:
         self.name_ok(s, name)
         if name in self.types and self.types[name] != "int":
             self.fail(s, f"{name} is not an int")
-        if name in dict(self.fn_params()):
+        if name in self.param_names:
             self.fail(s, f"the loop variable {name} is a parameter")
         self.types[name] = "int"
         self.locals.setdefault(name, "int")
@@ -223,14 +224,11 @@ class _Checker:
         if name.upper() in seen and seen[name.upper()] != name:
             self.fail(node, f"{name} and {seen[name.upper()]} differ only in case (one name in ST)")
 
-    def fn_params(self):
-        return [(a.arg, None) for a in self.fn.args.args]
-
     def store(self, target, kind):
         if isinstance(target, ast.Name):
             name = target.id
             self.name_ok(target, name)
-            if name in dict(self.fn_params()):
+            if name in self.param_names:
                 self.fail(target, f"parameter {name} is not assigned")
             if name in self.types and self.types[name] != kind:
                 self.fail(target, f"{name} is {self.types[name]}, not {kind}")
@@ -239,14 +237,11 @@ class _Checker:
             self.types[name] = kind
             self.locals.setdefault(name, kind)
         elif isinstance(target, ast.Subscript):
-            if self.load(target) != kind:
+            if self.expr(target) != kind:
                 self.fail(target, f"an element of {ast.unparse(target.value)} is not {kind}")
             self.written.add(target.value.id)
         else:
             self.fail(target, "a target is a name or an array element")
-
-    def load(self, node):
-        return self.expr(node)
 
     def expr(self, e) -> str:
         if isinstance(e, ast.Constant):
