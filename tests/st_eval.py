@@ -30,10 +30,16 @@ broken rule is caught):
 from __future__ import annotations
 
 import dataclasses
+import fcntl
 import functools
+import hashlib
 import math
 import operator
+import os
+import pathlib
+import pickle
 
+import blark
 from blark import parse_source_code
 from blark import transform as tf
 
@@ -55,13 +61,42 @@ class StError(Exception):
     """The code did something the subset leaves undefined (a bound, a range, a type)."""
 
 
-@functools.lru_cache(maxsize=64)
-def parsed(text: str):
-    """blark's syntax tree of ``text`` (parsed once per text: it takes seconds)."""
+#: Where parsed trees are kept by their text's digest, shared by the test run's workers
+#: (unset: in this process only). blark's Earley parse of a file of tables takes seconds.
+PARSE_CACHE_ENV = "ANTISWAY_ST_PARSE_CACHE"
+
+
+def _parse(text: str):
     res = parse_source_code(text)
     if res.exception is not None:
         raise StError(f"blark could not parse it: {res.exception}")
     return res.transform()
+
+
+@functools.lru_cache(maxsize=64)
+def parsed(text: str):
+    """blark's syntax tree of ``text``: parsed once per text, and kept on disk by the
+    text's digest (and blark's version) where :data:`PARSE_CACHE_ENV` names a directory.
+    A worker that finds another parsing the same text waits for its tree."""
+    root = os.environ.get(PARSE_CACHE_ENV)
+    if not root:
+        return _parse(text)
+    key = hashlib.sha256(f"{blark.__version__}\0{text}".encode()).hexdigest()
+    path = pathlib.Path(root) / f"{key}.pickle"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with open(path.with_suffix(".lock"), "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        try:
+            with open(path, "rb") as f:
+                return pickle.load(f)
+        except (OSError, EOFError, pickle.UnpicklingError):
+            pass
+        tree = _parse(text)
+        tmp = path.with_suffix(f".{os.getpid()}.tmp")
+        with open(tmp, "wb") as f:
+            pickle.dump(tree, f, protocol=pickle.HIGHEST_PROTOCOL)
+        os.replace(tmp, path)
+        return tree
 
 
 class Rules:
