@@ -26,6 +26,10 @@ broken rule is caught):
   variable named as the function; a call may stand as a statement. A function block
   instance called as a statement keeps its variables, and its outputs read as
   ``Instance.Output``. ``EXPT``, ``SQRT``, ``ABS``.
+
+Each statement list is translated once into one Python function (the LREAL and integer
+operations and the in-bounds array accesses on a fast path, everything else through the
+rules), so a controller's sample takes milliseconds rather than tens of them.
 """
 from __future__ import annotations
 
@@ -34,7 +38,6 @@ import fcntl
 import functools
 import hashlib
 import math
-import operator
 import os
 import pathlib
 import pickle
@@ -47,14 +50,12 @@ INT_RANGES = {"SINT": 8, "INT": 16, "DINT": 32, "LINT": 64}
 #: The unsigned bit strings: their widths.
 BIT_RANGES = {"DWORD": 32}
 
+#: Each integer type's values, [lo, hi).
+_BOUNDS = {**{k: (0, 2 ** b) for k, b in BIT_RANGES.items()},
+           **{k: (-2 ** (b - 1), 2 ** (b - 1)) for k, b in INT_RANGES.items()}}
+
 #: The most passes of one FOR the evaluator takes (the generated code's loops are shorter).
 MAX_PASSES = 100_000
-
-
-#: The LREAL operations that need no rule beyond IEEE 754 (``/`` checks its divisor).
-_FLOAT_OPS = {"+": operator.add, "-": operator.sub, "*": operator.mul, "<": operator.lt,
-              "<=": operator.le, ">": operator.gt, ">=": operator.ge, "=": operator.eq,
-              "<>": operator.ne}
 
 
 class StError(Exception):
@@ -208,7 +209,7 @@ class Program:
     def __init__(self, *texts, rules=Rules):
         self.rules = rules
         self.pous = {}
-        self.compiled = {}  # id(expression node) -> closure
+        self.compiled = {}  # id(node) -> (node, its compiled function)
         self.templates = {}  # id(POU) -> its declared variables, initialised
         for text in texts:
             for item in parsed(text).items:
@@ -351,12 +352,9 @@ class Frame:
             return v
         if isinstance(v, bool) or not isinstance(v, int):
             raise StError(f"{name}: an {elem} takes an integer (got {v!r})")
-        if elem in BIT_RANGES:
-            lo, hi = 0, 2 ** BIT_RANGES[elem]
-        elif elem in INT_RANGES:
-            lo, hi = -2 ** (INT_RANGES[elem] - 1), 2 ** (INT_RANGES[elem] - 1)
-        else:
+        if elem not in _BOUNDS:
             raise StError(f"{name}: a {elem} takes no value")
+        lo, hi = _BOUNDS[elem]
         if not lo <= v < hi:
             raise StError(f"{name}: {v} outside {elem}'s range")
         return v
@@ -382,97 +380,76 @@ class Frame:
             return  # RETURN ends the activation early; the result is already stored
 
     def exec_list(self, statements):
-        for fn in self._block(statements):
-            fn(self)
+        self._body(statements)(self)
 
-    def _block(self, statements):
-        """The closures of a statement list (compiled once)."""
-        key = ("block", id(statements))
-        fns = self.p.compiled.get(key)
-        if fns is None:
-            fns = self.p.compiled[key] = (statements, tuple(self._stmt(s) for s in statements))
-        return fns[1]
+    def _body(self, statements):
+        """A function ``f(frame)`` running a statement list: the statements written out as
+        one Python function (:meth:`_statements`), compiled once."""
+        key = ("body", id(statements))
+        made = self.p.compiled.get(key)
+        if made is None:
+            ns = {**_HELPERS, "_n": 0}
+            lines = ["def body(f):"] + self._statements(statements, ns, 1)
+            exec("\n".join(lines), ns)  # noqa: S102 - our own text
+            made = self.p.compiled[key] = (statements, ns["body"])
+        return made[1]
 
-    def _stmt(self, s):
-        fn = self.p.compiled.get(id(s))
-        if fn is None:
-            fn = self.p.compiled[id(s)] = self._compile_stmt(s)
-        return fn
+    def _statements(self, statements, ns, depth):
+        """The lines of Python for ``statements`` at indentation ``depth``: operands taken
+        in the language's order, every check of the rules kept."""
+        pad = "    " * depth
+        lines = []
+        for s in statements or ():
+            lines += [pad + line for line in self._statement(s, ns, depth)]
+        return lines or [pad + "pass"]
 
-    def _compile_stmt(self, s):
-        """A closure ``f(frame)`` running statement ``s``: its expressions compiled, its
-        branches and loop bodies compiled once."""
+    def _statement(self, s, ns, depth):
+        def held(value):
+            ns["_n"] += 1
+            ns[f"_h{ns['_n']}"] = value
+            return f"_h{ns['_n']}"
+
+        def block(sl):
+            return [line[4 * depth:] for line in self._statements(
+                sl.statements if sl is not None else (), ns, depth + 1)]
         if isinstance(s, tf.AssignmentStatement):
-            value = self._ex(s.expression)
-            stores = []
+            v = "_v"  # one value at a time: the stores take it before the next
+            lines = [f"{v} = {self._source(s.expression, ns)}"]
             for target in s.variables:
                 if isinstance(target, tf.SimpleVariable):
                     name = _name(target.name)
-                    stores.append(lambda f, v, name=name: f.store(name, v))
+                    if self.types.get(name) == "LREAL" and name not in self.constants:
+                        lines.append(f"if type({v}) is float: f.vars[{name!r}] = {v}")
+                        lines.append(f"else: f.store({name!r}, {v})")
+                    else:
+                        lines.append(f"f.store({name!r}, {v})")
                 elif isinstance(target, tf.MultiElementVariable):
                     name, elements = _name(target.name.name), list(target.elements)
-                    subs = self._subscripts(elements)
-                    stores.append(lambda f, v, name=name, subs=subs:
-                                  f.store(name, v, f.vars[name].check(subs, [x(f) for x in subs[1]], f.rules)))
+                    subs = held(self._subscripts(elements))
+                    srcs = [self._source(x, ns) for el in elements for x in el.subscripts]
+                    if len(srcs) == 1:
+                        lines.append(f"_store1(f, {name!r}, {v}, {srcs[0]}, {subs})")
+                    else:
+                        lines.append(f"_store(f, {name!r}, {v}, [{', '.join(srcs)}], {subs})")
                 else:
                     raise StError(f"assignment target outside the subset: {type(target).__name__}")
-            if len(stores) == 1:
-                (one,) = stores
-                return lambda f: one(f, value(f))
-
-            def assign(f):
-                v = value(f)
-                for st in stores:
-                    st(f, v)
-            return assign
+            return lines
         if isinstance(s, tf.IfStatement):
-            def body(sl):
-                return self._block(sl.statements) if sl is not None else ()
-            clauses = [(self._ex(s.if_expression), body(s.statements))]
-            clauses += [(self._ex(c.if_expression), body(c.statements)) for c in s.else_ifs]
-            other = body(s.else_clause.statements) if s.else_clause is not None else ()
-
-            def branch(f):
-                for cond, fns in clauses:
-                    if f._bool(cond(f)):
-                        for fn in fns:
-                            fn(f)
-                        return
-                for fn in other:
-                    fn(f)
-            return branch
+            lines = [f"if f._bool({self._source(s.if_expression, ns)}):"] + block(s.statements)
+            for c in s.else_ifs:
+                lines += [f"elif f._bool({self._source(c.if_expression, ns)}):"] + block(c.statements)
+            if s.else_clause is not None:
+                lines += ["else:"] + block(s.else_clause.statements)
+            return lines
         if isinstance(s, tf.ForStatement):
-            name = _name(s.control.name)
-            start_of, end_of = self._ex(s.from_), self._ex(s.to)
-            step_of = (lambda f: 1) if s.step is None else self._ex(s.step)
-            fns = self._block(s.statements.statements) if s.statements else ()
-
-            def loop(f):
-                start, step = start_of(f), step_of(f)
-                if not all(isinstance(v, int) and not isinstance(v, bool) for v in (start, step)):
-                    raise StError("FOR bounds must be integers")
-                if step == 0:
-                    raise StError("FOR with a zero step")
-                end = end_of(f)
-                i = start
-                for n in range(MAX_PASSES + 1):
-                    if n == MAX_PASSES:
-                        raise StError(f"FOR {name} ran past {MAX_PASSES} passes")
-                    if not f.rules.for_bound_once:
-                        end = end_of(f)
-                    if (step > 0 and i > end) or (step < 0 and i < end):
-                        break
-                    f.store(name, i)
-                    for fn in fns:
-                        fn(f)
-                    i += step
-            return loop
+            start = self._source(s.from_, ns)
+            step = "1" if s.step is None else self._source(s.step, ns)
+            return ([f"for _ in _passes(f, {_name(s.control.name)!r}, {start}, {step}, "
+                     f"{held(self._ex(s.to))}):"] + block(s.statements))
         if isinstance(s, tf.ReturnStatement):
-            def ret(f):
-                raise _Return()
-            return ret
+            return ["raise _Return()"]
         if isinstance(s, tf.FunctionCallStatement):
-            return lambda f: f._call_statement(s)
+            return [f"f._call_statement({held(s)})"]
         raise StError(f"statement outside the subset: {type(s).__name__}")
 
     def _call_statement(self, s):
@@ -497,7 +474,7 @@ class Frame:
 
     # --- expressions --------------------------------------------------------------
     def eval(self, e):
-        """The value of expression ``e`` (compiled once into a closure, then called)."""
+        """The value of expression ``e`` (compiled once, then called)."""
         return self._ex(e)(self)
 
     def _ex(self, e):
@@ -507,62 +484,55 @@ class Frame:
         return fn[1]
 
     def _subscripts(self, elements):
-        """The shape of ``T[i, j]`` / ``T[i][j]`` and its subscripts' closures."""
+        """The shape of ``T[i, j]`` / ``T[i][j]`` and its subscripts' compiled functions."""
         return (tuple(len(el.subscripts) for el in elements),
                 [self._ex(x) for el in elements for x in el.subscripts])
 
     def _compile(self, e):
-        """A closure ``f(frame) -> value`` for ``e``: literals parsed, names and operators
-        resolved once; literals and calls by :meth:`_eval_node`."""
+        """A function ``f(frame) -> value`` for ``e``: its operators and array reads
+        written out as one Python expression (:meth:`_source`), compiled once."""
+        ns = {**_HELPERS, "_n": 0}
+        return eval(f"lambda f: {self._source(e, ns)}", ns)  # noqa: S307 - our own text
+
+    def _source(self, e, ns, depth=0):
+        """Python source for ``e``: names read from ``f.vars``; the LREAL operations and
+        the in-bounds array reads on a fast path, anything else by :meth:`_binary` and
+        :meth:`_eval_node` with the same checks; operands in the same order."""
+        def held(value):  # a literal, a node or a subscripts' shape, by name
+            name = f"_k{len(ns)}"
+            ns[name] = value
+            return name
         if isinstance(e, (tf.Integer, tf.HexInteger, tf.Real, tf.Boolean)):
-            v = self._eval_node(e)
-            return lambda f: v
+            return held(self._eval_node(e))
         if isinstance(e, tf.SimpleVariable):
-            name = _name(e.name)
-            return lambda f: f.vars[name]
+            return f"f.vars[{_name(e.name)!r}]"
         if isinstance(e, tf.MultiElementVariable) and isinstance(e.elements[0], tf.FieldSelector):
             (field,) = e.elements
             name, member = _name(e.name.name), _name(field.field.name)
-
-            def output(f):
-                inst = f.vars[name]
-                if not isinstance(inst, Instance) or member not in inst.outputs:
-                    raise StError(f"{name}.{member} is not a function block's output")
-                return inst.frame.vars[member]
-            return output
+            return f"_output(f, {name!r}, {member!r})"
         if isinstance(e, tf.MultiElementVariable):
-            name, subs = _name(e.name.name), self._subscripts(list(e.elements))
-
-            def element(f):
-                arr = f.vars[name]
-                return arr.data[arr._flat(arr.check(subs, [x(f) for x in subs[1]], f.rules), f.rules)]
-            return element
+            name, elements = _name(e.name.name), list(e.elements)
+            subs = self._subscripts(elements)
+            srcs = [self._source(x, ns, depth + 1) for el in elements for x in el.subscripts]
+            if len(srcs) in (1, 2):
+                return f"_element{len(srcs)}(f, {name!r}, {', '.join(srcs)}, {held(subs)})"
+            return f"_element(f, {name!r}, [{', '.join(srcs)}], {held(subs)})"
         if isinstance(e, tf.ParenthesizedExpression):
-            return self._ex(e.expr)
+            return self._source(e.expr, ns, depth)
         if isinstance(e, tf.BinaryOperation):
-            op, left, right = str(e.op).upper(), self._ex(e.left), self._ex(e.right)
-            fast = _FLOAT_OPS.get(op)
-            if fast is None:
-                return lambda f: f._binary(op, left(f), right(f))
-
-            def binary(f):  # two LREALs: the IEEE operation; anything else by the rules
-                a, b = left(f), right(f)
-                if type(a) is float and type(b) is float:
-                    return fast(a, b)
-                return f._binary(op, a, b)
-            return binary
+            op = str(e.op).upper()
+            left, right = self._source(e.left, ns, depth + 1), self._source(e.right, ns, depth + 1)
+            if op in _PYTHON_OPS:  # two LREALs or two integers: the operation; else the rules
+                # the operands' names by nesting depth, so a body has few locals (a frame of
+                # thousands is allocated and freed on every call)
+                a, b = f"_a{depth}", f"_b{depth}"
+                return (f"({a} {_PYTHON_OPS[op]} {b} if type({a} := {left}) is type({b} := {right})"
+                        f" in _NUMBERS else f._binary({op!r}, {a}, {b}))")
+            return f"f._binary({op!r}, {left}, {right})"
         if isinstance(e, tf.UnaryOperation) and str(e.op).upper() in ("NOT", "-"):
-            inner, op = self._ex(e.expr), str(e.op).upper()
-            if op == "NOT":
-                return lambda f: not f._bool(inner(f))
-
-            def negate(f):
-                v = inner(f)
-                if isinstance(v, bool):
-                    raise StError("negation of a BOOL")
-                return -v
-            return negate
-        return lambda f: f._eval_node(e)
+            inner = self._source(e.expr, ns, depth)
+            return f"(not f._bool({inner}))" if str(e.op).upper() == "NOT" else f"_negate({inner})"
+        return f"f._eval_node({held(e)})"
 
     def _eval_node(self, e):
         """A literal's value, or a call's (the nodes :meth:`_compile` does not take apart)."""
@@ -695,6 +665,99 @@ class Frame:
     def _real(x, name):
         if not isinstance(x, float):
             raise StError(f"{name} takes an LREAL (got {x!r})")
+
+
+def _output(f, name, member):
+    inst = f.vars[name]
+    if not isinstance(inst, Instance) or member not in inst.outputs:
+        raise StError(f"{name}.{member} is not a function block's output")
+    return inst.frame.vars[member]
+
+
+def _element(f, name, values, subs):
+    arr = f.vars[name]
+    return arr.data[arr._flat(arr.check(subs, values, f.rules), f.rules)]
+
+
+def _element1(f, name, i, subs):
+    arr = f.vars[name]
+    if type(i) is int and arr.key == subs[0]:  # the common case, in bounds
+        (lo, hi), = arr.dims
+        if lo <= i <= hi:
+            return arr.data[i - lo]
+    return _element(f, name, [i], subs)
+
+
+def _element2(f, name, i, j, subs):
+    arr = f.vars[name]
+    if type(i) is int and type(j) is int and arr.key == subs[0] and len(arr.dims) == 2:
+        (lo, hi), (lo2, hi2) = arr.dims
+        if lo <= i <= hi and lo2 <= j <= hi2:
+            return arr.data[(i - lo) * (hi2 - lo2 + 1) + (j - lo2)]
+    return _element(f, name, [i, j], subs)
+
+
+def _passes(f, name, start, step, end_of):
+    """A FOR's passes: its counter stored before each (its bounds checked, the end read
+    once on entry unless the rules say otherwise)."""
+    if not all(isinstance(v, int) and not isinstance(v, bool) for v in (start, step)):
+        raise StError("FOR bounds must be integers")
+    if step == 0:
+        raise StError("FOR with a zero step")
+    end = end_of(f)
+    i = start
+    # every value the counter takes fits its type: stored without the check
+    lo, hi = _BOUNDS.get(f.types.get(name), (0, 0))
+    if (f.rules.for_bound_once and name not in f.constants and type(end) is int
+            and lo <= min(start, end) and max(start, end) < hi):
+        passes = range(start, end + (1 if step > 0 else -1), step)
+        for i in passes[:MAX_PASSES]:
+            f.vars[name] = i
+            yield
+        if len(passes) >= MAX_PASSES:
+            raise StError(f"FOR {name} ran past {MAX_PASSES} passes")
+        return
+    for n in range(MAX_PASSES + 1):
+        if n == MAX_PASSES:
+            raise StError(f"FOR {name} ran past {MAX_PASSES} passes")
+        if not f.rules.for_bound_once:
+            end = end_of(f)
+        if (step > 0 and i > end) or (step < 0 and i < end):
+            return
+        f.store(name, i)
+        yield
+        i += step
+
+
+def _store(f, name, v, values, subs):
+    f.store(name, v, f.vars[name].check(subs, values, f.rules))
+
+
+def _store1(f, name, v, i, subs):
+    arr = f.vars[name]
+    if (type(i) is int and type(v) is float and arr.key == subs[0] and arr.elem == "LREAL"
+            and name not in f.constants):  # the common case, in bounds
+        (lo, hi), = arr.dims
+        if lo <= i <= hi:
+            arr.data[i - lo] = v
+            return
+    _store(f, name, v, [i], subs)
+
+
+def _negate(v):
+    if isinstance(v, bool):
+        raise StError("negation of a BOOL")
+    return -v
+
+
+#: Python's spelling of the operations whose two LREALs (or two integers: a store checks
+#: the range) need no rule.
+_PYTHON_OPS = {"+": "+", "-": "-", "*": "*", "<": "<", "<=": "<=", ">": ">", ">=": ">=",
+               "=": "==", "<>": "!="}
+#: What the generated expressions call (:meth:`Frame._source`).
+_HELPERS = {"_output": _output, "_element": _element, "_element1": _element1,
+            "_element2": _element2, "_negate": _negate, "_NUMBERS": (float, int),
+            "_passes": _passes, "_store": _store, "_store1": _store1, "_Return": _Return}
 
 
 @dataclasses.dataclass(frozen=True)
