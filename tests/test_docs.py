@@ -94,6 +94,7 @@ DOCUMENTED = ["antisway.plants.chain", "antisway.plants.point_mass", "antisway.p
               "antisway.executors", "antisway.cranefile.sweep", "antisway.rope_following",
               "antisway.study.hoisting", "antisway.plants.spatial", "antisway.simulation.spatial_sim",
               "antisway.simulation.stepping", "antisway.simulation.response", "antisway.shapers.following",
+              "antisway.shapers.following_kernel",
               "antisway.plants.rigged", "antisway.identify.logs", "antisway.identify.periodogram",
               "antisway.control.profile", "antisway.control.runtime",
               "antisway.control.runtime_simulation", "antisway.control.shift",

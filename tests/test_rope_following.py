@@ -112,6 +112,25 @@ def test_the_streaming_shaper_is_the_causal_filter_sample_by_sample():
         StreamingShaper(design("zvd", 1.0), dt).push(1.0, 5.0)
 
 
+def test_the_compiled_stream_is_the_kernel_as_it_reads_bit_for_bit():
+    # numba's compilation of the push changes no bit, whatever the rope does (bad
+    # readings, outside the table, weighted or not); the batch filter above is the
+    # independent reference of both
+    from antisway.rope_following import FollowingModes, FollowingStream
+
+    crane = PendulumChain.slender(12.0, 2.0)
+    rng = np.random.default_rng(7)
+    for weighting in (False, True):
+        modes = FollowingModes.from_crane(crane, 4.0, 18.0, points=17, weighting=weighting)
+        plain, fast = FollowingStream(modes, 0.01, compiled=False), FollowingStream(modes, 0.01)
+        rope = 11.0
+        for k in range(1500):
+            rope += float(rng.normal(0.0, 0.2))
+            read = [rope, float("nan"), 40.0, -1.0][k % 4] if k % 97 < 4 else rope
+            x = float(rng.normal())
+            assert plain.push(x, read) == fast.push(x, read), (weighting, k)
+
+
 def test_the_hoisting_comparison_meets_the_targets_where_the_table_hand_over_does_not():
     from antisway.study.hoisting import hoisting_comparison
 

@@ -7,14 +7,15 @@ shaping of a planned move).
 """
 from __future__ import annotations
 
+import functools
 import math
-
 from dataclasses import dataclass
 
 import numpy as np
 
 from .._validate import count, positive
 from .catalogue import design
+from .following_kernel import push_rope, push_rope_compiled, terms_needed
 
 __all__ = ["ADIABATIC_EXPONENT", "FollowingModes", "FollowingStream"]
 
@@ -113,54 +114,36 @@ class FollowingModes:
 class FollowingStream:
     """The rope-following shaper, one sample at a time (used by ``StreamingShaper.push``).
 
-    The arithmetic is written with plain floats in a fixed order, the same as the
-    generated C ``antisway_push_rope``, so the two agree to rounding.
+    The arithmetic is :func:`~antisway.shapers.following_kernel.push_rope`, the same
+    operations in the same order as the generated C ``antisway_push_rope``, so the two
+    agree to rounding; numba's compilation of it runs unless ``compiled=False``.
 
     Parameters
     ----------
     modes : FollowingModes
     dt : float
         Sample time, s.
+    compiled : bool, optional
+        Run numba's compiled kernel (the default), or the Python function as it reads.
     """
 
-    def __init__(self, modes: FollowingModes, dt: float):
+    def __init__(self, modes: FollowingModes, dt: float, compiled: bool = True):
         self.modes = modes
         self.dt = positive("dt", dt, allow_array=False)
         self.size = modes.longest_delay(self.dt) + 4
-        self.x = [0.0] * self.size
-        self.rope = [0.0] * self.size
-        self.phase = [[0.0] * self.size for _ in range(modes.n_modes)]
-        self.omega_prev = [0.0] * modes.n_modes
+        self.x = np.zeros(self.size)
+        self.rope = np.zeros(self.size)
+        self.phase = np.zeros((modes.n_modes, self.size))
+        self.omega_prev = np.zeros(modes.n_modes)
         self.n = 0
-
-    def _value(self, buf, pos):
-        """``buf`` at fractional sample index ``pos`` (linear); 0 before the stream started."""
-        if pos < 0.0:
-            return 0.0
-        i = int(pos)
-        f = pos - i
-        if i >= self.n - 1:
-            return buf[(self.n - 1) % self.size]
-        return buf[i % self.size] * (1.0 - f) + buf[(i + 1) % self.size] * f
-
-    def _index_of(self, k, target):
-        """Fractional index where mode k's phase equals ``target`` (-1 before the start)."""
-        ph = self.phase[k]
-        lo = max(0, self.n - self.size)
-        hi = self.n - 1
-        if target < ph[lo % self.size]:
-            return -1.0
-        while hi - lo > 1:
-            mid = (lo + hi) // 2
-            if ph[mid % self.size] <= target:
-                lo = mid
-            else:
-                hi = mid
-        a, b = ph[lo % self.size], ph[hi % self.size]
-        if b <= a:
-            return float(lo)
-        f = (target - a) / (b - a)
-        return lo + (f if f < 1.0 else 1.0)
+        terms = terms_needed(modes.amplitudes)
+        self._pos, self._wt = np.zeros((2, terms)), np.zeros((2, terms))
+        self._tables = (np.ascontiguousarray(modes.ropes, dtype=float),
+                        np.ascontiguousarray(modes.omegas, dtype=float),
+                        np.ascontiguousarray(modes.phases, dtype=float),
+                        np.ascontiguousarray(modes.amplitudes, dtype=float),
+                        bool(modes.weighting), float(ADIABATIC_EXPONENT))
+        self._push = _compiled_push() if compiled else push_rope
 
     def push(self, value: float, rope: float) -> float:
         """One input sample (the set-point) and the rope length now (m); one output.
@@ -169,52 +152,16 @@ class FollowingStream:
         rope of the table before any), and every reading is clamped to the table's range,
         so no reading makes the output undefined.
         """
-        m = self.modes
-        n, S, dt = self.n, self.size, self.dt
+        m, n = self.modes, self.n
         if not math.isfinite(rope):
-            rope = self.rope[(n - 1) % S] if n > 0 else float(m.ropes[-1])
-        rope = min(max(rope, float(m.ropes[0])), float(m.ropes[-1]))
-        om = m.omega_at(rope)
-        for k in range(m.n_modes):
-            prev = self.phase[k][(n - 1) % S] if n > 0 else 0.0
-            step = 0.5 * (self.omega_prev[k] + om[k]) * dt if n > 0 else 0.0
-            self.phase[k][n % S] = prev + step
-            self.omega_prev[k] = om[k]
-        speed = (rope - self.rope[(n - 1) % S]) / dt if n > 0 else 0.0
-        self.x[n % S] = value
-        self.rope[n % S] = rope
+            rope = float(self.rope[(n - 1) % self.size]) if n > 0 else float(m.ropes[-1])
+        rope = min(max(float(rope), float(m.ropes[0])), float(m.ropes[-1]))
+        y = self._push(self.x, self.rope, self.phase, self.omega_prev, n, float(value), rope,
+                       self.dt, *self._tables, self._pos, self._wt)
         self.n = n + 1
-        terms = [(float(n), 1.0)]
-        for k in range(m.n_modes):
-            now = self.phase[k][n % S]
-            centre_shift = 0.0
-            for i in range(m.phases.shape[1]):
-                centre_shift += float(m.amplitudes[k, i]) * float(m.phases[k, i])
-            new = []
-            for pos, w in terms:
-                th = self._value(self.phase[k], pos) if pos >= 0.0 else -1.0
-                reads, amps, total = [], [], 0.0
-                for i in range(m.phases.shape[1]):
-                    a = float(m.amplitudes[k, i])
-                    if a == 0.0:
-                        continue
-                    target = th - float(m.phases[k, i])
-                    tau = self._index_of(k, target) if pos >= 0.0 else -1.0
-                    if m.weighting:
-                        centre = target + centre_shift
-                        if centre <= now:  # before the stream started: the rope then
-                            at = self._index_of(k, centre)
-                            l_c = self._value(self.rope, at if at > 0.0 else 0.0)
-                        else:
-                            l_c = rope + speed * (centre - now) / om[k]
-                        a = a * (l_c if l_c > 1e-9 else 1e-9) ** ADIABATIC_EXPONENT
-                    reads.append(tau)
-                    amps.append(a)
-                    total += a
-                for tau, a in zip(reads, amps):
-                    new.append((tau, w * a / total))
-            terms = new
-        y = 0.0
-        for pos, w in terms:
-            y += w * self._value(self.x, pos)
-        return y
+        return float(y)
+
+
+@functools.lru_cache(maxsize=1)
+def _compiled_push():
+    return push_rope_compiled()
