@@ -134,14 +134,19 @@ def _kinematics(chain, th, om, alpha, l, ld, ldd, xd, u):
     return pos, v, acc
 
 
-def test_energy_balance_with_hoisting_wind_and_damping():
+def _energy_balance(plant=None, rtol=1e-12):
+    """(the energy's change less the inputs' work and the damping's dissipation, the
+    largest of those terms) over a move, a hoist and a gust, on a two-link chain whose
+    right-hand side ``plant(rhs)`` may replace, integrated to ``rtol``."""
     chain = PendulumChain([Link(10.0, 2.0, damping=0.4),
                            Link(3.0, 5.0, 1.2, 1.5, damping=0.8)], G)
+    rhs = chain.rhs if plant is None else plant(chain.rhs)
     n = 2
     centre = 2.0
-    hoist = HoistMove(10.0, 5.0, 30.0, 6.0, start=20.0)
+    # every input acts within 16 s (the hoist from 4 s to 14 s, the gust from 2 s to 14 s)
+    hoist = HoistMove(10.0, 5.0, 10.0, 3.0, start=4.0)
     trolley = TrapezoidalMove(8.0, 12.0, 3.0).command()
-    wind = Wind(4.0, center=centre, gust=([10.0, 40.0, 60.0], [0.0, 15.0, 0.0]))
+    wind = Wind(4.0, center=centre, gust=([2.0, 8.0, 14.0], [0.0, 15.0, 0.0]))
     m = np.array([float(k.mass) for k in chain.links])
     J = np.array([float(k.inertia) for k in chain.links])
     dmp = np.array([float(k.damping) for k in chain.links])
@@ -153,7 +158,7 @@ def test_energy_balance_with_hoisting_wind_and_damping():
 
     def energy(y, t):
         u, xd, l, ld, ldd, F = inputs(t)
-        alpha = chain.rhs(y[:2 * n], u, rope=(l, ld, ldd), wind=F, wind_center=centre)[n:]
+        alpha = rhs(y[:2 * n], u, rope=(l, ld, ldd), wind=F, wind_center=centre)[n:]
         pos, vel, _ = _kinematics(chain, y[:n], y[n:2 * n], alpha, l, ld, ldd, xd, u)
         return np.sum(0.5 * m * np.sum(vel ** 2, axis=1) + 0.5 * J * y[n:2 * n] ** 2
                       + m * G * pos[:, 1])
@@ -161,7 +166,7 @@ def test_energy_balance_with_hoisting_wind_and_damping():
     def f(t, y):
         u, xd, l, ld, ldd, F = inputs(t)
         th, om = y[:n], y[n:2 * n]
-        dy = chain.rhs(y[:2 * n], u, rope=(l, ld, ldd), wind=F, wind_center=centre)
+        dy = rhs(y[:2 * n], u, rope=(l, ld, ldd), wind=F, wind_center=centre)
         alpha = dy[n:]
         pos, vel, acc = _kinematics(chain, th, om, alpha, l, ld, ldd, xd, u)
         # generalised forces that hold the trolley (x) and the rope (l) to their profiles
@@ -176,16 +181,42 @@ def test_energy_balance_with_hoisting_wind_and_damping():
 
     y = np.array([0.6, -0.4, 0.0, 0.5, 0, 0, 0, 0])
     e0 = energy(y, 0.0)
-    t_end = 65.0  # every input has ended (the gust at 60 s), and the chain swings on
+    t_end = 16.0  # every input has ended, and the chain swings on
     bp = np.unique(np.concatenate([[0.0, t_end], trolley.breakpoints, hoist.breakpoints,
                                    wind.breakpoints]))
     for a, b in zip(bp[:-1], bp[1:]):
-        y = solve_ivp(f, (a, b), y, method="DOP853", rtol=1e-12, atol=1e-12).y[:, -1]
+        y = solve_ivp(f, (a, b), y, method="DOP853", rtol=rtol, atol=rtol).y[:, -1]
     work_trolley, work_hoist, work_wind, dissipated = y[2 * n:]
     change = energy(y, t_end) - e0
     scale = max(abs(change), abs(work_trolley), abs(work_hoist), abs(work_wind), dissipated)
     assert min(abs(work_hoist), abs(work_wind), dissipated, abs(work_trolley)) > 1.0
-    assert abs(change - (work_trolley + work_hoist + work_wind - dissipated)) < 1e-8 * scale
+    return abs(change - (work_trolley + work_hoist + work_wind - dissipated)), scale
+
+
+#: The balance's tolerance, relative to its largest term (integrated to 1e-12, the clean
+#: chain's gap is about 2e-12).
+BALANCE = 1e-8
+
+
+def test_energy_balance_with_hoisting_wind_and_damping():
+    gap, scale = _energy_balance()
+    assert gap < BALANCE * scale
+
+
+@pytest.mark.parametrize("what, plant", [
+    # the rope's speed term of the angular accelerations 1 % off: the chain gains or loses
+    # energy the hoist did not give
+    ("the hoist's Coriolis term", lambda rhs: lambda y, u, rope, **kw: rhs(y, u, rope=rope, **kw)
+     + np.concatenate([[0.0, 0.0], -0.02 * rope[1] / rope[0] * y[2:4]])),
+    # the gust's moment arm 1 % long
+    ("the wind's arm", lambda rhs: lambda y, u, rope, wind, wind_center: rhs(
+        y, u, rope=rope, wind=wind, wind_center=1.01 * wind_center)),
+])
+def test_the_energy_balance_catches_a_planted_model_error(what, plant):
+    # integrated to 1e-9 (the clean chain's gap there is about 1.4e-9): the planted gaps,
+    # 4e-3 and 9e-5, are far past the tolerance whatever the integration adds
+    gap, scale = _energy_balance(plant, rtol=1e-9)
+    assert gap > BALANCE * scale, what
 
 
 # --- reductions ---------------------------------------------------------------------------

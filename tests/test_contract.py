@@ -12,6 +12,9 @@ from antisway.cli import main
 
 GOLDEN = Path(__file__).parent / "golden"
 
+#: One worker runs the module: its study (about 25 s) is made once.
+pytestmark = pytest.mark.xdist_group("contract")
+
 
 @pytest.fixture(scope="module")
 def report(tmp_path_factory):

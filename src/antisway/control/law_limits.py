@@ -91,11 +91,17 @@ def _holds(cf, rd, rope, force, lag) -> bool:
     gust_end = _START + _RISE + _FALL
     steps = int(math.ceil((gust_end + SETTLE + STAY) / rd.dt)) + 1
     drive = dataclasses.replace(rd.design.drive, lag=lag)
+    judged = gust_end + SETTLE
+
+    def out_of_band(k, state):  # the case is decided: the rest of the run changes nothing
+        return k * rd.design.dt >= judged and not abs(state["load"] - x0) <= BAND
+
     run = run_runtime(cf.crane(rope), RuntimeController(rd, x0, rope), rd, steps,
                       lambda k, t, s: {"target": x0, "hoist_target": rope},
-                      wind=gust_wind(force, _START, _RISE, _FALL), drive=drive, start=x0, seed=2)
-    late = run.time >= gust_end + SETTLE
-    return bool(np.all(np.abs(run.load_position[late] - x0) <= BAND))
+                      wind=gust_wind(force, _START, _RISE, _FALL), drive=drive, start=x0, seed=2,
+                      on_sample=out_of_band)
+    late = run.time >= judged
+    return run.time.size == steps and bool(np.all(np.abs(run.load_position[late] - x0) <= BAND))
 
 
 def _climb(holds, fractions):
@@ -132,7 +138,8 @@ def law_limits(cf, rd) -> LawLimits | None:
     held, failed = _climb(lambda f: _holds(cf, rd, rope, f * weight, declared), GUST_FRACTIONS)
     lag_held = 0.0
     for f in sorted((f for f in GUST_FRACTIONS if f <= held), reverse=True):
-        if _holds(cf, rd, rope, f * weight, 0.0) and _holds(cf, rd, rope, f * weight, worst):
+        # the longer lag first: the one more likely to fail, so the other is not run
+        if _holds(cf, rd, rope, f * weight, worst) and _holds(cf, rd, rope, f * weight, 0.0):
             lag_held = f
             break
     return LawLimits(rd.law, held * weight, None if failed is None else failed * weight,
