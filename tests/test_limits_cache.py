@@ -33,13 +33,25 @@ def test_made_once_then_read(cf, lqr, counted, tmp_path):
     first = _common.shown_limits(cf, ['lqr'], lambda law: lqr)
     again = _common.shown_limits(cf, ['lqr'], lambda law: lqr)
     assert counted == ["lqr"] and first == again and first[0].gust_n == 1000.0
-    assert len(list((tmp_path / "cache").glob("law-limits-*.json"))) == 1
+    # one entry by the file, one by what the check reads
+    assert len(list((tmp_path / "cache").glob("law-limits-*.json"))) == 2
+
+
+def test_a_file_changed_only_where_the_check_does_not_look_is_not_checked_again(
+        cf, lqr, counted, tmp_path):
+    _common.shown_limits(cf, ['lqr'], lambda law: lqr)
+    plan = dataclasses.replace(cf.plan, tolerance_deg=0.05)
+    replanned = dataclasses.replace(cf, plan=plan)
+    assert replanned != cf  # another file: its own entry by the file, but the same check
+    again = _common.shown_limits(replanned, ['lqr'], lambda law: runtime_design_of(replanned, law=law))
+    assert counted == ["lqr"] and again[0].gust_n == 1000.0
 
 
 def test_another_crane_or_a_damaged_entry_is_made_anew(cf, lqr, counted, tmp_path):
     _common.shown_limits(cf, ['lqr'], lambda law: lqr)
     other = dataclasses.replace(cf, drive_lag=0.25)
-    assert _common.shown_limits(other, ['lqr'], lambda law: lqr)[0].gust_n == 2000.0  # another key
+    assert _common.shown_limits(other, ['lqr'], lambda law: runtime_design_of(other, law=law)
+                                )[0].gust_n == 2000.0  # another crane, another design: made anew
     entry = sorted((tmp_path / "cache").glob("law-limits-*.json"))
     for damaged in ("{", "[1, 2]", json.dumps({"law": "lqr"}),
                     json.dumps({**dataclasses.asdict(_common.shown_limits(cf, ['lqr'], lambda law: lqr)[0]),

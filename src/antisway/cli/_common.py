@@ -203,6 +203,35 @@ def _limits_key(cf, law) -> str:
     return hashlib.sha256(text.encode()).hexdigest()[:32]
 
 
+def _design_key(cf, rd) -> str:
+    """What :func:`law_limits` reads: the drive's controller, the chain at the nominal rope
+    and gravity (a file that differs elsewhere, in its [plan] say, has the same limits)."""
+    crane = cf.crane(cf.rope_nominal)
+    text = "|".join(["design", _canonical(rd), _canonical(list(crane.links)), repr(float(crane.g)),
+                     repr(float(cf.rope_nominal)), _source_digest()])
+    return hashlib.sha256(text.encode()).hexdigest()[:32]
+
+
+def _cached_limits(path):
+    """(found, the entry) of a cache file (not found: missing, unreadable or damaged)."""
+    try:
+        data = json.loads(read_limited(path, _CACHE_ENTRY, "cache entry"))
+        lim = None if data is None else LawLimits(**data)
+        if lim is not None and not _plausible(lim):
+            raise ValueError("a damaged cache entry")
+    except (ValueError, TypeError):
+        return False, None
+    return True, lim
+
+
+def _keep(path, lim) -> None:
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        write_json(path, None if lim is None else dataclasses.asdict(lim))
+    except (OSError, ValueError):
+        pass  # not kept: the result is printed all the same
+
+
 def _plausible(lim) -> bool:
     numbers = (lim.gust_n, lim.lag_gust_n, lim.lag_s, lim.declared_lag_s, lim.weight_n)
     return (isinstance(lim.law, str) and all(isinstance(v, (int, float)) and math.isfinite(v)
@@ -212,8 +241,10 @@ def _plausible(lim) -> bool:
 
 def shown_limits(cf, laws, design_of) -> list:
     """What each law was shown to hold (:func:`~antisway.control.law_limits.law_limits`),
-    kept in :func:`cache_dir` by the crane file, the law and antisway's source (the
-    check takes seconds; a cache that cannot be read or written is passed by).
+    kept in :func:`cache_dir` by the crane file, the law and antisway's source, and by
+    what the check reads (a file changed only where the check does not look is not
+    checked again; the check takes seconds; a cache that cannot be read or written is
+    passed by).
 
     Parameters
     ----------
@@ -231,23 +262,19 @@ def shown_limits(cf, laws, design_of) -> list:
     """
     shown = []
     for law in laws:
-        path = cache_dir() / f"law-limits-{_limits_key(cf, law)}.json"
-        try:
-            data = json.loads(read_limited(path, _CACHE_ENTRY, "cache entry"))
-            lim = None if data is None else LawLimits(**data)
-            if lim is not None and not _plausible(lim):
-                raise ValueError("a damaged cache entry")
-        except (ValueError, TypeError):
+        by_file = cache_dir() / f"law-limits-{_limits_key(cf, law)}.json"
+        found, lim = _cached_limits(by_file)
+        if not found:
             try:
                 rd = design_of(law)
             except ValueError:  # a law this file's drive cannot run: nothing to show
                 continue
-            lim = law_limits(cf, rd)
-            try:
-                path.parent.mkdir(parents=True, exist_ok=True)
-                write_json(path, None if lim is None else dataclasses.asdict(lim))
-            except (OSError, ValueError):
-                pass  # not kept: the result is printed all the same
+            by_design = cache_dir() / f"law-limits-{_design_key(cf, rd)}.json"
+            found, lim = _cached_limits(by_design)
+            if not found:
+                lim = law_limits(cf, rd)
+                _keep(by_design, lim)
+            _keep(by_file, lim)
         if lim is not None:
             shown.append(lim)
     return shown
