@@ -91,7 +91,7 @@ def parsed(text: str):
             with open(path, "rb") as f:
                 return pickle.load(f)
         except (OSError, EOFError, pickle.UnpicklingError):
-            pass
+            pass  # not kept yet (or cut short): parsed and kept below
         tree = _parse(text)
         tmp = path.with_suffix(f".{os.getpid()}.tmp")
         with open(tmp, "wb") as f:
