@@ -8,8 +8,8 @@
    seeded sample and scaled to the grid.
 2. `antisway reproduce` end to end, as a user runs it, into a temporary directory: warm
    (compiled kernels cached) in this process (``--executor local``) and on a pool of
-   processes (the default), against the 10 s target; then cold, with an empty numba
-   cache as on the first run after install, against the 20 s target.
+   processes (the default), against the 8 s target; then cold, with an empty numba
+   cache as on the first run after install, against the 15 s target.
 3. The wall time of each stage in this process and on a pool of two processes (figures are
    drawn beside the next stage on the pool, so a stage's time there includes drawing the
    last one's).
@@ -90,12 +90,12 @@ def main():
         for executor in ("local", "processes"):
             t_rep = reproduce_time(executor)
             print(f"antisway reproduce --executor {executor:<9} warm: {t_rep:5.1f} s "
-                  f"({t_rep / 10:.2f}x the 10 s target)")
+                  f"({t_rep / 8:.2f}x the 8 s target)")
         if not args.skip_cold:
             with tempfile.TemporaryDirectory() as cache:
                 t_rep = reproduce_time("processes", {"NUMBA_CACHE_DIR": cache})
             print(f"antisway reproduce, cold (empty numba cache): {t_rep:5.1f} s "
-                  f"({t_rep / 20:.2f}x the 20 s target)")
+                  f"({t_rep / 15:.2f}x the 15 s target)")
         print("stages, in this process:")
         stages(None)
         from antisway.executors import make_executor
