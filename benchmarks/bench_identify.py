@@ -61,7 +61,7 @@ def main():
         print(f"  modes {[round(f, 5) for f in rep['frequencies_hz']]} Hz (true 0.2, 0.35), window "
               f"{rep['window_s'][0]:.2f} .. {rep['window_s'][1]:.1f} s, decimated to "
               f"{rep['decimated_to_hz']:.0f} Hz")
-        from antisway.identify.fit import identify_log
+        from antisway.identify.from_log import identify_log
         from antisway.identify.logs import Log
 
         keep = np.isfinite(th)

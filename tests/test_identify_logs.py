@@ -17,7 +17,9 @@ from swing_logs import make_log, to_csv
 
 from antisway.cli import main
 from antisway.cranefile.reader import ConfigError, parse
-from antisway.identify.fit import SWING_HZ_MAX, LogError, encoder_jitter, identify_log
+from antisway.identify.fit import SWING_HZ_MAX, LogError
+from antisway.identify.from_log import identify_log
+from antisway.identify.windows import encoder_jitter
 from antisway.identify.logs import Log, read_log
 
 
@@ -84,7 +86,7 @@ def test_encoder_jitter_does_not_move_the_free_swing_window(seed):
     sliced = dict(c, t_log=c["t_log"][late], angle=c["angle"][late], trolley=x[late])
     fit = identify_log(read_log(to_csv(sliced)))
     assert fit.window[0] == pytest.approx(sliced["t_log"][0], abs=0.05)
-    assert fit.window_reason == "the trolley column shows no move"
+    assert fit.window_reason == "trolley column 'trolley_x_m' shows no move"
     np.testing.assert_allclose(fit.modes.omegas, c["omegas"], rtol=1e-3)
 
 
@@ -121,12 +123,12 @@ def test_one_mode_in_single_mode_data_and_two_when_there_are_two():
     np.testing.assert_allclose(fit.modes.omegas / (2 * np.pi), [0.31, 0.85], rtol=1e-3)
 
 
-def test_a_constant_angle_is_no_motion_and_a_wild_sample_is_named():
+def test_a_constant_angle_is_no_motion_and_a_spike_is_named():
     t = np.arange(0, 60, 0.01)
     with pytest.raises(LogError, match="no motion"):
         identify_log(_log(t, np.full(t.size, 0.002)))
     rows = "\n".join(f"{v:.2f},{0.01 * np.sin(v):.6f}" for v in t[:500])
-    with pytest.raises(LogError, match=r"angle sample 3 .* beyond \+-pi"):
+    with pytest.raises(LogError, match=r"angle sample 3 \(column 'theta'\) is a spike: 1e\+308"):
         read_log("time,theta\n" + rows.replace("\n0.02,", "\n0.02,1e308,", 1).replace(
             "1e308,0.000200", "1e308"))
 
@@ -226,7 +228,7 @@ def test_a_long_fast_log_is_identified_in_bounded_memory():
         import resource, sys
         resource.setrlimit(resource.RLIMIT_AS, (4 << 30, 4 << 30))
         import numpy as np
-        from antisway.identify.fit import identify_log
+        from antisway.identify.from_log import identify_log
         from antisway.identify.logs import Log
         t = np.arange(6_000_000) * 1e-4
         rng = np.random.default_rng(0)

@@ -44,6 +44,10 @@ def current_umask() -> int:
     return mask
 
 
+#: The first bytes of a zip (an .xlsx workbook) and of an OLE file (an .xls workbook).
+WORKBOOK_MAGIC = (b"PK\x03\x04", b"\xd0\xcf\x11\xe0")
+
+
 def read_limited(path, limit: int, what: str) -> bytes:
     """The bytes of a file, read with a size limit.
 
@@ -80,6 +84,10 @@ def read_limited(path, limit: int, what: str) -> bytes:
                 piece = fh.read(min(READ_CHUNK, limit + 1 - size))
                 if not piece:
                     break
+                if size == 0 and piece.startswith(WORKBOOK_MAGIC):
+                    raise ValueError(f"{what} {str(path)!r} is a spreadsheet workbook (.xlsx or "
+                                     ".xls), not text: export the sheet as CSV (comma "
+                                     "separated) and give that")
                 if b"\0" in piece:
                     raise ValueError(f"{what} {str(path)!r} holds NUL bytes: not a text file")
                 chunks.append(piece)

@@ -5,13 +5,16 @@ the core never pays for it.
 """
 from __future__ import annotations
 
+import textwrap
+
 import numpy as np
 
 from .files import atomic_path
+from .identify.frames import fresh_frames
 from .identify.periodogram import periodogram, uniform
 
 __all__ = ["pyplot", "save", "sensitivity_figure", "response_figure", "two_axis_figure",
-           "tradeoff_figure", "identify_figure", "closed_loop_figure"]
+           "tradeoff_figure", "identify_figure", "refused_log_figure", "closed_loop_figure"]
 
 
 def pyplot():
@@ -141,55 +144,108 @@ def tradeoff_figure(rows, tolerance_deg: float, rigid_time: float):
     return fig
 
 
+def _log_clock(t):
+    """(offset s, x-axis label) that puts a log's times on a readable axis: an epoch or
+    other large clock is shown from the log's start."""
+    t0 = float(t[0])
+    if abs(t0) < 1e4:
+        return 0.0, "time (s)"
+    return t0, f"time since {t0:.10g} s (the log's first row)"
+
+
 def identify_figure(log, fit, title: str = ""):
     """A log, the window fitted, the fitted swing, and the periodogram of the window.
 
     Parameters
     ----------
     log : antisway.identify.logs.Log
-    fit : antisway.identify.fit.LogFit
+    fit : antisway.identify.from_log.LogFit
     title : str
 
     Returns
     -------
     matplotlib.figure.Figure
         Three panels: angle (deg) against time with the window shaded and the fit drawn
-        over it; the residual in the window; the window's power against frequency (Hz)
-        with the identified modes and their 95 % intervals marked.
+        over it; the residual of the window's fresh samples (held frames taken once, at the
+        camera's clock) against the sensor's noise; the window's power against frequency
+        (Hz) with the identified modes, their 95 % intervals and any harmonics marked.
     """
     plt = pyplot()
     fig, (top, mid, bottom) = plt.subplots(3, 1, figsize=(8, 8.5))
     t0, t1 = fit.window
-    inside = (log.t >= t0) & (log.t <= t1)
-    top.plot(log.t, np.degrees(log.theta), lw=0.6, color="0.55", label="log")
-    top.axvspan(t0, t1, color="tab:blue", alpha=0.08, label="fitted window")
-    tt = log.t[inside]
-    fitted = fit.modes.curve(tt)
-    top.plot(tt, np.degrees(fitted), lw=1.0, color="tab:blue", label="fit")
+    off, label = _log_clock(log.t)
+    frames = fresh_frames(log.t, log.theta)
+    inside = (frames.t >= t0) & (frames.t <= t1)
+    tt, th = frames.t[inside], frames.theta[inside]
+    top.plot(log.t - off, np.degrees(log.theta), lw=0.6, color="0.55", label="log")
+    top.axvspan(t0 - off, t1 - off, color="tab:blue", alpha=0.08, label="fitted window")
+    fitted = fit.fitted.curve(tt)
+    top.plot(tt - off, np.degrees(fitted), lw=1.0, color="tab:blue", label="fit")
     if fit.forced_until is not None:
         stopped = "trolley" in fit.window_reason
-        top.axvline(fit.forced_until, color="tab:red", ls="--", lw=1,
+        top.axvline(fit.forced_until - off, color="tab:red", ls="--", lw=1,
                     label="the drive stopped" if stopped else "forced until")
-    top.set_xlabel("time (s)")
+    top.set_xlabel(label)
     top.set_ylabel("angle (deg)")
-    top.set_title(title or f"{fit.modes.omegas.size} mode(s) by evidence; {fit.window_reason}")
+    top.set_title(title or f"{fit.modes.omegas.size} mode(s) by evidence; {fit.window_reason}",
+                  fontsize=10)
     top.legend(loc="upper right", fontsize=8)
-    mid.plot(tt, np.degrees(log.theta[inside] - fitted), lw=0.5, color="0.3")
-    mid.set_xlabel("time (s)")
+    mid.plot(tt - off, np.degrees(th - fitted), lw=0.5, color="0.3",
+             label="residual of the fresh samples")
+    for sign in (-3, 3):
+        mid.axhline(sign * np.degrees(fit.noise), color="tab:red", lw=0.8, ls=":",
+                    label="3 x the sensor's noise" if sign > 0 else None)
+    mid.set_xlabel(label)
     mid.set_ylabel("residual (deg)")
-    u = uniform(tt, log.theta[inside])
+    mid.legend(loc="upper right", fontsize=8)
+    u = uniform(tt, th)
     freq, power = periodogram(u, 0.0, fit.band_hz[1])
     bottom.semilogy(freq, power / power.max(), lw=0.8, color="0.3")
     for w, (lo, hi) in zip(fit.modes.omegas, fit.modes.omega_ci):
         bottom.axvline(w / (2 * np.pi), color="tab:blue", lw=1)
         bottom.axvspan(lo / (2 * np.pi), hi / (2 * np.pi), color="tab:blue", alpha=0.25)
+    for k, h in enumerate(fit.harmonics):
+        bottom.axvline(h.omega / (2 * np.pi), color="tab:orange", lw=1, ls="--",
+                       label="harmonic" if k == 0 else None)
     bottom.axvspan(0.0, fit.band_hz[0], color="tab:red", alpha=0.06, label="below the band")
-    f_top = float(np.max(fit.modes.omegas)) / (2 * np.pi)
+    f_top = float(np.max(fit.fitted.omegas)) / (2 * np.pi)
     bottom.set_xlim(0.0, min(fit.band_hz[1], max(3.0 * f_top, 4.0 * fit.band_hz[0])))
     bottom.set_xlabel("frequency (Hz)")
     bottom.set_ylabel("relative power")
     bottom.legend(loc="upper right", fontsize=8)
     for ax in (top, mid, bottom):
+        ax.grid(alpha=0.3)
+    fig.tight_layout()
+    return fig
+
+
+def refused_log_figure(log, reason: str):
+    """A log that identification refused, with the reason as its title.
+
+    Parameters
+    ----------
+    log : antisway.identify.logs.Log
+    reason : str
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The angle (deg) against time, and the trolley and rope columns where the log has
+        them.
+    """
+    plt = pyplot()
+    extra = [(v, n) for v, n in ((log.trolley, "trolley"), (log.rope, "rope")) if v is not None]
+    fig, axes = plt.subplots(1 + len(extra), 1, figsize=(8, 3.2 + 2.2 * len(extra)), sharex=True)
+    axes = np.atleast_1d(axes)
+    off, label = _log_clock(log.t)
+    axes[0].plot(log.t - off, np.degrees(log.theta), lw=0.6, color="0.3")
+    axes[0].set_ylabel("angle (deg)")
+    axes[0].set_title("refused: " + textwrap.fill(reason, 95), fontsize=8, loc="left")
+    for ax, (v, name) in zip(axes[1:], extra):
+        ax.plot(log.t - off, v, lw=0.8, color="tab:blue")
+        ax.set_ylabel(f"{name} ({'m/s' if name == 'trolley' and log.trolley_kind == 'speed' else 'm'})")
+    axes[-1].set_xlabel(label)
+    for ax in axes:
         ax.grid(alpha=0.3)
     fig.tight_layout()
     return fig

@@ -2,19 +2,18 @@
 the correction factors of a crane file."""
 from __future__ import annotations
 
-import argparse
 import json
 
 import numpy as np
 
 from ..cranefile.reader import load
-from ..constants import STANDARD_GRAVITY
-from ..files import MAX_LOG_FILE, read_limited
-from ..identify.fit import correction_factors, identify_log
-from ..identify.logs import TIME_UNITS, read_log
-from ..plotting import identify_figure, save
 from ..cranefile.sections import LogSection
-from ._common import UsageError, crane_from_args
+from ..files import MAX_LOG_FILE, read_limited
+from ..identify.fit import correction_factors
+from ..identify.from_log import identify_log
+from ..identify.logs import ANGLE_UNITS, TIME_UNITS, LogError, read_log
+from ..plotting import identify_figure, refused_log_figure, save
+from ._common import UsageError, add_crane_args, crane_from_args
 
 __all__ = ["cmd_identify", "register"]
 
@@ -47,65 +46,146 @@ def _log_options(args, cf):
             band, modes, args.max_modes if args.max_modes is not None else given.max_modes)
 
 
-def cmd_identify(args) -> int:
-    cf = load(args.config) if args.config else None
-    if cf is not None and args.rope is not None:
-        cf.rope_in_range(args.rope, "--rope")  # factors for a rope the crane never has: refused
-    raw = read_limited(args.log, MAX_LOG_FILE, "log")  # before the (slow) work
-    cols, trolley, unit, band, modes, max_modes = _log_options(args, cf)
-    log = read_log(raw, cols, trolley, unit)
-    fit = identify_log(log, modes, max_modes, band)
-    ident = fit.modes
-    crane = None
+def _cranes(args, cf, fit):
+    """The crane model of the fit's rope and of every rope stretch: {rope m or None: Crane}."""
+    ropes = [r.rope for r in fit.ropes if r.fit is not None]
     if cf is not None:
+        if ropes and args.rope is None:
+            out = {}
+            for rope in ropes:
+                out[rope] = cf.crane(cf.rope_in_range(rope, f"the logged rope {rope:.4g} m"))
+            return out
         if cf.hoisting and args.rope is None:
             raise UsageError("antisway identify: the crane file has a hoisting range; give the rope "
-                             "length of the log with --rope")
-        crane = cf.crane(args.rope)
-    elif args.rope is not None:
-        crane = crane_from_args(args)
+                             "length of the log with --rope, or log it (a rope column)")
+        return {fit.rope: cf.crane(args.rope)}
+    if args.rope is not None:
+        return {fit.rope: crane_from_args(args)}
+    return {}
+
+
+def _report(log, fit, cranes) -> dict:
     two_pi = 2 * np.pi
-    rep = {"samples": ident.samples, "nan_dropped": log.dropped,
+    ident = fit.modes
+    rep = {"rows": int(log.t.size), "samples": fit.samples, "nan_dropped": log.dropped,
            "span_s": float(log.t[-1] - log.t[0]), "columns": log.columns,
            "window_s": list(fit.window), "window_reason": fit.window_reason,
            "forced_until_s": fit.forced_until, "band_hz": list(fit.band_hz),
            "update_rate_hz": fit.update_rate_hz, "repeated_fraction": fit.repeated,
-           "decimated_to_hz": fit.decimated_to_hz,
-           "bic": {str(k): v for k, v in fit.bic.items()},
+           "frame_hz": fit.frame_hz, "decimated_to_hz": fit.decimated_to_hz,
+           "bic": {str(k): v for k, v in fit.bic.items()}, "order_note": fit.order_note,
            "omegas_rad_s": ident.omegas.tolist(), "omega_ci_rad_s": ident.omega_ci.tolist(),
            "frequencies_hz": (ident.omegas / two_pi).tolist(),
            "zetas": ident.zetas.tolist(), "zeta_ci": ident.zeta_ci.tolist(),
-           "amplitudes_rad": ident.amplitudes.tolist(), "fit_rmse_rad": ident.rmse}
-    if crane is not None:
+           "zeta_determined": [bool(hi < ZETA_UNDETERMINED) for _, hi in ident.zeta_ci],
+           "amplitudes_rad": ident.amplitudes.tolist(), "fit_rmse_rad": ident.rmse,
+           "sensor_noise_rad": fit.noise, "misfit_over_noise": fit.misfit_ratio,
+           "explained": fit.explained,
+           "harmonics": [{"order": h.order, "of_mode": h.mode + 1, "omega_rad_s": h.omega,
+                          "omega_ci_rad_s": list(h.omega_ci), "amplitude_rad": h.amplitude}
+                         for h in fit.harmonics],
+           "warnings": list(fit.warnings), "rope_m": fit.rope}
+    if fit.ropes:
+        rep["ropes"] = [{"rope_m": r.rope, "span_s": list(r.span),
+                         "omegas_rad_s": None if r.fit is None else r.fit.modes.omegas.tolist(),
+                         "omega_ci_rad_s": None if r.fit is None else r.fit.modes.omega_ci.tolist(),
+                         "effective_length_m": r.effective_length, "refused": r.reason}
+                        for r in fit.ropes]
+        offsets = [r.effective_length - r.rope for r in fit.ropes if r.fit is not None]
+        rep["effective_length_offset_m"] = float(np.mean(offsets))
+    if cranes:
+        crane = cranes[fit.rope] if fit.rope in cranes else next(iter(cranes.values()))
         rep["model_omegas_rad_s"] = np.atleast_1d(crane.natural_frequencies()).tolist()
         rep["correction"] = correction_factors(ident, crane)
-    if args.plot:
-        save(identify_figure(log, fit), args.plot)
-    if args.json:
-        print(json.dumps(rep, indent=2))
-        return 0
+        if fit.ropes:
+            for r, out in zip(fit.ropes, rep["ropes"]):
+                if r.fit is not None and r.rope in cranes:
+                    out["correction"] = correction_factors(r.fit.modes, cranes[r.rope])
+    return rep
+
+
+#: A damping interval reaching this is reported as not determined.
+ZETA_UNDETERMINED = 0.999
+
+
+def _print(log, fit, rep) -> None:
+    two_pi = 2 * np.pi
+    ident = fit.modes
     c = log.columns
-    print(f"{len(log.t)} samples over {rep['span_s']:.2f} s ({log.dropped} NaN samples dropped); "
-          f"columns {c['time']!r} ({c['time_unit']}), {c['angle']!r}"
-          + (f", trolley {c['trolley']!r}" if c["trolley"] else ""))
+    print(f"{rep['rows']} rows over {rep['span_s']:.2f} s ({log.dropped} NaN samples dropped); "
+          f"columns {c['time']!r} ({c['time_unit']}), {c['angle']!r} ({c['angle_unit']})"
+          + (f", trolley {c['trolley']!r}" if c["trolley"] else "")
+          + (f", rope {c['rope']!r}" if c.get("rope") else ""))
+    if c.get("equilibrium_rad"):
+        print(f"angle taken about its equilibrium: the sensor reads {c['equilibrium_rad']:.5g} rad "
+              "hanging down")
     if fit.repeated:
+        clock = (f"; a {fit.frame_hz:.4g} Hz sensor, its fresh samples put on its own clock"
+                 if fit.frame_hz else "")
         print(f"held updates: {100 * fit.repeated:.0f} % of the samples repeat; "
-              f"{fit.update_rate_hz:.3g} fresh samples/s")
-    print(f"fitted {fit.window[0]:.3f} .. {fit.window[1]:.3f} s: {fit.window_reason}; band "
-          f"{fit.band_hz[0]:.3g} .. {fit.band_hz[1]:.3g} Hz; fit RMSE {np.degrees(ident.rmse):.4f} deg")
+              f"{fit.update_rate_hz:.3g} fresh samples/s{clock}")
+    print(f"fitted {fit.window[0]:.3f} .. {fit.window[1]:.3f} s ({fit.samples} samples): "
+          f"{fit.window_reason}; band {fit.band_hz[0]:.3g} .. {fit.band_hz[1]:.3g} Hz")
+    print(f"fit RMSE {np.degrees(ident.rmse):.4f} deg ({fit.misfit_ratio:.3g} x the sensor's "
+          f"noise, {np.degrees(fit.noise):.3g} deg); it explains {100 * fit.explained:.2f} % "
+          "of the swing")
     print(f"modes by evidence: {len(ident.omegas)} (BIC " + ", ".join(
-        f"{k}: {v:.1f}" for k, v in fit.bic.items()) + ")")
+        f"{k}: {v:.1f}" for k, v in fit.bic.items()) + ")"
+        + (f"; {fit.order_note}" if fit.order_note else ""))
     for k, (w, ci, z, zc) in enumerate(zip(ident.omegas, ident.omega_ci, ident.zetas,
                                            ident.zeta_ci), 1):
+        damping = (f"zeta {z:.4f} [{zc[0]:.4f}, {zc[1]:.4f}]" if zc[1] < ZETA_UNDETERMINED else
+                   "zeta not determined by this window (its interval reaches 1)")
         print(f"mode {k}: {w / two_pi:.5f} Hz [{ci[0] / two_pi:.5f}, {ci[1] / two_pi:.5f}] "
-              f"({w:.5f} rad/s), zeta {z:.4f} [{zc[0]:.4f}, {zc[1]:.4f}]  (95 %)")
-    if crane is not None:
-        print("model: " + ", ".join(f"{w:.5f}" for w in rep["model_omegas_rad_s"]) + " rad/s")
+              f"({w:.5f} rad/s), {damping}  (95 %)")
+    for h in fit.harmonics:
+        print(f"harmonic: {h.omega / two_pi:.5f} Hz = {h.order} x mode {h.mode + 1} (the sensor's "
+              "nonlinearity or the swing's shape, not a mode of the crane)")
+    for w in fit.warnings:
+        print(f"warning: {w}")
+    for r, out in zip(fit.ropes, rep.get("ropes", [])):
+        head = f"rope {r.rope:.4g} m, {r.span[0]:.3f} .. {r.span[1]:.3f} s: "
+        if r.fit is None:
+            print(head + f"not identified ({r.reason})")
+            continue
+        w, (lo, hi) = r.fit.modes.omegas[0], r.fit.modes.omega_ci[0]
+        corr = out.get("correction")
+        print(head + f"{w / two_pi:.5f} Hz [{lo / two_pi:.5f}, {hi / two_pi:.5f}], effective "
+              f"length g/omega^2 {r.effective_length:.4f} m ({r.effective_length - r.rope:+.4f} m "
+              "over the logged rope)"
+              + (f"; factors [{', '.join(f'{v:.5f}' for v in corr['factors'])}]" if corr else ""))
+    if "effective_length_offset_m" in rep:
+        print(f"effective length - logged rope: {rep['effective_length_offset_m']:+.4f} m on average")
+    if "correction" in rep:
+        print("model: " + ", ".join(f"{w:.5f}" for w in rep["model_omegas_rad_s"]) + " rad/s"
+              + (f" at the rope {fit.rope:.4g} m" if fit.rope is not None else ""))
         c = rep["correction"]
         print("[correction]  # measured / model frequency per mode, lowest first, for the crane file")
         print("factors = [" + ", ".join(f"{v:.5f}" for v in c["factors"]) + "]"
               + ("" if len(c["matched_modes"]) == len(c["factors"]) else
                  f"  # the log shows modes {', '.join(str(k + 1) for k in c['matched_modes'])}"))
+
+
+def cmd_identify(args) -> int:
+    cf = load(args.config, controller_required=False) if args.config else None
+    if cf is not None and args.rope is not None:
+        cf.rope_in_range(args.rope, "--rope")  # factors for a rope the crane never has: refused
+    raw = read_limited(args.log, MAX_LOG_FILE, "log")  # before the (slow) work
+    cols, trolley, unit, band, modes, max_modes = _log_options(args, cf)
+    log = read_log(raw, cols, trolley, unit, args.angle_unit, args.rope_column)
+    try:
+        fit = identify_log(log, modes, max_modes, band)
+    except LogError as err:
+        if args.plot:  # what was refused is worth a look too
+            save(refused_log_figure(log, str(err)), args.plot)
+        raise
+    rep = _report(log, fit, _cranes(args, cf, fit))
+    if args.plot:
+        save(identify_figure(log, fit), args.plot)
+    if args.json:
+        print(json.dumps(rep, indent=2))
+        return 0
+    _print(log, fit, rep)
     return 0
 
 
@@ -118,17 +198,20 @@ def register(sub):
     p.add_argument("--trolley", metavar="NAME|none",
                    help="trolley position or speed column: fit only after the drive stopped "
                         "(default: found by name)")
+    p.add_argument("--rope-column", metavar="NAME|none",
+                   help="rope length column, m: each stretch at one rope identified on its own "
+                        "(default: found by name)")
     p.add_argument("--time-unit", choices=TIME_UNITS, default=None,
                    help="time unit (default: from the column name, else the sample spacing)")
+    p.add_argument("--angle-unit", choices=ANGLE_UNITS, default=None,
+                   help="angle unit (default: deg for a column name ending in _deg, else rad)")
     p.add_argument("--band", metavar="LO,HI", help="frequencies to search, Hz")
     p.add_argument("--modes", default=None, metavar="N|auto",
                    help="number of modes to fit (default auto: chosen by evidence)")
     p.add_argument("--max-modes", type=int, default=None, help="most modes tried by auto (default 3)")
     p.add_argument("--plot", metavar="FILE.png",
-                   help="draw the log, the fitted window and fit, and the periodogram")
-    p.add_argument("--config", metavar="CONFIG.toml", help="crane file for the correction factors")
-    p.add_argument("--rope", type=float, help="rope length in m (instead of, or with, --config)")
-    p.add_argument("--payload", type=float, help="payload length in m (with --rope)")
-    p.add_argument("--g", type=float, default=STANDARD_GRAVITY, help=argparse.SUPPRESS)
+                   help="draw the log, the fitted window and fit, and the periodogram (the log "
+                        "and the reason, where it is refused)")
+    add_crane_args(p, rope_required=False)
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=cmd_identify)

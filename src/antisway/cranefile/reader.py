@@ -271,8 +271,8 @@ class CraneFile:
         Relative half-widths of the uncertainty box.
     prune : float
         Multi-mode pruning threshold.
-    sample_time : float
-        Controller cycle, s.
+    sample_time : float or None
+        Controller cycle, s (None only in a file read with ``controller_required=False``).
     table_points : int
         Rope lengths tabulated over the hoisting range.
     name : str
@@ -315,7 +315,7 @@ class CraneFile:
     rope_uncertainty: float
     payload_uncertainty: float
     prune: float
-    sample_time: float
+    sample_time: float | None
     table_points: int
     name: str = ""
     factors: tuple | None = None  # measured / model frequency per mode, lowest first
@@ -461,13 +461,16 @@ SECTIONS = {
 }
 
 
-def parse(text: str) -> CraneFile:
+def parse(text: str, controller_required: bool = True) -> CraneFile:
     """Parse and validate the text of a crane file.
 
     Parameters
     ----------
     text : str
         TOML.
+    controller_required : bool
+        False reads a file without ``[controller]`` (its ``sample_time`` None, and the
+        checks against it not made): enough to identify a log of the crane, not to run it.
 
     Returns
     -------
@@ -562,10 +565,10 @@ def parse(text: str) -> CraneFile:
     prune = number("design.prune", design.get("prune", 1e-3), 0, 0.1, lo_open=False)
 
     ctl = data.get("controller", {})
-    if "sample_time" not in ctl:
+    if "sample_time" not in ctl and (controller_required or ctl):
         raise ConfigError("controller.sample_time is required (s)")
-    dt = number("controller.sample_time", ctl["sample_time"], *SAMPLE_TIME_RANGE, lo_open=False,
-                unit="s")
+    dt = None if "sample_time" not in ctl else number(
+        "controller.sample_time", ctl["sample_time"], *SAMPLE_TIME_RANGE, lo_open=False, unit="s")
     pts = ctl.get("table_points", TABLE_POINTS)
     if isinstance(pts, bool) or not isinstance(pts, int) or not 2 <= pts <= 64:
         raise ConfigError(f"controller.table_points must be an integer in [2, 64] (got {pts!r})")
@@ -585,7 +588,7 @@ def parse(text: str) -> CraneFile:
             plan.append((key, number(f"plan.{key}", sec[key], lo_p, hi_p, lo_open=lo_open,
                                      hi_open=hi_open, unit=unit)))
         plan = PlanSection(**dict(plan))
-        if plan.block_time < dt:
+        if dt is not None and plan.block_time < dt:
             raise ConfigError(f"plan.block_time must be >= controller.sample_time = {dt:g} s "
                               f"(got {plan.block_time!r})")
         if plan.max_swing_deg is not None and plan.jerk_max is not None:
@@ -604,7 +607,7 @@ def parse(text: str) -> CraneFile:
     control = _choices_and_numbers("control", data.get("control"), _CONTROL_RANGES, _CONTROL_CHOICES)
     control = None if control is None else ControlSection(**dict(control),
                                                           stated=frozenset(dict(control)))
-    if sensor is not None and sensor.period is not None:
+    if sensor is not None and sensor.period is not None and dt is not None:
         frames = sensor.period / dt
         if abs(frames - round(frames)) > 1e-6 * max(frames, 1.0) or round(frames) < 1:
             raise ConfigError(f"sensor.period must be a whole number of controller.sample_time = "
@@ -635,6 +638,8 @@ def parse(text: str) -> CraneFile:
                    v_max_y, a_max_y, hoist_move, _log_section(data.get("log")), lag, sensor,
                    control, jerk)
     _check_modes(ends)
+    if dt is None:  # nothing is run at a cycle: no run to size
+        return cf
     try:
         check_run_samples(cf, travel, hoist_move, f"the move of drive.{travel_key} = {travel:g} m")
     except ValueError as err:
@@ -932,12 +937,14 @@ def _field_value(where, f, value):
     return number(where, value, lo, hi, lo_open=lo_open)
 
 
-def load(path) -> CraneFile:
+def load(path, controller_required: bool = True) -> CraneFile:
     """Read and validate a crane file (at most 1 MiB).
 
     Parameters
     ----------
     path : str or Path
+    controller_required : bool
+        As :func:`parse` takes it.
 
     Returns
     -------
@@ -957,4 +964,4 @@ def load(path) -> CraneFile:
         text = raw.decode("utf-8")
     except UnicodeDecodeError:
         raise ConfigError(f"crane file {str(path)!r} is not UTF-8 text") from None
-    return parse(text)
+    return parse(text, controller_required)

@@ -1,8 +1,8 @@
-"""Identification from measured swing logs: logs read as they come (``logs``), the bounded
-periodogram (``periodogram``) and the fit of the swing's modes (``fit``), whose public
-names this package also carries."""
+"""Identification from measured swing logs: logs read as they come (``logs``), a camera's
+frames in a faster log (``frames``), the free part of a log (``windows``), the bounded
+periodogram (``periodogram``), the fit of a free swing's modes (``fit``) and a log taken
+apart and fitted (``from_log``), whose public names this package also carries."""
 from .fit import (
-    JITTER_BAND,
     MAX_FIT_SAMPLES,
     MIN_CYCLES,
     SWING_HZ_MAX,
@@ -10,13 +10,12 @@ from .fit import (
     ZETA_SWING_MAX,
     Identified,
     LogError,
-    LogFit,
     correction_factors,
-    encoder_jitter,
     identify,
-    identify_log,
 )
+from .from_log import Harmonic, LogFit, RopeFit, identify_log
+from .windows import JITTER_BAND, encoder_jitter
 
-__all__ = ["LogError", "Identified", "LogFit", "identify", "identify_log", "correction_factors",
-           "SWING_HZ_MAX", "ZETA_SWING_MAX", "MIN_CYCLES", "MAX_FIT_SAMPLES", "Z95",
-           "encoder_jitter", "JITTER_BAND"]
+__all__ = ["LogError", "Identified", "LogFit", "RopeFit", "Harmonic", "identify", "identify_log",
+           "correction_factors", "SWING_HZ_MAX", "ZETA_SWING_MAX", "MIN_CYCLES", "MAX_FIT_SAMPLES",
+           "Z95", "encoder_jitter", "JITTER_BAND"]

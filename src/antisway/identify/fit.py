@@ -10,24 +10,17 @@ least-squares solve, and scipy's ``least_squares`` adjusts the frequencies and d
 Starts come from the peaks of a bounded periodogram (:mod:`antisway.identify.periodogram`), one
 mode at a time on what the modes found so far leave unexplained.
 
-:func:`identify_log` takes a log as it comes off a rig:
+The log as it comes off a rig (held frames, moves, a rope that changes) is taken apart by
+:func:`antisway.identify.from_log.identify_log`; this module fits a window that is a free
+swing.
 
-* **Updates, not samples.** A sensor that updates at 29 Hz logged at 140 Hz repeats its
-  values; only the first sample of each update is kept, and the band ends at the Nyquist
-  frequency of the true update rate (and at :data:`SWING_HZ_MAX`, or ``band``).
-* **Band.** It starts at two periods in the fitted window; a swing slower than that is a
-  refusal (too few cycles), not a wrong answer.
-* **Free swing only.** With a trolley position or speed column the fit starts where the
-  drive stopped. Without one, the last half of the log is fitted, and the window is
-  extended back for as long as the model still explains the log; where it stops doing so
-  the swing was forced (a move), and that is reported.
-* **Model order by evidence.** One, two, ... modes are fitted and the number with the
-  least Bayesian information criterion kept, with the residual's autocorrelation taken
-  into account (the effective number of independent samples), and a mode is kept only if
-  its amplitude is significant and it is resolved from the others.
+* **Model order by evidence** (:func:`supported`): one mode more is kept only where the
+  Bayesian information criterion falls, with the residual's autocorrelation taken into
+  account (the effective number of independent samples), its amplitude is significant and
+  it is resolved from the others.
 * **Uncertainty.** 95 % confidence intervals of every frequency and damping ratio from the
-  fit's Jacobian, widened for the residual's autocorrelation.
-* **Refusals with reasons:** too short, too few cycles, no free swing, aliased, saturated.
+  fit's Jacobian, scaled by the residual (so they widen with model error) and widened for
+  its autocorrelation.
 """
 from __future__ import annotations
 
@@ -36,12 +29,11 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from .logs import Log, LogError
-from .periodogram import decimate, hold_runs, periodogram, uniform
+from .logs import LogError
+from .periodogram import decimate, periodogram, uniform
 
-__all__ = ["LogError", "Identified", "LogFit", "identify", "identify_log", "correction_factors",
-           "SWING_HZ_MAX", "ZETA_SWING_MAX", "MIN_CYCLES", "MAX_FIT_SAMPLES", "Z95", "encoder_jitter",
-           "JITTER_BAND"]
+__all__ = ["LogError", "Identified", "identify", "supported", "correction_factors",
+           "SWING_HZ_MAX", "ZETA_SWING_MAX", "MIN_CYCLES", "MAX_FIT_SAMPLES", "Z95"]
 
 #: No crane swing mode lies above this, Hz (a 2.5 mm pendulum swings at 10 Hz).
 SWING_HZ_MAX = 10.0
@@ -53,10 +45,6 @@ MIN_CYCLES = 2.0
 MAX_FIT_SAMPLES = 200_000
 #: Two-sided 95 % quantile of the normal distribution.
 Z95 = 1.959963984540054
-#: Misfit, as a share of the free swing's size, beyond which a stretch of the log is forced.
-FORCED_SHARE = 0.05
-#: A fraction of repeated samples above which the log is taken as held updates.
-HELD_FRACTION = 0.3
 
 
 @dataclass(frozen=True, eq=False)
@@ -117,43 +105,6 @@ class Identified:
             raise ValueError("this fit carries no coefficients to evaluate")
         tt = np.asarray(t, float) - self.t0
         return _basis(tt, self.omegas, self.zetas) @ self.coefficients
-
-
-@dataclass(frozen=True, eq=False)
-class LogFit:
-    """What :func:`identify_log` found, and how.
-
-    Parameters
-    ----------
-    modes : Identified
-        The chosen fit.
-    window : (float, float)
-        The fitted part of the log, s.
-    window_reason : str
-        Why it starts there.
-    forced_until : float or None
-        The end of the forced (driven) part of the log, s, where one was found.
-    band_hz : (float, float)
-        The frequencies searched.
-    update_rate_hz : float
-        The log's rate of fresh samples.
-    repeated : float
-        Fraction of samples that repeated the one before (held updates).
-    decimated_to_hz : float or None
-        The rate the window was decimated to before the fit, if it was.
-    bic : dict
-        Number of modes -> information criterion of each order tried.
-    """
-
-    modes: Identified
-    window: tuple
-    window_reason: str
-    forced_until: float | None
-    band_hz: tuple
-    update_rate_hz: float
-    repeated: float
-    decimated_to_hz: float | None
-    bic: dict
 
 
 def _basis(t, w, z):
@@ -297,255 +248,51 @@ def _fit_modes(tt, theta, u, modes, lo, hi) -> Identified:
     return _result(tt, theta, p, sol, modes)
 
 
-def encoder_jitter(x) -> float:
-    """The standard deviation of a trolley column's noise (encoder jitter and quantisation),
-    in its own unit: from the median of its second differences, which a move's smooth
-    motion barely touches (a sample's noise enters three of them, sqrt(6) times its own).
+def supported(new: Identified, old: Identified, span: float, band_width: float) -> str | None:
+    """Why the fit with one mode more is not supported by the log, or None where it is.
+
+    It is supported by a lower information criterion, every pair of modes resolved, and
+    every amplitude above what noise reaches at 5 % false-alarm probability anywhere in
+    the band (``span * band_width`` independent frequencies searched).
 
     Parameters
     ----------
-    x : ndarray, shape (N,)
+    new, old : Identified
+        The fits with one mode more and the one before.
+    span : float
+        The window, s.
+    band_width : float
+        The band searched, Hz.
 
     Returns
     -------
-    float
+    str or None
     """
-    d2 = np.diff(np.asarray(x, float), 2)
-    if d2.size == 0:
-        return 0.0
-    return float(1.4826 * np.median(np.abs(d2 - np.median(d2))) / np.sqrt(6.0))
-
-
-#: How many noise deviations (:func:`encoder_jitter`) a trolley column must leave its
-#: resting value by to count as moving.
-JITTER_BAND = 5.0
-
-
-def _free_window(log_t, theta, trolley, kind):
-    """(start s, reason, forced until) of the free swing from a trolley column: the trolley
-    has stopped once it stays at rest, to within its encoder's noise."""
-    x = np.asarray(trolley, float)
-    noise = encoder_jitter(x)
-    if kind == "speed":
-        peak = float(np.max(np.abs(x)))
-        moving = np.abs(x) > max(1e-3, 0.01 * peak, JITTER_BAND * noise)
-    else:
-        tail = x[-max(5, x.size // 20):]
-        rest = float(np.median(tail))
-        # at rest: within the noise band of where it ends (and 0.1 mm, a quantum's floor)
-        moving = np.abs(x - rest) > max(JITTER_BAND * noise, 1e-4)
-    if not moving.any():
-        return float(log_t[0]), "the trolley column shows no move", None
-    stop = float(log_t[np.flatnonzero(moving)[-1]])
-    if stop >= log_t[-1] - 1e-12:
-        raise LogError("no free swing: the trolley is still moving at the end of the log")
-    return stop, "the trolley stopped there (trolley column)", stop
-
-
-def _forced_part(tt, theta, fit: Identified, t_fit0):
-    """The end of the part of the log the free-swing model does not explain, or None."""
-    w, z = fit.omegas, fit.zetas
-    A = _basis(tt - t_fit0, w, z)
-    mine = tt >= t_fit0
-    coef, *_ = np.linalg.lstsq(A[mine], theta[mine], rcond=None)
-    resid = theta - A @ coef
-    base = float(np.sqrt(np.mean(resid[mine] ** 2)))
-    swing = float(np.std(theta[mine]))
-    # forcing (a move) misfits by the order of the swing itself; a model extrapolated back
-    # over a long clean log drifts by far less than FORCED_SHARE of it
-    allowed = 3.0 * base + FORCED_SHARE * swing
-    period = 2 * np.pi / float(w.min())
-    edges = np.arange(tt[0], t_fit0 + 1e-9, period)
-    worst_end = None
-    for a, b in zip(edges[:-1], edges[1:]):
-        sel = (tt >= a) & (tt < b)
-        if sel.sum() >= 4 and np.sqrt(np.mean(resid[sel] ** 2)) > allowed:
-            worst_end = b
-    return worst_end
-
-
-def identify_log(log: Log, modes: int | None = None, max_modes: int = 3,
-                 band: tuple[float, float] | None = None) -> LogFit:
-    """Identify the swing's modes from a log as it comes off a rig (module docstring).
-
-    Parameters
-    ----------
-    log : Log
-        From :func:`antisway.identify.logs.read_log`.
-    modes : int, optional
-        Fit exactly this many modes (1-4); default: chosen by evidence up to ``max_modes``.
-    max_modes : int
-        Most modes tried, in [1, 4].
-    band : (float, float), optional
-        Frequencies to search, Hz (narrowed to what the log can show).
-
-    Returns
-    -------
-    LogFit
-
-    Raises
-    ------
-    LogError
-        One line with the reason: too short, too few cycles, no free swing, aliased,
-        saturated, or a bad argument.
-    """
-    if modes is not None and not (isinstance(modes, (int, np.integer)) and 1 <= modes <= 4):
-        raise LogError(f"modes must be an integer in [1, 4] (got {modes!r})")
-    if not (isinstance(max_modes, (int, np.integer)) and 1 <= max_modes <= 4):
-        raise LogError(f"max_modes must be an integer in [1, 4] (got {max_modes!r})")
-    if band is not None:
-        pair = np.asarray(band, dtype=float).ravel()
-        if pair.size != 2 or not (np.all(np.isfinite(pair)) and 0 <= pair[0] < pair[1]):
-            raise LogError(f"band must be LO,HI in Hz with 0 <= LO < HI (got {band!r})")
-        band = (float(pair[0]), float(pair[1]))
-    t, theta = log.t, log.theta
-    if t.size < 20:
-        raise LogError(f"too short: the log has {t.size} usable samples; at least 20 are needed")
-    span_all = float(t[-1] - t[0])
-    # held updates: keep the first sample of each
-    _check_saturation(theta)
-    t_u, th_u, repeated = hold_runs(t, theta)
-    if repeated < HELD_FRACTION:
-        t_u, th_u, repeated_used = t, theta, 0.0
-    else:
-        repeated_used = repeated
-    rate = (t_u.size - 1) / span_all if span_all > 0 else 0.0
-    # the free part of the log
-    forced, reason = None, "the whole log (no trolley column, no forcing found)"
-    start = float(t[0])
-    if log.trolley is not None:
-        start, reason, forced = _free_window(t, theta, log.trolley, log.trolley_kind)
-    keep = t_u >= start
-    tw, thw = t_u[keep], th_u[keep]
-    if tw.size < 20:
-        raise LogError("no free swing: fewer than 20 samples after the drive stopped")
-    nyquist = 0.5 * rate
-    hi = min(nyquist, SWING_HZ_MAX, band[1] if band else np.inf)
-    dec = None
-    if tw.size > MAX_FIT_SAMPLES:  # one anti-alias decimation, then every fit is small
-        u = decimate(uniform(tw, thw), hi)
-        tw, thw = u.t[u.valid], u.x[u.valid]
-        dec = 1.0 / u.dt
-    fits, bic = _orders(tw, thw, modes, max_modes, band, hi)
-    if log.trolley is None:  # where does the model stop explaining the log?
-        half = tw >= tw[0] + 0.5 * (tw[-1] - tw[0])
-        fh, _ = _orders(tw[half], thw[half], len(fits[-1].omegas) if modes is None else modes,
-                        len(fits[-1].omegas) if modes is None else modes, band, hi)
-        end_forced = _forced_part(tw - tw[0], thw, fh[-1], float(tw[half][0] - tw[0]))
-        if end_forced is not None:
-            forced = float(tw[0] + end_forced)
-            start = forced
-            reason = "the part before it is forced (the free-swing model does not explain it)"
-            keep = tw >= start
-            tw, thw = tw[keep], thw[keep]
-            if tw.size < 20:
-                raise LogError("no free swing: the log is driven almost to its end")
-            fits, bic = _orders(tw, thw, modes, max_modes, band, hi)
-    best = fits[-1]
-    window = (float(tw[0]), float(tw[-1]))
-    span = window[1] - window[0]
-    w_low = float(best.omegas.min())
-    if w_low * span / (2 * np.pi) < MIN_CYCLES:
-        raise LogError(f"too few cycles: the fitted window ({span:.3g} s) holds "
-                       f"{w_low * span / (2 * np.pi):.2g} periods of the lowest mode; at least "
-                       f"{MIN_CYCLES:g} are needed")
-    if np.max(best.omegas) / (2 * np.pi) > 0.8 * nyquist:
-        raise LogError(f"aliased: a mode at {np.max(best.omegas) / (2 * np.pi):.3g} Hz is near "
-                       f"the sensor's Nyquist frequency ({nyquist:.3g} Hz at {rate:.3g} fresh "
-                       "samples/s); it may be a faster swing folded down")
-    lo = MIN_CYCLES / span
-    return LogFit(best, window, reason, forced, (max(lo, band[0] if band else 0.0), hi), rate,
-                  repeated_used, dec, bic)
-
-
-#: Share of the samples at the angle's extreme above which the sensor is taken as clipped (a
-#: sine quantised to 1 % of its amplitude spends about 4.5 % of the time at its extreme).
-SATURATED_FRACTION = 0.05
-
-
-def _check_saturation(theta):
-    """Refuse a log whose angle never moves, or sticks at its extreme (a sensor at the end
-    of its range)."""
-    n = theta.size
-    if theta.max() == theta.min():
-        raise LogError(f"no motion: every angle sample is {theta.max():.6g} rad; the log holds "
-                       "no swing to identify")
-    for ext in (theta.max(), theta.min()):
-        at = int(np.sum(theta == ext))
-        if at >= max(10, SATURATED_FRACTION * n) and abs(ext) > 0:
-            raise LogError(f"saturated: {at} samples sit at the extreme {ext:.6g} rad; the "
-                           "sensor's range was exceeded, so the swing there is unknown")
-
-
-def _orders(tw, thw, modes, max_modes, band, hi):
-    """Fits of 1.. modes; the last one is the chosen order. Returns (fits, bic per order)."""
-    span = float(tw[-1] - tw[0])
-    lo = max(MIN_CYCLES / span, band[0] if band else 0.0)
-    if lo >= hi:
-        raise LogError(f"too few cycles: a {span:.3g} s window resolves swings above {lo:.3g} Hz "
-                       f"only (two periods), and the band ends at {hi:.3g} Hz")
-    _slow_check(tw, thw, lo, hi, span)
-    orders = [modes] if modes is not None else range(1, max_modes + 1)
-    fits, bic = [], {}
-    for m in orders:
-        try:
-            f = identify(tw, thw, m, (2 * np.pi * lo, 2 * np.pi * hi))
-        except LogError:
-            if not fits:
-                raise
-            break
-        if modes is None and fits and not _supported(f, fits[-1], span, hi - lo):
-            bic[m] = f.bic
-            break
-        bic[m] = f.bic
-        fits.append(f)
-    _edge_check(fits[-1], lo, span)
-    return fits, bic
-
-
-def _supported(new: Identified, old: Identified, span: float, band_width: float) -> bool:
-    """Whether the fit with one mode more is supported by the log: a lower information
-    criterion, every pair of modes resolved, and every amplitude above what noise reaches
-    at 5 % false-alarm probability anywhere in the band (``span * band_width`` independent
-    frequencies searched)."""
+    k = new.omegas.size
     if np.any(new.zetas > ZETA_SWING_MAX):
-        return False
+        return f"{k} modes: one is damped beyond zeta {ZETA_SWING_MAX:g} (a transient, not a swing)"
     n_eff = min(new.n_eff, old.n_eff)  # one count of independent samples for both orders
     gain = n_eff * 2.0 * np.log(max(new.rmse, 1e-300) / max(old.rmse, 1e-300))
-    extra = 4 * (new.omegas.size - old.omegas.size) * np.log(max(n_eff, 2.0))
+    extra = 4 * (k - old.omegas.size) * np.log(max(n_eff, 2.0))
     if not gain + extra < 0:
-        return False
+        return f"{k} modes: no lower information criterion"
     w = new.omegas
     half = 0.5 * (new.omega_ci[:, 1] - new.omega_ci[:, 0])
     for i, j in itertools.combinations(range(w.size), 2):
         gap = abs(w[i] - w[j])
         if gap < 2 * np.pi / span or gap < 3 * (half[i] + half[j]):
-            return False
+            return (f"{k} modes: a lower information criterion, but modes at "
+                    f"{w[i] / (2 * np.pi):.4g} and {w[j] / (2 * np.pi):.4g} Hz are not resolved "
+                    "from each other in this window")
     searched = max(span * band_width, 1.0)
     factor = np.sqrt(2.0 * np.log(searched / 0.05))
     sigma = new.rmse * np.sqrt(2.0 / max(new.n_eff, 1.0))
-    return bool(np.all(new.amplitudes > factor * sigma))
-
-
-def _slow_check(tw, thw, lo, hi, span):
-    """Refuse a window whose strongest swing is slower than two periods in it."""
-    u = uniform(tw - tw[0], thw)
-    if u.x.size > MAX_FIT_SAMPLES:
-        u = decimate(u, hi)
-    x = u.x - np.polyval(np.polyfit(u.t, u.x, 1), u.t)  # drift is not swing
-    freq, power = periodogram(type(u)(u.t0, u.dt, x, u.valid), 0.0, hi)
-    if freq.size > 2 and freq[int(np.argmax(power[1:])) + 1] < lo:
-        raise LogError(f"too few cycles: the strongest swing in the {span:.3g} s window is "
-                       f"slower than {lo:.3g} Hz (two periods in the window); log at least "
-                       f"{MIN_CYCLES:g} full periods")
-
-
-def _edge_check(fit: Identified, lo_hz: float, span: float):
-    """A lowest mode pinned at the band's lower edge is a swing too slow for the window."""
-    f_low = float(fit.omegas.min()) / (2 * np.pi)
-    if f_low <= lo_hz * 1.02:
-        raise LogError(f"too few cycles: the swing's period is longer than half the fitted "
-                       f"window ({span:.3g} s); log at least {MIN_CYCLES:g} full periods")
+    weak = new.amplitudes <= factor * sigma
+    if np.any(weak):
+        f = new.omegas[np.argmax(weak)] / (2 * np.pi)
+        return (f"{k} modes: a lower information criterion, but the one at {f:.4g} Hz is no "
+                "larger than noise reaches somewhere in the band")
+    return None
 
 
 def correction_factors(identified: Identified, crane) -> dict:

@@ -11,9 +11,17 @@ A log is CSV text with a header row. :func:`read_log` finds
   radians unless it ends in ``_deg``;
 * a trolley position (``trolley``, ``position``, ``x``...) or speed (``speed``,
   ``velocity``...) column, when there is one, so that the fit can start where the drive
-  stopped.
+  stopped;
+* a rope length (``rope``, ``cable_length``, ``hoist``...), when there is one, so that each
+  stretch at one rope is identified on its own.
 
-``columns`` (``--columns``) and ``trolley`` (``--trolley``) name them explicitly. Rows are
+``columns`` (``--columns``), ``trolley`` (``--trolley``) and ``rope`` (``--rope-column``)
+name them explicitly; ``angle_unit`` (``--angle-unit``) overrides the angle's suffix.
+
+The angle is taken about its equilibrium: an encoder that reads pi hanging down, or any
+other fixed reading, is measured from its circular mean. Only non-finite samples (a row
+that is not a number, or infinite) and isolated spikes (a sample far from both of its
+neighbours, which agree) are refused, by row. Rows are
 read as a stream: memory grows with the samples kept, not with the columns of the file.
 """
 from __future__ import annotations
@@ -25,8 +33,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["LogError", "Log", "read_log", "TIME_UNITS", "TIME_NAMES", "ANGLE_NAMES", "TROLLEY_NAMES",
-           "SPEED_NAMES"]
+from ..files import WORKBOOK_MAGIC
+
+__all__ = ["LogError", "Log", "read_log", "TIME_UNITS", "ANGLE_UNITS", "TIME_NAMES", "ANGLE_NAMES",
+           "TROLLEY_NAMES", "SPEED_NAMES", "ROPE_NAMES", "SPIKE_RAD", "EQUILIBRIUM_RAD"]
 
 #: Header names (lower case, unit suffix removed) of each kind of column, in preference order.
 TIME_NAMES = ("t", "time", "timestamp", "time_stamp", "zeit", "elapsed", "sec", "seconds")
@@ -35,6 +45,15 @@ ANGLE_NAMES = ("theta", "theta3", "angle", "sway", "sway_angle", "swing", "swing
 TROLLEY_NAMES = ("trolley", "trolley_position", "trolley_pos", "position", "pos", "x",
                  "trolley_x")
 SPEED_NAMES = ("speed", "trolley_speed", "velocity", "trolley_velocity", "v", "trolley_v")
+ROPE_NAMES = ("rope", "rope_length", "rope_len", "cable", "cable_length", "hoist",
+              "hoist_length", "hoist_position", "l_rope")
+#: The units an angle column may be in.
+ANGLE_UNITS = ("rad", "deg")
+#: A sample this far from both neighbours (rad), and ten times further than they are from
+#: each other, is a spike.
+SPIKE_RAD = 0.05
+#: An equilibrium reading further from zero than this (rad) is taken out of the angle.
+EQUILIBRIUM_RAD = np.pi / 4
 
 _UNIT = re.compile(r"^(.*?)(?:[_ \[(]+(s|ms|us|deg|rad|m|m_s|mm|m/s)[\])]?)?$")
 _TIME_SCALE = {"s": 1.0, "ms": 1e-3, "us": 1e-6}
@@ -63,8 +82,11 @@ class Log:
     dropped : int
         NaN angle samples dropped.
     columns : dict
-        What was used: ``time``, ``angle`` and ``trolley`` column names, the time unit and
-        the separator.
+        What was used: ``time``, ``angle``, ``trolley`` and ``rope`` column names, the time
+        and angle units, the separator, and ``equilibrium_rad``, the reading taken out of
+        the angle (0 for an angle about zero).
+    rope : ndarray, shape (n,), or None
+        Rope length, m.
     """
 
     t: np.ndarray
@@ -73,6 +95,7 @@ class Log:
     trolley_kind: str | None
     dropped: int
     columns: dict
+    rope: np.ndarray | None = None
 
 
 def _base(name: str) -> tuple[str, str | None]:
@@ -106,7 +129,8 @@ CHUNK_ROWS = 100_000
 
 
 def read_log(text, columns: tuple[str, str] | None = None, trolley: str | None = None,
-             time_unit: str | None = None) -> Log:
+             time_unit: str | None = None, angle_unit: str | None = None,
+             rope: str | None = None) -> Log:
     """The time, angle and (if any) trolley samples of a CSV log with a header row.
 
     Parameters
@@ -122,6 +146,11 @@ def read_log(text, columns: tuple[str, str] | None = None, trolley: str | None =
         ``"none"`` ignores one.
     time_unit : {"s", "ms", "us"}, optional
         Overrides the unit found from the name or the spacing.
+    angle_unit : {"rad", "deg"}, optional
+        Overrides the angle column's suffix (default radians unless it ends in ``_deg``).
+    rope : str, optional
+        Name of a rope length column, m (default: found by name, if any); ``"none"``
+        ignores one.
 
     Returns
     -------
@@ -133,17 +162,38 @@ def read_log(text, columns: tuple[str, str] | None = None, trolley: str | None =
         A ``ValueError``: not CSV, no header or data row, a column that cannot be found or
         is not numeric, or time that does not increase.
     """
+    head = bytes(text[:8]) if isinstance(text, (bytes, bytearray)) else b""
+    if head.startswith(WORKBOOK_MAGIC):
+        raise LogError("the log is a spreadsheet workbook (.xlsx or .xls), not CSV text: export "
+                       "the sheet as CSV (comma separated) and identify that")
     # utf-8-sig: a byte-order mark some loggers write is not part of the first column's name
     lines = io.TextIOWrapper(io.BytesIO(text), encoding="utf-8-sig", newline="") \
         if isinstance(text, (bytes, bytearray)) else io.StringIO(text.removeprefix("\ufeff"),
                                                                  newline="")
     try:
-        return _read(lines, columns, trolley, time_unit)
+        return _read(lines, columns, trolley, time_unit, angle_unit, rope)
     except UnicodeDecodeError:
         raise LogError("the log is not UTF-8 text") from None
 
 
-def _read(lines, columns, trolley, time_unit) -> Log:
+def _optional(header, name, names, what, taken):
+    """The index of an optional column: named (``"none"``: no column), else found by name."""
+    if name is not None and name.lower() == "none":
+        return None
+    if name is not None:
+        if name not in header:
+            raise LogError(f"{what} column {name!r} not in the header (columns: "
+                           f"{', '.join(header)})")
+        return header.index(name)
+    found = None
+    for group in names:
+        found = _find(header, group)
+        if found is not None:
+            break
+    return None if found in taken else found
+
+
+def _read(lines, columns, trolley, time_unit, angle_unit, rope) -> Log:
     first = ""
     while not first.strip():
         first = lines.readline(MAX_HEADER + 1)
@@ -175,23 +225,15 @@ def _read(lines, columns, trolley, time_unit) -> Log:
             what = "time" if ti is None else "angle"
             raise LogError(f"no {what} column found by name among {', '.join(header)}: name "
                            "them with --columns TIME,ANGLE")
-    xi, kind = None, None
-    if trolley is not None and trolley.lower() != "none":
-        if trolley not in header:
-            raise LogError(f"trolley column {trolley!r} not in the header (columns: "
-                           f"{', '.join(header)})")
-        xi = header.index(trolley)
-    elif trolley is None:
-        xi = _find(header, TROLLEY_NAMES)
-        if xi is None:
-            xi = _find(header, SPEED_NAMES)
-    if xi is not None:
-        kind = "speed" if _base(header[xi])[0] in SPEED_NAMES else "position"
-        if xi in (ti, ai):
-            xi, kind = None, None
-    need = [ti, ai] + ([xi] if xi is not None else [])
+    if angle_unit is not None and angle_unit not in ANGLE_UNITS:
+        raise LogError(f"angle_unit must be one of {', '.join(ANGLE_UNITS)} (got {angle_unit!r})")
+    xi = _optional(header, trolley, (TROLLEY_NAMES, SPEED_NAMES), "trolley", (ti, ai))
+    kind = None if xi is None else ("speed" if _base(header[xi])[0] in SPEED_NAMES else "position")
+    ri = _optional(header, rope, (ROPE_NAMES,), "rope", (ti, ai, xi))
+    optional = [(k, w) for k, w in ((xi, "trolley"), (ri, "rope")) if k is not None]
+    need = [ti, ai] + [k for k, _ in optional]
     what = [("time", header[ti], False), ("angle", header[ai], True)] + \
-        ([("trolley", header[xi], True)] if xi is not None else [])
+        [(w, header[k], True) for k, w in optional]
     width = max(need) + 1
     done = [[] for _ in need]   # converted chunks
     cells = [[] for _ in need]  # text of the chunk being read
@@ -217,7 +259,7 @@ def _read(lines, columns, trolley, time_unit) -> Log:
     if not done[0]:
         raise LogError("the log needs a header row and at least one data row")
     t, theta = np.concatenate(done[0]), np.concatenate(done[1])
-    x = np.concatenate(done[2]) if xi is not None else None
+    extra = {w: np.concatenate(d) for (_, w), d in zip(optional, done[2:])}
     if t.size > 1 and np.any(np.diff(t) <= 0):
         n = int(np.argmax(np.diff(t) <= 0)) + 3
         raise LogError(f"time must increase strictly (row {n} does not)")
@@ -228,27 +270,77 @@ def _read(lines, columns, trolley, time_unit) -> Log:
         spacing = float(np.median(np.diff(t))) if t.size > 1 else 0.0
         unit = "us" if spacing >= 1000 else "ms" if spacing >= 1 else "s"
     t = t * _TIME_SCALE[unit]
-    if _base(header[ai])[1] == "deg":
+    a_unit = angle_unit or ("deg" if _base(header[ai])[1] == "deg" else "rad")
+    if a_unit == "deg":
         theta = np.radians(theta)
-    wild = np.abs(theta) > np.pi  # NaN compares False: a lost sample stays lost
-    if wild.any():
-        k = int(np.argmax(wild))
-        raise LogError(f"angle sample {k + 1} (column {header[ai]!r}) is {theta[k]:.6g} rad, beyond "
-                       "+-pi: not a swing angle (a column in degrees is named *_deg)")
     keep = ~np.isnan(theta)
-    if x is not None:
-        # a gap in the trolley column: the last known value holds (a drive log's convention)
-        bad = ~np.isfinite(x)
-        if bad.all():
-            x, kind, xi = None, None, None
-        elif bad.any():
-            idx = np.where(~bad, np.arange(x.size), 0)
-            np.maximum.accumulate(idx, out=idx)
-            x = x[idx]
-            x[: int(np.argmax(~bad))] = x[int(np.argmax(~bad))]
+    _check_spikes(theta[keep], np.flatnonzero(keep), header[ai])
+    theta, equilibrium = _about_equilibrium(theta)
+    x = _held(extra.get("trolley"))
+    r = _held(extra.get("rope"))
+    if x is None:
+        xi, kind = None, None
+    if r is None:
+        ri = None
     used = {"time": header[ti], "angle": header[ai], "trolley": header[xi] if xi is not None else None,
-            "trolley_kind": kind, "time_unit": unit, "separator": sep}
-    return Log(t[keep], theta[keep], None if x is None else x[keep], kind, int((~keep).sum()), used)
+            "trolley_kind": kind, "rope": header[ri] if ri is not None else None,
+            "time_unit": unit, "angle_unit": a_unit, "separator": sep,
+            "equilibrium_rad": equilibrium}
+    return Log(t[keep], theta[keep], None if x is None else x[keep], kind, int((~keep).sum()), used,
+               None if r is None else r[keep])
+
+
+def _held(x):
+    """An optional column with its gaps filled by the last known value (a drive log's
+    convention); None when it holds no number at all."""
+    if x is None:
+        return None
+    bad = ~np.isfinite(x)
+    if bad.all():
+        return None
+    if bad.any():
+        idx = np.where(~bad, np.arange(x.size), 0)
+        np.maximum.accumulate(idx, out=idx)
+        x = x[idx]
+        x[: int(np.argmax(~bad))] = x[int(np.argmax(~bad))]
+    return x
+
+
+def _check_spikes(theta, rows, name) -> None:
+    """Refuse an isolated spike: a sample far from both neighbours, which agree."""
+    if theta.size < 3:
+        return
+    # each sample against the two nearest others (the ends against the next two)
+    padded = np.concatenate([theta[2:3], theta, theta[-3:-2]])
+    before, after = padded[:-2], padded[2:]
+    gap = np.minimum(np.abs(theta - before), np.abs(theta - after))
+    spread = np.abs(after - before)
+    spread[0], spread[-1] = abs(theta[2] - theta[1]), abs(theta[-2] - theta[-3])
+    spike = (gap > SPIKE_RAD) & (0.1 * gap > spread)
+    if spike.any():
+        k = int(np.argmax(spike))
+        near = ", ".join(f"{v:.6g}" for v in (theta[max(k - 1, 0)], theta[min(k + 1, theta.size - 1)]))
+        raise LogError(f"angle sample {rows[k] + 1} (column {name!r}) is a spike: {theta[k]:.6g} "
+                       f"rad beside {near}; remove the row (or blank the cell) to identify the "
+                       "rest")
+
+
+def _about_equilibrium(theta) -> tuple[np.ndarray, float]:
+    """The angle measured from its circular mean where that is far from zero (an encoder
+    that reads pi hanging down), and the reading taken out, rad."""
+    finite = theta[np.isfinite(theta)]
+    if finite.size == 0:
+        return theta, 0.0
+    centre = float(np.angle(np.mean(np.exp(1j * finite))))
+    if abs(centre) <= EQUILIBRIUM_RAD:
+        wild = np.abs(theta) > np.pi  # NaN compares False: a lost sample stays lost
+        if wild.any():
+            k = int(np.argmax(wild))
+            raise LogError(f"angle sample {k + 1} is {theta[k]:.6g} rad: more than pi from the "
+                           "swing's equilibrium, not a swing angle (a column in degrees is "
+                           "named *_deg, or give --angle-unit deg)")
+        return theta, 0.0
+    return np.angle(np.exp(1j * (theta - centre))), centre
 
 
 def _check_gaps(t, name) -> None:

@@ -1,0 +1,157 @@
+"""A camera's frames in a faster log: the fresh samples, the times they were taken, and the
+sensor's noise.
+
+A 30 fps camera logged at 140 Hz repeats each frame four or five times, and the first row
+that shows a frame comes up to one log period (7 ms) after the frame was taken. That lag
+follows the beat of the two clocks; on a swing of 0.4 rad at 0.7 Hz it misplaces a sample
+by up to 12 mrad, forty times a camera's noise, and puts a false mode near the beat
+frequency. :func:`frame_times` puts the fresh samples back on the camera's own clock: a
+frame period and start fitted to the fresh samples' times, frames counted through dropped
+ones.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .periodogram import hold_runs
+
+__all__ = ["HELD_FRACTION", "LATE_ROWS", "Frames", "fresh_frames", "frame_times", "sensor_noise"]
+
+#: Log rows by which a frame may show late (a row or two lost) on a steady frame clock.
+LATE_ROWS = 3.0
+#: A fraction of repeated samples above which the log is taken as held updates.
+HELD_FRACTION = 0.3
+
+
+@dataclass(frozen=True, eq=False)
+class Frames:
+    """The fresh samples of a log.
+
+    Parameters
+    ----------
+    t : ndarray, shape (m,)
+        When each was taken, s (on the camera's clock where it was found).
+    theta : ndarray, shape (m,)
+        The values, rad.
+    repeated : float
+        Fraction of the log's samples that repeated the one before (0 when the log is not
+        taken as held updates).
+    frame_hz : float or None
+        The camera's frame rate, where the fresh samples were put on its clock.
+    """
+
+    t: np.ndarray
+    theta: np.ndarray
+    repeated: float
+    frame_hz: float | None
+
+
+def fresh_frames(t, theta) -> Frames:
+    """The log's fresh samples (:func:`hold_runs`) at the camera's frame times.
+
+    Parameters
+    ----------
+    t, theta : ndarray, shape (n,)
+        The log's times (s, increasing) and angles (rad).
+
+    Returns
+    -------
+    Frames
+        The first sample of every update after the first (the log's first row shows a
+        frame taken at an unknown time before it); the log itself, with ``repeated`` 0,
+        when fewer than :data:`HELD_FRACTION` of its samples repeat.
+    """
+    t_u, th_u, repeated = hold_runs(t, theta)
+    if repeated < HELD_FRACTION:
+        return Frames(np.asarray(t, float), np.asarray(theta, float), 0.0, None)
+    # the log's first row shows a frame taken at an unknown time before it
+    t_u, th_u = t_u[1:], th_u[1:]
+    log_step = float(np.median(np.diff(t)))
+    retimed, period = frame_times(t_u, log_step)
+    return Frames(retimed, th_u, repeated, None if period is None else 1.0 / period)
+
+
+def frame_times(t_fresh, log_step: float) -> tuple[np.ndarray, float | None]:
+    """The times the fresh samples were taken, on a steady frame clock.
+
+    Parameters
+    ----------
+    t_fresh : ndarray, shape (m,)
+        When each fresh sample first appears in the log, s.
+    log_step : float
+        The log's row spacing, s.
+
+    Returns
+    -------
+    t : ndarray, shape (m,)
+        ``t0 + k P`` for the frame count ``k`` of each sample, shifted so that no sample
+        appears before its frame; ``t_fresh`` unchanged where no steady clock explains the
+        times to within :data:`LATE_ROWS` log rows (a camera without a steady rate).
+    period : float or None
+        The frame period ``P``, s, or None where ``t_fresh`` came back unchanged.
+    """
+    t = np.asarray(t_fresh, float)
+    if t.size < 8:
+        return t, None
+    guess = float(np.median(np.diff(t)))  # the common gap: a whole number of log rows
+    if not guess > 1.5 * log_step:
+        return t, None
+    period = _frame_period(t, guess, log_step)
+    # frames counted on that clock: a sample shows at its frame or a few rows after it, so
+    # its frame is the last one that starts before it (from a quarter row early, for jitter)
+    phase = float(np.angle(np.mean(np.exp(2j * np.pi * t / period)))) * period / (2 * np.pi)
+    for _ in range(3):
+        late = t - phase - period * np.rint((t - phase) / period)
+        first = phase + float(np.quantile(late, 0.01))  # a frame shows at the earliest here
+        k = np.floor((t - first + 0.25 * log_step) / period)
+        shown = t - (first + period * k)
+        inlier = shown <= LATE_ROWS * log_step
+        period, phase = np.polyfit(k[inlier], t[inlier], 1)
+    late = t - (phase + period * k)
+    if np.any(np.diff(k) < 1) or np.ptp(late) > LATE_ROWS * log_step:
+        return t, None
+    return phase + period * k + late.min(), float(period)
+
+
+def _frame_period(t, guess, log_step) -> float:
+    """The frame period at which the samples' times line up best, the largest
+    ``|mean(exp(2 pi i t / P))|``: within 1.5 log rows of ``guess`` on the first 64 samples,
+    then around that peak on four times as many at each stage (the peak narrows as the span
+    grows), so the cost stays small on a long log."""
+    lo, hi = guess - 1.5 * log_step, guess + 1.5 * log_step
+    m = 64
+    while True:
+        m = min(m, t.size)
+        tt = t[:m] - t[0]
+        width = guess * guess / max(float(tt[-1]), guess)  # of the peak, s
+        grid = np.linspace(lo, hi, max(int(np.ceil((hi - lo) / (width / 8))), 3))
+        r = np.abs(np.exp(2j * np.pi * np.outer(1.0 / grid, tt)).mean(axis=1))
+        best = float(grid[int(np.argmax(r))])
+        if m == t.size:
+            return best
+        lo, hi = best - width / 4, best + width / 4
+        m *= 4
+
+
+def sensor_noise(theta) -> float:
+    """The standard deviation of a sensor's white noise, rad, from the median size of the
+    fourth differences of its fresh samples: a swing sampled at 8 or more samples per period
+    barely reaches them, a sample's noise enters five with weights 1, 4, 6, 4, 1 (sqrt(70)).
+
+    Parameters
+    ----------
+    theta : ndarray, shape (m,)
+
+    Returns
+    -------
+    float
+    """
+    d4 = np.diff(np.asarray(theta, float), 4)
+    if d4.size < 8:
+        return 0.0
+    mad = float(np.median(np.abs(d4 - np.median(d4))))
+    if mad == 0.0:  # a quantised sensor often still: the deviation of all of them
+        return float(np.std(d4) / np.sqrt(70.0))
+    return 1.4826 * mad / np.sqrt(70.0)
