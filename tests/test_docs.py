@@ -97,6 +97,7 @@ DOCUMENTED = ["antisway.plants.chain", "antisway.plants.point_mass", "antisway.p
               "antisway.shapers.following_kernel",
               "antisway.plants.rigged", "antisway.identify.logs", "antisway.identify.periodogram",
               "antisway.identify.frames", "antisway.identify.windows", "antisway.identify.from_log",
+              "antisway.identify.drive_lag",
               "antisway.control.profile", "antisway.control.runtime",
               "antisway.control.runtime_simulation", "antisway.control.shift",
               "antisway.control.sensor_sampling", "antisway.control.runtime_build",

@@ -9,13 +9,14 @@ import numpy as np
 from ..cranefile.reader import load
 from ..cranefile.sections import LogSection
 from ..files import MAX_LOG_FILE, read_limited
+from ..identify.drive_lag import identify_lag
 from ..identify.fit import correction_factors
 from ..identify.from_log import identify_log
-from ..identify.logs import ANGLE_UNITS, TIME_UNITS, LogError, read_log
+from ..identify.logs import ANGLE_UNITS, TIME_UNITS, LogError, read_drive_log, read_log
 from ..plotting import identify_figure, refused_log_figure, save
 from ._common import UsageError, add_crane_args, crane_from_args
 
-__all__ = ["cmd_identify", "register"]
+__all__ = ["cmd_identify", "cmd_drive_lag", "register"]
 
 
 def _log_options(args, cf):
@@ -189,6 +190,60 @@ def cmd_identify(args) -> int:
     return 0
 
 
+def cmd_drive_lag(args) -> int:
+    raw = read_limited(args.log, MAX_LOG_FILE, "log")
+    cols = tuple(c.strip() for c in args.columns.split(",")) if args.columns else None
+    if cols is not None and len(cols) != 3:
+        raise UsageError("antisway drive-lag: --columns takes three names: time,setpoint,speed")
+    if args.max_delay is not None and not 0.0 <= args.max_delay <= 10.0:
+        raise UsageError(f"antisway drive-lag: --max-delay must lie in [0, 10] s (got {args.max_delay!r})")
+    log = read_drive_log(raw, cols, args.time_unit)
+    res = identify_lag(log, args.max_delay)
+    fits = [f for f in (res.lag, res.second) if f is not None]
+    rep = {"rows": int(log.t.size), "span_s": list(res.window), "columns": log.columns,
+           "first_order": res.first_order, "lag_s": res.lag_value,
+           "lag_ci_s": None if np.isnan(res.lag_ci[0]) else list(res.lag_ci),
+           "speed_noise_m_s": res.noise, "misfit_over_noise": res.misfit_ratio,
+           "fits": [{"order": f.order, "params": f.params,
+                     "ci": {k: list(v) for k, v in f.ci.items()}, "rmse_m_s": f.rmse,
+                     "bic": f.bic} for f in fits],
+           "response": [{"hz": f, "gain": g, "phase_deg": ph} for f, g, ph in res.response],
+           "notes": list(res.notes)}
+    if args.json:
+        print(json.dumps(rep, indent=2))
+        return 0
+    c = log.columns
+    print(f"{rep['rows']} rows over {res.window[1] - res.window[0]:.2f} s; columns {c['time']!r} "
+          f"({c['time_unit']}), set-point {c['setpoint']!r}, speed {c['speed']!r}")
+    p, ci = res.lag.params, res.lag.ci
+    if not res.first_order:
+        print(f"the best first-order lag ({p['tau']:.3g} s, dead time {p['delay']:.3g} s) leaves "
+              f"{res.misfit_ratio:.3g} x the speed's noise ({res.noise:.3g} m/s)")
+    else:
+        print(f"first-order lag {p['tau']:.4g} s [{ci['tau'][0]:.4g}, {ci['tau'][1]:.4g}], steady gain "
+              f"{p['gain']:.4f} [{ci['gain'][0]:.4f}, {ci['gain'][1]:.4f}], dead time {p['delay']:.3g} s "
+              f"[{ci['delay'][0]:.3g}, {ci['delay'][1]:.3g}] (95 %); misfit {res.misfit_ratio:.3g} x "
+              f"the speed's noise ({res.noise:.3g} m/s)")
+    if res.second is not None:
+        q = res.second.params
+        print(f"second-order loop: {q['omega'] / (2 * np.pi):.4g} Hz, zeta {q['zeta']:.3f}, gain "
+              f"{q['gain']:.4f} (information criterion {res.second.bic:.1f} against "
+              f"{res.lag.bic:.1f} for the lag)")
+    for note in res.notes:
+        print(f"note: {note}")
+    if res.response:
+        lag_h = res.lag.response([f for f, _, _ in res.response])
+        print("frequency response of the log, set-point to speed (and of the lag):")
+        for (f, g, ph), h in zip(res.response, lag_h):
+            print(f"  {f:.3g} Hz: gain {g:.3f}, phase {ph:.1f} deg  ({abs(h):.3f}, "
+                  f"{np.degrees(np.angle(h)):.1f} deg)")
+    print("[drive]")
+    interval = ("" if rep["lag_ci_s"] is None else
+                f"; 95 % [{res.lag_ci[0]:.4g}, {res.lag_ci[1]:.4g}]")
+    print(f"lag = {res.lag_value:.4g}   # s, from the log{interval}")
+    return 0
+
+
 def register(sub):
     p = sub.add_parser("identify", help="frequencies and damping of the swing from an angle log")
     p.add_argument("log", metavar="LOG.csv", help="CSV with a header: time (s) and angle (rad, or "
@@ -215,3 +270,15 @@ def register(sub):
     add_crane_args(p, rope_required=False)
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=cmd_identify)
+    d = sub.add_parser("drive-lag", help="the [drive] lag of a crane file from a log of speed "
+                                         "set-points and measured speed")
+    d.add_argument("log", metavar="LOG.csv", help="CSV with a header: time, speed set-point and "
+                                                  "measured trolley speed (m/s)")
+    d.add_argument("--columns", metavar="T,SETPOINT,SPEED",
+                   help="the three column names (default: found by name)")
+    d.add_argument("--time-unit", choices=TIME_UNITS, default=None,
+                   help="time unit (default: from the column name, else the sample spacing)")
+    d.add_argument("--max-delay", type=float, default=None, metavar="S",
+                   help="longest dead time tried, s (default a tenth of the log, at most 1 s)")
+    d.add_argument("--json", action="store_true", help="print JSON")
+    d.set_defaults(func=cmd_drive_lag)

@@ -32,7 +32,7 @@ import numpy as np
 from .logs import LogError
 from .periodogram import decimate, periodogram, uniform
 
-__all__ = ["LogError", "Identified", "identify", "supported", "correction_factors",
+__all__ = ["LogError", "Identified", "identify", "supported", "correction_factors", "effective_samples",
            "SWING_HZ_MAX", "ZETA_SWING_MAX", "MIN_CYCLES", "MAX_FIT_SAMPLES", "Z95"]
 
 #: No crane swing mode lies above this, Hz (a 2.5 mm pendulum swings at 10 Hz).
@@ -114,9 +114,18 @@ def _basis(t, w, z):
                       env * np.sin(np.outer(t, wd))])
 
 
-def _effective_samples(residual) -> float:
+def effective_samples(residual) -> float:
     """Samples of a residual that count as independent: n / (1 + 2 sum of its positive
-    autocorrelations), summed until they first fall below 0.05 (at most n / 4 lags)."""
+    autocorrelations), summed until they first fall below 0.05 (at most n / 4 lags).
+
+    Parameters
+    ----------
+    residual : ndarray, shape (n,)
+
+    Returns
+    -------
+    float
+    """
     r = residual - residual.mean()
     n = r.size
     nfft = 1 << int(np.ceil(np.log2(2 * n)))
@@ -155,7 +164,7 @@ def _result(tt, theta, p, sol, n_modes) -> Identified:
     amp = np.hypot(coef[2:2 + n_modes], coef[2 + n_modes:])
     n = tt.size
     rss = float(residual @ residual)
-    n_eff = _effective_samples(residual)
+    n_eff = effective_samples(residual)
     k = 4 * n_modes + 2
     s2 = rss / max(n - k, 1)
     J = sol.jac

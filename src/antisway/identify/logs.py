@@ -35,7 +35,8 @@ import numpy as np
 
 from ..files import WORKBOOK_MAGIC
 
-__all__ = ["LogError", "Log", "read_log", "TIME_UNITS", "ANGLE_UNITS", "TIME_NAMES", "ANGLE_NAMES",
+__all__ = ["LogError", "Log", "DriveLog", "read_log", "read_drive_log", "SETPOINT_NAMES",
+           "MEASURED_NAMES", "TIME_UNITS", "ANGLE_UNITS", "TIME_NAMES", "ANGLE_NAMES",
            "TROLLEY_NAMES", "SPEED_NAMES", "ROPE_NAMES", "SPIKE_RAD", "EQUILIBRIUM_RAD"]
 
 #: Header names (lower case, unit suffix removed) of each kind of column, in preference order.
@@ -45,6 +46,10 @@ ANGLE_NAMES = ("theta", "theta3", "angle", "sway", "sway_angle", "swing", "swing
 TROLLEY_NAMES = ("trolley", "trolley_position", "trolley_pos", "position", "pos", "x",
                  "trolley_x")
 SPEED_NAMES = ("speed", "trolley_speed", "velocity", "trolley_velocity", "v", "trolley_v")
+SETPOINT_NAMES = ("setpoint", "set_point", "speed_setpoint", "speed_ref", "v_ref", "reference",
+                  "speed_cmd", "speed_command", "command", "cmd", "v_set", "v_cmd")
+MEASURED_NAMES = ("speed_meas", "measured_speed", "speed_act", "actual_speed", "speed_actual",
+                  "v_meas", "v_act", "v_actual", "v_measured") + SPEED_NAMES
 ROPE_NAMES = ("rope", "rope_length", "rope_len", "cable", "cable_length", "hoist",
               "hoist_length", "hoist_position", "l_rope")
 #: The units an angle column may be in.
@@ -193,7 +198,8 @@ def _optional(header, name, names, what, taken):
     return None if found in taken else found
 
 
-def _read(lines, columns, trolley, time_unit, angle_unit, rope) -> Log:
+def _header(lines) -> tuple[list, str]:
+    """(cells, separator) of a log's header row, read with a size limit."""
     first = ""
     while not first.strip():
         first = lines.readline(MAX_HEADER + 1)
@@ -206,9 +212,58 @@ def _read(lines, columns, trolley, time_unit, angle_unit, rope) -> Log:
         raise LogError(f"the header row has more than {MAX_COLUMNS} columns: not a log's header")
     sep = _separator(first)
     try:
-        header = [h.strip() for h in next(csv.reader([first], delimiter=sep))]
+        return [h.strip() for h in next(csv.reader([first], delimiter=sep))], sep
     except csv.Error as err:
         raise LogError(f"not readable as CSV: {err}") from None
+
+
+def _columns(lines, sep, need, what) -> list:
+    """The columns ``need`` (indices) of the rows that follow, as floats; ``what`` holds
+    (kind, name, NaN allowed) of each, for the errors. Rows are converted a chunk at a time."""
+    width = max(need) + 1
+    done = [[] for _ in need]   # converted chunks
+    cells = [[] for _ in need]  # text of the chunk being read
+    first_row = 2
+    try:
+        for n, row in enumerate(csv.reader(lines, delimiter=sep), start=2):
+            if not row or not any(c.strip() for c in row):
+                continue
+            if len(row) < width:
+                raise LogError(f"row {n} has {len(row)} fields; expected at least {width}")
+            for store, k in zip(cells, need):
+                store.append(row[k])
+            if len(cells[0]) == CHUNK_ROWS:
+                for d, c, (w, name, nan) in zip(done, cells, what):
+                    d.append(_numbers(c, w, name, nan, first_row))
+                    c.clear()
+                first_row = n + 1
+    except csv.Error as err:
+        raise LogError(f"not readable as CSV: {err}") from None
+    for d, c, (w, name, nan) in zip(done, cells, what):
+        if c:
+            d.append(_numbers(c, w, name, nan, first_row))
+    if not done[0]:
+        raise LogError("the log needs a header row and at least one data row")
+    return [np.concatenate(d) for d in done]
+
+
+def _seconds(t, name, time_unit) -> tuple[np.ndarray, str]:
+    """A time column checked (strictly increasing, no wild jump) and in seconds, and its unit
+    (``time_unit``, else the name's suffix, else the spacing)."""
+    if t.size > 1 and np.any(np.diff(t) <= 0):
+        n = int(np.argmax(np.diff(t) <= 0)) + 3
+        raise LogError(f"time must increase strictly (row {n} does not)")
+    if t.size > 2:
+        _check_gaps(t, name)
+    unit = time_unit or _base(name)[1]
+    if unit not in _TIME_SCALE:
+        spacing = float(np.median(np.diff(t))) if t.size > 1 else 0.0
+        unit = "us" if spacing >= 1000 else "ms" if spacing >= 1 else "s"
+    return t * _TIME_SCALE[unit], unit
+
+
+def _read(lines, columns, trolley, time_unit, angle_unit, rope) -> Log:
+    header, sep = _header(lines)
     if columns is not None:
         missing = [c for c in columns if c not in header]
         if missing:
@@ -234,42 +289,9 @@ def _read(lines, columns, trolley, time_unit, angle_unit, rope) -> Log:
     need = [ti, ai] + [k for k, _ in optional]
     what = [("time", header[ti], False), ("angle", header[ai], True)] + \
         [(w, header[k], True) for k, w in optional]
-    width = max(need) + 1
-    done = [[] for _ in need]   # converted chunks
-    cells = [[] for _ in need]  # text of the chunk being read
-    first_row = 2
-    try:
-        for n, row in enumerate(csv.reader(lines, delimiter=sep), start=2):
-            if not row or not any(c.strip() for c in row):
-                continue
-            if len(row) < width:
-                raise LogError(f"row {n} has {len(row)} fields; expected at least {width}")
-            for store, k in zip(cells, need):
-                store.append(row[k])
-            if len(cells[0]) == CHUNK_ROWS:
-                for d, c, (w, name, nan) in zip(done, cells, what):
-                    d.append(_numbers(c, w, name, nan, first_row))
-                    c.clear()
-                first_row = n + 1
-    except csv.Error as err:
-        raise LogError(f"not readable as CSV: {err}") from None
-    for d, c, (w, name, nan) in zip(done, cells, what):
-        if c:
-            d.append(_numbers(c, w, name, nan, first_row))
-    if not done[0]:
-        raise LogError("the log needs a header row and at least one data row")
-    t, theta = np.concatenate(done[0]), np.concatenate(done[1])
-    extra = {w: np.concatenate(d) for (_, w), d in zip(optional, done[2:])}
-    if t.size > 1 and np.any(np.diff(t) <= 0):
-        n = int(np.argmax(np.diff(t) <= 0)) + 3
-        raise LogError(f"time must increase strictly (row {n} does not)")
-    if t.size > 2:
-        _check_gaps(t, header[ti])
-    unit = time_unit or _base(header[ti])[1]
-    if unit not in _TIME_SCALE:
-        spacing = float(np.median(np.diff(t))) if t.size > 1 else 0.0
-        unit = "us" if spacing >= 1000 else "ms" if spacing >= 1 else "s"
-    t = t * _TIME_SCALE[unit]
+    t, theta, *rest = _columns(lines, sep, need, what)
+    extra = {w: v for (_, w), v in zip(optional, rest)}
+    t, unit = _seconds(t, header[ti], time_unit)
     a_unit = angle_unit or ("deg" if _base(header[ai])[1] == "deg" else "rad")
     if a_unit == "deg":
         theta = np.radians(theta)
@@ -288,6 +310,83 @@ def _read(lines, columns, trolley, time_unit, angle_unit, rope) -> Log:
             "equilibrium_rad": equilibrium}
     return Log(t[keep], theta[keep], None if x is None else x[keep], kind, int((~keep).sum()), used,
                None if r is None else r[keep])
+
+
+@dataclass(frozen=True, eq=False)
+class DriveLog:
+    """A drive's log of speed set-points and measured trolley speed.
+
+    Parameters
+    ----------
+    t : ndarray, shape (n,)
+        Time, s, strictly increasing (rows with a NaN dropped).
+    setpoint, speed : ndarray, shape (n,)
+        The speed set-point sent to the drive and the trolley speed measured, m/s.
+    columns : dict
+        The ``time``, ``setpoint`` and ``speed`` column names, the time unit and separator.
+    """
+
+    t: np.ndarray
+    setpoint: np.ndarray
+    speed: np.ndarray
+    columns: dict
+
+
+def read_drive_log(text, columns: tuple[str, str, str] | None = None,
+                   time_unit: str | None = None) -> DriveLog:
+    """The time, speed set-point and measured speed of a drive's CSV log.
+
+    Parameters
+    ----------
+    text : str or bytes
+        The CSV, with a header row.
+    columns : (str, str, str), optional
+        Names of the time, set-point and measured speed columns (default: found by name:
+        :data:`TIME_NAMES`, :data:`SETPOINT_NAMES`, :data:`MEASURED_NAMES`).
+    time_unit : {"s", "ms", "us"}, optional
+
+    Returns
+    -------
+    DriveLog
+
+    Raises
+    ------
+    LogError
+    """
+    head = bytes(text[:8]) if isinstance(text, (bytes, bytearray)) else b""
+    if head.startswith(WORKBOOK_MAGIC):
+        raise LogError("the log is a spreadsheet workbook (.xlsx or .xls), not CSV text: export "
+                       "the sheet as CSV (comma separated) and give that")
+    lines = io.TextIOWrapper(io.BytesIO(text), encoding="utf-8-sig", newline="") \
+        if isinstance(text, (bytes, bytearray)) else io.StringIO(text.removeprefix("\ufeff"),
+                                                                 newline="")
+    try:
+        header, sep = _header(lines)
+        if columns is not None:
+            missing = [c for c in columns if c not in header]
+            if missing:
+                raise LogError(f"column {missing[0]!r} not in the header (columns: "
+                               f"{', '.join(header)})")
+            idx = [header.index(c) for c in columns]
+        else:
+            idx = [_find(header, TIME_NAMES), _find(header, SETPOINT_NAMES),
+                   _find(header, MEASURED_NAMES)]
+            for k, what in zip(idx, ("time", "set-point", "measured speed")):
+                if k is None:
+                    raise LogError(f"no {what} column found by name among {', '.join(header)}: "
+                                   "name them with --columns TIME,SETPOINT,SPEED")
+        if len(set(idx)) < 3:
+            raise LogError("the time, set-point and speed columns must be three columns")
+        names = [header[k] for k in idx]
+        t, u, v = _columns(lines, sep, idx, [("time", names[0], False), ("set-point", names[1], True),
+                                             ("speed", names[2], True)])
+    except UnicodeDecodeError:
+        raise LogError("the log is not UTF-8 text") from None
+    t, unit = _seconds(t, names[0], time_unit)
+    keep = ~(np.isnan(u) | np.isnan(v))
+    return DriveLog(t[keep], u[keep], v[keep], {"time": names[0], "setpoint": names[1],
+                                                "speed": names[2], "time_unit": unit,
+                                                "separator": sep})
 
 
 def _held(x):

@@ -1,0 +1,91 @@
+"""The drive's lag from a log of set-points and measured speed (tests/drive_logs.py): the
+truth is the lag, dead time or PI loop the log was made with."""
+import contextlib
+import json
+
+import numpy as np
+import pytest
+from drive_logs import PI, lag_log, pi_log, pi_response
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from antisway.cli import main
+from antisway.cranefile.reader import parse
+from antisway.identify.drive_lag import identify_lag
+from antisway.identify.logs import DriveLog, LogError, read_drive_log
+
+
+def test_the_lag_and_its_interval_hold_the_truth():
+    inside = 0
+    for seed in range(20):
+        tau = 0.1 + 0.05 * seed
+        r = identify_lag(lag_log(seed, tau=tau))
+        assert r.first_order and not r.notes
+        assert r.lag_value == pytest.approx(tau, rel=0.02)
+        inside += r.lag_ci[0] <= tau <= r.lag_ci[1]
+        assert r.lag.params["gain"] == pytest.approx(1.0, abs=0.005)
+    assert inside >= 16  # about 95 % of 20
+
+
+def test_a_dead_time_is_found_and_taken_into_the_lag():
+    r = identify_lag(lag_log(3, tau=0.2, delay=0.1))
+    assert r.lag.params["tau"] == pytest.approx(0.2, rel=0.03)
+    assert r.lag.params["delay"] == pytest.approx(0.1, abs=0.005)
+    assert r.lag_value == pytest.approx(0.3, rel=0.03)
+    assert any("dead time" in n for n in r.notes)
+
+
+def test_a_ringing_pi_loop_is_not_called_a_first_order_lag():
+    r = identify_lag(pi_log(1))
+    assert not r.first_order and any("not a first-order lag" in n for n in r.notes)
+    w_true = np.sqrt(PI["ki"] / PI["m"])
+    z_true = (PI["kp"] + PI["c"]) / (2 * PI["m"] * w_true)
+    assert r.second.params["omega"] == pytest.approx(w_true, rel=0.02)
+    assert r.second.params["zeta"] == pytest.approx(z_true, rel=0.05)
+    # the response the log shows is the loop's own, to what seven averaged segments of a
+    # minute's log determine (about 15 % in gain near the resonance)
+    assert len(r.response) >= 4
+    for f, gain, phase in r.response:
+        h = pi_response([f])[0]
+        assert gain == pytest.approx(abs(h), rel=0.2)
+        assert phase == pytest.approx(np.degrees(np.angle(h)), abs=8.0)
+    # the second-order model's response is the loop's too, where the log is not coherent
+    f = np.array([0.3, 0.7, 1.5])
+    np.testing.assert_allclose(np.abs(r.second.response(f)), np.abs(pi_response(f)), rtol=0.05)
+
+
+def test_logs_that_cannot_tell_a_lag_are_refused():
+    t = np.arange(0, 30, 0.01)
+    with pytest.raises(LogError, match="set-point never changes"):
+        identify_lag(DriveLog(t, np.full(t.size, 0.3), 0.3 + 0.001 * np.sin(t), {}))
+    with pytest.raises(LogError, match="too short"):
+        identify_lag(DriveLog(t[:20], t[:20], t[:20], {}))
+    with pytest.raises(LogError, match="cannot resolve it"):
+        identify_lag(lag_log(2, tau=0.001, noise=1e-4))
+
+
+def test_the_cli_prints_a_lag_the_crane_file_takes(tmp_path, capsys):
+    log = lag_log(4, tau=0.42)
+    p = tmp_path / "drive.csv"
+    p.write_text("time_ms;v_ref;v_meas\n" + "".join(
+        f"{1000 * a:.1f};{float(b)!r};{float(c)!r}\n" for a, b, c in zip(log.t, log.setpoint, log.speed)))
+    assert main(["drive-lag", str(p)]) == 0
+    out = capsys.readouterr().out
+    line = next(x for x in out.splitlines() if x.startswith("lag = "))
+    crane = ("[crane]\nrope_length = 8.0\n[drive]\nv_max = 1.0\na_max = 0.4\n" + line +
+             "\n[controller]\nsample_time = 0.01\n")
+    assert parse(crane).drive_lag == pytest.approx(0.42, rel=0.02)
+    assert main(["drive-lag", str(p), "--json"]) == 0
+    rep = json.loads(capsys.readouterr().out)
+    assert rep["columns"]["time_unit"] == "ms" and rep["lag_ci_s"][0] < 0.42 < rep["lag_ci_s"][1]
+    assert main(["drive-lag", str(p), "--columns", "a,b"]) == 2
+    err = capsys.readouterr().err
+    assert "three names" in err and len(err.strip().splitlines()) == 1
+
+
+@settings(max_examples=150, deadline=None)
+@given(st.text(alphabet="0123456789.,;-+eEnaN\n tvrefspdcm_", max_size=300))
+def test_fuzzed_drive_logs_raise_only_log_errors(text):
+    with contextlib.suppress(LogError):
+        log = read_drive_log(text)
+        identify_lag(log)
