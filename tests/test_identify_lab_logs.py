@@ -9,6 +9,8 @@ import json
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from lab_logs import G, camera, creep, reference_hz, simulate, step_move, to_csv
 
 from antisway.cli import main
@@ -220,3 +222,58 @@ def test_the_readme_flags_of_identify_are_the_commands():
     listed |= set(re.findall(r"--[a-z][a-z-]*", rig)) - {"--config"}
     assert {"--rope-column", "--angle-unit", "--taper", "--rigging"} <= listed
     assert listed <= _options("identify")
+
+
+def test_a_large_swing_whose_frequency_drifts_is_not_called_forced():
+    # a 23 deg swing: its frequency rises 1 % as it decays, which a model fitted on the
+    # log's last half and run back misses by far more than the noise
+    t, x, th, end = _fixed(accel=1.5, v_max=0.5)
+    assert np.abs(th[t > end]).max() > 0.35
+    tl, ang = camera(t, th)
+    fit = identify_log(read_log(to_csv({"time": tl, "theta": ang})))
+    period = 1 / reference_hz(t, th, end + 0.5)
+    assert end - 0.5 <= fit.window[0] <= end + period  # not 11 s late, as a drifting model was
+    assert _hz(fit)[0] == pytest.approx(reference_hz(t, th, end + 0.5), rel=5e-3)
+
+
+def test_a_refused_log_is_still_drawn_and_the_report_says_what_it_counts(free, tmp_path, capsys):
+    t, x, th, end = free
+    tl, ang = camera(t, th)
+    p = tmp_path / "log.csv"
+    keep = tl < 1.5  # before the move ends: no swing to speak of
+    p.write_text(to_csv({"time": tl[keep], "theta": ang[keep] + 1e-3 * np.sin(40 * tl[keep])}))
+    png = tmp_path / "refused.png"
+    assert main(["identify", str(p), "--plot", str(png)]) == 2
+    assert png.stat().st_size > 5000 and len(capsys.readouterr().err.strip().splitlines()) == 1
+    p.write_text(to_csv({"time": tl + 1.7e9, "theta": ang}))  # an epoch clock
+    assert main(["identify", str(p), "--json", "--plot", str(png)]) == 0
+    rep = json.loads(capsys.readouterr().out)
+    fresh = np.sum(np.diff(ang) != 0)  # each frame once
+    assert rep["rows"] == tl.size and rep["samples"] <= fresh
+    assert rep["frame_hz"] == pytest.approx(30.0, rel=1e-4)
+    assert rep["misfit_over_noise"] < 2.0
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.floats(12.0, 60.0), st.floats(90.0, 250.0), st.floats(0.0, 0.05), st.integers(0, 99))
+def test_the_frame_clock_is_found_through_lost_rows(fps, log_hz, lost, seed):
+    from antisway.identify.frames import frame_times
+    from antisway.identify.periodogram import hold_runs
+
+    if log_hz < 2.5 * fps:
+        return
+    rng = np.random.default_rng(seed)
+    frames = np.arange(rng.uniform(0, 1 / fps), 20.0, 1 / fps)
+    t_log = np.arange(0.0, 20.0, 1 / log_hz)
+    k = np.searchsorted(frames, t_log, side="right") - 1
+    values = rng.normal(size=frames.size)  # every frame differs from the last
+    keep = (k >= 0) & (rng.random(t_log.size) >= lost)
+    t_u, v_u, _ = hold_runs(t_log[keep], values[k[keep]])
+    t_u, v_u = t_u[1:], v_u[1:]
+    got, period = frame_times(t_u, 1 / log_hz)
+    assert period == pytest.approx(1 / fps, rel=1e-4)
+    first = {v: f for v, f in zip(values, frames)}
+    truth = np.array([first[v] for v in v_u])
+    # on the camera's clock to within a log row, with one offset for all (the latency)
+    err = got - truth
+    assert np.ptp(err) < 1.0 / log_hz

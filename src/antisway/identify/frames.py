@@ -95,9 +95,11 @@ def frame_times(t_fresh, log_step: float) -> tuple[np.ndarray, float | None]:
     t = np.asarray(t_fresh, float)
     if t.size < 8:
         return t, None
-    guess = float(np.median(np.diff(t)))  # the common gap: a whole number of log rows
-    if not guess > 1.5 * log_step:
+    gaps = np.diff(t)
+    common = float(np.median(gaps))  # a whole number of log rows, either side of the period
+    if not common > 1.5 * log_step:
         return t, None
+    guess = float(np.mean(gaps[gaps <= common + 1.5 * log_step]))  # lost frames left out
     period = _frame_period(t, guess, log_step)
     # frames counted on that clock: a sample shows at its frame or a few rows after it, so
     # its frame is the last one that starts before it (from a quarter row early, for jitter)
@@ -117,10 +119,11 @@ def frame_times(t_fresh, log_step: float) -> tuple[np.ndarray, float | None]:
 
 def _frame_period(t, guess, log_step) -> float:
     """The frame period at which the samples' times line up best, the largest
-    ``|mean(exp(2 pi i t / P))|``: within 1.5 log rows of ``guess`` on the first 64 samples,
+    ``|mean(exp(2 pi i t / P))|``: within half a log row of ``guess`` (the mean gap between
+    frames, which rows that show a frame late do not move) on the first 64 samples,
     then around that peak on four times as many at each stage (the peak narrows as the span
     grows), so the cost stays small on a long log."""
-    lo, hi = guess - 1.5 * log_step, guess + 1.5 * log_step
+    lo, hi = guess - 0.5 * log_step, guess + 0.5 * log_step
     m = 64
     while True:
         m = min(m, t.size)
