@@ -270,34 +270,18 @@ def identify_lag(log: DriveLog, max_delay: float | None = None) -> DriveLag:
     LogError
         Too short, a set-point that never changes, a lag the log cannot resolve.
     """
-    t, u, v = log.t, log.setpoint, log.speed
+    t, u = log.t, log.setpoint
     if t.size < 50:
         raise LogError(f"too short: the drive log has {t.size} usable rows; at least 50 are needed")
     if np.ptp(u) <= 0:
         raise LogError("the set-point never changes: a lag is seen only in the speed's answer to "
                        "set-point steps or ramps; log a move")
-    gu = uniform(t, u)
-    gv = uniform(t, v)
-    dt = gu.dt
-    tt, uu, vv = gu.t - gu.t0, gu.x, gv.x
-    if uu.size > MAX_SAMPLES:  # the loop is far slower than such a log's rate
-        f_keep = 1.0 / (dt * uu.size / MAX_SAMPLES * 8)
-        du, dv = decimate(gu, f_keep), decimate(gv, f_keep)
-        keep = du.valid & dv.valid
-        dt, tt, uu, vv = du.dt, (du.t - du.t0)[keep], du.x[keep], dv.x[keep]
+    dt, tt, uu, vv = _on_grid(log)
     span = float(tt[-1])
     delay_max = min(0.1 * span, 1.0) if max_delay is None else float(max_delay)
     noise = sensor_noise(vv)
-    # a start from the step response's 63 % time is not needed: a coarse scan of tau
-    taus = np.geomspace(max(dt, 1e-3), max(span / 3, 2 * dt), 24)
-    scores = []
-    for tau in taus:
-        A = _design(tt, dt, uu, 1, [tau], 0.0)
-        coef, *_ = np.linalg.lstsq(A, vv, rcond=None)
-        scores.append(float(np.sum((A @ coef - vv) ** 2)))
-    tau0 = float(taus[int(np.argmin(scores))])
+    tau0 = _coarse_lag(tt, dt, uu, vv, span)
     lag, _ = _fit(tt, dt, uu, vv, 1, [np.log(tau0), 0.0], delay_max)
-    second = None
     try:
         second, _ = _fit(tt, dt, uu, vv, 2, [np.log(1.0 / max(tau0, dt)), np.log(0.7), 0.0],
                          delay_max)
@@ -306,14 +290,56 @@ def identify_lag(log: DriveLog, max_delay: float | None = None) -> DriveLag:
     ratio = lag.rmse / noise if noise > 0 else float("inf")
     first_order = not (second is not None and second.bic < lag.bic - DECISIVE_BIC
                        and ratio > MISFIT_MAX and second.params["zeta"] < 1.0)
+    if first_order:
+        value, ci, notes = _lag_value(lag, dt, span)
+        response = []
+    else:
+        w, z = second.params["omega"], second.params["zeta"]
+        value, ci = second.low_frequency_lag(), (float("nan"), float("nan"))
+        notes = [f"not a first-order lag: a second-order loop at {w / (2 * np.pi):.3g} Hz with "
+                 f"zeta {z:.2f} fits it far better (information criterion {second.bic:.0f} "
+                 f"against {lag.bic:.0f}; the best lag leaves {ratio:.3g} times the speed's "
+                 "noise); the lag given has its phase at low frequency and leaves the "
+                 "resonance out"]
+        response = _log_response(uu, vv, dt)
+    return DriveLag(lag, second, first_order, float(value), (float(ci[0]), float(ci[1])), noise,
+                    float(ratio), response, tuple(notes), (float(t[0]), float(t[-1])))
+
+
+def _on_grid(log: DriveLog):
+    """(dt, t from 0, set-point, speed) on a uniform grid, decimated where the log is long."""
+    gu, gv = uniform(log.t, log.setpoint), uniform(log.t, log.speed)
+    dt, tt, uu, vv = gu.dt, gu.t - gu.t0, gu.x, gv.x
+    if uu.size > MAX_SAMPLES:  # the loop is far slower than such a log's rate
+        f_keep = 1.0 / (dt * uu.size / MAX_SAMPLES * 8)
+        du, dv = decimate(gu, f_keep), decimate(gv, f_keep)
+        keep = du.valid & dv.valid
+        dt, tt, uu, vv = du.dt, (du.t - du.t0)[keep], du.x[keep], dv.x[keep]
+    return dt, tt, uu, vv
+
+
+def _coarse_lag(tt, dt, uu, vv, span) -> float:
+    """The lag of least misfit on a coarse logarithmic scan: the fit's start."""
+    taus = np.geomspace(max(dt, 1e-3), max(span / 3, 2 * dt), 24)
+    scores = []
+    for tau in taus:
+        A = _design(tt, dt, uu, 1, [tau], 0.0)
+        coef, *_ = np.linalg.lstsq(A, vv, rcond=None)
+        scores.append(float(np.sum((A @ coef - vv) ** 2)))
+    return float(taus[int(np.argmin(scores))])
+
+
+def _lag_value(lag: LoopFit, dt, span):
+    """(value s, interval, notes) for ``[drive] lag`` from a first-order fit, or the refusal
+    that the log cannot tell it."""
     tau = lag.params["tau"]
-    notes = []
-    if first_order and tau < 0.5 * dt:
+    if tau < 0.5 * dt:
         raise LogError(f"the lag ({tau:.3g} s) is shorter than half the log's spacing "
                        f"({dt:.3g} s): the log cannot resolve it; log faster")
-    if first_order and tau > span / 3:
+    if tau > span / 3:
         raise LogError(f"the lag ({tau:.3g} s) is longer than a third of the log ({span:.3g} s): "
                        "log longer moves")
+    notes = []
     g_lo, g_hi = lag.ci["gain"]
     if not g_lo <= 1.0 <= g_hi and abs(lag.params["gain"] - 1) > 0.02:
         notes.append(f"the loop's steady gain is {lag.params['gain']:.3f}, not 1: the drive "
@@ -325,14 +351,4 @@ def identify_lag(log: DriveLog, max_delay: float | None = None) -> DriveLag:
         ci = (lag.ci["tau"][0] + lag.ci["delay"][0], lag.ci["tau"][1] + lag.ci["delay"][1])
         notes.append(f"a dead time of {delay:.3g} s: [drive] lag takes it as part of the lag "
                      f"({tau:.3g} + {delay:.3g} s, the same phase at low frequency)")
-    response = _log_response(uu, vv, dt) if not first_order else []
-    if not first_order:
-        w, z = second.params["omega"], second.params["zeta"]
-        value, ci = second.low_frequency_lag(), (float("nan"), float("nan"))
-        notes.append(f"not a first-order lag: a second-order loop at {w / (2 * np.pi):.3g} Hz "
-                     f"with zeta {z:.2f} fits it far better (information criterion "
-                     f"{second.bic:.0f} against {lag.bic:.0f}; the best lag leaves {ratio:.3g} "
-                     "times the speed's noise); the lag given has its phase at low frequency "
-                     "and leaves the resonance out")
-    return DriveLag(lag, second, first_order, float(value), (float(ci[0]), float(ci[1])), noise,
-                    float(ratio), response, tuple(notes), (float(t[0]), float(t[-1])))
+    return value, ci, notes

@@ -262,49 +262,34 @@ def _by_rope(log: Log, modes, max_modes, band) -> LogFit:
 
 
 def _one_rope(log: Log, modes, max_modes, band) -> LogFit:
-    t, theta = log.t, log.theta
+    """A log at one rope: its fresh frames, the part after the trolley stopped and after the
+    swing's forcing, fitted and the fit judged against the data."""
+    t = log.t
     if t.size < 20:
         raise LogError(f"too short: the log has {t.size} usable samples; at least 20 are needed")
-    span_all = float(t[-1] - t[0])
-    _check_saturation(theta)
-    frames = fresh_frames(t, theta)
+    _check_saturation(log.theta)
+    frames = fresh_frames(t, log.theta)
     noise = sensor_noise(frames.theta)
+    span_all = float(t[-1] - t[0])
     rate = (frames.t.size - 1) / span_all if span_all > 0 else 0.0
-    forced, reason = None, "the whole log (no trolley column, no forcing found)"
-    start = float(t[0])
-    trolley_name = log.columns.get("trolley") or "trolley"
-    if log.trolley is not None:
-        start, reason, forced = trolley_stop(t, theta, log.trolley, log.trolley_kind, trolley_name)
+    start, reason, forced, hint = _after_trolley(log)
     keep = frames.t >= start
     tw, thw = frames.t[keep], frames.theta[keep]
     if tw.size < 20:
         raise LogError("no free swing: fewer than 20 samples after the drive stopped")
-    nyquist = 0.5 * rate
-    hi = min(nyquist, SWING_HZ_MAX, band[1] if band else np.inf)
+    hi = min(0.5 * rate, SWING_HZ_MAX, band[1] if band else np.inf)
     dec = None
-    samples = int(tw.size)
     if tw.size > MAX_FIT_SAMPLES:  # one anti-alias decimation, then every fit is small
         u = decimate(uniform(tw, thw), hi)
         tw, thw = u.t[u.valid], u.x[u.valid]
         dec = 1.0 / u.dt
-    hint = (f"; the window starts where trolley column {trolley_name!r} stops moving: if the "
-            "trolley was at rest, ignore the column with --trolley none"
-            if log.trolley is not None and forced is not None else "")
     try:
         end, w_low = _swing_forced(tw, thw, modes, max_modes, band, hi, noise)
     except LogError as err:
         raise LogError(f"{err}{hint}") from None
     if end is not None:
-        forced = end
-        start = end
-        reason = "the swing is forced until there (the free modes do not explain it)"
-        keep = tw >= start
-        tw, thw = tw[keep], thw[keep]
-        if tw.size < 20 or (tw[-1] - tw[0]) * w_low / (2 * np.pi) < MIN_CYCLES:
-            raise LogError(f"no free swing: the swing is driven until {end:.3f} s of a log to "
-                           f"{float(t[-1]):.3f} s (the free modes explain no stretch of "
-                           f"{MIN_CYCLES:g} periods); a closed-loop run or a moving rope is not "
-                           f"a free swing{hint}")
+        forced, reason = end, "the swing is forced until there (the free modes do not explain it)"
+        tw, thw = _after_forcing(tw, thw, end, w_low, float(t[-1]), hint)
     try:
         fits, bic, note = _orders(tw, thw, modes, max_modes, band, hi)
     except LogError as err:
@@ -315,33 +300,68 @@ def _one_rope(log: Log, modes, max_modes, band) -> LogFit:
     full = fits[-1]
     crane_modes, harmonics = _harmonics(full)
     window = (float(tw[0]), float(tw[-1]))
-    span = window[1] - window[0]
+    explained, ratio, warnings = _judged(tw, thw, full, noise, log)
+    _check_cycles_and_alias(crane_modes, full, window, rate, hint)
+    lo = MIN_CYCLES / (window[1] - window[0])
+    return LogFit(crane_modes, window, reason, forced, (max(lo, band[0] if band else 0.0), hi),
+                  rate, frames.repeated, dec, bic, fitted=full, harmonics=harmonics, noise=noise,
+                  misfit_ratio=ratio, explained=explained, frame_hz=frames.frame_hz,
+                  samples=int(np.sum((frames.t >= window[0]) & (frames.t <= window[1]))),
+                  order_note=note, warnings=warnings)
+
+
+def _after_trolley(log: Log):
+    """(start s, reason, forced until or None, the hint a refusal adds) from the trolley."""
+    if log.trolley is None:
+        return float(log.t[0]), "the whole log (no trolley column, no forcing found)", None, ""
+    name = log.columns.get("trolley") or "trolley"
+    start, reason, forced = trolley_stop(log.t, log.theta, log.trolley, log.trolley_kind, name)
+    hint = ("" if forced is None else
+            f"; the window starts where trolley column {name!r} stops moving: if the trolley "
+            "was at rest, ignore the column with --trolley none")
+    return start, reason, forced, hint
+
+
+def _after_forcing(tw, thw, end, w_low, log_end, hint):
+    """The window's samples after the swing's forcing, or the refusal that none is free."""
+    keep = tw >= end
+    tw, thw = tw[keep], thw[keep]
+    if tw.size < 20 or (tw[-1] - tw[0]) * w_low / (2 * np.pi) < MIN_CYCLES:
+        raise LogError(f"no free swing: the swing is driven until {end:.3f} s of a log to "
+                       f"{log_end:.3f} s (the free modes explain no stretch of "
+                       f"{MIN_CYCLES:g} periods); a closed-loop run or a moving rope is not "
+                       f"a free swing{hint}")
+    return tw, thw
+
+
+def _judged(tw, thw, full: Identified, noise, log: Log):
+    """(share explained, misfit over noise, warnings) of the fit, or the refusal that the
+    window is not a free swing."""
     resid = thw - full.curve(tw)
     swing = thw - thw.mean()
     explained = 1.0 - float(resid @ resid) / max(float(swing @ swing), 1e-300)
     ratio = full.rmse / noise if noise > 0 else float("inf")
     _check_explained(explained, ratio, noise, full.rmse, log)
-    warnings = []
+    warnings = ()
     if ratio > MISFIT_MAX and explained < 1.0 - 1e-4:
-        warnings.append(f"the fit leaves {np.degrees(full.rmse):.3g} deg, {ratio:.3g} times the "
-                        f"sensor's noise ({np.degrees(noise):.3g} deg): part of the swing is not "
-                        "a sum of free modes here (an amplitude-dependent frequency, a sensor's "
-                        "nonlinearity); the intervals are widened for it")
-    w_low = float(crane_modes.omegas.min())
-    if w_low * span / (2 * np.pi) < MIN_CYCLES:
-        raise LogError(f"too few cycles: the fitted window ({span:.3g} s) holds "
-                       f"{w_low * span / (2 * np.pi):.2g} periods of the lowest mode; at least "
-                       f"{MIN_CYCLES:g} are needed{hint}")
+        warnings = (f"the fit leaves {np.degrees(full.rmse):.3g} deg, {ratio:.3g} times the "
+                    f"sensor's noise ({np.degrees(noise):.3g} deg): part of the swing is not a "
+                    "sum of free modes here (an amplitude-dependent frequency, a sensor's "
+                    "nonlinearity); the intervals are widened for it",)
+    return explained, ratio, warnings
+
+
+def _check_cycles_and_alias(modes: Identified, full: Identified, window, rate, hint):
+    span = window[1] - window[0]
+    cycles = float(modes.omegas.min()) * span / (2 * np.pi)
+    if cycles < MIN_CYCLES:
+        raise LogError(f"too few cycles: the fitted window ({span:.3g} s) holds {cycles:.2g} "
+                       f"periods of the lowest mode; at least {MIN_CYCLES:g} are needed{hint}")
+    nyquist = 0.5 * rate
     if np.max(full.omegas) / (2 * np.pi) > 0.8 * nyquist:
         raise LogError(f"aliased: a mode at {np.max(full.omegas) / (2 * np.pi):.3g} Hz is near "
                        f"the sensor's Nyquist frequency ({nyquist:.3g} Hz at {rate:.3g} fresh "
                        "samples/s); it may be a faster swing folded down")
-    lo = MIN_CYCLES / span
-    return LogFit(crane_modes, window, reason, forced, (max(lo, band[0] if band else 0.0), hi),
-                  rate, frames.repeated, dec, bic, fitted=full, harmonics=harmonics, noise=noise,
-                  misfit_ratio=ratio, explained=explained, frame_hz=frames.frame_hz,
-                  samples=int(np.sum(tw >= window[0])) if dec is None else samples,
-                  order_note=note, warnings=tuple(warnings))
 
 
 def _swing_forced(tw, thw, modes, max_modes, band, hi, noise):

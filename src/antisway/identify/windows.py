@@ -61,7 +61,20 @@ def encoder_jitter(x) -> float:
 
 
 def swing_scale(t, theta) -> tuple[float, float]:
-    """(omega rad/s, amplitude rad) of the strongest swing in the last half of a log."""
+    """The strongest swing in the last half of a log.
+
+    Parameters
+    ----------
+    t, theta : ndarray, shape (n,)
+        Times (s) and angles (rad).
+
+    Returns
+    -------
+    omega : float
+        Its frequency, rad/s (NaN where the half is too short to tell).
+    amplitude : float
+        sqrt(2) times the half's deviation about its drift line, rad.
+    """
     t, theta = np.asarray(t, float), np.asarray(theta, float)
     late = t >= t[0] + 0.5 * (t[-1] - t[0])
     tl, xl = t[late], theta[late]
@@ -85,7 +98,7 @@ def _period_mean(t, y, period):
 
 
 def trolley_stop(t, theta, trolley, kind, column="trolley"):
-    """(start s, reason, forced until s or None) of the free swing from a trolley column.
+    """Where the free swing starts after the moves a trolley column shows.
 
     Parameters
     ----------
@@ -96,6 +109,14 @@ def trolley_stop(t, theta, trolley, kind, column="trolley"):
     kind : {"position", "speed"}
     column : str
         The column's name, for the reasons.
+
+    Returns
+    -------
+    start : float
+        Where the free swing starts, s.
+    reason : str
+    forced_until : float or None
+        Where the trolley stopped, s; None where it never moved.
 
     Raises
     ------
@@ -165,6 +186,11 @@ def forced_until(t, theta, omegas, zetas, noise: float) -> float | None:
         The modes fitted to the window's free part, rad/s and -.
     noise : float
         The sensor's noise, rad (:func:`antisway.identify.frames.sensor_noise`).
+
+    Returns
+    -------
+    float or None
+        Where the free swing starts, s; None where no stretch was forced.
     """
     omegas, zetas = np.asarray(omegas, float), np.asarray(zetas, float)
     seg = 2 * 2 * np.pi / float(omegas.min())
