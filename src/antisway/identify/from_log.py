@@ -284,14 +284,16 @@ def _one_rope(log: Log, modes, max_modes, band) -> LogFit:
         tw, thw = u.t[u.valid], u.x[u.valid]
         dec = 1.0 / u.dt
     try:
-        end, w_low = _swing_forced(tw, thw, modes, max_modes, band, hi, noise)
+        end, w_low, whole = _swing_forced(tw, thw, modes, max_modes, band, hi, noise,
+                                          log.trolley is not None)
     except LogError as err:
         raise LogError(f"{err}{hint}") from None
     if end is not None:
         forced, reason = end, "the swing is forced until there (the free modes do not explain it)"
         tw, thw = _after_forcing(tw, thw, end, w_low, float(t[-1]), hint)
     try:
-        fits, bic, note = _orders(tw, thw, modes, max_modes, band, hi)
+        fits, bic, note = whole if whole is not None and end is None else \
+            _orders(tw, thw, modes, max_modes, band, hi)
     except LogError as err:
         if end is not None:
             raise LogError(f"no free swing: the swing is driven until {end:.3f} s of a log to "
@@ -364,18 +366,24 @@ def _check_cycles_and_alias(modes: Identified, full: Identified, window, rate, h
                        "samples/s); it may be a faster swing folded down")
 
 
-def _swing_forced(tw, thw, modes, max_modes, band, hi, noise):
+def _swing_forced(tw, thw, modes, max_modes, band, hi, noise, stopped: bool):
     """(The end of the part of the window the free modes do not explain or None, the lowest
-    mode rad/s): the modes from the window's last half (the whole where the half is too
-    short to fit)."""
-    half = tw >= tw[0] + 0.5 * (tw[-1] - tw[0])
-    try:
-        fh, _, _ = _orders(tw[half], thw[half], modes, max_modes, band, hi)
-    except LogError:
-        fh, _, _ = _orders(tw, thw, modes, max_modes, band, hi)
-    model = fh[-1]
-    return (forced_until(tw, thw, model.omegas, model.zetas, noise),
-            float(model.omegas.min()))
+    mode rad/s, the window's fits or None). The modes come from the whole window where a
+    trolley column says where the drive stopped (its fits are then kept for the answer),
+    else from its last half (the whole where the half is too short to fit)."""
+    whole = None
+    if stopped:
+        whole = _orders(tw, thw, modes, max_modes, band, hi)
+        model = whole[0][-1]
+    else:
+        half = tw >= tw[0] + 0.5 * (tw[-1] - tw[0])
+        try:
+            fh, _, _ = _orders(tw[half], thw[half], modes, max_modes, band, hi)
+        except LogError:
+            fh, _, _ = _orders(tw, thw, modes, max_modes, band, hi)
+        model = fh[-1]
+    return (forced_until(tw, thw, model.omegas, model.zetas, noise), float(model.omegas.min()),
+            whole)
 
 
 def _check_explained(explained, ratio, noise, rmse, log: Log):

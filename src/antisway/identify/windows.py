@@ -22,8 +22,9 @@ from __future__ import annotations
 import numpy as np
 
 from ..constants import STANDARD_GRAVITY
+from .fit import MAX_FIT_SAMPLES
 from .logs import LogError
-from .periodogram import periodogram, uniform
+from .periodogram import Uniform, periodogram, uniform
 
 __all__ = ["REST_SHARE", "JITTER_BAND", "FORCED_SHARE", "TYPICAL_MISFITS", "ROPE_SHARE", "encoder_jitter",
            "swing_scale", "trolley_stop", "forced_until", "rope_stretches"]
@@ -82,6 +83,11 @@ def swing_scale(t, theta) -> tuple[float, float]:
         return float("nan"), 0.0
     x = xl - np.polyval(np.polyfit(tl - tl[0], xl, 1), tl - tl[0])
     u = uniform(tl, x)
+    k = int(u.x.size // MAX_FIT_SAMPLES)
+    if k >= 2:  # a fast log, for a scale only: block means
+        m = u.x.size // k
+        u = Uniform(u.t0, u.dt * k, u.x[: m * k].reshape(m, k).mean(axis=1),
+                    u.valid[: m * k].reshape(m, k).all(axis=1))
     freq, power = periodogram(u, 2.0 / max(tl[-1] - tl[0], 1e-9), 0.5 / u.dt)
     if freq.size == 0:
         return float("nan"), float(np.sqrt(2.0) * np.std(x))
