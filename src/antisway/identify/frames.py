@@ -12,12 +12,14 @@ ones.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from math import comb
 
 import numpy as np
 
 from .periodogram import hold_runs
 
-__all__ = ["HELD_FRACTION", "LATE_ROWS", "Frames", "fresh_frames", "frame_times", "sensor_noise"]
+__all__ = ["HELD_FRACTION", "LATE_ROWS", "Frames", "fresh_frames", "frame_times", "difference_noise",
+           "sensor_noise"]
 
 #: Log rows by which a frame may show late (a row or two lost) on a steady frame clock.
 LATE_ROWS = 3.0
@@ -138,10 +140,39 @@ def _frame_period(t, guess, log_step) -> float:
         m *= 4
 
 
+def difference_noise(x, order: int, still_is_quiet: bool = False) -> float:
+    """The standard deviation of a column's white noise, in its own unit, from the median
+    size of its ``order``-th differences: smooth motion sampled at several samples per
+    period barely reaches them, and a sample's noise enters them with the binomial weights
+    (``sqrt(C(2 order, order))`` times its own).
+
+    Parameters
+    ----------
+    x : ndarray, shape (n,)
+    order : int
+        2 for a position that moves smoothly, 4 for a swing.
+    still_is_quiet : bool
+        Where most differences are zero (a quantised column at rest): True reads no noise,
+        False the deviation of all of them (a quantised sensor often still).
+
+    Returns
+    -------
+    float
+    """
+    d = np.diff(np.asarray(x, float), order)
+    if d.size == 0:
+        return 0.0
+    gain = np.sqrt(float(comb(2 * order, order)))
+    mad = float(np.median(np.abs(d - np.median(d))))
+    if mad == 0.0:
+        return 0.0 if still_is_quiet else float(np.std(d) / gain)
+    return 1.4826 * mad / gain
+
+
 def sensor_noise(theta) -> float:
-    """The standard deviation of a sensor's white noise, rad, from the median size of the
-    fourth differences of its fresh samples: a swing sampled at 8 or more samples per period
-    barely reaches them, a sample's noise enters five with weights 1, 4, 6, 4, 1 (sqrt(70)).
+    """The standard deviation of a sway sensor's white noise, rad: :func:`difference_noise`
+    of the fresh samples' fourth differences (weights 1, 4, 6, 4, 1: sqrt(70)), which a
+    swing sampled at 8 or more samples per period barely reaches.
 
     Parameters
     ----------
@@ -151,10 +182,4 @@ def sensor_noise(theta) -> float:
     -------
     float
     """
-    d4 = np.diff(np.asarray(theta, float), 4)
-    if d4.size < 8:
-        return 0.0
-    mad = float(np.median(np.abs(d4 - np.median(d4))))
-    if mad == 0.0:  # a quantised sensor often still: the deviation of all of them
-        return float(np.std(d4) / np.sqrt(70.0))
-    return 1.4826 * mad / np.sqrt(70.0)
+    return difference_noise(theta, 4)

@@ -133,6 +133,19 @@ MAX_SPAN_STEPS = 100
 CHUNK_ROWS = 100_000
 
 
+def _text_lines(text):
+    """The log's text as lines read as they are needed (bytes decoded as UTF-8 on the way);
+    a spreadsheet workbook is refused with the way to a CSV."""
+    head = bytes(text[:8]) if isinstance(text, (bytes, bytearray)) else b""
+    if head.startswith(WORKBOOK_MAGIC):
+        raise LogError("the log is a spreadsheet workbook (.xlsx or .xls), not CSV text: export "
+                       "the sheet as CSV (comma separated) and give that")
+    # utf-8-sig: a byte-order mark some loggers write is not part of the first column's name
+    if isinstance(text, (bytes, bytearray)):
+        return io.TextIOWrapper(io.BytesIO(text), encoding="utf-8-sig", newline="")
+    return io.StringIO(text.removeprefix("\ufeff"), newline="")
+
+
 def read_log(text, columns: tuple[str, str] | None = None, trolley: str | None = None,
              time_unit: str | None = None, angle_unit: str | None = None,
              rope: str | None = None) -> Log:
@@ -167,14 +180,7 @@ def read_log(text, columns: tuple[str, str] | None = None, trolley: str | None =
         A ``ValueError``: not CSV, no header or data row, a column that cannot be found or
         is not numeric, or time that does not increase.
     """
-    head = bytes(text[:8]) if isinstance(text, (bytes, bytearray)) else b""
-    if head.startswith(WORKBOOK_MAGIC):
-        raise LogError("the log is a spreadsheet workbook (.xlsx or .xls), not CSV text: export "
-                       "the sheet as CSV (comma separated) and identify that")
-    # utf-8-sig: a byte-order mark some loggers write is not part of the first column's name
-    lines = io.TextIOWrapper(io.BytesIO(text), encoding="utf-8-sig", newline="") \
-        if isinstance(text, (bytes, bytearray)) else io.StringIO(text.removeprefix("\ufeff"),
-                                                                 newline="")
+    lines = _text_lines(text)
     try:
         return _read(lines, columns, trolley, time_unit, angle_unit, rope)
     except UnicodeDecodeError:
@@ -353,13 +359,7 @@ def read_drive_log(text, columns: tuple[str, str, str] | None = None,
     ------
     LogError
     """
-    head = bytes(text[:8]) if isinstance(text, (bytes, bytearray)) else b""
-    if head.startswith(WORKBOOK_MAGIC):
-        raise LogError("the log is a spreadsheet workbook (.xlsx or .xls), not CSV text: export "
-                       "the sheet as CSV (comma separated) and give that")
-    lines = io.TextIOWrapper(io.BytesIO(text), encoding="utf-8-sig", newline="") \
-        if isinstance(text, (bytes, bytearray)) else io.StringIO(text.removeprefix("\ufeff"),
-                                                                 newline="")
+    lines = _text_lines(text)
     try:
         header, sep = _header(lines)
         if columns is not None:

@@ -23,6 +23,7 @@ import numpy as np
 
 from ..constants import STANDARD_GRAVITY
 from .fit import MAX_FIT_SAMPLES
+from .frames import difference_noise
 from .logs import LogError
 from .periodogram import Uniform, periodogram, uniform
 
@@ -44,8 +45,9 @@ ROPE_SHARE = 0.002
 
 def encoder_jitter(x) -> float:
     """The standard deviation of a column's noise (encoder jitter and quantisation), in its
-    own unit: from the median of its second differences, which smooth motion barely touches
-    (a sample's noise enters three of them, sqrt(6) times its own).
+    own unit: :func:`antisway.identify.frames.difference_noise` of its second differences,
+    which a move's smooth motion barely touches (weights 1, 2, 1: sqrt(6)); a column that
+    mostly does not change reads no noise.
 
     Parameters
     ----------
@@ -55,10 +57,7 @@ def encoder_jitter(x) -> float:
     -------
     float
     """
-    d2 = np.diff(np.asarray(x, float), 2)
-    if d2.size == 0:
-        return 0.0
-    return float(1.4826 * np.median(np.abs(d2 - np.median(d2))) / np.sqrt(6.0))
+    return difference_noise(x, 2, still_is_quiet=True)
 
 
 def swing_scale(t, theta) -> tuple[float, float]:
