@@ -277,3 +277,24 @@ def test_the_frame_clock_is_found_through_lost_rows(fps, log_hz, lost, seed):
     # on the camera's clock to within a log row, with one offset for all (the latency)
     err = got - truth
     assert np.ptp(err) < 1.0 / log_hz
+
+
+@settings(max_examples=8, deadline=None)
+@given(st.floats(0.37, 0.68), st.floats(0.2, 1.2), st.sampled_from([25.0, 30.0, 60.0]),
+       st.sampled_from([100.0, 140.0, 200.0]), st.floats(0.005, 0.05),
+       st.sampled_from(["none", "position", "creeping"]), st.sampled_from([0.0, 0.005]),
+       st.integers(0, 99))
+def test_a_free_swing_is_answered_within_half_a_percent_or_refused(rope, accel, fps, log_hz,
+                                                                    noise, trolley, bend, seed):
+    a, end = step_move(accel=accel)
+    t, x, th, _ = simulate(a, lambda s: rope, lambda s: 0.0, 30.0)
+    tl, ang = camera(t, th, fps=fps, log_hz=log_hz, noise_deg=noise, harmonic=bend, seed=seed)
+    cols = {"time": tl, "theta": ang}
+    if trolley != "none":
+        pushed = creep(t, x, th, rope, end) if trolley == "creeping" else x
+        cols["trolley"] = np.interp(tl, t, pushed)
+    try:
+        fit = identify_log(read_log(to_csv(cols)))
+    except LogError:
+        return  # a refusal, with its reason, is allowed; a wrong answer is not
+    assert _hz(fit)[0] == pytest.approx(reference_hz(t, th, end + 0.5), rel=5e-3)
