@@ -125,7 +125,10 @@ def _print(log, fit, rep) -> None:
                  if fit.frame_hz else "")
         print(f"held updates: {100 * fit.repeated:.0f} % of the samples repeat; "
               f"{fit.update_rate_hz:.3g} fresh samples/s{clock}")
-    print(f"fitted {fit.window[0]:.3f} .. {fit.window[1]:.3f} s ({fit.samples} samples): "
+    t0 = float(log.t[0])
+    since = (f", {fit.window[0] - t0:.3f} .. {fit.window[1] - t0:.3f} s from the first row"
+             if abs(t0) >= 1e4 else "")  # an epoch clock
+    print(f"fitted {fit.window[0]:.3f} .. {fit.window[1]:.3f} s ({fit.samples} samples{since}): "
           f"{fit.window_reason}; band {fit.band_hz[0]:.3g} .. {fit.band_hz[1]:.3g} Hz")
     print(f"fit RMSE {np.degrees(ident.rmse):.4f} deg ({fit.misfit_ratio:.3g} x the sensor's "
           f"noise, {np.degrees(fit.noise):.3g} deg); it explains {100 * fit.explained:.2f} % "

@@ -240,8 +240,11 @@ def _by_rope(log: Log, modes, max_modes, band) -> LogFit:
                    log.columns)
         span = (float(log.t[i]), float(log.t[j - 1]))
         try:
-            done.append(RopeFit(rope, span, replace(_one_rope(part, modes, max_modes, band),
-                                                    rope=rope), None))
+            fit = _one_rope(part, modes, max_modes, band)
+            where = f"the stretch at {rope:.4g} m of rope column {name!r}"
+            reason = fit.window_reason.replace("the whole log", where, 1) \
+                if fit.window_reason.startswith("the whole log") else f"{where}; {fit.window_reason}"
+            done.append(RopeFit(rope, span, replace(fit, rope=rope, window_reason=reason), None))
         except LogError as err:
             done.append(RopeFit(rope, span, None, str(err)))
     good = [r for r in done if r.fit is not None]
