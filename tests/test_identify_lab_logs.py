@@ -47,14 +47,16 @@ def test_held_frames_are_put_back_on_the_camera_clock(free):
     assert _hz(fit)[0] == pytest.approx(reference_hz(t, th, end + 0.5), rel=5e-3)
 
 
-def test_a_trolley_pushed_by_the_swing_is_at_rest(free):
+@pytest.mark.parametrize("column", ["trolley", "trolley_speed"])
+def test_a_trolley_pushed_by_the_swing_is_at_rest(free, column):
     t, x, th, end = free
     tl, ang = camera(t, th)
     pushed = creep(t, x, th, ROPE, end)
     moved = np.ptp(pushed[t >= end])
     assert 0.5e-3 < moved < 3e-3  # millimetres, as an unbraked lab trolley creeps
+    logged = pushed if column == "trolley" else np.gradient(pushed, t)
     fit = identify_log(read_log(to_csv({"time": tl, "theta": ang,
-                                        "trolley": np.interp(tl, t, pushed)})))
+                                        column: np.interp(tl, t, logged)})))
     assert fit.window[0] == pytest.approx(end, abs=0.1)
     assert _hz(fit)[0] == pytest.approx(reference_hz(t, th, end + 0.5), rel=5e-3)
 

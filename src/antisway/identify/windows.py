@@ -133,10 +133,11 @@ def trolley_stop(t, theta, trolley, kind, column="trolley"):
     period = 2 * np.pi / omega if np.isfinite(omega) and omega > 0 else 0.0
     push = STANDARD_GRAVITY * amp / omega if period else 0.0  # the load's swing speed, m/s
     noise = encoder_jitter(x)
-    if kind == "speed":
-        v = _period_mean(t, x, period) if period else x
-        peak = float(np.max(np.abs(x)))
-        moving = np.abs(v) > max(1e-3, 0.01 * peak, JITTER_BAND * noise, REST_SHARE * push)
+    if kind == "speed":  # faster, now and over a swing period, than the swing pushes it
+        limit = max(1e-3, 0.01 * float(np.max(np.abs(x))), JITTER_BAND * noise, REST_SHARE * push)
+        moving = np.abs(x) > limit
+        if period:
+            moving &= np.abs(_period_mean(t, x, period)) > limit
     else:
         tail = x[-max(5, x.size // 20):]
         rest = float(np.median(tail))
