@@ -83,9 +83,26 @@ def test_the_cli_prints_a_lag_the_crane_file_takes(tmp_path, capsys):
     assert "three names" in err and len(err.strip().splitlines()) == 1
 
 
+_CELL = st.one_of(st.floats(-1e3, 1e3), st.floats(allow_nan=True, allow_infinity=True),
+                  st.sampled_from(["", "x", "1e308", "-0", "nan"]))
+
+
 @settings(max_examples=150, deadline=None)
-@given(st.text(alphabet="0123456789.,;-+eEnaN\n tvrefspdcm_", max_size=300))
-def test_fuzzed_drive_logs_raise_only_log_errors(text):
-    with contextlib.suppress(LogError):
-        log = read_drive_log(text)
-        identify_lag(log)
+@given(st.text(alphabet="0123456789.,;-+eEnaN\n tvrefspdcm_", max_size=300),
+       st.lists(st.tuples(_CELL, _CELL, _CELL), max_size=120), st.booleans())
+def test_fuzzed_drive_logs_raise_only_log_errors(text, rows, ordered):
+    # free text, and logs with the right header whose cells are anything, on a clock that
+    # runs forward or not
+    body = [(k * 0.01 if ordered else a, b, c) for k, (a, b, c) in enumerate(rows)]
+    table = "t,v_ref,v_meas\n" + "".join(f"{a},{b},{c}\n" for a, b, c in body)
+    for log_text in (text, table):
+        with contextlib.suppress(LogError):
+            identify_lag(read_drive_log(log_text))
+
+
+def test_the_fuzz_reaches_the_fit():
+    # the structured half of the fuzz builds logs the fit runs on, so a fault there is seen
+    rows = [(k * 0.01, 0.3 * (k > 40), 0.3 * (k > 40) * (1 - np.exp(-(k - 40) / 20)))
+            for k in range(200)]
+    table = "t,v_ref,v_meas\n" + "".join(f"{a},{b},{c}\n" for a, b, c in rows)
+    assert identify_lag(read_drive_log(table)).lag_value == pytest.approx(0.2, rel=0.05)
