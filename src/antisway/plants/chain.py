@@ -478,7 +478,11 @@ class PendulumChain:
         S = S @ np.swapaxes(Ci, -1, -2)
         w2, W = np.linalg.eigh(0.5 * (S + np.swapaxes(S, -1, -2)))
         V = np.swapaxes(Ci, -1, -2) @ W
-        return np.sqrt(w2), V / V[..., :1, :]
+        # each shape scaled to a top-link angle of 1; a mode the top link does not take part
+        # in (a link far lighter than the rest) is scaled to unit length instead
+        top = V[..., :1, :]
+        norm = np.linalg.norm(V, axis=-2, keepdims=True)
+        return np.sqrt(w2), V / np.where(np.abs(top) > 1e-12 * norm, top, norm)
 
     def natural_frequencies(self) -> np.ndarray:
         """Undamped natural frequencies in rad/s, ascending, shape ``batch + (n_modes,)``."""
