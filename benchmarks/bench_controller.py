@@ -101,12 +101,12 @@ class _Unshaped:
 
 
 def scenarios(cf, tmp):
-    period = 2 * math.pi / float(cf.crane(18.0).natural_frequencies()[0])
+    period = 2 * math.pi / float(cf.plant(18.0).natural_frequencies()[0])
     print(f"hoisting during a 12 m move (budget: the planned move 17.5 s + a period at 18 m "
           f"{period:.2f} s = {17.5 + period:.2f} s)")
     for sensor in ("none", None):
         base = runtime_design_of(cf, sensor=sensor)
-        for hv, ha in ((cf.hoist_speed, cf.hoist_accel), (1.2, 0.4)):
+        for hv, ha in ((cf.drive.hoist_speed, cf.drive.hoist_accel), (1.2, 0.4)):
             fv, fa = hoist_margins(base.modes, hv, base.rope_range)
             rd = dataclasses.replace(base, hoist_v=hv, hoist_a=ha, speed_factor=fv, accel_factor=fa)
             work = Path(tmp) / f"s{sensor}{hv}"
@@ -114,9 +114,9 @@ def scenarios(cf, tmp):
             make = build_c_controller(cf, rd, work)
             for l0, l1 in ((18.0, 4.0), (4.0, 18.0)):
                 K = 6000
-                run = run_runtime(cf.crane(l0), make(0.0, l0), rd, K,
+                run = run_runtime(cf.plant(l0), make(0.0, l0), rd, K,
                                   lambda k, t, s: {"target": 12.0, "hoist_target": l1})
-                raw = run_runtime(cf.crane(l0), _Unshaped(TrapezoidalMove.from_limits(12.0, cf.v_max, cf.a_max),
+                raw = run_runtime(cf.plant(l0), _Unshaped(TrapezoidalMove.from_limits(12.0, cf.drive.v_max, cf.drive.a_max),
                                                           HoistMove.from_limits(l0, l1, hv, ha), rd.dt),
                                   rd, K, lambda k, t, s: {})
                 off = np.flatnonzero(np.abs(run.trolley - 12.0) > 1e-3)
@@ -150,10 +150,10 @@ def laws_at_a_gust(cf):
         rd = runtime_design_of(cf, law=law)
         cells = []
         for force in (1000.0, 2000.0, 2500.0, 3000.0, 4000.0, 5000.0, 6000.0):
-            run = run_runtime(cf.crane(11.0), RuntimeController(rd, 5.0, 11.0), rd, 8000,
+            run = run_runtime(cf.plant(11.0), RuntimeController(rd, 5.0, 11.0), rd, 8000,
                               lambda k, t, s: {"target": 5.0, "hoist_target": 11.0},
                               wind=gust_wind(force, 2.0, 2.0, 3.0), start=5.0, seed=2)
-            late = run_runtime(cf.crane(11.0), RuntimeController(rd, 5.0, 11.0), rd, 8000,
+            late = run_runtime(cf.plant(11.0), RuntimeController(rd, 5.0, 11.0), rd, 8000,
                                lambda k, t, s: {"target": 5.0, "hoist_target": 11.0},
                                wind=gust_wind(force, 12.0, 2.0, 3.0), start=5.0, seed=2)
             cells.append(f"{force / 1000:g} kN {np.abs(run.load_offset).max():.2f} / "
@@ -179,12 +179,12 @@ def laws_on_an_unknown_drive(cf):
             for lag in (0.0, 0.2, 0.4):
                 worst, off, settle = 0.0, 0.0, 0.0
                 for rope, payload in box:
-                    run = run_runtime(cf.crane(11.0).scaled(rope, payload),
+                    run = run_runtime(cf.plant(11.0).scaled(rope, payload),
                                       RuntimeController(rd, 5.0, 11.0), rd, 10000,
                                       lambda k, t, s: {"target": 5.0 if t < 30 else 17.0,
                                                        "hoist_target": 11.0},
                                       wind=gust_wind(force, 2.0, 2.0, 3.0),
-                                      drive=Drive(cf.v_max, cf.a_max, lag), start=5.0, seed=2)
+                                      drive=Drive(cf.drive.v_max, cf.drive.a_max, lag), start=5.0, seed=2)
                     worst = max(worst, float(np.abs(run.load_offset[-1000:]).max()))
                     off = max(off, abs(float(run.trolley[-1]) - 17.0))
                     settle = max(settle, _settled_after(run, 5.0, 7.0, until=30.0))
@@ -201,16 +201,16 @@ def fixed_rope_moves_against_the_plan(cf, rd, planned, ropes=(4.0, 11.0, 18.0), 
     print(f"fixed-rope moves from {start:g} m, the drive's controller against antisway plan (0.1 deg "
           f"over the box); the planned moves' tables: {pt.ropes.size} ropes, {pt.nbytes / 1024:.0f} "
           f"KiB in C (target < 256 KiB)")
-    spread = (cf.rope_uncertainty, cf.payload_uncertainty)
+    spread = (cf.design.rope_uncertainty, cf.design.payload_uncertainty)
     gaps = {"shaper": [], "plan": []}
     for rope in ropes:
         for d in (2.0, 5.0, 10.0, 20.0):
-            plan = plan_move(cf.crane(rope), d, cf.v_max, cf.a_max, sample_time=rd.dt,
+            plan = plan_move(cf.plant(rope), d, cf.drive.v_max, cf.drive.a_max, sample_time=rd.dt,
                              spread=spread, **cf.plan_options()).duration
             K = int((plan + 40.0) / rd.dt)
             done = {}
             for name, design in (("shaper", rd), ("plan", planned)):
-                run = run_runtime(cf.crane(rope), RuntimeController(design, start, rope), design, K,
+                run = run_runtime(cf.plant(rope), RuntimeController(design, start, rope), design, K,
                                   lambda k, t, s, d=d: {"target": start + d, "hoist_target": rope},
                                   seed=3, start=start)
                 off = (np.abs(run.trolley - start - d) > 1e-3) | (np.abs(run.load_position - start - d) > 0.05)
@@ -246,8 +246,8 @@ def tender_stop(cf, rd, rope=10.0):
     within +-50 mm (of the trolley at rest) in under 5 s? Then the trolley sent back to
     where the stop began."""
     print(f"the tender's stop: {rope:g} m rope, the rated load, a stop from full speed "
-          f"({cf.v_max:g} m/s) held until the load settles, then a return to where it began:")
-    stops = rd.stop_distances(cf.a_max)
+          f"({cf.drive.v_max:g} m/s) held until the load settles, then a return to where it began:")
+    stops = rd.stop_distances(cf.drive.a_max)
     for kind, name in ((2, "quick"), (1, "shaped")):
         state = {"onset": None, "rest": None, "x0": None}
 
@@ -265,7 +265,7 @@ def tender_stop(cf, rd, rope=10.0):
                 state["x0"] = s["trolley"]
             return False
 
-        run = run_runtime(cf.crane(rope), RuntimeController(rd, 0.0, rope), rd, 9000, commands,
+        run = run_runtime(cf.plant(rope), RuntimeController(rd, 0.0, rope), rd, 9000, commands,
                           on_sample=on_sample, seed=2)
         k0 = int(16.0 / rd.dt)
         # at rest: the set-point zero for good after the onset (the stop still held)
@@ -302,7 +302,7 @@ def main():
         scenarios(cf, tmp)
         make = build_c_controller(cf, rd, tmp)
         inputs = []
-        res = run_shift(cf.crane, make, rd, CYCLES, seed=7, start=start, gust_n=1000.0,
+        res = run_shift(cf.plant, make, rd, CYCLES, seed=7, start=start, gust_n=1000.0,
                         inputs=inputs)
         packed = pack_inputs(inputs)
         runs, status = _timed_in_c(tmp, packed, len(inputs), start)
@@ -355,8 +355,8 @@ def main():
     # the planned move of each distance, interpolated from plans at a few distances (nominal rope)
     dists = np.array([2.0, 5.0, 10.0, 15.0, 20.0, 25.0, 30.0])
     opts = cf.plan_options()
-    durations = np.array([plan_move(cf.crane(), float(d), cf.v_max, cf.a_max, sample_time=dt,
-                                    spread=(cf.rope_uncertainty, cf.payload_uncertainty),
+    durations = np.array([plan_move(cf.plant(), float(d), cf.drive.v_max, cf.drive.a_max, sample_time=dt,
+                                    spread=(cf.design.rope_uncertainty, cf.design.payload_uncertainty),
                                     **opts).duration for d in dists])
     prev = np.concatenate([[start[0]], res.targets[:-1]])
     planned = np.interp(np.abs(res.targets - prev), np.concatenate([[0.0], dists]),

@@ -30,7 +30,7 @@ DT = 0.01
 
 
 def _at(cf, rd, samples, commands, wind=None, seed=4):
-    return run_runtime(cf.crane(11.0), RuntimeController(rd, 5.0, 11.0), rd, samples, commands,
+    return run_runtime(cf.plant(11.0), RuntimeController(rd, 5.0, 11.0), rd, samples, commands,
                        wind=wind, start=5.0, seed=seed)
 
 
@@ -62,7 +62,7 @@ def jerk(cf):
                            gust_wind(2000.0, 2.0, 2.0, 3.0))}
     for law in ("lqr", "mpc"):
         for j in (None, 2.0):
-            rd = runtime_design_of(dataclasses.replace(cf, drive_jerk=j), law=law)
+            rd = runtime_design_of(dataclasses.replace(cf, drive=dataclasses.replace(cf.drive, jerk_max=j)), law=law)
             for name, (commands, wind) in cases.items():
                 run = _at(cf, rd, 5000, commands, wind, seed=2)
                 c = np.concatenate([[0.0, 0.0], run.command])
@@ -76,7 +76,7 @@ def jerk(cf):
                       f"{((run.status & RUNTIME_STATUS['acting']) != 0).sum() * DT:5.1f} s")
     for j in (1.0, 0.5):
         try:
-            runtime_design_of(dataclasses.replace(cf, drive_jerk=j), law="lqr")
+            runtime_design_of(dataclasses.replace(cf, drive=dataclasses.replace(cf.drive, jerk_max=j)), law="lqr")
             print(f"  {j:g} m/s^3: taken")
         except ValueError as err:
             print(f"  {j:g} m/s^3: refused: {err}")

@@ -63,7 +63,7 @@ def _feasible(model, rows, force, settle, v_max, a_max, still_until):
 
 def least_settle(cf, force, still_until=0.0, rope=11.0):
     """The least time after the gust ends the oracle holds the load within the band, s."""
-    crane = cf.crane(rope)
+    crane = cf.plant(rope)
     model = sampled_model(crane, 0.0, DT)
     n = model.n_links
     row_load = np.zeros(model.n_states)
@@ -73,11 +73,11 @@ def least_settle(cf, force, still_until=0.0, rope=11.0):
     row_v[model.x_index + 1] = 1.0
     args = (model, (row_load, row_v), force)
     lo, hi = 0.0, 40.0
-    if not _feasible(*args, hi, cf.v_max, cf.a_max, still_until):
+    if not _feasible(*args, hi, cf.drive.v_max, cf.drive.a_max, still_until):
         return float("inf")
     while hi - lo > 0.25:
         mid = 0.5 * (lo + hi)
-        lo, hi = (lo, mid) if _feasible(*args, mid, cf.v_max, cf.a_max, still_until) else (mid, hi)
+        lo, hi = (lo, mid) if _feasible(*args, mid, cf.drive.v_max, cf.drive.a_max, still_until) else (mid, hi)
     return hi
 
 

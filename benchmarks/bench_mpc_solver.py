@@ -86,10 +86,10 @@ def programmes(cf, rd):
         for rope, payload in ((1.0, 1.0), (0.9, 1.1), (1.1, 0.9)):
             ctl = RuntimeController(rd, 5.0, 11.0)
             ctl.law = Recording(rd.design)
-            run_runtime(cf.crane(11.0).scaled(rope, payload), ctl, rd, 6000,
+            run_runtime(cf.plant(11.0).scaled(rope, payload), ctl, rd, 6000,
                         lambda k, t, s: {"target": 5.0 if t < 30 else 17.0,
                                          "hoist_target": 11.0 if t < 30 else 6.0},
-                        wind=gust_wind(force, 2.0, 2.0, 3.0), drive=Drive(cf.v_max, cf.a_max, 0.2),
+                        wind=gust_wind(force, 2.0, 2.0, 3.0), drive=Drive(cf.drive.v_max, cf.drive.a_max, 0.2),
                         start=5.0, seed=2)
     return np.array(seen)
 
@@ -105,7 +105,7 @@ def main():
     m = d.n_states
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
-        export_mpc(MpcLaw(d), folder, cf.name)
+        export_mpc(MpcLaw(d), folder, cf.crane.name)
         (folder / "harness.c").write_text(HARNESS)
         (folder / "in.bin").write_bytes(np.ascontiguousarray(rows[:, :m + 4]).tobytes())
         exe = folder / "harness"

@@ -45,12 +45,12 @@ def cli_against_library(cf_text: str):
         path = Path(tmp) / "crane.toml"
         path.write_text(cf_text)
         cf = load(path)
-        crane = cf.crane()
+        crane = cf.plant()
         opts = cf.plan_options()
         for distance in (1e-9, 200.0, 1000.0):
             t_lib, _ = best_of(lambda: plan_move(
-                crane, distance, cf.v_max, cf.a_max, sample_time=cf.sample_time,
-                spread=(cf.rope_uncertainty, cf.payload_uncertainty), **opts))
+                crane, distance, cf.drive.v_max, cf.drive.a_max, sample_time=cf.controller.sample_time,
+                spread=(cf.design.rope_uncertainty, cf.design.payload_uncertainty), **opts))
             cmd = [sys.executable, "-m", "antisway", "plan", str(path), "--no-compare",
                    "--distance", repr(distance)]
             t_cli, p = best_of(lambda: subprocess.run(cmd, capture_output=True, text=True,
@@ -76,9 +76,9 @@ def main():
     print(f"nonlinear verification alone: {t_check:.3f} s; planning / verification = "
           f"{t_plan / t_check:.1f}")
     cf = load(Path(__file__).resolve().parents[1] / "examples" / "gantry-hoisting.toml")
-    gantry = cf.crane(11.0)
+    gantry = cf.plant(11.0)
     for distance in (200.0, 1000.0):
-        t, q = best_of(lambda: plan_move(gantry, distance, cf.v_max, cf.a_max, **args))
+        t, q = best_of(lambda: plan_move(gantry, distance, cf.drive.v_max, cf.drive.a_max, **args))
         print(f"{distance:g} m: planned move {q.duration:.2f} s (rigid-body {q.rigid_body_time:.2f} s, "
               f"+{q.duration - q.rigid_body_time:.2f} s), worst residual "
               f"{np.degrees(q.worst_residual):.4f} deg; planning {t:.3f} s (target < 2 s: "

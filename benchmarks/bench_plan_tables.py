@@ -32,25 +32,25 @@ def main():
     cf = load(ROOT / "examples" / "gantry-hoisting.toml")
     base = runtime_design_of(cf)
     start = 2.0
-    spread = (cf.rope_uncertainty, cf.payload_uncertainty)
+    spread = (cf.design.rope_uncertainty, cf.design.payload_uncertainty)
     lo, hi = cf.runway
     print(f"the example gantry at a fixed {rope:g} m rope, moves from {start:g} m, the worst of the box's "
           f"{len(BOX_CORNERS)} points (done: trolley within 1 mm, load within +-50 mm, for good)")
     for tol in tolerances:
         t0 = time.perf_counter()
-        pt = plan_tables(cf.crane, (rope, rope), cf.v_max, cf.a_max, cf.sample_time,
+        pt = plan_tables(cf.plant, (rope, rope), cf.drive.v_max, cf.drive.a_max, cf.controller.sample_time,
                          tolerance=math.radians(tol), longest=hi - lo, spread=spread,
                          block_time=cf.plan_options()["block_time"], points=1)
         made = time.perf_counter() - t0
         rd = replace(base, plan=pt)
         for d in (5.0, 10.0, 20.0):
-            plan = plan_move(cf.crane(rope), d, cf.v_max, cf.a_max, sample_time=rd.dt, spread=spread,
+            plan = plan_move(cf.plant(rope), d, cf.drive.v_max, cf.drive.a_max, sample_time=rd.dt, spread=spread,
                              **{**cf.plan_options(), "tolerance": math.radians(tol)}).duration
             move = pt.choose(rope, d).samples * rd.dt
             worst, acted = 0.0, 0.0
             for a, b in BOX_CORNERS:
                 rf, pf = 1 + a * spread[0], 1 + b * spread[1]
-                run = run_runtime(cf.crane(rope).scaled(rf, pf), RuntimeController(rd, start, rope), rd,
+                run = run_runtime(cf.plant(rope).scaled(rf, pf), RuntimeController(rd, start, rope), rd,
                                   int((plan + 60.0) / rd.dt),
                                   lambda k, t, s, d=d: {"target": start + d, "hoist_target": rope},
                                   rope_error=rf, seed=5, start=start)

@@ -56,20 +56,20 @@ def main() -> int:
     text = EXAMPLE.read_text().replace("travel = ", BRIDGE + "travel = ", 1)
     cf = parse(text)
     d = two_axis_design_of(cf)
-    print(f"{cf.name}: both axes ({d.trolley.law.upper()}, {d.trolley.design.sensors.sway.kind} "
+    print(f"{cf.crane.name}: both axes ({d.trolley.law.upper()}, {d.trolley.design.sensors.sway.kind} "
           f"camera) on the spatial chain against each axis alone on the planar chain")
     print(f"{'':<46} {'x: swing, residual, planar, coupling (mm)':>37}  "
           f"{'y: swing, residual, planar, coupling (mm)':>37}")
-    ru, pu = cf.rope_uncertainty, cf.payload_uncertainty
+    ru, pu = cf.design.rope_uncertainty, cf.design.payload_uncertainty
     for fr, fp in ((1.0, 1.0), (1 - ru, 1 - pu), (1 - ru, 1 + pu), (1 + ru, 1 - pu), (1 + ru, 1 + pu)):
-        plant = cf.crane(11.0).scaled(fr, fp)
+        plant = cf.plant(11.0).scaled(fr, fp)
         case(d, f"diagonal (25, 7) m, rope x{fr:.2f}, payload x{fp:.2f}", plant, (0.0, 0.0),
              (25.0, 7.0), _to(25.0, 7.0, 11.0), rope_error=fr)
-    case(d, "diagonal (25, 7) m hoisting 18 -> 4 m", cf.crane(18.0), (0.0, 0.0),
+    case(d, "diagonal (25, 7) m hoisting 18 -> 4 m", cf.plant(18.0), (0.0, 0.0),
          (25.0, 7.0), _to(25.0, 7.0, 4.0))
-    case(d, "x to 25 m, then y to 7 m at 10 s (two planes)", cf.crane(11.0), (0.0, 0.0),
+    case(d, "x to 25 m, then y to 7 m at 10 s (two planes)", cf.plant(11.0), (0.0, 0.0),
          (25.0, 7.0), _to(25.0, 0.0, 11.0, switch=(10.0, 7.0)))
-    case(d, "bridge 0 -> 7 m, a 1.5 kN gust along x at 5 s", cf.crane(11.0), (10.0, 0.0),
+    case(d, "bridge 0 -> 7 m, a 1.5 kN gust along x at 5 s", cf.plant(11.0), (10.0, 0.0),
          (10.0, 7.0), _to(10.0, 7.0, 11.0), wind_x=gust_wind(1500.0, 5.0, 2.0, 3.0))
     return 0
 

@@ -14,8 +14,8 @@ from antisway.cranefile.reader import load
 from antisway.study.hoisting import hoisting_comparison
 
 cf = load(__file__.rsplit("/", 1)[0] + "/gantry-hoisting.toml")
-rows = hoisting_comparison(cf.crane(), cf.rope_min, cf.rope_max, cf.travel, cf.v_max, cf.a_max,
-                           cf.hoist_speed, cf.hoist_accel)
+rows = hoisting_comparison(cf.plant(), cf.crane.rope_min, cf.crane.rope_max, cf.drive.travel, cf.drive.v_max, cf.drive.a_max,
+                           cf.drive.hoist_speed, cf.drive.hoist_accel)
 case = None
 for r in rows:
     if r.case != case:

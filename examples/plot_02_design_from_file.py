@@ -19,8 +19,8 @@ here = Path(__file__).parent if "__file__" in globals() else Path(".")  # the ga
 cf = load(here / "gantry-hoisting.toml")
 summary = design_summary(cf)
 s = summary["shaper"]
-print(f"{cf.name}: {s['name']} with {len(s['times_s'])} impulses, adds {summary['added_delay_s']:.2f} s")
-print(f"natural frequencies at {cf.rope_nominal:g} m: "
+print(f"{cf.crane.name}: {s['name']} with {len(s['times_s'])} impulses, adds {summary['added_delay_s']:.2f} s")
+print(f"natural frequencies at {cf.crane.rope_nominal:g} m: "
       + ", ".join(f"{w:.4f}" for w in summary["natural_frequencies_rad_s"]) + " rad/s")
 print(f"{'design rope':>11} {'rope':>6} {'payload':>7} {'case':>10} {'unshaped':>9} {'shaped':>8}")
 for p in summary["predictions"]:
@@ -31,6 +31,6 @@ for p in summary["predictions"]:
 # The shaper's sensitivity over the frequencies the uncertainty box reaches.
 from antisway.cranefile.design import design_shaper  # noqa: E402
 
-crane = cf.crane()
+crane = cf.plant()
 fig = sensitivity_figure(design_shaper(cf), np.atleast_1d(crane.natural_frequencies()),
-                         cf.zeta, cf.vtol)
+                         cf.design.zeta, cf.design.vtol)

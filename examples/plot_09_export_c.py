@@ -35,7 +35,7 @@ int main(void) {
 """
 here = Path(__file__).parent if "__file__" in globals() else Path(".")  # the gallery runs in examples/
 cf = load(here / "gantry-hoisting.toml")
-dt = cf.sample_time
+dt = cf.controller.sample_time
 t = dt * np.arange(3000)
 request = np.where((t > 1) & (t < 12), 1.0, 0.0) - np.where((t > 16) & (t < 19), 0.6, 0.0)
 stream = StreamingShaper(rope_filter(cf), dt)

@@ -27,7 +27,7 @@ from antisway.plotting import pyplot
 here = Path(__file__).parent if "__file__" in globals() else Path(".")  # the gallery runs in examples/
 cf = load(here / "gantry-hoisting.toml")
 rd = runtime_design_of(cf)
-dt = cf.sample_time
+dt = cf.controller.sample_time
 K = int(75.0 / dt)
 FAULT = (36.0, 37.5)  # s: the trolley encoder reads NaN, in the second move
 
@@ -49,13 +49,13 @@ with tempfile.TemporaryDirectory() as tmp:
     else:
         make = lambda trolley, rope: RuntimeController(rd, trolley, rope)  # noqa: E731
         which = "the Python RuntimeController (no C compiler here)"
-    run = run_runtime(cf.crane(18.0), make(0.0, 18.0), rd, K, commands, corrupt=corrupt)
+    run = run_runtime(cf.plant(18.0), make(0.0, 18.0), rd, K, commands, corrupt=corrupt)
 
 print(f"controller: {which}")
 print(f"trolley at the end {run.trolley[-1]:.4f} m (target 20 m); rope {run.rope[-1]:.3f} m")
 fault = np.flatnonzero((run.status & RUNTIME_STATUS["fault_stop"]) != 0)
 print(f"fault_stop from {run.time[fault[0]]:.2f} s to {run.time[fault[-1]]:.2f} s")
-print(f"largest trolley set-point {np.abs(run.command).max():.4f} m/s (v_max {cf.v_max:g})")
+print(f"largest trolley set-point {np.abs(run.command).max():.4f} m/s (v_max {cf.drive.v_max:g})")
 
 plt = pyplot()
 fig, (top, mid, bits) = plt.subplots(3, 1, figsize=(9, 8), sharex=True,
@@ -76,5 +76,5 @@ for row, name in enumerate(names):
 bits.set_yticks(range(len(names)), names, fontsize=8)
 bits.set_xlabel("time (s)")
 bits.set_title("status bits set", fontsize=9)
-fig.suptitle(f"{cf.name}: {which}", fontsize=10)
+fig.suptitle(f"{cf.crane.name}: {which}", fontsize=10)
 fig.tight_layout()

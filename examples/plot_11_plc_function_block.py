@@ -24,7 +24,7 @@ from antisway.plotting import pyplot
 here = Path(__file__).parent if "__file__" in globals() else Path(".")  # the gallery runs in examples/
 cf = load(here / "gantry-hoisting.toml")
 rd = runtime_design_of(cf)  # what `antisway control` simulates: the file's MPC
-pous = shaper_pous(cf) + controller_pous(rd, cf.name)
+pous = shaper_pous(cf) + controller_pous(rd, cf.crane.name)
 with tempfile.TemporaryDirectory() as tmp:
     for pou in pous:
         (Path(tmp) / f"{pou.name}.st").write_text(st_text(pou))
@@ -72,6 +72,6 @@ ax.invert_yaxis()
 ax.set_xlabel("kB")
 ax.legend(fontsize=8)
 ax.grid(alpha=0.3, axis="x")
-ax.set_title(f"{cf.name}: the Structured Text units' memory "
+ax.set_title(f"{cf.crane.name}: the Structured Text units' memory "
              f"(in all {sum(constant) + sum(state):.0f} kB)", fontsize=10)
 fig.tight_layout()

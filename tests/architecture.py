@@ -389,3 +389,40 @@ def retyped_numbers(root: Path, paper_relpath="study/paper.py") -> list:
                 if value == v and words & _words(name):
                     out.append(f"{rel}:{line} retypes the paper's {v!r} as {name}")
     return sorted(set(out))
+
+
+#: The most lines a function may take, its decorators, signature and docstring included.
+MAX_FUNCTION_LINES = 80
+
+
+def long_functions(root: Path, limit: int = MAX_FUNCTION_LINES) -> dict:
+    """Every function (methods and nested functions too) under ``root`` longer than
+    ``limit`` lines, decorators and docstring included.
+
+    Returns
+    -------
+    dict
+        ``"module:qualified.name"`` to its length in lines.
+    """
+    root = Path(root)
+    out = {}
+    for m, path in _modules(root).items():
+        tree = ast.parse(path.read_text())
+        for qual, node in _functions(tree):
+            first = min([node.lineno] + [d.lineno for d in node.decorator_list])
+            lines = node.end_lineno - first + 1
+            if lines > limit:
+                out[f"{m}:{qual}"] = lines
+    return out
+
+
+def _functions(tree, prefix=""):
+    """(qualified name, node) of every function in ``tree``, nested ones with their owners."""
+    for node in ast.iter_child_nodes(tree):
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+            yield prefix + node.name, node
+            yield from _functions(node, prefix + node.name + ".")
+        elif isinstance(node, ast.ClassDef):
+            yield from _functions(node, prefix + node.name + ".")
+        else:
+            yield from _functions(node, prefix)

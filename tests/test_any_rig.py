@@ -6,6 +6,7 @@ computation made another way. A shaper family and a plant registered at run time
 by the CLI, crane files, sweeps and the planner.
 """
 import json
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -88,7 +89,7 @@ a_max = 0.4
 sample_time = 0.01
 """
     cf = parse(links)
-    np.testing.assert_allclose(cf.crane().natural_frequencies(),
+    np.testing.assert_allclose(cf.plant().natural_frequencies(),
                                _hand_frequencies(12.0, 500.0, 2.0, 6.0, 3000.0), rtol=1e-10)
     with pytest.raises(ConfigError, match=r"payload\.link\[1\]\.centre"):
         parse(links.replace("centre = 3.0", "centre = -1.0"))
@@ -106,12 +107,12 @@ def test_design_shapes_all_three_modes_and_its_prediction_holds(capsys):
     assert rc == 0
     rep = json.loads(out)
     designed = sorted(m["omega_rad_s"] for m in rep["shaper"]["modes"])
-    np.testing.assert_allclose(designed, _hand_frequencies(cf.rope_nominal, 500.0, 2.0, 6.0, 3000.0),
+    np.testing.assert_allclose(designed, _hand_frequencies(cf.crane.rope_nominal, 500.0, 2.0, 6.0, 3000.0),
                                rtol=1e-10)
     # the nominal prediction, checked on the linear model in closed form: the shaped full-speed
     # move leaves (almost) nothing, the unshaped one several degrees
     move = TrapezoidalMove.from_limits(12.0, 1.0, 0.4)
-    crane = cf.crane()
+    crane = cf.plant()
     lin = simulate(crane, [move.command(), shape(move, design_for_crane("zvd", crane, prune_tol=None))],
                    60.0, model="linear")
     res = np.degrees(metrics.residual_swing(lin, 30.0))
@@ -125,13 +126,13 @@ def test_plan_json_is_sway_free_when_simulated_again(capsys):
     assert rc == 0
     rep = json.loads(out)
     t, a = np.array(rep["time_s"]), np.array(rep["accel"])
-    assert np.all(np.abs(a) <= cf.a_max * (1 + 1e-12))
-    assert np.all(np.abs(rep["velocity"]) <= cf.v_max * (1 + 1e-9))
-    assert rep["position"][-1] == pytest.approx(cf.travel, abs=1e-9)
+    assert np.all(np.abs(a) <= cf.drive.a_max * (1 + 1e-12))
+    assert np.all(np.abs(rep["velocity"]) <= cf.drive.v_max * (1 + 1e-9))
+    assert rep["position"][-1] == pytest.approx(cf.drive.travel, abs=1e-9)
     # the sampled accelerations held over each sample, on the nonlinear chain at the corners
-    cmd = AccelCommand(np.append(t, t[-1] + cf.sample_time)[: a.size + 1], a[: t.size],
+    cmd = AccelCommand(np.append(t, t[-1] + cf.controller.sample_time)[: a.size + 1], a[: t.size],
                        np.zeros(min(a.size, t.size)))
-    corners = cf.crane().scaled(np.array([0.9, 1.0, 1.1, 0.9, 1.1]),
+    corners = cf.plant().scaled(np.array([0.9, 1.0, 1.1, 0.9, 1.1]),
                                 np.array([0.9, 1.0, 1.1, 1.1, 0.9]))
     r = simulate(corners, cmd, cmd.end_time + 30.0)
     assert np.degrees(np.max(metrics.residual_swing(r, 30.0))) <= 0.1 * 1.02
@@ -213,7 +214,7 @@ def test_a_family_added_at_run_time_is_in_the_cli_files_sweep_and_planner(new_fa
     text = PILE.read_text().replace('shaper = "zvd"      # on all three modes', 'shaper = "zv-twice"')
     text = text.replace('shaper = ["none", "zvd", "triangle-smoother"]', 'shaper = ["zv-twice"]')
     cf = parse(text)
-    assert cf.shaper == "zv-twice"
+    assert cf.design.shaper == "zv-twice"
     spec = parse_spec(text)
     row = evaluate_point(spec, 0)
     assert row["shaper"] == "zv-twice" and row["error"] is None
@@ -243,7 +244,7 @@ def test_a_plant_added_at_run_time_is_in_files_flags_and_sweeps(monkeypatch, cap
     text = text.replace("rigging = 2.0", "span = 1.5").replace("length = 6.0       # m, the pile\n", "")
     text = text.replace("mass = 3000.0", "mass = 200.0").replace("mass = 500.0", "mass = 50.0")
     cf = parse(text)
-    np.testing.assert_allclose(cf.crane(8.0).natural_frequencies(), want, rtol=1e-12)
+    np.testing.assert_allclose(cf.plant(8.0).natural_frequencies(), want, rtol=1e-12)
     sweep = parse_spec(text)
     assert dict(sweep.axes)["payload"] == (4.0, 6.0)  # the payload axis varies the span
     i = next(i for i in range(sweep.n_points) if sweep.point(i)["payload"] == 6.0)
@@ -271,5 +272,21 @@ def test_fuzzed_link_tables_give_a_valid_chain_or_a_clear_error(links, hook):
         # frequencies outside what a shaper is designed for, with what to change
         assert str(err).startswith(("payload", "hook", "the rig's swing frequencies")), str(err)
         return
-    w = cf.crane().natural_frequencies()
+    w = cf.plant().natural_frequencies()
     assert w.shape == (len(links) + 1,) and np.all(np.isfinite(w)) and np.all(w > 0)
+
+
+def test_a_link_too_light_to_move_the_top_has_finite_modes_without_a_warning():
+    # a mode the top link takes no part in had a shape scaled by its zero top angle
+    text = ("[crane]\nrope_length = 10.0\n[payload]\ntype = \"chain\"\n[[payload.link]]\n"
+            "length = 1.0\nmass = 1.0\ninertia = 2.0\n[[payload.link]]\nlength = 1.0\n"
+            "mass = 1.2916839098539174e-95\n[hook]\nmass = 0.0\n[drive]\nv_max = 1.0\n"
+            "a_max = 0.4\n[controller]\nsample_time = 0.01\n")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        chain = parse(text).plant()
+        w = chain.natural_frequencies()
+        shapes = chain._eig()[1]
+    M, K = chain.mass_matrix(), chain.g * np.diag(chain.gravity_moments())
+    assert np.allclose(w, np.sqrt(scipy.linalg.eigh(K, M, eigvals_only=True)), rtol=1e-9)
+    assert np.all(np.isfinite(shapes))

@@ -86,8 +86,8 @@ PLANTS_OF_EACH_KIND = {
         "private module: antisway.simulation.simulate imports antisway.plants._secret"),
     "a private name across modules": (
         [("cranefile/sweep.py", "from ..plants import REQUIRED, build_plant\n",
-          "from ..plants import REQUIRED, build_plant\nfrom .reader import _thawed\n")],
-        "private name: antisway.cranefile.sweep takes _thawed from antisway.cranefile.reader"),
+          "from ..plants import REQUIRED, build_plant\nfrom .reader import _known_tables\n")],
+        "private name: antisway.cranefile.sweep takes _known_tables from antisway.cranefile.reader"),
     "a private name through a module": (
         [("cranefile/design.py", None, FN.format("return metrics._after_end_mask"))],
         "private name: antisway.cranefile.design uses metrics._after_end_mask"),
@@ -242,3 +242,4 @@ def test_every_public_module_declares_its_public_names():
         own = [n for n, obj in vars(mod).items() if not n.startswith("_") and
                (inspect.isfunction(obj) or inspect.isclass(obj)) and obj.__module__ == name]
         assert set(own) <= set(mod.__all__), f"{name}.__all__ leaves out {set(own) - set(mod.__all__)}"
+

@@ -111,7 +111,7 @@ def _hoisting(make, cf, rd, bad_mode):
     def commands(k, t, s):
         mode = bad_mode if 300 <= k < 500 else 0
         return {"target": 6.0, "hoist_mode": mode, "hoist_target": 6.0, "hoist_speed": 0.5}
-    return run_runtime(cf.crane(11.0), make(0.0, 11.0), rd, 2500, commands)
+    return run_runtime(cf.plant(11.0), make(0.0, 11.0), rd, 2500, commands)
 
 
 @pytest.mark.parametrize("bad_mode", [2, -1, 99])

@@ -28,16 +28,16 @@ def test_examples_parse():
     assert len(EXAMPLES) >= 2
     for p in EXAMPLES:
         cf = load(p)
-        assert cf.sample_time > 0 and cf.rope_min <= cf.rope_max
+        assert cf.controller.sample_time > 0 and cf.crane.rope_min <= cf.crane.rope_max
 
 
 def test_defaults_and_values():
     cf = parse(BASE)
-    assert (cf.rope_min, cf.rope_max, cf.payload_length) == (10.0, 10.0, 3.0)
-    assert cf.shaper == "zvd" and cf.zeta == 0.0 and cf.vtol == 0.05
-    assert cf.travel == pytest.approx(2 * 1.0**2 / 0.5)
+    assert (cf.crane.rope_min, cf.crane.rope_max, cf.payload.sweep_length) == (10.0, 10.0, 3.0)
+    assert cf.design.shaper == "zvd" and cf.design.zeta == 0.0 and cf.design.vtol == 0.05
+    assert cf.drive.travel == pytest.approx(2 * 1.0**2 / 0.5)
     cf = parse(BASE.replace("rope_length = 10.0", "rope_length = { min = 4, max = 18 }"))
-    assert cf.hoisting and cf.rope_nominal == 11.0
+    assert cf.crane.hoisting and cf.crane.rope_nominal == 11.0
 
 
 @pytest.mark.parametrize("edit, match", [
@@ -124,18 +124,18 @@ def test_hook_and_load_file_builds_the_two_point_mass_pendulum():
     import numpy as np
 
     cf = parse(RIG.format(payload='type = "hook-and-load"\nrigging = 2.5\nmass = 1200.0'))
-    assert (cf.hoist_speed, cf.hoist_accel) == (0.4, 0.2)
+    assert (cf.drive.hoist_speed, cf.drive.hoist_accel) == (0.4, 0.2)
     # closed form of two point masses m1 (hook, at l1) and m2 (l2 below it)
     l1, m1, l2, m2, g = 12.0, 300.0, 2.5, 1200.0, 9.81
     M = m1 + m2
     root = np.sqrt((l1 + l2) ** 2 - 4 * m1 * l1 * l2 / M)
     want = np.sqrt(g * M / (2 * m1 * l1 * l2) * np.array([l1 + l2 - root, l1 + l2 + root]))
-    np.testing.assert_allclose(cf.crane().natural_frequencies(), want, rtol=1e-12)
+    np.testing.assert_allclose(cf.plant().natural_frequencies(), want, rtol=1e-12)
 
 
 def test_profile_file_integrates_its_density():
     cf = parse(RIG.format(payload='type = "profile"\nlength = 20.0\ndensity = [900.0, 600.0, 300.0]'))
-    pile = cf.crane().links[1]
+    pile = cf.plant().links[1]
     assert float(pile.mass) == pytest.approx(12000.0, rel=1e-12)  # (900 + 300) / 2 * 20
     assert float(pile.com) == pytest.approx(25.0 / 3.0, rel=1e-12)
 

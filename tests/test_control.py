@@ -473,7 +473,7 @@ def test_through_drive_without_lag_is_the_exact_simulation():
     from antisway.simulation.simulate import simulate
 
     cf = parse(BASE.replace("v_max = 1.0", "v_max = 1.0\nlag = 0.3"))
-    crane = cf.crane()
+    crane = cf.plant()
     cmd = _move()
     got = through_drive(cf, crane, cmd, (0.1, 0.1))
     corners = crane.scaled(np.array([1.0, 0.9, 0.9, 1.1, 1.1]), np.array([1.0, 0.9, 1.1, 0.9, 1.1]))
@@ -513,8 +513,8 @@ def test_a_drive_lag_never_adds_to_a_planned_moves_residual():
 
     text = (Path(__file__).parent.parent / "examples" / "gantry-hoisting.toml").read_text()
     cf = parse(text)
-    crane = cf.crane()
-    p = plan_move(crane, cf.travel, cf.v_max, cf.a_max, sample_time=cf.sample_time,
+    crane = cf.plant()
+    p = plan_move(crane, cf.drive.travel, cf.drive.v_max, cf.drive.a_max, sample_time=cf.controller.sample_time,
                   spread=(0.1, 0.1), tolerance=np.radians(0.1))
     for lag in (0.2, 1.0):
         got = through_drive(parse(text.replace("lag = 0.2 ", f"lag = {lag} ")), crane, p.command,
@@ -577,7 +577,7 @@ def test_a_feedforward_alone_designs_no_regulator():
             "from antisway.control.from_file import through_drive;"
             "from antisway.motion import TrapezoidalMove;"
             "cf = parse(Path('examples/gantry-hoisting.toml').read_text());"
-            "r = through_drive(cf, cf.crane(), TrapezoidalMove.from_limits(2.0, 1.0, 0.4).command());"
+            "r = through_drive(cf, cf.plant(), TrapezoidalMove.from_limits(2.0, 1.0, 0.4).command());"
             "print(r['residual_deg'] >= 0, 'control' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.split() == ["True", "False"]

@@ -16,12 +16,12 @@ EXAMPLES = Path(__file__).parent.parent / "examples"
 def test_design_shaper_follows_the_file():
     cf = load(EXAMPLES / "gantry-hoisting.toml")
     s = design_shaper(cf)
-    ref = multimode("zvd", cf.crane().natural_frequencies(), 0.0)
+    ref = multimode("zvd", cf.plant().natural_frequencies(), 0.0)
     np.testing.assert_allclose(s.times, ref.times)
     # the correction section scales the design frequencies
     text = (EXAMPLES / "gantry-hoisting.toml").read_text() + "\n[correction]\na1 = 1.02\na2 = 0.98\n"
     s2 = design_shaper(parse(text))
-    ref2 = multimode("zvd", cf.crane().natural_frequencies() * np.array([0.98, 1.02]), 0.0)
+    ref2 = multimode("zvd", cf.plant().natural_frequencies() * np.array([0.98, 1.02]), 0.0)
     np.testing.assert_allclose(s2.times, ref2.times)
 
 
@@ -30,7 +30,7 @@ def test_table_at_its_points_equals_the_design():
     table = shaper_table(cf)
     for rope in (table.ropes[0], table.ropes[3]):
         t, a = table.impulses(rope)
-        s = multimode("zvd", cf.crane(rope).natural_frequencies(), 0.0, prune_tol=None)
+        s = multimode("zvd", cf.plant(rope).natural_frequencies(), 0.0, prune_tol=None)
         order = np.argsort(t, kind="stable")
         np.testing.assert_allclose(t[order], s.times, atol=1e-12)
         np.testing.assert_allclose(a[order], s.amplitudes, atol=1e-12)
@@ -63,16 +63,16 @@ def test_one_rule_puts_impulses_onto_samples():
 
     cf = load(EXAMPLES / "gantry-hoisting.toml")
     table = shaper_table(cf)
-    assert cf.rope_nominal in table.ropes
+    assert cf.crane.rope_nominal in table.ropes
     for rope in table.ropes:
-        a, b = table.filter(rope, cf.sample_time), rope_filter(cf, rope)
+        a, b = table.filter(rope, cf.controller.sample_time), rope_filter(cf, rope)
         np.testing.assert_array_equal(a.delays, b.delays)
         np.testing.assert_allclose(a.gains, b.gains, rtol=0, atol=1e-15)
     # and the digital filter still cancels both modes at the nominal length to a fraction
     # of a per cent (the linear split's error is O((omega dt)^2))
     f = rope_filter(cf)
     t = f.delays * f.dt
-    om = cf.crane().natural_frequencies()
+    om = cf.plant().natural_frequencies()
     residual = np.abs(np.sum(f.gains[:, None] * np.exp(1j * om[None, :] * t[:, None]), axis=0))
     assert np.all(residual < 0.005)
 
@@ -82,8 +82,8 @@ def test_two_axes_and_hoisting_during_the_move_are_reported(tmp_path):
     from antisway.cranefile.design import design_summary
 
     cf = load(Path(__file__).parent.parent / "examples" / "gantry-two-axes.toml")
-    assert (cf.travel, cf.travel_y, cf.v_max_y, cf.a_max_y) == (12.0, 8.0, 0.6, 0.2)
-    assert cf.hoist_during_move == (18.0, 6.0)
+    assert (cf.drive.travel, cf.drive.travel_y, cf.drive.v_max_y, cf.drive.a_max_y) == (12.0, 8.0, 0.6, 0.2)
+    assert cf.drive.hoist_lengths == (18.0, 6.0)
     s = design_summary(cf)
     dg = s["diagonal"]
     assert dg["shaped_residual_deg"] < 0.05 * dg["unshaped_residual_deg"]
@@ -94,7 +94,7 @@ def test_two_axes_and_hoisting_during_the_move_are_reported(tmp_path):
     assert follow["residual_deg"] < 0.05 * rows["unshaped"]["residual_deg"]
     assert follow["residual_deg"] < min(rows["fixed at 18 m"]["residual_deg"],
                                         rows["fixed at 6 m"]["residual_deg"])
-    assert follow["peak_command_m_s"] <= cf.v_max * (1 + 1e-12)
+    assert follow["peak_command_m_s"] <= cf.drive.v_max * (1 + 1e-12)
     assert follow["position_error_m"] < 1e-3
 
 

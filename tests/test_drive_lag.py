@@ -74,7 +74,7 @@ def test_the_cli_prints_a_lag_the_crane_file_takes(tmp_path, capsys):
     line = next(x for x in out.splitlines() if x.startswith("lag = "))
     crane = ("[crane]\nrope_length = 8.0\n[drive]\nv_max = 1.0\na_max = 0.4\n" + line +
              "\n[controller]\nsample_time = 0.01\n")
-    assert parse(crane).drive_lag == pytest.approx(0.42, rel=0.02)
+    assert parse(crane).drive.lag == pytest.approx(0.42, rel=0.02)
     assert main(["drive-lag", str(p), "--json"]) == 0
     rep = json.loads(capsys.readouterr().out)
     assert rep["columns"]["time_unit"] == "ms" and rep["lag_ci_s"][0] < 0.42 < rep["lag_ci_s"][1]

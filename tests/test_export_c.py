@@ -72,9 +72,9 @@ def test_c_shaper_matches_streaming_shaper(tmp_path, example, rope):
                     str(tmp_path / "out.bin")], check=True)
     y_c = np.fromfile(tmp_path / "out.bin")
     ref = StreamingShaper(rope_filter(cf),
-                          cf.sample_time)
+                          cf.controller.sample_time)
     y = np.concatenate([ref.push_many(x[:switch_at]), []])
-    ref.set_shaper(shaper_table(cf).filter(rope, cf.sample_time))
+    ref.set_shaper(shaper_table(cf).filter(rope, cf.controller.sample_time))
     y = np.concatenate([y, ref.push_many(x[switch_at:])])
     assert y_c.shape == y.shape
     assert np.max(np.abs(y_c - y)) < 1e-12
@@ -105,7 +105,7 @@ int main(int argc, char **argv) {
 def test_c_rope_table_at_the_nominal_rope_is_the_nominal_filter(tmp_path):
     cf = load(EXAMPLES / "gantry-hoisting.toml")
     exe = _build(cf, tmp_path, "check", NOMINAL_VS_TABLE)
-    out = subprocess.run([str(exe), repr(cf.rope_nominal)], capture_output=True, text=True)
+    out = subprocess.run([str(exe), repr(cf.crane.rope_nominal)], capture_output=True, text=True)
     assert out.returncode == 0, out.stdout
 
 
@@ -146,13 +146,13 @@ def test_c_rope_following_matches_the_python_stream(tmp_path, example):
 
     cf = load(EXAMPLES / example)
     exe = _build(cf, tmp_path, "rope", ROPE_DRIVER)
-    dt = cf.sample_time
+    dt = cf.controller.sample_time
     t = dt * np.arange(int(60 / dt))
-    move = TrapezoidalMove.from_limits(12.0, cf.v_max, cf.a_max).command()
+    move = TrapezoidalMove.from_limits(12.0, cf.drive.v_max, cf.drive.a_max).command()
     _, v, _ = move.evaluate(np.minimum(t, move.end_time))
     v = np.where(t <= move.end_time, v, 0.0) + np.random.default_rng(3).normal(0, 0.01, t.size)
-    hoist = HoistMove.from_limits(cf.rope_max, cf.rope_min, 0.5, 0.25, start=2.0) \
-        if cf.hoisting else HoistMove(cf.rope_min, cf.rope_min, 1.0, 0.2)
+    hoist = HoistMove.from_limits(cf.crane.rope_max, cf.crane.rope_min, 0.5, 0.25, start=2.0) \
+        if cf.crane.hoisting else HoistMove(cf.crane.rope_min, cf.crane.rope_min, 1.0, 0.2)
     rope = hoist.length(t) + np.random.default_rng(4).normal(0, 1e-3, t.size)  # encoder noise
     np.column_stack([v, rope]).tofile(tmp_path / "in.bin")
     subprocess.run([str(exe), str(t.size), str(tmp_path / "in.bin"), str(tmp_path / "out.bin")],

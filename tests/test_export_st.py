@@ -116,7 +116,7 @@ def _stream(cf, n, seed):
     rng = np.random.default_rng(seed)
     k = np.arange(n)
     v = np.where((k > 30) & (k < n // 2), 1.0, 0.0) + 0.01 * rng.standard_normal(n)
-    rope = np.linspace(cf.rope_max, cf.rope_min, n) + 1e-3 * rng.standard_normal(n)
+    rope = np.linspace(cf.crane.rope_max, cf.crane.rope_min, n) + 1e-3 * rng.standard_normal(n)
     return v, rope
 
 
@@ -127,7 +127,7 @@ def _block(cf):
 def test_the_function_block_is_the_python_stream(gantry):
     v, rope = _stream(gantry, 1200, 5)
     fb = _block(gantry)
-    ref = StreamingShaper(rope_filter(gantry), gantry.sample_time, follow=following_modes(gantry))
+    ref = StreamingShaper(rope_filter(gantry), gantry.controller.sample_time, follow=following_modes(gantry))
     got = np.array([fb(Setpoint=float(a), Rope=float(b))["Shaped"] for a, b in zip(v, rope)])
     want = np.array([ref.push(float(a), float(b)) for a, b in zip(v, rope)])
     assert np.max(np.abs(got - want)) <= 1e-9

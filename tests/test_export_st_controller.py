@@ -40,7 +40,7 @@ def rd(cf):
 
 @pytest.fixture(scope="module")
 def program(cf, rd):
-    return Program(*(st_text(p) for p in shaper_pous(cf) + controller_pous(rd, cf.name)))
+    return Program(*(st_text(p) for p in shaper_pous(cf) + controller_pous(rd, cf.crane.name)))
 
 
 @pytest.fixture(scope="module")
@@ -125,7 +125,7 @@ SHIFT_SAMPLES = 2600
 @pytest.fixture(scope="module")
 def shift(cf, rd):
     """The shift's inputs, recorded in closed loop with the Python controller."""
-    return run_runtime(cf.crane(11.0), RuntimeController(rd, 0.0, 11.0), rd, SHIFT_SAMPLES,
+    return run_runtime(cf.plant(11.0), RuntimeController(rd, 0.0, 11.0), rd, SHIFT_SAMPLES,
                        _shift_commands, corrupt=_shift_faults, seed=4)
 
 
@@ -144,7 +144,7 @@ def test_the_shift_through_every_fault_agrees_with_python_and_c(program, make_c,
 def test_the_regulator_acting_on_a_gust_agrees_with_python_and_c(cf, program, make_c, rd):
     """At rest on a 6 m rope, a gust swings the load: after a period of frames the LQR acts
     (from about 5.5 s) and moves the trolley against the swing."""
-    run = run_runtime(cf.crane(6.0), RuntimeController(rd, 3.0, 6.0), rd, 800,
+    run = run_runtime(cf.plant(6.0), RuntimeController(rd, 3.0, 6.0), rd, 800,
                       lambda k, t, s: {"target": 3.0, "hoist_target": 6.0}, seed=2,
                       wind=gust_wind(2500.0, 0.3, 1.0, 1.5), start=3.0)
     got, want_py, want_c = _replay(program, make_c, rd, run.inputs)
@@ -158,7 +158,7 @@ def test_the_regulator_acting_on_a_gust_agrees_with_python_and_c(cf, program, ma
 def test_the_saturated_swing_damper_agrees_with_python_and_c(cf, program, make_c, rd):
     """A 6 kN gust on the 11 m rope drives the LQR's rate past a_max: the block hands over to
     the swing damper and back exactly where Python and C do."""
-    run = run_runtime(cf.crane(11.0), RuntimeController(rd, 5.0, 11.0), rd, 1400,
+    run = run_runtime(cf.plant(11.0), RuntimeController(rd, 5.0, 11.0), rd, 1400,
                       lambda k, t, s: {"target": 5.0, "hoist_target": 11.0}, seed=2,
                       wind=gust_wind(6000.0, 2.0, 2.0, 3.0), start=5.0)
     got, want_py, want_c = _replay(program, make_c, rd, run.inputs)
@@ -166,7 +166,7 @@ def test_the_saturated_swing_damper_agrees_with_python_and_c(cf, program, make_c
     if want_c is not None:
         _agree(got, want_c)
     rate = np.diff(got[:, 0]) / rd.dt
-    assert np.isclose(np.abs(rate), cf.a_max, rtol=1e-9).sum() > 50  # it sat at the limit
+    assert np.isclose(np.abs(rate), cf.drive.a_max, rtol=1e-9).sum() > 50  # it sat at the limit
 
 
 _reading = st.one_of(st.floats(allow_nan=True, allow_infinity=True, width=64),
@@ -258,7 +258,7 @@ def two_axes():
 
     xy = parse(EXAMPLE.read_text().replace("[drive]", "[drive]\ntravel_y = 8.0", 1))
     d = two_axis_design_of(xy, law="lqr")
-    texts = {p.name: st_text(p) for p in shaper_pous(xy) + crane_pous(d, xy.name)}
+    texts = {p.name: st_text(p) for p in shaper_pous(xy) + crane_pous(d, xy.crane.name)}
     program = Program(*texts.values())
     make = None
     if HAS_CC:

@@ -33,8 +33,8 @@ def _gust_run(cf, rd, force, lag, make=None, corner=(1.0, 1.0), move=False, step
     make = make or (lambda x, l: RuntimeController(rd, x, l))
     end = 17.0 if move else 5.0
     commands = (lambda k, t, s: {"target": end if t >= 1.0 else 5.0, "hoist_target": 11.0})
-    run = run_runtime(cf.crane(11.0).scaled(*corner), make(5.0, 11.0), rd, steps, commands,
-                      wind=gust_wind(force, 2.0, 2.0, 3.0), drive=Drive(cf.v_max, cf.a_max, lag),
+    run = run_runtime(cf.plant(11.0).scaled(*corner), make(5.0, 11.0), rd, steps, commands,
+                      wind=gust_wind(force, 2.0, 2.0, 3.0), drive=Drive(cf.drive.v_max, cf.drive.a_max, lag),
                       start=5.0, seed=2)
     return run, end
 
@@ -44,8 +44,8 @@ def _assert_back_at_rest(run, end, cf):
     assert np.abs(run.load_position[last] - end).max() < 0.05
     assert abs(run.trolley[-1] - end) < 1e-3
     c = np.concatenate([[0.0], run.command])
-    assert np.abs(c).max() <= cf.v_max + 1e-12
-    assert np.abs(np.diff(c)).max() <= cf.a_max * 0.01 + 1e-12
+    assert np.abs(c).max() <= cf.drive.v_max + 1e-12
+    assert np.abs(np.diff(c)).max() <= cf.drive.a_max * 0.01 + 1e-12
 
 
 @pytest.mark.parametrize("law", ["lqr", "mpc"])
@@ -68,9 +68,9 @@ def test_a_large_gust_during_a_move_at_the_box_corners(cf, designs, law, corner)
 def test_a_move_after_a_large_gust_at_the_short_rope_heavy_payload_corner(cf, designs, law, lag):
     """Where a damper of twice the gain let the swing grow after the move (0.95 m at 130 s)."""
     rd = designs[law]
-    run = run_runtime(cf.crane(11.0).scaled(0.9, 1.1), RuntimeController(rd, 5.0, 11.0), rd, 9000,
+    run = run_runtime(cf.plant(11.0).scaled(0.9, 1.1), RuntimeController(rd, 5.0, 11.0), rd, 9000,
                       lambda k, t, s: {"target": 5.0 if t < 30.0 else 17.0, "hoist_target": 11.0},
-                      wind=gust_wind(6000.0, 2.0, 2.0, 3.0), drive=Drive(cf.v_max, cf.a_max, lag),
+                      wind=gust_wind(6000.0, 2.0, 2.0, 3.0), drive=Drive(cf.drive.v_max, cf.drive.a_max, lag),
                       start=5.0, seed=2)
     _assert_back_at_rest(run, 17.0, cf)
 
@@ -123,10 +123,10 @@ def _holds_in_c(cf, rd, make_c, force, lag):
     """The law's C twin at rest mid-runway through the gust, judged here: the load within
     50 mm of the target from 20 s after the gust ends to 5 s later."""
     x0 = 0.5 * (rd.runway[0] + rd.runway[1])
-    rope = cf.rope_nominal
-    run = run_runtime(cf.crane(rope), make_c(x0, rope), rd, 3201,
+    rope = cf.crane.rope_nominal
+    run = run_runtime(cf.plant(rope), make_c(x0, rope), rd, 3201,
                       lambda k, t, s: {"target": x0, "hoist_target": rope},
-                      wind=gust_wind(force, 2.0, 2.0, 3.0), drive=Drive(cf.v_max, cf.a_max, lag),
+                      wind=gust_wind(force, 2.0, 2.0, 3.0), drive=Drive(cf.drive.v_max, cf.drive.a_max, lag),
                       start=x0, seed=2)
     late = run.time >= GUST_END + 20.0
     return bool(np.all(np.abs(run.load_position[late] - x0) <= 0.05))
@@ -138,16 +138,16 @@ def test_the_limits_the_design_prints_hold_in_c_and_the_next_gust_does_not(
     assert main(["design", str(EXAMPLE), "--json"]) == 0
     stated = {lim["law"]: lim for lim in json.loads(capsys.readouterr().out)["law_limits"]}
     assert sorted(stated) == ["lqr", "mpc"]
-    weight = sum(float(np.sum(link.mass)) for link in cf.crane(11.0).links) * cf.g
+    weight = sum(float(np.sum(link.mass)) for link in cf.plant(11.0).links) * cf.crane.g
     for law, rd in designs.items():
         lim = stated[law]
         assert lim["weight_n"] == pytest.approx(weight) and lim["gust_n"] > 0.0
         make = c_controllers[law]
-        assert _holds_in_c(cf, rd, make, lim["gust_n"], cf.drive_lag)
-        for lag in (0.0, 2.0 * cf.drive_lag):
+        assert _holds_in_c(cf, rd, make, lim["gust_n"], cf.drive.lag)
+        for lag in (0.0, 2.0 * cf.drive.lag):
             assert _holds_in_c(cf, rd, make, lim["lag_gust_n"], lag)
         if lim["failed_n"] is not None:
-            assert not _holds_in_c(cf, rd, make, lim["failed_n"], cf.drive_lag)
+            assert not _holds_in_c(cf, rd, make, lim["failed_n"], cf.drive.lag)
 
 
 def test_a_crane_without_a_sway_sensor_claims_no_gust(cf):

@@ -16,6 +16,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import antisway.cranefile.reader as config
+import antisway.cranefile.sections.control_section as control_section
 from antisway.cli import main
 from antisway.cranefile.reader import ConfigError, nesting_depth, parse
 
@@ -165,7 +166,7 @@ def test_fuzzed_extremes_nesting_and_byte_order_marks(tmp_path, case):
     ("nesting", None, 500, lambda mp: mp.setattr(config, "MAX_NESTING", 10 ** 9)),
     ("bom", None, None, lambda mp: mp.setattr(config, "_toml_text", lambda text: text)),
     ("extreme", "control.load_m", "1e-300",
-     lambda mp: mp.setitem(config._CONTROL_RANGES, "load_m", (0.0, 100.0, True, "m"))),
+     lambda mp: mp.setitem(control_section.CONTROL_RANGES, "load_m", (0.0, 100.0, True, "m"))),
 ])
 def test_each_fuzz_class_catches_its_planted_regression(tmp_path, monkeypatch, kind, key, value,
                                                         plant):
@@ -187,6 +188,6 @@ def test_the_runway_is_the_exported_controllers_or_none():
     with pytest.raises(ValueError, match=r"off the runway \[0, 30\] m"):
         cf.target_in_runway(30.5)
     default = parse(EXAMPLE.replace("runway_min = 0.0", "").replace("runway_max = 30.0", ""))
-    assert default.runway == (0.0, default.travel)
+    assert default.runway == (0.0, default.drive.travel)
     bare = parse(EXAMPLE[:EXAMPLE.index("[control]")])
     assert bare.runway is None and bare.target_in_runway(200.0) == 200.0

@@ -49,7 +49,7 @@ def test_a_file_changed_only_where_the_check_does_not_look_is_not_checked_again(
 
 def test_another_crane_or_a_damaged_entry_is_made_anew(cf, lqr, counted, tmp_path):
     _common.shown_limits(cf, ['lqr'], lambda law: lqr)
-    other = dataclasses.replace(cf, drive_lag=0.25)
+    other = dataclasses.replace(cf, drive=dataclasses.replace(cf.drive, lag=0.25))
     assert _common.shown_limits(other, ['lqr'], lambda law: runtime_design_of(other, law=law)
                                 )[0].gust_n == 2000.0  # another crane, another design: made anew
     entry = sorted((tmp_path / "cache").glob("law-limits-*.json"))

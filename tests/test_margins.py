@@ -25,11 +25,11 @@ def closed_loop_radius(Phi, Gamma, K, delay=0):
 
 @pytest.fixture(scope="module")
 def rows(cf, rd):
-    return regulator_margins(rd.design, cf.crane, (cf.rope_uncertainty, cf.payload_uncertainty))
+    return regulator_margins(rd.design, cf.plant, (cf.design.rope_uncertainty, cf.design.payload_uncertainty))
 
 
 def _plant(cf, row, lag):
-    crane = cf.crane(np.array([row.rope])).scaled(np.array([row.rope_factor]),
+    crane = cf.plant(np.array([row.rope])).scaled(np.array([row.rope_factor]),
                                                    np.array([row.payload_factor]))
     model = sampled_model(crane, lag, 0.01)
     return model.Phi[0], model.Gamma[0]

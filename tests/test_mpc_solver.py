@@ -65,10 +65,10 @@ def shift_programmes(cf, design):
     for force, rope, payload, lag in cases:
         ctl = RuntimeController(design, 5.0, 11.0)
         ctl.law = Recording(design.design)
-        run_runtime(cf.crane(11.0).scaled(rope, payload), ctl, design, 5000,
+        run_runtime(cf.plant(11.0).scaled(rope, payload), ctl, design, 5000,
                     lambda k, t, s: {"target": 5.0 if t < 30 else 17.0,
                                      "hoist_target": 11.0 if t < 30 else 6.0},
-                    wind=gust_wind(force, 2.0, 2.0, 3.0), drive=Drive(cf.v_max, cf.a_max, lag),
+                    wind=gust_wind(force, 2.0, 2.0, 3.0), drive=Drive(cf.drive.v_max, cf.drive.a_max, lag),
                     start=5.0, seed=2)
     assert len(seen) > 400
     return seen

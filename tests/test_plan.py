@@ -93,8 +93,8 @@ EXAMPLE = Path(__file__).parent.parent / "examples" / "gantry-hoisting.toml"
 
 def test_plan_cli_json_arrays_match_the_library(capsys):
     cf = load(EXAMPLE)  # the example's rig: a 2 t rod under a 300 kg hook
-    p = plan_move(cf.crane(11.0), cf.travel, cf.v_max, cf.a_max, sample_time=cf.sample_time,
-                  spread=(cf.rope_uncertainty, cf.payload_uncertainty), **cf.plan_options())
+    p = plan_move(cf.plant(11.0), cf.drive.travel, cf.drive.v_max, cf.drive.a_max, sample_time=cf.controller.sample_time,
+                  spread=(cf.design.rope_uncertainty, cf.design.payload_uncertainty), **cf.plan_options())
     rc = main(["plan", str(EXAMPLE), "--rope", "11", "--json", "--no-compare"])
     out, _ = capsys.readouterr()
     assert rc == 0
@@ -200,8 +200,8 @@ def test_a_long_move_ramps_cruises_and_ends_sway_free(distance):
     """Ramp, cruise, mirrored ramp: the residual checked here on the nonlinear chain at
     every box corner; the overhead over the rigid-body time is the same at any distance."""
     cf = load(EXAMPLE)
-    crane = cf.crane(11.0)
-    p = plan_move(crane, distance, cf.v_max, cf.a_max, tolerance=TOL, sample_time=0.01,
+    crane = cf.plant(11.0)
+    p = plan_move(crane, distance, cf.drive.v_max, cf.drive.a_max, tolerance=TOL, sample_time=0.01,
                   spread=(0.1, 0.1))
     assert p.command.name == "planned, cruising"
     corners = crane.scaled(np.array([0.9, 0.9, 1.1, 1.1, 1.0]), np.array([0.9, 1.1, 0.9, 1.1, 1.0]))
@@ -209,12 +209,12 @@ def test_a_long_move_ramps_cruises_and_ends_sway_free(distance):
     assert np.max(metrics.residual_swing(r, 30.0)) <= TOL
     assert p.position[-1] == pytest.approx(distance, rel=1e-12)
     assert abs(p.velocity[-1]) < 1e-9
-    assert np.max(np.abs(p.velocity)) <= cf.v_max * (1 + 1e-12)
-    assert np.max(np.abs(p.accel)) <= cf.a_max * (1 + 1e-12)
+    assert np.max(np.abs(p.velocity)) <= cf.drive.v_max * (1 + 1e-12)
+    assert np.max(np.abs(p.accel)) <= cf.drive.a_max * (1 + 1e-12)
     overhead = p.duration - p.rigid_body_time
     assert 0 < overhead < 4.0  # a few seconds of ramps whatever the distance
     if distance == 1000.0:
-        short = plan_move(crane, 200.0, cf.v_max, cf.a_max, tolerance=TOL, sample_time=0.01,
+        short = plan_move(crane, 200.0, cf.drive.v_max, cf.drive.a_max, tolerance=TOL, sample_time=0.01,
                           spread=(0.1, 0.1))
         assert overhead == pytest.approx(short.duration - short.rigid_body_time, abs=0.011)
 
@@ -301,7 +301,7 @@ def test_a_plan_over_the_payload_mass_holds_at_masses_it_did_not_check():
     from antisway.planning.plan import cranes_at
 
     cf = load(Path(__file__).parent.parent / "examples" / "gantry-hoisting.toml")
-    crane = cf.crane()
+    crane = cf.plant()
     p = plan_move(crane, 12.0, 1.0, 0.4, tolerance=TOL, sample_time=0.01, spread=(0.1, 0.1),
                   mass_spread=0.2)
     assert p.check_factors.shape[1] == 4 and set(p.check_factors[:, 2]) >= {0.8, 1.0, 1.2}

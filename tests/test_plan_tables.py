@@ -51,14 +51,14 @@ def test_a_fixed_rope_move_takes_the_planners_time_and_ends_on_target(planned, d
     out = ideal_move(rd, distance)
     r = out[:, 0]
     end = (np.nonzero(r)[0][-1] + 1) * rd.dt  # the last set-point that moved
-    p = plan_move(cf.crane(), distance, cf.v_max, cf.a_max, sample_time=rd.dt,
-                  spread=(cf.rope_uncertainty, cf.payload_uncertainty), **cf.plan_options())
+    p = plan_move(cf.plant(), distance, cf.drive.v_max, cf.drive.a_max, sample_time=rd.dt,
+                  spread=(cf.design.rope_uncertainty, cf.design.payload_uncertainty), **cf.plan_options())
     # the planner's own block count, up to the table's stride (one block) and the one-way
     # moves' cost on a short move (one stride more)
     assert end <= p.duration + 0.2 + 1e-9
     travel = np.sum(r) * rd.dt  # the drive's ramps: sum (r[k-1] + r[k]) dt / 2
     assert abs(travel - distance) <= 1e-9
-    assert np.all(np.abs(r) <= cf.v_max) and np.all(np.abs(np.diff(r)) <= cf.a_max * rd.dt + 1e-12)
+    assert np.all(np.abs(r) <= cf.drive.v_max) and np.all(np.abs(np.diff(r)) <= cf.drive.a_max * rd.dt + 1e-12)
     assert np.all(r >= 0.0)  # one way: never behind the start nor past the target
     assert not has(out[:, 1].astype(int), "limited").any()
 
@@ -68,7 +68,7 @@ def test_the_planned_move_leaves_the_box_within_the_tolerance_on_the_chain(plann
     tol = cf.plan_options()["tolerance"]
     rd = runtime_design_of(cf, plan=rd.plan, sensor="none")
     for factor in (0.9, 1.0, 1.1):  # the box's rope corners (the encoder reads the design's)
-        run = run_runtime(cf.crane(10.0 * factor), RuntimeController(rd, 1.0, 10.0), rd, 2400,
+        run = run_runtime(cf.plant(10.0 * factor), RuntimeController(rd, 1.0, 10.0), rd, 2400,
                           lambda k, t, s: {"target": 7.0}, rope_error=factor, start=1.0)
         moving = np.nonzero(run.command)[0]
         after = run.theta3[moving[-1] + 1:]
@@ -91,7 +91,7 @@ def test_a_move_interrupted_by_a_new_target_is_handed_to_the_shaper_and_arrives(
         out.append((r_new, status))
         r = r_new
     out = np.array(out)
-    assert np.all(np.abs(np.diff(out[:, 0])) <= cf.a_max * rd.dt + 1e-12)  # no step at the hand-over
+    assert np.all(np.abs(np.diff(out[:, 0])) <= cf.drive.a_max * rd.dt + 1e-12)  # no step at the hand-over
     assert abs(x - 3.0) <= 1e-3
     assert has(out[:, 1].astype(int), "arrived")[-1]
 
@@ -142,9 +142,9 @@ def test_python_and_c_run_the_same_planned_moves_and_their_faults(planned, tmp_p
 
     py = RuntimeController(rd, 1.0, 10.0)
     planned_at = []
-    a = run_runtime(cf.crane(), py, rd, 8000, commands, seed=3, corrupt=corrupt, start=1.0,
+    a = run_runtime(cf.plant(), py, rd, 8000, commands, seed=3, corrupt=corrupt, start=1.0,
                     on_sample=lambda k, s: planned_at.append(py.planned is not None))
-    b = run_runtime(cf.crane(), make(1.0, 10.0), rd, 8000, commands, seed=3, corrupt=corrupt,
+    b = run_runtime(cf.plant(), make(1.0, 10.0), rd, 8000, commands, seed=3, corrupt=corrupt,
                     start=1.0)
     assert sum(planned_at) > 1000  # most of the moving is planned
     assert np.array_equal(a.status, b.status)
@@ -184,7 +184,7 @@ def test_a_robust_move_at_the_box_corners_leaves_the_feedback_idle(planned):
     cf, rd = planned
     tol = cf.plan_options()["tolerance"]
     for factor in (0.9, 1.1):
-        run = run_runtime(cf.crane(10.0 * factor), RuntimeController(rd, 1.0, 10.0), rd, 3000,
+        run = run_runtime(cf.plant(10.0 * factor), RuntimeController(rd, 1.0, 10.0), rd, 3000,
                           lambda k, t, s: {"target": 6.0}, rope_error=factor, start=1.0, seed=4)
         end = np.flatnonzero(run.command)[-1] + 1
         assert np.max(np.abs(run.theta3[end:])) <= 1.05 * tol  # the move left no more than that

@@ -40,7 +40,7 @@ def designs(cf):
 
 @pytest.fixture(scope="module")
 def pushed(cf, designs):
-    return {reg: run_runtime(cf.crane(11.0), RuntimeController(rd, 5.0, 11.0), rd, SAMPLES,
+    return {reg: run_runtime(cf.plant(11.0), RuntimeController(rd, 5.0, 11.0), rd, SAMPLES,
                              _at_rest_on_5, wind=PUSH, start=5.0, seed=4)
             for reg, rd in designs.items()}
 
@@ -74,13 +74,13 @@ def test_a_calm_push_that_grows_is_followed_past_the_deadband(cf, designs):
     # stand-off grows past the deadband and the trolley moves to it, shaped
     rd = designs["load"]
     creep = Wind(0.0, gust=([2.0, 62.0, 1e4], [0.0, 600.0, 600.0]))
-    run = run_runtime(cf.crane(11.0), RuntimeController(rd, 5.0, 11.0), rd, 9000, _at_rest_on_5,
+    run = run_runtime(cf.plant(11.0), RuntimeController(rd, 5.0, 11.0), rd, 9000, _at_rest_on_5,
                       wind=creep, start=5.0, seed=5)
     load = run.trolley + run.load_offset
     assert np.abs(run.trolley[-1] - 5.0) > 0.1  # it stood off
     assert np.abs(load[-1000:] - 5.0).max() < rd.act_below + 0.01
     c = np.concatenate([[0.0], run.command])
-    assert np.all(np.abs(c) <= cf.v_max + 1e-12) and np.all(np.abs(np.diff(c)) <= cf.a_max * 0.01 + 1e-12)
+    assert np.all(np.abs(c) <= cf.drive.v_max + 1e-12) and np.all(np.abs(np.diff(c)) <= cf.drive.a_max * 0.01 + 1e-12)
 
 
 @needs_cc
@@ -88,7 +88,7 @@ def test_the_load_objective_in_c_agrees_with_python_sample_by_sample(cf, designs
     rd = designs["load"]
     make = build_c_controller(cf, rd, tmp_path)
     commands = (lambda k, t, s: {"target": 5.0 if t < 40 else 14.0, "hoist_target": 11.0})
-    run = run_runtime(cf.crane(11.0), make(5.0, 11.0), rd, 8000, commands, wind=PUSH, start=5.0,
+    run = run_runtime(cf.plant(11.0), make(5.0, 11.0), rd, 8000, commands, wind=PUSH, start=5.0,
                       seed=6)
     py = RuntimeController(rd, 5.0, 11.0)
     out = np.array([py.step(inp) for inp in run.inputs])
@@ -98,13 +98,13 @@ def test_the_load_objective_in_c_agrees_with_python_sample_by_sample(cf, designs
 
 
 def test_the_batch_closed_loop_honours_the_choice(cf):
-    drive = Drive(cf.v_max, cf.a_max, 0.2)
+    drive = Drive(cf.drive.v_max, cf.drive.a_max, 0.2)
     sensors = Sensors(SwaySensor("offset", "hook", 0.01, 0.0, 0.1, 0.05, 0.0))
     zero = AccelCommand([0.0, 1.0], [0.0], [0.0])
-    nominal = cf.crane(11.0)
+    nominal = cf.plant(11.0)
     out = {}
     for reg in ("trolley", "load"):
-        c = build_controller(cf.crane, (11.0, 11.0), nominal, drive, sensors, 0.01, zero, 40.0,
+        c = build_controller(cf.plant, (11.0, 11.0), nominal, drive, sensors, 0.01, zero, 40.0,
                              mode="feedback", regulate=reg)
         out[reg] = simulate_closed_loop(nominal, c, 40.0, wind=PUSH)
     tail = out["trolley"].time > 30.0

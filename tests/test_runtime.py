@@ -106,18 +106,18 @@ def test_exact_arrival_while_hoisting_without_a_sway_sensor(cf, rd_blind, l0, l1
     rd = rd_blind
     K = 4500
     ctl = RuntimeController(rd, 0.0, l0)
-    run = run_runtime(cf.crane(l0), ctl, rd, K, lambda k, t, s: {"target": 12.0, "hoist_target": l1})
+    run = run_runtime(cf.plant(l0), ctl, rd, K, lambda k, t, s: {"target": 12.0, "hoist_target": l1})
     assert abs(run.trolley[-1] - 12.0) < 1e-9  # the plant's own position, integrated apart
-    assert_within_limits(run, cf.v_max, cf.a_max)
+    assert_within_limits(run, cf.drive.v_max, cf.drive.a_max)
     assert not has(run.status, "limited").any()
     off = np.flatnonzero(np.abs(run.trolley - 12.0) > 1e-3)
     t_stop = run.time[off[-1] + 1]  # within 1 mm from here on
     # no longer than a planned move (17.5 s at 0.1 deg over the box) plus a period at 18 m
-    period = 2 * math.pi / float(cf.crane(18.0).natural_frequencies()[0])
+    period = 2 * math.pi / float(cf.plant(18.0).natural_frequencies()[0])
     assert t_stop <= 17.5 + period
-    ref = _Unshaped(TrapezoidalMove.from_limits(12.0, cf.v_max, cf.a_max),
-                    HoistMove.from_limits(l0, l1, cf.hoist_speed, cf.hoist_accel))
-    raw = run_runtime(cf.crane(l0), ref, rd, K, lambda k, t, s: {})
+    ref = _Unshaped(TrapezoidalMove.from_limits(12.0, cf.drive.v_max, cf.drive.a_max),
+                    HoistMove.from_limits(l0, l1, cf.drive.hoist_speed, cf.drive.hoist_accel))
+    raw = run_runtime(cf.plant(l0), ref, rd, K, lambda k, t, s: {})
     quiet = run.time >= 34.0  # trolley and hoist both at rest
     shaped = np.abs(run.load_offset[quiet]).max()
     unshaped = np.abs(raw.load_offset[quiet]).max()
@@ -126,7 +126,7 @@ def test_exact_arrival_while_hoisting_without_a_sway_sensor(cf, rd_blind, l0, l1
 
 def test_exact_arrival_with_the_sway_sensor_and_the_load_settles(cf, rd):
     ctl = RuntimeController(rd, 0.0, 18.0)
-    run = run_runtime(cf.crane(18.0), ctl, rd, 4500, lambda k, t, s: {"target": 12.0, "hoist_target": 4.0})
+    run = run_runtime(cf.plant(18.0), ctl, rd, 4500, lambda k, t, s: {"target": 12.0, "hoist_target": 4.0})
     assert abs(run.trolley[-1] - 12.0) < 1e-3
     arrived = np.flatnonzero(has(run.status, "arrived"))
     assert arrived.size and np.abs(run.load_offset[arrived[0]:]).max() <= 0.05
@@ -134,24 +134,24 @@ def test_exact_arrival_with_the_sway_sensor_and_the_load_settles(cf, rd):
 
 def test_a_new_target_mid_move_is_reached_exactly(cf, rd_blind):
     ctl = RuntimeController(rd_blind, 0.0, 11.0)
-    run = run_runtime(cf.crane(11.0), ctl, rd_blind, 5000,
+    run = run_runtime(cf.plant(11.0), ctl, rd_blind, 5000,
                       lambda k, t, s: {"target": 12.0 if t < 6.0 else 3.0, "hoist_target": 6.0})
     assert abs(run.trolley[-1] - 3.0) < 1e-9
-    assert_within_limits(run, cf.v_max, cf.a_max)
+    assert_within_limits(run, cf.drive.v_max, cf.drive.a_max)
 
 
 def test_a_gust_at_rest_is_damped_and_the_trolley_returns_exactly(cf, rd):
     from antisway.control.from_file import gust_wind
 
     ctl = RuntimeController(rd, 5.0, 11.0)
-    run = run_runtime(cf.crane(11.0), ctl, rd, 6000, lambda k, t, s: {"target": 5.0, "hoist_target": 11.0},
+    run = run_runtime(cf.plant(11.0), ctl, rd, 6000, lambda k, t, s: {"target": 5.0, "hoist_target": 11.0},
                       wind=gust_wind(2000.0, 2.0, 2.0, 3.0), start=5.0)
     assert has(run.status, "acting").any()
     assert np.abs(run.load_offset[-500:]).max() < 0.05
     assert abs(run.trolley[-1] - 5.0) < 1e-3
     # feedforward alone (never acting) leaves the swing
     blind = dataclasses.replace(rd, feedback="never")
-    run2 = run_runtime(cf.crane(11.0), RuntimeController(blind, 5.0, 11.0), blind, 6000,
+    run2 = run_runtime(cf.plant(11.0), RuntimeController(blind, 5.0, 11.0), blind, 6000,
                        lambda k, t, s: {"target": 5.0, "hoist_target": 11.0},
                        wind=gust_wind(2000.0, 2.0, 2.0, 3.0), start=5.0)
     assert np.abs(run2.load_offset[-500:]).max() > 0.5
@@ -162,7 +162,7 @@ def test_a_gust_at_rest_is_damped_and_the_trolley_returns_exactly(cf, rd):
 def _fault_run(cf, rd, corrupt=None, commands=None, K=6000, make=None):
     make = make or (lambda x, l: RuntimeController(rd, x, l))
     commands = commands or (lambda k, t, s: {"target": 12.0, "hoist_target": 6.0})
-    return run_runtime(cf.crane(11.0), make(0.0, 11.0), rd, K, commands, corrupt=corrupt)
+    return run_runtime(cf.plant(11.0), make(0.0, 11.0), rd, K, commands, corrupt=corrupt)
 
 
 FAULTS = {
@@ -203,17 +203,17 @@ def test_every_fault_sets_its_status_and_keeps_the_command_bounded(cf, rd, name)
     corrupt, commands, bit = FAULTS[name]
     run = _fault_run(cf, rd, corrupt, commands)
     assert has(run.status, bit).any()
-    v_max = 0.5 if name == "limits_lowered" else cf.v_max
+    v_max = 0.5 if name == "limits_lowered" else cf.drive.v_max
     c = np.concatenate([[0.0], run.command])
-    assert np.all(np.abs(np.diff(c)) <= cf.a_max * DT + 1e-12)
-    assert np.all(np.abs(run.command) <= cf.v_max + 1e-12)
+    assert np.all(np.abs(np.diff(c)) <= cf.drive.a_max * DT + 1e-12)
+    assert np.all(np.abs(run.command) <= cf.drive.v_max + 1e-12)
     if name == "limits_lowered":
         # above the new limit only while ramping down to it at a_max
         after = run.command[run.time >= 6.0]
         over = np.abs(after) > v_max + 1e-12
         assert over[0] and not over[np.argmin(over):].any()  # one ramp down, then within
         ramp = np.diff(np.abs(after[:np.argmin(over) + 1]))
-        assert np.allclose(ramp[:-1], -cf.a_max * DT) and -cf.a_max * DT - 1e-12 <= ramp[-1] < 0
+        assert np.allclose(ramp[:-1], -cf.drive.a_max * DT) and -cf.drive.a_max * DT - 1e-12 <= ramp[-1] < 0
     if name in ("stop_shaped", "stop_now", "stop_code_unknown"):
         stopping = has(run.status, "stopping")
         assert np.all(run.command[stopping] >= 0.0)  # the move was forward: no reversal
@@ -222,7 +222,7 @@ def test_every_fault_sets_its_status_and_keeps_the_command_bounded(cf, rd, name)
             first = np.flatnonzero(stopping)[0]
             ramp = run.command[first - 1:first + 30]
             steps = -np.diff(ramp[ramp > 0])
-            assert np.allclose(steps[:-1], cf.a_max * DT)
+            assert np.allclose(steps[:-1], cf.drive.a_max * DT)
     if name in ("target_off_runway", "trolley_nan", "rope_nan", "rope_jump", "sway_outage",
                 "hoist_off_range", "trolley_off_runway", "mode_unknown", "stop_code_unknown"):
         assert abs(run.trolley[-1] - 12.0) < 2e-3  # the previous target kept, reached
@@ -246,7 +246,7 @@ def test_operator_mode_is_bumpless_and_stays_on_the_runway(cf, rd_blind):
         return {"target": 10.0, "hoist_target": 11.0}
 
     ctl = RuntimeController(rd, 0.0, 11.0)
-    run = run_runtime(cf.crane(11.0), ctl, rd, 9000, commands)
+    run = run_runtime(cf.plant(11.0), ctl, rd, 9000, commands)
     assert not has(run.status, "limited").any()  # the shaped command needed no cut at the switches
     assert run.trolley.max() <= rd.runway[1] + 1e-9  # the joystick ran it to the runway's end, no further
     assert abs(run.trolley[-1] - 10.0) < 1e-9
@@ -283,7 +283,7 @@ def test_the_c_controller_agrees_with_python(cf, rd, make_c):
     make, _ = make_c
     sensors = dataclasses.replace(rd.design.sensors,
                                   sway=dataclasses.replace(rd.design.sensors.sway, dropout=0.3))
-    run = run_runtime(cf.crane(11.0), make(0.0, 11.0), rd, 11000, _stream, corrupt=_noisy,
+    run = run_runtime(cf.plant(11.0), make(0.0, 11.0), rd, 11000, _stream, corrupt=_noisy,
                       sensors=sensors, seed=5)
     py = RuntimeController(rd, 0.0, 11.0)
     out = np.array([py.step(inp) for inp in run.inputs])
@@ -309,10 +309,10 @@ def test_faults_give_the_same_status_in_c(cf, rd, make_c, name):
 @needs_cc
 def test_a_short_shift_through_c_arrives_within_a_millimetre(cf, rd, make_c):
     make, _ = make_c
-    res = run_shift(cf.crane, make, rd, 4, seed=3)
+    res = run_shift(cf.plant, make, rd, 4, seed=3)
     assert np.all(np.abs(res.arrival_error) <= 1e-3)
     assert np.all(np.isfinite(res.settle_time))
-    assert res.peak_speed <= cf.v_max + 1e-12 and res.peak_step <= cf.a_max * DT + 1e-12
+    assert res.peak_speed <= cf.drive.v_max + 1e-12 and res.peak_step <= cf.drive.a_max * DT + 1e-12
 
 
 # --- the generated C: fixed memory, no recursion -------------------------------------
@@ -368,7 +368,7 @@ def test_a_crane_whose_hoist_is_not_commanded_refuses_hoist_requests(cf):
     rd = runtime_design_of(plain, sensor="none")
     assert rd.hoist_v == 0.0
     ctl = RuntimeController(rd, 0.0, 11.0)
-    run = run_runtime(plain.crane(11.0), ctl, rd, 2500,
+    run = run_runtime(plain.plant(11.0), ctl, rd, 2500,
                       lambda k, t, s: {"target": 6.0, "hoist_target": 11.0 if t < 10 else 5.0})
     refused = has(run.status, "hoist_rejected")
     assert not refused[run.time < 10].any() and refused[run.time >= 10.01].all()

@@ -48,7 +48,7 @@ def test_every_law_of_the_file_has_python_and_c():
 @needs_cc
 def test_the_mpc_in_c_agrees_with_python_while_it_acts(cf, mpc_design, mpc_c):
     make, _ = mpc_c
-    run = run_runtime(cf.crane(11.0), make(5.0, 11.0), mpc_design, 9000, _commands,
+    run = run_runtime(cf.plant(11.0), make(5.0, 11.0), mpc_design, 9000, _commands,
                       wind=gust_wind(3000.0, 2.0, 2.0, 3.0), start=5.0, seed=2)
     py = RuntimeController(mpc_design, 5.0, 11.0)
     out = np.array([py.step(inp) for inp in run.inputs])
@@ -59,7 +59,7 @@ def test_the_mpc_in_c_agrees_with_python_while_it_acts(cf, mpc_design, mpc_c):
     # one kernel, printed as C: the same iterations in the same order
     assert np.max(np.abs(out[:, 0] - run.command)) <= 1e-9
     c = np.concatenate([[0.0], run.command])
-    assert np.all(np.abs(c) <= cf.v_max + 1e-12) and np.all(np.abs(np.diff(c)) <= cf.a_max * DT + 1e-12)
+    assert np.all(np.abs(c) <= cf.drive.v_max + 1e-12) and np.all(np.abs(np.diff(c)) <= cf.drive.a_max * DT + 1e-12)
     # the gust damped and the move ended on target
     assert np.abs(run.load_offset[-500:]).max() < 0.05 and abs(run.trolley[-1] - 12.0) < 1e-3
 
@@ -92,7 +92,7 @@ def test_the_mpc_damps_a_gust_that_saturates_the_drive(cf, mpc_design):
     # 4 kN on the 2.3 t load for 3 s: the regulator's rate is held at a_max for seconds
     # (the LQR clipped alone swung up from 2.5 kN on this crane; its saturated swing damper
     # now brings it back: test_gust_rejection.py)
-    run = run_runtime(cf.crane(11.0), RuntimeController(mpc_design, 5.0, 11.0), mpc_design, 6000,
+    run = run_runtime(cf.plant(11.0), RuntimeController(mpc_design, 5.0, 11.0), mpc_design, 6000,
                       lambda k, t, s: {"target": 5.0, "hoist_target": 11.0},
                       wind=gust_wind(4000.0, 2.0, 2.0, 3.0), start=5.0, seed=2)
     c = np.concatenate([[0.0], run.command])
@@ -108,16 +108,16 @@ def test_the_shipped_law_holds_on_a_drive_and_crane_it_does_not_know(cf, mpc_des
     # payload: a 3 kN gust at rest, then a 12 m move, on the nonlinear chain
     from antisway.control.drive import Drive
 
-    plant = cf.crane(11.0).scaled(rope, payload)
+    plant = cf.plant(11.0).scaled(rope, payload)
     run = run_runtime(plant, RuntimeController(mpc_design, 5.0, 11.0), mpc_design, 8000,
                       lambda k, t, s: {"target": 5.0 if t < 30 else 17.0, "hoist_target": 11.0},
-                      wind=gust_wind(3000.0, 2.0, 2.0, 3.0), drive=Drive(cf.v_max, cf.a_max, lag),
+                      wind=gust_wind(3000.0, 2.0, 2.0, 3.0), drive=Drive(cf.drive.v_max, cf.drive.a_max, lag),
                       start=5.0, seed=2)
     assert has(run.status, "acting").any()
     assert np.abs(run.load_offset[-1000:]).max() < 0.05
     assert abs(run.trolley[-1] - 17.0) < 1e-3
     c = np.concatenate([[0.0], run.command])
-    assert np.all(np.abs(c) <= cf.v_max + 1e-12) and np.all(np.abs(np.diff(c)) <= cf.a_max * DT + 1e-12)
+    assert np.all(np.abs(c) <= cf.drive.v_max + 1e-12) and np.all(np.abs(np.diff(c)) <= cf.drive.a_max * DT + 1e-12)
 
 
 def test_a_solve_is_bounded_and_a_programme_without_an_answer_falls_back(mpc_design):
@@ -153,7 +153,7 @@ def test_feedforward_alone_never_acts(cf):
     text = EXAMPLE.read_text().replace('mode = "both"', 'mode = "feedforward"')
     rd = runtime_design_of(parse(text))
     assert rd.feedback == "never"
-    run = run_runtime(cf.crane(11.0), RuntimeController(rd, 5.0, 11.0), rd, 3000,
+    run = run_runtime(cf.plant(11.0), RuntimeController(rd, 5.0, 11.0), rd, 3000,
                       lambda k, t, s: {"target": 5.0, "hoist_target": 11.0},
                       wind=gust_wind(3000.0, 2.0, 2.0, 3.0), start=5.0)
     assert not has(run.status, "acting").any() and np.abs(run.load_offset[-300:]).max() > 0.1

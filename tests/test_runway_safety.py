@@ -43,7 +43,7 @@ def makers(cf, rd):
 
 
 def _run(cf, rd, make, commands, K, x0=0.0, corrupt=None):
-    return run_runtime(cf.crane(11.0), make(x0, 11.0), rd, K, commands, corrupt=corrupt, start=x0)
+    return run_runtime(cf.plant(11.0), make(x0, 11.0), rd, K, commands, corrupt=corrupt, start=x0)
 
 
 def _assert_safe(run, rd, cf):
@@ -51,8 +51,8 @@ def _assert_safe(run, rd, cf):
     assert run.trolley.min() >= lo - PAST_END and run.trolley.max() <= hi + PAST_END
     c = np.concatenate([[0.0], run.command])
     assert np.all(np.isfinite(c))
-    assert np.all(np.abs(c) <= cf.v_max + 1e-12)
-    assert np.all(np.abs(np.diff(c)) <= cf.a_max * DT + 1e-12)
+    assert np.all(np.abs(c) <= cf.drive.v_max + 1e-12)
+    assert np.all(np.abs(np.diff(c)) <= cf.drive.a_max * DT + 1e-12)
 
 
 def _both(makers, run_one):
@@ -64,10 +64,10 @@ def _both(makers, run_one):
 
 
 def test_the_stated_stop_bound_is_full_speed_at_the_floor(cf, rd):
-    assert rd.a_floor == pytest.approx(0.25 * cf.a_max)
-    v = cf.v_max
-    assert rd.worst_stop_distance == pytest.approx(v * v / (2 * 0.25 * cf.a_max) + v * DT
-                                                   + v * cf.drive_lag)
+    assert rd.a_floor == pytest.approx(0.25 * cf.drive.a_max)
+    v = cf.drive.v_max
+    assert rd.worst_stop_distance == pytest.approx(v * v / (2 * 0.25 * cf.drive.a_max) + v * DT
+                                                   + v * cf.drive.lag)
 
 
 @pytest.mark.parametrize("a_new", [1e-300, 5e-324, 0.00995])

@@ -31,12 +31,12 @@ def rd(cf):
 
 @pytest.fixture(scope="module")
 def program(cf, rd):
-    return Program(*(st_text(p) for p in shaper_pous(cf) + controller_pous(rd, cf.name)))
+    return Program(*(st_text(p) for p in shaper_pous(cf) + controller_pous(rd, cf.crane.name)))
 
 
 @pytest.fixture(scope="module")
 def gust_inputs(cf, rd):
-    run = run_runtime(cf.crane(11.0), RuntimeController(rd, 5.0, 11.0), rd, SAMPLES,
+    run = run_runtime(cf.plant(11.0), RuntimeController(rd, 5.0, 11.0), rd, SAMPLES,
                       lambda k, t, s: {"target": 5.0, "hoist_target": 11.0},
                       wind=gust_wind(4000.0, 2.0, 2.0, 3.0), start=5.0, seed=2)
     return run.inputs

@@ -62,16 +62,16 @@ def test_every_stop_is_within_its_stated_bound(cf, rd, kind, target, operator, s
 def test_the_bounds_are_reached_from_full_speed(cf, rd):
     """At full speed, in cruise, at the design's limits, each stop comes close to its bound
     (the bound is not loose by more than the shaper's rounding and a sample)."""
-    got = {kind: travel_after_stop(rd, kind, 30.0, TARGET, 0.0, cf.v_max, cf.a_max, 11.0, 11.0,
+    got = {kind: travel_after_stop(rd, kind, 30.0, TARGET, 0.0, cf.drive.v_max, cf.drive.a_max, 11.0, 11.0,
                                    14.0) for kind in (1, 2)}
-    bounds = rd.stop_distances(cf.a_max)
+    bounds = rd.stop_distances(cf.drive.a_max)
     # a quick stop from v_max at a_max: v^2 / (2 a), and the lag's trail, to a sample's travel
-    trail = cf.v_max * cf.drive_lag
-    assert got[2] == pytest.approx(cf.v_max ** 2 / (2 * cf.a_max) + trail, abs=cf.v_max * rd.dt)
+    trail = cf.drive.v_max * cf.drive.lag
+    assert got[2] == pytest.approx(cf.drive.v_max ** 2 / (2 * cf.drive.a_max) + trail, abs=cf.drive.v_max * rd.dt)
     # a shaped stop at 11 m: the mean delay there, less than the longest rope's
     w = rd.modes.omega_at(11.0)
     lag = sum(float(np.sum(rd.modes.amplitudes[m] * rd.modes.phases[m])) / w[m]
               for m in range(rd.modes.n_modes))
-    assert got[1] == pytest.approx(cf.v_max * lag + cf.v_max ** 2 / (2 * cf.a_max) + trail,
+    assert got[1] == pytest.approx(cf.drive.v_max * lag + cf.drive.v_max ** 2 / (2 * cf.drive.a_max) + trail,
                                    abs=0.02)
     assert got[1] <= bounds["shaped"] and got[2] <= bounds["quick"]

@@ -66,7 +66,7 @@ def _last_motion(command):
 
 def test_a_diagonal_ends_on_both_axes_in_the_same_sample(xy, blind):
     c = TwoAxisController(blind, 2.0, 1.0, 18.0)
-    run = run_two_axes(xy.crane(18.0), c, blind, 4000,
+    run = run_two_axes(xy.plant(18.0), c, blind, 4000,
                        lambda k, t: {"target_x": 20.0, "target_y": 6.0, "hoist_target": 4.0},
                        start=(2.0, 1.0))
     assert _last_motion(run.command[0]) == _last_motion(run.command[1]) > 0
@@ -87,9 +87,9 @@ def test_one_axis_on_the_spatial_chain_is_the_planar_run(xy, blind):
     # moving the trolley alone, the spherical chain swings in the x-z plane: the planar
     # chain's own compiled kernel and controller give the same run
     cmd = {"target_x": 14.0, "target_y": 0.0, "hoist_target": 8.0}
-    run = run_two_axes(xy.crane(11.0), TwoAxisController(blind, 0.0, 0.0, 11.0), blind, 3000,
+    run = run_two_axes(xy.plant(11.0), TwoAxisController(blind, 0.0, 0.0, 11.0), blind, 3000,
                        lambda k, t: cmd)
-    flat = run_runtime(xy.crane(11.0), RuntimeController(blind.trolley, 0.0, 11.0), blind.trolley,
+    flat = run_runtime(xy.plant(11.0), RuntimeController(blind.trolley, 0.0, 11.0), blind.trolley,
                        3000, lambda k, t, s: {"target": 14.0, "hoist_target": 8.0})
     assert np.max(np.abs(run.command[0] - flat.command)) < 1e-12
     assert np.max(np.abs(run.position[0] - flat.trolley)) < 1e-9
@@ -139,7 +139,7 @@ def test_a_move_along_one_axis_costs_nothing_in_coupling(xy, blind):
     # in one vertical plane the spherical chain is the planar one: the replayed set-points
     # swing the load the same; the still axis's figures are all zero
     from antisway.control.two_axes_coupling import coupling_run
-    got = coupling_run(blind, xy.crane(11.0), (0.0, 3.0), (14.0, 3.0),
+    got = coupling_run(blind, xy.plant(11.0), (0.0, 3.0), (14.0, 3.0),
                        lambda k, t: {"target_x": 14.0, "target_y": 3.0, "hoist_target": 11.0},
                        4500)
     x, y = got.axes

@@ -68,9 +68,9 @@ def test_a_diagonal_while_hoisting_and_a_gust_across_agree_in_c(xy, lqr):
     d, make, out = lqr
     cmd = lambda k, t: {"target_x": 22.0, "target_y": 7.0, "hoist_target": 4.0}  # noqa: E731
     wind = gust_wind(1500.0, 6.0, 1.0, 3.0)
-    py = run_two_axes(xy.crane(18.0), TwoAxisController(d, 1.0, 0.5, 18.0), d, 6000, cmd,
+    py = run_two_axes(xy.plant(18.0), TwoAxisController(d, 1.0, 0.5, 18.0), d, 6000, cmd,
                       wind=wind, start=(1.0, 0.5), seed=4)
-    c = run_two_axes(xy.crane(18.0), make(1.0, 0.5, 18.0), d, 6000, cmd, wind=wind,
+    c = run_two_axes(xy.plant(18.0), make(1.0, 0.5, 18.0), d, 6000, cmd, wind=wind,
                      start=(1.0, 0.5), seed=4)
     _agree(py, c)
     assert abs(c.position[0, -1] - 22.0) < 1e-3 and abs(c.position[1, -1] - 7.0) < 1e-3
@@ -82,9 +82,9 @@ def test_the_mpc_of_both_axes_agrees_in_c_while_it_acts(xy, mpc):
     d, make, _ = mpc
     cmd = lambda k, t: {"target_x": 3.0, "target_y": 2.0, "hoist_target": 9.0}  # noqa: E731
     wind = gust_wind(2000.0, 1.0, 1.0, 2.0)  # at rest on target: the regulators act
-    py = run_two_axes(xy.crane(9.0), TwoAxisController(d, 3.0, 2.0, 9.0), d, 1500, cmd,
+    py = run_two_axes(xy.plant(9.0), TwoAxisController(d, 3.0, 2.0, 9.0), d, 1500, cmd,
                       wind=wind, start=(3.0, 2.0), seed=6)
-    c = run_two_axes(xy.crane(9.0), make(3.0, 2.0, 9.0), d, 1500, cmd, wind=wind,
+    c = run_two_axes(xy.plant(9.0), make(3.0, 2.0, 9.0), d, 1500, cmd, wind=wind,
                      start=(3.0, 2.0), seed=6)
     _agree(py, c)
     assert (py.status[0] & RUNTIME_STATUS["acting"]).any()

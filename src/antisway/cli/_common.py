@@ -89,7 +89,7 @@ def crane_from_args(args):
     """
     if getattr(args, "config", None):
         cf = load(args.config)
-        return cf.crane(args.rope)
+        return cf.plant(args.rope)
     if args.rope is None:
         raise UsageError("antisway: --rope is required (rope length in m), or --config FILE")
     check_flag_range("--rope", args.rope, *LENGTH_RANGE)
@@ -206,9 +206,9 @@ def _limits_key(cf, law) -> str:
 def _design_key(cf, rd) -> str:
     """What :func:`law_limits` reads: the drive's controller, the chain at the nominal rope
     and gravity (a file that differs elsewhere, in its [plan] say, has the same limits)."""
-    crane = cf.crane(cf.rope_nominal)
+    crane = cf.plant(cf.crane.rope_nominal)
     text = "|".join(["design", _canonical(rd), _canonical(list(crane.links)), repr(float(crane.g)),
-                     repr(float(cf.rope_nominal)), _source_digest()])
+                     repr(float(cf.crane.rope_nominal)), _source_digest()])
     return hashlib.sha256(text.encode()).hexdigest()[:32]
 
 
@@ -285,7 +285,7 @@ def limits_lines(cf, shown) -> list:
     if not shown:
         return []
     return [f"gusts and drive lags each law was shown to hold (the drive's controller at rest "
-            f"at {cf.rope_nominal:g} m on the nonlinear chain, a gust on the load rising over "
+            f"at {cf.crane.rope_nominal:g} m on the nonlinear chain, a gust on the load rising over "
             "2 s from 2 s, before the controller has a period of frames, and gone 3 s later; "
             f"back within {1e3 * BAND:g} mm within {SETTLE:g} s after it ends; the C and the "
             "ST run the same arithmetic):"] + [f"  {lim.words()}" for lim in shown]

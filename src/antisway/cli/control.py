@@ -75,13 +75,13 @@ def cmd_control(args) -> int:
     if plans_on_the_drive(cf):  # the tables take a while: a bar of their own
         check_plan_choices(cf)
         with progress_bar("planned moves (table ropes)",
-                          1 if cf.rope_min == cf.rope_max else cf.control.plan_points,
+                          1 if cf.crane.rope_min == cf.crane.rope_max else cf.control.plan_points,
                           args.quiet or args.json) as bar:
             plan = plan_tables_of(cf, progress=bar)
     sc = drive_scenario(cf, target=args.target, rope=args.rope, hoist_to=args.hoist_to,
                         gust=_gust(args.gust), sensor=args.sensor, mode=args.mode, box=args.box,
                         t_end=args.t_end, controller=args.controller, plan=plan)
-    samples = int(np.ceil(sc.t_end / cf.sample_time - 1e-9)) + 1
+    samples = int(np.ceil(sc.t_end / cf.controller.sample_time - 1e-9)) + 1
     with progress_bar("control (plant-samples)", len(sc.plants) * samples,
                       args.quiet or args.json) as bar:
         r, s = run_drive_scenario(sc, seed=args.seed, progress=bar)
@@ -89,9 +89,9 @@ def cmd_control(args) -> int:
               **{k: _finite(s[k][i]) for k in FIELDS}}
              for i, (f, p) in enumerate(zip(sc.rope_error, sc.payload_factor))]
     worst = {k: (None if any(l[k] is None for l in lanes) else max(l[k] for l in lanes)) for k in FIELDS}
-    limits_ok = bool(np.all(np.abs(r.commands) <= cf.v_max * (1 + 1e-12))
-                     and np.all(np.abs(r.trolley_velocity) <= cf.v_max * (1 + 1e-12))
-                     and np.all(np.abs(r.trolley_accel) <= cf.a_max * (1 + 1e-12)))
+    limits_ok = bool(np.all(np.abs(r.commands) <= cf.drive.v_max * (1 + 1e-12))
+                     and np.all(np.abs(r.trolley_velocity) <= cf.drive.v_max * (1 + 1e-12))
+                     and np.all(np.abs(r.trolley_accel) <= cf.drive.a_max * (1 + 1e-12)))
     rd = sc.rd
     acting = r.has("acting")
     ff_end = float(np.nanmax(r.feedforward_end)) if np.isfinite(r.feedforward_end).any() else None
@@ -101,7 +101,7 @@ def cmd_control(args) -> int:
               "controller": rd.law if rd.feedback != "never" else "none",
               "engagement": _engagement(rd),
               "regulate": rd.regulate,
-              "acted_s": float(acting.sum(axis=1).max() * cf.sample_time),
+              "acted_s": float(acting.sum(axis=1).max() * cf.controller.sample_time),
               "feedforward_end_s": ff_end,
               "disturbed_until_s": max(ff_end or sc.move_estimate, sc.gust_end),
               "limits_held": limits_ok,
@@ -126,7 +126,7 @@ def cmd_control(args) -> int:
         labels = [f"rope x{l['rope_factor']:.2f}, payload x{l['payload_factor']:.2f}" for l in lanes]
         save(closed_loop_figure(r.time, r.load_position - r.target, np.degrees(r.theta3), r.commands,
                                 r.trolley_velocity, labels, SETTLE_TOLERANCE,
-                                f"{cf.name or args.config}: the drive's controller, "
+                                f"{cf.crane.name or args.config}: the drive's controller, "
                                 f"{report['controller'].upper()} feedback"), args.plot)
     if args.json:
         print(json.dumps(report))
@@ -136,7 +136,7 @@ def cmd_control(args) -> int:
         return "not within the run" if v is None else f"{v:8.2f} s"
     plants = f"{len(lanes)} plant{'s' if len(lanes) > 1 else ''}" + (" (the box's corners)" if args.box else "")
     law = "no feedback" if report["controller"] == "none" else f"{report['controller'].upper()} feedback"
-    print(f"{cf.name or args.config}: the drive's controller (as export c builds it) to "
+    print(f"{cf.crane.name or args.config}: the drive's controller (as export c builds it) to "
           f"{r.target:g} m, {plants}")
     held = "" if report["controller"] == "none" else \
         f", holding the {rd.regulate} on target under a steady push"
@@ -157,8 +157,8 @@ def cmd_control(args) -> int:
     print(f"over the run's last 5 s: load error {worst['load_error_m']:.3f} m [load_error_m], trolley "
           f"error {worst['trolley_error_m']:.3f} m [trolley_error_m], swing {worst['residual_deg']:.3f} "
           f"deg [residual_deg]")
-    print(f"peaks: speed {worst['peak_speed_m_s']:.4f} m/s (limit {cf.v_max:g}), accel "
-          f"{worst['peak_accel_m_s2']:.4f} m/s^2 (limit {cf.a_max:g}); limits held: "
+    print(f"peaks: speed {worst['peak_speed_m_s']:.4f} m/s (limit {cf.drive.v_max:g}), accel "
+          f"{worst['peak_accel_m_s2']:.4f} m/s^2 (limit {cf.drive.a_max:g}); limits held: "
           f"{'yes' if limits_ok else 'NO'}")
     if args.out:
         print(f"trajectory: {args.out}/trajectory.csv")

@@ -55,7 +55,7 @@ def cmd_two_axes(args, cf, targets, gust) -> int:
                          f"(got {targets[1]!r})")
     rope = cf.rope_in_range(args.rope, "--rope")
     hoist_to = rope if args.hoist_to is None else cf.rope_in_range(args.hoist_to, "--hoist-to")
-    if hoist_to != rope and (cf.hoist_speed is None or cf.hoist_accel is None):
+    if hoist_to != rope and (cf.drive.hoist_speed is None or cf.drive.hoist_accel is None):
         raise ValueError("--hoist-to needs drive.hoist_speed and drive.hoist_accel in the crane file")
     wind = None if gust is None else gust_wind(*gust)
     move = _move_estimate(d, targets, rope, hoist_to)
@@ -81,7 +81,7 @@ def cmd_two_axes(args, cf, targets, gust) -> int:
             if k % 100 == 0 or k == K - 1:
                 bar(k + 1)
             return commands(k, t)
-        run = run_two_axes(cf.crane(rope), controller, d, K, ticking, wind=wind, seed=args.seed)
+        run = run_two_axes(cf.plant(rope), controller, d, K, ticking, wind=wind, seed=args.seed)
     report = {"targets_m": list(targets), "controller": d.trolley.law if d.trolley.acts else "none",
               "regulate": d.trolley.regulate, "t_end_s": t_end, "axes": []}
     tail = run.time >= run.time[-1] - 5.0
@@ -118,7 +118,7 @@ def cmd_two_axes(args, cf, targets, gust) -> int:
     if args.json:
         print(json.dumps(report))
         return 0
-    print(f"{cf.name or args.config}: the drive's controller on both axes to ({targets[0]:g}, "
+    print(f"{cf.crane.name or args.config}: the drive's controller on both axes to ({targets[0]:g}, "
           f"{targets[1]:g}) m along a straight line, on the spatial chain; "
           f"{report['controller'].upper() if report['controller'] != 'none' else 'no'} feedback")
     for a in report["axes"]:

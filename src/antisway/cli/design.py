@@ -31,10 +31,10 @@ def cmd_design(args) -> int:
         print(json.dumps(summary, indent=2))
         return 0
     sh = summary["shaper"]
-    print(f"{cf.name or args.config}: {sh['name']} shaper of {len(sh['times_s'])} impulses; a "
+    print(f"{cf.crane.name or args.config}: {sh['name']} shaper of {len(sh['times_s'])} impulses; a "
           f"shaped move arrives {summary['added_delay_s']:.3f} s later than the unshaped one "
           f"(the added delay); as a digital filter, {len(summary['digital']['delays'])} taps "
-          f"(its non-zero coefficients, at whole {cf.sample_time:g} s samples of delay)")
+          f"(its non-zero coefficients, at whole {cf.controller.sample_time:g} s samples of delay)")
     print(f"predicted residual swing of the full-speed move: nominal "
           f"{summary['nominal_residual_deg']:.4f} deg, worst case {summary['worst_residual_deg']:.4f} deg")
     if summary.get("diagonal"):
@@ -48,9 +48,9 @@ def cmd_design(args) -> int:
     if stops is not None:
         at, floor = stops["at_a_max"], stops["at_a_floor"]
         print(f"stops of the drive's controller, the farthest from any state at full speed "
-              f"{cf.v_max:g} m/s: quick (stop = 2) {at['quick']:.2f} m, shaped (stop = 1) "
+              f"{cf.drive.v_max:g} m/s: quick (stop = 2) {at['quick']:.2f} m, shaped (stop = 1) "
               f"{at['shaped']:.2f} m, after a trolley-encoder fault {at['fault']:.2f} m at a_max "
-              f"{cf.a_max:g} m/s^2; at the lowest a_max a limits change may set "
+              f"{cf.drive.a_max:g} m/s^2; at the lowest a_max a limits change may set "
               f"({stops['a_floor_m_s2']:g} m/s^2): {floor['quick']:.2f}, {floor['shaped']:.2f}, "
               f"{floor['fault']:.2f} m")
     elif why:
@@ -73,7 +73,7 @@ def _stops(cf):
         rd = runtime_design_of(cf, sensor="none")  # the stops do not depend on the sensor
     except ValueError as err:
         return None, str(err)
-    return {"at_a_max": rd.stop_distances(cf.a_max), "at_a_floor": rd.stop_distances(),
+    return {"at_a_max": rd.stop_distances(cf.drive.a_max), "at_a_floor": rd.stop_distances(),
             "a_floor_m_s2": rd.a_floor}, None
 
 

@@ -34,14 +34,14 @@ def cmd_export_st(args, cf) -> int:
         why = st_refusal(args.controller or cf.control.controller, plans_on_the_drive(cf))
         if why is not None:
             raise ValueError(why)
-        if cf.travel_y is not None:  # a bridge too: both axes and the block stepping them
+        if cf.drive.travel_y is not None:  # a bridge too: both axes and the block stepping them
             axes = two_axis_design_of(cf, law=args.controller)
             rd = axes.trolley
-            pous += crane_pous(axes, cf.name or "a crane")
+            pous += crane_pous(axes, cf.crane.name or "a crane")
         else:
             rd = runtime_design_of(cf, law=args.controller)
-            pous += controller_pous(rd, cf.name or "a crane")
-    xml = plcopen_xml(pous, cf.name or "antisway", __version__)  # before anything is written
+            pous += controller_pous(rd, cf.crane.name or "a crane")
+    xml = plcopen_xml(pous, cf.crane.name or "antisway", __version__)  # before anything is written
     with transactional_dir(args.out, args.force) as tmp:
         names = []
         for pou in pous:
@@ -50,7 +50,7 @@ def cmd_export_st(args, cf) -> int:
         (tmp / "antisway.xml").write_text(xml)
         names.append("antisway.xml")
     print(f"wrote {', '.join(names)} to {args.out}/: the rope-following shaper as IEC 61131-3 "
-          f"Structured Text ({SHAPER_BLOCK}, called every {cf.sample_time:g} s; LREAL, fixed "
+          f"Structured Text ({SHAPER_BLOCK}, called every {cf.controller.sample_time:g} s; LREAL, fixed "
           "memory, bounded loops) and as a PLCopen XML (TC6 v2.01) project for CODESYS or "
           "TwinCAT")
     if rd is not None:
@@ -67,7 +67,7 @@ def cmd_export_st(args, cf) -> int:
               "to the drives; Status holds the ST_ bits")
         for line in limits_lines(cf, shown_limits(cf, [rd.law], lambda law: rd)):
             print(line)
-        if cf.travel_y is not None:
+        if cf.drive.travel_y is not None:
             print(f"both axes: {BRIDGE_BLOCK} (the bridge's tables) and {CRANE_BLOCK} stepping "
                   "both and the hoist as antisway_crane.c does (one stop, a straight line to a "
                   "pair of targets, a status word per axis): call FB_AntiswayCrane alone")
@@ -77,7 +77,7 @@ def cmd_export_st(args, cf) -> int:
 def _margins(rd, cf):
     """The regulator's least margins over the table ropes and the box's corners: (loops,
     the words)."""
-    rows = regulator_margins(rd.design, cf.crane, (cf.rope_uncertainty, cf.payload_uncertainty))
+    rows = regulator_margins(rd.design, cf.plant, (cf.design.rope_uncertainty, cf.design.payload_uncertainty))
     gm = min((abs(r.gain_margin_db) for r in rows), default=float("inf"))
     return len(rows), (f"gain {gm:.1f} dB, phase {min(r.phase_margin_deg for r in rows):.1f} deg, "
                        f"delay {min(r.delay_margin_s for r in rows):.3f} s; stable up to a true "
@@ -95,11 +95,11 @@ def cmd_export(args) -> int:
     plan = None
     if plans_on_the_drive(cf):  # the tables take a while: a bar of their own
         check_plan_choices(cf)
-        ropes = 1 if cf.rope_min == cf.rope_max else cf.control.plan_points
+        ropes = 1 if cf.crane.rope_min == cf.crane.rope_max else cf.control.plan_points
         with progress_bar("planned moves (table ropes)", ropes) as bar:
             plan = plan_tables_of(cf, progress=bar)
     axes = None
-    if cf.control is not None and cf.travel_y is not None:  # a bridge too: both axes
+    if cf.control is not None and cf.drive.travel_y is not None:  # a bridge too: both axes
         axes = two_axis_design_of(cf, law=args.controller, plan=plan)
         rd = axes.trolley
     else:
@@ -107,9 +107,9 @@ def cmd_export(args) -> int:
     with transactional_dir(args.out, args.force) as tmp:
         facts = export_c(cf, tmp)
         if axes is not None:
-            facts["files"] += export_two_axes(axes, tmp, cf.name or "a crane")
+            facts["files"] += export_two_axes(axes, tmp, cf.crane.name or "a crane")
         elif rd is not None:
-            facts["files"] += export_control(rd, tmp, cf.name or "a crane")
+            facts["files"] += export_control(rd, tmp, cf.crane.name or "a crane")
     print(f"wrote {', '.join(facts['files'])} to {args.out}/ (a shaper of {facts['taps']} taps, "
           f"tabulated at {facts['table_points']} rope lengths; {facts['history']} samples of "
           f"command history)")

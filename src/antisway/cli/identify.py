@@ -54,12 +54,12 @@ def _cranes(args, cf, fit):
         if ropes and args.rope is None:
             out = {}
             for rope in ropes:
-                out[rope] = cf.crane(cf.rope_in_range(rope, f"the logged rope {rope:.4g} m"))
+                out[rope] = cf.plant(cf.rope_in_range(rope, f"the logged rope {rope:.4g} m"))
             return out
-        if cf.hoisting and args.rope is None:
+        if cf.crane.hoisting and args.rope is None:
             raise UsageError("antisway identify: the crane file has a hoisting range; give the rope "
                              "length of the log with --rope, or log it (a rope column)")
-        return {fit.rope: cf.crane(args.rope)}
+        return {fit.rope: cf.plant(args.rope)}
     if args.rope is not None:
         return {fit.rope: crane_from_args(args)}
     return {}

@@ -20,38 +20,38 @@ __all__ = ["cmd_plan", "register"]
 def _hoist(args, cf, crane):
     if args.hoist_to is None:
         return None
-    if cf.hoist_speed is None or cf.hoist_accel is None:
+    if cf.drive.hoist_speed is None or cf.drive.hoist_accel is None:
         raise UsageError("antisway plan: --hoist-to needs drive.hoist_speed and drive.hoist_accel "
                          "in the crane file")
     end = cf.rope_in_range(args.hoist_to, "--hoist-to")
-    return HoistMove.from_limits(float(crane.rope_length), end, cf.hoist_speed, cf.hoist_accel)
+    return HoistMove.from_limits(float(crane.rope_length), end, cf.drive.hoist_speed, cf.drive.hoist_accel)
 
 
 def cmd_plan(args) -> int:
     cf = load(args.config)
-    crane = cf.crane(cf.rope_in_range(args.rope, "--rope"))
+    crane = cf.plant(cf.rope_in_range(args.rope, "--rope"))
     # the plan's only simulation is its open-loop check through the drive
     distance = cf.target_in_runway(args.distance, "--distance", limit=MAX_OPEN_LOOP_SAMPLES)
     hoist = _hoist(args, cf, crane)
     # while hoisting the rope length follows the hoist: only the payload spread applies
-    spread = (0.0 if hoist else cf.rope_uncertainty, cf.payload_uncertainty)
+    spread = (0.0 if hoist else cf.design.rope_uncertainty, cf.design.payload_uncertainty)
     opts = cf.plan_options(hoisting=hoist is not None)
     compare = not (args.no_compare or hoist)  # shaped moves are compared on a fixed rope
-    drive_check = cf.drive_lag > 0 and hoist is None
+    drive_check = cf.drive.lag > 0 and hoist is None
     bounded = opts["max_swing"] is not None
     steps = 1 + bounded + compare + drive_check
     parts = ["programmes, nonlinear check"] + ["the move without the swing bound"] * bounded + \
         ["shaped moves"] * compare + ["drive check"] * drive_check
     with progress_bar(f"plan ({'; '.join(parts)})", steps, args.quiet or args.json) as bar:
-        p = plan_move(crane, distance, cf.v_max, cf.a_max, sample_time=cf.sample_time,
+        p = plan_move(crane, distance, cf.drive.v_max, cf.drive.a_max, sample_time=cf.controller.sample_time,
                       spread=spread, hoist=hoist, **opts)
-        free = plan_move(crane, distance, cf.v_max, cf.a_max, sample_time=cf.sample_time,
+        free = plan_move(crane, distance, cf.drive.v_max, cf.drive.a_max, sample_time=cf.controller.sample_time,
                          spread=spread, hoist=hoist, **{**opts, "max_swing": None}) \
             if bounded else None
         bar(1 + bounded)
-        vtol = matched_vtol(crane, distance, cf.v_max, cf.a_max, opts["tolerance"]) \
+        vtol = matched_vtol(crane, distance, cf.drive.v_max, cf.drive.a_max, opts["tolerance"]) \
             if compare else None
-        rows = shaped_moves(crane, distance, cf.v_max, cf.a_max, spread, vtol,
+        rows = shaped_moves(crane, distance, cf.drive.v_max, cf.drive.a_max, spread, vtol,
                             jerk_max=opts["jerk_max"], correction=opts["correction"]) \
             if compare else []
         bar(1 + bounded + compare)
@@ -67,12 +67,12 @@ def cmd_plan(args) -> int:
         rep["through_drive"] = lag
         print(json.dumps(rep))
         return 0
-    print(f"{cf.name or args.config}: {distance:g} m at {cf.v_max:g} m/s, {cf.a_max:g} m/s^2; box "
+    print(f"{cf.crane.name or args.config}: {distance:g} m at {cf.drive.v_max:g} m/s, {cf.drive.a_max:g} m/s^2; box "
           f"rope +-{100 * spread[0]:g} %, payload +-{100 * spread[1]:g} %")
     if hoist is not None:
         print(f"hoist: rope {hoist.start_length:g} -> {hoist.end_length:g} m in "
               f"{hoist.move_time:.3f} s during the move")
-        if cf.factors is not None or (cf.plan is not None and (cf.plan.mass_spread or
+        if cf.correction.factors is not None or (cf.plan is not None and (cf.plan.mass_spread or
                                                                cf.plan.zeta_max)):
             print("while hoisting the plan is made on the model: the file's correction, "
                   "plan.mass_spread and plan.zeta_max are not applied")
@@ -104,7 +104,7 @@ def cmd_plan(args) -> int:
         print("the linear model's plan failed on the chain; linear programmes on the chain: "
               + " > ".join(f"{np.degrees(r):.4f}" for r in it) + " deg")
     if lag is not None:
-        print(f"through the drive (set-points every {cf.sample_time:g} s, speed-loop lag "
+        print(f"through the drive (set-points every {cf.controller.sample_time:g} s, speed-loop lag "
               f"{lag['lag_s']:g} s): worst residual {lag['residual_deg']:.4f} deg over the nominal and the box "
               f"corners (the nonlinear check above has the exact acceleration), " +
               ("the trolley not within 1 mm of the target by the window's end"
@@ -128,7 +128,7 @@ def cmd_plan(args) -> int:
 def _write(args, cf, crane, distance, spread, opts, p, rows, vtol):
     check_target(args.out, args.force)
     trade = [] if vtol is None else tradeoff(
-        crane, distance, cf.v_max, cf.a_max, sample_time=cf.sample_time, vtol=vtol,
+        crane, distance, cf.drive.v_max, cf.drive.a_max, sample_time=cf.controller.sample_time, vtol=vtol,
         design_spread=max(spread), **opts)
     with transactional_dir(args.out, args.force) as tmp:
         write_csv(tmp / "plan.csv", [{"time_s": t, "accel_m_s2": a, "velocity_m_s": v,

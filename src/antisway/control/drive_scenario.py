@@ -175,7 +175,7 @@ def drive_scenario(cf, *, target=None, rope=None, hoist_to=None, gust=None, sens
     rope = cf.rope_in_range(rope)
     distance = cf.target_in_runway(target)
     hoist_to = rope if hoist_to is None else cf.rope_in_range(hoist_to, "hoist_to")
-    if hoist_to != rope and (cf.hoist_speed is None or cf.hoist_accel is None):
+    if hoist_to != rope and (cf.drive.hoist_speed is None or cf.drive.hoist_accel is None):
         raise ValueError("--hoist-to needs drive.hoist_speed and drive.hoist_accel in the crane file")
     drive, _, design = feedback_of(cf, sensor, lag, latency, noise)
     rd = runtime_design_of(cf, sensor, design=design, law=controller, plan=plan)
@@ -183,10 +183,10 @@ def drive_scenario(cf, *, target=None, rope=None, hoist_to=None, gust=None, sens
         rd = replace(rd, feedback="never")
     hoisting = hoist_to != rope
     fv, fa = (rd.speed_factor, rd.accel_factor) if hoist_to < rope else (1.0, 1.0)
-    move = Profile(0.0, 0.0, 0.0, distance, cf.v_max / fv, cf.a_max / fa).t_end
+    move = Profile(0.0, 0.0, 0.0, distance, cf.drive.v_max / fv, cf.drive.a_max / fa).t_end
     if hoisting:
         move = max(move, Profile(0.0, rope, 0.0, hoist_to, rd.hoist_v, rd.hoist_a).t_end)
-    move += (rd.settle_samples + 1) * cf.sample_time
+    move += (rd.settle_samples + 1) * cf.controller.sample_time
     wind = None if gust is None else gust_wind(*gust)
     gust_end = float(wind.breakpoints[-1]) if wind is not None else 0.0
     t_end = max(move, gust_end) + 15.0 if t_end is None else float(t_end)
@@ -195,11 +195,11 @@ def drive_scenario(cf, *, target=None, rope=None, hoist_to=None, gust=None, sens
                          "nearer target or a shorter --t-end")
     if t_end < move:
         raise ValueError(f"t_end must be >= the move's end {move:.3f} s (got {t_end!r})")
-    spread = (0.0 if hoisting else cf.rope_uncertainty, cf.payload_uncertainty)
+    spread = (0.0 if hoisting else cf.design.rope_uncertainty, cf.design.payload_uncertainty)
     corners = BOX_CORNERS if box else BOX_CORNERS[:1]
     rf = np.array([1.0 + a * spread[0] for a, _ in corners])
     pf = np.array([1.0 + b * spread[1] for _, b in corners])
-    nominal = cf.crane(rope)
+    nominal = cf.plant(rope)
     plants = [nominal.scaled(float(f), float(p)) for f, p in zip(rf, pf)]
     return DriveScenario(rd, plants, rf, pf, rope, distance, hoist_to, wind, drive, t_end, move,
                          gust_end)

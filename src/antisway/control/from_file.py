@@ -32,7 +32,7 @@ BOX_CORNERS = ((0.0, 0.0), (-1.0, -1.0), (-1.0, 1.0), (1.0, -1.0), (1.0, 1.0))
 
 def drive_of(cf) -> Drive:
     """The crane file's trolley drive."""
-    return Drive(cf.v_max, cf.a_max, cf.drive_lag, cf.drive_jerk)
+    return Drive(cf.drive.v_max, cf.drive.a_max, cf.drive.lag, cf.drive.jerk_max)
 
 
 def sensors_of(cf, kind: str | None = None) -> Sensors:
@@ -87,17 +87,17 @@ def feedforward_of(cf, nominal, distance: float, hoist=None):
     -------
     AccelCommand
     """
-    spread = (0.0 if hoist else cf.rope_uncertainty, cf.payload_uncertainty)
+    spread = (0.0 if hoist else cf.design.rope_uncertainty, cf.design.payload_uncertainty)
     ctl = cf.control or ControlSection()
     if ctl.feedforward == "plan":
         opts = cf.plan_options(hoisting=hoist is not None)
         if ctl.plan_tolerance_deg is not None:
             opts["tolerance"] = math.radians(ctl.plan_tolerance_deg)
-        return plan_move(nominal, distance, cf.v_max, cf.a_max, sample_time=cf.sample_time,
+        return plan_move(nominal, distance, cf.drive.v_max, cf.drive.a_max, sample_time=cf.controller.sample_time,
                          spread=spread, hoist=hoist, **opts).command
-    shaper = design_for_crane(cf.shaper, nominal, cf.zeta, cf.vtol, spread,
-                              cf.frequency_factors(), cf.prune)
-    return shape(TrapezoidalMove.from_limits(distance, cf.v_max, cf.a_max), shaper)
+    shaper = design_for_crane(cf.design.shaper, nominal, cf.design.zeta, cf.design.vtol, spread,
+                              cf.frequency_factors(), cf.design.prune)
+    return shape(TrapezoidalMove.from_limits(distance, cf.drive.v_max, cf.drive.a_max), shaper)
 
 
 def through_drive(cf, crane, command, spread=(0.0, 0.0), window: float = 30.0,
@@ -135,17 +135,17 @@ def through_drive(cf, crane, command, spread=(0.0, 0.0), window: float = 30.0,
     pf = np.array([1.0 + b * spread[1] for _, b in corners])
     plants = crane.scaled(rf, pf)
     drive = drive_of(cf)
-    t_end = command.end_time + max(window, 12.0 * cf.drive_lag)
+    t_end = command.end_time + max(window, 12.0 * cf.drive.lag)
     out = {"lag_s": drive.lag}
     runs = (("residual_deg", drive),) + \
-        ((("exact_residual_deg", Drive(cf.v_max, cf.a_max, 0.0)),) if exact else ())
+        ((("exact_residual_deg", Drive(cf.drive.v_max, cf.drive.a_max, 0.0)),) if exact else ())
     for key, d in runs:
         # the feedforward alone: its design's one rope length is never used for feedback
         rope = float(crane.rope_length)
-        ff = build_controller(cf.crane, (rope, rope), crane, d, Sensors(), cf.sample_time,
+        ff = build_controller(cf.plant, (rope, rope), crane, d, Sensors(), cf.controller.sample_time,
                               command, t_end, mode="feedforward")
         r = simulate_closed_loop(plants, ff, t_end, drive=d, rope_error=rf)
-        tail = r.time >= command.end_time + 5.0 * max(d.lag, cf.sample_time)
+        tail = r.time >= command.end_time + 5.0 * max(d.lag, cf.controller.sample_time)
         out[key] = float(np.degrees(np.abs(r.theta3[:, tail]).max()))
         if d is drive:
             off = np.abs(r.trolley[0] - command.final_position) > 1e-3
@@ -197,7 +197,7 @@ def scenario(cf, *, target=None, rope=None, hoist_to=None, gust=None, sensor=Non
     """
     ctl = cf.control or ControlSection()
     _require_the_payload_mass(cf)
-    if cf.drive_jerk is not None:
+    if cf.drive.jerk_max is not None:
         raise ValueError("[drive] jerk_max is kept by the drive's controller (antisway control, "
                          "export c), not by the batch closed loop that studies other controllers: "
                          "remove it to study them")
@@ -206,15 +206,15 @@ def scenario(cf, *, target=None, rope=None, hoist_to=None, gust=None, sensor=Non
         raise ValueError(f"t_end must lie in (0, {MAX_RUN_TIME:g}] s (got {t_end!r})")
     rope = cf.rope_in_range(rope)
     distance = cf.target_in_runway(target)
-    nominal = cf.crane(rope)
+    nominal = cf.plant(rope)
     if hoist is not None and hoist_to is not None:
         raise ValueError("give hoist or hoist_to, not both")
     if hoist_to is not None:
-        if cf.hoist_speed is None or cf.hoist_accel is None:
+        if cf.drive.hoist_speed is None or cf.drive.hoist_accel is None:
             raise ValueError("--hoist-to needs drive.hoist_speed and drive.hoist_accel in the crane file")
         hoist_to = cf.rope_in_range(hoist_to, "hoist_to")
-        hoist = HoistMove.from_limits(rope, hoist_to, cf.hoist_speed, cf.hoist_accel)
-    spread = (0.0 if hoist else cf.rope_uncertainty, cf.payload_uncertainty)
+        hoist = HoistMove.from_limits(rope, hoist_to, cf.drive.hoist_speed, cf.drive.hoist_accel)
+    spread = (0.0 if hoist else cf.design.rope_uncertainty, cf.design.payload_uncertainty)
     if command is None:
         command = feedforward_of(cf, nominal, distance, hoist)
     wind = None if gust is None else gust_wind(*gust)
@@ -227,8 +227,8 @@ def scenario(cf, *, target=None, rope=None, hoist_to=None, gust=None, sensor=Non
     if t_end < command.end_time:
         raise ValueError(f"t_end must be >= the move's end {command.end_time:.3f} s (got {t_end!r})")
     drive, sensors, design = feedback_of(cf, sensor, lag, latency, noise)
-    controller = build_controller(cf.crane, (cf.rope_min, cf.rope_max), nominal, drive, sensors,
-                                  cf.sample_time, command, t_end, mode=mode, hoist=hoist,
+    controller = build_controller(cf.plant, (cf.crane.rope_min, cf.crane.rope_max), nominal, drive, sensors,
+                                  cf.controller.sample_time, command, t_end, mode=mode, hoist=hoist,
                                   design=design, engage=engage,
                                   controller=controller or ctl.controller,
                                   regulate=ctl.regulate)
@@ -259,13 +259,13 @@ def feedback_of(cf, sensor=None, lag=None, latency=None, noise=None):
     design : ControlDesign
     """
     ctl = cf.control or ControlSection()
-    drive = drive_of(cf) if lag is None else Drive(cf.v_max, cf.a_max, lag)
+    drive = drive_of(cf) if lag is None else Drive(cf.drive.v_max, cf.drive.a_max, lag)
     sensors = sensors_of(cf, sensor)
     if sensors.sway is not None and (latency is not None or noise is not None):
         sensors = replace(sensors, sway=replace(
             sensors.sway, latency=sensors.sway.latency if latency is None else latency,
             noise=sensors.sway.noise if noise is None else noise))
-    design = design_feedback(cf.crane, (cf.rope_min, cf.rope_max), drive, sensors, cf.sample_time,
+    design = design_feedback(cf.plant, (cf.crane.rope_min, cf.crane.rope_max), drive, sensors, cf.controller.sample_time,
                              weights_of(cf), ctl.table_points)
     return drive, sensors, design
 
@@ -315,11 +315,11 @@ def runtime_design_of(cf, sensor: str | None = None, rope_source: str | None = N
                          "mode = 'both': without them the load's stand-off under a push is not "
                          "observed (set regulate = 'trolley')")
     modes = replace(following_modes(cf), weighting=False)  # a position stream: constant amplitudes
-    runway = cf.runway or (min(0.0, cf.travel), max(0.0, cf.travel))
+    runway = cf.runway or (min(0.0, cf.drive.travel), max(0.0, cf.drive.travel))
     settings = ctl.thresholds()  # the rest: RuntimeDesign's defaults, the same from Python
-    return runtime_design(cf.crane, (cf.rope_min, cf.rope_max), drive_of(cf), sensors,
-                          cf.sample_time, runway, hoist_v=cf.hoist_speed or 0.0,
-                          hoist_a=cf.hoist_accel or 0.0, weights=weights_of(cf),
+    return runtime_design(cf.plant, (cf.crane.rope_min, cf.crane.rope_max), drive_of(cf), sensors,
+                          cf.controller.sample_time, runway, hoist_v=cf.drive.hoist_speed or 0.0,
+                          hoist_a=cf.drive.hoist_accel or 0.0, weights=weights_of(cf),
                           table_points=ctl.table_points, law=law or ctl.controller, modes=modes,
                           design=design, rope_source=rope_source or ctl.rope_source,
                           regulate=ctl.regulate,
@@ -352,16 +352,16 @@ def two_axis_design_of(cf, sensor: str | None = None, law: str | None = None,
     ValueError
         A file without ``[drive] travel_y``, or a choice either axis refuses.
     """
-    if cf.travel_y is None:
+    if cf.drive.travel_y is None:
         raise ValueError("two axes need [drive] travel_y (and v_max_y, a_max_y): the bridge's "
                          "move and limits")
     ctl = cf.control or ControlSection()
-    lo = min(0.0, cf.travel_y) if ctl.bridge_runway_min is None else ctl.bridge_runway_min
-    hi = max(0.0, cf.travel_y) if ctl.bridge_runway_max is None else ctl.bridge_runway_max
+    lo, hi = ctl.bridge_runway(cf.drive.travel_y)
     if not lo < hi:
         raise ValueError(f"[control] bridge_runway_min must be < bridge_runway_max (got [{lo:g}, "
                          f"{hi:g}] m)")
-    bridge = replace(cf, v_max=cf.v_max_y, a_max=cf.a_max_y, travel=cf.travel_y,
+    bridge = replace(cf, drive=replace(cf.drive, v_max=cf.drive.v_max_y, a_max=cf.drive.a_max_y,
+                                       travel=cf.drive.travel_y),
                      control=replace(ctl, runway_min=lo, runway_max=hi))
     return TwoAxisDesign(runtime_design_of(cf, sensor, law=law, plan=plan),
                          runtime_design_of(bridge, sensor, law=law))
@@ -369,7 +369,7 @@ def two_axis_design_of(cf, sensor: str | None = None, law: str | None = None,
 
 def feedforward_words(cf, rd: RuntimeDesign) -> str:
     """What the drive's controller moves by, in words (the CLI's and the study's)."""
-    shaped = f"rope-following {str(cf.shaper).upper()} shaper on a rigid-body profile"
+    shaped = f"rope-following {str(cf.design.shaper).upper()} shaper on a rigid-body profile"
     if rd.plan is None:
         return shaped
     pt = rd.plan
@@ -411,19 +411,19 @@ def plan_tables_of(cf, progress=None) -> PlanTables:
     ctl = cf.control or ControlSection()
     opts = cf.plan_options()
     tol = opts["tolerance"] if ctl.plan_tolerance_deg is None else math.radians(ctl.plan_tolerance_deg)
-    lo, hi = cf.runway or (min(0.0, cf.travel), max(0.0, cf.travel))
-    return plan_tables(cf.crane, (cf.rope_min, cf.rope_max), cf.v_max, cf.a_max, cf.sample_time,
+    lo, hi = cf.runway or (min(0.0, cf.drive.travel), max(0.0, cf.drive.travel))
+    return plan_tables(cf.plant, (cf.crane.rope_min, cf.crane.rope_max), cf.drive.v_max, cf.drive.a_max, cf.controller.sample_time,
                        tolerance=tol, longest=hi - lo,
-                       spread=(cf.rope_uncertainty, cf.payload_uncertainty),
+                       spread=(cf.design.rope_uncertainty, cf.design.payload_uncertainty),
                        block_time=opts["block_time"], points=ctl.plan_points, progress=progress)
 
 
 def _require_the_payload_mass(cf) -> None:
     """Refuse a rig whose load mass the file leaves to the default: the observer's wind
     force state is in newtons, so a 1 kg stand-in would scale it wrongly (ValueError)."""
-    if "mass" in cf.plant_type.fields and "mass" not in dict(cf.payload_fields):
+    if "mass" in cf.payload.plant_type.fields and "mass" not in dict(cf.payload.fields):
         raise ValueError(f"payload.mass is needed for the feedback (payload.type = "
-                         f"{cf.payload!r}): its observer estimates the wind force in N, so give "
+                         f"{cf.payload.type!r}): its observer estimates the wind force in N, so give "
                          "the load's mass in kg")
 
 

@@ -96,7 +96,7 @@ def _holds(cf, rd, rope, force, lag) -> bool:
     def out_of_band(k, state):  # the case is decided: the rest of the run changes nothing
         return k * rd.design.dt >= judged and not abs(state["load"] - x0) <= BAND
 
-    run = run_runtime(cf.crane(rope), RuntimeController(rd, x0, rope), rd, steps,
+    run = run_runtime(cf.plant(rope), RuntimeController(rd, x0, rope), rd, steps,
                       lambda k, t, s: {"target": x0, "hoist_target": rope},
                       wind=gust_wind(force, _START, _RISE, _FALL), drive=drive, start=x0, seed=2,
                       on_sample=out_of_band)
@@ -130,9 +130,9 @@ def law_limits(cf, rd) -> LawLimits | None:
     """
     if not rd.acts:
         return None
-    rope = cf.rope_nominal
-    crane = cf.crane(rope)
-    weight = float(sum(np.sum(link.mass) for link in crane.links)) * cf.g
+    rope = cf.crane.rope_nominal
+    crane = cf.plant(rope)
+    weight = float(sum(np.sum(link.mass) for link in crane.links)) * cf.crane.g
     declared = rd.design.drive.lag
     worst = LAG_MULTIPLE * (declared if declared > 0 else LAG_FLOOR)
     held, failed = _climb(lambda f: _holds(cf, rd, rope, f * weight, declared), GUST_FRACTIONS)

@@ -1,5 +1,5 @@
 """Crane files: the TOML parsed into a validated :class:`~antisway.cranefile.reader.CraneFile`
-with typed optional sections (``reader``, ``sections``), the shaper a file designs and its
+of typed sections (``reader``, ``sections``), the shaper a file designs and its
 predictions (``design``), the report ``antisway design`` writes (``design_report``) and
 the design-space sweeps of its ``[sweep]`` section (``sweep``).
 

@@ -41,23 +41,23 @@ def design_shaper(cf: CraneFile, rope_length: float | None = None) -> Shaper:
     -------
     Shaper
     """
-    return _design(cf, float(cf.rope_nominal if rope_length is None else rope_length))
+    return _design(cf, float(cf.crane.rope_nominal if rope_length is None else rope_length))
 
 
 @lru_cache(maxsize=64)
 def _design(cf: CraneFile, rope_length: float) -> Shaper:
-    return design_for_crane(cf.shaper, cf.crane(rope_length), cf.zeta, cf.vtol,
-                            (cf.rope_uncertainty, cf.payload_uncertainty),
-                            cf.frequency_factors(), prune_tol=cf.prune or None)
+    return design_for_crane(cf.design.shaper, cf.plant(rope_length), cf.design.zeta, cf.design.vtol,
+                            (cf.design.rope_uncertainty, cf.design.payload_uncertainty),
+                            cf.frequency_factors(), prune_tol=cf.design.prune or None)
 
 
 def _mode_factors(cf: CraneFile, rope: float) -> list:
     """One single-mode shaper of the configured family per shaped mode at ``rope`` m
     (unpruned): every mode, or the lowest only, as the family's traits say."""
-    fam = get_family(cf.shaper)
-    om = np.atleast_1d(cf.crane(rope).natural_frequencies()) * np.array(cf.frequency_factors())
+    fam = get_family(cf.design.shaper)
+    om = np.atleast_1d(cf.plant(rope).natural_frequencies()) * np.array(cf.frequency_factors())
     om = om[:fam.shaped_count(om.size)]
-    return [design(fam, float(w), cf.zeta, cf.vtol) for w in om]
+    return [design(fam, float(w), cf.design.zeta, cf.design.vtol) for w in om]
 
 
 def shaper_table(cf: CraneFile) -> ShaperTable:
@@ -73,17 +73,17 @@ def shaper_table(cf: CraneFile) -> ShaperTable:
         ``table_points`` evenly spaced rope lengths and the nominal one; a one-point table
         for a fixed rope.
     """
-    if not cf.hoisting:
+    if not cf.crane.hoisting:
         s = design_shaper(cf)
-        return ShaperTable(np.array([cf.rope_nominal]), s.times[None, :].copy(),
+        return ShaperTable(np.array([cf.crane.rope_nominal]), s.times[None, :].copy(),
                            s.amplitudes[None, :].copy())
-    if get_family(cf.shaper).needs_box:
-        raise ValueError(f"design.shaper = {cf.shaper!r} has no fixed impulse structure to "
+    if get_family(cf.design.shaper).needs_box:
+        raise ValueError(f"design.shaper = {cf.design.shaper!r} has no fixed impulse structure to "
                          "tabulate over the hoisting range; use a family with a single-mode "
                          "form (zv, zvd, ei, ...)")
     # the nominal rope is a table point, so the table there is the nominal filter exactly
-    return ShaperTable.build(lambda rope: _mode_factors(cf, rope), cf.rope_min, cf.rope_max,
-                             cf.table_points, include=[cf.rope_nominal])
+    return ShaperTable.build(lambda rope: _mode_factors(cf, rope), cf.crane.rope_min, cf.crane.rope_max,
+                             cf.controller.table_points, include=[cf.crane.rope_nominal])
 
 
 def rope_filter(cf: CraneFile, rope_length: float | None = None) -> DigitalFilter:
@@ -103,11 +103,11 @@ def rope_filter(cf: CraneFile, rope_length: float | None = None) -> DigitalFilte
     -------
     DigitalFilter
     """
-    rope = float(cf.rope_nominal if rope_length is None else rope_length)
-    if not cf.hoisting:
-        return shaper_table(cf).filter(rope, cf.sample_time)
+    rope = float(cf.crane.rope_nominal if rope_length is None else rope_length)
+    if not cf.crane.hoisting:
+        return shaper_table(cf).filter(rope, cf.controller.sample_time)
     one = ShaperTable.build(lambda r: _mode_factors(cf, r), rope, rope, 1)
-    return one.filter(rope, cf.sample_time)
+    return one.filter(rope, cf.controller.sample_time)
 
 
 def full_speed_move(cf: CraneFile) -> TrapezoidalMove:
@@ -121,16 +121,16 @@ def full_speed_move(cf: CraneFile) -> TrapezoidalMove:
     -------
     TrapezoidalMove
     """
-    return TrapezoidalMove.from_limits(cf.travel, cf.v_max, cf.a_max)
+    return TrapezoidalMove.from_limits(cf.drive.travel, cf.drive.v_max, cf.drive.a_max)
 
 
 def _cases(cf: CraneFile):
     """(label, rope, payload factor pairs) for the nominal and the corners of the box."""
-    ru, pu = cf.rope_uncertainty, cf.payload_uncertainty
+    ru, pu = cf.design.rope_uncertainty, cf.design.payload_uncertainty
     corners = [(1.0, 1.0)] + [(1 + a * ru, 1 + b * pu) for a in (-1, 1) for b in (-1, 1)]
-    if cf.crane().n_links == 1:  # nothing below the rope to stretch
+    if cf.plant().n_links == 1:  # nothing below the rope to stretch
         corners = [(1.0, 1.0), (1 - ru, 1.0), (1 + ru, 1.0)]
-    ropes = [cf.rope_min, cf.rope_nominal, cf.rope_max] if cf.hoisting else [cf.rope_nominal]
+    ropes = [cf.crane.rope_min, cf.crane.rope_nominal, cf.crane.rope_max] if cf.crane.hoisting else [cf.crane.rope_nominal]
     return ropes, corners
 
 
@@ -159,13 +159,13 @@ def predictions(cf: CraneFile, window: float = 30.0) -> list:
     unshaped = move.command()
     for rope in ropes:  # one batched run per rope: every corner, unshaped and shaped
         cmd = shape(move, design_shaper(cf, rope))
-        r = simulate(cf.crane(rope).scaled(fr, fp), [unshaped, cmd], cmd.end_time + window)
+        r = simulate(cf.plant(rope).scaled(fr, fp), [unshaped, cmd], cmd.end_time + window)
         res = np.degrees(metrics.residual_swing(r, window))
         peak = np.degrees(metrics.peak_swing(r))
         for k, (f_rope, f_payload) in enumerate(corners):
             rows.append({"rope_design_m": rope, "rope_m": rope * f_rope,
-                         "payload_m": None if cf.payload_length is None
-                         else cf.payload_length * f_payload,
+                         "payload_m": None if cf.payload.sweep_length is None
+                         else cf.payload.sweep_length * f_payload,
                          "case": "nominal" if (f_rope, f_payload) == (1.0, 1.0) else "box corner",
                          "unshaped_residual_deg": float(res[k, 0]),
                          "shaped_residual_deg": float(res[k, 1]), "peak_deg": float(peak[k, 1])})
@@ -188,21 +188,21 @@ def design_summary(cf: CraneFile) -> dict:
     digital = rope_filter(cf)
     move = full_speed_move(cf)
     preds = predictions(cf)
-    nominal = [p for p in preds if p["case"] == "nominal" and p["rope_design_m"] == cf.rope_nominal]
+    nominal = [p for p in preds if p["case"] == "nominal" and p["rope_design_m"] == cf.crane.rope_nominal]
     return {
-        "name": cf.name, "rope_nominal_m": cf.rope_nominal, "hoisting_range_m": [cf.rope_min, cf.rope_max],
-        "payload": cf.payload, "payload_length_m": cf.payload_length,
-        "natural_frequencies_rad_s": np.atleast_1d(cf.crane().natural_frequencies()).tolist(),
+        "name": cf.crane.name, "rope_nominal_m": cf.crane.rope_nominal, "hoisting_range_m": [cf.crane.rope_min, cf.crane.rope_max],
+        "payload": cf.payload.type, "payload_length_m": cf.payload.sweep_length,
+        "natural_frequencies_rad_s": np.atleast_1d(cf.plant().natural_frequencies()).tolist(),
         "shaper": s.to_dict(), "added_delay_s": s.duration,
-        "digital": {"sample_time_s": cf.sample_time, "delays": digital.delays.tolist(),
+        "digital": {"sample_time_s": cf.controller.sample_time, "delays": digital.delays.tolist(),
                     "gains": digital.gains.tolist()},
         "move": {"distance_m": move.distance, "move_time_s": move.move_time,
                  "accel_time_s": move.accel_time, "cruise_speed_m_s": move.cruise_speed},
         "predictions": preds,
         "nominal_residual_deg": nominal[0]["shaped_residual_deg"],
         "worst_residual_deg": max(p["shaped_residual_deg"] for p in preds),
-        "diagonal": diagonal_move(cf) if cf.travel_y else None,
-        "hoisting": hoisting_during_move(cf) if cf.hoist_during_move else None,
+        "diagonal": diagonal_move(cf) if cf.drive.travel_y else None,
+        "hoisting": hoisting_during_move(cf) if cf.drive.hoist_lengths else None,
     }
 
 
@@ -225,11 +225,11 @@ def diagonal_move(cf: CraneFile, window: float = 30.0) -> dict:
         and shaped (deg).
     """
 
-    crane = as_spatial(cf.crane())
+    crane = as_spatial(cf.plant())
     mx = full_speed_move(cf)
-    my = TrapezoidalMove.from_limits(cf.travel_y, cf.v_max_y, cf.a_max_y)
+    my = TrapezoidalMove.from_limits(cf.drive.travel_y, cf.drive.v_max_y, cf.drive.a_max_y)
     s = design_shaper(cf)
-    out = {"travel_x_m": cf.travel, "travel_y_m": cf.travel_y}
+    out = {"travel_x_m": cf.drive.travel, "travel_y_m": cf.drive.travel_y}
     for label, (cx, cy) in (("unshaped", (mx.command(), my.command())),
                             ("shaped", (shape(mx, s), shape(my, s)))):
         end = max(cx.end_time, cy.end_time)
@@ -262,18 +262,18 @@ def hoisting_during_move(cf: CraneFile, window: float = 30.0) -> list:
         position error (m).
     """
 
-    l0, l1 = cf.hoist_during_move
-    hoist = HoistMove.from_limits(l0, l1, cf.hoist_speed, cf.hoist_accel)
+    l0, l1 = cf.drive.hoist_lengths
+    hoist = HoistMove.from_limits(l0, l1, cf.drive.hoist_speed, cf.drive.hoist_accel)
     move = full_speed_move(cf)
-    crane = cf.crane(l0)
+    crane = cf.plant(l0)
     commands = {"unshaped": (move.command(), move.move_time),
                 f"fixed at {l0:g} m": None, f"fixed at {l1:g} m": None}
     for name, rope in ((f"fixed at {l0:g} m", l0), (f"fixed at {l1:g} m", l1)):
         c = shape(move, design_shaper(cf, rope))
         commands[name] = (c, c.end_time)
-    family = single_mode_family(cf.shaper).name
-    f = follow_rope(crane, cf.travel, cf.v_max, cf.a_max, hoist, family=family, zeta=cf.zeta,
-                    vtol=cf.vtol)
+    family = single_mode_family(cf.design.shaper).name
+    f = follow_rope(crane, cf.drive.travel, cf.drive.v_max, cf.drive.a_max, hoist, family=family, zeta=cf.design.zeta,
+                    vtol=cf.design.vtol)
     commands["following the rope"] = (f.command(), f.end_time)
     rows = []
     for name, (cmd, end) in commands.items():
@@ -282,7 +282,7 @@ def hoisting_during_move(cf: CraneFile, window: float = 30.0) -> list:
                      "residual_deg": float(np.degrees(metrics.residual_swing(r, window))),
                      "peak_command_m_s": float(np.max(np.abs(r.velocity))),
                      "move_time_s": float(end),
-                     "position_error_m": float(abs(r.position[-1] - cf.travel))})
+                     "position_error_m": float(abs(r.position[-1] - cf.drive.travel))})
     return rows
 
 
@@ -304,14 +304,14 @@ def following_modes(cf: CraneFile):
     FollowingModes
     """
 
-    fam = get_family(cf.shaper)
+    fam = get_family(cf.design.shaper)
     family = single_mode_family(fam)
-    modes = FollowingModes.from_crane(cf.crane(), cf.rope_min, cf.rope_max, family.name, cf.zeta,
-                                      cf.vtol)
+    modes = FollowingModes.from_crane(cf.plant(), cf.crane.rope_min, cf.crane.rope_max, family.name, cf.design.zeta,
+                                      cf.design.vtol)
     scaled = modes.omegas * np.array(cf.frequency_factors())[None, :]
     if fam.needs_box:
         train = design_shaper(cf)
-        w1 = float(np.interp(cf.rope_nominal, modes.ropes, scaled[:, 0]))
+        w1 = float(np.interp(cf.crane.rope_nominal, modes.ropes, scaled[:, 0]))
         return FollowingModes(modes.ropes, scaled[:, :1], (w1 * np.asarray(train.times))[None, :],
                               np.asarray(train.amplitudes, float)[None, :], modes.weighting)
     keep = family.shaped_count(scaled.shape[1])

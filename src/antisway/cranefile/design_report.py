@@ -26,22 +26,22 @@ def sensitivity_over_uncertainty_figure(cf, shaper):
     matplotlib.figure.Figure
     """
     plt = figures.pyplot()
-    crane = cf.crane()
-    bands = box_frequency_bands(crane, (cf.rope_uncertainty, cf.payload_uncertainty))
+    crane = cf.plant()
+    bands = box_frequency_bands(crane, (cf.design.rope_uncertainty, cf.design.payload_uncertainty))
     w_nom = np.atleast_1d(crane.natural_frequencies())
     w = np.linspace(0.3 * w_nom.min(), 1.6 * w_nom.max(), 3000)
     fig, ax = plt.subplots(figsize=(8, 4))
     for k, (lo, hi) in enumerate(bands):
         ax.axvspan(lo, hi, color="tab:orange", alpha=0.2,
                    label="frequencies over the uncertainty box" if k == 0 else None)
-    ax.plot(w, 100 * shaper.sensitivity(w, cf.zeta), lw=1.5, label=shaper.name)
+    ax.plot(w, 100 * shaper.sensitivity(w, cf.design.zeta), lw=1.5, label=shaper.name)
     for x in w_nom:
         ax.axvline(x, color="0.4", ls=":", lw=1)
-    ax.axhline(100 * cf.vtol, color="tab:red", ls="--", lw=1, label=f"vtol {100 * cf.vtol:g} %")
+    ax.axhline(100 * cf.design.vtol, color="tab:red", ls="--", lw=1, label=f"vtol {100 * cf.design.vtol:g} %")
     ax.set_xlabel("mode frequency (rad/s)")
     ax.set_ylabel("residual vibration (%)")
-    ax.set_ylim(0, min(100, 100 * float(shaper.sensitivity(w, cf.zeta).max()) + 5))
-    ax.set_title(f"{cf.name or 'crane'}: shaper sensitivity (design zeta {cf.zeta:g})")
+    ax.set_ylim(0, min(100, 100 * float(shaper.sensitivity(w, cf.design.zeta).max()) + 5))
+    ax.set_title(f"{cf.crane.name or 'crane'}: shaper sensitivity (design zeta {cf.design.zeta:g})")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     return fig
@@ -70,17 +70,17 @@ def write_design_report(cf, summary: dict, out) -> None:
                for i, (k, g) in enumerate(zip(d["delays"], d["gains"]))])
     write_csv(out / "predictions.csv", summary["predictions"])
     figures.save(sensitivity_over_uncertainty_figure(cf, s), out / "sensitivity.png")
-    lines = [f"# Shaper design: {cf.name or 'crane'}", "",
-             f"* rope length {cf.rope_min:g}..{cf.rope_max:g} m (design at {cf.rope_nominal:g} m), "
-             f"payload {cf.payload}" + (f" {cf.payload_length:g} m" if cf.payload_length else ""),
+    lines = [f"# Shaper design: {cf.crane.name or 'crane'}", "",
+             f"* rope length {cf.crane.rope_min:g}..{cf.crane.rope_max:g} m (design at {cf.crane.rope_nominal:g} m), "
+             f"payload {cf.payload.type}" + (f" {cf.payload.sweep_length:g} m" if cf.payload.sweep_length else ""),
              "* natural frequencies: " + ", ".join(f"{w:.4f} rad/s"
                                                    for w in summary["natural_frequencies_rad_s"]),
-             f"* shaper: {s.name}, design zeta {cf.zeta:g}, {len(s)} impulses",
+             f"* shaper: {s.name}, design zeta {cf.design.zeta:g}, {len(s)} impulses",
              f"* added move delay: {s.duration:.3f} s",
-             f"* controller sample time {cf.sample_time:g} s: {len(d['delays'])} taps", "",
+             f"* controller sample time {cf.controller.sample_time:g} s: {len(d['delays'])} taps", "",
              "## Impulses", "", "| i | time (s) | amplitude |", "|---|---|---|"]
     lines += [f"| {i + 1} | {t:.6f} | {a:.6f} |" for i, (t, a) in enumerate(zip(s.times, s.amplitudes))]
-    lines += ["", f"## Discretised at {cf.sample_time:g} s", "", "| delay (samples) | gain |",
+    lines += ["", f"## Discretised at {cf.controller.sample_time:g} s", "", "| delay (samples) | gain |",
               "|---|---|"]
     lines += [f"| {k} | {g:.9f} |" for k, g in zip(d["delays"], d["gains"])]
     m = summary["move"]
@@ -88,8 +88,8 @@ def write_design_report(cf, summary: dict, out) -> None:
               f"Full-speed move: {m['distance_m']:g} m in {m['move_time_s']:.3f} s (cruise "
               f"{m['cruise_speed_m_s']:.3f} m/s), simulated on the nonlinear model; the shaper is "
               "designed for the nominal lengths, the plant takes each corner of the uncertainty "
-              f"box (rope +-{100 * cf.rope_uncertainty:g} %, payload "
-              f"+-{100 * cf.payload_uncertainty:g} %).", "",
+              f"box (rope +-{100 * cf.design.rope_uncertainty:g} %, payload "
+              f"+-{100 * cf.design.payload_uncertainty:g} %).", "",
               "| design rope (m) | plant rope (m) | plant payload (m) | case | unshaped (deg) | "
               "shaped (deg) |", "|---|---|---|---|---|---|"]
     for p in summary["predictions"]:
@@ -112,7 +112,7 @@ def write_design_report(cf, summary: dict, out) -> None:
         write_csv(out / "diagonal.csv", [dg])
     hs = summary.get("hoisting")
     if hs:
-        l0, l1 = cf.hoist_during_move
+        l0, l1 = cf.drive.hoist_lengths
         lines += ["## Hoisting during the move", "",
                   f"The rope goes from {l0:g} m to {l1:g} m at the hoist's limits while the trolley "
                   "travels; residual measured after all motion stops.", "",

@@ -38,12 +38,13 @@ import itertools
 import json
 import math
 import shutil
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
 
-from .reader import MAX_LENGTH, SPEED_RANGE, ConfigError, number, parse, toml_data
+from .reader import parse, toml_data
+from .sections.checks import MAX_LENGTH, SPEED_RANGE, ConfigError, number
 from ..constants import MAX_MASS
 from ..executors import LocalExecutor, chunks, sample_rng
 from ..files import (MAX_CRANE_FILE, atomic_path, check_target, mark_output, read_limited,
@@ -125,8 +126,7 @@ class SweepSpec:
 
     def describe(self) -> dict:
         """Plain values for the manifest: what makes two sweeps the same sweep."""
-        return {"crane": {k: (list(v) if isinstance(v, tuple) else v)
-                          for k, v in vars(self.crane).items()},
+        return {"crane": _plain(asdict(self.crane)),
                 "axes": {name: list(values) for name, values in self.axes},
                 "samples": self.samples, "seed": self.seed, "chunk": self.chunk,
                 "window": self.window, "max_phase_step": self.max_phase_step,
@@ -136,6 +136,17 @@ class SweepSpec:
         """SHA-256 of :meth:`describe`, to refuse resuming a different sweep."""
         text = json.dumps(self.describe(), sort_keys=True, default=str)
         return hashlib.sha256(text.encode()).hexdigest()
+
+
+def _plain(value):
+    """``value`` as JSON's values: dicts, lists (for tuples and sets, sorted), numbers, text."""
+    if isinstance(value, dict):
+        return {k: _plain(v) for k, v in value.items()}
+    if isinstance(value, (frozenset, set)):
+        return sorted(_plain(v) for v in value)
+    if isinstance(value, (tuple, list)):
+        return [_plain(v) for v in value]
+    return value
 
 
 def _values(key, raw, lo, hi, unit):
@@ -185,27 +196,27 @@ def parse_spec(text: str) -> SweepSpec:
     if "sweep" not in data:
         raise ConfigError("the crane file has no [sweep] section (see antisway.cranefile.sweep)")
     sec = data["sweep"]
-    fields = dict(cf.payload_fields)
-    payload_key = cf.plant_type.sweep_length
+    fields = cf.rig_fields()
+    payload_key = cf.payload.plant_type.sweep_length
     if "payload" in sec and payload_key is None:
-        raise ConfigError(f"sweep.payload does not apply to payload type {cf.payload!r} (it has "
+        raise ConfigError(f"sweep.payload does not apply to payload type {cf.payload.type!r} (it has "
                           "no single length to vary)")
-    if "hook_mass" in sec and "hook_mass" not in cf.plant_type.fields:
-        raise ConfigError(f"sweep.hook_mass does not apply to payload type {cf.payload!r}")
+    if "hook_mass" in sec and "hook_mass" not in cf.payload.plant_type.fields:
+        raise ConfigError(f"sweep.hook_mass does not apply to payload type {cf.payload.type!r}")
     axes = {
-        "rope": _values("rope", sec.get("rope", cf.rope_nominal), 0, MAX_LENGTH, "m"),
+        "rope": _values("rope", sec.get("rope", cf.crane.rope_nominal), 0, MAX_LENGTH, "m"),
         "payload": _values("payload", sec.get("payload", fields.get(payload_key, 0.0)),
                            0, MAX_LENGTH, "m") if payload_key else (0.0,),
         "hook_mass": _values("hook_mass", sec.get("hook_mass", fields.get(
-            "hook_mass", _default(cf.plant_type.fields.get("hook_mass")))), 0, MAX_MASS, "kg"),
-        "travel": _values("travel", sec.get("travel", cf.travel), 0, 1e4, "m"),
-        "speed": _values("speed", sec.get("speed", cf.v_max), 0, SPEED_RANGE[1], "m/s"),
+            "hook_mass", _default(cf.payload.plant_type.fields.get("hook_mass")))), 0, MAX_MASS, "kg"),
+        "travel": _values("travel", sec.get("travel", cf.drive.travel), 0, 1e4, "m"),
+        "speed": _values("speed", sec.get("speed", cf.drive.v_max), 0, SPEED_RANGE[1], "m/s"),
         "spread": _values("spread", sec.get("spread", 0.0), 0, 0.5, ""),
     }
     for key in ("rope", "payload", "travel", "speed"):
         if key in axes and any(v <= 0 for v in axes[key]) and (key != "payload" or payload_key):
             raise ConfigError(f"sweep.{key} values must be > 0")
-    shapers = sec.get("shaper", cf.shaper)
+    shapers = sec.get("shaper", cf.design.shaper)
     shapers = shapers if isinstance(shapers, list) else [shapers]
     allowed = ["none"] + list(FAMILIES)
     for s in shapers:
@@ -285,10 +296,10 @@ def _prepare(spec, index, cache):
     p = spec.point(index)
     cf = spec.crane
     fields = cf.rig_fields()
-    key = cf.plant_type.sweep_length
+    key = cf.payload.plant_type.sweep_length
     if key is not None:
         fields[key] = p["payload"]
-    if "hook_mass" in cf.plant_type.fields:
+    if "hook_mass" in cf.payload.plant_type.fields:
         fields["hook_mass"] = p["hook_mass"]
     row = {"index": int(index), "rope_m": p["rope"], "payload_m": p["payload"],
            "hook_mass_kg": p["hook_mass"], "travel_m": p["travel"], "speed_m_s": p["speed"],
@@ -299,18 +310,18 @@ def _prepare(spec, index, cache):
         rig = (p["rope"], p["payload"], p["hook_mass"])
         crane = cache.get(rig)
         if crane is None:
-            crane = cache[rig] = build_plant(cf.payload, p["rope"], g=cf.g, **fields)
+            crane = cache[rig] = build_plant(cf.payload.type, p["rope"], g=cf.crane.g, **fields)
         shaper = cache.get(rig + (p["shaper"],))
         if shaper is None and p["shaper"] == "none":
             shaper = Shaper.unit()
         elif shaper is None:
             shaper = cache[rig + (p["shaper"],)] = design_for_crane(
-                p["shaper"], crane, cf.zeta, cf.vtol, (cf.rope_uncertainty, cf.payload_uncertainty),
-                prune_tol=cf.prune or None)
+                p["shaper"], crane, cf.design.zeta, cf.design.vtol, (cf.design.rope_uncertainty, cf.design.payload_uncertainty),
+                prune_tol=cf.design.prune or None)
         move = rig + (p["shaper"], p["travel"], p["speed"])  # shared by the spread axis
         cmd = cache.get(move)
         if cmd is None:
-            cmd = cache[move] = shape(TrapezoidalMove.from_limits(p["travel"], p["speed"], cf.a_max),
+            cmd = cache[move] = shape(TrapezoidalMove.from_limits(p["travel"], p["speed"], cf.drive.a_max),
                                       shaper)
         plants = crane
         if p["spread"] > 0:

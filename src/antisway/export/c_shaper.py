@@ -345,19 +345,19 @@ def export_c(cf: CraneFile, out_dir, generations: int = 16) -> dict:
     out = Path(out_dir)
     nominal = rope_filter(cf)
     table = shaper_table(cf)
-    dt = cf.sample_time
+    dt = cf.controller.sample_time
     # the longest delay any filter can need: the nominal one, or the table's longest impulse
     longest = max(nominal.max_delay, int(np.floor(table.times.max() / dt)) + 1)
     history = longest + 1
     max_taps = max(nominal.delays.size, 2 * table.times.shape[1])
-    name = cf.name or "a crane"
+    name = cf.crane.name or "a crane"
 
     follow = following_modes(cf)
     n_modes, per_mode = follow.phases.shape
     fmt = dict(name=name.replace("*/", "* /"), version=__version__, dt=dt, max_taps=max_taps,
                history=history, generations=generations, points=table.ropes.size,
-               impulses=table.times.shape[1], rope=cf.rope_nominal, rope_min=cf.rope_min,
-               rope_max=cf.rope_max, modes=n_modes, mode_impulses=per_mode,
+               impulses=table.times.shape[1], rope=cf.crane.rope_nominal, rope_min=cf.crane.rope_min,
+               rope_max=cf.crane.rope_max, modes=n_modes, mode_impulses=per_mode,
                follow_points=follow.ropes.size,
                follow_history=FollowingStream(follow, dt).size,
                max_terms=per_mode ** n_modes)
@@ -407,11 +407,11 @@ extern const double antisway_plan_velocity[ANTISWAY_PLAN_SAMPLES];
 def _export_plan(cf: CraneFile, out: Path, name: str):
     """Write the planned move's velocity set-points as a C table; return the plan."""
 
-    p = plan_move(cf.crane(), cf.travel, cf.v_max, cf.a_max, sample_time=cf.sample_time,
-                  spread=(cf.rope_uncertainty, cf.payload_uncertainty), **cf.plan_options())
-    fmt = dict(name=name.replace("*/", "* /"), version=__version__, distance=cf.travel,
-               rope=cf.rope_nominal, v_max=cf.v_max, a_max=cf.a_max,
-               tol=float(np.degrees(p.tolerance)), duration=p.duration, dt=cf.sample_time,
+    p = plan_move(cf.plant(), cf.drive.travel, cf.drive.v_max, cf.drive.a_max, sample_time=cf.controller.sample_time,
+                  spread=(cf.design.rope_uncertainty, cf.design.payload_uncertainty), **cf.plan_options())
+    fmt = dict(name=name.replace("*/", "* /"), version=__version__, distance=cf.drive.travel,
+               rope=cf.crane.rope_nominal, v_max=cf.drive.v_max, a_max=cf.drive.a_max,
+               tol=float(np.degrees(p.tolerance)), duration=p.duration, dt=cf.controller.sample_time,
                n=p.velocity.size)
     (out / "antisway_plan.h").write_text(PLAN_HEADER.format(**fmt))
     (out / "antisway_plan.c").write_text(

@@ -194,7 +194,7 @@ def build_c_controller(cf, rd: RuntimeDesign, work_dir):
     """
     out = Path(work_dir)
     export_c(cf, out)
-    export_control(rd, out, cf.name or "a crane")
+    export_control(rd, out, cf.crane.name or "a crane")
     handle = load_library(out, "antisway_control", _SIZE)
     handle.antisway_ctl_sizeof.restype = ctypes.c_ulong
     handle.antisway_ctl_init.restype = ctypes.c_int

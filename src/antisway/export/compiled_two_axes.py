@@ -86,7 +86,7 @@ def build_c_two_axes(cf, design: TwoAxisDesign, work_dir):
     """
     out = Path(work_dir)
     export_c(cf, out)
-    export_two_axes(design, out, cf.name or "a crane")
+    export_two_axes(design, out, cf.crane.name or "a crane")
     lib = load_library(out, "antisway_crane", _SIZE)
     lib.antisway_crane_sizeof.restype = ctypes.c_ulong
     lib.antisway_crane_init.restype = ctypes.c_int

@@ -210,11 +210,11 @@ def shaper_pous(cf) -> list:
     follow = following_modes(cf)
     if follow.ropes.size < 2:
         raise ValueError("the rope-following shaper's table needs two ropes at least")
-    dt = cf.sample_time
+    dt = cf.controller.sample_time
     n_modes, per_mode = follow.phases.shape
     history = FollowingStream(follow, dt).size
     rows = n_modes + 2
-    name = (cf.name or "a crane").replace("*)", "* )").replace("(*", "( *")
+    name = (cf.crane.name or "a crane").replace("*)", "* )").replace("(*", "( *")
     lreal = lambda *names: tuple(StVar(n, "LREAL") for n in names)  # noqa: E731
     dint = lambda *names: tuple(StVar(n, "DINT") for n in names)  # noqa: E731
     value = _history_reader(

@@ -258,8 +258,8 @@ def run_extended(out, quiet: bool = False) -> dict:
         t = time.perf_counter()
         if examples.is_file():
             cf = load(examples)
-            rig, lims = cf.crane(), (cf.rope_min, cf.rope_max, cf.travel, cf.v_max, cf.a_max,
-                                     cf.hoist_speed, cf.hoist_accel)
+            rig, lims = cf.plant(), (cf.crane.rope_min, cf.crane.rope_max, cf.drive.travel, cf.drive.v_max, cf.drive.a_max,
+                                     cf.drive.hoist_speed, cf.drive.hoist_accel)
         else:  # an installed package without the examples: the same gantry, typed here
 
             rig, lims = build_plant("slender", 11.0, length=3.0), (4.0, 18.0, 12.0, 1.0, 0.4, 0.5, 0.25)

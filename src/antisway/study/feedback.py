@@ -162,8 +162,8 @@ def run_control_study(out, quiet: bool = False, quick: bool = False) -> dict:
     # the study's feedforward is the planned move (to 0.2 deg: the load need only come inside
     # +-50 mm, the feedback damps the rest), whatever the example's drive runs
     cf = replace(cf, control=replace(cf.control, feedforward="plan", plan_tolerance_deg=0.2))
-    nominal = cf.crane()
-    plan = feedforward_of(cf, nominal, cf.travel)
+    nominal = cf.plant()
+    plan = feedforward_of(cf, nominal, cf.drive.travel)
     end = plan.end_time
     methods = CONTROL_MODES + (() if quick else ("both (MPC)",))
     latencies = (0.0, 0.2) if quick else (0.0, 0.05, 0.1, 0.15, 0.2)
@@ -203,11 +203,11 @@ def run_control_study(out, quiet: bool = False, quick: bool = False) -> dict:
             runs[(part, case, method)] = r
             bar(1)
         t = time.perf_counter()
-        hoist = HoistMove(cf.rope_max, cf.rope_min, move_time=end, accel_time=end / 5)
-        hoist_plan = feedforward_of(cf, cf.crane(cf.rope_max), cf.travel, hoist)
+        hoist = HoistMove(cf.crane.rope_max, cf.crane.rope_min, move_time=end, accel_time=end / 5)
+        hoist_plan = feedforward_of(cf, cf.plant(cf.crane.rope_max), cf.drive.travel, hoist)
         for method in ("feedforward", "both"):
-            row, _ = _case(cf, "hoisting", f"{cf.rope_max:g} -> {cf.rope_min:g} m in {end:.1f} s",
-                           method, hoist_plan, rope=cf.rope_max, hoist=hoist)
+            row, _ = _case(cf, "hoisting", f"{cf.crane.rope_max:g} -> {cf.crane.rope_min:g} m in {end:.1f} s",
+                           method, hoist_plan, rope=cf.crane.rope_max, hoist=hoist)
             rows.append(row)
         times["hoisting"] = time.perf_counter() - t
         bar(2)
@@ -284,9 +284,9 @@ def _page(cf, rows, times, end, two_axes_html: str) -> str:
         "table{border-collapse:collapse;font-size:13px}td,th{border:1px solid #bbb;padding:3px 7px}"
         "th{background:#eee}</style></head><body>",
         "<h1>Sway feedback on the example gantry</h1>",
-        f"<p>{html.escape(cf.name)}: rope {cf.rope_nominal:g} m (4-18 m when hoisting), a "
-        f"{cf.travel:g} m move at {cf.v_max:g} m/s and {cf.a_max:g} m/s^2, drive lag "
-        f"{cf.drive_lag:g} s; the feedforward is the planned move over the box ({end:.2f} s). "
+        f"<p>{html.escape(cf.crane.name)}: rope {cf.crane.rope_nominal:g} m (4-18 m when hoisting), a "
+        f"{cf.drive.travel:g} m move at {cf.drive.v_max:g} m/s and {cf.drive.a_max:g} m/s^2, drive lag "
+        f"{cf.drive.lag:g} s; the feedforward is the planned move over the box ({end:.2f} s). "
         f"Each case runs the nominal crane and the four corners of the +-10 % box; times are "
         f"to +-{1000 * SETTLE_TOLERANCE:g} mm at the load (cycle: from the start; settling: "
         "after the later of the move's end and the gust's end; worst: over the box). The "

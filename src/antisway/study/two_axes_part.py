@@ -47,7 +47,7 @@ class TwoAxisRow:
 
 def _with_bridge(cf):
     travel, v, a = BRIDGE_LIMITS
-    return replace(cf, travel_y=travel, v_max_y=v, a_max_y=a)
+    return replace(cf, drive=replace(cf.drive, travel_y=travel, v_max_y=v, a_max_y=a))
 
 
 def _to(x, y, rope):
@@ -74,20 +74,20 @@ def two_axes_cases(cf, quick: bool = False):
     """
     xy = _with_bridge(cf)
     d = two_axis_design_of(xy)
-    x_to = min(cf.travel, d.trolley.runway[1])
+    x_to = min(cf.drive.travel, d.trolley.runway[1])
     y_to = min(0.875 * BRIDGE_LIMITS[0], d.bridge.runway[1])
-    ru, pu = cf.rope_uncertainty, cf.payload_uncertainty
+    ru, pu = cf.design.rope_uncertainty, cf.design.payload_uncertainty
     corners = [(1.0, 1.0)] + ([] if quick else [(1 - ru, 1 - pu), (1 - ru, 1 + pu),
                                                 (1 + ru, 1 - pu), (1 + ru, 1 + pu)])
-    L = cf.rope_nominal
+    L = cf.crane.rope_nominal
     cases = [(f"diagonal ({x_to:g}, {y_to:g}) m, rope x{fr:.2f}, payload x{fp:.2f}",
-              cf.crane(L).scaled(fr, fp), (0.0, 0.0), (x_to, y_to), _to(x_to, y_to, L),
+              cf.plant(L).scaled(fr, fp), (0.0, 0.0), (x_to, y_to), _to(x_to, y_to, L),
               fr, None) for fr, fp in corners]
     if not quick:
         cases += [
-            (f"diagonal hoisting {cf.rope_max:g} -> {cf.rope_min:g} m", cf.crane(cf.rope_max),
-             (0.0, 0.0), (x_to, y_to), _to(x_to, y_to, cf.rope_min), 1.0, None),
-            (f"bridge 0 -> {y_to:g} m, a 1.5 kN gust along x at 5 s", cf.crane(L),
+            (f"diagonal hoisting {cf.crane.rope_max:g} -> {cf.crane.rope_min:g} m", cf.plant(cf.crane.rope_max),
+             (0.0, 0.0), (x_to, y_to), _to(x_to, y_to, cf.crane.rope_min), 1.0, None),
+            (f"bridge 0 -> {y_to:g} m, a 1.5 kN gust along x at 5 s", cf.plant(L),
              (0.5 * x_to, 0.0), (0.5 * x_to, y_to), _to(0.5 * x_to, y_to, L), 1.0,
              gust_wind(1500.0, 5.0, 2.0, 3.0))]
     rows, runs = [], {}

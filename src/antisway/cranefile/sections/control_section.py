@@ -1,77 +1,39 @@
-"""The optional sections of a crane file, typed, with their defaults in one place.
-
-:func:`antisway.cranefile.reader.parse` checks each section's keys, ranges and choices and builds
-these from what the file gives; a key the file leaves out takes the default written here.
-A field whose default is ``None`` takes its owner's default where it is used (the sensor
-model's noise, the regulator's weights), so that no default is written twice.
-"""
+"""``[control]``: the drive's feedback, its feedforward, its thresholds and the runway."""
 from __future__ import annotations
 
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 
-from ..constants import PLAN_POINTS, TABLE_POINTS
+from ...constants import (ACT_ABOVE, ACT_BELOW, CONTROL_MODES, FEEDBACK_LAWS, FEEDFORWARDS,
+                          PLAN_POINTS, REGULATE, ROPE_SOURCES, TABLE_POINTS)
+from .checks import MIN_TOLERANCE_DEG, ConfigError, choices_and_numbers, given
 
-__all__ = ["SensorSection", "ControlSection", "PlanSection", "LogSection", "given"]
+__all__ = ["ControlSection", "CONTROL_RANGES", "RUNTIME_THRESHOLDS"]
 
-
-def given(section) -> dict:
-    """The fields of ``section`` that are not None, as keyword arguments.
-
-    Parameters
-    ----------
-    section : SensorSection, ControlSection, PlanSection or LogSection
-
-    Returns
-    -------
-    dict
-        Field name to value.
-    """
-    return {f.name: getattr(section, f.name) for f in fields(section)
-            if getattr(section, f.name) is not None}
-
-
-@dataclass(frozen=True)
-class SensorSection:
-    """``[sensor]``: what the controller measures (:class:`antisway.control.Sensors`).
-
-    A field left None takes the sensor model's default.
-
-    Parameters
-    ----------
-    kind : {"offset", "angle", "none"}
-        The sway sensor ("none": encoders only).
-    point : {"hook", "top", "centre"}, optional
-        The point an offset sensor sees.
-    noise, quantum : float, optional
-        The sway reading's noise (standard deviation) and resolution, m or rad.
-    period, latency : float, optional
-        Time between frames and from capture to arrival, s.
-    dropout : float, optional
-        Fraction of frames lost.
-    trolley_noise, trolley_quantum, rope_quantum : float, optional
-        The encoders' noise and resolutions, m.
-    """
-
-    kind: str = "offset"
-    point: str | None = None
-    noise: float | None = None  # m or rad
-    quantum: float | None = None  # m or rad
-    period: float | None = None  # s
-    latency: float | None = None  # s
-    dropout: float | None = None
-    trolley_noise: float | None = None  # m
-    trolley_quantum: float | None = None  # m
-    rope_quantum: float | None = None  # m
-
-    def sway(self) -> dict:
-        """The sway sensor's fields the file gives."""
-        return {k: v for k, v in given(self).items()
-                if k in ("point", "noise", "quantum", "period", "latency", "dropout")}
-
-    def encoders(self) -> dict:
-        """The encoders' fields the file gives."""
-        return {k: v for k, v in given(self).items()
-                if k in ("trolley_noise", "trolley_quantum", "rope_quantum")}
+#: The numbers of ``[control]``: (low, high, low end open, unit).
+#: The weights are Bryson scales (their inverse squares weigh the cost): the low ends keep
+#: the Riccati equation's weights inside 1e12 of each other.
+CONTROL_RANGES = {"plan_tolerance_deg": (MIN_TOLERANCE_DEG, 10.0, False, "deg"),
+                  "load_m": (1e-4, 100.0, False, "m"), "load_speed_m_s": (1e-4, 100.0, False, "m/s"),
+                  "link_rate": (1e-4, 100.0, False, "rad/s"),
+                  "force_rate_n": (1e-3, 1e9, False, "N/s^0.5"),
+                  "model_accel": (1e-6, 100.0, False, "rad/s^2"),
+                  "drive_accel": (1e-6, 100.0, False, "m/s^2"),
+                  "table_points": (2, 64, False, ""), "plan_points": (1, 64, False, ""),
+                  "runway_min": (-1e5, 1e5, False, "m"),
+                  "runway_max": (-1e5, 1e5, False, "m"),
+                  "bridge_runway_min": (-1e5, 1e5, False, "m"),
+                  "bridge_runway_max": (-1e5, 1e5, False, "m"),
+                  "act_above_m": (0.0, 10.0, True, "m"), "act_below_m": (0.0, 10.0, True, "m"),
+                  "arrive_tol_m": (1e-6, 1.0, False, "m"),
+                  "frozen_travel_m": (1e-4, 10.0, False, "m"),
+                  "position_timeout_s": (0.0, 60.0, True, "s"),
+                  "rope_jump_m": (1e-4, 100.0, False, "m"), "rope_resync_s": (0.0, 60.0, True, "s"),
+                  "rope_margin_m": (0.0, 1e3, True, "m"), "runway_margin_m": (0.0, 1e3, True, "m"),
+                  "frozen_frames": (0, 10_000, False, "")}
+#: The whole numbers among them.
+_INTEGERS = ("table_points", "plan_points", "frozen_frames")
+_CHOICES = {"mode": CONTROL_MODES, "feedforward": FEEDFORWARDS, "controller": FEEDBACK_LAWS,
+            "rope_source": ROPE_SOURCES, "regulate": REGULATE}
 
 
 @dataclass(frozen=True)
@@ -160,6 +122,52 @@ class ControlSection:
     frozen_frames: int | None = None
     stated: frozenset = frozenset()
 
+    @classmethod
+    def read(cls, table: dict, travel: float, travel_y: float | None) -> "ControlSection":
+        """The section from its TOML table (its keys already checked), its runways checked
+        against the reference move (``travel``, and ``travel_y`` for the bridge), m.
+
+        Raises
+        ------
+        ConfigError
+            A choice not allowed, a number out of :data:`CONTROL_RANGES`, the regulator's
+            hand-back above its start, an empty runway, or a bridge runway without a bridge.
+        """
+        given_keys = choices_and_numbers("control", table, CONTROL_RANGES, _CHOICES, _INTEGERS)
+        section = cls(**given_keys, stated=frozenset(given_keys))
+        above = section.act_above_m if section.act_above_m is not None else ACT_ABOVE
+        below = section.act_below_m if section.act_below_m is not None else ACT_BELOW
+        if below > above:
+            raise ConfigError(f"control.act_below_m must be <= control.act_above_m (got "
+                              f"{below:g} > {above:g} m; the defaults are {ACT_BELOW:g} and "
+                              f"{ACT_ABOVE:g} m)")
+        lo, hi = section.runway(travel)
+        if not lo < hi:
+            raise ConfigError(f"control.runway_min must be < control.runway_max (got runway "
+                              f"[{lo:g}, {hi:g}] m)")
+        bridge = (section.bridge_runway_min, section.bridge_runway_max)
+        if any(v is not None for v in bridge):
+            if not travel_y:
+                raise ConfigError("control.bridge_runway_min/max are the bridge's runway: they "
+                                  "need drive.travel_y (the move's second axis), or remove them")
+            lo, hi = section.bridge_runway(travel_y)
+            if not lo < hi:
+                raise ConfigError(f"control.bridge_runway_min must be < control.bridge_runway_max "
+                                  f"(got runway [{lo:g}, {hi:g}] m)")
+        return section
+
+    def runway(self, travel: float) -> tuple[float, float]:
+        """Where the trolley may go, m: ``runway_min/max``, by default from 0 to the
+        reference move's end ``travel``."""
+        return (min(0.0, travel) if self.runway_min is None else self.runway_min,
+                max(0.0, travel) if self.runway_max is None else self.runway_max)
+
+    def bridge_runway(self, travel_y: float) -> tuple[float, float]:
+        """Where the bridge may go, m: ``bridge_runway_min/max``, by default from 0 to the
+        reference move's second axis ``travel_y``."""
+        return (min(0.0, travel_y) if self.bridge_runway_min is None else self.bridge_runway_min,
+                max(0.0, travel_y) if self.bridge_runway_max is None else self.bridge_runway_max)
+
     def weights(self) -> dict:
         """The regulator's and observer's weights the file gives."""
         return {k: v for k, v in given(self).items()
@@ -182,61 +190,3 @@ RUNTIME_THRESHOLDS = {"act_above_m": "act_above", "act_below_m": "act_below",
                       "position_timeout_s": "position_timeout", "rope_jump_m": "rope_jump",
                       "rope_resync_s": "rope_resync", "rope_margin_m": "rope_margin",
                       "runway_margin_m": "runway_margin", "frozen_frames": "frozen_frames"}
-
-
-@dataclass(frozen=True)
-class PlanSection:
-    """``[plan]``: the planner's tolerance, blocks, jerk limit and box axes.
-
-    Parameters
-    ----------
-    tolerance_deg : float
-        Residual swing allowed after the move, deg.
-    block_time : float
-        Length of a block of constant acceleration (or jerk), s.
-    jerk_max : float, optional
-        Jerk limit, m/s^3 (None: none).
-    max_duration : float, optional
-        Longest move searched, s (None: the planner's own bound).
-    mass_spread : float
-        Relative half-width of the box's payload-mass axis.
-    zeta_max : float
-        Largest damping ratio of the box's damping axis.
-    max_swing_deg : float, optional
-        Largest payload angle during the move, deg (None: not bounded); on a fixed rope,
-        without a jerk limit.
-    """
-
-    tolerance_deg: float = 0.1  # deg
-    block_time: float = 0.1  # s
-    jerk_max: float | None = None  # m/s^3, None: no limit
-    max_duration: float | None = None  # s, None: the planner's own bound
-    mass_spread: float = 0.0
-    zeta_max: float = 0.0
-    max_swing_deg: float | None = None  # deg, None: not bounded
-
-
-@dataclass(frozen=True)
-class LogSection:
-    """``[log]``: how ``antisway identify`` reads this crane's logs.
-
-    Parameters
-    ----------
-    time, angle : str, optional
-        The time and angle columns' names (both or neither; None: found by name).
-    trolley : str, optional
-        The trolley position or speed column (None: found by name).
-    time_unit : {"s", "ms", "us"}, optional
-        None: from the column's name, else the sample spacing.
-    band_hz : (float, float), optional
-        Frequencies searched, Hz.
-    max_modes : int
-        Most modes tried when their number is chosen by evidence.
-    """
-
-    time: str | None = None
-    angle: str | None = None
-    trolley: str | None = None
-    time_unit: str | None = None
-    band_hz: tuple | None = None  # (low, high) Hz
-    max_modes: int = 3
