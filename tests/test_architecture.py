@@ -243,3 +243,55 @@ def test_every_public_module_declares_its_public_names():
                (inspect.isfunction(obj) or inspect.isclass(obj)) and obj.__module__ == name]
         assert set(own) <= set(mod.__all__), f"{name}.__all__ leaves out {set(own) - set(mod.__all__)}"
 
+
+# --- functions a reader can hold in mind -----------------------------------------------------
+
+#: Functions still over :data:`architecture.MAX_FUNCTION_LINES`, with their length today:
+#: each is to be split. The list only shrinks: the test fails when one of them grows, when
+#: any other function passes the limit, and when one listed is split but still listed.
+STILL_LONG = {
+    "antisway.control.closed_loop:simulate_closed_loop": 171,
+    "antisway.control.runtime_simulation:run_runtime": 134,
+    "antisway.export.st_controller:_block": 131,
+    "antisway.control.two_axes_simulation:run_two_axes": 128,
+    "antisway.control.mpc_kernels:mpc_rate": 122,
+    "antisway.planning.programme:programme": 122,
+    "antisway.plants.kernel:integrate_lanes": 116,
+    "antisway.simulation.spatial_sim:simulate_spatial": 113,
+    "antisway.control.mpc_kernels:mpc_hessian": 109,
+    "antisway.cli.control:cmd_control": 108,
+    "antisway.control.feedback_design:design_feedback": 108,
+    "antisway.shapers.following_kernel:push_rope": 101,
+    "antisway.simulation.simulate:simulate": 99,
+    "antisway.control.shift:run_shift": 97,
+    "antisway.cli.plan:cmd_plan": 96,
+    "antisway.cli.control_two_axes:cmd_two_axes": 93,
+    "antisway.planning.programme:cruise_move": 93,
+    "antisway.study.feedback:run_control_study": 92,
+    "antisway.study.correction_kernel:lm_fit": 89,
+    "antisway.cranefile.sweep:run_sweep": 87,
+    "antisway.plants.kernel:integrate_chain": 85,
+    "antisway.control.runtime_kernels:limit_setpoint": 84,
+    "antisway.plants.kernel:chain_accel": 84,
+    "antisway.control.from_file:scenario": 81,
+    "antisway.rope_following:follow_rope": 81,
+    "antisway.shapers.hump:design": 81,
+}
+
+
+def test_no_function_is_longer_than_the_limit_but_those_still_to_be_split():
+    found = architecture.long_functions(SRC)
+    assert {k: v for k, v in found.items() if v > STILL_LONG.get(k, 0)} == {}
+    assert sorted(set(STILL_LONG) - set(found)) == []  # split: take it off the list
+
+
+def test_the_length_check_catches_a_long_function_and_counts_its_docstring(tmp_path):
+    body = "\n".join(f"        x{i} = {i}" for i in range(60))
+    doc = '        """A planted function.\n\n' + "\n".join(f"        line {i}" for i in range(25)) \
+        + '\n        """'
+    planted = f"\n\nclass _Planted:\n    @staticmethod\n    def grown():\n{doc}\n{body}\n        return 0\n"
+    root = _planted(tmp_path, [("motion.py", None, planted)])
+    found = architecture.long_functions(root)
+    assert found.get("antisway.motion:_Planted.grown", 0) > architecture.MAX_FUNCTION_LINES
+    short = _planted(tmp_path / "short", [("motion.py", None, planted.replace(doc + "\n", ""))])
+    assert "antisway.motion:_Planted.grown" not in architecture.long_functions(short)

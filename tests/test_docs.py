@@ -87,7 +87,7 @@ DOCUMENTED = ["antisway.plants.chain", "antisway.plants.point_mass", "antisway.p
               "antisway.plants.rigs", "antisway.plants.wind", "antisway.shapers.shaper",
               "antisway.shapers.families", "antisway.shapers.hump", "antisway.shapers.smoothers", "antisway.shapers.optimal",
               "antisway.shapers.catalogue", "antisway.shapers.residual", "antisway.shapers.digital",
-              "antisway.shapers.streaming", "antisway.motion", "antisway.planning.plan",
+              "antisway.shapers.streaming", "antisway.motion", "antisway.planning.plan", "antisway.planning.plan_request",
               "antisway.simulation.simulate", "antisway.simulation.metrics", "antisway.cranefile.reader", "antisway.cranefile.sections", "antisway.cranefile.sections.checks", "antisway.cranefile.sections.crane_section", "antisway.cranefile.sections.payload_section", "antisway.cranefile.sections.drive_section", "antisway.cranefile.sections.design_section", "antisway.cranefile.sections.controller_section", "antisway.cranefile.sections.correction_section", "antisway.cranefile.sections.plan_section", "antisway.cranefile.sections.sensor_section", "antisway.cranefile.sections.control_section", "antisway.cranefile.sections.log_section", "antisway.cranefile.design",
               "antisway.cranefile.design_report", "antisway.export.c_shaper", "antisway.identify.fit",
               "antisway.files", "antisway.progress", "antisway.study.boundary", "antisway.study.correction",

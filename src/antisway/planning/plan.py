@@ -36,6 +36,16 @@ import numpy as np
 from ..simulation import metrics
 from .._validate import positive
 from ..motion import AccelCommand, SCurveMove, TrapezoidalMove, shape
+from .plan_request import (
+    CRUISE_BLOCKS,
+    MAX_PLAN_BLOCKS,
+    MAX_PLAN_SAMPLES,
+    PlanRequest,
+    corrected_lengths,
+    plan_request,
+    rigid_body_time,
+    rigid_time,
+)
 from .programme import (
     SwingBound,
     cruise_move,
@@ -135,29 +145,6 @@ class PlannedMove:
                 "velocity": self.velocity.tolist(), "position": self.position.tolist()}
 
 
-def rigid_body_time(distance: float, v_max: float, a_max: float) -> float:
-    """The minimum time of a move without sway constraints (bang-coast-bang).
-
-    Parameters
-    ----------
-    distance : float
-        m, > 0.
-    v_max, a_max : float
-        Speed (m/s) and acceleration (m/s^2) limits, > 0.
-
-    Returns
-    -------
-    float
-        s.
-
-    Raises
-    ------
-    ValueError
-        A value that is not finite and positive.
-    """
-    return TrapezoidalMove.from_limits(distance, v_max, a_max).move_time
-
-
 def _box(crane, spread, points):
     """The cranes of the box (flat) as ``(rope, payload)`` factor pairs and the chain batch."""
     s_rope, s_pay = spread
@@ -169,13 +156,6 @@ def _box(crane, spread, points):
 
 #: Block counts tried on the nonlinear chain (each 5 % longer) before the planner gives up.
 SLP_LENGTHENINGS = 6
-
-
-def _rigid_time(distance, v_max, a_max, jerk_max):
-    """The fastest move without sway constraints (an S-curve under a jerk limit), s."""
-    if jerk_max is None:
-        return rigid_body_time(distance, v_max, a_max)
-    return SCurveMove.from_limits(distance, v_max, a_max, jerk_max).move_time
 
 
 def _infeasible_cause(message, box, hoist, h, n_max, distance, v_max, a_max, jerk_max,
@@ -209,7 +189,7 @@ def _shortest(distance, v_max, a_max, jerk_max, rmap, pm, tol, h, n_max, n_dirs)
     def solve(N):
         return solve_move(N, h, distance, v_max, a_max, jerk_max, rmap, pm, tol, n_dirs)
 
-    n_lo = max(2, int(np.floor(_rigid_time(distance, v_max, a_max, jerk_max) / h)) - 1)
+    n_lo = max(2, int(np.floor(rigid_time(distance, v_max, a_max, jerk_max) / h)) - 1)
     lo_tested = False  # n_lo starts as a bound, not as a solved programme
     n_hi = min(n_lo + 1, n_max)
     best = solve(n_hi)
@@ -280,58 +260,6 @@ def cranes_at(crane, factors):
     return box.varied(f[:, 2], f[:, 3]) if f.shape[1] > 2 else box
 
 
-def corrected_lengths(crane, factors) -> tuple[float, float]:
-    """Rope and payload length factors whose chain has the corrected frequencies.
-
-    A correction (``[correction]``, :func:`antisway.identify.fit.correction_factors`) says the
-    crane swings at ``factors`` times the model's frequencies. The chain with those
-    frequencies is found by stretching its lengths: one factor for every length when the
-    factors are equal (the frequencies then scale as ``length^-1/2``, exactly), else the
-    rope's and the payload's apart (least squares in their logarithms).
-
-    Parameters
-    ----------
-    crane : PendulumChain
-        One crane.
-    factors : sequence of float
-        Measured over model frequency per mode, lowest first, each in [0.5, 2].
-
-    Returns
-    -------
-    (float, float)
-        Rope and payload length factors.
-
-    Raises
-    ------
-    ValueError
-        A factor out of range, the wrong count, or factors that no rope and payload
-        lengths give to 0.5 %.
-    """
-    om = np.atleast_1d(np.asarray(crane.natural_frequencies(), float))
-    c = np.asarray(factors, float)
-    if c.shape != om.shape:
-        raise ValueError(f"correction must give {om.size} factors, one per mode (got {c.size})")
-    if not (np.all(np.isfinite(c)) and np.all((c >= 0.5) & (c <= 2.0))):
-        raise ValueError(f"correction factors must lie in [0.5, 2] (got {c.tolist()})")
-    if np.allclose(c, c[0], rtol=0, atol=1e-12):
-        f = float(c[0]) ** -2
-        return f, f
-    from scipy.optimize import least_squares  # scipy.optimize: slow to import
-
-    target = np.log(om * c)
-
-    def misfit(u):
-        return np.log(np.atleast_1d(crane.scaled(np.exp(u[0]), np.exp(u[1])).natural_frequencies())) - target
-
-    u0 = np.full(2, -2.0 * np.log(float(np.exp(np.mean(np.log(c))))))
-    fit = least_squares(misfit, u0, bounds=(np.log(0.2), np.log(5.0)), xtol=1e-14, ftol=1e-14)
-    worst = float(np.max(np.abs(np.expm1(misfit(fit.x)))))
-    if worst > 5e-3:
-        raise ValueError(f"correction factors {c.tolist()}: no rope and payload lengths give these "
-                         f"frequencies (closest {100 * worst:.2g} % off); plan on the model")
-    return float(np.exp(fit.x[0])), float(np.exp(fit.x[1]))
-
-
 def box_residuals(crane, command, spread, window: float = 30.0,
                   hoist=None, interior: int = 0, mass_spread: float = 0.0,
                   zeta_max: float = 0.0, corrected=None) -> tuple[np.ndarray, np.ndarray]:
@@ -398,18 +326,6 @@ def box_residuals(crane, command, spread, window: float = 30.0,
     end = max(command.end_time, hoist.end_time if hoist is not None else 0.0)
     r = simulate(cranes_at(crane, f), command, end + window, hoist=hoist)
     return f, metrics.residual_swing(r, window)
-
-
-#: Most blocks a plan may have: the linear programme (and its time) grows with them, and
-#: 1500 blocks already take minutes on two cores.
-MAX_PLAN_BLOCKS = 1500
-#: A fixed-rope move whose rigid-body time exceeds this many blocks, and that has room for
-#: a cruise, is planned as a ramp, a cruise and the mirrored ramp
-#: (:func:`~antisway.planning.programme.cruise_move`), whose programmes do not grow with the
-#: distance.
-CRUISE_BLOCKS = 200
-#: Most samples a plan's trajectory may hold (memory: four float arrays of this length).
-MAX_PLAN_SAMPLES = 5_000_000
 
 
 def plan_move(crane, distance: float, v_max: float, a_max: float, *, tolerance: float,
@@ -481,139 +397,128 @@ def plan_move(crane, distance: float, v_max: float, a_max: float, *, tolerance: 
         hoist), a tolerance the block grid cannot meet, or no feasible move within
         ``max_duration``.
     """
-    distance = positive("distance", distance, allow_array=False)
-    v_max = positive("v_max", v_max, allow_array=False)
-    a_max = positive("a_max", a_max, allow_array=False)
-    tolerance = positive("tolerance", tolerance, allow_array=False)
-    if tolerance >= np.radians(10):
-        raise ValueError(f"tolerance must lie in (0, 10 deg) (got {np.degrees(tolerance)!r} deg)")
-    dt = positive("sample_time", sample_time, allow_array=False)
-    if jerk_max is not None:
-        jerk_max = positive("jerk_max", jerk_max, allow_array=False)
-    pair = np.broadcast_to(np.asarray(spread, float), (2,))
-    for name, v in zip(("rope spread", "payload spread"), pair):
-        if not (np.isfinite(v) and 0 <= v < 0.5):
-            raise ValueError(f"{name} must lie in [0, 0.5) (got {float(v)!r})")
-    spread = (float(pair[0]), float(pair[1]))
-    if crane.shape != ():
-        raise ValueError(f"crane must be one crane, not a batch (got shape {crane.shape})")
-    for name, v, hi in (("mass_spread", mass_spread, 0.5), ("zeta_max", zeta_max, 0.3)):
-        if not (np.ndim(v) == 0 and np.isfinite(v) and 0 <= v < hi + (name == "zeta_max") * 1e-12):
-            raise ValueError(f"{name} must lie in [0, {hi:g}{']' if name == 'zeta_max' else ')'} "
-                             f"(got {v!r})")
-    mass_spread, zeta_max = float(mass_spread), float(zeta_max)
-    if (mass_spread or zeta_max) and hoist is not None:
-        raise ValueError("mass_spread and zeta_max are not planned with a hoist")
-    if max_swing is not None:
-        max_swing = positive("max_swing", max_swing, allow_array=False)
-        if max_swing >= np.radians(45):
-            raise ValueError(f"max_swing must lie in (0, 45 deg) (got {np.degrees(max_swing)!r} deg)")
-        if jerk_max is not None or hoist is not None:
-            raise ValueError("max_swing is planned for piecewise-constant blocks on a fixed rope: "
-                             "not with a jerk limit or a hoist")
-    lengths = None if correction is None else corrected_lengths(crane, correction)
-    if lengths == (1.0, 1.0):
-        lengths = None
-    if lengths is not None and hoist is not None:
-        raise ValueError("a correction is not planned with a hoist (the rope follows the hoist)")
-    if hoist is not None and spread[0] != 0:
-        raise ValueError(f"rope spread must be 0 with a hoist: the rope length follows the hoist "
-                         f"(got {spread[0]!r})")
-    if not (isinstance(box_points, int) and box_points >= 2):
-        raise ValueError(f"box_points must be an integer >= 2 (got {box_points!r})")
-    b = max(1, int(round(positive("block_time", block_time, allow_array=False) / dt)))
-    h = b * dt
-    t_rigid = _rigid_time(distance, v_max, a_max, jerk_max)
-    max_duration = max(5 * t_rigid, 2 * h) if max_duration is None else \
-        positive("max_duration", max_duration, allow_array=False)
-    if max_duration < t_rigid:
-        raise ValueError(f"max_duration must be >= the rigid-body minimum {t_rigid:.4g} s for "
-                         f"{distance:g} m within the limits (got {max_duration!r})")
-    n_rigid = int(np.ceil(t_rigid / h - 1e-9))
-    # a cruise needs room for two ramps, each about the rigid ramp plus the slowest period
-    period = 2 * np.pi / float(np.min(crane.natural_frequencies())) * np.sqrt(1 + spread[0])
-    ramp_room = 2 * v_max * (v_max / a_max + period)
-    cruising = hoist is None and n_rigid > CRUISE_BLOCKS and (distance > ramp_room or
-                                                              n_rigid > MAX_PLAN_BLOCKS)
-    if cruising and t_rigid / dt > MAX_PLAN_SAMPLES:
-        raise ValueError(f"distance {distance:g} m: the move takes {t_rigid:.4g} s at least, more "
-                         f"than {MAX_PLAN_SAMPLES} samples of {dt:g} s in the trajectory; plan "
-                         "it in parts")
-    if n_rigid > MAX_PLAN_BLOCKS and not cruising:
-        raise ValueError(f"distance {distance:g} m: the rigid-body move alone takes {n_rigid} "
-                         f"blocks of {h:g} s, and a plan is limited to {MAX_PLAN_BLOCKS} blocks "
-                         f"(the linear programme grows with them); give block_time >= "
-                         f"{t_rigid / MAX_PLAN_BLOCKS:.2g} s, or plan a shorter move")
-    pairs, box = _box(crane, spread, box_points)
-    if lengths is not None:  # the box at the model and at the corrected crane
-        pairs = np.vstack([pairs, pairs * np.array(lengths)])
+    req = plan_request(crane, distance, v_max, a_max, tolerance, sample_time, spread, jerk_max,
+                       block_time, max_duration, box_points, hoist, mass_spread, zeta_max,
+                       correction, max_swing)
+    box = _programme_box(crane, req, box_points)
+    programme = _Programme(req.distance, req.v_max, req.a_max, req.jerk_max, req.h, req.n_max,
+                           n_dirs, *_residual_map(crane, req, box))
+    checked = _BoxCheck(crane, req.spread, window, hoist, req.mass_spread, req.zeta_max,
+                        req.lengths)
+    return _planned_move(crane, req, _solved(req, programme, checked, box))
+
+
+def _programme_box(crane, req: PlanRequest, box_points: int):
+    """The cranes the linear programmes hold the residual at: the rope and payload grid of
+    the box, at the model and the corrected crane, and the corners of the mass and damping
+    axes."""
+    pairs, box = _box(crane, req.spread, box_points)
+    if req.lengths is not None:  # the box at the model and at the corrected crane
+        pairs = np.vstack([pairs, pairs * np.array(req.lengths)])
         box = crane.scaled(pairs[:, 0], pairs[:, 1])
-    masses = [1 - mass_spread, 1 + mass_spread] if mass_spread and crane.n_links > 1 else [1.0]
-    zetas = [0.0, zeta_max] if zeta_max else [0.0]
-    if len(masses) * len(zetas) > 1:  # the programme's box: the corners of the extra axes
+    masses = [1 - req.mass_spread, 1 + req.mass_spread] if req.mass_spread and crane.n_links > 1 \
+        else [1.0]
+    zetas = [0.0, req.zeta_max] if req.zeta_max else [0.0]
+    if len(masses) * len(zetas) > 1:
         var = np.array([(m, z) for m in masses for z in zetas])
         box = box.varied(var[:, :1], var[:, 1:]).flat((var.shape[0], box.shape[0]))
-    n_max = max(int(np.floor(max_duration / h)), 2)
-    if hoist is None:
-        rmap, pm = fixed_rope_map(box, h, jerk_max is not None)
+    return box
+
+
+def _residual_map(crane, req: PlanRequest, box):
+    """(residual map, its programme matrices) over ``box``, with the swing bound held at
+    the nominal crane and the box's corners."""
+    if req.hoist is None:
+        rmap, pm = fixed_rope_map(box, req.h, req.jerk_max is not None)
     else:
-        rmap, pm = hoisting_map(box, hoist, h, n_max, ramps=jerk_max is not None)
-    if max_swing is not None:  # held at the nominal crane and the box's corners
+        rmap, pm = hoisting_map(box, req.hoist, req.h, req.n_max, ramps=req.jerk_max is not None)
+    if req.max_swing is not None:
         pays = (-1, 1) if crane.n_links > 1 else (0,)
-        corners = np.array(sorted({(1.0, 1.0)} | {(1 + a * spread[0], 1 + b * spread[1])
+        s_rope, s_pay = req.spread
+        corners = np.array(sorted({(1.0, 1.0)} | {(1 + a * s_rope, 1 + b * s_pay)
                                                   for a in (-1, 1) for b in pays}))
-        rmap = SwingBound(rmap, crane.scaled(corners[:, 0], corners[:, 1]), h, max_swing)
-    design_tol = 0.9 * tolerance
+        rmap = SwingBound(rmap, crane.scaled(corners[:, 0], corners[:, 1]), req.h, req.max_swing)
+    return rmap, pm
+
+
+@dataclass(frozen=True, eq=False)
+class _Solved:
+    """A move that holds the tolerance over the box: its command, the checked cranes'
+    factors and residuals (rad), the linear design tolerance (rad), whether one block fewer
+    is infeasible, and each refinement on the chain's history of residuals."""
+
+    command: AccelCommand
+    factors: np.ndarray
+    residuals: np.ndarray
+    design_tol: float
+    shorter: bool
+    iterations: list
+
+
+def _solved(req: PlanRequest, programme: _Programme, checked: _BoxCheck, box) -> _Solved:
+    """The linear plan at a design tolerance tightened until the nonlinear check holds,
+    refined on the chain where the linear model does not."""
+    design_tol = 0.9 * req.tolerance
     iterations = []
-    programme_of = _Programme(distance, v_max, a_max, jerk_max, h, n_max, n_dirs, rmap, pm)
-    checked = _BoxCheck(crane, spread, window, hoist, mass_spread, zeta_max, lengths)
-    for attempt in range(4):
-        planned = None
-        if cruising:
-            planned = cruise_move(distance, v_max, a_max, jerk_max, rmap, pm, design_tol, h, dt,
-                                  n_dirs, min(n_max, MAX_PLAN_BLOCKS))
-        if planned is not None:
-            cmd, shorter = planned
-        else:
-            try:
-                N, accel, shorter = _shortest(distance, v_max, a_max, jerk_max, rmap, pm,
-                                              design_tol, h, n_max, n_dirs)
-            except ValueError as err:
-                raise ValueError(_infeasible_cause(str(err), box, hoist, h, n_max, distance, v_max,
-                                                   a_max, jerk_max, max_swing, design_tol,
-                                                   n_dirs)) from None
-            accel = np.clip(accel, -a_max, a_max)
-            cmd = _command(accel, h, distance, jerk_max)
+    for _ in range(4):
+        cmd, shorter, blocks = _linear_plan(req, programme, box, design_tol)
         factors, res = checked.residuals(cmd)
-        if np.max(res) <= tolerance:
-            break
-        if planned is None and hoist is None:
+        if np.max(res) <= req.tolerance:
+            return _Solved(cmd, factors, res, design_tol, shorter, iterations)
+        if blocks is not None and req.hoist is None:
             # the linear model does not hold: iterate programmes on the chain itself
-            got, histories = _plan_on_chain(programme_of, checked, factors, accel, N, design_tol,
-                                            tolerance)
+            got, histories = _plan_on_chain(programme, checked, factors, *blocks, design_tol,
+                                            req.tolerance)
             iterations += histories
             if got is not None:
-                cmd, factors, res, shorter = got.command, got.factors, got.residuals, False
-                break
-        design_tol *= 0.9 * tolerance / float(np.max(res))
-    else:
-        raise ValueError(f"the plan's nonlinear residual {np.degrees(np.max(res)):.3g} deg stays "
-                         f"above the tolerance {np.degrees(tolerance):.3g} deg over the box, also "
-                         f"after {sum(len(i) for i in iterations)} linear programmes on the "
-                         "nonlinear chain: allow a longer move (max_duration), narrow the box or "
-                         "widen the tolerance")
+                return _Solved(got.command, got.factors, got.residuals, design_tol, False,
+                               iterations)
+        design_tol *= 0.9 * req.tolerance / float(np.max(res))
+    raise ValueError(f"the plan's nonlinear residual {np.degrees(np.max(res)):.3g} deg stays "
+                     f"above the tolerance {np.degrees(req.tolerance):.3g} deg over the box, also "
+                     f"after {sum(len(i) for i in iterations)} linear programmes on the "
+                     "nonlinear chain: allow a longer move (max_duration), narrow the box or "
+                     "widen the tolerance")
+
+
+def _linear_plan(req: PlanRequest, programme: _Programme, box, design_tol):
+    """(command, one block fewer infeasible, (block variables, count) or None for a cruise)
+    of the linear programmes at ``design_tol``."""
+    if req.cruising:
+        planned = cruise_move(req.distance, req.v_max, req.a_max, req.jerk_max, programme.rmap,
+                              programme.pm, design_tol, req.h, req.dt, programme.n_dirs,
+                              min(req.n_max, MAX_PLAN_BLOCKS))
+        if planned is not None:
+            return planned[0], planned[1], None
+    try:
+        N, accel, shorter = _shortest(req.distance, req.v_max, req.a_max, req.jerk_max,
+                                      programme.rmap, programme.pm, design_tol, req.h, req.n_max,
+                                      programme.n_dirs)
+    except ValueError as err:
+        raise ValueError(_infeasible_cause(str(err), box, req.hoist, req.h, req.n_max,
+                                           req.distance, req.v_max, req.a_max, req.jerk_max,
+                                           req.max_swing, design_tol, programme.n_dirs)) from None
+    accel = np.clip(accel, -req.a_max, req.a_max)
+    return _command(accel, req.h, req.distance, req.jerk_max), shorter, (accel, N)
+
+
+def _planned_move(crane, req: PlanRequest, solved: _Solved) -> PlannedMove:
+    """The solved move sampled at the controller's cycle, within the drive's limits, with
+    its peak swing on the nominal crane."""
+    cmd = solved.command
     duration = float(cmd.end_time)
-    time = dt * np.arange(int(round(duration / dt)) + 1)
+    time = req.dt * np.arange(int(round(duration / req.dt)) + 1)
     a_s, v_s, x_s = cmd.evaluate(time)
     a_s = np.append(cmd.segment_values(time[:-1])[0], 0.0)  # sample k holds its block's value
     # the set-points a drive receives never pass its limits, not even by a rounding
-    a_s, v_s = np.clip(a_s, -a_max, a_max), np.clip(v_s, -v_max, v_max)
-    during = simulate(crane, cmd, duration, model="linear" if hoist is None else "nonlinear",
-                      hoist=hoist)
-    return PlannedMove(time, a_s, v_s, x_s, duration, float(h), cmd, t_rigid, res, factors,
-                       tolerance, design_tol, shorter,
-                       tuple(tuple(float(r) for r in it) for it in iterations), jerk_max,
-                       max_swing, float(np.max(metrics.peak_swing(during))))
+    a_s, v_s = np.clip(a_s, -req.a_max, req.a_max), np.clip(v_s, -req.v_max, req.v_max)
+    during = simulate(crane, cmd, duration, model="linear" if req.hoist is None else "nonlinear",
+                      hoist=req.hoist)
+    return PlannedMove(time, a_s, v_s, x_s, duration, float(req.h), cmd, req.t_rigid,
+                       solved.residuals, solved.factors, req.tolerance, solved.design_tol,
+                       solved.shorter, tuple(tuple(float(r) for r in it)
+                                             for it in solved.iterations),
+                       req.jerk_max, req.max_swing, float(np.max(metrics.peak_swing(during))))
 
 
 @dataclass(frozen=True, eq=False)
