@@ -269,13 +269,9 @@ STILL_LONG = {
     "antisway.planning.programme:cruise_move": 93,
     "antisway.study.feedback:run_control_study": 92,
     "antisway.study.correction_kernel:lm_fit": 89,
-    "antisway.cranefile.sweep:run_sweep": 87,
     "antisway.plants.kernel:integrate_chain": 85,
     "antisway.control.runtime_kernels:limit_setpoint": 84,
     "antisway.plants.kernel:chain_accel": 84,
-    "antisway.control.from_file:scenario": 81,
-    "antisway.rope_following:follow_rope": 81,
-    "antisway.shapers.hump:design": 81,
 }
 
 

@@ -36,6 +36,7 @@ travel exactly the input's distance. :func:`follow_rope` restores it two ways:
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import partial
 
 import numpy as np
 
@@ -226,32 +227,42 @@ def follow_rope(crane, distance: float, v_max: float, a_max: float, hoist, *,
     base = crane.scaled(l_start / float(np.asarray(crane.rope_length)))
     factors = [design(family, float(w), zeta, vtol)
                for w in np.atleast_1d(base.natural_frequencies())]
+    run = partial(_run, v_max=v_max, a_max=a_max, crane=base, hoist=hoist, factors=factors,
+                  weighting=amplitude_weighting, sample=sample, start=start)
     if mode == "planned":
-        d_in, d_prev, x_prev = distance, None, None
-        for _ in range(30):
-            t, v, x = _run(d_in, v_max, a_max, base, hoist, factors, amplitude_weighting, sample,
-                           start=start)
-            err = x[-1] - distance
-            if abs(err) <= position_tol:
-                return RopeFollowingCommand(t, v, x, d_in)
-            if d_prev is None:
-                step = -err * d_in / max(x[-1], 1e-9)
-            else:
-                slope = (x[-1] - x_prev) / (d_in - d_prev)
-                step = -err / slope if slope > 0 else -err
-            d_prev, x_prev, d_in = d_in, x[-1], max(1e-6, d_in + step)
-        raise ValueError(f"the travel could not be made exact within {position_tol:g} m "
-                         f"(last error {err:.3g} m): the hoist profile changes too fast")
-    # measured: the filter is causal; the distance it missed is known once its output
-    # stops, and a make-up move of that distance goes through the same filter from then on
+        return _planned_travel(run, distance, position_tol)
+    return _made_up_travel(run, distance, position_tol)
+
+
+def _planned_travel(run, distance, position_tol) -> RopeFollowingCommand:
+    """The planned mode: the unshaped move's distance adjusted by secant steps until the
+    shaped move's travel is ``distance`` within ``position_tol``, m."""
+    d_in, d_prev, x_prev = distance, None, None
+    for _ in range(30):
+        t, v, x = run(d_in)
+        err = x[-1] - distance
+        if abs(err) <= position_tol:
+            return RopeFollowingCommand(t, v, x, d_in)
+        if d_prev is None:
+            step = -err * d_in / max(x[-1], 1e-9)
+        else:
+            slope = (x[-1] - x_prev) / (d_in - d_prev)
+            step = -err / slope if slope > 0 else -err
+        d_prev, x_prev, d_in = d_in, x[-1], max(1e-6, d_in + step)
+    raise ValueError(f"the travel could not be made exact within {position_tol:g} m "
+                     f"(last error {err:.3g} m): the hoist profile changes too fast")
+
+
+def _made_up_travel(run, distance, position_tol) -> RopeFollowingCommand:
+    """The measured mode: the filter is causal; the distance it missed is known once its
+    output stops, and a make-up move of that distance goes through the same filter from
+    then on."""
     makeups = []
     for _ in range(8):
-        t, v, x = _run(distance, v_max, a_max, base, hoist, factors, amplitude_weighting,
-                       sample, causal=True, makeups=makeups, start=start)
+        t, v, x = run(distance, causal=True, makeups=makeups)
         missing = distance - x[-1]
         if abs(missing) <= position_tol:
-            return RopeFollowingCommand(t, v, x, distance,
-                                        float(sum(d for _, d in makeups)))
+            return RopeFollowingCommand(t, v, x, distance, float(sum(d for _, d in makeups)))
         makeups.append((float(t[-1]), float(missing)))
     raise ValueError(f"the make-up moves did not close the travel within {position_tol:g} m "
                      f"(last error {missing:.3g} m)")

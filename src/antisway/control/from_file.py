@@ -207,25 +207,12 @@ def scenario(cf, *, target=None, rope=None, hoist_to=None, gust=None, sensor=Non
     rope = cf.rope_in_range(rope)
     distance = cf.target_in_runway(target)
     nominal = cf.plant(rope)
-    if hoist is not None and hoist_to is not None:
-        raise ValueError("give hoist or hoist_to, not both")
-    if hoist_to is not None:
-        if cf.drive.hoist_speed is None or cf.drive.hoist_accel is None:
-            raise ValueError("--hoist-to needs drive.hoist_speed and drive.hoist_accel in the crane file")
-        hoist_to = cf.rope_in_range(hoist_to, "hoist_to")
-        hoist = HoistMove.from_limits(rope, hoist_to, cf.drive.hoist_speed, cf.drive.hoist_accel)
+    hoist = _hoist_of(cf, rope, hoist, hoist_to)
     spread = (0.0 if hoist else cf.design.rope_uncertainty, cf.design.payload_uncertainty)
     if command is None:
         command = feedforward_of(cf, nominal, distance, hoist)
     wind = None if gust is None else gust_wind(*gust)
-    ends = [command.end_time, hoist.end_time if hoist else 0.0,
-            float(wind.breakpoints[-1]) if wind else 0.0]
-    t_end = max(ends) + 15.0 if t_end is None else float(t_end)
-    if t_end > MAX_RUN_TIME:
-        raise ValueError(f"the run would last {t_end:.0f} s, more than {MAX_RUN_TIME:g} s: give a "
-                         "nearer target or a shorter --t-end")
-    if t_end < command.end_time:
-        raise ValueError(f"t_end must be >= the move's end {command.end_time:.3f} s (got {t_end!r})")
+    t_end = _run_end(command, hoist, wind, t_end)
     drive, sensors, design = feedback_of(cf, sensor, lag, latency, noise)
     controller = build_controller(cf.plant, (cf.crane.rope_min, cf.crane.rope_max), nominal, drive, sensors,
                                   cf.controller.sample_time, command, t_end, mode=mode, hoist=hoist,
@@ -238,6 +225,33 @@ def scenario(cf, *, target=None, rope=None, hoist_to=None, gust=None, sensor=Non
     plants = nominal.scaled(rf, pf)
     disturbed = max(command.end_time, float(wind.breakpoints[-1]) if wind else 0.0)
     return Scenario(controller, plants, rf, corners, hoist, wind, t_end, command.end_time, disturbed)
+
+
+def _hoist_of(cf, rope, hoist, hoist_to):
+    """The rope's profile of a scenario: ``hoist`` as given, or to ``hoist_to`` m from
+    ``rope`` m at the hoist's limits (None: a fixed rope)."""
+    if hoist is not None and hoist_to is not None:
+        raise ValueError("give hoist or hoist_to, not both")
+    if hoist_to is None:
+        return hoist
+    if cf.drive.hoist_speed is None or cf.drive.hoist_accel is None:
+        raise ValueError("--hoist-to needs drive.hoist_speed and drive.hoist_accel in the crane file")
+    hoist_to = cf.rope_in_range(hoist_to, "hoist_to")
+    return HoistMove.from_limits(rope, hoist_to, cf.drive.hoist_speed, cf.drive.hoist_accel)
+
+
+def _run_end(command, hoist, wind, t_end):
+    """How long a scenario runs, s: ``t_end``, by default 15 s after the move, the hoist
+    and the gust, checked against the move's end and :data:`MAX_RUN_TIME`."""
+    ends = [command.end_time, hoist.end_time if hoist else 0.0,
+            float(wind.breakpoints[-1]) if wind else 0.0]
+    t_end = max(ends) + 15.0 if t_end is None else float(t_end)
+    if t_end > MAX_RUN_TIME:
+        raise ValueError(f"the run would last {t_end:.0f} s, more than {MAX_RUN_TIME:g} s: give a "
+                         "nearer target or a shorter --t-end")
+    if t_end < command.end_time:
+        raise ValueError(f"t_end must be >= the move's end {command.end_time:.3f} s (got {t_end!r})")
+    return t_end
 
 
 def feedback_of(cf, sensor=None, lag=None, latency=None, noise=None):

@@ -495,33 +495,7 @@ def run_sweep(spec: SweepSpec, out, executor=None, resume: bool = False, force: 
 
     require_parquet()
     manifest = {"fingerprint": spec.fingerprint(), "spec": spec.describe(), "columns": COLUMNS}
-    if resume:
-        out = resolve_out(out)
-        if not (out / "sweep.json").is_file():
-            raise ValueError(f"nothing to resume in {str(out)!r} (no sweep.json)")
-        try:
-            old = json.loads(read_limited(out / "sweep.json", MAX_CRANE_FILE, "sweep manifest"))
-        except ValueError:
-            old = None
-        if not isinstance(old, dict) or "fingerprint" not in old:
-            raise ValueError(f"{str(out / 'sweep.json')!r} is not a sweep manifest")
-        if old["fingerprint"] != manifest["fingerprint"]:
-            raise ValueError(f"{str(out)!r} holds a different sweep; resume needs the same "
-                             "crane file (or run without --resume into a new directory)")
-    else:
-        try:
-            out = check_target(out, force)
-        except ValueError as err:
-            if force or "not empty" not in str(err):
-                raise
-            raise ValueError(f"output directory {str(out)!r} is not empty; use --resume to "
-                             "continue a sweep there or --force to replace it") from None
-        if out.is_dir():  # --force: check_target found only what antisway wrote here
-            for entry in out.iterdir():
-                if entry.is_dir() and not entry.is_symlink():
-                    shutil.rmtree(entry)
-                else:
-                    entry.unlink()
+    out = _resumed(out, manifest) if resume else _emptied(out, force)
     parts = out / "parts"
     parts.mkdir(parents=True, exist_ok=True)
     mark_output(out, OUTPUTS)
@@ -546,6 +520,41 @@ def run_sweep(spec: SweepSpec, out, executor=None, resume: bool = False, force: 
     write_json(out / "summary.json", summary)
     shutil.rmtree(parts)
     return summary
+
+
+def _resumed(out, manifest) -> Path:
+    """The directory of an interrupted sweep of the same spec as ``manifest``."""
+    out = resolve_out(out)
+    if not (out / "sweep.json").is_file():
+        raise ValueError(f"nothing to resume in {str(out)!r} (no sweep.json)")
+    try:
+        old = json.loads(read_limited(out / "sweep.json", MAX_CRANE_FILE, "sweep manifest"))
+    except ValueError:
+        old = None
+    if not isinstance(old, dict) or "fingerprint" not in old:
+        raise ValueError(f"{str(out / 'sweep.json')!r} is not a sweep manifest")
+    if old["fingerprint"] != manifest["fingerprint"]:
+        raise ValueError(f"{str(out)!r} holds a different sweep; resume needs the same "
+                         "crane file (or run without --resume into a new directory)")
+    return out
+
+
+def _emptied(out, force) -> Path:
+    """A new or empty directory for a sweep; with ``force``, one antisway wrote, emptied."""
+    try:
+        out = check_target(out, force)
+    except ValueError as err:
+        if force or "not empty" not in str(err):
+            raise
+        raise ValueError(f"output directory {str(out)!r} is not empty; use --resume to "
+                         "continue a sweep there or --force to replace it") from None
+    if out.is_dir():  # --force: check_target found only what antisway wrote here
+        for entry in out.iterdir():
+            if entry.is_dir() and not entry.is_symlink():
+                shutil.rmtree(entry)
+            else:
+                entry.unlink()
+    return out
 
 
 def _combine(spec: SweepSpec, out: Path, parts: Path) -> dict:

@@ -178,12 +178,26 @@ def design(name: str, omega, zeta: float = 0.0, vtol: float = 0.05, zeta_step: f
     tau = base.times * omega
     amps_fixed = None if spec.free_amplitudes else base.amplitudes.copy()
     x = np.concatenate(([*base.amplitudes] if spec.free_amplitudes else [], tau[1:], humps, zeros))
+    x = _continued(x, (spec, amps_fixed, n), zeta, vtol, zeta_step)
+    err = np.max(np.abs(_equations(x, spec, amps_fixed, n, zeta, vtol)))
+    k = n if spec.free_amplitudes else 0
+    amps = x[:n] if spec.free_amplitudes else amps_fixed
+    tau = np.concatenate([[0.0], x[k:k + n - 1]])
+    shaper_ok = err <= 1e-10 and _proper_humps(x, spec, tau, amps, n, zeta)
+    if not shaper_ok:
+        raise ValueError(f"no {name} shaper exists for zeta = {zeta!r} with vtol = {vtol!r} "
+                         f"(no solution of its conditions with a proper hump shape; residual {err:.1e}); zeta up to "
+                         f"{spec.verified_zeta:g} is supported for vtol in [0.05, 0.2], or use si()")
+    return Shaper(tau / omega, amps / amps.sum(), ((omega, zeta),), name)
+
+
+def _continued(x, args, zeta, vtol, zeta_step):
+    """The conditions' solution at ``zeta``, followed up from the undamped one ``x`` in
+    steps of ``zeta_step`` (halved where the solver loses it, grown where it holds)."""
     from scipy.optimize import least_squares  # lazily: scipy.optimize is slow to import
 
-    args = (spec, amps_fixed, n)
     z, step = 0.0, zeta_step
     with np.errstate(over="ignore", invalid="ignore"):
-        # follow the solution up in zeta, halving the step where the solver loses it
         while z < zeta and step > 1e-4:
             z_next = min(zeta, z + step)
             sol = least_squares(_equations, x, args=args + (z_next, vtol), method="lm",
@@ -195,24 +209,21 @@ def design(name: str, omega, zeta: float = 0.0, vtol: float = 0.05, zeta_step: f
                 step /= 2
         sol = least_squares(_equations, x, args=args + (zeta, vtol), method="lm",
                             xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=400)
-        x = sol.x
-    err = np.max(np.abs(_equations(x, spec, amps_fixed, n, zeta, vtol)))
-    k = n if spec.free_amplitudes else 0
-    amps = x[:n] if spec.free_amplitudes else amps_fixed
-    tau = np.concatenate([[0.0], x[k:k + n - 1]])
-    shaper_ok = err <= 1e-10 and np.all(np.diff(tau) > 0)
-    features = x[(n if spec.free_amplitudes else 0) + n - 1:]
-    shaper_ok = shaper_ok and bool(np.all((features > 0.2) & (features < 2.5)))
-    if shaper_ok:
-        # every hump must be a maximum of the curve, not a dip that touches vtol
-        h = 1e-3
-        centre = [1.0] if spec.centre == "hump" else []
-        k0 = n if spec.free_amplitudes else 0
-        for r in centre + list(x[k0 + n - 1:k0 + n - 1 + spec.n_humps]):
-            v = residual_vibration(tau, amps, np.array([r - h, r, r + h]), zeta)
-            shaper_ok &= bool(v[1] >= v[0] and v[1] >= v[2])
-    if not shaper_ok:
-        raise ValueError(f"no {name} shaper exists for zeta = {zeta!r} with vtol = {vtol!r} "
-                         f"(no solution of its conditions with a proper hump shape; residual {err:.1e}); zeta up to "
-                         f"{spec.verified_zeta:g} is supported for vtol in [0.05, 0.2], or use si()")
-    return Shaper(tau / omega, amps / amps.sum(), ((omega, zeta),), name)
+    return sol.x
+
+
+def _proper_humps(x, spec, tau, amps, n, zeta) -> bool:
+    """Whether a solution is a shaper of the family's shape: impulse times increasing, its
+    humps and zeros at frequency ratios in (0.2, 2.5), and every hump a maximum of the
+    residual curve, not a dip that touches vtol."""
+    k0 = n if spec.free_amplitudes else 0
+    features = x[k0 + n - 1:]
+    if not (np.all(np.diff(tau) > 0) and np.all((features > 0.2) & (features < 2.5))):
+        return False
+    h = 1e-3
+    centre = [1.0] if spec.centre == "hump" else []
+    for r in centre + list(x[k0 + n - 1:k0 + n - 1 + spec.n_humps]):
+        v = residual_vibration(tau, amps, np.array([r - h, r, r + h]), zeta)
+        if not (v[1] >= v[0] and v[1] >= v[2]):
+            return False
+    return True
