@@ -71,6 +71,27 @@ def cmd_control(args) -> int:
         cf.rope_in_range(args.hoist_to, "--hoist-to")
     if args.out:
         check_target(args.out, args.force)
+    sc, r, s = _run(args, cf)
+    report = _report(cf, sc, r, s)
+    if args.out:
+        _write(args, r, report)
+    if args.plot:
+        labels = [f"rope x{l['rope_factor']:.2f}, payload x{l['payload_factor']:.2f}"
+                  for l in report["lanes"]]
+        save(closed_loop_figure(r.time, r.load_position - r.target, np.degrees(r.theta3), r.commands,
+                                r.trolley_velocity, labels, SETTLE_TOLERANCE,
+                                f"{cf.crane.name or args.config}: the drive's controller, "
+                                f"{report['controller'].upper()} feedback"), args.plot)
+    if args.json:
+        print(json.dumps(report))
+        return 0
+    _print_report(args, cf, sc.rd, r, report)
+    return 0
+
+
+def _run(args, cf):
+    """(scenario, run, scores) of the file's move on the drive's controller, the planned
+    moves' tables made first where the file plans on the drive."""
     plan = None
     if plans_on_the_drive(cf):  # the tables take a while: a bar of their own
         check_plan_choices(cf)
@@ -85,6 +106,12 @@ def cmd_control(args) -> int:
     with progress_bar("control (plant-samples)", len(sc.plants) * samples,
                       args.quiet or args.json) as bar:
         r, s = run_drive_scenario(sc, seed=args.seed, progress=bar)
+    return sc, r, s
+
+
+def _report(cf, sc, r, s) -> dict:
+    """What ``antisway control`` reports (its JSON): the worst lane's scores, the law and
+    its engagement, the limits held, and each lane's scores."""
     lanes = [{"rope_factor": float(f), "payload_factor": float(p),
               **{k: _finite(s[k][i]) for k in FIELDS}}
              for i, (f, p) in enumerate(zip(sc.rope_error, sc.payload_factor))]
@@ -95,45 +122,45 @@ def cmd_control(args) -> int:
     rd = sc.rd
     acting = r.has("acting")
     ff_end = float(np.nanmax(r.feedforward_end)) if np.isfinite(r.feedforward_end).any() else None
-    report = {**worst, "target_m": r.target,
-              "mode": "feedforward" if rd.feedback == "never" else "both",
-              "feedforward": feedforward_words(cf, rd),
-              "controller": rd.law if rd.feedback != "never" else "none",
-              "engagement": _engagement(rd),
-              "regulate": rd.regulate,
-              "acted_s": float(acting.sum(axis=1).max() * cf.controller.sample_time),
-              "feedforward_end_s": ff_end,
-              "disturbed_until_s": max(ff_end or sc.move_estimate, sc.gust_end),
-              "limits_held": limits_ok,
-              "sensor": "none" if rd.design.sensors.sway is None else rd.design.sensors.sway.kind,
-              "lanes": lanes}
-    if args.out:
-        with transactional_dir(args.out, args.force) as tmp:
-            rows = [{"time_s": float(t), "trolley_m": float(r.trolley[0, k]),
-                     "trolley_speed_m_s": float(r.trolley_velocity[0, k]),
-                     "trolley_accel_m_s2": float(r.trolley_accel[0, k]),
-                     "rope_m": float(r.rope_length[0, k]),
-                     "load_offset_m": float(r.load_offset[0, k]), "load_m": float(r.load_position[0, k]),
-                     "theta3_deg": float(np.degrees(r.theta3[0, k])),
-                     "command_m_s": float(r.commands[0, k]),
-                     "hoist_command_m_s": float(r.hoist_commands[0, k]),
-                     "sway_measured": float(r.measurements["sway"][0, k]),
-                     "force_estimate_n": float(r.force_estimate[0, k]),
-                     "status": int(r.status[0, k])} for k, t in enumerate(r.time)]
-            write_csv(tmp / "trajectory.csv", rows)
-            write_json(tmp / "control.json", report)
-    if args.plot:
-        labels = [f"rope x{l['rope_factor']:.2f}, payload x{l['payload_factor']:.2f}" for l in lanes]
-        save(closed_loop_figure(r.time, r.load_position - r.target, np.degrees(r.theta3), r.commands,
-                                r.trolley_velocity, labels, SETTLE_TOLERANCE,
-                                f"{cf.crane.name or args.config}: the drive's controller, "
-                                f"{report['controller'].upper()} feedback"), args.plot)
-    if args.json:
-        print(json.dumps(report))
-        return 0
+    return {**worst, "target_m": r.target,
+            "mode": "feedforward" if rd.feedback == "never" else "both",
+            "feedforward": feedforward_words(cf, rd),
+            "controller": rd.law if rd.feedback != "never" else "none",
+            "engagement": _engagement(rd),
+            "regulate": rd.regulate,
+            "acted_s": float(acting.sum(axis=1).max() * cf.controller.sample_time),
+            "feedforward_end_s": ff_end,
+            "disturbed_until_s": max(ff_end or sc.move_estimate, sc.gust_end),
+            "limits_held": limits_ok,
+            "sensor": "none" if rd.design.sensors.sway is None else rd.design.sensors.sway.kind,
+            "lanes": lanes}
+
+
+def _write(args, r, report):
+    """The nominal lane's trajectory and the report, into ``--out`` all or nothing."""
+    with transactional_dir(args.out, args.force) as tmp:
+        rows = [{"time_s": float(t), "trolley_m": float(r.trolley[0, k]),
+                 "trolley_speed_m_s": float(r.trolley_velocity[0, k]),
+                 "trolley_accel_m_s2": float(r.trolley_accel[0, k]),
+                 "rope_m": float(r.rope_length[0, k]),
+                 "load_offset_m": float(r.load_offset[0, k]), "load_m": float(r.load_position[0, k]),
+                 "theta3_deg": float(np.degrees(r.theta3[0, k])),
+                 "command_m_s": float(r.commands[0, k]),
+                 "hoist_command_m_s": float(r.hoist_commands[0, k]),
+                 "sway_measured": float(r.measurements["sway"][0, k]),
+                 "force_estimate_n": float(r.force_estimate[0, k]),
+                 "status": int(r.status[0, k])} for k, t in enumerate(r.time)]
+        write_csv(tmp / "trajectory.csv", rows)
+        write_json(tmp / "control.json", report)
+
+
+def _print_report(args, cf, rd, r, report):
+    """The report in words, times from the run's start with their JSON keys."""
+    worst = report
 
     def at(v):
         return "not within the run" if v is None else f"{v:8.2f} s"
+    lanes = report["lanes"]
     plants = f"{len(lanes)} plant{'s' if len(lanes) > 1 else ''}" + (" (the box's corners)" if args.box else "")
     law = "no feedback" if report["controller"] == "none" else f"{report['controller'].upper()} feedback"
     print(f"{cf.crane.name or args.config}: the drive's controller (as export c builds it) to "
@@ -159,10 +186,9 @@ def cmd_control(args) -> int:
           f"deg [residual_deg]")
     print(f"peaks: speed {worst['peak_speed_m_s']:.4f} m/s (limit {cf.drive.v_max:g}), accel "
           f"{worst['peak_accel_m_s2']:.4f} m/s^2 (limit {cf.drive.a_max:g}); limits held: "
-          f"{'yes' if limits_ok else 'NO'}")
+          f"{'yes' if report['limits_held'] else 'NO'}")
     if args.out:
         print(f"trajectory: {args.out}/trajectory.csv")
-    return 0
 
 
 def _engagement(rd) -> str:

@@ -58,20 +58,8 @@ def cmd_two_axes(args, cf, targets, gust) -> int:
     if hoist_to != rope and (cf.drive.hoist_speed is None or cf.drive.hoist_accel is None):
         raise ValueError("--hoist-to needs drive.hoist_speed and drive.hoist_accel in the crane file")
     wind = None if gust is None else gust_wind(*gust)
-    move = _move_estimate(d, targets, rope, hoist_to)
-    gust_end = float(wind.breakpoints[-1]) if wind is not None else 0.0
-    if move > MAX_RUN_TIME:  # the limits, not --t-end, make the run too long
-        raise ValueError(f"the move to ({targets[0]:g}, {targets[1]:g}) m takes {move:.4g} s at the "
-                         f"drive's limits in force (trolley {d.trolley.design.drive.v_max:g} m/s, "
-                         f"bridge {d.bridge.design.drive.v_max:g} m/s: [drive] v_max, v_max_y), "
-                         f"past the longest run of {MAX_RUN_TIME:g} s: raise the limits or "
-                         "shorten the move")
-    t_end = max(move, gust_end) + 15.0 if args.t_end is None else float(args.t_end)
-    if not (math.isfinite(t_end) and move <= t_end <= MAX_RUN_TIME):
-        raise ValueError(f"--t-end must lie in [{move:.3f}, {MAX_RUN_TIME:g}] s (the move's end "
-                         f"to the longest run) (got {t_end!r})")
-    dt = d.dt
-    K = int(math.ceil(t_end / dt - 1e-9)) + 1
+    t_end = _run_end(args, d, targets, rope, hoist_to, wind)
+    K = int(math.ceil(t_end / d.dt - 1e-9)) + 1
     controller = TwoAxisController(d, 0.0, 0.0, rope)
 
     def commands(k, t):
@@ -83,25 +71,8 @@ def cmd_two_axes(args, cf, targets, gust) -> int:
             return commands(k, t)
         run = run_two_axes(cf.plant(rope), controller, d, K, ticking, wind=wind, seed=args.seed)
     report = {"targets_m": list(targets), "controller": d.trolley.law if d.trolley.acts else "none",
-              "regulate": d.trolley.regulate, "t_end_s": t_end, "axes": []}
-    tail = run.time >= run.time[-1] - 5.0
-    for i, (name, rd) in enumerate((("trolley", d.trolley), ("bridge", d.bridge))):
-        off = np.abs(run.position[i] - targets[i]) > ARRIVE
-        arrival = float(run.time[np.flatnonzero(off)[-1] + 1]) if off.any() and not off[-1] else (
-            0.0 if not off.any() else None)
-        c = np.concatenate([[0.0], run.command[i]])
-        drive = rd.design.drive
-        report["axes"].append({
-            "axis": name, "target_m": targets[i],
-            "error_m": float(run.position[i, -1] - targets[i]),
-            "arrival_s": arrival,
-            "load_error_m": float(np.abs(run.load_position[i, tail] - targets[i]).max()),
-            "peak_speed_m_s": float(np.abs(c).max()),
-            "peak_accel_m_s2": float(np.abs(np.diff(c)).max() / dt),
-            "v_max_m_s": drive.v_max, "a_max_m_s2": drive.a_max,
-            "limits_held": bool(np.abs(c).max() <= drive.v_max * (1 + 1e-12)
-                                and np.abs(np.diff(c)).max() <= drive.a_max * dt * (1 + 1e-9)),
-            "acted_s": float(((run.status[i] & RUNTIME_STATUS["acting"]) != 0).sum() * dt)})
+              "regulate": d.trolley.regulate, "t_end_s": t_end,
+              "axes": [_axis_report(run, d, i, targets[i]) for i in range(2)]}
     if args.out:
         with transactional_dir(args.out, args.force) as tmp:
             rows = [{"time_s": float(t), "trolley_m": float(run.position[0, k]),
@@ -131,3 +102,43 @@ def cmd_two_axes(args, cf, targets, gust) -> int:
     if args.out:
         print(f"trajectory: {args.out}/trajectory.csv")
     return 0
+
+
+def _run_end(args, d, targets, rope, hoist_to, wind) -> float:
+    """How long the run lasts, s: ``--t-end``, by default 15 s after the move and the gust;
+    refused where the drive's limits make the move itself too long."""
+    move = _move_estimate(d, targets, rope, hoist_to)
+    gust_end = float(wind.breakpoints[-1]) if wind is not None else 0.0
+    if move > MAX_RUN_TIME:  # the limits, not --t-end, make the run too long
+        raise ValueError(f"the move to ({targets[0]:g}, {targets[1]:g}) m takes {move:.4g} s at the "
+                         f"drive's limits in force (trolley {d.trolley.design.drive.v_max:g} m/s, "
+                         f"bridge {d.bridge.design.drive.v_max:g} m/s: [drive] v_max, v_max_y), "
+                         f"past the longest run of {MAX_RUN_TIME:g} s: raise the limits or "
+                         "shorten the move")
+    t_end = max(move, gust_end) + 15.0 if args.t_end is None else float(args.t_end)
+    if not (math.isfinite(t_end) and move <= t_end <= MAX_RUN_TIME):
+        raise ValueError(f"--t-end must lie in [{move:.3f}, {MAX_RUN_TIME:g}] s (the move's end "
+                         f"to the longest run) (got {t_end!r})")
+    return t_end
+
+
+def _axis_report(run, d, i, target) -> dict:
+    """One axis's arrival, errors, peaks against its drive's limits and time acting."""
+    name, rd = (("trolley", d.trolley), ("bridge", d.bridge))[i]
+    dt = d.dt
+    tail = run.time >= run.time[-1] - 5.0
+    off = np.abs(run.position[i] - target) > ARRIVE
+    arrival = float(run.time[np.flatnonzero(off)[-1] + 1]) if off.any() and not off[-1] else (
+        0.0 if not off.any() else None)
+    c = np.concatenate([[0.0], run.command[i]])
+    drive = rd.design.drive
+    return {"axis": name, "target_m": target,
+            "error_m": float(run.position[i, -1] - target),
+            "arrival_s": arrival,
+            "load_error_m": float(np.abs(run.load_position[i, tail] - target).max()),
+            "peak_speed_m_s": float(np.abs(c).max()),
+            "peak_accel_m_s2": float(np.abs(np.diff(c)).max() / dt),
+            "v_max_m_s": drive.v_max, "a_max_m_s2": drive.a_max,
+            "limits_held": bool(np.abs(c).max() <= drive.v_max * (1 + 1e-12)
+                                and np.abs(np.diff(c)).max() <= drive.a_max * dt * (1 + 1e-9)),
+            "acted_s": float(((run.status[i] & RUNTIME_STATUS["acting"]) != 0).sum() * dt)}

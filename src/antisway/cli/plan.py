@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import json
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -36,6 +37,39 @@ def cmd_plan(args) -> int:
     # while hoisting the rope length follows the hoist: only the payload spread applies
     spread = (0.0 if hoist else cf.design.rope_uncertainty, cf.design.payload_uncertainty)
     opts = cf.plan_options(hoisting=hoist is not None)
+    got = _planned(args, cf, crane, distance, hoist, spread, opts)
+    p, free, rows, vtol, lag = got.move, got.free, got.rows, got.vtol, got.lag
+    if args.out:
+        _write(args, cf, crane, distance, spread, opts, p, rows, vtol)
+    if args.json:
+        rep = p.to_dict()
+        rep["unbounded_duration_s"] = None if free is None else free.duration
+        rep["unbounded_peak_swing_deg"] = None if free is None else float(np.degrees(free.peak_swing))
+        rep["shaped_moves"] = rows
+        rep["through_drive"] = lag
+        print(json.dumps(rep))
+        return 0
+    _print_move(args, cf, crane, distance, hoist, spread, opts, p, free)
+    _print_checks(cf, p, rows, vtol, lag)
+    if args.out:
+        print(f"written to {args.out}/")
+    return 0
+
+
+@dataclass(frozen=True, eq=False)
+class _Planned:
+    """What ``antisway plan`` computes: the move, the move without the swing bound (or
+    None), the shaped moves and their matched tolerance, and the check through the drive."""
+
+    move: object
+    free: object
+    rows: list
+    vtol: float | None
+    lag: dict | None
+
+
+def _planned(args, cf, crane, distance, hoist, spread, opts) -> _Planned:
+    """The plan and what it is compared with, under one progress bar."""
     compare = not (args.no_compare or hoist)  # shaped moves are compared on a fixed rope
     drive_check = cf.drive.lag > 0 and hoist is None
     bounded = opts["max_swing"] is not None
@@ -57,16 +91,11 @@ def cmd_plan(args) -> int:
         bar(1 + bounded + compare)
         lag = through_drive(cf, crane, p.command, spread, exact=False) if drive_check else None
         bar(steps)
-    if args.out:
-        _write(args, cf, crane, distance, spread, opts, p, rows, vtol)
-    if args.json:
-        rep = p.to_dict()
-        rep["unbounded_duration_s"] = None if free is None else free.duration
-        rep["unbounded_peak_swing_deg"] = None if free is None else float(np.degrees(free.peak_swing))
-        rep["shaped_moves"] = rows
-        rep["through_drive"] = lag
-        print(json.dumps(rep))
-        return 0
+    return _Planned(p, free, rows, vtol, lag)
+
+
+def _print_move(args, cf, crane, distance, hoist, spread, opts, p, free):
+    """The move in words: the box, the hoist or the correction, the time and the swing."""
     print(f"{cf.crane.name or args.config}: {distance:g} m at {cf.drive.v_max:g} m/s, {cf.drive.a_max:g} m/s^2; box "
           f"rope +-{100 * spread[0]:g} %, payload +-{100 * spread[1]:g} %")
     if hoist is not None:
@@ -97,6 +126,11 @@ def cmd_plan(args) -> int:
     if p.jerk_max is not None:
         print(f"jerk limited to {p.jerk_max:g} m/s^3 at every instant (acceleration linear between "
               f"the blocks' edges; the rigid-body minimum is the fastest S-curve)")
+
+
+def _print_checks(cf, p, rows, vtol, lag):
+    """The checks in words: the nonlinear residual, the chain's programmes, the drive and
+    the shaped moves."""
     print(f"worst nonlinear residual over {p.residuals.size} cranes of the box (its grid of "
           f"corners, edge midpoints and centre, and interior points): "
           f"{np.degrees(p.worst_residual):.4f} deg (tolerance {np.degrees(p.tolerance):g} deg)")
@@ -120,9 +154,6 @@ def cmd_plan(args) -> int:
             jerk = "steps" if r["peak_jerk_m_s3"] is None else f"{r['peak_jerk_m_s3']:.3f}"
             print(f"{r['shaper']:<17} {r['profile']:<10} {r['how']:<10} {r['move_time_s']:>13.3f} "
                   f"{r['worst_residual_deg']:>21.4f} {jerk:>18}")
-    if args.out:
-        print(f"written to {args.out}/")
-    return 0
 
 
 def _write(args, cf, crane, distance, spread, opts, p, rows, vtol):

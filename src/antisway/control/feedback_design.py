@@ -201,40 +201,61 @@ def design_feedback(crane_at, rope_range, drive: Drive, sensors: Sensors, dt: fl
     K = np.full((P, m), np.nan)
     Qs = np.empty((P, m, m))
     radius = np.full(P, np.nan)
+    ct = None
     if regulator:
         import control as ct  # python-control: imported where a regulator is designed
     for p in range(P):
-        c_pos = model.row(load[p])
-        c_pos[2 * n] = 1.0
-        c_rate = np.zeros(m)
-        c_rate[n:2 * n] = load[p]
-        c_v = np.zeros(m)
-        c_v[2 * n + 1] = 1.0
-        with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
-            Q = (np.outer(c_pos, c_pos) / weights.load_m ** 2 + np.outer(c_rate, c_rate)
-                 / weights.load_speed_m_s ** 2 + np.outer(c_v, c_v) / v_scale ** 2
-                 + 1e-6 * np.eye(m))
-            idx = np.arange(n, 2 * n)
-            Q[idx, idx] += 1.0 / weights.link_rate ** 2  # a little on every state keeps the Riccati well posed
-        Qs[p] = Q
-        if not regulator:
-            continue
-        try:
-            if not np.all(np.isfinite(Q)):
-                raise ArithmeticError("a weight overflows")
-            Kp, _, _ = ct.dlqr(model.Phi[p], model.Gamma[p][:, None], Q,
-                               np.array([[1.0 / u_scale ** 2]]))
-        except (ValueError, TypeError, ArithmeticError, np.linalg.LinAlgError) as err:
-            # the Riccati solver's own words ("symplectic pencil", ...) name no key
-            raise ValueError(f"no LQR gain at rope length {ropes[p]:g} m: the Riccati equation "
-                             f"has no stabilising solution for these weights ({type(err).__name__}"
-                             "); change [control] load_m, load_speed_m_s or link_rate") from None
-        K[p] = np.asarray(Kp)[0]
-        radius[p] = float(np.max(np.abs(np.linalg.eigvals(model.Phi[p] - np.outer(model.Gamma[p], K[p])))))
+        Qs[p] = _state_weight(model, load[p], n, weights, v_scale)
+        if regulator:
+            K[p], radius[p] = _lqr_gain(ct, model.Phi[p], model.Gamma[p], Qs[p], u_scale, ropes[p])
     if regulator and np.any(radius >= 1.0):
         bad = float(ropes[int(np.argmax(radius))])
         raise ValueError(f"no stabilising feedback at rope length {bad:g} m (closed-loop "
                          f"eigenvalue {float(radius.max()):.6f}); change the [control] weights")
+    Phi, Gamma, eq, Qd = _observer_model(model, crane, load, weights, dt)
+    return ControlDesign(ropes, Phi, Gamma, K, eq, sway_arms, load, Qd, drive, sensors, dt, n,
+                         model.lagged, radius, Qs, 1.0 / u_scale ** 2)
+
+
+def _state_weight(model, load, n, weights, v_scale):
+    """The regulator's state weight at one rope (m, m): the load's offset and speed, the
+    trolley's speed, and a little on every state, which keeps the Riccati well posed."""
+    m = model.n_states
+    c_pos = model.row(load)
+    c_pos[2 * n] = 1.0
+    c_rate = np.zeros(m)
+    c_rate[n:2 * n] = load
+    c_v = np.zeros(m)
+    c_v[2 * n + 1] = 1.0
+    with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
+        Q = (np.outer(c_pos, c_pos) / weights.load_m ** 2 + np.outer(c_rate, c_rate)
+             / weights.load_speed_m_s ** 2 + np.outer(c_v, c_v) / v_scale ** 2
+             + 1e-6 * np.eye(m))
+        idx = np.arange(n, 2 * n)
+        Q[idx, idx] += 1.0 / weights.link_rate ** 2
+    return Q
+
+
+def _lqr_gain(ct, Phi, Gamma, Q, u_scale, rope):
+    """(gain (m,), closed-loop spectral radius) of the discrete LQR at one rope of
+    ``rope`` m, ``ct`` being python-control."""
+    try:
+        if not np.all(np.isfinite(Q)):
+            raise ArithmeticError("a weight overflows")
+        Kp, _, _ = ct.dlqr(Phi, Gamma[:, None], Q, np.array([[1.0 / u_scale ** 2]]))
+    except (ValueError, TypeError, ArithmeticError, np.linalg.LinAlgError) as err:
+        # the Riccati solver's own words ("symplectic pencil", ...) name no key
+        raise ValueError(f"no LQR gain at rope length {rope:g} m: the Riccati equation "
+                         f"has no stabilising solution for these weights ({type(err).__name__}"
+                         "); change [control] load_m, load_speed_m_s or link_rate") from None
+    K = np.asarray(Kp)[0]
+    return K, float(np.max(np.abs(np.linalg.eigvals(Phi - np.outer(Gamma, K)))))
+
+
+def _observer_model(model, crane, load, weights, dt):
+    """(Phi, Gamma, equilibrium per newton, process noise) of the observer's model: the
+    sampled model with the wind's force as a random-walk state."""
+    P, m, n = model.Phi.shape[0], model.n_states, crane.n_links
     ma = m + 1
     Phi = np.zeros((P, ma, ma))
     Phi[:, :m, :m] = model.Phi
@@ -254,5 +275,4 @@ def design_feedback(crane_at, rope_range, drive: Drive, sensors: Sensors, dt: fl
     idx = np.arange(n, 2 * n)
     Qd[:, idx, idx] = weights.model_accel ** 2 * dt
     Qd[:, 2 * n + 1, 2 * n + 1] = weights.drive_accel ** 2 * dt
-    return ControlDesign(ropes, Phi, Gamma, K, eq, sway_arms, load, Qd, drive, sensors, dt, n,
-                         model.lagged, radius, Qs, 1.0 / u_scale ** 2)
+    return Phi, Gamma, eq, Qd

@@ -108,97 +108,143 @@ def run_runtime(crane, controller, rd, n_samples: int, commands, *, wind: Wind |
     -------
     RuntimeRun
     """
-    from ..plants.kernel import links_tag  # numba
-    from .loop_kernel import advance_one  # numba: compiled only when first used
-
     d = rd.design
     dt = d.dt
     drive = d.drive if drive is None else drive
     sensors = d.sensors if sensors is None else sensors
-    n = crane.n_links
-    rng = np.random.default_rng(seed)
-    L0 = float(crane.rope_length)
-    rope = L0 / rope_error  # what the encoder reads
-    probe = crane.scaled(rd.rope_range[0] / L0)
-    h_max = PHASE_STEP / float(np.max(probe.natural_frequencies()))
-    if drive.lag > 0:
-        h_max = min(h_max, max(drive.lag, dt / 64))
-    n_sub = max(1, int(math.ceil(dt / h_max - 1e-9)))
-    hs = dt / n_sub
-    params = np.ascontiguousarray(crane.flat((1,)).kernel_parameters(None if wind is None else wind.center))
-    C = np.ascontiguousarray(RK_C_END[:N_STAGES])
-    s_off = hs * np.arange(n_sub)
-    h_arr = np.full(n_sub, hs)
-    t_stage = s_off[:, None] + C[None, :] * hs
-    sway = sensors.sway
-    arms = point_arms(crane, sway.point_seen) if sway is not None else None
-    load_arms = point_arms(crane, "centre")
-    sampler = SensorSampler(sensors, dt, 1, rng)
-    K = int(n_samples)
-    rec = {k: np.full(K, np.nan) for k in ("x", "v", "a", "l", "load", "cmd", "hcmd", "m_x", "m_l",
-                                           "m_s", "age", "force")}
-    angles = np.full((n, K), np.nan)
-    status = np.zeros(K, int)
-    inputs = []
-    y = np.zeros((1, 2 * n))
-    x = float(start)
-    v = a = r = 0.0
-    hl, hv = rope, 0.0  # hoist encoder length and set-point
-    state = {"status": 0, "trolley": x, "load": x, "rope": rope}
-    for k in range(K):
+    plant = _Plant(crane, rd, drive, wind, rope_error, sensors.sway)
+    sampler = SensorSampler(sensors, dt, 1, np.random.default_rng(seed))
+    rec = _Record(int(n_samples), crane.n_links)
+    x, v, a, r = float(start), 0.0, 0.0, 0.0
+    hl, hv = plant.L0 / rope_error, 0.0  # hoist encoder length and set-point
+    state = {"status": 0, "trolley": x, "load": x, "rope": hl}
+    for k in range(rec.size):
         t = k * dt
         L = hl * rope_error
-        sin = np.sin(y[0, :n])
-        load = float(np.sum(load_arms * sin) + (L / L0 - 1.0) * load_arms[0] * sin[0])
-        rec["x"][k], rec["v"][k], rec["a"][k], rec["l"][k], rec["load"][k] = x, v, a, L, load
-        angles[:, k] = y[0, :n]
-        m_x, m_l = (float(v[0]) for v in sampler.encoders(k, [x], [hl]))
-        true = math.nan
-        if sampler.is_capture(k):
-            true = (float(np.sum(arms * sin) + (L / L0 - 1.0) * arms[0] * sin[0])
-                    if sway.kind == "offset" else float(y[0, 0]))
-        got = sampler.frame(k, [true])
-        frame, age = (float(got[0][0]), got[1]) if got is not None else (math.nan, -1)
-        readings = {"trolley": m_x, "rope": m_l, "sway": frame, "sway_age": age}
+        load = plant.load_offset(L)
+        rec.plant(k, x, v, a, L, load, plant.y[0, :crane.n_links])
+        readings = _readings(sampler, plant, k, x, hl, L)
         if corrupt is not None:
             readings = corrupt(k, t, dict(readings))
         inp = Inputs(readings["trolley"], readings["rope"], readings["sway"],
                      int(readings["sway_age"]), **commands(k, t, state))
-        inputs.append(inp)
         r_new, h_new, st = controller.step(inp)
-        rec["m_x"][k], rec["m_l"][k], rec["m_s"][k], rec["age"][k] = (
-            readings["trolley"], readings["rope"], readings["sway"], readings["sway_age"])
-        rec["cmd"][k], rec["hcmd"][k], status[k] = r_new, h_new, st
-        est = getattr(controller, "estimate", None)
-        if est is not None:
-            rec["force"][k] = float(est[-1])
+        rec.controller(k, inp, readings, r_new, h_new, st, getattr(controller, "estimate", None))
         state = {"status": st, "trolley": x, "load": x + load, "rope": L, "k": k}
         if on_sample is not None and on_sample(k, state):
-            K = k + 1
+            rec.size = k + 1
             break
-        if k == K - 1:
+        if k == rec.size - 1:
             break
         r_new = float(drive.ramp(r, r_new, dt))
         x1, v1, a1, alpha, beta = drive.advance(x, v, a, r, r_new, dt)
-        # the hoist ramps its set-point linearly over the sample
-        jerk = (h_new - hv) / dt
-        hoist_tab = np.empty((n_sub, N_STAGES, 3))
+        plant.advance(t, alpha, beta, hl, hv, h_new)
+        x, v, a, r = float(x1), float(v1), float(a1), r_new
+        hl, hv = hl + 0.5 * (hv + h_new) * dt, h_new
+    return rec.run(crane, dt)
+
+
+class _Plant:
+    """The true chain between samples: its state ``y`` (1, 2 n), stepped by the compiled
+    kernel over sub-steps fine enough for its fastest mode and the drive's lag, with the
+    rope the hoist pays out and the wind."""
+
+    def __init__(self, crane, rd, drive, wind, rope_error, sway):
+        from ..plants.kernel import links_tag  # numba
+        from .loop_kernel import advance_one  # numba: compiled only when first used
+
+        self._step, self._tag = advance_one, links_tag(crane.n_links)
+        dt = rd.design.dt
+        self.n, self.dt, self.drive, self.wind, self.rope_error = (crane.n_links, dt, drive,
+                                                                   wind, rope_error)
+        self.L0 = float(crane.rope_length)
+        probe = crane.scaled(rd.rope_range[0] / self.L0)
+        h_max = PHASE_STEP / float(np.max(probe.natural_frequencies()))
+        if drive.lag > 0:
+            h_max = min(h_max, max(drive.lag, dt / 64))
+        n_sub = max(1, int(math.ceil(dt / h_max - 1e-9)))
+        hs = dt / n_sub
+        self.params = np.ascontiguousarray(
+            crane.flat((1,)).kernel_parameters(None if wind is None else wind.center))
+        self.C = np.ascontiguousarray(RK_C_END[:N_STAGES])
+        self.s_off, self.h_arr = hs * np.arange(n_sub), np.full(n_sub, hs)
+        self.t_stage = self.s_off[:, None] + self.C[None, :] * hs
+        self.sway = sway
+        self.arms = point_arms(crane, sway.point_seen) if sway is not None else None
+        self.load_arms = point_arms(crane, "centre")
+        self.y = np.zeros((1, 2 * self.n))
+
+    def _offset(self, arms, L):
+        sin = np.sin(self.y[0, :self.n])
+        return float(np.sum(arms * sin) + (L / self.L0 - 1.0) * arms[0] * sin[0])
+
+    def load_offset(self, L) -> float:
+        """The load's centre from the trolley at rope ``L``, m."""
+        return self._offset(self.load_arms, L)
+
+    def sway_truth(self, L) -> float:
+        """What the sway sensor sees now: the offset of its point, m, or the top angle, rad."""
+        return self._offset(self.arms, L) if self.sway.kind == "offset" else float(self.y[0, 0])
+
+    def advance(self, t, alpha, beta, hl, hv, h_new):
+        """One sample from ``t``: the trolley's acceleration ``alpha + beta s`` over it, the
+        hoist ramping its set-point linearly from ``hv`` to ``h_new`` from length ``hl``."""
+        jerk = (h_new - hv) / self.dt
+        t_stage = self.t_stage
+        hoist_tab = np.empty(t_stage.shape + (3,))
         hoist_tab[:, :, 0] = hl + hv * t_stage + 0.5 * jerk * t_stage ** 2
         hoist_tab[:, :, 1] = hv + jerk * t_stage
         hoist_tab[:, :, 2] = jerk
-        wind_tab = (np.ascontiguousarray(wind.at(t + t_stage)) if wind is not None
-                    else np.zeros((n_sub, N_STAGES)))
-        advance_one(links_tag(n), params, y, s_off, h_arr,
-                       np.array([float(alpha)]), np.array([float(beta)]), drive.lag,
-                       np.array([rope_error]), hoist_tab, True, wind_tab, RK_A, RK_B, C)
-        if not np.all(np.isfinite(y)) or np.any(np.abs(y[0, :n]) >= 0.5 * np.pi):
-            raise ValueError(f"the closed loop left the model near t = {t + dt:.3g} s")
-        x, v, a, r = float(x1), float(v1), float(a1), r_new
-        hl, hv = hl + 0.5 * (hv + h_new) * dt, h_new
-    cut = slice(0, K)
-    theta3 = crane.payload_angle(*angles[:, cut], rope_length=rec["l"][cut])
-    return RuntimeRun(dt * np.arange(K), rec["x"][cut], rec["v"][cut], rec["l"][cut],
-                      rec["load"][cut], rec["cmd"][cut], rec["hcmd"][cut], status[cut],
-                      {"trolley": rec["m_x"][cut], "rope": rec["m_l"][cut],
-                       "sway": rec["m_s"][cut], "sway_age": rec["age"][cut]}, inputs,
-                      rec["a"][cut], np.asarray(theta3, float), rec["force"][cut])
+        wind_tab = (np.ascontiguousarray(self.wind.at(t + t_stage)) if self.wind is not None
+                    else np.zeros(t_stage.shape))
+        self._step(self._tag, self.params, self.y, self.s_off, self.h_arr,
+                    np.array([float(alpha)]), np.array([float(beta)]), self.drive.lag,
+                    np.array([self.rope_error]), hoist_tab, True, wind_tab, RK_A, RK_B, self.C)
+        if not np.all(np.isfinite(self.y)) or np.any(np.abs(self.y[0, :self.n]) >= 0.5 * np.pi):
+            raise ValueError(f"the closed loop left the model near t = {t + self.dt:.3g} s")
+
+
+def _readings(sampler, plant, k, x, hl, L) -> dict:
+    """What the sensors deliver at sample ``k``: the encoders and the sway frame with its
+    age (NaN and -1 without a fresh frame)."""
+    m_x, m_l = (float(v[0]) for v in sampler.encoders(k, [x], [hl]))
+    true = plant.sway_truth(L) if sampler.is_capture(k) else math.nan
+    got = sampler.frame(k, [true])
+    frame, age = (float(got[0][0]), got[1]) if got is not None else (math.nan, -1)
+    return {"trolley": m_x, "rope": m_l, "sway": frame, "sway_age": age}
+
+
+class _Record:
+    """The run's samples as they are made (``size`` shrinks when a run stops early)."""
+
+    def __init__(self, size, n_links):
+        self.size = size
+        self.rec = {k: np.full(size, np.nan) for k in ("x", "v", "a", "l", "load", "cmd", "hcmd",
+                                                      "m_x", "m_l", "m_s", "age", "force")}
+        self.angles = np.full((n_links, size), np.nan)
+        self.status = np.zeros(size, int)
+        self.inputs = []
+
+    def plant(self, k, x, v, a, L, load, angles):
+        rec = self.rec
+        rec["x"][k], rec["v"][k], rec["a"][k], rec["l"][k], rec["load"][k] = x, v, a, L, load
+        self.angles[:, k] = angles
+
+    def controller(self, k, inp, readings, r_new, h_new, st, estimate):
+        rec = self.rec
+        self.inputs.append(inp)
+        rec["m_x"][k], rec["m_l"][k], rec["m_s"][k], rec["age"][k] = (
+            readings["trolley"], readings["rope"], readings["sway"], readings["sway_age"])
+        rec["cmd"][k], rec["hcmd"][k], self.status[k] = r_new, h_new, st
+        if estimate is not None:
+            rec["force"][k] = float(estimate[-1])
+
+    def run(self, crane, dt) -> RuntimeRun:
+        rec, cut = self.rec, slice(0, self.size)
+        theta3 = crane.payload_angle(*self.angles[:, cut], rope_length=rec["l"][cut])
+        return RuntimeRun(dt * np.arange(self.size), rec["x"][cut], rec["v"][cut],
+                          rec["l"][cut], rec["load"][cut], rec["cmd"][cut], rec["hcmd"][cut],
+                          self.status[cut], {"trolley": rec["m_x"][cut], "rope": rec["m_l"][cut],
+                                             "sway": rec["m_s"][cut], "sway_age": rec["age"][cut]},
+                          self.inputs, rec["a"][cut], np.asarray(theta3, float),
+                          rec["force"][cut])

@@ -110,63 +110,82 @@ def run_shift(cf_crane, make, rd, n_cycles: int, *, seed: int = 0, start=(0.0, 1
     ropes = rng.uniform(rlo, rhi, n_cycles) if hoist else np.full(n_cycles, start[1])
     dt = rd.dt
     drive = rd.design.drive
+    wind = _shift_wind(rng, n_cycles, gust_n)
+    ctl = make(start[0], start[1])
+    cycles = _Cycles(targets, dt, load_tol, dwell, cycle_limit, float(start[0]))
+
+    def commands(k, t, s):
+        c = min(cycles.cycle, n_cycles - 1)
+        return {"target": float(targets[c]), "hoist_target": float(ropes[c])}
+
+    K = int(n_cycles * cycle_limit / dt) + 1
+    run = run_runtime(cf_crane(start[1]), ctl, rd, K, commands, wind=wind, start=start[0],
+                      seed=seed, on_sample=cycles)
+    if inputs is not None:
+        inputs.extend(run.inputs)
+    rigid = np.array([rigid_move_time(targets[c] - cycles.prev[c], drive.v_max, drive.a_max)
+                      for c in range(n_cycles)])
+    steps = np.abs(np.diff(run.command))
+    return ShiftResult(targets, ropes, cycles.arrival, cycles.settle, cycles.err,
+                       cycles.load_err, rigid,
+                       float(np.abs(run.command).max()), float(steps.max()) if steps.size else 0.0,
+                       run.time.size)
+
+
+def _shift_wind(rng, n_cycles, gust_n):
+    """Random gusts of peak ``gust_n`` N in 40 % of each 60 s of the shift, rising over 2 s
+    and gone 3 s later (None: still air)."""
+    if not gust_n > 0:
+        return None
     knots_t, knots_f = [0.0], [0.0]
     est_cycle = 60.0  # gusts spaced so that a cycle rarely meets two
     for c in range(n_cycles):
-        if gust_n > 0 and rng.random() < 0.4:
+        if rng.random() < 0.4:
             t0 = c * est_cycle + rng.uniform(5.0, 30.0)
             f = gust_n * rng.uniform(-1.0, 1.0)
             knots_t += [t0, t0 + 2.0, t0 + 5.0]
             knots_f += [0.0, f, 0.0]
-    wind = Wind(0.0, gust=(np.array(knots_t + [knots_t[-1] + 1.0]), np.array(knots_f + [0.0]))) \
-        if gust_n > 0 else None
-    ctl = make(start[0], start[1])
-    state = {"cycle": 0, "t0": 0.0, "arrived": None, "inside_since": None}
-    arrival = np.full(n_cycles, np.nan)
-    settle = np.full(n_cycles, np.nan)
-    err = np.full(n_cycles, np.nan)
-    load_err = np.zeros(n_cycles)
-    prev = [float(start[0])]
+    return Wind(0.0, gust=(np.array(knots_t + [knots_t[-1] + 1.0]), np.array(knots_f + [0.0])))
 
-    def commands(k, t, s):
-        c = min(state["cycle"], n_cycles - 1)
-        return {"target": float(targets[c]), "hoist_target": float(ropes[c])}
 
-    def on_sample(k, s):
-        c = state["cycle"]
-        t = k * dt
-        el = t - state["t0"]
+class _Cycles:
+    """The shift's clock, called after every sample: a cycle ends once the trolley has
+    arrived and the load has stayed within ``load_tol`` m for ``dwell`` s (or after
+    ``cycle_limit`` s), and its arrival, settling, trolley error and largest load offset
+    after arrival are kept; True once the last cycle ends."""
+
+    def __init__(self, targets, dt, load_tol, dwell, cycle_limit, start):
+        n = len(targets)
+        self.targets, self.dt = targets, dt
+        self.load_tol, self.dwell, self.cycle_limit = load_tol, dwell, cycle_limit
+        self.cycle, self.t0, self.arrived, self.inside_since = 0, 0.0, None, None
+        self.arrival, self.settle, self.err = (np.full(n, np.nan) for _ in range(3))
+        self.load_err = np.zeros(n)
+        self.prev = [start]
+
+    def __call__(self, k, s) -> bool:
+        c = self.cycle
+        t = k * self.dt
+        el = t - self.t0
         arrived = (s["status"] & RUNTIME_STATUS["arrived"]) != 0
-        if arrived and state["arrived"] is None:
-            state["arrived"] = t
-            arrival[c] = el
+        if arrived and self.arrived is None:
+            self.arrived = t
+            self.arrival[c] = el
         off = abs(s["load"] - s["trolley"])
-        if state["arrived"] is not None:
-            load_err[c] = max(load_err[c], off)
-        if off <= load_tol:
-            if state["inside_since"] is None:
-                state["inside_since"] = t
+        if self.arrived is not None:
+            self.load_err[c] = max(self.load_err[c], off)
+        if off <= self.load_tol:
+            if self.inside_since is None:
+                self.inside_since = t
         else:
-            state["inside_since"] = None
-        done = (arrived and state["inside_since"] is not None
-                and t - state["inside_since"] >= dwell and t - state["arrived"] >= dwell)
-        if done or el >= cycle_limit:
-            err[c] = s["trolley"] - targets[c]
-            settle[c] = (max(state["inside_since"], state["t0"]) - state["t0"]
-                         if state["inside_since"] is not None else np.nan)
-            prev.append(float(targets[c]))
-            state.update(cycle=c + 1, t0=t + dt, arrived=None, inside_since=None)
-            return state["cycle"] >= n_cycles
+            self.inside_since = None
+        done = (arrived and self.inside_since is not None
+                and t - self.inside_since >= self.dwell and t - self.arrived >= self.dwell)
+        if done or el >= self.cycle_limit:
+            self.err[c] = s["trolley"] - self.targets[c]
+            self.settle[c] = (max(self.inside_since, self.t0) - self.t0
+                              if self.inside_since is not None else np.nan)
+            self.prev.append(float(self.targets[c]))
+            self.cycle, self.t0, self.arrived, self.inside_since = c + 1, t + self.dt, None, None
+            return self.cycle >= len(self.targets)
         return False
-
-    K = int(n_cycles * cycle_limit / dt) + 1
-    run = run_runtime(cf_crane(start[1]), ctl, rd, K, commands, wind=wind, start=start[0],
-                      seed=seed, on_sample=on_sample)
-    if inputs is not None:
-        inputs.extend(run.inputs)
-    rigid = np.array([rigid_move_time(targets[c] - prev[c], drive.v_max, drive.a_max)
-                      for c in range(n_cycles)])
-    steps = np.abs(np.diff(run.command))
-    return ShiftResult(targets, ropes, arrival, settle, err, load_err, rigid,
-                       float(np.abs(run.command).max()), float(steps.max()) if steps.size else 0.0,
-                       run.time.size)

@@ -109,71 +109,26 @@ def run_two_axes(crane, controller: TwoAxisController, design: TwoAxisDesign, n_
     ValueError
         A run that leaves the model (the swing past 90 degrees).
     """
-    from ..plants.spatial_kernel import integrate_spatial  # numba, loaded only when run
-
     dx, dy = design.trolley.design, design.bridge.design
     dt = dx.dt
-    spatial = as_spatial(crane)
-    n = spatial.n_links
-    L0 = float(crane.rope_length)
-    rope = L0 / rope_error
-    probe = crane.scaled(design.trolley.rope_range[0] / L0)
-    h_max = PHASE_STEP / float(np.max(probe.natural_frequencies()))
-    lags = [d.drive.lag for d in (dx, dy)]
-    for lag in lags:
-        if lag > 0:
-            h_max = min(h_max, max(lag, dt / 64))
-    n_sub = max(1, int(math.ceil(dt / h_max - 1e-9)))
-    hs = dt / n_sub
-    C = np.asarray(RK_C_END[:N_STAGES])
-    t_stage = hs * np.arange(n_sub)[:, None] + C[None, :] * hs
-    L, m, c, J, dd = spatial.link_arrays()
-    P = np.ascontiguousarray(np.concatenate([L, m, c, J, dd, [spatial.g]]))
-    keep = np.zeros(n_sub, bool)
-    keep[-1] = True
-    h_arr = np.full(n_sub, hs)
-    sensors = dx.sensors
-    sway = sensors.sway
-    seen = point_arms(crane, sway.point_seen) if sway is not None else None
-    load_arms = np.asarray(point_arms(crane, "centre"), float).reshape(n)
-    if seen is not None:
-        seen = np.asarray(seen, float).reshape(n)
+    plant = _SpatialPlant(crane, design, wind, rope_error)
     rng = np.random.default_rng(seed)
-    samplers = [SensorSampler(sensors, dt, 1, rng) for _ in range(2)]  # the encoders
-    camera = SensorSampler(sensors, dt, 2, rng, one_frame=True)  # x and y of one frame
+    samplers = [SensorSampler(dx.sensors, dt, 1, rng) for _ in range(2)]  # the encoders
+    camera = SensorSampler(dx.sensors, dt, 2, rng, one_frame=True)  # x and y of one frame
     K = int(n_samples)
-    pos = np.zeros((2, K))
-    spd = np.zeros((2, K))
-    cmd = np.zeros((2, K))
-    off = np.zeros((2, K))
+    pos, spd, cmd, off = (np.zeros((2, K)) for _ in range(4))
     status = np.zeros((2, K), int)
-    ropes = np.zeros(K)
-    hcmd = np.zeros(K)
-    y = np.zeros(4 * n)
-    x = [float(start[0]), float(start[1])]
-    v = [0.0, 0.0]
-    a = [0.0, 0.0]
-    r = [0.0, 0.0]
-    hl, hv = rope, 0.0
+    ropes, hcmd = np.zeros(K), np.zeros(K)
+    x, v, a, r = [float(start[0]), float(start[1])], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0]
+    hl, hv = plant.L0 / rope_error, 0.0
     drives = (dx.drive, dy.drive)
     for k in range(K):
         t = k * dt
-        Lt = hl * rope_error
-        scale = Lt / L0
-        off[:, k] = _offsets(y, n, load_arms, scale)
-        pos[:, k], spd[:, k], ropes[k] = x, v, Lt
+        scale = hl * rope_error / plant.L0
+        off[:, k] = plant.offsets(plant.load_arms, scale)
+        pos[:, k], spd[:, k], ropes[k] = x, v, hl * rope_error
         enc = [samplers[i].encoders(k, [x[i]], [hl]) for i in range(2)]
-        frames, age = [math.nan, math.nan], -1
-        if sway is not None:
-            true = [math.nan, math.nan]
-            if camera.is_capture(k):
-                if sway.kind == "offset":
-                    true = list(_offsets(y, n, seen, scale))
-                else:  # the rope's angles: in the x-z plane, and out of it
-                    true = [float(y[0]), float(y[1])]
-            got = camera.frame(k, true)
-            if got is not None:  # a frame lost is lost on both axes
-                frames, age = [float(got[0][0]), float(got[0][1])], got[1]
+        frames, age = _frame(camera, plant, k, scale)
         inp = TwoAxisInputs(float(enc[0][0][0]), float(enc[1][0][0]), float(enc[0][1][0]),
                             frames[0], frames[1], int(age), **commands(k, t))
         rx, ry, h_new, sx, sy = controller.step(inp)
@@ -184,21 +139,87 @@ def run_two_axes(crane, controller: TwoAxisController, design: TwoAxisDesign, n_
         for i, r_new in enumerate((rx, ry)):
             r_new = float(drives[i].ramp(r[i], r_new, dt))
             x1, v1, a1, alpha, beta = drives[i].advance(x[i], v[i], a[i], r[i], r_new, dt)
-            lag = drives[i].lag
-            acc.append(alpha + beta * np.exp(-t_stage / lag) if lag > 0 else
-                       np.full(t_stage.shape, float(alpha)))
+            acc.append(plant.accel(drives[i].lag, alpha, beta))
             x[i], v[i], a[i], r[i] = float(x1), float(v1), float(a1), r_new
-        jerk = (h_new - hv) / dt
-        hoist_tab = np.empty((n_sub, N_STAGES, 3))
-        hoist_tab[:, :, 0] = (hl + hv * t_stage + 0.5 * jerk * t_stage ** 2) * rope_error
-        hoist_tab[:, :, 1] = (hv + jerk * t_stage) * rope_error
-        hoist_tab[:, :, 2] = jerk * rope_error
-        force = (np.asarray(wind.at(t + t_stage), float) if wind is not None
-                 else np.zeros(t_stage.shape))
-        y = integrate_spatial(P, n, y, h_arr, np.ascontiguousarray(acc[0], float),
-                              np.ascontiguousarray(acc[1], float), hoist_tab,
-                              np.ascontiguousarray(force), RK_A, RK_B, keep)[0]
-        if not np.all(np.isfinite(y)):
-            raise ValueError(f"the closed loop left the model near t = {t + dt:.3g} s")
+        plant.advance(t, acc, hl, hv, h_new)
         hl, hv = hl + 0.5 * (hv + h_new) * dt, h_new
     return TwoAxisRun(dt * np.arange(K), pos, spd, cmd, off, ropes, hcmd, status)
+
+
+class _SpatialPlant:
+    """The true spherical chain between samples: its state ``y`` (4 n), stepped by the
+    compiled RK8 over sub-steps fine enough for its fastest mode and both drives' lags,
+    with the rope the hoist pays out and the wind along x."""
+
+    def __init__(self, crane, design, wind, rope_error):
+        from ..plants.spatial_kernel import integrate_spatial  # numba, loaded only when run
+
+        self._step = integrate_spatial
+        dx, dy = design.trolley.design, design.bridge.design
+        self.dt, self.wind, self.rope_error = dx.dt, wind, rope_error
+        spatial = as_spatial(crane)
+        self.n = n = spatial.n_links
+        self.L0 = float(crane.rope_length)
+        probe = crane.scaled(design.trolley.rope_range[0] / self.L0)
+        h_max = PHASE_STEP / float(np.max(probe.natural_frequencies()))
+        for lag in (dx.drive.lag, dy.drive.lag):
+            if lag > 0:
+                h_max = min(h_max, max(lag, self.dt / 64))
+        n_sub = max(1, int(math.ceil(self.dt / h_max - 1e-9)))
+        hs = self.dt / n_sub
+        C = np.asarray(RK_C_END[:N_STAGES])
+        self.t_stage = hs * np.arange(n_sub)[:, None] + C[None, :] * hs
+        L, m, c, J, dd = spatial.link_arrays()
+        self.P = np.ascontiguousarray(np.concatenate([L, m, c, J, dd, [spatial.g]]))
+        self.keep = np.zeros(n_sub, bool)
+        self.keep[-1] = True
+        self.h_arr = np.full(n_sub, hs)
+        self.sway = dx.sensors.sway
+        seen = point_arms(crane, self.sway.point_seen) if self.sway is not None else None
+        self.seen = None if seen is None else np.asarray(seen, float).reshape(n)
+        self.load_arms = np.asarray(point_arms(crane, "centre"), float).reshape(n)
+        self.y = np.zeros(4 * n)
+
+    def offsets(self, arms, scale):
+        """The offsets along x and y of the point of link arms ``arms``, m (:func:`_offsets`)."""
+        return _offsets(self.y, self.n, arms, scale)
+
+    def accel(self, lag, alpha, beta):
+        """One axis's acceleration at the sub-steps' stages, ``alpha + beta exp(-t / lag)``."""
+        t_stage = self.t_stage
+        return (alpha + beta * np.exp(-t_stage / lag) if lag > 0 else
+                np.full(t_stage.shape, float(alpha)))
+
+    def advance(self, t, acc, hl, hv, h_new):
+        """One sample from ``t`` with both axes' accelerations ``acc`` and the hoist ramping
+        its set-point from ``hv`` to ``h_new`` from the encoder length ``hl``."""
+        t_stage, e = self.t_stage, self.rope_error
+        jerk = (h_new - hv) / self.dt
+        hoist_tab = np.empty(t_stage.shape + (3,))
+        hoist_tab[:, :, 0] = (hl + hv * t_stage + 0.5 * jerk * t_stage ** 2) * e
+        hoist_tab[:, :, 1] = (hv + jerk * t_stage) * e
+        hoist_tab[:, :, 2] = jerk * e
+        force = (np.asarray(self.wind.at(t + t_stage), float) if self.wind is not None
+                 else np.zeros(t_stage.shape))
+        self.y = self._step(self.P, self.n, self.y, self.h_arr, np.ascontiguousarray(acc[0], float),
+                            np.ascontiguousarray(acc[1], float), hoist_tab,
+                            np.ascontiguousarray(force), RK_A, RK_B, self.keep)[0]
+        if not np.all(np.isfinite(self.y)):
+            raise ValueError(f"the closed loop left the model near t = {t + self.dt:.3g} s")
+
+
+def _frame(camera, plant, k, scale):
+    """(x and y of the camera's frame, its age) at sample ``k``: NaN and -1 without a fresh
+    frame (a frame lost is lost on both axes)."""
+    if plant.sway is None:
+        return [math.nan, math.nan], -1
+    true = [math.nan, math.nan]
+    if camera.is_capture(k):
+        if plant.sway.kind == "offset":
+            true = list(plant.offsets(plant.seen, scale))
+        else:  # the rope's angles: in the x-z plane, and out of it
+            true = [float(plant.y[0]), float(plant.y[1])]
+    got = camera.frame(k, true)
+    if got is None:
+        return [math.nan, math.nan], -1
+    return [float(got[0][0]), float(got[0][1])], got[1]

@@ -99,6 +99,36 @@ def simulate(crane, command, t_end: float, dt: float = 0.01, model: str = "nonli
         return simulate_spatial(crane, command, command_y, t_end, dt, model, initial_state,
                                 max_phase_step, hoist, wind, min_rope_length)
     cmds = as_commands(command)
+    dt, t_end, min_rope_length, hoist, inputs = _checked_run(
+        crane, cmds, dt, t_end, model, max_phase_step, min_rope_length, hoist, wind)
+    n_cmd = len(cmds)
+    shape = np.broadcast_shapes(crane.shape, (n_cmd,)) if n_cmd > 1 else crane.shape
+    flat = crane.flat(shape)
+    N = int(np.prod(shape, dtype=int))
+    cmd_index = (np.broadcast_to(np.arange(n_cmd), shape).ravel() if n_cmd > 1
+                 else np.zeros(N, dtype=int))
+    y0 = _initial(initial_state, shape, crane.n_states)
+
+    # sample every dt up to the first sample at or after t_end
+    time = dt * np.arange(int(np.ceil(t_end / dt - 1e-9)) + 1)
+    extra = [getattr(hoist, "breakpoints", ()) if hoist is not None else (),
+             wind.breakpoints if wind is not None else ()]
+    table = segment_table(cmds, float(time[-1]), extra)
+    rope_t = None
+    if model == "linear":
+        link_angles = _linear(flat, table, cmd_index, time, y0.T)
+    else:
+        link_angles = _nonlinear(flat, table, cmd_index, time, y0, max_phase_step, hoist, wind,
+                                 min_rope_length)
+        if hoist is not None:
+            rope_t = np.asarray(hoist.length(time), float)
+    return _response(crane, flat, shape, cmds, cmd_index, time, link_angles, hoist, model,
+                     inputs, rope_t)
+
+
+def _checked_run(crane, cmds, dt, t_end, model, max_phase_step, min_rope_length, hoist, wind):
+    """(dt, t_end, min_rope_length, hoist, inputs) of a run, each checked; ``inputs`` names
+    what drives the chain besides the trolley (the hoist, the wind, damping)."""
     dt = positive("dt", dt, allow_array=False)
     t_end = positive("t_end", t_end, allow_array=False)
     last_end = max(c.end_time for c in cmds)
@@ -121,35 +151,18 @@ def simulate(crane, command, t_end: float, dt: float = 0.01, model: str = "nonli
         if np.any(wind.center > low * (1 + 1e-12)):
             raise ValueError(f"wind center must lie on the lowest link, in [0, {float(np.min(low)):g}] m "
                              f"(got {wind.center!r})")
+    return dt, t_end, min_rope_length, hoist, inputs
 
-    n_cmd = len(cmds)
-    shape = np.broadcast_shapes(crane.shape, (n_cmd,)) if n_cmd > 1 else crane.shape
-    flat = crane.flat(shape)
+
+def _initial(initial_state, shape, n):
+    """The flat batch's initial states (N, n): rest, or ``initial_state`` broadcast."""
     N = int(np.prod(shape, dtype=int))
-    cmd_index = (np.broadcast_to(np.arange(n_cmd), shape).ravel() if n_cmd > 1
-                 else np.zeros(N, dtype=int))
-    n = crane.n_states
-    y0 = np.zeros((N, n))
-    if initial_state is not None:
-        y0 = np.broadcast_to(np.asarray(initial_state, float), shape + (n,)).reshape(N, n).copy()
-        if not np.all(np.isfinite(y0)):
-            raise ValueError("initial_state must be finite")
-
-    # sample every dt up to the first sample at or after t_end
-    time = dt * np.arange(int(np.ceil(t_end / dt - 1e-9)) + 1)
-    extra = [getattr(hoist, "breakpoints", ()) if hoist is not None else (),
-             wind.breakpoints if wind is not None else ()]
-    table = segment_table(cmds, float(time[-1]), extra)
-    rope_t = None
-    if model == "linear":
-        link_angles = _linear(flat, table, cmd_index, time, y0.T)
-    else:
-        link_angles = _nonlinear(flat, table, cmd_index, time, y0, max_phase_step, hoist, wind,
-                                 min_rope_length)
-        if hoist is not None:
-            rope_t = np.asarray(hoist.length(time), float)
-    return _response(crane, flat, shape, cmds, cmd_index, time, link_angles, hoist, model,
-                     inputs, rope_t)
+    if initial_state is None:
+        return np.zeros((N, n))
+    y0 = np.broadcast_to(np.asarray(initial_state, float), shape + (n,)).reshape(N, n).copy()
+    if not np.all(np.isfinite(y0)):
+        raise ValueError("initial_state must be finite")
+    return y0
 
 
 def _response(crane, flat, shape, cmds, cmd_index, time, link_angles, hoist, model, inputs,

@@ -78,8 +78,22 @@ def simulate_spatial(crane, command_x, command_y, t_end, dt=0.01, model="nonline
         raise ValueError(f"t_end must be >= the commands' end time {last:g} s (got {t_end!r})")
     positive("max_phase_step", phase_step, allow_array=False)
     hoist = check_hoist(hoist)
-    n = spatial.n_links
     time = dt * np.arange(int(np.ceil(t_end / dt - 1e-9)) + 1)
+    y = np.zeros(4 * spatial.n_links) if initial_state is None else \
+        np.array(initial_state, float).reshape(4 * spatial.n_links)
+    if not np.all(np.isfinite(y)):
+        raise ValueError("initial_state must be finite")
+    out = _integrated(spatial, cx, cy, time, y, phase_step, hoist, wind, min_rope)
+    return _response(spatial, cx, cy, time, out, hoist, wind, last, model)
+
+
+def _integrated(spatial, cx, cy, time, y, phase_step, hoist, wind, min_rope):
+    """The state at every output sample (time.size, 4 n) from ``y``: fixed RK8 steps that
+    land on every breakpoint and sample, the fastest mode advancing ``phase_step`` rad a
+    step at the shortest rope, in the compiled kernel."""
+    from ..plants.spatial_kernel import integrate_spatial  # numba, loaded only when run
+
+    n = spatial.n_links
     extra = [time, getattr(hoist, "breakpoints", ()) if hoist is not None else (),
              wind.breakpoints if wind is not None else ()]
     bp, a_tab, j_tab = segment_table([cx, cy], float(time[-1]), extra)
@@ -91,21 +105,15 @@ def simulate_spatial(crane, command_x, command_y, t_end, dt=0.01, model="nonline
     tau = (t0 - bp[seg])[:, None] + RK_C_END[None, :] * h[:, None]
     ax = a_tab[0, seg, None] + j_tab[0, seg, None] * tau
     ay = a_tab[1, seg, None] + j_tab[1, seg, None] * tau
-    rope = hoist_tables(hoist, bp, seg, t0, h) if hoist is not None else None
-    force = (np.asarray(wind.at(t0[:, None] + RK_C_END[None, :] * h[:, None]), float)
-             if wind is not None else None)
-    y = np.zeros(4 * n) if initial_state is None else np.array(initial_state, float).reshape(4 * n)
-    if not np.all(np.isfinite(y)):
-        raise ValueError("initial_state must be finite")
-    from ..plants.spatial_kernel import integrate_spatial  # numba, loaded only when run
-
     L, m, c, J, d = spatial.link_arrays()
     P = np.concatenate([L, m, c, J, d, [spatial.g]])
-    if rope is None:
+    if hoist is not None:
+        rope = hoist_tables(hoist, bp, seg, t0, h)
+    else:
         rope = np.zeros(ax.shape + (3,))
         rope[..., 0] = L[0]
-    if force is None:
-        force = np.zeros(ax.shape)
+    force = (np.asarray(wind.at(t0[:, None] + RK_C_END[None, :] * h[:, None]), float)
+             if wind is not None else np.zeros(ax.shape))
     k_out = np.searchsorted(time, t0 + h - 1e-9 * np.maximum(1.0, t0 + h), side="left")
     keep = (k_out < time.size) & (np.abs(time[np.minimum(k_out, time.size - 1)] - (t0 + h))
                                   <= 1e-9 * np.maximum(1.0, t0 + h))
@@ -119,6 +127,13 @@ def simulate_spatial(crane, command_x, command_y, t_end, dt=0.01, model="nonline
         k = int(np.argmax(~np.isfinite(out).all(axis=1)))
         raise ValueError(f"the simulation left the model near t = {time[k]:.3g} s (the swing "
                          "grew without bound): the move is too violent for this rope")
+    return out
+
+
+def _response(spatial, cx, cy, time, out, hoist, wind, last, model) -> Response:
+    """The Response of a spatial run: the swing angles, the load's offsets along x and y,
+    the trolley's motion on both axes and the state."""
+    n = spatial.n_links
     rope_t = None if hoist is None else np.asarray(hoist.length(time), float)
     q = out[:, :2 * n].reshape(time.size, n, 2)
     if np.any(np.abs(q[..., 1]) >= 0.5 * np.pi) or np.any(np.abs(q[..., 0]) >= 0.5 * np.pi):

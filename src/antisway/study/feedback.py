@@ -165,27 +165,8 @@ def run_control_study(out, quiet: bool = False, quick: bool = False) -> dict:
     nominal = cf.plant()
     plan = feedforward_of(cf, nominal, cf.drive.travel)
     end = plan.end_time
-    methods = CONTROL_MODES + (() if quick else ("both (MPC)",))
-    latencies = (0.0, 0.2) if quick else (0.0, 0.05, 0.1, 0.15, 0.2)
-    noises = (0.03,) if quick else (0.0, 0.01, 0.03)
-    lags = (0.5,) if quick else (0.0, 0.2, 0.5)
-    gust_after = (2000.0, end + 1.0, 2.0, 3.0)
-    cases = ([("move", "still air", m, {}) for m in methods]
-             + [("gust", f"{f:g} N {when}", m, {"gust": (f, t0, 2.0, 3.0)})
-                for f in (500.0, 2000.0) for when, t0 in (("during", 0.4 * end), ("after", end + 1.0))
-                for m in methods if not (quick and f == 500.0)]
-             + [("latency", f"{1000 * lat:g} ms", m, {"gust": gust_after, "latency": lat})
-                for lat in latencies for m in ("both",) + (() if quick else ("both (MPC)",))]
-             + [("noise", f"{100 * nz:g} cm", "both", {"gust": gust_after, "noise": nz}) for nz in noises]
-             + [("lag", f"{lag:g} s", m, {"lag": lag}) for lag in lags for m in ("feedforward", "both")])
-    # the drive's controller, on the same cases (its own move, the shaper's, times the gusts)
-    drive_end = drive_scenario(drive_cf).move_estimate
-    drive_cases = ([] if quick else [("move", "still air", {})]) + [
-        ("gust", f"{f:g} N {when}", {"gust": (f, t0, 2.0, 3.0)})
-        for f in (500.0, 2000.0)
-        for when, t0 in (("during", 0.4 * drive_end), ("after", drive_end + 1.0))
-        if not (quick and (f == 500.0 or when == "during"))] + (
-        [] if quick else [("lag", f"{lag:g} s", {"lag": lag}) for lag in lags])
+    methods, cases = _batch_cases(end, quick)
+    drive_cases = _drive_cases(drive_scenario(drive_cf).move_estimate, quick)
     rows, runs, times = [], {}, {}
     with progress_bar("control study", len(cases) + len(drive_cases) + 3, quiet) as bar:
         for part, case, kw in drive_cases:
@@ -229,6 +210,41 @@ def run_control_study(out, quiet: bool = False, quick: bool = False) -> dict:
     gust = [r for r in rows if r.case == "2000 N after" and r.method == "both"][0]
     return {"seconds": times, "cycle_time_s": both.cycle_time_s,
             "gust_settling_s": gust.worst_settling_time_s}
+
+
+def _lags(quick):
+    """The true drive lags the study runs, s."""
+    return (0.5,) if quick else (0.0, 0.2, 0.5)
+
+
+def _batch_cases(end, quick):
+    """(methods, cases) of the batch closed loop on the planned move that ends at ``end``
+    s: (part, case, method, keyword arguments) each."""
+    methods = CONTROL_MODES + (() if quick else ("both (MPC)",))
+    latencies = (0.0, 0.2) if quick else (0.0, 0.05, 0.1, 0.15, 0.2)
+    noises = (0.03,) if quick else (0.0, 0.01, 0.03)
+    gust_after = (2000.0, end + 1.0, 2.0, 3.0)
+    cases = ([("move", "still air", m, {}) for m in methods]
+             + [("gust", f"{f:g} N {when}", m, {"gust": (f, t0, 2.0, 3.0)})
+                for f in (500.0, 2000.0) for when, t0 in (("during", 0.4 * end), ("after", end + 1.0))
+                for m in methods if not (quick and f == 500.0)]
+             + [("latency", f"{1000 * lat:g} ms", m, {"gust": gust_after, "latency": lat})
+                for lat in latencies for m in ("both",) + (() if quick else ("both (MPC)",))]
+             + [("noise", f"{100 * nz:g} cm", "both", {"gust": gust_after, "noise": nz}) for nz in noises]
+             + [("lag", f"{lag:g} s", m, {"lag": lag}) for lag in _lags(quick)
+                for m in ("feedforward", "both")])
+    return methods, cases
+
+
+def _drive_cases(drive_end, quick):
+    """The drive's controller's cases (its own move, ending at ``drive_end`` s, times the
+    gusts): (part, case, keyword arguments) each."""
+    return ([] if quick else [("move", "still air", {})]) + [
+        ("gust", f"{f:g} N {when}", {"gust": (f, t0, 2.0, 3.0)})
+        for f in (500.0, 2000.0)
+        for when, t0 in (("during", 0.4 * drive_end), ("after", drive_end + 1.0))
+        if not (quick and (f == 500.0 or when == "during"))] + (
+        [] if quick else [("lag", f"{lag:g} s", {"lag": lag}) for lag in _lags(quick)])
 
 
 def _latency_figure(out, rows):
