@@ -254,134 +254,169 @@ def simulate_closed_loop(crane, controller: SwayController, t_end: float, *, tar
     -------
     ClosedLoopResponse
     """
-    from ..plants.kernel import links_tag  # numba
-    from .loop_kernel import advance_run, advance_sample  # numba: compiled only when first used
-
     t_end, seed, sensors, drive, hoist = _checked(crane, controller, t_end, seed, sensors, drive,
                                                   wind, hoist)
-    design = controller.design
-    dt = design.dt
-    shape = crane.shape
-    N = int(np.prod(shape, dtype=int))
-    flat = crane.flat(shape)
-    n = flat.n_links
-    rope_error = np.broadcast_to(positive("rope_error", rope_error), shape).reshape(N).astype(float)
+    lanes = _Lanes(crane, controller.design.dt, t_end, rope_error, initial_state, hoist, wind,
+                   drive, sensors)
     outages = [(float(a), float(b)) for a, b in outages]
-    K = int(np.ceil(t_end / dt - 1e-9)) + 1
-    time = dt * np.arange(K)
-    y = np.zeros((N, 2 * n))
-    if initial_state is not None:
-        y = np.broadcast_to(np.asarray(initial_state, float), shape + (2 * n,)).reshape(N, 2 * n).copy()
-        if not np.all(np.isfinite(y)):
-            raise ValueError("initial_state must be finite")
-
-    g = _step_grid(flat, time, hoist, wind, rope_error, drive, dt)
-    t0, h, first, hoist_tab, wind_tab, params, C = (g.t0, g.h, g.first, g.hoist_tab, g.wind_tab,
-                                                    g.params, g.C)
-    rope_read = (np.asarray(hoist.length(time), float)[None, :] if hoist is not None
-                 else (np.asarray(flat.rope_length, float) / rope_error)[:, None] * np.ones(K))
     rng = np.random.default_rng(seed)
-    sway = sensors.sway
-    arms = point_arms(flat, sway.point_seen) if sway is not None else None
-    delay = sway.delay_samples(dt) if sway is not None else 0
-    load_arms = point_arms(flat, "centre")
-    L0 = np.asarray(flat.rope_length, float).reshape(N)
-
-    rec = {k: np.empty((N, K)) for k in ("x", "v", "a", "cmd", "m_x", "m_l", "m_s", "s_true",
-                                         "e_load", "e_force")}
-    status = np.zeros((N, K), int)
-    angles = np.empty((N, n, K))
-    x = np.zeros(N)
-    v = np.zeros(N)
-    a = np.zeros(N)
-    r = np.zeros(N)
-    controller.start(N, rope_read[:, 0])
+    controller.start(lanes.N, lanes.rope_read[:, 0])
     # an open-loop feedforward reads no measurement: its set-points and the drive's
     # response are known before the plant moves, so they are computed ahead for one lane
     # (every lane gets the same) and the plant runs afterwards, in one compiled call
     if controller.mode == "feedforward":
-        alpha, beta, frames = _open_loop(controller, sensors, drive, rng, outages, rec,
-                                         status, time, rope_read)
-        states = np.full((N, K, 2 * n), np.nan)
-        left = np.empty(N, np.int64)
-        steps = first[-1] if K > 1 else 0
-        sample_of = np.repeat(np.arange(K - 1), np.diff(first)).astype(np.int64)
-        alphas, betas = (np.ascontiguousarray(np.broadcast_to(c[:, None], (K - 1, N)))
-                         for c in (alpha, beta))
-        advance_run(links_tag(n), params, y, np.ascontiguousarray(t0[:steps] - time[sample_of]),
-                    np.ascontiguousarray(h[:steps]), sample_of, alphas, betas, drive.lag,
-                    rope_error, np.ascontiguousarray(hoist_tab[:steps, :N_STAGES]),
-                    hoist is not None, np.ascontiguousarray(wind_tab[:steps, :N_STAGES]), RK_A,
-                    RK_B, C, states, left)
-        if np.any(left >= 0):
-            k = int(left[left >= 0].min())
-            raise ValueError(f"the closed loop left the model near t = {time[k]:.3g} s (a link "
-                             "swung past horizontal): the controller is unstable on this plant")
-        angles[:] = np.moveaxis(states[:, :, :n], 1, 2)
-        if sway is not None:
-            with np.errstate(invalid="ignore", over="ignore"):
-                for k in range(K):
-                    rec["s_true"][:, k] = _sway_reading(sway, arms, states[:, k, :n],
-                                                        rope_read[:, k] * rope_error / L0)
-                for j, draws, lost in frames:
-                    if j + delay < K:
-                        val = quantise(rec["s_true"][:, j] + sway.noise * draws, sway.quantum)
-                        rec["m_s"][:, j + delay] = np.where(lost, np.nan, val)
+        _run_open_loop(lanes, controller, sensors, drive, rng, outages, hoist)
         if progress is not None:
-            progress(K * N, K * N)
+            progress(lanes.K * lanes.N, lanes.K * lanes.N)
     else:
-        sampler = SensorSampler(sensors, dt, N, rng, outages=outages)
-        every = max(1, K // 100)
+        _run_closed_loop(lanes, controller, sensors, drive, rng, outages, hoist, progress)
+    return _response(lanes, controller, target, hoist, drive)
+
+
+class _Lanes:
+    """The N lanes of a batch run: the flat plants, their state ``y`` (N, 2 n), the step
+    grid, what the hoist encoder reads, the sensor's arms, and the records (N, K)."""
+
+    def __init__(self, crane, dt, t_end, rope_error, initial_state, hoist, wind, drive,
+                 sensors):
+        shape = crane.shape
+        self.N = N = int(np.prod(shape, dtype=int))
+        self.flat = flat = crane.flat(shape)
+        self.n = n = flat.n_links
+        self.dt = dt
+        self.rope_error = np.broadcast_to(positive("rope_error", rope_error),
+                                          shape).reshape(N).astype(float)
+        self.K = K = int(np.ceil(t_end / dt - 1e-9)) + 1
+        self.time = time = dt * np.arange(K)
+        self.y = np.zeros((N, 2 * n))
+        if initial_state is not None:
+            self.y = np.broadcast_to(np.asarray(initial_state, float),
+                                     shape + (2 * n,)).reshape(N, 2 * n).copy()
+            if not np.all(np.isfinite(self.y)):
+                raise ValueError("initial_state must be finite")
+        self.grid = _step_grid(flat, time, hoist, wind, self.rope_error, drive, dt)
+        self.rope_read = (np.asarray(hoist.length(time), float)[None, :] if hoist is not None
+                          else (np.asarray(flat.rope_length, float) / self.rope_error)[:, None]
+                          * np.ones(K))
+        self.sway = sway = sensors.sway
+        self.arms = point_arms(flat, sway.point_seen) if sway is not None else None
+        self.delay = sway.delay_samples(dt) if sway is not None else 0
+        self.load_arms = point_arms(flat, "centre")
+        self.L0 = np.asarray(flat.rope_length, float).reshape(N)
+        self.rec = {k: np.empty((N, K)) for k in ("x", "v", "a", "cmd", "m_x", "m_l", "m_s",
+                                                  "s_true", "e_load", "e_force")}
+        self.status = np.zeros((N, K), int)
+        self.angles = np.empty((N, n, K))
+
+    def sway_now(self, k, link_angles):
+        """What the sway sensor sees at sample ``k`` of every lane."""
+        return _sway_reading(self.sway, self.arms, link_angles,
+                             self.rope_read[:, k] * self.rope_error / self.L0)
+
+
+def _run_open_loop(lanes, controller, sensors, drive, rng, outages, hoist):
+    """The feedforward's set-points for one lane, then every plant in one compiled call,
+    and the sway frames it would have read."""
+    from ..plants.kernel import links_tag  # numba
+    from .loop_kernel import advance_run  # numba: compiled only when first used
+
+    g, K, N, n, time, rec = lanes.grid, lanes.K, lanes.N, lanes.n, lanes.time, lanes.rec
+    alpha, beta, frames = _open_loop(controller, sensors, drive, rng, outages, rec,
+                                     lanes.status, time, lanes.rope_read)
+    states = np.full((N, K, 2 * n), np.nan)
+    left = np.empty(N, np.int64)
+    steps = g.first[-1] if K > 1 else 0
+    sample_of = np.repeat(np.arange(K - 1), np.diff(g.first)).astype(np.int64)
+    alphas, betas = (np.ascontiguousarray(np.broadcast_to(c[:, None], (K - 1, N)))
+                     for c in (alpha, beta))
+    advance_run(links_tag(n), g.params, lanes.y,
+                np.ascontiguousarray(g.t0[:steps] - time[sample_of]),
+                np.ascontiguousarray(g.h[:steps]), sample_of, alphas, betas, drive.lag,
+                lanes.rope_error, np.ascontiguousarray(g.hoist_tab[:steps, :N_STAGES]),
+                hoist is not None, np.ascontiguousarray(g.wind_tab[:steps, :N_STAGES]), RK_A,
+                RK_B, g.C, states, left)
+    if np.any(left >= 0):
+        k = int(left[left >= 0].min())
+        raise ValueError(f"the closed loop left the model near t = {time[k]:.3g} s (a link "
+                         "swung past horizontal): the controller is unstable on this plant")
+    lanes.angles[:] = np.moveaxis(states[:, :, :n], 1, 2)
+    sway = lanes.sway
+    if sway is not None:
         with np.errstate(invalid="ignore", over="ignore"):
             for k in range(K):
-                angles[:, :, k] = y[:, :n]
-                rec["x"][:, k], rec["v"][:, k], rec["a"][:, k] = x, v, a
-                m_x, m_l = sampler.encoders(k, x, rope_read[:, k])
-                if sway is not None:
-                    true = _sway_reading(sway, arms, y[:, :n], rope_read[:, k] * rope_error / L0)
-                    rec["s_true"][:, k] = true
-                else:
-                    true = None
-                    rec["s_true"][:, k] = np.nan
-                got = sampler.frame(k, true)
-                frame = None if got is None else (k - got[1], got[0])
-                rec["m_x"][:, k], rec["m_l"][:, k] = m_x, m_l
-                rec["m_s"][:, k] = frame[1] if frame is not None else np.nan
-                r_new, st = controller.step(m_x, m_l, frame)
-                if progress is not None and (k % every == 0 or k == K - 1):
-                    progress((k + 1) * N, K * N)
-                status[:, k] = st
-                est = getattr(controller, "estimate", None)
-                if est is not None:
-                    m = design.n_states
-                    rec["e_load"][:, k] = np.sum(controller.tab["load_arms"] * est[:, :n], axis=1)
-                    rec["e_force"][:, k] = est[:, m]
-                else:
-                    rec["e_load"][:, k] = rec["e_force"][:, k] = np.nan
-                r_new = drive.ramp(r, r_new, dt)  # the drive's own ramp generator
-                rec["cmd"][:, k] = r_new
-                if k == K - 1:
-                    break
-                x, v, a, alpha, beta = drive.advance(x, v, a, r, r_new, dt)
-                r = r_new
-                i0, i1 = first[k], first[k + 1]
-                advance_sample(links_tag(n), params, y, np.ascontiguousarray(t0[i0:i1] - time[k]),
-                               np.ascontiguousarray(h[i0:i1]), np.ascontiguousarray(alpha),
-                               np.ascontiguousarray(beta), drive.lag, rope_error,
-                               np.ascontiguousarray(hoist_tab[i0:i1, :N_STAGES]), hoist is not None,
-                               np.ascontiguousarray(wind_tab[i0:i1, :N_STAGES]), RK_A, RK_B, C)
-                if not np.all(np.isfinite(y)) or np.any(np.abs(y[:, :n]) >= 0.5 * np.pi):
-                    raise ValueError(f"the closed loop left the model near t = {time[k + 1]:.3g} s "
-                                     "(a link swung past horizontal): the controller is unstable "
-                                     "on this plant")
-    theta3 = flat.payload_angle(*(angles[:, j] for j in range(n)),
-                                rope_length=(rope_read * rope_error[:, None]) if hoist is not None else None)
-    rope_true = rope_read * rope_error[:, None]
+                rec["s_true"][:, k] = lanes.sway_now(k, states[:, k, :n])
+            for j, draws, lost in frames:
+                if j + lanes.delay < K:
+                    val = quantise(rec["s_true"][:, j] + sway.noise * draws, sway.quantum)
+                    rec["m_s"][:, j + lanes.delay] = np.where(lost, np.nan, val)
+
+
+def _run_closed_loop(lanes, controller, sensors, drive, rng, outages, hoist, progress):
+    """Sample by sample: the sensors read every lane, the controller answers, the drive
+    ramps and lags, and the compiled kernel carries the plants to the next sample."""
+    from ..plants.kernel import links_tag  # numba
+    from .loop_kernel import advance_sample  # numba: compiled only when first used
+
+    g, K, N, n, time, rec, y = lanes.grid, lanes.K, lanes.N, lanes.n, lanes.time, lanes.rec, lanes.y
+    dt = lanes.dt
+    x, v, a, r = np.zeros(N), np.zeros(N), np.zeros(N), np.zeros(N)
+    sampler = SensorSampler(sensors, dt, N, rng, outages=outages)
+    every = max(1, K // 100)
+    with np.errstate(invalid="ignore", over="ignore"):
+        for k in range(K):
+            lanes.angles[:, :, k] = y[:, :n]
+            rec["x"][:, k], rec["v"][:, k], rec["a"][:, k] = x, v, a
+            m_x, m_l = sampler.encoders(k, x, lanes.rope_read[:, k])
+            true = lanes.sway_now(k, y[:, :n]) if lanes.sway is not None else None
+            rec["s_true"][:, k] = true if true is not None else np.nan
+            got = sampler.frame(k, true)
+            frame = None if got is None else (k - got[1], got[0])
+            rec["m_x"][:, k], rec["m_l"][:, k] = m_x, m_l
+            rec["m_s"][:, k] = frame[1] if frame is not None else np.nan
+            r_new, st = controller.step(m_x, m_l, frame)
+            if progress is not None and (k % every == 0 or k == K - 1):
+                progress((k + 1) * N, K * N)
+            lanes.status[:, k] = st
+            _record_estimate(rec, k, controller, n)
+            r_new = drive.ramp(r, r_new, dt)  # the drive's own ramp generator
+            rec["cmd"][:, k] = r_new
+            if k == K - 1:
+                break
+            x, v, a, alpha, beta = drive.advance(x, v, a, r, r_new, dt)
+            r = r_new
+            i0, i1 = g.first[k], g.first[k + 1]
+            advance_sample(links_tag(n), g.params, y, np.ascontiguousarray(g.t0[i0:i1] - time[k]),
+                           np.ascontiguousarray(g.h[i0:i1]), np.ascontiguousarray(alpha),
+                           np.ascontiguousarray(beta), drive.lag, lanes.rope_error,
+                           np.ascontiguousarray(g.hoist_tab[i0:i1, :N_STAGES]), hoist is not None,
+                           np.ascontiguousarray(g.wind_tab[i0:i1, :N_STAGES]), RK_A, RK_B, g.C)
+            if not np.all(np.isfinite(y)) or np.any(np.abs(y[:, :n]) >= 0.5 * np.pi):
+                raise ValueError(f"the closed loop left the model near t = {time[k + 1]:.3g} s "
+                                 "(a link swung past horizontal): the controller is unstable "
+                                 "on this plant")
+
+
+def _record_estimate(rec, k, controller, n):
+    """The observer's load offset and force at sample ``k`` (NaN without an observer)."""
+    est = getattr(controller, "estimate", None)
+    if est is None:
+        rec["e_load"][:, k] = rec["e_force"][:, k] = np.nan
+        return
+    rec["e_load"][:, k] = np.sum(controller.tab["load_arms"] * est[:, :n], axis=1)
+    rec["e_force"][:, k] = est[:, controller.design.n_states]
+
+
+def _response(lanes, controller, target, hoist, drive) -> ClosedLoopResponse:
+    """The run's response: theta3, the load's offset on the true rope, the records."""
+    rec, angles, n = lanes.rec, lanes.angles, lanes.n
+    rope_true = lanes.rope_read * lanes.rope_error[:, None]
+    theta3 = lanes.flat.payload_angle(*(angles[:, j] for j in range(n)),
+                                      rope_length=rope_true if hoist is not None else None)
     sines = np.sin(angles)
-    load_offset = np.einsum("nj,njk->nk", load_arms, sines) \
-        + (rope_true / L0[:, None] - 1.0) * load_arms[:, :1] * sines[:, 0]
+    load_offset = np.einsum("nj,njk->nk", lanes.load_arms, sines) \
+        + (rope_true / lanes.L0[:, None] - 1.0) * lanes.load_arms[:, :1] * sines[:, 0]
     target = controller.reference.target if target is None else float(target)
     meas = {"trolley": rec["m_x"], "rope": rec["m_l"], "sway": rec["m_s"], "sway_true": rec["s_true"]}
     est = {} if controller.mode == "feedforward" else {"load_offset": rec["e_load"], "force": rec["e_force"]}
-    return ClosedLoopResponse(time, theta3, angles, rec["x"], rec["v"], rec["a"], rope_true,
-                              load_offset, meas, est, rec["cmd"], status, target, drive)
+    return ClosedLoopResponse(lanes.time, theta3, angles, rec["x"], rec["v"], rec["a"], rope_true,
+                              load_offset, meas, est, rec["cmd"], lanes.status, target, drive)

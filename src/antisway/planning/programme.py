@@ -308,22 +308,47 @@ def programme(N, h, jerk_max, residual_map, PM_shape, tol, n_dirs, *, a_bounds, 
         ``n_r``, ``nv`` (the three groups' sizes) and ``reach`` (n,), the distance per unit
         of each ``x``, m per m/s^2.
     """
-    from scipy.sparse import (  # scipy.sparse: with the planner
-        coo_matrix,
-        csr_matrix,
-        hstack,
-        vstack,
-    )
+    from scipy.sparse import vstack  # scipy.sparse: with the planner
 
     P, M = PM_shape
     n_r = P * M
-    T = N * h
     jerk = jerk_max is not None
     n = N - 1 if jerk else N
     nv = N - 1
     margin = jerk_max * h * h / 32 if jerk else 0.0
     lo, hi = v_range[0] + margin * (v_range[0] < 0), v_range[1] - margin
+    ub, b_ub = _residual_rows(residual_map, N, n, (P, M), nv, n_dirs, tol, offset)
+    edges, eq, b_eq, reach = _speed_rows(N, h, jerk, n, n_r, end_speed, distance)
+    swing = getattr(residual_map, "swing", None)
+    if swing is not None:  # the payload angle during the move (SwingBound)
+        S, bound = swing(N)
+        A_sw = _padded(S, n_r + nv)
+        ub += [A_sw, -A_sw]
+        b_ub += [np.full(S.shape[0], bound)] * 2
+    if jerk:
+        rows, bounds = _jerk_rows(edges, N, h, n_r, jerk_max, (lo, hi), ramp)
+        ub += rows
+        b_ub += bounds
+    return {"A_ub": vstack(ub).tocsr(), "b_ub": np.concatenate(b_ub),
+            "A_eq": vstack(eq).tocsr(), "b_eq": np.concatenate(b_eq),
+            "bounds": list(a_bounds) + [(0, None)] * n_r + [(lo, hi)] * nv,
+            "n": n, "n_r": n_r, "nv": nv, "reach": reach}
 
+
+def _padded(rows, n_after):
+    """``rows`` on the move's variables, zero on the ``n_after`` variables after them."""
+    from scipy.sparse import csr_matrix, hstack  # scipy.sparse: with the planner
+
+    return hstack([csr_matrix(rows), csr_matrix((rows.shape[0], n_after))])
+
+
+def _residual_rows(residual_map, N, n, PM_shape, nv, n_dirs, tol, offset):
+    """(rows, bounds) that hold every residual phasor inside its polygon of ``n_dirs``
+    directions and the phasors' bounds of each crane within ``tol`` rad."""
+    from scipy.sparse import coo_matrix, csr_matrix, hstack  # scipy.sparse: with the planner
+
+    P, M = PM_shape
+    n_r = P * M
     weight, kappa = residual_map(N)  # residual phasors of each variable, (P M, n)
     phis = np.arange(n_dirs) * 2 * np.pi / n_dirs
     rows = (np.exp(-1j * phis)[:, None, None] * weight[None]).real * kappa[None, :, None]
@@ -334,8 +359,17 @@ def programme(N, h, jerk_max, residual_map, PM_shape, tol, n_dirs, *, a_bounds, 
         -((np.exp(-1j * phis)[:, None] * offset[None, :]).real * kappa[None, :]).reshape(-1)
     sums = coo_matrix((np.ones(n_r), (np.repeat(np.arange(P), M), np.arange(n_r))), shape=(P, n_r))
     A_sum = hstack([csr_matrix((P, n)), sums, csr_matrix((P, nv))])
+    return [A_res, A_sum], [b_res, np.full(P, tol)]
 
-    # edges[k] = the acceleration at edge k (0 .. N) as a combination of x
+
+def _speed_rows(N, h, jerk, n, n_r, end_speed, distance):
+    """(edges, equality rows, their values, reach): the speed's recursion over the inner
+    edges, the end's speed and the distance; ``edges`` (N + 1, n) the acceleration at each
+    block edge as a combination of the move's variables, ``reach`` (n,) m per m/s^2."""
+    from scipy.sparse import coo_matrix, csr_matrix, hstack  # scipy.sparse: with the planner
+
+    nv, T = N - 1, N * h
+    edges = None
     if jerk:
         edges = coo_matrix((np.ones(n), (np.arange(1, N), np.arange(n))), shape=(N + 1, n)).tocsr()
         gain = 0.5 * h * (edges[:-1] + edges[1:])  # speed gained over each block (N, n)
@@ -354,31 +388,27 @@ def programme(N, h, jerk_max, residual_map, PM_shape, tol, n_dirs, *, a_bounds, 
     reach = h * (T - h * np.arange(1, N)) if jerk else h * (T - h * np.arange(N) - h / 2)
     eq, b_eq = [A_rec, A_end], [np.zeros(nv), [end_speed]]
     if distance is not None:
-        eq.append(hstack([csr_matrix(reach[None, :]), csr_matrix((1, n_r + nv))]))
+        eq.append(_padded(reach[None, :], n_r + nv))
         b_eq.append([distance])
+    return edges, eq, b_eq, reach
 
-    ub, b_ub = [A_res, A_sum], [b_res, np.full(P, tol)]
-    swing = getattr(residual_map, "swing", None)
-    if swing is not None:  # the payload angle during the move (SwingBound)
-        S, bound = swing(N)
-        A_sw = hstack([csr_matrix(S), csr_matrix((S.shape[0], n_r + nv))])
-        ub += [A_sw, -A_sw]
-        b_ub += [np.full(S.shape[0], bound)] * 2
-    if jerk:
-        # block midpoints: v_j + h (3 a_j + a_{j+1}) / 8, with v_0 = 0
-        pick = coo_matrix((np.ones(nv), (np.arange(1, N), np.arange(nv))), shape=(N, nv))
-        mid = hstack([h * (3 * edges[:-1] + edges[1:]) / 8, csr_matrix((N, n_r)), pick]).tocsr()
-        if ramp:
-            mid = mid[:-1]
-        ub += [mid, -mid]
-        b_ub += [np.full(mid.shape[0], hi), np.full(mid.shape[0], -lo)]
-        steps = hstack([edges[1:] - edges[:-1], csr_matrix((N, n_r + nv))])
-        ub += [steps, -steps]
-        b_ub += [np.full(N, jerk_max * h)] * 2
-    return {"A_ub": vstack(ub).tocsr(), "b_ub": np.concatenate(b_ub),
-            "A_eq": vstack(eq).tocsr(), "b_eq": np.concatenate(b_eq),
-            "bounds": list(a_bounds) + [(0, None)] * n_r + [(lo, hi)] * nv,
-            "n": n, "n_r": n_r, "nv": nv, "reach": reach}
+
+def _jerk_rows(edges, N, h, n_r, jerk_max, speeds, ramp):
+    """(rows, bounds) under a jerk limit: the speed at the block midpoints within
+    ``speeds`` (m/s; not the last block's of a ramp) and each block's change of
+    acceleration within ``jerk_max h``."""
+    from scipy.sparse import coo_matrix, csr_matrix, hstack  # scipy.sparse: with the planner
+
+    nv = N - 1
+    lo, hi = speeds
+    # block midpoints: v_j + h (3 a_j + a_{j+1}) / 8, with v_0 = 0
+    pick = coo_matrix((np.ones(nv), (np.arange(1, N), np.arange(nv))), shape=(N, nv))
+    mid = hstack([h * (3 * edges[:-1] + edges[1:]) / 8, csr_matrix((N, n_r)), pick]).tocsr()
+    if ramp:
+        mid = mid[:-1]
+    steps = _padded(edges[1:] - edges[:-1], n_r + nv)
+    return ([mid, -mid, steps, -steps],
+            [np.full(mid.shape[0], hi), np.full(mid.shape[0], -lo)] + [np.full(N, jerk_max * h)] * 2)
 
 
 def n_variables(N, jerk_max):
@@ -710,13 +740,20 @@ def cruise_move(distance, v_max, a_max, jerk_max, rmap, pm, tol, h, dt, n_dirs, 
             lo = mid
     best = hi
     (a, reach), _ = total(best)
+    cmd = _mirrored(a, reach, best, h, dt, distance, v_max, jerk_max)
+    return None if cmd is None else (cmd, first == best and first > n0)
+
+
+def _mirrored(a, reach, N, h, dt, distance, v_max, jerk_max):
+    """The ramp of ``N`` blocks (its variables ``a``, covering ``reach`` m), a cruise at
+    ``v_max`` rounded up to whole samples, and the ramp mirrored in time, scaled (down) to
+    cover ``distance`` m exactly (None: too short to cruise)."""
     cruise = (distance - 2 * reach) / v_max
     if cruise < 0:
         return None
     steps = int(np.ceil(cruise / dt - 1e-9))
     cruise_t = steps * dt
     scale = distance / (2 * reach + v_max * cruise_t)
-    N = best
     bp = np.concatenate([h * np.arange(N + 1), N * h + cruise_t + h * np.arange(N + 1)])
     if jerk_max is None:
         accel = np.concatenate([a, [0.0], -a[::-1]]) * scale
@@ -729,5 +766,4 @@ def cruise_move(distance, v_max, a_max, jerk_max, rmap, pm, tol, h, dt, n_dirs, 
     if cruise_t == 0:
         bp = np.delete(bp, N + 1)
         accel, jerk = np.delete(accel, N), np.delete(jerk, N)
-    cmd = AccelCommand(bp, accel, jerk, "planned, cruising")
-    return cmd, first == best and first > n0
+    return AccelCommand(bp, accel, jerk, "planned, cruising")
