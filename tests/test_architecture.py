@@ -246,22 +246,15 @@ def test_every_public_module_declares_its_public_names():
 
 # --- functions a reader can hold in mind -----------------------------------------------------
 
-#: Functions still over :data:`architecture.MAX_FUNCTION_LINES`, with their length today:
-#: each is to be split. The list only shrinks: the test fails when one of them grows, when
-#: any other function passes the limit, and when one listed is split but still listed.
+#: Functions still over :data:`architecture.MAX_FUNCTION_LINES`, with their length today.
+#: They are kernels printed as C and Structured Text (:mod:`antisway.export.one_source`),
+#: whose subset has no calls between kernels yet, so they cannot be split into helpers.
+#: The list only shrinks: the test fails when one of them grows, when any other function
+#: passes the limit, and when one listed is split but still listed.
 STILL_LONG = {
-    "antisway.control.closed_loop:simulate_closed_loop": 171,
-    "antisway.export.st_controller:_block": 131,
     "antisway.control.mpc_kernels:mpc_rate": 122,
-    "antisway.planning.programme:programme": 122,
-    "antisway.plants.kernel:integrate_lanes": 116,
     "antisway.control.mpc_kernels:mpc_hessian": 109,
-    "antisway.shapers.following_kernel:push_rope": 101,
-    "antisway.planning.programme:cruise_move": 93,
-    "antisway.study.correction_kernel:lm_fit": 89,
-    "antisway.plants.kernel:integrate_chain": 85,
     "antisway.control.runtime_kernels:limit_setpoint": 84,
-    "antisway.plants.kernel:chain_accel": 84,
 }
 
 

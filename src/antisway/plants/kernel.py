@@ -94,8 +94,13 @@ def chain_accel(links, P, th, om, l, ld, ldd, u, F, work, out):
             b = P[5 * n + 1] * rope_scale if j == 0 else P[5 * n + 1]
         acc += F * b * cj
         f[j] = acc
-    # LDL^T solve of the symmetric positive definite M (no square roots); the unit lower
-    # factor overwrites M below the diagonal, 1/D its diagonal
+    _ldl_solve(M, f, out, n)
+
+
+@njit(cache=True, inline="always")
+def _ldl_solve(M, f, out, n):
+    """``out`` = M^-1 f by the LDL^T factors of the symmetric positive definite M (no square
+    roots); the unit lower factor overwrites M below the diagonal, D its diagonal."""
     for j in range(n):
         d = M[j, j]
         for k in range(j):
@@ -133,6 +138,89 @@ def rk_stage_state(y, K, A, B, h, i, n_st, ys):
             for r in range(i):
                 acc_q += A[i, r] * h * K[r, q]
         ys[q] = acc_q
+
+
+@njit(cache=True, inline="always")
+def _hermite(x):
+    """The quintic Hermite weights at the fraction ``x`` of a step: of the start's angle,
+    h times its rate and h^2 times its acceleration, then the same at the end."""
+    x2 = x * x
+    x3 = x2 * x
+    x4 = x3 * x
+    x5 = x4 * x
+    return (1 - 10 * x3 + 15 * x4 - 6 * x5, x - 6 * x3 + 8 * x4 - 3 * x5,
+            0.5 * (x2 - 3 * x3 + 3 * x4 - x5), 10 * x3 - 15 * x4 + 6 * x5,
+            -4 * x3 + 7 * x4 - 3 * x5, 0.5 * (x3 - 2 * x4 + x5))
+
+
+@njit(cache=True, inline="always")
+def _interpolated(y, y_new, k0, f_new, h, x, n, th_out):
+    """Into ``th_out``: the link angles at the fraction ``x`` of a step of length ``h``
+    (quintic Hermite between its ends ``y``, ``y_new`` with their slopes ``k0``, ``f_new``);
+    whether every link hangs below horizontal and is finite."""
+    h0, h1, h2, h3, h4, h5 = _hermite(x)
+    ok = True
+    for q in range(n):
+        v = (y[q] * h0 + h * y[n + q] * h1 + h * h * k0[n + q] * h2
+             + y_new[q] * h3 + h * y_new[n + q] * h4 + h * h * f_new[n + q] * h5)
+        th_out[q] = v
+        if not (abs(v) < 0.5 * np.pi):  # past horizontal, or not finite
+            ok = False
+    return ok
+
+
+@njit(cache=True, inline="always")
+def _theta3(th, arms, n):
+    """The angle of the lowest body's centre of mass seen from the trolley, rad, from the
+    link angles ``th`` and each angle's arm in that centre ``arms`` (n,), m."""
+    X = 0.0
+    Y = arms[0]
+    for q in range(1, n):
+        d = th[q] - th[0]
+        X += arms[q] * np.sin(d)
+        Y += arms[q] * np.cos(d)
+    return th[0] + np.arctan2(X, Y)
+
+
+@njit(cache=True, inline="always")
+def _rk_step(links, P, y, h, fresh, A, B, u_row, hoist_rows, has_hoist, wind_row, L0, K, ys,
+             th, om, y_new, f_new, acc, work):
+    """One explicit Runge-Kutta step of length ``h`` from ``y``: the stage slopes into
+    ``K``, the end's state into ``y_new`` and its slope into ``f_new``. The first stage's
+    slope is the last step's end unless the step is ``fresh``; the inputs at each stage and
+    the end are ``u_row``, ``wind_row`` (n_st + 1,) and, with ``has_hoist``, the rope's
+    ``hoist_rows`` (n_st + 1, 3), else the rope ``L0`` m."""
+    n = len(links)
+    n_st = B.size
+    m = 2 * n
+    for i in range(n_st + 1):
+        if i == 0 and not fresh:
+            for q in range(m):
+                K[0, q] = f_new[q]
+            continue
+        rk_stage_state(y, K, A, B, h, i, n_st, ys)
+        if i == n_st:
+            y_new[:] = ys
+        for q in range(n):
+            th[q] = ys[q]
+            om[q] = ys[n + q]
+        if has_hoist:
+            l = hoist_rows[i, 0]
+            ld = hoist_rows[i, 1]
+            ldd = hoist_rows[i, 2]
+        else:
+            l = L0
+            ld = 0.0
+            ldd = 0.0
+        chain_accel(links, P, th, om, l, ld, ldd, u_row[i], wind_row[i], work, acc)
+        if i < n_st:
+            for q in range(n):
+                K[i, q] = om[q]
+                K[i, n + q] = acc[q]
+        else:
+            for q in range(n):
+                f_new[q] = om[q]
+                f_new[n + q] = acc[q]
 
 
 @njit(cache=True)
@@ -191,46 +279,10 @@ def integrate_chain(links, params, y0, step_h, fresh, u_tab, cmd_index, hoist_ta
         k_out = 0
         for s in range(S):
             h = step_h[s]
-            for i in range(n_st + 1):
-                if i == 0 and not fresh[s]:
-                    for q in range(m):
-                        K[0, q] = f_new[q]
-                    continue
-                rk_stage_state(y, K, A, B, h, i, n_st, ys)
-                if i == n_st:
-                    y_new[:] = ys
-                for q in range(n):
-                    th[q] = ys[q]
-                    om[q] = ys[n + q]
-                if has_hoist:
-                    l = hoist_tab[s, i, 0]
-                    ld = hoist_tab[s, i, 1]
-                    ldd = hoist_tab[s, i, 2]
-                else:
-                    l = L0
-                    ld = 0.0
-                    ldd = 0.0
-                chain_accel(links, P, th, om, l, ld, ldd, u_tab[ci, s, i], wind_tab[s, i], work, acc)
-                if i < n_st:
-                    for q in range(n):
-                        K[i, q] = om[q]
-                        K[i, n + q] = acc[q]
-                else:
-                    for q in range(n):
-                        f_new[q] = om[q]
-                        f_new[n + q] = acc[q]
+            _rk_step(links, P, y, h, fresh[s], A, B, u_tab[ci, s], hoist_tab[s], has_hoist,
+                     wind_tab[s], L0, K, ys, th, om, y_new, f_new, acc, work)
             while k_out < nt and out_step[k_out] == s:
-                x = out_s[k_out]
-                x2 = x * x
-                x3 = x2 * x
-                x4 = x3 * x
-                x5 = x4 * x
-                h0 = 1 - 10 * x3 + 15 * x4 - 6 * x5
-                h1 = x - 6 * x3 + 8 * x4 - 3 * x5
-                h2 = 0.5 * (x2 - 3 * x3 + 3 * x4 - x5)
-                h3 = 10 * x3 - 15 * x4 + 6 * x5
-                h4 = -4 * x3 + 7 * x4 - 3 * x5
-                h5 = 0.5 * (x3 - 2 * x4 + x5)
+                h0, h1, h2, h3, h4, h5 = _hermite(out_s[k_out])
                 for q in range(n):
                     out[c, q, k_out] = (y[q] * h0 + h * y[n + q] * h1 + h * h * K[0, n + q] * h2
                                         + y_new[q] * h3 + h * y_new[n + q] * h4
@@ -344,62 +396,23 @@ def integrate_lanes(links, params, grid_of, step_h, fresh, u_tab, step_off, out_
         rs = 0.0
         bad = -1
         th_out = np.empty(n)
+        still_rope = np.zeros((n_st + 1, 3))  # a fixed rope and still air
+        still_air = np.zeros(n_st + 1)
         s0 = step_off[grid]
         for s in range(step_off[grid + 1] - s0):
             g = s0 + s
             h = step_h[g]
-            for i in range(n_st + 1):
-                if i == 0 and not fresh[g]:
-                    for q in range(m):
-                        K[0, q] = f_new[q]
-                    continue
-                rk_stage_state(y, K, A, B, h, i, n_st, ys)
-                if i == n_st:
-                    y_new[:] = ys
-                for q in range(n):
-                    th[q] = ys[q]
-                    om[q] = ys[n + q]
-                chain_accel(links, P, th, om, L0, 0.0, 0.0, u_tab[g, i], 0.0, work, acc)
-                if i < n_st:
-                    for q in range(n):
-                        K[i, q] = om[q]
-                        K[i, n + q] = acc[q]
-                else:
-                    for q in range(n):
-                        f_new[q] = om[q]
-                        f_new[n + q] = acc[q]
+            _rk_step(links, P, y, h, fresh[g], A, B, u_tab[g], still_rope, False, still_air, L0,
+                     K, ys, th, om, y_new, f_new, acc, work)
             while k_out < k_end and out_step[k_out] == s:
-                x = out_s[k_out]
-                x2 = x * x
-                x3 = x2 * x
-                x4 = x3 * x
-                x5 = x4 * x
-                h0 = 1 - 10 * x3 + 15 * x4 - 6 * x5
-                h1 = x - 6 * x3 + 8 * x4 - 3 * x5
-                h2 = 0.5 * (x2 - 3 * x3 + 3 * x4 - x5)
-                h3 = 10 * x3 - 15 * x4 + 6 * x5
-                h4 = -4 * x3 + 7 * x4 - 3 * x5
-                h5 = 0.5 * (x3 - 2 * x4 + x5)
-                ok = True
-                for q in range(n):
-                    v = (y[q] * h0 + h * y[n + q] * h1 + h * h * K[0, n + q] * h2
-                         + y_new[q] * h3 + h * y_new[n + q] * h4 + h * h * f_new[n + q] * h5)
-                    th_out[q] = v
-                    if not (abs(v) < 0.5 * np.pi):  # past horizontal, or not finite
-                        ok = False
+                ok = _interpolated(y, y_new, K[0], f_new, h, out_s[k_out], n, th_out)
                 local = k_out - k_first
                 if keep:
                     for q in range(n):
                         out[q, lane_off[c] + local] = th_out[q]
                 if not ok and bad < 0:
                     bad = local
-                X = 0.0
-                Y = arms[c, 0]
-                for q in range(1, n):
-                    d = th_out[q] - th_out[0]
-                    X += arms[c, q] * np.sin(d)
-                    Y += arms[c, q] * np.cos(d)
-                t3 = abs(th_out[0] + np.arctan2(X, Y))
+                t3 = abs(_theta3(th_out, arms[c], n))
                 if t3 > pk:
                     pk = t3
                 if after[c, 0] <= local <= after[c, 1] and t3 > rs:

@@ -69,6 +69,65 @@ def _index_of(ph, n, target):
     return lo + (f if f < 1.0 else 1.0)
 
 
+def _frequencies_at(rope, ropes, omegas):
+    """Each mode's frequency at ``rope`` m, rad/s: the table interpolated linearly
+    (extrapolated past its ends)."""
+    points = ropes.shape[0]
+    k = 0
+    while k < points - 2 and ropes[k + 1] <= rope:
+        k += 1
+    w = (rope - ropes[k]) / (ropes[k + 1] - ropes[k])
+    om = np.empty(omegas.shape[1])
+    for m in range(omegas.shape[1]):
+        om[m] = (1 - w) * omegas[k, m] + w * omegas[k + 1, m]
+    return om
+
+
+def _advance_phases(phase, omega_prev, om, n, dt):
+    """Write sample ``n`` of each mode's phase (the trapezoidal integral of its frequency)
+    and keep the frequencies ``om`` for the next sample."""
+    size = phase.shape[1]
+    for m in range(om.shape[0]):
+        prev = phase[m, (n - 1) % size] if n > 0 else 0.0
+        step = 0.5 * (omega_prev[m] + om[m]) * dt if n > 0 else 0.0
+        phase[m, n % size] = prev + step
+        omega_prev[m] = om[m]
+
+
+def _rope_at(ph, rope_buf, n_now, centre, now, rope, speed, omega):
+    """The rope, m, where an impulse's phase ``centre`` falls: read back where it has
+    passed, else ahead along the rope's speed; at least 1e-9 m."""
+    if centre <= now:  # before the stream started: the rope then
+        at = _index_of(ph, n_now, centre)
+        l_c = _value(rope_buf, n_now, at if at > 0.0 else 0.0)
+    else:
+        l_c = rope + speed * (centre - now) / omega
+    return l_c if l_c > 1e-9 else 1e-9
+
+
+def _impulse_reads(ph, n_now, p, imp_phases, imp_amps, weighting, exponent, shift, now,
+                   rope_buf, rope, speed, omega, reads, amps):
+    """(count, sum of amplitudes) of one mode's impulses read from the term at fractional
+    index ``p`` (-1: before the start): where each reads into ``reads`` and its amplitude,
+    weighted for the rope where it reads, into ``amps``."""
+    th = _value(ph, n_now, p) if p >= 0.0 else -1.0
+    used, total = 0, 0.0
+    for i in range(imp_amps.shape[0]):
+        a = imp_amps[i]
+        if a == 0.0:
+            continue
+        target = th - imp_phases[i]
+        tau = _index_of(ph, n_now, target) if p >= 0.0 else -1.0
+        if weighting:
+            a = a * _rope_at(ph, rope_buf, n_now, target + shift, now, rope, speed,
+                             omega) ** exponent
+        reads[used] = tau
+        amps[used] = a
+        total += a
+        used += 1
+    return used, total
+
+
 def push_rope(x, rope_buf, phase, omega_prev, n, value, rope, dt, ropes, omegas,
               imp_phases, imp_amps, weighting, exponent, pos, wt):
     """Push one input sample and the rope length now; the output sample.
@@ -108,19 +167,8 @@ def push_rope(x, rope_buf, phase, omega_prev, n, value, rope, dt, ropes, omegas,
     """
     size = x.shape[0]
     modes = omegas.shape[1]
-    points = ropes.shape[0]
-    k = 0
-    while k < points - 2 and ropes[k + 1] <= rope:
-        k += 1
-    w = (rope - ropes[k]) / (ropes[k + 1] - ropes[k])
-    om = np.empty(modes)
-    for m in range(modes):
-        om[m] = (1 - w) * omegas[k, m] + w * omegas[k + 1, m]
-    for m in range(modes):
-        prev = phase[m, (n - 1) % size] if n > 0 else 0.0
-        step = 0.5 * (omega_prev[m] + om[m]) * dt if n > 0 else 0.0
-        phase[m, n % size] = prev + step
-        omega_prev[m] = om[m]
+    om = _frequencies_at(rope, ropes, omegas)
+    _advance_phases(phase, omega_prev, om, n, dt)
     speed = (rope - rope_buf[(n - 1) % size]) / dt if n > 0 else 0.0
     x[n % size] = value
     rope_buf[n % size] = rope
@@ -139,30 +187,12 @@ def push_rope(x, rope_buf, phase, omega_prev, n, value, rope, dt, ropes, omegas,
             shift += imp_amps[m, i] * imp_phases[m, i]
         nxt, made = 1 - cur, 0
         for j in range(n_terms):
-            p, wj = pos[cur, j], wt[cur, j]
-            th = _value(ph, n_now, p) if p >= 0.0 else -1.0
-            used, total = 0, 0.0
-            for i in range(impulses):
-                a = imp_amps[m, i]
-                if a == 0.0:
-                    continue
-                target = th - imp_phases[m, i]
-                tau = _index_of(ph, n_now, target) if p >= 0.0 else -1.0
-                if weighting:
-                    centre = target + shift
-                    if centre <= now:  # before the stream started: the rope then
-                        at = _index_of(ph, n_now, centre)
-                        l_c = _value(rope_buf, n_now, at if at > 0.0 else 0.0)
-                    else:
-                        l_c = rope + speed * (centre - now) / om[m]
-                    a = a * (l_c if l_c > 1e-9 else 1e-9) ** exponent
-                reads[used] = tau
-                amps[used] = a
-                total += a
-                used += 1
+            used, total = _impulse_reads(ph, n_now, pos[cur, j], imp_phases[m], imp_amps[m],
+                                         weighting, exponent, shift, now, rope_buf, rope,
+                                         speed, om[m], reads, amps)
             for i in range(used):
                 pos[nxt, made] = reads[i]
-                wt[nxt, made] = wj * amps[i] / total
+                wt[nxt, made] = wt[cur, j] * amps[i] / total
                 made += 1
         n_terms = made
         cur = nxt
@@ -184,7 +214,13 @@ def push_rope_compiled():
 
     value = numba.njit(cache=True)(_value)
     index_of = numba.njit(cache=True)(_index_of)
-    return numba.njit(cache=True)(_with(push_rope, _value=value, _index_of=index_of))
+    rope_at = numba.njit(cache=True)(_with(_rope_at, _value=value, _index_of=index_of))
+    reads = numba.njit(cache=True)(_with(_impulse_reads, _value=value, _index_of=index_of,
+                                         _rope_at=rope_at))
+    return numba.njit(cache=True)(_with(
+        push_rope, _value=value, _index_of=index_of, _impulse_reads=reads,
+        _frequencies_at=numba.njit(cache=True)(_frequencies_at),
+        _advance_phases=numba.njit(cache=True)(_advance_phases)))
 
 
 def _with(fn, **names):

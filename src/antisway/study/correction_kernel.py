@@ -97,6 +97,37 @@ def _evaluate(om, C, A0, A1, p, ref, t, m, uniform, A, g, rot):
     return cost
 
 
+@njit(cache=True, inline="always")
+def _lm_window(om, C, A0, A1, p, ref, t, m, uni, iterations, gain_tol, lower, upper, A, g,
+               A_new, g_new, M, rot):
+    """Damped Gauss-Newton steps on the first ``m`` samples from ``p`` (updated in place),
+    the damping divided by 3 after a step that lowers the cost and multiplied by 4 after
+    one that does not, until a step gains less than ``gain_tol`` or the damping passes 1e8;
+    ``A``, ``g`` hold the normal matrix and gradient at ``p``."""
+    lam = 1e-3
+    cost = _evaluate(om, C, A0, A1, p, ref, t, m, uni, A, g, rot)
+    for _ in range(iterations):
+        for i in range(7):
+            for k in range(7):
+                M[i, k] = A[i, k]
+            M[i, i] += lam * (A[i, i] + 1e-12)
+        step = np.linalg.solve(M, g)
+        trial = np.minimum(np.maximum(p - step, lower), upper)
+        cost_new = _evaluate(om, C, A0, A1, trial, ref, t, m, uni, A_new, g_new, rot)
+        better = cost_new < cost
+        gain = (cost - cost_new) / max(cost, 1e-300) if better else 0.0
+        if better:
+            p[:] = trial
+            cost = cost_new
+            A[:, :] = A_new
+            g[:] = g_new
+            lam = max(lam / 3, 1e-12)
+        else:
+            lam = min(lam * 4, 1e12)
+        if (better and gain < gain_tol) or lam > 1e8:
+            break
+
+
 @njit(cache=True, parallel=True)
 def lm_fit(om, C, arms, ref, t, p0, counts, uniform, uniform_full, block, iterations, gain_tol,
            lower, upper):
@@ -157,31 +188,8 @@ def lm_fit(om, C, arms, ref, t, p0, counts, uniform, uniform_full, block, iterat
         A0, A1 = arms[c, 0], arms[c, 1]
         before[c] = _evaluate(om[c], C[c], A0, A1, p, ref[c], t, full, uniform_full, A, g, rot)
         for w in range(counts.size):
-            m = counts[w]
-            uni = uniform[w]
-            lam = 1e-3
-            cost = _evaluate(om[c], C[c], A0, A1, p, ref[c], t, m, uni, A, g, rot)
-            for _ in range(iterations):
-                for i in range(7):
-                    for k in range(7):
-                        M[i, k] = A[i, k]
-                    M[i, i] += lam * (A[i, i] + 1e-12)
-                step = np.linalg.solve(M, g)
-                trial = np.minimum(np.maximum(p - step, lower), upper)
-                cost_new = _evaluate(om[c], C[c], A0, A1, trial, ref[c], t, m, uni, A_new,
-                                     g_new, rot)
-                better = cost_new < cost
-                gain = (cost - cost_new) / max(cost, 1e-300) if better else 0.0
-                if better:
-                    p[:] = trial
-                    cost = cost_new
-                    A[:, :] = A_new
-                    g[:] = g_new
-                    lam = max(lam / 3, 1e-12)
-                else:
-                    lam = min(lam * 4, 1e12)
-                if (better and gain < gain_tol) or lam > 1e8:
-                    break
+            _lm_window(om[c], C[c], A0, A1, p, ref[c], t, counts[w], uniform[w], iterations,
+                       gain_tol, lower, upper, A, g, A_new, g_new, M, rot)
         out[c] = p
         after[c] = _evaluate(om[c], C[c], A0, A1, p, ref[c], t, full, uniform_full,
                              normal[c], g, rot)
