@@ -44,7 +44,6 @@ from .plan_request import (
     corrected_lengths,
     plan_request,
     rigid_body_time,
-    rigid_time,
 )
 from .programme import (
     SwingBound,
@@ -189,7 +188,7 @@ def _shortest(distance, v_max, a_max, jerk_max, rmap, pm, tol, h, n_max, n_dirs)
     def solve(N):
         return solve_move(N, h, distance, v_max, a_max, jerk_max, rmap, pm, tol, n_dirs)
 
-    n_lo = max(2, int(np.floor(rigid_time(distance, v_max, a_max, jerk_max) / h)) - 1)
+    n_lo = max(2, int(np.floor(rigid_body_time(distance, v_max, a_max, jerk_max) / h)) - 1)
     lo_tested = False  # n_lo starts as a bound, not as a solved programme
     n_hi = min(n_lo + 1, n_max)
     best = solve(n_hi)

@@ -11,7 +11,7 @@ from .._validate import positive
 from ..motion import SCurveMove, TrapezoidalMove
 
 __all__ = ["MAX_PLAN_BLOCKS", "CRUISE_BLOCKS", "MAX_PLAN_SAMPLES", "PlanRequest", "plan_request",
-           "rigid_body_time", "rigid_time", "corrected_lengths"]
+           "rigid_body_time", "corrected_lengths"]
 
 #: Most blocks a plan may have: the linear programme (and its time) grows with them, and
 #: 1500 blocks already take minutes on two cores.
@@ -163,7 +163,7 @@ def _grid(crane, limits, spread, hoist, block_time, max_duration) -> dict:
     cruises, with the bounds on the work they ask for."""
     distance, v_max, a_max, dt = (limits[k] for k in ("distance", "v_max", "a_max", "dt"))
     h = max(1, int(round(positive("block_time", block_time, allow_array=False) / dt))) * dt
-    t_rigid = rigid_time(distance, v_max, a_max, limits["jerk_max"])
+    t_rigid = rigid_body_time(distance, v_max, a_max, limits["jerk_max"])
     max_duration = max(5 * t_rigid, 2 * h) if max_duration is None else \
         positive("max_duration", max_duration, allow_array=False)
     if max_duration < t_rigid:
@@ -188,32 +188,10 @@ def _grid(crane, limits, spread, hoist, block_time, max_duration) -> dict:
             "cruising": cruising}
 
 
-def rigid_body_time(distance: float, v_max: float, a_max: float) -> float:
-    """The minimum time of a move without sway constraints (bang-coast-bang).
-
-    Parameters
-    ----------
-    distance : float
-        m, > 0.
-    v_max, a_max : float
-        Speed (m/s) and acceleration (m/s^2) limits, > 0.
-
-    Returns
-    -------
-    float
-        s.
-
-    Raises
-    ------
-    ValueError
-        A value that is not finite and positive.
-    """
-    return TrapezoidalMove.from_limits(distance, v_max, a_max).move_time
-
-
-def rigid_time(distance, v_max, a_max, jerk_max=None) -> float:
-    """The fastest move without sway constraints: bang-coast-bang, or an S-curve under a
-    jerk limit.
+def rigid_body_time(distance: float, v_max: float, a_max: float,
+                    jerk_max: float | None = None) -> float:
+    """The minimum time of a move without sway constraints: bang-coast-bang, or the
+    fastest S-curve under a jerk limit.
 
     Parameters
     ----------
@@ -228,9 +206,14 @@ def rigid_time(distance, v_max, a_max, jerk_max=None) -> float:
     -------
     float
         s.
+
+    Raises
+    ------
+    ValueError
+        A value that is not finite and positive.
     """
     if jerk_max is None:
-        return rigid_body_time(distance, v_max, a_max)
+        return TrapezoidalMove.from_limits(distance, v_max, a_max).move_time
     return SCurveMove.from_limits(distance, v_max, a_max, jerk_max).move_time
 
 
