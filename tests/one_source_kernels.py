@@ -37,3 +37,29 @@ def clip_all(n: int, lo: float, hi: float, v: list[float]) -> None:
         if not (v[i] >= -1e300 and v[i] <= 1e300):
             v[i] = 0.0
             return
+
+
+def _weighted_sum(n: int, x: list[float], w: float) -> float:
+    """The first ``n`` of ``x`` summed, each times ``w`` (returns once, at its end)."""
+    s = 0.0
+    for i in range(n):
+        s += x[i] * w
+    return s
+
+
+def _shift(n: int, v: list[float], delta: float) -> None:
+    """The first ``n`` of ``v`` moved by ``delta`` (no result)."""
+    for i in range(n):
+        v[i] += delta
+
+
+def calls(n: int, x: list[float], v: list[float], gain: float) -> float:
+    """Calls to other kernels: assigned, as statements, in a loop, with bound arguments."""
+    total = _weighted_sum(n, x, gain * 2.0)
+    _shift(n, v, total)
+    for i in range(n):
+        s = _weighted_sum(i, x, 1.5)
+        v[i] += s
+    _shift(n, x, -gain)
+    last = _weighted_sum(n, v, 1.0)
+    return total - last

@@ -31,7 +31,8 @@ def c_library(tmp_path_factory):
     folder = tmp_path_factory.mktemp("one_source")
     src = folder / "kernels.c"
     src.write_text("#include <math.h>\n#include <stdlib.h>\n\n" + "\n".join(
-        to_c(read(fn), prefix="") for fn in (kernels.mixed, kernels.clip_all, mpc_rate)))
+        to_c(read(fn), prefix="") for fn in (kernels.mixed, kernels.clip_all, kernels.calls,
+                                              mpc_rate)))
     lib = folder / "libkernels.so"
     subprocess.run([compiler(), *C_FLAGS, "-fPIC", "-shared", "-o", str(lib), str(src), "-lm"],
                    check=True, capture_output=True)
@@ -127,6 +128,29 @@ def test_a_kernel_without_a_result_and_an_early_return(c_library, v, lo, width):
 
 
 @needs_cc
+@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(x=st.lists(finite, min_size=SIZE, max_size=SIZE),
+       v=st.lists(finite, min_size=SIZE, max_size=SIZE), gain=finite, n=st.integers(0, SIZE))
+def test_a_kernel_calling_kernels_runs_alike_written_out_in_c_and_st(c_library, x, v, gain, n):
+    # Python runs the calls; the C and the ST have each callee written out in the caller
+    args = [n, np.array(x), np.array(v), gain]
+    (py, py_arrays), *others = _three(c_library, kernels.calls, {"x": SIZE, "v": SIZE}, args)
+    for result, arrays in others:
+        assert _same(result, py)
+        for a, b in zip(arrays, py_arrays):
+            assert all(_same(float(u), float(w)) for u, w in zip(a, b))
+
+
+def test_a_called_kernel_is_written_out_with_its_own_names():
+    k = read(kernels.calls)
+    text = to_c(k)
+    assert "_weighted_sum" not in text and "_shift" not in text  # no call is left
+    # each call site has its own locals; a name or a constant argument is used as it is
+    assert {"k1_s", "k3_s", "k5_s", "k1_w", "k4_delta"} <= set(dict(k.local_types))
+    assert "(x[k3_i] * 1.5)" in text and "x" in k.written
+
+
+@needs_cc
 def test_the_mpcs_solver_is_one_arithmetic_in_python_c_and_st(cf, c_library):
     from antisway.control.from_file import runtime_design_of
 
@@ -166,6 +190,13 @@ OUTSIDE = [
     ("def f(x: float) -> float:\n    return 1.0 if x > 0.0 else 0.0\n", "IfExp"),
     ("def f(x: float) -> float:\n    return y\n", "y is used before"),
     ("def f(x):\n    return x\n", "needs a type"),
+    ("def g(x: float) -> float:\n    if x > 0.0:\n        return x\n    return 0.0\n\n\n"
+     "def f(x: float) -> float:\n    y = g(x)\n    return y\n", "returns once, at its end"),
+    ("def g(v: list[float]) -> None:\n    v[0] = 1.0\n    return\n\n\n"
+     "def f(v: list[float]) -> None:\n    g(v)\n", "so it has no return"),
+    ("def g(v: list[float]) -> None:\n    v[0] = 1.0\n\n\n"
+     "def f(v: list[float]) -> None:\n    g(v[0])\n", "passed by name"),
+    ("def f(x: float) -> float:\n    y = min(x, 1.0)\n    return y\n", "not a kernel of this module"),
 ]
 
 
@@ -183,6 +214,6 @@ def test_what_is_outside_the_subset_is_refused_with_its_line(tmp_path, source, w
 
 
 def test_the_shipped_kernels_are_inside_the_subset():
-    for fn in (mpc_rate, kernels.mixed, kernels.clip_all):
+    for fn in (mpc_rate, kernels.mixed, kernels.clip_all, kernels.calls):
         k = read(fn)
         assert k.name == fn.__name__ and k.body

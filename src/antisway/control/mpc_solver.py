@@ -41,6 +41,8 @@ them, and Python runs them as they read (the reference) or compiled by numba
 """
 from __future__ import annotations
 
+import inspect
+import types
 from functools import lru_cache
 
 import numpy as np
@@ -128,12 +130,19 @@ def admm_tables(design: ControlDesign) -> AdmmTables:
     return AdmmTables(design)
 
 
-@lru_cache(maxsize=8)
+@lru_cache(maxsize=16)
 def compiled(kernel):
     """A kernel of :mod:`antisway.control.mpc_kernels` compiled by numba (the same function,
-    the same arithmetic)."""
+    the same arithmetic), with the kernels it calls compiled too (numba binds a global
+    function when it compiles, so a callee must be a compiled one)."""
     import numba  # numba: the kernels' compiled path
 
+    module = kernel.__globals__
+    callees = {name: compiled(module[name]) for name in kernel.__code__.co_names
+               if inspect.isfunction(module.get(name)) and module[name].__module__ == kernel.__module__}
+    if callees:
+        kernel = types.FunctionType(kernel.__code__, {**module, **callees}, kernel.__name__,
+                                    kernel.__defaults__, kernel.__closure__)
     return numba.njit(cache=True)(kernel)
 
 

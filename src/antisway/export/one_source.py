@@ -16,6 +16,11 @@ in Python, C99 and IEC 61131-3 Structured Text, so that all three run one text:
   ``elif`` / ``else``, ``for i in range(...)`` with a constant positive step (its bounds
   read once, as ST's ``FOR`` reads them), ``return``. A scalar parameter is not
   assigned (ST's inputs are not variables of the function).
+* **Calls to other kernels** of the caller's module, as a statement (a kernel without a
+  result) or as ``name = kernel(...)`` (one whose only ``return`` ends it), with arrays
+  passed by name: the callee is itself read, then written out in the caller (its locals
+  renamed, each scalar argument that is not a name or a constant bound to a local first),
+  so the C and the ST are one function each, and Python runs the calls as they read.
 * **Expressions** are printed fully parenthesised, in Python's order of evaluation, so
   that C under ``-ffp-contract=off`` and ST round exactly as Python does.
 
@@ -26,6 +31,7 @@ in Python, C99 and IEC 61131-3 Structured Text, so that all three run one text:
 from __future__ import annotations
 
 import ast
+import copy
 import inspect
 import re
 import textwrap
@@ -115,7 +121,108 @@ def read(fn) -> Kernel:
     tree = ast.parse(source).body[0]
     if not isinstance(tree, ast.FunctionDef) or tree.decorator_list:
         raise SubsetError(f"{fn.__name__}: a kernel is a plain function without decorators")
+    tree.body = _Inliner(fn).block(tree.body)
     return _Checker(tree, first - 1).kernel()
+
+
+#: Calls that are the subset's own functions, not kernels.
+_BUILTINS = ("sqrt", "abs", "float", "range")
+
+
+class _Inliner:
+    """Calls to other kernels written out in the caller (see the module docstring)."""
+
+    def __init__(self, fn):
+        self.fn, self.sites = fn, 0
+
+    def fail(self, node, what):
+        raise SubsetError(f"{self.fn.__name__}, a call on its line {node.lineno}: {what}")
+
+    def callee(self, node):
+        """The kernel a statement calls (and the name it assigns), else (None, None)."""
+        value, target = None, None
+        if isinstance(node, ast.Expr):
+            value = node.value
+        elif isinstance(node, ast.Assign) and len(node.targets) == 1 \
+                and isinstance(node.targets[0], ast.Name):
+            value, target = node.value, node.targets[0].id
+        if not (isinstance(value, ast.Call) and isinstance(value.func, ast.Name)
+                and value.func.id not in _BUILTINS):
+            return None, None
+        fn = self.fn.__globals__.get(value.func.id)
+        if not inspect.isfunction(fn):
+            self.fail(node, f"{value.func.id} is not a kernel of this module")
+        return value, target
+
+    def block(self, stmts) -> list:
+        out = []
+        for s in stmts:
+            call, target = self.callee(s)
+            if call is not None:
+                out += self.expand(s, call, target)
+                continue
+            if isinstance(s, (ast.If, ast.For)):
+                s.body = self.block(s.body)
+                s.orelse = self.block(s.orelse)
+            out.append(s)
+        return out
+
+    def expand(self, node, call, target) -> list:
+        kernel = read(self.fn.__globals__[call.func.id])
+        if call.keywords or len(call.args) != len(kernel.params):
+            self.fail(node, f"{kernel.name} takes {len(kernel.params)} positional arguments")
+        body = [copy.deepcopy(b) for b in kernel.body]
+        returns = [r for b in body for r in ast.walk(b) if isinstance(r, ast.Return)]
+        result = None
+        if target is not None:
+            if kernel.returns is None or not (returns and body[-1] is returns[0]
+                                              and len(returns) == 1):
+                self.fail(node, f"{kernel.name} is assigned, so it returns once, at its end")
+            result = body.pop().value
+        elif returns:
+            self.fail(node, f"{kernel.name} is called as a statement, so it has no return")
+        self.sites += 1
+        prefix = f"k{self.sites}_"
+        names, bound = {name: prefix + name for name, _ in kernel.local_types}, []
+        for (pname, kind), arg in zip(kernel.params, call.args):
+            if kind in ARRAYS:
+                if not isinstance(arg, ast.Name):
+                    self.fail(node, f"array {pname} of {kernel.name} is passed by name")
+                names[pname] = arg.id
+            elif isinstance(arg, ast.Name):
+                names[pname] = arg.id
+            elif isinstance(arg, ast.Constant):
+                names[pname] = arg
+            else:
+                names[pname] = prefix + pname
+                bound.append(ast.Assign([ast.Name(prefix + pname, ast.Store())], arg,
+                                        lineno=node.lineno))
+        renamer = _Renamed(names)
+        out = bound + [renamer.visit(b) for b in body]
+        if result is not None:
+            out.append(ast.Assign([ast.Name(target, ast.Store())], renamer.visit(result),
+                                  lineno=node.lineno))
+        for s in out:
+            ast.fix_missing_locations(s)
+            for inner in ast.walk(s):
+                if hasattr(inner, "lineno"):
+                    inner.lineno = node.lineno  # errors point at the call
+        return out
+
+
+class _Renamed(ast.NodeTransformer):
+    """Names replaced: by another name, or (a constant argument) by the constant."""
+
+    def __init__(self, names):
+        self.names = names
+
+    def visit_Name(self, node):
+        new = self.names.get(node.id)
+        if new is None:
+            return node
+        if isinstance(new, ast.Constant):
+            return copy.deepcopy(new)
+        return ast.Name(new, node.ctx)
 
 
 class _Checker:
