@@ -246,22 +246,8 @@ def test_every_public_module_declares_its_public_names():
 
 # --- functions a reader can hold in mind -----------------------------------------------------
 
-#: Functions still over :data:`architecture.MAX_FUNCTION_LINES`, with their length today.
-#: They are kernels printed as C and Structured Text (:mod:`antisway.export.one_source`),
-#: whose subset has no calls between kernels yet, so they cannot be split into helpers.
-#: The list only shrinks: the test fails when one of them grows, when any other function
-#: passes the limit, and when one listed is split but still listed.
-STILL_LONG = {
-    "antisway.control.mpc_kernels:mpc_rate": 122,
-    "antisway.control.mpc_kernels:mpc_hessian": 109,
-    "antisway.control.runtime_kernels:limit_setpoint": 84,
-}
-
-
-def test_no_function_is_longer_than_the_limit_but_those_still_to_be_split():
-    found = architecture.long_functions(SRC)
-    assert {k: v for k, v in found.items() if v > STILL_LONG.get(k, 0)} == {}
-    assert sorted(set(STILL_LONG) - set(found)) == []  # split: take it off the list
+def test_no_function_is_longer_than_the_limit():
+    assert architecture.long_functions(SRC) == {}
 
 
 def test_the_length_check_catches_a_long_function_and_counts_its_docstring(tmp_path):

@@ -7,6 +7,7 @@ import textwrap
 import numpy as np
 import pytest
 
+from antisway.export.one_source import read
 from antisway.control.drive import Drive
 from antisway.control.from_file import gust_wind, runtime_design_of
 from antisway.control.mpc import HORIZON, bounds, condensed, constraint_matrix
@@ -205,6 +206,7 @@ def _count(node, trips) -> int:
 
 def test_the_stated_operation_count_is_the_kernels():
     tree = ast.parse(textwrap.dedent(inspect.getsource(mpc_rate))).body[0]
+    tree.body = list(read(mpc_rate).body)  # its callees written out, as the C and ST have them
     for m, n, it in ((7, 40, 150), (5, 12, 30)):
         assert _count(tree, {"n": n, "m": m, "iterations": it}) == flops_per_solve(m, n, it)
     # the example's solve: about 0.7 Mflop

@@ -44,6 +44,111 @@ def nearest_point(rope: float, ropes: list[float], points: int) -> int:
     return i
 
 
+def _blocked_model(p: int, m: int, b: int, phi: list[float], gam: list[float],
+                   phib: list[float], gamb: list[float], tv: list[float],
+                   tm: list[float]) -> None:
+    """The model over a block of ``b`` samples at table point ``p``: ``phib = phi^b`` and
+    ``gamb = sum over i < b of phi^i gam``."""
+    base = p * m * m
+    for r in range(m):
+        for s in range(m):
+            phib[r * m + s] = 0.0
+        phib[r * m + r] = 1.0
+        gamb[r] = 0.0
+        tv[r] = gam[p * m + r]
+    for k in range(b):
+        for r in range(m):
+            gamb[r] += tv[r]
+        for r in range(m):
+            acc = 0.0
+            for s in range(m):
+                acc += phi[base + r * m + s] * tv[s]
+            tm[r] = acc
+        for r in range(m):
+            tv[r] = tm[r]
+        for r in range(m):
+            for s in range(m):
+                acc = 0.0
+                for a in range(m):
+                    acc += phi[base + r * m + a] * phib[a * m + s]
+                tm[r * m + s] = acc
+        for r in range(m * m):
+            phib[r] = tm[r]
+
+
+def _block_responses(p: int, m: int, n: int, qw: list[float], pn: list[float],
+                     phib: list[float], gamb: list[float], sd: list[float], ud: list[float],
+                     vd: list[float]) -> None:
+    """The blocked input's response after d blocks, ``s_d = phib^d gamb`` into ``sd``,
+    and it weighted by Q into ``ud`` and by the terminal weight into ``vd``."""
+    base = p * m * m
+    for r in range(m):
+        sd[r] = gamb[r]
+    for d in range(1, n):
+        for r in range(m):
+            acc = 0.0
+            for s in range(m):
+                acc += phib[r * m + s] * sd[(d - 1) * m + s]
+            sd[d * m + r] = acc
+    for d in range(n):
+        for r in range(m):
+            acc = 0.0
+            acc2 = 0.0
+            for s in range(m):
+                acc += qw[base + r * m + s] * sd[d * m + s]
+                acc2 += pn[base + r * m + s] * sd[d * m + s]
+            ud[d * m + r] = acc
+            vd[d * m + r] = acc2
+
+
+def _hessian(p: int, n: int, m: int, rw: list[float], sd: list[float], ud: list[float],
+             vd: list[float], hmat: list[float]) -> None:
+    """The condensed Hessian into ``hmat`` (n n): ``H[i, k] = sum over blocks j >= k of
+    s_(j-i)' W_j s_(j-k)``, W = Q but P_N at the end, plus the input weight."""
+    for i in range(n):
+        for k in range(i, n):
+            h = 0.0
+            for a in range(n - 1 - k):
+                for r in range(m):
+                    h += sd[(a + k - i) * m + r] * ud[a * m + r]
+            for r in range(m):
+                h += sd[(n - 1 - i) * m + r] * vd[(n - 1 - k) * m + r]
+            if i == k:
+                h += rw[p]
+            hmat[i * n + k] = h
+            hmat[k * n + i] = h
+
+
+def _gradient_map(p: int, n: int, m: int, phib: list[float], ud: list[float],
+                  vd: list[float], pw: list[float], tm: list[float], gmap: list[float]) -> None:
+    """The linear term's map into ``gmap``'s rows of ``p``: ``G[i, :] = sum over blocks
+    j >= i of (W_j s_(j-i))' phib^(j+1)``."""
+    for i in range(n * m):
+        gmap[p * n * m + i] = 0.0
+    for r in range(m):
+        for s in range(m):
+            pw[r * m + s] = phib[r * m + s]
+    for j in range(n):
+        if j > 0:
+            for r in range(m):
+                for s in range(m):
+                    acc = 0.0
+                    for a in range(m):
+                        acc += phib[r * m + a] * pw[a * m + s]
+                    tm[r * m + s] = acc
+            for r in range(m * m):
+                pw[r] = tm[r]
+        for i in range(j + 1):
+            for s in range(m):
+                acc = 0.0
+                for r in range(m):
+                    if j < n - 1:
+                        acc += ud[(j - i) * m + r] * pw[r * m + s]
+                    else:
+                        acc += vd[(j - i) * m + r] * pw[r * m + s]
+                gmap[(p * n + i) * m + s] += acc
+
+
 def mpc_hessian(p: int, m: int, n: int, b: int, phi: list[float], gam: list[float],
                 qw: list[float], pn: list[float], rw: list[float], phib: list[float],
                 gamb: list[float], tv: list[float], tm: list[float], pw: list[float],
@@ -71,88 +176,10 @@ def mpc_hessian(p: int, m: int, n: int, b: int, phi: list[float], gam: list[floa
     hmat : list of float, shape (n n,)
     gmap : list of float, shape (P n m,)
     """
-    base = p * m * m
-    # the blocked model: phib = phi^b, gamb = sum over i < b of phi^i gam
-    for r in range(m):
-        for s in range(m):
-            phib[r * m + s] = 0.0
-        phib[r * m + r] = 1.0
-        gamb[r] = 0.0
-        tv[r] = gam[p * m + r]
-    for k in range(b):
-        for r in range(m):
-            gamb[r] += tv[r]
-        for r in range(m):
-            acc = 0.0
-            for s in range(m):
-                acc += phi[base + r * m + s] * tv[s]
-            tm[r] = acc
-        for r in range(m):
-            tv[r] = tm[r]
-        for r in range(m):
-            for s in range(m):
-                acc = 0.0
-                for a in range(m):
-                    acc += phi[base + r * m + a] * phib[a * m + s]
-                tm[r * m + s] = acc
-        for r in range(m * m):
-            phib[r] = tm[r]
-    # the input's response after d blocks, s_d = phib^d gamb, and it weighted by Q and P_N
-    for r in range(m):
-        sd[r] = gamb[r]
-    for d in range(1, n):
-        for r in range(m):
-            acc = 0.0
-            for s in range(m):
-                acc += phib[r * m + s] * sd[(d - 1) * m + s]
-            sd[d * m + r] = acc
-    for d in range(n):
-        for r in range(m):
-            acc = 0.0
-            acc2 = 0.0
-            for s in range(m):
-                acc += qw[base + r * m + s] * sd[d * m + s]
-                acc2 += pn[base + r * m + s] * sd[d * m + s]
-            ud[d * m + r] = acc
-            vd[d * m + r] = acc2
-    # H[i, k] = sum over blocks j >= k of s_(j-i)' W_j s_(j-k), W = Q but P_N at the end
-    for i in range(n):
-        for k in range(i, n):
-            h = 0.0
-            for a in range(n - 1 - k):
-                for r in range(m):
-                    h += sd[(a + k - i) * m + r] * ud[a * m + r]
-            for r in range(m):
-                h += sd[(n - 1 - i) * m + r] * vd[(n - 1 - k) * m + r]
-            if i == k:
-                h += rw[p]
-            hmat[i * n + k] = h
-            hmat[k * n + i] = h
-    # G[i, :] = sum over blocks j >= i of (W_j s_(j-i))' phib^(j+1)
-    for i in range(n * m):
-        gmap[p * n * m + i] = 0.0
-    for r in range(m):
-        for s in range(m):
-            pw[r * m + s] = phib[r * m + s]
-    for j in range(n):
-        if j > 0:
-            for r in range(m):
-                for s in range(m):
-                    acc = 0.0
-                    for a in range(m):
-                        acc += phib[r * m + a] * pw[a * m + s]
-                    tm[r * m + s] = acc
-            for r in range(m * m):
-                pw[r] = tm[r]
-        for i in range(j + 1):
-            for s in range(m):
-                acc = 0.0
-                for r in range(m):
-                    if j < n - 1:
-                        acc += ud[(j - i) * m + r] * pw[r * m + s]
-                    else:
-                        acc += vd[(j - i) * m + r] * pw[r * m + s]
-                gmap[(p * n + i) * m + s] += acc
+    _blocked_model(p, m, b, phi, gam, phib, gamb, tv, tm)
+    _block_responses(p, m, n, qw, pn, phib, gamb, sd, ud, vd)
+    _hessian(p, n, m, rw, sd, ud, vd, hmat)
+    _gradient_map(p, n, m, phib, ud, vd, pw, tm, gmap)
 
 
 def mpc_inverse(p: int, n: int, sigma: float, rho: float, c: float, hmat: list[float],
@@ -209,6 +236,86 @@ def mpc_inverse(p: int, n: int, sigma: float, rho: float, c: float, hmat: list[f
     return True
 
 
+def _admm_start(pt: int, m: int, n: int, gmap: list[float], err: list[float],
+                q: list[float], x: list[float], z: list[float], y: list[float]) -> None:
+    """The programme's linear term ``q = G err`` at table point ``pt``, and the iterates
+    ``x``, ``z`` and ``y`` at 0."""
+    for j in range(n):
+        s = 0.0
+        for a in range(m):
+            s += gmap[(pt * n + j) * m + a] * err[a]
+        q[j] = s
+        x[j] = 0.0
+        z[j] = 0.0
+        z[n + j] = 0.0
+        y[j] = 0.0
+        y[n + j] = 0.0
+
+
+def _admm_iteration(n: int, c: float, sigma: float, alpha: float, rho_p: float, a_lo: float,
+                    a_max: float, v_lo: float, v_hi: float, pt: int, minv: list[float],
+                    q: list[float], rhs: list[float], x: list[float], xt: list[float],
+                    z: list[float], y: list[float]) -> None:
+    """One ADMM iteration: the linear system by its stored inverse, then the relaxed
+    projection of the rates onto ``[a_lo, a_max]`` and of the set-points onto
+    ``[v_lo, v_hi]``, and the multipliers' step."""
+    # the right-hand side sigma x - q + A'(rho z - y), A' summing the set-point rows
+    # from the last block back
+    tail = 0.0
+    for jj in range(n):
+        jr = (n - 1) - jj
+        tail += (rho_p * z[n + jr]) - y[n + jr]
+        rhs[jr] = (((sigma * x[jr]) - q[jr]) + ((rho_p * z[jr]) - y[jr])) + (c * tail)
+    for i in range(n):
+        s = 0.0
+        for j in range(n):
+            s += minv[(pt * n + i) * n + j] * rhs[j]
+        xt[i] = s
+    run = 0.0
+    for j in range(n):
+        run += xt[j]
+        relaxed = (alpha * xt[j]) + ((1.0 - alpha) * z[j])
+        zn = relaxed + (y[j] / rho_p)
+        if zn < a_lo:
+            zn = a_lo
+        if zn > a_max:
+            zn = a_max
+        y[j] += rho_p * (relaxed - zn)
+        z[j] = zn
+        relaxed = (alpha * (c * run)) + ((1.0 - alpha) * z[n + j])
+        zn = relaxed + (y[n + j] / rho_p)
+        if zn < v_lo:
+            zn = v_lo
+        if zn > v_hi:
+            zn = v_hi
+        y[n + j] += rho_p * (relaxed - zn)
+        z[n + j] = zn
+        x[j] = (alpha * xt[j]) + ((1.0 - alpha) * x[j])
+
+
+def _admm_usable(n: int, c: float, a_max: float, v_lo: float, v_hi: float, residual: float,
+                 x: list[float]) -> bool:
+    """Whether the answer ``x`` is finite and keeps the rates and set-points within their
+    bounds to ``residual`` of ``a_max``."""
+    worst = 0.0
+    run = 0.0
+    usable = True
+    for j in range(n):
+        if not (x[j] >= -1.7976931348623157e308 and x[j] <= 1.7976931348623157e308):
+            usable = False
+        run += x[j]
+        over = abs(x[j]) - a_max
+        if over > worst:
+            worst = over
+        if (c * run) - v_hi > worst:
+            worst = (c * run) - v_hi
+        if v_lo - (c * run) > worst:
+            worst = v_lo - (c * run)
+    if worst > residual * a_max:
+        usable = False
+    return usable
+
+
 def mpc_rate(p: int, err: list[float], r: float, v_max: float, a_max: float, lqr: float,
              points: int, m: int, n: int, c: float, iterations: int, sigma: float,
              alpha: float, residual: float, minv: list[float], gmap: list[float],
@@ -261,66 +368,11 @@ def mpc_rate(p: int, err: list[float], r: float, v_max: float, a_max: float, lqr
     v_hi = v_max - r
     if v_lo > v_hi:
         v_lo = v_hi  # a set-point beyond a limit already: the bound kept feasible
-    for j in range(n):
-        s = 0.0
-        for a in range(m):
-            s += gmap[(pt * n + j) * m + a] * err[a]
-        q[j] = s
-        x[j] = 0.0
-        z[j] = 0.0
-        z[n + j] = 0.0
-        y[j] = 0.0
-        y[n + j] = 0.0
+    _admm_start(pt, m, n, gmap, err, q, x, z, y)
     for k in range(iterations):
-        # the right-hand side sigma x - q + A'(rho z - y), A' summing the set-point rows
-        # from the last block back
-        tail = 0.0
-        for jj in range(n):
-            jr = (n - 1) - jj
-            tail += (rho_p * z[n + jr]) - y[n + jr]
-            rhs[jr] = (((sigma * x[jr]) - q[jr]) + ((rho_p * z[jr]) - y[jr])) + (c * tail)
-        for i in range(n):
-            s = 0.0
-            for j in range(n):
-                s += minv[(pt * n + i) * n + j] * rhs[j]
-            xt[i] = s
-        run = 0.0
-        for j in range(n):
-            run += xt[j]
-            relaxed = (alpha * xt[j]) + ((1.0 - alpha) * z[j])
-            zn = relaxed + (y[j] / rho_p)
-            if zn < a_lo:
-                zn = a_lo
-            if zn > a_max:
-                zn = a_max
-            y[j] += rho_p * (relaxed - zn)
-            z[j] = zn
-            relaxed = (alpha * (c * run)) + ((1.0 - alpha) * z[n + j])
-            zn = relaxed + (y[n + j] / rho_p)
-            if zn < v_lo:
-                zn = v_lo
-            if zn > v_hi:
-                zn = v_hi
-            y[n + j] += rho_p * (relaxed - zn)
-            z[n + j] = zn
-            x[j] = (alpha * xt[j]) + ((1.0 - alpha) * x[j])
-    # the constraints at the answer: the rates and the set-points within their bounds
-    worst = 0.0
-    run = 0.0
-    usable = True
-    for j in range(n):
-        if not (x[j] >= -1.7976931348623157e308 and x[j] <= 1.7976931348623157e308):
-            usable = False
-        run += x[j]
-        over = abs(x[j]) - a_max
-        if over > worst:
-            worst = over
-        if (c * run) - v_hi > worst:
-            worst = (c * run) - v_hi
-        if v_lo - (c * run) > worst:
-            worst = v_lo - (c * run)
-    if worst > residual * a_max:
-        usable = False
+        _admm_iteration(n, c, sigma, alpha, rho_p, a_lo, a_max, v_lo, v_hi, pt, minv, q, rhs,
+                        x, xt, z, y)
+    usable = _admm_usable(n, c, a_max, v_lo, v_hi, residual, x)
     out = lqr
     fallback[0] = 1
     if usable:

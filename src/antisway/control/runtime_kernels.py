@@ -13,6 +13,26 @@ from math import sqrt
 __all__ = ["limit_setpoint", "accept_limits"]
 
 
+def _held_stop(out: float, stop_dir: float, r: float) -> float:
+    """``out`` while a stop is held: along the stop's direction ``stop_dir`` and no faster
+    than the set-point now ``r``, m/s."""
+    mag = out * stop_dir
+    if mag < 0.0:
+        mag = 0.0
+    elif mag > abs(r):
+        mag = abs(r)
+    return stop_dir * mag
+
+
+def _braking_speed(room: float, a_max: float, dt: float, sign: float) -> float:
+    """The largest speed, m/s, from which a sample at it and braking at ``a_max`` come to
+    rest within ``room`` m ahead (0 without room), times ``sign`` (the direction)."""
+    top = 0.0
+    if room > 0.0:
+        top = sign * (a_max * (sqrt((dt * dt) + ((2.0 * room) / a_max)) - dt))
+    return top
+
+
 def limit_setpoint(r_req: float, stop: int, r: float, d: float, stop_dir: float,
                    v_max: float, a_max: float, dt: float, runway_lo: float,
                    runway_hi: float, slack: float, limited: list[int]) -> float:
@@ -67,24 +87,13 @@ def limit_setpoint(r_req: float, stop: int, r: float, d: float, stop_dir: float,
     elif out > v:
         out = v
     if stop != 0:  # neither reversing nor speeding up while stopping
-        mag = out * stop_dir
-        if mag < 0.0:
-            mag = 0.0
-        elif mag > abs(r):
-            mag = abs(r)
-        out = stop_dir * mag
+        out = _held_stop(out, stop_dir, r)
     # the runway, whatever asked for the speed (profile, joystick, regulator): over the
     # sample the drive travels (r + out) dt / 2, and braking at a_max from out then at most
     # out^2 / (2 a_max) + |out| dt / 2; the largest out whose rest lies short of the end
     here = d + ((0.5 * r) * dt)
-    top = 0.0
-    room = (runway_hi + slack) - here
-    if room > 0.0:
-        top = a_max * (sqrt((dt * dt) + ((2.0 * room) / a_max)) - dt)
-    bottom = 0.0
-    room = here - (runway_lo - slack)
-    if room > 0.0:
-        bottom = -(a_max * (sqrt((dt * dt) + ((2.0 * room) / a_max)) - dt))
+    top = _braking_speed((runway_hi + slack) - here, a_max, dt, 1.0)
+    bottom = _braking_speed(here - (runway_lo - slack), a_max, dt, -1.0)
     if out > top:
         out = top
     elif out < bottom:
