@@ -14,8 +14,9 @@ from antisway.cranefile.reader import load
 from antisway.study.hoisting import hoisting_comparison
 
 cf = load(__file__.rsplit("/", 1)[0] + "/gantry-hoisting.toml")
-rows = hoisting_comparison(cf.plant(), cf.crane.rope_min, cf.crane.rope_max, cf.drive.travel, cf.drive.v_max, cf.drive.a_max,
-                           cf.drive.hoist_speed, cf.drive.hoist_accel)
+drive = cf.drive
+rows = hoisting_comparison(cf.plant(), cf.crane.rope_min, cf.crane.rope_max, drive.travel,
+                           drive.v_max, drive.a_max, drive.hoist_speed, drive.hoist_accel)
 case = None
 for r in rows:
     if r.case != case:

@@ -19,7 +19,8 @@ here = Path(__file__).parent if "__file__" in globals() else Path(".")  # the ga
 cf = load(here / "gantry-hoisting.toml")
 summary = design_summary(cf)
 s = summary["shaper"]
-print(f"{cf.crane.name}: {s['name']} with {len(s['times_s'])} impulses, adds {summary['added_delay_s']:.2f} s")
+print(f"{cf.crane.name}: {s['name']} with {len(s['times_s'])} impulses, "
+      f"adds {summary['added_delay_s']:.2f} s")
 print(f"natural frequencies at {cf.crane.rope_nominal:g} m: "
       + ", ".join(f"{w:.4f}" for w in summary["natural_frequencies_rad_s"]) + " rad/s")
 print(f"{'design rope':>11} {'rope':>6} {'payload':>7} {'case':>10} {'unshaped':>9} {'shaped':>8}")

@@ -19,8 +19,10 @@ from antisway.study.hoisting import TIMINGS, hoisting_comparison
 here = Path(__file__).parent if "__file__" in globals() else Path(".")  # the gallery runs in examples/
 cf = load(here / "gantry-hoisting.toml")
 quick = bool(os.environ.get("ANTISWAY_DOCS_QUICK"))
-rows = hoisting_comparison(cf.plant(), cf.crane.rope_min, cf.crane.rope_max, cf.drive.travel, cf.drive.v_max, cf.drive.a_max,
-                           cf.drive.hoist_speed, cf.drive.hoist_accel, timings=TIMINGS[:1] if quick else TIMINGS)
+drive = cf.drive
+rows = hoisting_comparison(cf.plant(), cf.crane.rope_min, cf.crane.rope_max, drive.travel,
+                           drive.v_max, drive.a_max, drive.hoist_speed, drive.hoist_accel,
+                           timings=TIMINGS[:1] if quick else TIMINGS)
 cases = list(dict.fromkeys(r.case for r in rows))
 methods = list(dict.fromkeys(r.method for r in rows))
 plt = pyplot()
