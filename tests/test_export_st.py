@@ -65,10 +65,11 @@ def test_lreal_literals_read_back_exactly():
 #: The shaper's files, and with [control] the runtime controller's too.
 SHAPER_FILES = ["AntiswayFollowIndex.st", "AntiswayFollowValue.st", f"{SHAPER_BLOCK}.st"]
 CONTROLLER_FILES = [f"{p}.st" for p in (
-    "AntiswayAcceptLimits", "AntiswayFollowSpeed", "AntiswayKfPredict", "AntiswayKfUpdate",
-    "AntiswayLimitSetpoint", "AntiswayOmega0",
-    "AntiswayProfileAt", "AntiswayProfilePlan", "AntiswayTablesAt", "AntiswayTrolleyUpdate",
-    CONTROLLER_BLOCK)]
+    "AntiswayAcceptLimits", "AntiswayFrameSwing", "AntiswayHoistStep", "AntiswayJerkAverage", "AntiswayKfPredict", "AntiswayKfUpdate",
+    "AntiswayLimitSetpoint", "AntiswayLqrBounded", "AntiswayNominalStep", "AntiswayOmega0", "AntiswayProfileAt",
+    "AntiswayProfilePlan", "AntiswayRampPosition",
+    "AntiswayRampSpeed", "AntiswayRegulatedError", "AntiswayRopeReading", "AntiswayStandOff",
+    "AntiswayTablesAt", "AntiswayTrolleyReading", "AntiswayTrolleyUpdate", CONTROLLER_BLOCK)]
 #: With the MPC, its kernels too.
 MPC_FILES = [f"AntiswayMpc{k}.st" for k in ("Hessian", "Inverse", "Point", "Rate")]
 

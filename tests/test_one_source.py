@@ -196,7 +196,7 @@ OUTSIDE = [
      "def f(v: list[float]) -> None:\n    g(v)\n", "so it has no return"),
     ("def g(v: list[float]) -> None:\n    v[0] = 1.0\n\n\n"
      "def f(v: list[float]) -> None:\n    g(v[0])\n", "passed by name"),
-    ("def f(x: float) -> float:\n    y = min(x, 1.0)\n    return y\n", "not a kernel of this module"),
+    ("def f(x: float) -> float:\n    y = min(x, 1.0)\n    return y\n", "not a kernel this module defines or imports"),
 ]
 
 

@@ -37,22 +37,20 @@ or the iterate is not finite, the law falls back to the LQR's rate, clipped, and
 The kernels of :mod:`antisway.control.mpc_kernels` are written in the subset of
 :mod:`antisway.export.one_source`: the exported C and Structured Text are printed from
 them, and Python runs them as they read (the reference) or compiled by numba
-(:func:`compiled`).
+(:func:`~antisway.control.compiled_kernels.compiled`).
 """
 from __future__ import annotations
 
-import inspect
-import types
 from functools import lru_cache
 
 import numpy as np
 
+from .compiled_kernels import compiled
 from .feedback_design import ControlDesign
 from .mpc import HORIZON, terminal_weight
 from .mpc_kernels import mpc_hessian, mpc_inverse, mpc_rate, nearest_point
 
-__all__ = ["ADMM", "AdmmTables", "admm_tables", "compiled", "flops_per_solve", "rate_of",
-           "point_of"]
+__all__ = ["ADMM", "AdmmTables", "admm_tables", "flops_per_solve", "rate_of", "point_of"]
 
 #: The solver's fixed settings: iterations per solve; the step, as a fraction of the
 #: geometric mean of the Hessian's extreme eigenvalues (measured best over the shift's
@@ -128,22 +126,6 @@ class AdmmTables:
 def admm_tables(design: ControlDesign) -> AdmmTables:
     """:class:`AdmmTables` of ``design``, worked out once per design."""
     return AdmmTables(design)
-
-
-@lru_cache(maxsize=16)
-def compiled(kernel):
-    """A kernel of :mod:`antisway.control.mpc_kernels` compiled by numba (the same function,
-    the same arithmetic), with the kernels it calls compiled too (numba binds a global
-    function when it compiles, so a callee must be a compiled one)."""
-    import numba  # numba: the kernels' compiled path
-
-    module = kernel.__globals__
-    callees = {name: compiled(module[name]) for name in kernel.__code__.co_names
-               if inspect.isfunction(module.get(name)) and module[name].__module__ == kernel.__module__}
-    if callees:
-        kernel = types.FunctionType(kernel.__code__, {**module, **callees}, kernel.__name__,
-                                    kernel.__defaults__, kernel.__closure__)
-    return numba.njit(cache=True)(kernel)
 
 
 def point_of(design: ControlDesign, rope: float) -> int:

@@ -78,10 +78,15 @@ import numpy as np
 
 from ..constants import ACT_ABOVE, ACT_BELOW, FEEDBACK_LAWS, REGULATE, ROPE_SOURCES
 from ..shapers.following import FollowingModes, FollowingStream
-from .feedback_design import ControlDesign, interpolation
+from .compiled_kernels import compiled
+from .encoder_kernels import rope_reading, trolley_reading
+from .feedback_design import ControlDesign
+from .hoist_kernel import hoist_step
+from .observer_kernels import kf_predict, kf_trolley, kf_update, nominal_step, tables_at
 from .plan_tables import PlanTables
-from .profile import Profile, follow_speed
-from .runtime_kernels import accept_limits, limit_setpoint
+from .profile import PROFILE_LAYOUT, Profile, follow_speed
+from .regulator_kernels import first_omega, frame_swing, regulated_error, stand_off
+from .runtime_kernels import accept_limits, jerk_average, limit_setpoint
 from .runtime_laws import RUNTIME_LAWS
 from .status import RUNTIME_STATUS
 
@@ -446,15 +451,23 @@ class Inputs:
     a_max: float = math.nan
 
 
-@dataclass
 class _Hoist:
-    H: float = 0.0        # hoist reference, m
-    h: float = 0.0        # its speed, m/s
-    profile: Profile | None = None
-    target: float = 0.0
-    setpoint: float = 0.0  # set-point sent, m/s
-    time: float = 0.0
-    mode: int = 0          # the hoist mode in force (an unknown code keeps it)
+    """The hoist's state as :func:`~antisway.control.hoist_kernel.hoist_step` keeps it."""
+
+    def __init__(self, rope: float):
+        self.numbers = [float(rope), 0.0, float(rope), 0.0]  # HOIST_STATE[0]
+        self.flags = [0, 0]                                  # HOIST_STATE[1]
+        self.profile = [0.0] * len(PROFILE_LAYOUT)
+        self.brake = [0.0] * len(PROFILE_LAYOUT)
+
+    H = property(lambda self: self.numbers[0], doc="The hoist's reference, m.")
+    h = property(lambda self: self.numbers[1], doc="Its speed, m/s.")
+    target = property(lambda self: self.numbers[2], doc="Its target, m.")
+    setpoint = property(lambda self: self.numbers[3], doc="The set-point sent, m/s.")
+    mode = property(lambda self: self.flags[0], doc="The hoist mode in force.")
+    planned = property(lambda self: self.flags[1] != 0, doc="Its profile is planned.")
+    t_end = property(lambda self: self.profile[10], doc="When the profile ends, s.")
+    rests_at = property(lambda self: self.profile[3], doc="Where the profile ends, m.")
 
 
 @dataclass
@@ -515,20 +528,16 @@ class RuntimeController:
         self._cut = [0]  # the limiter kernel's flag: the request was cut
         self._limits = [0.0, 0.0]  # the limits kernel's answer
         self.stop_kind = 0
-        self.hoist = _Hoist(H=rope, target=rope)
+        self.hoist = _Hoist(rope)
         # measurements
-        self.rope_est = rope
-        self.rope_last = rope
-        self.jump_time = 0.0
-        self.x_last, self.x_still = trolley, 0.0
-        self.x_bad_time = 0.0
-        self.x_good_time = 0.0
-        self.fault = False
-        self.l_still = 0.0
+        self._rope = [float(rope), float(rope), 0.0, 0.0]  # encoder_kernels.ROPE_STATE
+        self._trolley = [float(trolley), 0.0, 0.0, 0.0]    # encoder_kernels.TROLLEY_STATE
+        self._fault = [0]
+        self._reading = [0, 0, 0, 0]
         self.sway_age = 0
         self.sway_last, self.sway_same = math.nan, 0
-        self.win = [0.0] * rd.window_frames
-        self.win_i = self.win_n = 0
+        self.win = np.zeros(rd.window_frames)
+        self.win_i = self.win_n = 0  # win_n: frames since the last move, counted to the window's length
         self.was_engaged = True  # at rest from the start
         self.swing_seen = False  # a period of frames has come in since the start
         # observer
@@ -536,7 +545,16 @@ class RuntimeController:
         z[d.x_index] = trolley
         P = np.eye(self.ma) * 1e-10
         P[-1, -1] = 1.0
-        self.z, self.P = z, P
+        self.z, self.P = z, P.reshape(-1)  # the covariance row after row, as the kernels take it
+        self._kernels = _observer_kernels()
+        self._omegas = np.ascontiguousarray(rd.modes.omegas, float).reshape(-1)
+        self._frames = np.zeros(1)
+        self._taken = [0]
+        self._zn1 = np.zeros(self.m)
+        self._flat = _flat_tables(d)
+        ma = self.ma
+        self._work = dict(z1=np.zeros(ma), tmp=np.zeros(ma * ma), p1=np.zeros(ma * ma),
+                          row=np.zeros(ma), ph=np.zeros(ma))
         H = self.delay + 1
         self.hist = _History([None] * H, [None] * H, [math.nan] * H, [rope] * H, [0.0] * H,
                              [0.0] * H)
@@ -548,18 +566,21 @@ class RuntimeController:
     # --- tables ----------------------------------------------------------------------
 
     def _tab(self, rope):
-        """The design's tables at ``rope`` m (the last rope's kept: at a fixed rope, and
-        between the encoder's steps, it is asked for again and again)."""
+        """The design's tables at ``rope`` m
+        (:func:`~antisway.control.observer_kernels.tables_at`; the last rope's kept: at a
+        fixed rope, and between the encoder's steps, it is asked for again and again). Its
+        ``"Phi"`` and ``"Qd"`` are views of the flat ``"phi"`` and ``"qd"`` the kernels take."""
         cached = self._tab_cache
         if cached is not None and cached[0] == rope:
             return cached[1]
-        d = self.d
-        i, w = interpolation(d.ropes, np.array([rope]))
-        i, w = int(i[0]), float(w[0])
-        out = {}
-        for name in ("Phi", "Gamma", "K", "equilibrium", "sway_arms", "load_arms", "Qd"):
-            tab = getattr(d, name)
-            out[name] = tab[0] if tab.shape[0] == 1 else tab[i] * (1.0 - w) + tab[i + 1] * w
+        d, ma, nl = self.d, self.ma, self.d.n_links
+        out = {"phi": np.zeros(ma * ma), "Gamma": np.zeros(ma), "K": np.zeros(ma - 1),
+               "equilibrium": np.zeros(ma - 1), "sway_arms": np.zeros(nl),
+               "load_arms": np.zeros(nl), "qd": np.zeros(ma * ma)}
+        self._kernels["tables_at"](float(rope), d.ropes, d.ropes.size, ma, nl, *self._flat,
+                                   out["phi"], out["Gamma"], out["K"], out["equilibrium"],
+                                   out["sway_arms"], out["load_arms"], out["qd"], np.zeros(1))
+        out["Phi"], out["Qd"] = out["phi"].reshape(ma, ma), out["qd"].reshape(ma, ma)
         self._tab_cache = (rope, out)
         return out
 
@@ -646,68 +667,41 @@ class RuntimeController:
             return S["limits_changed"], True
         return 0, False
 
+    @property
+    def rope_est(self) -> float:
+        """The rope estimate, m."""
+        return self._rope[0]
+
+    @property
+    def fault(self) -> bool:
+        """The fault stop of the trolley encoder's timeout is set."""
+        return self._fault[0] != 0
+
     def _rope_stage(self, inp):
-        """The rope encoder's monitor (range, frozen, jumps): (status, rope estimate m)."""
-        rd, dt, S = self.rd, self.dt, RUNTIME_STATUS
+        """The rope encoder's monitor (range, frozen, jumps;
+        :func:`~antisway.control.encoder_kernels.rope_reading`): (status, rope estimate m)."""
+        rd, S = self.rd, RUNTIME_STATUS
         lo, hi = rd.rope_range
-        pred = self.rope_est + self.hoist.setpoint * dt
-        l_ok = math.isfinite(inp.rope) and lo - rd.rope_margin <= inp.rope <= hi + rd.rope_margin
-        if l_ok and inp.rope == self.rope_last:
-            self.l_still += abs(self.hoist.setpoint) * dt
-        else:
-            self.l_still = 0.0
-        if l_ok:
-            self.rope_last = inp.rope
-        if self.l_still > rd.frozen_travel:
-            l_ok = False
-        status = 0
-        if not l_ok:
-            status |= S["rope_invalid"]
-            self.rope_est = pred
-            self.jump_time = 0.0
-        elif abs(inp.rope - pred) > rd.rope_jump:
-            self.jump_time += dt
-            status |= S["rope_jump"]
-            self.rope_est = inp.rope if self.jump_time >= rd.rope_resync else pred
-        else:
-            self.jump_time = 0.0
-            self.rope_est = inp.rope
+        code = rope_reading(float(inp.rope), self.hoist.setpoint, self.dt, float(lo), float(hi),
+                            float(rd.rope_margin), float(rd.frozen_travel), float(rd.rope_jump),
+                            float(rd.rope_resync), self._rope)
+        status = S["rope_invalid"] if code == 1 else (S["rope_jump"] if code == 2 else 0)
         return status, self.rope_est
 
     def _trolley_stage(self, inp):
-        """The trolley encoder's monitor (range, frozen, the position timeout's fault stop):
-        (status, the reading the observer takes or NaN, reading good, fault cleared)."""
-        rd, dt, S = self.rd, self.dt, RUNTIME_STATUS
+        """The trolley encoder's monitor (range, frozen, the position timeout's fault stop;
+        :func:`~antisway.control.encoder_kernels.trolley_reading`): (status, the reading the
+        observer takes or NaN, reading good, fault cleared)."""
+        rd, S = self.rd, RUNTIME_STATUS
         r_lo, r_hi = rd.runway
-        status = 0
-        x_ok = (math.isfinite(inp.trolley)
-                and r_lo - rd.runway_margin <= inp.trolley <= r_hi + rd.runway_margin)
-        if x_ok and inp.trolley == self.x_last:
-            self.x_still += abs(self.sent) * dt
-        else:
-            self.x_still = 0.0
-        if x_ok:
-            self.x_last = inp.trolley
-        if not x_ok:
-            status |= S["trolley_invalid"]
-        elif self.x_still > rd.frozen_travel:
-            x_ok = False
-            status |= S["trolley_frozen"]
-        if x_ok:
-            self.x_bad_time = 0.0
-            self.x_good_time += dt
-        else:
-            self.x_bad_time += dt
-            self.x_good_time = 0.0
-        cleared = False
-        if self.x_bad_time > rd.position_timeout:
-            self.fault = True
-        elif self.fault and self.x_good_time > rd.position_timeout:
-            self.fault = False
-            cleared = True
-        if self.fault:
-            status |= S["fault_stop"]
-        return status, (inp.trolley if x_ok else math.nan), x_ok, cleared
+        out = self._reading
+        trolley_reading(float(inp.trolley), self.sent, self.dt, float(r_lo), float(r_hi),
+                        float(rd.runway_margin), float(rd.frozen_travel),
+                        float(rd.position_timeout), self._trolley, self._fault, out)
+        status = ((S["trolley_invalid"] if out[1] else 0) | (S["trolley_frozen"] if out[2] else 0)
+                  | (S["fault_stop"] if self._fault[0] else 0))
+        x_ok = out[0] != 0
+        return status, (inp.trolley if x_ok else math.nan), x_ok, out[3] != 0
 
     def _command_stage(self, inp):
         """Mode, target, operator speed and stop: (status, speed request m/s, stop kind,
@@ -756,7 +750,7 @@ class RuntimeController:
         # only a shortening rope makes the shaped set-point run ahead of the profile
         hz = self.hoist
         hoisting = (hz.h < 0.0 or hz.setpoint < 0.0
-                    or (hz.profile is not None and hz.profile.t_end > t_now and hz.profile.target < hz.H))
+                    or (hz.planned and hz.t_end > t_now and hz.rests_at < hz.H))
         started = hoisting and not self.was_hoisting  # the limits the profile keeps to change
         self.was_hoisting = hoisting
         return (rd.speed_factor if hoisting else 1.0), (rd.accel_factor if hoisting else 1.0), started
@@ -811,7 +805,7 @@ class RuntimeController:
             return False, replan
         hz = self.hoist
         still = (hz.h == 0.0 and hz.setpoint == 0.0
-                 and (hz.profile is None or hz.profile.t_end <= t_now))
+                 and (not hz.planned or hz.t_end <= t_now))
         if self.planned is not None:
             if stop or replan or self.mode != TARGET or not still:
                 self._hand_over(rope)
@@ -917,21 +911,17 @@ class RuntimeController:
         acting = False
         swing, frames = self._swing(rope) if self.act else (0.0, 0.0)
         if engaged and self.act:
-            m, xi = self.m, d.x_index
             # a steady push: the chain at its deflected equilibrium, and the trolley on
             # target, or standing off so that the load is (less the stand-off already taken)
-            err = self.z[:m] - tab["equilibrium"] * self.z[m]
-            if rd.regulate == "trolley":
-                err[xi] = self.z[xi]
-            else:
-                err[xi] += self.lean
-            err[xi] -= self.X - self.aim
+            err = np.zeros(self.m)
+            regulated_error(self.m, d.x_index, self.z, tab["equilibrium"], self.lean, self.aim,
+                            self.X, rd.regulate == "load", err)
             acting = swing > rd.act_above or (self.was_acting and swing > rd.act_below)
             if rd.regulate == "load":
                 self._take_lean(acting, swing, frames, tab)
         if acting:
             rate, fallback = self.law.rate(self.k, not self.was_acting, err, tab, rope,
-                                           float(rd.modes.omega_at(rope)[0]), self.r,
+                                           self._omega(rope), self.r,
                                            self.v_max, self.a_max)
             r_req = self.r + rate * self.dt
             if fallback:
@@ -939,23 +929,15 @@ class RuntimeController:
         return status, r_req, engaged, acting, swing, tab
 
     def _take_lean(self, acting, swing, frames, tab):
-        """``regulate = "load"``: the stand-off under the push the frames show (their mean
-        over the last period, converted by the design's static deflection per newton: far
-        less noisy than the observer's force), taken when the regulator hands back, or at
-        rest with the load calm when it has moved from the one taken by more than
-        ``act_below`` (and the sensor is not lost)."""
-        rd, d = self.rd, self.d
-        eq = tab["equilibrium"]
-        per_newton = float(tab["sway_arms"] @ eq[:d.n_links])  # the frames' static reading, /N
-        if swing < 0.0 or per_newton == 0.0:
-            return
-        lean = float(eq[d.x_index]) * frames / per_newton
-        handing_back = self.was_acting and not acting
-        calm = (not acting and swing < rd.act_below
-                and not self._sway_status & RUNTIME_STATUS["sway_lost"]
-                and abs(lean - self.lean) > rd.act_below)
-        if handing_back or calm:
-            self.lean = lean
+        """``regulate = "load"``: the stand-off under the push the frames show, taken when
+        the regulator hands back or at rest with the load calm
+        (:func:`~antisway.control.regulator_kernels.stand_off`)."""
+        d = self.d
+        lost = bool(self._sway_status & RUNTIME_STATUS["sway_lost"])
+        self.lean = stand_off(d.n_links, d.x_index, tab["sway_arms"], tab["equilibrium"],
+                              float(frames), float(swing), self.lean, bool(acting),
+                              self.was_acting, self.rd.act_below, lost, self._taken)
+        if self._taken[0]:
             self.releaned = True
 
     def _goal(self, aim):
@@ -976,22 +958,17 @@ class RuntimeController:
         if limited and not stop:
             status |= S["limited"]
         buf = self.jerk_buf
-        buf[self.k % len(buf)] = r_new
-        total = 0.0
-        for q in range(len(buf)):
-            total += buf[q]
-        self.sent = total / len(buf)
+        self.sent = jerk_average(buf, len(buf), self.k % len(buf), float(r_new))
         # the model's input: the last stage's rate (its lag stands in for the average)
         alpha = (r_new - self.r) / dt
         self._predict(tab, alpha)
         self.hist.alpha[self.k % len(self.hist.alpha)] = alpha
-        m = self.m
-        # the nominal chain: what the commands other than the regulator's do to it in still air
-        self.zn = tab["Phi"][:m, :m] @ self.zn + tab["Gamma"][:m] * (0.0 if acting else alpha)
-        if acting or (engaged and 0.0 <= swing < rd.act_below):
-            # the regulator owns the swing, or the load is at rest: the nominal is rest (the
-            # frames are then judged as they are, and nothing drifts over a shift)
-            self.zn = np.zeros(m)
+        # the nominal chain: what the commands other than the regulator's do to it in still
+        # air; rest while the regulator owns the swing or the load is at rest (the frames
+        # are then judged as they are, and nothing drifts over a shift)
+        rest = acting or (engaged and 0.0 <= swing < rd.act_below)
+        self._kernels["nominal_step"](self.m, self.ma, tab["phi"], tab["Gamma"], self.zn,
+                                      0.0 if acting else float(alpha), bool(rest), self._zn1)
         self.r = r_new
         if acting:
             status |= S["acting"]
@@ -1000,29 +977,26 @@ class RuntimeController:
     # --- pieces ----------------------------------------------------------------------
 
     def _swing(self, rope):
-        """The frames of the last period at ``rope`` beyond the nominal chain's: the
-        swing's amplitude (m; an angle's times the rope), and their mean (the sensor's
-        unit); (-1, 0) until a period of frames has come in since the last move ended
-        ((0, 0) without a sway sensor)."""
+        """The frames of the last period at ``rope`` beyond the nominal chain's
+        (:func:`~antisway.control.regulator_kernels.frame_swing`): the swing's amplitude (m;
+        an angle's times the rope), and their mean (the sensor's unit); (-1, 0) until a
+        period of frames has come in since the last move ended ((0, 0) without a sway
+        sensor)."""
         if self.frame_samples == 0:
             return 0.0, 0.0
-        need = int(math.ceil(2.0 * math.pi / self.rd.modes.omega_at(rope)[0]
-                             / (self.frame_samples * self.dt)))
-        W = len(self.win)
-        need = need if need < W else W
-        if self.win_n < need:
-            return -1.0, 0.0
-        mean = 0.0
-        for q in range(need):
-            mean += self.win[(self.win_i - 1 - q) % W]
-        mean /= need
-        var = 0.0
-        for q in range(need):
-            e = self.win[(self.win_i - 1 - q) % W] - mean
-            var += e * e
-        var = var / need - self.d.sensors.sway.variance
-        amp = math.sqrt(2.0 * var) if var > 0.0 else 0.0
-        return (amp * rope if self.d.sensors.sway.kind == "angle" else amp), mean
+        frames = self._frames
+        amp = self._kernels["frame_swing"](self._omega(rope), self.frame_samples * self.dt,
+                                          self.win, len(self.win), self.win_i, self.win_n,
+                                          self.d.sensors.sway.variance, frames)
+        if amp >= 0.0 and self.d.sensors.sway.kind == "angle":
+            amp *= rope  # an angle's swing counts at the hook
+        return amp, float(frames[0])
+
+    def _omega(self, rope):
+        """The first mode's frequency at ``rope`` m, rad/s
+        (:func:`~antisway.control.regulator_kernels.first_omega`)."""
+        modes = self.rd.modes
+        return first_omega(float(rope), modes.ropes, modes.ropes.size, self._omegas, modes.n_modes)
 
     def _stop_point(self, fa):
         """Where the profile comes to rest braking at the limits from now, m."""
@@ -1048,57 +1022,16 @@ class RuntimeController:
         return r1, bool(self._cut[0])
 
     def _hoist_step(self, inp, stop, rope, t_now):
-        rd, hz, dt = self.rd, self.hoist, self.dt
-        status = 0
-        if inp.hoist_mode in (0, 1):
-            hz.mode = int(inp.hoist_mode)
-        else:  # an unknown code: the hoist mode in force is kept, as the trolley's
-            status |= RUNTIME_STATUS["hoist_rejected"]
-        mode = hz.mode
-        if rd.hoist_v <= 0.0:  # the hoist is not ours to command: a request to move it is refused
-            hz.setpoint = 0.0
-            asked = (inp.hoist_target != hz.H) if mode == 0 else (inp.hoist_speed != 0.0)
-            return status | (RUNTIME_STATUS["hoist_rejected"] if asked and not math.isnan(
-                inp.hoist_target if mode == 0 else inp.hoist_speed) else 0)
+        """The hoist one sample on (:func:`~antisway.control.hoist_kernel.hoist_step`); its
+        status bits."""
+        rd, hz = self.rd, self.hoist
         lo, hi = rd.rope_range
-        t_next = t_now + dt
-        if stop:
-            hz.profile = None
-            H1, h1 = follow_speed(hz.H, hz.h, 0.0, rd.hoist_a, dt)
-        elif mode == 0:
-            tgt = inp.hoist_target
-            if math.isfinite(tgt) and lo <= tgt <= hi:
-                if hz.profile is None or tgt != hz.target:
-                    hz.target = tgt
-                    hz.profile = Profile(t_now, hz.H, hz.h, tgt, rd.hoist_v, rd.hoist_a)
-            else:
-                if not math.isnan(tgt):  # NaN: no hoist target this sample
-                    status |= RUNTIME_STATUS["hoist_rejected"]
-                if hz.profile is None:
-                    hz.profile = Profile(t_now, hz.H, hz.h, hz.target, rd.hoist_v, rd.hoist_a)
-            H1, h1 = hz.profile.at(t_next)
-        else:
-            hz.profile = None
-            req = inp.hoist_speed if math.isfinite(inp.hoist_speed) else 0.0
-            if not math.isfinite(inp.hoist_speed):
-                status |= RUNTIME_STATUS["hoist_rejected"]
-            v = rd.hoist_v
-            req = v if req > v else (-v if req < -v else req)
-            # never past the rope range: brake to its end in time
-            room = (hi - hz.H) if hz.h >= 0.0 else (hz.H - lo)
-            if hz.h * hz.h / (2.0 * rd.hoist_a) + abs(hz.h) * dt >= room and req * hz.h >= 0.0:
-                H1, h1 = Profile(t_now, hz.H, hz.h, hi if hz.h >= 0.0 else lo, v,
-                                 rd.hoist_a).at(t_next)
-            else:
-                H1, h1 = follow_speed(hz.H, hz.h, req, rd.hoist_a, dt)
-            hz.target = H1
-        sp = (H1 - hz.H) / dt
-        step = rd.hoist_a * dt
-        lo_s, hi_s = hz.setpoint - step, hz.setpoint + step
-        sp = lo_s if sp < lo_s else (hi_s if sp > hi_s else sp)
-        sp = -rd.hoist_v if sp < -rd.hoist_v else (rd.hoist_v if sp > rd.hoist_v else sp)
-        hz.H, hz.h, hz.setpoint = H1, h1, sp
-        return status
+        code = int(inp.hoist_mode) if inp.hoist_mode in (0, 1) else -1  # -1: unknown
+        rejected = hoist_step(code, float(inp.hoist_target),
+                              float(inp.hoist_speed), bool(stop), float(t_now), self.dt,
+                              float(rd.hoist_v), float(rd.hoist_a), float(lo), float(hi),
+                              hz.numbers, hz.flags, hz.profile, hz.brake)
+        return RUNTIME_STATUS["hoist_rejected"] if rejected else 0
 
     def _observe(self, inp, y_x, rope):
         d, S = self.d, RUNTIME_STATUS
@@ -1106,7 +1039,7 @@ class RuntimeController:
         H = len(hist.z)
         k = self.k
         i = k % H
-        hist.z[i], hist.P[i], hist.y[i], hist.rope[i] = self.z, self.P, y_x, rope
+        hist.z[i], hist.P[i], hist.y[i], hist.rope[i] = self.z.copy(), self.P.copy(), y_x, rope
         hist.nom[i] = float(self._tab(rope)["sway_arms"] @ self.zn[:d.n_links])
         self._sway_status = 0
         self.sway_age += 1
@@ -1126,35 +1059,44 @@ class RuntimeController:
             if ok:
                 j = k - age
                 h = j % H
-                z, P = self._update_x(hist.z[h], hist.P[h], hist.y[h])
+                z, P = hist.z[h].copy(), hist.P[h].copy()
+                self._update_x(z, P, hist.y[h])
                 row = np.zeros(self.ma)
                 row[:d.n_links] = self._tab(hist.rope[h])["sway_arms"]
-                z, P = _update(z, P, row, value, d.sensors.sway.variance)
+                self._kernels["kf_update"](self.ma, z, P, row, float(value),
+                                           d.sensors.sway.variance, self._work["ph"])
                 self.sway_age = age
                 self.win[self.win_i] = value - hist.nom[h]
                 self.win_i = (self.win_i + 1) % len(self.win)
-                self.win_n += 1
+                self.win_n = min(self.win_n + 1, len(self.win))
                 for q in range(j + 1, k + 1):
                     p = (q - 1) % H
-                    z, P = _predict(z, P, self._tab(hist.rope[p]), hist.alpha[p])
-                    hist.z[q % H], hist.P[q % H] = z, P
-                    z, P = self._update_x(z, P, hist.y[q % H])
+                    self._predict_on(z, P, self._tab(hist.rope[p]), hist.alpha[p])
+                    hist.z[q % H], hist.P[q % H] = z.copy(), P.copy()
+                    self._update_x(z, P, hist.y[q % H])
+                self.z, self.P = z, P
                 fused = True
         if not fused:
-            z, P = self._update_x(self.z, self.P, y_x)
+            self._update_x(self.z, self.P, y_x)
         if d.sensors.sway is not None and self.sway_age > self.frame_samples + self.delay + 1:
             self._sway_status |= S["sway_lost"]
-        self.z, self.P = z, P
 
     def _update_x(self, z, P, y):
-        if math.isnan(y):
-            return z, P
-        row = np.zeros(self.ma)
-        row[self.d.x_index] = 1.0
-        return _update(z, P, row, y, self.d.sensors.trolley_variance)
+        """``z``, ``P`` updated in place with a trolley reading ``y`` m (none if NaN)."""
+        w = self._work
+        self._kernels["kf_trolley"](self.ma, self.d.x_index, z, P, float(y),
+                                    self.d.sensors.trolley_variance, not math.isnan(y),
+                                    w["row"], w["ph"])
+
+    def _predict_on(self, z, P, tab, alpha):
+        """``z``, ``P`` predicted in place one sample on at the trolley's acceleration
+        ``alpha`` m/s^2."""
+        w = self._work
+        self._kernels["kf_predict"](self.ma, z, P, tab["phi"], tab["Gamma"], tab["qd"],
+                                    float(alpha), w["z1"], w["tmp"], w["p1"])
 
     def _predict(self, tab, alpha):
-        self.z, self.P = _predict(self.z, self.P, tab, alpha)
+        self._predict_on(self.z, self.P, tab, alpha)
 
     @property
     def estimate(self):
@@ -1162,17 +1104,15 @@ class RuntimeController:
         return self.z.copy()
 
 
-def _predict(z, P, tab, alpha):
-    Phi = tab["Phi"]
-    z = Phi @ z + tab["Gamma"] * alpha
-    P = Phi @ P @ Phi.T + tab["Qd"]
-    return z, 0.5 * (P + P.T)
+
+def _observer_kernels() -> dict:
+    """The observer's kernels, compiled (the same arithmetic as they read and as the C)."""
+    return {fn.__name__: compiled(fn) for fn in (tables_at, kf_predict, kf_update, kf_trolley,
+                                                  frame_swing, nominal_step)}
 
 
-def _update(z, P, row, y, var):
-    Ph = P @ row
-    s = float(row @ Ph) + var
-    gain = Ph / s
-    z = z + gain * (y - float(row @ z))
-    P = P - np.outer(gain, Ph)
-    return z, P
+def _flat_tables(d: ControlDesign) -> tuple:
+    """The design's tables, each flat, in :func:`~antisway.control.observer_kernels.tables_at`'s
+    order."""
+    return tuple(np.ascontiguousarray(getattr(d, name), float).reshape(-1) for name in (
+        "Phi", "Gamma", "K", "equilibrium", "sway_arms", "load_arms", "Qd"))

@@ -10,7 +10,7 @@ not yet here are still written three times (Python, ``c_runtime.py``,
 
 from math import sqrt
 
-__all__ = ["limit_setpoint", "accept_limits"]
+__all__ = ["limit_setpoint", "accept_limits", "jerk_average"]
 
 
 def _held_stop(out: float, stop_dir: float, r: float) -> float:
@@ -157,3 +157,28 @@ def accept_limits(v_req: float, a_req: float, v_now: float, a_now: float, v_floo
         limits[1] = a
         return 1
     return 0
+
+
+def jerk_average(buf: list[float], n: int, slot: int, r_new: float) -> float:
+    """The set-point sent under the jerk limit: the average of the last ``n`` set-points,
+    ``r_new`` (m/s) written into ``buf`` at ``slot`` first.
+
+    Parameters
+    ----------
+    buf : list of float, shape (n,)
+        The last set-points, m/s.
+    n, slot : int
+        Their count, and where this sample's goes.
+    r_new : float
+        m/s.
+
+    Returns
+    -------
+    float
+        m/s.
+    """
+    buf[slot] = r_new
+    total = 0.0
+    for q in range(n):
+        total += buf[q]
+    return total / float(n)

@@ -2,9 +2,9 @@
 
 A law turns the regulated error (the observer's estimate less the equilibrium under the
 estimated force, the trolley against where the feedforward rests) into the set-point's
-ramp rate, m/s^2, within the limits in force. The same arithmetic is generated as C by
-:mod:`antisway.export.c_runtime` (the MPC's solver printed from its one source,
-:mod:`antisway.control.mpc_solver`). A new law is one class here and one line in
+ramp rate, m/s^2, within the limits in force. Their arithmetic is written once, as kernels
+that the C and the Structured Text print (:func:`~antisway.control.regulator_kernels.lqr_bounded`,
+the MPC's solver of :mod:`antisway.control.mpc_solver`). A new law is one class here and one line in
 :data:`RUNTIME_LAWS`.
 """
 from __future__ import annotations
@@ -12,6 +12,7 @@ from __future__ import annotations
 from .feedback_design import ControlDesign
 from .mpc import HORIZON
 from .mpc_solver import admm_tables, point_of, rate_of
+from .regulator_kernels import lqr_bounded
 
 __all__ = ["RUNTIME_LAWS", "DAMPER", "LqrLaw", "MpcLaw"]
 
@@ -48,7 +49,7 @@ class LqrLaw:
 
     def __init__(self, design: ControlDesign):
         self.design = design
-        self.damping = False
+        self._damping = [0]  # lqr_bounded's state: the damper acts
 
     def bounded(self, starting: bool, err, tab, omega: float, a_max: float) -> float:
         """The LQR's ramp rate, or the damper's while the LQR's would pass ``a_max``.
@@ -72,22 +73,14 @@ class LqrLaw:
             m/s^2.
         """
         d = self.design
-        n, xi = d.n_links, d.x_index
-        lqr = -float(tab["K"] @ err)
-        if starting:
-            self.damping = False
-        if abs(lqr) > a_max:
-            self.damping = True
-        elif abs(lqr) <= DAMPER["exit"] * a_max:
-            self.damping = False
-        if not self.damping:
-            return lqr
-        v_rel = 0.0
-        for j in range(n):
-            v_rel += tab["load_arms"][j] * err[n + j]
-        c = DAMPER["return"] * omega
-        rate = DAMPER["gain"] * omega * v_rel - c * c * err[xi] - 2.0 * c * err[xi + 1]
-        return -a_max if rate < -a_max else (a_max if rate > a_max else rate)
+        return lqr_bounded(d.n_states, d.n_links, d.x_index, tab["K"], tab["load_arms"], err,
+                           float(omega), float(a_max), DAMPER["gain"], DAMPER["return"],
+                           DAMPER["exit"], bool(starting), self._damping)
+
+    @property
+    def damping(self) -> bool:
+        """The saturated swing damper holds the rate."""
+        return bool(self._damping[0])
 
     def rate(self, k: int, starting: bool, err, tab, rope: float, omega: float, r: float,
              v_max: float, a_max: float):

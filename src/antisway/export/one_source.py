@@ -16,7 +16,7 @@ in Python, C99 and IEC 61131-3 Structured Text, so that all three run one text:
   ``elif`` / ``else``, ``for i in range(...)`` with a constant positive step (its bounds
   read once, as ST's ``FOR`` reads them), ``return``. A scalar parameter is not
   assigned (ST's inputs are not variables of the function).
-* **Calls to other kernels** of the caller's module, as a statement (a kernel without a
+* **Calls to other kernels** (of the caller's module or imported into it), as a statement (a kernel without a
   result) or as ``name = kernel(...)`` (one whose only ``return`` ends it), with arrays
   passed by name: the callee is itself read, then written out in the caller (its locals
   renamed, each scalar argument that is not a name or a constant bound to a local first),
@@ -151,7 +151,7 @@ class _Inliner:
             return None, None
         fn = self.fn.__globals__.get(value.func.id)
         if not inspect.isfunction(fn):
-            self.fail(node, f"{value.func.id} is not a kernel of this module")
+            self.fail(node, f"{value.func.id} is not a kernel this module defines or imports")
         return value, target
 
     def block(self, stmts) -> list:

@@ -5,9 +5,11 @@
 cycle's readings and commands, and shapes with an ``FB_AntiswayShaper`` of
 :mod:`antisway.export.st_shaper`. Its helpers are functions: the feedback tables at a rope
 (``AntiswayTablesAt``, the tables as ``VAR CONSTANT`` arrays), the rigid profile
-(``AntiswayProfilePlan``, ``AntiswayProfileAt``), a speed ramp (``AntiswayFollowSpeed``),
-the first mode's frequency (``AntiswayOmega0``) and the observer's prediction and updates.
-The arithmetic is the C's in the same order (:mod:`antisway.export.st_controller_body`);
+(``AntiswayProfilePlan``, ``AntiswayProfileAt``), a speed
+ramp (``AntiswayRampSpeed``, ``AntiswayRampPosition``), the first mode's frequency
+(``AntiswayOmega0``) and the observer's prediction and updates. Those printed from the one
+source (:mod:`antisway.export.one_source`) are the same text the C and Python run; the
+block's own arithmetic is the C's in the same order (:mod:`antisway.export.st_controller_body`);
 ``LREAL`` throughout, no dynamic memory, every loop a ``FOR`` with bounds fixed on entry.
 
 For a crane with a bridge (:func:`crane_pous`), ``FB_AntiswayBridgeController`` is the same
@@ -22,14 +24,20 @@ the planned moves' tables (``feedforward = "plan"``).
 """
 from __future__ import annotations
 
+import numpy as np
+
 from .. import __version__
+
+from ..control.encoder_kernels import rope_reading, trolley_reading
+from ..control.hoist_kernel import hoist_step
+from ..control.observer_kernels import kf_predict, kf_trolley, kf_update, nominal_step, tables_at
+from ..control.profile import PROFILE_LAYOUT, ramp_position, ramp_speed, rigid_at, rigid_plan
+from ..control.regulator_kernels import first_omega, frame_swing, lqr_bounded, regulated_error, stand_off
 from ..control.runtime import RUNTIME_STATUS, RUNWAY_SLACK, RuntimeDesign
-from ..control.runtime_kernels import accept_limits, limit_setpoint
+from ..control.runtime_kernels import accept_limits, jerk_average, limit_setpoint
 from ..control.runtime_laws import DAMPER, LqrLaw, MpcLaw
 from ..control.two_axes import TwoAxisDesign
-from .st_controller_body import (AT_BODY, CRANE_BODY, LQR_RATE, OMEGA_BODY, PLAN_BODY, PREDICT_BODY,
-                                 SPEED_BODY, STEP_BODY, TABLES_BODY, TROLLEY_UPDATE_BODY,
-                                 UPDATE_BODY)
+from .st_controller_body import CRANE_BODY, LQR_RATE, STEP_BODY
 from .one_source import read, to_st
 from .st_mpc import mpc_body, mpc_pous, mpc_variables
 from .st_model import StPou, StVar, max_lreal
@@ -117,103 +125,79 @@ def _stamp(name, what):
 
 
 def _tables(rd: RuntimeDesign, name: str, function: str) -> StPou:
-    """The function giving an axis's feedback tables at a rope length, named ``function``."""
+    """The function giving an axis's feedback tables at a rope length, named ``function``
+    (:func:`~antisway.control.observer_kernels.tables_at`, the axis's tables its constants)."""
     d = rd.design
-    ma, nl, np_ = d.n_states + 1, d.n_links, d.ropes.size
-    dims = lambda *ns: tuple((0, n - 1) for n in ns)  # noqa: E731
-    phi, gamma, qd = _mat("Phi", ma, ma), _vec("Gamma", ma), _mat("Qd", ma, ma)
-    return StPou("FUNCTION", function, {
-        "VAR_INPUT": (StVar("Rope", "LREAL", comment="m"),),
-        "VAR_IN_OUT": (phi, gamma, _vec("Gain", ma - 1, "the LQR's gains"),
-                       _vec("Eq", ma - 1, "the states per newton at rest"),
-                       _vec("SwayArm", nl, "the sway sensor's row"),
-                       _vec("LoadArm", nl, "the load's arms on the link angles, m"), qd,
-                       StVar("Weight", "LREAL", comment="of the right table point")),
-        "VAR": _dint("I", "J", "A", "B") + _lreal("W"),
-        "VAR CONSTANT": (
-            _int_const("MA", ma, comment="the observer's states"),
-            _int_const("NP", np_, comment="table ropes"), _int_const("NL", nl),
-            StVar("T_ROPES", "LREAL", dims(np_), d.ropes, "m"),
-            StVar("T_PHI", "LREAL", dims(np_, ma, ma), d.Phi, nested=True),
-            StVar("T_GAMMA", "LREAL", dims(np_, ma), d.Gamma, nested=True),
-            StVar("T_K", "LREAL", dims(np_, ma - 1), d.K, nested=True),
-            StVar("T_EQ", "LREAL", dims(np_, ma - 1), d.equilibrium, nested=True),
-            StVar("T_SWAY", "LREAL", dims(np_, nl), d.sway_arms, nested=True),
-            StVar("T_LOAD", "LREAL", dims(np_, nl), d.load_arms, nested=True),
-            StVar("T_QD", "LREAL", dims(np_, ma, ma), d.Qd, nested=True))},
-        TABLES_BODY.replace("AntiswayTablesAt :=", f"{function} :="), returns="DINT",
-        comment=_stamp(name, (
-            "The feedback tables at rope length Rope (m), linear between the table's ropes "
-            "(held at the ends); the result is the interval's left point.")))
+    ma, nl = d.n_states + 1, d.n_links
+    flat = lambda a: np.asarray(a, float).reshape(-1)  # noqa: E731
+    return to_st(read(tables_at), {"phi": ma * ma, "gam": ma, "k": ma - 1, "eq": ma - 1,
+                                   "sway": nl, "load": nl, "qd": ma * ma, "weight": 1},
+                 name=function, constants={
+                     "ropes": (d.ropes, 1), "phi_t": (flat(d.Phi), ma), "gam_t": (flat(d.Gamma), ma),
+                     "k_t": (flat(d.K), ma - 1), "eq_t": (flat(d.equilibrium), ma - 1),
+                     "sway_t": (flat(d.sway_arms), nl), "load_t": (flat(d.load_arms), nl),
+                     "qd_t": (flat(d.Qd), ma)},
+                 comment=_stamp(name, (
+                     "The feedback tables at rope length rope (m), linear between the table's "
+                     "ropes (held at the ends); the result is the interval's left point.")))
 
 
 def _helpers(rd: RuntimeDesign, name: str) -> list:
     """The functions the block calls, each with the constants it needs."""
     d = rd.design
-    ma, xi = d.n_states + 1, d.x_index
-    dims = lambda *ns: tuple((0, n - 1) for n in ns)  # noqa: E731
-    sizes = (_int_const("MA", ma, comment="the observer's states"),)
-    z, p = _vec("Z", ma), _mat("P", ma, ma)
-    phi, gamma, qd = _mat("Phi", ma, ma), _vec("Gamma", ma), _mat("Qd", ma, ma)
+    ma, nl = d.n_states + 1, d.n_links
     tables = _tables(rd, name, "AntiswayTablesAt")
-    fp = rd.modes.ropes.size
-    omega = StPou("FUNCTION", "AntiswayOmega0", {
-        "VAR_INPUT": (StVar("Rope", "LREAL", comment="m"),),
-        "VAR": _lreal("R", "W") + _dint("J", "K"),
-        "VAR CONSTANT": (_int_const("FP", fp),
-                         StVar("F_ROPES", "LREAL", dims(fp), rd.modes.ropes, "m"),
-                         StVar("F_OMEGA0", "LREAL", dims(fp), rd.modes.omegas[:, 0], "rad/s"))},
-        OMEGA_BODY, returns="LREAL",
-        comment=_stamp(name, "The first swing mode's frequency at rope length Rope, rad/s."))
-    prof = StVar("Prof", "LREAL", ((0, 10),), comment=(
-        "t0 s, s0 m, u0 m/s, target m, three accelerations m/s2, three durations s, end s"))
-    plan = StPou("FUNCTION", "AntiswayProfilePlan", {
-        "VAR_IN_OUT": (prof,),
-        "VAR_INPUT": _lreal("T0", "S0", "U0", "Target", "V", "A"),
-        "VAR": _lreal("D", "StopDist", "E", "Sgn", "Peak2", "Peak", "Vp", "T1", "D1", "T3", "D3",
-                      "D2", "T2")},
-        PLAN_BODY, returns="BOOL", comment=_stamp(name, (
-            "The fastest rigid move within speed V (m/s) and acceleration A (m/s2) from "
-            "position S0 and speed U0 at time T0 to rest at Target, into Prof; TRUE.")))
-    at = StPou("FUNCTION", "AntiswayProfileAt", {
-        "VAR_IN_OUT": (prof, StVar("S", "LREAL", comment="m"), StVar("U", "LREAL", comment="m/s")),
-        "VAR_INPUT": (StVar("Tq", "LREAL", comment="s"),),
-        "VAR": _lreal("Sa", "Ua", "Rem", "H") + _dint("I")},
-        AT_BODY, returns="BOOL", comment=_stamp(name, (
-            "The profile's position S and speed U at time Tq; TRUE once it has ended.")))
-    speed = StPou("FUNCTION", "AntiswayFollowSpeed", {
-        "VAR_IN_OUT": (StVar("S", "LREAL", comment="m"), StVar("U", "LREAL", comment="m/s")),
-        "VAR_INPUT": (StVar("Request", "LREAL", comment="m/s"), StVar("A", "LREAL", comment="m/s2")),
-        "VAR": _lreal("StepMax", "Du", "U1"),
-        "VAR CONSTANT": (_real_const("SAMPLE_TIME", d.dt, "s"),)},
-        SPEED_BODY, returns="LREAL", comment=_stamp(name, (
-            "One sample of the speed U ramped toward Request at A, and the position S "
-            "integrated; the result is the new speed.")))
-    predict = StPou("FUNCTION", "AntiswayKfPredict", {
-        "VAR_IN_OUT": (z, p, phi, gamma, qd),
-        "VAR_INPUT": (StVar("Alpha", "LREAL", comment="m/s2, the trolley's acceleration"),),
-        "VAR": (_vec("Z1", ma), _mat("Tmp", ma, ma), _mat("P1", ma, ma)) + _lreal("Acc")
-        + _dint("A", "B", "C"),
-        "VAR CONSTANT": sizes},
-        PREDICT_BODY, returns="BOOL",
-        comment=_stamp(name, "The observer's state Z and covariance P predicted one sample on."))
-    row = _vec("Row", ma)
-    update = StPou("FUNCTION", "AntiswayKfUpdate", {
-        "VAR_IN_OUT": (z, p, row),
-        "VAR_INPUT": _lreal("Y", "Variance"),
-        "VAR": (_vec("Ph", ma),) + _lreal("Sv", "Inn", "Acc") + _dint("A", "B"),
-        "VAR CONSTANT": sizes},
-        UPDATE_BODY, returns="BOOL",
-        comment=_stamp(name, "The observer updated with one measurement Y of Row . Z."))
-    trolley = StPou("FUNCTION", "AntiswayTrolleyUpdate", {
-        "VAR_IN_OUT": (z, p),
-        "VAR_INPUT": (StVar("Y", "LREAL", comment="m"), StVar("Valid", "BOOL")),
-        "VAR": (row,) + _dint("A"),
-        "VAR CONSTANT": sizes + (_int_const("XI", xi, comment="the trolley's state"),
-                                 _real_const("TROLLEY_VAR", d.sensors.trolley_variance, "m2"))},
-        TROLLEY_UPDATE_BODY, returns="BOOL", comment=_stamp(name, (
-            "The observer updated with a trolley reading Y if it is Valid; whether it was.")))
-    return [tables, omega, plan, at, speed, predict, update, trolley]
+    omega = to_st(read(first_omega), {}, name="AntiswayOmega0", constants={
+        "ropes": (rd.modes.ropes, 1), "omegas": (rd.modes.omegas.reshape(-1), rd.modes.n_modes)},
+        comment=_stamp(name, "The first swing mode's frequency at rope length rope, rad/s."))
+    swing = to_st(read(frame_swing), {"win": rd.window_frames, "frames": 1},
+                  name="AntiswayFrameSwing", comment=_stamp(name, (
+                      "The swing's amplitude over the last period of sway frames (-1 until "
+                      "there is one); their mean in frames[0].")))
+    error = to_st(read(regulated_error), {"z": ma, "eq": ma - 1, "err": ma - 1},
+                  name="AntiswayRegulatedError", comment=_stamp(name, "The regulated error."))
+    lean = to_st(read(stand_off), {"sway": nl, "eq": ma - 1, "taken": 1}, name="AntiswayStandOff",
+                 comment=_stamp(name, "The stand-off under a steady push, m (regulate = load)."))
+    lqr = to_st(read(lqr_bounded), {"gain_k": ma - 1, "load": nl, "err": ma - 1, "damping": 1},
+                name="AntiswayLqrBounded", comment=_stamp(name, (
+                    "The LQR's ramp rate, or its saturated swing damper's, m/s2.")))
+    prof = {"prof": len(PROFILE_LAYOUT)}
+    plan = to_st(read(rigid_plan), prof, name="AntiswayProfilePlan", comment=_stamp(name, (
+        "The fastest rigid move within speed v (m/s) and acceleration a (m/s2) from position "
+        "s0 and speed u0 at time t0 to rest at target, into prof (t0 s, s0 m, u0 m/s, target "
+        "m, three accelerations m/s2, three durations s, end s); TRUE.")))
+    at = to_st(read(rigid_at), prof, name="AntiswayProfileAt", comment=_stamp(
+        name, "The profile's position at time tq (m), or its speed (m/s)."))
+    ramp = to_st(read(ramp_speed), {}, name="AntiswayRampSpeed", comment=_stamp(name, (
+        "One sample of the speed u ramped toward request at a, m/s.")))
+    ramp_at = to_st(read(ramp_position), {}, name="AntiswayRampPosition", comment=_stamp(name, (
+        "The position at the end of that sample from s, m.")))
+    predict = to_st(read(kf_predict), {"z": ma, "p": ma * ma, "phi": ma * ma, "gam": ma,
+                                       "qd": ma * ma, "z1": ma, "tmp": ma * ma, "p1": ma * ma},
+                    name="AntiswayKfPredict", scratch=("z1", "tmp", "p1"), comment=_stamp(
+                        name, "The observer's state z and covariance p predicted one sample on."))
+    update = to_st(read(kf_update), {"z": ma, "p": ma * ma, "row": ma, "ph": ma},
+                   name="AntiswayKfUpdate", scratch=("ph",), comment=_stamp(
+                       name, "The observer updated with one measurement y of row . z."))
+    trolley = to_st(read(kf_trolley), {"z": ma, "p": ma * ma, "row": ma, "ph": ma},
+                    name="AntiswayTrolleyUpdate", scratch=("row", "ph"), comment=_stamp(name, (
+                        "The observer updated with a trolley reading y if it is valid.")))
+    hoist = to_st(read(hoist_step), {"hz": 4, "hm": 2, "prof": len(PROFILE_LAYOUT),
+                                     "brake": len(PROFILE_LAYOUT)}, name="AntiswayHoistStep",
+                  scratch=("brake",), comment=_stamp(name, (
+                      "One sample of the hoist: its state hz, hm and profile prof one sample "
+                      "on; 1 when a command was refused.")))
+    rope = to_st(read(rope_reading), {"rope": 4}, name="AntiswayRopeReading",
+                 comment=_stamp(name, "The rope encoder's reading judged (0 good, 1 bad, 2 a jump)."))
+    x = to_st(read(trolley_reading), {"x": 4, "fault": 1, "out": 4}, name="AntiswayTrolleyReading",
+              comment=_stamp(name, "The trolley encoder's reading judged, and the fault stop."))
+    jerk = to_st(read(jerk_average), {"buf": rd.jerk_samples}, name="AntiswayJerkAverage",
+                 comment=_stamp(name, "The set-point sent: the average of the last n, m/s."))
+    nominal = to_st(read(nominal_step), {"phi": ma * ma, "gam": ma, "zn": ma - 1, "zn1": ma - 1},
+                    name="AntiswayNominalStep", scratch=("zn1",), comment=_stamp(
+                        name, "The nominal chain one sample on, or at rest."))
+    return [tables, omega, swing, error, lean, lqr, plan, at, ramp, ramp_at, hoist,
+            rope, x, jerk, predict, update, trolley, nominal]
 
 
 def _block(rd: RuntimeDesign, name: str, block: str = CONTROLLER_BLOCK,
@@ -255,8 +239,11 @@ def _block_constants(rd: RuntimeDesign, ma: int, hn: int) -> tuple:
         _real_const("SAMPLE_TIME", d.dt, "s: call the block this often"), max_lreal(),
         _int_const("MA", ma, comment="the observer's states"), _int_const("NL", nl),
         _int_const("XI", xi, comment="the trolley's state"),
+        _int_const("NP", d.ropes.size, comment="the design's table ropes"),
         _int_const("HN", hn, "LINT", "samples kept for late frames"),
-        _int_const("WINDOW", window, "LINT", "sway frames judged"),
+        _int_const("WINDOW", window, comment="sway frames judged"),
+        _int_const("FP", rd.modes.ropes.size, comment="the shaper's table ropes"),
+        _int_const("NM", rd.modes.n_modes, comment="and modes"),
         _int_const("JERK", jerk, "LINT", "set-points averaged before they are sent"),
         _real_const("V_MAX", d.drive.v_max, "m/s"), _real_const("A_MAX", d.drive.a_max, "m/s2"),
         _real_const("V_FLOOR", rd.v_floor, "m/s: the lowest speed limit accepted"),
@@ -287,6 +274,7 @@ def _block_constants(rd: RuntimeDesign, ma: int, hn: int) -> tuple:
         _real_const("DAMPER_RETURN", DAMPER["return"]), _real_const("DAMPER_EXIT", DAMPER["exit"]),
         StVar("REGULATE_LOAD", "BOOL", init=rd.regulate == "load"),
         _real_const("SWAY_VAR", sway.variance if sway is not None else 1.0),
+        _real_const("TROLLEY_VAR", d.sensors.trolley_variance, "m2"),
         _int_const("FRAME_SAMPLES", sway.frame_samples(d.dt) if sway is not None else 0, "LINT"),
         _int_const("DELAY", sway.delay_samples(d.dt) if sway is not None else 0, "LINT"),
         _int_const("SETTLE_SAMPLES", rd.settle_samples, "LINT",
@@ -305,24 +293,31 @@ def _block_state(rd: RuntimeDesign, ma: int, hn: int) -> tuple:
         StVar("Lean", "LREAL", comment="m: the stand-off under a push (regulate = load)"),
         StVar("Sent", "LREAL", comment="m/s: the set-point sent"),
         StVar("JerkBuf", "LREAL", ((0, jerk - 1),)),
-        *_bool("Releaned", "WasHoisting", "WasActing", "Fault", "WasEngaged", "SwingSeen",
-               "ProfValid", "HProfValid", "SwayLastOk"),
-        StVar("LqrDamping", "BOOL", comment="the LQR's rate passed the limit: its damper acts"),
+        *_bool("Releaned", "WasHoisting", "WasActing", "WasEngaged", "SwingSeen",
+               "ProfValid", "SwayLastOk"),
+        StVar("LqrDamping", "DINT", ((0, 0),), comment="1: the LQR's rate passed the limit, its damper acts"),
         StVar("LimFlag", "DINT", ((0, 0),), comment="the limiter cut the request"),
         StVar("LimitsNew", "LREAL", ((0, 1),), comment="limits taken this cycle"),
         StVar("Code", "DINT", comment="the limits kernel's answer"),
-        *_dint("ModeNow", "StopKind", "HoistModeNow"), *_lint("SwaySame", "RestSamples", "SwayAgeNow"),
+        *_dint("ModeNow", "StopKind"), *_lint("SwaySame", "RestSamples", "SwayAgeNow"),
         StVar("Prof", "LREAL", prof, comment="the trolley's rigid profile"),
-        StVar("HoistPos", "LREAL", comment="m: the hoist's profile"),
-        StVar("HoistVel", "LREAL", comment="m/s"), *_lreal("HoistTargetNow", "HoistSp"),
+        StVar("Hoist", "LREAL", ((0, 3),), comment=(
+            "the hoist's reference m, its speed m/s, its target m, the set-point sent m/s")),
+        StVar("HoistFlags", "DINT", ((0, 1),), comment="the hoist mode in force; 1: a profile planned"),
         StVar("HProf", "LREAL", prof, comment="the hoist's rigid profile"),
-        *_lreal("RopeEst", "RopeLast", "JumpTime", "XLast", "XStill", "XBadTime", "XGoodTime",
-                "LStill", "SwayLast"),
+        StVar("RopeEnc", "LREAL", ((0, 3),), comment=(
+            "the rope encoder's monitor: the estimate m, the last good reading m, the travel "
+            "while it stood still m, the time off the prediction s")),
+        StVar("TrolleyEnc", "LREAL", ((0, 3),), comment=(
+            "the trolley encoder's: the last good reading m, the travel while it stood still m, "
+            "the time bad s, the time good s")),
+        StVar("Fault", "DINT", ((0, 0),), comment="1: the position timeout's fault stop"),
+        *_lreal("SwayLast"),
         StVar("Win", "LREAL", ((0, window - 1),), comment="the sway frames less the nominal swing"),
-        *_lint("WinI", "WinN"),
-        _vec("Z", ma, "the observer's state"), _mat("Cov", ma, ma, "and covariance"),
+        *_dint("WinI", "WinN"),
+        _vec("Z", ma, "the observer's state"), _vec("Cov", ma * ma, "and covariance, row after row"),
         _mat("HistZ", hn, ma),
-        StVar("HistCov", "LREAL", ((0, hn - 1), (0, ma - 1), (0, ma - 1))),
+        _mat("HistCov", hn, ma * ma),
         StVar("HistY", "LREAL", ((0, hn - 1),)), StVar("HistYOk", "BOOL", ((0, hn - 1),)),
         StVar("HistRope", "LREAL", ((0, hn - 1),)), StVar("HistAlpha", "LREAL", ((0, hn - 1),)),
         StVar("HistNom", "LREAL", ((0, hn - 1),)),
@@ -334,20 +329,22 @@ def _block_scratch(ma: int, nl: int) -> tuple:
     prof = ((0, 10),)
     return (
         StVar("St", "DWORD"),
-        _mat("TabPhi", ma, ma), _vec("TabGamma", ma), _vec("TabK", ma - 1), _vec("TabEq", ma - 1),
-        _vec("TabSway", nl), _vec("TabLoad", nl), _mat("TabQd", ma, ma), *_lreal("TabW"),
-        _vec("Zf", ma), _mat("Pf", ma, ma), _vec("Row", ma), _vec("Err", ma - 1),
-        _vec("Zn1", ma - 1), StVar("Brake", "LREAL", prof),
-        *_lreal("TNow", "TNext", "Request", "Aa", "Rest", "Pred", "RopeNow", "Xr", "Asked",
-                "H1", "Hv1", "HReq", "Room", "HEnd", "Sp", "StepA", "Fv", "Fa", "AimNew", "Goal",
+        _vec("TabPhi", ma * ma, "row after row"), _vec("TabGamma", ma), _vec("TabK", ma - 1),
+        _vec("TabEq", ma - 1), _vec("TabSway", nl), _vec("TabLoad", nl),
+        _vec("TabQd", ma * ma, "row after row"), _vec("TabW", 1),
+        _vec("Zf", ma), _vec("Pf", ma * ma), _vec("Row", ma), _vec("Err", ma - 1),
+        StVar("Brake", "LREAL", prof),
+        *_lreal("TNow", "TNext", "Request", "Aa", "Rest", "RopeNow", "Xr",
+                "Fv", "Fa", "AimNew", "Goal",
                 "VLim", "ARate", "S1", "U1", "Req", "RopeNext", "XNext", "RFf", "Nom", "Frames",
-                "Sw", "Need", "Mean", "Spread", "Ew", "PerNewton", "LeanNew", "Fb", "Rate", "RReq",
-                "RNew", "Total",
-                "Alpha", "Un", "Acc", "VRel", "Om", "Cw"),
-        *_bool("Replan", "LOk", "XOk", "Onset", "Moves", "Hoisting", "Moving", "Fused",
+                "Sw", "Rate", "RReq",
+                "RNew", "Alpha", "Un"),
+        _vec("FrameMean", 1), StVar("Taken", "DINT", ((0, 0),)),
+        StVar("Judged", "DINT", ((0, 3),)),
+        *_bool("Replan", "XOk", "Onset", "Hoisting", "Moving", "Fused",
                "FrameOk", "Engaged", "Acting", "Limited"),
-        *_dint("StopNow", "A", "B", "I", "Hi", "Hc", "Hp", "Hq"),
-        *_lint("Age", "Jc", "Q", "NeedN"))
+        *_dint("StopNow", "A", "I", "Hi", "Hc", "Hp", "Hq"),
+        *_lint("Age", "Jc", "Q"))
 
 
 def _block_io(d) -> tuple:

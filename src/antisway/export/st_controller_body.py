@@ -1,273 +1,12 @@
-"""The statements of the runtime controller's Structured Text (:mod:`antisway.export.st_controller`):
-``antisway_control.c``'s arithmetic (:mod:`antisway.export.c_runtime`) in the same order, each
-C ``x += e`` written ``X := X + (e)`` so that it rounds alike. ST names are not case
+"""The statements of the runtime controller's Structured Text blocks (:mod:`antisway.export.st_controller`):
+``antisway_control.c``'s step (:mod:`antisway.export.c_runtime`) in the same order, joining
+the functions printed from the one source; what arithmetic is left here is written as the
+C's, each C ``x += e`` written ``X := X + (e)`` so that it rounds alike. ST names are not case
 sensitive, so the C's ``S``/``s``, ``H``/``h`` and ``P``/``p`` have names of their own here.
 """
 from __future__ import annotations
 
-__all__ = ["TABLES_BODY", "OMEGA_BODY", "PLAN_BODY", "AT_BODY", "SPEED_BODY", "PREDICT_BODY",
-           "UPDATE_BODY", "TROLLEY_UPDATE_BODY", "STEP_BODY", "CRANE_BODY"]
-
-#: AntiswayTablesAt: the feedback tables at a rope length, linear between the table's ropes.
-TABLES_BODY = """I := 0;
-W := 0.0;
-IF NP > 1 THEN
-    FOR J := 0 TO NP - 2 DO  (* the last table rope at or below Rope *)
-        IF I = J AND T_ROPES[J + 1] <= Rope THEN
-            I := J + 1;
-        END_IF;
-    END_FOR;
-    IF I > NP - 2 THEN
-        I := NP - 2;
-    END_IF;
-    W := (Rope - T_ROPES[I]) / (T_ROPES[I + 1] - T_ROPES[I]);
-    IF W < 0.0 THEN
-        W := 0.0;
-    ELSIF W > 1.0 THEN
-        W := 1.0;
-    END_IF;
-END_IF;
-Weight := W;
-FOR A := 0 TO MA - 1 DO
-    FOR B := 0 TO MA - 1 DO
-        IF NP = 1 THEN
-            Phi[A, B] := T_PHI[0][A][B];
-            Qd[A, B] := T_QD[0][A][B];
-        ELSE
-            Phi[A, B] := T_PHI[I][A][B] * (1.0 - W) + T_PHI[I + 1][A][B] * W;
-            Qd[A, B] := T_QD[I][A][B] * (1.0 - W) + T_QD[I + 1][A][B] * W;
-        END_IF;
-    END_FOR;
-    IF NP = 1 THEN
-        Gamma[A] := T_GAMMA[0][A];
-    ELSE
-        Gamma[A] := T_GAMMA[I][A] * (1.0 - W) + T_GAMMA[I + 1][A] * W;
-    END_IF;
-END_FOR;
-FOR A := 0 TO MA - 2 DO
-    IF NP = 1 THEN
-        Gain[A] := T_K[0][A];
-        Eq[A] := T_EQ[0][A];
-    ELSE
-        Gain[A] := T_K[I][A] * (1.0 - W) + T_K[I + 1][A] * W;
-        Eq[A] := T_EQ[I][A] * (1.0 - W) + T_EQ[I + 1][A] * W;
-    END_IF;
-END_FOR;
-FOR A := 0 TO NL - 1 DO
-    IF NP = 1 THEN
-        SwayArm[A] := T_SWAY[0][A];
-    ELSE
-        SwayArm[A] := T_SWAY[I][A] * (1.0 - W) + T_SWAY[I + 1][A] * W;
-    END_IF;
-    IF NP = 1 THEN
-        LoadArm[A] := T_LOAD[0][A];
-    ELSE
-        LoadArm[A] := T_LOAD[I][A] * (1.0 - W) + T_LOAD[I + 1][A] * W;
-    END_IF;
-END_FOR;
-AntiswayTablesAt := I;
-"""
-
-#: AntiswayOmega0: the first mode's frequency at a rope length, rad/s.
-OMEGA_BODY = """R := Rope;
-IF R < F_ROPES[0] THEN
-    R := F_ROPES[0];
-ELSIF R > F_ROPES[FP - 1] THEN
-    R := F_ROPES[FP - 1];
-END_IF;
-K := 0;
-FOR J := 0 TO FP - 3 DO
-    IF K = J AND F_ROPES[J + 1] <= R THEN
-        K := J + 1;
-    END_IF;
-END_FOR;
-W := (R - F_ROPES[K]) / (F_ROPES[K + 1] - F_ROPES[K]);
-AntiswayOmega0 := (1.0 - W) * F_OMEGA0[K] + W * F_OMEGA0[K + 1];
-"""
-
-#: AntiswayProfilePlan: the rigid profile from (S0, U0) at T0 to rest at Target.
-PLAN_BODY = """D := Target - S0;
-StopDist := U0 * ABS(U0) / (2.0 * A);
-E := D - StopDist;
-Prof[0] := T0;
-Prof[1] := S0;
-Prof[2] := U0;
-Prof[3] := Target;
-IF E = 0.0 THEN
-    IF U0 > 0.0 THEN
-        Sgn := 1.0;
-    ELSE
-        Sgn := -1.0;
-    END_IF;
-    Prof[4] := -Sgn * A;
-    Prof[5] := 0.0;
-    Prof[6] := 0.0;
-    Prof[7] := ABS(U0) / A;
-    Prof[8] := 0.0;
-    Prof[9] := 0.0;
-ELSE
-    IF E > 0.0 THEN
-        Sgn := 1.0;
-    ELSE
-        Sgn := -1.0;
-    END_IF;
-    Peak2 := A * Sgn * D + 0.5 * U0 * U0;
-    IF Peak2 > 0.0 THEN
-        Peak := SQRT(Peak2);
-    ELSE
-        Peak := SQRT(0.0);
-    END_IF;
-    IF Peak < V THEN
-        Vp := Sgn * Peak;
-    ELSE
-        Vp := Sgn * V;
-    END_IF;
-    T1 := ABS(Vp - U0) / A;
-    D1 := 0.5 * (U0 + Vp) * T1;
-    T3 := ABS(Vp) / A;
-    D3 := 0.5 * Vp * T3;
-    D2 := D - D1 - D3;
-    IF Vp <> 0.0 THEN
-        T2 := D2 / Vp;
-    ELSE
-        T2 := 0.0;
-    END_IF;
-    IF Vp > U0 THEN
-        Prof[4] := A;
-    ELSE
-        Prof[4] := -A;
-    END_IF;
-    Prof[5] := 0.0;
-    Prof[6] := -Sgn * A;
-    Prof[7] := T1;
-    IF T2 > 0.0 THEN
-        Prof[8] := T2;
-    ELSE
-        Prof[8] := 0.0;
-    END_IF;
-    Prof[9] := T3;
-END_IF;
-Prof[10] := T0 + Prof[7] + Prof[8] + Prof[9];
-AntiswayProfilePlan := TRUE;
-"""
-
-#: AntiswayProfileAt: the profile's position and speed at time T.
-AT_BODY = """IF Tq >= Prof[10] THEN
-    S := Prof[3];
-    U := 0.0;
-    AntiswayProfileAt := TRUE;
-    RETURN;
-END_IF;
-Sa := Prof[1];
-Ua := Prof[2];
-Rem := Tq - Prof[0];
-FOR I := 0 TO 2 DO
-    IF Rem > 0.0 THEN  (* once Rem is spent it stays so: the C's break *)
-        IF Rem > Prof[7 + I] THEN
-            H := Prof[7 + I];
-        ELSE
-            H := Rem;
-        END_IF;
-        Sa := Sa + (Ua * H + 0.5 * Prof[4 + I] * H * H);
-        Ua := Ua + Prof[4 + I] * H;
-        Rem := Rem - H;
-    END_IF;
-END_FOR;
-S := Sa;
-U := Ua;
-AntiswayProfileAt := FALSE;
-"""
-
-#: AntiswayFollowSpeed: one sample ramping the speed U toward Request at A.
-SPEED_BODY = """StepMax := A * SAMPLE_TIME;
-Du := Request - U;
-IF Du > StepMax THEN
-    Du := StepMax;
-ELSIF Du < -StepMax THEN
-    Du := -StepMax;
-END_IF;
-U1 := U + Du;
-S := S + 0.5 * (U + U1) * SAMPLE_TIME;
-U := U1;
-AntiswayFollowSpeed := U1;
-"""
-
-#: AntiswayKfPredict: the observer's prediction one sample on.
-PREDICT_BODY = """FOR A := 0 TO MA - 1 DO
-    Acc := 0.0;
-    FOR B := 0 TO MA - 1 DO
-        Acc := Acc + Phi[A, B] * Z[B];
-    END_FOR;
-    Z1[A] := Acc + Gamma[A] * Alpha;
-END_FOR;
-FOR A := 0 TO MA - 1 DO
-    FOR B := 0 TO MA - 1 DO
-        Acc := 0.0;
-        FOR C := 0 TO MA - 1 DO
-            Acc := Acc + Phi[A, C] * P[C, B];
-        END_FOR;
-        Tmp[A, B] := Acc;
-    END_FOR;
-END_FOR;
-FOR A := 0 TO MA - 1 DO
-    FOR B := 0 TO MA - 1 DO
-        Acc := 0.0;
-        FOR C := 0 TO MA - 1 DO
-            Acc := Acc + Tmp[A, C] * Phi[B, C];
-        END_FOR;
-        P1[A, B] := Acc + Qd[A, B];
-    END_FOR;
-END_FOR;
-FOR A := 0 TO MA - 1 DO
-    Z[A] := Z1[A];
-    FOR B := 0 TO MA - 1 DO
-        P[A, B] := 0.5 * (P1[A, B] + P1[B, A]);
-    END_FOR;
-END_FOR;
-AntiswayKfPredict := TRUE;
-"""
-
-#: AntiswayKfUpdate: the observer's update with one measurement Y = Row . Z.
-UPDATE_BODY = """Sv := 0.0;
-Inn := 0.0;
-FOR A := 0 TO MA - 1 DO
-    Acc := 0.0;
-    FOR B := 0 TO MA - 1 DO
-        Acc := Acc + P[A, B] * Row[B];
-    END_FOR;
-    Ph[A] := Acc;
-END_FOR;
-FOR A := 0 TO MA - 1 DO
-    Sv := Sv + Row[A] * Ph[A];
-END_FOR;
-Sv := Sv + Variance;
-FOR A := 0 TO MA - 1 DO
-    Inn := Inn + Row[A] * Z[A];
-END_FOR;
-Inn := Y - Inn;
-FOR A := 0 TO MA - 1 DO
-    Z[A] := Z[A] + Ph[A] / Sv * Inn;
-END_FOR;
-FOR A := 0 TO MA - 1 DO
-    FOR B := 0 TO MA - 1 DO
-        P[A, B] := P[A, B] - Ph[A] / Sv * Ph[B];
-    END_FOR;
-END_FOR;
-AntiswayKfUpdate := TRUE;
-"""
-
-#: AntiswayTrolleyUpdate: the update with a trolley reading, if it is good.
-TROLLEY_UPDATE_BODY = """IF NOT Valid THEN
-    AntiswayTrolleyUpdate := FALSE;
-    RETURN;
-END_IF;
-FOR A := 0 TO MA - 1 DO
-    Row[A] := 0.0;
-END_FOR;
-Row[XI] := 1.0;
-AntiswayKfUpdate(Z := Z, P := P, Row := Row, Y := Y, Variance := TROLLEY_VAR);
-AntiswayTrolleyUpdate := TRUE;
-"""
+__all__ = ["STEP_BODY", "CRANE_BODY", "LQR_RATE"]
 
 #: FB_AntiswayController's body.
 STEP_BODY = """St := ST_OK;
@@ -300,19 +39,16 @@ IF NOT Started THEN
     RestSamples := SETTLE_SAMPLES + 1;  (* at rest from the start *)
     WasEngaged := TRUE;
     Stream(Setpoint := 0.0, Rope := Rope, ConstantAmplitudes := TRUE, Restart := TRUE);
-    HoistPos := Rope;
-    HoistVel := 0.0;
-    HoistTargetNow := Rope;
-    HoistModeNow := 0;
-    HoistSp := 0.0;
-    RopeEst := Rope;
-    RopeLast := Rope;
-    XLast := Trolley;
+    Hoist[0] := Rope;  (* the hoist's reference, speed, target, set-point *)
+    Hoist[2] := Rope;
+    RopeEnc[0] := Rope;  (* the encoders' monitors: the rope estimate, the last readings *)
+    RopeEnc[1] := Rope;
+    TrolleyEnc[0] := Trolley;
     SwayLastOk := FALSE;
     FOR A := 0 TO MA - 1 DO
-        Cov[A, A] := 1.0E-10;
+        Cov[A * MA + A] := 1.0E-10;
     END_FOR;
-    Cov[MA - 1, MA - 1] := 1.0;
+    Cov[MA * MA - 1] := 1.0;
     Z[XI] := Trolley;
     FOR I := 0 TO HN - 1 DO
         HistYOk[I] := FALSE;
@@ -336,69 +72,30 @@ ELSIF Code = 1 THEN
     St := St OR ST_LIMITS_CHANGED;
     Replan := TRUE;
 END_IF;
-(* the rope encoder *)
-Pred := RopeEst + HoistSp * SAMPLE_TIME;
-LOk := Rope >= -MAX_LREAL AND Rope <= MAX_LREAL AND ROPE_LO - ROPE_MARGIN <= Rope
-       AND Rope <= ROPE_HI + ROPE_MARGIN;
-IF LOk AND Rope = RopeLast THEN
-    LStill := LStill + ABS(HoistSp) * SAMPLE_TIME;
-ELSE
-    LStill := 0.0;
-END_IF;
-IF LOk THEN
-    RopeLast := Rope;
-END_IF;
-IF LStill > FROZEN_TRAVEL THEN
-    LOk := FALSE;
-END_IF;
-IF NOT LOk THEN
+(* the encoders *)
+Code := AntiswayRopeReading(rope_in := Rope, setpoint := Hoist[3], dt := SAMPLE_TIME,
+    lo := ROPE_LO, hi := ROPE_HI, margin := ROPE_MARGIN, frozen_travel := FROZEN_TRAVEL,
+    jump := ROPE_JUMP, resync := ROPE_RESYNC, rope := RopeEnc);
+IF Code = 1 THEN
     St := St OR ST_ROPE_INVALID;
-    RopeEst := Pred;
-    JumpTime := 0.0;
-ELSIF ABS(Rope - Pred) > ROPE_JUMP THEN
-    JumpTime := JumpTime + SAMPLE_TIME;
+ELSIF Code = 2 THEN
     St := St OR ST_ROPE_JUMP;
-    IF JumpTime >= ROPE_RESYNC THEN
-        RopeEst := Rope;
-    ELSE
-        RopeEst := Pred;
-    END_IF;
-ELSE
-    JumpTime := 0.0;
-    RopeEst := Rope;
 END_IF;
-RopeNow := RopeEst;
-(* the trolley encoder *)
-XOk := Trolley >= -MAX_LREAL AND Trolley <= MAX_LREAL AND RUNWAY_LO - RUNWAY_MARGIN <= Trolley
-       AND Trolley <= RUNWAY_HI + RUNWAY_MARGIN;
-IF XOk AND Trolley = XLast THEN
-    XStill := XStill + ABS(Sent) * SAMPLE_TIME;
-ELSE
-    XStill := 0.0;
-END_IF;
-IF XOk THEN
-    XLast := Trolley;
-END_IF;
-IF NOT XOk THEN
+RopeNow := RopeEnc[0];
+AntiswayTrolleyReading(x_in := Trolley, sent := Sent, dt := SAMPLE_TIME, lo := RUNWAY_LO,
+    hi := RUNWAY_HI, margin := RUNWAY_MARGIN, frozen_travel := FROZEN_TRAVEL,
+    timeout := POSITION_TIMEOUT, x := TrolleyEnc, fault := Fault, out := Judged);
+XOk := Judged[0] <> 0;
+IF Judged[1] <> 0 THEN
     St := St OR ST_TROLLEY_INVALID;
-ELSIF XStill > FROZEN_TRAVEL THEN
-    XOk := FALSE;
+END_IF;
+IF Judged[2] <> 0 THEN
     St := St OR ST_TROLLEY_FROZEN;
 END_IF;
-IF XOk THEN
-    XBadTime := 0.0;
-    XGoodTime := XGoodTime + SAMPLE_TIME;
-ELSE
-    XBadTime := XBadTime + SAMPLE_TIME;
-    XGoodTime := 0.0;
-END_IF;
-IF XBadTime > POSITION_TIMEOUT THEN
-    Fault := TRUE;
-ELSIF Fault AND XGoodTime > POSITION_TIMEOUT THEN
-    Fault := FALSE;
+IF Judged[3] <> 0 THEN
     Replan := TRUE;
 END_IF;
-IF Fault THEN
+IF Fault[0] <> 0 THEN
     St := St OR ST_FAULT_STOP;
 END_IF;
 (* the commands *)
@@ -427,7 +124,7 @@ IF Stop = 0 OR Stop = 1 OR Stop = 2 THEN
 ELSE
     StopNow := 1;  (* an unknown code stops *)
 END_IF;
-IF Fault AND StopNow = 0 THEN
+IF Fault[0] <> 0 AND StopNow = 0 THEN
     StopNow := 1;
 END_IF;
 Onset := StopNow <> 0 AND StopKind = 0;
@@ -449,7 +146,7 @@ IF StopKind <> 0 AND StopNow = 0 THEN
         U := 0.0;
         X := Xr;
         LastS := Xr;
-        Stream(Setpoint := 0.0, Rope := RopeEst, ConstantAmplitudes := TRUE, Restart := TRUE);
+        Stream(Setpoint := 0.0, Rope := RopeEnc[0], ConstantAmplitudes := TRUE, Restart := TRUE);
         ProfValid := FALSE;
     END_IF;
 END_IF;
@@ -459,101 +156,14 @@ IF StopNow <> 0 THEN
 END_IF;
 (* the hoist *)
 TNext := TNow + SAMPLE_TIME;
-IF HoistMode = 0 OR HoistMode = 1 THEN
-    HoistModeNow := HoistMode;
-ELSE  (* an unknown code: the hoist mode in force is kept *)
+IF AntiswayHoistStep(mode_in := HoistMode, target_in := HoistTarget, speed_in := HoistSpeed,
+        stop := StopNow <> 0, t_now := TNow, dt := SAMPLE_TIME, hoist_v := HOIST_V,
+        hoist_a := HOIST_A, rope_lo := ROPE_LO, rope_hi := ROPE_HI, hz := Hoist,
+        hm := HoistFlags, prof := HProf) <> 0 THEN
     St := St OR ST_HOIST_REJECTED;
 END_IF;
-IF HOIST_V <= 0.0 THEN  (* the hoist is not ours to command: a request to move it is refused *)
-    IF HoistModeNow = 0 THEN
-        Asked := HoistTarget;
-        Moves := Asked <> HoistPos;
-    ELSE
-        Asked := HoistSpeed;
-        Moves := Asked <> 0.0;
-    END_IF;
-    HoistSp := 0.0;
-    IF Moves AND Asked = Asked THEN
-        St := St OR ST_HOIST_REJECTED;
-    END_IF;
-ELSE
-    IF StopNow <> 0 THEN
-        HProfValid := FALSE;
-        H1 := HoistPos;
-        Hv1 := HoistVel;
-        AntiswayFollowSpeed(S := H1, U := Hv1, Request := 0.0, A := HOIST_A);
-    ELSIF HoistModeNow = 0 THEN
-        IF HoistTarget >= -MAX_LREAL AND HoistTarget <= MAX_LREAL AND ROPE_LO <= HoistTarget
-           AND HoistTarget <= ROPE_HI THEN
-            IF NOT HProfValid OR HoistTarget <> HoistTargetNow THEN
-                HoistTargetNow := HoistTarget;
-                HProfValid := AntiswayProfilePlan(Prof := HProf, T0 := TNow, S0 := HoistPos,
-                    U0 := HoistVel, Target := HoistTarget, V := HOIST_V, A := HOIST_A);
-            END_IF;
-        ELSE
-            IF HoistTarget = HoistTarget THEN  (* NaN: no hoist target this sample *)
-                St := St OR ST_HOIST_REJECTED;
-            END_IF;
-            IF NOT HProfValid THEN
-                HProfValid := AntiswayProfilePlan(Prof := HProf, T0 := TNow, S0 := HoistPos,
-                    U0 := HoistVel, Target := HoistTargetNow, V := HOIST_V, A := HOIST_A);
-            END_IF;
-        END_IF;
-        AntiswayProfileAt(Prof := HProf, Tq := TNext, S := H1, U := Hv1);
-    ELSE
-        HReq := 0.0;
-        IF HoistSpeed >= -MAX_LREAL AND HoistSpeed <= MAX_LREAL THEN
-            HReq := HoistSpeed;
-        END_IF;
-        HProfValid := FALSE;
-        IF NOT (HoistSpeed >= -MAX_LREAL AND HoistSpeed <= MAX_LREAL) THEN
-            St := St OR ST_HOIST_REJECTED;
-        END_IF;
-        IF HReq < -HOIST_V THEN
-            HReq := -HOIST_V;
-        ELSIF HReq > HOIST_V THEN
-            HReq := HOIST_V;
-        END_IF;
-        IF HoistVel >= 0.0 THEN
-            Room := ROPE_HI - HoistPos;
-        ELSE
-            Room := HoistPos - ROPE_LO;
-        END_IF;
-        IF HoistVel * HoistVel / (2.0 * HOIST_A) + ABS(HoistVel) * SAMPLE_TIME >= Room
-           AND HReq * HoistVel >= 0.0 THEN  (* brake onto the rope's end *)
-            IF HoistVel >= 0.0 THEN
-                HEnd := ROPE_HI;
-            ELSE
-                HEnd := ROPE_LO;
-            END_IF;
-            AntiswayProfilePlan(Prof := Brake, T0 := TNow, S0 := HoistPos, U0 := HoistVel,
-                Target := HEnd, V := HOIST_V, A := HOIST_A);
-            AntiswayProfileAt(Prof := Brake, Tq := TNext, S := H1, U := Hv1);
-        ELSE
-            H1 := HoistPos;
-            Hv1 := HoistVel;
-            AntiswayFollowSpeed(S := H1, U := Hv1, Request := HReq, A := HOIST_A);
-        END_IF;
-        HoistTargetNow := H1;
-    END_IF;
-    Sp := (H1 - HoistPos) / SAMPLE_TIME;
-    StepA := HOIST_A * SAMPLE_TIME;
-    IF Sp < HoistSp - StepA THEN
-        Sp := HoistSp - StepA;
-    ELSIF Sp > HoistSp + StepA THEN
-        Sp := HoistSp + StepA;
-    END_IF;
-    IF Sp < -HOIST_V THEN
-        Sp := -HOIST_V;
-    ELSIF Sp > HOIST_V THEN
-        Sp := HOIST_V;
-    END_IF;
-    HoistPos := H1;
-    HoistVel := Hv1;
-    HoistSp := Sp;
-END_IF;
 (* only a shortening rope makes the shaped set-point run ahead of the profile *)
-Hoisting := HoistVel < 0.0 OR HoistSp < 0.0 OR (HProfValid AND HProf[10] > TNow AND HProf[3] < HoistPos);
+Hoisting := Hoist[1] < 0.0 OR Hoist[3] < 0.0 OR (HoistFlags[1] <> 0 AND HProf[10] > TNow AND HProf[3] < Hoist[0]);
 IF Hoisting AND NOT WasHoisting THEN
     Replan := TRUE;
 END_IF;
@@ -572,7 +182,8 @@ IF StopNow = 1 THEN
         ProfValid := AntiswayProfilePlan(Prof := Prof, T0 := TNow, S0 := S, U0 := U,
             Target := S + U * ABS(U) / (2.0 * Aa), V := VMaxNow, A := AMaxNow / Fa);
     END_IF;
-    AntiswayProfileAt(Prof := Prof, Tq := TNext, S := S, U := U);
+    S := AntiswayProfileAt(prof := Prof, tq := TNext, speed := FALSE);
+    U := AntiswayProfileAt(prof := Prof, tq := TNext, speed := TRUE);
 ELSIF StopNow = 2 THEN
     ProfValid := FALSE;
 ELSIF ModeNow = 0 THEN
@@ -596,7 +207,8 @@ ELSIF ModeNow = 0 THEN
         ProfValid := AntiswayProfilePlan(Prof := Prof, T0 := TNow, S0 := S, U0 := U,
             Target := Goal, V := VMaxNow / Fv, A := AMaxNow / Fa);
     END_IF;
-    AntiswayProfileAt(Prof := Prof, Tq := TNext, S := S, U := U);
+    S := AntiswayProfileAt(prof := Prof, tq := TNext, speed := FALSE);
+    U := AntiswayProfileAt(prof := Prof, tq := TNext, speed := TRUE);
 ELSE
     VLim := VMaxNow / Fv;
     ARate := AMaxNow / Fa;
@@ -610,7 +222,9 @@ ELSE
     END_IF;
     ProfValid := FALSE;
     (* the runway: the next state must still brake before an end, else brake onto it *)
-    AntiswayFollowSpeed(S := S1, U := U1, Request := Req, A := ARate);
+    S1 := AntiswayRampPosition(s := S1, u := U1, request := Req, a := ARate,
+        dt := SAMPLE_TIME);
+    U1 := AntiswayRampSpeed(u := U1, request := Req, a := ARate, dt := SAMPLE_TIME);
     Rest := S1 + U1 * ABS(U1) / (2.0 * ARate);
     IF Rest > RUNWAY_HI OR Rest < RUNWAY_LO THEN
         IF Rest > RUNWAY_HI THEN
@@ -620,7 +234,8 @@ ELSE
         END_IF;
         AntiswayProfilePlan(Prof := Brake, T0 := TNow, S0 := S, U0 := U, Target := Goal,
             V := VLim, A := ARate);
-        AntiswayProfileAt(Prof := Brake, Tq := TNext, S := S1, U := U1);
+        S1 := AntiswayProfileAt(prof := Brake, tq := TNext, speed := FALSE);
+        U1 := AntiswayProfileAt(prof := Brake, tq := TNext, speed := TRUE);
     END_IF;
     S := S1;
     U := U1;
@@ -628,9 +243,9 @@ END_IF;
 IF StopNow <> 2 THEN
     Moving := U <> 0.0 OR S <> LastS;
     IF ROPE_PLANNED THEN
-        RopeNext := HoistPos;
+        RopeNext := Hoist[0];
     ELSE
-        RopeNext := RopeNow + HoistSp * SAMPLE_TIME;
+        RopeNext := RopeNow + Hoist[3] * SAMPLE_TIME;
     END_IF;
     IF Moving THEN
         RestSamples := 0;
@@ -649,15 +264,15 @@ END_IF;
 Hi := LINT_TO_DINT(Samples MOD HN);
 FOR A := 0 TO MA - 1 DO
     HistZ[Hi, A] := Z[A];
-    FOR B := 0 TO MA - 1 DO
-        HistCov[Hi, A, B] := Cov[A, B];
-    END_FOR;
+END_FOR;
+FOR A := 0 TO MA * MA - 1 DO
+    HistCov[Hi, A] := Cov[A];
 END_FOR;
 HistY[Hi] := Trolley;
 HistYOk[Hi] := XOk;
 HistRope[Hi] := RopeNow;
-AntiswayTablesAt(Rope := RopeNow, Phi := TabPhi, Gamma := TabGamma, Gain := TabK, Eq := TabEq,
-    SwayArm := TabSway, LoadArm := TabLoad, Qd := TabQd, Weight := TabW);
+AntiswayTablesAt(rope := RopeNow, points := NP, ma := MA, nl := NL, phi := TabPhi, gam := TabGamma,
+    k := TabK, eq := TabEq, sway := TabSway, load := TabLoad, qd := TabQd, weight := TabW);
 Nom := 0.0;
 FOR A := 0 TO NL - 1 DO
     Nom := Nom + TabSway[A] * Zn[A];
@@ -689,57 +304,62 @@ IF HAS_SWAY AND SwayAge >= 0 THEN
         Hc := LINT_TO_DINT(Jc MOD HN);
         FOR A := 0 TO MA - 1 DO
             Zf[A] := HistZ[Hc, A];
-            FOR B := 0 TO MA - 1 DO
-                Pf[A, B] := HistCov[Hc, A, B];
-            END_FOR;
         END_FOR;
-        AntiswayTrolleyUpdate(Z := Zf, P := Pf, Y := HistY[Hc], Valid := HistYOk[Hc]);
-        AntiswayTablesAt(Rope := HistRope[Hc], Phi := TabPhi, Gamma := TabGamma, Gain := TabK,
-            Eq := TabEq, SwayArm := TabSway, LoadArm := TabLoad, Qd := TabQd, Weight := TabW);
+        FOR A := 0 TO MA * MA - 1 DO
+            Pf[A] := HistCov[Hc, A];
+        END_FOR;
+        AntiswayTrolleyUpdate(ma := MA, xi := XI, z := Zf, p := Pf, y := HistY[Hc],
+            noise := TROLLEY_VAR, valid := HistYOk[Hc]);
+        AntiswayTablesAt(rope := HistRope[Hc], points := NP, ma := MA, nl := NL, phi := TabPhi, gam := TabGamma,
+            k := TabK, eq := TabEq, sway := TabSway, load := TabLoad, qd := TabQd, weight := TabW);
         FOR A := 0 TO MA - 1 DO
             Row[A] := 0.0;
         END_FOR;
         FOR A := 0 TO NL - 1 DO
             Row[A] := TabSway[A];
         END_FOR;
-        AntiswayKfUpdate(Z := Zf, P := Pf, Row := Row, Y := Sway, Variance := SWAY_VAR);
+        AntiswayKfUpdate(ma := MA, z := Zf, p := Pf, row := Row, y := Sway, noise := SWAY_VAR);
         SwayAgeNow := Age;
         Win[WinI] := Sway - HistNom[Hc];
         WinI := (WinI + 1) MOD WINDOW;
-        WinN := WinN + 1;
+        IF WinN < WINDOW THEN  (* frames since the last move, counted to the window's length *)
+            WinN := WinN + 1;
+        END_IF;
         FOR Q := Jc + 1 TO Samples DO
             Hp := LINT_TO_DINT((Q - 1) MOD HN);
             Hq := LINT_TO_DINT(Q MOD HN);
-            AntiswayTablesAt(Rope := HistRope[Hp], Phi := TabPhi, Gamma := TabGamma, Gain := TabK,
-                Eq := TabEq, SwayArm := TabSway, LoadArm := TabLoad, Qd := TabQd, Weight := TabW);
-            AntiswayKfPredict(Z := Zf, P := Pf, Phi := TabPhi, Gamma := TabGamma, Qd := TabQd,
-                Alpha := HistAlpha[Hp]);
+            AntiswayTablesAt(rope := HistRope[Hp], points := NP, ma := MA, nl := NL, phi := TabPhi, gam := TabGamma,
+                k := TabK, eq := TabEq, sway := TabSway, load := TabLoad, qd := TabQd, weight := TabW);
+            AntiswayKfPredict(ma := MA, z := Zf, p := Pf, phi := TabPhi, gam := TabGamma,
+                qd := TabQd, alpha := HistAlpha[Hp]);
             FOR A := 0 TO MA - 1 DO
                 HistZ[Hq, A] := Zf[A];
-                FOR B := 0 TO MA - 1 DO
-                    HistCov[Hq, A, B] := Pf[A, B];
-                END_FOR;
             END_FOR;
-            AntiswayTrolleyUpdate(Z := Zf, P := Pf, Y := HistY[Hq], Valid := HistYOk[Hq]);
+            FOR A := 0 TO MA * MA - 1 DO
+                HistCov[Hq, A] := Pf[A];
+            END_FOR;
+            AntiswayTrolleyUpdate(ma := MA, xi := XI, z := Zf, p := Pf, y := HistY[Hq],
+                noise := TROLLEY_VAR, valid := HistYOk[Hq]);
         END_FOR;
         FOR A := 0 TO MA - 1 DO
             Z[A] := Zf[A];
-            FOR B := 0 TO MA - 1 DO
-                Cov[A, B] := Pf[A, B];
-            END_FOR;
+        END_FOR;
+        FOR A := 0 TO MA * MA - 1 DO
+            Cov[A] := Pf[A];
         END_FOR;
         Fused := TRUE;
     END_IF;
 END_IF;
 IF NOT Fused THEN
-    AntiswayTrolleyUpdate(Z := Z, P := Cov, Y := Trolley, Valid := XOk);
+    AntiswayTrolleyUpdate(ma := MA, xi := XI, z := Z, p := Cov, y := Trolley,
+        noise := TROLLEY_VAR, valid := XOk);
 END_IF;
 IF HAS_SWAY AND SwayAgeNow > FRAME_SAMPLES + DELAY + 1 THEN
     St := St OR ST_SWAY_LOST;
 END_IF;
 Engaged := StopNow = 0 AND RestSamples > 1 AND ABS(X - S) <= 1.0E-9 AND ABS(RFf) <= 1.0E-9;
-AntiswayTablesAt(Rope := RopeNow, Phi := TabPhi, Gamma := TabGamma, Gain := TabK, Eq := TabEq,
-    SwayArm := TabSway, LoadArm := TabLoad, Qd := TabQd, Weight := TabW);
+AntiswayTablesAt(rope := RopeNow, points := NP, ma := MA, nl := NL, phi := TabPhi, gam := TabGamma,
+    k := TabK, eq := TabEq, sway := TabSway, load := TabLoad, qd := TabQd, weight := TabW);
 RReq := RFf;
 IF Engaged THEN
     St := St OR ST_ENGAGED;
@@ -752,95 +372,31 @@ WasEngaged := Engaged;
 Frames := 0.0;
 Sw := 0.0;
 IF ACT AND FRAME_SAMPLES > 0 THEN
-    Need := 2.0 * 3.141592653589793 / AntiswayOmega0(Rope := RopeNow)
-            / (LINT_TO_LREAL(FRAME_SAMPLES) * SAMPLE_TIME);
-    NeedN := TRUNC_LINT(Need);
-    IF LINT_TO_LREAL(NeedN) < Need THEN  (* rounded up *)
-        NeedN := NeedN + 1;
-    END_IF;
-    IF NeedN > WINDOW THEN
-        NeedN := WINDOW;
-    END_IF;
-    IF WinN < NeedN THEN
-        Sw := -1.0;
-    ELSE
-        Mean := 0.0;
-        FOR Q := 0 TO NeedN - 1 DO
-            Mean := Mean + Win[LINT_TO_DINT(((WinI - 1 - Q) MOD WINDOW + WINDOW) MOD WINDOW)];
-        END_FOR;
-        Mean := Mean / LINT_TO_LREAL(NeedN);
-        Frames := Mean;
-        Spread := 0.0;
-        FOR Q := 0 TO NeedN - 1 DO
-            Ew := Win[LINT_TO_DINT(((WinI - 1 - Q) MOD WINDOW + WINDOW) MOD WINDOW)] - Mean;
-            Spread := Spread + Ew * Ew;
-        END_FOR;
-        Spread := Spread / LINT_TO_LREAL(NeedN) - SWAY_VAR;
-        IF Spread > 0.0 THEN
-            Spread := SQRT(2.0 * Spread);
-        ELSE
-            Spread := 0.0;
-        END_IF;
-        IF SWAY_ANGLE THEN  (* an angle's swing counts at the hook, m *)
-            Sw := Spread * RopeNow;
-        ELSE
-            Sw := Spread;
-        END_IF;
+    Sw := AntiswayFrameSwing(omega := AntiswayOmega0(rope := RopeNow, points := FP, modes := NM),
+        frame_time := LINT_TO_LREAL(FRAME_SAMPLES) * SAMPLE_TIME, win := Win, window := WINDOW,
+        win_i := WinI, win_n := WinN, noise := SWAY_VAR, frames := FrameMean);
+    Frames := FrameMean[0];
+    IF Sw >= 0.0 AND SWAY_ANGLE THEN  (* an angle's swing counts at the hook, m *)
+        Sw := Sw * RopeNow;
     END_IF;
 END_IF;
 IF Engaged AND ACT THEN
-    FOR A := 0 TO MA - 2 DO
-        Err[A] := Z[A] - TabEq[A] * Z[MA - 1];
-    END_FOR;
-    IF REGULATE_LOAD THEN
-        Err[XI] := Err[XI] + Lean;
-    ELSE
-        Err[XI] := Z[XI];
-    END_IF;
-    Err[XI] := Err[XI] - (X - Aim);
+    AntiswayRegulatedError(m := MA - 1, xi := XI, z := Z, eq := TabEq, lean := Lean, aim := Aim,
+        x_ref := X, regulate_load := REGULATE_LOAD, err := Err);
     Acting := Sw > ACT_ABOVE OR (WasActing AND Sw > ACT_BELOW);
     IF REGULATE_LOAD THEN  (* the stand-off the frames show: at a hand-back, or calm past the deadband *)
-        PerNewton := 0.0;
-        FOR A := 0 TO NL - 1 DO
-            PerNewton := PerNewton + TabSway[A] * TabEq[A];
-        END_FOR;
-        IF Sw >= 0.0 AND PerNewton <> 0.0 THEN
-            LeanNew := TabEq[XI] * Frames / PerNewton;
-            IF (WasActing AND NOT Acting) OR (NOT Acting AND Sw < ACT_BELOW
-                AND (St AND ST_SWAY_LOST) = ST_OK AND ABS(LeanNew - Lean) > ACT_BELOW) THEN
-                Lean := LeanNew;
-                Releaned := TRUE;
-            END_IF;
+        Lean := AntiswayStandOff(nl := NL, xi := XI, sway := TabSway, eq := TabEq, frames := Frames,
+            swing := Sw, lean := Lean, acting := Acting, was_acting := WasActing,
+            act_below := ACT_BELOW, lost := (St AND ST_SWAY_LOST) <> ST_OK, taken := Taken);
+        IF Taken[0] <> 0 THEN
+            Releaned := TRUE;
         END_IF;
     END_IF;
     IF Acting THEN
-        Fb := 0.0;
-        FOR A := 0 TO MA - 2 DO
-            Fb := Fb + TabK[A] * Err[A];
-        END_FOR;
-        Rate := -Fb;
-        IF NOT WasActing THEN
-            LqrDamping := FALSE;
-        END_IF;
-        IF ABS(Rate) > AMaxNow THEN
-            LqrDamping := TRUE;
-        ELSIF ABS(Rate) <= DAMPER_EXIT * AMaxNow THEN
-            LqrDamping := FALSE;
-        END_IF;
-        IF LqrDamping THEN  (* the LQR's rate would pass the limit: the saturated swing damper *)
-            VRel := 0.0;
-            FOR A := 0 TO NL - 1 DO
-                VRel := VRel + TabLoad[A] * Err[NL + A];
-            END_FOR;
-            Om := AntiswayOmega0(Rope := RopeNow);
-            Cw := DAMPER_RETURN * Om;
-            Rate := DAMPER_GAIN * Om * VRel - Cw * Cw * Err[XI] - 2.0 * Cw * Err[XI + 1];
-            IF Rate < -AMaxNow THEN
-                Rate := -AMaxNow;
-            ELSIF Rate > AMaxNow THEN
-                Rate := AMaxNow;
-            END_IF;
-        END_IF;
+        Rate := AntiswayLqrBounded(m := MA - 1, nl := NL, xi := XI, gain_k := TabK, load := TabLoad,
+            err := Err, omega := AntiswayOmega0(rope := RopeNow, points := FP, modes := NM),
+            a_max := AMaxNow, gain := DAMPER_GAIN, slow := DAMPER_RETURN, leave := DAMPER_EXIT,
+            starting := NOT WasActing, damping := LqrDamping);
         RReq := R + Rate * SAMPLE_TIME;
     END_IF;
 END_IF;
@@ -855,14 +411,11 @@ IF Limited AND StopNow = 0 THEN
     St := St OR ST_LIMITED;
 END_IF;
 (* the jerk limit: the average of the last JERK set-points is sent *)
-JerkBuf[LINT_TO_DINT(Samples MOD JERK)] := RNew;
-Total := 0.0;
-FOR Q := 0 TO JERK - 1 DO
-    Total := Total + JerkBuf[Q];
-END_FOR;
-Sent := Total / LINT_TO_LREAL(JERK);
+Sent := AntiswayJerkAverage(buf := JerkBuf, n := LINT_TO_DINT(JERK), slot := LINT_TO_DINT(Samples MOD JERK),
+    r_new := RNew);
 Alpha := (RNew - R) / SAMPLE_TIME;  (* the model's input: its lag stands in for the average *)
-AntiswayKfPredict(Z := Z, P := Cov, Phi := TabPhi, Gamma := TabGamma, Qd := TabQd, Alpha := Alpha);
+AntiswayKfPredict(ma := MA, z := Z, p := Cov, phi := TabPhi, gam := TabGamma, qd := TabQd,
+    alpha := Alpha);
 HistAlpha[LINT_TO_DINT(Samples MOD HN)] := Alpha;
 (* the nominal swing the feedforward leaves: what the frames are judged against *)
 IF Acting THEN
@@ -870,19 +423,8 @@ IF Acting THEN
 ELSE
     Un := Alpha;
 END_IF;
-FOR A := 0 TO MA - 2 DO
-    Acc := 0.0;
-    FOR B := 0 TO MA - 2 DO
-        Acc := Acc + TabPhi[A, B] * Zn[B];
-    END_FOR;
-    Zn1[A] := Acc + TabGamma[A] * Un;
-END_FOR;
-FOR A := 0 TO MA - 2 DO
-    Zn[A] := Zn1[A];
-    IF Acting OR (Engaged AND Sw >= 0.0 AND Sw < ACT_BELOW) THEN
-        Zn[A] := 0.0;
-    END_IF;
-END_FOR;
+AntiswayNominalStep(m := MA - 1, ma := MA, phi := TabPhi, gam := TabGamma, zn := Zn, u := Un,
+    rest := Acting OR (Engaged AND Sw >= 0.0 AND Sw < ACT_BELOW));
 R := RNew;
 IF Acting THEN
     St := St OR ST_ACTING;
@@ -903,7 +445,7 @@ IF ModeNow = 0 AND Engaged AND NOT Acting AND XOk AND SwingSeen THEN
 END_IF;
 Samples := Samples + 1;
 TrolleySetpoint := Sent;
-HoistSetpoint := HoistSp;
+HoistSetpoint := Hoist[3];
 Status := St;
 ModeInForce := ModeNow;
 TargetInForce := TargetNow;
@@ -1049,5 +591,5 @@ StatusY := Y.Status;
 #: The LQR's part of :data:`STEP_BODY`, inside its ``IF Acting``: ``Rate`` from the gains
 #: and, while the LQR's own would pass the limit, its saturated swing damper (the MPC's
 #: block computes it on each programme's sample as the solve's fallback).
-LQR_RATE = STEP_BODY[STEP_BODY.index("        Fb := 0.0;\n"):
+LQR_RATE = STEP_BODY[STEP_BODY.index("        Rate := AntiswayLqrBounded("):
                      STEP_BODY.index("        RReq := R + Rate * SAMPLE_TIME;\n")]

@@ -1,0 +1,290 @@
+"""The drive controller's one-source kernels (observer, tables, regulator, profile) against
+numpy's textbook forms of the same arithmetic, and their compiled path against the plain
+one bit for bit. The C and the Structured Text print these kernels; the controller's
+agreement tests (Python = C = ST, sample by sample) check them in place."""
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from antisway.control.compiled_kernels import compiled
+from antisway.control.observer_kernels import (kf_predict, kf_trolley, kf_update, nominal_step,
+                                               tables_at)
+from antisway.control.profile import Profile, ramp_position, ramp_speed
+from antisway.control.regulator_kernels import (first_omega, frame_swing, lqr_bounded,
+                                                regulated_error, stand_off)
+from antisway.export.one_source import read
+
+KERNELS = (kf_predict, kf_update, kf_trolley, tables_at, nominal_step, first_omega, frame_swing,
+           regulated_error, stand_off, lqr_bounded)
+
+
+@pytest.mark.parametrize("fn", KERNELS, ids=lambda f: f.__name__)
+def test_every_kernel_keeps_to_the_one_source_subset(fn):
+    assert read(fn).name == fn.__name__
+
+
+def _spd(rng, n):
+    a = rng.standard_normal((n, n))
+    return a @ a.T + n * np.eye(n)
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.integers(2, 9), st.integers(0, 2**32 - 1), st.floats(-3.0, 3.0))
+def test_the_prediction_is_phi_p_phi_plus_qd_and_compiles_to_the_same_bits(ma, seed, alpha):
+    rng = np.random.default_rng(seed)
+    phi, P, qd = rng.standard_normal((ma, ma)), _spd(rng, ma), _spd(rng, ma)
+    gam, z = rng.standard_normal(ma), rng.standard_normal(ma)
+    work = [np.zeros(ma), np.zeros(ma * ma), np.zeros(ma * ma)]
+    z1, p1 = z.copy(), P.reshape(-1).copy()
+    kf_predict(ma, z1, p1, phi.reshape(-1), gam, qd.reshape(-1), alpha, *work)
+    want = phi @ P @ phi.T + qd
+    assert np.allclose(z1, phi @ z + gam * alpha, rtol=1e-12, atol=1e-12)
+    assert np.allclose(p1.reshape(ma, ma), 0.5 * (want + want.T), rtol=1e-12, atol=1e-10)
+    assert np.array_equal(p1.reshape(ma, ma), p1.reshape(ma, ma).T)  # symmetric, exactly
+    z2, p2 = z.copy(), P.reshape(-1).copy()
+    compiled(kf_predict)(ma, z2, p2, phi.reshape(-1), gam, qd.reshape(-1), alpha, *work)
+    assert np.array_equal(z1, z2) and np.array_equal(p1, p2)
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.integers(2, 9), st.integers(0, 2**32 - 1), st.floats(1e-6, 10.0))
+def test_the_update_is_the_kalman_update(ma, seed, noise):
+    rng = np.random.default_rng(seed)
+    P, z, row = _spd(rng, ma), rng.standard_normal(ma), rng.standard_normal(ma)
+    y = float(rng.standard_normal())
+    z1, p1 = z.copy(), P.reshape(-1).copy()
+    kf_update(ma, z1, p1, row, y, noise, np.zeros(ma))
+    gain = P @ row / (row @ P @ row + noise)
+    assert np.allclose(z1, z + gain * (y - row @ z), rtol=1e-12, atol=1e-12)
+    assert np.allclose(p1.reshape(ma, ma), P - np.outer(gain, row @ P), rtol=1e-10, atol=1e-10)
+    z2, p2 = z.copy(), P.reshape(-1).copy()
+    compiled(kf_update)(ma, z2, p2, row, y, noise, np.zeros(ma))
+    assert np.array_equal(z1, z2) and np.array_equal(p1, p2)
+
+
+def test_a_trolley_reading_updates_its_state_only_when_valid():
+    ma, xi = 5, 2
+    rng = np.random.default_rng(1)
+    P, z = _spd(rng, ma), rng.standard_normal(ma)
+    z1, p1 = z.copy(), P.reshape(-1).copy()
+    kf_trolley(ma, xi, z1, p1, math.nan, 1e-6, False, np.zeros(ma), np.zeros(ma))
+    assert np.array_equal(z1, z) and np.array_equal(p1, P.reshape(-1))
+    kf_trolley(ma, xi, z1, p1, 4.0, 1e-6, True, np.zeros(ma), np.zeros(ma))
+    row = np.eye(ma)[xi]
+    gain = P @ row / (P[xi, xi] + 1e-6)
+    assert np.allclose(z1, z + gain * (4.0 - z[xi]), rtol=1e-12, atol=1e-12)
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.integers(1, 6), st.floats(1.0, 30.0), st.integers(0, 2**32 - 1))
+def test_the_tables_at_a_rope_are_each_entry_interpolated_and_held_at_the_ends(points, rope, seed):
+    rng = np.random.default_rng(seed)
+    ma, nl = 4, 2
+    ropes = np.sort(rng.uniform(3.0, 25.0, points)) + np.arange(points) * 1e-3
+    shapes = [(ma, ma), (ma,), (ma - 1,), (ma - 1,), (nl,), (nl,), (ma, ma)]
+    tables = [rng.standard_normal((points,) + s) for s in shapes]
+    outs = [np.zeros(int(np.prod(s))) for s in shapes]
+    weight = np.zeros(1)
+    i = tables_at(rope, ropes, points, ma, nl, *[t.reshape(-1) for t in tables], *outs, weight)
+    for t, out in zip(tables, outs):
+        flat = t.reshape(points, -1)
+        want = [flat[0, j] if points == 1 else np.interp(rope, ropes, flat[:, j])
+                for j in range(flat.shape[1])]
+        assert np.allclose(out, want, rtol=1e-12, atol=1e-12)
+    assert 0 <= i <= max(points - 2, 0) and 0.0 <= weight[0] <= 1.0
+    again = [np.zeros_like(o) for o in outs]
+    compiled(tables_at)(rope, ropes, points, ma, nl, *[t.reshape(-1) for t in tables], *again,
+                        np.zeros(1))
+    assert all(np.array_equal(a, b) for a, b in zip(outs, again))
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.floats(0.5, 40.0))
+def test_the_first_mode_is_interpolated_in_the_shaper_table_and_clamped(rope):
+    ropes = np.array([2.0, 5.0, 9.0, 20.0])
+    omegas = np.array([[2.2, 6.0], [1.4, 4.0], [1.04, 3.1], [0.7, 2.0]])
+    got = first_omega(rope, ropes, 4, omegas.reshape(-1), 2)
+    assert got == pytest.approx(np.interp(rope, ropes, omegas[:, 0]), rel=1e-12)
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(4, 60), st.integers(0, 200), st.floats(0.2, 3.0), st.integers(0, 2**32 - 1))
+def test_the_frame_swing_is_the_last_period_s_spread_less_the_noise(window, win_n, omega, seed):
+    rng = np.random.default_rng(seed)
+    win, win_i, frame_time, noise = rng.normal(0.3, 0.2, window), int(rng.integers(window)), 0.1, 1e-4
+    win_n = min(win_n, window)
+    frames = np.zeros(1)
+    amp = frame_swing(omega, frame_time, win, window, win_i, win_n, noise, frames)
+    need = min(math.ceil(2 * math.pi / omega / frame_time), window)
+    if win_n < need:
+        assert amp == -1.0 and frames[0] == 0.0
+        return
+    last = win[(win_i - 1 - np.arange(need)) % window]
+    spread = last.var() - noise
+    assert frames[0] == pytest.approx(last.mean(), rel=1e-12, abs=1e-15)
+    assert amp == pytest.approx(math.sqrt(2 * spread) if spread > 0 else 0.0, rel=1e-9, abs=1e-12)
+    assert compiled(frame_swing)(omega, frame_time, win, window, win_i, win_n, noise, np.zeros(1)) == amp
+
+
+def test_the_regulated_error_holds_the_trolley_or_the_load_against_the_reference():
+    m, xi = 4, 2
+    z, eq = np.array([0.1, -0.2, 3.0, 0.4, 500.0]), np.array([1e-4, 2e-4, 3e-3, 0.0])
+    for load in (True, False):
+        err = np.zeros(m)
+        regulated_error(m, xi, z, eq, 0.25, 0.5, 2.0, load, err)
+        want = z[:m] - eq * z[m]
+        want[xi] = (want[xi] + 0.25 if load else z[xi]) - (2.0 - 0.5)
+        assert np.allclose(err, want, rtol=0, atol=1e-15)
+
+
+def test_the_lqr_hands_the_rate_to_the_damper_past_a_max_and_takes_it_back_within_the_exit():
+    m, nl, xi = 4, 2, 2
+    k, load = np.array([1.0, -2.0, 0.5, 0.3]), np.array([1.5, 0.2])
+    damping = [0]
+    args = (1.1, 1.0, 0.5, 0.3, 0.5)  # omega, a_max, gain, slow, leave
+
+    def rate(err, starting=False):
+        return lqr_bounded(m, nl, xi, k, load, np.asarray(err, float), *args, starting, damping)
+
+    assert rate([0.1, 0.0, 0.2, 0.0]) == pytest.approx(-(0.1 + 0.1)) and damping[0] == 0
+    big = [2.0, 0.0, 0.0, 0.5]
+    got = rate(big)  # -K e = -2.15: the damper takes it
+    cw = 0.3 * 1.1
+    v_rel = 1.5 * big[2] + 0.2 * big[3]
+    want = 0.5 * 1.1 * v_rel - cw * cw * big[2] - 2.0 * cw * big[3]
+    assert damping[0] == 1 and got == pytest.approx(max(-1.0, min(1.0, want)))
+    assert rate([0.6, 0.0, 0.0, 0.0]) != pytest.approx(-0.6) and damping[0] == 1  # 0.6 > exit 0.5
+    assert rate([0.4, 0.0, 0.0, 0.0]) == pytest.approx(-0.4) and damping[0] == 0  # back within 0.5
+    rate(big)
+    assert rate([0.6, 0.0, 0.0, 0.0], starting=True) == pytest.approx(-0.6) and damping[0] == 0
+
+
+def test_the_stand_off_is_taken_at_a_hand_back_or_when_calm_and_moved():
+    sway, eq, taken = np.array([1.0, 0.5]), np.array([2e-4, 1e-4, 3e-3]), [0]
+    per_newton = 1.0 * 2e-4 + 0.5 * 1e-4
+    fresh = 3e-3 * 0.02 / per_newton
+
+    def lean(acting, was_acting, swing=0.01, lost=False, now=0.0):
+        return stand_off(2, 2, sway, eq, 0.02, swing, now, acting, was_acting, 0.02, lost, taken)
+
+    assert lean(False, True) == pytest.approx(fresh) and taken[0] == 1  # handing back
+    assert lean(False, False) == pytest.approx(fresh) and taken[0] == 1  # calm, moved
+    assert lean(False, False, now=fresh) == fresh and taken[0] == 0  # calm, not moved
+    assert lean(False, False, lost=True) == 0.0 and taken[0] == 0  # the sensor lost
+    assert lean(True, True) == 0.0 and taken[0] == 0  # acting
+    assert lean(False, True, swing=-1.0) == 0.0 and taken[0] == 0  # no period of frames yet
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.floats(-2.0, 2.0), st.floats(-3.0, 3.0), st.floats(0.05, 2.0))
+def test_the_ramp_moves_the_speed_by_at_most_a_dt_and_integrates_it(u, request, a):
+    dt = 0.01
+    u1 = ramp_speed(u, request, a, dt)
+    assert abs(u1 - u) <= a * dt * (1 + 1e-12)
+    assert (u1 == request) or abs(u1 - u) == pytest.approx(a * dt)
+    assert ramp_position(1.0, u, request, a, dt) == pytest.approx(1.0 + 0.5 * (u + u1) * dt)
+
+
+def test_a_profile_s_numbers_are_its_phases():
+    p = Profile(1.0, 0.0, 0.0, 4.0, 1.0, 0.5)  # accelerate 2 s, cruise 2 s, brake 2 s
+    assert p.acc == (0.5, 0.0, -0.5) and p.dur == pytest.approx((2.0, 2.0, 2.0))
+    assert p.t_end == pytest.approx(7.0) and p.target == 4.0 and p.t0 == 1.0
+    assert p.at(4.0) == pytest.approx((2.0, 1.0)) and p.at(9.0) == (4.0, 0.0)
+
+
+def _hoist(steps, mode=0, target=8.0, speed=0.0, hoist_v=0.5, hoist_a=0.4, start=12.0):
+    from antisway.control.hoist_kernel import hoist_step
+    hz, hm, prof, brake = [start, 0.0, start, 0.0], [0, 0], [0.0] * 11, [0.0] * 11
+    sent, refused = [], []
+    for k in range(steps):
+        refused.append(hoist_step(mode, target, speed, False, k * 0.01, 0.01, hoist_v, hoist_a,
+                                  4.0, 18.0, hz, hm, prof, brake))
+        sent.append(hz[3])
+    return np.array(sent), refused, hz, hm
+
+
+def test_the_hoist_reaches_its_target_on_the_rigid_profile_within_its_limits():
+    sent, refused, hz, hm = _hoist(1500)
+    assert not any(refused) and hz[0] == pytest.approx(8.0, abs=1e-12) and hm == [0, 1]
+    assert np.all(np.abs(sent) <= 0.5 + 1e-12)
+    assert np.all(np.abs(np.diff(np.concatenate([[0.0], sent]))) <= 0.4 * 0.01 * (1 + 1e-9))
+    moving = np.flatnonzero(np.abs(sent) > 0)
+    # 4 m at 0.5 m/s and 0.4 m/s^2: 1.25 s up, 6.75 s cruise, 1.25 s down
+    assert (moving[-1] + 1) * 0.01 == pytest.approx(Profile(0, 12, 0, 8, 0.5, 0.4).t_end, abs=0.02)
+
+
+def test_the_hoist_refuses_an_unknown_mode_keeping_its_own_and_a_request_it_does_not_command():
+    _, refused, _, hm = _hoist(3, mode=7)
+    assert refused == [1, 1, 1] and hm[0] == 0
+    _, refused, hz, _ = _hoist(3, hoist_v=0.0)
+    assert refused == [1, 1, 1] and hz[0] == 12.0 and hz[3] == 0.0
+    _, refused, _, _ = _hoist(3, hoist_v=0.0, target=math.nan)
+    assert refused == [0, 0, 0]
+
+
+def test_the_hoist_at_the_operator_s_speed_brakes_onto_the_rope_s_end():
+    sent, refused, hz, _ = _hoist(4000, mode=1, speed=0.5, start=16.0)
+    assert not any(refused) and hz[0] <= 18.0 + 1e-9 and hz[0] == pytest.approx(18.0, abs=2e-3)
+    assert sent[-1] == 0.0
+
+
+def test_the_rope_monitor_predicts_through_bad_readings_and_believes_a_jump_after_resync():
+    from antisway.control.encoder_kernels import rope_reading
+    rope = [10.0, 10.0, 0.0, 0.0]
+    args = (0.01, 4.0, 18.0, 0.5, 0.05, 0.3, 0.5)  # dt, lo, hi, margin, frozen, jump, resync
+    assert rope_reading(10.001, 0.0, *args, rope) == 0 and rope[0] == 10.001
+    assert rope_reading(math.nan, 0.2, *args, rope) == 1 and rope[0] == pytest.approx(10.003)
+    assert rope_reading(30.0, 0.2, *args, rope) == 1  # out of range
+    codes = [rope_reading(11.0, 0.0, *args, rope) for _ in range(60)]
+    first_believed = codes.index(0)  # the jump believed once it stayed off for 0.5 s
+    assert set(codes[:first_believed]) == {2} and rope[0] == 11.0
+    assert first_believed == pytest.approx(50, abs=1)
+    # a reading that stands still while the hoist moves more than frozen_travel is stuck
+    stuck = [rope_reading(11.0, -0.5, *args, rope) for _ in range(30)]
+    assert stuck[-1] == 1 and stuck.index(1) == pytest.approx(0.05 / (0.5 * 0.01), abs=2)
+
+
+def test_the_trolley_monitor_sets_the_fault_stop_after_the_timeout_and_clears_it_after_as_long():
+    from antisway.control.encoder_kernels import trolley_reading
+    x, fault, out = [0.0, 0.0, 0.0, 0.0], [0], [0, 0, 0, 0]
+    args = (0.01, 0.0, 30.0, 0.5, 0.05, 0.2)  # dt, lo, hi, margin, frozen, timeout
+
+    def step(reading, sent=0.0):
+        trolley_reading(reading, sent, *args, x, fault, out)
+        return list(out), fault[0]
+
+    assert step(1.0) == ([1, 0, 0, 0], 0)
+    bad = [step(math.nan) for _ in range(25)]
+    assert bad[0] == ([0, 1, 0, 0], 0) and bad[-1][1] == 1
+    assert [f for _, f in bad].index(1) in (19, 20)  # more than 0.2 s bad (20 sums of 0.01 round up)
+    good = [step(1.0 + 0.001 * k, sent=0.1) for k in range(25)]
+    cleared = [o[3] for o, _ in good]
+    assert cleared.count(1) == 1 and good[-1][1] == 0 and cleared.index(1) in (19, 20, 21)
+    frozen = [step(2.0, sent=1.0) for _ in range(10)]
+    assert frozen[-1][0] == [0, 0, 1, 0]
+
+
+@settings(max_examples=20, deadline=None)
+@given(st.integers(1, 8), st.integers(0, 2**32 - 1), st.floats(-2.0, 2.0), st.booleans())
+def test_the_nominal_chain_steps_on_the_model_s_own_block_or_rests(m, seed, u, rest):
+    rng = np.random.default_rng(seed)
+    ma = m + 1
+    phi, gam, zn = rng.standard_normal((ma, ma)), rng.standard_normal(ma), rng.standard_normal(m)
+    got = zn.copy()
+    nominal_step(m, ma, phi.reshape(-1), gam, got, u, rest, np.zeros(m))
+    want = np.zeros(m) if rest else phi[:m, :m] @ zn + gam[:m] * u
+    assert np.allclose(got, want, rtol=1e-12, atol=1e-12)
+    again = zn.copy()
+    compiled(nominal_step)(m, ma, phi.reshape(-1), gam, again, u, rest, np.zeros(m))
+    assert np.array_equal(got, again)
+
+
+def test_the_jerk_limit_sends_the_mean_of_the_last_set_points():
+    from antisway.control.runtime_kernels import jerk_average
+    buf, sent = [0.0] * 4, []
+    for k, r in enumerate([1.0, 1.0, 1.0, 1.0, 0.0, 0.0]):
+        sent.append(jerk_average(buf, 4, k % 4, r))
+    assert sent == [0.25, 0.5, 0.75, 1.0, 0.75, 0.5]
