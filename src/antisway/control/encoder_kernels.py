@@ -21,6 +21,19 @@ ROPE_STATE = ("estimate", "last", "still", "jump_time")
 TROLLEY_STATE = ("last", "still", "bad_time", "good_time")
 
 
+def _watch_still(ok: bool, reading: float, moved: float, state: list[float], last: int,
+                 still: int) -> None:
+    """The travel ``moved`` (m) the set-point asked for this sample added up in
+    ``state[still]`` while a good reading stays at the last one, ``state[last]`` (0 once it
+    moves or is bad); the last good reading kept."""
+    if ok and reading == state[last]:
+        state[still] += moved
+    else:
+        state[still] = 0.0
+    if ok:
+        state[last] = reading
+
+
 def rope_reading(rope_in: float, setpoint: float, dt: float, lo: float, hi: float,
                  margin: float, frozen_travel: float, jump: float, resync: float,
                  rope: list[float]) -> int:
@@ -52,12 +65,7 @@ def rope_reading(rope_in: float, setpoint: float, dt: float, lo: float, hi: floa
     """
     pred = rope[0] + setpoint * dt
     ok = rope_in - rope_in == 0.0 and lo - margin <= rope_in and rope_in <= hi + margin
-    if ok and rope_in == rope[1]:
-        rope[2] += abs(setpoint) * dt
-    else:
-        rope[2] = 0.0
-    if ok:
-        rope[1] = rope_in
+    _watch_still(ok, rope_in, abs(setpoint) * dt, rope, 1, 2)
     if rope[2] > frozen_travel:
         ok = False
     code = 0
@@ -105,12 +113,7 @@ def trolley_reading(x_in: float, sent: float, dt: float, lo: float, hi: float, m
         stop cleared this sample (each 1 or 0).
     """
     ok = x_in - x_in == 0.0 and lo - margin <= x_in and x_in <= hi + margin
-    if ok and x_in == x[0]:
-        x[1] += abs(sent) * dt
-    else:
-        x[1] = 0.0
-    if ok:
-        x[0] = x_in
+    _watch_still(ok, x_in, abs(sent) * dt, x, 0, 1)
     out[1] = 0
     out[2] = 0
     out[3] = 0
