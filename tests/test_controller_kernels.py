@@ -288,3 +288,23 @@ def test_the_jerk_limit_sends_the_mean_of_the_last_set_points():
     for k, r in enumerate([1.0, 1.0, 1.0, 1.0, 0.0, 0.0]):
         sent.append(jerk_average(buf, 4, k % 4, r))
     assert sent == [0.25, 0.5, 0.75, 1.0, 0.75, 0.5]
+
+
+def test_the_commands_refuse_bad_codes_and_a_target_off_the_runway_and_a_bad_stop_stops():
+    from antisway.control.runtime_kernels import commands
+    cmd, flags, said = [5.0, 0.0], [0, 0], [0, 0, 0, 0]
+
+    def take(mode=0, target=math.nan, speed=0.0, stop=0, fault=False, r=0.5):
+        request = commands(mode, target, speed, stop, fault, r, 0.0, 30.0, cmd, flags, said)
+        return request, list(said), list(cmd), list(flags)
+
+    assert take(target=8.0) == (0.0, [0, 1, 0, 0], [8.0, 0.0], [0, 0])
+    assert take(target=40.0) == (0.0, [1, 0, 0, 0], [8.0, 0.0], [0, 0])  # off the runway
+    assert take() == (0.0, [0, 0, 0, 0], [8.0, 0.0], [0, 0])  # NaN: no target, not refused
+    assert take(mode=9)[1][0] == 1 and flags[0] == 0  # an unknown mode keeps the one in force
+    assert take(mode=1, speed=math.inf)[:2] == (0.0, [1, 1, 0, 0])
+    assert take(mode=1, speed=-0.3)[0] == -0.3
+    assert take(mode=1, stop=7, r=-0.3)[1:] == ([0, 0, 1, 0], [8.0, -1.0], [1, 1])  # a bad code stops
+    assert take(mode=1, stop=2)[1] == [0, 0, 0, 0] and flags[1] == 2
+    assert take(mode=1)[1] == [0, 1, 0, 1] and flags[1] == 0  # a quick stop released
+    assert take(mode=1, fault=True)[1][2] == 1 and flags[1] == 1  # the fault stop stops

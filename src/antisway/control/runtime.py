@@ -86,7 +86,7 @@ from .observer_kernels import kf_predict, kf_trolley, kf_update, nominal_step, t
 from .plan_tables import PlanTables
 from .profile import PROFILE_LAYOUT, Profile, follow_speed
 from .regulator_kernels import first_omega, frame_swing, regulated_error, stand_off
-from .runtime_kernels import accept_limits, jerk_average, limit_setpoint
+from .runtime_kernels import accept_limits, commands, jerk_average, limit_setpoint
 from .runtime_laws import RUNTIME_LAWS
 from .status import RUNTIME_STATUS
 
@@ -509,8 +509,9 @@ class RuntimeController:
         self.origin = trolley
         self.S, self.u, self.X = trolley, 0.0, trolley
         self.profile = None
-        self.target = trolley
-        self.mode = TARGET
+        self._cmd = [float(trolley), 0.0]  # the target in force m, the stop's direction
+        self._cmd_flags = [TARGET, 0]      # the mode in force, the stop in force
+        self._said = [0, 0, 0, 0]
         self.rest_samples = rd.settle_samples + 1  # at rest from the start
         self.last_S = trolley
         self.was_hoisting = False
@@ -524,10 +525,8 @@ class RuntimeController:
         self.lean = 0.0        # and + lean: the stand-off under a push (regulate = "load"), m
         self.releaned = False  # lean was taken anew: the profile plans to it
         self.was_acting = False
-        self.stop_dir = 0.0
         self._cut = [0]  # the limiter kernel's flag: the request was cut
         self._limits = [0.0, 0.0]  # the limits kernel's answer
-        self.stop_kind = 0
         self.hoist = _Hoist(rope)
         # measurements
         self._rope = [float(rope), float(rope), 0.0, 0.0]  # encoder_kernels.ROPE_STATE
@@ -703,45 +702,26 @@ class RuntimeController:
         x_ok = out[0] != 0
         return status, (inp.trolley if x_ok else math.nan), x_ok, out[3] != 0
 
+    target = property(lambda self: self._cmd[0], doc="The target in force, m.")
+    stop_dir = property(lambda self: self._cmd[1], doc="The stop's direction, +1, -1 or 0.")
+    mode = property(lambda self: self._cmd_flags[0], doc="The trolley's mode in force.")
+    stop_kind = property(lambda self: self._cmd_flags[1], doc="The stop in force, 0, 1 or 2.")
+
     def _command_stage(self, inp):
-        """Mode, target, operator speed and stop: (status, speed request m/s, stop kind,
-        a stop's first sample, a changed command)."""
+        """Mode, target, operator speed and stop
+        (:func:`~antisway.control.runtime_kernels.commands`): (status, speed request m/s,
+        stop kind, a stop's first sample, a changed command)."""
         r_lo, r_hi = self.rd.runway
-        S = RUNTIME_STATUS
-        status = 0
-        changed = False
-        if inp.mode not in (TARGET, OPERATOR):
-            status |= S["target_rejected"]  # an unknown mode: the current one is kept
-        elif inp.mode != self.mode:
-            self.mode = inp.mode
-            changed = True
-        if self.mode == TARGET:
-            if math.isfinite(inp.target) and r_lo <= inp.target <= r_hi:
-                if inp.target != self.target:
-                    self.target = inp.target
-                    changed = True
-            elif not math.isnan(inp.target):  # NaN: no target this sample
-                status |= S["target_rejected"]
-            request = 0.0
-        else:
-            request = inp.speed if math.isfinite(inp.speed) else 0.0
-            if not math.isfinite(inp.speed):
-                status |= S["target_rejected"]
-        # an unknown stop code is taken as a stop (shaped): the safe reading of a bad signal
-        stop = inp.stop if inp.stop in (0, 1, 2) else 1
-        if self.fault and stop == 0:
-            stop = 1
-        onset = bool(stop) and not self.stop_kind
-        if onset:
-            self.stop_dir = 1.0 if self.r > 0.0 else (-1.0 if self.r < 0.0 else 0.0)
-        if self.stop_kind and not stop:
-            changed = True
-            if self.stop_kind == 2:
-                self._resync()
-        self.stop_kind = stop
-        if stop:
-            status |= S["stopping"]
-        return status, request, stop, onset, changed
+        S, said = RUNTIME_STATUS, self._said
+        mode = int(inp.mode) if inp.mode in (TARGET, OPERATOR) else -1  # -1: unknown
+        stop = int(inp.stop) if inp.stop in (0, 1, 2) else -1
+        request = commands(mode, float(inp.target), float(inp.speed), stop, self.fault, self.r,
+                           float(r_lo), float(r_hi), self._cmd, self._cmd_flags, said)
+        if said[3]:
+            self._resync()
+        stop = self.stop_kind
+        status = (S["target_rejected"] if said[0] else 0) | (S["stopping"] if stop else 0)
+        return status, request, stop, bool(said[2]), bool(said[1])
 
     def _hoisting_factors(self, t_now):
         """The profile's speed and acceleration divisors while the rope shortens, and whether

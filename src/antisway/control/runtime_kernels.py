@@ -10,7 +10,7 @@ not yet here are still written three times (Python, ``c_runtime.py``,
 
 from math import sqrt
 
-__all__ = ["limit_setpoint", "accept_limits", "jerk_average"]
+__all__ = ["limit_setpoint", "accept_limits", "jerk_average", "commands"]
 
 
 def _held_stop(out: float, stop_dir: float, r: float) -> float:
@@ -182,3 +182,81 @@ def jerk_average(buf: list[float], n: int, slot: int, r_new: float) -> float:
     for q in range(n):
         total += buf[q]
     return total / float(n)
+
+
+def commands(mode_in: int, target_in: float, speed_in: float, stop_in: int, fault: bool,
+             r: float, runway_lo: float, runway_hi: float, cmd: list[float], flags: list[int],
+             said: list[int]) -> float:
+    """The commands taken: the trolley's mode, its target or the operator's speed, and the
+    stop (an unknown stop code, or the fault stop, is a shaped stop: the safe reading of a
+    bad signal).
+
+    Parameters
+    ----------
+    mode_in : int
+        0 to the target, 1 at the operator's speed; another code is refused and the mode in
+        force kept.
+    target_in, speed_in : float
+        m (within the runway, else refused; NaN: none this sample) and m/s (not finite:
+        refused, and 0).
+    stop_in : int
+        0 run, 1 stop shaped, 2 stop now.
+    fault : bool
+        The fault stop is set.
+    r : float
+        The set-point now, m/s (a stop brakes against its direction).
+    runway_lo, runway_hi : float
+        m.
+    cmd : list of float, shape (2,)
+        The target in force (m) and the stop's direction (+1, -1 or 0), one sample on.
+    flags : list of int, shape (2,)
+        The mode in force and the stop in force (0, 1 or 2), one sample on.
+    said : list of int, shape (4,)
+        Set to: a command was refused; a command changed (the profile is planned again);
+        a stop starts; a quick stop was released (the reference restarts where the
+        trolley is). Each 1 or 0.
+
+    Returns
+    -------
+    float
+        The operator's speed asked for, m/s (0 in mode 0).
+    """
+    said[0] = 0
+    said[1] = 0
+    said[2] = 0
+    said[3] = 0
+    if mode_in != 0 and mode_in != 1:
+        said[0] = 1
+    elif mode_in != flags[0]:
+        flags[0] = mode_in
+        said[1] = 1
+    request = 0.0
+    if flags[0] == 0:
+        if target_in - target_in == 0.0 and runway_lo <= target_in and target_in <= runway_hi:
+            if target_in != cmd[0]:
+                cmd[0] = target_in
+                said[1] = 1
+        elif target_in == target_in:
+            said[0] = 1
+    elif speed_in - speed_in == 0.0:
+        request = speed_in
+    else:
+        said[0] = 1
+    stop = 1
+    if stop_in == 0 or stop_in == 1 or stop_in == 2:
+        stop = stop_in
+    if fault and stop == 0:
+        stop = 1
+    if stop != 0 and flags[1] == 0:
+        said[2] = 1
+        cmd[1] = 0.0
+        if r > 0.0:
+            cmd[1] = 1.0
+        elif r < 0.0:
+            cmd[1] = -1.0
+    if flags[1] != 0 and stop == 0:
+        said[1] = 1
+        if flags[1] == 2:
+            said[3] = 1
+    flags[1] = stop
+    return request

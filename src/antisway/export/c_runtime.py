@@ -22,7 +22,7 @@ from ..control.plan_tables import runs
 from ..control.profile import ramp_position, ramp_speed, rigid_at, rigid_plan
 from ..control.regulator_kernels import first_omega, frame_swing, lqr_bounded, regulated_error, stand_off
 from ..control.runtime import RUNTIME_STATUS, RUNWAY_SLACK, RuntimeDesign
-from ..control.runtime_kernels import accept_limits, jerk_average, limit_setpoint
+from ..control.runtime_kernels import accept_limits, commands, jerk_average, limit_setpoint
 from ..control.runtime_laws import DAMPER, RUNTIME_LAWS
 from .c_mpc import export_mpc
 from .c_names import for_axis
@@ -119,12 +119,14 @@ typedef struct {{
     antisway_shaper stream;        /* shapes the profile's position */
     long long k;
     double v_max, a_max;
-    double origin, S, u, X, target, r, D, aim, stop_dir, last_S;
+    double origin, S, u, X, r, D, aim, last_S;
+    double cmd[2];                 /* the target in force m, the stop's direction */
+    int cmd_flags[2];              /* the mode in force, the stop in force */
     double lean;                   /* the stand-off under a push (regulate = "load"), m */
     double sent;                   /* the set-point sent: the last ANTISWAY_CTL_JERK averaged */
     double jbuf[ANTISWAY_CTL_JERK];
     int releaned;                  /* lean was taken anew: the profile plans to it */
-    int mode, stop_kind, was_hoisting, was_acting, fault, sway_same;
+    int was_hoisting, was_acting, fault, sway_same;
     long long rest_samples, sway_age;
     antisway_profile profile;
     double hoist[4];               /* the hoist (antisway.control.hoist_kernel.HOIST_STATE): its */
@@ -481,9 +483,9 @@ int antisway_ctl_init(antisway_ctl *c, double trolley, double rope)
     if (!(isfinite(trolley) && isfinite(rope) && rope > 0.0)) return -1;
     memset(c, 0, sizeof *c);
     c->v_max = V_MAX; c->a_max = A_MAX;
-    c->origin = trolley; c->S = trolley; c->u = 0.0; c->X = trolley; c->target = trolley;
+    c->origin = trolley; c->S = trolley; c->u = 0.0; c->X = trolley; c->cmd[0] = trolley;
     c->D = trolley; c->last_S = trolley;
-    c->mode = 0;
+    c->cmd_flags[0] = 0;
     c->rest_samples = SETTLE_SAMPLES + 1;  /* at rest from the start */
     c->was_engaged = 1;
     stream_restart(c, rope);
@@ -543,31 +545,21 @@ void antisway_ctl_step(antisway_ctl *c, const antisway_ctl_in *in, antisway_ctl_
     }}
     rope = c->rope_enc[0];
     y_x = x_ok ? in->trolley : NAN;
-    /* commands */
-    if (in->mode != 0 && in->mode != 1) st |= ANTISWAY_ST_TARGET_REJECTED;
-    else if (in->mode != c->mode) {{ c->mode = in->mode; replan = 1; }}
-    if (c->mode == 0) {{
-        if (isfinite(in->target) && RUNWAY_LO <= in->target && in->target <= RUNWAY_HI) {{
-            if (in->target != c->target) {{ c->target = in->target; replan = 1; }}
-        }} else if (!isnan(in->target)) st |= ANTISWAY_ST_TARGET_REJECTED;  /* NaN: no target */
-    }} else {{
-        request = isfinite(in->speed) ? in->speed : 0.0;
-        if (!isfinite(in->speed)) st |= ANTISWAY_ST_TARGET_REJECTED;
-    }}
-    stop = (in->stop == 0 || in->stop == 1 || in->stop == 2) ? in->stop : 1;  /* unknown: stop */
-    if (c->fault && stop == 0) stop = 1;
-    onset = stop && !c->stop_kind;
-    if (onset) c->stop_dir = c->r > 0.0 ? 1.0 : (c->r < 0.0 ? -1.0 : 0.0);
-    if (c->stop_kind && !stop) {{
-        replan = 1;
-        if (c->stop_kind == 2) {{
+    {{  /* the commands (commands, from the one source) */
+        int said[4];
+        request = commands(in->mode, in->target, in->speed, in->stop, c->fault, c->r, RUNWAY_LO,
+                           RUNWAY_HI, c->cmd, c->cmd_flags, said);
+        if (said[0]) st |= ANTISWAY_ST_TARGET_REJECTED;
+        if (said[1]) replan = 1;
+        onset = said[2];
+        if (said[3]) {{  /* a quick stop released: the reference restarts where the trolley is */
             double x = c->D + 0.5 * c->r * DT;
             c->origin = x; c->S = x; c->u = 0.0; c->X = x; c->last_S = x;
             stream_restart(c, c->rope_enc[0]);
             c->profile.valid = 0;
         }}
+        stop = c->cmd_flags[1];
     }}
-    c->stop_kind = stop;
     if (stop) st |= ANTISWAY_ST_STOPPING;
     /* the hoist */
     st |= hoist_sample(c, in, stop, t_now);
@@ -586,11 +578,11 @@ void antisway_ctl_step(antisway_ctl *c, const antisway_ctl_in *in, antisway_ctl_
                     && (!c->hoist_flags[1] || c->h_prof[PROF_END] <= t_now);
         double table_rope = ROPE_PLANNED ? c->hoist[0] : rope + c->hoist[3] * DT;
         if (c->plan_on) {{
-            if (stop || replan || c->mode != 0 || !still) {{
+            if (stop || replan || c->cmd_flags[0] != 0 || !still) {{
                 plan_hand_over(c, table_rope);
                 replan = 1;
             }} else planning = 1;
-        }} else if (replan && stop == 0 && c->mode == 0 && still && c->u == 0.0
+        }} else if (replan && stop == 0 && c->cmd_flags[0] == 0 && still && c->u == 0.0
                    && fabs(c->X - c->S) <= 1e-9 && fabs(c->r) <= 1e-12
                    && c->rest_samples > SETTLE_SAMPLES && !c->was_acting
                    && c->v_max == PLAN_V_MAX && c->a_max == PLAN_A_MAX
@@ -598,7 +590,7 @@ void antisway_ctl_step(antisway_ctl *c, const antisway_ctl_in *in, antisway_ctl_
             double aim = c->X - (c->D + 0.5 * c->r * DT), goal;
             if (fabs(aim - c->aim) > 1e-9) c->aim = aim;
             c->releaned = 0;
-            goal = (clampd(c->target + c->lean, RUNWAY_LO, RUNWAY_HI) + c->aim);
+            goal = (clampd(c->cmd[0] + c->lean, RUNWAY_LO, RUNWAY_HI) + c->aim);
             /* onto a runway end: the shaper, whose arrival the guard allows */
             if (RUNWAY_LO + PLAN_ROOM <= goal && goal <= RUNWAY_HI - PLAN_ROOM
                 && plan_choose(c, table_rope, goal - c->X)) {{
@@ -633,13 +625,13 @@ void antisway_ctl_step(antisway_ctl *c, const antisway_ctl_in *in, antisway_ctl_
         profile_at(&c->profile, t_next, &c->S, &c->u);
     }} else if (stop == 2) {{
         c->profile.valid = 0;
-    }} else if (c->mode == 0) {{
+    }} else if (c->cmd_flags[0] == 0) {{
         double aim = c->X - (c->D + 0.5 * c->r * DT);
         if (!c->was_acting && fabs(aim - c->aim) > 1e-9) {{ c->aim = aim; replan = 1; }}
         if (c->releaned) {{ c->releaned = 0; replan = 1; }}
         if (replan || !c->profile.valid)
             profile_plan(&c->profile, t_now, c->S, c->u,
-                         (clampd(c->target + c->lean, RUNWAY_LO, RUNWAY_HI) + c->aim),
+                         (clampd(c->cmd[0] + c->lean, RUNWAY_LO, RUNWAY_HI) + c->aim),
                          c->v_max / fv, c->a_max / fa);
         profile_at(&c->profile, t_next, &c->S, &c->u);
     }} else {{
@@ -695,7 +687,7 @@ void antisway_ctl_step(antisway_ctl *c, const antisway_ctl_in *in, antisway_ctl_
     /* the last stage */
     {{  /* the drive's limits, the stop and the runway (limit_setpoint, from the one source) */
         int cut[1];
-        r_new = limit_setpoint(r_req, stop, c->r, c->D, c->stop_dir, c->v_max, c->a_max, DT,
+        r_new = limit_setpoint(r_req, stop, c->r, c->D, c->cmd[1], c->v_max, c->a_max, DT,
                                RUNWAY_LO, RUNWAY_HI, RUNWAY_SLACK, cut);
         limited = cut[0];
     }}
@@ -715,8 +707,8 @@ void antisway_ctl_step(antisway_ctl *c, const antisway_ctl_in *in, antisway_ctl_
     c->r = r_new;
     if (acting) st |= ANTISWAY_ST_ACTING;
     if (sw >= 0.0) c->swing_seen = 1;
-    if (c->mode == 0 && engaged && !acting && x_ok && c->swing_seen
-        && fabs(in->trolley - clampd(c->target + c->lean, RUNWAY_LO, RUNWAY_HI)) <= ARRIVE_TOL)
+    if (c->cmd_flags[0] == 0 && engaged && !acting && x_ok && c->swing_seen
+        && fabs(in->trolley - clampd(c->cmd[0] + c->lean, RUNWAY_LO, RUNWAY_HI)) <= ARRIVE_TOL)
         st |= ANTISWAY_ST_ARRIVED;
     c->k += 1;
     out->trolley_setpoint = c->sent;
@@ -727,7 +719,7 @@ void antisway_ctl_step(antisway_ctl *c, const antisway_ctl_in *in, antisway_ctl_
 
 
 #: Each law's C: what antisway_control.c includes, and how it sets ``rate`` (m/s^2) from
-#: the LQR's ``fb = K err`` when the regulator acts.
+#: the regulated error ``err`` when the regulator acts.
 LAW_C = {
     "lqr": ("", "            rate = lqr_rate(c, err, &tab, rope);"),
     "mpc": ('#include "antisway_mpc.h"\n'
@@ -869,9 +861,10 @@ def export_control(rd: RuntimeDesign, out_dir, name: str = "a crane", axis: str 
         eq=_flat(d.equilibrium), sway_arms=_flat(d.sway_arms), load_arms=_flat(d.load_arms),
         Qd=_flat(d.Qd), observer_kernels=_observer_c(), profile_kernels=_profile_c(),
         hoist_kernel=to_c(read(hoist_step)),
-        encoder_kernels=to_c(read(rope_reading)) + "\n" + to_c(read(trolley_reading)),
+        encoder_kernels="\n".join(to_c(read(fn)) for fn in (rope_reading, trolley_reading, commands)),
         regulator_kernels="\n".join(to_c(read(fn)) for fn in (
-            first_omega, frame_swing, regulated_error, stand_off, lqr_bounded)), f_ropes=_mat(rd.modes.ropes), f_omega=_mat(rd.modes.omegas),
+            first_omega, frame_swing, regulated_error, stand_off, lqr_bounded)),
+        f_ropes=_mat(rd.modes.ropes), f_omega=_mat(rd.modes.omegas),
         settle=rd.settle_samples, limit_kernel="\n".join(
             to_c(read(fn)) for fn in (limit_setpoint, accept_limits, jerk_average)), **_plan_constants(rd))
     (out / source_name).write_text(for_axis(src, axis))

@@ -134,15 +134,15 @@ static int on_runway(double t, int i) {{ return isfinite(t) && RUNWAY[i][0] <= t
 
 static void line(antisway_crane *c, const antisway_crane_in *in)
 {{
-    int mode = (in->mode == TARGET || in->mode == OPERATOR) ? in->mode : c->x.mode;
+    int mode = (in->mode == TARGET || in->mode == OPERATOR) ? in->mode : c->x.cmd_flags[0];
     double tx, ty;
     if (mode != TARGET) {{
         c->targets[0] = c->targets[1] = NAN;
         copy_limits(c->limits, FULL);
         return;
     }}
-    tx = on_runway(in->target_x, 0) ? in->target_x : c->x.target;
-    ty = on_runway(in->target_y, 1) ? in->target_y : c->y.target;
+    tx = on_runway(in->target_x, 0) ? in->target_x : c->x.cmd[0];  /* the target in force */
+    ty = on_runway(in->target_y, 1) ? in->target_y : c->y.cmd[0];
     if (tx == c->targets[0] && ty == c->targets[1]) return;
     c->targets[0] = tx;
     c->targets[1] = ty;

@@ -34,7 +34,7 @@ from ..control.observer_kernels import kf_predict, kf_trolley, kf_update, nomina
 from ..control.profile import PROFILE_LAYOUT, ramp_position, ramp_speed, rigid_at, rigid_plan
 from ..control.regulator_kernels import first_omega, frame_swing, lqr_bounded, regulated_error, stand_off
 from ..control.runtime import RUNTIME_STATUS, RUNWAY_SLACK, RuntimeDesign
-from ..control.runtime_kernels import accept_limits, jerk_average, limit_setpoint
+from ..control.runtime_kernels import accept_limits, commands, jerk_average, limit_setpoint
 from ..control.runtime_laws import DAMPER, LqrLaw, MpcLaw
 from ..control.two_axes import TwoAxisDesign
 from .st_controller_body import CRANE_BODY, LQR_RATE, STEP_BODY
@@ -191,13 +191,15 @@ def _helpers(rd: RuntimeDesign, name: str) -> list:
                  comment=_stamp(name, "The rope encoder's reading judged (0 good, 1 bad, 2 a jump)."))
     x = to_st(read(trolley_reading), {"x": 4, "fault": 1, "out": 4}, name="AntiswayTrolleyReading",
               comment=_stamp(name, "The trolley encoder's reading judged, and the fault stop."))
+    said = to_st(read(commands), {"cmd": 2, "flags": 2, "said": 4}, name="AntiswayCommands",
+                 comment=_stamp(name, "The commands taken; the operator's speed asked for, m/s."))
     jerk = to_st(read(jerk_average), {"buf": rd.jerk_samples}, name="AntiswayJerkAverage",
                  comment=_stamp(name, "The set-point sent: the average of the last n, m/s."))
     nominal = to_st(read(nominal_step), {"phi": ma * ma, "gam": ma, "zn": ma - 1, "zn1": ma - 1},
                     name="AntiswayNominalStep", scratch=("zn1",), comment=_stamp(
                         name, "The nominal chain one sample on, or at rest."))
     return [tables, omega, swing, error, lean, lqr, plan, at, ramp, ramp_at, hoist,
-            rope, x, jerk, predict, update, trolley, nominal]
+            rope, x, said, jerk, predict, update, trolley, nominal]
 
 
 def _block(rd: RuntimeDesign, name: str, block: str = CONTROLLER_BLOCK,
@@ -289,7 +291,9 @@ def _block_state(rd: RuntimeDesign, ma: int, hn: int) -> tuple:
         StVar("Stream", SHAPER_BLOCK, comment="shapes the profile's position"),
         *_bool("Started"), *_lint("Samples"),
         StVar("VMaxNow", "LREAL", comment="m/s: the limits in force"), *_lreal("AMaxNow"),
-        *_lreal("Origin", "S", "U", "X", "TargetNow", "R", "D", "Aim", "StopDir", "LastS"),
+        *_lreal("Origin", "S", "U", "X", "R", "D", "Aim", "LastS"),
+        StVar("Cmd", "LREAL", ((0, 1),), comment="the target in force m, the stop's direction"),
+        StVar("CmdFlags", "DINT", ((0, 1),), comment="the mode in force, the stop in force"),
         StVar("Lean", "LREAL", comment="m: the stand-off under a push (regulate = load)"),
         StVar("Sent", "LREAL", comment="m/s: the set-point sent"),
         StVar("JerkBuf", "LREAL", ((0, jerk - 1),)),
@@ -299,7 +303,7 @@ def _block_state(rd: RuntimeDesign, ma: int, hn: int) -> tuple:
         StVar("LimFlag", "DINT", ((0, 0),), comment="the limiter cut the request"),
         StVar("LimitsNew", "LREAL", ((0, 1),), comment="limits taken this cycle"),
         StVar("Code", "DINT", comment="the limits kernel's answer"),
-        *_dint("ModeNow", "StopKind"), *_lint("SwaySame", "RestSamples", "SwayAgeNow"),
+        *_lint("SwaySame", "RestSamples", "SwayAgeNow"),
         StVar("Prof", "LREAL", prof, comment="the trolley's rigid profile"),
         StVar("Hoist", "LREAL", ((0, 3),), comment=(
             "the hoist's reference m, its speed m/s, its target m, the set-point sent m/s")),
@@ -340,7 +344,7 @@ def _block_scratch(ma: int, nl: int) -> tuple:
                 "Sw", "Rate", "RReq",
                 "RNew", "Alpha", "Un"),
         _vec("FrameMean", 1), StVar("Taken", "DINT", ((0, 0),)),
-        StVar("Judged", "DINT", ((0, 3),)),
+        StVar("Judged", "DINT", ((0, 3),)), StVar("Said", "DINT", ((0, 3),)),
         *_bool("Replan", "XOk", "Onset", "Hoisting", "Moving", "Fused",
                "FrameOk", "Engaged", "Acting", "Limited"),
         *_dint("StopNow", "A", "I", "Hi", "Hc", "Hp", "Hq"),

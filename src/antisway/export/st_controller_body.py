@@ -32,10 +32,10 @@ IF NOT Started THEN
     S := Trolley;
     U := 0.0;
     X := Trolley;
-    TargetNow := Trolley;
+    Cmd[0] := Trolley;
     D := Trolley;
     LastS := Trolley;
-    ModeNow := 0;
+    CmdFlags[0] := 0;
     RestSamples := SETTLE_SAMPLES + 1;  (* at rest from the start *)
     WasEngaged := TRUE;
     Stream(Setpoint := 0.0, Rope := Rope, ConstantAmplitudes := TRUE, Restart := TRUE);
@@ -58,7 +58,6 @@ END_IF;
 TNow := LINT_TO_LREAL(Samples) * SAMPLE_TIME;
 Replan := FALSE;
 Acting := FALSE;
-Request := 0.0;
 (* the limits *)
 Code := AntiswayAcceptLimits(v_req := VMax, a_req := AMax, v_now := VMaxNow, a_now := AMaxNow,
     v_floor := V_FLOOR, v_top := V_MAX, a_floor := A_FLOOR, a_top := A_MAX, r := R, d := D,
@@ -99,58 +98,27 @@ IF Fault[0] <> 0 THEN
     St := St OR ST_FAULT_STOP;
 END_IF;
 (* the commands *)
-IF Mode <> 0 AND Mode <> 1 THEN
-    St := St OR ST_TARGET_REJECTED;
-ELSIF Mode <> ModeNow THEN
-    ModeNow := Mode;
-    Replan := TRUE;
-END_IF;
-IF ModeNow = 0 THEN
-    IF Target >= -MAX_LREAL AND Target <= MAX_LREAL AND RUNWAY_LO <= Target AND Target <= RUNWAY_HI THEN
-        IF Target <> TargetNow THEN
-            TargetNow := Target;
-            Replan := TRUE;
-        END_IF;
-    ELSIF Target = Target THEN  (* NaN: no target this sample *)
-        St := St OR ST_TARGET_REJECTED;
-    END_IF;
-ELSIF Speed >= -MAX_LREAL AND Speed <= MAX_LREAL THEN
-    Request := Speed;
-ELSE
+Request := AntiswayCommands(mode_in := Mode, target_in := Target, speed_in := Speed,
+    stop_in := Stop, fault := Fault[0] <> 0, r := R, runway_lo := RUNWAY_LO,
+    runway_hi := RUNWAY_HI, cmd := Cmd, flags := CmdFlags, said := Said);
+IF Said[0] <> 0 THEN
     St := St OR ST_TARGET_REJECTED;
 END_IF;
-IF Stop = 0 OR Stop = 1 OR Stop = 2 THEN
-    StopNow := Stop;
-ELSE
-    StopNow := 1;  (* an unknown code stops *)
-END_IF;
-IF Fault[0] <> 0 AND StopNow = 0 THEN
-    StopNow := 1;
-END_IF;
-Onset := StopNow <> 0 AND StopKind = 0;
-IF Onset THEN
-    IF R > 0.0 THEN
-        StopDir := 1.0;
-    ELSIF R < 0.0 THEN
-        StopDir := -1.0;
-    ELSE
-        StopDir := 0.0;
-    END_IF;
-END_IF;
-IF StopKind <> 0 AND StopNow = 0 THEN
+IF Said[1] <> 0 THEN
     Replan := TRUE;
-    IF StopKind = 2 THEN
-        Xr := D + 0.5 * R * SAMPLE_TIME;
-        Origin := Xr;
-        S := Xr;
-        U := 0.0;
-        X := Xr;
-        LastS := Xr;
-        Stream(Setpoint := 0.0, Rope := RopeEnc[0], ConstantAmplitudes := TRUE, Restart := TRUE);
-        ProfValid := FALSE;
-    END_IF;
 END_IF;
-StopKind := StopNow;
+Onset := Said[2] <> 0;
+IF Said[3] <> 0 THEN  (* a quick stop released: the reference restarts where the trolley is *)
+    Xr := D + 0.5 * R * SAMPLE_TIME;
+    Origin := Xr;
+    S := Xr;
+    U := 0.0;
+    X := Xr;
+    LastS := Xr;
+    Stream(Setpoint := 0.0, Rope := RopeEnc[0], ConstantAmplitudes := TRUE, Restart := TRUE);
+    ProfValid := FALSE;
+END_IF;
+StopNow := CmdFlags[1];
 IF StopNow <> 0 THEN
     St := St OR ST_STOPPING;
 END_IF;
@@ -186,7 +154,7 @@ IF StopNow = 1 THEN
     U := AntiswayProfileAt(prof := Prof, tq := TNext, speed := TRUE);
 ELSIF StopNow = 2 THEN
     ProfValid := FALSE;
-ELSIF ModeNow = 0 THEN
+ELSIF CmdFlags[0] = 0 THEN
     AimNew := X - (D + 0.5 * R * SAMPLE_TIME);
     IF NOT WasActing AND ABS(AimNew - Aim) > 1.0E-9 THEN
         Aim := AimNew;
@@ -197,7 +165,7 @@ ELSIF ModeNow = 0 THEN
         Replan := TRUE;
     END_IF;
     IF Replan OR NOT ProfValid THEN
-        Goal := TargetNow + Lean;  (* the trolley's arrival kept to the runway, then the cut travel *)
+        Goal := Cmd[0] + Lean;  (* the trolley's arrival kept to the runway, then the cut travel *)
         IF Goal < RUNWAY_LO THEN
             Goal := RUNWAY_LO;
         ELSIF Goal > RUNWAY_HI THEN
@@ -402,7 +370,7 @@ IF Engaged AND ACT THEN
 END_IF;
 (* the last stage: the drive's limits *)
 RNew := AntiswayLimitSetpoint(r_req := RReq, stop := StopNow, r := R, d := D,
-    stop_dir := StopDir, v_max := VMaxNow, a_max := AMaxNow, dt := SAMPLE_TIME,
+    stop_dir := Cmd[1], v_max := VMaxNow, a_max := AMaxNow, dt := SAMPLE_TIME,
     runway_lo := RUNWAY_LO, runway_hi := RUNWAY_HI, slack := RUNWAY_SLACK, limited := LimFlag);
 Limited := LimFlag[0] <> 0;
 D := D + 0.5 * (R + RNew) * SAMPLE_TIME;
@@ -432,8 +400,8 @@ END_IF;
 IF Sw >= 0.0 THEN
     SwingSeen := TRUE;
 END_IF;
-IF ModeNow = 0 AND Engaged AND NOT Acting AND XOk AND SwingSeen THEN
-    Goal := TargetNow + Lean;
+IF CmdFlags[0] = 0 AND Engaged AND NOT Acting AND XOk AND SwingSeen THEN
+    Goal := Cmd[0] + Lean;
     IF Goal < RUNWAY_LO THEN
         Goal := RUNWAY_LO;
     ELSIF Goal > RUNWAY_HI THEN
@@ -447,8 +415,8 @@ Samples := Samples + 1;
 TrolleySetpoint := Sent;
 HoistSetpoint := Hoist[3];
 Status := St;
-ModeInForce := ModeNow;
-TargetInForce := TargetNow;
+ModeInForce := CmdFlags[0];
+TargetInForce := Cmd[0];
 ProfilePosition := S;
 """
 
