@@ -308,3 +308,39 @@ def test_the_commands_refuse_bad_codes_and_a_target_off_the_runway_and_a_bad_sto
     assert take(mode=1, stop=2)[1] == [0, 0, 0, 0] and flags[1] == 2
     assert take(mode=1)[1] == [0, 1, 0, 1] and flags[1] == 0  # a quick stop released
     assert take(mode=1, fault=True)[1][2] == 1 and flags[1] == 1  # the fault stop stops
+
+
+def _reference(steps, stop=0, mode=0, target=6.0, request=0.0, start=(0.0, 0.0), x_ref=None,
+               rest=None):
+    from antisway.control.trolley_kernel import trolley_reference
+    su, prof, flags, aim, brake = list(start), [0.0] * 11, [0, 0], [0.0], [0.0] * 11
+    path, replans = [], []
+    for k in range(steps):
+        x = su[0] if x_ref is None else x_ref
+        d = su[0] if rest is None else rest  # where the commands so far come to rest
+        replans.append(trolley_reference(stop, k == 0, mode, k == 0, request, 1.0, 1.0,
+                                         k * 0.01, 0.01, 1.0, 0.4, 0.0, 30.0, x, d, 0.0,
+                                         False, target, 0.0, su, prof, flags, aim, brake))
+        path.append(list(su))
+    return np.array(path), replans, flags, aim
+
+
+def test_the_trolley_reference_moves_to_its_target_on_the_rigid_profile():
+    path, _, flags, _ = _reference(2000)
+    assert path[-1, 0] == pytest.approx(6.0, abs=1e-12) and path[-1, 1] == 0.0 and flags[0] == 1
+    assert np.all(np.abs(path[:, 1]) <= 1.0 + 1e-12)
+    arrive = np.flatnonzero(path[:, 1] != 0.0)[-1] + 1
+    assert arrive * 0.01 == pytest.approx(Profile(0, 0, 0, 6, 1.0, 0.4).t_end, abs=0.011)
+
+
+def test_the_trolley_reference_brakes_at_the_limits_on_a_shaped_stop_and_onto_a_runway_end():
+    path, _, _, _ = _reference(600, stop=1, start=(10.0, 1.0))
+    assert path[-1, 0] == pytest.approx(10.0 + 1.0 / (2 * 0.4), abs=1e-9) and path[-1, 1] == 0.0
+    path, _, flags, _ = _reference(3000, mode=1, request=1.0, start=(25.0, 0.0))
+    assert path[:, 0].max() <= 30.0 + 1e-9 and path[-1, 0] == pytest.approx(30.0, abs=1e-6)
+    assert flags[0] == 0
+
+
+def test_the_trolley_reference_aims_again_for_travel_the_limiter_cut():
+    _, replans, _, aim = _reference(5, x_ref=0.02, rest=0.0)  # shaped 2 cm past where it rests
+    assert aim[0] == pytest.approx(0.02) and replans[0] and not any(replans[1:])

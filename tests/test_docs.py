@@ -112,7 +112,7 @@ DOCUMENTED = ["antisway.plants.chain", "antisway.plants.point_mass", "antisway.p
               "antisway.control.mpc_kernels", "antisway.control.runtime_kernels",
               "antisway.control.observer_kernels", "antisway.control.regulator_kernels",
               "antisway.control.compiled_kernels", "antisway.control.hoist_kernel",
-              "antisway.control.encoder_kernels",
+              "antisway.control.encoder_kernels", "antisway.control.trolley_kernel",
               "antisway.export.one_source", "antisway.export.st_mpc", "antisway.export.c_mpc"]
 
 

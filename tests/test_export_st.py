@@ -69,7 +69,8 @@ CONTROLLER_FILES = [f"{p}.st" for p in (
     "AntiswayLimitSetpoint", "AntiswayLqrBounded", "AntiswayNominalStep", "AntiswayOmega0", "AntiswayProfileAt",
     "AntiswayProfilePlan", "AntiswayRampPosition",
     "AntiswayRampSpeed", "AntiswayRegulatedError", "AntiswayRopeReading", "AntiswayStandOff",
-    "AntiswayTablesAt", "AntiswayTrolleyReading", "AntiswayTrolleyUpdate", CONTROLLER_BLOCK)]
+    "AntiswayTablesAt", "AntiswayTrolleyReading", "AntiswayTrolleyReference",
+    "AntiswayTrolleyUpdate", CONTROLLER_BLOCK)]
 #: With the MPC, its kernels too.
 MPC_FILES = [f"AntiswayMpc{k}.st" for k in ("Hessian", "Inverse", "Point", "Rate")]
 

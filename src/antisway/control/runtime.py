@@ -84,9 +84,10 @@ from .feedback_design import ControlDesign
 from .hoist_kernel import hoist_step
 from .observer_kernels import kf_predict, kf_trolley, kf_update, nominal_step, tables_at
 from .plan_tables import PlanTables
-from .profile import PROFILE_LAYOUT, Profile, follow_speed
+from .profile import PROFILE_LAYOUT, rigid_plan
 from .regulator_kernels import first_omega, frame_swing, regulated_error, stand_off
 from .runtime_kernels import accept_limits, commands, jerk_average, limit_setpoint
+from .trolley_kernel import trolley_reference
 from .runtime_laws import RUNTIME_LAWS
 from .status import RUNTIME_STATUS
 
@@ -507,8 +508,12 @@ class RuntimeController:
         self.k = 0
         # the trolley's reference
         self.origin = trolley
-        self.S, self.u, self.X = trolley, 0.0, trolley
-        self.profile = None
+        self._su = [float(trolley), 0.0]  # trolley_kernel.REFERENCE_STATE
+        self._ref_flags = [0, 0]
+        self._aim = [0.0]
+        self._prof = [0.0] * len(PROFILE_LAYOUT)
+        self._brake = [0.0] * len(PROFILE_LAYOUT)
+        self.X = float(trolley)
         self._cmd = [float(trolley), 0.0]  # the target in force m, the stop's direction
         self._cmd_flags = [TARGET, 0]      # the mode in force, the stop in force
         self._said = [0, 0, 0, 0]
@@ -521,9 +526,7 @@ class RuntimeController:
         self.sent = 0.0        # the set-point sent: the average of the last n of them
         self.jerk_buf = [0.0] * rd.jerk_samples
         self.D = trolley       # where the drive comes to rest on the commands so far, m
-        self.aim = 0.0         # the profile aims at target + aim (travel the last stage cut)
         self.lean = 0.0        # and + lean: the stand-off under a push (regulate = "load"), m
-        self.releaned = False  # lean was taken anew: the profile plans to it
         self.was_acting = False
         self._cut = [0]  # the limiter kernel's flag: the request was cut
         self._limits = [0.0, 0.0]  # the limits kernel's answer
@@ -735,45 +738,26 @@ class RuntimeController:
         self.was_hoisting = hoisting
         return (rd.speed_factor if hoisting else 1.0), (rd.accel_factor if hoisting else 1.0), started
 
+    S = property(lambda self: self._su[0], lambda self, v: self._su.__setitem__(0, float(v)),
+                 doc="The rigid reference's position, m.")
+    u = property(lambda self: self._su[1], lambda self, v: self._su.__setitem__(1, float(v)),
+                 doc="Its speed, m/s.")
+    aim = property(lambda self: self._aim[0], lambda self, v: self._aim.__setitem__(0, float(v)),
+                   doc="The profile aims at the goal plus this, m (the travel the last stage cut).")
+    releaned = property(lambda self: self._ref_flags[1] != 0,
+                        lambda self, v: self._ref_flags.__setitem__(1, int(bool(v))),
+                        doc="The stand-off was taken anew: the profile plans to it.")
+
     def _profile_stage(self, stop, onset, replan, request, fv, fa, t_now):
         """The trolley's rigid profile, one sample on (a stop, the target, or the operator's
-        speed kept to the runway); returns ``replan`` as this stage leaves it."""
-        rd, dt = self.rd, self.dt
-        r_lo, r_hi = rd.runway
-        t_next = t_now + dt
-        if stop == 1:
-            if onset or self.profile is None:
-                self.profile = Profile(t_now, self.S, self.u, self._stop_point(fa),
-                                       self.v_max, self.a_max / fa)
-            self.S, self.u = self.profile.at(t_next)
-        elif stop == 2:
-            self.profile = None
-        elif self.mode == TARGET:
-            aim = self.X - (self.D + 0.5 * self.r * dt)
-            if not self.was_acting and abs(aim - self.aim) > 1e-9:
-                self.aim = aim
-                replan = True
-            if self.releaned:
-                self.releaned = False
-                replan = True
-            if replan or self.profile is None:
-                self.profile = Profile(t_now, self.S, self.u, self._goal(self.aim),
-                                       self.v_max / fv, self.a_max / fa)
-            self.S, self.u = self.profile.at(t_next)
-        else:
-            self.profile = None
-            v_lim = self.v_max / fv
-            req = v_lim if request > v_lim else (-v_lim if request < -v_lim else request)
-            # the runway: the next state must still be able to brake before an end, or the
-            # reference brakes onto that end now (at rest there, a request on is no move)
-            a_r = self.a_max / fa
-            S1, u1 = follow_speed(self.S, self.u, req, a_r, dt)
-            rest = S1 + u1 * abs(u1) / (2.0 * a_r)
-            if rest > r_hi or rest < r_lo:
-                end = r_hi if rest > r_hi else r_lo
-                S1, u1 = Profile(t_now, self.S, self.u, end, v_lim, a_r).at(t_next)
-            self.S, self.u = S1, u1
-        return replan
+        speed kept to the runway; :func:`~antisway.control.trolley_kernel.trolley_reference`);
+        returns ``replan`` as this stage leaves it."""
+        r_lo, r_hi = self.rd.runway
+        return trolley_reference(
+            int(stop), bool(onset), int(self.mode), bool(replan), float(request), float(fv),
+            float(fa), float(t_now), self.dt, self.v_max, self.a_max, float(r_lo), float(r_hi),
+            self.X, self.D, self.r, self.was_acting, self.target, self.lean, self._su,
+            self._prof, self._ref_flags, self._aim, self._brake)
 
     def _plan_stage(self, stop, replan, rope, t_now):
         """The tabulated planned move: started on a new target from rest with the hoist
@@ -831,7 +815,8 @@ class RuntimeController:
             self.stream = FollowingStream(self.rd.modes, dt)
             self.stream.push(0.0, self._shaper_rope(rope))
             self.u = 0.0
-            self.profile = Profile(t_now, self.X, 0.0, self.X, self.v_max, self.a_max)
+            rigid_plan(self._prof, float(t_now), self.X, 0.0, self.X, self.v_max, self.a_max)
+            self._ref_flags[0] = 1
             self.rest_samples = self.rd.settle_samples + 1
         return r_ff
 
@@ -850,7 +835,7 @@ class RuntimeController:
         self.origin = self.X - y
         self.S = self.last_S = self.origin
         self.planned = None
-        self.profile = None
+        self._ref_flags[0] = 0
 
     def _shaper_rope(self, rope):
         """The rope the shaper follows next sample, m (the hoist's plan, or the encoder)."""
@@ -978,11 +963,6 @@ class RuntimeController:
         modes = self.rd.modes
         return first_omega(float(rope), modes.ropes, modes.ropes.size, self._omegas, modes.n_modes)
 
-    def _stop_point(self, fa):
-        """Where the profile comes to rest braking at the limits from now, m."""
-        a = self.a_max / fa
-        return self.S + self.u * abs(self.u) / (2.0 * a)
-
     def _resync(self):
         """After a stop that left the reference: restart it where the trolley is."""
         x = self.D + 0.5 * self.r * self.dt
@@ -991,7 +971,7 @@ class RuntimeController:
         self.stream = FollowingStream(self.rd.modes, self.dt)
         self.stream.push(0.0, self.rope_est)
         self.last_S = x
-        self.profile = None
+        self._ref_flags[0] = 0
 
     def _limit(self, r_req, stop):
         """The set-point sent (:func:`~antisway.control.runtime_kernels.limit_setpoint`) and

@@ -146,7 +146,7 @@ static void line(antisway_crane *c, const antisway_crane_in *in)
     if (tx == c->targets[0] && ty == c->targets[1]) return;
     c->targets[0] = tx;
     c->targets[1] = ty;
-    line_limits(tx - c->x.S, ty - c->y.S, c->limits);
+    line_limits(tx - c->x.su[0], ty - c->y.su[0], c->limits);
 }}
 
 void antisway_crane_step(antisway_crane *c, const antisway_crane_in *in, antisway_crane_out *out)

@@ -36,6 +36,7 @@ from ..control.regulator_kernels import first_omega, frame_swing, lqr_bounded, r
 from ..control.runtime import RUNTIME_STATUS, RUNWAY_SLACK, RuntimeDesign
 from ..control.runtime_kernels import accept_limits, commands, jerk_average, limit_setpoint
 from ..control.runtime_laws import DAMPER, LqrLaw, MpcLaw
+from ..control.trolley_kernel import trolley_reference
 from ..control.two_axes import TwoAxisDesign
 from .st_controller_body import CRANE_BODY, LQR_RATE, STEP_BODY
 from .one_source import read, to_st
@@ -182,6 +183,10 @@ def _helpers(rd: RuntimeDesign, name: str) -> list:
     trolley = to_st(read(kf_trolley), {"z": ma, "p": ma * ma, "row": ma, "ph": ma},
                     name="AntiswayTrolleyUpdate", scratch=("row", "ph"), comment=_stamp(name, (
                         "The observer updated with a trolley reading y if it is valid.")))
+    reference = to_st(read(trolley_reference), {"su": 2, "prof": len(PROFILE_LAYOUT), "flags": 2,
+                                                "aim": 1, "brake": len(PROFILE_LAYOUT)},
+                      name="AntiswayTrolleyReference", scratch=("brake",), comment=_stamp(name, (
+                          "One sample of the trolley's rigid reference; whether to plan anew.")))
     hoist = to_st(read(hoist_step), {"hz": 4, "hm": 2, "prof": len(PROFILE_LAYOUT),
                                      "brake": len(PROFILE_LAYOUT)}, name="AntiswayHoistStep",
                   scratch=("brake",), comment=_stamp(name, (
@@ -199,7 +204,7 @@ def _helpers(rd: RuntimeDesign, name: str) -> list:
                     name="AntiswayNominalStep", scratch=("zn1",), comment=_stamp(
                         name, "The nominal chain one sample on, or at rest."))
     return [tables, omega, swing, error, lean, lqr, plan, at, ramp, ramp_at, hoist,
-            rope, x, said, jerk, predict, update, trolley, nominal]
+            rope, x, said, jerk, predict, update, trolley, nominal, reference]
 
 
 def _block(rd: RuntimeDesign, name: str, block: str = CONTROLLER_BLOCK,
@@ -291,14 +296,18 @@ def _block_state(rd: RuntimeDesign, ma: int, hn: int) -> tuple:
         StVar("Stream", SHAPER_BLOCK, comment="shapes the profile's position"),
         *_bool("Started"), *_lint("Samples"),
         StVar("VMaxNow", "LREAL", comment="m/s: the limits in force"), *_lreal("AMaxNow"),
-        *_lreal("Origin", "S", "U", "X", "R", "D", "Aim", "LastS"),
+        *_lreal("Origin", "X", "R", "D", "LastS"),
+        StVar("Su", "LREAL", ((0, 1),), comment="the rigid reference: m, m/s"),
+        StVar("RefFlags", "DINT", ((0, 1),), comment=(
+            "1: its profile planned; 1: the stand-off taken anew (plan to it)")),
+        StVar("Aim", "LREAL", ((0, 0),), comment=(
+            "m: the profile aims past the goal by the travel the limiter cut")),
         StVar("Cmd", "LREAL", ((0, 1),), comment="the target in force m, the stop's direction"),
         StVar("CmdFlags", "DINT", ((0, 1),), comment="the mode in force, the stop in force"),
         StVar("Lean", "LREAL", comment="m: the stand-off under a push (regulate = load)"),
         StVar("Sent", "LREAL", comment="m/s: the set-point sent"),
         StVar("JerkBuf", "LREAL", ((0, jerk - 1),)),
-        *_bool("Releaned", "WasHoisting", "WasActing", "WasEngaged", "SwingSeen",
-               "ProfValid", "SwayLastOk"),
+        *_bool("WasHoisting", "WasActing", "WasEngaged", "SwingSeen", "SwayLastOk"),
         StVar("LqrDamping", "DINT", ((0, 0),), comment="1: the LQR's rate passed the limit, its damper acts"),
         StVar("LimFlag", "DINT", ((0, 0),), comment="the limiter cut the request"),
         StVar("LimitsNew", "LREAL", ((0, 1),), comment="limits taken this cycle"),
@@ -330,17 +339,14 @@ def _block_state(rd: RuntimeDesign, ma: int, hn: int) -> tuple:
 
 def _block_scratch(ma: int, nl: int) -> tuple:
     """The controller block's scratch variables, each cycle's own."""
-    prof = ((0, 10),)
     return (
         StVar("St", "DWORD"),
         _vec("TabPhi", ma * ma, "row after row"), _vec("TabGamma", ma), _vec("TabK", ma - 1),
         _vec("TabEq", ma - 1), _vec("TabSway", nl), _vec("TabLoad", nl),
         _vec("TabQd", ma * ma, "row after row"), _vec("TabW", 1),
         _vec("Zf", ma), _vec("Pf", ma * ma), _vec("Row", ma), _vec("Err", ma - 1),
-        StVar("Brake", "LREAL", prof),
-        *_lreal("TNow", "TNext", "Request", "Aa", "Rest", "RopeNow", "Xr",
-                "Fv", "Fa", "AimNew", "Goal",
-                "VLim", "ARate", "S1", "U1", "Req", "RopeNext", "XNext", "RFf", "Nom", "Frames",
+        *_lreal("TNow", "Request", "RopeNow", "Xr", "Fv", "Fa", "Goal",
+                "RopeNext", "XNext", "RFf", "Nom", "Frames",
                 "Sw", "Rate", "RReq",
                 "RNew", "Alpha", "Un"),
         _vec("FrameMean", 1), StVar("Taken", "DINT", ((0, 0),)),

@@ -29,8 +29,8 @@ IF NOT Started THEN
     VMaxNow := V_MAX;
     AMaxNow := A_MAX;
     Origin := Trolley;
-    S := Trolley;
-    U := 0.0;
+    Su[0] := Trolley;
+    Su[1] := 0.0;
     X := Trolley;
     Cmd[0] := Trolley;
     D := Trolley;
@@ -111,19 +111,18 @@ Onset := Said[2] <> 0;
 IF Said[3] <> 0 THEN  (* a quick stop released: the reference restarts where the trolley is *)
     Xr := D + 0.5 * R * SAMPLE_TIME;
     Origin := Xr;
-    S := Xr;
-    U := 0.0;
+    Su[0] := Xr;
+    Su[1] := 0.0;
     X := Xr;
     LastS := Xr;
     Stream(Setpoint := 0.0, Rope := RopeEnc[0], ConstantAmplitudes := TRUE, Restart := TRUE);
-    ProfValid := FALSE;
+    RefFlags[0] := 0;
 END_IF;
 StopNow := CmdFlags[1];
 IF StopNow <> 0 THEN
     St := St OR ST_STOPPING;
 END_IF;
 (* the hoist *)
-TNext := TNow + SAMPLE_TIME;
 IF AntiswayHoistStep(mode_in := HoistMode, target_in := HoistTarget, speed_in := HoistSpeed,
         stop := StopNow <> 0, t_now := TNow, dt := SAMPLE_TIME, hoist_v := HOIST_V,
         hoist_a := HOIST_A, rope_lo := ROPE_LO, rope_hi := ROPE_HI, hz := Hoist,
@@ -144,72 +143,13 @@ ELSE
     Fa := 1.0;
 END_IF;
 (* the rigid profile, one sample on *)
-IF StopNow = 1 THEN
-    IF Onset OR NOT ProfValid THEN
-        Aa := AMaxNow / Fa;
-        ProfValid := AntiswayProfilePlan(Prof := Prof, T0 := TNow, S0 := S, U0 := U,
-            Target := S + U * ABS(U) / (2.0 * Aa), V := VMaxNow, A := AMaxNow / Fa);
-    END_IF;
-    S := AntiswayProfileAt(prof := Prof, tq := TNext, speed := FALSE);
-    U := AntiswayProfileAt(prof := Prof, tq := TNext, speed := TRUE);
-ELSIF StopNow = 2 THEN
-    ProfValid := FALSE;
-ELSIF CmdFlags[0] = 0 THEN
-    AimNew := X - (D + 0.5 * R * SAMPLE_TIME);
-    IF NOT WasActing AND ABS(AimNew - Aim) > 1.0E-9 THEN
-        Aim := AimNew;
-        Replan := TRUE;
-    END_IF;
-    IF Releaned THEN
-        Releaned := FALSE;
-        Replan := TRUE;
-    END_IF;
-    IF Replan OR NOT ProfValid THEN
-        Goal := Cmd[0] + Lean;  (* the trolley's arrival kept to the runway, then the cut travel *)
-        IF Goal < RUNWAY_LO THEN
-            Goal := RUNWAY_LO;
-        ELSIF Goal > RUNWAY_HI THEN
-            Goal := RUNWAY_HI;
-        END_IF;
-        Goal := Goal + Aim;
-        ProfValid := AntiswayProfilePlan(Prof := Prof, T0 := TNow, S0 := S, U0 := U,
-            Target := Goal, V := VMaxNow / Fv, A := AMaxNow / Fa);
-    END_IF;
-    S := AntiswayProfileAt(prof := Prof, tq := TNext, speed := FALSE);
-    U := AntiswayProfileAt(prof := Prof, tq := TNext, speed := TRUE);
-ELSE
-    VLim := VMaxNow / Fv;
-    ARate := AMaxNow / Fa;
-    S1 := S;
-    U1 := U;
-    Req := Request;
-    IF Req < -VLim THEN
-        Req := -VLim;
-    ELSIF Req > VLim THEN
-        Req := VLim;
-    END_IF;
-    ProfValid := FALSE;
-    (* the runway: the next state must still brake before an end, else brake onto it *)
-    S1 := AntiswayRampPosition(s := S1, u := U1, request := Req, a := ARate,
-        dt := SAMPLE_TIME);
-    U1 := AntiswayRampSpeed(u := U1, request := Req, a := ARate, dt := SAMPLE_TIME);
-    Rest := S1 + U1 * ABS(U1) / (2.0 * ARate);
-    IF Rest > RUNWAY_HI OR Rest < RUNWAY_LO THEN
-        IF Rest > RUNWAY_HI THEN
-            Goal := RUNWAY_HI;
-        ELSE
-            Goal := RUNWAY_LO;
-        END_IF;
-        AntiswayProfilePlan(Prof := Brake, T0 := TNow, S0 := S, U0 := U, Target := Goal,
-            V := VLim, A := ARate);
-        S1 := AntiswayProfileAt(prof := Brake, tq := TNext, speed := FALSE);
-        U1 := AntiswayProfileAt(prof := Brake, tq := TNext, speed := TRUE);
-    END_IF;
-    S := S1;
-    U := U1;
-END_IF;
+Replan := AntiswayTrolleyReference(stop := StopNow, onset := Onset, mode := CmdFlags[0],
+    replan := Replan, request := Request, fv := Fv, fa := Fa, t_now := TNow, dt := SAMPLE_TIME,
+    v_max := VMaxNow, a_max := AMaxNow, runway_lo := RUNWAY_LO, runway_hi := RUNWAY_HI,
+    x_ref := X, d := D, r := R, was_acting := WasActing, target := Cmd[0], lean := Lean,
+    su := Su, prof := Prof, flags := RefFlags, aim := Aim);
 IF StopNow <> 2 THEN
-    Moving := U <> 0.0 OR S <> LastS;
+    Moving := Su[1] <> 0.0 OR Su[0] <> LastS;
     IF ROPE_PLANNED THEN
         RopeNext := Hoist[0];
     ELSE
@@ -220,11 +160,11 @@ IF StopNow <> 2 THEN
     ELSE
         RestSamples := RestSamples + 1;
     END_IF;
-    Stream(Setpoint := S - Origin, Rope := RopeNext, ConstantAmplitudes := TRUE, Restart := FALSE);
+    Stream(Setpoint := Su[0] - Origin, Rope := RopeNext, ConstantAmplitudes := TRUE, Restart := FALSE);
     XNext := Origin + Stream.Shaped;
     RFf := (XNext - X) / SAMPLE_TIME;
     X := XNext;
-    LastS := S;
+    LastS := Su[0];
 ELSE
     RFf := 0.0;
 END_IF;
@@ -325,7 +265,7 @@ END_IF;
 IF HAS_SWAY AND SwayAgeNow > FRAME_SAMPLES + DELAY + 1 THEN
     St := St OR ST_SWAY_LOST;
 END_IF;
-Engaged := StopNow = 0 AND RestSamples > 1 AND ABS(X - S) <= 1.0E-9 AND ABS(RFf) <= 1.0E-9;
+Engaged := StopNow = 0 AND RestSamples > 1 AND ABS(X - Su[0]) <= 1.0E-9 AND ABS(RFf) <= 1.0E-9;
 AntiswayTablesAt(rope := RopeNow, points := NP, ma := MA, nl := NL, phi := TabPhi, gam := TabGamma,
     k := TabK, eq := TabEq, sway := TabSway, load := TabLoad, qd := TabQd, weight := TabW);
 RReq := RFf;
@@ -349,7 +289,7 @@ IF ACT AND FRAME_SAMPLES > 0 THEN
     END_IF;
 END_IF;
 IF Engaged AND ACT THEN
-    AntiswayRegulatedError(m := MA - 1, xi := XI, z := Z, eq := TabEq, lean := Lean, aim := Aim,
+    AntiswayRegulatedError(m := MA - 1, xi := XI, z := Z, eq := TabEq, lean := Lean, aim := Aim[0],
         x_ref := X, regulate_load := REGULATE_LOAD, err := Err);
     Acting := Sw > ACT_ABOVE OR (WasActing AND Sw > ACT_BELOW);
     IF REGULATE_LOAD THEN  (* the stand-off the frames show: at a hand-back, or calm past the deadband *)
@@ -357,7 +297,7 @@ IF Engaged AND ACT THEN
             swing := Sw, lean := Lean, acting := Acting, was_acting := WasActing,
             act_below := ACT_BELOW, lost := (St AND ST_SWAY_LOST) <> ST_OK, taken := Taken);
         IF Taken[0] <> 0 THEN
-            Releaned := TRUE;
+            RefFlags[1] := 1;
         END_IF;
     END_IF;
     IF Acting THEN
@@ -417,7 +357,7 @@ HoistSetpoint := Hoist[3];
 Status := St;
 ModeInForce := CmdFlags[0];
 TargetInForce := Cmd[0];
-ProfilePosition := S;
+ProfilePosition := Su[0];
 """
 
 #: FB_AntiswayCrane's body: both axes and the hoist, as ``antisway_crane.c`` steps them.
