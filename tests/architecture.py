@@ -7,6 +7,7 @@ per broken rule. The tests run it on the package and on copies with planted viol
 from __future__ import annotations
 
 import ast
+import functools
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -28,6 +29,21 @@ class Import:
     line: int
     comment: str      # the comment on the import's line or the line above
     bound: tuple = () # the names it binds in the importing module
+
+
+@functools.lru_cache(maxsize=4096)
+def _parsed(text: str):
+    """(tree, every node in ast.walk's order) of a module's text: parsed once per text, so
+    the planted copies, which differ from the package in a file or two, reuse the rest.
+    The checker only reads the trees."""
+    tree = ast.parse(text)
+    return tree, tuple(ast.walk(tree))
+
+
+def _read(path: Path):
+    """(text, tree, nodes) of the module at ``path``."""
+    text = path.read_text()
+    return (text, *_parsed(text))
 
 
 def module_name(root: Path, path: Path) -> str:
@@ -60,12 +76,11 @@ def imports(root: Path):
     """Every import statement of every module under ``root``."""
     mods = _modules(root)
     for me, path in mods.items():
-        text = path.read_text()
+        text, tree, nodes = _read(path)
         lines = text.split("\n")
-        tree = ast.parse(text)
         top = _module_level(tree)
         package = me if path.name == "__init__.py" else me.rsplit(".", 1)[0]
-        for node in ast.walk(tree):
+        for node in nodes:
             if not isinstance(node, (ast.Import, ast.ImportFrom)):
                 continue
             here = lines[node.lineno - 1]
@@ -120,7 +135,7 @@ def concrete_plants(root: Path) -> set:
     """Classes of ``plants/`` that are crane models (they have natural frequencies)."""
     out = set()
     for path in (root / "plants").glob("*.py"):
-        for node in ast.walk(ast.parse(path.read_text())):
+        for node in _read(path)[2]:
             protocol = isinstance(node, ast.ClassDef) and any(
                 getattr(b, "id", getattr(b, "attr", "")) == "Protocol" for b in node.bases)
             if isinstance(node, ast.ClassDef) and not protocol and any(
@@ -182,10 +197,10 @@ def violations(root: Path, layers: dict) -> list:
     for m, path in mods.items():
         if m.startswith(f"{root.name}.plants") or m == root.name:
             continue
-        tree = ast.parse(path.read_text())
+        nodes = _read(path)[2]
         module_aliases = {b for imp in found if imp.module == m and imp.names == ("",)
                           and imp.target.split(".")[0] == root.name for b in imp.bound}
-        for node in ast.walk(tree):
+        for node in nodes:
             name = node.id if isinstance(node, ast.Name) else \
                 node.attr if isinstance(node, ast.Attribute) else None
             if name in classes:
@@ -223,12 +238,12 @@ def _strings(node):
     return None
 
 
-def allowed_values(tree) -> list:
+def allowed_values(tree, nodes=None) -> list:
     """(values, line) of each literal list of allowed values in a module: the right side of
     ``in`` / ``not in``, an argument's ``choices=``, and a module-level constant (a tuple,
-    or a dict of them)."""
+    or a dict of them). ``nodes``: the tree's nodes, where already walked."""
     out = []
-    for node in ast.walk(tree):
+    for node in ast.walk(tree) if nodes is None else nodes:
         found = []
         if isinstance(node, ast.Compare):
             found = [c for op, c in zip(node.ops, node.comparators) if isinstance(op, (ast.In, ast.NotIn))]
@@ -267,7 +282,7 @@ def repeated_choices(mods: dict) -> list:
     name the others import)."""
     where = {}
     for m, path in mods.items():
-        for values, line in allowed_values(ast.parse(path.read_text())):
+        for values, line in allowed_values(*_read(path)[1:]):
             where.setdefault(values, {}).setdefault(m, line)
     return [f"allowed values listed twice: {sorted(v)} in " +
             ", ".join(f"{m} line {line}" for m, line in sorted(at.items()))
@@ -345,9 +360,10 @@ def published(paper: Path):
     return long, [(v, w) for v, w in named if v not in long and v not in (0, 1) and w]
 
 
-def _named_literals(tree):
-    """(name, value) of every literal given a name: assignments, defaults, keywords."""
-    for node in ast.walk(tree):
+def _named_literals(nodes):
+    """(name, value) of every literal given a name (assignments, defaults, keywords) among
+    a tree's ``nodes``."""
+    for node in nodes:
         if isinstance(node, (ast.Assign, ast.AnnAssign)):
             targets = node.targets if isinstance(node, ast.Assign) else [node.target]
             for tg in targets:
@@ -375,8 +391,8 @@ def retyped_numbers(root: Path, paper_relpath="study/paper.py") -> list:
         if path == paper:
             continue
         rel = path.relative_to(root)
-        tree = ast.parse(path.read_text())
-        for node in ast.walk(tree):
+        nodes = _read(path)[2]
+        for node in nodes:
             if isinstance(node, ast.Constant):
                 if type(node.value) in (int, float) and abs(node.value) in long:
                     out.append(f"{rel}:{node.lineno} retypes the paper's {node.value!r}")
@@ -384,7 +400,7 @@ def retyped_numbers(root: Path, paper_relpath="study/paper.py") -> list:
                     hits = [v for v in long if re.search(rf"(?<![\d.]){re.escape(repr(v))}(?!\d)",
                                                          node.value)]
                     out += [f"{rel}:{node.lineno} quotes the paper's {v!r}" for v in hits]
-        for name, value, line in _named_literals(tree):
+        for name, value, line in _named_literals(nodes):
             for v, words in named:
                 if value == v and words & _words(name):
                     out.append(f"{rel}:{line} retypes the paper's {v!r} as {name}")
@@ -407,8 +423,7 @@ def long_functions(root: Path, limit: int = MAX_FUNCTION_LINES) -> dict:
     root = Path(root)
     out = {}
     for m, path in _modules(root).items():
-        tree = ast.parse(path.read_text())
-        for qual, node in _functions(tree):
+        for qual, node in _functions(_read(path)[1]):
             first = min([node.lineno] + [d.lineno for d in node.decorator_list])
             lines = node.end_lineno - first + 1
             if lines > limit:
