@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 
 from antisway.cli import main
 from antisway.cranefile.reader import parse
-from antisway.identify.drive_lag import identify_lag
+from antisway.identify.drive_lag import identify_lag, second_order_zoh
 from antisway.identify.logs import DriveLog, LogError, read_drive_log
 
 
@@ -106,3 +106,35 @@ def test_the_fuzz_reaches_the_fit():
             for k in range(200)]
     table = "t,v_ref,v_meas\n" + "".join(f"{a},{b},{c}\n" for a, b, c in rows)
     assert identify_lag(read_drive_log(table)).lag_value == pytest.approx(0.2, rel=0.05)
+
+
+@settings(max_examples=200)
+@given(dt=st.floats(1e-3, 0.1), wdt=st.floats(1e-3, 3.0),
+       zeta=st.one_of(st.just(1.0), st.floats(0.02, 2.0)))
+def test_the_closed_form_hold_is_scipys(dt, wdt, zeta):
+    from scipy.signal import cont2discrete
+
+    omega = wdt / dt
+    den = [1.0, 2 * zeta * omega, omega * omega]
+    got = second_order_zoh(dt, omega, zeta)
+    for num, b in (([omega * omega], got[0]), ([omega, 0.0], got[1])):
+        want_b, want_a, _ = cont2discrete((num, den), dt, method="zoh")
+        scale = np.abs(want_b).max()
+        np.testing.assert_allclose(got[2], np.ravel(want_a), rtol=0, atol=1e-12)
+        np.testing.assert_allclose(b, np.ravel(want_b), rtol=0, atol=1e-6 * scale)
+
+
+@given(dt=st.floats(1e-3, 0.1), wdt=st.floats(0.01, 1.0), zeta=st.floats(0.02, 0.95))
+def test_the_held_step_is_the_textbook_step_response_at_the_samples(dt, wdt, zeta):
+    from scipy.signal import lfilter
+
+    omega = wdt / dt
+    t = dt * np.arange(1, 400)
+    wd = omega * np.sqrt(1 - zeta * zeta)
+    env = np.exp(-zeta * omega * t)
+    low = 1 - env * (np.cos(wd * t) + zeta * omega / wd * np.sin(wd * t))
+    zero = omega * env * np.sin(wd * t) / wd  # w s / (...): w times the impulse response
+    b_low, b_zero, a = second_order_zoh(dt, omega, zeta)
+    u = np.ones(t.size + 1)
+    np.testing.assert_allclose(lfilter(b_low, a, u)[1:], low, atol=1e-9)
+    np.testing.assert_allclose(lfilter(b_zero, a, u)[1:], zero, atol=1e-9)

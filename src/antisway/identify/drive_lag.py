@@ -33,7 +33,7 @@ from .frames import sensor_noise
 from .logs import DriveLog, LogError
 from .periodogram import decimate, uniform
 
-__all__ = ["DECISIVE_BIC", "MISFIT_MAX", "COHERENT", "LoopFit", "DriveLag", "identify_lag"]
+__all__ = ["DECISIVE_BIC", "MISFIT_MAX", "COHERENT", "LoopFit", "DriveLag", "identify_lag", "second_order_zoh"]
 
 #: Information-criterion margin by which the second-order loop must win.
 DECISIVE_BIC = 10.0
@@ -148,17 +148,67 @@ def _first_order(u, dt, tau):
     return lfilter([0.0, 1.0 - a], [1.0, -a], u)
 
 
+def second_order_zoh(dt, omega, zeta):
+    """The zero-order-hold discretisation of ``w^2 / (s^2 + 2 zeta w s + w^2)`` and of
+    ``w s / (...)``, in closed form (what ``scipy.signal.cont2discrete(..., "zoh")`` gives,
+    without a matrix exponential per call).
+
+    The state is ``x = (y, y')`` of ``y'' + 2 zeta w y' + w^2 y = u``; its transition over
+    ``dt`` is ``Phi = exp(-sigma dt) (ch I + sh (A + sigma I))`` with ``sigma = zeta w``,
+    ``mu^2 = sigma^2 - w^2``, ``ch = cosh(mu dt)`` and ``sh = sinh(mu dt) / mu`` (their
+    circular forms when ``mu^2 < 0``, the series near 0), and the input's ``Gamma =
+    A^-1 (Phi - I) B``.
+
+    Parameters
+    ----------
+    dt : float
+        The sample time, s (> 0).
+    omega : float
+        The natural frequency, rad/s (> 0).
+    zeta : float
+        The damping ratio (> 0).
+
+    Returns
+    -------
+    (b_low, b_zero, a)
+        The numerators of the two transfer functions in ``z^-1``, (3,) each, and their
+        common denominator ``(1, -trace Phi, det Phi)``.
+    """
+    sigma = zeta * omega
+    mu2 = sigma * sigma - omega * omega
+    m = np.sqrt(abs(mu2)) * dt
+    if m < 1e-4:  # the series of cosh and sinh / mu, to the rounding of a double
+        ch = 1.0 + mu2 * dt * dt / 2.0
+        sh = dt * (1.0 + mu2 * dt * dt / 6.0)
+    elif mu2 > 0.0:
+        ch, sh = np.cosh(m), np.sinh(m) * dt / m
+    else:
+        ch, sh = np.cos(m), np.sin(m) * dt / m
+    e = np.exp(-sigma * dt)
+    # Phi = e (ch I + sh (A + sigma I)), A = [[0, 1], [-w^2, -2 sigma]]
+    p11, p12 = e * (ch + sh * sigma), e * sh
+    p21, p22 = -e * sh * omega * omega, e * (ch - sh * sigma)
+    # Gamma = A^-1 (Phi - I) (0, 1): A^-1 = [[-2 sigma, -1], [w^2, 0]] / w^2
+    w2 = omega * omega
+    g1 = (-2.0 * sigma * p12 - (p22 - 1.0)) / w2
+    g2 = p12
+    a = np.array([1.0, -(p11 + p22), p11 * p22 - p12 * p21])
+    out = []
+    for c1, c2 in ((w2, 0.0), (0.0, omega)):  # y = w^2 x1, and y = w x2 (w s)
+        lead = c1 * g1 + c2 * g2
+        # C adj(zI - Phi) Gamma = z (C Gamma) + C [[-p22, p12], [p21, -p11]] Gamma
+        tail = c1 * (-p22 * g1 + p12 * g2) + c2 * (p21 * g1 - p11 * g2)
+        out.append(np.array([0.0, lead, tail]))
+    return out[0], out[1], a
+
+
 def _second_order(u, dt, omega, zeta):
     """The responses of ``w^2 / (s^2 + 2 zeta w s + w^2)`` and of ``w s / (...)`` (a PI
     controller's zero) to ``u`` held over each step, from rest: (n, 2)."""
-    from scipy.signal import cont2discrete, lfilter  # scipy.signal: slow to import
+    from scipy.signal import lfilter  # scipy.signal: slow to import
 
-    den = [1.0, 2 * zeta * omega, omega * omega]
-    out = []
-    for num in ([omega * omega], [omega, 0.0]):
-        b, a, _ = cont2discrete((num, den), dt, method="zoh")
-        out.append(lfilter(np.ravel(b), np.ravel(a), u))
-    return np.stack(out, axis=-1)
+    b_low, b_zero, a = second_order_zoh(dt, omega, zeta)
+    return np.stack([lfilter(b_low, a, u), lfilter(b_zero, a, u)], axis=-1)
 
 
 def _delayed(t, u, delay):
