@@ -3,6 +3,8 @@ import os
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from antisway import SlenderPayloadCrane
 from antisway.cli import main
@@ -88,3 +90,20 @@ def test_a_design_that_misses_its_band_is_refused_with_its_worst_residual():
     with pytest.raises(ValueError, match=r"70\.7 %"):
         _meets_spec(s, [(1.0, 3.0)], 0.05, 0.0)
     assert _meets_spec(s, [(1.99, 2.01)], 0.05, 0.0) is s
+
+
+@settings(max_examples=40)
+@given(bad=st.sampled_from([np.nan, np.inf, -np.inf, 0.5 * np.pi, -0.5 * np.pi, 2.0]),
+       where=st.tuples(st.integers(0, 5), st.integers(0, 1), st.integers(0, 299)))
+def test_a_run_that_left_the_model_is_refused_wherever_it_happens(bad, where):
+    from antisway.simulation.simulate import _check_hanging
+
+    angles = np.random.default_rng(1).uniform(-1.5, 1.5, (6, 2, 300))
+    time = 0.01 * np.arange(300)
+    _check_hanging(angles, time)  # every link short of horizontal: the run stands
+    angles[where] = bad
+    first = np.abs(angles) >= 0.5 * np.pi
+    first |= ~np.isfinite(angles)
+    with pytest.raises(ValueError, match=rf"near t = {time[where[2]]:.3g} s"):
+        _check_hanging(angles, time)
+    assert first.any(axis=(0, 1)).argmax() == where[2]

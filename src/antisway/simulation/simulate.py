@@ -305,6 +305,11 @@ def simulate_lanes(runs, dt: float = 0.01, max_phase_step: float = DEFAULT_PHASE
 def _check_hanging(link_angles, time):
     """Refuse a run that left the model: a state that stopped being finite, or a link past
     horizontal (the load no longer hangs); the error says when it first happened."""
+    if link_angles.size == 0:
+        return
+    # two passes without temporaries decide the usual case: a NaN fails both comparisons
+    if link_angles.max() < 0.5 * np.pi and link_angles.min() > -0.5 * np.pi:
+        return
     with np.errstate(invalid="ignore"):
         bad = ~np.isfinite(link_angles) | (np.abs(link_angles) >= 0.5 * np.pi)
     if not bad.any():
