@@ -82,3 +82,37 @@ def test_one_camera_frame_is_lost_whole_on_both_coordinates():
         mixed = {(True, False), (False, True)} & kinds
         # one frame: both or neither (300 frames, half lost); per lane: mixed ones appear
         assert (not mixed) if one_frame else bool(mixed)
+
+
+@settings(max_examples=60, deadline=None)
+@given(noise=st.sampled_from([0.0, 1e-3, 0.02]), quantum=st.sampled_from([0.0, 1e-3, 0.01]),
+       rope_quantum=st.sampled_from([0.0, 0.005]), seed=st.integers(0, 2 ** 16),
+       x=st.floats(-50.0, 50.0), rope=st.floats(0.5, 40.0))
+def test_one_lanes_encoders_are_the_batch_ones_and_draw_alike(noise, quantum, rope_quantum,
+                                                              seed, x, rope):
+    sensors = Sensors(SwaySensor(noise=0.01, period=0.1, latency=0.05), trolley_noise=noise,
+                      trolley_quantum=quantum, rope_quantum=rope_quantum)
+    batch = SensorSampler(sensors, DT, 1, np.random.default_rng(seed))
+    one = SensorSampler(sensors, DT, 1, np.random.default_rng(seed))
+    for k in range(30):
+        m_x, m_l = batch.encoders(k, [x + 0.01 * k], [rope])
+        got = one.encoders_one(k, x + 0.01 * k, rope)
+        assert np.array_equal([m_x[0], m_l[0]], got)  # to the bit, the sign of a zero too
+        assert np.signbit(m_x[0]) == np.signbit(got[0])
+        a, b = batch.frame(k, [0.1]), one.frame(k, [0.1])  # the draws after stay in step
+        assert (a is None) == (b is None) and (a is None or np.array_equal(a[0], b[0]))
+
+
+@settings(max_examples=200, deadline=None)
+@given(prev=st.floats(-1.0, 1.0), req=st.one_of(st.floats(-5.0, 5.0), st.just(math.nan),
+                                                st.just(math.inf), st.just(-0.0)),
+       a_max=st.floats(0.01, 3.0), v_max=st.floats(0.1, 4.0))
+def test_the_closed_loops_one_lane_ramp_is_the_drives(prev, req, a_max, v_max):
+    from antisway.control.drive import Drive
+    from antisway.control.runtime_simulation import _ramp
+
+    drive = Drive(v_max, a_max, 0.2)
+    prev = max(-v_max, min(v_max, prev))
+    want = drive.ramp(prev, req, DT)
+    got = _ramp(drive, prev, req, DT)
+    assert isinstance(got, float) and got == want and np.signbit(got) == np.signbit(want)

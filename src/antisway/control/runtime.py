@@ -550,6 +550,7 @@ class RuntimeController:
         self.z, self.P = z, P.reshape(-1)  # the covariance row after row, as the kernels take it
         self._kernels = _observer_kernels()
         self._omegas = np.ascontiguousarray(rd.modes.omegas, float).reshape(-1)
+        self._mode_ropes = np.ascontiguousarray(rd.modes.ropes, float)
         self._frames = np.zeros(1)
         self._taken = [0]
         self._zn1 = np.zeros(self.m)
@@ -961,7 +962,8 @@ class RuntimeController:
         """The first mode's frequency at ``rope`` m, rad/s
         (:func:`~antisway.control.regulator_kernels.first_omega`)."""
         modes = self.rd.modes
-        return first_omega(float(rope), modes.ropes, modes.ropes.size, self._omegas, modes.n_modes)
+        return self._kernels["first_omega"](float(rope), self._mode_ropes, self._mode_ropes.size,
+                                            self._omegas, modes.n_modes)
 
     def _resync(self):
         """After a stop that left the reference: restart it where the trolley is."""
@@ -1066,9 +1068,10 @@ class RuntimeController:
 
 
 def _observer_kernels() -> dict:
-    """The observer's kernels, compiled (the same arithmetic as they read and as the C)."""
+    """The observer's kernels and the mode table's lookup, compiled (the same arithmetic as
+    they read and as the C)."""
     return {fn.__name__: compiled(fn) for fn in (tables_at, kf_predict, kf_update, kf_trolley,
-                                                  frame_swing, nominal_step)}
+                                                  frame_swing, nominal_step, first_omega)}
 
 
 def _flat_tables(d: ControlDesign) -> tuple:

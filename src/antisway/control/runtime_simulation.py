@@ -136,7 +136,7 @@ def run_runtime(crane, controller, rd, n_samples: int, commands, *, wind: Wind |
             break
         if k == rec.size - 1:
             break
-        r_new = float(drive.ramp(r, r_new, dt))
+        r_new = _ramp(drive, r, r_new, dt)
         x1, v1, a1, alpha, beta = drive.advance(x, v, a, r, r_new, dt)
         plant.advance(t, alpha, beta, hl, hv, h_new)
         x, v, a, r = float(x1), float(v1), float(a1), r_new
@@ -173,6 +173,11 @@ class _Plant:
         self.arms = point_arms(crane, sway.point_seen) if sway is not None else None
         self.load_arms = point_arms(crane, "centre")
         self.y = np.zeros((1, 2 * self.n))
+        # the kernel's per-sample arguments, filled in place each sample
+        self._hoist_tab = np.empty(self.t_stage.shape + (3,))
+        self._no_wind = np.zeros(self.t_stage.shape)
+        self._alpha, self._beta = np.zeros(1), np.zeros(1)
+        self._rope_error = np.array([float(rope_error)])
 
     def _offset(self, arms, L):
         sin = np.sin(self.y[0, :self.n])
@@ -191,23 +196,33 @@ class _Plant:
         hoist ramping its set-point linearly from ``hv`` to ``h_new`` from length ``hl``."""
         jerk = (h_new - hv) / self.dt
         t_stage = self.t_stage
-        hoist_tab = np.empty(t_stage.shape + (3,))
+        hoist_tab = self._hoist_tab
         hoist_tab[:, :, 0] = hl + hv * t_stage + 0.5 * jerk * t_stage ** 2
         hoist_tab[:, :, 1] = hv + jerk * t_stage
         hoist_tab[:, :, 2] = jerk
         wind_tab = (np.ascontiguousarray(self.wind.at(t + t_stage)) if self.wind is not None
-                    else np.zeros(t_stage.shape))
-        self._step(self._tag, self.params, self.y, self.s_off, self.h_arr,
-                    np.array([float(alpha)]), np.array([float(beta)]), self.drive.lag,
-                    np.array([self.rope_error]), hoist_tab, True, wind_tab, RK_A, RK_B, self.C)
-        if not np.all(np.isfinite(self.y)) or np.any(np.abs(self.y[0, :self.n]) >= 0.5 * np.pi):
+                    else self._no_wind)
+        self._alpha[0], self._beta[0] = alpha, beta
+        self._step(self._tag, self.params, self.y, self.s_off, self.h_arr, self._alpha,
+                   self._beta, self.drive.lag, self._rope_error, hoist_tab, True, wind_tab,
+                   RK_A, RK_B, self.C)
+        # a NaN fails the comparison: one reduction tells a chain still hanging
+        if not (np.abs(self.y[0, :self.n]).max() < 0.5 * np.pi and np.isfinite(self.y).all()):
             raise ValueError(f"the closed loop left the model near t = {t + self.dt:.3g} s")
+
+
+def _ramp(drive, previous: float, requested: float, dt: float) -> float:
+    """:meth:`Drive.ramp <antisway.control.drive.Drive.ramp>` for one lane, on floats: the
+    same operations (NaN holds; the step, then the speed limit)."""
+    req = requested if math.isfinite(requested) else previous
+    step = drive.a_max * dt
+    return min(max(min(max(req, previous - step), previous + step), -drive.v_max), drive.v_max)
 
 
 def _readings(sampler, plant, k, x, hl, L) -> dict:
     """What the sensors deliver at sample ``k``: the encoders and the sway frame with its
     age (NaN and -1 without a fresh frame)."""
-    m_x, m_l = (float(v[0]) for v in sampler.encoders(k, [x], [hl]))
+    m_x, m_l = sampler.encoders_one(k, x, hl)
     true = plant.sway_truth(L) if sampler.is_capture(k) else math.nan
     got = sampler.frame(k, [true])
     frame, age = (float(got[0][0]), got[1]) if got is not None else (math.nan, -1)

@@ -92,6 +92,28 @@ class SensorSampler:
         m_l = quantise(np.asarray(rope, float), s.rope_quantum) * np.ones(self.lanes)
         return m_x, m_l
 
+    def encoders_one(self, k: int, trolley: float, rope: float):
+        """:meth:`encoders` of a one-lane sampler, as floats: the same draw and roundings.
+
+        Parameters
+        ----------
+        k : int
+            Sample.
+        trolley, rope : float
+            The true trolley position and the rope the hoist encoder sees, m.
+
+        Returns
+        -------
+        trolley, rope : float
+            The readings, m.
+        """
+        if self.lanes != 1:
+            raise ValueError(f"encoders_one needs a one-lane sampler (this one has {self.lanes})")
+        s = self.sensors
+        m_x = quantise(float(trolley) + s.trolley_noise * self.rng.standard_normal(),
+                       s.trolley_quantum)
+        return float(m_x), float(quantise(float(rope), s.rope_quantum))
+
     def is_capture(self, k: int) -> bool:
         """Whether the sway sensor captures a frame at sample ``k`` (its reading is needed).
 
