@@ -33,7 +33,8 @@ from .frames import sensor_noise
 from .logs import DriveLog, LogError
 from .periodogram import decimate, uniform
 
-__all__ = ["DECISIVE_BIC", "MISFIT_MAX", "COHERENT", "LoopFit", "DriveLag", "identify_lag", "second_order_zoh"]
+__all__ = ["DECISIVE_BIC", "MISFIT_MAX", "COHERENT", "LoopFit", "DriveLag", "identify_lag",
+           "second_order_zoh"]
 
 #: Information-criterion margin by which the second-order loop must win.
 DECISIVE_BIC = 10.0
