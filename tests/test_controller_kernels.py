@@ -14,11 +14,12 @@ from antisway.control.observer_kernels import (kf_predict, kf_trolley, kf_update
                                                tables_at)
 from antisway.control.profile import Profile, ramp_position, ramp_speed
 from antisway.control.regulator_kernels import (first_omega, frame_swing, lqr_bounded,
-                                                regulated_error, stand_off)
+                                                push_frame, regulated_error, stand_off,
+                                                swing_damper)
 from antisway.export.one_source import read
 
-KERNELS = (kf_predict, kf_update, kf_trolley, tables_at, nominal_step, first_omega, frame_swing,
-           regulated_error, stand_off, lqr_bounded)
+KERNELS = (kf_predict, kf_update, kf_trolley, tables_at, nominal_step, first_omega, push_frame,
+           frame_swing, regulated_error, stand_off, swing_damper, lqr_bounded)
 
 
 @pytest.mark.parametrize("fn", KERNELS, ids=lambda f: f.__name__)
@@ -140,26 +141,82 @@ def test_the_regulated_error_holds_the_trolley_or_the_load_against_the_reference
         assert np.allclose(err, want, rtol=0, atol=1e-15)
 
 
+DAMPER_ARGS = (1.1, 1.0, 1.0, 0.3, 3.0, 0.4)  # omega, a_max, gain, slow, track, lead
+
+
+def _damper_by_hand(load, err, omega, a_max, gain, slow, track, lead, xi=2):
+    """The damper as its docstring says it, with the phasor turned by math's cos and sin."""
+    nl = len(load)
+    s0, v0 = float(np.dot(load, err[:nl])), float(np.dot(load, err[nl:2 * nl]))
+    c, sn = math.cos(min(omega * lead, 1.0)), math.sin(min(omega * lead, 1.0))
+    s, v = s0 * c + v0 / omega * sn, v0 * c - omega * s0 * sn
+    amp = math.hypot(s, v / omega)
+    k = gain * omega if amp == 0.0 else min(gain * omega, math.pi * a_max / (2.0 * omega * amp))
+    mean_x = err[xi] + k * v / omega ** 2
+    return float(np.clip(k * v + track * (k * s - slow * omega * mean_x - err[xi + 1]), -a_max, a_max))
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(st.floats(-3.0, 3.0), min_size=4, max_size=4), st.floats(0.3, 2.0),
+       st.floats(0.0, 1.5))
+def test_the_damper_is_its_formula_with_the_swing_taken_a_lead_ahead(err, omega, lead):
+    load = np.array([1.5, 0.2])
+    err = np.asarray(err, float)
+    got = swing_damper(2, 2, load, err, omega, 1.0, 1.0, 0.3, 3.0, lead)
+    want = _damper_by_hand(load, err, omega, 1.0, 1.0, 0.3, 3.0, lead)
+    # the kernel's cosine and sine are series, within 3e-5 up to its 1 rad
+    assert abs(got) <= 1.0 and got == pytest.approx(want, rel=1e-4, abs=1e-4)
+
+
+def test_a_large_swing_gets_the_whole_rate_in_the_sign_of_its_speed_and_the_trolley_is_held():
+    load = np.array([1.0, 0.0])  # two links: angles, rates, the trolley at 4 and its speed
+
+    def damper(err, a_max=0.4, lead=0.0):
+        return swing_damper(2, 4, load, np.asarray(err, float), 1.0, a_max, 1.0, 0.3, 3.0, lead)
+
+    for v in (-2.0, 2.0):  # at the swing's centre, the load moving fast: the most it can lose
+        assert damper([0.0, 0.0, v, 0.0, 0.0, 0.0], lead=0.4) == np.sign(v) * 0.4
+    # no swing: the trolley's speed loop alone brings it back (a 1 m error, at rest)
+    rate = damper([0.0, 0.0, 0.0, 0.0, 1.0, 0.0], a_max=10.0)
+    assert rate == pytest.approx(-3.0 * 0.3 * 1.0)
+    # a swing that is not finite is taken as none
+    assert damper([np.inf, 0.0, np.nan, 0.0, 1.0, 0.0], a_max=10.0, lead=0.2) == rate
+
+
 def test_the_lqr_hands_the_rate_to_the_damper_past_a_max_and_takes_it_back_within_the_exit():
     m, nl, xi = 4, 2, 2
     k, load = np.array([1.0, -2.0, 0.5, 0.3]), np.array([1.5, 0.2])
     damping = [0]
-    args = (1.1, 1.0, 0.5, 0.3, 0.5)  # omega, a_max, gain, slow, leave
 
     def rate(err, starting=False):
-        return lqr_bounded(m, nl, xi, k, load, np.asarray(err, float), *args, starting, damping)
+        return lqr_bounded(m, nl, xi, k, load, np.asarray(err, float), *DAMPER_ARGS, 0.5, starting,
+                           damping)
 
     assert rate([0.1, 0.0, 0.2, 0.0]) == pytest.approx(-(0.1 + 0.1)) and damping[0] == 0
     big = [2.0, 0.0, 0.0, 0.5]
     got = rate(big)  # -K e = -2.15: the damper takes it
-    cw = 0.3 * 1.1
-    v_rel = 1.5 * big[2] + 0.2 * big[3]
-    want = 0.5 * 1.1 * v_rel - cw * cw * big[2] - 2.0 * cw * big[3]
-    assert damping[0] == 1 and got == pytest.approx(max(-1.0, min(1.0, want)))
+    assert damping[0] == 1 and got == pytest.approx(_damper_by_hand(load, np.array(big), *DAMPER_ARGS))
     assert rate([0.6, 0.0, 0.0, 0.0]) != pytest.approx(-0.6) and damping[0] == 1  # 0.6 > exit 0.5
     assert rate([0.4, 0.0, 0.0, 0.0]) == pytest.approx(-0.4) and damping[0] == 0  # back within 0.5
     rate(big)
     assert rate([0.6, 0.0, 0.0, 0.0], starting=True) == pytest.approx(-0.6) and damping[0] == 0
+
+
+def test_the_first_frame_fills_the_ring_and_a_move_s_end_starts_it_anew():
+    win, ring = [9.0] * 4, [0, -1]
+    push_frame(win, 4, ring, 0.5)  # the first since the start: the load hung so
+    assert win == [0.5] * 4 and ring == [1, 4]
+    push_frame(win, 4, ring, 0.7)
+    assert win == [0.5, 0.7, 0.5, 0.5] and ring == [2, 4]
+    ring[1] = 0  # a move ended
+    for value in (1.0, 2.0, 3.0):
+        push_frame(win, 4, ring, value)
+    assert win == [3.0, 0.7, 1.0, 2.0] and ring == [1, 3]  # wrapped; three frames counted
+    omega = 2.0 * math.pi / 4.0  # a period of four frames at 1 s
+    frames = [0.0]
+    assert frame_swing(omega, 1.0, win, 4, ring[0], ring[1], 0.0, frames) == -1.0
+    push_frame(win, 4, ring, 4.0)
+    assert frame_swing(omega, 1.0, win, 4, ring[0], ring[1], 0.0, frames) > 0.0 and ring[1] == 4
 
 
 def test_the_stand_off_is_taken_at_a_hand_back_or_when_calm_and_moved():

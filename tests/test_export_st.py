@@ -67,7 +67,7 @@ SHAPER_FILES = ["AntiswayFollowIndex.st", "AntiswayFollowValue.st", f"{SHAPER_BL
 CONTROLLER_FILES = [f"{p}.st" for p in (
     "AntiswayAcceptLimits", "AntiswayCommands", "AntiswayFrameSwing", "AntiswayHoistStep", "AntiswayJerkAverage", "AntiswayKfPredict", "AntiswayKfUpdate",
     "AntiswayLimitSetpoint", "AntiswayLqrBounded", "AntiswayNominalStep", "AntiswayOmega0", "AntiswayProfileAt",
-    "AntiswayProfilePlan", "AntiswayRampPosition",
+    "AntiswayProfilePlan", "AntiswayPushFrame", "AntiswayRampPosition",
     "AntiswayRampSpeed", "AntiswayRegulatedError", "AntiswayRopeReading", "AntiswayStandOff",
     "AntiswayTablesAt", "AntiswayTrolleyReading", "AntiswayTrolleyReference",
     "AntiswayTrolleyUpdate", CONTROLLER_BLOCK)]

@@ -56,6 +56,22 @@ def test_a_gust_at_rest_is_brought_back_to_rest(cf, designs, law, force, lag):
     _assert_back_at_rest(run, end, cf)
 
 
+def _back_within_the_band_after(run, end, t_from):
+    """How long after ``t_from`` (s) the load is within 50 mm of ``end`` for good, s."""
+    out = np.flatnonzero((np.abs(run.load_position - end) > 0.05) & (run.time >= t_from))
+    return 0.0 if out.size == 0 else float(run.time[out[-1]] + 0.01 - t_from)
+
+
+@pytest.mark.parametrize("law", ["lqr", "mpc"])
+@pytest.mark.parametrize("force", [1000.0, 2000.0, 3000.0, 4000.0, 5000.0, 6000.0])
+def test_a_gust_at_rest_is_back_within_50_mm_20_s_after_it_ends(cf, designs, law, force):
+    """The nominal crane at the declared lag: the ring of frames starts from the first one,
+    so the regulator meets the gust as it builds, and the damper wears it down at the limit
+    with the trolley kept near its target."""
+    run, end = _gust_run(cf, designs[law], force, cf.drive.lag, steps=4000)
+    assert _back_within_the_band_after(run, end, GUST_END) <= 20.0
+
+
 @pytest.mark.parametrize("law", ["lqr", "mpc"])
 @pytest.mark.parametrize("corner", [(0.9, 1.1), (1.1, 0.9)])
 def test_a_large_gust_during_a_move_at_the_box_corners(cf, designs, law, corner):
@@ -108,13 +124,15 @@ def c_controllers(cf, designs):
 
 @needs_cc
 @pytest.mark.parametrize("law", ["lqr", "mpc"])
-@pytest.mark.parametrize("force, lag", [(3000.0, 0.0), (6000.0, 0.4)])
+@pytest.mark.parametrize("force, lag", [(3000.0, 0.0), (6000.0, 0.2), (6000.0, 0.4)])
 def test_the_c_controller_brings_a_gust_back_to_rest(cf, designs, c_controllers, law, force, lag):
     rd = designs[law]
     run, end = _gust_run(cf, rd, force, lag, make=c_controllers[law])
     _assert_back_at_rest(run, end, cf)
     py, _ = _gust_run(cf, rd, force, lag, steps=1500)  # the same law while it damps
     assert np.abs(run.command[:1500] - py.command).max() < 1e-8
+    if lag == cf.drive.lag:
+        assert _back_within_the_band_after(run, end, GUST_END) <= 20.0
 
 
 # --- what the design prints: the limits each law was shown to hold ------------------------

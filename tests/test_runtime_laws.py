@@ -139,13 +139,14 @@ def test_a_solve_is_bounded_and_a_programme_without_an_answer_falls_back(mpc_des
     rate, fallback = law.rate(10, False, err, tab, rope, 1.0, 1.2, 1.0, 0.4)
     assert fallback and abs(rate) <= 0.4
     # no answer (a non-finite programme): the flag, and the LQR's damper (its rate would
-    # pass a_max): the swing's term and the slow trolley loop, clipped, written out here
+    # pass a_max), which takes a swing that is not finite as none: the trolley's speed
+    # loop alone, written out here (track 3/s, return 0.3 at 1 rad/s)
     err[1] = np.inf
     err[d.n_links] = 0.3  # the upper link swinging
+    xi = d.x_index
+    err[xi], err[xi + 1] = 0.05, -0.02
     rate, fallback = law.rate(15, False, err, tab, rope, 1.0, 0.0, 1.0, 0.4)
-    n, xi = d.n_links, d.x_index
-    v_rel = sum(d.load_arms[p, j] * err[n + j] for j in range(n))
-    damper = v_rel - 0.09 * err[xi] - 0.6 * err[xi + 1]  # gain 1, return 0.3, at 1 rad/s
+    damper = 3.0 * (-0.3 * err[xi] - err[xi + 1])
     assert fallback and rate == pytest.approx(np.clip(damper, -0.4, 0.4), rel=1e-12)
 
 

@@ -4,17 +4,20 @@ as kernels that :class:`~antisway.control.runtime.RuntimeController` and
 prints as C and as Structured Text.
 
 * :func:`first_omega`: the first swing mode's frequency at a rope length;
+* :func:`push_frame`: one sway frame kept in the ring the swing is judged on;
 * :func:`frame_swing`: the swing's amplitude over the last period of sway frames;
 * :func:`regulated_error`: the observer's estimate less the equilibrium under the
   estimated force, the trolley against where the feedforward rests;
 * :func:`stand_off`: under a steady push (``regulate = "load"``), where the trolley stands
   so that the load is on target;
+* :func:`swing_damper`: the saturated swing damper's rate;
 * :func:`lqr_bounded`: the scheduled LQR's ramp rate, or its saturated swing damper's
   (:data:`~antisway.control.runtime_laws.DAMPER`).
 """
 from math import sqrt
 
-__all__ = ["first_omega", "frame_swing", "regulated_error", "stand_off", "lqr_bounded"]
+__all__ = ["first_omega", "push_frame", "frame_swing", "regulated_error", "stand_off", "swing_damper",
+           "lqr_bounded"]
 
 
 def first_omega(rope: float, ropes: list[float], points: int, omegas: list[float],
@@ -48,6 +51,37 @@ def first_omega(rope: float, ropes: list[float], points: int, omegas: list[float
             k = j
     w = (r - ropes[k]) / (ropes[k + 1] - ropes[k])
     return (1.0 - w) * omegas[k * modes] + w * omegas[(k + 1) * modes]
+
+
+def push_frame(win: list[float], window: int, ring: list[int], value: float) -> None:
+    """Keep one sway frame in the ring of the last ``window``.
+
+    Before the first frame since the controller started (``ring[1] < 0``), the load is
+    taken to have hung as this frame shows it: the whole ring is filled with it, so that
+    a swing or a gust from the first frames on is judged at once, not a period later (the
+    observer starts from rest too). After a move (``ring[1] = 0``) the ring fills anew.
+
+    Parameters
+    ----------
+    win : list of float, shape (window,)
+        The frames kept (the sensor's unit, less the nominal chain's reading).
+    window : int
+    ring : list of int, shape (2,)
+        Where the next frame is written, and the frames counted since the last move
+        ended (up to ``window``; -1 before the first frame).
+    value : float
+        This frame, less the nominal chain's reading.
+    """
+    if ring[1] < 0:
+        for j in range(window):
+            win[j] = value
+        ring[1] = window - 1
+    win[ring[0]] = value
+    ring[0] = ring[0] + 1
+    if ring[0] >= window:
+        ring[0] = 0
+    if ring[1] < window:
+        ring[1] = ring[1] + 1
 
 
 def frame_swing(omega: float, frame_time: float, win: list[float], window: int, win_i: int,
@@ -193,15 +227,83 @@ def stand_off(nl: int, xi: int, sway: list[float], eq: list[float], frames: floa
     return out
 
 
+def swing_damper(nl: int, xi: int, load: list[float], err: list[float], omega: float,
+                 a_max: float, gain: float, slow: float, track: float, lead: float) -> float:
+    """The saturated swing damper's ramp rate, clipped to ``a_max``: the trolley's speed
+    made to follow the swing, so that the rate is near ``a_max sign(v_rel)`` (the most a
+    swing can lose), with the trolley held about its target on average.
+
+    With ``s``, ``v`` the load's offset and speed relative to the trolley taken a ``lead``
+    ahead (their phasor turned by ``omega lead``, at most 1 rad: the drive's lag and the
+    speed loop's),
+    ``A`` the swing's amplitude and ``k = min(gain omega, pi a_max / (2 omega A))``, the
+    trolley's speed follows ``k s``, the speed that takes ``k v`` as its rate, less a slow
+    return ``slow omega`` of its mean position ``e_x + k v / omega^2`` (its own swing
+    taken out, so that the return does not fight the damping)::
+
+        rate = k v + track (k s - slow omega (e_x + k v / omega^2) - e_v)
+
+    A swing that is not finite is taken as none (the return alone).
+
+    Parameters
+    ----------
+    nl, xi : int
+        The model's links and the trolley's state.
+    load : list of float, shape (nl,)
+        The load's arms on the link angles, m.
+    err : list of float, shape (2 nl + 2,) or longer
+        The regulated error.
+    omega : float
+        The first mode's frequency, rad/s.
+    a_max : float
+        m/s^2.
+    gain, slow, track, lead : float
+        The linear damping's gain (per rad/s), the return's bandwidth as a fraction of
+        ``omega``, the speed loop's gain (1/s) and the lead (s).
+
+    Returns
+    -------
+    float
+        m/s^2.
+    """
+    s0 = 0.0
+    v0 = 0.0
+    for j in range(nl):
+        s0 += load[j] * err[j]
+        v0 += load[j] * err[nl + j]
+    finite = abs(s0) < 1.0e300 and abs(v0) < 1.0e300
+    if not finite:
+        # a swing that is not a number: the trolley's return alone
+        s0 = 0.0
+        v0 = 0.0
+    # the phasor turned by x = omega lead, at most 1 rad (a sixth of a period), its cosine
+    # and sine by their series (within 3e-5)
+    x = omega * lead
+    if x > 1.0:
+        x = 1.0
+    x2 = x * x
+    cs = 1.0 - x2 / 2.0 + x2 * x2 / 24.0 - x2 * x2 * x2 / 720.0
+    sn = x * (1.0 - x2 / 6.0 + x2 * x2 / 120.0 - x2 * x2 * x2 / 5040.0)
+    s = s0 * cs + v0 / omega * sn
+    v = v0 * cs - omega * s0 * sn
+    amp = sqrt(s * s + v * v / (omega * omega))
+    k = gain * omega
+    if k * omega * amp * 2.0 > 3.141592653589793 * a_max:
+        k = 3.141592653589793 * a_max / (2.0 * omega * amp)
+    rate = k * v + track * (k * s - slow * omega * (err[xi] + k * v / (omega * omega)) - err[xi + 1])
+    if rate < -a_max:
+        rate = -a_max
+    elif rate > a_max:
+        rate = a_max
+    return rate
+
+
 def lqr_bounded(m: int, nl: int, xi: int, gain_k: list[float], load: list[float],
                 err: list[float], omega: float, a_max: float, gain: float, slow: float,
-                leave: float, starting: bool, damping: list[int]) -> float:
+                track: float, lead: float, leave: float, starting: bool,
+                damping: list[int]) -> float:
     """The LQR's ramp rate ``-K e``, or, from when it passes ``a_max`` until it is back
-    within ``leave a_max``, the saturated swing damper's, clipped to ``a_max``.
-
-    The damper's rate is ``gain w v_rel - (c w)^2 e_x - 2 c w e_v`` (``w = omega``,
-    ``c = slow``, ``v_rel`` the load's speed relative to the trolley, ``e_x``, ``e_v`` the
-    trolley's position and speed errors).
+    within ``leave a_max``, the saturated swing damper's (:func:`swing_damper`).
 
     Parameters
     ----------
@@ -217,9 +319,10 @@ def lqr_bounded(m: int, nl: int, xi: int, gain_k: list[float], load: list[float]
         The first mode's frequency, rad/s.
     a_max : float
         m/s^2.
-    gain, slow, leave : float
-        The damper's gain, its trolley loop's bandwidth as a fraction of ``omega``, and the
-        fraction of ``a_max`` the LQR's rate must fall within to take the rate back.
+    gain, slow, track, lead : float
+        The damper's (:func:`swing_damper`).
+    leave : float
+        The fraction of ``a_max`` the LQR's rate must fall within to take the rate back.
     starting : bool
         The regulator starts to act this sample (the damper's state reset).
     damping : list of int, shape (1,)
@@ -242,13 +345,5 @@ def lqr_bounded(m: int, nl: int, xi: int, gain_k: list[float], load: list[float]
         damping[0] = 0
     rate = lqr
     if damping[0] != 0:
-        v_rel = 0.0
-        for j in range(nl):
-            v_rel += load[j] * err[nl + j]
-        cw = slow * omega
-        rate = gain * omega * v_rel - cw * cw * err[xi] - 2.0 * cw * err[xi + 1]
-        if rate < -a_max:
-            rate = -a_max
-        elif rate > a_max:
-            rate = a_max
+        rate = swing_damper(nl, xi, load, err, omega, a_max, gain, slow, track, lead)
     return rate

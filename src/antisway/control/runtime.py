@@ -85,7 +85,7 @@ from .hoist_kernel import hoist_step
 from .observer_kernels import kf_predict, kf_trolley, kf_update, nominal_step, tables_at
 from .plan_tables import PlanTables
 from .profile import PROFILE_LAYOUT, rigid_plan
-from .regulator_kernels import first_omega, frame_swing, regulated_error, stand_off
+from .regulator_kernels import first_omega, frame_swing, push_frame, regulated_error, stand_off
 from .runtime_kernels import accept_limits, commands, jerk_average, limit_setpoint
 from .trolley_kernel import trolley_reference
 from .runtime_laws import RUNTIME_LAWS
@@ -539,7 +539,7 @@ class RuntimeController:
         self.sway_age = 0
         self.sway_last, self.sway_same = math.nan, 0
         self.win = np.zeros(rd.window_frames)
-        self.win_i = self.win_n = 0  # win_n: frames since the last move, counted to the window's length
+        self.ring = [0, -1]  # push_frame's: the next slot, the frames since the last move
         self.was_engaged = True  # at rest from the start
         self.swing_seen = False  # a period of frames has come in since the start
         # observer
@@ -872,7 +872,7 @@ class RuntimeController:
             # a move just ended: its swing is judged on the frames from now on (during a
             # move a plant off the nominal one departs from the model's swing by more than
             # it will leave)
-            self.win_n = 0
+            self.ring[1] = 0
         self.was_engaged = engaged
         acting = False
         swing, frames = self._swing(rope) if self.act else (0.0, 0.0)
@@ -952,7 +952,7 @@ class RuntimeController:
             return 0.0, 0.0
         frames = self._frames
         amp = self._kernels["frame_swing"](self._omega(rope), self.frame_samples * self.dt,
-                                          self.win, len(self.win), self.win_i, self.win_n,
+                                          self.win, len(self.win), self.ring[0], self.ring[1],
                                           self.d.sensors.sway.variance, frames)
         if amp >= 0.0 and self.d.sensors.sway.kind == "angle":
             amp *= rope  # an angle's swing counts at the hook
@@ -1028,9 +1028,7 @@ class RuntimeController:
                 self._kernels["kf_update"](self.ma, z, P, row, float(value),
                                            d.sensors.sway.variance, self._work["ph"])
                 self.sway_age = age
-                self.win[self.win_i] = value - hist.nom[h]
-                self.win_i = (self.win_i + 1) % len(self.win)
-                self.win_n = min(self.win_n + 1, len(self.win))
+                push_frame(self.win, len(self.win), self.ring, float(value - hist.nom[h]))
                 for q in range(j + 1, k + 1):
                     p = (q - 1) % H
                     self._predict_on(z, P, self._tab(hist.rope[p]), hist.alpha[p])

@@ -14,31 +14,37 @@ from .mpc import HORIZON
 from .mpc_solver import admm_tables, point_of, rate_of
 from .regulator_kernels import lqr_bounded
 
-__all__ = ["RUNTIME_LAWS", "DAMPER", "LqrLaw", "MpcLaw"]
+__all__ = ["RUNTIME_LAWS", "DAMPER", "damper_lead", "LqrLaw", "MpcLaw"]
 
 #: The saturated swing damper that the LQR hands the rate to while its own would pass
-#: ``a_max`` (a clipped LQR loses the swing's phase and can pump a large swing up):
-#: ``gain`` is the ramp rate per m/s of the load's speed relative to the trolley, times the
-#: first mode's frequency (rad/s); ``return`` the bandwidth of the slow trolley loop
-#: beneath it, as a fraction of that frequency (critically damped); ``exit`` the fraction
-#: of ``a_max`` the LQR's own rate must fall within to take the rate back. A gain of 1 damps
-#: faster at the nominal crane but, at the box's short-rope, heavy-payload corner after a
-#: 6 kN gust and a move, let a 1 m swing grow (bench_controller.py); 0.5 brings every corner back.
-DAMPER = {"gain": 0.5, "return": 0.3, "exit": 0.5}
+#: ``a_max`` (a clipped LQR loses the swing's phase and can pump a large swing up;
+#: :func:`~antisway.control.regulator_kernels.swing_damper`): ``gain`` the linear damping
+#: per rad/s of the first mode (a damping ratio of about ``gain / 2``), ``return`` the
+#: bandwidth of the slow return of the trolley's mean position as a fraction of that
+#: frequency, ``track`` the gain of its speed loop, 1/s, ``lead`` how far ahead of the
+#: drive's declared lag the swing is taken, s, and ``exit`` the fraction of ``a_max`` the
+#: LQR's own rate must fall within to take the rate back. Chosen on the example gantry's
+#: box with gusts of 4 and 6 kN and true lags of 0 to twice the declared
+#: (``benchmarks/bench_controller.py``).
+DAMPER = {"gain": 1.0, "return": 0.3, "track": 3.0, "lead": 0.2, "exit": 0.3}
+
+
+def damper_lead(design: ControlDesign) -> float:
+    """How far ahead the damper takes the swing, s: the drive's declared lag plus
+    ``DAMPER["lead"]`` (the lag of the damper's speed loop)."""
+    return float(design.drive.lag) + DAMPER["lead"]
 
 
 class LqrLaw:
     """``alpha = -K(rope) e``, the gains interpolated over rope length, while that rate is
     within ``a_max``; beyond it, until the LQR's rate is back within ``DAMPER["exit"]``
-    of ``a_max``, the saturated swing damper of :data:`DAMPER`::
-
-        alpha = clip(g w v_rel - (c w)^2 e_x - 2 c w e_v, -a_max, a_max)
-
-    (``v_rel`` the load's speed relative to the trolley, m/s; ``e_x``, ``e_v`` the
-    trolley's position and speed errors; ``w`` the first mode's frequency, rad/s). Its
-    swing term takes energy out of the swing whatever the amplitude (the swing's energy
-    changes at ``-a v_rel``), and the trolley loop beneath it is slow against the swing, so
-    that a gust the drive cannot match is worn down at the limit instead of pumped up.
+    of ``a_max``, the saturated swing damper of :data:`DAMPER`
+    (:func:`~antisway.control.regulator_kernels.swing_damper`). The damper makes the
+    trolley's speed follow the swing, so that its rate is near ``a_max`` in the sign of the
+    load's speed relative to the trolley, the most a swing can lose (its energy changes at
+    ``-a v_rel``), with the swing taken ahead by the drive's lag; a slow return of the
+    trolley's mean position runs beneath it. A gust the drive cannot match is worn down at
+    the limit instead of pumped up, and the trolley stays near its target meanwhile.
 
     Parameters
     ----------
@@ -50,6 +56,7 @@ class LqrLaw:
     def __init__(self, design: ControlDesign):
         self.design = design
         self._damping = [0]  # lqr_bounded's state: the damper acts
+        self._lead = damper_lead(design)
 
     def bounded(self, starting: bool, err, tab, omega: float, a_max: float) -> float:
         """The LQR's ramp rate, or the damper's while the LQR's would pass ``a_max``.
@@ -75,7 +82,8 @@ class LqrLaw:
         d = self.design
         return lqr_bounded(d.n_states, d.n_links, d.x_index, tab["K"], tab["load_arms"], err,
                            float(omega), float(a_max), DAMPER["gain"], DAMPER["return"],
-                           DAMPER["exit"], bool(starting), self._damping)
+                           DAMPER["track"], self._lead, DAMPER["exit"], bool(starting),
+                           self._damping)
 
     @property
     def damping(self) -> bool:

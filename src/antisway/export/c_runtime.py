@@ -20,11 +20,12 @@ from ..control.hoist_kernel import hoist_step
 from ..control.observer_kernels import kf_predict, kf_trolley, kf_update, nominal_step, tables_at
 from ..control.plan_tables import runs
 from ..control.profile import rigid_plan
-from ..control.regulator_kernels import first_omega, frame_swing, lqr_bounded, regulated_error, stand_off
+from ..control.regulator_kernels import (first_omega, frame_swing, lqr_bounded, push_frame,
+                                         regulated_error, stand_off)
 from ..control.runtime import RUNTIME_STATUS, RUNWAY_SLACK, RuntimeDesign
 from ..control.runtime_kernels import accept_limits, commands, jerk_average, limit_setpoint
 from ..control.trolley_kernel import trolley_reference
-from ..control.runtime_laws import DAMPER, RUNTIME_LAWS
+from ..control.runtime_laws import DAMPER, RUNTIME_LAWS, damper_lead
 from .c_mpc import export_mpc
 from .c_names import for_axis
 from .c_shaper import c_array
@@ -135,8 +136,8 @@ typedef struct {{
     double trolley_enc[4];         /* the trolley encoder's (TROLLEY_STATE) */
     double sway_last;
     double win[ANTISWAY_CTL_WINDOW];
-    int win_i;
-    int win_n;                     /* frames since the last move, counted to the window's length */
+    int ring[2];                   /* push_frame's: the next slot; the frames since the last move
+                                      (-1 before the first frame) */
     double z[ANTISWAY_CTL_STATES];
     double P[ANTISWAY_CTL_STATES * ANTISWAY_CTL_STATES];  /* row after row */
     double hz[ANTISWAY_CTL_HISTORY][ANTISWAY_CTL_STATES];
@@ -196,6 +197,7 @@ static const int ACT = {act}, HAS_SWAY = {has_sway};
 static const double ACT_ABOVE = {act_above!r}, ACT_BELOW = {act_below!r};
 /* the LQR's saturated swing damper (antisway.control.runtime_laws.DAMPER) */
 static const double DAMPER_GAIN = {damper_gain!r}, DAMPER_RETURN = {damper_return!r};
+static const double DAMPER_TRACK = {damper_track!r}, DAMPER_LEAD = {damper_lead!r};
 static const double DAMPER_EXIT = {damper_exit!r};
 static const int REGULATE_LOAD = {regulate_load};  /* the load on target under a push */
 static const double SWAY_VAR = {sway_var!r}, TROLLEY_VAR = {trolley_var!r};
@@ -264,7 +266,8 @@ static double omega0_at(double rope)
 static double lqr_rate(antisway_ctl *c, const double *err, const tables *t, double rope)
 {{
     return lqr_bounded(M, NL, XI, t->K, t->load, err, omega0_at(rope), c->a_max, DAMPER_GAIN,
-                       DAMPER_RETURN, DAMPER_EXIT, !c->was_acting, &c->lqr_damping);
+                       DAMPER_RETURN, DAMPER_TRACK, DAMPER_LEAD, DAMPER_EXIT, !c->was_acting,
+                       &c->lqr_damping);
 }}
 
 /* --- the rigid profile (antisway.control.profile) --- */
@@ -324,9 +327,7 @@ static long observe(antisway_ctl *c, const antisway_ctl_in *in, double y_x, doub
             for (a = 0; a < NL; a++) row[a] = t.sway[a];
             kf_update(MA, z, P, row, value, SWAY_VAR, ph);
             c->sway_age = age;
-            c->win[c->win_i] = value - c->hnom[h];
-            c->win_i = (c->win_i + 1) % ANTISWAY_CTL_WINDOW;
-            if (c->win_n < ANTISWAY_CTL_WINDOW) c->win_n += 1;
+            push_frame(c->win, ANTISWAY_CTL_WINDOW, c->ring, value - c->hnom[h]);
             for (q = j + 1; q <= k; q++) {{
                 int p = (int)((q - 1) % HN), qq = (int)(q % HN);
                 tables_for(c->hrope[p], &t);
@@ -353,7 +354,7 @@ static double swing(const antisway_ctl *c, double rope, double *frames)
     *frames = 0.0;
     if (FRAME_SAMPLES == 0) return 0.0;
     amp = frame_swing(omega0_at(rope), (double)FRAME_SAMPLES * DT, c->win, ANTISWAY_CTL_WINDOW,
-                      c->win_i, c->win_n, SWAY_VAR, frames);
+                      c->ring[0], c->ring[1], SWAY_VAR, frames);
     return amp >= 0.0 && SWAY_ANGLE ? amp * rope : amp;  /* an angle's swing counts at the hook, m */
 }}
 
@@ -471,6 +472,7 @@ int antisway_ctl_init(antisway_ctl *c, double trolley, double rope)
     c->hoist[0] = rope; c->hoist[2] = rope;
     c->rope_enc[0] = rope; c->rope_enc[1] = rope; c->trolley_enc[0] = trolley;
     c->sway_last = NAN;
+    c->ring[1] = -1;  /* no frame yet */
     for (a = 0; a < MA; a++) c->P[a * MA + a] = 1e-10;
     c->P[MA * MA - 1] = 1.0;
     c->z[XI] = trolley;
@@ -617,7 +619,7 @@ void antisway_ctl_step(antisway_ctl *c, const antisway_ctl_in *in, antisway_ctl_
     tables_for(rope, &tab);
     r_req = r_ff;
     if (engaged) st |= ANTISWAY_ST_ENGAGED;
-    if (engaged && !c->was_engaged) c->win_n = 0;  /* a move just ended: judge its frames from now */
+    if (engaged && !c->was_engaged) c->ring[1] = 0;  /* a move just ended: judge its frames from now */
     c->was_engaged = engaged;
     frames = 0.0;
     sw = ACT ? swing(c, rope, &frames) : 0.0;
@@ -804,6 +806,7 @@ def export_control(rd: RuntimeDesign, out_dir, name: str = "a crane", axis: str 
         check_frozen=int(sway is not None and rd.frozen_frames > 0 and sway.noise > sway.quantum),
         arrive_tol=float(rd.arrive_tol), act=act, has_sway=int(sway is not None),
         damper_gain=float(DAMPER["gain"]), damper_return=float(DAMPER["return"]),
+        damper_track=float(DAMPER["track"]), damper_lead=damper_lead(d),
         damper_exit=float(DAMPER["exit"]), act_above=float(rd.act_above), act_below=float(rd.act_below),
         regulate_load=int(rd.regulate == "load"),
         sway_var=float(sway.variance) if sway is not None else 1.0,
@@ -816,7 +819,7 @@ def export_control(rd: RuntimeDesign, out_dir, name: str = "a crane", axis: str 
         hoist_kernel=to_c(read(hoist_step)) + "\n" + to_c(read(trolley_reference)),
         encoder_kernels="\n".join(to_c(read(fn)) for fn in (rope_reading, trolley_reading, commands)),
         regulator_kernels="\n".join(to_c(read(fn)) for fn in (
-            first_omega, frame_swing, regulated_error, stand_off, lqr_bounded)),
+            first_omega, push_frame, frame_swing, regulated_error, stand_off, lqr_bounded)),
         f_ropes=_mat(rd.modes.ropes), f_omega=_mat(rd.modes.omegas),
         settle=rd.settle_samples, limit_kernel="\n".join(
             to_c(read(fn)) for fn in (limit_setpoint, accept_limits, jerk_average)), **_plan_constants(rd))

@@ -32,10 +32,11 @@ from ..control.encoder_kernels import rope_reading, trolley_reading
 from ..control.hoist_kernel import hoist_step
 from ..control.observer_kernels import kf_predict, kf_trolley, kf_update, nominal_step, tables_at
 from ..control.profile import PROFILE_LAYOUT, ramp_position, ramp_speed, rigid_at, rigid_plan
-from ..control.regulator_kernels import first_omega, frame_swing, lqr_bounded, regulated_error, stand_off
+from ..control.regulator_kernels import (first_omega, frame_swing, lqr_bounded, push_frame,
+                                         regulated_error, stand_off)
 from ..control.runtime import RUNTIME_STATUS, RUNWAY_SLACK, RuntimeDesign
 from ..control.runtime_kernels import accept_limits, commands, jerk_average, limit_setpoint
-from ..control.runtime_laws import DAMPER, LqrLaw, MpcLaw
+from ..control.runtime_laws import DAMPER, LqrLaw, MpcLaw, damper_lead
 from ..control.trolley_kernel import trolley_reference
 from ..control.two_axes import TwoAxisDesign
 from .st_controller_body import CRANE_BODY, LQR_RATE, STEP_BODY
@@ -151,6 +152,8 @@ def _helpers(rd: RuntimeDesign, name: str) -> list:
     omega = to_st(read(first_omega), {}, name="AntiswayOmega0", constants={
         "ropes": (rd.modes.ropes, 1), "omegas": (rd.modes.omegas.reshape(-1), rd.modes.n_modes)},
         comment=_stamp(name, "The first swing mode's frequency at rope length rope, rad/s."))
+    push = to_st(read(push_frame), {"win": rd.window_frames, "ring": 2}, name="AntiswayPushFrame",
+                 comment=_stamp(name, "One sway frame kept in the ring (filled with the first)."))
     swing = to_st(read(frame_swing), {"win": rd.window_frames, "frames": 1},
                   name="AntiswayFrameSwing", comment=_stamp(name, (
                       "The swing's amplitude over the last period of sway frames (-1 until "
@@ -203,7 +206,7 @@ def _helpers(rd: RuntimeDesign, name: str) -> list:
     nominal = to_st(read(nominal_step), {"phi": ma * ma, "gam": ma, "zn": ma - 1, "zn1": ma - 1},
                     name="AntiswayNominalStep", scratch=("zn1",), comment=_stamp(
                         name, "The nominal chain one sample on, or at rest."))
-    return [tables, omega, swing, error, lean, lqr, plan, at, ramp, ramp_at, hoist,
+    return [tables, omega, push, swing, error, lean, lqr, plan, at, ramp, ramp_at, hoist,
             rope, x, said, jerk, predict, update, trolley, nominal, reference]
 
 
@@ -279,6 +282,7 @@ def _block_constants(rd: RuntimeDesign, ma: int, hn: int) -> tuple:
         _real_const("ACT_ABOVE", rd.act_above, "m"), _real_const("ACT_BELOW", rd.act_below, "m"),
         _real_const("DAMPER_GAIN", DAMPER["gain"], "the LQR's swing damper, per rad/s"),
         _real_const("DAMPER_RETURN", DAMPER["return"]), _real_const("DAMPER_EXIT", DAMPER["exit"]),
+        _real_const("DAMPER_TRACK", DAMPER["track"], "1/s"), _real_const("DAMPER_LEAD", damper_lead(d), "s"),
         StVar("REGULATE_LOAD", "BOOL", init=rd.regulate == "load"),
         _real_const("SWAY_VAR", sway.variance if sway is not None else 1.0),
         _real_const("TROLLEY_VAR", d.sensors.trolley_variance, "m2"),
@@ -327,7 +331,8 @@ def _block_state(rd: RuntimeDesign, ma: int, hn: int) -> tuple:
         StVar("Fault", "DINT", ((0, 0),), comment="1: the position timeout's fault stop"),
         *_lreal("SwayLast"),
         StVar("Win", "LREAL", ((0, window - 1),), comment="the sway frames less the nominal swing"),
-        *_dint("WinI", "WinN"),
+        StVar("WinRing", "DINT", ((0, 1),), comment=(
+            "the next slot; the frames since the last move (-1 before the first frame)")),
         _vec("Z", ma, "the observer's state"), _vec("Cov", ma * ma, "and covariance, row after row"),
         _mat("HistZ", hn, ma),
         _mat("HistCov", hn, ma * ma),

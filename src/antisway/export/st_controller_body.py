@@ -45,6 +45,7 @@ IF NOT Started THEN
     RopeEnc[1] := Rope;
     TrolleyEnc[0] := Trolley;
     SwayLastOk := FALSE;
+    WinRing[1] := -1;  (* no frame yet *)
     FOR A := 0 TO MA - 1 DO
         Cov[A * MA + A] := 1.0E-10;
     END_FOR;
@@ -228,11 +229,7 @@ IF HAS_SWAY AND SwayAge >= 0 THEN
         END_FOR;
         AntiswayKfUpdate(ma := MA, z := Zf, p := Pf, row := Row, y := Sway, noise := SWAY_VAR);
         SwayAgeNow := Age;
-        Win[WinI] := Sway - HistNom[Hc];
-        WinI := (WinI + 1) MOD WINDOW;
-        IF WinN < WINDOW THEN  (* frames since the last move, counted to the window's length *)
-            WinN := WinN + 1;
-        END_IF;
+        AntiswayPushFrame(win := Win, window := WINDOW, ring := WinRing, value := Sway - HistNom[Hc]);
         FOR Q := Jc + 1 TO Samples DO
             Hp := LINT_TO_DINT((Q - 1) MOD HN);
             Hq := LINT_TO_DINT(Q MOD HN);
@@ -273,7 +270,7 @@ IF Engaged THEN
     St := St OR ST_ENGAGED;
 END_IF;
 IF Engaged AND NOT WasEngaged THEN
-    WinN := 0;  (* a move just ended: its frames are judged from now *)
+    WinRing[1] := 0;  (* a move just ended: its frames are judged from now *)
 END_IF;
 WasEngaged := Engaged;
 (* the swing over the last period of frames (-1.0 until there is one) *)
@@ -282,7 +279,7 @@ Sw := 0.0;
 IF ACT AND FRAME_SAMPLES > 0 THEN
     Sw := AntiswayFrameSwing(omega := AntiswayOmega0(rope := RopeNow, points := FP, modes := NM),
         frame_time := LINT_TO_LREAL(FRAME_SAMPLES) * SAMPLE_TIME, win := Win, window := WINDOW,
-        win_i := WinI, win_n := WinN, noise := SWAY_VAR, frames := FrameMean);
+        win_i := WinRing[0], win_n := WinRing[1], noise := SWAY_VAR, frames := FrameMean);
     Frames := FrameMean[0];
     IF Sw >= 0.0 AND SWAY_ANGLE THEN  (* an angle's swing counts at the hook, m *)
         Sw := Sw * RopeNow;
@@ -303,8 +300,8 @@ IF Engaged AND ACT THEN
     IF Acting THEN
         Rate := AntiswayLqrBounded(m := MA - 1, nl := NL, xi := XI, gain_k := TabK, load := TabLoad,
             err := Err, omega := AntiswayOmega0(rope := RopeNow, points := FP, modes := NM),
-            a_max := AMaxNow, gain := DAMPER_GAIN, slow := DAMPER_RETURN, leave := DAMPER_EXIT,
-            starting := NOT WasActing, damping := LqrDamping);
+            a_max := AMaxNow, gain := DAMPER_GAIN, slow := DAMPER_RETURN, track := DAMPER_TRACK,
+            lead := DAMPER_LEAD, leave := DAMPER_EXIT, starting := NOT WasActing, damping := LqrDamping);
         RReq := R + Rate * SAMPLE_TIME;
     END_IF;
 END_IF;
