@@ -144,8 +144,7 @@ def laws_at_a_gust(cf):
     load: how large a swing it leaves, and when the load is back within 50 mm."""
     print("a gust at rest (rising 2 s from 2 s, gone 3 s later), rope 11 m: peak load offset "
           "/ the largest over the last 10 s of 80 s / back within 50 mm, s after the gust ends "
-          "(target 20 s); the same gust from 12 s, after the controller's first period of "
-          "frames (it cannot act before)")
+          "(target 20 s); the same gust from 12 s, on a controller long in operation")
     for law in ("lqr", "mpc"):
         rd = runtime_design_of(cf, law=law)
         cells = []

@@ -7,8 +7,8 @@ exactly drives the trolley (|a| <= a_max, |v| <= v_max, no lag) on the linear ch
 linear programme (scipy's HiGHS) says whether it can hold the load within 50 mm of the
 target from ``T`` s after the gust ends for 15 s and end with the trolley at rest, and
 bisection finds the least ``T``. It is run with the oracle free from the start, and held
-still until 7.05 s, when the shipped controller first acts (it needs a period of sway
-frames first).
+still until the shipped controller (the file's law, on the nonlinear chain with its
+sensors) first acts on that gust.
 
     python benchmarks/bench_gust_oracle.py [force_n ...]      (default 4000 6000)
 """
@@ -18,7 +18,10 @@ from pathlib import Path
 import numpy as np
 from scipy.optimize import linprog
 
+from antisway.control.from_file import gust_wind, runtime_design_of
 from antisway.control.linear_model import point_arms, sampled_model
+from antisway.control.runtime import RUNTIME_STATUS, RuntimeController
+from antisway.control.runtime_simulation import run_runtime
 from antisway.cranefile.reader import load
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -81,14 +84,26 @@ def least_settle(cf, force, still_until=0.0, rope=11.0):
     return hi
 
 
+def first_action(cf, force, rope=11.0):
+    """When the drive's controller first acts on the benchmark's gust, s."""
+    rd = runtime_design_of(cf)
+    run = run_runtime(cf.plant(rope), RuntimeController(rd, TARGET, rope), rd, 1500,
+                      lambda k, t, s: {"target": TARGET, "hoist_target": rope},
+                      wind=gust_wind(force, GUST[0][1], 2.0, 3.0), start=TARGET, seed=2)
+    acting = np.flatnonzero(run.status & RUNTIME_STATUS["acting"])
+    return float(run.time[acting[0]]) if acting.size else float("inf")
+
+
 def main():
     cf = load(ROOT / "examples" / "gantry-hoisting.toml")
     forces = [float(f) for f in sys.argv[1:]] or [4000.0, 6000.0]
     print("the least time after the gust ends that any law could hold the load within 50 mm "
           "(oracle, linear chain, no lag), s:")
     for force in forces:
+        acts = first_action(cf, force)
         print(f"  {force / 1e3:g} kN: free from the start {least_settle(cf, force):.2f} s; "
-              f"still until 7.05 s {least_settle(cf, force, 7.05):.2f} s", flush=True)
+              f"still until {acts:.2f} s, when the controller first acts, "
+              f"{least_settle(cf, force, acts):.2f} s", flush=True)
 
 
 if __name__ == "__main__":

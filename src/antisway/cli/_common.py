@@ -286,6 +286,6 @@ def limits_lines(cf, shown) -> list:
         return []
     return [f"gusts and drive lags each law was shown to hold (the drive's controller at rest "
             f"at {cf.crane.rope_nominal:g} m on the nonlinear chain, a gust on the load rising over "
-            "2 s from 2 s, before the controller has a period of frames, and gone 3 s later; "
+            "2 s from 2 s and gone 3 s later; "
             f"back within {1e3 * BAND:g} mm within {SETTLE:g} s after it ends; the C and the "
             "ST run the same arithmetic):"] + [f"  {lim.words()}" for lim in shown]

@@ -541,7 +541,7 @@ class RuntimeController:
         self.win = np.zeros(rd.window_frames)
         self.ring = [0, -1]  # push_frame's: the next slot, the frames since the last move
         self.was_engaged = True  # at rest from the start
-        self.swing_seen = False  # a period of frames has come in since the start
+        self.swing_seen = False  # the swing has been judged since the start (a first frame)
         # observer
         z = np.zeros(self.ma)
         z[d.x_index] = trolley

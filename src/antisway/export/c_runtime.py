@@ -146,7 +146,7 @@ typedef struct {{
     double hnom[ANTISWAY_CTL_HISTORY];
     double zn[ANTISWAY_CTL_STATES - 1];
     int was_engaged;               /* the last sample was engaged: the move was over */
-    int swing_seen;                /* a period of sway frames has come in since the start */
+    int swing_seen;                /* the swing has been judged since the start (a first frame) */
     int plan_on, plan_point, plan_entry;  /* the tabulated planned move under way */
     double plan_scale;
     long long plan_cruise, plan_samples, plan_k0;

@@ -10,8 +10,7 @@ the example) are far larger than the model they are made from, so the block buil
 itself, one table point a cycle from its first call, the same kernels in the same order
 as Python's :class:`~antisway.control.mpc_solver.AdmmTables`: the same numbers to the
 last bit. Until they are built the law is the LQR with its damper and the status says
-``ST_MPC_FALLBACK`` (the regulator cannot act that early: it judges a period of frames
-first).
+``ST_MPC_FALLBACK``.
 """
 from __future__ import annotations
 
