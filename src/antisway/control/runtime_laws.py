@@ -30,8 +30,18 @@ DAMPER = {"gain": 1.0, "return": 0.3, "track": 3.0, "lead": 0.2, "exit": 0.3}
 
 
 def damper_lead(design: ControlDesign) -> float:
-    """How far ahead the damper takes the swing, s: the drive's declared lag plus
-    ``DAMPER["lead"]`` (the lag of the damper's speed loop)."""
+    """How far ahead the damper takes the swing: the drive's declared lag plus
+    ``DAMPER["lead"]`` (the lag of the damper's speed loop).
+
+    Parameters
+    ----------
+    design : ControlDesign
+
+    Returns
+    -------
+    float
+        s.
+    """
     return float(design.drive.lag) + DAMPER["lead"]
 
 
