@@ -278,8 +278,9 @@ def tender_stop(cf, rd, rope=10.0):
               f"{(k_rest - k0) * rd.dt:.2f} s after it; the load within +-50 mm of the trolley "
               + (f"{settle:.2f} s after the trolley stopped" if settle < 20.0 else "not within 20 s")
               + f" ({'met' if settle < 5.0 else 'missed'}: under 5 s); largest swing at rest "
-              f"{np.abs(run.load_offset[held]).max() * 1e3:.0f} mm (the regulator does not act "
-              "while a stop is held)")
+              f"{np.abs(run.load_offset[held]).max() * 1e3:.0f} mm; the trolley at most "
+              f"{np.abs(run.trolley[k0:] - run.trolley[k0]).max():.2f} m from the onset (held: "
+              f"bound {stops['hold']:.2f} m)")
 
 
 def main():

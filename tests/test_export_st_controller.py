@@ -169,6 +169,21 @@ def test_the_saturated_swing_damper_agrees_with_python_and_c(cf, program, make_c
     assert np.isclose(np.abs(rate), cf.drive.a_max, rtol=1e-9).sum() > 50  # it sat at the limit
 
 
+def test_a_held_quick_stop_agrees_with_python_and_c(cf, program, make_c, rd):
+    """``stop = 2`` as the trolley speeds up on an 8 m rope, held: at rest the block damps the swing the
+    stop left, moving both ways within the hold, as Python and C do."""
+    run = run_runtime(cf.plant(8.0), RuntimeController(rd, 0.0, 8.0), rd, 750,
+                      lambda k, t, s: {"target": 20.0, "hoist_target": 8.0, "stop": 2 * int(t >= 3.2)},
+                      seed=2)
+    got, want_py, want_c = _replay(program, make_c, rd, run.inputs)
+    _agree(got, want_py)
+    if want_c is not None:
+        _agree(got, want_c)
+    status = got[:, 2].astype(int)
+    assert has(status[320:], "stopping").all() and has(status[-100:], "acting").all()
+    assert (got[-200:, 0] < 0.0).any() and (got[-200:, 0] > 0.0).any()  # both ways, held
+
+
 _reading = st.one_of(st.floats(allow_nan=True, allow_infinity=True, width=64),
                      st.floats(-5.0, 40.0))
 

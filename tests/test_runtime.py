@@ -216,6 +216,15 @@ def test_every_fault_sets_its_status_and_keeps_the_command_bounded(cf, rd, name)
         assert np.allclose(ramp[:-1], -cf.drive.a_max * DT) and -cf.drive.a_max * DT - 1e-12 <= ramp[-1] < 0
     if name in ("stop_shaped", "stop_now", "stop_code_unknown"):
         stopping = has(run.status, "stopping")
+        if name == "stop_now":  # braking until at rest; held, the regulator damps the swing
+            first = np.flatnonzero(stopping)[0]
+            rest = first + np.flatnonzero(run.command[first:] == 0.0)[0]
+            assert has(run.status[rest + 1:], "acting").any()
+            bound = rd.stop_distances(cf.drive.a_max)
+            moved = np.abs(run.trolley[stopping] - run.trolley[first])
+            assert moved[:rest - first + 1].max() <= bound["quick"]
+            assert moved.max() <= bound["hold"]
+            stopping[rest:] = False
         assert np.all(run.command[stopping] >= 0.0)  # the move was forward: no reversal
         assert np.all(np.diff(run.command[stopping]) <= 1e-12)  # only slowing down
         if name == "stop_now":  # at a_max to zero

@@ -90,8 +90,9 @@ def test_an_absurd_acceleration_limit_is_refused_and_stop_now_brakes(cf, rd, mak
     first_stop = np.searchsorted(run.time, 25.0)
     at_stop = run.trolley[first_stop]
     rest = np.flatnonzero(~moving[first_stop:])[0] + first_stop
-    assert run.command[rest:].max() == 0.0  # at rest, and it stays there
-    assert abs(run.trolley[-1] - at_stop) <= rd.worst_stop_distance
+    assert abs(run.trolley[rest] - at_stop) <= rd.worst_stop_distance
+    # held, the regulator damps the swing it left within the hold's bound
+    assert np.abs(run.trolley[first_stop:] - at_stop).max() <= rd.stop_distances()["hold"]
 
 
 def test_a_lowered_acceleration_that_cannot_stop_before_the_end_is_refused(cf, rd, makers):

@@ -53,6 +53,11 @@ def cmd_design(args) -> int:
               f"{cf.drive.a_max:g} m/s^2; at the lowest a_max a limits change may set "
               f"({stops['a_floor_m_s2']:g} m/s^2): {floor['quick']:.2f}, {floor['shaped']:.2f}, "
               f"{floor['fault']:.2f} m")
+        if at["hold"] > at["quick"]:
+            print(f"a quick stop held: at rest within its distance, then the regulator damps the "
+                  f"swing it left, within {at['hold'] - at['quick']:.2f} m either way of where the "
+                  f"trolley stopped (on the runway): at most {at['hold']:.2f} m from the onset "
+                  f"({floor['hold']:.2f} m at the lowest a_max)")
     elif why:
         print(f"stops: no drive's controller for this file ({why})")
     for line in limits_lines(cf, limits):
@@ -70,7 +75,7 @@ def _stops(cf):
     if cf.control is None:
         return None, None
     try:
-        rd = runtime_design_of(cf, sensor="none")  # the stops do not depend on the sensor
+        rd = runtime_design_of(cf)
     except ValueError as err:
         return None, str(err)
     return {"at_a_max": rd.stop_distances(cf.drive.a_max), "at_a_floor": rd.stop_distances(),

@@ -142,7 +142,9 @@ def cmd_export(args) -> int:
         stops = rd.stop_distances(rd.design.drive.a_max)
         print(f"stops from full speed at a_max, the farthest: quick {stops['quick']:.2f} m, shaped "
               f"{stops['shaped']:.2f} m, after a trolley-encoder fault {stops['fault']:.2f} m "
-              f"(antisway design prints them at the lowest a_max too)")
+              f"(antisway design prints them at the lowest a_max too)"
+              + (f"; a quick stop held damps the swing it left, at most {stops['hold']:.2f} m "
+                 "from the onset" if stops["hold"] > stops["quick"] else ""))
         if axes is not None:
             by = axes.bridge
             bstops = by.stop_distances(by.design.drive.a_max)

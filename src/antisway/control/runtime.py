@@ -65,7 +65,10 @@ Faults, each a status bit (:data:`RUNTIME_STATUS`):
 * ``stop = 1``: the profile brakes at the limits, shaped (the set-point held, never
   raised, until the shaped one falls below it; nearly sway-free, up to one shaper length
   longer); ``stop = 2``: the set-point ramps to zero at ``a_max`` now. Neither reverses
-  the move; the hoist ramps to rest too;
+  the move; the hoist ramps to rest too. Once a quick stop has brought the trolley to
+  rest, the regulator damps the swing it left while the stop is held, within
+  :attr:`RuntimeDesign.hold_band` of where the trolley stopped and on the runway
+  (``stop_distances()["hold"]``);
 * new limits: taken if within the design's (the profile re-planned), else rejected; a
   speed above a lowered ``v_max`` ramps down at ``a_max``.
 """
@@ -86,7 +89,7 @@ from .observer_kernels import kf_predict, kf_trolley, kf_update, nominal_step, t
 from .plan_tables import PlanTables
 from .profile import PROFILE_LAYOUT, rigid_plan
 from .regulator_kernels import first_omega, frame_swing, push_frame, regulated_error, stand_off
-from .runtime_kernels import accept_limits, commands, jerk_average, limit_setpoint
+from .runtime_kernels import stop_hold, accept_limits, commands, jerk_average, limit_setpoint
 from .trolley_kernel import trolley_reference
 from .runtime_laws import RUNTIME_LAWS
 from .status import RUNTIME_STATUS
@@ -282,6 +285,18 @@ class RuntimeDesign:
                                              and self.design.sensors.sway is not None)
 
     @property
+    def hold_band(self) -> float:
+        """How far either way of where a quick stop brought the trolley to rest the regulator
+        may take it while the stop is held, m (0 where the regulator never acts): the
+        largest swing a stop can leave, ``2 a_max / omega^2`` at the slowest first mode
+        (braking at ``a_max`` moves the load's rest by ``a_max / omega^2``, and the swing
+        about it is at most that again)."""
+        if not self.acts:
+            return 0.0
+        slowest = float(np.min(self.modes.omegas[:, 0]))
+        return 2.0 * self.design.drive.a_max / (slowest * slowest)
+
+    @property
     def v_floor(self) -> float:
         """The lowest speed limit a limits change may set, m/s."""
         return self.v_floor_fraction * self.design.drive.v_max
@@ -321,6 +336,8 @@ class RuntimeDesign:
           one sample more for the onset.
         * ``fault`` (the trolley unmeasured for ``position_timeout``): that long at
           ``v_max``, one sample to trip, then a shaped stop.
+        * ``hold``: a quick stop held, the regulator damping the swing it left within
+          :attr:`hold_band` of where the trolley came to rest (and the runway's slack).
 
         Parameters
         ----------
@@ -331,7 +348,7 @@ class RuntimeDesign:
         Returns
         -------
         dict of float
-            ``quick``, ``shaped``, ``fault``, m.
+            ``quick``, ``shaped``, ``fault``, ``hold``, m.
         """
         v, dt = self.design.drive.v_max, self.dt
         a = self.a_floor if a_max is None else float(a_max)
@@ -341,8 +358,9 @@ class RuntimeDesign:
         trail = v * self.design.drive.model_lag(dt)  # the lag, and the average's trail
         shaped = (v * self.shaper_mean_delay + v * v / (2.0 * a / self.accel_factor) + v * dt
                   + trail)
-        return {"quick": v * v / (2.0 * a) + v * dt + trail, "shaped": shaped,
-                "fault": v * (self.position_timeout + dt) + shaped}
+        quick = v * v / (2.0 * a) + v * dt + trail
+        return {"quick": quick, "shaped": shaped, "fault": v * (self.position_timeout + dt) + shaped,
+                "hold": quick + (self.hold_band + RUNWAY_SLACK if self.hold_band > 0.0 else 0.0)}
 
     @property
     def jerk_samples(self) -> int:
@@ -529,6 +547,7 @@ class RuntimeController:
         self.lean = 0.0        # and + lean: the stand-off under a push (regulate = "load"), m
         self.was_acting = False
         self._cut = [0]  # the limiter kernel's flag: the request was cut
+        self._hold = [0.0] * 4  # stop_hold's: held, where the trolley stopped, the ends held to
         self._limits = [0.0, 0.0]  # the limits kernel's answer
         self.hoist = _Hoist(rope)
         # measurements
@@ -876,7 +895,17 @@ class RuntimeController:
         self.was_engaged = engaged
         acting = False
         swing, frames = self._swing(rope) if self.act else (0.0, 0.0)
-        if engaged and self.act:
+        lo, hi = rd.runway
+        held = stop_hold(int(stop), self.fault, self.r, self.D, rd.hold_band, float(lo),
+                         float(hi), self._hold)
+        lost = bool(self._sway_status & RUNTIME_STATUS["sway_lost"])
+        if held and self.act and not lost:
+            # a quick stop at rest: the swing it left damped about where the trolley stopped
+            err = np.zeros(self.m)
+            regulated_error(self.m, d.x_index, self.z, tab["equilibrium"], 0.0, 0.0,
+                            self._hold[1], False, err)
+            acting = True
+        elif engaged and self.act:
             # a steady push: the chain at its deflected equilibrium, and the trolley on
             # target, or standing off so that the load is (less the stand-off already taken)
             err = np.zeros(self.m)
@@ -979,6 +1008,8 @@ class RuntimeController:
         """The set-point sent (:func:`~antisway.control.runtime_kernels.limit_setpoint`) and
         whether the request was cut."""
         lo, hi = self.rd.runway
+        if self._hold[0] != 0.0:  # the quick stop's hold: both ways, within its ends
+            stop, lo, hi = 0, self._hold[2], self._hold[3]
         r1 = limit_setpoint(float(r_req), int(stop), self.r, self.D, self.stop_dir, self.v_max,
                             self.a_max, self.dt, float(lo), float(hi), RUNWAY_SLACK, self._cut)
         return r1, bool(self._cut[0])

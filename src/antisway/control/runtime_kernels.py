@@ -10,7 +10,7 @@ not yet here are still written three times (Python, ``c_runtime.py``,
 
 from math import sqrt
 
-__all__ = ["limit_setpoint", "accept_limits", "jerk_average", "commands"]
+__all__ = ["stop_hold", "limit_setpoint", "accept_limits", "jerk_average", "commands"]
 
 
 def _held_stop(out: float, stop_dir: float, r: float) -> float:
@@ -106,6 +106,51 @@ def limit_setpoint(r_req: float, stop: int, r: float, d: float, stop_dir: float,
     if abs(out - req) > 1e-09:  # a cut of rounding size is no limit
         limited[0] = 1
     return out
+
+
+def stop_hold(stop: int, fault: bool, r: float, d: float, band: float, runway_lo: float,
+              runway_hi: float, hold: list[float]) -> bool:
+    """The quick stop's hold: once a ``stop = 2`` has brought the set-point to rest (no
+    fault stop in force), the regulator may damp the swing it left, within ``band`` of
+    where the trolley came to rest and on the runway, for as long as the stop is held.
+
+    Parameters
+    ----------
+    stop : int
+        The stop in force, 0, 1 or 2.
+    fault : bool
+        A fault stop is in force (the trolley unmeasured): no hold.
+    r : float
+        The set-point now, m/s.
+    d : float
+        Where the set-points sent so far come to rest, m.
+    band : float
+        How far the hold lets the trolley go either way of where it stopped, m.
+    runway_lo, runway_hi : float
+        The runway's ends, m.
+    hold : list of float, shape (4,)
+        The hold: held (1.0) or not (0.0), where the trolley stopped, and the ends the
+        regulator keeps to while held, m; taken on the first sample at rest.
+
+    Returns
+    -------
+    bool
+        The hold is in force.
+    """
+    if stop != 2 or fault:
+        hold[0] = 0.0
+    elif hold[0] == 0.0 and r == 0.0:
+        hold[0] = 1.0
+        hold[1] = d
+        lo = d - band
+        if lo < runway_lo:
+            lo = runway_lo
+        hi = d + band
+        if hi > runway_hi:
+            hi = runway_hi
+        hold[2] = lo
+        hold[3] = hi
+    return hold[0] != 0.0
 
 
 def accept_limits(v_req: float, a_req: float, v_now: float, a_now: float, v_floor: float,

@@ -23,7 +23,7 @@ from ..control.profile import rigid_plan
 from ..control.regulator_kernels import (first_omega, frame_swing, lqr_bounded, push_frame,
                                          regulated_error, stand_off)
 from ..control.runtime import RUNTIME_STATUS, RUNWAY_SLACK, RuntimeDesign
-from ..control.runtime_kernels import accept_limits, commands, jerk_average, limit_setpoint
+from ..control.runtime_kernels import accept_limits, commands, jerk_average, limit_setpoint, stop_hold
 from ..control.trolley_kernel import trolley_reference
 from ..control.runtime_laws import DAMPER, RUNTIME_LAWS, damper_lead
 from .c_mpc import export_mpc
@@ -136,6 +136,7 @@ typedef struct {{
     double trolley_enc[4];         /* the trolley encoder's (TROLLEY_STATE) */
     double sway_last;
     double win[ANTISWAY_CTL_WINDOW];
+    double hold[4];                /* stop_hold's: held, where the trolley stopped, the ends held to */
     int ring[2];                   /* push_frame's: the next slot; the frames since the last move
                                       (-1 before the first frame) */
     double z[ANTISWAY_CTL_STATES];
@@ -195,6 +196,7 @@ static const int FROZEN_FRAMES = {frozen_frames}, CHECK_FROZEN_SWAY = {check_fro
 static const double ARRIVE_TOL = {arrive_tol!r};
 static const int ACT = {act}, HAS_SWAY = {has_sway};
 static const double ACT_ABOVE = {act_above!r}, ACT_BELOW = {act_below!r};
+static const double HOLD_BAND = {hold_band!r};  /* m: a held quick stop's damping, either way of its rest */
 /* the LQR's saturated swing damper (antisway.control.runtime_laws.DAMPER) */
 static const double DAMPER_GAIN = {damper_gain!r}, DAMPER_RETURN = {damper_return!r};
 static const double DAMPER_TRACK = {damper_track!r}, DAMPER_LEAD = {damper_lead!r};
@@ -496,7 +498,7 @@ void antisway_ctl_step(antisway_ctl *c, const antisway_ctl_in *in, antisway_ctl_
     long st = 0;
     double t_now = (double)c->k * DT, rope, y_x, request = 0.0, fv, fa, r_ff;
     double r_req, r_new, alpha, sw, frames;
-    int replan = 0, x_ok, stop, onset, hoisting, engaged, acting = 0, limited, planning;
+    int replan = 0, x_ok, stop, onset, hoisting, engaged, held, acting = 0, limited, planning;
     tables tab;
     {{  /* limits (accept_limits, from the one source) */
         double lim[2];
@@ -623,15 +625,22 @@ void antisway_ctl_step(antisway_ctl *c, const antisway_ctl_in *in, antisway_ctl_
     c->was_engaged = engaged;
     frames = 0.0;
     sw = ACT ? swing(c, rope, &frames) : 0.0;
-    if (engaged && ACT) {{
+    held = stop_hold(stop, c->fault, c->r, c->D, HOLD_BAND, RUNWAY_LO, RUNWAY_HI, c->hold);
+    {{
         double err[M];
-        regulated_error(M, XI, c->z, tab.eq, c->lean, c->aim[0], c->X, REGULATE_LOAD, err);
-        acting = sw > ACT_ABOVE || (c->was_acting && sw > ACT_BELOW);
-        if (REGULATE_LOAD) {{  /* the stand-off the frames show: at a hand-back, or calm past the deadband */
-            int taken[1];
-            c->lean = stand_off(NL, XI, tab.sway, tab.eq, frames, sw, c->lean, acting, c->was_acting,
-                                ACT_BELOW, (st & ANTISWAY_ST_SWAY_LOST) != 0, taken);
-            if (taken[0]) c->ref_flags[1] = 1;
+        if (held && ACT && (st & ANTISWAY_ST_SWAY_LOST) == 0) {{
+            /* a quick stop at rest: the swing it left damped about where the trolley stopped */
+            regulated_error(M, XI, c->z, tab.eq, 0.0, 0.0, c->hold[1], 0, err);
+            acting = 1;
+        }} else if (engaged && ACT) {{
+            regulated_error(M, XI, c->z, tab.eq, c->lean, c->aim[0], c->X, REGULATE_LOAD, err);
+            acting = sw > ACT_ABOVE || (c->was_acting && sw > ACT_BELOW);
+            if (REGULATE_LOAD) {{  /* the stand-off the frames show: at a hand-back, or calm past the deadband */
+                int taken[1];
+                c->lean = stand_off(NL, XI, tab.sway, tab.eq, frames, sw, c->lean, acting, c->was_acting,
+                                    ACT_BELOW, (st & ANTISWAY_ST_SWAY_LOST) != 0, taken);
+                if (taken[0]) c->ref_flags[1] = 1;
+            }}
         }}
         if (acting) {{
             double rate;
@@ -642,8 +651,10 @@ void antisway_ctl_step(antisway_ctl *c, const antisway_ctl_in *in, antisway_ctl_
     /* the last stage */
     {{  /* the drive's limits, the stop and the runway (limit_setpoint, from the one source) */
         int cut[1];
-        r_new = limit_setpoint(r_req, stop, c->r, c->D, c->cmd[1], c->v_max, c->a_max, DT,
-                               RUNWAY_LO, RUNWAY_HI, RUNWAY_SLACK, cut);
+        int held_now = c->hold[0] != 0.0;  /* the quick stop's hold: both ways, within its ends */
+        r_new = limit_setpoint(r_req, held_now ? 0 : stop, c->r, c->D, c->cmd[1], c->v_max, c->a_max,
+                               DT, held_now ? c->hold[2] : RUNWAY_LO, held_now ? c->hold[3] : RUNWAY_HI,
+                               RUNWAY_SLACK, cut);
         limited = cut[0];
     }}
     c->D += 0.5 * (c->r + r_new) * DT;
@@ -807,7 +818,7 @@ def export_control(rd: RuntimeDesign, out_dir, name: str = "a crane", axis: str 
         arrive_tol=float(rd.arrive_tol), act=act, has_sway=int(sway is not None),
         damper_gain=float(DAMPER["gain"]), damper_return=float(DAMPER["return"]),
         damper_track=float(DAMPER["track"]), damper_lead=damper_lead(d),
-        damper_exit=float(DAMPER["exit"]), act_above=float(rd.act_above), act_below=float(rd.act_below),
+        damper_exit=float(DAMPER["exit"]), act_above=float(rd.act_above), act_below=float(rd.act_below), hold_band=float(rd.hold_band),
         regulate_load=int(rd.regulate == "load"),
         sway_var=float(sway.variance) if sway is not None else 1.0,
         trolley_var=float(d.sensors.trolley_variance),
@@ -822,7 +833,7 @@ def export_control(rd: RuntimeDesign, out_dir, name: str = "a crane", axis: str 
             first_omega, push_frame, frame_swing, regulated_error, stand_off, lqr_bounded)),
         f_ropes=_mat(rd.modes.ropes), f_omega=_mat(rd.modes.omegas),
         settle=rd.settle_samples, limit_kernel="\n".join(
-            to_c(read(fn)) for fn in (limit_setpoint, accept_limits, jerk_average)), **_plan_constants(rd))
+            to_c(read(fn)) for fn in (limit_setpoint, accept_limits, jerk_average, stop_hold)), **_plan_constants(rd))
     (out / source_name).write_text(for_axis(src, axis))
     written = [header_name, source_name]
     if rd.law == "mpc":

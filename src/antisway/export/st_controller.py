@@ -35,7 +35,7 @@ from ..control.profile import PROFILE_LAYOUT, ramp_position, ramp_speed, rigid_a
 from ..control.regulator_kernels import (first_omega, frame_swing, lqr_bounded, push_frame,
                                          regulated_error, stand_off)
 from ..control.runtime import RUNTIME_STATUS, RUNWAY_SLACK, RuntimeDesign
-from ..control.runtime_kernels import accept_limits, commands, jerk_average, limit_setpoint
+from ..control.runtime_kernels import accept_limits, commands, jerk_average, limit_setpoint, stop_hold
 from ..control.runtime_laws import DAMPER, LqrLaw, MpcLaw, damper_lead
 from ..control.trolley_kernel import trolley_reference
 from ..control.two_axes import TwoAxisDesign
@@ -280,6 +280,7 @@ def _block_constants(rd: RuntimeDesign, ma: int, hn: int) -> tuple:
         StVar("ACT", "BOOL", init=bool(rd.acts), comment="the regulator may act"),
         StVar("HAS_SWAY", "BOOL", init=sway is not None),
         _real_const("ACT_ABOVE", rd.act_above, "m"), _real_const("ACT_BELOW", rd.act_below, "m"),
+        _real_const("HOLD_BAND", rd.hold_band, "m: a held quick stop's damping, either way of its rest"),
         _real_const("DAMPER_GAIN", DAMPER["gain"], "the LQR's swing damper, per rad/s"),
         _real_const("DAMPER_RETURN", DAMPER["return"]), _real_const("DAMPER_EXIT", DAMPER["exit"]),
         _real_const("DAMPER_TRACK", DAMPER["track"], "1/s"), _real_const("DAMPER_LEAD", damper_lead(d), "s"),
@@ -331,6 +332,8 @@ def _block_state(rd: RuntimeDesign, ma: int, hn: int) -> tuple:
         StVar("Fault", "DINT", ((0, 0),), comment="1: the position timeout's fault stop"),
         *_lreal("SwayLast"),
         StVar("Win", "LREAL", ((0, window - 1),), comment="the sway frames less the nominal swing"),
+        StVar("Hold", "LREAL", ((0, 3),), comment=(
+            "the quick stop's hold: 1 held, where the trolley stopped m, the ends held to m")),
         StVar("WinRing", "DINT", ((0, 1),), comment=(
             "the next slot; the frames since the last move (-1 before the first frame)")),
         _vec("Z", ma, "the observer's state"), _vec("Cov", ma * ma, "and covariance, row after row"),
@@ -357,8 +360,9 @@ def _block_scratch(ma: int, nl: int) -> tuple:
         _vec("FrameMean", 1), StVar("Taken", "DINT", ((0, 0),)),
         StVar("Judged", "DINT", ((0, 3),)), StVar("Said", "DINT", ((0, 3),)),
         *_bool("Replan", "XOk", "Onset", "Hoisting", "Moving", "Fused",
-               "FrameOk", "Engaged", "Acting", "Limited"),
-        *_dint("StopNow", "A", "I", "Hi", "Hc", "Hp", "Hq"),
+               "FrameOk", "Engaged", "Held", "Acting", "Limited"),
+        *_lreal("LimLo", "LimHi"),
+        *_dint("StopNow", "StopLim", "A", "I", "Hi", "Hc", "Hp", "Hq"),
         *_lint("Age", "Jc", "Q"))
 
 
@@ -414,8 +418,9 @@ def controller_pous(rd: RuntimeDesign, name: str = "a crane") -> list:
     name = name.replace("*)", "* )").replace("(*", "( *")
     mpc = mpc_pous(rd) if rd.law == "mpc" else []
     limit = to_st(read(limit_setpoint), {"limited": 1}, name="AntiswayLimitSetpoint")
+    hold = to_st(read(stop_hold), {"hold": 4}, name="AntiswayStopHold")
     limits = to_st(read(accept_limits), {"limits": 2}, name="AntiswayAcceptLimits")
-    return _helpers(rd, name) + [limit, limits] + mpc + [_block(rd, name)]
+    return _helpers(rd, name) + [limit, limits, hold] + mpc + [_block(rd, name)]
 
 
 def _crane_block(design: TwoAxisDesign, name: str) -> StPou:

@@ -285,16 +285,25 @@ IF ACT AND FRAME_SAMPLES > 0 THEN
         Sw := Sw * RopeNow;
     END_IF;
 END_IF;
-IF Engaged AND ACT THEN
-    AntiswayRegulatedError(m := MA - 1, xi := XI, z := Z, eq := TabEq, lean := Lean, aim := Aim[0],
-        x_ref := X, regulate_load := REGULATE_LOAD, err := Err);
-    Acting := Sw > ACT_ABOVE OR (WasActing AND Sw > ACT_BELOW);
-    IF REGULATE_LOAD THEN  (* the stand-off the frames show: at a hand-back, or calm past the deadband *)
-        Lean := AntiswayStandOff(nl := NL, xi := XI, sway := TabSway, eq := TabEq, frames := Frames,
-            swing := Sw, lean := Lean, acting := Acting, was_acting := WasActing,
-            act_below := ACT_BELOW, lost := (St AND ST_SWAY_LOST) <> ST_OK, taken := Taken);
-        IF Taken[0] <> 0 THEN
-            RefFlags[1] := 1;
+Held := AntiswayStopHold(stop := StopNow, fault := Fault[0] <> 0, r := R, d := D,
+    band := HOLD_BAND, runway_lo := RUNWAY_LO, runway_hi := RUNWAY_HI, hold := Hold);
+IF (Held OR Engaged) AND ACT THEN
+    IF Held AND (St AND ST_SWAY_LOST) = ST_OK THEN
+        (* a quick stop at rest: the swing it left damped about where the trolley stopped *)
+        AntiswayRegulatedError(m := MA - 1, xi := XI, z := Z, eq := TabEq, lean := 0.0, aim := 0.0,
+            x_ref := Hold[1], regulate_load := FALSE, err := Err);
+        Acting := TRUE;
+    ELSIF Engaged THEN
+        AntiswayRegulatedError(m := MA - 1, xi := XI, z := Z, eq := TabEq, lean := Lean, aim := Aim[0],
+            x_ref := X, regulate_load := REGULATE_LOAD, err := Err);
+        Acting := Sw > ACT_ABOVE OR (WasActing AND Sw > ACT_BELOW);
+        IF REGULATE_LOAD THEN  (* the stand-off the frames show: at a hand-back, or calm past the deadband *)
+            Lean := AntiswayStandOff(nl := NL, xi := XI, sway := TabSway, eq := TabEq, frames := Frames,
+                swing := Sw, lean := Lean, acting := Acting, was_acting := WasActing,
+                act_below := ACT_BELOW, lost := (St AND ST_SWAY_LOST) <> ST_OK, taken := Taken);
+            IF Taken[0] <> 0 THEN
+                RefFlags[1] := 1;
+            END_IF;
         END_IF;
     END_IF;
     IF Acting THEN
@@ -306,9 +315,17 @@ IF Engaged AND ACT THEN
     END_IF;
 END_IF;
 (* the last stage: the drive's limits *)
-RNew := AntiswayLimitSetpoint(r_req := RReq, stop := StopNow, r := R, d := D,
+StopLim := StopNow;
+LimLo := RUNWAY_LO;
+LimHi := RUNWAY_HI;
+IF Hold[0] <> 0.0 THEN  (* the quick stop's hold: both ways, within its ends *)
+    StopLim := 0;
+    LimLo := Hold[2];
+    LimHi := Hold[3];
+END_IF;
+RNew := AntiswayLimitSetpoint(r_req := RReq, stop := StopLim, r := R, d := D,
     stop_dir := Cmd[1], v_max := VMaxNow, a_max := AMaxNow, dt := SAMPLE_TIME,
-    runway_lo := RUNWAY_LO, runway_hi := RUNWAY_HI, slack := RUNWAY_SLACK, limited := LimFlag);
+    runway_lo := LimLo, runway_hi := LimHi, slack := RUNWAY_SLACK, limited := LimFlag);
 Limited := LimFlag[0] <> 0;
 D := D + 0.5 * (R + RNew) * SAMPLE_TIME;
 WasActing := Acting;

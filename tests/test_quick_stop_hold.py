@@ -1,0 +1,121 @@
+"""A quick stop held: the trolley brakes at ``a_max`` to rest within its stated distance,
+then the regulator damps the swing the stop left, within the hold's band of where the
+trolley came to rest and on the runway, until the stop is released. Judged on the
+nonlinear chain (the load's offset from the trolley), in Python and in the generated C."""
+import tempfile
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from antisway.control.from_file import runtime_design_of
+from antisway.control.runtime import RUNWAY_SLACK, RuntimeController
+from antisway.control.runtime_kernels import stop_hold
+from antisway.control.runtime_simulation import run_runtime
+from antisway.export.compiled import build_c_controller
+from gantry import HAS_CC, cf, has, needs_cc  # noqa: F401 (fixtures)
+
+ONSET = 16.0  # s: full speed by then, on the way to the far end
+
+
+def _held_stop(cf, rd, rope, make=None, samples=4200, release=None, onset=ONSET, target=29.0):
+    """Full speed towards ``target``, ``stop = 2`` from ``onset`` (until ``release``)."""
+    def commands(k, t, s):
+        out = {"target": target, "hoist_target": rope}
+        if t >= onset and (release is None or t < release):
+            out["stop"] = 2
+        return out
+
+    make = make or (lambda x, l: RuntimeController(rd, x, l))
+    return run_runtime(cf.plant(rope), make(0.0, rope), rd, samples, commands, seed=2)
+
+
+def _after_the_stop(run, rd, onset=ONSET):
+    """(sample of the onset, first sample the set-point is at rest, the time after that
+    until the load stays within 50 mm of the trolley, s)."""
+    k0 = int(round(onset / rd.dt))
+    rest = k0 + int(np.flatnonzero(run.command[k0:] == 0.0)[0])
+    off = np.flatnonzero(np.abs(run.load_offset[rest:]) > 0.05)
+    settle = (off[-1] + 1) * rd.dt if off.size else 0.0
+    return k0, rest, settle
+
+
+@pytest.mark.parametrize("law", ["lqr", "mpc"])
+@pytest.mark.parametrize("rope, within", [(4.0, 8.0), (10.0, 9.0), (18.0, 12.0)])
+def test_the_swing_a_quick_stop_leaves_is_damped_while_it_is_held(cf, law, rope, within):
+    """From full speed: at rest within the quick stop's bound, the load then within 50 mm
+    within ``within`` s (before, the regulator did not act while a stop was held, and
+    on a 10 m rope the load still swung 0.85 m 20 s later)."""
+    rd = runtime_design_of(cf, law=law)
+    run = _held_stop(cf, rd, rope)
+    k0, rest, settle = _after_the_stop(run, rd)
+    bounds = rd.stop_distances(cf.drive.a_max)
+    assert abs(run.command[k0 - 1]) == pytest.approx(cf.drive.v_max)  # from full speed
+    assert run.trolley[rest] - run.trolley[k0] <= bounds["quick"]
+    assert np.abs(run.load_offset[rest:]).max() > 0.2  # the stop left a swing to damp
+    assert settle <= within
+    assert has(run.status[rest + 1:], "acting").any() and has(run.status[k0:], "stopping").all()
+    # held: within the hold's bound of the onset, and back where the trolley stopped
+    assert np.abs(run.trolley[k0:] - run.trolley[k0]).max() <= bounds["hold"]
+    assert abs(run.trolley[-1] - run.trolley[rest]) <= 0.05
+
+
+def test_the_hold_keeps_to_the_runway_near_its_end(cf):
+    """A stop that comes to rest about a metre short of the end, less than the hold's band:
+    the damping goes no farther than the runway lets a braking trolley rest."""
+    rd = runtime_design_of(cf, law="lqr")
+    lo, hi = rd.runway
+    seen = {}
+
+    def commands(k, t, s):
+        if s["trolley"] >= hi - 2.0 and "onset" not in seen:
+            seen["onset"] = t
+        return {"target": hi, "hoist_target": 10.0, "stop": 2 if "onset" in seen else 0}
+
+    ctl = RuntimeController(rd, 0.0, 10.0)
+    run = run_runtime(cf.plant(10.0), ctl, rd, 5000, commands, seed=2)
+    k0, rest, _ = _after_the_stop(run, rd, seen["onset"])
+    assert abs(run.command[k0 - 1]) > 0.5  # still fast
+    assert hi - run.trolley[rest] < rd.hold_band  # the band reaches past the end: cut to it
+    assert ctl._hold[3] == hi and ctl._hold[2] == pytest.approx(ctl._hold[1] - rd.hold_band)
+    assert has(run.status[rest + 1:], "acting").any()
+    assert run.trolley.max() <= hi + RUNWAY_SLACK + 1e-3
+
+
+def test_released_the_trolley_goes_on_to_its_target(cf):
+    rd = runtime_design_of(cf, law="mpc")
+    run = _held_stop(cf, rd, 10.0, release=26.0, samples=6000)
+    assert abs(run.trolley[-1] - 29.0) <= 1e-3
+    assert not has(run.status[int(27.0 / rd.dt):], "stopping").any()
+
+
+@needs_cc
+def test_the_c_holds_as_python_does_with_the_mpc_acting(cf):
+    rd = runtime_design_of(cf, law="mpc")
+    c = build_c_controller(cf, rd, tempfile.mkdtemp())
+    runs = [_held_stop(cf, rd, 10.0, make=make, samples=2600)
+            for make in (lambda x, l: RuntimeController(rd, x, l), c)]
+    k0, rest, _ = _after_the_stop(runs[0], rd)
+    assert has(runs[0].status[rest + 1:], "acting").any()
+    np.testing.assert_allclose(runs[1].command, runs[0].command, rtol=0, atol=1e-9)
+    assert np.array_equal(runs[1].status, runs[0].status)
+
+
+@settings(max_examples=200, deadline=None)
+@given(stop=st.sampled_from([0, 1, 2, 7]), fault=st.booleans(),
+       r=st.sampled_from([0.0, 0.0, 1e-9, -0.3]), d=st.floats(-5.0, 35.0),
+       band=st.floats(0.0, 3.0), held=st.booleans())
+def test_the_hold_kernel(stop, fault, r, d, band, held):
+    """Taken on the first sample at rest of a quick stop with no fault, its ends the band
+    either way cut to the runway [0, 30]; kept while the stop is; dropped with it."""
+    hold = [1.0 if held else 0.0, 7.0, 6.0, 8.0]
+    got = stop_hold(stop, fault, r, d, band, 0.0, 30.0, hold)
+    if stop != 2 or fault:
+        assert not got and hold[0] == 0.0
+    elif held:
+        assert got and hold == [1.0, 7.0, 6.0, 8.0]  # kept as taken
+    elif r != 0.0:
+        assert not got and hold[0] == 0.0  # still braking
+    else:
+        assert got and hold == [1.0, d, max(0.0, d - band), min(30.0, d + band)]
