@@ -69,6 +69,7 @@ CONTROLLER_FILES = [f"{p}.st" for p in (
     "AntiswayLimitSetpoint", "AntiswayLqrBounded", "AntiswayNominalStep", "AntiswayOmega0", "AntiswayProfileAt",
     "AntiswayProfilePlan", "AntiswayPushFrame", "AntiswayRampPosition",
     "AntiswayRampSpeed", "AntiswayRegulatedError", "AntiswayRopeReading", "AntiswayStandOff",
+    "AntiswayStopHold",
     "AntiswayTablesAt", "AntiswayTrolleyReading", "AntiswayTrolleyReference",
     "AntiswayTrolleyUpdate", CONTROLLER_BLOCK)]
 #: With the MPC, its kernels too.

@@ -2,6 +2,7 @@
 then the regulator damps the swing the stop left, within the hold's band of where the
 trolley came to rest and on the runway, until the stop is released. Judged on the
 nonlinear chain (the load's offset from the trolley), in Python and in the generated C."""
+import re
 import tempfile
 
 import numpy as np
@@ -14,7 +15,7 @@ from antisway.control.runtime import RUNWAY_SLACK, RuntimeController
 from antisway.control.runtime_kernels import stop_hold
 from antisway.control.runtime_simulation import run_runtime
 from antisway.export.compiled import build_c_controller
-from gantry import HAS_CC, cf, has, needs_cc  # noqa: F401 (fixtures)
+from gantry import EXAMPLE, HAS_CC, cf, has, needs_cc  # noqa: F401 (fixtures)
 
 ONSET = 16.0  # s: full speed by then, on the way to the far end
 
@@ -102,10 +103,37 @@ def test_the_c_holds_as_python_does_with_the_mpc_acting(cf):
     assert np.array_equal(runs[1].status, runs[0].status)
 
 
+def test_quick_stop_still_in_the_file_stands_still_in_python_c_and_st(cf, tmp_path, capsys):
+    """``[control] quick_stop = "still"``: no band, no hold; the trolley stays where it
+    stopped and the load swings on, in Python and C, and the ST's band is 0."""
+    from antisway.cli import main
+    from antisway.cranefile import parse
+
+    text = EXAMPLE.read_text()
+    assert 'quick_stop = "damp"' in text
+    still = parse(text.replace('quick_stop = "damp"', 'quick_stop = "still"', 1))
+    rd = runtime_design_of(still, law="lqr")
+    assert rd.hold_band == 0.0 and rd.stop_distances()["hold"] == rd.stop_distances()["quick"]
+    makers = [lambda x, l: RuntimeController(rd, x, l)]
+    if HAS_CC:
+        makers.append(build_c_controller(still, rd, tempfile.mkdtemp()))
+    for make in makers:
+        run = _held_stop(still, rd, 10.0, make=make, samples=3000)
+        k0, rest, settle = _after_the_stop(run, rd)
+        assert np.all(run.command[rest:] == 0.0) and not has(run.status, "acting").any()
+        assert np.abs(run.load_offset[-200:]).max() > 0.5  # the swing left, as asked
+    crane = tmp_path / "still.toml"
+    crane.write_text(text.replace('quick_stop = "damp"', 'quick_stop = "still"', 1))
+    assert main(["export", "st", str(crane), "--out", str(tmp_path / "plc")]) == 0
+    block = next((tmp_path / "plc").glob("FB_AntiswayController*.st")).read_text()
+    assert re.search(r"HOLD_BAND : LREAL := 0\.0;", block), "the ST's band"
+    capsys.readouterr()
+
+
 @settings(max_examples=200, deadline=None)
 @given(stop=st.sampled_from([0, 1, 2, 7]), fault=st.booleans(),
        r=st.sampled_from([0.0, 0.0, 1e-9, -0.3]), d=st.floats(-5.0, 35.0),
-       band=st.floats(0.0, 3.0), held=st.booleans())
+       band=st.sampled_from([0.0, 0.5, 3.0]) | st.floats(0.0, 3.0), held=st.booleans())
 def test_the_hold_kernel(stop, fault, r, d, band, held):
     """Taken on the first sample at rest of a quick stop with no fault, its ends the band
     either way cut to the runway [0, 30]; kept while the stop is; dropped with it."""
@@ -115,7 +143,7 @@ def test_the_hold_kernel(stop, fault, r, d, band, held):
         assert not got and hold[0] == 0.0
     elif held:
         assert got and hold == [1.0, 7.0, 6.0, 8.0]  # kept as taken
-    elif r != 0.0:
-        assert not got and hold[0] == 0.0  # still braking
+    elif r != 0.0 or band == 0.0:
+        assert not got and hold[0] == 0.0  # still braking, or no band to hold in
     else:
         assert got and hold == [1.0, d, max(0.0, d - band), min(30.0, d + band)]

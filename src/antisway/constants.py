@@ -2,7 +2,7 @@
 
 __all__ = ["STANDARD_GRAVITY", "TIME_MERGE", "OMEGA_RANGE", "MAX_BAND_RATIO", "LENGTH_RANGE",
            "MAX_MASS", "MAX_LAG", "TABLE_POINTS", "PLAN_POINTS", "CONTROL_MODES", "ENGAGE_WHEN", "FEEDBACK_LAWS",
-           "FEEDFORWARDS", "ROPE_SOURCES", "REGULATE", "MAX_JERK_SAMPLES", "SWAY_SENSOR_KINDS", "SENSOR_POINTS", "ACT_ABOVE", "ACT_BELOW"]
+           "FEEDFORWARDS", "ROPE_SOURCES", "REGULATE", "QUICK_STOP_HOLDS", "MAX_JERK_SAMPLES", "SWAY_SENSOR_KINDS", "SENSOR_POINTS", "ACT_ABOVE", "ACT_BELOW"]
 
 #: Standard gravity, the default everywhere, m/s^2.
 STANDARD_GRAVITY = 9.81
@@ -43,6 +43,8 @@ MAX_JERK_SAMPLES = 1000
 #: What the feedback holds on target under a steady push: the trolley (the load hangs
 #: deflected), or the load (the trolley stands off against the push).
 REGULATE = ("trolley", "load")
+#: What a held quick stop does once the trolley rests: damp the swing it left, or stand still.
+QUICK_STOP_HOLDS = ("damp", "still")
 #: Sway sensors: an offset of a point from under the trolley, or the rope's angle.
 SWAY_SENSOR_KINDS = ("offset", "angle")
 #: The point an offset sensor sees.

@@ -336,7 +336,7 @@ def runtime_design_of(cf, sensor: str | None = None, rope_source: str | None = N
                           hoist_a=cf.drive.hoist_accel or 0.0, weights=weights_of(cf),
                           table_points=ctl.table_points, law=law or ctl.controller, modes=modes,
                           design=design, rope_source=rope_source or ctl.rope_source,
-                          regulate=ctl.regulate,
+                          regulate=ctl.regulate, quick_stop=ctl.quick_stop,
                           feedback="never" if ctl.mode == "feedforward" else "sensor",
                           plan=plan, **settings)
 

@@ -79,7 +79,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..constants import ACT_ABOVE, ACT_BELOW, FEEDBACK_LAWS, REGULATE, ROPE_SOURCES
+from ..constants import ACT_ABOVE, ACT_BELOW, FEEDBACK_LAWS, QUICK_STOP_HOLDS, REGULATE, ROPE_SOURCES
 from ..shapers.following import FollowingModes, FollowingStream
 from .compiled_kernels import compiled
 from .encoder_kernels import rope_reading, trolley_reading
@@ -187,6 +187,9 @@ class RuntimeDesign:
         shaped, whenever at rest with the load calm (swing under ``act_below``) it departs
         from the one taken by more than ``act_below`` (a deadband: the trolley does not
         follow the frames' noise). Needs a sway sensor and an acting regulator.
+    quick_stop : {"damp", "still"}
+        What a held ``stop = 2`` does once the trolley rests: ``"damp"``, the regulator
+        damps the swing the stop left within :attr:`hold_band`; ``"still"``, nothing moves.
     plan : PlanTables, optional
         The planner's fixed-rope moves (:mod:`~antisway.control.plan_tables`): a move
         started from rest with the hoist still, at the design's limits and within the
@@ -219,12 +222,14 @@ class RuntimeDesign:
     a_floor_fraction: float = 0.25
     law: str = "lqr"
     regulate: str = "trolley"
+    quick_stop: str = "damp"
     plan: PlanTables | None = None
 
     def __post_init__(self):
         for name, choices in (("rope_source", ROPE_SOURCES),
                               ("feedback", ("sensor", "always", "never")),
-                              ("law", FEEDBACK_LAWS), ("regulate", REGULATE)):
+                              ("law", FEEDBACK_LAWS), ("regulate", REGULATE),
+                              ("quick_stop", QUICK_STOP_HOLDS)):
             if getattr(self, name) not in choices:
                 raise ValueError(f"{name} must be one of {', '.join(choices)} "
                                  f"(got {getattr(self, name)!r})")
@@ -290,8 +295,8 @@ class RuntimeDesign:
         may take it while the stop is held, m (0 where the regulator never acts): the
         largest swing a stop can leave, ``2 a_max / omega^2`` at the slowest first mode
         (braking at ``a_max`` moves the load's rest by ``a_max / omega^2``, and the swing
-        about it is at most that again)."""
-        if not self.acts:
+        about it is at most that again; 0 with ``quick_stop = "still"``)."""
+        if not self.acts or self.quick_stop == "still":
             return 0.0
         slowest = float(np.min(self.modes.omegas[:, 0]))
         return 2.0 * self.design.drive.a_max / (slowest * slowest)

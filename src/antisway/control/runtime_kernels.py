@@ -125,7 +125,8 @@ def stop_hold(stop: int, fault: bool, r: float, d: float, band: float, runway_lo
     d : float
         Where the set-points sent so far come to rest, m.
     band : float
-        How far the hold lets the trolley go either way of where it stopped, m.
+        How far the hold lets the trolley go either way of where it stopped, m (0: no
+        hold, the trolley stands still).
     runway_lo, runway_hi : float
         The runway's ends, m.
     hold : list of float, shape (4,)
@@ -139,7 +140,7 @@ def stop_hold(stop: int, fault: bool, r: float, d: float, band: float, runway_lo
     """
     if stop != 2 or fault:
         hold[0] = 0.0
-    elif hold[0] == 0.0 and r == 0.0:
+    elif hold[0] == 0.0 and r == 0.0 and band > 0.0:
         hold[0] = 1.0
         hold[1] = d
         lo = d - band

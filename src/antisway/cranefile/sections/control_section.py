@@ -4,7 +4,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from ...constants import (ACT_ABOVE, ACT_BELOW, CONTROL_MODES, FEEDBACK_LAWS, FEEDFORWARDS,
-                          PLAN_POINTS, REGULATE, ROPE_SOURCES, TABLE_POINTS)
+                          PLAN_POINTS, QUICK_STOP_HOLDS, REGULATE, ROPE_SOURCES,
+                          TABLE_POINTS)
 from .checks import MIN_TOLERANCE_DEG, ConfigError, choices_and_numbers, given
 
 __all__ = ["ControlSection", "CONTROL_RANGES", "RUNTIME_THRESHOLDS"]
@@ -33,7 +34,7 @@ CONTROL_RANGES = {"plan_tolerance_deg": (MIN_TOLERANCE_DEG, 10.0, False, "deg"),
 #: The whole numbers among them.
 _INTEGERS = ("table_points", "plan_points", "frozen_frames")
 _CHOICES = {"mode": CONTROL_MODES, "feedforward": FEEDFORWARDS, "controller": FEEDBACK_LAWS,
-            "rope_source": ROPE_SOURCES, "regulate": REGULATE}
+            "rope_source": ROPE_SOURCES, "regulate": REGULATE, "quick_stop": QUICK_STOP_HOLDS}
 
 
 @dataclass(frozen=True)
@@ -56,6 +57,10 @@ class ControlSection:
         What the drive's controller holds on target under a steady push (wind): the
         trolley, the load hanging deflected; or the load, the trolley standing off against
         the push by the observer's estimate of the deflection.
+    quick_stop : {"damp", "still"}
+        What a held ``stop = 2`` does once the trolley rests: ``"damp"`` (the default), the
+        regulator damps the swing the stop left, within the stated band of where the trolley
+        stopped; ``"still"``, the trolley stands still and the load swings on.
     plan_tolerance_deg : float, optional
         The planned feedforward's residual tolerance, deg (None: ``[plan] tolerance_deg``).
     load_m, load_speed_m_s, link_rate, force_rate_n, model_accel, drive_accel : float, optional
@@ -97,6 +102,7 @@ class ControlSection:
     controller: str = "lqr"
     rope_source: str = "planned"
     regulate: str = "trolley"
+    quick_stop: str = "damp"
     plan_tolerance_deg: float | None = None  # deg
     load_m: float | None = None  # m
     load_speed_m_s: float | None = None  # m/s
