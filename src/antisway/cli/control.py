@@ -12,14 +12,14 @@ import numpy as np
 from ..cranefile.reader import load
 from ..constants import FEEDBACK_LAWS, SWAY_SENSOR_KINDS
 from ..control.drive_scenario import drive_scenario, run_drive_scenario
-from ..control.from_file import (check_plan_choices, feedforward_words, plan_tables_of,
-                                 plans_on_the_drive)
+from ..control.from_file import feedforward_words
 from ..control.scores import SETTLE_TOLERANCE
 from ..files import check_target, transactional_dir, write_csv, write_json
 from ..plotting import closed_loop_figure, save
 from .._validate import count
 from ..progress import progress_bar
-from ._common import UsageError
+from ._common import UsageError, add_executor_flags
+from .planned_tables import planned_tables
 from .control_two_axes import cmd_two_axes
 
 __all__ = ["cmd_control", "register"]
@@ -92,13 +92,7 @@ def cmd_control(args) -> int:
 def _run(args, cf):
     """(scenario, run, scores) of the file's move on the drive's controller, the planned
     moves' tables made first where the file plans on the drive."""
-    plan = None
-    if plans_on_the_drive(cf):  # the tables take a while: a bar of their own
-        check_plan_choices(cf)
-        with progress_bar("planned moves (table ropes)",
-                          1 if cf.crane.rope_min == cf.crane.rope_max else cf.control.plan_points,
-                          args.quiet or args.json) as bar:
-            plan = plan_tables_of(cf, progress=bar)
+    plan = planned_tables(cf, args, args.quiet or args.json)
     sc = drive_scenario(cf, target=args.target, rope=args.rope, hoist_to=args.hoist_to,
                         gust=_gust(args.gust), sensor=args.sensor, mode=args.mode, box=args.box,
                         t_end=args.t_end, controller=args.controller, plan=plan)
@@ -224,4 +218,5 @@ def register(sub):
     p.add_argument("--plot", metavar="F.png", help="draw the load error, swing and speeds")
     p.add_argument("--json", action="store_true", help="print the figures of merit as JSON")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_executor_flags(p)
     p.set_defaults(func=cmd_control)

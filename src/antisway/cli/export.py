@@ -5,8 +5,8 @@ from __future__ import annotations
 
 from .. import __version__
 from ..cranefile.reader import load
-from ..control.from_file import (check_plan_choices, feedforward_words, plan_tables_of,
-                                 plans_on_the_drive, runtime_design_of, two_axis_design_of)
+from ..control.from_file import (feedforward_words, plans_on_the_drive, runtime_design_of,
+                                 two_axis_design_of)
 from ..control.margins import regulator_margins
 from ..control.mpc import HORIZON
 from ..control.mpc_solver import ADMM, flops_per_solve
@@ -19,8 +19,8 @@ from ..export.st_controller import (BRIDGE_BLOCK, CONTROLLER_BLOCK, CRANE_BLOCK,
 from ..export.st_shaper import SHAPER_BLOCK, shaper_pous
 from ..constants import FEEDBACK_LAWS
 from ..files import transactional_dir
-from ._common import limits_lines, shown_limits
-from ..progress import progress_bar
+from ._common import add_executor_flags, limits_lines, shown_limits
+from .planned_tables import planned_tables
 
 __all__ = ["cmd_export", "cmd_export_st", "register"]
 
@@ -92,12 +92,7 @@ def cmd_export(args) -> int:
         why = c_refusal(args.controller or cf.control.controller)
         if why is not None:
             raise ValueError(why)
-    plan = None
-    if plans_on_the_drive(cf):  # the tables take a while: a bar of their own
-        check_plan_choices(cf)
-        ropes = 1 if cf.crane.rope_min == cf.crane.rope_max else cf.control.plan_points
-        with progress_bar("planned moves (table ropes)", ropes) as bar:
-            plan = plan_tables_of(cf, progress=bar)
+    plan = planned_tables(cf, args)
     axes = None
     if cf.control is not None and cf.drive.travel_y is not None:  # a bridge too: both axes
         axes = two_axis_design_of(cf, law=args.controller, plan=plan)
@@ -175,4 +170,5 @@ def register(sub):
     p.add_argument("--controller", choices=FEEDBACK_LAWS, default=None,
                    help="the runtime controller's feedback law, over [control] controller (as "
                    "antisway control --controller)")
+    add_executor_flags(p)
     p.set_defaults(func=cmd_export)

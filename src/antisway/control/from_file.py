@@ -415,12 +415,14 @@ def check_plan_choices(cf) -> None:
                              "= 'shaper'")
 
 
-def plan_tables_of(cf, progress=None) -> PlanTables:
+def plan_tables_of(cf, progress=None, *, executor=None, cache=None) -> PlanTables:
     """The drive's planned moves for a crane file (:func:`~antisway.control.plan_tables.
     plan_tables`): ``[drive]`` limits, the ``[controller]`` sample time, the ``[design]``
     box, the tolerance of ``[control] plan_tolerance_deg`` (else ``[plan]``), ``[plan]
     block_time``, ``[control] plan_points`` ropes, and moves up to the runway's length. A
-    ``[plan]`` choice the tables do not hold is refused (:func:`check_plan_choices`)."""
+    ``[plan]`` choice the tables do not hold is refused (:func:`check_plan_choices`).
+    ``executor`` (:mod:`antisway.executors`; default this process) and ``cache`` (a folder
+    the tables are kept in by what they are made from) are ``plan_tables``'."""
     check_plan_choices(cf)
     ctl = cf.control or ControlSection()
     opts = cf.plan_options()
@@ -429,7 +431,8 @@ def plan_tables_of(cf, progress=None) -> PlanTables:
     return plan_tables(cf.plant, (cf.crane.rope_min, cf.crane.rope_max), cf.drive.v_max, cf.drive.a_max, cf.controller.sample_time,
                        tolerance=tol, longest=hi - lo,
                        spread=(cf.design.rope_uncertainty, cf.design.payload_uncertainty),
-                       block_time=opts["block_time"], points=ctl.plan_points, progress=progress)
+                       block_time=opts["block_time"], points=ctl.plan_points, progress=progress,
+                       executor=executor, cache=cache)
 
 
 def _require_the_payload_mass(cf) -> None:

@@ -40,14 +40,15 @@ travel ``sum (r_{m-1} + r_m) dt / 2`` is the move's integral, the target to roun
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from functools import cached_property
 
 import numpy as np
 
 from ..constants import PLAN_POINTS
-from ..executors import LocalExecutor, ProcessExecutor
+from ..executors import Executor, LocalExecutor, ProcessExecutor
 from ..planning.programme import fixed_rope_map, programme, solve_lp, solve_ramp
+from . import plan_cache
 
 __all__ = ["PlanTables", "PlannedDriveMove", "plan_tables", "runs", "PLAN_STRIDE", "STRIDE_FRACTION",
            "UNITS", "MIN_RUN"]
@@ -408,7 +409,8 @@ def _rope_moves(task):
 def plan_tables(crane_at, rope_range, v_max: float, a_max: float, dt: float, *,
                 tolerance: float, longest: float, spread=(0.0, 0.0), block_time: float = 0.1,
                 points: int = PLAN_POINTS, stride: int = PLAN_STRIDE, n_dirs: int = 12,
-                box_points: int = 4, progress=None, workers: int | None = None) -> PlanTables:
+                box_points: int = 4, progress=None, workers: int | None = None,
+                executor: Executor | None = None, cache=None) -> PlanTables:
     """Tabulate the planned moves of a crane over its rope range.
 
     Parameters
@@ -440,20 +442,21 @@ def plan_tables(crane_at, rope_range, v_max: float, a_max: float, dt: float, *,
     progress : callable, optional
         ``progress(done, total)``, called as the table ropes are done.
     workers : int, optional
-        Processes the ropes are tabulated in (default: every core when there are several
-        ropes; 1: this process).
+        Processes the ropes are tabulated in (default: this process; no more than one a
+        rope). Not with ``executor``.
+    executor : Executor, optional
+        Where the ropes are tabulated (:mod:`antisway.executors`: in this process, a pool,
+        Dask), as the sweeps take it; the caller's, left open.
+    cache : str or Path, optional
+        A folder the tables are kept in between runs, by what they are made from
+        (:mod:`~antisway.control.plan_cache`): found there, they are read, not made.
 
     Returns
     -------
     PlanTables
     """
+    _check(points, stride, longest, workers, executor)
     lo, hi = (float(v) for v in rope_range)
-    if not (isinstance(points, int) and 1 <= points <= 64):
-        raise ValueError(f"plan points must be an integer in [1, 64] (got {points!r})")
-    if not (isinstance(stride, int) and 1 <= stride <= 10):
-        raise ValueError(f"plan stride must be an integer in [1, 10] (got {stride!r})")
-    if not (math.isfinite(longest) and longest > 0):
-        raise ValueError(f"longest must be a distance > 0 m (got {longest!r})")
     points = 1 if hi <= lo else points
     ropes = lo * (hi / lo) ** (np.arange(points) / max(points - 1, 1)) if points > 1 else np.array([lo])
     mids = np.sqrt(ropes[:-1] * ropes[1:])
@@ -464,12 +467,43 @@ def plan_tables(crane_at, rope_range, v_max: float, a_max: float, dt: float, *,
     tasks = [(_cell_box(crane_at, float(rope), float(edges[i]), float(edges[i + 1]), spread, box_points),
               h, float(v_max), float(a_max), 0.9 * tolerance, n_dirs, 1500, stride, unit, float(longest))
              for i, rope in enumerate(ropes)]
-    if workers == 1 or len(tasks) == 1:
-        executor = LocalExecutor()
-    else:
-        executor = ProcessExecutor(workers)
-    with executor:
-        got = executor.map(_rope_moves, tasks, progress)
-    return PlanTables(np.asarray(ropes, float), edges, b, float(dt), tuple(g[0] for g in got),
-                      tuple(g[1] for g in got), float(v_max), float(a_max), float(tolerance),
-                      tuple(float(s) for s in spread), float(unit))
+    key = None
+    if cache is not None:
+        key = plan_cache.tables_key((tasks, ropes, edges, b, float(dt)))
+        kept = plan_cache.load(cache, key)
+        if kept is not None:
+            if progress is not None:
+                progress(len(tasks), len(tasks))
+            return PlanTables(**kept)
+    got = _tabulate(tasks, progress, workers, executor)
+    tables = PlanTables(np.asarray(ropes, float), edges, b, float(dt), tuple(g[0] for g in got),
+                        tuple(g[1] for g in got), float(v_max), float(a_max), float(tolerance),
+                        tuple(float(s) for s in spread), float(unit))
+    if cache is not None:
+        plan_cache.save(cache, key, {f.name: getattr(tables, f.name) for f in fields(tables)})
+    return tables
+
+
+def _check(points, stride, longest, workers, executor) -> None:
+    """:func:`plan_tables`' counts, longest move and where it runs, or ValueError."""
+    if not (isinstance(points, int) and 1 <= points <= 64):
+        raise ValueError(f"plan points must be an integer in [1, 64] (got {points!r})")
+    if not (isinstance(stride, int) and 1 <= stride <= 10):
+        raise ValueError(f"plan stride must be an integer in [1, 10] (got {stride!r})")
+    if not (math.isfinite(longest) and longest > 0):
+        raise ValueError(f"longest must be a distance > 0 m (got {longest!r})")
+    if executor is not None and workers is not None:
+        raise ValueError("give workers or an executor, not both")
+    if workers is not None and not (isinstance(workers, int) and workers >= 1):
+        raise ValueError(f"workers must be a whole number >= 1 (got {workers!r})")
+
+
+def _tabulate(tasks, progress, workers, executor) -> list:
+    """Each table rope's moves, on ``executor`` (the caller's), or in ``workers`` processes
+    (None or 1: this process)."""
+    if executor is not None:
+        return executor.map(_rope_moves, tasks, progress)
+    own = LocalExecutor() if workers in (None, 1) or len(tasks) == 1 else \
+        ProcessExecutor(min(workers, len(tasks)))
+    with own:
+        return own.map(_rope_moves, tasks, progress)
