@@ -8,7 +8,8 @@ from ..cranefile.design import design_summary
 from ..cranefile.design_report import write_design_report
 from ..constants import FEEDBACK_LAWS
 from ..control.from_file import runtime_design_of
-from ._common import limits_lines, shown_limits
+from ._common import add_executor_flags, limits_lines, shown_limits
+from .planned_tables import planned_tables
 from ..files import check_target, transactional_dir
 
 __all__ = ["cmd_design", "register"]
@@ -19,10 +20,10 @@ def cmd_design(args) -> int:
     if args.out:
         check_target(args.out, args.force)  # before the work, not after
     summary = design_summary(cf)
-    stops, why = _stops(cf)
+    stops, why, plan = _stops(cf, args)
     summary["stops_m"] = stops
     limits = [] if stops is None else shown_limits(
-        cf, FEEDBACK_LAWS, lambda law: runtime_design_of(cf, law=law))
+        cf, FEEDBACK_LAWS, lambda law: runtime_design_of(cf, law=law, plan=plan))
     summary["law_limits"] = [lim.to_dict() for lim in limits]
     if args.out:
         with transactional_dir(args.out, args.force) as tmp:
@@ -69,17 +70,19 @@ def cmd_design(args) -> int:
     return 0
 
 
-def _stops(cf):
-    """The drive's controller's stop bounds at the file's a_max and at the floor, or None
-    (and why) where the file has no ``[control]`` or one the drive cannot run."""
+def _stops(cf, args):
+    """(the drive's controller's stop bounds at the file's a_max and at the floor, None, its
+    planned moves' tables made once for every design here), or (None, why, None) where the
+    file has no ``[control]`` or one the drive cannot run."""
     if cf.control is None:
-        return None, None
+        return None, None, None
     try:
-        rd = runtime_design_of(cf)
+        plan = planned_tables(cf, args, quiet=args.json)
+        rd = runtime_design_of(cf, plan=plan)
     except ValueError as err:
-        return None, str(err)
+        return None, str(err), None
     return {"at_a_max": rd.stop_distances(cf.drive.a_max), "at_a_floor": rd.stop_distances(),
-            "a_floor_m_s2": rd.a_floor}, None
+            "a_floor_m_s2": rd.a_floor}, None, plan
 
 
 def register(sub):
@@ -88,4 +91,5 @@ def register(sub):
     p.add_argument("--out", metavar="DIR", help="write the design report here")
     p.add_argument("--force", action="store_true", help="replace an output directory that antisway wrote (never one holding anything else)")
     p.add_argument("--json", action="store_true", help="print the design as JSON")
+    add_executor_flags(p)
     p.set_defaults(func=cmd_design)
