@@ -89,7 +89,7 @@ from .observer_kernels import kf_predict, kf_trolley, kf_update, nominal_step, t
 from .plan_tables import PlanTables
 from .profile import PROFILE_LAYOUT, rigid_plan
 from .regulator_kernels import first_omega, frame_swing, push_frame, regulated_error, stand_off
-from .runtime_kernels import stop_hold, accept_limits, commands, jerk_average, limit_setpoint
+from .runtime_kernels import accept_limits, commands, jerk_average, limit_setpoint, stop_hold
 from .trolley_kernel import trolley_reference
 from .runtime_laws import RUNTIME_LAWS
 from .status import RUNTIME_STATUS

@@ -10,7 +10,7 @@ not yet here are still written three times (Python, ``c_runtime.py``,
 
 from math import sqrt
 
-__all__ = ["stop_hold", "limit_setpoint", "accept_limits", "jerk_average", "commands"]
+__all__ = ["limit_setpoint", "accept_limits", "jerk_average", "commands", "stop_hold"]
 
 
 def _held_stop(out: float, stop_dir: float, r: float) -> float:
