@@ -90,6 +90,26 @@ def test_the_mpc_of_both_axes_agrees_in_c_while_it_acts(xy, mpc):
     assert (py.status[0] & RUNTIME_STATUS["acting"]).any()
 
 
+def test_a_held_quick_stop_on_a_diagonal_damps_both_axes_in_python_and_c(xy, lqr):
+    """``stop = 2`` at speed on a diagonal, held: each axis comes to rest and damps the
+    swing the stop left along it, within its own band, the C as Python."""
+    d, make, _ = lqr
+    cmd = lambda k, t: {"target_x": 20.0, "target_y": 7.5, "hoist_target": 10.0,  # noqa: E731
+                        "stop": 2 if t >= 9.0 else 0}
+    py = run_two_axes(xy.plant(10.0), TwoAxisController(d, 1.0, 0.5, 10.0), d, 3000, cmd,
+                      start=(1.0, 0.5), seed=4)
+    c = run_two_axes(xy.plant(10.0), make(1.0, 0.5, 10.0), d, 3000, cmd, start=(1.0, 0.5), seed=4)
+    _agree(py, c)
+    k0 = int(9.0 / d.trolley.dt)
+    for axis, rd in enumerate((d.trolley, d.bridge)):
+        assert abs(py.command[axis, k0 - 1]) > 0.3  # it was moving
+        assert (py.status[axis, k0 + 1:] & RUNTIME_STATUS["acting"]).any()
+        moved = np.abs(py.position[axis, k0:] - py.position[axis, k0]).max()
+        assert moved <= rd.stop_distances()["hold"]
+    assert np.abs(py.load_offset[:, k0:]).max() > 0.2  # the stop left a swing
+    assert np.abs(py.load_offset[:, -300:]).max() < 0.05  # damped while held
+
+
 _num = st.one_of(st.floats(-5.0, 40.0), st.just(math.nan), st.just(math.inf))
 _segment = st.fixed_dictionaries({
     "n": st.integers(20, 500),
