@@ -279,8 +279,8 @@ def tender_stop(cf, rd, rope=10.0):
               + (f"{settle:.2f} s after the trolley stopped" if settle < 20.0 else "not within 20 s")
               + f" ({'met' if settle < 5.0 else 'missed'}: under 5 s); largest swing at rest "
               f"{np.abs(run.load_offset[held]).max() * 1e3:.0f} mm; the trolley at most "
-              f"{np.abs(run.trolley[k0:] - run.trolley[k0]).max():.2f} m from the onset (held: "
-              f"bound {stops['hold']:.2f} m)")
+              f"{np.abs(run.trolley[k0:] - run.trolley[k0]).max():.2f} m from the onset while "
+              f"held (bound {stops['hold' if kind == 2 else name]:.2f} m)")
 
 
 def main():
