@@ -7,7 +7,7 @@ import tempfile
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from antisway.control.from_file import runtime_design_of
@@ -128,6 +128,27 @@ def test_quick_stop_still_in_the_file_stands_still_in_python_c_and_st(cf, tmp_pa
     block = next((tmp_path / "plc").glob("FB_AntiswayController*.st")).read_text()
     assert re.search(r"HOLD_BAND : LREAL := 0\.0;", block), "the ST's band"
     capsys.readouterr()
+
+
+@settings(max_examples=6, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(target=st.floats(0.5, 30.0), onset=st.floats(1.0, 14.0), rope=st.floats(4.0, 18.0),
+       a=st.floats(0.1, 0.4), law=st.sampled_from(["lqr", "mpc"]))
+def test_a_held_quick_stop_from_any_state_keeps_its_bound_and_the_runway(cf, target, onset,
+                                                                         rope, a, law):
+    """From a random point of a move, at a random ``a_max`` in force: while held, the
+    trolley stays within ``stop_distances(a)["hold"]`` of where the stop began, and on the
+    runway."""
+    rd = runtime_design_of(cf, law=law)
+
+    def commands(k, t, s):
+        return {"target": target, "hoist_target": rope, "a_max": a, "stop": 2 if t >= onset else 0}
+
+    run = run_runtime(cf.plant(rope), RuntimeController(rd, 0.0, rope), rd,
+                      int((onset + 14.0) / rd.dt), commands, seed=3)
+    k0 = int(np.ceil(onset / rd.dt - 1e-9))
+    lo, hi = rd.runway
+    assert np.abs(run.trolley[k0:] - run.trolley[k0]).max() <= rd.stop_distances(a)["hold"]
+    assert run.trolley.min() >= lo - 1e-3 and run.trolley.max() <= hi + 1e-3
 
 
 @settings(max_examples=200, deadline=None)
