@@ -14,7 +14,10 @@ from antisway.control.from_file import runtime_design_of
 from antisway.control.runtime import RUNWAY_SLACK, RuntimeController
 from antisway.control.runtime_kernels import stop_hold
 from antisway.control.runtime_simulation import run_runtime
+from antisway.cranefile import parse
 from antisway.export.compiled import build_c_controller
+from antisway.export.st_controller import controller_pous
+from antisway.export.st_model import st_text
 from gantry import EXAMPLE, HAS_CC, cf, has, needs_cc  # noqa: F401 (fixtures)
 
 ONSET = 16.0  # s: full speed by then, on the way to the far end
@@ -103,12 +106,9 @@ def test_the_c_holds_as_python_does_with_the_mpc_acting(cf):
     assert np.array_equal(runs[1].status, runs[0].status)
 
 
-def test_quick_stop_still_in_the_file_stands_still_in_python_c_and_st(cf, tmp_path, capsys):
+def test_quick_stop_still_in_the_file_stands_still_in_python_c_and_st(cf):
     """``[control] quick_stop = "still"``: no band, no hold; the trolley stays where it
     stopped and the load swings on, in Python and C, and the ST's band is 0."""
-    from antisway.cli import main
-    from antisway.cranefile import parse
-
     text = EXAMPLE.read_text()
     assert 'quick_stop = "damp"' in text
     still = parse(text.replace('quick_stop = "damp"', 'quick_stop = "still"', 1))
@@ -122,12 +122,10 @@ def test_quick_stop_still_in_the_file_stands_still_in_python_c_and_st(cf, tmp_pa
         k0, rest, settle = _after_the_stop(run, rd)
         assert np.all(run.command[rest:] == 0.0) and not has(run.status, "acting").any()
         assert np.abs(run.load_offset[-200:]).max() > 0.5  # the swing left, as asked
-    crane = tmp_path / "still.toml"
-    crane.write_text(text.replace('quick_stop = "damp"', 'quick_stop = "still"', 1))
-    assert main(["export", "st", str(crane), "--out", str(tmp_path / "plc")]) == 0
-    block = next((tmp_path / "plc").glob("FB_AntiswayController*.st")).read_text()
+    block = st_text(controller_pous(rd)[-1])  # what antisway export st writes
     assert re.search(r"HOLD_BAND : LREAL := 0\.0;", block), "the ST's band"
-    capsys.readouterr()
+    assert re.search(r"HOLD_BAND : LREAL := 0\.0;", st_text(controller_pous(
+        runtime_design_of(cf, law="lqr"))[-1])) is None  # and the example's is not 0
 
 
 @settings(max_examples=6, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
