@@ -469,7 +469,8 @@ def plan_tables(crane_at, rope_range, v_max: float, a_max: float, dt: float, *,
              for i, rope in enumerate(ropes)]
     key = None
     if cache is not None:
-        key = plan_cache.tables_key((tasks, ropes, edges, b, float(dt)))
+        key = plan_cache.tables_key((tasks, ropes, edges, b, float(dt), float(v_max), float(a_max),
+                                     float(tolerance), tuple(float(s) for s in spread)))
         kept = plan_cache.load(cache, key)
         if kept is not None:
             if progress is not None:
