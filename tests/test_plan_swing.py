@@ -63,3 +63,33 @@ def test_a_swing_bound_is_refused_where_it_is_not_planned():
         parse(base + "max_swing_deg = 50.0\n")
     assert parse(base + "max_swing_deg = 3.0\n").plan_options()["max_swing"] == pytest.approx(
         math.radians(3.0))
+
+
+@pytest.mark.parametrize("N", [90, 130])
+def test_the_swing_rows_added_as_they_bind_give_the_optimum_of_all_of_them(N):
+    """solve_lp adds a SwingBound's rows only as a solution breaks them: its optimum is that
+    of HiGHS given every row at once, and it keeps every row."""
+    from scipy.optimize import linprog
+    from scipy.sparse import csr_matrix, vstack
+
+    from antisway.planning.programme import programme, solve_lp
+
+    crane = PointMassCrane(12.0)
+    box = crane.scaled(np.array([0.9, 1.0, 1.1]), np.ones(3))
+    h, a_max, v_max = 0.1, 2.45, 2.94
+    rmap, pm = fixed_rope_map(box, h)
+    bounded = SwingBound(rmap, box, h, math.radians(1.5))
+    lp = programme(N, h, None, bounded, pm, math.radians(0.05), 12, a_bounds=[(-a_max, a_max)] * N,
+                   v_range=(0.0, v_max), end_speed=0.0)
+    c = np.concatenate([-lp["reach"] / (v_max * N * h), np.zeros(lp["n_r"] + lp["nv"])])
+    rows, bound = lp["swing"]
+    every = linprog(c, A_ub=vstack([lp["A_ub"], csr_matrix(rows), csr_matrix(-rows)]),
+                    b_ub=np.concatenate([lp["b_ub"], np.full(2 * rows.shape[0], bound)]),
+                    A_eq=lp["A_eq"], b_eq=lp["b_eq"], bounds=lp["bounds"], method="highs")
+    free = linprog(c, A_ub=lp["A_ub"], b_ub=lp["b_ub"], A_eq=lp["A_eq"], b_eq=lp["b_eq"],
+                   bounds=lp["bounds"], method="highs")
+    assert np.max(np.abs(rows @ free.x)) > 1.2 * bound  # the bound binds here
+    lazy = solve_lp(c, lp)
+    assert lazy.status == 0 and every.status == 0
+    assert lazy.fun == pytest.approx(every.fun, rel=1e-9, abs=1e-12)
+    assert np.max(np.abs(rows @ lazy.x)) <= bound + 1e-7

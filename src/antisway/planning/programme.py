@@ -304,7 +304,9 @@ def programme(N, h, jerk_max, residual_map, PM_shape, tol, n_dirs, *, a_bounds, 
     Returns
     -------
     dict
-        ``A_ub, b_ub, A_eq, b_eq, bounds`` for :func:`scipy.optimize.linprog`; ``n``,
+        ``A_ub, b_ub, A_eq, b_eq, bounds`` for :func:`scipy.optimize.linprog`, ``swing``
+        (None, or a :class:`SwingBound`'s rows, dense, and its bound, which
+        :func:`solve_lp` adds as they bind); ``n``,
         ``n_r``, ``nv`` (the three groups' sizes) and ``reach`` (n,), the distance per unit
         of each ``x``, m per m/s^2.
     """
@@ -320,11 +322,9 @@ def programme(N, h, jerk_max, residual_map, PM_shape, tol, n_dirs, *, a_bounds, 
     ub, b_ub = _residual_rows(residual_map, N, n, (P, M), nv, n_dirs, tol, offset)
     edges, eq, b_eq, reach = _speed_rows(N, h, jerk, n, n_r, end_speed, distance)
     swing = getattr(residual_map, "swing", None)
-    if swing is not None:  # the payload angle during the move (SwingBound)
+    if swing is not None:  # the payload angle during the move (SwingBound), rows added lazily
         S, bound = swing(N)
-        A_sw = _padded(S, n_r + nv)
-        ub += [A_sw, -A_sw]
-        b_ub += [np.full(S.shape[0], bound)] * 2
+        swing = (np.hstack([S, np.zeros((S.shape[0], n_r + nv))]), bound)
     if jerk:
         rows, bounds = _jerk_rows(edges, N, h, n_r, jerk_max, (lo, hi), ramp)
         ub += rows
@@ -332,7 +332,7 @@ def programme(N, h, jerk_max, residual_map, PM_shape, tol, n_dirs, *, a_bounds, 
     return {"A_ub": vstack(ub).tocsr(), "b_ub": np.concatenate(b_ub),
             "A_eq": vstack(eq).tocsr(), "b_eq": np.concatenate(b_eq),
             "bounds": list(a_bounds) + [(0, None)] * n_r + [(lo, hi)] * nv,
-            "n": n, "n_r": n_r, "nv": nv, "reach": reach}
+            "n": n, "n_r": n_r, "nv": nv, "reach": reach, "swing": swing}
 
 
 def _padded(rows, n_after):
@@ -491,7 +491,8 @@ def solve_lp(c, lp):
     c : ndarray, shape (n,)
         Costs.
     lp : dict
-        ``A_ub``, ``b_ub``, ``A_eq``, ``b_eq``, ``bounds``.
+        ``A_ub``, ``b_ub``, ``A_eq``, ``b_eq``, ``bounds``, and ``swing``: None, or the
+        swing's rows on the variables and their bound (``|rows x| <= bound``).
 
     Returns
     -------
@@ -503,10 +504,39 @@ def solve_lp(c, lp):
     ValueError
         Neither method finished within its time limit.
     """
+    from scipy.sparse import csr_matrix, vstack  # scipy.sparse: with the planner
+
+    swing = lp.get("swing")
+    if swing is None:
+        return _linprog(c, lp["A_ub"], lp["b_ub"], lp)
+    # the swing's rows, dense and thousands, are added as the solutions break them: the
+    # optimum of the rows kept that keeps every row is the optimum of all of them
+    rows, bound = swing
+    held = np.zeros(rows.shape[0], bool)
+    A_ub, b_ub = lp["A_ub"], lp["b_ub"]
+    while True:
+        res = _linprog(c, A_ub, b_ub, lp)
+        if res.status != 0:
+            return res
+        broken = (np.abs(rows @ res.x) > bound + SWING_SLACK) & ~held
+        if not broken.any():
+            return res
+        held |= broken
+        more = rows[broken]
+        A_ub = vstack([A_ub, csr_matrix(more), csr_matrix(-more)]).tocsr()
+        b_ub = np.concatenate([b_ub, np.full(2 * more.shape[0], bound)])
+
+
+#: How far a solution's swing may pass the bound before its row is added, rad (below the
+#: solver's own feasibility tolerance).
+SWING_SLACK = 1e-9
+
+
+def _linprog(c, A_ub, b_ub, lp):
+    """HiGHS' simplex on a programme, its interior-point method if the simplex stalls."""
     from scipy.optimize import linprog  # scipy.optimize: slow to import
 
-    args = dict(A_ub=lp["A_ub"], b_ub=lp["b_ub"], A_eq=lp["A_eq"], b_eq=lp["b_eq"],
-                bounds=lp["bounds"])
+    args = dict(A_ub=A_ub, b_ub=b_ub, A_eq=lp["A_eq"], b_eq=lp["b_eq"], bounds=lp["bounds"])
     res = linprog(c, **args, method="highs", options={"time_limit": SIMPLEX_TIME_LIMIT})
     if res.status == 1:  # the simplex stalled: the interior-point method, then crossover
         res = linprog(c, **args, method="highs-ipm", options={"time_limit": IPM_TIME_LIMIT})
