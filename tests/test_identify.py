@@ -110,3 +110,25 @@ def test_cli_identify(tmp_path, capsys):
     assert main(["identify", str(bad)]) == 2
     err = capsys.readouterr().err
     assert "increase strictly" in err and len(err.strip().splitlines()) == 1
+
+
+@given(seed=st.integers(0, 10**6), n=st.integers(20, 3000), skew=st.sampled_from([0.0, 1e-9, 1.0]))
+@settings(max_examples=40, deadline=None)
+def test_the_fits_inner_solve_is_the_least_squares_one(seed, n, skew):
+    """linear_fit.coefficients against numpy's SVD least squares, on the fits' bases and on
+    columns nearly parallel (skew 1e-9), which the SVD then solves."""
+    from antisway.identify.fit import _basis
+    from antisway.identify.linear_fit import coefficients
+
+    rng = np.random.default_rng(seed)
+    t = np.sort(rng.uniform(0.0, rng.uniform(5.0, 300.0), n))
+    w, z = rng.uniform(0.3, 8.0, 2), rng.uniform(1e-5, 0.3, 2)
+    A = _basis(t, w, z)
+    if skew:
+        A = np.hstack([A, A[:, 2:3] + skew * rng.normal(size=(n, 1))])
+    y = A @ rng.normal(size=A.shape[1]) + rng.normal(scale=0.1, size=n)
+    got, ref = coefficients(A, y), np.linalg.lstsq(A, y, rcond=None)[0]
+    r_got, r_ref = A @ got - y, A @ ref - y
+    assert r_got @ r_got <= (r_ref @ r_ref) * (1 + 1e-10) + 1e-300
+    if skew != 1e-9:
+        assert np.allclose(got, ref, rtol=1e-8, atol=1e-10 * np.abs(ref).max())

@@ -30,6 +30,7 @@ import numpy as np
 
 from .fit import Z95, effective_samples
 from .frames import sensor_noise
+from .linear_fit import coefficients
 from .logs import DriveLog, LogError
 from .periodogram import decimate, uniform
 
@@ -246,7 +247,7 @@ def _fit(t, dt, u, v, order, start, max_delay):
     def resid(p):
         x, delay = unpack(p)
         A = _design(t, dt, u, order, x, delay)
-        coef, *_ = np.linalg.lstsq(A, v, rcond=None)
+        coef = coefficients(A, v)
         return A @ coef - v
 
     if order == 1:
@@ -259,7 +260,7 @@ def _fit(t, dt, u, v, order, start, max_delay):
     sol = least_squares(resid, p0, bounds=(lo, hi), x_scale="jac", xtol=1e-12, ftol=1e-12)
     x, delay = unpack(sol.x)
     A = _design(t, dt, u, order, x, delay)
-    coef, *_ = np.linalg.lstsq(A, v, rcond=None)
+    coef = coefficients(A, v)
     r = v - A @ coef
     n = t.size
     rss = float(r @ r)
@@ -375,7 +376,7 @@ def _coarse_lag(tt, dt, uu, vv, span) -> float:
     scores = []
     for tau in taus:
         A = _design(tt, dt, uu, 1, [tau], 0.0)
-        coef, *_ = np.linalg.lstsq(A, vv, rcond=None)
+        coef = coefficients(A, vv)
         scores.append(float(np.sum((A @ coef - vv) ** 2)))
     return float(taus[int(np.argmin(scores))])
 

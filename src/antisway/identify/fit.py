@@ -29,6 +29,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from .linear_fit import coefficients
 from .logs import LogError
 from .periodogram import decimate, periodogram, uniform
 
@@ -146,7 +147,7 @@ def _fit(tt, theta, start):
 
     def resid(p):
         A = _basis(tt, np.exp(p[:m]), np.exp(p[m:]))
-        coef, *_ = np.linalg.lstsq(A, theta, rcond=None)
+        coef = coefficients(A, theta)
         return A @ coef - theta
 
     w0 = np.exp(start[:m])
@@ -159,7 +160,7 @@ def _fit(tt, theta, start):
 def _result(tt, theta, p, sol, n_modes) -> Identified:
     w, z = np.exp(p[:n_modes]), np.exp(p[n_modes:])
     A = _basis(tt, w, z)
-    coef, *_ = np.linalg.lstsq(A, theta, rcond=None)
+    coef = coefficients(A, theta)
     residual = theta - A @ coef
     amp = np.hypot(coef[2:2 + n_modes], coef[2 + n_modes:])
     n = tt.size
@@ -252,7 +253,7 @@ def _fit_modes(tt, theta, u, modes, lo, hi) -> Identified:
         sol = _fit(tt, theta, start)
         p = sol.x
         w, z = np.exp(p[:k + 1]), np.exp(p[k + 1:])
-        coef, *_ = np.linalg.lstsq(_basis(tt, w, z), theta, rcond=None)
+        coef = coefficients(_basis(tt, w, z), theta)
         resid_u = np.where(u.valid, u.x - _basis(grid_t, w, z) @ coef, 0.0)
     return _result(tt, theta, p, sol, modes)
 

@@ -24,6 +24,7 @@ import numpy as np
 from ..constants import STANDARD_GRAVITY
 from .fit import MAX_FIT_SAMPLES
 from .frames import difference_noise
+from .linear_fit import coefficients
 from .logs import LogError
 from .periodogram import Uniform, periodogram, uniform
 
@@ -168,7 +169,7 @@ def _local_basis(tau, omegas, zetas):
 def _local_fit(tau, theta, omegas, zetas):
     """(coefficients, basis, RMS misfit) of a stretch by :func:`_local_basis`."""
     A = _local_basis(tau, omegas, zetas)
-    coef, *_ = np.linalg.lstsq(A, theta, rcond=None)
+    coef = coefficients(A, theta)
     r = theta - A @ coef
     return coef, A, float(np.sqrt(np.mean(r * r)))
 
