@@ -206,3 +206,94 @@ def test_the_stated_table_size_is_what_the_compiler_lays_out(planned, tmp_path):
                    if len(p) == 4 and p[3].startswith(("PLAN_", "RUN_")))
     # a compiler may fold the few one-rope index arrays into the code
     assert rd.plan.nbytes - 64 <= laid_out <= rd.plan.nbytes
+
+
+def linear_swing(v, dt, rope):
+    """The payload angle of a point mass on ``rope`` m under the trolley speeds ``v`` (m/s at
+    each sample; the drive ramps between them, so the acceleration is constant within a
+    sample), from rest, in exact steps of the undamped linear pendulum: rad at each sample."""
+    w = math.sqrt(9.81 / rope)
+    c, s = math.cos(w * dt), math.sin(w * dt)
+    theta, rate, out = 0.0, 0.0, []
+    for a in np.diff(np.concatenate([[0.0], v])) / dt:
+        rest = -a / 9.81  # theta'' = -(g theta + a) / l rests at -a / g
+        d = theta - rest
+        theta, rate = rest + d * c + rate / w * s, -d * w * s + rate * c
+        out.append(theta)
+    return np.array(out)
+
+
+@pytest.fixture(scope="module")
+def swing_bounded(tmp_path_factory):
+    cf = planned_file(tmp_path_factory.mktemp("swing"), plan="max_swing_deg = 1.5\n")
+    return cf, runtime_design_of(cf, sensor="none")
+
+
+@given(distance=st.floats(0.05, 9.5), factor=st.sampled_from([0.9, 1.0, 1.1]))
+@settings(max_examples=30, deadline=None)
+def test_planned_moves_keep_the_files_swing_bound_over_the_box(planned, swing_bounded, distance, factor):
+    """[plan] max_swing_deg on the drive's tables, as antisway plan keeps it: every
+    tabulated move within the bound on the box's ropes while it moves (an exact pendulum,
+    not the programmes' rows), at no more than the plain tables' cost beyond the bound."""
+    cf, rd = swing_bounded
+    bound = math.radians(1.5)
+    pt = rd.plan
+    move = pt.choose(10.0, distance)
+    v = np.array([pt.speed(move, m) for m in range(move.samples + 2)])
+    assert abs(np.sum(v) * rd.dt - distance) <= 1e-9 * max(1.0, distance)
+    assert np.max(np.abs(linear_swing(v, rd.dt, 10.0 * factor))) <= bound
+    plain = planned[1].plan
+    free = plain.choose(10.0, distance)
+    w = np.array([plain.speed(free, m) for m in range(free.samples + 2)])
+    if np.max(np.abs(linear_swing(w, rd.dt, 10.0 * factor))) <= 0.9 * bound:
+        assert move.samples <= free.samples + 2 * pt.block  # the bound costs nothing here
+
+
+def test_the_swing_bound_is_what_the_plain_tables_break_and_the_chain_keeps(planned, swing_bounded):
+    cf, rd = swing_bounded
+    bound, tol = math.radians(1.5), cf.plan_options()["tolerance"]
+    plain = runtime_design_of(cf, plan=planned[1].plan, sensor="none")
+    for distance, factor in ((6.0, 0.9), (9.0, 1.1)):
+        free = run_runtime(cf.plant(10.0 * factor), RuntimeController(plain, 0.0, 10.0), plain, 2400,
+                           lambda k, t, s: {"target": distance}, rope_error=factor, start=0.0)
+        assert np.max(np.abs(free.theta3)) > 1.2 * bound  # the plain tables swing past it
+        run = run_runtime(cf.plant(10.0 * factor), RuntimeController(rd, 0.0, 10.0), rd, 2400,
+                          lambda k, t, s: {"target": distance}, rope_error=factor, start=0.0)
+        end = np.flatnonzero(run.command)[-1] + 1
+        assert np.max(np.abs(run.theta3)) <= bound  # the nonlinear chain, off the model's rope
+        assert np.max(np.abs(run.theta3[end:])) <= 1.05 * tol
+        assert abs(run.trolley[-1] - distance) <= 1e-3
+        assert end * rd.dt <= np.flatnonzero(free.command)[-1] * rd.dt + 1.0
+
+
+def test_a_swing_bound_the_tables_cannot_hold_is_refused_naming_the_key(tmp_path):
+    cf = planned_file(tmp_path, plan="max_swing_deg = 0.15\n")
+    with pytest.raises(ValueError, match=r"\[plan\] max_swing_deg must be above twice .* 0\.2 deg"):
+        plan_tables_of(cf)
+
+
+@pytest.mark.parametrize("distance", [0.3, 6.0])
+def test_the_drives_jerk_limit_holds_on_planned_moves_for_their_stated_cost(planned, tmp_path, distance):
+    """The drive's controller averages the planned set-points over n samples: the jerk
+    within the limit, the move (n - 1) samples longer, as export c says, the target and the
+    residual kept (an average passes no more of the swing's mode than the move)."""
+    cf, rd = planned
+    tol = cf.plan_options()["tolerance"]
+    path = tmp_path / "jerk.toml"
+    path.write_text(PLANNED.format(mass="mass = 1500.0", shaper="zvd", kind="offset", control="")
+                    .replace("travel = 10.0\n", "travel = 10.0\njerk_max = 1.0\n"))
+    jf = load(path)
+    jd = runtime_design_of(jf, plan=rd.plan, sensor="none")
+    n = jd.jerk_samples
+    assert n == math.ceil(2 * 0.4 / (1.0 * 0.01))
+    base = runtime_design_of(cf, plan=rd.plan, sensor="none")
+    for factor in (0.9, 1.1):
+        runs_ = [run_runtime(cf.plant(10.0 * factor), RuntimeController(d, 1.0, 10.0), d, 2400,
+                             lambda k, t, s: {"target": 1.0 + distance}, rope_error=factor, start=1.0)
+                 for d in (base, jd)]
+        ends = [np.flatnonzero(r.command)[-1] + 1 for r in runs_]
+        assert ends[1] - ends[0] == n - 1
+        r = runs_[1].command
+        assert np.max(np.abs(np.diff(r, 2))) <= 1.0 * rd.dt ** 2 * (1 + 1e-9)
+        assert abs(runs_[1].trolley[-1] - 1.0 - distance) <= 1e-3
+        assert np.max(np.abs(runs_[1].theta3[ends[1]:])) <= 1.05 * tol

@@ -387,8 +387,10 @@ def feedforward_words(cf, rd: RuntimeDesign) -> str:
     if rd.plan is None:
         return shaped
     pt = rd.plan
+    swing = "" if pt.max_swing is None else \
+        f", the payload within {math.degrees(pt.max_swing):.3g} deg while moving"
     return (f"planned moves from tables ({pt.ropes.size} rope{'s' if pt.ropes.size > 1 else ''}, "
-            f"{pt.nbytes / 1024:.0f} KiB) from rest at a fixed rope and the design's limits; "
+            f"{pt.nbytes / 1024:.0f} KiB) from rest at a fixed rope and the design's limits{swing}; "
             f"otherwise the {shaped}")
 
 
@@ -401,12 +403,13 @@ def plans_on_the_drive(cf) -> bool:
 
 def check_plan_choices(cf) -> None:
     """Refuse, in one line naming the key, a ``[plan]`` choice the drive's planned moves do
-    not hold: a jerk limit, a swing bound, a mass or damping axis, a correction
-    (ValueError)."""
+    not hold: a jerk limit of the planner's own, a mass or damping axis, a correction
+    (ValueError). The drive's jerk limit holds (the drive's controller averages the
+    set-points, a filter that passes no more of any mode, nor of the swing while moving,
+    than the move's), and so does ``max_swing_deg``."""
     opts = cf.plan_options()
     stated_jerk = cf.plan is not None and cf.plan.jerk_max is not None
     for key, given in (("jerk_max", stated_jerk),
-                       ("max_swing_deg", opts["max_swing"] is not None),
                        ("mass_spread", bool(opts["mass_spread"])), ("zeta_max", bool(opts["zeta_max"])),
                        ("[correction]", opts["correction"] is not None)):
         if given:
@@ -419,7 +422,8 @@ def plan_tables_of(cf, progress=None, *, executor=None, cache=None) -> PlanTable
     """The drive's planned moves for a crane file (:func:`~antisway.control.plan_tables.
     plan_tables`): ``[drive]`` limits, the ``[controller]`` sample time, the ``[design]``
     box, the tolerance of ``[control] plan_tolerance_deg`` (else ``[plan]``), ``[plan]
-    block_time``, ``[control] plan_points`` ropes, and moves up to the runway's length. A
+    block_time`` and ``max_swing_deg``, ``[control] plan_points`` ropes, and moves up to the
+    runway's length. A
     ``[plan]`` choice the tables do not hold is refused (:func:`check_plan_choices`).
     ``executor`` (:mod:`antisway.executors`; default this process) and ``cache`` (a folder
     the tables are kept in by what they are made from) are ``plan_tables``'."""
@@ -427,12 +431,16 @@ def plan_tables_of(cf, progress=None, *, executor=None, cache=None) -> PlanTable
     ctl = cf.control or ControlSection()
     opts = cf.plan_options()
     tol = opts["tolerance"] if ctl.plan_tolerance_deg is None else math.radians(ctl.plan_tolerance_deg)
+    if opts["max_swing"] is not None and not opts["max_swing"] > 2 * tol:
+        raise ValueError(f"[plan] max_swing_deg must be above twice the planned moves' tolerance, "
+                         f"{math.degrees(2 * tol):.3g} deg, for the drive's tables (got "
+                         f"{math.degrees(opts['max_swing']):.3g})")
     lo, hi = cf.runway or (min(0.0, cf.drive.travel), max(0.0, cf.drive.travel))
     return plan_tables(cf.plant, (cf.crane.rope_min, cf.crane.rope_max), cf.drive.v_max, cf.drive.a_max, cf.controller.sample_time,
                        tolerance=tol, longest=hi - lo,
                        spread=(cf.design.rope_uncertainty, cf.design.payload_uncertainty),
-                       block_time=opts["block_time"], points=ctl.plan_points, progress=progress,
-                       executor=executor, cache=cache)
+                       block_time=opts["block_time"], points=ctl.plan_points,
+                       max_swing=opts["max_swing"], progress=progress, executor=executor, cache=cache)
 
 
 def _require_the_payload_mass(cf) -> None:

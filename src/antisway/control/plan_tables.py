@@ -36,6 +36,12 @@ its length. The velocity is linear within each block and the blocks are
 whole samples, so the set-point the drive receives at sample ``m`` of the move is the
 velocity at ``m dt``: the drive's ramp between samples reproduces the plan exactly, and the
 travel ``sum (r_{m-1} + r_m) dt / 2`` is the move's integral, the target to rounding.
+
+A swing bound (``max_swing``, as ``[plan] max_swing_deg`` is for the planner) is held in
+the linear model on the table rope and its cell box's corners
+(:class:`~antisway.planning.programme.SwingBound`): by every short move over its blocks,
+and by every ramp less the tolerance, since the mirrored ramp swings as the ramp does,
+reversed, plus the two ramps' residuals (each within half the tolerance).
 """
 from __future__ import annotations
 
@@ -47,7 +53,7 @@ import numpy as np
 
 from ..constants import PLAN_POINTS
 from ..executors import Executor, LocalExecutor, ProcessExecutor
-from ..planning.programme import fixed_rope_map, programme, solve_lp, solve_ramp
+from ..planning.programme import SwingBound, fixed_rope_map, programme, solve_lp, solve_ramp
 from . import plan_cache
 
 __all__ = ["PlanTables", "PlannedDriveMove", "plan_tables", "runs", "PLAN_STRIDE", "STRIDE_FRACTION",
@@ -124,6 +130,9 @@ class PlanTables:
         The box's relative rope and payload half-widths (before the cells widen the rope).
     unit : float
         The velocity of one table unit, m/s (``v_max / UNITS``).
+    max_swing : float or None
+        The payload angle every move keeps to over the box while it moves, rad (None: no
+        bound).
     """
 
     ropes: np.ndarray
@@ -137,6 +146,7 @@ class PlanTables:
     tolerance: float
     spread: tuple
     unit: float
+    max_swing: float | None = None
 
     @property
     def block_time(self) -> float:
@@ -365,8 +375,9 @@ def _ramps(h, v_max, a_max, rmap, pm, tol, n_dirs, n_max, longest):
     while got is None:
         N += max(1, N // 8)
         if N > n_max:
+            held = "tolerance and the swing bound" if hasattr(rmap, "swing") else "tolerance"
             raise ValueError(f"no ramp to v_max = {v_max:g} m/s within {n_max} blocks holds the "
-                             "tolerance over the box: widen the tolerance or narrow the box")
+                             f"{held} over the box: widen the {held} or narrow the box")
         got = solve_ramp(N, h, v_max, a_max, None, rmap, pm, tol / 2, n_dirs)
     kept = [(got[0], N * h - got[1] / v_max)]
     M = N + RAMP_STEP
@@ -381,13 +392,33 @@ def _ramps(h, v_max, a_max, rmap, pm, tol, n_dirs, n_max, longest):
     return [np.cumsum(a * h) for a, _ in kept]
 
 
+def _swing_cranes(crane_at, rope, lo_edge, hi_edge, spread):
+    """The cranes a table rope's swing bound is held on, as the planner holds its own: the
+    table rope's crane and its cell box's corners."""
+    crane = crane_at(rope)
+    f = (lo_edge * (1 - spread[0]) / rope, 1.0, hi_edge * (1 + spread[0]) / rope)
+    p = (1 - spread[1], 1.0, 1 + spread[1]) if crane.n_links > 1 else (1.0,)
+    pairs = np.array(sorted({(1.0, 1.0)} | {(a, c) for a in f[::2] for c in p[::2]}))
+    return crane.scaled(pairs[:, 0], pairs[:, 1])
+
+
+def _swing_maps(rmap, h, swing):
+    """The residual maps of the ramps and of the short moves, with ``swing = (cranes, ramp
+    bound, short bound)`` (rad) held on those cranes (None: no bound)."""
+    if swing is None:
+        return rmap, rmap
+    cranes, ramp, short = swing
+    return SwingBound(rmap, cranes, h, ramp), SwingBound(rmap, cranes, h, short)
+
+
 def _rope_moves(task):
     """One table rope's ramps and short moves (a worker's task): ``task`` is ``(box, h,
-    v_max, a_max, tol, n_dirs, n_max, stride, unit, longest)``."""
-    box, h, v_max, a_max, tol, n_dirs, n_max, stride, unit, longest = task
+    v_max, a_max, tol, n_dirs, n_max, stride, unit, longest, swing)``."""
+    box, h, v_max, a_max, tol, n_dirs, n_max, stride, unit, longest, swing = task
     rmap, pm = fixed_rope_map(box, h)
+    ramp_map, short_map = _swing_maps(rmap, h, swing)
     ramp_set = tuple(_units(V, v_max, a_max, h, unit)
-                     for V in _ramps(h, v_max, a_max, rmap, pm, tol, n_dirs, n_max, longest))
+                     for V in _ramps(h, v_max, a_max, ramp_map, pm, tol, n_dirs, n_max, longest))
     reaches = [h * unit * (float(np.sum(V[:-1].astype(float))) + 0.5 * float(V[-1]))
                for V in ramp_set]
 
@@ -397,7 +428,7 @@ def _rope_moves(task):
 
     entries, N = [], 2
     while N <= n_max:  # short moves up to the longest, while a cruise is slower
-        got = _farthest(N, h, v_max, a_max, rmap, pm, tol, n_dirs)
+        got = _farthest(N, h, v_max, a_max, short_map, pm, tol, n_dirs)
         if got is not None:
             entries.append(_units(np.clip(got[0], -v_max, v_max), v_max, a_max, h, unit))
             if got[1] >= longest or N * h >= cruising(got[1]) - CRUISE_SLACK:
@@ -409,8 +440,9 @@ def _rope_moves(task):
 def plan_tables(crane_at, rope_range, v_max: float, a_max: float, dt: float, *,
                 tolerance: float, longest: float, spread=(0.0, 0.0), block_time: float = 0.1,
                 points: int = PLAN_POINTS, stride: int = PLAN_STRIDE, n_dirs: int = 12,
-                box_points: int = 4, progress=None, workers: int | None = None,
-                executor: Executor | None = None, cache=None) -> PlanTables:
+                box_points: int = 4, max_swing: float | None = None, progress=None,
+                workers: int | None = None, executor: Executor | None = None,
+                cache=None) -> PlanTables:
     """Tabulate the planned moves of a crane over its rope range.
 
     Parameters
@@ -439,6 +471,9 @@ def plan_tables(crane_at, rope_range, v_max: float, a_max: float, dt: float, *,
         :data:`STRIDE_FRACTION`).
     n_dirs, box_points : int
         The programmes' polygon directions and grid points per box axis.
+    max_swing : float, optional
+        The largest payload angle while moving, rad, above twice the tolerance and below
+        45 deg (the module's docstring says how it is held).
     progress : callable, optional
         ``progress(done, total)``, called as the table ropes are done.
     workers : int, optional
@@ -456,21 +491,20 @@ def plan_tables(crane_at, rope_range, v_max: float, a_max: float, dt: float, *,
     PlanTables
     """
     _check(points, stride, longest, workers, executor)
-    lo, hi = (float(v) for v in rope_range)
-    points = 1 if hi <= lo else points
-    ropes = lo * (hi / lo) ** (np.arange(points) / max(points - 1, 1)) if points > 1 else np.array([lo])
-    mids = np.sqrt(ropes[:-1] * ropes[1:])
-    edges = np.concatenate([[lo], mids, [hi]])
+    swing = _swing_bounds(max_swing, tolerance)
+    max_swing = None if swing is None else swing[1]
+    ropes, edges = _rope_cells(rope_range, points)
     b = max(1, int(round(block_time / dt)))
-    h = b * dt
-    unit = v_max / UNITS
+    h, unit = b * dt, v_max / UNITS
     tasks = [(_cell_box(crane_at, float(rope), float(edges[i]), float(edges[i + 1]), spread, box_points),
-              h, float(v_max), float(a_max), 0.9 * tolerance, n_dirs, 1500, stride, unit, float(longest))
+              h, float(v_max), float(a_max), 0.9 * tolerance, n_dirs, 1500, stride, unit, float(longest),
+              None if swing is None else
+              (_swing_cranes(crane_at, float(rope), float(edges[i]), float(edges[i + 1]), spread),) + swing)
              for i, rope in enumerate(ropes)]
     key = None
     if cache is not None:
         key = plan_cache.tables_key((tasks, ropes, edges, b, float(dt), float(v_max), float(a_max),
-                                     float(tolerance), tuple(float(s) for s in spread)))
+                                     float(tolerance), tuple(float(s) for s in spread), max_swing))
         kept = plan_cache.load(cache, key)
         if kept is not None:
             if progress is not None:
@@ -479,10 +513,19 @@ def plan_tables(crane_at, rope_range, v_max: float, a_max: float, dt: float, *,
     got = _tabulate(tasks, progress, workers, executor)
     tables = PlanTables(np.asarray(ropes, float), edges, b, float(dt), tuple(g[0] for g in got),
                         tuple(g[1] for g in got), float(v_max), float(a_max), float(tolerance),
-                        tuple(float(s) for s in spread), float(unit))
+                        tuple(float(s) for s in spread), float(unit), max_swing)
     if cache is not None:
         plan_cache.save(cache, key, {f.name: getattr(tables, f.name) for f in fields(tables)})
     return tables
+
+
+def _rope_cells(rope_range, points):
+    """The table ropes (geometric over the range; one for a fixed rope) and the edges of
+    their cells (the geometric midpoints), m."""
+    lo, hi = (float(v) for v in rope_range)
+    points = 1 if hi <= lo else points
+    ropes = lo * (hi / lo) ** (np.arange(points) / max(points - 1, 1)) if points > 1 else np.array([lo])
+    return ropes, np.concatenate([[lo], np.sqrt(ropes[:-1] * ropes[1:]), [hi]])
 
 
 def _check(points, stride, longest, workers, executor) -> None:
@@ -497,6 +540,16 @@ def _check(points, stride, longest, workers, executor) -> None:
         raise ValueError("give workers or an executor, not both")
     if workers is not None and not (isinstance(workers, int) and workers >= 1):
         raise ValueError(f"workers must be a whole number >= 1 (got {workers!r})")
+
+
+def _swing_bounds(max_swing, tolerance):
+    """``(ramp bound, short bound)`` rad for ``max_swing`` (None: None), or ValueError."""
+    if max_swing is None:
+        return None
+    if not (isinstance(max_swing, (int, float)) and 2 * tolerance < max_swing < math.pi / 4):
+        raise ValueError(f"max_swing must lie in ({math.degrees(2 * tolerance):.3g}, 45) deg, "
+                         f"above twice the tolerance (got {max_swing!r} rad)")
+    return float(max_swing) - float(tolerance), float(max_swing)
 
 
 def _tabulate(tasks, progress, workers, executor) -> list:
