@@ -76,6 +76,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -289,7 +290,7 @@ class RuntimeDesign:
         return self.feedback == "always" or (self.feedback == "sensor"
                                              and self.design.sensors.sway is not None)
 
-    @property
+    @cached_property
     def hold_band(self) -> float:
         """How far either way of where a quick stop brought the trolley to rest the regulator
         may take it while the stop is held, m (0 where the regulator never acts): the
