@@ -116,3 +116,17 @@ def test_the_closed_loops_one_lane_ramp_is_the_drives(prev, req, a_max, v_max):
     want = drive.ramp(prev, req, DT)
     got = _ramp(drive, prev, req, DT)
     assert isinstance(got, float) and got == want and np.signbit(got) == np.signbit(want)
+
+
+@settings(max_examples=300, deadline=None)
+@given(value=st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.just(-0.0),
+                       st.floats(-1.0, 1.0), st.just(1e308)),
+       quantum=st.one_of(st.just(0.0), st.floats(1e-9, 1.0)))
+def test_one_floats_quantisation_is_numpys_to_the_bit(value, quantum):
+    from antisway.control.sensors import quantise, quantise_one
+
+    with np.errstate(over="ignore", invalid="ignore"):  # the reference may overflow; the float one says nothing
+        want = float(quantise(value, quantum))
+    got = quantise_one(value, quantum)
+    assert (math.isnan(want) and math.isnan(got)) or (got == want and
+                                                      math.copysign(1.0, got) == math.copysign(1.0, want))

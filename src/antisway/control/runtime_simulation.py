@@ -175,13 +175,15 @@ class _Plant:
         self.y = np.zeros((1, 2 * self.n))
         # the kernel's per-sample arguments, filled in place each sample
         self._hoist_tab = np.empty(self.t_stage.shape + (3,))
+        self._hoist_of = None  # the (hl, hv, h_new) the table holds
         self._no_wind = np.zeros(self.t_stage.shape)
         self._alpha, self._beta = np.zeros(1), np.zeros(1)
         self._rope_error = np.array([float(rope_error)])
 
     def _offset(self, arms, L):
         sin = np.sin(self.y[0, :self.n])
-        return float(np.sum(arms * sin) + (L / self.L0 - 1.0) * arms[0] * sin[0])
+        terms = (arms * sin).tolist()  # summed in order, as numpy sums a few terms
+        return float(sum(terms) + (L / self.L0 - 1.0) * arms[0] * sin[0])
 
     def load_offset(self, L) -> float:
         """The load's centre from the trolley at rope ``L``, m."""
@@ -194,20 +196,23 @@ class _Plant:
     def advance(self, t, alpha, beta, hl, hv, h_new):
         """One sample from ``t``: the trolley's acceleration ``alpha + beta s`` over it, the
         hoist ramping its set-point linearly from ``hv`` to ``h_new`` from length ``hl``."""
-        jerk = (h_new - hv) / self.dt
         t_stage = self.t_stage
         hoist_tab = self._hoist_tab
-        hoist_tab[:, :, 0] = hl + hv * t_stage + 0.5 * jerk * t_stage ** 2
-        hoist_tab[:, :, 1] = hv + jerk * t_stage
-        hoist_tab[:, :, 2] = jerk
+        if (hl, hv, h_new) != self._hoist_of:  # the same as the last sample's: kept
+            jerk = (h_new - hv) / self.dt
+            hoist_tab[:, :, 0] = hl + hv * t_stage + 0.5 * jerk * t_stage ** 2
+            hoist_tab[:, :, 1] = hv + jerk * t_stage
+            hoist_tab[:, :, 2] = jerk
+            self._hoist_of = (hl, hv, h_new)
         wind_tab = (np.ascontiguousarray(self.wind.at(t + t_stage)) if self.wind is not None
                     else self._no_wind)
         self._alpha[0], self._beta[0] = alpha, beta
         self._step(self._tag, self.params, self.y, self.s_off, self.h_arr, self._alpha,
                    self._beta, self.drive.lag, self._rope_error, hoist_tab, True, wind_tab,
                    RK_A, RK_B, self.C)
-        # a NaN fails the comparison: one reduction tells a chain still hanging
-        if not (np.abs(self.y[0, :self.n]).max() < 0.5 * np.pi and np.isfinite(self.y).all()):
+        # a NaN fails the comparison; the few values as floats, without numpy's per-call cost
+        y = self.y[0].tolist()
+        if not (all(math.isfinite(v) for v in y) and max(abs(v) for v in y[:self.n]) < 0.5 * np.pi):
             raise ValueError(f"the closed loop left the model near t = {t + self.dt:.3g} s")
 
 

@@ -14,7 +14,7 @@ import math
 
 import numpy as np
 
-from .sensors import Sensors, quantise
+from .sensors import Sensors, quantise, quantise_one
 
 __all__ = ["SensorSampler"]
 
@@ -110,9 +110,9 @@ class SensorSampler:
         if self.lanes != 1:
             raise ValueError(f"encoders_one needs a one-lane sampler (this one has {self.lanes})")
         s = self.sensors
-        m_x = quantise(float(trolley) + s.trolley_noise * self.rng.standard_normal(),
-                       s.trolley_quantum)
-        return float(m_x), float(quantise(float(rope), s.rope_quantum))
+        m_x = quantise_one(float(trolley) + s.trolley_noise * self.rng.standard_normal(),
+                           s.trolley_quantum)
+        return m_x, quantise_one(float(rope), s.rope_quantum)
 
     def is_capture(self, k: int) -> bool:
         """Whether the sway sensor captures a frame at sample ``k`` (its reading is needed).

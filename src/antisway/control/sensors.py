@@ -10,13 +10,15 @@
 """
 from __future__ import annotations
 
+import math
+
 from dataclasses import dataclass
 
 import numpy as np
 
 from .linear_model import POINTS
 
-__all__ = ["SWAY_KINDS", "SwaySensor", "Sensors", "quantise", "IDEAL"]
+__all__ = ["SWAY_KINDS", "SwaySensor", "Sensors", "quantise", "quantise_one", "IDEAL"]
 
 #: Kinds of sway sensor.
 SWAY_KINDS = {"offset": "m", "angle": "rad"}
@@ -36,6 +38,18 @@ def quantise(value, quantum: float):
     if quantum == 0.0:
         return value
     return np.round(np.asarray(value) / quantum) * quantum
+
+
+def quantise_one(value: float, quantum: float) -> float:
+    """:func:`quantise` of one float, on floats: the same rounding (half to even) and
+    product, without numpy's per-call cost."""
+    if quantum == 0.0:
+        return value
+    q = value / quantum
+    if not math.isfinite(q) or abs(q) >= 2.0 ** 52:  # already whole (or not a number)
+        return q * quantum
+    r = float(round(q))
+    return (r if r != 0.0 else math.copysign(0.0, q)) * quantum  # rint keeps a zero's sign
 
 
 @dataclass(frozen=True)
