@@ -1,5 +1,8 @@
 """The example gantry that the runtime controller's tests drive: its crane file, its
-runtime design, and whether a C compiler is there for the C twin."""
+runtime design, whether a C compiler is there for the C twin, and scratch folders for it."""
+import atexit
+import shutil
+import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -28,3 +31,11 @@ def rd(cf):
 def has(status, name):
     """Whether each status word has the bit ``name``."""
     return (np.asarray(status) & RUNTIME_STATUS[name]) != 0
+
+
+def scratch(prefix="antisway-test-") -> str:
+    """A new folder for compiled twins a module keeps loaded, removed when the process ends
+    (pytest's own temporary folders are per test or per fixture scope)."""
+    path = tempfile.mkdtemp(prefix=prefix)
+    atexit.register(shutil.rmtree, path, True)
+    return path

@@ -4,7 +4,6 @@ Python controller and the generated C sample by sample over a shift that passes 
 every fault, and on random streams of bad signals; the laws it cannot emit are refused in
 one line."""
 import math
-import tempfile
 
 import numpy as np
 import pytest
@@ -20,7 +19,7 @@ from antisway.export.st_controller import (CONTROLLER_BLOCK, CRANE_BLOCK, STATUS
                                            controller_pous, crane_pous)
 from antisway.export.st_model import st_text
 from antisway.export.st_shaper import shaper_pous
-from gantry import EXAMPLE, HAS_CC, cf, has  # noqa: F401 (fixtures)
+from gantry import EXAMPLE, HAS_CC, cf, has, scratch  # noqa: F401 (fixtures)
 from st_eval import Program
 
 #: The tests share one parse of the generated text (blark takes about a minute for it).
@@ -47,7 +46,7 @@ def program(cf, rd):
 def make_c(cf, rd):
     if not HAS_CC:
         return None
-    return build_c_controller(cf, rd, tempfile.mkdtemp())
+    return build_c_controller(cf, rd, scratch())
 
 
 def _fb_step(fb, inp):
@@ -279,7 +278,7 @@ def two_axes():
     if HAS_CC:
         from antisway.export.compiled_two_axes import build_c_two_axes
 
-        make = build_c_two_axes(xy, d, tempfile.mkdtemp())
+        make = build_c_two_axes(xy, d, scratch())
     return d, program, make, texts
 
 

@@ -2,7 +2,6 @@
 import dataclasses
 import math
 import re
-import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -17,7 +16,7 @@ from antisway.control.runtime import OPERATOR, RUNTIME_STATUS, RuntimeController
 from antisway.control.runtime_simulation import run_runtime
 from antisway.control.shift import run_shift
 from antisway.motion import HoistMove, TrapezoidalMove, as_command
-from gantry import EXAMPLE, HAS_CC, cf, has, needs_cc, rd  # noqa: F401 (fixtures)
+from gantry import EXAMPLE, HAS_CC, cf, has, needs_cc, rd, scratch  # noqa: F401 (fixtures)
 
 DT = 0.01
 
@@ -31,7 +30,7 @@ def rd_blind(cf):
 def make_c(cf, rd):
     if not HAS_CC:
         pytest.skip("no C compiler")
-    tmp = tempfile.mkdtemp()
+    tmp = scratch()
     return build_c_controller(cf, rd, tmp), Path(tmp)
 
 

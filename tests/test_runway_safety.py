@@ -12,7 +12,6 @@ that their status words can be compared sample by sample (the MPC's solver agree
 tolerance, and a status decided on a knife's edge may then differ).
 """
 import math
-import tempfile
 
 import numpy as np
 import pytest
@@ -23,7 +22,7 @@ from antisway.export.compiled import build_c_controller
 from antisway.control.runtime import OPERATOR, RuntimeController
 from antisway.control.runtime_simulation import run_runtime
 from antisway.control.from_file import runtime_design_of
-from gantry import HAS_CC, cf, has  # noqa: F401 (fixtures)
+from gantry import HAS_CC, cf, has, scratch  # noqa: F401 (fixtures)
 
 DT = 0.01
 PAST_END = 1e-3  # m: the most the trolley may pass a runway end
@@ -38,7 +37,7 @@ def rd(cf):
 def makers(cf, rd):
     out = {"python": lambda x, l: RuntimeController(rd, x, l)}
     if HAS_CC:
-        out["c"] = build_c_controller(cf, rd, tempfile.mkdtemp())
+        out["c"] = build_c_controller(cf, rd, scratch())
     return out
 
 

@@ -1,6 +1,5 @@
 """The MPC in Structured Text: the example's MPC exported for a PLC, its tables built by the
 block at start-up, and the block agreeing with Python and C while the MPC acts."""
-import tempfile
 
 import numpy as np
 import pytest
@@ -13,7 +12,7 @@ from antisway.export.compiled import build_c_controller
 from antisway.export.st_controller import CONTROLLER_BLOCK, controller_pous
 from antisway.export.st_model import st_text
 from antisway.export.st_shaper import shaper_pous
-from gantry import HAS_CC, cf  # noqa: F401 (fixture)
+from gantry import HAS_CC, cf, scratch  # noqa: F401 (fixture)
 from st_eval import Program
 from test_export_st_controller import _fb_step
 
@@ -58,7 +57,7 @@ def test_python_c_and_st_agree_while_the_mpc_acts(program, cf, rd, gust_inputs):
     fb = program.instance(CONTROLLER_BLOCK)
     first = gust_inputs[0]
     py = RuntimeController(rd, first.trolley, first.rope)
-    c = build_c_controller(cf, rd, tempfile.mkdtemp())(first.trolley, first.rope)
+    c = build_c_controller(cf, rd, scratch())(first.trolley, first.rope)
     got = np.array([_fb_step(fb, inp) for inp in gust_inputs])
     want_py = np.array([py.step(inp) for inp in gust_inputs])
     want_c = np.array([c.step(inp) for inp in gust_inputs])

@@ -3,7 +3,6 @@
 and on random streams of bad signals, and ``antisway export c`` writes it for a file with
 a bridge."""
 import math
-import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -19,7 +18,7 @@ from antisway.control.two_axes_simulation import run_two_axes
 from antisway.cranefile.reader import parse
 from antisway.export.c_names import for_axis
 from antisway.export.compiled_two_axes import build_c_two_axes
-from gantry import EXAMPLE, needs_cc
+from gantry import EXAMPLE, needs_cc, scratch
 from test_runtime import c_violations
 from test_two_axes import XY
 
@@ -33,7 +32,7 @@ def xy():
 
 def _built(cf, law):
     d = two_axis_design_of(cf, law=law)
-    tmp = tempfile.mkdtemp(prefix=f"antisway_two_axes_{law}_")
+    tmp = scratch(f"antisway_two_axes_{law}_")
     return d, build_c_two_axes(cf, d, tmp), Path(tmp)
 
 
