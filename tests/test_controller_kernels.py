@@ -324,19 +324,32 @@ def test_the_trolley_monitor_sets_the_fault_stop_after_the_timeout_and_clears_it
     assert frozen[-1][0] == [0, 0, 1, 0]
 
 
-@settings(max_examples=20, deadline=None)
-@given(st.integers(1, 8), st.integers(0, 2**32 - 1), st.floats(-2.0, 2.0), st.booleans())
-def test_the_nominal_chain_steps_on_the_model_s_own_block_or_rests(m, seed, u, rest):
+@settings(max_examples=40, deadline=None)
+@given(st.integers(1, 8), st.integers(0, 2**32 - 1), st.floats(-2.0, 2.0),
+       st.lists(st.sampled_from(["acting", "calm", "free"]), min_size=1, max_size=8))
+def test_the_nominal_chain_steps_on_the_model_s_own_block_or_rests(m, seed, u, phases):
+    """Each sample, written out: rest while the regulator acts or the load is calm, and
+    after the regulator acted until the load is calm again once it has not been (the
+    make-up after a hand-back is the regulator's); every other sample steps on the model."""
     rng = np.random.default_rng(seed)
     ma = m + 1
     phi, gam, zn = rng.standard_normal((ma, ma)), rng.standard_normal(ma), rng.standard_normal(m)
-    got = zn.copy()
-    nominal_step(m, ma, phi.reshape(-1), gam, got, u, rest, np.zeros(m))
-    want = np.zeros(m) if rest else phi[:m, :m] @ zn + gam[:m] * u
-    assert np.allclose(got, want, rtol=1e-12, atol=1e-12)
-    again = zn.copy()
-    compiled(nominal_step)(m, ma, phi.reshape(-1), gam, again, u, rest, np.zeros(m))
-    assert np.array_equal(got, again)
+    got, again, held, held_c = zn.copy(), zn.copy(), np.zeros(1, np.int64), np.zeros(1, np.int64)
+    want, acted, left = zn.copy(), False, False
+    for phase in phases:
+        acting, calm = phase == "acting", phase == "calm"
+        nominal_step(m, ma, phi.reshape(-1), gam, got, u, acting, calm, held, np.zeros(m))
+        compiled(nominal_step)(m, ma, phi.reshape(-1), gam, again, u, acting, calm, held_c, np.zeros(m))
+        if acting:
+            acted, left = True, False
+        elif calm and left:
+            acted, left = False, False
+        elif not calm and acted:
+            left = True
+        rests = acting or calm or acted
+        want = np.zeros(m) if rests else phi[:m, :m] @ want + gam[:m] * u
+        assert np.allclose(got, want, rtol=1e-12, atol=1e-12)
+        assert np.array_equal(got, again) and held[0] == held_c[0]
 
 
 def test_the_jerk_limit_sends_the_mean_of_the_last_set_points():

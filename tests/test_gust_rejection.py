@@ -115,6 +115,29 @@ def test_the_damper_is_what_holds_the_saturated_lqr(cf, designs, monkeypatch):
     assert np.abs(run.load_position[-500:] - end).max() > 1.0  # the old law's swing-up
 
 
+def _regulator_starts(run) -> list:
+    """When the regulator starts acting, s."""
+    return list(run.time[1:][np.diff(run.has("acting").astype(int)) == 1])
+
+
+def _calm_after_hand_back(cf, rd, make=None):
+    """A 6 kN gust at rest at the long rope, heavy payload corner with no drive lag: the
+    regulator hands back at about 38 s with the trolley still moving, and the brake after it
+    used to be judged against a chain at rest; the nominal chain's phantom swing then started
+    the regulator again every 20 to 100 s while the load stayed within 9 mm."""
+    return _gust_run(cf, rd, 6000.0, 0.0, make=make, corner=(1.1, 1.1), steps=10000)
+
+
+@pytest.mark.parametrize("law", ["lqr", "mpc"])
+def test_the_regulator_does_not_start_again_on_a_calm_load_after_handing_back(cf, designs, law):
+    run, end = _calm_after_hand_back(cf, designs[law])
+    starts = _regulator_starts(run)
+    assert len(starts) == 1 and 2.0 < starts[0] < GUST_END, starts
+    after = run.time >= GUST_END + 40.0
+    assert np.abs(run.load_position[after] - end).max() < 0.05
+    assert np.abs(run.trolley[after] - end).max() < 1e-3
+
+
 @pytest.fixture(scope="module")
 def c_controllers(cf, designs):
     if not HAS_CC:
@@ -148,6 +171,14 @@ def _holds_in_c(cf, rd, make_c, force, lag):
                       start=x0, seed=2)
     late = run.time >= GUST_END + 20.0
     return bool(np.all(np.abs(run.load_position[late] - x0) <= 0.05))
+
+
+@needs_cc
+@pytest.mark.parametrize("law", ["lqr", "mpc"])
+def test_the_c_controller_does_not_start_again_on_a_calm_load_after_handing_back(
+        cf, designs, c_controllers, law):
+    run, _ = _calm_after_hand_back(cf, designs[law], make=c_controllers[law])
+    assert len(_regulator_starts(run)) == 1
 
 
 @needs_cc

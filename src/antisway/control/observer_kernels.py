@@ -221,9 +221,16 @@ def kf_trolley(ma: int, xi: int, z: list[float], p: list[float], y: float, noise
 
 
 def nominal_step(m: int, ma: int, phi: list[float], gam: list[float], zn: list[float],
-                 u: float, rest: bool, zn1: list[float]) -> None:
+                 u: float, acting: bool, calm: bool, held: list[int], zn1: list[float]) -> None:
     """The nominal chain (what the commands other than the regulator's do to the chain in
     still air) one sample on, or at rest.
+
+    It rests while the regulator acts, and from when the regulator hands back until the
+    load is judged calm: the make-up that follows a hand-back (the brake of the speed the
+    regulator leaves, the few millimetres to the target) is the regulator's own motion, and
+    a chain taken at rest under it would swing where the real one, moving with that speed,
+    does not (a phantom of a few centimetres that started the regulator again on a calm
+    load); the frames are judged as they are until then.
 
     Parameters
     ----------
@@ -236,11 +243,21 @@ def nominal_step(m: int, ma: int, phi: list[float], gam: list[float], zn: list[f
         The nominal state, one sample on.
     u : float
         The trolley's acceleration not the regulator's, m/s^2.
-    rest : bool
-        The nominal is rest (the regulator owns the swing, or the load is still).
+    acting, calm : bool
+        The regulator owns the swing; the load is still (a period of frames judged below
+        the hand-back level).
+    held : list of int, shape (1,)
+        Kept here: 1 from when the regulator acts (the sample it hands back on is judged
+        calm), 2 from the first sample after that is not, 0 from the next calm one.
     zn1 : list of float, shape (m,)
         Work space.
     """
+    if acting:
+        held[0] = 1
+    elif not calm and held[0] == 1:
+        held[0] = 2  # handed back, and the load not yet judged calm since
+    elif calm and held[0] == 2:
+        held[0] = 0
     for a in range(m):
         acc = 0.0
         for b in range(m):
@@ -248,5 +265,5 @@ def nominal_step(m: int, ma: int, phi: list[float], gam: list[float], zn: list[f
         zn1[a] = acc + gam[a] * u
     for a in range(m):
         zn[a] = zn1[a]
-        if rest:
+        if acting or calm or held[0] > 0:
             zn[a] = 0.0

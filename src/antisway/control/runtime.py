@@ -587,6 +587,7 @@ class RuntimeController:
         self.hist = _History([None] * H, [None] * H, [math.nan] * H, [rope] * H, [0.0] * H,
                              [0.0] * H)
         self.zn = np.zeros(self.m)
+        self._nom_held = np.zeros(1, dtype=np.int64)  # nominal_step's: acted, not yet calm
         self._tab_cache = None
         self.planned = None    # the tabulated planned move under way (PlannedDriveMove)
         self.plan_k0 = 0       # the sample it started at
@@ -965,11 +966,13 @@ class RuntimeController:
         self._predict(tab, alpha)
         self.hist.alpha[self.k % len(self.hist.alpha)] = alpha
         # the nominal chain: what the commands other than the regulator's do to it in still
-        # air; rest while the regulator owns the swing or the load is at rest (the frames
-        # are then judged as they are, and nothing drifts over a shift)
-        rest = acting or (engaged and 0.0 <= swing < rd.act_below)
+        # air; rest while the regulator owns the swing, until the load is calm after it, or
+        # while the load is at rest (the frames are then judged as they are, and nothing
+        # drifts over a shift)
+        calm = engaged and 0.0 <= swing < rd.act_below
         self._kernels["nominal_step"](self.m, self.ma, tab["phi"], tab["Gamma"], self.zn,
-                                      0.0 if acting else float(alpha), bool(rest), self._zn1)
+                                      0.0 if acting else float(alpha), bool(acting), bool(calm),
+                                      self._nom_held, self._zn1)
         self.r = r_new
         if acting:
             status |= S["acting"]

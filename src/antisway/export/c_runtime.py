@@ -146,6 +146,8 @@ typedef struct {{
     double hy[ANTISWAY_CTL_HISTORY], hrope[ANTISWAY_CTL_HISTORY], halpha[ANTISWAY_CTL_HISTORY];
     double hnom[ANTISWAY_CTL_HISTORY];
     double zn[ANTISWAY_CTL_STATES - 1];
+    int nom_held[1];               /* nominal_step's: the regulator has acted, and the load
+                                      has not been calm since */
     int was_engaged;               /* the last sample was engaged: the move was over */
     int swing_seen;                /* the swing has been judged since the start (a first frame) */
     int plan_on, plan_point, plan_entry;  /* the tabulated planned move under way */
@@ -667,8 +669,8 @@ void antisway_ctl_step(antisway_ctl *c, const antisway_ctl_in *in, antisway_ctl_
     c->halpha[(int)(c->k % HN)] = alpha;
     {{  /* the nominal chain the frames are judged against */
         double zn1[M];
-        nominal_step(M, MA, tab.Phi, tab.Gamma, c->zn, acting ? 0.0 : alpha,
-                     acting || (engaged && sw >= 0.0 && sw < ACT_BELOW), zn1);
+        nominal_step(M, MA, tab.Phi, tab.Gamma, c->zn, acting ? 0.0 : alpha, acting,
+                     engaged && sw >= 0.0 && sw < ACT_BELOW, c->nom_held, zn1);
     }}
     c->r = r_new;
     if (acting) st |= ANTISWAY_ST_ACTING;

@@ -203,7 +203,8 @@ def _helpers(rd: RuntimeDesign, name: str) -> list:
                  comment=_stamp(name, "The commands taken; the operator's speed asked for, m/s."))
     jerk = to_st(read(jerk_average), {"buf": rd.jerk_samples}, name="AntiswayJerkAverage",
                  comment=_stamp(name, "The set-point sent: the average of the last n, m/s."))
-    nominal = to_st(read(nominal_step), {"phi": ma * ma, "gam": ma, "zn": ma - 1, "zn1": ma - 1},
+    nominal = to_st(read(nominal_step), {"phi": ma * ma, "gam": ma, "zn": ma - 1, "held": 1,
+                                             "zn1": ma - 1},
                     name="AntiswayNominalStep", scratch=("zn1",), comment=_stamp(
                         name, "The nominal chain one sample on, or at rest."))
     return [tables, omega, push, swing, error, lean, lqr, plan, at, ramp, ramp_at, hoist,
@@ -342,7 +343,9 @@ def _block_state(rd: RuntimeDesign, ma: int, hn: int) -> tuple:
         StVar("HistY", "LREAL", ((0, hn - 1),)), StVar("HistYOk", "BOOL", ((0, hn - 1),)),
         StVar("HistRope", "LREAL", ((0, hn - 1),)), StVar("HistAlpha", "LREAL", ((0, hn - 1),)),
         StVar("HistNom", "LREAL", ((0, hn - 1),)),
-        _vec("Zn", ma - 1, "the nominal swing the feedforward leaves"))
+        _vec("Zn", ma - 1, "the nominal swing the feedforward leaves"),
+        StVar("NomHeld", "DINT", ((0, 0),), comment=(
+            "1: the regulator has acted, and the load has not been calm since")))
 
 
 def _block_scratch(ma: int, nl: int) -> tuple:

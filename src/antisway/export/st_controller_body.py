@@ -346,7 +346,7 @@ ELSE
     Un := Alpha;
 END_IF;
 AntiswayNominalStep(m := MA - 1, ma := MA, phi := TabPhi, gam := TabGamma, zn := Zn, u := Un,
-    rest := Acting OR (Engaged AND Sw >= 0.0 AND Sw < ACT_BELOW));
+    acting := Acting, calm := Engaged AND Sw >= 0.0 AND Sw < ACT_BELOW, held := NomHeld);
 R := RNew;
 IF Acting THEN
     St := St OR ST_ACTING;
