@@ -63,3 +63,17 @@ def calls(n: int, x: list[float], v: list[float], gain: float) -> float:
     _shift(n, x, -gain)
     last = _weighted_sum(n, v, 1.0)
     return total - last
+
+
+#: The element of a 16-bit table, as the one source reads it.
+int16 = int
+
+
+def truncated(n: int, q: list[int16], x: float, out: list[int]) -> int:
+    """A 16-bit table read, and floats truncated toward zero (``int``)."""
+    t = int(x)
+    total = 0
+    for i in range(n):
+        total += q[i] * t
+        out[i] = int(float(q[i]) / 3.0)
+    return total + int(-x * 2.5)

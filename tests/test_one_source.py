@@ -22,7 +22,9 @@ from gantry import cf, needs_cc  # noqa: F401 (fixture)
 from st_eval import Frame, Program
 
 SIZE = 9
-C_TYPES = {"float": ctypes.c_double, "int": ctypes.c_int, "bool": ctypes.c_int}
+C_TYPES = {"float": ctypes.c_double, "int": ctypes.c_int, "bool": ctypes.c_int,
+           "int16": ctypes.c_short}
+NUMPY_TYPES = {"list[float]": np.float64, "list[int]": np.intc, "list[int16]": np.int16}
 
 
 @pytest.fixture(scope="module")
@@ -32,7 +34,7 @@ def c_library(tmp_path_factory):
     src = folder / "kernels.c"
     src.write_text("#include <math.h>\n#include <stdlib.h>\n\n" + "\n".join(
         to_c(read(fn), prefix="") for fn in (kernels.mixed, kernels.clip_all, kernels.calls,
-                                              mpc_rate)))
+                                              kernels.truncated, mpc_rate)))
     lib = folder / "libkernels.so"
     subprocess.run([compiler(), *C_FLAGS, "-fPIC", "-shared", "-o", str(lib), str(src), "-lm"],
                    check=True, capture_output=True)
@@ -47,7 +49,7 @@ def _c_call(lib, fn, args):
     out, keep = [], []
     for (name, kind), v in zip(k.params, args):
         if kind.startswith("list"):
-            arr = np.ascontiguousarray(v, np.float64 if kind == "list[float]" else np.intc)
+            arr = np.ascontiguousarray(v, NUMPY_TYPES[kind])
             keep.append((arr, v))
             out.append(arr.ctypes.data_as(ctypes.POINTER(C_TYPES[kind[5:-1]])))
         else:
@@ -113,6 +115,25 @@ def test_python_c_and_st_run_one_kernel_alike(c_library, x, idx, gain, flag, n):
         assert _same(result, py)
         for a, b in zip(arrays, py_arrays):
             assert all(_same(float(u), float(v)) for u, v in zip(a, b))
+
+
+@needs_cc
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(q=st.lists(st.integers(-32768, 32767), min_size=SIZE, max_size=SIZE),
+       x=st.floats(-1000.0, 1000.0, allow_nan=False), n=st.integers(0, SIZE))
+def test_a_16_bit_table_and_truncation_toward_zero_run_alike(c_library, q, x, n):
+    """Written out: ``int`` truncates toward zero (C's cast, ST's ``TRUNC``), and a
+    16-bit table's elements are read as ints (C ``short``, ST ``INT``)."""
+    args = [n, np.array(q, np.int64), x, np.zeros(SIZE, np.int64)]  # C gets short and int
+    runs = _three(c_library, kernels.truncated, {"q": SIZE, "out": SIZE}, args)
+    t = math.trunc(x)
+    want = sum(v * t for v in q[:n]) + math.trunc(-x * 2.5)
+    want_out = [math.trunc(v / 3.0) for v in q[:n]] + [0] * (SIZE - n)
+    for result, arrays in runs:
+        assert result == want
+        assert [int(v) for v in arrays[1]] == want_out
+    assert "const short *q" in to_c(read(kernels.truncated))
+    assert "TRUNC(" in st_text(to_st(read(kernels.truncated), {"q": SIZE, "out": SIZE}))
 
 
 @needs_cc
@@ -197,6 +218,8 @@ OUTSIDE = [
     ("def g(v: list[float]) -> None:\n    v[0] = 1.0\n\n\n"
      "def f(v: list[float]) -> None:\n    g(v[0])\n", "passed by name"),
     ("def f(x: float) -> float:\n    y = min(x, 1.0)\n    return y\n", "not a kernel this module defines or imports"),
+    ("int16 = int\n\n\ndef f(v: list[int16]) -> None:\n    v[0] = 1\n", "16-bit table, only read"),
+    ("def f(i: int) -> int:\n    return int(i)\n", "int\\(int\\) is outside"),
 ]
 
 
@@ -214,6 +237,6 @@ def test_what_is_outside_the_subset_is_refused_with_its_line(tmp_path, source, w
 
 
 def test_the_shipped_kernels_are_inside_the_subset():
-    for fn in (mpc_rate, kernels.mixed, kernels.clip_all, kernels.calls):
+    for fn in (mpc_rate, kernels.mixed, kernels.clip_all, kernels.calls, kernels.truncated):
         k = read(fn)
         assert k.name == fn.__name__ and k.body

@@ -3,7 +3,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import HealthCheck, given, settings, strategies as st
 
 from antisway.cranefile.reader import load
 from antisway.control.from_file import plan_tables_of, runtime_design_of
@@ -107,6 +107,60 @@ def test_every_tabulated_move_is_exact_and_within_the_limits(planned, distance):
     assert abs(np.sum(v) * rd.dt - distance) <= 1e-9 * max(1.0, abs(distance))
     assert np.all(np.abs(v) <= pt.v_max) and np.all(np.abs(np.diff(v)) <= pt.a_max * rd.dt + 1e-12)
     assert np.all(v * np.sign(distance) >= 0.0)  # one way
+
+
+def _reference_choice(pt, rope, distance):
+    """The table lookup written out on the tables' velocities (not their runs): the short
+    move of fewest blocks that reaches the distance, or the best ramp, cruise and mirror."""
+    d = abs(distance)
+    if not (0.0 < d < 1e9):
+        return None
+    i = int(np.searchsorted(pt.edges[1:-1], rope, side="right"))
+    ramps, shorts = pt.speeds
+    b = pt.block
+    best = None
+    for e, V in enumerate(shorts[i]):
+        if pt.short_reach(i, e) >= d:
+            best = ((V.size + 1) * b, e, 0)
+            break
+    for k, V in enumerate(ramps[i]):
+        reach = pt.ramp_reach(i, k)
+        if d >= 2.0 * reach:
+            c = max(0, math.ceil((d - 2.0 * reach) / (float(V[-1]) * pt.dt) - 1e-9))
+            if best is None or 2 * V.size * b + c < best[0]:
+                best = (2 * V.size * b + c, -1 - k, c)
+    if best is None:
+        return None
+    n, e, c = best
+    whole = (pt.short_reach(i, e) if e >= 0
+             else 2.0 * pt.ramp_reach(i, -1 - e) + c * pt.dt * float(ramps[i][-1 - e][-1]))
+    speeds = []
+    for m in range(n + 2):
+        if not 0 < m < n:
+            speeds.append(0.0)
+            continue
+        V = shorts[i][e] if e >= 0 else ramps[i][-1 - e]
+        if e < 0:
+            ramp = V.size * b
+            m = ramp if ramp < m <= ramp + c else (2 * ramp + c - m if m > ramp + c else m)
+        j, f = m // b, (m % b) / b
+        edges = np.concatenate([[0.0], V, [V[-1] if e < 0 else 0.0] * 2])
+        speeds.append((d / whole) * (edges[j] * (1.0 - f) + edges[j + 1] * f))
+    return (i, e, c, n), np.sign(distance) * np.array(speeds)
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(rope=st.floats(3.0, 20.0), distance=st.floats(-40.0, 40.0))
+def test_the_one_source_table_lookup_is_the_lookup_written_out(planned, rope, distance):
+    """The kernels the C prints (:mod:`antisway.control.plan_kernels`, on the runs) against
+    the lookup on the velocities, to rounding."""
+    pt = planned[1].plan
+    move, want = pt.choose(rope, distance), _reference_choice(pt, rope, distance)
+    assert (move is None) == (want is None)
+    if move is not None:
+        assert (move.point, move.entry, move.cruise, move.samples) == want[0]
+        got = np.array([pt.speed(move, m) for m in range(move.samples + 2)])
+        assert np.allclose(got, want[1], rtol=1e-12, atol=1e-15)
 
 
 def test_the_tables_runs_give_back_every_velocity():

@@ -55,6 +55,7 @@ from ..constants import PLAN_POINTS
 from ..executors import Executor, LocalExecutor, ProcessExecutor
 from ..planning.programme import SwingBound, fixed_rope_map, programme, solve_lp, solve_ramp
 from . import plan_cache
+from .plan_kernels import plan_choose, plan_speed
 
 __all__ = ["PlanTables", "PlannedDriveMove", "plan_tables", "runs", "PLAN_STRIDE", "STRIDE_FRACTION",
            "UNITS", "MIN_RUN"]
@@ -227,6 +228,40 @@ class PlanTables:
         return (2 * values + 6 * n_runs + 16 * len(moves) + 8 * (self.ropes.size + 1)
                 + 16 * (self.ropes.size + 1))
 
+    @cached_property
+    def flat(self) -> dict:
+        """The tables as :mod:`~antisway.control.plan_kernels` reads them, and the C prints
+        them: lists of Python ints and floats (the 16-bit ones' values fit ``short``).
+
+        Returns
+        -------
+        dict
+            ``edges`` (R + 1,), ``short_first``, ``short_count``, ``ramp_first``,
+            ``ramp_count`` (R + 1, the last 0), ``plan_len``, ``reach``, ``run0``, ``runs``
+            (per move), ``run_count``, ``run_at`` (per run) and ``values``.
+        """
+        sf, sc, rf, rc, reach = [], [], [], [], []
+        n = 0
+        for i in range(self.ropes.size):
+            sf.append(n); sc.append(len(self.shorts[i])); n += len(self.shorts[i])
+            rf.append(n); rc.append(len(self.ramps[i])); n += len(self.ramps[i])
+            reach += [float(r) for r in self.reaches[1][i]] + [float(r) for r in self.reaches[0][i]]
+        moves = self.moves()
+        run0, n_runs, count, at, values = [], [], [], [], []
+        for q in moves:
+            got = runs(q)
+            run0.append(len(count)); n_runs.append(len(got))
+            for c, vals in got:
+                count.append(-c if len(vals) == 1 and c > 1 else c); at.append(len(values))
+                values += [int(v) for v in vals]
+        return dict(edges=[float(e) for e in self.edges], short_first=sf + [0], short_count=sc + [0],
+                    ramp_first=rf + [0], ramp_count=rc + [0], plan_len=[int(V.size) for V in moves],
+                    reach=reach, run0=run0, runs=n_runs, run_count=count, run_at=at, values=values)
+
+    def _velocities(self) -> tuple:
+        f = self.flat
+        return (f["run0"], f["runs"], f["run_count"], f["run_at"], f["values"], float(self.unit))
+
     def point_of(self, rope: float) -> int:
         """The table rope whose cell holds ``rope`` (clamped to the ends)."""
         i = 0
@@ -235,65 +270,23 @@ class PlanTables:
         return i
 
     def choose(self, rope: float, distance: float) -> PlannedDriveMove | None:
-        """The fastest tabulated move of ``distance`` m (signed) at ``rope`` m; None for no
-        travel."""
-        d = abs(distance)
-        if not (d > 0.0 and math.isfinite(d)):
+        """The fastest tabulated move of ``distance`` m (signed) at ``rope`` m
+        (:func:`~antisway.control.plan_kernels.plan_choose`); None for no travel."""
+        f = self.flat
+        pick, scale = [0, 0, 0, 0], [0.0]
+        if not plan_choose(float(rope), float(distance), self.dt, int(self.ropes.size), f["edges"],
+                           f["short_first"], f["short_count"], f["ramp_first"], f["ramp_count"],
+                           f["plan_len"], f["reach"], *self._velocities(), self.block, pick, scale):
             return None
-        i = self.point_of(rope)
-        dt, b = self.dt, self.block
-        best_e, best_n = -1, -1
-        for e in range(len(self.shorts[i])):
-            if self.short_reach(i, e) >= d:
-                best_e, best_n = e, (self.shorts[i][e].size + 1) * b
-                break
-        cruise = -1
-        for k in range(len(self.ramps[i])):
-            reach = self.ramp_reach(i, k)
-            V = self.speeds[0][i][k]
-            if d < 2.0 * reach:
-                continue
-            c = int(math.ceil((d - 2.0 * reach) / (float(V[-1]) * dt) - 1e-9))
-            c = c if c > 0 else 0
-            n_long = 2 * V.size * b + c
-            if best_n < 0 or n_long < best_n:
-                best_e, best_n, cruise = -1 - k, n_long, c
-        if best_n < 0:  # farther than a short move, nearer than two ramps
-            return None
-        if best_e >= 0:
-            unit, cruise = self.short_reach(i, best_e), 0
-        else:
-            V = self.speeds[0][i][-1 - best_e]
-            unit = 2.0 * self.ramp_reach(i, -1 - best_e) + cruise * dt * float(V[-1])
-        s = d / unit
-        return PlannedDriveMove(i, best_e, s if distance > 0 else -s, cruise, best_n)
+        return PlannedDriveMove(pick[0], pick[1], scale[0], pick[2], pick[3])
 
     def speed(self, move: PlannedDriveMove, m: int) -> float:
         """The set-point ``m`` samples into ``move`` (the velocity at ``m dt``), m/s; 0 from
-        ``move.samples`` on."""
-        b = self.block
-        if m <= 0 or m >= move.samples:
-            return 0.0
-        if move.entry >= 0:
-            return move.scale * _edge_speed(self.speeds[1][move.point][move.entry], m, b, False)
-        V = self.speeds[0][move.point][-1 - move.entry]
-        ramp = V.size * b
-        if m <= ramp:
-            return move.scale * _edge_speed(V, m, b, True)
-        if m <= ramp + move.cruise:
-            return move.scale * float(V[-1])
-        return move.scale * _edge_speed(V, 2 * ramp + move.cruise - m, b, True)
-
-
-def _edge_speed(V, m, b, ramp):
-    """The speed at sample ``m`` of velocities ``V`` at block edges 1 .. (0 at edge 0; past
-    the last, 0 for a short move and the last value for a ramp), linear between edges."""
-    j = m // b
-    f = (m - j * b) / b
-    n = V.size
-    lo = 0.0 if j == 0 else (float(V[j - 1]) if j <= n else (float(V[-1]) if ramp else 0.0))
-    hi = float(V[j]) if j < n else (float(V[-1]) if ramp else 0.0)
-    return lo * (1.0 - f) + hi * f
+        ``move.samples`` on (:func:`~antisway.control.plan_kernels.plan_speed`)."""
+        f = self.flat
+        pick = [move.point, move.entry, move.cruise, move.samples]
+        return plan_speed(int(m), pick, [move.scale], f["short_first"], f["ramp_first"],
+                          f["plan_len"], *self._velocities(), self.block)
 
 
 def runs(q, min_run: int = MIN_RUN) -> list:

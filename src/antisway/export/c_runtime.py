@@ -18,7 +18,7 @@ from .. import __version__
 from ..control.encoder_kernels import rope_reading, trolley_reading
 from ..control.hoist_kernel import hoist_step
 from ..control.observer_kernels import kf_predict, kf_trolley, kf_update, nominal_step, tables_at
-from ..control.plan_tables import runs
+from ..control.plan_kernels import plan_choose, plan_speed
 from ..control.profile import rigid_plan
 from ..control.regulator_kernels import (first_omega, frame_swing, lqr_bounded, push_frame,
                                          regulated_error, stand_off)
@@ -150,9 +150,10 @@ typedef struct {{
                                       has not been calm since */
     int was_engaged;               /* the last sample was engaged: the move was over */
     int swing_seen;                /* the swing has been judged since the start (a first frame) */
-    int plan_on, plan_point, plan_entry;  /* the tabulated planned move under way */
-    double plan_scale;
-    long long plan_cruise, plan_samples, plan_k0;
+    int plan_on;                   /* the tabulated planned move under way: */
+    int plan_pick[4];              /* its point, entry, cruise and samples (plan_choose's) */
+    double plan_scale[1];          /* the signed scale of its velocities */
+    long long plan_k0;
     long long mpc_k0;              /* the MPC: the sample the regulator started at */
     double mpc_held;               /* its last ramp rate, m/s^2, held between programmes */
     int mpc_fallback;
@@ -371,80 +372,7 @@ static void stream_restart(antisway_ctl *c, double rope)
 
 /* --- the planned moves (antisway.control.plan_tables.PlanTables) --- */
 
-/* The velocity at edge j + 1 of move q (j in [0, PLAN_LEN[q])), m/s. */
-static double plan_value(int q, long long j)
-{{
-    int r, end = PLAN_RUN0[q] + PLAN_RUNS[q];
-    for (r = PLAN_RUN0[q]; r < end; r++) {{
-        int repeat = RUN_COUNT[r] < 0, count = repeat ? -RUN_COUNT[r] : RUN_COUNT[r];
-        if (j < count) return (double)PLAN_Q[RUN_AT[r] + (repeat ? 0 : j)] * PLAN_UNIT;
-        j -= count;
-    }}
-    return 0.0;
-}}
-
-/* The speed at sample m of move q, whose velocities are at block edges 1 .. n (0 at edge
- * 0; past the last, 0 for a short move and the last value for a ramp), linear between. */
-static double edge_speed(int q, long long m, int ramp)
-{{
-    int n = PLAN_LEN[q];
-    long long j = m / PLAN_BLOCK;
-    double f = (double)(m - j * PLAN_BLOCK) / PLAN_BLOCK, lo, hi;
-    lo = j == 0 ? 0.0 : (j <= n ? plan_value(q, j - 1) : (ramp ? plan_value(q, n - 1) : 0.0));
-    hi = j < n ? plan_value(q, j) : (ramp ? plan_value(q, n - 1) : 0.0);
-    return lo * (1.0 - f) + hi * f;
-}}
-
-/* The fastest tabulated move of distance m (signed) at rope m: 1, or 0 for none. */
-static int plan_choose(antisway_ctl *c, double rope, double distance)
-{{
-    double d = fabs(distance), unit, s;
-    int i = 0, e, k, best_e = -1;
-    long long best_n = -1, cruise = -1;
-    if (!(d > 0.0 && isfinite(d))) return 0;
-    while (i < PLAN_R - 1 && rope >= PLAN_EDGES[i + 1]) i++;
-    for (e = 0; e < PLAN_SHORT_COUNT[i]; e++) {{
-        int q = PLAN_SHORT_FIRST[i] + e;
-        if (PLAN_REACH[q] >= d) {{ best_e = e; best_n = (long long)(PLAN_LEN[q] + 1) * PLAN_BLOCK; break; }}
-    }}
-    for (k = 0; k < PLAN_RAMP_COUNT[i]; k++) {{
-        int q = PLAN_RAMP_FIRST[i] + k;
-        double reach = PLAN_REACH[q], v_c = plan_value(q, PLAN_LEN[q] - 1);
-        long long cr, n_long;
-        if (d < 2.0 * reach) continue;
-        cr = (long long)ceil((d - 2.0 * reach) / (v_c * DT) - 1e-9);
-        cr = cr > 0 ? cr : 0;
-        n_long = 2 * (long long)PLAN_LEN[q] * PLAN_BLOCK + cr;
-        if (best_n < 0 || n_long < best_n) {{ best_e = -1 - k; best_n = n_long; cruise = cr; }}
-    }}
-    if (best_n < 0) return 0;  /* farther than a short move, nearer than two ramps */
-    if (best_e >= 0) {{
-        unit = PLAN_REACH[PLAN_SHORT_FIRST[i] + best_e];
-        cruise = 0;
-    }} else {{
-        int q = PLAN_RAMP_FIRST[i] - 1 - best_e;
-        unit = 2.0 * PLAN_REACH[q] + (double)cruise * DT * plan_value(q, PLAN_LEN[q] - 1);
-    }}
-    s = d / unit;
-    c->plan_point = i; c->plan_entry = best_e; c->plan_scale = distance > 0 ? s : -s;
-    c->plan_cruise = cruise; c->plan_samples = best_n;
-    return 1;
-}}
-
-/* The set-point m samples into the planned move, m/s. */
-static double plan_speed(const antisway_ctl *c, long long m)
-{{
-    int q;
-    long long ramp;
-    if (m <= 0 || m >= c->plan_samples) return 0.0;
-    if (c->plan_entry >= 0)
-        return c->plan_scale * edge_speed(PLAN_SHORT_FIRST[c->plan_point] + c->plan_entry, m, 0);
-    q = PLAN_RAMP_FIRST[c->plan_point] - 1 - c->plan_entry;
-    ramp = (long long)PLAN_LEN[q] * PLAN_BLOCK;
-    if (m <= ramp) return c->plan_scale * edge_speed(q, m, 1);
-    if (m <= ramp + c->plan_cruise) return c->plan_scale * plan_value(q, PLAN_LEN[q] - 1);
-    return c->plan_scale * edge_speed(q, 2 * ramp + c->plan_cruise - m, 1);
-}}
+{plan_kernels}
 
 /* An interrupted planned move handed to the shaper at the plan's speed: the stream's
  * history filled with a past at that speed, the profile re-planned from there. */
@@ -577,18 +505,23 @@ void antisway_ctl_step(antisway_ctl *c, const antisway_ctl_in *in, antisway_ctl_
             goal = (clampd(c->cmd[0] + c->lean, RUNWAY_LO, RUNWAY_HI) + c->aim[0]);
             /* onto a runway end: the shaper, whose arrival the guard allows */
             if (RUNWAY_LO + PLAN_ROOM <= goal && goal <= RUNWAY_HI - PLAN_ROOM
-                && plan_choose(c, table_rope, goal - c->X)) {{
+                && plan_choose(table_rope, goal - c->X, DT, PLAN_R, PLAN_EDGES, PLAN_SHORT_FIRST,
+                               PLAN_SHORT_COUNT, PLAN_RAMP_FIRST, PLAN_RAMP_COUNT, PLAN_LEN,
+                               PLAN_REACH, PLAN_RUN0, PLAN_RUNS, RUN_COUNT, RUN_AT, PLAN_Q,
+                               PLAN_UNIT, PLAN_BLOCK, c->plan_pick, c->plan_scale)) {{
                 c->plan_on = 1; c->plan_k0 = c->k;
                 planning = 1; replan = 0;
             }}
         }}
         if (planning) {{
             long long m = c->k - c->plan_k0 + 1;
-            r_ff = plan_speed(c, m);
+            r_ff = plan_speed((int)m, c->plan_pick, c->plan_scale, PLAN_SHORT_FIRST, PLAN_RAMP_FIRST,
+                              PLAN_LEN, PLAN_RUN0, PLAN_RUNS, RUN_COUNT, RUN_AT, PLAN_Q, PLAN_UNIT,
+                              PLAN_BLOCK);
             c->X = c->X + r_ff * DT;
             c->su[0] = c->X; c->su[1] = r_ff; c->last_S = c->X;
             c->rest_samples = 0;
-            if (m >= c->plan_samples) {{  /* at rest: the shaper restarts where it arrived */
+            if (m >= c->plan_pick[3]) {{  /* at rest: the shaper restarts where it arrived */
                 c->plan_on = 0;
                 c->origin = c->X;
                 stream_restart(c, table_rope);
@@ -726,8 +659,8 @@ def _ints(values) -> str:
 
 
 def _plan_constants(rd: RuntimeDesign) -> dict:
-    """The planned moves' tables as C initialisers (one dummy entry without tables: C has
-    no empty arrays)."""
+    """The planned moves' tables (:attr:`~antisway.control.plan_tables.PlanTables.flat`) as
+    C initialisers (one dummy entry without tables: C has no empty arrays)."""
     pt = rd.plan
     if pt is None:
         return dict(plan_r=0, plan_moves=1, plan_block=1, plan_edges="{0.0}", plan_short_first="{0}",
@@ -736,28 +669,16 @@ def _plan_constants(rd: RuntimeDesign) -> dict:
                     plan_n_runs=1, run_count="{0}", run_at="{0}",
                     plan_values=1, plan_q="{0}", plan_unit=0.0, plan_v_max=0.0, plan_a_max=0.0,
                     plan_room=0.0)
-    sf, sc, rf, rc, reach = [], [], [], [], []
-    n = 0
-    for i in range(pt.ropes.size):
-        sf.append(n); sc.append(len(pt.shorts[i])); n += len(pt.shorts[i])
-        rf.append(n); rc.append(len(pt.ramps[i])); n += len(pt.ramps[i])
-        reach += list(pt.reaches[1][i]) + list(pt.reaches[0][i])
-    moves = pt.moves()
-    run0, n_runs, count, at, values = [], [], [], [], []
-    for q in moves:
-        got = runs(q)
-        run0.append(len(count)); n_runs.append(len(got))
-        for c, vals in got:
-            count.append(-c if len(vals) == 1 and c > 1 else c); at.append(len(values))
-            values += list(vals)
+    f = pt.flat
+    values = f["values"]
     lines = [", ".join(str(v) for v in values[i:i + 16]) for i in range(0, len(values), 16)]
-    return dict(plan_r=pt.ropes.size, plan_moves=len(moves), plan_block=pt.block,
-                plan_edges=_mat(pt.edges), plan_short_first=_ints(sf + [0]),
-                plan_short_count=_ints(sc + [0]), plan_ramp_first=_ints(rf + [0]),
-                plan_ramp_count=_ints(rc + [0]), plan_run0=_ints(run0), plan_runs=_ints(n_runs),
-                plan_len=_ints(V.size for V in moves), plan_reach=_mat(np.array(reach)),
-                plan_n_runs=len(count), run_count=_ints(count), run_at=_ints(at),
-                plan_values=len(values),
+    return dict(plan_r=pt.ropes.size, plan_moves=len(f["plan_len"]), plan_block=pt.block,
+                plan_edges=_mat(f["edges"]), plan_short_first=_ints(f["short_first"]),
+                plan_short_count=_ints(f["short_count"]), plan_ramp_first=_ints(f["ramp_first"]),
+                plan_ramp_count=_ints(f["ramp_count"]), plan_run0=_ints(f["run0"]),
+                plan_runs=_ints(f["runs"]), plan_len=_ints(f["plan_len"]),
+                plan_reach=_mat(np.array(f["reach"])), plan_n_runs=len(f["run_count"]),
+                run_count=_ints(f["run_count"]), run_at=_ints(f["run_at"]), plan_values=len(values),
                 plan_q="{\n" + ",\n".join(lines) + "\n}", plan_unit=float(pt.unit),
                 plan_v_max=float(pt.v_max), plan_a_max=float(pt.a_max), plan_room=float(pt.room))
 
@@ -835,7 +756,8 @@ def export_control(rd: RuntimeDesign, out_dir, name: str = "a crane", axis: str 
             first_omega, push_frame, frame_swing, regulated_error, stand_off, lqr_bounded)),
         f_ropes=_mat(rd.modes.ropes), f_omega=_mat(rd.modes.omegas),
         settle=rd.settle_samples, limit_kernel="\n".join(
-            to_c(read(fn)) for fn in (limit_setpoint, accept_limits, jerk_average, stop_hold)), **_plan_constants(rd))
+            to_c(read(fn)) for fn in (limit_setpoint, accept_limits, jerk_average, stop_hold)),
+        plan_kernels="\n".join(to_c(read(fn)) for fn in (plan_choose, plan_speed)), **_plan_constants(rd))
     (out / source_name).write_text(for_axis(src, axis))
     written = [header_name, source_name]
     if rd.law == "mpc":

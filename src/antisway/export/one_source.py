@@ -6,12 +6,16 @@ in Python, C99 and IEC 61131-3 Structured Text, so that all three run one text:
 
 * **Types**, from the annotations: ``float`` (C ``double``, ST ``LREAL``), ``int``
   (``int``, ``DINT``), ``bool`` and the arrays ``list[float]`` and ``list[int]`` (C
-  pointers, ST ``VAR_IN_OUT`` arrays of a size given when the ST is printed). The result
+  pointers, ST ``VAR_IN_OUT`` arrays of a size given when the ST is printed), and
+  ``list[int16]``, a table of 16-bit integers that is only read (C ``const short *``, ST
+  ``INT``; its elements are ``int``; the kernel's module binds ``int16 = int``, and Python
+  passes it a list of ints or an int64 array, since a narrower one would wrap). The result
   is ``float``, ``int``, ``bool`` or ``None``. A local takes the type of its first
   assignment and keeps it.
 * **No implicit conversion**: both operands of an operator have one type (``float(i)``
-  converts an ``int``), ``/`` is between floats only, and ``sqrt`` and ``abs`` are the
-  only functions (``from math import sqrt``).
+  converts an ``int``, ``int(x)`` a float, toward zero, as C's cast and ST's ``TRUNC``
+  do: the kernel keeps ``x`` within ``int``'s 32 bits), ``/`` is between floats only, and
+  ``sqrt`` and ``abs`` are the only functions (``from math import sqrt``).
 * **Statements**: ``=`` to a local or an array element, ``+=``, ``-=``, ``*=``, ``if`` /
   ``elif`` / ``else``, ``for i in range(...)`` with a constant positive step (its bounds
   read once, as ST's ``FOR`` reads them), ``return``. A scalar parameter is not
@@ -42,7 +46,10 @@ from .st_model import StPou, StVar, st_real
 __all__ = ["Kernel", "SubsetError", "read", "to_c", "to_st"]
 
 SCALARS = ("float", "int", "bool")
-ARRAYS = {"list[float]": "float", "list[int]": "int"}
+ARRAYS = {"list[float]": "float", "list[int]": "int", "list[int16]": "int"}
+#: Each array's element in C and in ST.
+_C_ELEMENTS = {"list[float]": "double", "list[int]": "int", "list[int16]": "short"}
+_ST_ELEMENTS = {"list[float]": "LREAL", "list[int]": "DINT", "list[int16]": "INT"}
 _C_TYPES = {"float": "double", "int": "int", "bool": "int"}
 _ST_TYPES = {"float": "LREAL", "int": "DINT", "bool": "BOOL"}
 _BINOPS = {ast.Add: "+", ast.Sub: "-", ast.Mult: "*", ast.Div: "/"}
@@ -126,7 +133,7 @@ def read(fn) -> Kernel:
 
 
 #: Calls that are the subset's own functions, not kernels.
-_BUILTINS = ("sqrt", "abs", "float", "range")
+_BUILTINS = ("sqrt", "abs", "float", "int", "range")
 
 
 class _Inliner:
@@ -344,6 +351,8 @@ class _Checker:
             self.types[name] = kind
             self.locals.setdefault(name, kind)
         elif isinstance(target, ast.Subscript):
+            if self.types.get(getattr(target.value, "id", None)) == "list[int16]":
+                self.fail(target, f"{ast.unparse(target.value)} is a 16-bit table, only read")
             if self.expr(target) != kind:
                 self.fail(target, f"an element of {ast.unparse(target.value)} is not {kind}")
             self.written.add(target.value.id)
@@ -397,7 +406,7 @@ class _Checker:
             return "bool"
         if isinstance(e, ast.Call):
             if not isinstance(e.func, ast.Name) or e.keywords or len(e.args) != 1:
-                self.fail(e, "a call is sqrt(x), abs(x) or float(i)")
+                self.fail(e, "a call is sqrt(x), abs(x), float(i) or int(x)")
             kind, name = self.expr(e.args[0]), e.func.id
             if name == "sqrt" and kind == "float":
                 return "float"
@@ -405,6 +414,8 @@ class _Checker:
                 return kind
             if name == "float" and kind == "int":
                 return "float"
+            if name == "int" and kind == "float":
+                return "int"
             self.fail(e, f"{name}({kind}) is outside the subset")
         self.fail(e, f"{type(e).__name__} is outside the subset")
 
@@ -423,8 +434,8 @@ def _kind(e, types) -> str:
         return _kind(e.operand, types)
     if isinstance(e, ast.BinOp):
         return _kind(e.left, types)
-    if e.func.id == "float":
-        return "float"
+    if e.func.id in ("float", "int"):
+        return e.func.id
     return _kind(e.args[0], types)
 
 
@@ -442,15 +453,16 @@ class _Spelling:
     neg: str
     negation: str
     to_real: str  # a format of the int -> float conversion
+    to_int: str  # and of float -> int, toward zero
     abs_real: str
     abs_int: str
     sqrt: str
 
 
 _C = _Spelling("1", "0", repr, _BINOPS, _COMPARE_C, " && ", " || ", "-", "!", "((double){})",
-               "fabs", "abs", "sqrt")
+               "((int){})", "fabs", "abs", "sqrt")
 _ST = _Spelling("TRUE", "FALSE", st_real, _BINOPS, _COMPARE_ST, " AND ", " OR ", "-", "NOT ",
-                "DINT_TO_LREAL({})", "ABS", "ABS", "SQRT")
+                "DINT_TO_LREAL({})", "TRUNC({})", "ABS", "ABS", "SQRT")
 
 
 def _expr(e, types, sp: _Spelling, rows=None) -> str:
@@ -476,6 +488,8 @@ def _expr(e, types, sp: _Spelling, rows=None) -> str:
     name, arg = e.func.id, ex(e.args[0])
     if name == "float":
         return sp.to_real.format(arg)
+    if name == "int":
+        return sp.to_int.format(arg)
     if name == "abs":
         return f"{sp.abs_real if _kind(e.args[0], types) == 'float' else sp.abs_int}({arg})"
     return f"{sp.sqrt}({arg})"
@@ -553,7 +567,7 @@ def to_c(kernel: Kernel, prefix: str = "static ") -> str:
     for name, kind in kernel.params:
         if kind in ARRAYS:
             const = "" if name in kernel.written else "const "
-            params.append(f"{const}{_C_TYPES[ARRAYS[kind]]} *{name}")
+            params.append(f"{const}{_C_ELEMENTS[kind]} *{name}")
         else:
             params.append(f"{_C_TYPES[kind]} {name}")
     ends: list = []
@@ -646,7 +660,7 @@ def to_st(kernel: Kernel, sizes: dict, comment: str = "", *, name: str | None = 
         if kind not in ARRAYS:
             inputs.append(StVar(pname, _ST_TYPES[kind]))
             continue
-        elem = _ST_TYPES[ARRAYS[kind]]
+        elem = _ST_ELEMENTS[kind]
         if pname in constants:
             if pname in kernel.written:
                 raise SubsetError(f"{kernel.name} writes {pname}: it cannot be a constant table")

@@ -1,0 +1,255 @@
+"""The planned moves' tables read at run time, written once: kernels that
+:class:`~antisway.control.plan_tables.PlanTables` runs for the drive's controller and
+:mod:`antisway.export.one_source` prints as C (and as Structured Text).
+
+The tables are flat (:attr:`~antisway.control.plan_tables.PlanTables.flat`): per table rope
+its cell's lower edge and where its short moves and its ramps start among the moves; per
+move its block edges and its reach; and its velocities as runs (a run of ``-count`` is one
+velocity repeated, else ``count`` velocities), in units of ``unit`` (16-bit integers: the C
+keeps them as ``short``, the Structured Text as ``INT``).
+
+A move is chosen as ``pick = [point, entry, cruise, samples]`` and a signed ``scale``:
+``entry`` is the short move's index at its point, or ``-1 - k`` for ramp ``k``, a cruise of
+``cruise`` samples and the ramp mirrored in time.
+"""
+from __future__ import annotations
+
+__all__ = ["plan_value", "edge_speed", "cruise_samples", "plan_choose", "plan_speed", "int16"]
+
+#: The element of a 16-bit table (``list[int16]``), as the one source reads it.
+int16 = int
+
+
+def plan_value(q: int, j: int, run0: list[int], runs: list[int16], run_count: list[int16],
+               run_at: list[int], values: list[int16], unit: float) -> float:
+    """The velocity at block edge ``j + 1`` of move ``q``, m/s (0 past its last edge).
+
+    Parameters
+    ----------
+    q, j : int
+        The move, and its edge less one (``j >= 0``).
+    run0, runs : list of int
+        Per move its first run and its number of runs.
+    run_count, run_at : list of int
+        Per run its count (negative: one velocity repeated) and where its velocities start
+        in ``values``.
+    values : list of int
+        The velocities, in units.
+    unit : float
+        m/s per unit.
+
+    Returns
+    -------
+    float
+        m/s.
+    """
+    out = 0.0
+    left = j
+    found = False
+    for r in range(run0[q], run0[q] + runs[q]):
+        count = run_count[r]
+        repeated = count < 0
+        if repeated:
+            count = -count
+        if not found and left < count:
+            slot = run_at[r]
+            if not repeated:
+                slot += left
+            out = float(values[slot]) * unit
+            found = True
+        elif not found:
+            left -= count
+    return out
+
+
+def edge_speed(q: int, m: int, ramp: bool, block: int, plan_len: list[int16], run0: list[int],
+               runs: list[int16], run_count: list[int16], run_at: list[int],
+               values: list[int16], unit: float) -> float:
+    """The speed at sample ``m >= 0`` of move ``q``, whose velocities are at block edges
+    1 .. n (0 at edge 0; past the last, 0 for a short move and the last for a ramp),
+    linear between edges, m/s.
+
+    Parameters
+    ----------
+    q, m : int
+    ramp : bool
+        The move is a ramp (it ends at its cruise speed).
+    block : int
+        Samples per block.
+    plan_len : list of int
+        Per move its edges n.
+    run0, runs, run_count, run_at, values, unit
+        The velocities (:func:`plan_value`).
+
+    Returns
+    -------
+    float
+        m/s.
+    """
+    n = plan_len[q]
+    j = int(float(m) / float(block))  # exact: both below 2^31
+    f = float(m - j * block) / float(block)
+    # each side's edge, or -1 for a speed of 0 (edge 0, or past a short move's last)
+    lo_edge = -1
+    if j > 0 and j <= n:
+        lo_edge = j - 1
+    elif j > n and ramp:
+        lo_edge = n - 1
+    hi_edge = -1
+    if j < n:
+        hi_edge = j
+    elif ramp:
+        hi_edge = n - 1
+    lo = 0.0
+    if lo_edge >= 0:
+        lo = plan_value(q, lo_edge, run0, runs, run_count, run_at, values, unit)
+    hi = 0.0
+    if hi_edge >= 0:
+        hi = plan_value(q, hi_edge, run0, runs, run_count, run_at, values, unit)
+    return lo * (1.0 - f) + hi * f
+
+
+def cruise_samples(d: float, reach: float, v_c: float, dt: float) -> int:
+    """The whole samples of cruise at ``v_c`` m/s that two ramps of ``reach`` m each need
+    to cover ``d`` m between them (rounded up, 1e-9 of a sample spared), or -1 where the
+    two ramps alone pass ``d`` (or the cruise would last over 1e9 samples).
+
+    Parameters
+    ----------
+    d, reach, v_c, dt : float
+        m, m, m/s (> 0), s.
+
+    Returns
+    -------
+    int
+    """
+    x = (d - 2.0 * reach) / (v_c * dt) - 1.0e-9
+    cr = -1
+    if d >= 2.0 * reach and x < 1.0e9:
+        cr = 0
+        if x > 0.0:
+            cr = int(x)
+            if float(cr) < x:
+                cr += 1
+    return cr
+
+
+def plan_choose(rope: float, distance: float, dt: float, points: int, edges: list[float],
+                short_first: list[int], short_count: list[int], ramp_first: list[int],
+                ramp_count: list[int], plan_len: list[int16], reach: list[float],
+                run0: list[int], runs: list[int16], run_count: list[int16], run_at: list[int],
+                values: list[int16], unit: float, block: int, pick: list[int],
+                scale: list[float]) -> bool:
+    """The fastest tabulated move of ``distance`` m (signed) at ``rope`` m: the short move
+    with the fewest blocks that reaches it, or the ramp, a cruise of whole samples and the
+    ramp mirrored, whichever ends sooner, scaled to end exactly at ``distance``.
+
+    Parameters
+    ----------
+    rope, distance, dt : float
+        m, m, s.
+    points : int
+        Table ropes (at least 1).
+    edges : list of float, shape (points + 1,)
+        The rope cells, m (a rope at or past ``edges[i + 1]`` reads a later point).
+    short_first, short_count, ramp_first, ramp_count : list of int, shape (points + 1,)
+        Per point where its short moves and its ramps start among the moves, and how many.
+    plan_len, reach : list
+        Per move its block edges and its distance, m.
+    run0, runs, run_count, run_at, values, unit
+        The velocities (:func:`plan_value`).
+    block : int
+        Samples per block.
+    pick, scale : list of int, shape (4,), and list of float, shape (1,)
+        Set to ``[point, entry, cruise, samples]`` and the velocities' signed scale.
+
+    Returns
+    -------
+    bool
+        Whether a move was chosen (none for no travel, a distance not finite or over 1e9 m,
+        or one farther than a short move and nearer than two ramps).
+    """
+    d = abs(distance)
+    chosen = False
+    if d > 0.0 and d < 1.0e9:
+        i = 0
+        for p in range(points - 1):
+            if i == p and rope >= edges[p + 1]:
+                i = p + 1
+        best_e = -1
+        best_n = -1
+        for e in range(short_count[i]):
+            q = short_first[i] + e
+            if best_n < 0 and reach[q] >= d:
+                best_e = e
+                best_n = (plan_len[q] + 1) * block
+        cruise = 0
+        for k in range(ramp_count[i]):
+            q = ramp_first[i] + k
+            v_c = plan_value(q, plan_len[q] - 1, run0, runs, run_count, run_at, values, unit)
+            cr = cruise_samples(d, reach[q], v_c, dt)
+            if cr >= 0:
+                n_long = 2 * plan_len[q] * block + cr
+                if best_n < 0 or n_long < best_n:
+                    best_e = -1 - k
+                    best_n = n_long
+                    cruise = cr
+        if best_n >= 0:
+            whole = 0.0
+            if best_e >= 0:
+                whole = reach[short_first[i] + best_e]
+                cruise = 0
+            else:
+                q = ramp_first[i] - 1 - best_e
+                v_c = plan_value(q, plan_len[q] - 1, run0, runs, run_count, run_at, values, unit)
+                whole = 2.0 * reach[q] + float(cruise) * dt * v_c
+            s = d / whole
+            if distance < 0.0:
+                s = -s
+            pick[0] = i
+            pick[1] = best_e
+            pick[2] = cruise
+            pick[3] = best_n
+            scale[0] = s
+            chosen = True
+    return chosen
+
+
+def plan_speed(m: int, pick: list[int], scale: list[float], short_first: list[int],
+               ramp_first: list[int], plan_len: list[int16], run0: list[int],
+               runs: list[int16], run_count: list[int16], run_at: list[int],
+               values: list[int16], unit: float, block: int) -> float:
+    """The set-point ``m`` samples into the chosen move (the velocity at ``m dt``), m/s; 0
+    from its end on.
+
+    Parameters
+    ----------
+    m : int
+    pick, scale : list
+        The move (:func:`plan_choose`).
+    short_first, ramp_first, plan_len, run0, runs, run_count, run_at, values, unit, block
+        The tables (:func:`plan_choose`).
+
+    Returns
+    -------
+    float
+        m/s.
+    """
+    out = 0.0
+    point = pick[0]
+    entry = pick[1]
+    cruise = pick[2]
+    if m > 0 and m < pick[3]:
+        q = short_first[point] + entry
+        at_m = m
+        if entry < 0:
+            q = ramp_first[point] - 1 - entry
+            ramp = plan_len[q] * block
+            if m > ramp + cruise:
+                at_m = 2 * ramp + cruise - m  # the ramp mirrored
+            elif m > ramp:
+                at_m = ramp  # the cruise: the ramp's last speed
+        v = edge_speed(q, at_m, entry < 0, block, plan_len, run0, runs, run_count, run_at,
+                       values, unit)
+        out = scale[0] * v
+    return out
