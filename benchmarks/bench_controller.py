@@ -191,17 +191,23 @@ def laws_on_an_unknown_drive(cf):
             print(f"  {law.upper()}, {force / 1000:g} kN: " + "; ".join(cells))
 
 
-def fixed_rope_moves_against_the_plan(cf, rd, planned, ropes=(4.0, 11.0, 18.0), start=2.0):
+def fixed_rope_moves_against_the_plan(cf, rd, planned, ropes=None, start=2.0):
     """Each fixed-rope move of the drive's controller against ``antisway plan``'s move of the
     same distance at the same rope (0.1 deg over the box): when the trolley is within 1 mm
     for good and the load within +-50 mm, with the file's shaper and with the planned
-    moves' tables (``feedforward = "plan"``, ``planned``)."""
+    moves' tables (``feedforward = "plan"``, ``planned``), and when the tables' set-points
+    end. ``ropes`` (default): the table ropes of the first, a middle and the last cell,
+    halfway (geometrically) along each, and the range's top."""
     pt = planned.plan
+    if ropes is None:
+        e = pt.edges
+        ropes = sorted({float(r) for i in (0, e.size // 2 - 1, e.size - 2)
+                        for r in (e[i], math.sqrt(e[i] * e[i + 1]))} | {float(e[-1])})
     print(f"fixed-rope moves from {start:g} m, the drive's controller against antisway plan (0.1 deg "
           f"over the box); the planned moves' tables: {pt.ropes.size} ropes, {pt.nbytes / 1024:.0f} "
           f"KiB in C (target < 256 KiB)")
     spread = (cf.design.rope_uncertainty, cf.design.payload_uncertainty)
-    gaps = {"shaper": [], "plan": []}
+    gaps = {"shaper": [], "plan": [], "sent": []}
     for rope in ropes:
         for d in (2.0, 5.0, 10.0, 20.0):
             plan = plan_move(cf.plant(rope), d, cf.drive.v_max, cf.drive.a_max, sample_time=rd.dt,
@@ -216,12 +222,15 @@ def fixed_rope_moves_against_the_plan(cf, rd, planned, ropes=(4.0, 11.0, 18.0), 
                 done[name] = float(run.time[np.flatnonzero(off)[-1] + 1])
                 gaps[name].append(done[name] - plan)
                 sent = float(run.time[np.flatnonzero(run.command)[-1] + 1])  # the last set-point that moved
+            gaps["sent"].append(sent - plan)
             print(f"  rope {rope:4.1f} m, {d:5.1f} m: plan {plan:6.2f} s; shaper {done['shaper']:6.2f} s "
                   f"(+{done['shaper'] - plan:.2f}); planned tables {done['plan']:6.2f} s "
                   f"(+{done['plan'] - plan:.2f}; target within 0.2 s), their set-points end at "
                   f"{sent:6.2f} s (the rest is the drive's lag)")
     print(f"  worst gap: shaper +{max(gaps['shaper']):.2f} s, planned tables +{max(gaps['plan']):.2f} s "
-          f"(median +{np.median(gaps['plan']):.2f} s)")
+          f"(median +{np.median(gaps['plan']):.2f} s); the tables' set-points end at worst "
+          f"+{max(gaps['sent']):.2f} s (median +{np.median(gaps['sent']):.2f} s, "
+          f"{sum(g <= 0.2 + 1e-9 for g in gaps['sent'])} of {len(gaps['sent'])} within 0.2 s)")
 
 
 def _timed_in_c(folder, packed, n, start):

@@ -109,58 +109,98 @@ def test_every_tabulated_move_is_exact_and_within_the_limits(planned, distance):
     assert np.all(v * np.sign(distance) >= 0.0)  # one way
 
 
+HOISTING = PLANNED.replace("rope_length = 10.0", "rope_length = {{ min = 8.0, max = 12.0 }}").replace(
+    'type = "point-mass"\n{mass}', 'type = "slender"\nlength = 2.0\n{mass}\n\n[hook]\nmass = 200.0').replace(
+    "payload = 0.0", "payload = 0.1").replace("[control]\n", "[control]\nplan_points = 3\n")
+
+
+@pytest.fixture(scope="module")
+def hoisting(tmp_path_factory):
+    """A slender payload under a hook on 8-12 m of rope, its moves tabulated at 3 ropes: a
+    rope of a cell is up to 1.145 times its table rope (a stretch of up to 1.07)."""
+    path = tmp_path_factory.mktemp("hoisting") / "crane.toml"
+    path.write_text(HOISTING.format(mass="mass = 1500.0", shaper="zvd", kind="offset", control=""))
+    cf = load(path)
+    return cf, runtime_design_of(cf)
+
+
 def _reference_choice(pt, rope, distance):
-    """The table lookup written out on the tables' velocities (not their runs): the short
-    move of fewest blocks that reaches the distance, or the best ramp, cruise and mirror."""
+    """The table lookup written out on the tables' velocities (not their runs), vectorised:
+    the cell's moves stretched by ``sqrt(rope / its rope)``, the short move of fewest blocks
+    that reaches the distance or the best ramp, cruise and mirror, and the scale that makes
+    the samples travel the distance."""
     d = abs(distance)
-    if not (0.0 < d < 1e9):
+    if not (0.0 < d < 1e9 and pt.edges[0] <= rope <= pt.edges[-1]):
         return None
     i = int(np.searchsorted(pt.edges[1:-1], rope, side="right"))
+    c = math.sqrt(rope / pt.edges[i])
     ramps, shorts = pt.speeds
     b = pt.block
     best = None
     for e, V in enumerate(shorts[i]):
-        if pt.short_reach(i, e) >= d:
-            best = ((V.size + 1) * b, e, 0)
+        if c * pt.short_reach(i, e) >= d:
+            best = (c * (V.size + 1) * b, e, 0)
             break
     for k, V in enumerate(ramps[i]):
-        reach = pt.ramp_reach(i, k)
+        reach = c * pt.ramp_reach(i, k)
         if d >= 2.0 * reach:
-            c = max(0, math.ceil((d - 2.0 * reach) / (float(V[-1]) * pt.dt) - 1e-9))
-            if best is None or 2 * V.size * b + c < best[0]:
-                best = (2 * V.size * b + c, -1 - k, c)
+            cr = max(0, math.ceil((d - 2.0 * reach) / (float(V[-1]) * pt.dt) - 1e-9))
+            if best is None or 2 * c * V.size * b + cr < best[0]:
+                best = (2 * c * V.size * b + cr, -1 - k, cr)
     if best is None:
         return None
-    n, e, c = best
-    whole = (pt.short_reach(i, e) if e >= 0
-             else 2.0 * pt.ramp_reach(i, -1 - e) + c * pt.dt * float(ramps[i][-1 - e][-1]))
-    speeds = []
-    for m in range(n + 2):
-        if not 0 < m < n:
-            speeds.append(0.0)
-            continue
-        V = shorts[i][e] if e >= 0 else ramps[i][-1 - e]
-        if e < 0:
-            ramp = V.size * b
-            m = ramp if ramp < m <= ramp + c else (2 * ramp + c - m if m > ramp + c else m)
-        j, f = m // b, (m % b) / b
-        edges = np.concatenate([[0.0], V, [V[-1] if e < 0 else 0.0] * 2])
-        speeds.append((d / whole) * (edges[j] * (1.0 - f) + edges[j + 1] * f))
-    return (i, e, c, n), np.sign(distance) * np.array(speeds)
+    t, e, cr = best
+    n = math.ceil(t)
+    V = shorts[i][e] if e >= 0 else ramps[i][-1 - e]
+    edges = np.concatenate([[0.0], V, [V[-1] if e < 0 else 0.0] * 2])
+    m = np.arange(1, n, dtype=float)
+    u = m / c
+    if e < 0:
+        R = V.size * b * c
+        u = np.where(m > R + cr, (2 * R + cr - m) / c, np.where(m > R, V.size * b, m / c))
+    j = np.floor(u / b).astype(int)
+    f = (u - j * b) / b
+    v = edges[j] * (1.0 - f) + edges[j + 1] * f
+    speeds = np.concatenate([[0.0], math.copysign(d / (v.sum() * pt.dt), distance) * v, [0.0, 0.0]])
+    return (i, e, cr, n), speeds
 
 
 @settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
-@given(rope=st.floats(3.0, 20.0), distance=st.floats(-40.0, 40.0))
-def test_the_one_source_table_lookup_is_the_lookup_written_out(planned, rope, distance):
+@given(rope=st.floats(7.5, 12.5), distance=st.floats(-40.0, 40.0), fixed=st.booleans())
+def test_the_one_source_table_lookup_is_the_lookup_written_out(planned, hoisting, rope, distance,
+                                                               fixed):
     """The kernels the C prints (:mod:`antisway.control.plan_kernels`, on the runs) against
-    the lookup on the velocities, to rounding."""
-    pt = planned[1].plan
+    the lookup on the velocities, to rounding; off the cells, no move."""
+    pt = (planned if fixed else hoisting)[1].plan
     move, want = pt.choose(rope, distance), _reference_choice(pt, rope, distance)
     assert (move is None) == (want is None)
     if move is not None:
         assert (move.point, move.entry, move.cruise, move.samples) == want[0]
         got = np.array([pt.speed(move, m) for m in range(move.samples + 2)])
-        assert np.allclose(got, want[1], rtol=1e-12, atol=1e-15)
+        assert np.allclose(got, want[1], rtol=1e-11, atol=1e-15)
+
+
+@pytest.mark.parametrize("rope", [8.0, 8.5, 9.15, 10.45, 11.99])
+@pytest.mark.parametrize("distance", [0.4, 3.0, 8.0])
+def test_a_move_at_any_rope_of_a_cell_keeps_the_box_limits_and_target_on_the_chain(hoisting, rope,
+                                                                                  distance):
+    """Stretched from its table rope, a move arrives on target, keeps the drive's limits and
+    leaves the nonlinear chain within the tolerance at the box's rope and payload corners."""
+    cf, rd = hoisting
+    pt = rd.plan
+    move = pt.choose(rope, distance)
+    v = np.array([pt.speed(move, m) for m in range(move.samples + 1)])
+    assert abs(v.sum() * rd.dt - distance) < 1e-12
+    assert np.abs(v).max() <= cf.drive.v_max and np.abs(np.diff(v)).max() <= cf.drive.a_max * rd.dt
+    tol = math.radians(0.1)
+    for f_r in (0.9, 1.1):
+        for f_p in (0.9, 1.1):
+            run = run_runtime(cf.plant(rope).scaled(f_r, f_p), RuntimeController(rd, 0.0, rope), rd,
+                              move.samples + 1200, lambda k, t, s: {"target": distance, "hoist_target": rope},
+                              seed=3, start=0.0)
+            late = run.time > (move.samples + 200) * rd.dt
+            assert np.abs(run.theta3[late]).max() <= tol
+            assert abs(run.trolley[-1] - distance) < 1e-3
 
 
 def test_the_tables_runs_give_back_every_velocity():
@@ -206,6 +246,29 @@ def test_python_and_c_run_the_same_planned_moves_and_their_faults(planned, tmp_p
     status = a.status.astype(int)
     for bit in ("stopping", "limits_changed", "trolley_invalid", "arrived"):
         assert has(status, bit).any(), bit
+
+
+@needs_cc
+def test_python_and_c_run_the_same_stretched_moves_while_the_rope_changes_between_them(hoisting,
+                                                                                        tmp_path):
+    """Moves at ropes inside the cells (stretched), with the hoist between them: C = Python
+    sample by sample."""
+    cf, rd = hoisting
+    make = build_c_controller(cf, rd, str(tmp_path))
+
+    def commands(k, t, s):
+        rope = 8.7 if k < 1500 else (11.3 if k < 4000 else 9.9)
+        return {"target": 6.0 if k < 1500 else (1.0 if k < 4000 else 8.5), "hoist_target": rope}
+
+    py = RuntimeController(rd, 0.0, 8.7)
+    planned_at = []
+    a = run_runtime(cf.plant(8.7), py, rd, 6500, commands, seed=3, start=0.0,
+                    on_sample=lambda k, s: planned_at.append(py.planned is not None and py.planned.stretch > 1.0))
+    b = run_runtime(cf.plant(8.7), make(0.0, 8.7), rd, 6500, commands, seed=3, start=0.0)
+    assert sum(planned_at) > 1500  # the moves are stretched ones
+    assert np.array_equal(a.status, b.status)
+    assert np.max(np.abs(a.command - b.command)) <= 1e-9
+    assert abs(a.trolley[-1] - 8.5) < 1e-3
 
 
 def test_plan_choices_the_tables_do_not_hold_are_refused_in_one_line(tmp_path):

@@ -14,7 +14,10 @@ A move is chosen as ``pick = [point, entry, cruise, samples]`` and a signed ``sc
 """
 from __future__ import annotations
 
-__all__ = ["plan_value", "edge_speed", "cruise_samples", "plan_choose", "plan_speed", "int16"]
+from math import sqrt
+
+__all__ = ["plan_value", "edge_speed", "move_speed", "cruise_samples", "plan_choose",
+           "sampled_travel", "plan_speed", "table_point", "int16"]
 
 #: The element of a 16-bit table (``list[int16]``), as the one source reads it.
 int16 = int
@@ -62,16 +65,18 @@ def plan_value(q: int, j: int, run0: list[int], runs: list[int16], run_count: li
     return out
 
 
-def edge_speed(q: int, m: int, ramp: bool, block: int, plan_len: list[int16], run0: list[int],
-               runs: list[int16], run_count: list[int16], run_at: list[int],
+def edge_speed(q: int, u: float, ramp: bool, block: int, plan_len: list[int16],
+               run0: list[int], runs: list[int16], run_count: list[int16], run_at: list[int],
                values: list[int16], unit: float) -> float:
-    """The speed at sample ``m >= 0`` of move ``q``, whose velocities are at block edges
-    1 .. n (0 at edge 0; past the last, 0 for a short move and the last for a ramp),
-    linear between edges, m/s.
+    """The speed of move ``q`` at ``u >= 0`` samples of its own time, whose velocities are
+    at block edges 1 .. n (0 at edge 0; past the last, 0 for a short move and the last for
+    a ramp), linear between edges, m/s.
 
     Parameters
     ----------
-    q, m : int
+    q : int
+    u : float
+        The move's own samples (the drive's, over the stretch).
     ramp : bool
         The move is a ramp (it ends at its cruise speed).
     block : int
@@ -87,8 +92,8 @@ def edge_speed(q: int, m: int, ramp: bool, block: int, plan_len: list[int16], ru
         m/s.
     """
     n = plan_len[q]
-    j = int(float(m) / float(block))  # exact: both below 2^31
-    f = float(m - j * block) / float(block)
+    j = int(u / float(block))  # u is below 2^31 samples
+    f = (u - float(j * block)) / float(block)
     # each side's edge, or -1 for a speed of 0 (edge 0, or past a short move's last)
     lo_edge = -1
     if j > 0 and j <= n:
@@ -107,6 +112,39 @@ def edge_speed(q: int, m: int, ramp: bool, block: int, plan_len: list[int16], ru
     if hi_edge >= 0:
         hi = plan_value(q, hi_edge, run0, runs, run_count, run_at, values, unit)
     return lo * (1.0 - f) + hi * f
+
+
+def move_speed(m: int, point: int, entry: int, cruise: int, stretch: float,
+               short_first: list[int], ramp_first: list[int], plan_len: list[int16],
+               run0: list[int], runs: list[int16], run_count: list[int16], run_at: list[int],
+               values: list[int16], unit: float, block: int) -> float:
+    """The unscaled speed ``m > 0`` samples into a move (``entry``, ``cruise`` as
+    :func:`plan_choose` gives them) stretched in time by ``stretch >= 1``, m/s.
+
+    Parameters
+    ----------
+    m, point, entry, cruise : int
+    stretch : float
+    short_first, ramp_first, plan_len, run0, runs, run_count, run_at, values, unit, block
+        The tables (:func:`plan_choose`).
+
+    Returns
+    -------
+    float
+        m/s.
+    """
+    q = short_first[point] + entry
+    at_u = float(m) / stretch
+    if entry < 0:
+        q = ramp_first[point] - 1 - entry
+        ramp = float(plan_len[q] * block) * stretch
+        if float(m) > ramp + float(cruise):
+            at_u = (2.0 * ramp + float(cruise) - float(m)) / stretch  # the ramp mirrored
+        elif float(m) > ramp:
+            at_u = float(plan_len[q] * block)  # the cruise: the ramp's last speed
+    v = edge_speed(q, at_u, entry < 0, block, plan_len, run0, runs, run_count, run_at, values,
+                   unit)
+    return v
 
 
 def cruise_samples(d: float, reach: float, v_c: float, dt: float) -> int:
@@ -134,15 +172,37 @@ def cruise_samples(d: float, reach: float, v_c: float, dt: float) -> int:
     return cr
 
 
+def table_point(rope: float, points: int, edges: list[float]) -> int:
+    """The cell holding ``rope`` m: the last ``i < points`` with ``rope >= edges[i]``, 0
+    below them all.
+
+    Parameters
+    ----------
+    rope : float
+    points : int
+    edges : list of float, shape (points + 1,)
+
+    Returns
+    -------
+    int
+    """
+    i = 0
+    for p in range(points - 1):
+        if i == p and rope >= edges[p + 1]:
+            i = p + 1
+    return i
+
+
 def plan_choose(rope: float, distance: float, dt: float, points: int, edges: list[float],
                 short_first: list[int], short_count: list[int], ramp_first: list[int],
                 ramp_count: list[int], plan_len: list[int16], reach: list[float],
                 run0: list[int], runs: list[int16], run_count: list[int16], run_at: list[int],
                 values: list[int16], unit: float, block: int, pick: list[int],
                 scale: list[float]) -> bool:
-    """The fastest tabulated move of ``distance`` m (signed) at ``rope`` m: the short move
-    with the fewest blocks that reaches it, or the ramp, a cruise of whole samples and the
-    ramp mirrored, whichever ends sooner, scaled to end exactly at ``distance``.
+    """The fastest tabulated move of ``distance`` m (signed) at ``rope`` m: its cell's
+    moves stretched in time by ``c = sqrt(rope / edges[i])``; the short move of fewest
+    blocks that reaches it, or the ramp, a cruise of whole samples and the ramp mirrored,
+    whichever ends sooner; scaled so that the drive's samples travel exactly ``distance``.
 
     Parameters
     ----------
@@ -151,76 +211,117 @@ def plan_choose(rope: float, distance: float, dt: float, points: int, edges: lis
     points : int
         Table ropes (at least 1).
     edges : list of float, shape (points + 1,)
-        The rope cells, m (a rope at or past ``edges[i + 1]`` reads a later point).
+        The cells, m: a rope in ``[edges[i], edges[i + 1])`` reads point ``i``.
     short_first, short_count, ramp_first, ramp_count : list of int, shape (points + 1,)
         Per point where its short moves and its ramps start among the moves, and how many.
-    plan_len, reach : list
-        Per move its block edges and its distance, m.
-    run0, runs, run_count, run_at, values, unit
-        The velocities (:func:`plan_value`).
+    plan_len, reach, run0, runs, run_count, run_at, values, unit
+        Per move its block edges and its distance (m); its velocities (:func:`plan_value`).
     block : int
         Samples per block.
-    pick, scale : list of int, shape (4,), and list of float, shape (1,)
-        Set to ``[point, entry, cruise, samples]`` and the velocities' signed scale.
+    pick, scale : list of int, shape (4,), and list of float, shape (2,)
+        Set to ``[point, entry, cruise, samples]``, and the signed scale and the stretch.
 
     Returns
     -------
     bool
         Whether a move was chosen (none for no travel, a distance not finite or over 1e9 m,
-        or one farther than a short move and nearer than two ramps).
+        a rope off the cells, or one farther than a short move and nearer than two ramps).
     """
     d = abs(distance)
     chosen = False
-    if d > 0.0 and d < 1.0e9:
-        i = 0
-        for p in range(points - 1):
-            if i == p and rope >= edges[p + 1]:
-                i = p + 1
+    if d > 0.0 and d < 1.0e9 and rope >= edges[0] and rope <= edges[points]:
+        i = table_point(rope, points, edges)
+        c = 1.0
+        if rope > edges[i]:
+            c = sqrt(rope / edges[i])
         best_e = -1
-        best_n = -1
+        best_t = -1.0
         for e in range(short_count[i]):
             q = short_first[i] + e
-            if best_n < 0 and reach[q] >= d:
+            if best_t < 0.0 and c * reach[q] >= d:
                 best_e = e
-                best_n = (plan_len[q] + 1) * block
+                best_t = c * float((plan_len[q] + 1) * block)
         cruise = 0
         for k in range(ramp_count[i]):
             q = ramp_first[i] + k
             v_c = plan_value(q, plan_len[q] - 1, run0, runs, run_count, run_at, values, unit)
-            cr = cruise_samples(d, reach[q], v_c, dt)
+            cr = cruise_samples(d, c * reach[q], v_c, dt)
             if cr >= 0:
-                n_long = 2 * plan_len[q] * block + cr
-                if best_n < 0 or n_long < best_n:
+                t_long = 2.0 * c * float(plan_len[q] * block) + float(cr)
+                if best_t < 0.0 or t_long < best_t:
                     best_e = -1 - k
-                    best_n = n_long
+                    best_t = t_long
                     cruise = cr
-        if best_n >= 0:
-            whole = 0.0
+        if best_t >= 0.0:
+            samples = int(best_t)
+            if float(samples) < best_t:
+                samples += 1
             if best_e >= 0:
-                whole = reach[short_first[i] + best_e]
                 cruise = 0
-            else:
-                q = ramp_first[i] - 1 - best_e
-                v_c = plan_value(q, plan_len[q] - 1, run0, runs, run_count, run_at, values, unit)
-                whole = 2.0 * reach[q] + float(cruise) * dt * v_c
-            s = d / whole
+            travel = sampled_travel(i, best_e, cruise, c, samples, dt, short_first, ramp_first,
+                                    plan_len, run0, runs, run_count, run_at, values, unit, block)
+            s = d / travel
             if distance < 0.0:
                 s = -s
             pick[0] = i
             pick[1] = best_e
             pick[2] = cruise
-            pick[3] = best_n
+            pick[3] = samples
             scale[0] = s
+            scale[1] = c
             chosen = True
     return chosen
+
+
+def sampled_travel(point: int, entry: int, cruise: int, stretch: float, samples: int, dt: float,
+                   short_first: list[int], ramp_first: list[int], plan_len: list[int16],
+                   run0: list[int], runs: list[int16], run_count: list[int16], run_at: list[int],
+                   values: list[int16], unit: float, block: int) -> float:
+    """How far the drive's samples of an unscaled move take it, m: the speeds of samples
+    1 .. ``samples - 1`` summed, times ``dt`` (a cruise counted whole: each of its samples
+    is the ramp's last speed).
+
+    Parameters
+    ----------
+    point, entry, cruise : int
+    stretch : float
+    samples : int
+        Samples until the move is at rest.
+    dt : float
+        s.
+    short_first, ramp_first, plan_len, run0, runs, run_count, run_at, values, unit, block
+        The tables (:func:`plan_choose`).
+
+    Returns
+    -------
+    float
+        m.
+    """
+    total = 0.0
+    first = samples
+    last = samples
+    if entry < 0:
+        q = ramp_first[point] - 1 - entry
+        ramp = float(plan_len[q] * block) * stretch
+        v_c = plan_value(q, plan_len[q] - 1, run0, runs, run_count, run_at, values, unit)
+        # the cruise's samples: those past the ramp and not past the cruise
+        first = int(ramp) + 1
+        last = int(ramp + float(cruise))
+        if last >= first:
+            total += float(last - first + 1) * v_c
+    for m in range(1, samples):
+        if m < first or m > last:
+            v = move_speed(m, point, entry, cruise, stretch, short_first, ramp_first, plan_len,
+                           run0, runs, run_count, run_at, values, unit, block)
+            total += v
+    return total * dt
 
 
 def plan_speed(m: int, pick: list[int], scale: list[float], short_first: list[int],
                ramp_first: list[int], plan_len: list[int16], run0: list[int],
                runs: list[int16], run_count: list[int16], run_at: list[int],
                values: list[int16], unit: float, block: int) -> float:
-    """The set-point ``m`` samples into the chosen move (the velocity at ``m dt``), m/s; 0
-    from its end on.
+    """The set-point ``m`` samples into the chosen move, m/s; 0 from its end on.
 
     Parameters
     ----------
@@ -236,20 +337,8 @@ def plan_speed(m: int, pick: list[int], scale: list[float], short_first: list[in
         m/s.
     """
     out = 0.0
-    point = pick[0]
-    entry = pick[1]
-    cruise = pick[2]
     if m > 0 and m < pick[3]:
-        q = short_first[point] + entry
-        at_m = m
-        if entry < 0:
-            q = ramp_first[point] - 1 - entry
-            ramp = plan_len[q] * block
-            if m > ramp + cruise:
-                at_m = 2 * ramp + cruise - m  # the ramp mirrored
-            elif m > ramp:
-                at_m = ramp  # the cruise: the ramp's last speed
-        v = edge_speed(q, at_m, entry < 0, block, plan_len, run0, runs, run_count, run_at,
-                       values, unit)
+        v = move_speed(m, pick[0], pick[1], pick[2], scale[1], short_first, ramp_first,
+                       plan_len, run0, runs, run_count, run_at, values, unit, block)
         out = scale[0] * v
     return out

@@ -21,11 +21,19 @@ at a few rope lengths, in two forms:
   second as the blocks grow by about a period), so each step of that staircase is kept:
   a move takes the best ramp whose two copies fit its distance.
 
-The faster of the two is taken. Each table rope's moves are designed over the box widened
-to the rope cell the rope is looked up in (the geometric midpoints to its neighbours), so
-any rope of the cell keeps the file's box and tolerance; that widening, and the stride, are
-what the tables cost in time against :func:`~antisway.planning.plan.plan_move` at the exact
-rope.
+The faster of the two is taken. The range is split geometrically into cells, and each
+cell's moves are designed at its lower edge, the table rope ``L_i``; at a rope ``L`` of the
+cell a move is **stretched in time** by ``c = sqrt(L / L_i)``: the set-point at sample
+``m`` is the stored one at ``m / c`` samples. A chain whose every length is ``c^2`` times
+another's swings like it in a time ``c`` times as long, so the stretched move leaves the
+chain at ``L`` the residual the stored move leaves at ``L_i`` with the links below the rope
+``L_i / L`` as long, over ``c`` (in angle; a swing's angle goes as the acceleration's ``1 /
+c``), and the box's rope spread maps onto itself. So the moves are designed over the
+file's rope spread, with the payload spread widened down by the cell's ratio; the stretch
+keeps the velocities, divides the acceleration by ``c`` and the jerk by ``c^2``. What the
+tables cost in time against :func:`~antisway.planning.plan.plan_move` at the exact rope is
+that stretch (the planner's own move at ``L`` is shorter than ``c`` times its move at
+``L_i`` where the limits bind), the widened payload spread, and the stride.
 
 A move is stored as the velocity at its block edges in whole units of ``v_max / 32000``
 (16-bit integers; both sides read the same numbers), after a shrink of ``1e-3`` so the
@@ -36,6 +44,10 @@ its length. The velocity is linear within each block and the blocks are
 whole samples, so the set-point the drive receives at sample ``m`` of the move is the
 velocity at ``m dt``: the drive's ramp between samples reproduces the plan exactly, and the
 travel ``sum (r_{m-1} + r_m) dt / 2`` is the move's integral, the target to rounding.
+Stretched, the samples fall between the block edges, so the velocities are scaled by the
+distance over the travel of the samples themselves
+(:func:`~antisway.control.plan_kernels.sampled_travel`), which is again the target to
+rounding.
 
 A swing bound (``max_swing``, as ``[plan] max_swing_deg`` is for the planner) is held in
 the linear model on the table rope and its cell box's corners
@@ -55,7 +67,7 @@ from ..constants import PLAN_POINTS
 from ..executors import Executor, LocalExecutor, ProcessExecutor
 from ..planning.programme import SwingBound, fixed_rope_map, programme, solve_lp, solve_ramp
 from . import plan_cache
-from .plan_kernels import plan_choose, plan_speed
+from .plan_kernels import plan_choose, plan_speed, table_point
 
 __all__ = ["PlanTables", "PlannedDriveMove", "plan_tables", "runs", "PLAN_STRIDE", "STRIDE_FRACTION",
            "UNITS", "MIN_RUN"]
@@ -94,6 +106,9 @@ class PlannedDriveMove:
         Samples at the cruise speed (long moves).
     samples : int
         Samples from the start until the move is at rest.
+    stretch : float
+        The stored move's time stretched by this, >= 1 (``sqrt`` of the rope over the table
+        rope).
     """
 
     point: int
@@ -101,6 +116,7 @@ class PlannedDriveMove:
     scale: float
     cruise: int
     samples: int
+    stretch: float = 1.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -112,7 +128,8 @@ class PlanTables:
     ropes : ndarray, shape (R,)
         The table ropes, m, increasing.
     edges : ndarray, shape (R + 1,)
-        The rope cells: a rope in ``[edges[i], edges[i + 1])`` reads point ``i``, m.
+        The rope cells: a rope in ``[edges[i], edges[i + 1])`` reads point ``i``, whose rope
+        is ``edges[i]``, m.
     block : int
         Samples per block.
     dt : float
@@ -128,7 +145,7 @@ class PlanTables:
     tolerance : float
         Residual swing held over the box, rad.
     spread : (float, float)
-        The box's relative rope and payload half-widths (before the cells widen the rope).
+        The box's relative rope and payload half-widths (before the cells widen the payload's).
     unit : float
         The velocity of one table unit, m/s (``v_max / UNITS``).
     max_swing : float or None
@@ -264,28 +281,25 @@ class PlanTables:
 
     def point_of(self, rope: float) -> int:
         """The table rope whose cell holds ``rope`` (clamped to the ends)."""
-        i = 0
-        while i < self.ropes.size - 1 and rope >= float(self.edges[i + 1]):
-            i += 1
-        return i
+        return table_point(float(rope), int(self.ropes.size), self.flat["edges"])
 
     def choose(self, rope: float, distance: float) -> PlannedDriveMove | None:
         """The fastest tabulated move of ``distance`` m (signed) at ``rope`` m
         (:func:`~antisway.control.plan_kernels.plan_choose`); None for no travel."""
         f = self.flat
-        pick, scale = [0, 0, 0, 0], [0.0]
+        pick, scale = [0, 0, 0, 0], [0.0, 1.0]
         if not plan_choose(float(rope), float(distance), self.dt, int(self.ropes.size), f["edges"],
                            f["short_first"], f["short_count"], f["ramp_first"], f["ramp_count"],
                            f["plan_len"], f["reach"], *self._velocities(), self.block, pick, scale):
             return None
-        return PlannedDriveMove(pick[0], pick[1], scale[0], pick[2], pick[3])
+        return PlannedDriveMove(pick[0], pick[1], scale[0], pick[2], pick[3], scale[1])
 
     def speed(self, move: PlannedDriveMove, m: int) -> float:
         """The set-point ``m`` samples into ``move`` (the velocity at ``m dt``), m/s; 0 from
         ``move.samples`` on (:func:`~antisway.control.plan_kernels.plan_speed`)."""
         f = self.flat
         pick = [move.point, move.entry, move.cruise, move.samples]
-        return plan_speed(int(m), pick, [move.scale], f["short_first"], f["ramp_first"],
+        return plan_speed(int(m), pick, [move.scale, move.stretch], f["short_first"], f["ramp_first"],
                           f["plan_len"], *self._velocities(), self.block)
 
 
@@ -335,11 +349,12 @@ def _units(V, v_max, a_max, h, unit):
 
 
 def _cell_box(crane_at, rope, lo_edge, hi_edge, spread, box_points):
-    """The cranes a table rope's moves hold over: its cell's ropes widened by the rope
-    spread, and the payload spread."""
+    """The cranes a table rope's moves hold over: the rope spread, and the payload spread
+    widened down by the cell (the cell's cranes, stretched in time to the table rope)."""
     crane = crane_at(rope)
-    f = np.linspace(lo_edge * (1 - spread[0]) / rope, hi_edge * (1 + spread[0]) / rope, box_points)
-    p = np.linspace(1 - spread[1], 1 + spread[1], box_points) if crane.n_links > 1 else [1.0]
+    f = np.linspace(1 - spread[0], 1 + spread[0], box_points)
+    p = (np.linspace((1 - spread[1]) * lo_edge / hi_edge, 1 + spread[1], box_points)
+         if crane.n_links > 1 else [1.0])
     pairs = np.array([(a, c) for a in f for c in p])
     return crane.scaled(pairs[:, 0], pairs[:, 1])
 
@@ -389,8 +404,8 @@ def _swing_cranes(crane_at, rope, lo_edge, hi_edge, spread):
     """The cranes a table rope's swing bound is held on, as the planner holds its own: the
     table rope's crane and its cell box's corners."""
     crane = crane_at(rope)
-    f = (lo_edge * (1 - spread[0]) / rope, 1.0, hi_edge * (1 + spread[0]) / rope)
-    p = (1 - spread[1], 1.0, 1 + spread[1]) if crane.n_links > 1 else (1.0,)
+    f = (1 - spread[0], 1.0, 1 + spread[0])
+    p = ((1 - spread[1]) * lo_edge / hi_edge, 1.0, 1 + spread[1]) if crane.n_links > 1 else (1.0,)
     pairs = np.array(sorted({(1.0, 1.0)} | {(a, c) for a in f[::2] for c in p[::2]}))
     return crane.scaled(pairs[:, 0], pairs[:, 1])
 
@@ -513,12 +528,14 @@ def plan_tables(crane_at, rope_range, v_max: float, a_max: float, dt: float, *,
 
 
 def _rope_cells(rope_range, points):
-    """The table ropes (geometric over the range; one for a fixed rope) and the edges of
-    their cells (the geometric midpoints), m."""
+    """The table ropes and the edges of their cells, m: the cells split the range
+    geometrically, and each table rope is its cell's lower edge (a fixed rope: one point,
+    its cell that rope alone)."""
     lo, hi = (float(v) for v in rope_range)
     points = 1 if hi <= lo else points
-    ropes = lo * (hi / lo) ** (np.arange(points) / max(points - 1, 1)) if points > 1 else np.array([lo])
-    return ropes, np.concatenate([[lo], np.sqrt(ropes[:-1] * ropes[1:]), [hi]])
+    edges = lo * (hi / lo) ** (np.arange(points + 1) / points) if hi > lo else np.array([lo, lo])
+    edges[-1] = hi
+    return edges[:-1].copy(), edges
 
 
 def _check(points, stride, longest, workers, executor) -> None:

@@ -152,7 +152,7 @@ typedef struct {{
     int swing_seen;                /* the swing has been judged since the start (a first frame) */
     int plan_on;                   /* the tabulated planned move under way: */
     int plan_pick[4];              /* its point, entry, cruise and samples (plan_choose's) */
-    double plan_scale[1];          /* the signed scale of its velocities */
+    double plan_scale[2];          /* the signed scale of its velocities, and its stretch */
     long long plan_k0;
     long long mpc_k0;              /* the MPC: the sample the regulator started at */
     double mpc_held;               /* its last ramp rate, m/s^2, held between programmes */
