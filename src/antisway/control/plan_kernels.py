@@ -17,7 +17,8 @@ from __future__ import annotations
 from math import sqrt
 
 __all__ = ["plan_value", "edge_speed", "move_speed", "cruise_samples", "plan_choose",
-           "sampled_travel", "plan_speed", "table_point", "int16"]
+           "sampled_travel", "part_travel", "edge_value", "whole_below", "plan_speed",
+           "table_point", "int16"]
 
 #: The element of a 16-bit table (``list[int16]``), as the one source reads it.
 int16 = int
@@ -273,13 +274,108 @@ def plan_choose(rope: float, distance: float, dt: float, points: int, edges: lis
     return chosen
 
 
+def whole_below(x: float) -> int:
+    """The largest int at or below ``x`` (``|x|`` under 2^31).
+
+    Parameters
+    ----------
+    x : float
+
+    Returns
+    -------
+    int
+    """
+    t = int(x)
+    if float(t) > x:
+        t -= 1
+    return t
+
+
+def edge_value(q: int, e: int, ramp: bool, plan_len: list[int16], run0: list[int],
+               runs: list[int16], run_count: list[int16], run_at: list[int], values: list[int16],
+               unit: float) -> float:
+    """The velocity of move ``q`` at block edge ``e >= 0``: 0 at edge 0 and past a short
+    move's last, a ramp's last past its own, m/s.
+
+    Parameters
+    ----------
+    q, e : int
+    ramp : bool
+    plan_len, run0, runs, run_count, run_at, values, unit
+        The tables (:func:`edge_speed`).
+
+    Returns
+    -------
+    float
+    """
+    n = plan_len[q]
+    edge = -1
+    if e > 0 and e <= n:
+        edge = e - 1
+    elif e > n and ramp:
+        edge = n - 1
+    v = 0.0
+    if edge >= 0:
+        v = plan_value(q, edge, run0, runs, run_count, run_at, values, unit)
+    return v
+
+
+def part_travel(q: int, ramp: bool, origin: float, sign: float, stretch: float, m_first: int,
+                m_last: int, block: int, plan_len: list[int16], run0: list[int],
+                runs: list[int16], run_count: list[int16], run_at: list[int],
+                values: list[int16], unit: float) -> float:
+    """The speeds of move ``q`` at the samples ``m_first .. m_last`` summed, where sample
+    ``m`` reads the move at ``(origin + sign m) / stretch`` of its own samples (``sign``
+    +1 or -1), block by block: a block's samples are an arithmetic run, and the speed is
+    linear over it (:func:`edge_speed`'s, to rounding), m/s.
+
+    Parameters
+    ----------
+    q : int
+    ramp : bool
+    origin, sign, stretch : float
+    m_first, m_last : int
+    block : int
+    plan_len, run0, runs, run_count, run_at, values, unit
+        The tables (:func:`edge_speed`).
+
+    Returns
+    -------
+    float
+    """
+    total = 0.0
+    b = float(block)
+    for j in range(plan_len[q] + 1):
+        # the samples whose position falls in [j b, (j + 1) b)
+        lo_at = stretch * float(j) * b
+        hi_at = stretch * float(j + 1) * b
+        below_lo = whole_below(origin - lo_at)
+        below_hi = whole_below(origin - hi_at)
+        m_lo = -below_lo  # sign +1: ceil(lo_at - origin) .. ceil(hi_at - origin) - 1
+        m_hi = -below_hi - 1
+        if sign < 0.0:
+            m_lo = below_hi + 1
+            m_hi = below_lo
+        if m_lo < m_first:
+            m_lo = m_first
+        if m_hi > m_last:
+            m_hi = m_last
+        if m_hi >= m_lo:
+            k = float(m_hi - m_lo + 1)
+            lo = edge_value(q, j, ramp, plan_len, run0, runs, run_count, run_at, values, unit)
+            hi = edge_value(q, j + 1, ramp, plan_len, run0, runs, run_count, run_at, values, unit)
+            at_sum = (k * origin + sign * float(m_lo + m_hi) * k / 2.0) / stretch
+            total += k * lo + (hi - lo) * (at_sum - k * float(j) * b) / b
+    return total
+
+
 def sampled_travel(point: int, entry: int, cruise: int, stretch: float, samples: int, dt: float,
                    short_first: list[int], ramp_first: list[int], plan_len: list[int16],
                    run0: list[int], runs: list[int16], run_count: list[int16], run_at: list[int],
                    values: list[int16], unit: float, block: int) -> float:
     """How far the drive's samples of an unscaled move take it, m: the speeds of samples
-    1 .. ``samples - 1`` summed, times ``dt`` (a cruise counted whole: each of its samples
-    is the ramp's last speed).
+    1 .. ``samples - 1`` summed (:func:`part_travel`: the ramp, or the short move, and
+    the ramp mirrored; a cruise's samples are each the ramp's last speed), times ``dt``.
 
     Parameters
     ----------
@@ -297,24 +393,23 @@ def sampled_travel(point: int, entry: int, cruise: int, stretch: float, samples:
     float
         m.
     """
+    q = short_first[point] + entry
+    last = samples - 1
     total = 0.0
-    first = samples
-    last = samples
     if entry < 0:
         q = ramp_first[point] - 1 - entry
         ramp = float(plan_len[q] * block) * stretch
         v_c = plan_value(q, plan_len[q] - 1, run0, runs, run_count, run_at, values, unit)
-        # the cruise's samples: those past the ramp and not past the cruise
-        first = int(ramp) + 1
-        last = int(ramp + float(cruise))
-        if last >= first:
-            total += float(last - first + 1) * v_c
-    for m in range(1, samples):
-        if m < first or m > last:
-            v = move_speed(m, point, entry, cruise, stretch, short_first, ramp_first, plan_len,
-                           run0, runs, run_count, run_at, values, unit, block)
-            total += v
-    return total * dt
+        last = int(ramp)
+        ends = int(ramp + float(cruise))  # the cruise's last sample
+        total += float(ends - last) * v_c
+        mirror = part_travel(q, True, 2.0 * ramp + float(cruise), -1.0, stretch, ends + 1,
+                             samples - 1, block, plan_len, run0, runs, run_count, run_at,
+                             values, unit)
+        total += mirror
+    own = part_travel(q, entry < 0, 0.0, 1.0, stretch, 1, last, block, plan_len, run0, runs,
+                      run_count, run_at, values, unit)
+    return (total + own) * dt
 
 
 def plan_speed(m: int, pick: list[int], scale: list[float], short_first: list[int],
