@@ -66,6 +66,35 @@ def plan_value(q: int, j: int, run0: list[int], runs: list[int16], run_count: li
     return out
 
 
+def edge_value(q: int, e: int, ramp: bool, plan_len: list[int16], run0: list[int],
+               runs: list[int16], run_count: list[int16], run_at: list[int], values: list[int16],
+               unit: float) -> float:
+    """The velocity of move ``q`` at block edge ``e >= 0``: 0 at edge 0 and past a short
+    move's last, a ramp's last past its own, m/s.
+
+    Parameters
+    ----------
+    q, e : int
+    ramp : bool
+    plan_len, run0, runs, run_count, run_at, values, unit
+        The tables (:func:`edge_speed`).
+
+    Returns
+    -------
+    float
+    """
+    n = plan_len[q]
+    edge = -1
+    if e > 0 and e <= n:
+        edge = e - 1
+    elif e > n and ramp:
+        edge = n - 1
+    v = 0.0
+    if edge >= 0:
+        v = plan_value(q, edge, run0, runs, run_count, run_at, values, unit)
+    return v
+
+
 def edge_speed(q: int, u: float, ramp: bool, block: int, plan_len: list[int16],
                run0: list[int], runs: list[int16], run_count: list[int16], run_at: list[int],
                values: list[int16], unit: float) -> float:
@@ -92,26 +121,10 @@ def edge_speed(q: int, u: float, ramp: bool, block: int, plan_len: list[int16],
     float
         m/s.
     """
-    n = plan_len[q]
     j = int(u / float(block))  # u is below 2^31 samples
     f = (u - float(j * block)) / float(block)
-    # each side's edge, or -1 for a speed of 0 (edge 0, or past a short move's last)
-    lo_edge = -1
-    if j > 0 and j <= n:
-        lo_edge = j - 1
-    elif j > n and ramp:
-        lo_edge = n - 1
-    hi_edge = -1
-    if j < n:
-        hi_edge = j
-    elif ramp:
-        hi_edge = n - 1
-    lo = 0.0
-    if lo_edge >= 0:
-        lo = plan_value(q, lo_edge, run0, runs, run_count, run_at, values, unit)
-    hi = 0.0
-    if hi_edge >= 0:
-        hi = plan_value(q, hi_edge, run0, runs, run_count, run_at, values, unit)
+    lo = edge_value(q, j, ramp, plan_len, run0, runs, run_count, run_at, values, unit)
+    hi = edge_value(q, j + 1, ramp, plan_len, run0, runs, run_count, run_at, values, unit)
     return lo * (1.0 - f) + hi * f
 
 
@@ -289,35 +302,6 @@ def whole_below(x: float) -> int:
     if float(t) > x:
         t -= 1
     return t
-
-
-def edge_value(q: int, e: int, ramp: bool, plan_len: list[int16], run0: list[int],
-               runs: list[int16], run_count: list[int16], run_at: list[int], values: list[int16],
-               unit: float) -> float:
-    """The velocity of move ``q`` at block edge ``e >= 0``: 0 at edge 0 and past a short
-    move's last, a ramp's last past its own, m/s.
-
-    Parameters
-    ----------
-    q, e : int
-    ramp : bool
-    plan_len, run0, runs, run_count, run_at, values, unit
-        The tables (:func:`edge_speed`).
-
-    Returns
-    -------
-    float
-    """
-    n = plan_len[q]
-    edge = -1
-    if e > 0 and e <= n:
-        edge = e - 1
-    elif e > n and ramp:
-        edge = n - 1
-    v = 0.0
-    if edge >= 0:
-        v = plan_value(q, edge, run0, runs, run_count, run_at, values, unit)
-    return v
 
 
 def part_travel(q: int, ramp: bool, origin: float, sign: float, stretch: float, m_first: int,
