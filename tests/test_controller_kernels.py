@@ -16,10 +16,11 @@ from antisway.control.profile import Profile, ramp_position, ramp_speed
 from antisway.control.regulator_kernels import (first_omega, frame_swing, lqr_bounded,
                                                 push_frame, regulated_error, stand_off,
                                                 swing_damper)
+from antisway.control.runtime_kernels import rope_rate_offset
 from antisway.export.one_source import read
 
 KERNELS = (kf_predict, kf_update, kf_trolley, tables_at, nominal_step, first_omega, push_frame,
-           frame_swing, regulated_error, stand_off, swing_damper, lqr_bounded)
+           frame_swing, regulated_error, stand_off, swing_damper, lqr_bounded, rope_rate_offset)
 
 
 @pytest.mark.parametrize("fn", KERNELS, ids=lambda f: f.__name__)
@@ -414,3 +415,65 @@ def test_the_trolley_reference_brakes_at_the_limits_on_a_shaped_stop_and_onto_a_
 def test_the_trolley_reference_aims_again_for_travel_the_limiter_cut():
     _, replans, _, aim = _reference(5, x_ref=0.02, rest=0.0)  # shaped 2 cm past where it rests
     assert aim[0] == pytest.approx(0.02) and replans[0] and not any(replans[1:])
+
+
+def _rate_run(shaped, rope, speed, omega, dt, smooth, compiled_path=False):
+    """rope_rate_offset over a run of samples: its outputs and the ideal load's states."""
+    fn = compiled(rope_rate_offset) if compiled_path else rope_rate_offset
+    state = np.array([shaped[0], 0.0, 0.0, shaped[0]]) if compiled_path else [shaped[0], 0.0, 0.0, shaped[0]]
+    out, load = [], []
+    for k in range(len(shaped)):
+        out.append(fn(shaped[k], rope[k], speed[k], omega[k], dt, smooth, False, 0.0, state))
+        load.append((state[0], state[1]))
+    return np.array(out), np.array(load)
+
+
+def test_the_rope_rate_offset_s_ideal_load_is_the_phase_time_oscillator():
+    """The ideal load against scipy's solution of ``z'' = w^2 (X - z) - (l' / 2 l) z'``
+    while a smooth move runs and the rope shortens at 1 m/s, and at rest once the move
+    ends; the offset is ``-(l' / 2 l) z' / w^2`` (no lag), 0 with the rope still."""
+    from scipy.integrate import solve_ivp
+    dt, n = 0.001, 8000
+    t = np.arange(n) * dt
+    X = 3.0 * (1 - np.cos(np.pi * np.clip(t / 6.0, 0, 1))) / 2  # 3 m in 6 s, smooth
+    rope = 12.0 - 1.0 * t
+    speed = -np.ones(n)
+    omega = np.sqrt(9.81 / rope)
+    out, load = _rate_run(X, rope, speed, omega, dt, 0.0)
+
+    def f(tt, y):
+        l, w2 = 12.0 - tt, 9.81 / (12.0 - tt)
+        x = 3.0 * (1 - math.cos(math.pi * min(tt / 6.0, 1.0))) / 2
+        return [y[1], w2 * (x - y[0]) + 0.5 * y[1] / l]
+    ref = solve_ivp(f, (0.0, t[-1]), [0.0, 0.0], t_eval=t, rtol=1e-10, atol=1e-12)
+    moving = t < 6.0  # after it the shaped position rests, and the ideal load with it
+    assert np.abs(load[moving, 0] - ref.y[0][moving]).max() < 2e-3 * np.abs(ref.y[0]).max()
+    assert np.abs(load[moving, 1] - ref.y[1][moving]).max() < 2e-3 * np.abs(ref.y[1]).max()
+    assert np.all(load[t > 6.0 + 1.5 * dt] == [X[-1], 0.0])
+    before = np.concatenate([[0.0], load[:-1, 1]])  # the offset reads the load's speed before its step
+    np.testing.assert_allclose((out - X)[moving], (0.5 / rope * before / omega ** 2)[moving],
+                               rtol=1e-12, atol=1e-15)
+    still, _ = _rate_run(X, rope, np.zeros(n), omega, dt, 0.05)
+    assert np.array_equal(still, X)  # the rope still: the shaped position, to the bit
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.floats(0.5, 20.0), st.floats(-1.5, 1.5), st.floats(0.0, 0.5), st.integers(0, 2 ** 31))
+def test_the_rope_rate_offset_ends_on_the_shaped_position_and_compiles_to_the_same_bits(
+        rope0, speed, smooth, seed):
+    """Whatever the rope did during a move, once the rope stops the offset lags to zero and
+    is exactly zero from within 1 um: the set-point ends on the shaped position."""
+    rng = np.random.default_rng(seed)
+    dt, n = 0.01, 3000
+    X = np.cumsum(rng.uniform(0.0, 0.01, n))
+    X[1500:] = X[1499]
+    moving = np.arange(n) < 1000
+    sp = np.where(moving, speed, 0.0)
+    rope = np.maximum(rope0 + np.cumsum(sp) * dt, 0.5)
+    omega = np.sqrt(9.81 / rope)
+    out, _ = _rate_run(X, rope, sp, omega, dt, smooth)
+    again, _ = _rate_run(X, rope, sp, omega, dt, smooth, compiled_path=True)
+    assert np.array_equal(out, again)
+    assert np.all(np.isfinite(out))
+    assert out[-1] == X[-1]
+    assert np.all(out[moving] == X[moving]) if speed == 0.0 else True

@@ -68,7 +68,7 @@ CONTROLLER_FILES = [f"{p}.st" for p in (
     "AntiswayAcceptLimits", "AntiswayCommands", "AntiswayFrameSwing", "AntiswayHoistStep", "AntiswayJerkAverage", "AntiswayKfPredict", "AntiswayKfUpdate",
     "AntiswayLimitSetpoint", "AntiswayLqrBounded", "AntiswayNominalStep", "AntiswayOmega0", "AntiswayProfileAt",
     "AntiswayProfilePlan", "AntiswayPushFrame", "AntiswayRampPosition",
-    "AntiswayRampSpeed", "AntiswayRegulatedError", "AntiswayRopeReading", "AntiswayStandOff",
+    "AntiswayRampSpeed", "AntiswayRegulatedError", "AntiswayRopeRateOffset", "AntiswayRopeReading", "AntiswayStandOff",
     "AntiswayStopHold",
     "AntiswayTablesAt", "AntiswayTrolleyReading", "AntiswayTrolleyReference",
     "AntiswayTrolleyUpdate", CONTROLLER_BLOCK)]

@@ -381,3 +381,30 @@ def test_a_crane_whose_hoist_is_not_commanded_refuses_hoist_requests(cf):
     refused = has(run.status, "hoist_rejected")
     assert not refused[run.time < 10].any() and refused[run.time >= 10.01].all()
     assert np.all(run.hoist_command == 0.0) and abs(run.trolley[-1] - 6.0) < 1e-9
+
+
+@pytest.mark.parametrize("lang", ["python", pytest.param("c", marks=needs_cc)])
+@pytest.mark.parametrize("l0,l1", [(18.0, 4.0), (4.0, 18.0)])
+def test_fast_hoisting_leaves_no_more_than_a_percent_of_the_unshaped_swing(lang, l0, l1):
+    """At 1.2 m/s and 0.4 m/s^2 on the hoist, a 12 m move through the whole rope range
+    leaves at most 1 % of the unshaped move's swing, as slow hoisting does, and arrives
+    exactly (the rope's rate taken out of the shaped position,
+    :func:`~antisway.control.runtime_kernels.rope_rate_offset`; without it, 3.5 %)."""
+    from antisway.cranefile.reader import parse
+    text = Path(EXAMPLE).read_text().replace("hoist_speed = 0.5", "hoist_speed = 1.2").replace(
+        "hoist_accel = 0.25", "hoist_accel = 0.4")
+    fast = parse(text)
+    rd = runtime_design_of(fast, sensor="none")
+    assert (rd.hoist_v, rd.hoist_a) == (1.2, 0.4)
+    ctl = (RuntimeController(rd, 0.0, l0) if lang == "python"
+           else build_c_controller(fast, rd, scratch())(0.0, l0))
+    K = 5000
+    run = run_runtime(fast.plant(l0), ctl, rd, K, lambda k, t, s: {"target": 12.0, "hoist_target": l1})
+    assert abs(run.trolley[-1] - 12.0) < 1e-9
+    assert_within_limits(run, fast.drive.v_max, fast.drive.a_max)
+    assert not has(run.status, "limited").any()
+    ref = _Unshaped(TrapezoidalMove.from_limits(12.0, fast.drive.v_max, fast.drive.a_max),
+                    HoistMove.from_limits(l0, l1, 1.2, 0.4))
+    raw = run_runtime(fast.plant(l0), ref, rd, K, lambda k, t, s: {})
+    quiet = run.time >= 40.0  # trolley and hoist both at rest
+    assert np.abs(run.load_offset[quiet]).max() <= 0.01 * np.abs(raw.load_offset[quiet]).max()

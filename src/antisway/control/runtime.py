@@ -20,7 +20,13 @@ change under the input), and making it up costs time and, when the rope lengthen
 reversal. A convex combination of a monotone profile with constant weights is monotone:
 a one-way move stays one way. (Amplitudes weighted for the swing's change with rope
 length, as the speed stream of :mod:`antisway.rope_following` has, would add a term
-``sum_i A_i' S(tau_i)`` to the speed: unshaped, it leaves centimetres of swing.)
+``sum_i A_i' S(tau_i)`` to the speed: unshaped, it leaves centimetres of swing.) A moving
+rope also adds a term of its own to the load's motion in the shaper's phase time, which
+no spacing of impulses cancels; an offset stepped on an ideal model of the first mode
+takes it out and is zero once the rope is still or the load at rest
+(:func:`~antisway.control.runtime_kernels.rope_rate_offset`); as it fades at a move's end
+with the hoist still running, a one-way move's set-point may dip below zero for one sample
+(by under 1 mm/s on the example gantry).
 
 What that costs. While the rope shortens, ``tau_i`` runs faster than time and the
 shaped speed exceeds the profile's; the profile's limits are scaled down by factors
@@ -90,7 +96,8 @@ from .observer_kernels import kf_predict, kf_trolley, kf_update, nominal_step, t
 from .plan_tables import PlanTables
 from .profile import PROFILE_LAYOUT, rigid_plan
 from .regulator_kernels import first_omega, frame_swing, push_frame, regulated_error, stand_off
-from .runtime_kernels import accept_limits, commands, jerk_average, limit_setpoint, stop_hold
+from .runtime_kernels import (accept_limits, commands, jerk_average, limit_setpoint, rope_rate_offset,
+                              stop_hold)
 from .trolley_kernel import trolley_reference
 from .runtime_laws import RUNTIME_LAWS
 from .status import RUNTIME_STATUS
@@ -110,6 +117,9 @@ RUNWAY_SLACK = 2.5e-4
 #: but at least ``ROPE_MARGIN_MIN`` m (a real rope a few per cent off a fixed-rope file's
 #: length is a rope, not a broken encoder).
 ROPE_MARGIN_FRACTION, ROPE_MARGIN_MIN = 0.1, 0.5
+#: The lag through which the rope's-rate offset reaches the set-point, s
+#: (:func:`~antisway.control.runtime_kernels.rope_rate_offset`).
+ROPE_RATE_SMOOTH = 0.05
 #: The default largest plausible sway reading: this fraction of the longest rope for an
 #: offset sensor, m, or this angle, rad.
 SWAY_MAX_FRACTION, SWAY_MAX_ANGLE = 0.5, 0.6
@@ -546,6 +556,10 @@ class RuntimeController:
         self.was_hoisting = False
         self.stream = FollowingStream(rd.modes, self.dt)
         self.stream.push(0.0, rope)
+        # rope_rate_offset's: the ideal load m, m/s, the offset m, the last shaped position m;
+        # a restart, at this speed
+        self._rate = [float(trolley), 0.0, 0.0, float(trolley)]
+        self._rate_reset = [0, 0.0]
         self.r = 0.0           # the last stage's set-point, m/s
         self.sent = 0.0        # the set-point sent: the average of the last n of them
         self.jerk_buf = [0.0] * rd.jerk_samples
@@ -841,6 +855,7 @@ class RuntimeController:
             self.origin = self.X
             self.stream = FollowingStream(self.rd.modes, dt)
             self.stream.push(0.0, self._shaper_rope(rope))
+            self._rate_reset = [1, 0.0]
             self.u = 0.0
             rigid_plan(self._prof, float(t_now), self.X, 0.0, self.X, self.v_max, self.a_max)
             self._ref_flags[0] = 1
@@ -861,6 +876,7 @@ class RuntimeController:
         self.stream = stream
         self.origin = self.X - y
         self.S = self.last_S = self.origin
+        self._rate_reset = [1, v]
         self.planned = None
         self._ref_flags[0] = 0
 
@@ -877,7 +893,12 @@ class RuntimeController:
         dt = self.dt
         moving = self.u != 0.0 or self.S != self.last_S
         self.rest_samples = 0 if moving else self.rest_samples + 1
-        X_next = self.origin + self.stream.push(self.S - self.origin, self._shaper_rope(rope))
+        follows = self._shaper_rope(rope)
+        shaped = self.origin + self.stream.push(self.S - self.origin, follows)
+        reset, speed = self._rate_reset
+        X_next = rope_rate_offset(shaped, follows, self.hoist.setpoint, self._omega(follows), dt,
+                                  ROPE_RATE_SMOOTH, bool(reset), speed, self._rate)
+        self._rate_reset = [0, 0.0]
         r_ff = (X_next - self.X) / dt
         self.X = X_next
         self.last_S = self.S
@@ -1010,6 +1031,7 @@ class RuntimeController:
         self.S, self.u, self.X = x, 0.0, x
         self.stream = FollowingStream(self.rd.modes, self.dt)
         self.stream.push(0.0, self.rope_est)
+        self._rate_reset = [1, 0.0]
         self.last_S = x
         self._ref_flags[0] = 0
 

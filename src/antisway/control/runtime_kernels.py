@@ -10,7 +10,8 @@ not yet here are still written three times (Python, ``c_runtime.py``,
 
 from math import sqrt
 
-__all__ = ["limit_setpoint", "accept_limits", "jerk_average", "commands", "stop_hold"]
+__all__ = ["limit_setpoint", "accept_limits", "jerk_average", "commands", "stop_hold",
+           "rope_rate_offset"]
 
 
 def _held_stop(out: float, stop_dir: float, r: float) -> float:
@@ -306,3 +307,71 @@ def commands(mode_in: int, target_in: float, speed_in: float, stop_in: int, faul
             said[3] = 1
     flags[1] = stop
     return request
+
+
+def rope_rate_offset(shaped: float, rope: float, rope_speed: float, omega: float, dt: float,
+                     smooth: float, reset: bool, reset_speed: float, state: list[float]) -> float:
+    """The shaped position with the rope's rate taken out of the swing, m.
+
+    In the shaper's phase time, the load's position ``z`` under the trolley's ``X`` obeys
+    ``z'' + omega^2 z = omega^2 X`` less a term in the rate of the frequency,
+    ``omega' z' / omega``: the shaper cancels the swing of the first, and a rope that
+    moves leaves the second's (a few per cent of the unshaped swing at 1.2 m/s).
+    Adding ``omega' z_i' / omega^3`` to the trolley's position, with ``z_i`` the load that
+    the shaped position alone would swing in phase time (an ideal model of the first mode,
+    stepped here), takes it out. With ``omega ~ l^(-1/2)`` that offset is
+    ``-(l' / 2 l) z_i' / omega^2``: zero when the rope is still or the load at rest, so
+    the arrival stays exact. It reaches the set-point through a first-order lag of
+    ``smooth`` s (the hoist's ramps step ``l''``), and is 0 from when it falls within 1 um
+    with nothing to add, and while the shaped position rests (so the ideal load does too,
+    and the set-point ends where the shaped position ends, on every axis in the same
+    sample).
+
+    Parameters
+    ----------
+    shaped : float
+        The rope-following shaper's position, m.
+    rope, rope_speed : float
+        The rope the shaper follows (m, > 0) and its speed (the hoist's set-point), m/s.
+    omega : float
+        The first mode's frequency there, rad/s.
+    dt, smooth : float
+        The sample time and the offset's lag, s.
+    reset : bool
+        Start the ideal load afresh: at ``shaped``, moving at ``reset_speed`` m/s.
+    reset_speed : float
+    state : list of float, shape (4,)
+        The ideal load's position (m) and speed (m/s), the offset (m) and the last shaped
+        position (m); updated.
+
+    Returns
+    -------
+    float
+        m.
+    """
+    if reset:
+        state[0] = shaped
+        state[1] = reset_speed
+    rest = shaped == state[3]
+    if rest:
+        # the shaped position at rest: the ideal load with it (a shaped move leaves it so,
+        # to the rounding of its steps), and nothing to add
+        state[0] = shaped
+        state[1] = 0.0
+    state[3] = shaped
+    rate = 0.0
+    if rope > 1.0e-6 and abs(rope_speed) < 1.0e300 and omega > 0.0:
+        rate = rope_speed / rope
+    w2 = omega * omega
+    want = 0.0
+    if rate != 0.0:
+        want = -0.5 * rate * state[1] / w2
+    off = state[2] + (want - state[2]) * (dt / (smooth + dt))
+    if rest or (want == 0.0 and abs(off) <= 1.0e-6):
+        off = 0.0
+    state[2] = off
+    # the ideal load, one sample on (semi-implicit Euler: omega dt is a few hundredths)
+    acc = w2 * (shaped - state[0]) - 0.5 * rate * state[1]
+    state[1] = state[1] + acc * dt
+    state[0] = state[0] + state[1] * dt
+    return shaped + off

@@ -22,8 +22,9 @@ from ..control.plan_kernels import plan_choose, plan_speed
 from ..control.profile import rigid_plan
 from ..control.regulator_kernels import (first_omega, frame_swing, lqr_bounded, push_frame,
                                          regulated_error, stand_off)
-from ..control.runtime import RUNTIME_STATUS, RUNWAY_SLACK, RuntimeDesign
-from ..control.runtime_kernels import accept_limits, commands, jerk_average, limit_setpoint, stop_hold
+from ..control.runtime import ROPE_RATE_SMOOTH, RUNTIME_STATUS, RUNWAY_SLACK, RuntimeDesign
+from ..control.runtime_kernels import (accept_limits, commands, jerk_average, limit_setpoint,
+                                       rope_rate_offset, stop_hold)
 from ..control.trolley_kernel import trolley_reference
 from ..control.runtime_laws import DAMPER, RUNTIME_LAWS, damper_lead
 from .c_mpc import export_mpc
@@ -32,6 +33,10 @@ from .c_shaper import c_array
 from .one_source import read, to_c
 
 __all__ = ["export_control", "control_files", "c_refusal", "LAW_C"]
+
+#: The one-source kernels printed beside the limiter (the last stages of a sample).
+_LIMIT_KERNELS = (limit_setpoint, accept_limits, jerk_average, stop_hold, rope_rate_offset)
+
 
 def control_files(axis: str | None = None) -> tuple:
     """The file names of an axis's controller.
@@ -118,6 +123,9 @@ typedef struct {{
     long long k;
     double v_max, a_max;
     double origin, X, r, D, last_S;
+    double rate[4];                /* rope_rate_offset's: the ideal load m, m/s, the offset m, the last shaped m */
+    int rate_reset;                /* the ideal load restarts next sample, at rate_speed m/s */
+    double rate_speed;
     double cmd[2];                 /* the target in force m, the stop's direction */
     int cmd_flags[2];              /* the mode in force, the stop in force */
     double lean;                   /* the stand-off under a push (regulate = "load"), m */
@@ -197,6 +205,7 @@ static const double ROPE_MARGIN = {rope_margin!r}, RUNWAY_MARGIN = {runway_margi
 static const int SWAY_ANGLE = {sway_angle};
 static const int FROZEN_FRAMES = {frozen_frames}, CHECK_FROZEN_SWAY = {check_frozen};
 static const double ARRIVE_TOL = {arrive_tol!r};
+static const double ROPE_RATE_SMOOTH = {rope_rate_smooth!r};  /* s: the rope's-rate offset's lag */
 static const int ACT = {act}, HAS_SWAY = {has_sway};
 static const double ACT_ABOVE = {act_above!r}, ACT_BELOW = {act_below!r};
 static const double HOLD_BAND = {hold_band!r};  /* m: a held quick stop's damping, either way of its rest */
@@ -385,6 +394,7 @@ static void plan_hand_over(antisway_ctl *c, double rope_now)
     for (j = 0; j < n; j++) y = antisway_push_rope(&c->stream, -v * DT * (double)(n - 1 - j), rope_now);
     c->origin = c->X - y;
     c->su[0] = c->origin; c->last_S = c->origin;
+    c->rate_reset = 1; c->rate_speed = v;
     c->plan_on = 0;
     c->ref_flags[0] = 0;
 }}
@@ -397,6 +407,7 @@ int antisway_ctl_init(antisway_ctl *c, double trolley, double rope)
     c->v_max = V_MAX; c->a_max = A_MAX;
     c->origin = trolley; c->su[0] = trolley; c->su[1] = 0.0; c->X = trolley; c->cmd[0] = trolley;
     c->D = trolley; c->last_S = trolley;
+    c->rate[0] = trolley; c->rate[3] = trolley;
     c->cmd_flags[0] = 0;
     c->rest_samples = SETTLE_SAMPLES + 1;  /* at rest from the start */
     c->was_engaged = 1;
@@ -469,6 +480,7 @@ void antisway_ctl_step(antisway_ctl *c, const antisway_ctl_in *in, antisway_ctl_
             double x = c->D + 0.5 * c->r * DT;
             c->origin = x; c->su[0] = x; c->su[1] = 0.0; c->X = x; c->last_S = x;
             stream_restart(c, c->rope_enc[0]);
+            c->rate_reset = 1; c->rate_speed = 0.0;
             c->ref_flags[0] = 0;
         }}
         stop = c->cmd_flags[1];
@@ -525,6 +537,7 @@ void antisway_ctl_step(antisway_ctl *c, const antisway_ctl_in *in, antisway_ctl_
                 c->plan_on = 0;
                 c->origin = c->X;
                 stream_restart(c, table_rope);
+                c->rate_reset = 1; c->rate_speed = 0.0;
                 c->su[1] = 0.0;
                 rigid_plan(c->t_prof, t_now, c->X, 0.0, c->X, c->v_max, c->a_max);
                 c->ref_flags[0] = 1;
@@ -545,7 +558,10 @@ void antisway_ctl_step(antisway_ctl *c, const antisway_ctl_in *in, antisway_ctl_
         int moving = c->su[1] != 0.0 || c->su[0] != c->last_S;
         double rope_next = ROPE_PLANNED ? c->hoist[0] : rope + c->hoist[3] * DT;
         c->rest_samples = moving ? 0 : c->rest_samples + 1;
-        double X_next = c->origin + antisway_push_rope(&c->stream, c->su[0] - c->origin, rope_next);
+        double shaped = c->origin + antisway_push_rope(&c->stream, c->su[0] - c->origin, rope_next);
+        double X_next = rope_rate_offset(shaped, rope_next, c->hoist[3], omega0_at(rope_next), DT,
+                                         ROPE_RATE_SMOOTH, c->rate_reset, c->rate_speed, c->rate);
+        c->rate_reset = 0; c->rate_speed = 0.0;
         r_ff = (X_next - c->X) / DT;
         c->X = X_next;
         c->last_S = c->su[0];
@@ -755,8 +771,8 @@ def export_control(rd: RuntimeDesign, out_dir, name: str = "a crane", axis: str 
         regulator_kernels="\n".join(to_c(read(fn)) for fn in (
             first_omega, push_frame, frame_swing, regulated_error, stand_off, lqr_bounded)),
         f_ropes=_mat(rd.modes.ropes), f_omega=_mat(rd.modes.omegas),
-        settle=rd.settle_samples, limit_kernel="\n".join(
-            to_c(read(fn)) for fn in (limit_setpoint, accept_limits, jerk_average, stop_hold)),
+        settle=rd.settle_samples, rope_rate_smooth=float(ROPE_RATE_SMOOTH),
+        limit_kernel="\n".join(to_c(read(fn)) for fn in _LIMIT_KERNELS),
         plan_kernels="\n".join(to_c(read(fn)) for fn in (plan_choose, plan_speed)), **_plan_constants(rd))
     (out / source_name).write_text(for_axis(src, axis))
     written = [header_name, source_name]

@@ -34,8 +34,9 @@ from ..control.observer_kernels import kf_predict, kf_trolley, kf_update, nomina
 from ..control.profile import PROFILE_LAYOUT, ramp_position, ramp_speed, rigid_at, rigid_plan
 from ..control.regulator_kernels import (first_omega, frame_swing, lqr_bounded, push_frame,
                                          regulated_error, stand_off)
-from ..control.runtime import RUNTIME_STATUS, RUNWAY_SLACK, RuntimeDesign
-from ..control.runtime_kernels import accept_limits, commands, jerk_average, limit_setpoint, stop_hold
+from ..control.runtime import ROPE_RATE_SMOOTH, RUNTIME_STATUS, RUNWAY_SLACK, RuntimeDesign
+from ..control.runtime_kernels import (accept_limits, commands, jerk_average, limit_setpoint,
+                                       rope_rate_offset, stop_hold)
 from ..control.runtime_laws import DAMPER, LqrLaw, MpcLaw, damper_lead
 from ..control.trolley_kernel import trolley_reference
 from ..control.two_axes import TwoAxisDesign
@@ -278,6 +279,7 @@ def _block_constants(rd: RuntimeDesign, ma: int, hn: int) -> tuple:
         StVar("CHECK_FROZEN_SWAY", "BOOL", init=bool(
             sway is not None and rd.frozen_frames > 0 and sway.noise > sway.quantum)),
         _real_const("ARRIVE_TOL", rd.arrive_tol, "m"),
+        _real_const("ROPE_RATE_SMOOTH", ROPE_RATE_SMOOTH, "s: the rope's-rate offset's lag"),
         StVar("ACT", "BOOL", init=bool(rd.acts), comment="the regulator may act"),
         StVar("HAS_SWAY", "BOOL", init=sway is not None),
         _real_const("ACT_ABOVE", rd.act_above, "m"), _real_const("ACT_BELOW", rd.act_below, "m"),
@@ -304,6 +306,9 @@ def _block_state(rd: RuntimeDesign, ma: int, hn: int) -> tuple:
         StVar("VMaxNow", "LREAL", comment="m/s: the limits in force"), *_lreal("AMaxNow"),
         *_lreal("Origin", "X", "R", "D", "LastS"),
         StVar("Su", "LREAL", ((0, 1),), comment="the rigid reference: m, m/s"),
+        StVar("RopeRate", "LREAL", ((0, 3),), comment=(
+            "AntiswayRopeRateOffset's: the ideal load m, m/s, the offset m, the last shaped m")),
+        StVar("RopeRateReset", "BOOL", comment="the ideal load restarts next cycle, at rest"),
         StVar("RefFlags", "DINT", ((0, 1),), comment=(
             "1: its profile planned; 1: the stand-off taken anew (plan to it)")),
         StVar("Aim", "LREAL", ((0, 0),), comment=(
@@ -357,7 +362,7 @@ def _block_scratch(ma: int, nl: int) -> tuple:
         _vec("TabQd", ma * ma, "row after row"), _vec("TabW", 1),
         _vec("Zf", ma), _vec("Pf", ma * ma), _vec("Row", ma), _vec("Err", ma - 1),
         *_lreal("TNow", "Request", "RopeNow", "Xr", "Fv", "Fa", "Goal",
-                "RopeNext", "XNext", "RFf", "Nom", "Frames",
+                "RopeNext", "Shaped", "XNext", "RFf", "Nom", "Frames",
                 "Sw", "Rate", "RReq",
                 "RNew", "Alpha", "Un"),
         _vec("FrameMean", 1), StVar("Taken", "DINT", ((0, 0),)),
@@ -423,7 +428,8 @@ def controller_pous(rd: RuntimeDesign, name: str = "a crane") -> list:
     limit = to_st(read(limit_setpoint), {"limited": 1}, name="AntiswayLimitSetpoint")
     hold = to_st(read(stop_hold), {"hold": 4}, name="AntiswayStopHold")
     limits = to_st(read(accept_limits), {"limits": 2}, name="AntiswayAcceptLimits")
-    return _helpers(rd, name) + [limit, limits, hold] + mpc + [_block(rd, name)]
+    rate = to_st(read(rope_rate_offset), {"state": 4}, name="AntiswayRopeRateOffset")
+    return _helpers(rd, name) + [limit, limits, hold, rate] + mpc + [_block(rd, name)]
 
 
 def _crane_block(design: TwoAxisDesign, name: str) -> StPou:

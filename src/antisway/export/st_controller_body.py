@@ -29,6 +29,8 @@ IF NOT Started THEN
     VMaxNow := V_MAX;
     AMaxNow := A_MAX;
     Origin := Trolley;
+    RopeRate[0] := Trolley;
+    RopeRate[3] := Trolley;
     Su[0] := Trolley;
     Su[1] := 0.0;
     X := Trolley;
@@ -117,6 +119,7 @@ IF Said[3] <> 0 THEN  (* a quick stop released: the reference restarts where the
     X := Xr;
     LastS := Xr;
     Stream(Setpoint := 0.0, Rope := RopeEnc[0], ConstantAmplitudes := TRUE, Restart := TRUE);
+    RopeRateReset := TRUE;
     RefFlags[0] := 0;
 END_IF;
 StopNow := CmdFlags[1];
@@ -162,7 +165,11 @@ IF StopNow <> 2 THEN
         RestSamples := RestSamples + 1;
     END_IF;
     Stream(Setpoint := Su[0] - Origin, Rope := RopeNext, ConstantAmplitudes := TRUE, Restart := FALSE);
-    XNext := Origin + Stream.Shaped;
+    Shaped := Origin + Stream.Shaped;
+    XNext := AntiswayRopeRateOffset(shaped := Shaped, rope := RopeNext, rope_speed := Hoist[3],
+        omega := AntiswayOmega0(rope := RopeNext, points := FP, modes := NM), dt := SAMPLE_TIME,
+        smooth := ROPE_RATE_SMOOTH, reset := RopeRateReset, reset_speed := 0.0, state := RopeRate);
+    RopeRateReset := FALSE;
     RFf := (XNext - X) / SAMPLE_TIME;
     X := XNext;
     LastS := Su[0];
