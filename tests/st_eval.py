@@ -41,6 +41,7 @@ import math
 import os
 import pathlib
 import pickle
+import re
 
 import blark
 from blark import parse_source_code
@@ -67,22 +68,65 @@ class StError(Exception):
 PARSE_CACHE_ENV = "ANTISWAY_ST_PARSE_CACHE"
 
 
+#: A flat list of at least this many literals initialising an array is read here, not by
+#: blark, whose Earley parse of a long list takes time quadratic in its length (the
+#: planned moves' tables are tens of thousands of values).
+LIFT_MIN = 64
+
+#: An IEC 61131-3 integer or real literal, as the generated code writes them.
+_LITERAL = re.compile(r"[+-]?\d+(\.\d+([Ee][+-]?\d+)?)?")
+_DECLARED = re.compile(r"(\w+)\s*:\s*ARRAY\s*\[[^\[\]]*\]\s*OF\s+\w+\s*$", re.IGNORECASE)
+_POU = re.compile(r"^\s*(?:FUNCTION_BLOCK|FUNCTION)\s+(\w+)", re.IGNORECASE | re.MULTILINE)
+
+
+def lift_tables(text: str, lift_min: int = LIFT_MIN):
+    """``text`` with each long flat list of literals initialising a one-dimensional array
+    cut to ``[0]``, and the lists' values: ``{(POU, variable): [values]}`` (upper case).
+
+    Each element must be a plain decimal literal (:data:`_LITERAL`: the generated code
+    writes no other), else :class:`StError` names it: a list cut here is checked at least
+    as strictly as blark checks one (which also takes names, expressions and other radixes).
+    """
+    out, tables, at = [], {}, 0
+    for m in re.finditer(r":=\s*\[([^\[\]]*)\]", text):
+        items = m.group(1).split(",")
+        declared = _DECLARED.search(text, max(0, m.start() - 300), m.start())
+        if len(items) < lift_min or declared is None:
+            continue
+        pous = [p.group(1) for p in _POU.finditer(text, 0, m.start())]
+        values = []
+        for item in items:
+            item = item.strip()
+            if not _LITERAL.fullmatch(item):
+                raise StError(f"{declared.group(1)}: {item[:40]!r} is not a literal")
+            values.append(float(item) if "." in item else int(item))
+        tables[(pous[-1].upper() if pous else "", declared.group(1).upper())] = values
+        out.append(text[at:m.start()] + ":= [0]")
+        at = m.end()
+    out.append(text[at:])
+    return "".join(out), tables
+
+
 def _parse(text: str):
+    """blark's tree of ``text`` (its long tables lifted, :func:`lift_tables`), and the
+    tables."""
+    text, tables = lift_tables(text)
     res = parse_source_code(text)
     if res.exception is not None:
         raise StError(f"blark could not parse it: {res.exception}")
-    return res.transform()
+    return res.transform(), tables
 
 
 @functools.lru_cache(maxsize=64)
 def parsed(text: str):
-    """blark's syntax tree of ``text``: parsed once per text, and kept on disk by the
-    text's digest (and blark's version) where :data:`PARSE_CACHE_ENV` names a directory.
+    """blark's syntax tree of ``text`` and its lifted tables (:func:`_parse`): parsed once
+    per text, and kept on disk by the text's digest (and blark's version) where
+    :data:`PARSE_CACHE_ENV` names a directory.
     A worker that finds another parsing the same text waits for its tree."""
     root = os.environ.get(PARSE_CACHE_ENV)
     if not root:
         return _parse(text)
-    key = hashlib.sha256(f"{blark.__version__}\0{text}".encode()).hexdigest()
+    key = hashlib.sha256(f"{blark.__version__}\0{LIFT_MIN}\0{text}".encode()).hexdigest()
     path = pathlib.Path(root) / f"{key}.pickle"
     path.parent.mkdir(parents=True, exist_ok=True)
     with open(path.with_suffix(".lock"), "w") as lock:
@@ -211,8 +255,11 @@ class Program:
         self.pous = {}
         self.compiled = {}  # id(node) -> (node, its compiled function)
         self.templates = {}  # id(POU) -> its declared variables, initialised
+        self.tables = {}  # (POU, variable) -> the values of a lifted table
         for text in texts:
-            for item in parsed(text).items:
+            tree, tables = parsed(text)
+            self.tables.update(tables)
+            for item in tree.items:
                 self.pous[_name(item.name)] = item
 
     def instance(self, name: str) -> "Instance":
@@ -252,6 +299,7 @@ class Frame:
 
     def _declare_all(self, pou):
         self.vars, self.types = {}, {}
+        self.pou_name = _name(pou.name)
         self.constants, self.inouts = set(), set()
         if isinstance(pou, tf.Function):
             ret = _name(pou.return_type.type_name if hasattr(pou.return_type, "type_name")
@@ -287,7 +335,8 @@ class Frame:
                     at += n
                 data = [self._coerce(elem, v, name) for v in self._nested(init.value, sizes, name)]
             elif init.value is not None:
-                values = list(self._flatten(init.value))
+                lifted = self.p.tables.get((self.pou_name, name))
+                values = list(self._flatten(init.value)) if lifted is None else lifted
                 if len(values) > size:
                     raise StError(f"{name}: {len(values)} initial values for {size} elements")
                 data[:len(values)] = [self._coerce(elem, v, name) for v in values]

@@ -5,7 +5,7 @@ import math
 
 import pytest
 
-from st_eval import Program, Rules, StError
+from st_eval import LIFT_MIN, Program, Rules, StError, lift_tables
 
 
 def _run(body, decls, rules=Rules, **inputs):
@@ -203,3 +203,36 @@ def test_the_evaluator_refuses_what_the_subset_leaves_undefined():
             ("X := SQRT(-1.0);", "X : LREAL;", "SQRT of a negative")):
         with pytest.raises(StError, match=match):
             _run(body, decls)
+
+
+def _table(values, kind="LREAL", size=None):
+    size = len(values) if size is None else size
+    literals = ", ".join(repr(float(v)).upper() if kind == "LREAL" else str(int(v)) for v in values)
+    return f"V : ARRAY[0..{size - 1}] OF {kind} := [{literals}]; X : {kind}; I : DINT;"
+
+
+def test_a_long_table_is_read_as_written():
+    """A table of more than LIFT_MIN literals (lifted out of blark's parse): every element
+    reads back as the list that was written, for an LREAL and an INT table."""
+    reals = [math.sin(0.37 * k) * 10.0 ** (k % 7 - 3) for k in range(LIFT_MIN + 9)]
+    ints = [(-1) ** k * (k * 977 % 32000) for k in range(LIFT_MIN + 9)]
+    assert len(lift_tables(_table(reals))[1]) == 1  # it was lifted
+    for values, kind in ((reals, "LREAL"), (ints, "INT")):
+        text = (f"FUNCTION_BLOCK FB_T\nVAR\n{_table(values, kind)}\nEND_VAR\nX := V[I];\n"
+                "END_FUNCTION_BLOCK\n")
+        fb = Program(text).instance("FB_T")
+        assert [fb(I=i)["X"] for i in range(len(values))] == values
+
+
+def test_a_long_table_is_checked_as_blark_would():
+    """The lift reads plain decimal literals only, as the generated code writes them:
+    anything else in a long table (a malformed number, a name, an exponent without a
+    fraction, an expression, another radix; blark takes all but the first) is refused, not
+    guessed; and a table longer than its array is refused, as on blark's path."""
+    values = list(range(LIFT_MIN + 1))
+    for bad in ("1.0.0", "NAN", "1E5", "2.0 * 3.0", "16#FF"):
+        decls = _table(values, "DINT").replace(", 7,", f", {bad},")
+        with pytest.raises(StError, match="not a literal"):
+            _run("X := V[0];", decls)
+    with pytest.raises(StError, match="initial values for"):
+        _run("X := V[0];", _table(values, "DINT", size=len(values) - 1))
