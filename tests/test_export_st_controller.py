@@ -246,11 +246,14 @@ def test_the_status_constants_are_the_c_headers_bits(tmp_path, cf, rd):
         assert f"{name} : DWORD := 16#{bit:08X};" in text
 
 
-@pytest.mark.parametrize("change, words", [
-    (('feedforward = "shaper"', 'feedforward = "plan"'), "feedforward = 'plan'"),
+@pytest.mark.parametrize("changes, words", [
+    ([('feedforward = "shaper"', 'feedforward = "plan"'), ("[drive]", "[drive]\ntravel_y = 8.0")],
+     "feedforward = 'plan' on two axes"),
 ])
-def test_a_choice_st_cannot_emit_is_refused_in_one_line(tmp_path, capsys, change, words):
-    text = EXAMPLE.read_text().replace(*change)
+def test_a_choice_st_cannot_emit_is_refused_in_one_line(tmp_path, capsys, changes, words):
+    text = EXAMPLE.read_text()
+    for change in changes:
+        text = text.replace(*change, 1)
     argv_extra = ["--controller", "lqr"]
     path = tmp_path / "crane.toml"
     path.write_text(text)

@@ -31,7 +31,8 @@ def cmd_export_st(args, cf) -> int:
     pous = shaper_pous(cf)
     rd = None
     if cf.control is not None:  # refused before the tables are made
-        why = st_refusal(args.controller or cf.control.controller, plans_on_the_drive(cf))
+        why = st_refusal(args.controller or cf.control.controller, plans_on_the_drive(cf),
+                         cf.drive.travel_y is not None)
         if why is not None:
             raise ValueError(why)
         if cf.drive.travel_y is not None:  # a bridge too: both axes and the block stepping them
@@ -39,7 +40,7 @@ def cmd_export_st(args, cf) -> int:
             rd = axes.trolley
             pous += crane_pous(axes, cf.crane.name or "a crane")
         else:
-            rd = runtime_design_of(cf, law=args.controller)
+            rd = runtime_design_of(cf, law=args.controller, plan=planned_tables(cf, args))
             pous += controller_pous(rd, cf.crane.name or "a crane")
     xml = plcopen_xml(pous, cf.crane.name or "antisway", __version__)  # before anything is written
     with transactional_dir(args.out, args.force) as tmp:
@@ -59,7 +60,7 @@ def cmd_export_st(args, cf) -> int:
                "floating-point operations a solve, one every "
                f"{HORIZON['replan']} cycles; the block builds its solver's tables over its "
                f"first {rd.design.ropes.size} cycles)"}[rd.law]
-        print(f"runtime controller: {CONTROLLER_BLOCK} (the shaper's feedforward, {law} "
+        print(f"runtime controller: {CONTROLLER_BLOCK} (feedforward {feedforward_words(cf, rd)}; {law} "
               f"on the delayed-frame observer, {rd.design.ropes.size}-point tables over "
               f"{rd.rope_range[0]:g}-{rd.rope_range[1]:g} m, runway {rd.runway[0]:g}-"
               f"{rd.runway[1]:g} m), the same arithmetic as antisway export c --controller "

@@ -18,7 +18,7 @@ from math import sqrt
 
 __all__ = ["plan_value", "edge_speed", "move_speed", "cruise_samples", "plan_choose",
            "sampled_travel", "part_travel", "edge_value", "whole_below", "plan_speed",
-           "table_point", "int16"]
+           "table_point", "plan_lookup", "int16"]
 
 #: The element of a 16-bit table (``list[int16]``), as the one source reads it.
 int16 = int
@@ -420,4 +420,44 @@ def plan_speed(m: int, pick: list[int], scale: list[float], short_first: list[in
         v = move_speed(m, pick[0], pick[1], pick[2], scale[1], short_first, ramp_first,
                        plan_len, run0, runs, run_count, run_at, values, unit, block)
         out = scale[0] * v
+    return out
+
+
+def plan_lookup(choose: bool, m: int, rope: float, distance: float, dt: float, points: int,
+                edges: list[float], short_first: list[int], short_count: list[int],
+                ramp_first: list[int], ramp_count: list[int], plan_len: list[int16],
+                reach: list[float], run0: list[int], runs: list[int16],
+                run_count: list[int16], run_at: list[int], values: list[int16], unit: float,
+                block: int, pick: list[int], scale: list[float]) -> float:
+    """Both lookups of a planned move behind one door, so that a target which keeps the
+    tables as one function's constants (the Structured Text) holds them once: with
+    ``choose``, :func:`plan_choose` (1.0 if a move was chosen, else 0.0); without, the
+    set-point ``m`` samples into the chosen move (:func:`plan_speed`), m/s.
+
+    Parameters
+    ----------
+    choose : bool
+    m : int
+        Samples into the move (``choose`` false).
+    rope, distance, dt : float
+        :func:`plan_choose`'s (``choose`` true), m, m, s.
+    points, edges, short_first, short_count, ramp_first, ramp_count, plan_len, reach, run0, runs, run_count, run_at, values, unit, block
+        The tables (:func:`plan_choose`).
+    pick, scale : list of int, shape (4,), and list of float, shape (2,)
+        The move: set by a choice, read by a set-point.
+
+    Returns
+    -------
+    float
+    """
+    out = 0.0
+    if choose:
+        ok = plan_choose(rope, distance, dt, points, edges, short_first, short_count,
+                         ramp_first, ramp_count, plan_len, reach, run0, runs, run_count, run_at,
+                         values, unit, block, pick, scale)
+        if ok:
+            out = 1.0
+    else:
+        out = plan_speed(m, pick, scale, short_first, ramp_first, plan_len, run0, runs,
+                         run_count, run_at, values, unit, block)
     return out
