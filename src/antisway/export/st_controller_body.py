@@ -146,6 +146,12 @@ ELSE
     Fv := 1.0;
     Fa := 1.0;
 END_IF;
+(* the rope the shaper follows next cycle: the hoist's plan, or the encoder *)
+IF ROPE_PLANNED THEN
+    RopeNext := Hoist[0];
+ELSE
+    RopeNext := RopeNow + Hoist[3] * SAMPLE_TIME;
+END_IF;
 (* the rigid profile, one sample on *)
 Replan := AntiswayTrolleyReference(stop := StopNow, onset := Onset, mode := CmdFlags[0],
     replan := Replan, request := Request, fv := Fv, fa := Fa, t_now := TNow, dt := SAMPLE_TIME,
@@ -154,11 +160,6 @@ Replan := AntiswayTrolleyReference(stop := StopNow, onset := Onset, mode := CmdF
     su := Su, prof := Prof, flags := RefFlags, aim := Aim);
 IF StopNow <> 2 THEN
     Moving := Su[1] <> 0.0 OR Su[0] <> LastS;
-    IF ROPE_PLANNED THEN
-        RopeNext := Hoist[0];
-    ELSE
-        RopeNext := RopeNow + Hoist[3] * SAMPLE_TIME;
-    END_IF;
     IF Moving THEN
         RestSamples := 0;
     ELSE

@@ -30,18 +30,13 @@ _TABLES = ("edges", "short_first", "short_count", "ramp_first", "ramp_count", "p
 _STAGE = """(* the planned move: started from rest on a new target, handed over when interrupted *)
 Planning := FALSE;
 PlanStill := Hoist[1] = 0.0 AND Hoist[3] = 0.0 AND (HoistFlags[1] = 0 OR HProf[10] <= TNow);
-IF ROPE_PLANNED THEN
-    TableRope := Hoist[0];
-ELSE
-    TableRope := RopeNow + Hoist[3] * SAMPLE_TIME;
-END_IF;
 IF PlanOn THEN
     IF StopNow <> 0 OR Replan OR CmdFlags[0] <> 0 OR NOT PlanStill THEN
         (* handed to the shaper at the plan's speed: the stream's past filled at that speed *)
         PlanV := Su[1];
         FOR J := 0 TO FOLLOW_N - 1 DO
             Stream(Setpoint := -PlanV * SAMPLE_TIME * DINT_TO_LREAL(FOLLOW_N - 1 - J),
-                Rope := TableRope, ConstantAmplitudes := TRUE, Restart := J = 0);
+                Rope := RopeNext, ConstantAmplitudes := TRUE, Restart := J = 0);
         END_FOR;
         Origin := X - Stream.Shaped;
         Su[0] := Origin;
@@ -57,7 +52,7 @@ IF PlanOn THEN
 ELSIF Replan AND StopNow = 0 AND CmdFlags[0] = 0 AND PlanStill AND Su[1] = 0.0
         AND ABS(X - Su[0]) <= 1.0E-9 AND ABS(R) <= 1.0E-12 AND RestSamples > SETTLE_SAMPLES
         AND NOT WasActing AND VMaxNow = PLAN_V_MAX AND AMaxNow = PLAN_A_MAX
-        AND PLAN_LO <= TableRope AND TableRope <= PLAN_HI THEN
+        AND PLAN_LO <= RopeNext AND RopeNext <= PLAN_HI THEN
     PlanAim := X - (D + 0.5 * R * SAMPLE_TIME);
     IF ABS(PlanAim - Aim[0]) > 1.0E-9 THEN
         Aim[0] := PlanAim;
@@ -72,7 +67,7 @@ ELSIF Replan AND StopNow = 0 AND CmdFlags[0] = 0 AND PlanStill AND Su[1] = 0.0
     PlanGoal := PlanGoal + Aim[0];
     (* onto a runway end: the shaper, whose arrival the guard allows *)
     IF RUNWAY_LO + PLAN_ROOM <= PlanGoal AND PlanGoal <= RUNWAY_HI - PLAN_ROOM THEN
-        IF AntiswayPlanLookup(choose := TRUE, m := 0, rope := TableRope, distance := PlanGoal - X,
+        IF AntiswayPlanLookup(choose := TRUE, m := 0, rope := RopeNext, distance := PlanGoal - X,
                 dt := SAMPLE_TIME, points := PLAN_R, unit := PLAN_UNIT, block := PLAN_BLOCK,
                 pick := PlanPick, scale := PlanScale) > 0.0 THEN
             PlanOn := TRUE;
@@ -84,7 +79,7 @@ ELSIF Replan AND StopNow = 0 AND CmdFlags[0] = 0 AND PlanStill AND Su[1] = 0.0
 END_IF;
 IF Planning THEN
     PlanM := LINT_TO_DINT(Samples - PlanK0) + 1;
-    PlanRFf := AntiswayPlanLookup(choose := FALSE, m := PlanM, rope := TableRope, distance := 0.0,
+    PlanRFf := AntiswayPlanLookup(choose := FALSE, m := PlanM, rope := RopeNext, distance := 0.0,
         dt := SAMPLE_TIME, points := PLAN_R, unit := PLAN_UNIT, block := PLAN_BLOCK,
         pick := PlanPick, scale := PlanScale);
     X := X + PlanRFf * SAMPLE_TIME;
@@ -95,7 +90,7 @@ IF Planning THEN
     IF PlanM >= PlanPick[3] THEN  (* at rest: the shaper restarts where it arrived *)
         PlanOn := FALSE;
         Origin := X;
-        Stream(Setpoint := 0.0, Rope := TableRope, ConstantAmplitudes := TRUE, Restart := TRUE);
+        Stream(Setpoint := 0.0, Rope := RopeNext, ConstantAmplitudes := TRUE, Restart := TRUE);
         RopeRateReset := TRUE;
         RopeRateSpeed := 0.0;
         Su[1] := 0.0;
@@ -174,7 +169,7 @@ def plan_variables(rd: RuntimeDesign) -> tuple:
         StVar("RopeRateSpeed", "LREAL", comment="m/s: the ideal load's speed at its restart"),
         StVar("Planning", "BOOL"), StVar("PlanStill", "BOOL"), StVar("PlanM", "DINT"),
         StVar("J", "DINT"),
-        *(StVar(n, "LREAL") for n in ("TableRope", "PlanV", "PlanAim", "PlanGoal", "PlanRFf")))
+        *(StVar(n, "LREAL") for n in ("PlanV", "PlanAim", "PlanGoal", "PlanRFf")))
     return constants, state
 
 
