@@ -1,5 +1,6 @@
 """The tender's quick stop: from full speed with the rated load, ``stop = 2`` held. The
-trolley brakes at ``a_max`` to rest, then the regulator damps the swing the stop left.
+trolley brakes at ``a_max`` to rest, then the quickest bang-bang plan takes out the swing
+the stop left and the swing damper follows (``antisway.control.hold_kernels``).
 
 For each law, rope (4, 10 and 18 m) and point of the box (rope and payload scaled by 0.9
 to 1.1, a crane the design does not know), on the nonlinear chain of the example gantry:
@@ -10,7 +11,9 @@ from the onset against the held stop's bound.
 Beside each rope, the oracle: the shortest time in which any trolley motion within
 ``a_max`` and ``v_max``, starting at rest under the swing the stop left and ending at rest,
 brings a simple pendulum of the rope's first mode within 50 mm (a linear programme on a
-10 ms grid, no drive lag). No law can beat it, and it shows what the 5 s target asks.
+10 ms grid, no drive lag). It shows what the 5 s target asks. The drive's trolley still
+coasts on through its lag when the set-point rests (0.08 m/s on 10 m), a start the oracle
+does not have, so a law can come within a few hundredths of a second of it or pass it.
 
     python benchmarks/bench_quick_stop.py
 """

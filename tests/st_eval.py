@@ -25,7 +25,7 @@ broken rule is caught):
   (a scalar's value copied back on return), locals fresh each call, the result the
   variable named as the function; a call may stand as a statement. A function block
   instance called as a statement keeps its variables, and its outputs read as
-  ``Instance.Output``. ``EXPT``, ``SQRT``, ``ABS``.
+  ``Instance.Output``. ``EXPT``, ``SQRT``, ``COS``, ``SIN``, ``ATAN``, ``ABS``.
 
 Each statement list is translated once into one Python function (the LREAL and integer
 operations and the in-bounds array accesses on a fast path, everything else through the
@@ -705,6 +705,10 @@ class Frame:
             if x < 0.0:
                 raise StError("SQRT of a negative")
             return math.sqrt(x)
+        if name in ("COS", "SIN", "ATAN"):
+            (x,) = args
+            self._real(x, name)
+            return {"COS": math.cos, "SIN": math.sin, "ATAN": math.atan}[name](x)
         if name == "ABS":
             (x,) = args
             return abs(x)

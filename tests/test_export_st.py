@@ -65,7 +65,7 @@ def test_lreal_literals_read_back_exactly():
 #: The shaper's files, and with [control] the runtime controller's too.
 SHAPER_FILES = ["AntiswayFollowIndex.st", "AntiswayFollowValue.st", f"{SHAPER_BLOCK}.st"]
 CONTROLLER_FILES = [f"{p}.st" for p in (
-    "AntiswayAcceptLimits", "AntiswayCommands", "AntiswayFrameSwing", "AntiswayHoistStep", "AntiswayJerkAverage", "AntiswayKfPredict", "AntiswayKfUpdate",
+    "AntiswayAcceptLimits", "AntiswayCommands", "AntiswayFrameSwing", "AntiswayHoistStep", "AntiswayHoldRate", "AntiswayJerkAverage", "AntiswayKfPredict", "AntiswayKfUpdate",
     "AntiswayLimitSetpoint", "AntiswayLqrBounded", "AntiswayNominalStep", "AntiswayOmega0", "AntiswayProfileAt",
     "AntiswayProfilePlan", "AntiswayPushFrame", "AntiswayRampPosition",
     "AntiswayRampSpeed", "AntiswayRegulatedError", "AntiswayRopeRateOffset", "AntiswayRopeReading", "AntiswayStandOff",

@@ -169,11 +169,14 @@ def test_the_saturated_swing_damper_agrees_with_python_and_c(cf, program, make_c
 
 
 def test_a_held_quick_stop_agrees_with_python_and_c(cf, program, make_c, rd):
-    """``stop = 2`` as the trolley speeds up on an 8 m rope, held: at rest the block damps the swing the
-    stop left, moving both ways within the hold, as Python and C do."""
-    run = run_runtime(cf.plant(8.0), RuntimeController(rd, 0.0, 8.0), rd, 750,
+    """``stop = 2`` as the trolley speeds up on an 8 m rope, held: at rest the block plays the
+    quickest plan that takes out the swing the stop left, then damps, moving both ways within
+    the hold, as Python and C do."""
+    ctl = RuntimeController(rd, 0.0, 8.0)
+    run = run_runtime(cf.plant(8.0), ctl, rd, 750,
                       lambda k, t, s: {"target": 20.0, "hoist_target": 8.0, "stop": 2 * int(t >= 3.2)},
                       seed=2)
+    assert ctl._hold[4] == 2.0 and ctl._hold[6] > 1.0  # a plan played to its end, then the damper
     got, want_py, want_c = _replay(program, make_c, rd, run.inputs)
     _agree(got, want_py)
     if want_c is not None:

@@ -1,7 +1,9 @@
 """A quick stop held: the trolley brakes at ``a_max`` to rest within its stated distance,
-then the regulator damps the swing the stop left, within the hold's band of where the
-trolley came to rest and on the runway, until the stop is released. Judged on the
-nonlinear chain (the load's offset from the trolley), in Python and in the generated C."""
+then the quickest bang-bang plan and the swing damper take out the swing the stop left,
+within the hold's band of where the trolley came to rest and on the runway, until the stop
+is released. Judged on the nonlinear chain (the load's offset from the trolley), in Python
+and in the generated C; the plan itself against an integration of the pendulum and the
+drive's lag, and against a linear programme's quickest time."""
 import re
 import tempfile
 
@@ -46,11 +48,13 @@ def _after_the_stop(run, rd, onset=ONSET):
 
 
 @pytest.mark.parametrize("law", ["lqr", "mpc"])
-@pytest.mark.parametrize("rope, within", [(4.0, 8.0), (10.0, 9.0), (18.0, 12.0)])
+@pytest.mark.parametrize("rope, within", [(4.0, 5.0), (10.0, 5.0), (18.0, 6.0)])
 def test_the_swing_a_quick_stop_leaves_is_damped_while_it_is_held(cf, law, rope, within):
     """From full speed: at rest within the quick stop's bound, the load then within 50 mm
-    within ``within`` s (before, the regulator did not act while a stop was held, and
-    on a 10 m rope the load still swung 0.85 m 20 s later)."""
+    within ``within`` s (the tender's 5 s; on 18 m the quickest any motion of the trolley
+    can is 5.3 s, ``benchmarks/bench_quick_stop.py``'s oracle), and the trolley at rest
+    again within the hold's bound. Before the plan the regulator's damping took 7.2 s on
+    10 m and 11.5 s on 18 m; before the hold the load still swung 0.85 m 20 s later."""
     rd = runtime_design_of(cf, law=law)
     run = _held_stop(cf, rd, rope)
     k0, rest, settle = _after_the_stop(run, rd)
@@ -60,9 +64,23 @@ def test_the_swing_a_quick_stop_leaves_is_damped_while_it_is_held(cf, law, rope,
     assert np.abs(run.load_offset[rest:]).max() > 0.2  # the stop left a swing to damp
     assert settle <= within
     assert has(run.status[rest + 1:], "acting").any() and has(run.status[k0:], "stopping").all()
-    # held: within the hold's bound of the onset, and back where the trolley stopped
+    # held: within the hold's bound of the onset, and nearly still again where the plan
+    # left it (the damper's small corrections)
     assert np.abs(run.trolley[k0:] - run.trolley[k0]).max() <= bounds["hold"]
-    assert abs(run.trolley[-1] - run.trolley[rest]) <= 0.05
+    assert np.ptp(run.trolley[-200:]) <= 0.05
+
+
+@pytest.mark.parametrize("scale", [(0.9, 0.9), (1.1, 1.1), (0.9, 1.1), (1.1, 0.9)])
+def test_the_tenders_quick_stop_at_the_boxs_corners(cf, scale):
+    """The tender's stop from full speed on a 10 m rope with the rated load, on a crane
+    the design does not know (rope and payload scaled by 0.9 to 1.1): the load within
+    50 mm within 5 s of the trolley's rest."""
+    rd = runtime_design_of(cf, law="lqr")
+    run = run_runtime(cf.plant(10.0).scaled(*scale), RuntimeController(rd, 0.0, 10.0), rd, 3600,
+                      lambda k, t, s: {"target": 29.0, "hoist_target": 10.0,
+                                       "stop": 2 if t >= ONSET else 0}, seed=2)
+    k0, rest, settle = _after_the_stop(run, rd)
+    assert np.abs(run.load_offset[rest:]).max() > 0.5 and settle <= 5.0
 
 
 def test_the_hold_keeps_to_the_runway_near_its_end(cf):
@@ -82,7 +100,9 @@ def test_the_hold_keeps_to_the_runway_near_its_end(cf):
     k0, rest, _ = _after_the_stop(run, rd, seen["onset"])
     assert abs(run.command[k0 - 1]) > 0.5  # still fast
     assert hi - run.trolley[rest] < rd.hold_band  # the band reaches past the end: cut to it
-    assert ctl._hold[3] == hi and ctl._hold[2] == pytest.approx(ctl._hold[1] - rd.hold_band)
+    # the ends, taken where the trolley stopped (the set-point's rest, the drive's lag short
+    # of it), kept while the plan moved the reference
+    assert ctl._hold[3] == hi and ctl._hold[2] == pytest.approx(run.trolley[rest] - rd.hold_band, abs=0.05)
     assert has(run.status[rest + 1:], "acting").any()
     assert run.trolley.max() <= hi + RUNWAY_SLACK + 1e-3
 
@@ -95,7 +115,9 @@ def test_released_the_trolley_goes_on_to_its_target(cf):
 
 
 @needs_cc
-def test_the_c_holds_as_python_does_with_the_mpc_acting(cf):
+def test_the_c_holds_as_python_does(cf):
+    """The hold's plan, its play and the damper after it, in the C as in Python (the file's
+    law, the MPC, acts before the stop and after its release only)."""
     rd = runtime_design_of(cf, law="mpc")
     c = build_c_controller(cf, rd, tempfile.mkdtemp())
     runs = [_held_stop(cf, rd, 10.0, make=make, samples=2600)
@@ -156,13 +178,13 @@ def test_a_held_quick_stop_from_any_state_keeps_its_bound_and_the_runway(cf, tar
 def test_the_hold_kernel(stop, fault, r, d, band, held):
     """Taken on the first sample at rest of a quick stop with no fault, its ends the band
     either way cut to the runway [0, 30]; kept while the stop is; dropped with it."""
-    hold = [1.0 if held else 0.0, 7.0, 6.0, 8.0]
+    hold = [1.0 if held else 0.0, 7.0, 6.0, 8.0, 2.0]
     got = stop_hold(stop, fault, r, d, band, 0.0, 30.0, hold)
     if stop != 2 or fault:
         assert not got and hold[0] == 0.0
     elif held:
-        assert got and hold == [1.0, 7.0, 6.0, 8.0]  # kept as taken
+        assert got and hold == [1.0, 7.0, 6.0, 8.0, 2.0]  # kept as taken, the damping's phase too
     elif r != 0.0 or band == 0.0:
         assert not got and hold[0] == 0.0  # still braking, or no band to hold in
-    else:
-        assert got and hold == [1.0, d, max(0.0, d - band), min(30.0, d + band)]
+    else:  # taken, and the damping is to plan
+        assert got and hold == [1.0, d, max(0.0, d - band), min(30.0, d + band), 0.0]

@@ -55,8 +55,9 @@ def cmd_design(args) -> int:
               f"({stops['a_floor_m_s2']:g} m/s^2): {floor['quick']:.2f}, {floor['shaped']:.2f}, "
               f"{floor['fault']:.2f} m")
         if at["hold"] > at["quick"]:
-            print(f"a quick stop held: at rest within its distance, then the regulator damps the "
-                  f"swing it left, within {at['hold'] - at['quick']:.2f} m either way of where the "
+            print(f"a quick stop held: at rest within its distance, then the quickest bang-bang "
+                  f"plan within the limits takes out the swing it left and the swing damper "
+                  f"follows, within {at['hold'] - at['quick']:.2f} m either way of where the "
                   f"trolley stopped (on the runway): at most {at['hold']:.2f} m from the onset "
                   f"({floor['hold']:.2f} m at the lowest a_max)")
     elif why:

@@ -72,7 +72,9 @@ Faults, each a status bit (:data:`RUNTIME_STATUS`):
   raised, until the shaped one falls below it; nearly sway-free, up to one shaper length
   longer); ``stop = 2``: the set-point ramps to zero at ``a_max`` now. Neither reverses
   the move; the hoist ramps to rest too. Once a quick stop has brought the trolley to
-  rest, the regulator damps the swing it left while the stop is held, within
+  rest, and while the stop is held, the quickest bang-bang plan within the limits takes
+  out the swing it left and the swing damper follows
+  (:func:`~antisway.control.hold_kernels.hold_rate`), within
   :attr:`RuntimeDesign.hold_band` of where the trolley stopped and on the runway
   (``stop_distances()["hold"]``);
 * new limits: taken if within the design's (the profile re-planned), else rejected; a
@@ -92,6 +94,7 @@ from .compiled_kernels import compiled
 from .encoder_kernels import rope_reading, trolley_reading
 from .feedback_design import ControlDesign
 from .hoist_kernel import hoist_step
+from .hold_kernels import hold_rate
 from .observer_kernels import kf_predict, kf_trolley, kf_update, nominal_step, tables_at
 from .plan_tables import PlanTables
 from .profile import PROFILE_LAYOUT, rigid_plan
@@ -99,7 +102,7 @@ from .regulator_kernels import first_omega, frame_swing, push_frame, regulated_e
 from .runtime_kernels import (accept_limits, commands, jerk_average, limit_setpoint, rope_rate_offset,
                               stop_hold)
 from .trolley_kernel import trolley_reference
-from .runtime_laws import RUNTIME_LAWS
+from .runtime_laws import DAMPER, RUNTIME_LAWS, damper_lead
 from .status import RUNTIME_STATUS
 
 __all__ = ["RUNTIME_STATUS", "TARGET", "OPERATOR", "RUNWAY_SLACK", "RuntimeDesign", "Inputs", "RuntimeController",
@@ -567,7 +570,7 @@ class RuntimeController:
         self.lean = 0.0        # and + lean: the stand-off under a push (regulate = "load"), m
         self.was_acting = False
         self._cut = [0]  # the limiter kernel's flag: the request was cut
-        self._hold = [0.0] * 4  # stop_hold's: held, where the trolley stopped, the ends held to
+        self._hold = [0.0] * 10  # stop_hold's (held, stopped, ends), hold_rate's (phase, plan)
         self._limits = [0.0, 0.0]  # the limits kernel's answer
         self.hoist = _Hoist(rope)
         # measurements
@@ -927,12 +930,18 @@ class RuntimeController:
         held = stop_hold(int(stop), self.fault, self.r, self.D, rd.hold_band, float(lo),
                          float(hi), self._hold)
         lost = bool(self._sway_status & RUNTIME_STATUS["sway_lost"])
-        if held and self.act and not lost:
-            # a quick stop at rest: the swing it left damped about where the trolley stopped
+        held_rate = 0.0
+        if held and self.act:
+            # a quick stop at rest: the swing it left taken out by the quickest plan, then
+            # damped, about where the trolley stopped
             err = np.zeros(self.m)
             regulated_error(self.m, d.x_index, self.z, tab["equilibrium"], 0.0, 0.0,
                             self._hold[1], False, err)
-            acting = True
+            held_rate = hold_rate(self.m, d.n_links, d.x_index, tab["load_arms"], err,
+                                  float(self._omega(rope)), self.a_max, self.v_max,
+                                  float(d.drive.lag), self.D, self.dt, lost, DAMPER["gain"],
+                                  DAMPER["return"], DAMPER["track"], damper_lead(d), self._hold)
+            acting = not lost
         elif engaged and self.act:
             # a steady push: the chain at its deflected equilibrium, and the trolley on
             # target, or standing off so that the load is (less the stand-off already taken)
@@ -942,7 +951,9 @@ class RuntimeController:
             acting = swing > rd.act_above or (self.was_acting and swing > rd.act_below)
             if rd.regulate == "load":
                 self._take_lean(acting, swing, frames, tab)
-        if acting:
+        if acting and held:
+            r_req = self.r + held_rate * self.dt
+        elif acting:
             rate, fallback = self.law.rate(self.k, not self.was_acting, err, tab, rope,
                                            self._omega(rope), self.r,
                                            self.v_max, self.a_max)

@@ -130,9 +130,11 @@ def stop_hold(stop: int, fault: bool, r: float, d: float, band: float, runway_lo
         hold, the trolley stands still).
     runway_lo, runway_hi : float
         The runway's ends, m.
-    hold : list of float, shape (4,)
+    hold : list of float, shape (5,) or longer
         The hold: held (1.0) or not (0.0), where the trolley stopped, and the ends the
-        regulator keeps to while held, m; taken on the first sample at rest.
+        regulator keeps to while held, m; taken on the first sample at rest, when
+        ``hold[4]``, the damping's phase
+        (:func:`~antisway.control.hold_kernels.hold_rate`), is set to 0.0 (to plan).
 
     Returns
     -------
@@ -152,6 +154,7 @@ def stop_hold(stop: int, fault: bool, r: float, d: float, band: float, runway_lo
             hi = runway_hi
         hold[2] = lo
         hold[3] = hi
+        hold[4] = 0.0
     return hold[0] != 0.0
 
 

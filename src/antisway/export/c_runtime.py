@@ -17,6 +17,7 @@ import numpy as np
 from .. import __version__
 from ..control.encoder_kernels import rope_reading, trolley_reading
 from ..control.hoist_kernel import hoist_step
+from ..control.hold_kernels import hold_rate
 from ..control.observer_kernels import kf_predict, kf_trolley, kf_update, nominal_step, tables_at
 from ..control.plan_kernels import plan_choose, plan_speed
 from ..control.profile import rigid_plan
@@ -36,6 +37,8 @@ __all__ = ["export_control", "control_files", "c_refusal", "LAW_C"]
 
 #: The one-source kernels printed beside the limiter (the last stages of a sample).
 _LIMIT_KERNELS = (limit_setpoint, accept_limits, jerk_average, stop_hold, rope_rate_offset)
+_REGULATOR_KERNELS = (first_omega, push_frame, frame_swing, regulated_error, stand_off,
+                      lqr_bounded, hold_rate)
 
 
 def control_files(axis: str | None = None) -> tuple:
@@ -144,7 +147,8 @@ typedef struct {{
     double trolley_enc[4];         /* the trolley encoder's (TROLLEY_STATE) */
     double sway_last;
     double win[ANTISWAY_CTL_WINDOW];
-    double hold[4];                /* stop_hold's: held, where the trolley stopped, the ends held to */
+    double hold[10];               /* stop_hold's: held, where the trolley stopped, the ends held to;
+                                      hold_rate's: the damping's phase, its time, its plan */
     int ring[2];                   /* push_frame's: the next slot; the frames since the last move
                                       (-1 before the first frame) */
     double z[ANTISWAY_CTL_STATES];
@@ -209,6 +213,7 @@ static const double ROPE_RATE_SMOOTH = {rope_rate_smooth!r};  /* s: the rope's-r
 static const int ACT = {act}, HAS_SWAY = {has_sway};
 static const double ACT_ABOVE = {act_above!r}, ACT_BELOW = {act_below!r};
 static const double HOLD_BAND = {hold_band!r};  /* m: a held quick stop's damping, either way of its rest */
+static const double DRIVE_LAG = {drive_lag!r};  /* s: the drive's declared lag (the hold's plan) */
 /* the LQR's saturated swing damper (antisway.control.runtime_laws.DAMPER) */
 static const double DAMPER_GAIN = {damper_gain!r}, DAMPER_RETURN = {damper_return!r};
 static const double DAMPER_TRACK = {damper_track!r}, DAMPER_LEAD = {damper_lead!r};
@@ -578,11 +583,16 @@ void antisway_ctl_step(antisway_ctl *c, const antisway_ctl_in *in, antisway_ctl_
     sw = ACT ? swing(c, rope, &frames) : 0.0;
     held = stop_hold(stop, c->fault, c->r, c->D, HOLD_BAND, RUNWAY_LO, RUNWAY_HI, c->hold);
     {{
-        double err[M];
-        if (held && ACT && (st & ANTISWAY_ST_SWAY_LOST) == 0) {{
-            /* a quick stop at rest: the swing it left damped about where the trolley stopped */
+        double err[M], held_rate = 0.0;
+        if (held && ACT) {{
+            /* a quick stop at rest: the swing it left taken out by the quickest plan, then
+               damped, about where the trolley stopped */
+            int lost = (st & ANTISWAY_ST_SWAY_LOST) != 0;
             regulated_error(M, XI, c->z, tab.eq, 0.0, 0.0, c->hold[1], 0, err);
-            acting = 1;
+            held_rate = hold_rate(M, NL, XI, tab.load, err, omega0_at(rope), c->a_max, c->v_max,
+                                  DRIVE_LAG, c->D, DT, lost, DAMPER_GAIN, DAMPER_RETURN,
+                                  DAMPER_TRACK, DAMPER_LEAD, c->hold);
+            acting = !lost;
         }} else if (engaged && ACT) {{
             regulated_error(M, XI, c->z, tab.eq, c->lean, c->aim[0], c->X, REGULATE_LOAD, err);
             acting = sw > ACT_ABOVE || (c->was_acting && sw > ACT_BELOW);
@@ -593,7 +603,8 @@ void antisway_ctl_step(antisway_ctl *c, const antisway_ctl_in *in, antisway_ctl_
                 if (taken[0]) c->ref_flags[1] = 1;
             }}
         }}
-        if (acting) {{
+        if (acting && held) r_req = c->r + held_rate * DT;
+        else if (acting) {{
             double rate;
 {law_rate}
             r_req = c->r + rate * DT;
@@ -757,7 +768,7 @@ def export_control(rd: RuntimeDesign, out_dir, name: str = "a crane", axis: str 
         arrive_tol=float(rd.arrive_tol), act=act, has_sway=int(sway is not None),
         damper_gain=float(DAMPER["gain"]), damper_return=float(DAMPER["return"]),
         damper_track=float(DAMPER["track"]), damper_lead=damper_lead(d),
-        damper_exit=float(DAMPER["exit"]), act_above=float(rd.act_above), act_below=float(rd.act_below), hold_band=float(rd.hold_band),
+        damper_exit=float(DAMPER["exit"]), act_above=float(rd.act_above), act_below=float(rd.act_below), hold_band=float(rd.hold_band), drive_lag=float(d.drive.lag),
         regulate_load=int(rd.regulate == "load"),
         sway_var=float(sway.variance) if sway is not None else 1.0,
         trolley_var=float(d.sensors.trolley_variance),
@@ -768,8 +779,7 @@ def export_control(rd: RuntimeDesign, out_dir, name: str = "a crane", axis: str 
         Qd=_flat(d.Qd), observer_kernels=_observer_c(), profile_kernels=_profile_c(),
         hoist_kernel=to_c(read(hoist_step)) + "\n" + to_c(read(trolley_reference)),
         encoder_kernels="\n".join(to_c(read(fn)) for fn in (rope_reading, trolley_reading, commands)),
-        regulator_kernels="\n".join(to_c(read(fn)) for fn in (
-            first_omega, push_frame, frame_swing, regulated_error, stand_off, lqr_bounded)),
+        regulator_kernels="\n".join(to_c(read(fn)) for fn in _REGULATOR_KERNELS),
         f_ropes=_mat(rd.modes.ropes), f_omega=_mat(rd.modes.omegas),
         settle=rd.settle_samples, rope_rate_smooth=float(ROPE_RATE_SMOOTH),
         limit_kernel="\n".join(to_c(read(fn)) for fn in _LIMIT_KERNELS),

@@ -15,7 +15,9 @@ in Python, C99 and IEC 61131-3 Structured Text, so that all three run one text:
 * **No implicit conversion**: both operands of an operator have one type (``float(i)``
   converts an ``int``, ``int(x)`` a float, toward zero, as C's cast and ST's ``TRUNC``
   do: the kernel keeps ``x`` within ``int``'s 32 bits), ``/`` is between floats only, and
-  ``sqrt`` and ``abs`` are the only functions (``from math import sqrt``).
+  ``sqrt``, ``cos``, ``sin``, ``atan`` (of a float, ``from math import ...``; C's
+  ``<math.h>`` functions, ST's ``SQRT``, ``COS``, ``SIN``, ``ATAN``) and ``abs`` are the
+  only functions.
 * **Statements**: ``=`` to a local or an array element, ``+=``, ``-=``, ``*=``, ``if`` /
   ``elif`` / ``else``, ``for i in range(...)`` with a constant positive step (its bounds
   read once, as ST's ``FOR`` reads them), ``return``. A scalar parameter is not
@@ -133,7 +135,10 @@ def read(fn) -> Kernel:
 
 
 #: Calls that are the subset's own functions, not kernels.
-_BUILTINS = ("sqrt", "abs", "float", "int", "range")
+_BUILTINS = ("sqrt", "cos", "sin", "atan", "abs", "float", "int", "range")
+#: The float functions of the subset, each C's and ST's name.
+_REAL_FUNCTIONS = {"sqrt": ("sqrt", "SQRT"), "cos": ("cos", "COS"), "sin": ("sin", "SIN"),
+                   "atan": ("atan", "ATAN")}
 
 
 class _Inliner:
@@ -406,9 +411,10 @@ class _Checker:
             return "bool"
         if isinstance(e, ast.Call):
             if not isinstance(e.func, ast.Name) or e.keywords or len(e.args) != 1:
-                self.fail(e, "a call is sqrt(x), abs(x), float(i) or int(x)")
+                self.fail(e, "a call is sqrt, cos, sin or atan of a float, abs(x), float(i) "
+                          "or int(x)")
             kind, name = self.expr(e.args[0]), e.func.id
-            if name == "sqrt" and kind == "float":
+            if name in _REAL_FUNCTIONS and kind == "float":
                 return "float"
             if name == "abs" and kind in ("float", "int"):
                 return kind
@@ -456,13 +462,13 @@ class _Spelling:
     to_int: str  # and of float -> int, toward zero
     abs_real: str
     abs_int: str
-    sqrt: str
+    functions: int  # which name of _REAL_FUNCTIONS's
 
 
 _C = _Spelling("1", "0", repr, _BINOPS, _COMPARE_C, " && ", " || ", "-", "!", "((double){})",
-               "((int){})", "fabs", "abs", "sqrt")
+               "((int){})", "fabs", "abs", 0)
 _ST = _Spelling("TRUE", "FALSE", st_real, _BINOPS, _COMPARE_ST, " AND ", " OR ", "-", "NOT ",
-                "DINT_TO_LREAL({})", "TRUNC({})", "ABS", "ABS", "SQRT")
+                "DINT_TO_LREAL({})", "TRUNC({})", "ABS", "ABS", 1)
 
 
 def _expr(e, types, sp: _Spelling, rows=None) -> str:
@@ -492,7 +498,7 @@ def _expr(e, types, sp: _Spelling, rows=None) -> str:
         return sp.to_int.format(arg)
     if name == "abs":
         return f"{sp.abs_real if _kind(e.args[0], types) == 'float' else sp.abs_int}({arg})"
-    return f"{sp.sqrt}({arg})"
+    return f"{_REAL_FUNCTIONS[name][sp.functions]}({arg})"
 
 
 def _element(e, ex, rows) -> str:

@@ -32,6 +32,7 @@ from .. import __version__
 
 from ..control.encoder_kernels import rope_reading, trolley_reading
 from ..control.hoist_kernel import hoist_step
+from ..control.hold_kernels import hold_rate
 from ..control.observer_kernels import kf_predict, kf_trolley, kf_update, nominal_step, tables_at
 from ..control.profile import PROFILE_LAYOUT, ramp_position, ramp_speed, rigid_at, rigid_plan
 from ..control.regulator_kernels import (first_omega, frame_swing, lqr_bounded, push_frame,
@@ -171,6 +172,11 @@ def _helpers(rd: RuntimeDesign, name: str) -> list:
     lqr = to_st(read(lqr_bounded), {"gain_k": ma - 1, "load": nl, "err": ma - 1, "damping": 1},
                 name="AntiswayLqrBounded", comment=_stamp(name, (
                     "The LQR's ramp rate, or its saturated swing damper's, m/s2.")))
+    held = to_st(read(hold_rate), {"load": nl, "err": ma - 1, "hold": 10}, name="AntiswayHoldRate",
+                 comment=_stamp(name, (
+                     "The set-point's rate while a quick stop is held, m/s2: the quickest "
+                     "bang-bang plan that takes out the swing the stop left, then the "
+                     "saturated swing damper.")))
     prof = {"prof": len(PROFILE_LAYOUT)}
     plan = to_st(read(rigid_plan), prof, name="AntiswayProfilePlan", comment=_stamp(name, (
         "The fastest rigid move within speed v (m/s) and acceleration a (m/s2) from position "
@@ -213,7 +219,7 @@ def _helpers(rd: RuntimeDesign, name: str) -> list:
                                              "zn1": ma - 1},
                     name="AntiswayNominalStep", scratch=("zn1",), comment=_stamp(
                         name, "The nominal chain one sample on, or at rest."))
-    return [tables, omega, push, swing, error, lean, lqr, plan, at, ramp, ramp_at, hoist,
+    return [tables, omega, push, swing, error, lean, lqr, held, plan, at, ramp, ramp_at, hoist,
             rope, x, said, jerk, predict, update, trolley, nominal, reference]
 
 
@@ -294,6 +300,7 @@ def _block_constants(rd: RuntimeDesign, ma: int, hn: int) -> tuple:
         StVar("HAS_SWAY", "BOOL", init=sway is not None),
         _real_const("ACT_ABOVE", rd.act_above, "m"), _real_const("ACT_BELOW", rd.act_below, "m"),
         _real_const("HOLD_BAND", rd.hold_band, "m: a held quick stop's damping, either way of its rest"),
+        _real_const("DRIVE_LAG", d.drive.lag, "s: the drive's declared lag (the hold's plan)"),
         _real_const("DAMPER_GAIN", DAMPER["gain"], "the LQR's swing damper, per rad/s"),
         _real_const("DAMPER_RETURN", DAMPER["return"]), _real_const("DAMPER_EXIT", DAMPER["exit"]),
         _real_const("DAMPER_TRACK", DAMPER["track"], "1/s"), _real_const("DAMPER_LEAD", damper_lead(d), "s"),
@@ -348,8 +355,9 @@ def _block_state(rd: RuntimeDesign, ma: int, hn: int) -> tuple:
         StVar("Fault", "DINT", ((0, 0),), comment="1: the position timeout's fault stop"),
         *_lreal("SwayLast"),
         StVar("Win", "LREAL", ((0, window - 1),), comment="the sway frames less the nominal swing"),
-        StVar("Hold", "LREAL", ((0, 3),), comment=(
-            "the quick stop's hold: 1 held, where the trolley stopped m, the ends held to m")),
+        StVar("Hold", "LREAL", ((0, 9),), comment=(
+            "the quick stop's hold: 1 held, where the trolley stopped m, the ends held to m; "
+            "the damping's phase, its time s, its plan (T s, sign, two switches s)")),
         StVar("WinRing", "DINT", ((0, 1),), comment=(
             "the next slot; the frames since the last move (-1 before the first frame)")),
         _vec("Z", ma, "the observer's state"), _vec("Cov", ma * ma, "and covariance, row after row"),
@@ -373,7 +381,7 @@ def _block_scratch(ma: int, nl: int) -> tuple:
         _vec("Zf", ma), _vec("Pf", ma * ma), _vec("Row", ma), _vec("Err", ma - 1),
         *_lreal("TNow", "Request", "RopeNow", "Xr", "Fv", "Fa", "Goal",
                 "RopeNext", "Shaped", "XNext", "RFf", "Nom", "Frames",
-                "Sw", "Rate", "RReq",
+                "Sw", "Rate", "HeldRate", "RReq",
                 "RNew", "Alpha", "Un"),
         _vec("FrameMean", 1), StVar("Taken", "DINT", ((0, 0),)),
         StVar("Judged", "DINT", ((0, 3),)), StVar("Said", "DINT", ((0, 3),)),
@@ -436,7 +444,7 @@ def controller_pous(rd: RuntimeDesign, name: str = "a crane") -> list:
     name = name.replace("*)", "* )").replace("(*", "( *")
     mpc = mpc_pous(rd) if rd.law == "mpc" else []
     limit = to_st(read(limit_setpoint), {"limited": 1}, name="AntiswayLimitSetpoint")
-    hold = to_st(read(stop_hold), {"hold": 4}, name="AntiswayStopHold")
+    hold = to_st(read(stop_hold), {"hold": 10}, name="AntiswayStopHold")
     limits = to_st(read(accept_limits), {"limits": 2}, name="AntiswayAcceptLimits")
     rate = to_st(read(rope_rate_offset), {"state": 4}, name="AntiswayRopeRateOffset")
     plans = plan_pous(rd) if rd.plan is not None else []

@@ -296,11 +296,17 @@ END_IF;
 Held := AntiswayStopHold(stop := StopNow, fault := Fault[0] <> 0, r := R, d := D,
     band := HOLD_BAND, runway_lo := RUNWAY_LO, runway_hi := RUNWAY_HI, hold := Hold);
 IF (Held OR Engaged) AND ACT THEN
-    IF Held AND (St AND ST_SWAY_LOST) = ST_OK THEN
-        (* a quick stop at rest: the swing it left damped about where the trolley stopped *)
+    IF Held THEN
+        (* a quick stop at rest: the swing it left taken out by the quickest plan, then
+           damped, about where the trolley stopped *)
         AntiswayRegulatedError(m := MA - 1, xi := XI, z := Z, eq := TabEq, lean := 0.0, aim := 0.0,
             x_ref := Hold[1], regulate_load := FALSE, err := Err);
-        Acting := TRUE;
+        HeldRate := AntiswayHoldRate(m := MA - 1, nl := NL, xi := XI, load := TabLoad, err := Err,
+            omega := AntiswayOmega0(rope := RopeNow, points := FP, modes := NM), a_max := AMaxNow,
+            v_max := VMaxNow, lag := DRIVE_LAG, d := D, dt := SAMPLE_TIME,
+            lost := (St AND ST_SWAY_LOST) <> ST_OK, gain := DAMPER_GAIN, slow := DAMPER_RETURN,
+            track := DAMPER_TRACK, lead := DAMPER_LEAD, hold := Hold);
+        Acting := (St AND ST_SWAY_LOST) = ST_OK;
     ELSIF Engaged THEN
         AntiswayRegulatedError(m := MA - 1, xi := XI, z := Z, eq := TabEq, lean := Lean, aim := Aim[0],
             x_ref := X, regulate_load := REGULATE_LOAD, err := Err);
@@ -314,7 +320,9 @@ IF (Held OR Engaged) AND ACT THEN
             END_IF;
         END_IF;
     END_IF;
-    IF Acting THEN
+    IF Acting AND Held THEN
+        RReq := R + HeldRate * SAMPLE_TIME;
+    ELSIF Acting THEN
         Rate := AntiswayLqrBounded(m := MA - 1, nl := NL, xi := XI, gain_k := TabK, load := TabLoad,
             err := Err, omega := AntiswayOmega0(rope := RopeNow, points := FP, modes := NM),
             a_max := AMaxNow, gain := DAMPER_GAIN, slow := DAMPER_RETURN, track := DAMPER_TRACK,
