@@ -202,8 +202,9 @@ class RuntimeDesign:
         from the one taken by more than ``act_below`` (a deadband: the trolley does not
         follow the frames' noise). Needs a sway sensor and an acting regulator.
     quick_stop : {"damp", "still"}
-        What a held ``stop = 2`` does once the trolley rests: ``"damp"``, the regulator
-        damps the swing the stop left within :attr:`hold_band`; ``"still"``, nothing moves.
+        What a held ``stop = 2`` does once the trolley rests: ``"damp"``, the quickest
+        plan and the swing damper take out the swing the stop left within
+        :attr:`hold_band` (:func:`~antisway.control.hold_kernels.hold_rate`); ``"still"``, nothing moves.
     plan : PlanTables, optional
         The planner's fixed-rope moves (:mod:`~antisway.control.plan_tables`): a move
         started from rest with the hoist still, at the design's limits and within the

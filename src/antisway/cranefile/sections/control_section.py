@@ -59,8 +59,8 @@ class ControlSection:
         the push by the observer's estimate of the deflection.
     quick_stop : {"damp", "still"}
         What a held ``stop = 2`` does once the trolley rests: ``"damp"`` (the default), the
-        regulator damps the swing the stop left, within the stated band of where the trolley
-        stopped; ``"still"``, the trolley stands still and the load swings on.
+        quickest bang-bang plan within the limits and then the swing damper take out the
+        swing the stop left, within the stated band of where the trolley stopped; ``"still"``, the trolley stands still and the load swings on.
     plan_tolerance_deg : float, optional
         The planned feedforward's residual tolerance, deg (None: ``[plan] tolerance_deg``).
     load_m, load_speed_m_s, link_rate, force_rate_n, model_accel, drive_accel : float, optional
