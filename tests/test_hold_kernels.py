@@ -127,7 +127,7 @@ def test_the_hold_plans_once_plays_its_arcs_then_damps():
     set-points rest and the damper takes over; a lost sway signal sends no rate and asks
     for a new plan; no swing at all goes straight to the damper."""
     err = [0.05, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]  # the hook 0.5 m out, everything else still
-    hold = [1.0, 5.0, 3.0, 7.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+    hold = [1.0, 5.0, 3.0, 7.0] + [0.0] * 8
     first = _hold_call(hold, list(err))
     assert hold[4] == 1.0 and abs(first) == 0.4 and first == 0.4 * hold[7]
     t_end = hold[6]
@@ -139,13 +139,15 @@ def test_the_hold_plans_once_plays_its_arcs_then_damps():
     _hold_call(hold, moved, d=5.3)
     assert hold[1] == 5.0 and moved[4] == err[4]  # only at the plan's end
     assert _hold_call(hold, list(err), lost=True) == 0.0 and hold[4] == 0.0
-    calm = [1.0, 5.0, 3.0, 7.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+    _hold_call(hold, list(err))  # planned again, for the limits in force
+    assert hold[4] == 1.0 and hold[10:12] == [0.4, 1.0]
+    calm = [1.0, 5.0, 3.0, 7.0] + [0.0] * 8
     _hold_call(calm, [0.0] * 7)
     assert calm[4] == 2.0
 
 
 def test_a_swing_that_is_not_a_number_is_not_planned():
-    hold = [1.0, 5.0, 3.0, 7.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+    hold = [1.0, 5.0, 3.0, 7.0] + [0.0] * 8
     rate = _hold_call(hold, [math.nan, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
     assert hold[4] == 2.0 and math.isfinite(rate) and abs(rate) <= 0.4
 

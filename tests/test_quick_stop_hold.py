@@ -128,6 +128,40 @@ def test_the_c_holds_as_python_does(cf):
     assert np.array_equal(runs[1].status, runs[0].status)
 
 
+def test_new_limits_while_the_plan_plays_make_a_new_plan_within_them(cf):
+    """``a_max`` lowered to 0.2 m/s^2 while the hold's plan plays: a new plan from the motion
+    then, made for the new limit and kept to it; the load within 50 mm 7.3 s after the
+    trolley rests (the first plan played on at the new limit: 13.5 s), within the held bound
+    at the lowered limit; the C does the same to 1e-9."""
+    rd = runtime_design_of(cf, law="lqr")
+
+    def commands(k, t, s):
+        out = {"target": 29.0, "hoist_target": 10.0, "stop": 2 if t >= ONSET else 0}
+        if t >= ONSET + 4.0:
+            out["a_max"] = 0.2
+        return out
+
+    makers = [lambda x, l: RuntimeController(rd, x, l)]
+    if HAS_CC:
+        makers.append(build_c_controller(cf, rd, tempfile.mkdtemp()))
+    runs = []
+    for make in makers:
+        ctl = make(0.0, 10.0)
+        runs.append(run_runtime(cf.plant(10.0), ctl, rd, 4000, commands, seed=2))
+        if isinstance(ctl, RuntimeController):
+            assert ctl._hold[4] == 2.0 and ctl._hold[10] == 0.2  # the last plan, for 0.2
+    run = runs[0]
+    k0, rest, settle = _after_the_stop(run, rd)
+    k_new = int(round((ONSET + 4.0) / rd.dt))
+    assert rest < k_new < rest + 400  # the limit came while the first plan played
+    rate = np.abs(np.diff(run.command[k_new + 1:])) / rd.dt
+    assert rate.max() <= 0.2 + 1e-9
+    assert settle <= 10.0 and np.abs(run.load_offset[-500:]).max() <= 0.05  # 13.5 s played on
+    assert np.abs(run.trolley[k0:] - run.trolley[k0]).max() <= rd.stop_distances(0.2)["hold"]
+    if len(runs) > 1:
+        np.testing.assert_allclose(runs[1].command, run.command, rtol=0, atol=1e-9)
+
+
 def test_quick_stop_still_in_the_file_stands_still_in_python_c_and_st(cf):
     """``[control] quick_stop = "still"``: no band, no hold; the trolley stays where it
     stopped and the load swings on, in Python and C, and the ST's band is 0."""

@@ -158,8 +158,9 @@ def quickest_plan(zr: float, zi: float, v0: float, vmax: float, plan: list[float
 def start_plan(m: int, nl: int, xi: int, load: list[float], err: list[float], omega: float,
                a_max: float, v_max: float, lag: float, hold: list[float]) -> None:
     """The held stop's plan (:func:`quickest_plan`) from the swing and the trolley's motion
-    in ``err``, into ``hold[4:10]``: phase 1 (to play) and its times in s, or phase 2 (the
-    damper) without one (a swing already at rest, or not a number).
+    in ``err``, into ``hold[4:12]``: phase 1 (to play), its times in s and the limits it
+    was made for, or phase 2 (the damper) without one (a swing already at rest, or not a
+    number).
 
     Parameters
     ----------
@@ -167,7 +168,7 @@ def start_plan(m: int, nl: int, xi: int, load: list[float], err: list[float], om
     load : list of float, shape (nl,)
     err : list of float, shape (m,)
     omega, a_max, v_max, lag : float
-    hold : list of float, shape (10,)
+    hold : list of float, shape (12,)
         As :func:`hold_rate`'s.
     """
     s = 0.0
@@ -191,6 +192,8 @@ def start_plan(m: int, nl: int, xi: int, load: list[float], err: list[float], om
         found = quickest_plan(zr, zi, v0, v_max * omega / a_max, hold, 6)
     hold[4] = 2.0
     hold[5] = 0.0
+    hold[10] = a_max
+    hold[11] = v_max
     if found:
         hold[4] = 1.0
         hold[6] = hold[6] / omega
@@ -206,7 +209,8 @@ def hold_rate(m: int, nl: int, xi: int, load: list[float], err: list[float], ome
     quickest plan (:func:`quickest_plan`) from the swing and the trolley's motion now; that
     plan played; after it (or without one), the saturated swing damper
     (:func:`~antisway.control.regulator_kernels.swing_damper`) about where the plan left
-    the trolley. The sway signal lost: no rate, and a new plan once it is back.
+    the trolley. The sway signal lost: no rate, and a new plan once it is back; new limits
+    while a plan plays: a new plan from the motion then, within them.
 
     Parameters
     ----------
@@ -232,10 +236,11 @@ def hold_rate(m: int, nl: int, xi: int, load: list[float], err: list[float], ome
         The sway signal is lost.
     gain, slow, track, lead : float
         The damper's (:func:`~antisway.control.regulator_kernels.swing_damper`).
-    hold : list of float, shape (10,)
+    hold : list of float, shape (12,)
         The hold (:func:`~antisway.control.runtime_kernels.stop_hold`'s first four), then
-        the plan's phase (0 to plan, 1 played, 2 the damper), its time so far (s), and the
-        plan: ``T`` (s), ``sigma``, ``s1`` and ``s2`` (s).
+        the plan's phase (0 to plan, 1 played, 2 the damper), its time so far (s), the
+        plan: ``T`` (s), ``sigma``, ``s1`` and ``s2`` (s), and the limits it was made for
+        (m/s^2, m/s).
 
     Returns
     -------
@@ -246,6 +251,8 @@ def hold_rate(m: int, nl: int, xi: int, load: list[float], err: list[float], ome
     if lost:
         hold[4] = 0.0
     else:
+        if hold[4] == 1.0 and (a_max != hold[10] or v_max != hold[11]):
+            hold[4] = 0.0
         if hold[4] == 0.0:
             start_plan(m, nl, xi, load, err, omega, a_max, v_max, lag, hold)
         if hold[4] == 1.0:

@@ -571,7 +571,7 @@ class RuntimeController:
         self.lean = 0.0        # and + lean: the stand-off under a push (regulate = "load"), m
         self.was_acting = False
         self._cut = [0]  # the limiter kernel's flag: the request was cut
-        self._hold = [0.0] * 10  # stop_hold's (held, stopped, ends), hold_rate's (phase, plan)
+        self._hold = [0.0] * 12  # stop_hold's (held, stopped, ends), hold_rate's (phase, plan)
         self._limits = [0.0, 0.0]  # the limits kernel's answer
         self.hoist = _Hoist(rope)
         # measurements

@@ -147,8 +147,8 @@ typedef struct {{
     double trolley_enc[4];         /* the trolley encoder's (TROLLEY_STATE) */
     double sway_last;
     double win[ANTISWAY_CTL_WINDOW];
-    double hold[10];               /* stop_hold's: held, where the trolley stopped, the ends held to;
-                                      hold_rate's: the damping's phase, its time, its plan */
+    double hold[12];               /* stop_hold's: held, where the trolley stopped, the ends held to;
+                                      hold_rate's: the damping's phase, its time, its plan, its limits */
     int ring[2];                   /* push_frame's: the next slot; the frames since the last move
                                       (-1 before the first frame) */
     double z[ANTISWAY_CTL_STATES];

@@ -172,7 +172,7 @@ def _helpers(rd: RuntimeDesign, name: str) -> list:
     lqr = to_st(read(lqr_bounded), {"gain_k": ma - 1, "load": nl, "err": ma - 1, "damping": 1},
                 name="AntiswayLqrBounded", comment=_stamp(name, (
                     "The LQR's ramp rate, or its saturated swing damper's, m/s2.")))
-    held = to_st(read(hold_rate), {"load": nl, "err": ma - 1, "hold": 10}, name="AntiswayHoldRate",
+    held = to_st(read(hold_rate), {"load": nl, "err": ma - 1, "hold": 12}, name="AntiswayHoldRate",
                  comment=_stamp(name, (
                      "The set-point's rate while a quick stop is held, m/s2: the quickest "
                      "bang-bang plan that takes out the swing the stop left, then the "
@@ -355,9 +355,9 @@ def _block_state(rd: RuntimeDesign, ma: int, hn: int) -> tuple:
         StVar("Fault", "DINT", ((0, 0),), comment="1: the position timeout's fault stop"),
         *_lreal("SwayLast"),
         StVar("Win", "LREAL", ((0, window - 1),), comment="the sway frames less the nominal swing"),
-        StVar("Hold", "LREAL", ((0, 9),), comment=(
+        StVar("Hold", "LREAL", ((0, 11),), comment=(
             "the quick stop's hold: 1 held, where the trolley stopped m, the ends held to m; "
-            "the damping's phase, its time s, its plan (T s, sign, two switches s)")),
+            "the damping's phase, its time s, its plan (T s, sign, two switches s) and the limits it was made for")),
         StVar("WinRing", "DINT", ((0, 1),), comment=(
             "the next slot; the frames since the last move (-1 before the first frame)")),
         _vec("Z", ma, "the observer's state"), _vec("Cov", ma * ma, "and covariance, row after row"),
@@ -444,7 +444,7 @@ def controller_pous(rd: RuntimeDesign, name: str = "a crane") -> list:
     name = name.replace("*)", "* )").replace("(*", "( *")
     mpc = mpc_pous(rd) if rd.law == "mpc" else []
     limit = to_st(read(limit_setpoint), {"limited": 1}, name="AntiswayLimitSetpoint")
-    hold = to_st(read(stop_hold), {"hold": 10}, name="AntiswayStopHold")
+    hold = to_st(read(stop_hold), {"hold": 12}, name="AntiswayStopHold")
     limits = to_st(read(accept_limits), {"limits": 2}, name="AntiswayAcceptLimits")
     rate = to_st(read(rope_rate_offset), {"state": 4}, name="AntiswayRopeRateOffset")
     plans = plan_pous(rd) if rd.plan is not None else []
